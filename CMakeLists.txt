@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.18...4.5)
+
+# the version lives in one place, pyproject.toml; the C++ library and the Python
+# package both take it from there
+if(DEFINED SKBUILD_PROJECT_VERSION)
+  set(_millipede_version "${SKBUILD_PROJECT_VERSION}")
+else()
+  file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _version_line
+       REGEX "^version = \"[0-9]+\\.[0-9]+\\.[0-9]+\"")
+  string(REGEX REPLACE "^version = \"([0-9.]+)\"" "\\1" _millipede_version "${_version_line}")
+endif()
+
+project(millipede VERSION ${_millipede_version} LANGUAGES CXX)
+
+set(_top_level OFF)
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(_top_level ON)
+endif()
+
+option(MILLIPEDE_TESTS "Build the Catch2 tests (run with ctest)" ${_top_level})
+option(MILLIPEDE_BENCHMARKS "Build the benchmarks" ${_top_level})
+option(MILLIPEDE_PYTHON "Build the Python module millipede._core" OFF)
+option(MILLIPEDE_EXAMPLES "Build the C++ examples" ${_top_level})
+option(MILLIPEDE_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_subdirectory(cpp)
+
+if(MILLIPEDE_PYTHON)
+  add_subdirectory(bindings/python)
+endif()
+
+if(MILLIPEDE_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+
+if(MILLIPEDE_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+if(MILLIPEDE_EXAMPLES)
+  add_subdirectory(examples/cpp)
+endif()
+
+# --- install: headers, library and a relocatable package config -------------
+include(CMakePackageConfigHelpers)
+install(TARGETS millipede EXPORT millipedeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY cpp/include/millipede DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+install(FILES ${PROJECT_BINARY_DIR}/generated/millipede/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/millipede COMPONENT dev)
+install(EXPORT millipedeTargets NAMESPACE millipede::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/millipede COMPONENT dev)
+configure_package_config_file(cmake/millipedeConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/millipedeConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/millipede)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/millipedeConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/millipedeConfig.cmake
+              ${PROJECT_BINARY_DIR}/millipedeConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/millipede COMPONENT dev)

@@ -1,0 +1,34 @@
+configure_file(include/millipede/version.hpp.in
+               ${PROJECT_BINARY_DIR}/generated/millipede/version.hpp @ONLY)
+
+add_library(millipede
+  src/params.cpp
+  src/rng.cpp
+  src/block_tridiagonal.cpp
+  src/body.cpp
+  src/contacts.cpp
+  src/integrators.cpp
+  src/world.cpp
+)
+add_library(millipede::millipede ALIAS millipede)
+target_include_directories(millipede
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(millipede PUBLIC Eigen3::Eigen)
+target_compile_features(millipede PUBLIC cxx_std_17)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(millipede PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                           -Wno-sign-conversion)
+  if(MILLIPEDE_WARNINGS_AS_ERRORS)
+    target_compile_options(millipede PRIVATE -Werror)
+  endif()
+endif()
+
+# the private headers, for the tests and benchmarks that check internals
+add_library(millipede_internal INTERFACE)
+target_include_directories(millipede_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(millipede_internal INTERFACE millipede)

@@ -1,0 +1,152 @@
+#pragma once
+/// \file world.hpp
+/// The World owns millipedes and steps them; a Millipede is a handle to one creature.
+///
+/// A step is a fixed sequence of named stages, for every millipede in insertion order:
+///   1. loads      gravity and ground contacts at time t (forces and their Jacobians)
+///   2. integrate  the chosen integrator advances positions and velocities to t + dt
+///   3. headings   each section's heading follows its front link (the head keeps its own)
+///   4. check      every node finite and slower than max_speed, or the whole step is
+///                 rolled back and SimulationError is thrown
+/// Nothing on this path allocates: every buffer is sized when a millipede is added.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "millipede/params.hpp"
+
+namespace millipede {
+
+class World;
+
+/// Where and how a millipede is put into a world.
+struct Placement {
+  /// Head position in the ground plane, x [m]. Default 0.
+  double x = 0.0;
+  /// Head position in the ground plane, y [m]. Default 0.
+  double y = 0.0;
+  /// Height of the node centres above the ground plane [m]; unset (the default) puts the
+  /// body resting on the ground (node centres at body_width / 2).
+  std::optional<double> height;
+  /// Heading of the head [rad], counter-clockwise from +x; the body trails behind it. Default 0.
+  double heading = 0.0;
+};
+
+/// Mechanical energy of one millipede [J]. Gravity energy is m g z, relative to z = 0.
+struct Energy {
+  double kinetic = 0.0;  ///< sum of m |v|^2 / 2 [J]
+  double spring = 0.0;   ///< sum of k_s (l - L)^2 / 2 over links [J]
+  double gravity = 0.0;  ///< sum of m g z [J]
+  double ground = 0.0;   ///< penalty energy of ground contacts, sum of k_g depth^2 / 2 [J]
+  double total() const { return kinetic + spring + gravity + ground; }
+};
+
+/// Row-major (N x 3) view of node data; row i is node i (0 = head).
+using ConstNodeMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>;
+/// (N) view of per-section data.
+using ConstSectionMap = Eigen::Map<const Eigen::VectorXd>;
+
+/// A handle to one millipede of a World. Owned by the World; valid as long as it is.
+class Millipede {
+ public:
+  Millipede(const Millipede&) = delete;
+  Millipede& operator=(const Millipede&) = delete;
+  ~Millipede();
+
+  /// Index in the world's insertion order.
+  int index() const;
+  /// The parameters it was made with.
+  const MillipedeParams& params() const;
+  /// Number of sections N.
+  int segments() const;
+
+  /// Node positions [m], (N x 3), row i = node i, index 0 = head.
+  ConstNodeMap positions() const;
+  /// Node velocities [m/s], (N x 3).
+  ConstNodeMap velocities() const;
+  /// Section headings [rad], (N): the head's own heading, the others that of their front link.
+  ConstSectionMap headings() const;
+  /// Contiguous storage of positions(): 3N doubles, valid for the creature's lifetime.
+  const double* positions_data() const;
+  /// Contiguous storage of velocities(): 3N doubles.
+  const double* velocities_data() const;
+  /// Contiguous storage of headings(): N doubles.
+  const double* headings_data() const;
+
+  /// Overwrites the node positions [m] (N x 3, row-major, 3N values). Throws
+  /// std::invalid_argument on a wrong size or a non-finite value.
+  void set_positions(const double* xyz, std::size_t count);
+  /// Overwrites the node velocities [m/s] (N x 3, row-major, 3N values).
+  void set_velocities(const double* xyz, std::size_t count);
+  /// Pins node `node` (0..N-1) where it is: it no longer moves (infinite mass), or frees it.
+  void set_pinned(int node, bool pinned = true);
+  /// Whether node `node` is pinned.
+  bool pinned(int node) const;
+
+  /// Mechanical energy now [J], with the world's gravity and ground.
+  Energy energy() const;
+
+  /// Internal: the library's own data of this millipede (opaque outside the library).
+  struct Impl;
+  Impl& internal() { return *impl_; }
+  const Impl& internal() const { return *impl_; }
+
+ private:
+  friend class World;
+  explicit Millipede(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The simulated world: parameters, millipedes, time and the seeded random stream.
+class World {
+ public:
+  /// Makes a world; throws std::invalid_argument if `params` is invalid.
+  explicit World(const WorldParams& params = WorldParams{});
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+  ~World();
+
+  /// The parameters it was made with.
+  const WorldParams& params() const;
+
+  /// Adds a millipede and returns its handle (valid for the world's lifetime). Throws
+  /// std::invalid_argument on invalid parameters or placement.
+  Millipede& add_millipede(const MillipedeParams& params, const Placement& placement = Placement{});
+  /// Number of millipedes.
+  int millipede_count() const;
+  /// Millipede `index` (insertion order); throws std::out_of_range.
+  Millipede& millipede(int index);
+  const Millipede& millipede(int index) const;
+
+  /// Advances n physics steps of dt (n >= 0). Throws std::invalid_argument if n < 0 and
+  /// SimulationError if the run diverges; the world then keeps the state before the
+  /// failing step (steps before it are kept).
+  void step(std::int64_t n = 1);
+  /// Simulated time [s] = steps * dt.
+  double time() const;
+  /// Number of steps taken since the world was made.
+  std::int64_t step_count() const;
+
+  /// Serialises everything needed to continue: parameters (to check the target), time,
+  /// random stream, every millipede's state. Restoring it and stepping on is bitwise
+  /// identical to never stopping.
+  std::string get_state() const;
+  /// Restores a blob from get_state(). The world must hold the same configuration (same
+  /// parameters, same millipedes in the same order); otherwise std::invalid_argument
+  /// naming the first difference, and nothing is changed.
+  void set_state(const std::string& blob);
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace millipede

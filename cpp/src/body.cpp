@@ -1,0 +1,84 @@
+#include "body.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace millipede {
+
+BodyModel BodyModel::from_params(const MillipedeParams& p) {
+  BodyModel m;
+  m.n = p.segments;
+  m.mass.assign(static_cast<std::size_t>(p.segments), p.segment_mass);
+  m.rest_length.assign(static_cast<std::size_t>(p.segments - 1), p.segment_length);
+  m.pinned.assign(static_cast<std::size_t>(p.segments), 0);
+  m.k_s = p.spring_stiffness;
+  m.k_d = p.spring_damping;
+  m.radius = 0.5 * p.body_width;
+  return m;
+}
+
+void BodyState::resize(int n) {
+  x.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+  v.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+  heading.assign(static_cast<std::size_t>(n), 0.0);
+}
+
+void Loads::resize(int n, int entries_per_node) {
+  f.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
+  jac.clear();
+  jac.reserve(static_cast<std::size_t>(n * entries_per_node));
+}
+
+void Loads::clear() {
+  for (auto& e : f) e.setZero();
+  jac.clear();  // keeps the capacity
+}
+
+void Loads::add_jacobian(int node, const Eigen::Matrix3d& K, const Eigen::Matrix3d& C) {
+  // the capacity is sized for every load a node can carry; running past it is a bug
+  if (jac.size() == jac.capacity()) throw std::logic_error("Loads: Jacobian capacity exceeded");
+  jac.push_back({node, K, C});
+}
+
+Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int link,
+                           const LinkGeometry& g) {
+  const auto l = static_cast<std::size_t>(link);
+  const double stretch = g.length - model.rest_length[l];
+  const double rate = g.dir.dot(state.v[l + 1] - state.v[l]);
+  return (model.k_s * stretch + model.k_d * rate) * g.dir;
+}
+
+void add_link_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out) {
+  for (int l = 0; l + 1 < model.n; ++l) {
+    const auto i = static_cast<std::size_t>(l);
+    const Eigen::Vector3d f = link_force(model, state, l, link_geometry(state.x[i], state.x[i + 1]));
+    out[i] += f;
+    out[i + 1] -= f;
+  }
+}
+
+double spring_energy(const BodyModel& model, const BodyState& state) {
+  double e = 0.0;
+  for (int l = 0; l + 1 < model.n; ++l) {
+    const auto i = static_cast<std::size_t>(l);
+    const double s = (state.x[i + 1] - state.x[i]).norm() - model.rest_length[i];
+    e += 0.5 * model.k_s * s * s;
+  }
+  return e;
+}
+
+double kinetic_energy(const BodyModel& model, const BodyState& state) {
+  double e = 0.0;
+  for (std::size_t i = 0; i < state.v.size(); ++i) e += 0.5 * model.mass[i] * state.v[i].squaredNorm();
+  return e;
+}
+
+void update_headings(const BodyModel& model, BodyState& state) {
+  for (int k = 1; k < model.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Eigen::Vector3d d = state.x[i - 1] - state.x[i];
+    if (d.x() != 0.0 || d.y() != 0.0) state.heading[i] = std::atan2(d.y(), d.x());
+  }
+}
+
+}  // namespace millipede

@@ -1,0 +1,92 @@
+#pragma once
+// The body: mass nodes joined by spring-dampers (MODEL.md section 1).
+//
+// Three kinds of data, kept apart (as MuJoCo keeps mjModel and mjData apart):
+//   BodyModel  what the body is: masses, rest lengths, stiffness; fixed after creation
+//   BodyState  what changes on a step: positions, velocities, headings (and nothing else:
+//              it is exactly what get_state serialises for a body)
+//   Loads      the external loads of this step (gravity, contacts, later the legs), each
+//              with its linearisation, which the implicit integrators fold into their
+//              system matrix so that stiff contacts stay stable
+// Link l joins node l and node l + 1 (l = 0..N-2); node 0 is the head.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "millipede/params.hpp"
+
+namespace millipede {
+
+struct BodyModel {
+  int n = 0;                         // number of nodes N
+  std::vector<double> mass;          // node masses [kg] (N)
+  std::vector<double> rest_length;   // link rest lengths [m] (N-1)
+  std::vector<std::uint8_t> pinned;  // 1 = node does not move (N)
+  double k_s = 0.0;                  // link stiffness [N/m]
+  double k_d = 0.0;                  // link damping [N s/m]
+  double radius = 0.0;               // contact radius of a node [m]
+
+  static BodyModel from_params(const MillipedeParams& p);
+};
+
+struct BodyState {
+  std::vector<Eigen::Vector3d> x;  // node positions [m] (N)
+  std::vector<Eigen::Vector3d> v;  // node velocities [m/s] (N)
+  std::vector<double> heading;     // section headings [rad] (N)
+
+  void resize(int n);
+};
+
+// External loads on the nodes at time t and their linearisation around the state at t:
+//   f_i(x + dx, v + dv) ~= f_i - K dx_i - C dv_i   summed over the Jacobian entries of node i
+// K and C are symmetric positive semi-definite. Only nodes under a contact (or, later,
+// a stance leg) carry a Jacobian entry, so the list is short and the step cheap; its
+// capacity is reserved once, so filling it never allocates.
+struct LoadJacobian {
+  int node;           // node index
+  Eigen::Matrix3d K;  // stiffness -df/dx [N/m]
+  Eigen::Matrix3d C;  // damping -df/dv [N s/m]
+};
+
+struct Loads {
+  std::vector<Eigen::Vector3d> f;   // force [N] (N)
+  std::vector<LoadJacobian> jac;    // Jacobian entries (at most capacity(), reserved)
+
+  void resize(int n, int entries_per_node);
+  void clear();
+  void add_jacobian(int node, const Eigen::Matrix3d& K, const Eigen::Matrix3d& C);
+};
+
+// Geometry of one link: d = x_{l+1} - x_l, length, unit direction.
+struct LinkGeometry {
+  Eigen::Vector3d dir;  // unit vector from node l to node l+1
+  double length;        // current length [m]
+};
+
+inline LinkGeometry link_geometry(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double l = d.norm();
+  // a zero-length link has no direction: any unit vector keeps the force finite
+  return {l > 0.0 ? Eigen::Vector3d(d / l) : Eigen::Vector3d::UnitX(), l};
+}
+
+// Force of link l on node l (the force on node l + 1 is its negative):
+//   k_s (l - L) d^  +  k_d ((v_{l+1} - v_l) . d^) d^
+Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int link,
+                           const LinkGeometry& g);
+
+// Sum of link forces on every node, added to out (N).
+void add_link_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out);
+
+// Spring energy sum k_s (l - L)^2 / 2 [J].
+double spring_energy(const BodyModel& model, const BodyState& state);
+// Kinetic energy sum m |v|^2 / 2 [J].
+double kinetic_energy(const BodyModel& model, const BodyState& state);
+
+// Headings: the head keeps its own, every other section takes that of its front link
+// (x_{i-1} - x_i), as sections do in swing (MODEL.md 4).
+void update_headings(const BodyModel& model, BodyState& state);
+
+}  // namespace millipede

@@ -1,0 +1,65 @@
+#include "millipede/params.hpp"
+
+#include "validate.hpp"
+
+namespace millipede {
+
+const char* to_string(Integrator integrator) {
+  switch (integrator) {
+    case Integrator::implicit: return "implicit";
+    case Integrator::implicit_scalar: return "implicit_scalar";
+    case Integrator::explicit_euler: return "explicit";
+  }
+  return "unknown";
+}
+
+const char* to_string(Backend backend) {
+  switch (backend) {
+    case Backend::native: return "native";
+    case Backend::bullet: return "bullet";
+  }
+  return "unknown";
+}
+
+Integrator parse_integrator(const std::string& name, const char* field) {
+  if (name == "implicit") return Integrator::implicit;
+  if (name == "implicit_scalar") return Integrator::implicit_scalar;
+  if (name == "explicit") return Integrator::explicit_euler;
+  check::fail(field, "must be one of 'implicit', 'implicit_scalar', 'explicit'", "'" + name + "'");
+}
+
+Backend parse_backend(const std::string& name, const char* field) {
+  if (name == "native") return Backend::native;
+  if (name == "bullet") return Backend::bullet;
+  check::fail(field, "must be one of 'native', 'bullet'", "'" + name + "'");
+}
+
+void MillipedeParams::validate() const {
+  check::at_least("MillipedeParams.segments", segments, 2);
+  check::positive("MillipedeParams.segment_length", segment_length);
+  check::positive("MillipedeParams.segment_mass", segment_mass);
+  check::non_negative("MillipedeParams.spring_stiffness", spring_stiffness);
+  check::non_negative("MillipedeParams.spring_damping", spring_damping);
+  check::positive("MillipedeParams.body_width", body_width);
+}
+
+void WorldParams::validate() const {
+  check::positive("WorldParams.dt", dt);
+  const auto i = static_cast<std::int32_t>(integrator);
+  if (i < 0 || i > 2) check::fail("WorldParams.integrator", "is not a known integrator", check::show(i));
+  const auto b = static_cast<std::int32_t>(backend);
+  if (b < 0 || b > 1) check::fail("WorldParams.backend", "is not a known backend", check::show(b));
+  if (backend == Backend::bullet) {
+    check::fail("WorldParams.backend", "'bullet' is not available in this build yet (use 'native')",
+                "'bullet'");
+  }
+  check::non_negative("WorldParams.gravity", gravity);
+  check::finite("WorldParams.ground_height", ground_height);
+  check::positive("WorldParams.ground_stiffness", ground_stiffness);
+  check::non_negative("WorldParams.ground_damping", ground_damping);
+  check::non_negative("WorldParams.ground_friction", ground_friction);
+  check::positive("WorldParams.friction_slip_speed", friction_slip_speed);
+  check::positive("WorldParams.max_speed", max_speed);
+}
+
+}  // namespace millipede

@@ -1,0 +1,38 @@
+#pragma once
+// Checks used by every validate(): each throws std::invalid_argument with a message that
+// names the field and the value ("MillipedeParams.segment_mass must be > 0 (got -1)").
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace millipede::check {
+
+template <class T>
+std::string show(const T& value) {
+  std::ostringstream s;
+  s.precision(17);
+  s << value;
+  return s.str();
+}
+
+[[noreturn]] inline void fail(const std::string& field, const std::string& rule, const std::string& got) {
+  throw std::invalid_argument(field + " " + rule + " (got " + got + ")");
+}
+
+inline void finite(const std::string& field, double v) {
+  if (!std::isfinite(v)) fail(field, "must be finite", show(v));
+}
+inline void positive(const std::string& field, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) fail(field, "must be finite and > 0", show(v));
+}
+inline void non_negative(const std::string& field, double v) {
+  if (!(v >= 0.0) || !std::isfinite(v)) fail(field, "must be finite and >= 0", show(v));
+}
+template <class T>
+void at_least(const std::string& field, T v, T lo) {
+  if (v < lo) fail(field, "must be >= " + show(lo), show(v));
+}
+
+}  // namespace millipede::check

@@ -1,0 +1,345 @@
+#include "millipede/world.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "body.hpp"
+#include "contacts.hpp"
+#include "integrators.hpp"
+#include "millipede/errors.hpp"
+#include "rng.hpp"
+#include "state_io.hpp"
+#include "validate.hpp"
+
+namespace millipede {
+
+// ---------------------------------------------------------------------------------------
+// internal data
+
+struct Millipede::Impl {
+  int index = 0;
+  MillipedeParams params;
+  const WorldParams* world = nullptr;  // the owning world's parameters
+  const GroundModel* ground = nullptr;
+  BodyModel model;
+  BodyState state;   // hot: what a step changes
+  BodyState backup;  // the state before the current step, for rollback
+  Loads loads;
+  Workspace ws;
+};
+
+struct World::Impl {
+  WorldParams params;
+  GroundModel ground;
+  std::vector<std::unique_ptr<Millipede>> creatures;
+  std::int64_t steps = 0;
+  Rng rng;
+
+  Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
+};
+
+// ---------------------------------------------------------------------------------------
+// Millipede
+
+Millipede::Millipede(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Millipede::~Millipede() = default;
+
+int Millipede::index() const { return impl_->index; }
+const MillipedeParams& Millipede::params() const { return impl_->params; }
+int Millipede::segments() const { return impl_->model.n; }
+
+ConstNodeMap Millipede::positions() const { return ConstNodeMap(positions_data(), segments(), 3); }
+ConstNodeMap Millipede::velocities() const { return ConstNodeMap(velocities_data(), segments(), 3); }
+ConstSectionMap Millipede::headings() const { return ConstSectionMap(headings_data(), segments()); }
+const double* Millipede::positions_data() const { return impl_->state.x.front().data(); }
+const double* Millipede::velocities_data() const { return impl_->state.v.front().data(); }
+const double* Millipede::headings_data() const { return impl_->state.heading.data(); }
+
+namespace {
+void copy_nodes(const char* field, int n, const double* xyz, std::size_t count,
+                std::vector<Eigen::Vector3d>& out) {
+  if (count != static_cast<std::size_t>(3 * n)) {
+    check::fail(field, "must have shape (" + std::to_string(n) + ", 3)",
+                std::to_string(count) + " values");
+  }
+  for (std::size_t k = 0; k < count; ++k) {
+    if (!std::isfinite(xyz[k])) {
+      check::fail(std::string(field) + "[" + std::to_string(k / 3) + ", " + std::to_string(k % 3) + "]",
+                  "must be finite", check::show(xyz[k]));
+    }
+  }
+  for (int i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = Eigen::Vector3d(xyz + 3 * i);
+}
+}  // namespace
+
+void Millipede::set_positions(const double* xyz, std::size_t count) {
+  copy_nodes("positions", segments(), xyz, count, impl_->state.x);
+  update_headings(impl_->model, impl_->state);
+}
+
+void Millipede::set_velocities(const double* xyz, std::size_t count) {
+  copy_nodes("velocities", segments(), xyz, count, impl_->state.v);
+  for (int i = 0; i < segments(); ++i) {
+    if (impl_->model.pinned[static_cast<std::size_t>(i)]) impl_->state.v[static_cast<std::size_t>(i)].setZero();
+  }
+}
+
+void Millipede::set_pinned(int node, bool pinned) {
+  if (node < 0 || node >= segments()) {
+    check::fail("node", "must be in [0, " + std::to_string(segments() - 1) + "]", std::to_string(node));
+  }
+  impl_->model.pinned[static_cast<std::size_t>(node)] = pinned ? 1 : 0;
+  if (pinned) impl_->state.v[static_cast<std::size_t>(node)].setZero();
+}
+
+bool Millipede::pinned(int node) const {
+  if (node < 0 || node >= segments()) {
+    check::fail("node", "must be in [0, " + std::to_string(segments() - 1) + "]", std::to_string(node));
+  }
+  return impl_->model.pinned[static_cast<std::size_t>(node)] != 0;
+}
+
+Energy Millipede::energy() const {
+  const Impl& c = *impl_;
+  Energy e;
+  e.kinetic = kinetic_energy(c.model, c.state);
+  e.spring = spring_energy(c.model, c.state);
+  for (int i = 0; i < c.model.n; ++i) {
+    e.gravity += c.model.mass[static_cast<std::size_t>(i)] * c.world->gravity * c.state.x[static_cast<std::size_t>(i)].z();
+  }
+  e.ground = ground_energy(*c.ground, c.model, c.state);
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------
+// World
+
+World::World(const WorldParams& params) : impl_(std::make_unique<Impl>()) {
+  params.validate();
+  impl_->params = params;
+  impl_->ground = GroundModel::from_params(params);
+  impl_->rng.reseed(params.seed);
+}
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+World::~World() = default;
+
+const WorldParams& World::params() const { return impl_->params; }
+int World::millipede_count() const { return static_cast<int>(impl_->creatures.size()); }
+
+Millipede& World::millipede(int index) {
+  if (index < 0 || index >= millipede_count()) throw std::out_of_range("millipede index out of range");
+  return *impl_->creatures[static_cast<std::size_t>(index)];
+}
+const Millipede& World::millipede(int index) const {
+  if (index < 0 || index >= millipede_count()) throw std::out_of_range("millipede index out of range");
+  return *impl_->creatures[static_cast<std::size_t>(index)];
+}
+
+Millipede& World::add_millipede(const MillipedeParams& params, const Placement& placement) {
+  params.validate();
+  check::finite("position[0]", placement.x);
+  check::finite("position[1]", placement.y);
+  check::finite("heading", placement.heading);
+  if (placement.height) check::finite("height", *placement.height);
+
+  auto c = std::make_unique<Millipede::Impl>();
+  c->index = millipede_count();
+  c->params = params;
+  c->world = &impl_->params;
+  c->ground = &impl_->ground;
+  c->model = BodyModel::from_params(params);
+  const int n = params.segments;
+  c->state.resize(n);
+  c->backup.resize(n);
+  c->loads.resize(n, /*entries_per_node=*/2);
+  c->ws.resize(n);
+  // the head at (x, y), the body trailing straight behind it along the heading
+  const double z = impl_->params.ground_height + placement.height.value_or(c->model.radius);
+  const Eigen::Vector3d back(-std::cos(placement.heading), -std::sin(placement.heading), 0.0);
+  for (int i = 0; i < n; ++i) {
+    c->state.x[static_cast<std::size_t>(i)] =
+        Eigen::Vector3d(placement.x, placement.y, z) + (i * params.segment_length) * back;
+    c->state.heading[static_cast<std::size_t>(i)] = placement.heading;
+  }
+  impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
+  return *impl_->creatures.back();
+}
+
+double World::time() const { return static_cast<double>(impl_->steps) * impl_->params.dt; }
+std::int64_t World::step_count() const { return impl_->steps; }
+
+namespace {
+
+// The first node that is non-finite or faster than max_speed, or -1.
+int diverged_node(const BodyState& s, double max_speed, double& speed) {
+  const double max2 = max_speed * max_speed;
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    const double v2 = s.v[i].squaredNorm();
+    if (!s.x[i].allFinite() || !std::isfinite(v2) || v2 > max2) {
+      speed = std::sqrt(v2);
+      return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+
+}  // namespace
+
+void World::step(std::int64_t n) {
+  if (n < 0) check::fail("n", "must be >= 0", std::to_string(n));
+  Impl& w = *impl_;
+  const WorldParams& p = w.params;
+  const bool is_explicit = p.integrator == Integrator::explicit_euler;
+  for (std::int64_t s = 0; s < n; ++s) {
+    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+      Millipede::Impl& c = w.body(k);
+      c.backup.x = c.state.x;  // same sizes: copies, no allocation
+      c.backup.v = c.state.v;
+      c.backup.heading = c.state.heading;
+
+      // 1. loads
+      c.loads.clear();
+      add_gravity(c.model, p.gravity, c.loads);
+      add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
+
+      // 2. integrate
+      bool solved = true;
+      switch (p.integrator) {
+        case Integrator::implicit: solved = step_implicit(c.model, c.loads, p.dt, c.state, c.ws); break;
+        case Integrator::implicit_scalar:
+          solved = step_implicit_scalar(c.model, c.loads, p.dt, c.state, c.ws);
+          break;
+        case Integrator::explicit_euler: solved = step_explicit(c.model, c.loads, p.dt, c.state, c.ws); break;
+      }
+
+      // 3. headings
+      update_headings(c.model, c.state);
+
+      // 4. check; on failure roll back every millipede already advanced in this step
+      double speed = 0.0;
+      const int bad = solved ? diverged_node(c.state, p.max_speed, speed) : 0;
+      if (!solved || bad >= 0) {
+        for (std::size_t j = 0; j <= k; ++j) {
+          Millipede::Impl& r = w.body(j);
+          r.state.x = r.backup.x;
+          r.state.v = r.backup.v;
+          r.state.heading = r.backup.heading;
+        }
+        std::ostringstream msg;
+        msg.precision(6);
+        const double t0 = time();
+        msg << "simulation diverged in step " << w.steps << " (t = " << t0 << " s -> " << t0 + p.dt
+            << " s): millipede " << k << ", ";
+        if (!solved) {
+          msg << "the " << to_string(p.integrator) << " system became singular";
+        } else {
+          msg << "node " << bad << " reached speed " << speed << " m/s (max_speed " << p.max_speed << ")";
+        }
+        if (is_explicit) {
+          const double limit = std::sqrt(c.params.segment_mass / std::max(c.params.spring_stiffness, 1e-300));
+          msg << "; the explicit integrator is stable only for dt below about sqrt(m/k) = " << limit
+              << " s (dt = " << p.dt << " s)";
+        }
+        msg << ". The world keeps its last finite state, at t = " << t0 << " s.";
+        throw SimulationError(msg.str(), t0, static_cast<int>(k), solved ? bad : -1);
+      }
+    }
+    ++w.steps;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// state blob
+
+namespace {
+constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
+constexpr std::uint32_t kFormat = 1;
+constexpr std::uint32_t kByteOrder = 0x01020304;
+
+void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {
+  w.put_bytes(v.front().data(), v.size() * sizeof(Eigen::Vector3d));
+}
+}  // namespace
+
+std::string World::get_state() const {
+  const Impl& w = *impl_;
+  BlobWriter out;
+  out.put_bytes(kMagic, 4);
+  out.put(kFormat);
+  out.put(kByteOrder);
+  write_params(out, w.params);
+  out.put(static_cast<std::uint32_t>(w.creatures.size()));
+  for (const auto& m : w.creatures) {
+    write_params(out, m->internal().params);
+    out.put_bytes(m->internal().model.pinned.data(), m->internal().model.pinned.size());
+  }
+  out.put(w.steps);
+  for (std::uint64_t s : w.rng.s) out.put(s);
+  for (const auto& m : w.creatures) {
+    const BodyState& s = m->internal().state;
+    put_nodes(out, s.x);
+    put_nodes(out, s.v);
+    out.put_bytes(s.heading.data(), s.heading.size() * sizeof(double));
+  }
+  return out.take();
+}
+
+void World::set_state(const std::string& blob) {
+  Impl& w = *impl_;
+  BlobReader in(blob);
+  char magic[4];
+  in.get_bytes(magic, 4);
+  if (std::memcmp(magic, kMagic, 4) != 0) {
+    throw std::invalid_argument("state: not a millipede state blob (bad magic)");
+  }
+  const auto format = in.get<std::uint32_t>();
+  if (format != kFormat) {
+    throw std::invalid_argument("state: blob format " + std::to_string(format) + " is not supported (expected " +
+                                std::to_string(kFormat) + ")");
+  }
+  if (in.get<std::uint32_t>() != kByteOrder) {
+    throw std::invalid_argument("state: blob was written on a machine of another byte order");
+  }
+  expect_params(in, w.params, "WorldParams");
+  const auto count = in.get<std::uint32_t>();
+  if (count != w.creatures.size()) {
+    throw std::invalid_argument("state: the blob holds " + std::to_string(count) + " millipedes but this world " +
+                                std::to_string(w.creatures.size()));
+  }
+  for (std::size_t k = 0; k < count; ++k) {
+    Millipede::Impl& c = w.body(k);
+    expect_params(in, c.params, "millipede " + std::to_string(k) + ": MillipedeParams");
+    std::vector<std::uint8_t> pinned(c.model.pinned.size());
+    in.get_bytes(pinned.data(), pinned.size());
+    if (pinned != c.model.pinned) {
+      throw std::invalid_argument("state: millipede " + std::to_string(k) +
+                                  " has other pinned nodes in the blob than in this world");
+    }
+  }
+  // read everything before changing anything
+  const auto steps = in.get<std::int64_t>();
+  Rng rng;
+  for (auto& s : rng.s) s = in.get<std::uint64_t>();
+  std::vector<BodyState> states(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    BodyState& s = states[k];
+    s.resize(w.body(k).model.n);
+    in.get_bytes(s.x.front().data(), s.x.size() * sizeof(Eigen::Vector3d));
+    in.get_bytes(s.v.front().data(), s.v.size() * sizeof(Eigen::Vector3d));
+    in.get_bytes(s.heading.data(), s.heading.size() * sizeof(double));
+  }
+  if (!in.at_end()) throw std::invalid_argument("state: blob has trailing bytes; it is not a millipede state");
+  if (steps < 0) throw std::invalid_argument("state: negative step count in blob");
+  // commit: copy into the existing buffers, so that views into them stay valid
+  w.steps = steps;
+  w.rng = rng;
+  for (std::size_t k = 0; k < count; ++k) {
+    BodyState& s = w.body(k).state;
+    s.x = states[k].x;
+    s.v = states[k].v;
+    s.heading = states[k].heading;
+  }
+}
+
+}  // namespace millipede

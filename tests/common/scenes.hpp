@@ -1,0 +1,57 @@
+#pragma once
+// Scenes shared by the C++ tests and benchmarks (one place, as in Box2D's samples).
+
+#include <cmath>
+#include <vector>
+
+#include <millipede/millipede.hpp>
+
+namespace millipede::scenes {
+
+// A world with no gravity and no ground: springs alone.
+inline WorldParams free_space(Integrator integrator, double dt) {
+  WorldParams w;
+  w.dt = dt;
+  w.integrator = integrator;
+  w.gravity = 0.0;
+  w.ground = false;
+  return w;
+}
+
+// Two nodes joined by one link, stretched by `stretch` along x, at rest.
+inline Millipede& two_nodes(World& world, double k, double m, double damping, double stretch) {
+  MillipedeParams p;
+  p.segments = 2;
+  p.segment_mass = m;
+  p.spring_stiffness = k;
+  p.spring_damping = damping;
+  Millipede& body = world.add_millipede(p, Placement{0.0, 0.0, 0.5, 0.0});
+  const double x[6] = {0.0, 0.0, 0.5, -(p.segment_length + stretch), 0.0, 0.5};
+  body.set_positions(x, 6);
+  return body;
+}
+
+// The explicit stability limit sqrt(m / k) of a chain [s].
+inline double explicit_limit(const MillipedeParams& p) {
+  return std::sqrt(p.segment_mass / p.spring_stiffness);
+}
+
+// A chain of n nodes, in free space, with a smooth deterministic perturbation of the
+// positions (amplitude `amp` [m]) and velocities so that every mode is excited.
+inline Millipede& perturbed_chain(World& world, const MillipedeParams& p, double amp) {
+  Millipede& body = world.add_millipede(p, Placement{0.0, 0.0, 1.0, 0.0});
+  const int n = p.segments;
+  std::vector<double> x(3 * n), v(3 * n, 0.0);
+  for (int i = 0; i < n; ++i) {
+    x[3 * i + 0] = -i * p.segment_length + amp * std::sin(1.7 * i);
+    x[3 * i + 1] = amp * std::cos(2.3 * i);
+    x[3 * i + 2] = 1.0 + amp * std::sin(0.9 * i + 0.3);
+    v[3 * i + 0] = 0.01 * std::cos(1.1 * i);
+    v[3 * i + 1] = 0.01 * std::sin(0.7 * i);
+  }
+  body.set_positions(x.data(), x.size());
+  body.set_velocities(v.data(), v.size());
+  return body;
+}
+
+}  // namespace millipede::scenes

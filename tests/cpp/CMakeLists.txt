@@ -1,0 +1,22 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_executable(millipede_tests
+  main.cpp
+  test_block_tridiagonal.cpp
+  test_physics.cpp
+  test_stability.cpp
+  test_determinism.cpp
+  test_validation.cpp
+)
+target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
+target_link_libraries(millipede_tests PRIVATE millipede_internal Catch2::Catch2)
+catch_discover_tests(millipede_tests)
+
+# an outside project finds the installed library with find_package(millipede)
+add_test(NAME find_package_consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+    -DGENERATOR=${CMAKE_GENERATOR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer.cmake)

@@ -1,0 +1,18 @@
+# Installs the library into a scratch prefix, then builds and runs examples/cpp as an
+# outside project that only knows find_package(millipede CONFIG REQUIRED).
+file(REMOVE_RECURSE ${WORK_DIR})
+function(run)
+  execute_process(COMMAND ${ARGV} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "failed (${rc}): ${ARGV}")
+  endif()
+endfunction()
+run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/lib -G ${GENERATOR} -DCMAKE_BUILD_TYPE=Release
+    -DMILLIPEDE_TESTS=OFF -DMILLIPEDE_BENCHMARKS=OFF -DMILLIPEDE_EXAMPLES=OFF
+    -DCMAKE_INSTALL_PREFIX=${WORK_DIR}/prefix)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/lib)
+run(${CMAKE_COMMAND} --install ${WORK_DIR}/lib --component dev)
+run(${CMAKE_COMMAND} -S ${SOURCE_DIR}/examples/cpp -B ${WORK_DIR}/app -G ${GENERATOR}
+    -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/app)
+run(${WORK_DIR}/app/drop_on_ground)

@@ -1,0 +1,89 @@
+// Stability: implicit far beyond the explicit limit, explicit past it diverges and raises.
+#include <cstring>
+
+#include <catch2/catch.hpp>
+
+#include "scenes.hpp"
+
+using namespace millipede;
+
+TEST_CASE("implicit stays bounded at 100x the explicit limit", "[stability]") {
+  MillipedeParams p;
+  const double dt = 100.0 * scenes::explicit_limit(p);
+  World w(scenes::free_space(Integrator::implicit, dt));
+  Millipede& body = scenes::perturbed_chain(w, p, 0.003);
+  const double e0 = body.energy().total();
+  for (int s = 0; s < 1000; ++s) {
+    w.step();
+    REQUIRE(body.positions().allFinite());
+    REQUIRE(body.energy().total() <= e0 * (1 + 1e-9));
+  }
+  // the body stays a body: every link within 50% of its rest length
+  for (int i = 0; i + 1 < p.segments; ++i) {
+    const double l = (body.positions().row(i + 1) - body.positions().row(i)).norm();
+    CHECK(std::abs(l / p.segment_length - 1.0) < 0.5);
+  }
+}
+
+TEST_CASE("implicit stays bounded at 100x the explicit limit with gravity and ground", "[stability]") {
+  MillipedeParams p;
+  WorldParams wp;
+  wp.dt = 100.0 * scenes::explicit_limit(p);
+  World w(wp);
+  Millipede& body = w.add_millipede(p, Placement{0.0, 0.0, 0.02, 0.0});
+  w.step(500);
+  CHECK(body.positions().allFinite());
+  CHECK(body.positions().col(2).maxCoeff() < 0.03);
+  CHECK(body.velocities().cwiseAbs().maxCoeff() < 1e-3);
+}
+
+TEST_CASE("explicit at 20x its limit diverges, raises, and keeps the last finite state", "[stability]") {
+  MillipedeParams p;
+  const double dt = 20.0 * scenes::explicit_limit(p);
+  World w(scenes::free_space(Integrator::explicit_euler, dt));
+  Millipede& body = scenes::perturbed_chain(w, p, 0.001);
+  std::string before;
+  bool raised = false;
+  for (int s = 0; s < 10000 && !raised; ++s) {
+    before = w.get_state();
+    try {
+      w.step();
+    } catch (const SimulationError& e) {
+      raised = true;
+      INFO(e.what());
+      CHECK(std::string(e.what()).find("diverged") != std::string::npos);
+      CHECK(e.millipede() == 0);
+      CHECK(e.time() == Approx(w.time()));
+    }
+  }
+  REQUIRE(raised);
+  // the world is exactly as it was before the failing step, and finite
+  CHECK(w.get_state() == before);
+  CHECK(body.positions().allFinite());
+  CHECK(body.velocities().allFinite());
+  // and it raises again, rather than stepping on from garbage
+  CHECK_THROWS_AS(w.step(), SimulationError);
+}
+
+TEST_CASE("a failing step rolls back every millipede of the world", "[stability]") {
+  MillipedeParams calm, wild;
+  wild.spring_stiffness = 4.0e4;  // its explicit limit is far below dt
+  WorldParams wp = scenes::free_space(Integrator::explicit_euler, 1e-3);
+  World w(wp);
+  Millipede& a = scenes::perturbed_chain(w, calm, 0.001);
+  scenes::perturbed_chain(w, wild, 0.001);
+  const Eigen::MatrixXd a_before = a.positions();
+  std::int64_t steps_before = 0;
+  try {
+    for (int s = 0; s < 10000; ++s) {
+      steps_before = w.step_count();
+      w.step();
+    }
+    FAIL("no divergence");
+  } catch (const SimulationError& e) {
+    CHECK(e.millipede() == 1);
+  }
+  CHECK(w.step_count() == steps_before);
+  CHECK(a.positions().allFinite());
+  CHECK(a.positions() != a_before);  // it did move in the good steps
+}
