@@ -187,7 +187,7 @@ int diverged_node(const BodyState& s, double max_speed, double& speed) {
 }  // namespace
 
 void World::step(std::int64_t n) {
-  if (n < 0) check::fail("n", "must be >= 0", std::to_string(n));
+  if (n < 0) check::fail("World.step: n", "must be >= 0", std::to_string(n));
   Impl& w = *impl_;
   const WorldParams& p = w.params;
   const bool is_explicit = p.integrator == Integrator::explicit_euler;

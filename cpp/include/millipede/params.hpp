@@ -108,11 +108,11 @@ struct WorldParams {
   static void fields(F&& f) {
     f("dt", &WorldParams::dt, "Physics time step [s], > 0. Default 1e-3.");
     f("integrator", &WorldParams::integrator,
-      "Body integrator: 'implicit' (default; backward Euler, full spring Jacobian, O(N) block "
-      "solve), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' "
-      "(symplectic Euler, the paper's eqs. 6-7).");
+      "Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), "
+      "'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic "
+      "Euler, the paper's eqs. 6-7). Default 'implicit'.");
     f("backend", &WorldParams::backend,
-      "Rigid-leg backend: 'native' (default) or 'bullet' (not available yet).");
+      "Rigid-leg backend: 'native' or 'bullet' (not available yet). Default 'native'.");
     f("gravity", &WorldParams::gravity, "Gravitational acceleration along -z [m/s^2], >= 0. Default 9.81.");
     f("seed", &WorldParams::seed, "Seed of the world's random stream. Default 0.");
     f("ground", &WorldParams::ground, "Whether the ground plane z = ground_height exists. Default True.");

@@ -1,0 +1,172 @@
+// World and Millipede. Arrays reach Python as read-only zero-copy numpy views whose base
+// is the Millipede handle (which keeps its World alive); step(n) releases the GIL.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include <millipede/millipede.hpp>
+
+#include "bindings.hpp"
+
+namespace py = pybind11;
+
+namespace millipede::python {
+
+namespace {
+
+// A read-only view of `rows` x `cols` doubles (cols == 0: a 1-D view) owned by `owner`.
+py::array view(const double* data, py::ssize_t rows, py::ssize_t cols, const py::object& owner) {
+  py::array a;
+  if (cols == 0) {
+    a = py::array_t<double>({rows}, {static_cast<py::ssize_t>(sizeof(double))}, data, owner);
+  } else {
+    a = py::array_t<double>({rows, cols},
+                            {static_cast<py::ssize_t>(cols * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
+                            data, owner);
+  }
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+// (N, 3) float array from any array-like, checked for shape.
+py::array_t<double, py::array::c_style | py::array::forcecast> nodes_array(const Millipede& m, const py::object& value,
+                                                                            const char* field) {
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(value);
+  if (!a) throw py::type_error(std::string(field) + " must be an array of floats");
+  if (a.ndim() != 2 || a.shape(0) != m.segments() || a.shape(1) != 3) {
+    std::string shape = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
+    shape += a.ndim() == 1 ? ",)" : ")";
+    throw std::invalid_argument(std::string(field) + " must have shape (" + std::to_string(m.segments()) +
+                                ", 3) (got shape " + shape + ")");
+  }
+  return a;
+}
+
+Placement placement_from(const py::sequence& position, double heading) {
+  if (position.size() != 2 && position.size() != 3) {
+    throw std::invalid_argument("position must be (x, y) or (x, y, height) (got " + std::to_string(position.size()) +
+                                " values)");
+  }
+  Placement p;
+  p.x = position[0].cast<double>();
+  p.y = position[1].cast<double>();
+  if (position.size() == 3) p.height = position[2].cast<double>();
+  p.heading = heading;
+  return p;
+}
+
+}  // namespace
+
+void expose_world(py::module_& m) {
+  py::class_<Energy>(m, "Energy", "Mechanical energy of one millipede [J]; gravity energy m g z is relative to z = 0.")
+      .def_readonly("kinetic", &Energy::kinetic, "Sum of m |v|^2 / 2 [J].")
+      .def_readonly("spring", &Energy::spring, "Sum of k_s (l - L)^2 / 2 over the links [J].")
+      .def_readonly("gravity", &Energy::gravity, "Sum of m g z [J].")
+      .def_readonly("ground", &Energy::ground, "Penalty energy of ground contacts, sum of k_g depth^2 / 2 [J].")
+      .def_property_readonly("total", &Energy::total, "kinetic + spring + gravity + ground [J].")
+      .def("__repr__", [](const Energy& e) {
+        return "Energy(kinetic=" + std::to_string(e.kinetic) + ", spring=" + std::to_string(e.spring) +
+               ", gravity=" + std::to_string(e.gravity) + ", ground=" + std::to_string(e.ground) + ")";
+      });
+
+  py::class_<Millipede>(m, "Millipede",
+                        "A handle to one millipede of a World (made by World.add_millipede). Its arrays are "
+                        "read-only views into the simulation that change in place on every step.")
+      .def_property_readonly("index", &Millipede::index, "Index in the world's insertion order.")
+      .def_property_readonly("params", &Millipede::params, "The MillipedeParams it was made with (a copy).")
+      .def_property_readonly("segments", &Millipede::segments, "Number of sections N.")
+      .def_property_readonly(
+          "positions",
+          [](const py::object& self) {
+            const auto& b = self.cast<const Millipede&>();
+            return view(b.positions_data(), b.segments(), 3, self);
+          },
+          "Node positions [m], (N, 3) float64, index 0 = head; a read-only view that follows step().")
+      .def_property_readonly(
+          "velocities",
+          [](const py::object& self) {
+            const auto& b = self.cast<const Millipede&>();
+            return view(b.velocities_data(), b.segments(), 3, self);
+          },
+          "Node velocities [m/s], (N, 3) float64; a read-only view.")
+      .def_property_readonly(
+          "headings",
+          [](const py::object& self) {
+            const auto& b = self.cast<const Millipede&>();
+            return view(b.headings_data(), b.segments(), 0, self);
+          },
+          "Section headings [rad], (N,) float64: the head's own, the others that of their front link.")
+      .def(
+          "set_positions",
+          [](Millipede& b, const py::object& value) {
+            auto a = nodes_array(b, value, "positions");
+            b.set_positions(a.data(), static_cast<std::size_t>(a.size()));
+          },
+          py::arg("positions"), "Overwrites the node positions [m], an (N, 3) array; ValueError on NaN or shape.")
+      .def(
+          "set_velocities",
+          [](Millipede& b, const py::object& value) {
+            auto a = nodes_array(b, value, "velocities");
+            b.set_velocities(a.data(), static_cast<std::size_t>(a.size()));
+          },
+          py::arg("velocities"), "Overwrites the node velocities [m/s], an (N, 3) array.")
+      .def("set_pinned", &Millipede::set_pinned, py::arg("node"), py::arg("pinned") = true,
+           "Pins node `node` (0..N-1) where it is (it no longer moves), or frees it with pinned=False.")
+      .def("is_pinned", &Millipede::pinned, py::arg("node"), "Whether node `node` is pinned.")
+      .def("energy", &Millipede::energy, "Mechanical energy now [J], an Energy.")
+      .def("__repr__", [](const Millipede& b) {
+        return "<millipede.Millipede index=" + std::to_string(b.index()) + " segments=" + std::to_string(b.segments()) +
+               ">";
+      });
+
+  py::class_<World>(m, "World",
+                    "The simulated world: parameters, millipedes, time and the seeded random stream.")
+      .def(py::init([](const std::optional<WorldParams>& params) { return World(params.value_or(WorldParams{})); }),
+           py::arg("params") = py::none(),
+           "Makes a world from WorldParams (the defaults if None); ValueError if they are invalid.")
+      .def_property_readonly("params", &World::params, "The WorldParams it was made with (a copy).")
+      .def(
+          "add_millipede",
+          [](World& w, const std::optional<MillipedeParams>& params, const py::sequence& position, double heading) {
+            return &w.add_millipede(params.value_or(MillipedeParams{}), placement_from(position, heading));
+          },
+          py::arg("params") = py::none(), py::arg("position") = py::make_tuple(0.0, 0.0), py::arg("heading") = 0.0,
+          py::return_value_policy::reference_internal,
+          "Adds a millipede and returns its handle.\n\n"
+          "params: MillipedeParams (the defaults if None).\n"
+          "position: head position (x, y) [m], or (x, y, height) with the height [m] of the node\n"
+          "    centres above the ground; without a height the body rests on the ground.\n"
+          "heading: heading of the head [rad], counter-clockwise from +x; the body trails behind.\n"
+          "Raises ValueError naming the field and the value on bad input.")
+      .def_property_readonly(
+          "millipedes",
+          [](py::object self) {
+            World& w = self.cast<World&>();
+            py::list out;
+            for (int i = 0; i < w.millipede_count(); ++i) {
+              out.append(py::cast(&w.millipede(i), py::return_value_policy::reference_internal, self));
+            }
+            return out;
+          },
+          "The millipedes, in insertion order (a new list of handles each time).")
+      .def("step", &World::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>(),
+           "Advances n physics steps of dt (n >= 0), releasing the GIL meanwhile. Raises "
+           "SimulationError if the run diverges; the world then keeps its last finite state. Do "
+           "not use the world from another thread while it steps.")
+      .def_property_readonly("time", &World::time, "Simulated time [s] = step_count * dt.")
+      .def_property_readonly("step_count", &World::step_count, "Number of steps taken since the world was made.")
+      .def(
+          "get_state", [](const World& w) { return py::bytes(w.get_state()); },
+          "Everything needed to continue, as bytes: set_state(get_state()) in a world of the same "
+          "configuration, then stepping, is bitwise identical to never stopping.")
+      .def(
+          "set_state", [](World& w, const py::bytes& blob) { w.set_state(std::string(blob)); }, py::arg("state"),
+          "Restores a get_state() blob. The world must have the same configuration; otherwise "
+          "ValueError naming the first difference, and nothing changes. Views stay valid.")
+      .def("__repr__", [](const World& w) {
+        return "<millipede.World t=" + std::to_string(w.time()) + " s, " + std::to_string(w.millipede_count()) +
+               " millipedes, integrator=" + to_string(w.params().integrator) + ">";
+      });
+}
+
+}  // namespace millipede::python

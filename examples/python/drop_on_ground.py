@@ -1,0 +1,10 @@
+"""A 20-node body dropped from 5 cm comes to rest on the ground (examples/cpp/drop_on_ground.cpp)."""
+
+import millipede as mp
+
+world = mp.World()  # default WorldParams: dt = 1 ms, implicit, gravity, ground
+body = world.add_millipede(mp.MillipedeParams(), position=(0.0, 0.0, 0.05))
+world.step(1500)
+e = body.energy()
+print(f"millipede {mp.__version__}: t = {world.time:.3f} s, head height {body.positions[0, 2]:.5f} m, "
+      f"kinetic energy {e.kinetic:.3g} J")

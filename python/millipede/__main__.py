@@ -1,0 +1,5 @@
+import sys
+
+from millipede.cli import main
+
+sys.exit(main())

@@ -1,0 +1,67 @@
+"""Plots of recordings (matplotlib, headless: the Agg backend is chosen if none is set)."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from millipede.scenes import Recording
+
+
+def _pyplot():
+    import matplotlib
+
+    if "MPLBACKEND" not in os.environ:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def drop_figure(rec: Recording, path: str, title: str = "", body_width: float | None = None) -> str:
+    """Writes a PNG of a drop: side view of the body at a few instants, node heights over
+    time, and the energy budget. Returns ``path``."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    ax = axes[0]
+    along = rec.positions[..., :2] - rec.positions[0, 0, :2]
+    heading = along[0, -1] - along[0, 0]
+    heading = -heading / max(np.linalg.norm(heading), 1e-300)
+    s = along @ heading  # distance along the initial heading [m]
+    picks = np.unique(np.linspace(0, len(rec.times) - 1, 6).astype(int))
+    for k in picks:
+        ax.plot(s[k] * 100, rec.positions[k, :, 2] * 100, "o-", ms=3, label=f"t = {rec.times[k]:.2f} s")
+    ax.axhline(0.0, color="k", lw=1)
+    ax.set_xlabel("along the body [cm]")
+    ax.set_ylabel("height [cm]")
+    ax.set_title("side view")
+    ax.legend(fontsize=7)
+    ax.set_aspect("equal", adjustable="datalim")
+
+    ax = axes[1]
+    ax.plot(rec.times, rec.positions[:, 0, 2] * 1000, label="head")
+    ax.plot(rec.times, rec.positions[:, -1, 2] * 1000, label="tail")
+    if body_width is not None:
+        ax.axhline(body_width / 2 * 1000, color="k", ls=":", lw=1, label="resting height")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("node height [mm]")
+    ax.set_title("node heights")
+    ax.legend(fontsize=8)
+
+    ax = axes[2]
+    names = ["kinetic", "spring", "gravity", "ground"]
+    e = rec.energies - np.array([0.0, 0.0, rec.energies[-1, 2], 0.0])
+    for j, name in enumerate(names):
+        ax.plot(rec.times, e[:, j] * 1000, label=name if j != 2 else "gravity (rel. to rest)")
+    ax.plot(rec.times, e.sum(axis=1) * 1000, "k", lw=2, label="total")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("energy [mJ]")
+    ax.set_title("energy")
+    ax.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

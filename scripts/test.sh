@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Every test: installs what is needed, builds the C++ library and its Catch2 tests, runs
+# them with ctest, then runs the Python tests with pytest.
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+log "building the C++ library, tests, benchmarks and examples (build/cpp)"
+cmake -S "$ROOT" -B "$ROOT/build/cpp" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DMILLIPEDE_TESTS=ON -DMILLIPEDE_WARNINGS_AS_ERRORS=ON >/dev/null
+cmake --build "$ROOT/build/cpp" -j "$(nproc)"
+log "C++ tests (ctest)"
+ctest --test-dir "$ROOT/build/cpp" --output-on-failure -j "$(nproc)"
+log "Python tests (pytest)"
+cd "$ROOT"
+python -m pytest "$@"

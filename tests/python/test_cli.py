@@ -1,0 +1,18 @@
+import json
+import os
+
+from millipede.cli import main
+
+
+def test_main_job_writes_a_summary_and_a_picture(tmp_path):
+    assert main(["run", "--out", str(tmp_path), "--seconds", "0.5"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["simulated_s"] == 0.5
+    assert summary["max_penetration_m"] < 2e-3
+    png = tmp_path / "scene.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and os.path.getsize(png) > 10_000
+
+
+def test_bad_arguments_give_an_error_not_a_traceback(tmp_path, capsys):
+    assert main(["run", "--out", str(tmp_path), "--dt", "-1"]) == 2
+    assert "WorldParams.dt" in capsys.readouterr().err

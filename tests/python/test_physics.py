@@ -1,0 +1,41 @@
+"""Physics from Python: the anchors cross-checked through the bindings."""
+
+import math
+
+import numpy as np
+import pytest
+
+import millipede as mp
+
+
+@pytest.mark.parametrize("integrator", ["implicit", "implicit_scalar", "explicit"])
+def test_two_node_spring_frequency(integrator):
+    k, m, dt = 40.0, 0.002, 1e-5
+    w = mp.World(mp.WorldParams(dt=dt, integrator=integrator, gravity=0.0, ground=False))
+    body = w.add_millipede(mp.MillipedeParams(segments=2, segment_mass=m, spring_stiffness=k, spring_damping=0.0),
+                           position=(0, 0, 1))
+    x = np.array(body.positions)
+    x[1, 0] -= 1e-3
+    body.set_positions(x)
+    omega = math.sqrt(2 * k / m)
+    steps = int(6 * 2 * math.pi / omega / dt)
+    s = np.empty(steps)
+    for i in range(steps):
+        w.step()
+        s[i] = body.positions[0, 0] - body.positions[1, 0] - 0.01
+    up = np.nonzero((s[:-1] < 0) & (s[1:] >= 0))[0]
+    period = (up[-1] - up[0]) * dt / (len(up) - 1)
+    assert 2 * math.pi / period == pytest.approx(omega, rel=0.01)
+
+
+def test_body_comes_to_rest_on_the_ground_without_passing_through():
+    from millipede import scenes
+
+    w = scenes.drop_on_ground()
+    rec = scenes.record(w, 1.5, every=5)
+    r = mp.MillipedeParams().body_width / 2
+    assert (rec.positions[..., 2] > r - 2e-3).all()  # never more than 2 mm into the ground
+    assert np.abs(rec.velocities[-1]).max() < 1e-4
+    assert rec.positions[-1, :, 2] == pytest.approx(r, abs=1e-4)
+    total = rec.energies.sum(axis=1)
+    assert (np.diff(total) <= 1e-12 * abs(total[0])).all()  # implicit: energy never grows
