@@ -1,1 +1,3 @@
-
+add_executable(bench_integrators bench_integrators.cpp)
+target_include_directories(bench_integrators PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+target_link_libraries(bench_integrators PRIVATE millipede_internal)

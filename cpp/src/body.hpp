@@ -69,7 +69,8 @@ inline LinkGeometry link_geometry(const Eigen::Vector3d& a, const Eigen::Vector3
   const Eigen::Vector3d d = b - a;
   const double l = d.norm();
   // a zero-length link has no direction: any unit vector keeps the force finite
-  return {l > 0.0 ? Eigen::Vector3d(d / l) : Eigen::Vector3d::UnitX(), l};
+  if (!(l > 0.0)) return {Eigen::Vector3d::UnitX(), l};
+  return {d * (1.0 / l), l};  // one division, not three
 }
 
 // Force of link l on node l (the force on node l + 1 is its negative):

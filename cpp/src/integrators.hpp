@@ -37,6 +37,8 @@ struct Workspace {
   std::vector<Eigen::Vector3d> rhs;        // right-hand side, then solution (N)
   std::vector<Eigen::Vector3d> sdiag;      // implicit_scalar: diagonal per coordinate (N)
   std::vector<double> soff;                // implicit_scalar: shared off-diagonal (N-1)
+  std::vector<Eigen::Vector3d> ldir;       // implicit: link directions d^ (N-1)
+  std::vector<double> lalpha, lbeta;       // implicit: link blocks B = alpha d^d^T + beta I (N-1)
 
   void resize(int n);
 };

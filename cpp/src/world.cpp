@@ -196,7 +196,6 @@ void World::step(std::int64_t n) {
       Millipede::Impl& c = w.body(k);
       c.backup.x = c.state.x;  // same sizes: copies, no allocation
       c.backup.v = c.state.v;
-      c.backup.heading = c.state.heading;
 
       // 1. loads
       c.loads.clear();
@@ -213,10 +212,7 @@ void World::step(std::int64_t n) {
         case Integrator::explicit_euler: solved = step_explicit(c.model, c.loads, p.dt, c.state, c.ws); break;
       }
 
-      // 3. headings
-      update_headings(c.model, c.state);
-
-      // 4. check; on failure roll back every millipede already advanced in this step
+      // 3. check; on failure roll back every millipede already advanced in this step
       double speed = 0.0;
       const int bad = solved ? diverged_node(c.state, p.max_speed, speed) : 0;
       if (!solved || bad >= 0) {
@@ -224,8 +220,8 @@ void World::step(std::int64_t n) {
           Millipede::Impl& r = w.body(j);
           r.state.x = r.backup.x;
           r.state.v = r.backup.v;
-          r.state.heading = r.backup.heading;
         }
+        for (std::size_t j = 0; j < w.creatures.size(); ++j) update_headings(w.body(j).model, w.body(j).state);
         std::ostringstream msg;
         msg.precision(6);
         const double t0 = time();
@@ -247,6 +243,10 @@ void World::step(std::int64_t n) {
     }
     ++w.steps;
   }
+  // 4. headings: with no legs yet they follow the positions alone (every section aligns
+  // with its front link, the head keeps its own), so they are brought up to date once per
+  // call rather than once per step
+  for (std::size_t k = 0; k < w.creatures.size(); ++k) update_headings(w.body(k).model, w.body(k).state);
 }
 
 // ---------------------------------------------------------------------------------------

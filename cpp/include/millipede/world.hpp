@@ -5,9 +5,10 @@
 /// A step is a fixed sequence of named stages, for every millipede in insertion order:
 ///   1. loads      gravity and ground contacts at time t (forces and their Jacobians)
 ///   2. integrate  the chosen integrator advances positions and velocities to t + dt
-///   3. headings   each section's heading follows its front link (the head keeps its own)
-///   4. check      every node finite and slower than max_speed, or the whole step is
+///   3. check      every node finite and slower than max_speed, or the whole step is
 ///                 rolled back and SimulationError is thrown
+/// and once at the end of each step(n) call:
+///   4. headings   each section's heading follows its front link (the head keeps its own)
 /// Nothing on this path allocates: every buffer is sized when a millipede is added.
 
 #include <cstdint>
