@@ -35,7 +35,7 @@ def _run(args: argparse.Namespace) -> int:
         "integrator": args.integrator,
         "dt_s": args.dt,
         "simulated_s": world.time,
-        "wall_s": wall,
+        "wall_s_with_recording": wall,
         "real_time_factor": world.time / wall if wall > 0 else None,
         "segments": m.segments,
         "drop_height_m": 0.05,
@@ -54,7 +54,7 @@ def _run(args: argparse.Namespace) -> int:
     png = plots.drop_figure(
         rec,
         os.path.join(args.out, "scene.png"),
-        title=f"millipede {mp.__version__}: a {m.segments}-node body dropped from 5 cm ({args.integrator}, dt = {args.dt:g} s)",
+        title=f"millipede {mp.__version__}: a {m.segments}-node body dropped from 5 cm, tail first ({args.integrator}, dt = {args.dt:g} s)",
         body_width=params.body_width,
     )
     print("\n".join(lines))

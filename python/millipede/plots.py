@@ -20,18 +20,19 @@ def _pyplot():
 
 
 def drop_figure(rec: Recording, path: str, title: str = "", body_width: float | None = None) -> str:
-    """Writes a PNG of a drop: side view of the body at a few instants, node heights over
-    time, and the energy budget. Returns ``path``."""
+    """Writes a PNG of a drop: side view of the body at a few instants, top view at the
+    start and at rest, node heights over time, and the energy budget. Returns ``path``."""
     plt = _pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    fig, axes = plt.subplots(1, 4, figsize=(19, 4.4))
     ax = axes[0]
-    along = rec.positions[..., :2] - rec.positions[0, 0, :2]
-    heading = along[0, -1] - along[0, 0]
-    heading = -heading / max(np.linalg.norm(heading), 1e-300)
-    s = along @ heading  # distance along the initial heading [m]
     picks = np.unique(np.linspace(0, len(rec.times) - 1, 6).astype(int))
+    early = np.searchsorted(rec.times, [0.0, 0.05, 0.09, 0.11, 0.15])
+    picks = np.unique(np.concatenate([early, picks[-1:]]).clip(0, len(rec.times) - 1))
+    heading = rec.positions[0, 0, :2] - rec.positions[0, -1, :2]
+    heading /= max(np.linalg.norm(heading), 1e-300)
     for k in picks:
-        ax.plot(s[k] * 100, rec.positions[k, :, 2] * 100, "o-", ms=3, label=f"t = {rec.times[k]:.2f} s")
+        s = (rec.positions[k, :, :2] - rec.positions[0, 0, :2]) @ heading  # along the body [m]
+        ax.plot(s * 100, rec.positions[k, :, 2] * 100, "o-", ms=3, label=f"t = {rec.times[k]:.2f} s")
     ax.axhline(0.0, color="k", lw=1)
     ax.set_xlabel("along the body [cm]")
     ax.set_ylabel("height [cm]")
@@ -40,6 +41,16 @@ def drop_figure(rec: Recording, path: str, title: str = "", body_width: float | 
     ax.set_aspect("equal", adjustable="datalim")
 
     ax = axes[1]
+    ax.plot(rec.positions[0, :, 0] * 100, rec.positions[0, :, 1] * 100, ".-", color="0.6", label="start")
+    ax.plot(rec.positions[-1, :, 0] * 100, rec.positions[-1, :, 1] * 100, ".-", color="C3", label="at rest")
+    ax.plot(rec.positions[-1, 0, 0] * 100, rec.positions[-1, 0, 1] * 100, "o", color="C3", ms=6, label="head")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [cm]")
+    ax.set_ylabel("y [cm]")
+    ax.set_title("top view")
+    ax.legend(fontsize=8)
+
+    ax = axes[2]
     ax.plot(rec.times, rec.positions[:, 0, 2] * 1000, label="head")
     ax.plot(rec.times, rec.positions[:, -1, 2] * 1000, label="tail")
     if body_width is not None:
@@ -49,7 +60,7 @@ def drop_figure(rec: Recording, path: str, title: str = "", body_width: float | 
     ax.set_title("node heights")
     ax.legend(fontsize=8)
 
-    ax = axes[2]
+    ax = axes[3]
     names = ["kinetic", "spring", "gravity", "ground"]
     e = rec.energies - np.array([0.0, 0.0, rec.energies[-1, 2], 0.0])
     for j, name in enumerate(names):

@@ -29,15 +29,29 @@ def drop_on_ground(
     integrator: str = "implicit",
     dt: float = 1e-3,
     height: float = 0.05,
+    pitch: float = 0.2,
+    bend: float = 0.5,
     heading: float = 0.3,
     params: MillipedeParams | None = None,
     seed: int = 0,
 ) -> World:
-    """A millipede body (no legs yet) held straight at ``height`` [m] above the ground
-    (default 0.05), heading ``heading`` [rad], released at rest: it falls, strikes the
-    ground, bounces on its penalty contacts and comes to rest. World defaults otherwise."""
+    """A millipede body (no legs yet) released at rest with its head ``height`` [m] above
+    the ground (default 0.05), its links pitched down toward the tail by ``pitch`` [rad]
+    (default 0.2) and bent sideways in one S-wave whose link yaw reaches ``bend`` [rad]
+    (default 0.5), heading ``heading`` [rad]. The tail strikes first, the body slaps down,
+    and friction holds the S-shape while it comes to rest. Every link starts at its rest
+    length. World defaults otherwise."""
+    p = params or MillipedeParams()
     world = World(WorldParams(dt=dt, integrator=integrator, seed=seed))
-    world.add_millipede(params or MillipedeParams(), position=(0.0, 0.0, height), heading=heading)
+    m = world.add_millipede(p, position=(0.0, 0.0, height), heading=heading)
+    n, length = p.segments, p.segment_length
+    x = np.empty((n, 3))
+    x[0] = (0.0, 0.0, height)
+    for i in range(1, n):
+        yaw = heading + bend * np.sin(2 * np.pi * (i - 0.5) / (n - 1))
+        back = -np.array([np.cos(pitch) * np.cos(yaw), np.cos(pitch) * np.sin(yaw), np.sin(pitch)])
+        x[i] = x[i - 1] + length * back
+    m.set_positions(x)
     return world
 
 
