@@ -76,7 +76,7 @@ class WorldParams:
     ground_friction: float
     """Coulomb friction coefficient mu between nodes and ground, >= 0. Default 0.8."""
     friction_slip_speed: float
-    """Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0. Default 1e-3."""
+    """Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5."""
     max_speed: float
     """A node faster than this is taken as a diverging run [m/s], > 0. Default 1000."""
 
@@ -93,7 +93,7 @@ class WorldParams:
         ground_stiffness: float = 2000.0,
         ground_damping: float = 1.0,
         ground_friction: float = 0.8,
-        friction_slip_speed: float = 1e-3,
+        friction_slip_speed: float = 1e-5,
         max_speed: float = 1000.0,
     ) -> None: ...
     def validate(self) -> None: ...

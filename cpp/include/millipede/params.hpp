@@ -94,9 +94,9 @@ struct WorldParams {
   double ground_damping = 1.0;
   /// Coulomb friction coefficient mu between nodes and ground, >= 0. Default 0.8.
   double ground_friction = 0.8;
-  /// Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0.
-  /// Default 1e-3.
-  double friction_slip_speed = 1e-3;
+  /// Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0; a
+  /// tangential force F below mu N makes a node creep at v_slip F / (mu N). Default 1e-5.
+  double friction_slip_speed = 1e-5;
   /// A node faster than this is taken as a diverging run [m/s], > 0. Default 1000.
   double max_speed = 1000.0;
 
@@ -124,7 +124,7 @@ struct WorldParams {
     f("ground_friction", &WorldParams::ground_friction,
       "Coulomb friction coefficient mu between nodes and ground, >= 0. Default 0.8.");
     f("friction_slip_speed", &WorldParams::friction_slip_speed,
-      "Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0. Default 1e-3.");
+      "Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5.");
     f("max_speed", &WorldParams::max_speed,
       "A node faster than this is taken as a diverging run [m/s], > 0. Default 1000.");
   }
