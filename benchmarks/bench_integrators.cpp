@@ -32,7 +32,7 @@ double seconds_since(Clock::time_point t0) {
 
 // Time World::step (the real path: loads, integrate, headings, checks) per node-step [ns].
 double ns_per_node_step(Integrator integrator, int n, bool on_ground, double budget_s) {
-  MillipedeParams p;
+  MillipedeParams p = scenes::body_only();
   p.segments = n;
   WorldParams wp = on_ground ? WorldParams{} : scenes::free_space(integrator, 1e-3);
   wp.integrator = integrator;
@@ -67,7 +67,7 @@ double ns_per_node_step(Integrator integrator, int n, bool on_ground, double bud
 // x' = A^{-1} b. Free space, so that x, y and z share one matrix as in the paper.
 // Returns ns per node-step and the largest difference from the Thomas solve [m].
 double dense_inverse_ns(int n, double budget_s, double& max_diff) {
-  MillipedeParams p;
+  MillipedeParams p = scenes::body_only();
   p.segments = n;
   World w(scenes::free_space(Integrator::implicit_scalar, 1e-3));
   scenes::perturbed_chain(w, p, 0.001);
@@ -122,22 +122,32 @@ double dense_inverse_ns(int n, double budget_s, double& max_diff) {
   return seconds_since(t0) * 1e9 / (static_cast<double>(steps) * n);
 }
 
-// Largest dt multiple (of sqrt(m/k)) at which 2000 steps of a perturbed free chain stay
-// finite with every link within 50% of rest length.
-bool stable(Integrator integrator, double dt_multiple) {
-  MillipedeParams p;
+// 2000 steps of a perturbed free chain at dt = dt_multiple * sqrt(m/k): "ok", "raised"
+// (SimulationError: non-finite or runaway) or "bent" (finite, but a link off its rest
+// length by more than 50%: a numerically wrecked body).
+const char* stability(Integrator integrator, double dt_multiple) {
+  MillipedeParams p = scenes::body_only();
   World w(scenes::free_space(integrator, dt_multiple * scenes::explicit_limit(p)));
   Millipede& m = scenes::perturbed_chain(w, p, 0.002);
   try {
     w.step(2000);
   } catch (const SimulationError&) {
-    return false;
+    return "raised";
   }
   for (int i = 0; i + 1 < p.segments; ++i) {
     const double l = (m.positions().row(i + 1) - m.positions().row(i)).norm();
-    if (std::abs(l / p.segment_length - 1.0) > 0.5) return false;
+    if (std::abs(l / p.segment_length - 1.0) > 0.5) return "bent";
   }
-  return true;
+  return "ok";
+}
+
+// The largest stable multiple, by bisection between lo (stable) and hi (not).
+double stability_limit(Integrator integrator, double lo, double hi) {
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (std::strcmp(stability(integrator, mid), "ok") == 0 ? lo : hi) = mid;
+  }
+  return lo;
 }
 
 std::string machine() {
@@ -193,15 +203,18 @@ int main(int argc, char** argv) {
   std::printf("  implicit / explicit at N = 1e5: %.2f\n\n", imp5 / free_ns[{2, 100000}]);
 
   std::printf("stability: 2000 steps of a perturbed free 20-node chain at dt = c * sqrt(m/k) = c * %.2e s\n",
-              scenes::explicit_limit(MillipedeParams{}));
-  const double multiples[] = {0.25, 0.5, 1.0, 1.5, 2.0, 5.0, 10.0, 20.0, 100.0, 1000.0};
+              scenes::explicit_limit());
+  const double multiples[] = {0.25, 0.5, 0.9, 1.0, 1.5, 2.0, 5.0, 10.0, 20.0, 100.0, 300.0, 1000.0};
   std::printf("%18s", "c =");
   for (double c : multiples) std::printf(" %7g", c);
   std::printf("\n");
   for (Integrator integrator : all) {
     std::printf("%18s", to_string(integrator));
-    for (double c : multiples) std::printf(" %7s", stable(integrator, c) ? "ok" : "DIVERGE");
+    for (double c : multiples) std::printf(" %7s", stability(integrator, c));
     std::printf("\n");
   }
+  std::printf("largest stable c (bisection): explicit %.3f, implicit_scalar %.3f\n",
+              stability_limit(Integrator::explicit_euler, 0.25, 20.0),
+              stability_limit(Integrator::implicit_scalar, 0.25, 20.0));
   return 0;
 }

@@ -8,6 +8,7 @@ add_library(millipede
   src/body.cpp
   src/contacts.cpp
   src/integrators.cpp
+  src/legs.cpp
   src/world.cpp
 )
 add_library(millipede::millipede ALIAS millipede)

@@ -63,10 +63,11 @@ void expose_world(py::module_& m) {
       .def_readonly("spring", &Energy::spring, "Sum of k_s (l - L)^2 / 2 over the links [J].")
       .def_readonly("gravity", &Energy::gravity, "Sum of m g z [J].")
       .def_readonly("ground", &Energy::ground, "Penalty energy of ground contacts, sum of k_g depth^2 / 2 [J].")
+      .def_readonly("legs", &Energy::legs, "Penalty energy of the planted legs (foot contact, rigidity) [J].")
       .def_property_readonly("total", &Energy::total, "kinetic + spring + gravity + ground [J].")
       .def("__repr__", [](const Energy& e) {
         return "Energy(kinetic=" + std::to_string(e.kinetic) + ", spring=" + std::to_string(e.spring) +
-               ", gravity=" + std::to_string(e.gravity) + ", ground=" + std::to_string(e.ground) + ")";
+               ", gravity=" + std::to_string(e.gravity) + ", ground=" + std::to_string(e.ground) + ", legs=" + std::to_string(e.legs) + ")";
       });
 
   py::class_<Millipede>(m, "Millipede",
@@ -114,10 +115,94 @@ void expose_world(py::module_& m) {
            "Pins node `node` (0..N-1) where it is (it no longer moves), or frees it with pinned=False.")
       .def("is_pinned", &Millipede::pinned, py::arg("node"), "Whether node `node` is pinned.")
       .def("energy", &Millipede::energy, "Mechanical energy now [J], an Energy.")
+      .def_property_readonly("has_legs", &Millipede::has_legs, "Whether the sections carry legs.")
+      .def_property_readonly(
+          "leg_angles",
+          [](const py::object& self) {
+            const auto& b = self.cast<const Millipede&>();
+            return view(b.leg_angles_data(), b.segments(), 2, self);
+          },
+          "Leg angles [rad], (N, 2) float64: column 0 = left, 1 = right, + = forward; a read-only view.")
+      .def_property_readonly(
+          "leg_stance",
+          [](const py::object& self) {
+            const auto& b = self.cast<const Millipede&>();
+            py::array a(py::dtype::of<bool>(), {static_cast<py::ssize_t>(b.segments()), py::ssize_t{2}},
+                        {py::ssize_t{2}, py::ssize_t{1}}, b.leg_stance_data(), self);
+            py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+            return a;
+          },
+          "Leg states, (N, 2) bool: True = foot on the ground (stance); a read-only view.")
+      .def_property_readonly(
+          "leg_collisions",
+          [](const py::object& self) {
+            const auto& b = self.cast<const Millipede&>();
+            py::array a(py::dtype::of<std::int64_t>(), {static_cast<py::ssize_t>(b.segments()), py::ssize_t{2}},
+                        {py::ssize_t{16}, py::ssize_t{8}}, b.leg_collisions_data(), self);
+            py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+            return a;
+          },
+          "Cumulative counts of leg-leg contact onsets of each leg, (N, 2) int64; a read-only view.")
+      .def("set_objective_turn", &Millipede::set_objective_turn, py::arg("angle"),
+           "Sets the objective turn [rad], + = left, relative to the head's current heading: the head "
+           "turns toward it at turn_speed while its legs swing; the body follows.")
+      .def_property_readonly("objective_turn", &Millipede::objective_turn,
+                             "What is left of the objective turn [rad], + = left.")
       .def("__repr__", [](const Millipede& b) {
         return "<millipede.Millipede index=" + std::to_string(b.index()) + " segments=" + std::to_string(b.segments()) +
                ">";
       });
+
+  auto copy = [](const auto& v, std::vector<py::ssize_t> shape) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    py::array_t<T> a(shape);
+    std::copy(v.begin(), v.end(), a.mutable_data());
+    return a;
+  };
+  py::class_<Recorder>(m, "Recorder",
+                       "A history of one millipede sampled every `every` steps, kept in C++. Its arrays are "
+                       "copies (the history grows), shaped (T, ...) with T samples.")
+      .def_property_readonly("millipede", &Recorder::millipede, "Index of the recorded millipede.")
+      .def_property_readonly("every", &Recorder::every, "Sampling interval [steps].")
+      .def_property_readonly("samples", &Recorder::samples, "Number of samples T.")
+      .def_property_readonly(
+          "times", [copy](const Recorder& r) { return copy(r.times(), {static_cast<py::ssize_t>(r.samples())}); },
+          "Sample times [s], (T,).")
+      .def_property_readonly(
+          "positions",
+          [copy](const Recorder& r) {
+            return copy(r.positions(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 3});
+          },
+          "Node positions [m], (T, N, 3).")
+      .def_property_readonly(
+          "velocities",
+          [copy](const Recorder& r) {
+            return copy(r.velocities(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 3});
+          },
+          "Node velocities [m/s], (T, N, 3).")
+      .def_property_readonly(
+          "headings",
+          [copy](const Recorder& r) { return copy(r.headings(), {static_cast<py::ssize_t>(r.samples()), r.segments()}); },
+          "Section headings [rad], (T, N).")
+      .def_property_readonly(
+          "leg_angles",
+          [copy](const Recorder& r) {
+            return copy(r.leg_angles(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2});
+          },
+          "Leg angles [rad], (T, N, 2).")
+      .def_property_readonly(
+          "leg_stance",
+          [copy](const Recorder& r) {
+            return copy(r.leg_stance(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2}).attr("astype")("bool");
+          },
+          "Leg states, (T, N, 2) bool, True = stance.")
+      .def_property_readonly(
+          "collisions",
+          [copy](const Recorder& r) {
+            return copy(r.leg_collisions(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2});
+          },
+          "Cumulative leg-leg contact onsets of each leg, (T, N, 2) int64.")
+      .def("clear", &Recorder::clear, "Drops the samples taken so far.");
 
   py::class_<World>(m, "World",
                     "The simulated world: parameters, millipedes, time and the seeded random stream.")
@@ -127,16 +212,22 @@ void expose_world(py::module_& m) {
       .def_property_readonly("params", &World::params, "The WorldParams it was made with (a copy).")
       .def(
           "add_millipede",
-          [](World& w, const std::optional<MillipedeParams>& params, const py::sequence& position, double heading) {
-            return &w.add_millipede(params.value_or(MillipedeParams{}), placement_from(position, heading));
+          [](World& w, const std::optional<MillipedeParams>& params, const py::sequence& position, double heading,
+             bool random_legs) {
+            Placement pl = placement_from(position, heading);
+            pl.random_legs = random_legs;
+            return &w.add_millipede(params.value_or(MillipedeParams{}), pl);
           },
           py::arg("params") = py::none(), py::arg("position") = py::make_tuple(0.0, 0.0), py::arg("heading") = 0.0,
+          py::arg("random_legs") = false,
           py::return_value_policy::reference_internal,
           "Adds a millipede and returns its handle.\n\n"
           "params: MillipedeParams (the defaults if None).\n"
           "position: head position (x, y) [m], or (x, y, height) with the height [m] of the node\n"
           "    centres above the ground; without a height the body rests on the ground.\n"
           "heading: heading of the head [rad], counter-clockwise from +x; the body trails behind.\n"
+          "random_legs: False plants every leg at angle 0; True draws each leg's angle and state\n"
+          "    (stance/swing) independently from the world's seeded random stream.\n"
           "Raises ValueError naming the field and the value on bad input.")
       .def_property_readonly(
           "millipedes",
@@ -153,6 +244,13 @@ void expose_world(py::module_& m) {
            "Advances n physics steps of dt (n >= 0), releasing the GIL meanwhile. Raises "
            "SimulationError if the run diverges; the world then keeps its last finite state. Do "
            "not use the world from another thread while it steps.")
+      .def(
+          "add_recorder",
+          [](World& w, int millipede, int every, double seconds) { return &w.add_recorder(millipede, every, seconds); },
+          py::arg("millipede") = 0, py::arg("every") = 10, py::arg("seconds") = 60.0,
+          py::return_value_policy::reference_internal,
+          "Starts recording millipede `millipede` every `every` steps (and now), in C++, with room "
+          "reserved for `seconds` of simulated time. Returns a Recorder; it lives as long as the world.")
       .def_property_readonly("time", &World::time, "Simulated time [s] = step_count * dt.")
       .def_property_readonly("step_count", &World::step_count, "Number of steps taken since the world was made.")
       .def(

@@ -41,6 +41,29 @@ void MillipedeParams::validate() const {
   check::non_negative("MillipedeParams.spring_stiffness", spring_stiffness);
   check::non_negative("MillipedeParams.spring_damping", spring_damping);
   check::positive("MillipedeParams.body_width", body_width);
+  check::positive("MillipedeParams.leg_length", leg_length);
+  check::positive("MillipedeParams.standing_height", standing_height);
+  if (!(standing_height < leg_length)) {
+    check::fail("MillipedeParams.standing_height", "must be < leg_length (" + check::show(leg_length) + ")",
+                check::show(standing_height));
+  }
+  if (!(leg_swing_limit > 0.0 && leg_swing_limit < 1.5707963267948966)) {
+    check::fail("MillipedeParams.leg_swing_limit", "must be in (0, pi/2) rad", check::show(leg_swing_limit));
+  }
+  check::positive("MillipedeParams.push_speed", push_speed);
+  check::positive("MillipedeParams.swing_speed", swing_speed);
+  check::non_negative("MillipedeParams.swing_lift", swing_lift);
+  check::positive("MillipedeParams.leg_radius", leg_radius);
+  check::positive("MillipedeParams.foot_stiffness", foot_stiffness);
+  check::non_negative("MillipedeParams.foot_damping", foot_damping);
+  check::positive("MillipedeParams.leg_rigidity", leg_rigidity);
+  check::non_negative("MillipedeParams.leg_rigidity_damping", leg_rigidity_damping);
+  check::non_negative("MillipedeParams.foot_friction", foot_friction);
+  check::positive("MillipedeParams.motor_gain", motor_gain);
+  check::positive("MillipedeParams.motor_torque_limit", motor_torque_limit);
+  check::non_negative("MillipedeParams.sense_margin", sense_margin);
+  check::positive("MillipedeParams.wait_timeout", wait_timeout);
+  check::non_negative("MillipedeParams.turn_speed", turn_speed);
 }
 
 void WorldParams::validate() const {

@@ -6,6 +6,7 @@
 #include "body.hpp"
 #include "contacts.hpp"
 #include "integrators.hpp"
+#include "legs.hpp"
 #include "millipede/errors.hpp"
 #include "rng.hpp"
 #include "state_io.hpp"
@@ -22,10 +23,14 @@ struct Millipede::Impl {
   const WorldParams* world = nullptr;  // the owning world's parameters
   const GroundModel* ground = nullptr;
   BodyModel model;
+  LegModel legs;
   BodyState state;   // hot: what a step changes
+  LegState leg_state;
   BodyState backup;  // the state before the current step, for rollback
+  LegState leg_backup;
   Loads loads;
   Workspace ws;
+  LegScratch leg_scratch;
 };
 
 struct World::Impl {
@@ -34,6 +39,7 @@ struct World::Impl {
   std::vector<std::unique_ptr<Millipede>> creatures;
   std::int64_t steps = 0;
   Rng rng;
+  std::vector<std::unique_ptr<Recorder>> recorders;
 
   Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
 };
@@ -108,7 +114,71 @@ Energy Millipede::energy() const {
     e.gravity += c.model.mass[static_cast<std::size_t>(i)] * c.world->gravity * c.state.x[static_cast<std::size_t>(i)].z();
   }
   e.ground = ground_energy(*c.ground, c.model, c.state);
+  if (c.legs.enabled) {
+    for (int k = 0; k < c.model.n; ++k) {
+      for (int s = 0; s < 2; ++s) {
+        const auto j = static_cast<std::size_t>(2 * k + s);
+        if (!c.leg_state.stance[j]) continue;
+        Eigen::Vector3d hip, foot;
+        leg_segment(c.legs, c.state, c.leg_state, c.world->ground_height, k, s, hip, foot);
+        const double depth = c.world->ground_height + c.legs.drop - hip.z();
+        if (depth > 0.0) e.legs += 0.5 * c.legs.k_foot * depth * depth;
+        Eigen::Vector2d rho = (hip - foot).head<2>();
+        const double stretch = rho.norm() - c.legs.reach;
+        e.legs += 0.5 * c.legs.k_rig * stretch * stretch;
+      }
+    }
+  }
   return e;
+}
+
+bool Millipede::has_legs() const { return impl_->legs.enabled; }
+const double* Millipede::leg_angles_data() const { return impl_->leg_state.theta.data(); }
+const std::uint8_t* Millipede::leg_stance_data() const { return impl_->leg_state.stance.data(); }
+const std::int64_t* Millipede::leg_collisions_data() const { return impl_->leg_state.collisions.data(); }
+
+void Millipede::set_objective_turn(double angle) {
+  check::finite("angle", angle);
+  impl_->leg_state.objective = impl_->state.heading[0] + angle;
+}
+
+double Millipede::objective_turn() const {
+  return std::remainder(impl_->leg_state.objective - impl_->state.heading[0], 2.0 * M_PI);
+}
+
+// ---------------------------------------------------------------------------------------
+// Recorder
+
+Recorder::Recorder(int millipede, int every, int n, std::size_t reserve) : millipede_(millipede), every_(every), n_(n) {
+  const auto un = static_cast<std::size_t>(n);
+  times_.reserve(reserve);
+  positions_.reserve(reserve * un * 3);
+  velocities_.reserve(reserve * un * 3);
+  headings_.reserve(reserve * un);
+  leg_angles_.reserve(reserve * un * 2);
+  leg_stance_.reserve(reserve * un * 2);
+  collisions_.reserve(reserve * un * 2);
+}
+
+void Recorder::clear() {
+  times_.clear();
+  positions_.clear();
+  velocities_.clear();
+  headings_.clear();
+  leg_angles_.clear();
+  leg_stance_.clear();
+  collisions_.clear();
+}
+
+void Recorder::sample(const Millipede& m, double t) {
+  const auto un = static_cast<std::size_t>(n_);
+  times_.push_back(t);
+  positions_.insert(positions_.end(), m.positions_data(), m.positions_data() + 3 * un);
+  velocities_.insert(velocities_.end(), m.velocities_data(), m.velocities_data() + 3 * un);
+  headings_.insert(headings_.end(), m.headings_data(), m.headings_data() + un);
+  leg_angles_.insert(leg_angles_.end(), m.leg_angles_data(), m.leg_angles_data() + 2 * un);
+  leg_stance_.insert(leg_stance_.end(), m.leg_stance_data(), m.leg_stance_data() + 2 * un);
+  collisions_.insert(collisions_.end(), m.leg_collisions_data(), m.leg_collisions_data() + 2 * un);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -152,16 +222,23 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   const int n = params.segments;
   c->state.resize(n);
   c->backup.resize(n);
-  c->loads.resize(n, /*entries_per_node=*/2);
+  c->legs = LegModel::from_params(params);
+  c->loads.resize(n, /*entries_per_node: ground + two legs*/ 3);
   c->ws.resize(n);
-  // the head at (x, y), the body trailing straight behind it along the heading
-  const double z = impl_->params.ground_height + placement.height.value_or(c->model.radius);
+  c->leg_scratch.resize(n);
+  // the head at (x, y), the body trailing straight behind it along the heading; standing
+  // on its legs, or lying on the ground without them
+  const double rest_height = c->legs.enabled ? params.standing_height : c->model.radius;
+  const double z = impl_->params.ground_height + placement.height.value_or(rest_height);
   const Eigen::Vector3d back(-std::cos(placement.heading), -std::sin(placement.heading), 0.0);
   for (int i = 0; i < n; ++i) {
     c->state.x[static_cast<std::size_t>(i)] =
         Eigen::Vector3d(placement.x, placement.y, z) + (i * params.segment_length) * back;
     c->state.heading[static_cast<std::size_t>(i)] = placement.heading;
   }
+  init_legs(c->legs, c->state, impl_->params.ground_height, placement.random_legs ? &impl_->rng : nullptr,
+            c->leg_state);
+  c->leg_backup = c->leg_state;
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
 }
@@ -196,10 +273,18 @@ void World::step(std::int64_t n) {
       Millipede::Impl& c = w.body(k);
       c.backup.x = c.state.x;  // same sizes: copies, no allocation
       c.backup.v = c.state.v;
+      c.backup.heading = c.state.heading;
+      if (c.legs.enabled) c.leg_backup = c.leg_state;
+
+      // 0. legs: coordination rules, swing motion, touch-downs and lift-offs
+      coordinate_legs(c.legs, c.state, p.ground_height, p.dt, c.leg_state, c.leg_scratch);
 
       // 1. loads
       c.loads.clear();
       add_gravity(c.model, p.gravity, c.loads);
+      if (w.ground.enabled) {  // with no ground a foot has nothing to push on
+        add_leg_loads(c.legs, c.model, c.state, p.ground_height, p.dt, is_explicit, c.leg_state, c.loads);
+      }
       add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
 
       // 2. integrate
@@ -212,7 +297,10 @@ void World::step(std::int64_t n) {
         case Integrator::explicit_euler: solved = step_explicit(c.model, c.loads, p.dt, c.state, c.ws); break;
       }
 
-      // 3. check; on failure roll back every millipede already advanced in this step
+      // 3. legs after the step: planted angles, slipping feet, headings
+      update_legs_after_step(c.legs, c.model, p.dt, c.state, c.leg_state);
+
+      // 4. check; on failure roll back every millipede already advanced in this step
       double speed = 0.0;
       const int bad = solved ? diverged_node(c.state, p.max_speed, speed) : 0;
       if (!solved || bad >= 0) {
@@ -220,8 +308,12 @@ void World::step(std::int64_t n) {
           Millipede::Impl& r = w.body(j);
           r.state.x = r.backup.x;
           r.state.v = r.backup.v;
+          r.state.heading = r.backup.heading;
+          if (r.legs.enabled) r.leg_state = r.leg_backup;
         }
-        for (std::size_t j = 0; j < w.creatures.size(); ++j) update_headings(w.body(j).model, w.body(j).state);
+        for (std::size_t j = 0; j < w.creatures.size(); ++j) {
+          if (!w.body(j).legs.enabled) update_headings(w.body(j).model, w.body(j).state);
+        }
         std::ostringstream msg;
         msg.precision(6);
         const double t0 = time();
@@ -242,11 +334,29 @@ void World::step(std::int64_t n) {
       }
     }
     ++w.steps;
+    for (auto& r : w.recorders) {
+      if (w.steps % r->every() == 0) r->sample(*w.creatures[static_cast<std::size_t>(r->millipede())], time());
+    }
   }
-  // 4. headings: with no legs yet they follow the positions alone (every section aligns
-  // with its front link, the head keeps its own), so they are brought up to date once per
-  // call rather than once per step
-  for (std::size_t k = 0; k < w.creatures.size(); ++k) update_headings(w.body(k).model, w.body(k).state);
+  // 5. headings of legless bodies follow their positions alone (every section aligns
+  // with its front link, the head keeps its own): brought up to date once per call
+  for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+    if (!w.body(k).legs.enabled) update_headings(w.body(k).model, w.body(k).state);
+  }
+}
+
+Recorder& World::add_recorder(int millipede, int every, double seconds) {
+  if (millipede < 0 || millipede >= millipede_count()) {
+    check::fail("millipede", "must be in [0, " + std::to_string(millipede_count() - 1) + "]", std::to_string(millipede));
+  }
+  check::at_least("every", every, 1);
+  check::non_negative("seconds", seconds);
+  const double samples = seconds / impl_->params.dt / every + 2.0;
+  const auto reserve = static_cast<std::size_t>(std::min(samples, 1e8));
+  auto* r = new Recorder(millipede, every, this->millipede(millipede).segments(), reserve);
+  impl_->recorders.emplace_back(r);
+  r->sample(this->millipede(millipede), time());
+  return *r;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -254,11 +364,43 @@ void World::step(std::int64_t n) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 1;
+constexpr std::uint32_t kFormat = 2;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {
   w.put_bytes(v.front().data(), v.size() * sizeof(Eigen::Vector3d));
+}
+
+template <class T>
+void put_array(BlobWriter& w, const std::vector<T>& v) {
+  w.put_bytes(v.data(), v.size() * sizeof(T));
+}
+
+template <class T>
+void get_array(BlobReader& r, std::vector<T>& v) {
+  r.get_bytes(v.data(), v.size() * sizeof(T));
+}
+
+void put_legs(BlobWriter& w, const LegState& l) {
+  put_array(w, l.theta);
+  put_array(w, l.stance);
+  put_array(w, l.anchor);
+  put_array(w, l.wait);
+  put_array(w, l.slipping);
+  put_array(w, l.contact);
+  put_array(w, l.collisions);
+  w.put(l.objective);
+}
+
+void get_legs(BlobReader& r, LegState& l) {
+  get_array(r, l.theta);
+  get_array(r, l.stance);
+  get_array(r, l.anchor);
+  get_array(r, l.wait);
+  get_array(r, l.slipping);
+  get_array(r, l.contact);
+  get_array(r, l.collisions);
+  l.objective = r.get<double>();
 }
 }  // namespace
 
@@ -281,6 +423,7 @@ std::string World::get_state() const {
     put_nodes(out, s.x);
     put_nodes(out, s.v);
     out.put_bytes(s.heading.data(), s.heading.size() * sizeof(double));
+    put_legs(out, m->internal().leg_state);
   }
   return out.take();
 }
@@ -322,12 +465,15 @@ void World::set_state(const std::string& blob) {
   Rng rng;
   for (auto& s : rng.s) s = in.get<std::uint64_t>();
   std::vector<BodyState> states(count);
+  std::vector<LegState> legs(count);
   for (std::size_t k = 0; k < count; ++k) {
     BodyState& s = states[k];
     s.resize(w.body(k).model.n);
     in.get_bytes(s.x.front().data(), s.x.size() * sizeof(Eigen::Vector3d));
     in.get_bytes(s.v.front().data(), s.v.size() * sizeof(Eigen::Vector3d));
     in.get_bytes(s.heading.data(), s.heading.size() * sizeof(double));
+    legs[k].resize(w.body(k).model.n);
+    get_legs(in, legs[k]);
   }
   if (!in.at_end()) throw std::invalid_argument("state: blob has trailing bytes; it is not a millipede state");
   if (steps < 0) throw std::invalid_argument("state: negative step count in blob");
@@ -339,6 +485,16 @@ void World::set_state(const std::string& blob) {
     s.x = states[k].x;
     s.v = states[k].v;
     s.heading = states[k].heading;
+    // element-wise copies into the existing buffers: the leg views stay valid
+    LegState& l = w.body(k).leg_state;
+    std::copy(legs[k].theta.begin(), legs[k].theta.end(), l.theta.begin());
+    std::copy(legs[k].stance.begin(), legs[k].stance.end(), l.stance.begin());
+    std::copy(legs[k].anchor.begin(), legs[k].anchor.end(), l.anchor.begin());
+    std::copy(legs[k].wait.begin(), legs[k].wait.end(), l.wait.begin());
+    std::copy(legs[k].slipping.begin(), legs[k].slipping.end(), l.slipping.begin());
+    std::copy(legs[k].contact.begin(), legs[k].contact.end(), l.contact.begin());
+    std::copy(legs[k].collisions.begin(), legs[k].collisions.end(), l.collisions.begin());
+    l.objective = legs[k].objective;
   }
 }
 

@@ -3,7 +3,7 @@
 import millipede as mp
 
 world = mp.World()  # default WorldParams: dt = 1 ms, implicit, gravity, ground
-body = world.add_millipede(mp.MillipedeParams(), position=(0.0, 0.0, 0.05))
+body = world.add_millipede(mp.MillipedeParams(legs=False), position=(0.0, 0.0, 0.05))
 world.step(1500)
 e = body.energy()
 print(f"millipede {mp.__version__}: t = {world.time:.3f} s, head height {body.positions[0, 2]:.5f} m, "

@@ -21,7 +21,7 @@ class SimulationError(RuntimeError):
     """Index of the first node found diverged, -1 if none in particular."""
 
 class MillipedeParams:
-    """Parameters of one millipede's body. Units SI; index 0 is the head."""
+    """Parameters of one millipede: body, legs, gait. Units SI; index 0 is the head."""
 
     segments: int
     """Number of sections (mass nodes) N, >= 2. Default 20."""
@@ -34,7 +34,53 @@ class MillipedeParams:
     spring_damping: float
     """Damping k_d of every link, along the link [N s/m], >= 0. Default 0.1."""
     body_width: float
-    """Body width [m], > 0; each node touches the ground as a sphere of radius body_width/2. Default 0.008."""
+    """Body width [m], > 0; each node touches the ground as a sphere of radius body_width/2, and the hips sit body_width/2 to each side. Default 0.008."""
+    legs: bool
+    """Whether every section carries a left and a right leg. Default True."""
+    leg_length: float
+    """Length of a rigid leg, hip to foot [m], > standing_height; legs of neighbouring sections can touch when 2 leg_length sin(leg_swing_limit) > segment_length. Default 0.03."""
+    standing_height: float
+    """Height of a node above the ground when its legs are planted [m], > 0 and < leg_length; it sets the leg's fixed elevation asin(standing_height / leg_length). Default 0.01."""
+    leg_swing_limit: float
+    """Leg angle limit theta_max [rad], in (0, pi/2): a leg swings between -theta_max (rear) and +theta_max (front). Default radians(20)."""
+    push_speed: float
+    """Angular speed of a leg in stance, backward [rad/s], > 0: the motor's target. With swing_speed it sets the duty factor ~ swing_speed / (push_speed + swing_speed). Default 1.0."""
+    swing_speed: float
+    """Angular speed of a leg in swing, forward [rad/s], > 0. Default 3.0."""
+    swing_lift: float
+    """Height above the ground of a swinging foot [m], >= 0: enough to clear the ground, not to pass over a neighbouring leg. Default 0.004."""
+    leg_radius: float
+    """Radius of the capsule of a leg for leg-leg contacts [m], > 0. Default 0.0005."""
+    foot_stiffness: float
+    """Vertical stiffness of a planted leg, foot contact and leg compliance together [N/m], > 0: a leg carrying one node's weight m g is compressed by m g / foot_stiffness, and a leg that touches down under a sagging section pushes it back up. Default 20."""
+    foot_damping: float
+    """Vertical damping of a planted leg [N s/m], >= 0. Default 0.3."""
+    leg_rigidity: float
+    """Stiffness that holds a planted leg's hip at its horizontal reach from the foot (the rigid leg, as a stiff penalty) [N/m], > 0. Default 500."""
+    leg_rigidity_damping: float
+    """Damping of that hold, along the reach [N s/m], >= 0. Default 0.5."""
+    foot_friction: float
+    """Coulomb friction coefficient of a planted foot, >= 0: the foot slips when the horizontal force it transmits exceeds foot_friction times its normal load. Default 1.0."""
+    motor_gain: float
+    """Velocity gain of a leg motor, expressed at the hip [N s/m], > 0: the motor force is motor_gain (push_speed r - v_t), r the reach, v_t the hip's speed along the leg's sweep. Default 1.0."""
+    motor_torque_limit: float
+    """Torque limit of a leg motor [N m], > 0 (a force limit motor_torque_limit / r at the hip). Default 1e-3."""
+    leg_coordination: bool
+    """Master switch of the coordination rules (yield, early lift-off, wait, pair): False makes every leg cycle on its own and pass through its neighbours (contacts are still counted), for ablations. Default True."""
+    rule_yield: bool
+    """Rule Y: legs may not collide; the anterior leg of a touching pair lifts off if in stance, else the posterior one stalls. Default True."""
+    rule_early_liftoff: bool
+    """Rule E: a stance leg lifts off when its posterior neighbour, swinging, comes within 2 leg_radius + sense_margin. Default True."""
+    rule_wait: bool
+    """Rule W: a stance leg that reaches its rear limit waits there for rule E (at most wait_timeout); the tail's legs, with no posterior neighbour, do not wait. Default True."""
+    rule_pair: bool
+    """Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its rear limit or in swing. Default True."""
+    sense_margin: float
+    """Margin of rule E beyond contact [m], >= 0; it sets the phase lag between neighbours. Default 0.002."""
+    wait_timeout: float
+    """Longest wait of rule W [s], > 0. Default 1.0."""
+    turn_speed: float
+    """Angular speed at which the head turns toward its objective while its legs swing [rad/s], >= 0. Default 1.0."""
 
     def __init__(
         self,
@@ -45,6 +91,29 @@ class MillipedeParams:
         spring_stiffness: float = 40.0,
         spring_damping: float = 0.1,
         body_width: float = 0.008,
+        legs: bool = True,
+        leg_length: float = 0.03,
+        standing_height: float = 0.01,
+        leg_swing_limit: float = 0.3490658503988659,
+        push_speed: float = 1.0,
+        swing_speed: float = 3.0,
+        swing_lift: float = 0.004,
+        leg_radius: float = 0.0005,
+        foot_stiffness: float = 20.0,
+        foot_damping: float = 0.3,
+        leg_rigidity: float = 500.0,
+        leg_rigidity_damping: float = 0.5,
+        foot_friction: float = 1.0,
+        motor_gain: float = 1.0,
+        motor_torque_limit: float = 0.001,
+        leg_coordination: bool = True,
+        rule_yield: bool = True,
+        rule_early_liftoff: bool = True,
+        rule_wait: bool = True,
+        rule_pair: bool = True,
+        sense_margin: float = 0.002,
+        wait_timeout: float = 1.0,
+        turn_speed: float = 1.0,
     ) -> None: ...
     def validate(self) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...
@@ -58,9 +127,9 @@ class WorldParams:
     dt: float
     """Physics time step [s], > 0. Default 1e-3."""
     integrator: IntegratorName
-    """Body integrator. Default 'implicit'."""
+    """Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic Euler, the paper's eqs. 6-7). Default 'implicit'."""
     backend: BackendName
-    """Rigid-leg backend. Default 'native'."""
+    """Rigid-leg backend: 'native' or 'bullet' (not available yet). Default 'native'."""
     gravity: float
     """Gravitational acceleration along -z [m/s^2], >= 0. Default 9.81."""
     seed: int
@@ -83,9 +152,9 @@ class WorldParams:
     def __init__(
         self,
         *,
-        dt: float = 1e-3,
-        integrator: IntegratorName = "implicit",
-        backend: BackendName = "native",
+        dt: float = 0.001,
+        integrator: IntegratorName = 'implicit',
+        backend: BackendName = 'native',
         gravity: float = 9.81,
         seed: int = 0,
         ground: bool = True,
@@ -93,7 +162,7 @@ class WorldParams:
         ground_stiffness: float = 2000.0,
         ground_damping: float = 1.0,
         ground_friction: float = 0.8,
-        friction_slip_speed: float = 1e-5,
+        friction_slip_speed: float = 1e-05,
         max_speed: float = 1000.0,
     ) -> None: ...
     def validate(self) -> None: ...
@@ -101,6 +170,7 @@ class WorldParams:
     def replace(self, **changes: Any) -> WorldParams: ...
     @staticmethod
     def fields() -> list[tuple[str, str]]: ...
+
 
 class Energy:
     """Mechanical energy of one millipede [J]."""
@@ -113,6 +183,8 @@ class Energy:
     def gravity(self) -> float: ...
     @property
     def ground(self) -> float: ...
+    @property
+    def legs(self) -> float: ...
     @property
     def total(self) -> float: ...
 
@@ -139,6 +211,46 @@ class Millipede:
     def set_pinned(self, node: int, pinned: bool = True) -> None: ...
     def is_pinned(self, node: int) -> bool: ...
     def energy(self) -> Energy: ...
+    @property
+    def has_legs(self) -> bool: ...
+    @property
+    def leg_angles(self) -> npt.NDArray[np.float64]:
+        """Leg angles [rad], (N, 2): column 0 = left, 1 = right, + = forward; read-only view."""
+    @property
+    def leg_stance(self) -> npt.NDArray[np.bool_]:
+        """Leg states, (N, 2), True = foot on the ground; read-only view."""
+    @property
+    def leg_collisions(self) -> npt.NDArray[np.int64]:
+        """Cumulative leg-leg contact onsets of each leg, (N, 2); read-only view."""
+    def set_objective_turn(self, angle: float) -> None:
+        """Objective turn [rad], + = left, relative to the head's current heading."""
+    @property
+    def objective_turn(self) -> float: ...
+
+class Recorder:
+    """A history of one millipede sampled every `every` steps, kept in C++ (arrays are copies)."""
+
+    @property
+    def millipede(self) -> int: ...
+    @property
+    def every(self) -> int: ...
+    @property
+    def samples(self) -> int: ...
+    @property
+    def times(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def positions(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def velocities(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def headings(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def leg_angles(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def leg_stance(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def collisions(self) -> npt.NDArray[np.int64]: ...
+    def clear(self) -> None: ...
 
 class World:
     """The simulated world."""
@@ -151,7 +263,9 @@ class World:
         params: MillipedeParams | None = None,
         position: Sequence[float] = (0.0, 0.0),
         heading: float = 0.0,
+        random_legs: bool = False,
     ) -> Millipede: ...
+    def add_recorder(self, millipede: int = 0, every: int = 10, seconds: float = 60.0) -> Recorder: ...
     @property
     def millipedes(self) -> list[Millipede]: ...
     def step(self, n: int = 1) -> None:

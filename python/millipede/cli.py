@@ -21,7 +21,7 @@ from millipede import plots, scenes
 
 def _run(args: argparse.Namespace) -> int:
     os.makedirs(args.out, exist_ok=True)
-    params = mp.MillipedeParams()
+    params = mp.MillipedeParams(legs=False)
     world = scenes.drop_on_ground(integrator=args.integrator, dt=args.dt, params=params)
     start = time.perf_counter()
     rec = scenes.record(world, args.seconds, every=max(1, int(round(0.005 / args.dt))))

@@ -41,7 +41,7 @@ def drop_on_ground(
     (default 0.5), heading ``heading`` [rad]. The tail strikes first, the body slaps down,
     and friction holds the S-shape while it comes to rest. Every link starts at its rest
     length. World defaults otherwise."""
-    p = params or MillipedeParams()
+    p = params or MillipedeParams(legs=False)
     world = World(WorldParams(dt=dt, integrator=integrator, seed=seed))
     m = world.add_millipede(p, position=(0.0, 0.0, height), heading=heading)
     n, length = p.segments, p.segment_length

@@ -8,6 +8,13 @@
 
 namespace millipede::scenes {
 
+// The body alone: nodes and spring-dampers, no legs (the parameters of issue 2's anchors).
+inline MillipedeParams body_only() {
+  MillipedeParams p;
+  p.legs = false;
+  return p;
+}
+
 // A world with no gravity and no ground: springs alone.
 inline WorldParams free_space(Integrator integrator, double dt) {
   WorldParams w;
@@ -20,7 +27,7 @@ inline WorldParams free_space(Integrator integrator, double dt) {
 
 // Two nodes joined by one link, stretched by `stretch` along x, at rest.
 inline Millipede& two_nodes(World& world, double k, double m, double damping, double stretch) {
-  MillipedeParams p;
+  MillipedeParams p = body_only();
   p.segments = 2;
   p.segment_mass = m;
   p.spring_stiffness = k;
@@ -32,7 +39,7 @@ inline Millipede& two_nodes(World& world, double k, double m, double damping, do
 }
 
 // The explicit stability limit sqrt(m / k) of a chain [s].
-inline double explicit_limit(const MillipedeParams& p) {
+inline double explicit_limit(const MillipedeParams& p = body_only()) {
   return std::sqrt(p.segment_mass / p.spring_stiffness);
 }
 

@@ -11,11 +11,15 @@ namespace {
 const Integrator kAll[] = {Integrator::implicit, Integrator::implicit_scalar, Integrator::explicit_euler};
 
 void populate(World& w) {
+  // one walking on legs from a random start, one legless body dropped
   MillipedeParams a;
   MillipedeParams b;
+  b.legs = false;
   b.segments = 7;
   b.spring_stiffness = 25.0;
-  w.add_millipede(a, Placement{0.0, 0.0, 0.03, 0.4});
+  Placement pa{0.0, 0.0, {}, 0.4};
+  pa.random_legs = true;
+  w.add_millipede(a, pa);
   w.add_millipede(b, Placement{0.1, -0.2, 0.05, -1.0});
 }
 

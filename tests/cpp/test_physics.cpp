@@ -92,7 +92,7 @@ TEST_CASE("implicit and explicit converge to each other at first order as dt -> 
     wp.integrator = integrator;
     wp.ground = false;
     World w(wp);
-    MillipedeParams p;
+    MillipedeParams p = scenes::body_only();
     p.segments = 10;
     Millipede& body = w.add_millipede(p, Placement{0.0, 0.0, 1.0, 0.0});
     body.set_pinned(0);
@@ -126,7 +126,7 @@ TEST_CASE("a chain hanging from a fixed node settles to its analytic static shap
       wp.integrator = integrator;
       wp.ground = false;
       World w(wp);
-      MillipedeParams p;
+      MillipedeParams p = scenes::body_only();
       p.segments = n;
       p.spring_damping = 0.2;
       Millipede& body = w.add_millipede(p, Placement{0.0, 0.0, 1.0, 0.0});
@@ -151,7 +151,7 @@ TEST_CASE("a chain hanging from a fixed node settles to its analytic static shap
 TEST_CASE("energy never grows under implicit Euler", "[physics][energy]") {
   SECTION("undamped free chain, large nonlinear motion") {
     World w(scenes::free_space(Integrator::implicit, 2e-3));
-    MillipedeParams p;
+    MillipedeParams p = scenes::body_only();
     p.spring_damping = 0.0;
     Millipede& body = scenes::perturbed_chain(w, p, 0.004);
     double e = body.energy().total();
@@ -167,7 +167,7 @@ TEST_CASE("energy never grows under implicit Euler", "[physics][energy]") {
   SECTION("damped chain dropped onto the ground under gravity") {
     WorldParams wp;
     World w(wp);
-    MillipedeParams p;
+    MillipedeParams p = scenes::body_only();
     Millipede& body = w.add_millipede(p, Placement{0.0, 0.0, 0.05, 0.3});
     double e = body.energy().total();
     const double e0 = std::abs(e);
@@ -186,7 +186,7 @@ TEST_CASE("a body dropped onto the ground comes to rest on it", "[physics][groun
       WorldParams wp;
       wp.integrator = integrator;
       World w(wp);
-      MillipedeParams p;
+      MillipedeParams p = scenes::body_only();
       Millipede& body = w.add_millipede(p, Placement{0.0, 0.0, 0.05, 0.0});
       const double r = 0.5 * p.body_width;
       double deepest = 0.0;
@@ -207,7 +207,7 @@ TEST_CASE("a body dropped onto the ground comes to rest on it", "[physics][groun
 TEST_CASE("friction stops a sliding body at the Coulomb rate mu g", "[physics][ground]") {
   WorldParams wp;
   World w(wp);
-  MillipedeParams p;
+  MillipedeParams p = scenes::body_only();
   Millipede& body = w.add_millipede(p, Placement{});
   w.step(200);  // settle onto the ground
   const double v0 = 0.5;

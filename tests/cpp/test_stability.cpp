@@ -8,7 +8,7 @@
 using namespace millipede;
 
 TEST_CASE("implicit stays bounded at 100x the explicit limit", "[stability]") {
-  MillipedeParams p;
+  MillipedeParams p = scenes::body_only();
   const double dt = 100.0 * scenes::explicit_limit(p);
   World w(scenes::free_space(Integrator::implicit, dt));
   Millipede& body = scenes::perturbed_chain(w, p, 0.003);
@@ -26,7 +26,7 @@ TEST_CASE("implicit stays bounded at 100x the explicit limit", "[stability]") {
 }
 
 TEST_CASE("implicit stays bounded at 100x the explicit limit with gravity and ground", "[stability]") {
-  MillipedeParams p;
+  MillipedeParams p = scenes::body_only();
   WorldParams wp;
   wp.dt = 100.0 * scenes::explicit_limit(p);
   World w(wp);
@@ -38,7 +38,7 @@ TEST_CASE("implicit stays bounded at 100x the explicit limit with gravity and gr
 }
 
 TEST_CASE("explicit at 20x its limit diverges, raises, and keeps the last finite state", "[stability]") {
-  MillipedeParams p;
+  MillipedeParams p = scenes::body_only();
   const double dt = 20.0 * scenes::explicit_limit(p);
   World w(scenes::free_space(Integrator::explicit_euler, dt));
   Millipede& body = scenes::perturbed_chain(w, p, 0.001);
@@ -66,7 +66,7 @@ TEST_CASE("explicit at 20x its limit diverges, raises, and keeps the last finite
 }
 
 TEST_CASE("a failing step rolls back every millipede of the world", "[stability]") {
-  MillipedeParams calm, wild;
+  MillipedeParams calm = scenes::body_only(), wild = scenes::body_only();
   wild.spring_stiffness = 4.0e4;  // its explicit limit is far below dt
   WorldParams wp = scenes::free_space(Integrator::explicit_euler, 1e-3);
   World w(wp);

@@ -101,7 +101,7 @@ def test_state_round_trip_is_bitwise_and_foreign_blobs_are_refused():
 
 
 def test_divergence_raises_simulation_error_and_keeps_the_last_finite_state():
-    p = mp.MillipedeParams()
+    p = mp.MillipedeParams(legs=False)
     limit = math.sqrt(p.segment_mass / p.spring_stiffness)
     w = mp.World(mp.WorldParams(integrator="explicit", dt=20 * limit, gravity=0.0, ground=False))
     m = w.add_millipede(p, position=(0.0, 0.0, 1.0))

@@ -61,7 +61,7 @@ def test_views_survive_set_state():
 def test_step_releases_the_gil():
     # a world big enough that one step(n) call lasts a while
     w = mp.World()
-    w.add_millipede(mp.MillipedeParams(segments=2000), position=(0.0, 0.0, 0.05))
+    w.add_millipede(mp.MillipedeParams(segments=2000, legs=False), position=(0.0, 0.0, 0.05))
     inside = {}
 
     def worker():

@@ -12,7 +12,7 @@ import millipede as mp
 def test_two_node_spring_frequency(integrator):
     k, m, dt = 40.0, 0.002, 1e-5
     w = mp.World(mp.WorldParams(dt=dt, integrator=integrator, gravity=0.0, ground=False))
-    body = w.add_millipede(mp.MillipedeParams(segments=2, segment_mass=m, spring_stiffness=k, spring_damping=0.0),
+    body = w.add_millipede(mp.MillipedeParams(legs=False, segments=2, segment_mass=m, spring_stiffness=k, spring_damping=0.0),
                            position=(0, 0, 1))
     x = np.array(body.positions)
     x[1, 0] -= 1e-3
@@ -33,7 +33,7 @@ def test_body_comes_to_rest_on_the_ground_without_passing_through():
 
     w = scenes.drop_on_ground()
     rec = scenes.record(w, 1.5, every=5)
-    r = mp.MillipedeParams().body_width / 2
+    r = mp.MillipedeParams(legs=False).body_width / 2
     assert (rec.positions[..., 2] > r - 2e-3).all()  # never more than 2 mm into the ground
     assert np.abs(rec.velocities[-1]).max() < 1e-4
     assert rec.positions[-1, :, 2] == pytest.approx(r, abs=1e-4)

@@ -35,21 +35,42 @@ Integrator parse_integrator(const std::string& name, const char* field = "WorldP
 /// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
 Backend parse_backend(const std::string& name, const char* field = "WorldParams.backend");
 
-/// Parameters of one millipede's body. Units SI. Index 0 is the head.
+/// Parameters of one millipede: body, legs, gait. Units SI; index 0 is the head.
+/// Every field's docstring (unit, rule, default) is in fields() below.
 struct MillipedeParams {
-  /// Number of sections (mass nodes) N, >= 2. Default 20.
-  int segments = 20;
-  /// Rest length L of every link between neighbouring nodes [m], > 0. Default 0.01.
-  double segment_length = 0.01;
-  /// Mass m_i of every node [kg], > 0. Default 0.002.
-  double segment_mass = 0.002;
-  /// Spring stiffness k_s of every link [N/m], >= 0. Default 40.
-  double spring_stiffness = 40.0;
-  /// Damping k_d of every link, along the link [N s/m], >= 0. Default 0.1.
-  double spring_damping = 0.1;
-  /// Body width [m], > 0: each node touches the ground as a sphere of radius
-  /// body_width / 2. Default 0.008.
-  double body_width = 0.008;
+  // body (MODEL.md 1)
+  int segments = 20;               ///< sections (mass nodes) N
+  double segment_length = 0.01;    ///< link rest length L [m]
+  double segment_mass = 0.002;     ///< node mass [kg]
+  double spring_stiffness = 40.0;  ///< link stiffness k_s [N/m]
+  double spring_damping = 0.1;     ///< link damping k_d [N s/m]
+  double body_width = 0.008;       ///< body width [m]; nodes touch the ground as spheres of radius width/2
+  // legs (MODEL.md 3)
+  bool legs = true;                          ///< whether the sections carry legs
+  double leg_length = 0.03;                  ///< rigid leg length [m]
+  double standing_height = 0.01;             ///< node height on planted legs [m]: sets the leg's elevation
+  double leg_swing_limit = 0.3490658503988659;  ///< theta_max [rad] (20 degrees)
+  double push_speed = 1.0;                   ///< stance angular speed, backward [rad/s]
+  double swing_speed = 3.0;                  ///< swing angular speed, forward [rad/s]
+  double swing_lift = 0.004;                 ///< foot lift in swing [m]
+  double leg_radius = 0.0005;                ///< leg capsule radius [m]
+  double foot_stiffness = 20.0;              ///< vertical stiffness of a planted leg [N/m]
+  double foot_damping = 0.3;                 ///< vertical damping of a planted leg [N s/m]
+  double leg_rigidity = 500.0;               ///< stiffness holding a planted hip at its reach [N/m]
+  double leg_rigidity_damping = 0.5;         ///< damping of that hold [N s/m]
+  double foot_friction = 1.0;                ///< Coulomb mu of a planted foot
+  double motor_gain = 1.0;                   ///< leg motor velocity gain, at the hip [N s/m]
+  double motor_torque_limit = 1.0e-3;        ///< leg motor torque limit [N m]
+  // coordination (MODEL.md 3, docs/gait.md)
+  bool leg_coordination = true;     ///< master switch of every coordination rule below
+  bool rule_yield = true;           ///< Y: a leg in contact with a neighbour yields
+  bool rule_early_liftoff = true;   ///< E: a stance leg lifts when its posterior neighbour swings close
+  bool rule_wait = true;            ///< W: a stance leg at its rear limit waits for E (the tail does not)
+  bool rule_pair = true;            ///< P: a leg at its rear limit lifts only with its partner
+  double sense_margin = 0.002;      ///< E senses a swinging neighbour within 2 r + margin [m]
+  double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
+  // turning (MODEL.md 4)
+  double turn_speed = 1.0;          ///< the head's turning rate in swing [rad/s]
 
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
@@ -57,17 +78,79 @@ struct MillipedeParams {
   /// Calls f(name, member pointer, docstring) for every field, in declaration order.
   template <class F>
   static void fields(F&& f) {
-    f("segments", &MillipedeParams::segments, "Number of sections (mass nodes) N, >= 2. Default 20.");
-    f("segment_length", &MillipedeParams::segment_length,
+    using P = MillipedeParams;
+    f("segments", &P::segments, "Number of sections (mass nodes) N, >= 2. Default 20.");
+    f("segment_length", &P::segment_length,
       "Rest length L of every link between neighbouring nodes [m], > 0. Default 0.01.");
-    f("segment_mass", &MillipedeParams::segment_mass, "Mass m_i of every node [kg], > 0. Default 0.002.");
-    f("spring_stiffness", &MillipedeParams::spring_stiffness,
-      "Spring stiffness k_s of every link [N/m], >= 0. Default 40.");
-    f("spring_damping", &MillipedeParams::spring_damping,
-      "Damping k_d of every link, along the link [N s/m], >= 0. Default 0.1.");
-    f("body_width", &MillipedeParams::body_width,
-      "Body width [m], > 0; each node touches the ground as a sphere of radius body_width/2. "
-      "Default 0.008.");
+    f("segment_mass", &P::segment_mass, "Mass m_i of every node [kg], > 0. Default 0.002.");
+    f("spring_stiffness", &P::spring_stiffness, "Spring stiffness k_s of every link [N/m], >= 0. Default 40.");
+    f("spring_damping", &P::spring_damping, "Damping k_d of every link, along the link [N s/m], >= 0. Default 0.1.");
+    f("body_width", &P::body_width,
+      "Body width [m], > 0; each node touches the ground as a sphere of radius body_width/2, and the "
+      "hips sit body_width/2 to each side. Default 0.008.");
+    f("legs", &P::legs, "Whether every section carries a left and a right leg. Default True.");
+    f("leg_length", &P::leg_length,
+      "Length of a rigid leg, hip to foot [m], > standing_height; legs of neighbouring sections can "
+      "touch when 2 leg_length sin(leg_swing_limit) > segment_length. Default 0.03.");
+    f("standing_height", &P::standing_height,
+      "Height of a node above the ground when its legs are planted [m], > 0 and < leg_length; it sets "
+      "the leg's fixed elevation asin(standing_height / leg_length). Default 0.01.");
+    f("leg_swing_limit", &P::leg_swing_limit,
+      "Leg angle limit theta_max [rad], in (0, pi/2): a leg swings between -theta_max (rear) and "
+      "+theta_max (front). Default radians(20).");
+    f("push_speed", &P::push_speed,
+      "Angular speed of a leg in stance, backward [rad/s], > 0: the motor's target. With swing_speed "
+      "it sets the duty factor ~ swing_speed / (push_speed + swing_speed). Default 1.0.");
+    f("swing_speed", &P::swing_speed, "Angular speed of a leg in swing, forward [rad/s], > 0. Default 3.0.");
+    f("swing_lift", &P::swing_lift,
+      "Height above the ground of a swinging foot [m], >= 0: enough to clear the ground, not to "
+      "pass over a neighbouring leg. Default 0.004.");
+    f("leg_radius", &P::leg_radius,
+      "Radius of the capsule of a leg for leg-leg contacts [m], > 0. Default 0.0005.");
+    f("foot_stiffness", &P::foot_stiffness,
+      "Vertical stiffness of a planted leg, foot contact and leg compliance together [N/m], > 0: a "
+      "leg carrying one node's weight m g is compressed by m g / foot_stiffness, and a leg that "
+      "touches down under a sagging section pushes it back up. Default 20.");
+    f("foot_damping", &P::foot_damping,
+      "Vertical damping of a planted leg [N s/m], >= 0. Default 0.3.");
+    f("leg_rigidity", &P::leg_rigidity,
+      "Stiffness that holds a planted leg's hip at its horizontal reach from the foot (the rigid "
+      "leg, as a stiff penalty) [N/m], > 0. Default 500.");
+    f("leg_rigidity_damping", &P::leg_rigidity_damping,
+      "Damping of that hold, along the reach [N s/m], >= 0. Default 0.5.");
+    f("foot_friction", &P::foot_friction,
+      "Coulomb friction coefficient of a planted foot, >= 0: the foot slips when the horizontal force "
+      "it transmits exceeds foot_friction times its normal load. Default 1.0.");
+    f("motor_gain", &P::motor_gain,
+      "Velocity gain of a leg motor, expressed at the hip [N s/m], > 0: the motor force is "
+      "motor_gain (push_speed r - v_t), r the reach, v_t the hip's speed along the leg's sweep. "
+      "Default 1.0.");
+    f("motor_torque_limit", &P::motor_torque_limit,
+      "Torque limit of a leg motor [N m], > 0 (a force limit motor_torque_limit / r at the hip). "
+      "Default 1e-3.");
+    f("leg_coordination", &P::leg_coordination,
+      "Master switch of the coordination rules (yield, early lift-off, wait, pair): False makes every "
+      "leg cycle on its own and pass through its neighbours (contacts are still counted), for "
+      "ablations. Default True.");
+    f("rule_yield", &P::rule_yield,
+      "Rule Y: legs may not collide; the anterior leg of a touching pair lifts off if in stance, "
+      "else the posterior one stalls. Default True.");
+    f("rule_early_liftoff", &P::rule_early_liftoff,
+      "Rule E: a stance leg lifts off when its posterior neighbour, swinging, comes within "
+      "2 leg_radius + sense_margin. Default True.");
+    f("rule_wait", &P::rule_wait,
+      "Rule W: a stance leg that reaches its rear limit waits there for rule E (at most wait_timeout); "
+      "the tail's legs, with no posterior neighbour, do not wait. Default True.");
+    f("rule_pair", &P::rule_pair,
+      "Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its "
+      "rear limit or in swing. Default True.");
+    f("sense_margin", &P::sense_margin,
+      "Margin of rule E beyond contact [m], >= 0; it sets the phase lag between neighbours. "
+      "Default 0.002.");
+    f("wait_timeout", &P::wait_timeout, "Longest wait of rule W [s], > 0. Default 1.0.");
+    f("turn_speed", &P::turn_speed,
+      "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
+      ">= 0. Default 1.0.");
   }
 };
 

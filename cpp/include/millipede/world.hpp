@@ -36,6 +36,10 @@ struct Placement {
   std::optional<double> height;
   /// Heading of the head [rad], counter-clockwise from +x; the body trails behind it. Default 0.
   double heading = 0.0;
+  /// Legs' initial state: false (the default) plants every leg at angle 0; true draws each
+  /// leg's angle uniformly in [-theta_max, theta_max] and its state (stance or swing) with
+  /// probability 1/2, independently, from the world's seeded random stream.
+  bool random_legs = false;
 };
 
 /// Mechanical energy of one millipede [J]. Gravity energy is m g z, relative to z = 0.
@@ -44,7 +48,8 @@ struct Energy {
   double spring = 0.0;   ///< sum of k_s (l - L)^2 / 2 over links [J]
   double gravity = 0.0;  ///< sum of m g z [J]
   double ground = 0.0;   ///< penalty energy of ground contacts, sum of k_g depth^2 / 2 [J]
-  double total() const { return kinetic + spring + gravity + ground; }
+  double legs = 0.0;     ///< penalty energy of planted legs (foot contact and rigidity) [J]
+  double total() const { return kinetic + spring + gravity + ground + legs; }
 };
 
 /// Row-major (N x 3) view of node data; row i is node i (0 = head).
@@ -92,6 +97,20 @@ class Millipede {
   /// Mechanical energy now [J], with the world's gravity and ground.
   Energy energy() const;
 
+  /// Whether the sections carry legs (MillipedeParams::legs).
+  bool has_legs() const;
+  /// Leg angles [rad], (N x 2) row-major: column 0 left, 1 right, + = forward. 2N doubles.
+  const double* leg_angles_data() const;
+  /// Leg states, (N x 2): 1 = foot planted (stance), 0 = swing. 2N bytes.
+  const std::uint8_t* leg_stance_data() const;
+  /// Cumulative counts of leg-leg contact onsets of each leg, (N x 2). 2N values.
+  const std::int64_t* leg_collisions_data() const;
+  /// Sets the objective turn [rad], + = left, relative to the head's current heading: the
+  /// head turns toward it at turn_speed while its legs swing (MODEL.md 4).
+  void set_objective_turn(double angle);
+  /// What is left of the objective turn [rad], + = left.
+  double objective_turn() const;
+
   /// Internal: the library's own data of this millipede (opaque outside the library).
   struct Impl;
   Impl& internal() { return *impl_; }
@@ -101,6 +120,36 @@ class Millipede {
   friend class World;
   explicit Millipede(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
+};
+
+/// A history of one millipede sampled every `every` steps (and when made), kept in
+/// memory by the World that owns it. Reserve room for the run when making it (World::
+/// add_recorder) and the step does not allocate; past that room the buffers grow.
+class Recorder {
+ public:
+  int millipede() const { return millipede_; }  ///< the recorded millipede's index
+  int every() const { return every_; }          ///< sampling interval [steps]
+  int segments() const { return n_; }           ///< N
+  std::size_t samples() const { return times_.size(); }
+  const std::vector<double>& times() const { return times_; }               ///< (T) [s]
+  const std::vector<double>& positions() const { return positions_; }       ///< (T x N x 3) [m]
+  const std::vector<double>& velocities() const { return velocities_; }     ///< (T x N x 3) [m/s]
+  const std::vector<double>& headings() const { return headings_; }         ///< (T x N) [rad]
+  const std::vector<double>& leg_angles() const { return leg_angles_; }     ///< (T x N x 2) [rad]
+  const std::vector<std::uint8_t>& leg_stance() const { return leg_stance_; }   ///< (T x N x 2)
+  const std::vector<std::int64_t>& leg_collisions() const { return collisions_; }  ///< (T x N x 2)
+  /// Drops the samples taken so far (the room stays reserved).
+  void clear();
+  /// Takes one sample of `m` at time `t` now (World calls this).
+  void sample(const Millipede& m, double t);
+
+ private:
+  friend class World;
+  Recorder(int millipede, int every, int n, std::size_t reserve);
+  int millipede_, every_, n_;
+  std::vector<double> times_, positions_, velocities_, headings_, leg_angles_;
+  std::vector<std::uint8_t> leg_stance_;
+  std::vector<std::int64_t> collisions_;
 };
 
 /// The simulated world: parameters, millipedes, time and the seeded random stream.
@@ -134,6 +183,11 @@ class World {
   double time() const;
   /// Number of steps taken since the world was made.
   std::int64_t step_count() const;
+
+  /// Starts recording millipede `millipede` every `every` steps (>= 1), reserving room for
+  /// `seconds` of simulated time; takes a first sample now. The recorder lives as long as
+  /// the world. Throws std::invalid_argument on a bad index, interval or duration.
+  Recorder& add_recorder(int millipede, int every = 10, double seconds = 60.0);
 
   /// Serialises everything needed to continue: parameters (to check the target), time,
   /// random stream, every millipede's state. Restoring it and stepping on is bitwise

@@ -1,0 +1,404 @@
+#include "legs.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace millipede {
+
+namespace {
+
+constexpr double kSigma[2] = {1.0, -1.0};  // left, right
+
+inline std::size_t leg(int k, int s) { return static_cast<std::size_t>(2 * k + s); }
+
+inline Eigen::Vector3d forward(double psi) { return {std::cos(psi), std::sin(psi), 0.0}; }
+inline Eigen::Vector3d leftward(double psi) { return {-std::sin(psi), std::cos(psi), 0.0}; }
+
+inline Eigen::Vector3d hip_of(const LegModel& legs, const BodyState& body, int k, int s) {
+  const auto i = static_cast<std::size_t>(k);
+  return body.x[i] + (kSigma[s] * legs.half_width) * leftward(body.heading[i]);
+}
+
+// Horizontal unit direction of leg (k, s) at angle theta.
+inline Eigen::Vector3d leg_direction(const BodyState& body, int k, int s, double theta) {
+  const double psi = body.heading[static_cast<std::size_t>(k)];
+  return std::cos(theta) * kSigma[s] * leftward(psi) + std::sin(theta) * forward(psi);
+}
+
+// Angle of the horizontal vector rho (hip -> foot) in the frame of section k, side s.
+inline double angle_of(const BodyState& body, int k, int s, const Eigen::Vector3d& rho) {
+  const double psi = body.heading[static_cast<std::size_t>(k)];
+  return std::atan2(rho.dot(forward(psi)), kSigma[s] * rho.dot(leftward(psi)));
+}
+
+inline double wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
+
+void plant(const LegModel& legs, const BodyState& body, double ground, int k, int s, LegState& st) {
+  const std::size_t j = leg(k, s);
+  Eigen::Vector3d a = hip_of(legs, body, k, s) + legs.reach * leg_direction(body, k, s, st.theta[j]);
+  a.z() = ground;
+  st.anchor[j] = a;
+  st.stance[j] = 1;
+  st.wait[j] = 0.0;
+  st.slipping[j] = 0;
+}
+
+void release(LegState& st, std::size_t j) {
+  st.stance[j] = 0;
+  st.wait[j] = 0.0;
+  st.slipping[j] = 0;
+}
+
+}  // namespace
+
+LegModel LegModel::from_params(const MillipedeParams& p) {
+  LegModel m;
+  m.enabled = p.legs;
+  m.n = p.segments;
+  m.half_width = 0.5 * p.body_width;
+  const double phi0 = std::asin(p.standing_height / p.leg_length);
+  m.reach = p.leg_length * std::cos(phi0);
+  m.drop = p.standing_height;
+  m.theta_max = p.leg_swing_limit;
+  m.push_speed = p.push_speed;
+  m.swing_speed = p.swing_speed;
+  m.lift = p.swing_lift;
+  m.radius = p.leg_radius;
+  m.k_foot = p.foot_stiffness;
+  m.c_foot = p.foot_damping;
+  m.k_rig = p.leg_rigidity;
+  m.c_rig = p.leg_rigidity_damping;
+  m.mu = p.foot_friction;
+  m.motor_gain = p.motor_gain;
+  m.torque_limit = p.motor_torque_limit;
+  m.coordination = p.leg_coordination;
+  m.yield = p.leg_coordination && p.rule_yield;
+  m.early = p.leg_coordination && p.rule_early_liftoff;
+  m.wait = p.leg_coordination && p.rule_wait;
+  m.pair = p.leg_coordination && p.rule_pair;
+  m.sense_distance = 2.0 * p.leg_radius + p.sense_margin;
+  m.wait_timeout = p.wait_timeout;
+  m.turn_speed = p.turn_speed;
+  return m;
+}
+
+void LegState::resize(int n) {
+  const auto m = static_cast<std::size_t>(2 * n);
+  theta.assign(m, 0.0);
+  stance.assign(m, 1);
+  anchor.assign(m, Eigen::Vector3d::Zero());
+  wait.assign(m, 0.0);
+  slipping.assign(m, 0);
+  contact.assign(m, 0);
+  collisions.assign(m, 0);
+  objective = 0.0;
+}
+
+void LegScratch::resize(int n) {
+  const auto m = static_cast<std::size_t>(2 * n);
+  hip.assign(m, Eigen::Vector3d::Zero());
+  foot.assign(m, Eigen::Vector3d::Zero());
+  gap.assign(m, 0.0);
+  next_stance.assign(m, 0);
+  next_theta.assign(m, 0.0);
+}
+
+double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                        const Eigen::Vector3d& q1) {
+  // closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9)
+  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= 1e-300 && e <= 1e-300) return r.norm();
+  if (a <= 1e-300) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 1e-300) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2);
+      const double denom = a * e - b * b;
+      s = denom > 1e-300 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return ((p0 + s * d1) - (q0 + t * d2)).norm();
+}
+
+double leg_gap(const Eigen::Vector3d& hip_a, const Eigen::Vector3d& foot_a, const Eigen::Vector3d& hip_b,
+               const Eigen::Vector3d& foot_b) {
+  auto flat = [](Eigen::Vector3d p) {
+    p.z() = 0.0;
+    return p;
+  };
+  return segment_distance(flat(hip_a), flat(foot_a), flat(hip_b), flat(foot_b));
+}
+
+void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, double ground, int k,
+                 int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot) {
+  const std::size_t j = leg(k, s);
+  hip = hip_of(legs, body, k, s);
+  if (state.stance[j]) {
+    foot = state.anchor[j];
+  } else {
+    foot = hip + legs.reach * leg_direction(body, k, s, state.theta[j]);
+    foot.z() = std::max(hip.z() - legs.drop, ground) + legs.lift;
+  }
+}
+
+void init_legs(const LegModel& legs, const BodyState& body, double ground, Rng* rng, LegState& st) {
+  st.resize(legs.n);
+  st.objective = body.heading.empty() ? 0.0 : body.heading[0];
+  if (!legs.enabled) return;
+  for (int k = 0; k < legs.n; ++k) {
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t j = leg(k, s);
+      if (rng) {
+        st.theta[j] = rng->uniform(-legs.theta_max, legs.theta_max);
+        st.stance[j] = rng->uniform() < 0.5 ? 1 : 0;
+      }
+      if (st.stance[j]) {
+        plant(legs, body, ground, k, s, st);
+      } else {
+        release(st, j);
+      }
+    }
+  }
+}
+
+void coordinate_legs(const LegModel& legs, const BodyState& body, double ground, double dt, LegState& st,
+                     LegScratch& sc) {
+  if (!legs.enabled) return;
+  const int n = legs.n;
+  // geometry at the start of the step
+  for (int k = 0; k < n; ++k)
+    for (int s = 0; s < 2; ++s) leg_segment(legs, body, st, ground, k, s, sc.hip[leg(k, s)], sc.foot[leg(k, s)]);
+  for (int k = 0; k + 1 < n; ++k)
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t a = leg(k, s), b = leg(k + 1, s);
+      sc.gap[a] = leg_gap(sc.hip[a], sc.foot[a], sc.hip[b], sc.foot[b]);
+    }
+  const double rear = -legs.theta_max + 1e-9;
+  auto at_rear = [&](std::size_t j) { return st.stance[j] && st.theta[j] <= rear; };
+
+  // decisions, all from the state at the start of the step (synchronous update)
+  for (int k = 0; k < n; ++k) {
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t j = leg(k, s), partner = leg(k, 1 - s);
+      sc.next_stance[j] = st.stance[j];
+      sc.next_theta[j] = st.theta[j];
+      if (!st.stance[j]) {
+        // swing: forward at swing_speed; touch down at the front limit
+        if (st.theta[j] >= legs.theta_max) {
+          sc.next_stance[j] = 1;
+        } else {
+          sc.next_theta[j] = std::min(st.theta[j] + legs.swing_speed * dt, legs.theta_max);
+        }
+        continue;
+      }
+      const bool has_posterior = k + 1 < n;
+      const bool early = legs.early && has_posterior && !st.stance[leg(k + 1, s)] && sc.gap[j] < legs.sense_distance;
+      if (at_rear(j)) {
+        const bool partner_ok = !legs.pair || !st.stance[partner] || at_rear(partner);
+        const bool released = legs.wait && has_posterior ? early : true;
+        const bool timed_out = st.wait[j] >= legs.wait_timeout;
+        if ((released && partner_ok) || timed_out) sc.next_stance[j] = 0;
+      } else if (early) {
+        sc.next_stance[j] = 0;
+      }
+    }
+  }
+  // rule Y: no leg moves into its neighbour. The anterior leg of a pair that would touch
+  // lifts off if planted (its lift clears the way); else the posterior one stalls.
+  if (legs.yield) {
+    for (int pass = 0; pass < 4; ++pass) {
+      bool changed = false;
+      for (int k = 0; k + 1 < n; ++k) {
+        for (int s = 0; s < 2; ++s) {
+          const std::size_t a = leg(k, s), b = leg(k + 1, s);
+          if (sc.next_theta[a] == st.theta[a] && sc.next_theta[b] == st.theta[b] &&
+              sc.next_stance[a] == st.stance[a] && sc.next_stance[b] == st.stance[b] && sc.gap[a] >= 2 * legs.radius) {
+            continue;  // nothing moves in this pair and it is clear
+          }
+          // tentative geometry of the two legs after the step
+          Eigen::Vector3d ha = sc.hip[a], fa = sc.foot[a], hb = sc.hip[b], fb = sc.foot[b];
+          auto tentative = [&](std::size_t j, int kk, int ss, Eigen::Vector3d& h, Eigen::Vector3d& f) {
+            if (sc.next_stance[j] && st.stance[j]) return;  // planted: unchanged by the rules
+            h = hip_of(legs, body, kk, ss);
+            f = h + legs.reach * leg_direction(body, kk, ss, sc.next_theta[j]);
+            f.z() = sc.next_stance[j] ? ground : std::max(h.z() - legs.drop, ground) + legs.lift;
+          };
+          tentative(a, k, s, ha, fa);
+          tentative(b, k + 1, s, hb, fb);
+          if (leg_gap(ha, fa, hb, fb) >= 2 * legs.radius) continue;
+          if (sc.next_stance[a]) {
+            sc.next_stance[a] = 0;  // the anterior planted leg yields: lift-off
+            changed = true;
+          } else if (!sc.next_stance[b] && sc.next_theta[b] != st.theta[b]) {
+            sc.next_theta[b] = st.theta[b];  // the posterior swinging leg stalls
+            changed = true;
+          }
+        }
+      }
+      if (!changed) break;
+    }
+  }
+  // apply
+  for (int k = 0; k < n; ++k) {
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t j = leg(k, s);
+      const bool was = st.stance[j] != 0, now = sc.next_stance[j] != 0;
+      st.theta[j] = sc.next_theta[j];
+      if (!was && now) {
+        st.theta[j] = std::min(st.theta[j], legs.theta_max);
+        plant(legs, body, ground, k, s, st);
+      } else if (was && !now) {
+        release(st, j);
+      } else if (now && st.theta[j] <= rear) {
+        st.wait[j] += dt;
+      }
+    }
+  }
+  // contact onsets (counted with or without coordination)
+  for (int k = 0; k + 1 < n; ++k) {
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t a = leg(k, s), b = leg(k + 1, s);
+      Eigen::Vector3d ha, fa, hb, fb;
+      leg_segment(legs, body, st, ground, k, s, ha, fa);
+      leg_segment(legs, body, st, ground, k + 1, s, hb, fb);
+      const bool touching = leg_gap(ha, fa, hb, fb) < 2 * legs.radius;
+      if (touching && !st.contact[a]) {
+        ++st.collisions[a];
+        ++st.collisions[b];
+      }
+      st.contact[a] = touching ? 1 : 0;
+    }
+  }
+}
+
+void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double ground, double dt,
+                   bool is_explicit, LegState& st, Loads& loads) {
+  if (!legs.enabled) return;
+  for (int k = 0; k < legs.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Eigen::Vector3d& v = body.v[i];
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t j = leg(k, s);
+      st.slipping[j] = 0;
+      if (!st.stance[j]) continue;
+      Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
+      Eigen::Vector3d F = Eigen::Vector3d::Zero();
+      const Eigen::Vector3d hip = hip_of(legs, body, k, s);
+      // support: the rigid leg's foot is `drop` below the hip
+      const double depth = ground + legs.drop - hip.z();
+      const double fz = legs.k_foot * depth - legs.c_foot * v.z();
+      double normal = 0.0;
+      bool support = false;
+      if (is_explicit) {
+        support = depth > 0.0 && fz > 0.0;
+      } else {
+        const double vz_free = v.z() + dt * loads.f[i].z() / model.mass[i];
+        support = depth - dt * vz_free > 0.0;
+      }
+      if (support) {
+        F.z() = fz;
+        K(2, 2) = legs.k_foot;
+        C(2, 2) = legs.c_foot;
+        normal = std::max(fz, 0.0);
+      }
+      // rigidity: hip held at reach r0 from the foot, horizontally
+      Eigen::Vector3d rho = hip - st.anchor[j];
+      rho.z() = 0.0;
+      const double r = rho.norm();
+      if (!(r > 1e-12)) continue;
+      const Eigen::Vector3d rhat = rho / r;
+      const double vr = v.dot(rhat);
+      Eigen::Vector3d H = -(legs.k_rig * (r - legs.reach) + legs.c_rig * vr) * rhat;
+      Eigen::Matrix3d Kh = legs.k_rig * (rhat * rhat.transpose());
+      const double transverse = std::max(0.0, 1.0 - legs.reach / r);
+      if (transverse > 0.0) {
+        Eigen::Matrix3d T = Eigen::Matrix3d::Zero();
+        T(0, 0) = T(1, 1) = 1.0;
+        Kh += legs.k_rig * transverse * (T - rhat * rhat.transpose());
+      }
+      Eigen::Matrix3d Ch = legs.c_rig * (rhat * rhat.transpose());
+      // motor: along the sweep e_t (horizontal, perpendicular to rho, forward-pointing)
+      Eigen::Vector3d et(-rhat.y(), rhat.x(), 0.0);
+      if (et.dot(forward(body.heading[i])) < 0.0) et = -et;
+      const bool holding = st.theta[j] <= -legs.theta_max + 1e-9;  // at the joint limit: hold
+      const double target = holding ? 0.0 : legs.push_speed * r;
+      const double limit = legs.torque_limit / r;
+      const double ft = legs.motor_gain * (target - v.dot(et));
+      if (std::abs(ft) <= limit) {
+        H += ft * et;
+        Ch += legs.motor_gain * (et * et.transpose());
+      } else {
+        H += std::copysign(limit, ft) * et;
+      }
+      // friction at the foot: the massless leg passes on H; past mu N the foot slips
+      const double cap = legs.mu * normal;
+      if (H.norm() > cap) {
+        H *= cap / H.norm();
+        Kh.setZero();
+        Ch.setZero();
+        st.slipping[j] = 1;
+      }
+      F += H;
+      K += Kh;
+      C += Ch;
+      loads.f[i] += F;
+      loads.add_jacobian(k, K, C);
+    }
+  }
+}
+
+void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, BodyState& body,
+                            LegState& st) {
+  if (!legs.enabled) return;
+  const int n = legs.n;
+  // planted legs: the angle follows the body over the foot; a slipping foot slides so that
+  // the leg turns at its motor's speed (or stays at the joint limit)
+  for (int k = 0; k < n; ++k) {
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t j = leg(k, s);
+      if (!st.stance[j]) continue;
+      const Eigen::Vector3d hip = hip_of(legs, body, k, s);
+      if (st.slipping[j]) {
+        const double theta = std::max(st.theta[j] - legs.push_speed * dt, -legs.theta_max);
+        st.theta[j] = theta;
+        const double z = st.anchor[j].z();
+        st.anchor[j] = hip + legs.reach * leg_direction(body, k, s, theta);
+        st.anchor[j].z() = z;
+      } else {
+        Eigen::Vector3d rho = st.anchor[j] - hip;
+        rho.z() = 0.0;
+        st.theta[j] = std::clamp(angle_of(body, k, s, rho), -legs.theta_max, legs.theta_max);
+      }
+    }
+  }
+  // headings: sections with both legs in swing follow their front link; the head turns
+  // toward its objective (the angles of the swinging legs are relative to the heading)
+  for (int k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (st.stance[leg(k, 0)] || st.stance[leg(k, 1)]) continue;
+    if (k == 0) {
+      const double remaining = wrap(st.objective - body.heading[0]);
+      const double turn = std::clamp(remaining, -legs.turn_speed * dt, legs.turn_speed * dt);
+      body.heading[0] = wrap(body.heading[0] + turn);
+    } else {
+      const Eigen::Vector3d d = body.x[i - 1] - body.x[i];
+      if (d.x() != 0.0 || d.y() != 0.0) body.heading[i] = std::atan2(d.y(), d.x());
+    }
+  }
+  (void)model;
+}
+
+}  // namespace millipede

@@ -1,0 +1,128 @@
+#pragma once
+// Legs: a left and a right rigid one-DOF leg per section, their stance/swing cycle, the
+// forces of planted legs on the body, and the local coordination rules (MODEL.md 3-4;
+// docs/gait.md has the rules, their reasons and the measurements).
+//
+// Geometry. Section k has a heading psi_k (forward f, left l). Leg s (0 = left, sigma = +1;
+// 1 = right, sigma = -1) is hinged at the hip h = x_k + sigma (w/2) l. It is a rigid rod of
+// length l_leg at a fixed elevation phi0 = asin(standing_height / l_leg) below the
+// horizontal, turning about the vertical axis through the hip: its one DOF is the angle
+// theta in [-theta_max, theta_max] (+ = forward), the foot at horizontal reach
+// r0 = l_leg cos phi0 in the direction u(theta) = cos(theta) sigma l + sin(theta) f.
+//
+// Stance. The foot is planted at an anchor a on the ground. Three forces act on the node,
+// each with its Jacobian, so that the implicit integrators take them implicitly and the
+// solve stays O(N) (they only touch the node's own diagonal block):
+//   support  the foot's normal contact: the rigid leg puts the foot standing_height below
+//            the node, so the foot's depth is ground + standing_height - z (penalty
+//            k_foot, c_foot, pushing only): stance legs carry the weight;
+//   rigidity the hip is held at reach r0 from the foot (a stiff horizontal spring,
+//            k_rig, c_rig): with the foot held, the leg is a lever about it;
+//   motor    a velocity servo with a torque limit turns the leg backward at push_speed:
+//            at the hip a force motor_gain (push_speed r - v . e_t) along the sweep
+//            direction e_t, capped at motor_torque_limit / r: it pushes the node forward.
+// The leg is massless, so the foot transmits the sum; if its horizontal part exceeds
+// foot_friction times the normal load, the foot slips: the horizontal force is capped at
+// the Coulomb limit and the foot slides so that the leg keeps turning at its motor's
+// speed. The section's orientation is kinematic (as in the paper): the torques of the
+// legs about the node are taken by it, not simulated.
+//
+// Swing. The foot is lifted to swing_lift above the ground and the leg turns forward at
+// swing_speed; the node then feels only its links, gravity and, if it sags that far, the
+// ground. At the front limit the foot is put down on the ground: under a section that
+// sagged, the planted leg then pushes it back up (lifting costs effort).
+//
+// Headings (MODEL.md 4). A section whose two legs both swing aligns its heading with its
+// front link; the head instead turns toward its objective at turn_speed. A section with a
+// planted foot keeps its heading.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "body.hpp"
+#include "contacts.hpp"
+#include "millipede/params.hpp"
+#include "rng.hpp"
+
+namespace millipede {
+
+struct LegModel {
+  bool enabled = false;
+  int n = 0;                // sections
+  double half_width = 0.0;  // hip offset [m]
+  double reach = 0.0;       // horizontal reach r0 [m]
+  double drop = 0.0;        // foot below the hip, standing_height [m]
+  double theta_max = 0.0, push_speed = 0.0, swing_speed = 0.0, lift = 0.0, radius = 0.0;
+  double k_foot = 0.0, c_foot = 0.0, k_rig = 0.0, c_rig = 0.0, mu = 0.0;
+  double motor_gain = 0.0, torque_limit = 0.0;
+  bool coordination = true, yield = true, early = true, wait = true, pair = true;
+  double sense_distance = 0.0;  // E fires below this distance between leg axes [m]
+  double wait_timeout = 0.0;
+  double turn_speed = 0.0;
+
+  static LegModel from_params(const MillipedeParams& p);
+};
+
+// State of the legs; arrays are (N x 2), leg (k, s) at index 2 k + s.
+struct LegState {
+  std::vector<double> theta;             // leg angle [rad]
+  std::vector<std::uint8_t> stance;      // 1 = foot planted
+  std::vector<Eigen::Vector3d> anchor;   // planted foot position [m]
+  std::vector<double> wait;              // time spent waiting at the rear limit [s]
+  std::vector<std::uint8_t> slipping;    // planted foot slipping in this step
+  std::vector<std::uint8_t> contact;     // leg (k, s) touching leg (k+1, s) now
+  std::vector<std::int64_t> collisions;  // cumulative leg-leg contact onsets of each leg
+  double objective = 0.0;                // the head's objective heading [rad]
+
+  void resize(int n);
+};
+
+// Per-step scratch of the legs.
+struct LegScratch {
+  std::vector<Eigen::Vector3d> hip, foot;  // (N x 2)
+  std::vector<double> gap;                 // distance between leg (k,s) and (k+1,s) axes, (N x 2)
+  std::vector<std::uint8_t> next_stance;   // (N x 2)
+  std::vector<double> next_theta;          // (N x 2)
+
+  void resize(int n);
+};
+
+// Puts the legs in their initial state: all planted at theta = 0, or, with rng, each
+// leg's angle uniform in [-theta_max, theta_max] and its state stance/swing with
+// probability 1/2, independently.
+void init_legs(const LegModel& legs, const BodyState& body, double ground_height, Rng* rng, LegState& state);
+
+// Stage "legs": the coordination rules and the swing motion, evaluated synchronously on
+// the state at the start of the step; touch-downs place feet, lift-offs release them.
+void coordinate_legs(const LegModel& legs, const BodyState& body, double ground_height, double dt,
+                     LegState& state, LegScratch& scratch);
+
+// Stage "loads": the forces of the planted legs on their nodes, with their Jacobians.
+void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double ground_height,
+                   double dt, bool is_explicit, LegState& state, Loads& loads);
+
+// After the integration: planted legs' angles from their anchors, slipping feet slid,
+// headings turned (swinging sections) and the head turned toward its objective.
+void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, BodyState& body,
+                            LegState& state);
+
+// Hip and foot of leg (k, s) in the current state [m].
+// A swinging foot is held swing_lift above the ground (the lift is the swing's second,
+// kinematic, degree of freedom: under a sagging section the leg lifts higher).
+void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, double ground, int k,
+                 int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot);
+
+// Distance between two legs, hip to foot, as the legs move: in the horizontal plane. A
+// swinging foot is lifted only enough to clear the ground, not to pass over its
+// neighbour's leg, so two legs whose horizontal projections come within 2 leg_radius
+// touch: the legs are capsules extruded vertically [m].
+double leg_gap(const Eigen::Vector3d& hip_a, const Eigen::Vector3d& foot_a, const Eigen::Vector3d& hip_b,
+               const Eigen::Vector3d& foot_b);
+
+// Distance between segments [p0, p1] and [q0, q1] (exact) [m].
+double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                        const Eigen::Vector3d& q1);
+
+}  // namespace millipede
