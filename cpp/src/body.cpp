@@ -13,6 +13,7 @@ BodyModel BodyModel::from_params(const MillipedeParams& p) {
   m.pinned.assign(static_cast<std::size_t>(p.segments), 0);
   m.k_s = p.spring_stiffness;
   m.k_d = p.spring_damping;
+  m.k_b = p.bending_stiffness;
   m.radius = 0.5 * p.body_width;
   return m;
 }
@@ -55,6 +56,35 @@ void add_link_forces(const BodyModel& model, const BodyState& state, Eigen::Vect
     out[i] += f;
     out[i + 1] -= f;
   }
+}
+
+void add_bending_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out) {
+  if (model.k_b <= 0.0) return;
+  for (int k = 1; k + 1 < model.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const LinkGeometry a = link_geometry(state.x[i - 1], state.x[i]);
+    const LinkGeometry b = link_geometry(state.x[i], state.x[i + 1]);
+    if (!(a.length > 0.0) || !(b.length > 0.0)) continue;
+    const double c = a.dir.dot(b.dir);
+    // gradients of c = a^ . b^ with respect to the links a and b
+    const Eigen::Vector3d ga = (b.dir - c * a.dir) / a.length;
+    const Eigen::Vector3d gb = (a.dir - c * b.dir) / b.length;
+    // F = -dE/dx = k_b dc/dx; a = x_i - x_{i-1}, b = x_{i+1} - x_i
+    out[i - 1] -= model.k_b * ga;
+    out[i] += model.k_b * (ga - gb);
+    out[i + 1] += model.k_b * gb;
+  }
+}
+
+double bending_energy(const BodyModel& model, const BodyState& state) {
+  double e = 0.0;
+  for (int k = 1; k + 1 < model.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const LinkGeometry a = link_geometry(state.x[i - 1], state.x[i]);
+    const LinkGeometry b = link_geometry(state.x[i], state.x[i + 1]);
+    e += model.k_b * (1.0 - a.dir.dot(b.dir));
+  }
+  return e;
 }
 
 double spring_energy(const BodyModel& model, const BodyState& state) {

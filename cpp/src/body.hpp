@@ -26,6 +26,7 @@ struct BodyModel {
   std::vector<std::uint8_t> pinned;  // 1 = node does not move (N)
   double k_s = 0.0;                  // link stiffness [N/m]
   double k_d = 0.0;                  // link damping [N s/m]
+  double k_b = 0.0;                  // bending stiffness at interior nodes [N m]
   double radius = 0.0;               // contact radius of a node [m]
 
   static BodyModel from_params(const MillipedeParams& p);
@@ -80,6 +81,13 @@ Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int l
 
 // Sum of link forces on every node, added to out (N).
 void add_link_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out);
+
+// Bending forces of the interior nodes, added to out (N): energy k_b (1 - a^ . b^) at node
+// i, with a, b its back and front links. Taken explicitly by every integrator (it would
+// couple three nodes and make the implicit system pentadiagonal).
+void add_bending_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out);
+// Bending energy sum k_b (1 - a^ . b^) [J].
+double bending_energy(const BodyModel& model, const BodyState& state);
 
 // Spring energy sum k_s (l - L)^2 / 2 [J].
 double spring_energy(const BodyModel& model, const BodyState& state);

@@ -41,6 +41,7 @@ void MillipedeParams::validate() const {
   check::non_negative("MillipedeParams.spring_stiffness", spring_stiffness);
   check::non_negative("MillipedeParams.spring_damping", spring_damping);
   check::positive("MillipedeParams.body_width", body_width);
+  check::non_negative("MillipedeParams.bending_stiffness", bending_stiffness);
   check::positive("MillipedeParams.leg_length", leg_length);
   check::positive("MillipedeParams.standing_height", standing_height);
   if (!(standing_height < leg_length)) {

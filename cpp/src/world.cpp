@@ -109,7 +109,7 @@ Energy Millipede::energy() const {
   const Impl& c = *impl_;
   Energy e;
   e.kinetic = kinetic_energy(c.model, c.state);
-  e.spring = spring_energy(c.model, c.state);
+  e.spring = spring_energy(c.model, c.state) + bending_energy(c.model, c.state);
   for (int i = 0; i < c.model.n; ++i) {
     e.gravity += c.model.mass[static_cast<std::size_t>(i)] * c.world->gravity * c.state.x[static_cast<std::size_t>(i)].z();
   }
@@ -282,6 +282,7 @@ void World::step(std::int64_t n) {
       // 1. loads
       c.loads.clear();
       add_gravity(c.model, p.gravity, c.loads);
+      add_bending_forces(c.model, c.state, c.loads.f.data());
       if (w.ground.enabled) {  // with no ground a foot has nothing to push on
         add_leg_loads(c.legs, c.model, c.state, p.ground_height, p.dt, is_explicit, c.leg_state, c.loads);
       }

@@ -35,6 +35,8 @@ class MillipedeParams:
     """Damping k_d of every link, along the link [N s/m], >= 0. Default 0.1."""
     body_width: float
     """Body width [m], > 0; each node touches the ground as a sphere of radius body_width/2, and the hips sit body_width/2 to each side. Default 0.008."""
+    bending_stiffness: float
+    """Stiffness of the body against bending at each interior node [N m], >= 0: the energy bending_stiffness (1 - cos a) for an angle a between consecutive links, in every direction. The paper's chain has none (0); a real millipede's rings are stiff, and without it a body pushed by its legs buckles sideways. Taken explicitly: keep bending_stiffness / segment_length^2 well below spring_stiffness. Default 2e-3."""
     legs: bool
     """Whether every section carries a left and a right leg. Default True."""
     leg_length: float
@@ -91,6 +93,7 @@ class MillipedeParams:
         spring_stiffness: float = 40.0,
         spring_damping: float = 0.1,
         body_width: float = 0.008,
+        bending_stiffness: float = 0.002,
         legs: bool = True,
         leg_length: float = 0.03,
         standing_height: float = 0.01,

@@ -8,10 +8,11 @@
 
 namespace millipede::scenes {
 
-// The body alone: nodes and spring-dampers, no legs (the parameters of issue 2's anchors).
+// The paper's body alone: nodes and spring-dampers, no bending stiffness, no legs.
 inline MillipedeParams body_only() {
   MillipedeParams p;
   p.legs = false;
+  p.bending_stiffness = 0.0;
   return p;
 }
 

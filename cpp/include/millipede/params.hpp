@@ -45,6 +45,7 @@ struct MillipedeParams {
   double spring_stiffness = 40.0;  ///< link stiffness k_s [N/m]
   double spring_damping = 0.1;     ///< link damping k_d [N s/m]
   double body_width = 0.008;       ///< body width [m]; nodes touch the ground as spheres of radius width/2
+  double bending_stiffness = 2e-3;  ///< stiffness of the body against bending at a node [N m]
   // legs (MODEL.md 3)
   bool legs = true;                          ///< whether the sections carry legs
   double leg_length = 0.03;                  ///< rigid leg length [m]
@@ -88,6 +89,12 @@ struct MillipedeParams {
     f("body_width", &P::body_width,
       "Body width [m], > 0; each node touches the ground as a sphere of radius body_width/2, and the "
       "hips sit body_width/2 to each side. Default 0.008.");
+    f("bending_stiffness", &P::bending_stiffness,
+      "Stiffness of the body against bending at each interior node [N m], >= 0: the energy "
+      "bending_stiffness (1 - cos a) for an angle a between consecutive links, in every "
+      "direction. The paper's chain has none (0); a real millipede's rings are stiff, and without "
+      "it a body pushed by its legs buckles sideways. Taken explicitly: keep "
+      "bending_stiffness / segment_length^2 well below spring_stiffness. Default 2e-3.");
     f("legs", &P::legs, "Whether every section carries a left and a right leg. Default True.");
     f("leg_length", &P::leg_length,
       "Length of a rigid leg, hip to foot [m], > standing_height; legs of neighbouring sections can "
