@@ -96,9 +96,13 @@ void LegState::resize(int n) {
 
 void LegScratch::resize(int n) {
   const auto m = static_cast<std::size_t>(2 * n);
+  fwd.assign(static_cast<std::size_t>(n), Eigen::Vector3d::UnitX());
+  lft.assign(static_cast<std::size_t>(n), Eigen::Vector3d::UnitY());
   hip.assign(m, Eigen::Vector3d::Zero());
   foot.assign(m, Eigen::Vector3d::Zero());
+  next_foot.assign(m, Eigen::Vector3d::Zero());
   gap.assign(m, 0.0);
+  next_gap.assign(m, 0.0);
   next_stance.assign(m, 0);
   next_theta.assign(m, 0.0);
 }
@@ -174,13 +178,43 @@ void init_legs(const LegModel& legs, const BodyState& body, double ground, Rng* 
   }
 }
 
+namespace {
+
+// Section frames and hips of the state at the start of the step, into the scratch.
+void frames_and_hips(const LegModel& legs, const BodyState& body, LegScratch& sc) {
+  for (int k = 0; k < legs.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const double c = std::cos(body.heading[i]), sn = std::sin(body.heading[i]);
+    sc.fwd[i] = Eigen::Vector3d(c, sn, 0.0);
+    sc.lft[i] = Eigen::Vector3d(-sn, c, 0.0);
+    for (int s = 0; s < 2; ++s) sc.hip[leg(k, s)] = body.x[i] + (kSigma[s] * legs.half_width) * sc.lft[i];
+  }
+}
+
+// Foot of a leg at angle theta, planted (on the ground along the leg) or lifted.
+inline Eigen::Vector3d foot_at(const LegModel& legs, const LegScratch& sc, int k, int s, double theta, bool planted,
+                               double ground) {
+  const auto i = static_cast<std::size_t>(k);
+  const std::size_t j = leg(k, s);
+  Eigen::Vector3d f =
+      sc.hip[j] + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
+  f.z() = planted ? ground : std::max(sc.hip[j].z() - legs.drop, ground) + legs.lift;
+  return f;
+}
+
+}  // namespace
+
 void coordinate_legs(const LegModel& legs, const BodyState& body, double ground, double dt, LegState& st,
                      LegScratch& sc) {
   if (!legs.enabled) return;
   const int n = legs.n;
   // geometry at the start of the step
+  frames_and_hips(legs, body, sc);
   for (int k = 0; k < n; ++k)
-    for (int s = 0; s < 2; ++s) leg_segment(legs, body, st, ground, k, s, sc.hip[leg(k, s)], sc.foot[leg(k, s)]);
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t j = leg(k, s);
+      sc.foot[j] = st.stance[j] ? st.anchor[j] : foot_at(legs, sc, k, s, st.theta[j], false, ground);
+    }
   for (int k = 0; k + 1 < n; ++k)
     for (int s = 0; s < 2; ++s) {
       const std::size_t a = leg(k, s), b = leg(k + 1, s);
@@ -216,6 +250,22 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, double ground,
       }
     }
   }
+  // the feet after the step, as decided so far (planted feet stay where they are)
+  auto tentative = [&](int k, int s) {
+    const std::size_t j = leg(k, s);
+    if (sc.next_stance[j] && st.stance[j]) return st.anchor[j];
+    return foot_at(legs, sc, k, s, sc.next_theta[j], sc.next_stance[j] != 0, ground);
+  };
+  for (int k = 0; k < n; ++k)
+    for (int s = 0; s < 2; ++s) sc.next_foot[leg(k, s)] = tentative(k, s);
+  // distance of each pair after the step; a pair of two legs that stay planted keeps its gap
+  auto next_gap = [&](int k, int s) {
+    const std::size_t a = leg(k, s), b = leg(k + 1, s);
+    const bool unchanged = st.stance[a] && sc.next_stance[a] && st.stance[b] && sc.next_stance[b];
+    sc.next_gap[a] = unchanged ? sc.gap[a] : leg_gap(sc.hip[a], sc.next_foot[a], sc.hip[b], sc.next_foot[b]);
+  };
+  for (int k = 0; k + 1 < n; ++k)
+    for (int s = 0; s < 2; ++s) next_gap(k, s);
   // rule Y: no leg moves into its neighbour. The anterior leg of a pair that would touch
   // lifts off if planted (its lift clears the way); else the posterior one stalls.
   if (legs.yield) {
@@ -224,26 +274,18 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, double ground,
       for (int k = 0; k + 1 < n; ++k) {
         for (int s = 0; s < 2; ++s) {
           const std::size_t a = leg(k, s), b = leg(k + 1, s);
-          if (sc.next_theta[a] == st.theta[a] && sc.next_theta[b] == st.theta[b] &&
-              sc.next_stance[a] == st.stance[a] && sc.next_stance[b] == st.stance[b] && sc.gap[a] >= 2 * legs.radius) {
-            continue;  // nothing moves in this pair and it is clear
-          }
-          // tentative geometry of the two legs after the step
-          Eigen::Vector3d ha = sc.hip[a], fa = sc.foot[a], hb = sc.hip[b], fb = sc.foot[b];
-          auto tentative = [&](std::size_t j, int kk, int ss, Eigen::Vector3d& h, Eigen::Vector3d& f) {
-            if (sc.next_stance[j] && st.stance[j]) return;  // planted: unchanged by the rules
-            h = hip_of(legs, body, kk, ss);
-            f = h + legs.reach * leg_direction(body, kk, ss, sc.next_theta[j]);
-            f.z() = sc.next_stance[j] ? ground : std::max(h.z() - legs.drop, ground) + legs.lift;
-          };
-          tentative(a, k, s, ha, fa);
-          tentative(b, k + 1, s, hb, fb);
-          if (leg_gap(ha, fa, hb, fb) >= 2 * legs.radius) continue;
+          if (sc.next_gap[a] >= 2 * legs.radius) continue;
           if (sc.next_stance[a]) {
             sc.next_stance[a] = 0;  // the anterior planted leg yields: lift-off
+            sc.next_foot[a] = tentative(k, s);
+            if (k > 0) next_gap(k - 1, s);
+            next_gap(k, s);
             changed = true;
           } else if (!sc.next_stance[b] && sc.next_theta[b] != st.theta[b]) {
             sc.next_theta[b] = st.theta[b];  // the posterior swinging leg stalls
+            sc.next_foot[b] = tentative(k + 1, s);
+            next_gap(k, s);
+            if (k + 2 < n) next_gap(k + 1, s);
             changed = true;
           }
         }
@@ -258,8 +300,10 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, double ground,
       const bool was = st.stance[j] != 0, now = sc.next_stance[j] != 0;
       st.theta[j] = sc.next_theta[j];
       if (!was && now) {
-        st.theta[j] = std::min(st.theta[j], legs.theta_max);
-        plant(legs, body, ground, k, s, st);
+        st.anchor[j] = sc.next_foot[j];  // planted where the foot came down
+        st.stance[j] = 1;
+        st.wait[j] = 0.0;
+        st.slipping[j] = 0;
       } else if (was && !now) {
         release(st, j);
       } else if (now && st.theta[j] <= rear) {
@@ -271,10 +315,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, double ground,
   for (int k = 0; k + 1 < n; ++k) {
     for (int s = 0; s < 2; ++s) {
       const std::size_t a = leg(k, s), b = leg(k + 1, s);
-      Eigen::Vector3d ha, fa, hb, fb;
-      leg_segment(legs, body, st, ground, k, s, ha, fa);
-      leg_segment(legs, body, st, ground, k + 1, s, hb, fb);
-      const bool touching = leg_gap(ha, fa, hb, fb) < 2 * legs.radius;
+      const bool touching = sc.next_gap[a] < 2 * legs.radius;
       if (touching && !st.contact[a]) {
         ++st.collisions[a];
         ++st.collisions[b];
@@ -285,7 +326,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, double ground,
 }
 
 void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double ground, double dt,
-                   bool is_explicit, LegState& st, Loads& loads) {
+                   bool is_explicit, const LegScratch& sc, LegState& st, Loads& loads) {
   if (!legs.enabled) return;
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
@@ -296,7 +337,7 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       if (!st.stance[j]) continue;
       Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
       Eigen::Vector3d F = Eigen::Vector3d::Zero();
-      const Eigen::Vector3d hip = hip_of(legs, body, k, s);
+      const Eigen::Vector3d& hip = sc.hip[j];
       // support: the rigid leg's foot is `drop` below the hip
       const double depth = ground + legs.drop - hip.z();
       const double fz = legs.k_foot * depth - legs.c_foot * v.z();
@@ -332,7 +373,7 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       Eigen::Matrix3d Ch = legs.c_rig * (rhat * rhat.transpose());
       // motor: along the sweep e_t (horizontal, perpendicular to rho, forward-pointing)
       Eigen::Vector3d et(-rhat.y(), rhat.x(), 0.0);
-      if (et.dot(forward(body.heading[i])) < 0.0) et = -et;
+      if (et.dot(sc.fwd[i]) < 0.0) et = -et;
       const bool holding = st.theta[j] <= -legs.theta_max + 1e-9;  // at the joint limit: hold
       const double target = holding ? 0.0 : legs.push_speed * r;
       const double limit = legs.torque_limit / r;

@@ -81,8 +81,11 @@ struct LegState {
 
 // Per-step scratch of the legs.
 struct LegScratch {
-  std::vector<Eigen::Vector3d> hip, foot;  // (N x 2)
+  std::vector<Eigen::Vector3d> fwd, lft;   // section frames: forward, left (N)
+  std::vector<Eigen::Vector3d> hip, foot;  // at the start of the step (N x 2)
+  std::vector<Eigen::Vector3d> next_foot;  // after the step's decisions (N x 2)
   std::vector<double> gap;                 // distance between leg (k,s) and (k+1,s) axes, (N x 2)
+  std::vector<double> next_gap;            // the same after the step's decisions (N x 2)
   std::vector<std::uint8_t> next_stance;   // (N x 2)
   std::vector<double> next_theta;          // (N x 2)
 
@@ -100,8 +103,9 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, double ground_
                      LegState& state, LegScratch& scratch);
 
 // Stage "loads": the forces of the planted legs on their nodes, with their Jacobians.
+// Uses the frames and hips that coordinate_legs left in `scratch` (same state).
 void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double ground_height,
-                   double dt, bool is_explicit, LegState& state, Loads& loads);
+                   double dt, bool is_explicit, const LegScratch& scratch, LegState& state, Loads& loads);
 
 // After the integration: planted legs' angles from their anchors, slipping feet slid,
 // headings turned (swinging sections) and the head turned toward its objective.

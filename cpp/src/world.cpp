@@ -284,7 +284,8 @@ void World::step(std::int64_t n) {
       add_gravity(c.model, p.gravity, c.loads);
       add_bending_forces(c.model, c.state, c.loads.f.data());
       if (w.ground.enabled) {  // with no ground a foot has nothing to push on
-        add_leg_loads(c.legs, c.model, c.state, p.ground_height, p.dt, is_explicit, c.leg_state, c.loads);
+        add_leg_loads(c.legs, c.model, c.state, p.ground_height, p.dt, is_explicit, c.leg_scratch, c.leg_state,
+                      c.loads);
       }
       add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
 
