@@ -1,0 +1,180 @@
+"""The gait study of issue 3: many random starts, ablations, gears, turning.
+
+    python benchmarks/gait_study.py [--starts 200] [--ablation-starts 50] [--seconds 28]
+                                    [--jobs 2] [--only starts,ablation,gears,turning]
+                                    [--json results/gait_study.json]
+
+Every run: one millipede (default MillipedeParams unless stated), brain off, walking straight
+on, from a random leg start drawn from the world's stream (seed = run number), recorded
+every 5 steps in C++ and measured by millipede.analysis. "Coherent" = R >= 0.9 on both
+sides over the last 8 cycles; "success" = coherent and converged within 20 cycles.
+Prints markdown tables; nothing here passes or fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import sys
+import time
+from multiprocessing import Pool
+
+import numpy as np
+
+import millipede as mp
+from millipede import gait
+
+
+def _one(job):
+    overrides, seed, seconds = job
+    p = mp.MillipedeParams(**overrides)
+    r = gait.run_gait(p, seed=seed, seconds=seconds)
+    s = r.summary
+    return {
+        "seed": seed,
+        "coherent": r.coherent,
+        "converged_cycles": r.converged_within,
+        "R": min(s["R_left"] or 0.0, s["R_right"] or 0.0),
+        "lag": np.nanmean([s["lag_left"] or np.nan, s["lag_right"] or np.nan]),
+        "direct": s["direction_left"] == "direct" and s["direction_right"] == "direct",
+        "lr": s["left_right_median_abs_phase"],
+        "duty": s["duty_factor"],
+        "freq": s["frequency_hz"],
+        "speed_bl_cycle": s["speed_body_lengths_per_cycle"],
+        "speed_bl_s": s["speed_body_lengths_per_s"],
+        "coll_last": s["collisions_per_leg_per_cycle_last"],
+        "coll_all": s["collisions_per_leg_per_cycle"],
+    }
+
+
+def run_many(pool, overrides, starts, seconds):
+    return pool.map(_one, [(overrides, seed, seconds) for seed in range(starts)])
+
+
+def pct(x, q):
+    x = np.asarray([v for v in x if v is not None and np.isfinite(v)])
+    return float(np.percentile(x, q)) if len(x) else float("nan")
+
+
+def describe(rows):
+    n = len(rows)
+    success = [r["coherent"] and r["converged_cycles"] <= 20 for r in rows]
+    conv = [r["converged_cycles"] for r in rows if np.isfinite(r["converged_cycles"])]
+    return {
+        "runs": n,
+        "success_pct": 100.0 * sum(success) / n,
+        "coherent_pct": 100.0 * sum(r["coherent"] for r in rows) / n,
+        "direct_pct": 100.0 * sum(r["direct"] for r in rows) / n,
+        "R_p5": pct([r["R"] for r in rows], 5),
+        "R_median": pct([r["R"] for r in rows], 50),
+        "conv_median_cycles": pct(conv, 50),
+        "conv_p95_cycles": pct(conv, 95) if len(conv) == n else math.inf,
+        "lag_median": pct([r["lag"] for r in rows], 50),
+        "lr_median": pct([r["lr"] for r in rows], 50),
+        "duty_median": pct([r["duty"] for r in rows], 50),
+        "freq_median_hz": pct([r["freq"] for r in rows], 50),
+        "speed_bl_cycle": pct([r["speed_bl_cycle"] for r in rows], 50),
+        "speed_bl_s": pct([r["speed_bl_s"] for r in rows], 50),
+        "coll_last_median": pct([r["coll_last"] for r in rows], 50),
+        "coll_all_median": pct([r["coll_all"] for r in rows], 50),
+    }
+
+
+def table(title, header, rows):
+    print(f"\n### {title}\n")
+    print("| " + " | ".join(header) + " |")
+    print("|" + "---|" * len(header))
+    for r in rows:
+        print("| " + " | ".join(r) + " |")
+    sys.stdout.flush()
+
+
+def f(x, nd=2):
+    if x is None or (isinstance(x, float) and not np.isfinite(x)):
+        return "-" if x is None or np.isnan(x) else "inf"
+    return f"{x:.{nd}f}"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--starts", type=int, default=200)
+    ap.add_argument("--ablation-starts", type=int, default=50)
+    ap.add_argument("--seconds", type=float, default=28.0)
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--only", default="starts,ablation,gears,turning")
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args(argv)
+    only = set(a.only.split(","))
+    out = {"version": mp.__version__, "machine": platform.processor() or platform.machine(), "seconds": a.seconds}
+    t0 = time.perf_counter()
+    print(f"millipede {mp.__version__} gait study: {a.seconds:g} s per run, {a.jobs} processes")
+    with Pool(a.jobs) as pool:
+        if "starts" in only:
+            d = describe(run_many(pool, {}, a.starts, a.seconds))
+            out["starts"] = d
+            table(
+                f"{a.starts} random starts, default parameters",
+                ["success (R>=0.9 last 8 cycles, within 20 cycles)", "direct", "R p5 / median",
+                 "convergence median / p95 [cycles]", "lag [cycle/leg]", "legs per wave", "|dphi_LR| median",
+                 "duty", "frequency [Hz]", "speed [BL/cycle]", "collisions/leg/cycle (last 8 / all)"],
+                [[f"{d['success_pct']:.1f}%", f"{d['direct_pct']:.1f}%", f"{f(d['R_p5'], 3)} / {f(d['R_median'], 3)}",
+                  f"{f(d['conv_median_cycles'], 1)} / {f(d['conv_p95_cycles'], 1)}", f(d["lag_median"], 3),
+                  f(1 / abs(d["lag_median"]), 1), f(d["lr_median"], 3), f(d["duty_median"]),
+                  f(d["freq_median_hz"]), f(d["speed_bl_cycle"], 3), f"{f(d['coll_last_median'], 3)} / {f(d['coll_all_median'], 3)}"]],
+            )
+        if "ablation" in only:
+            variants = [
+                ("all rules (default)", {}),
+                ("leg_coordination=False (no rule, legs pass through)", {"leg_coordination": False}),
+                ("without Y (yield)", {"rule_yield": False}),
+                ("without E (early lift-off)", {"rule_early_liftoff": False}),
+                ("without W (wait at the rear limit)", {"rule_wait": False}),
+                ("without P (pair gate)", {"rule_pair": False}),
+                ("paper's body: bending_stiffness=0", {"bending_stiffness": 0.0}),
+            ]
+            rows, out["ablation"] = [], {}
+            for name, ov in variants:
+                d = describe(run_many(pool, ov, a.ablation_starts, a.seconds))
+                out["ablation"][name] = d
+                rows.append([name, f"{d['success_pct']:.0f}%", f"{f(d['R_p5'])} / {f(d['R_median'])}",
+                             f"{d['direct_pct']:.0f}%", f(d["lr_median"], 3), f(d["coll_last_median"], 3),
+                             f(d["speed_bl_cycle"], 3)])
+            table(f"ablation, {a.ablation_starts} random starts each",
+                  ["variant", "success", "R p5 / median", "direct", "|dphi_LR|", "collisions/leg/cycle (last 8)",
+                   "speed [BL/cycle]"], rows)
+        if "gears" in only:
+            gears = [(3.5, 1.5), (2.0, 2.0), (1.5, 2.5), (1.0, 3.0), (0.8, 3.2)]
+            rows, out["gears"] = [], []
+            for push, swing in gears:
+                d = describe(run_many(pool, {"push_speed": push, "swing_speed": swing}, a.ablation_starts, a.seconds))
+                d.update(push_speed=push, swing_speed=swing)
+                out["gears"].append(d)
+                rows.append([f"{push:g} / {swing:g}", f(swing / (push + swing)), f(d["duty_median"]),
+                             f(d["lag_median"], 3), f(1 / abs(d["lag_median"]), 1), f(d["freq_median_hz"]),
+                             f(d["speed_bl_cycle"], 3), f(d["speed_bl_s"], 3), f"{d['success_pct']:.0f}%"])
+            table(f"gears, {a.ablation_starts} random starts each",
+                  ["push / swing [rad/s]", "nominal duty", "measured duty", "lag [cycle/leg]", "legs per wave",
+                   "frequency [Hz]", "speed [BL/cycle]", "speed [BL/s]", "success"], rows)
+        if "turning" in only:
+            rows, out["turning"] = [], []
+            for seed in range(5):
+                t = gait.turn_test(math.pi / 2, seed=seed)
+                out["turning"].append(t)
+                rows.append([str(seed), f(t["turned_deg"], 1), f(t["error_deg"], 2), f(t["time_to_within_5deg_s"], 1),
+                             f(t["tail_max_lateral_deviation_body_widths"], 2)])
+            table("turning: objective 90 degrees after 5 s of walking, 30 s",
+                  ["seed", "turned [deg]", "error [deg]", "time to within 5 deg [s]",
+                   "tail's largest deviation from the head's path [body widths]"], rows)
+    out["wall_s"] = time.perf_counter() - t0
+    print(f"\nwall time {out['wall_s']:.0f} s")
+    if a.json:
+        os.makedirs(os.path.dirname(a.json) or ".", exist_ok=True)
+        with open(a.json, "w") as fh:
+            json.dump(out, fh, indent=1, default=float)
+
+
+if __name__ == "__main__":
+    main()

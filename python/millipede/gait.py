@@ -1,0 +1,121 @@
+"""Gait experiments: run a millipede from a start and measure its wave (MODEL.md 8).
+
+These are the building blocks of ``benchmarks/gait_study.py`` and of the gait tests:
+one run is one world, one millipede, brain off, recorded in C++ and measured by
+:mod:`millipede.analysis`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from millipede import analysis
+from millipede._core import MillipedeParams, World, WorldParams
+
+
+@dataclass
+class GaitRun:
+    """One recorded run: its parameters, seed, the history and the summary figures."""
+
+    params: MillipedeParams
+    seed: int
+    history: analysis.GaitHistory
+    summary: dict = field(default_factory=dict)
+
+    @property
+    def coherent(self) -> bool:
+        """R >= 0.9 on both sides over the last 8 cycles."""
+        return bool(self.summary.get("coherent"))
+
+    @property
+    def converged_within(self) -> float:
+        """Convergence time in cycles (inf if never)."""
+        c = self.summary.get("convergence_cycles")
+        return math.inf if c is None else float(c)
+
+
+def history_of(recorder, segment_length: float) -> analysis.GaitHistory:
+    """A GaitHistory from a millipede.Recorder."""
+    return analysis.GaitHistory(
+        times=recorder.times,
+        leg_stance=recorder.leg_stance,
+        leg_angles=recorder.leg_angles,
+        positions=recorder.positions,
+        collisions=recorder.collisions,
+        segment_length=segment_length,
+    )
+
+
+def run_gait(
+    params: MillipedeParams | None = None,
+    seed: int = 0,
+    seconds: float = 28.0,
+    random_legs: bool = True,
+    every: int = 5,
+    world: WorldParams | None = None,
+    last_cycles: float = 8.0,
+) -> GaitRun:
+    """Runs one millipede (brain off, walking straight on) for ``seconds`` [s] from a random
+    leg start drawn from the world's stream seeded with ``seed``, recording every ``every``
+    steps, and returns the run with :func:`millipede.analysis.summary` over the last
+    ``last_cycles`` cycles."""
+    p = params or MillipedeParams()
+    wp = (world or WorldParams()).replace(seed=seed)
+    w = World(wp)
+    w.add_millipede(p, random_legs=random_legs)
+    rec = w.add_recorder(0, every=every, seconds=seconds)
+    w.step(int(round(seconds / wp.dt)))
+    h = history_of(rec, p.segment_length)
+    return GaitRun(p, seed, h, analysis.summary(h, last_cycles=last_cycles))
+
+
+def turn_test(
+    angle: float = math.pi / 2,
+    params: MillipedeParams | None = None,
+    seed: int = 0,
+    settle: float = 5.0,
+    seconds: float = 30.0,
+) -> dict:
+    """Walks straight for ``settle`` [s], then sets an objective turn of ``angle`` [rad] and
+    walks on for ``seconds``. Returns the head's final heading error [rad], the time the
+    turn took [s] and the largest lateral deviation of the tail's path from the head's
+    path [m] and in body widths."""
+    p = params or MillipedeParams()
+    w = World(WorldParams(seed=seed))
+    m = w.add_millipede(p, random_legs=True)
+    # the path the head "came along": the initial body line, then the head's trajectory
+    initial = np.array(m.positions[::-1, :2])
+    rec = w.add_recorder(0, every=10, seconds=settle + seconds)
+    w.step(int(round(settle / w.params.dt)))
+    start_heading = float(m.headings[0])
+    turn_from = rec.samples - 1
+    m.set_objective_turn(angle)
+    w.step(int(round(seconds / w.params.dt)))
+    headings = rec.headings[turn_from:, 0]
+    times = rec.times[turn_from:]
+    turned = np.unwrap(headings) - start_heading
+    error = float(abs(turned[-1] - angle))
+    done = np.nonzero(np.abs(turned - angle) < math.radians(5))[0]
+    positions = rec.positions
+    head = np.concatenate([initial, positions[:, 0, :2]])
+    tail = positions[turn_from:, -1, :2]
+    # the tail's distance to the polyline of the head's path, after the turn began
+    a, b = head[:-1], head[1:]
+    ab = b - a
+    denom = np.maximum((ab * ab).sum(axis=1), 1e-300)
+    worst = 0.0
+    for q in tail:
+        t = np.clip(((q - a) * ab).sum(axis=1) / denom, 0.0, 1.0)
+        d = np.linalg.norm(a + t[:, None] * ab - q, axis=1).min()
+        worst = max(worst, float(d))
+    return {
+        "objective_deg": math.degrees(angle),
+        "turned_deg": math.degrees(float(turned[-1])),
+        "error_deg": math.degrees(error),
+        "time_to_within_5deg_s": float(times[done[0]] - times[0]) if len(done) else None,
+        "tail_max_lateral_deviation_m": worst,
+        "tail_max_lateral_deviation_body_widths": worst / p.body_width,
+    }
