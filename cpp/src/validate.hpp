@@ -2,19 +2,27 @@
 // Checks used by every validate(): each throws std::invalid_argument with a message that
 // names the field and the value ("MillipedeParams.segment_mass must be > 0 (got -1)").
 
+#include <charconv>
 #include <cmath>
+#include <type_traits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
 
 namespace millipede::check {
 
+// The shortest text that reads back as the same value ("-0.03", not "-0.029999999999999999").
 template <class T>
 std::string show(const T& value) {
-  std::ostringstream s;
-  s.precision(17);
-  s << value;
-  return s.str();
+  if constexpr (std::is_floating_point_v<T>) {
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, value);
+    return std::string(buf, r.ptr);
+  } else {
+    std::ostringstream s;
+    s << value;
+    return s.str();
+  }
 }
 
 [[noreturn]] inline void fail(const std::string& field, const std::string& rule, const std::string& got) {

@@ -78,7 +78,7 @@ class MillipedeParams:
     rule_pair: bool
     """Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its rear limit or in swing. Default True."""
     sense_margin: float
-    """Margin of rule E beyond contact [m], >= 0; it sets the phase lag between neighbours. Default 0.002."""
+    """Margin of rule E beyond contact [m], >= 0: it sets the phase lag between neighbours (a wider margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets them touch). Default 0.006."""
     wait_timeout: float
     """Longest wait of rule W [s], > 0. Default 1.0."""
     turn_speed: float
@@ -114,7 +114,7 @@ class MillipedeParams:
         rule_early_liftoff: bool = True,
         rule_wait: bool = True,
         rule_pair: bool = True,
-        sense_margin: float = 0.002,
+        sense_margin: float = 0.006,
         wait_timeout: float = 1.0,
         turn_speed: float = 1.0,
     ) -> None: ...

@@ -9,6 +9,7 @@ add_executable(millipede_tests
   test_determinism.cpp
   test_validation.cpp
   test_integrators.cpp
+  test_legs.cpp
 )
 target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 target_link_libraries(millipede_tests PRIVATE millipede_internal Catch2::Catch2)

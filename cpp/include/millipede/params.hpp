@@ -68,7 +68,7 @@ struct MillipedeParams {
   bool rule_early_liftoff = true;   ///< E: a stance leg lifts when its posterior neighbour swings close
   bool rule_wait = true;            ///< W: a stance leg at its rear limit waits for E (the tail does not)
   bool rule_pair = true;            ///< P: a leg at its rear limit lifts only with its partner
-  double sense_margin = 0.002;      ///< E senses a swinging neighbour within 2 r + margin [m]
+  double sense_margin = 0.006;      ///< E senses a swinging neighbour within 2 r + margin [m]
   double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
   // turning (MODEL.md 4)
   double turn_speed = 1.0;          ///< the head's turning rate in swing [rad/s]
@@ -152,8 +152,10 @@ struct MillipedeParams {
       "Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its "
       "rear limit or in swing. Default True.");
     f("sense_margin", &P::sense_margin,
-      "Margin of rule E beyond contact [m], >= 0; it sets the phase lag between neighbours. "
-      "Default 0.002.");
+      "Margin of rule E beyond contact [m], >= 0: it sets the phase lag between neighbours (a wider "
+      "margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets "
+      "them touch). "
+      "Default 0.006.");
     f("wait_timeout", &P::wait_timeout, "Longest wait of rule W [s], > 0. Default 1.0.");
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "

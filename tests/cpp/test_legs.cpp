@@ -1,0 +1,150 @@
+// Legs: support, propulsion, swing sag, independence without coordination, validation.
+#include <cmath>
+
+#include <catch2/catch.hpp>
+
+#include "scenes.hpp"
+
+using namespace millipede;
+using Catch::Contains;
+
+namespace {
+
+double stance_fraction(const Millipede& m) {
+  int planted = 0;
+  for (int i = 0; i < 2 * m.segments(); ++i) planted += m.leg_stance_data()[i];
+  return planted / (2.0 * m.segments());
+}
+
+}  // namespace
+
+TEST_CASE("planted legs carry the body at its standing height", "[legs]") {
+  World w;
+  MillipedeParams p;
+  Millipede& m = w.add_millipede(p);  // every leg planted at angle 0
+  REQUIRE(stance_fraction(m) == 1.0);
+  w.step(200);  // 0.2 s: no leg has reached its rear limit yet
+  REQUIRE(stance_fraction(m) == 1.0);
+  // two legs per node, each compressed by its share of the weight
+  const double expected = p.standing_height - p.segment_mass * w.params().gravity / (2 * p.foot_stiffness);
+  for (int i = 0; i < p.segments; ++i) CHECK(m.positions()(i, 2) == Approx(expected).margin(1e-5));
+  // and the body is not lying on the ground: no node touches it
+  CHECK(m.positions().col(2).minCoeff() > 0.5 * p.body_width + 1e-3);
+}
+
+TEST_CASE("stance legs push the body forward at about push_speed times their reach", "[legs]") {
+  World w;
+  MillipedeParams p;
+  Millipede& m = w.add_millipede(p);
+  w.step(200);
+  const double x0 = m.positions()(0, 0);
+  w.step(100);
+  const double speed = (m.positions()(0, 0) - x0) / 0.1;
+  const double reach = std::sqrt(p.leg_length * p.leg_length - p.standing_height * p.standing_height);
+  // the legs sweep from about -0.2 to -0.3 rad here: forward speed push r cos(theta)
+  INFO("speed " << speed << " m/s, push_speed r = " << p.push_speed * reach);
+  CHECK(speed > 0.9 * p.push_speed * reach * std::cos(0.3));
+  CHECK(speed < 1.02 * p.push_speed * reach);
+  CHECK(std::abs(m.positions()(0, 1)) < 1e-9);  // straight on
+}
+
+TEST_CASE("a section whose legs both swing sags; lifting costs effort", "[legs]") {
+  World w;
+  MillipedeParams p;
+  Millipede& m = w.add_millipede(p);
+  double sum_swinging = 0.0, sum_planted = 0.0;
+  int n_swinging = 0, n_planted = 0;
+  for (int s = 0; s < 5000; ++s) {
+    w.step();
+    for (int i = 0; i < p.segments; ++i) {
+      const bool swinging = !m.leg_stance_data()[2 * i] && !m.leg_stance_data()[2 * i + 1];
+      const bool planted = m.leg_stance_data()[2 * i] && m.leg_stance_data()[2 * i + 1];
+      if (swinging) sum_swinging += m.positions()(i, 2), ++n_swinging;
+      if (planted) sum_planted += m.positions()(i, 2), ++n_planted;
+    }
+  }
+  REQUIRE(n_swinging > 1000);
+  REQUIRE(n_planted > 1000);
+  const double swinging = sum_swinging / n_swinging, planted = sum_planted / n_planted;
+  INFO("mean height of swinging sections " << swinging << " m, of planted ones " << planted << " m");
+  CHECK(swinging < planted - 5e-4);
+}
+
+TEST_CASE("without coordination every leg cycles on its own", "[legs]") {
+  WorldParams wp;
+  wp.seed = 5;
+  World w(wp);
+  MillipedeParams p;
+  p.leg_coordination = false;
+  Placement pl;
+  pl.random_legs = true;
+  Millipede& m = w.add_millipede(p, pl);
+  // each leg's touch-downs come at its own free period 2 theta_max (1/push + 1/swing)
+  std::vector<std::vector<double>> touchdowns(2 * static_cast<std::size_t>(p.segments));
+  std::vector<std::uint8_t> prev(m.leg_stance_data(), m.leg_stance_data() + 2 * p.segments);
+  for (int s = 0; s < 6000; ++s) {
+    w.step();
+    for (int j = 0; j < 2 * p.segments; ++j) {
+      if (!prev[j] && m.leg_stance_data()[j]) touchdowns[j].push_back(w.time());
+      prev[j] = m.leg_stance_data()[j];
+    }
+  }
+  const double period = 2 * p.leg_swing_limit * (1 / p.push_speed + 1 / p.swing_speed);
+  int checked = 0;
+  for (const auto& t : touchdowns) {
+    if (t.size() < 3) continue;
+    const double measured = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+    // stance is driven by the body, not by the leg alone: the period is near, not at, the free one
+    CHECK(measured == Approx(period).epsilon(0.15));
+    ++checked;
+  }
+  CHECK(checked >= p.segments);
+  CHECK(m.leg_collisions_data()[0] + m.leg_collisions_data()[2] > 0);  // they pass through each other
+}
+
+TEST_CASE("a diverging run with legs rolls back the legs too", "[legs][stability]") {
+  WorldParams wp;
+  wp.integrator = Integrator::explicit_euler;
+  wp.dt = 0.02;
+  wp.seed = 2;
+  World w(wp);
+  Placement pl;
+  pl.random_legs = true;
+  w.add_millipede(MillipedeParams{}, pl);
+  std::string before;
+  bool raised = false;
+  for (int s = 0; s < 2000 && !raised; ++s) {
+    before = w.get_state();
+    try {
+      w.step();
+    } catch (const SimulationError&) {
+      raised = true;
+    }
+  }
+  REQUIRE(raised);
+  CHECK(w.get_state() == before);
+}
+
+TEST_CASE("bad leg parameters are refused, naming field and value", "[legs][validation]") {
+  auto bad = [](auto change, const char* field, const char* value) {
+    MillipedeParams p;
+    change(p);
+    World w;
+    CHECK_THROWS_WITH(w.add_millipede(p), Contains(field) && Contains(value));
+  };
+  bad([](auto& p) { p.leg_swing_limit = 0.0; }, "MillipedeParams.leg_swing_limit", "0");
+  bad([](auto& p) { p.leg_swing_limit = -0.1; }, "MillipedeParams.leg_swing_limit", "-0.1");
+  bad([](auto& p) { p.leg_swing_limit = M_PI / 2; }, "MillipedeParams.leg_swing_limit", "1.57");
+  bad([](auto& p) { p.leg_swing_limit = 2.0; }, "MillipedeParams.leg_swing_limit", "2");
+  bad([](auto& p) { p.push_speed = -1.0; }, "MillipedeParams.push_speed", "-1");
+  bad([](auto& p) { p.swing_speed = 0.0; }, "MillipedeParams.swing_speed", "0");
+  bad([](auto& p) { p.leg_length = -0.03; }, "MillipedeParams.leg_length", "-0.03");
+  bad([](auto& p) { p.standing_height = 0.05; }, "MillipedeParams.standing_height", "0.05");
+  bad([](auto& p) { p.leg_radius = 0.0; }, "MillipedeParams.leg_radius", "0");
+  bad([](auto& p) { p.motor_torque_limit = -1.0; }, "MillipedeParams.motor_torque_limit", "-1");
+  bad([](auto& p) { p.foot_friction = std::nan(""); }, "MillipedeParams.foot_friction", "nan");
+  bad([](auto& p) { p.bending_stiffness = -1.0; }, "MillipedeParams.bending_stiffness", "-1");
+  World w;
+  Millipede& m = w.add_millipede(MillipedeParams{});
+  CHECK_THROWS_WITH(m.set_objective_turn(std::nan("")), Contains("angle") && Contains("nan"));
+}

@@ -1,0 +1,89 @@
+"""The emergent gait: from random leg starts local rules give a direct, in-phase wave.
+
+These are a handful of fixed seeds; benchmarks/gait_study.py runs the 200-start study."""
+
+import math
+
+import numpy as np
+import pytest
+
+import millipede as mp
+from millipede import analysis, gait
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_random_starts_converge_to_a_direct_in_phase_wave(seed):
+    run = gait.run_gait(seed=seed, seconds=20.0)
+    s = run.summary
+    assert s["coherent"], s
+    assert run.converged_within <= 20
+    assert s["direction_left"] == "direct" and s["direction_right"] == "direct"
+    assert s["lag_left"] < 0 and s["lag_right"] < 0  # direct: the posterior leg steps first
+    assert s["left_right_median_abs_phase"] <= 0.1
+    assert s["speed_body_lengths_per_cycle"] > 0.05  # it walks forward
+
+
+def test_without_coordination_no_wave_forms():
+    run = gait.run_gait(mp.MillipedeParams(leg_coordination=False), seed=0, seconds=20.0)
+    assert run.summary["R_left"] < 0.5 and run.summary["R_right"] < 0.5
+    assert not run.coherent
+
+
+def test_collisions_fall_once_the_wave_has_formed():
+    run = gait.run_gait(seed=4, seconds=20.0)
+    h = run.history
+    early = analysis.collisions_per_leg_per_cycle(h, 0.0, 2.0)
+    late = analysis.collisions_per_leg_per_cycle(h, 10.0, 20.0)
+    assert late < 0.05
+    assert late < early
+
+
+def test_a_90_degree_objective_is_reached_within_5_degrees():
+    t = gait.turn_test(math.pi / 2, seed=1)
+    assert t["error_deg"] < 5.0
+    assert t["tail_max_lateral_deviation_body_widths"] < 3.0
+
+
+def test_same_seed_same_gait_bitwise():
+    a = gait.run_gait(seed=7, seconds=3.0)
+    b = gait.run_gait(seed=7, seconds=3.0)
+    np.testing.assert_array_equal(a.history.positions, b.history.positions)
+    np.testing.assert_array_equal(a.history.leg_stance, b.history.leg_stance)
+    c = gait.run_gait(seed=8, seconds=3.0)
+    assert not np.array_equal(a.history.leg_angles, c.history.leg_angles)
+
+
+def test_leg_arrays_are_views_that_follow_step():
+    w = mp.World()
+    m = w.add_millipede(random_legs=True)
+    angles, stance, hits = m.leg_angles, m.leg_stance, m.leg_collisions
+    assert angles.shape == (20, 2) and stance.dtype == np.bool_ and hits.dtype == np.int64
+    assert angles.base is m and stance.base is m and not angles.flags.writeable
+    before = np.array(angles)
+    w.step(100)
+    assert not np.array_equal(before, angles)
+    assert np.all(np.abs(angles) <= mp.MillipedeParams().leg_swing_limit + 1e-12)
+
+
+def test_recorder_samples_every_k_steps():
+    w = mp.World()
+    w.add_millipede()
+    rec = w.add_recorder(0, every=10, seconds=1.0)
+    w.step(1000)
+    assert rec.samples == 101
+    assert rec.times[1] - rec.times[0] == pytest.approx(0.01)
+    assert rec.leg_stance.shape == (101, 20, 2) and rec.positions.shape == (101, 20, 3)
+    with pytest.raises(ValueError, match="every"):
+        w.add_recorder(0, every=0)
+    with pytest.raises(ValueError, match="millipede"):
+        w.add_recorder(3)
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("leg_swing_limit", 0.0), ("leg_swing_limit", math.pi / 2), ("leg_swing_limit", -0.2),
+     ("push_speed", -1.0), ("swing_speed", 0.0), ("leg_length", -0.01), ("standing_height", 0.5)],
+)
+def test_bad_leg_parameters_raise_value_error(field, value):
+    with pytest.raises(ValueError, match=f"MillipedeParams.{field}"):
+        mp.MillipedeParams(**{field: value})
