@@ -1,3 +1,5 @@
 add_executable(bench_integrators bench_integrators.cpp)
 target_include_directories(bench_integrators PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
 target_link_libraries(bench_integrators PRIVATE millipede_internal)
+add_executable(bench_walk bench_walk.cpp)
+target_link_libraries(bench_walk PRIVATE millipede)

@@ -1,7 +1,8 @@
 """The ``millipede`` command line.
 
-    millipede run [--out DIR] [--integrator NAME] [--seconds T] [--dt DT]
-        runs the default scene and writes DIR/summary.json, DIR/summary.txt and DIR/scene.png
+    millipede run [--scene walk|drop] [--out DIR] [--integrator NAME] [--seconds T] [--dt DT] [--seed S]
+        runs a scene (default: walk, a millipede from a random leg start) and writes
+        DIR/summary.json, DIR/summary.txt and DIR/scene.png
     millipede version
 """
 
@@ -19,8 +20,50 @@ import millipede as mp
 from millipede import plots, scenes
 
 
-def _run(args: argparse.Namespace) -> int:
-    os.makedirs(args.out, exist_ok=True)
+def _write(out: str, summary: dict) -> list[str]:
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    lines = [f"{k:34s} {v}" for k, v in summary.items()]
+    with open(os.path.join(out, "summary.txt"), "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return lines
+
+
+def _run_walk(args: argparse.Namespace) -> int:
+    """The default scene: a millipede from a random leg start walks straight on; its legs
+    find the metachronal wave on their own."""
+    from millipede import gait, gait_plots
+
+    params = mp.MillipedeParams()
+    start = time.perf_counter()
+    run = gait.run_gait(params, seed=args.seed, seconds=args.seconds,
+                        world=mp.WorldParams(dt=args.dt, integrator=args.integrator))
+    wall = time.perf_counter() - start
+    summary = {
+        "scene": "walk (random leg start, brain off)",
+        "version": mp.__version__,
+        "integrator": args.integrator,
+        "dt_s": args.dt,
+        "seed": args.seed,
+        "simulated_s": args.seconds,
+        "wall_s_with_recording": wall,
+        **run.summary,
+    }
+    lines = _write(args.out, summary)
+    png = gait_plots.gait_figure(
+        run.history,
+        os.path.join(args.out, "scene.png"),
+        title=(f"millipede {mp.__version__}: {params.segments} sections from a random leg start (seed {args.seed}); "
+               f"R = {run.summary['R_left']:.2f} / {run.summary['R_right']:.2f}, "
+               f"{run.summary['direction_left']} wave, converged in {run.summary['convergence_cycles']} cycles"),
+    )
+    print("\n".join(lines))
+    print(f"wrote {os.path.join(args.out, 'summary.json')}, {os.path.join(args.out, 'summary.txt')}, {png}")
+    return 0
+
+
+def _run_drop(args: argparse.Namespace) -> int:
+    """The body alone (no legs), dropped tail first onto the ground."""
     params = mp.MillipedeParams(legs=False)
     world = scenes.drop_on_ground(integrator=args.integrator, dt=args.dt, params=params)
     start = time.perf_counter()
@@ -30,15 +73,13 @@ def _run(args: argparse.Namespace) -> int:
     radius = params.body_width / 2
     depth = radius - rec.positions[..., 2]
     summary = {
-        "scene": "drop_on_ground",
+        "scene": "drop (the body alone, dropped from 5 cm tail first)",
         "version": mp.__version__,
         "integrator": args.integrator,
         "dt_s": args.dt,
         "simulated_s": world.time,
         "wall_s_with_recording": wall,
-        "real_time_factor": world.time / wall if wall > 0 else None,
         "segments": m.segments,
-        "drop_height_m": 0.05,
         "final_head_height_m": float(m.positions[0, 2]),
         "resting_height_m": radius - params.segment_mass * world.params.gravity / world.params.ground_stiffness,
         "max_penetration_m": float(depth.max()),
@@ -46,11 +87,7 @@ def _run(args: argparse.Namespace) -> int:
         "energy_start_J": float(rec.energies[0].sum()),
         "energy_end_J": float(rec.energies[-1].sum()),
     }
-    with open(os.path.join(args.out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=2)
-    lines = [f"{k:24s} {v}" for k, v in summary.items()]
-    with open(os.path.join(args.out, "summary.txt"), "w") as f:
-        f.write("\n".join(lines) + "\n")
+    lines = _write(args.out, summary)
     png = plots.drop_figure(
         rec,
         os.path.join(args.out, "scene.png"),
@@ -62,13 +99,23 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run(args: argparse.Namespace) -> int:
+    os.makedirs(args.out, exist_ok=True)
+    if args.seconds is None:
+        args.seconds = 20.0 if args.scene == "walk" else 1.5
+    return _run_walk(args) if args.scene == "walk" else _run_drop(args)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="millipede", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run the default scene, write a summary and a picture")
     run.add_argument("--out", default="results", help="output folder (default: results)")
     run.add_argument("--integrator", default="implicit", choices=["implicit", "implicit_scalar", "explicit"])
-    run.add_argument("--seconds", type=float, default=1.5, help="simulated seconds (default 1.5)")
+    run.add_argument("--scene", default="walk", choices=["walk", "drop"],
+                     help="walk: a millipede from a random leg start (default); drop: the body alone dropped")
+    run.add_argument("--seconds", type=float, default=None, help="simulated seconds (default 20 walk, 1.5 drop)")
+    run.add_argument("--seed", type=int, default=0, help="seed of the world's random stream (default 0)")
     run.add_argument("--dt", type=float, default=1e-3, help="time step [s] (default 1e-3)")
     run.set_defaults(func=_run)
     ver = sub.add_parser("version", help="print the version")

@@ -5,7 +5,16 @@ from millipede.cli import main
 
 
 def test_main_job_writes_a_summary_and_a_picture(tmp_path):
-    assert main(["run", "--out", str(tmp_path), "--seconds", "0.5"]) == 0
+    assert main(["run", "--out", str(tmp_path), "--seconds", "12"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["simulated_s"] == 12
+    assert summary["coherent"] and summary["direction_left"] == "direct"
+    png = tmp_path / "scene.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and os.path.getsize(png) > 10_000
+
+
+def test_drop_scene_writes_a_summary_and_a_picture(tmp_path):
+    assert main(["run", "--scene", "drop", "--out", str(tmp_path), "--seconds", "0.5"]) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["simulated_s"] == 0.5
     assert summary["max_penetration_m"] < 2e-3
