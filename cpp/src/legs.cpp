@@ -331,11 +331,14 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& v = body.v[i];
+    // both legs of the section into one Jacobian entry of its node
+    Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
+    bool any = false;
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
       st.slipping[j] = 0;
       if (!st.stance[j]) continue;
-      Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
+      any = true;
       Eigen::Vector3d F = Eigen::Vector3d::Zero();
       const Eigen::Vector3d& hip = sc.hip[j];
       // support: the rigid leg's foot is `drop` below the hip
@@ -351,15 +354,18 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       }
       if (support) {
         F.z() = fz;
-        K(2, 2) = legs.k_foot;
-        C(2, 2) = legs.c_foot;
+        K(2, 2) += legs.k_foot;
+        C(2, 2) += legs.c_foot;
         normal = std::max(fz, 0.0);
       }
       // rigidity: hip held at reach r0 from the foot, horizontally
       Eigen::Vector3d rho = hip - st.anchor[j];
       rho.z() = 0.0;
       const double r = rho.norm();
-      if (!(r > 1e-12)) continue;
+      if (!(r > 1e-12)) {
+        loads.f[i] += F;
+        continue;
+      }
       const Eigen::Vector3d rhat = rho / r;
       const double vr = v.dot(rhat);
       Eigen::Vector3d H = -(legs.k_rig * (r - legs.reach) + legs.c_rig * vr) * rhat;
@@ -396,8 +402,8 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       K += Kh;
       C += Ch;
       loads.f[i] += F;
-      loads.add_jacobian(k, K, C);
     }
+    if (any) loads.add_jacobian(k, K, C);
   }
 }
 
