@@ -13,16 +13,20 @@ namespace millipede::python {
 
 namespace {
 
-// A read-only view of `rows` x `cols` doubles (cols == 0: a 1-D view) owned by `owner`.
-py::array view(const double* data, py::ssize_t rows, py::ssize_t cols, const py::object& owner) {
-  py::array a;
-  if (cols == 0) {
-    a = py::array_t<double>({rows}, {static_cast<py::ssize_t>(sizeof(double))}, data, owner);
-  } else {
-    a = py::array_t<double>({rows, cols},
-                            {static_cast<py::ssize_t>(cols * sizeof(double)), static_cast<py::ssize_t>(sizeof(double))},
-                            data, owner);
-  }
+// A read-only view of `rows` x `cols` values (cols == 0: a 1-D view) owned by `owner`.
+template <class T>
+py::array view(const T* data, py::ssize_t rows, py::ssize_t cols, const py::object& owner) {
+  const auto size = static_cast<py::ssize_t>(sizeof(T));
+  std::vector<py::ssize_t> shape{rows}, strides{size};
+  if (cols > 0) shape = {rows, cols}, strides = {cols * size, size};
+  py::array a(py::dtype::of<T>(), shape, strides, data, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+// uint8 storage seen as numpy bool (both one byte)
+py::array bool_view(const std::uint8_t* data, py::ssize_t rows, py::ssize_t cols, const py::object& owner) {
+  py::array a(py::dtype::of<bool>(), {rows, cols}, {cols, py::ssize_t{1}}, data, owner);
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
 }
@@ -127,20 +131,14 @@ void expose_world(py::module_& m) {
           "leg_stance",
           [](const py::object& self) {
             const auto& b = self.cast<const Millipede&>();
-            py::array a(py::dtype::of<bool>(), {static_cast<py::ssize_t>(b.segments()), py::ssize_t{2}},
-                        {py::ssize_t{2}, py::ssize_t{1}}, b.leg_stance_data(), self);
-            py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-            return a;
+            return bool_view(b.leg_stance_data(), b.segments(), 2, self);
           },
           "Leg states, (N, 2) bool: True = foot on the ground (stance); a read-only view.")
       .def_property_readonly(
           "leg_collisions",
           [](const py::object& self) {
             const auto& b = self.cast<const Millipede&>();
-            py::array a(py::dtype::of<std::int64_t>(), {static_cast<py::ssize_t>(b.segments()), py::ssize_t{2}},
-                        {py::ssize_t{16}, py::ssize_t{8}}, b.leg_collisions_data(), self);
-            py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
-            return a;
+            return view(b.leg_collisions_data(), b.segments(), 2, self);
           },
           "Cumulative counts of leg-leg contact onsets of each leg, (N, 2) int64; a read-only view.")
       .def("set_objective_turn", &Millipede::set_objective_turn, py::arg("angle"),

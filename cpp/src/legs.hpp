@@ -77,6 +77,15 @@ struct LegState {
   double objective = 0.0;                // the head's objective heading [rad]
 
   void resize(int n);
+  // Calls f(vector) for every per-leg array above, in a fixed order (serialisation, copies).
+  template <class F>
+  void arrays(F&& f) {
+    f(theta), f(stance), f(anchor), f(wait), f(slipping), f(contact), f(collisions);
+  }
+  template <class F>
+  void arrays(F&& f) const {
+    f(theta), f(stance), f(anchor), f(wait), f(slipping), f(contact), f(collisions);
+  }
 };
 
 // Per-step scratch of the legs.

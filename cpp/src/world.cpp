@@ -384,26 +384,15 @@ void get_array(BlobReader& r, std::vector<T>& v) {
 }
 
 void put_legs(BlobWriter& w, const LegState& l) {
-  put_array(w, l.theta);
-  put_array(w, l.stance);
-  put_array(w, l.anchor);
-  put_array(w, l.wait);
-  put_array(w, l.slipping);
-  put_array(w, l.contact);
-  put_array(w, l.collisions);
+  l.arrays([&](const auto& v) { put_array(w, v); });
   w.put(l.objective);
 }
 
 void get_legs(BlobReader& r, LegState& l) {
-  get_array(r, l.theta);
-  get_array(r, l.stance);
-  get_array(r, l.anchor);
-  get_array(r, l.wait);
-  get_array(r, l.slipping);
-  get_array(r, l.contact);
-  get_array(r, l.collisions);
+  l.arrays([&](auto& v) { get_array(r, v); });
   l.objective = r.get<double>();
 }
+
 }  // namespace
 
 std::string World::get_state() const {
@@ -487,16 +476,9 @@ void World::set_state(const std::string& blob) {
     s.x = states[k].x;
     s.v = states[k].v;
     s.heading = states[k].heading;
-    // element-wise copies into the existing buffers: the leg views stay valid
-    LegState& l = w.body(k).leg_state;
-    std::copy(legs[k].theta.begin(), legs[k].theta.end(), l.theta.begin());
-    std::copy(legs[k].stance.begin(), legs[k].stance.end(), l.stance.begin());
-    std::copy(legs[k].anchor.begin(), legs[k].anchor.end(), l.anchor.begin());
-    std::copy(legs[k].wait.begin(), legs[k].wait.end(), l.wait.begin());
-    std::copy(legs[k].slipping.begin(), legs[k].slipping.end(), l.slipping.begin());
-    std::copy(legs[k].contact.begin(), legs[k].contact.end(), l.contact.begin());
-    std::copy(legs[k].collisions.begin(), legs[k].collisions.end(), l.collisions.begin());
-    l.objective = legs[k].objective;
+    // vector assignments between equal sizes copy into the existing buffers: the leg
+    // views stay valid (as for the body above)
+    w.body(k).leg_state = legs[k];
   }
 }
 
