@@ -146,7 +146,7 @@ def main(argv=None):
                   ["variant", "success", "R p5 / median", "direct", "|dphi_LR|", "collisions/leg/cycle (last 8)",
                    "speed [BL/cycle]"], rows)
         if "gears" in only:
-            gears = [(3.5, 1.5), (2.0, 2.0), (1.5, 2.5), (1.0, 3.0), (0.8, 3.2)]
+            gears = [(5.0, 1.2), (3.5, 1.5), (2.0, 2.0), (1.5, 2.5), (1.0, 3.0), (0.8, 3.2)]
             rows, out["gears"] = [], []
             for push, swing in gears:
                 d = describe(run_many(pool, {"push_speed": push, "swing_speed": swing}, a.ablation_starts, a.seconds))
