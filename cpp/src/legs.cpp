@@ -407,27 +407,30 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
   }
 }
 
-void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, BodyState& body,
-                            LegState& st) {
+void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const LegScratch& sc,
+                            BodyState& body, LegState& st) {
   if (!legs.enabled) return;
   const int n = legs.n;
   // planted legs: the angle follows the body over the foot; a slipping foot slides so that
-  // the leg turns at its motor's speed (or stays at the joint limit)
+  // the leg turns at its motor's speed (or stays at the joint limit). Headings have not
+  // changed yet in this step: the frames of the scratch still hold.
   for (int k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
       if (!st.stance[j]) continue;
-      const Eigen::Vector3d hip = hip_of(legs, body, k, s);
+      const Eigen::Vector3d hip = body.x[i] + (kSigma[s] * legs.half_width) * sc.lft[i];
       if (st.slipping[j]) {
         const double theta = std::max(st.theta[j] - legs.push_speed * dt, -legs.theta_max);
         st.theta[j] = theta;
         const double z = st.anchor[j].z();
-        st.anchor[j] = hip + legs.reach * leg_direction(body, k, s, theta);
+        st.anchor[j] = hip + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
         st.anchor[j].z() = z;
       } else {
-        Eigen::Vector3d rho = st.anchor[j] - hip;
-        rho.z() = 0.0;
-        st.theta[j] = std::clamp(angle_of(body, k, s, rho), -legs.theta_max, legs.theta_max);
+        const Eigen::Vector3d rho = st.anchor[j] - hip;
+        const double ahead = rho.x() * sc.fwd[i].x() + rho.y() * sc.fwd[i].y();
+        const double out = kSigma[s] * (rho.x() * sc.lft[i].x() + rho.y() * sc.lft[i].y());
+        st.theta[j] = std::clamp(std::atan2(ahead, out), -legs.theta_max, legs.theta_max);
       }
     }
   }

@@ -118,8 +118,8 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
 
 // After the integration: planted legs' angles from their anchors, slipping feet slid,
 // headings turned (swinging sections) and the head turned toward its objective.
-void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, BodyState& body,
-                            LegState& state);
+void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const LegScratch& scratch,
+                            BodyState& body, LegState& state);
 
 // Hip and foot of leg (k, s) in the current state [m].
 // A swinging foot is held swing_lift above the ground (the lift is the swing's second,

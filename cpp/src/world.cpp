@@ -300,7 +300,7 @@ void World::step(std::int64_t n) {
       }
 
       // 3. legs after the step: planted angles, slipping feet, headings
-      update_legs_after_step(c.legs, c.model, p.dt, c.state, c.leg_state);
+      update_legs_after_step(c.legs, c.model, p.dt, c.leg_scratch, c.state, c.leg_state);
 
       // 4. check; on failure roll back every millipede already advanced in this step
       double speed = 0.0;
