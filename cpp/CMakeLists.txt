@@ -9,6 +9,8 @@ add_library(millipede
   src/contacts.cpp
   src/integrators.cpp
   src/legs.cpp
+  src/obstacles.cpp
+  src/shapes.cpp
   src/world.cpp
 )
 add_library(millipede::millipede ALIAS millipede)
@@ -19,7 +21,8 @@ target_include_directories(millipede
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE
     ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(millipede PUBLIC Eigen3::Eigen)
+find_package(fcl 0.7 REQUIRED)
+target_link_libraries(millipede PUBLIC Eigen3::Eigen PRIVATE fcl)
 target_compile_features(millipede PUBLIC cxx_std_17)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(millipede PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

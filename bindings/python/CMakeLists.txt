@@ -12,6 +12,7 @@ find_package(pybind11 CONFIG REQUIRED)
 pybind11_add_module(_core MODULE
   module.cpp
   expose_params.cpp
+  expose_shapes.cpp
   expose_world.cpp
 )
 target_link_libraries(_core PRIVATE millipede)

@@ -242,6 +242,17 @@ void expose_world(py::module_& m) {
            "Advances n physics steps of dt (n >= 0), releasing the GIL meanwhile. Raises "
            "SimulationError if the run diverges; the world then keeps its last finite state. Do "
            "not use the world from another thread while it steps.")
+      .def("add_obstacle", &World::add_obstacle, py::arg("shape"),
+           "Adds a static obstacle (Box, Sphere or Cylinder) and returns its id (0, 1, ...). Bodies touch "
+           "it through contact forces.")
+      .def_property_readonly(
+          "obstacles",
+          [](const World& w) {
+            py::list out;
+            for (int i = 0; i < w.obstacle_count(); ++i) out.append(py::cast(w.obstacle(i)));
+            return out;
+          },
+          "The obstacles, in id order (copies).")
       .def(
           "add_recorder",
           [](World& w, int millipede, int every, double seconds) { return &w.add_recorder(millipede, every, seconds); },

@@ -7,6 +7,7 @@
 #include "contacts.hpp"
 #include "integrators.hpp"
 #include "legs.hpp"
+#include "obstacles.hpp"
 #include "millipede/errors.hpp"
 #include "rng.hpp"
 #include "state_io.hpp"
@@ -31,6 +32,7 @@ struct Millipede::Impl {
   Loads loads;
   Workspace ws;
   LegScratch leg_scratch;
+  std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
 };
 
 struct World::Impl {
@@ -40,6 +42,7 @@ struct World::Impl {
   std::int64_t steps = 0;
   Rng rng;
   std::vector<std::unique_ptr<Recorder>> recorders;
+  ObstacleSet obstacles;
 
   Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
 };
@@ -223,7 +226,8 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->state.resize(n);
   c->backup.resize(n);
   c->legs = LegModel::from_params(params);
-  c->loads.resize(n, /*entries_per_node: ground + two legs*/ 3);
+  c->loads.resize(n, /*entries_per_node: ground, legs, a few obstacles*/ 8);
+  c->near_obstacles.reserve(256);
   c->ws.resize(n);
   c->leg_scratch.resize(n);
   // the head at (x, y), the body trailing straight behind it along the heading; standing
@@ -288,6 +292,20 @@ void World::step(std::int64_t n) {
                       c.loads);
       }
       add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
+      if (w.obstacles.size() > 0) {
+        // one broadphase query per body: its bounding box, grown by the node radius and
+        // by what a node can travel in a step
+        Eigen::Vector3d lo = c.state.x[0], hi = c.state.x[0];
+        double vmax = 0.0;
+        for (std::size_t i = 0; i < c.state.x.size(); ++i) {
+          lo = lo.cwiseMin(c.state.x[i]);
+          hi = hi.cwiseMax(c.state.x[i]);
+          vmax = std::max(vmax, c.state.v[i].squaredNorm());
+        }
+        const double grow = c.model.radius + p.dt * std::sqrt(vmax) + 1e-3;
+        w.obstacles.query_box(lo.array() - grow, hi.array() + grow, c.near_obstacles);
+        add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
+      }
 
       // 2. integrate
       bool solved = true;
@@ -347,6 +365,13 @@ void World::step(std::int64_t n) {
   }
 }
 
+int World::add_obstacle(const Shape& shape) { return impl_->obstacles.add(shape); }
+int World::obstacle_count() const { return impl_->obstacles.size(); }
+const Shape& World::obstacle(int id) const {
+  if (id < 0 || id >= obstacle_count()) throw std::out_of_range("obstacle id out of range");
+  return impl_->obstacles.shape(id);
+}
+
 Recorder& World::add_recorder(int millipede, int every, double seconds) {
   if (millipede < 0 || millipede >= millipede_count()) {
     check::fail("millipede", "must be in [0, " + std::to_string(millipede_count() - 1) + "]", std::to_string(millipede));
@@ -383,6 +408,23 @@ void get_array(BlobReader& r, std::vector<T>& v) {
   r.get_bytes(v.data(), v.size() * sizeof(T));
 }
 
+void put_obstacles(BlobWriter& w, const ObstacleSet& obstacles) {
+  w.put(static_cast<std::uint32_t>(obstacles.size()));
+  for (int id = 0; id < obstacles.size(); ++id) {
+    const Shape& s = obstacles.shape(id);
+    w.put(static_cast<std::uint32_t>(s.index()));
+    auto vec = [&](const Eigen::Vector3d& v) { w.put_bytes(v.data(), 3 * sizeof(double)); };
+    if (const auto* b = std::get_if<Box>(&s)) {
+      vec(b->center), vec(b->half_extents), w.put(b->yaw);
+    } else if (const auto* sp = std::get_if<Sphere>(&s)) {
+      vec(sp->center), w.put(sp->radius);
+    } else {
+      const auto& c = std::get<Cylinder>(s);
+      vec(c.center), w.put(c.radius), w.put(c.height);
+    }
+  }
+}
+
 void put_legs(BlobWriter& w, const LegState& l) {
   l.arrays([&](const auto& v) { put_array(w, v); });
   w.put(l.objective);
@@ -402,6 +444,7 @@ std::string World::get_state() const {
   out.put(kFormat);
   out.put(kByteOrder);
   write_params(out, w.params);
+  put_obstacles(out, w.obstacles);
   out.put(static_cast<std::uint32_t>(w.creatures.size()));
   for (const auto& m : w.creatures) {
     write_params(out, m->internal().params);
@@ -436,6 +479,14 @@ void World::set_state(const std::string& blob) {
     throw std::invalid_argument("state: blob was written on a machine of another byte order");
   }
   expect_params(in, w.params, "WorldParams");
+  {
+    BlobWriter mine;
+    put_obstacles(mine, w.obstacles);
+    const std::string expected = mine.take();
+    std::string stored(expected.size(), '\0');
+    in.get_bytes(stored.data(), stored.size());
+    if (stored != expected) throw std::invalid_argument("state: the blob's obstacles differ from this world's");
+  }
   const auto count = in.get<std::uint32_t>();
   if (count != w.creatures.size()) {
     throw std::invalid_argument("state: the blob holds " + std::to_string(count) + " millipedes but this world " +

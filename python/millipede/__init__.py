@@ -15,23 +15,31 @@ node 0 is the head.
 """
 
 from millipede._core import (
+    Box,
+    Cylinder,
     Energy,
     Millipede,
     MillipedeParams,
     Recorder,
     SimulationError,
+    Sphere,
     World,
     WorldParams,
     __version__,
+    signed_distance,
 )
 
 __all__ = [
+    "Box",
+    "Cylinder",
     "Energy",
     "Millipede",
     "MillipedeParams",
     "Recorder",
     "SimulationError",
+    "Sphere",
     "World",
     "WorldParams",
     "__version__",
+    "signed_distance",
 ]

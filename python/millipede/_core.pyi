@@ -175,6 +175,42 @@ class WorldParams:
     def fields() -> list[tuple[str, str]]: ...
 
 
+class Box:
+    """A box obstacle: centre [m], half extents along its own axes [m], yaw about z [rad]."""
+
+    def __init__(self, *, center: Sequence[float], half_extents: Sequence[float], yaw: float = 0.0) -> None: ...
+    @property
+    def center(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def half_extents(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def yaw(self) -> float: ...
+
+class Sphere:
+    """A sphere obstacle: centre [m], radius [m]."""
+
+    def __init__(self, *, center: Sequence[float], radius: float) -> None: ...
+    @property
+    def center(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def radius(self) -> float: ...
+
+class Cylinder:
+    """An upright cylinder obstacle (axis z): centre [m] (half way up), radius [m], height [m]."""
+
+    def __init__(self, *, center: Sequence[float], radius: float, height: float) -> None: ...
+    @property
+    def center(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def radius(self) -> float: ...
+    @property
+    def height(self) -> float: ...
+
+Shape = Box | Sphere | Cylinder
+
+def signed_distance(shape: Shape, point: Sequence[float]) -> tuple[float, npt.NDArray[np.float64]]:
+    """Signed distance [m] from a point to the shape's surface (< 0 inside) and the outward unit normal."""
+
 class Energy:
     """Mechanical energy of one millipede [J]."""
 
@@ -269,6 +305,10 @@ class World:
         random_legs: bool = False,
     ) -> Millipede: ...
     def add_recorder(self, millipede: int = 0, every: int = 10, seconds: float = 60.0) -> Recorder: ...
+    def add_obstacle(self, shape: Shape) -> int:
+        """Adds a static obstacle; returns its id. Bodies touch it through contact forces."""
+    @property
+    def obstacles(self) -> list[Shape]: ...
     @property
     def millipedes(self) -> list[Millipede]: ...
     def step(self, n: int = 1) -> None:

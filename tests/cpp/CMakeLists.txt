@@ -10,9 +10,11 @@ add_executable(millipede_tests
   test_validation.cpp
   test_integrators.cpp
   test_legs.cpp
+  test_obstacles.cpp
 )
 target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
-target_link_libraries(millipede_tests PRIVATE millipede_internal Catch2::Catch2)
+find_package(fcl 0.7 REQUIRED)
+target_link_libraries(millipede_tests PRIVATE millipede_internal Catch2::Catch2 fcl)
 catch_discover_tests(millipede_tests)
 
 # an outside project finds the installed library with find_package(millipede)

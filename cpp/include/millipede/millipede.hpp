@@ -9,5 +9,6 @@
 
 #include "millipede/errors.hpp"
 #include "millipede/params.hpp"
+#include "millipede/shapes.hpp"
 #include "millipede/version.hpp"
 #include "millipede/world.hpp"

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include "millipede/params.hpp"
+#include "millipede/shapes.hpp"
 
 namespace millipede {
 
@@ -183,6 +184,15 @@ class World {
   double time() const;
   /// Number of steps taken since the world was made.
   std::int64_t step_count() const;
+
+  /// Adds a static obstacle and returns its id (0, 1, ... in insertion order). Throws
+  /// std::invalid_argument naming the field of a bad shape (a size <= 0, a NaN centre).
+  /// Bodies touch obstacles through contact forces (the ground's contact parameters).
+  int add_obstacle(const Shape& shape);
+  /// Number of obstacles.
+  int obstacle_count() const;
+  /// Obstacle `id`; throws std::out_of_range.
+  const Shape& obstacle(int id) const;
 
   /// Starts recording millipede `millipede` every `every` steps (>= 1), reserving room for
   /// `seconds` of simulated time; takes a first sample now. The recorder lives as long as

@@ -1,0 +1,184 @@
+#include "obstacles.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+
+#include "validate.hpp"
+
+namespace millipede {
+
+namespace {
+
+void validate_vector(const std::string& field, const Eigen::Vector3d& v) {
+  for (int i = 0; i < 3; ++i) check::finite(field + "[" + std::to_string(i) + "]", v(i));
+}
+
+}  // namespace
+
+void validate_shape(const Shape& shape) {
+  if (const auto* b = std::get_if<Box>(&shape)) {
+    validate_vector("Box.center", b->center);
+    for (int i = 0; i < 3; ++i) check::positive("Box.half_extents[" + std::to_string(i) + "]", b->half_extents(i));
+    check::finite("Box.yaw", b->yaw);
+  } else if (const auto* s = std::get_if<Sphere>(&shape)) {
+    validate_vector("Sphere.center", s->center);
+    check::positive("Sphere.radius", s->radius);
+  } else {
+    const auto& c = std::get<Cylinder>(shape);
+    validate_vector("Cylinder.center", c.center);
+    check::positive("Cylinder.radius", c.radius);
+    check::positive("Cylinder.height", c.height);
+  }
+}
+
+namespace {
+
+std::shared_ptr<fcl::CollisionGeometryd> geometry_of(const Shape& shape, fcl::Transform3d& pose) {
+  pose.setIdentity();
+  if (const auto* b = std::get_if<Box>(&shape)) {
+    pose.translation() = b->center;
+    pose.linear() = Eigen::AngleAxisd(b->yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return std::make_shared<fcl::Boxd>(2.0 * b->half_extents);
+  }
+  if (const auto* s = std::get_if<Sphere>(&shape)) {
+    pose.translation() = s->center;
+    return std::make_shared<fcl::Sphered>(s->radius);
+  }
+  const auto& c = std::get<Cylinder>(shape);
+  pose.translation() = c.center;
+  return std::make_shared<fcl::Cylinderd>(c.radius, c.height);
+}
+
+// Broadphase callback: records the id of every obstacle whose AABB overlaps the query.
+struct Candidates {
+  const fcl::CollisionObjectd* query;
+  std::vector<int>* out;
+};
+
+bool record(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
+  auto* c = static_cast<Candidates*>(data);
+  const fcl::CollisionObjectd* other = a == c->query ? b : a;
+  c->out->push_back(static_cast<int>(reinterpret_cast<std::intptr_t>(other->getUserData())));
+  return false;  // go on
+}
+
+}  // namespace
+
+struct ObstacleSet::Impl {
+  std::vector<Shape> shapes;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+  bool dirty = false;
+  // a reusable query box and capsule: a query allocates nothing
+  std::shared_ptr<fcl::Boxd> query_box = std::make_shared<fcl::Boxd>(1.0, 1.0, 1.0);
+  fcl::CollisionObjectd query{query_box};
+  std::shared_ptr<fcl::Capsuled> capsule = std::make_shared<fcl::Capsuled>(1.0, 1.0);
+  fcl::CollisionObjectd capsule_object{capsule};
+
+  void setup() {
+    if (dirty) manager.setup();
+    dirty = false;
+  }
+};
+
+ObstacleSet::ObstacleSet() : impl_(std::make_unique<Impl>()) {}
+ObstacleSet::~ObstacleSet() = default;
+ObstacleSet::ObstacleSet(ObstacleSet&&) noexcept = default;
+ObstacleSet& ObstacleSet::operator=(ObstacleSet&&) noexcept = default;
+
+int ObstacleSet::add(const Shape& shape) {
+  validate_shape(shape);
+  fcl::Transform3d pose;
+  auto geometry = geometry_of(shape, pose);
+  auto object = std::make_unique<fcl::CollisionObjectd>(geometry, pose);
+  const int id = size();
+  object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(id)));
+  object->computeAABB();
+  impl_->manager.registerObject(object.get());
+  impl_->objects.push_back(std::move(object));
+  impl_->shapes.push_back(shape);
+  impl_->dirty = true;
+  return id;
+}
+
+int ObstacleSet::size() const { return static_cast<int>(impl_->shapes.size()); }
+const Shape& ObstacleSet::shape(int id) const { return impl_->shapes[static_cast<std::size_t>(id)]; }
+
+void ObstacleSet::query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const {
+  out.clear();
+  if (impl_->shapes.empty()) return;
+  impl_->setup();
+  impl_->query_box->side = (hi - lo).cwiseMax(1e-9);
+  impl_->query.setTranslation(0.5 * (lo + hi));
+  impl_->query.computeAABB();
+  Candidates c{&impl_->query, &out};
+  impl_->manager.collide(&impl_->query, &c, record);
+  std::sort(out.begin(), out.end());  // a fixed order: deterministic sums
+}
+
+bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
+  const Eigen::Vector3d axis = b - a;
+  const double length = axis.norm();
+  impl_->capsule->radius = r;
+  impl_->capsule->lz = std::max(length, 1e-12);
+  fcl::Transform3d pose = fcl::Transform3d::Identity();
+  pose.translation() = 0.5 * (a + b);
+  if (length > 0.0) pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis / length).toRotationMatrix();
+  impl_->capsule_object.setTransform(pose);
+  impl_->capsule_object.computeAABB();
+  fcl::CollisionRequestd request;
+  request.gjk_solver_type = fcl::GST_LIBCCD;
+  fcl::CollisionResultd result;
+  fcl::collide(&impl_->capsule_object, impl_->objects[static_cast<std::size_t>(id)].get(), request, result);
+  return result.isCollision();
+}
+
+void add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
+                           const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads) {
+  if (candidates.empty()) return;
+  for (int k = 0; k < model.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Eigen::Vector3d& x = state.x[i];
+    const Eigen::Vector3d& v = state.v[i];
+    for (int id : candidates) {
+      Eigen::Vector3d n;
+      const double sd = signed_distance(obstacles.shape(id), x, n);
+      const double depth = model.radius - sd;
+      const double vn = v.dot(n);
+      const double fn = contact.stiffness * depth - contact.damping * vn;
+      double normal = 0.0;
+      if (is_explicit) {
+        if (depth <= 0.0 || fn <= 0.0) continue;
+        normal = fn;
+      } else {
+        // predictive, as for the ground (contacts.cpp): acts in a step at whose end the
+        // node would be in contact
+        const double vn_free = vn + dt * loads.f[i].dot(n) / model.mass[i];
+        if (depth - dt * vn_free <= 0.0) continue;
+        normal = std::max(0.0, contact.stiffness * (depth - dt * vn_free));
+      }
+      const Eigen::Matrix3d P = n * n.transpose();
+      Eigen::Matrix3d K = contact.stiffness * P;
+      Eigen::Matrix3d C = contact.damping * P;
+      loads.f[i] += fn * n;
+      if (contact.friction > 0.0) {
+        const Eigen::Vector3d vt = v - vn * n;
+        double ct = contact.friction * normal / std::max(vt.norm(), contact.slip_speed);
+        if (is_explicit) ct = std::min(ct, model.mass[i] / dt);
+        loads.f[i] -= ct * vt;
+        C += ct * (Eigen::Matrix3d::Identity() - P);
+      }
+      loads.add_jacobian(k, K, C);
+    }
+  }
+}
+
+}  // namespace millipede

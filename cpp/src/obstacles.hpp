@@ -1,0 +1,57 @@
+#pragma once
+// Obstacles: the world's static shapes, in an FCL broadphase (a dynamic AABB tree), and
+// their contacts with the body's nodes.
+//
+// Why two geometries: FCL does what it is for, the broadphase (which obstacles are near a
+// body, an antenna: one query per body per step, whatever the number of obstacles) and
+// the narrowphase of thin capsules (antennas, legs); the contact force of a node needs a
+// signed distance and a normal, which for boxes, spheres and cylinders are exact in
+// closed form (shapes.cpp), cheaper and smooth. Both are built from the same Shape.
+//
+// A node touches an obstacle as a sphere of radius body_width/2, with the same penalty
+// model as the ground (stiffness, damping, regularised Coulomb friction, predictive
+// activation under the implicit integrators): bodies never pass through obstacles, they
+// are pushed out by contact forces, taken implicitly.
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "body.hpp"
+#include "contacts.hpp"
+#include "millipede/shapes.hpp"
+
+namespace millipede {
+
+class ObstacleSet {
+ public:
+  ObstacleSet();
+  ~ObstacleSet();
+  ObstacleSet(ObstacleSet&&) noexcept;
+  ObstacleSet& operator=(ObstacleSet&&) noexcept;
+
+  // Validates (naming the field) and adds a shape; returns its id (0, 1, ...).
+  int add(const Shape& shape);
+  int size() const;
+  const Shape& shape(int id) const;
+
+  // Ids of the obstacles whose bounding boxes overlap the box [lo, hi], into `out`
+  // (cleared first; its capacity is kept).
+  void query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const;
+
+  // Whether the capsule (segment a-b, radius r) touches obstacle `id` (FCL narrowphase).
+  bool capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+// Adds the contacts of the nodes with the obstacles in `candidates` (see ObstacleSet::
+// query_box) to loads, with the ground's contact parameters.
+void add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
+                           const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads);
+
+}  // namespace millipede

@@ -1,0 +1,124 @@
+// Obstacles: exact signed distances (checked against FCL), contact forces that keep
+// bodies out, validation, and obstacles in the state blob's configuration.
+#include <random>
+
+#include <catch2/catch.hpp>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/distance.h>
+
+#include "scenes.hpp"
+
+using namespace millipede;
+using Catch::Contains;
+
+namespace {
+
+std::shared_ptr<fcl::CollisionGeometryd> fcl_geometry(const Shape& shape, fcl::Transform3d& pose) {
+  pose.setIdentity();
+  if (const auto* b = std::get_if<Box>(&shape)) {
+    pose.translation() = b->center;
+    pose.linear() = Eigen::AngleAxisd(b->yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return std::make_shared<fcl::Boxd>(2.0 * b->half_extents);
+  }
+  if (const auto* s = std::get_if<Sphere>(&shape)) {
+    pose.translation() = s->center;
+    return std::make_shared<fcl::Sphered>(s->radius);
+  }
+  const auto& c = std::get<Cylinder>(shape);
+  pose.translation() = c.center;
+  return std::make_shared<fcl::Cylinderd>(c.radius, c.height);
+}
+
+}  // namespace
+
+TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[obstacles]") {
+  const Shape shapes[] = {Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7},
+                          Sphere{Eigen::Vector3d(-0.02, 0.03, 0.01), 0.04},
+                          Cylinder{Eigen::Vector3d(0.0, 0.0, 0.05), 0.03, 0.1}};
+  std::mt19937_64 gen(3);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (const Shape& shape : shapes) {
+    fcl::Transform3d pose;
+    auto geometry = fcl_geometry(shape, pose);
+    fcl::CollisionObjectd object(geometry, pose);
+    const double probe = 1e-4;
+    auto sphere = std::make_shared<fcl::Sphered>(probe);
+    int outside = 0;
+    for (int k = 0; k < 300; ++k) {
+      const Eigen::Vector3d p(u(gen), u(gen), u(gen));
+      Eigen::Vector3d n;
+      const double sd = signed_distance(shape, p, n);
+      CHECK(n.norm() == Approx(1.0));
+      // the normal points away from the shape: stepping along it increases the distance
+      Eigen::Vector3d n2;
+      CHECK(signed_distance(shape, p + 1e-6 * n, n2) > sd);
+      if (sd < 2 * probe) continue;
+      ++outside;
+      fcl::Transform3d at = fcl::Transform3d::Identity();
+      at.translation() = p;
+      fcl::CollisionObjectd point(sphere, at);
+      fcl::DistanceRequestd request;
+      request.gjk_solver_type = fcl::GST_LIBCCD;
+      fcl::DistanceResultd result;
+      fcl::distance(&point, &object, request, result);
+      CHECK(result.min_distance + probe == Approx(sd).margin(1e-6));
+    }
+    CHECK(outside > 100);
+  }
+}
+
+TEST_CASE("a body sliding into a wall is stopped by contact forces, not let through", "[obstacles]") {
+  WorldParams wp;
+  World w(wp);
+  MillipedeParams p = scenes::body_only();
+  Millipede& m = w.add_millipede(p, Placement{0.0, 0.0, {}, 0.0});
+  w.add_obstacle(Box{Eigen::Vector3d(0.025, 0.0, 0.05), Eigen::Vector3d(0.01, 0.2, 0.05), 0.0});
+  std::vector<double> v(3 * p.segments, 0.0);
+  for (int i = 0; i < p.segments; ++i) v[3 * i] = 0.6;  // toward the wall at x = 0.015
+  m.set_velocities(v.data(), v.size());
+  double deepest = 0.0;
+  for (int s = 0; s < 1000; ++s) {
+    w.step();
+    for (int i = 0; i < p.segments; ++i) {
+      Eigen::Vector3d n;
+      const double sd = signed_distance(w.obstacle(0), m.positions().row(i).transpose(), n);
+      deepest = std::max(deepest, 0.5 * p.body_width - sd);
+    }
+  }
+  INFO("deepest penetration of a node's sphere into the wall " << deepest << " m");
+  CHECK(deepest > 0.0);     // it did hit the wall
+  CHECK(deepest < 1.5e-3);  // and was held out of it
+  CHECK(m.positions().col(0).maxCoeff() < 0.015);
+}
+
+TEST_CASE("bad shapes are refused, naming field and value", "[obstacles][validation]") {
+  World w;
+  const double nan = std::nan("");
+  CHECK_THROWS_WITH(w.add_obstacle(Box{Eigen::Vector3d::Zero(), Eigen::Vector3d(0.1, -0.1, 0.1), 0.0}),
+                    Contains("Box.half_extents[1]") && Contains("-0.1"));
+  CHECK_THROWS_WITH(w.add_obstacle(Box{Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d::Ones(), 0.0}),
+                    Contains("Box.center[0]") && Contains("nan"));
+  CHECK_THROWS_WITH(w.add_obstacle(Sphere{Eigen::Vector3d::Zero(), 0.0}), Contains("Sphere.radius") && Contains("0"));
+  CHECK_THROWS_WITH(w.add_obstacle(Cylinder{Eigen::Vector3d::Zero(), 0.1, -1.0}),
+                    Contains("Cylinder.height") && Contains("-1"));
+  CHECK(w.obstacle_count() == 0);
+}
+
+TEST_CASE("a state blob from a world with other obstacles is refused", "[obstacles][determinism]") {
+  World a, b;
+  a.add_millipede(MillipedeParams{});
+  b.add_millipede(MillipedeParams{});
+  a.add_obstacle(Sphere{Eigen::Vector3d(0.2, 0.0, 0.0), 0.05});
+  b.add_obstacle(Sphere{Eigen::Vector3d(0.2, 0.0, 0.0), 0.06});
+  CHECK_THROWS_WITH(b.set_state(a.get_state()), Contains("obstacles"));
+  World c;
+  c.add_millipede(MillipedeParams{});
+  c.add_obstacle(Sphere{Eigen::Vector3d(0.2, 0.0, 0.0), 0.05});
+  a.step(100);
+  c.set_state(a.get_state());
+  c.step(100);
+  a.step(100);
+  CHECK(a.get_state() == c.get_state());
+}

@@ -1,0 +1,47 @@
+"""Obstacles from Python: shapes validated on construction, bodies kept out by contact forces."""
+
+import math
+
+import numpy as np
+import pytest
+
+import millipede as mp
+
+
+@pytest.mark.parametrize(
+    "make, field, value",
+    [
+        (lambda: mp.Box(center=(0, 0, 0), half_extents=(0.1, -0.1, 0.1)), "Box.half_extents[1]", "-0.1"),
+        (lambda: mp.Box(center=(0, math.nan, 0), half_extents=(1, 1, 1)), "Box.center[1]", "nan"),
+        (lambda: mp.Sphere(center=(0, 0, 0), radius=-0.5), "Sphere.radius", "-0.5"),
+        (lambda: mp.Cylinder(center=(0, 0, 0), radius=0.1, height=0.0), "Cylinder.height", "0"),
+        (lambda: mp.Sphere(center=(0, 0), radius=1.0), "Sphere.center", "3 values"),
+    ],
+)
+def test_bad_shapes_raise_value_error(make, field, value):
+    with pytest.raises(ValueError) as e:
+        make()
+    assert field in str(e.value) and value in str(e.value)
+
+
+def test_signed_distance():
+    d, n = mp.signed_distance(mp.Sphere(center=(0, 0, 0), radius=0.1), (0.3, 0.0, 0.0))
+    assert d == pytest.approx(0.2) and n == pytest.approx([1, 0, 0])
+    d, n = mp.signed_distance(mp.Box(center=(0, 0, 0), half_extents=(0.1, 0.2, 0.3), yaw=math.pi / 2), (0.0, 0.15, 0.0))
+    assert d == pytest.approx(0.05) and n == pytest.approx([0, 1, 0], abs=1e-12)
+
+
+def test_a_walking_millipede_does_not_enter_a_wall():
+    w = mp.World()
+    m = w.add_millipede(random_legs=True)
+    wall = mp.Box(center=(0.12, 0.0, 0.05), half_extents=(0.01, 0.3, 0.05))
+    assert w.add_obstacle(wall) == 0
+    radius = mp.MillipedeParams().body_width / 2
+    deepest = 0.0
+    for _ in range(60):
+        w.step(100)
+        d = [mp.signed_distance(wall, p)[0] for p in m.positions]
+        deepest = max(deepest, radius - min(d))
+    assert deepest > 0  # it reached the wall
+    assert deepest < 1.5e-3  # a node's sphere sinks at most this far into it: never through
+    assert np.all(m.positions[:, 0] < 0.11)
