@@ -141,6 +141,14 @@ void expose_world(py::module_& m) {
             return view(b.leg_collisions_data(), b.segments(), 2, self);
           },
           "Cumulative counts of leg-leg contact onsets of each leg, (N, 2) int64; a read-only view.")
+      .def(
+          "leg_geometry",
+          [](const Millipede& b) {
+            py::array_t<double> hips({b.segments(), 2, 3}), feet({b.segments(), 2, 3});
+            b.leg_geometry(hips.mutable_data(), feet.mutable_data());
+            return py::make_tuple(hips, feet);
+          },
+          "Hips and feet of the legs now [m]: a pair of (N, 2, 3) arrays (copies).")
       .def("set_objective_turn", &Millipede::set_objective_turn, py::arg("angle"),
            "Sets the objective turn [rad], + = left, relative to the head's current heading: the head "
            "turns toward it at turn_speed while its legs swing; the body follows.")

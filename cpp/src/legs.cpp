@@ -204,8 +204,8 @@ inline Eigen::Vector3d foot_at(const LegModel& legs, const LegScratch& sc, int k
 
 }  // namespace
 
-void coordinate_legs(const LegModel& legs, const BodyState& body, double ground, double dt, LegState& st,
-                     LegScratch& sc) {
+void coordinate_legs(const LegModel& legs, const BodyState& body, double ground, double dt,
+                     const ObstacleSet& obstacles, const std::vector<int>& near, LegState& st, LegScratch& sc) {
   if (!legs.enabled) return;
   const int n = legs.n;
   // geometry at the start of the step
@@ -291,6 +291,34 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, double ground,
         }
       }
       if (!changed) break;
+    }
+  }
+  // obstacles: no leg enters one
+  if (!near.empty()) {
+    auto blocked = [&](std::size_t j) {
+      for (int id : near) {
+        if (obstacles.capsule_touches(id, sc.hip[j], sc.next_foot[j], legs.radius)) return true;
+      }
+      return false;
+    };
+    for (int k = 0; k < n; ++k) {
+      for (int s = 0; s < 2; ++s) {
+        const std::size_t j = leg(k, s);
+        if (!blocked(j)) continue;
+        if (st.stance[j] && sc.next_stance[j]) {
+          sc.next_stance[j] = 0;  // pushed into the obstacle by the body: lift off
+        } else if (!st.stance[j] && sc.next_stance[j]) {
+          sc.next_stance[j] = 0;  // its foot would come down inside: it stays up
+        } else {
+          // swinging into it: stall; if the body carries it in even so, retreat
+          sc.next_theta[j] = st.theta[j];
+          sc.next_foot[j] = tentative(k, s);
+          if (blocked(j)) sc.next_theta[j] = std::max(st.theta[j] - legs.swing_speed * dt, -legs.theta_max);
+        }
+        sc.next_foot[j] = tentative(k, s);
+        if (k > 0) next_gap(k - 1, s);
+        if (k + 1 < n) next_gap(k, s);
+      }
     }
   }
   // apply
@@ -407,7 +435,8 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
   }
 }
 
-void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const LegScratch& sc,
+void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, double ground,
+                            const ObstacleSet& obstacles, const std::vector<int>& near, const LegScratch& sc,
                             BodyState& body, LegState& st) {
   if (!legs.enabled) return;
   const int n = legs.n;
@@ -435,18 +464,38 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
     }
   }
   // headings: sections with both legs in swing follow their front link; the head turns
-  // toward its objective (the angles of the swinging legs are relative to the heading)
+  // toward its objective (the angles of the swinging legs are relative to the heading).
+  // A turn that would swing a leg into an obstacle is not taken.
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     if (st.stance[leg(k, 0)] || st.stance[leg(k, 1)]) continue;
+    double heading = body.heading[i];
     if (k == 0) {
       const double remaining = wrap(st.objective - body.heading[0]);
       const double turn = std::clamp(remaining, -legs.turn_speed * dt, legs.turn_speed * dt);
-      body.heading[0] = wrap(body.heading[0] + turn);
+      heading = wrap(body.heading[0] + turn);
     } else {
       const Eigen::Vector3d d = body.x[i - 1] - body.x[i];
-      if (d.x() != 0.0 || d.y() != 0.0) body.heading[i] = std::atan2(d.y(), d.x());
+      if (d.x() != 0.0 || d.y() != 0.0) heading = std::atan2(d.y(), d.x());
     }
+    if (heading == body.heading[i]) continue;
+    bool clear = true;
+    if (!near.empty()) {
+      const double old = body.heading[i];
+      body.heading[i] = heading;
+      for (int s = 0; s < 2 && clear; ++s) {
+        Eigen::Vector3d hip, foot;
+        leg_segment(legs, body, st, ground, k, s, hip, foot);
+        for (int id : near) {
+          if (obstacles.capsule_touches(id, hip, foot, legs.radius)) {
+            clear = false;
+            break;
+          }
+        }
+      }
+      body.heading[i] = old;
+    }
+    if (clear) body.heading[i] = heading;
   }
   (void)model;
 }

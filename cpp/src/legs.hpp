@@ -43,6 +43,7 @@
 
 #include "body.hpp"
 #include "contacts.hpp"
+#include "obstacles.hpp"
 #include "millipede/params.hpp"
 #include "rng.hpp"
 
@@ -108,8 +109,13 @@ void init_legs(const LegModel& legs, const BodyState& body, double ground_height
 
 // Stage "legs": the coordination rules and the swing motion, evaluated synchronously on
 // the state at the start of the step; touch-downs place feet, lift-offs release them.
+// Obstacles: a leg may not enter one either. A swinging leg that would stalls (and turns
+// back if the body carries it in even so); a foot that
+// would come down inside one stays up; a planted leg that the body has pushed into one
+// lifts off. `near` lists the obstacles near the body (ObstacleSet::query_box).
 void coordinate_legs(const LegModel& legs, const BodyState& body, double ground_height, double dt,
-                     LegState& state, LegScratch& scratch);
+                     const ObstacleSet& obstacles, const std::vector<int>& near, LegState& state,
+                     LegScratch& scratch);
 
 // Stage "loads": the forces of the planted legs on their nodes, with their Jacobians.
 // Uses the frames and hips that coordinate_legs left in `scratch` (same state).
@@ -118,7 +124,8 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
 
 // After the integration: planted legs' angles from their anchors, slipping feet slid,
 // headings turned (swinging sections) and the head turned toward its objective.
-void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const LegScratch& scratch,
+void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, double ground_height,
+                            const ObstacleSet& obstacles, const std::vector<int>& near, const LegScratch& scratch,
                             BodyState& body, LegState& state);
 
 // Hip and foot of leg (k, s) in the current state [m].

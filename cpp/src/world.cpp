@@ -140,6 +140,17 @@ const double* Millipede::leg_angles_data() const { return impl_->leg_state.theta
 const std::uint8_t* Millipede::leg_stance_data() const { return impl_->leg_state.stance.data(); }
 const std::int64_t* Millipede::leg_collisions_data() const { return impl_->leg_state.collisions.data(); }
 
+void Millipede::leg_geometry(double* hips, double* feet) const {
+  for (int k = 0; k < segments(); ++k) {
+    for (int s = 0; s < 2; ++s) {
+      Eigen::Vector3d hip, foot;
+      leg_segment(impl_->legs, impl_->state, impl_->leg_state, impl_->world->ground_height, k, s, hip, foot);
+      Eigen::Map<Eigen::Vector3d>(hips + 6 * k + 3 * s) = hip;
+      Eigen::Map<Eigen::Vector3d>(feet + 6 * k + 3 * s) = foot;
+    }
+  }
+}
+
 void Millipede::set_objective_turn(double angle) {
   check::finite("angle", angle);
   impl_->leg_state.objective = impl_->state.heading[0] + angle;
@@ -280,10 +291,28 @@ void World::step(std::int64_t n) {
       c.backup.heading = c.state.heading;
       if (c.legs.enabled) c.leg_backup = c.leg_state;
 
-      // 0. legs: coordination rules, swing motion, touch-downs and lift-offs
-      coordinate_legs(c.legs, c.state, p.ground_height, p.dt, c.leg_state, c.leg_scratch);
+      // 0. the obstacles near the body: one broadphase query for its bounding box, grown by
+      // the legs' reach and by what a node can travel in a step
+      c.near_obstacles.clear();
+      if (w.obstacles.size() > 0) {
+        Eigen::Vector3d lo = c.state.x[0], hi = c.state.x[0];
+        double vmax = 0.0;
+        for (std::size_t i = 0; i < c.state.x.size(); ++i) {
+          lo = lo.cwiseMin(c.state.x[i]);
+          hi = hi.cwiseMax(c.state.x[i]);
+          vmax = std::max(vmax, c.state.v[i].squaredNorm());
+        }
+        const double reach = c.legs.enabled ? c.legs.half_width + c.legs.reach + c.legs.radius : 0.0;
+        const double grow = std::max(c.model.radius, reach) + p.dt * std::sqrt(vmax) + 1e-3;
+        lo.z() -= c.legs.enabled ? c.legs.drop : 0.0;
+        w.obstacles.query_box(lo.array() - grow, hi.array() + grow, c.near_obstacles);
+      }
 
-      // 1. loads
+      // 1. legs: coordination rules, swing motion, touch-downs and lift-offs
+      coordinate_legs(c.legs, c.state, p.ground_height, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
+                      c.leg_scratch);
+
+      // 2. loads
       c.loads.clear();
       add_gravity(c.model, p.gravity, c.loads);
       add_bending_forces(c.model, c.state, c.loads.f.data());
@@ -292,22 +321,9 @@ void World::step(std::int64_t n) {
                       c.loads);
       }
       add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
-      if (w.obstacles.size() > 0) {
-        // one broadphase query per body: its bounding box, grown by the node radius and
-        // by what a node can travel in a step
-        Eigen::Vector3d lo = c.state.x[0], hi = c.state.x[0];
-        double vmax = 0.0;
-        for (std::size_t i = 0; i < c.state.x.size(); ++i) {
-          lo = lo.cwiseMin(c.state.x[i]);
-          hi = hi.cwiseMax(c.state.x[i]);
-          vmax = std::max(vmax, c.state.v[i].squaredNorm());
-        }
-        const double grow = c.model.radius + p.dt * std::sqrt(vmax) + 1e-3;
-        w.obstacles.query_box(lo.array() - grow, hi.array() + grow, c.near_obstacles);
-        add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
-      }
+      add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
 
-      // 2. integrate
+      // 3. integrate
       bool solved = true;
       switch (p.integrator) {
         case Integrator::implicit: solved = step_implicit(c.model, c.loads, p.dt, c.state, c.ws); break;
@@ -317,10 +333,11 @@ void World::step(std::int64_t n) {
         case Integrator::explicit_euler: solved = step_explicit(c.model, c.loads, p.dt, c.state, c.ws); break;
       }
 
-      // 3. legs after the step: planted angles, slipping feet, headings
-      update_legs_after_step(c.legs, c.model, p.dt, c.leg_scratch, c.state, c.leg_state);
+      // 4. legs after the step: planted angles, slipping feet, headings
+      update_legs_after_step(c.legs, c.model, p.dt, p.ground_height, w.obstacles, c.near_obstacles, c.leg_scratch,
+                             c.state, c.leg_state);
 
-      // 4. check; on failure roll back every millipede already advanced in this step
+      // 5. check; on failure roll back every millipede already advanced in this step
       double speed = 0.0;
       const int bad = solved ? diverged_node(c.state, p.max_speed, speed) : 0;
       if (!solved || bad >= 0) {

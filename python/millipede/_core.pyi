@@ -261,6 +261,8 @@ class Millipede:
     @property
     def leg_collisions(self) -> npt.NDArray[np.int64]:
         """Cumulative leg-leg contact onsets of each leg, (N, 2); read-only view."""
+    def leg_geometry(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Hips and feet of the legs now [m]: a pair of (N, 2, 3) arrays (copies)."""
     def set_objective_turn(self, angle: float) -> None:
         """Objective turn [rad], + = left, relative to the head's current heading."""
     @property

@@ -37,11 +37,16 @@ def test_a_walking_millipede_does_not_enter_a_wall():
     wall = mp.Box(center=(0.12, 0.0, 0.05), half_extents=(0.01, 0.3, 0.05))
     assert w.add_obstacle(wall) == 0
     radius = mp.MillipedeParams().body_width / 2
-    deepest = 0.0
+    deepest, leg_worst = 0.0, np.inf
+    s = np.linspace(0.0, 1.0, 12)
     for _ in range(60):
         w.step(100)
         d = [mp.signed_distance(wall, p)[0] for p in m.positions]
         deepest = max(deepest, radius - min(d))
+        hips, feet = m.leg_geometry()
+        points = hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]  # along every leg
+        leg_worst = min(leg_worst, min(mp.signed_distance(wall, p)[0] for p in points.reshape(-1, 3)))
     assert deepest > 0  # it reached the wall
     assert deepest < 1.5e-3  # a node's sphere sinks at most this far into it: never through
     assert np.all(m.positions[:, 0] < 0.11)
+    assert leg_worst > -1e-9  # no leg ever inside the wall

@@ -3,12 +3,15 @@
 /// The World owns millipedes and steps them; a Millipede is a handle to one creature.
 ///
 /// A step is a fixed sequence of named stages, for every millipede in insertion order:
-///   1. loads      gravity and ground contacts at time t (forces and their Jacobians)
-///   2. integrate  the chosen integrator advances positions and velocities to t + dt
-///   3. check      every node finite and slower than max_speed, or the whole step is
+///   0. near       one broadphase query: the obstacles near the body
+///   1. legs       coordination rules, swing motion, touch-downs and lift-offs
+///   2. loads      gravity, bending, planted legs, ground and obstacle contacts at time t
+///                 (forces and their Jacobians)
+///   3. integrate  the chosen integrator advances positions and velocities to t + dt
+///   4. after      planted legs' angles, slipping feet, headings, the head's turn
+///   5. check      every node finite and slower than max_speed, or the whole step is
 ///                 rolled back and SimulationError is thrown
-/// and once at the end of each step(n) call:
-///   4. headings   each section's heading follows its front link (the head keeps its own)
+/// and once at the end of each step(n) call: the headings of legless bodies.
 /// Nothing on this path allocates: every buffer is sized when a millipede is added.
 
 #include <cstdint>
@@ -106,6 +109,8 @@ class Millipede {
   const std::uint8_t* leg_stance_data() const;
   /// Cumulative counts of leg-leg contact onsets of each leg, (N x 2). 2N values.
   const std::int64_t* leg_collisions_data() const;
+  /// Hips and feet of the legs now [m]: two (N x 2 x 3) row-major arrays (6N doubles each).
+  void leg_geometry(double* hips, double* feet) const;
   /// Sets the objective turn [rad], + = left, relative to the head's current heading: the
   /// head turns toward it at turn_speed while its legs swing (MODEL.md 4).
   void set_objective_turn(double angle);
