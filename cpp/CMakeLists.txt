@@ -6,6 +6,7 @@ add_library(millipede
   src/rng.cpp
   src/block_tridiagonal.cpp
   src/body.cpp
+  src/brain.cpp
   src/contacts.cpp
   src/integrators.cpp
   src/legs.cpp

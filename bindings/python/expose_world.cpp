@@ -61,7 +61,72 @@ Placement placement_from(const py::sequence& position, double heading) {
 
 }  // namespace
 
+// A brain mode written in Python: any object with `name`, `priority`, `wants_control(p)`
+// and `control(p, brain)` (millipede.BrainMode documents them). The step runs without the
+// GIL; calls into the mode take it.
+class PythonMode : public BrainMode {
+ public:
+  explicit PythonMode(py::object mode) : mode_(std::move(mode)) {
+    name_ = py::str(mode_.attr("name"));
+    priority_ = mode_.attr("priority").cast<int>();
+  }
+  ~PythonMode() override {
+    py::gil_scoped_acquire gil;
+    mode_ = py::object();
+  }
+  std::string name() const override { return name_; }
+  int priority() const override { return priority_; }
+  bool wants_control(const Perception& p) override {
+    py::gil_scoped_acquire gil;
+    return mode_.attr("wants_control")(p).cast<bool>();
+  }
+  void control(const Perception& p, BrainControl& brain) override {
+    py::gil_scoped_acquire gil;
+    mode_.attr("control")(p, py::cast(&brain, py::return_value_policy::reference));
+  }
+
+ private:
+  py::object mode_;
+  std::string name_;
+  int priority_ = 0;
+};
+
 void expose_world(py::module_& m) {
+  py::class_<Perception>(m, "Perception", "What a millipede sensed at a control tick. Angles rad (+ = left), distances m.")
+      .def_readonly("time", &Perception::time, "Simulated time [s].")
+      .def_property_readonly("touch", [](const Perception& p) { return py::make_tuple(p.touch[0], p.touch[1]); },
+                             "Whether each antenna touches something: (left, right).")
+      .def_property_readonly(
+          "touch_distance", [](const Perception& p) { return py::make_tuple(p.touch_distance[0], p.touch_distance[1]); },
+          "Distance along each antenna to its first contact [m] (its length if none): (left, right).")
+      .def_readonly("smells_food", &Perception::smells_food, "Whether food is within smell_range.")
+      .def_readonly("food_distance", &Perception::food_distance, "Distance to the nearest food smelled [m].")
+      .def_readonly("food_bearing", &Perception::food_bearing, "Direction of the nearest food, relative to the heading [rad].")
+      .def_readonly("left_minus_right", &Perception::left_minus_right,
+                    "Smell concentration at the left antenna tip minus the right one.")
+      .def_readonly("objective_turn", &Perception::objective_turn, "What is left of the objective turn [rad].");
+  py::class_<BrainControl>(m, "BrainControl", "The door through which a brain mode steers.")
+      .def("set_objective_turn", &BrainControl::set_objective_turn, py::arg("angle"),
+           "Sets the objective turn [rad], + = left, relative to the head's heading now.")
+      .def("uniform", &BrainControl::uniform, "A uniform number in [0, 1) from the world's seeded stream.");
+  py::class_<Food>(m, "Food", "A food source: id, position (x, y) [m], amount.")
+      .def_readonly("id", &Food::id, "Id given by World.add_food.")
+      .def_property_readonly("position", [](const Food& f) { return py::make_tuple(f.x, f.y); }, "(x, y) [m].")
+      .def_readonly("amount", &Food::amount, "Amount (> 0).")
+      .def("__repr__", [](const Food& f) {
+        return "Food(id=" + std::to_string(f.id) + ", position=(" + std::to_string(f.x) + ", " + std::to_string(f.y) +
+               "), amount=" + std::to_string(f.amount) + ")";
+      });
+  py::class_<Event>(m, "Event", "Something that happened: time [s], kind ('ate'), millipede index, food id.")
+      .def_readonly("time", &Event::time, "[s]")
+      .def_readonly("kind", &Event::kind, "'ate'")
+      .def_readonly("millipede", &Event::millipede, "Index of the millipede.")
+      .def_readonly("food", &Event::food, "Id of the food.")
+      .def("__repr__", [](const Event& e) {
+        return "Event(time=" + std::to_string(e.time) + ", kind='" + e.kind + "', millipede=" + std::to_string(e.millipede) +
+               ", food=" + std::to_string(e.food) + ")";
+      });
+
   py::class_<Energy>(m, "Energy", "Mechanical energy of one millipede [J]; gravity energy m g z is relative to z = 0.")
       .def_readonly("kinetic", &Energy::kinetic, "Sum of m |v|^2 / 2 [J].")
       .def_readonly("spring", &Energy::spring, "Sum of k_s (l - L)^2 / 2 over the links [J].")
@@ -149,6 +214,27 @@ void expose_world(py::module_& m) {
             return py::make_tuple(hips, feet);
           },
           "Hips and feet of the legs now [m]: a pair of (N, 2, 3) arrays (copies).")
+      .def_property_readonly("has_brain", &Millipede::has_brain, "Whether it has a brain.")
+      .def_property_readonly("brain_mode", &Millipede::brain_mode,
+                             "The brain mode in control at the last control tick: 'random_walk', 'track_food', "
+                             "'avoid_obstacle', a user mode's name, or 'none'.")
+      .def_property_readonly("perception", &Millipede::perception, "What it sensed at the last control tick (a copy).")
+      .def_property_readonly(
+          "antenna_touch",
+          [](const py::object& self) {
+            const auto& b = self.cast<const Millipede&>();
+            py::array a(py::dtype::of<bool>(), {py::ssize_t{2}}, {py::ssize_t{1}}, &b.perception().touch[0], self);
+            py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+            return a;
+          },
+          "(2,) bool, [left, right]: whether each antenna touched something at the last control tick; a view.")
+      .def(
+          "add_brain_mode",
+          [](Millipede& b, py::object mode) { b.add_brain_mode(std::make_shared<PythonMode>(std::move(mode))); },
+          py::arg("mode"),
+          "Adds a user brain mode (a millipede.BrainMode or any object with name, priority, "
+          "wants_control(perception) and control(perception, brain)). It competes by priority with "
+          "random_walk (0), track_food (10) and avoid_obstacle (20).")
       .def("set_objective_turn", &Millipede::set_objective_turn, py::arg("angle"),
            "Sets the objective turn [rad], + = left, relative to the head's current heading: the head "
            "turns toward it at turn_speed while its legs swing; the body follows.")
@@ -219,13 +305,14 @@ void expose_world(py::module_& m) {
       .def(
           "add_millipede",
           [](World& w, const std::optional<MillipedeParams>& params, const py::sequence& position, double heading,
-             bool random_legs) {
+             bool random_legs, bool brain) {
             Placement pl = placement_from(position, heading);
             pl.random_legs = random_legs;
+            pl.brain = brain;
             return &w.add_millipede(params.value_or(MillipedeParams{}), pl);
           },
           py::arg("params") = py::none(), py::arg("position") = py::make_tuple(0.0, 0.0), py::arg("heading") = 0.0,
-          py::arg("random_legs") = false,
+          py::arg("random_legs") = false, py::arg("brain") = true,
           py::return_value_policy::reference_internal,
           "Adds a millipede and returns its handle.\n\n"
           "params: MillipedeParams (the defaults if None).\n"
@@ -234,6 +321,8 @@ void expose_world(py::module_& m) {
           "heading: heading of the head [rad], counter-clockwise from +x; the body trails behind.\n"
           "random_legs: False plants every leg at angle 0; True draws each leg's angle and state\n"
           "    (stance/swing) independently from the world's seeded random stream.\n"
+          "brain: True (default): perception and brain modes steer it; False: it walks toward its\n"
+          "    objective (set_objective_turn; 0 = straight on).\n"
           "Raises ValueError naming the field and the value on bad input.")
       .def_property_readonly(
           "millipedes",
@@ -250,6 +339,18 @@ void expose_world(py::module_& m) {
            "Advances n physics steps of dt (n >= 0), releasing the GIL meanwhile. Raises "
            "SimulationError if the run diverges; the world then keeps its last finite state. Do "
            "not use the world from another thread while it steps.")
+      .def(
+          "add_food",
+          [](World& w, const py::sequence& position, double amount) {
+            if (position.size() != 2) {
+              throw std::invalid_argument("position must be (x, y) (got " + std::to_string(position.size()) + " values)");
+            }
+            return w.add_food(position[0].cast<double>(), position[1].cast<double>(), amount);
+          },
+          py::arg("position"), py::arg("amount") = 1.0,
+          "Adds food at position (x, y) [m] with amount (> 0); returns its id. ValueError on NaN or amount <= 0.")
+      .def_property_readonly("food", &World::food, "The food not eaten yet (copies), in id order.")
+      .def_property_readonly("events", &World::events, "Everything that happened (copies): Event(time, kind, millipede, food).")
       .def("add_obstacle", &World::add_obstacle, py::arg("shape"),
            "Adds a static obstacle (Box, Sphere or Cylinder) and returns its id (0, 1, ...). Bodies touch "
            "it through contact forces.")

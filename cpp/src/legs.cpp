@@ -465,7 +465,6 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
   }
   // headings: sections with both legs in swing follow their front link; the head turns
   // toward its objective (the angles of the swinging legs are relative to the heading).
-  // A turn that would swing a leg into an obstacle is not taken.
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     if (st.stance[leg(k, 0)] || st.stance[leg(k, 1)]) continue;
@@ -480,6 +479,8 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
     }
     if (heading == body.heading[i]) continue;
     bool clear = true;
+    // no section swings a leg into an obstacle by turning (known limit: a head pressed
+    // against a wall with both legs swinging cannot turn away, docs/MODEL.md 7)
     if (!near.empty()) {
       const double old = body.heading[i];
       body.heading[i] = heading;

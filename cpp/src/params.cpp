@@ -65,6 +65,16 @@ void MillipedeParams::validate() const {
   check::non_negative("MillipedeParams.sense_margin", sense_margin);
   check::positive("MillipedeParams.wait_timeout", wait_timeout);
   check::non_negative("MillipedeParams.turn_speed", turn_speed);
+  check::positive("MillipedeParams.antenna_length", antenna_length);
+  if (!(antenna_angle >= 0.0 && antenna_angle <= 1.5707963267948966)) {
+    check::fail("MillipedeParams.antenna_angle", "must be in [0, pi/2] rad", check::show(antenna_angle));
+  }
+  check::positive("MillipedeParams.antenna_radius", antenna_radius);
+  check::non_negative("MillipedeParams.smell_range", smell_range);
+  check::positive("MillipedeParams.eating_radius", eating_radius);
+  check::non_negative("MillipedeParams.random_turn_max", random_turn_max);
+  check::positive("MillipedeParams.random_turn_interval", random_turn_interval);
+  check::positive("MillipedeParams.avoid_turn", avoid_turn);
 }
 
 void WorldParams::validate() const {
@@ -84,6 +94,7 @@ void WorldParams::validate() const {
   check::non_negative("WorldParams.ground_friction", ground_friction);
   check::positive("WorldParams.friction_slip_speed", friction_slip_speed);
   check::positive("WorldParams.max_speed", max_speed);
+  check::positive("WorldParams.control_period", control_period);
 }
 
 }  // namespace millipede

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "body.hpp"
+#include "brain.hpp"
 #include "contacts.hpp"
 #include "integrators.hpp"
 #include "legs.hpp"
@@ -33,6 +34,11 @@ struct Millipede::Impl {
   Workspace ws;
   LegScratch leg_scratch;
   std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
+  BrainModel brain;
+  BrainState brain_state, brain_backup;
+  std::vector<std::shared_ptr<BrainMode>> user_modes;
+  Perception perception;
+  std::vector<int> antenna_near;  // broadphase buffer of the antennas
 };
 
 struct World::Impl {
@@ -43,6 +49,11 @@ struct World::Impl {
   Rng rng;
   std::vector<std::unique_ptr<Recorder>> recorders;
   ObstacleSet obstacles;
+  std::vector<Food> food;
+  int next_food_id = 0;
+  std::vector<Event> events;
+  std::vector<BodyView> others;  // scratch of perception: the other bodies
+  std::int64_t control_every = 1;  // steps per control tick
 
   Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
 };
@@ -151,6 +162,17 @@ void Millipede::leg_geometry(double* hips, double* feet) const {
   }
 }
 
+bool Millipede::has_brain() const { return impl_->brain.enabled; }
+const Perception& Millipede::perception() const { return impl_->perception; }
+std::string Millipede::brain_mode() const { return mode_name(impl_->brain_state.mode, impl_->user_modes); }
+void Millipede::add_brain_mode(std::shared_ptr<BrainMode> mode) {
+  if (!impl_->brain.enabled) {
+    throw std::invalid_argument("add_brain_mode: this millipede has no brain (it was added with brain=False)");
+  }
+  if (!mode) throw std::invalid_argument("add_brain_mode: mode is null");
+  impl_->user_modes.push_back(std::move(mode));
+}
+
 void Millipede::set_objective_turn(double angle) {
   check::finite("angle", angle);
   impl_->leg_state.objective = impl_->state.heading[0] + angle;
@@ -203,6 +225,8 @@ World::World(const WorldParams& params) : impl_(std::make_unique<Impl>()) {
   impl_->params = params;
   impl_->ground = GroundModel::from_params(params);
   impl_->rng.reseed(params.seed);
+  impl_->control_every = std::max<std::int64_t>(1, std::llround(params.control_period / params.dt));
+  impl_->events.reserve(64);
 }
 World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
@@ -254,6 +278,9 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   init_legs(c->legs, c->state, impl_->params.ground_height, placement.random_legs ? &impl_->rng : nullptr,
             c->leg_state);
   c->leg_backup = c->leg_state;
+  c->brain = BrainModel::from_params(params, placement.brain);
+  c->antenna_near.reserve(64);
+  impl_->others.reserve(impl_->creatures.size() + 1);
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
 }
@@ -283,6 +310,16 @@ void World::step(std::int64_t n) {
   Impl& w = *impl_;
   const WorldParams& p = w.params;
   const bool is_explicit = p.integrator == Integrator::explicit_euler;
+  auto restore_all = [&] {
+    for (std::size_t j = 0; j < w.creatures.size(); ++j) {
+      Millipede::Impl& r = w.body(j);
+      r.state.x = r.backup.x;
+      r.state.v = r.backup.v;
+      r.state.heading = r.backup.heading;
+      if (r.legs.enabled) r.leg_state = r.leg_backup;
+      r.brain_state = r.brain_backup;
+    }
+  };
   for (std::int64_t s = 0; s < n; ++s) {
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
@@ -290,6 +327,33 @@ void World::step(std::int64_t n) {
       c.backup.v = c.state.v;
       c.backup.heading = c.state.heading;
       if (c.legs.enabled) c.leg_backup = c.leg_state;
+      c.brain_backup = c.brain_state;
+    }
+    // control tick (every control_period): perception, then the brain, for every
+    // millipede on the state at the start of the step
+    const bool tick = w.steps % w.control_every == 0;
+    if (tick) {
+      try {
+        for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+          Millipede::Impl& c = w.body(k);
+          if (!c.brain.enabled) continue;
+          w.others.clear();  // capacity reserved: no allocation
+          for (std::size_t o = 0; o < w.creatures.size(); ++o) {
+            if (o != k) w.others.push_back({&w.body(o).state.x, w.body(o).model.radius});
+          }
+          const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
+          c.perception = sense(c.brain, c.state, time(), w.obstacles, c.antenna_near, w.others.data(),
+                               static_cast<int>(w.others.size()), w.food, remaining);
+          BrainTick control(w.rng, &c.leg_state.objective, c.state.heading[0]);
+          think(c.brain, c.perception, c.brain_state, c.user_modes, control);
+        }
+      } catch (...) {
+        restore_all();  // a user mode raised: the world stays as it was
+        throw;
+      }
+    }
+    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+      Millipede::Impl& c = w.body(k);
 
       // 0. the obstacles near the body: one broadphase query for its bounding box, grown by
       // the legs' reach and by what a node can travel in a step
@@ -341,13 +405,7 @@ void World::step(std::int64_t n) {
       double speed = 0.0;
       const int bad = solved ? diverged_node(c.state, p.max_speed, speed) : 0;
       if (!solved || bad >= 0) {
-        for (std::size_t j = 0; j <= k; ++j) {
-          Millipede::Impl& r = w.body(j);
-          r.state.x = r.backup.x;
-          r.state.v = r.backup.v;
-          r.state.heading = r.backup.heading;
-          if (r.legs.enabled) r.leg_state = r.leg_backup;
-        }
+        restore_all();
         for (std::size_t j = 0; j < w.creatures.size(); ++j) {
           if (!w.body(j).legs.enabled) update_headings(w.body(j).model, w.body(j).state);
         }
@@ -371,6 +429,21 @@ void World::step(std::int64_t n) {
       }
     }
     ++w.steps;
+    // eating, once the step is known good: a head within its eating radius of food
+    if (tick && !w.food.empty()) {
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+        Millipede::Impl& c = w.body(k);
+        const Eigen::Vector2d head = c.state.x[0].head<2>();
+        for (std::size_t f = 0; f < w.food.size();) {
+          if ((Eigen::Vector2d(w.food[f].x, w.food[f].y) - head).norm() <= c.brain.eating_radius) {
+            w.events.push_back({time(), "ate", static_cast<int>(k), w.food[f].id});
+            w.food.erase(w.food.begin() + static_cast<std::ptrdiff_t>(f));
+          } else {
+            ++f;
+          }
+        }
+      }
+    }
     for (auto& r : w.recorders) {
       if (w.steps % r->every() == 0) r->sample(*w.creatures[static_cast<std::size_t>(r->millipede())], time());
     }
@@ -381,6 +454,21 @@ void World::step(std::int64_t n) {
     if (!w.body(k).legs.enabled) update_headings(w.body(k).model, w.body(k).state);
   }
 }
+
+int World::add_food(double x, double y, double amount) {
+  check::finite("position[0]", x);
+  check::finite("position[1]", y);
+  check::positive("amount", amount);
+  Food f;
+  f.id = impl_->next_food_id++;
+  f.x = x;
+  f.y = y;
+  f.amount = amount;
+  impl_->food.push_back(f);
+  return f.id;
+}
+const std::vector<Food>& World::food() const { return impl_->food; }
+const std::vector<Event>& World::events() const { return impl_->events; }
 
 int World::add_obstacle(const Shape& shape) { return impl_->obstacles.add(shape); }
 int World::obstacle_count() const { return impl_->obstacles.size(); }
@@ -408,7 +496,7 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 2;
+constexpr std::uint32_t kFormat = 3;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {
@@ -466,15 +554,28 @@ std::string World::get_state() const {
   for (const auto& m : w.creatures) {
     write_params(out, m->internal().params);
     out.put_bytes(m->internal().model.pinned.data(), m->internal().model.pinned.size());
+    out.put(static_cast<std::uint8_t>(m->internal().brain.enabled));
+    out.put(static_cast<std::uint32_t>(m->internal().user_modes.size()));
   }
   out.put(w.steps);
   for (std::uint64_t s : w.rng.s) out.put(s);
+  out.put(static_cast<std::int32_t>(w.next_food_id));
+  out.put(static_cast<std::uint32_t>(w.food.size()));
+  for (const Food& f : w.food) out.put(f.id), out.put(f.x), out.put(f.y), out.put(f.amount);
+  out.put(static_cast<std::uint32_t>(w.events.size()));
+  for (const Event& e : w.events) {
+    out.put(e.time), out.put(e.millipede), out.put(e.food);
+    out.put(static_cast<std::uint32_t>(e.kind.size()));
+    out.put_bytes(e.kind.data(), e.kind.size());
+  }
   for (const auto& m : w.creatures) {
     const BodyState& s = m->internal().state;
     put_nodes(out, s.x);
     put_nodes(out, s.v);
     out.put_bytes(s.heading.data(), s.heading.size() * sizeof(double));
     put_legs(out, m->internal().leg_state);
+    const BrainState& b = m->internal().brain_state;
+    out.put(b.mode), out.put(b.next_random), out.put(b.avoiding);
   }
   return out.take();
 }
@@ -518,13 +619,31 @@ void World::set_state(const std::string& blob) {
       throw std::invalid_argument("state: millipede " + std::to_string(k) +
                                   " has other pinned nodes in the blob than in this world");
     }
+    const bool brain = in.get<std::uint8_t>() != 0;
+    const auto modes = in.get<std::uint32_t>();
+    if (brain != c.brain.enabled || modes != c.user_modes.size()) {
+      throw std::invalid_argument("state: millipede " + std::to_string(k) +
+                                  " has another brain (or other user modes) in the blob than in this world");
+    }
   }
   // read everything before changing anything
   const auto steps = in.get<std::int64_t>();
   Rng rng;
   for (auto& s : rng.s) s = in.get<std::uint64_t>();
+  const auto next_food_id = in.get<std::int32_t>();
+  std::vector<Food> food(in.get<std::uint32_t>());
+  for (Food& f : food) f.id = in.get<int>(), f.x = in.get<double>(), f.y = in.get<double>(), f.amount = in.get<double>();
+  std::vector<Event> events(in.get<std::uint32_t>());
+  for (Event& e : events) {
+    e.time = in.get<double>(), e.millipede = in.get<int>(), e.food = in.get<int>();
+    const auto size = in.get<std::uint32_t>();
+    if (size > 64) throw std::invalid_argument("state: blob has a malformed event");
+    e.kind.resize(size);
+    in.get_bytes(e.kind.data(), size);
+  }
   std::vector<BodyState> states(count);
   std::vector<LegState> legs(count);
+  std::vector<BrainState> brains(count);
   for (std::size_t k = 0; k < count; ++k) {
     BodyState& s = states[k];
     s.resize(w.body(k).model.n);
@@ -533,12 +652,22 @@ void World::set_state(const std::string& blob) {
     in.get_bytes(s.heading.data(), s.heading.size() * sizeof(double));
     legs[k].resize(w.body(k).model.n);
     get_legs(in, legs[k]);
+    brains[k].mode = in.get<std::int32_t>();
+    brains[k].next_random = in.get<double>();
+    brains[k].avoiding = in.get<std::int32_t>();
+    if (brains[k].mode < -1 || brains[k].mode >= 3 + static_cast<int>(w.body(k).user_modes.size())) {
+      throw std::invalid_argument("state: the blob's brain mode " + std::to_string(brains[k].mode) +
+                                  " is not one of this world's millipede " + std::to_string(k));
+    }
   }
   if (!in.at_end()) throw std::invalid_argument("state: blob has trailing bytes; it is not a millipede state");
   if (steps < 0) throw std::invalid_argument("state: negative step count in blob");
   // commit: copy into the existing buffers, so that views into them stay valid
   w.steps = steps;
   w.rng = rng;
+  w.next_food_id = next_food_id;
+  w.food = std::move(food);
+  w.events = std::move(events);
   for (std::size_t k = 0; k < count; ++k) {
     BodyState& s = w.body(k).state;
     s.x = states[k].x;
@@ -547,6 +676,7 @@ void World::set_state(const std::string& blob) {
     // vector assignments between equal sizes copy into the existing buffers: the leg
     // views stay valid (as for the body above)
     w.body(k).leg_state = legs[k];
+    w.body(k).brain_state = brains[k];
   }
 }
 

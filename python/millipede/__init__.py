@@ -15,11 +15,15 @@ node 0 is the head.
 """
 
 from millipede._core import (
+    BrainControl,
     Box,
     Cylinder,
     Energy,
+    Event,
+    Food,
     Millipede,
     MillipedeParams,
+    Perception,
     Recorder,
     SimulationError,
     Sphere,
@@ -28,13 +32,19 @@ from millipede._core import (
     __version__,
     signed_distance,
 )
+from millipede.brain import BrainMode
 
 __all__ = [
+    "BrainControl",
+    "BrainMode",
     "Box",
     "Cylinder",
     "Energy",
+    "Event",
+    "Food",
     "Millipede",
     "MillipedeParams",
+    "Perception",
     "Recorder",
     "SimulationError",
     "Sphere",

@@ -83,6 +83,22 @@ class MillipedeParams:
     """Longest wait of rule W [s], > 0. Default 1.0."""
     turn_speed: float
     """Angular speed at which the head turns toward its objective while its legs swing [rad/s], >= 0. Default 1.0."""
+    antenna_length: float
+    """Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04."""
+    antenna_angle: float
+    """Angle of each antenna off the head's heading [rad], in [0, pi/2]. Default radians(30)."""
+    antenna_radius: float
+    """Radius of the thin antenna capsules [m], > 0. Default 0.0003."""
+    smell_range: float
+    """Distance within which food is smelled [m], >= 0. Default 0.3."""
+    eating_radius: float
+    """Food within this distance of the head (in the ground plane) is eaten [m], > 0. Default 0.012."""
+    random_turn_max: float
+    """Largest objective turn of the random walk [rad], >= 0 (turns uniform in +-this). Default radians(60)."""
+    random_turn_interval: float
+    """Mean time between random-walk turns [s], > 0 (exponentially distributed). Default 3.0."""
+    avoid_turn: float
+    """Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60)."""
 
     def __init__(
         self,
@@ -117,6 +133,14 @@ class MillipedeParams:
         sense_margin: float = 0.006,
         wait_timeout: float = 1.0,
         turn_speed: float = 1.0,
+        antenna_length: float = 0.04,
+        antenna_angle: float = 0.5235987755982988,
+        antenna_radius: float = 0.0003,
+        smell_range: float = 0.3,
+        eating_radius: float = 0.012,
+        random_turn_max: float = 1.0471975511965976,
+        random_turn_interval: float = 3.0,
+        avoid_turn: float = 1.0471975511965976,
     ) -> None: ...
     def validate(self) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...
@@ -151,6 +175,8 @@ class WorldParams:
     """Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5."""
     max_speed: float
     """A node faster than this is taken as a diverging run [m/s], > 0. Default 1000."""
+    control_period: float
+    """Period of perception and the brain [s], > 0, rounded to whole steps (at least one): they tick slower than the physics. Default 0.02."""
 
     def __init__(
         self,
@@ -167,6 +193,7 @@ class WorldParams:
         ground_friction: float = 0.8,
         friction_slip_speed: float = 1e-05,
         max_speed: float = 1000.0,
+        control_period: float = 0.02,
     ) -> None: ...
     def validate(self) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...
@@ -210,6 +237,54 @@ Shape = Box | Sphere | Cylinder
 
 def signed_distance(shape: Shape, point: Sequence[float]) -> tuple[float, npt.NDArray[np.float64]]:
     """Signed distance [m] from a point to the shape's surface (< 0 inside) and the outward unit normal."""
+
+class Perception:
+    """What a millipede sensed at a control tick. Angles rad (+ = left), distances m."""
+
+    @property
+    def time(self) -> float: ...
+    @property
+    def touch(self) -> tuple[bool, bool]: ...
+    @property
+    def touch_distance(self) -> tuple[float, float]: ...
+    @property
+    def smells_food(self) -> bool: ...
+    @property
+    def food_distance(self) -> float: ...
+    @property
+    def food_bearing(self) -> float: ...
+    @property
+    def left_minus_right(self) -> float: ...
+    @property
+    def objective_turn(self) -> float: ...
+
+class BrainControl:
+    """The door through which a brain mode steers."""
+
+    def set_objective_turn(self, angle: float) -> None: ...
+    def uniform(self) -> float: ...
+
+class Food:
+    """A food source: id, position (x, y) [m], amount."""
+
+    @property
+    def id(self) -> int: ...
+    @property
+    def position(self) -> tuple[float, float]: ...
+    @property
+    def amount(self) -> float: ...
+
+class Event:
+    """Something that happened: time [s], kind ('ate'), millipede index, food id."""
+
+    @property
+    def time(self) -> float: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def millipede(self) -> int: ...
+    @property
+    def food(self) -> int: ...
 
 class Energy:
     """Mechanical energy of one millipede [J]."""
@@ -266,6 +341,17 @@ class Millipede:
     def set_objective_turn(self, angle: float) -> None:
         """Objective turn [rad], + = left, relative to the head's current heading."""
     @property
+    def has_brain(self) -> bool: ...
+    @property
+    def brain_mode(self) -> str:
+        """'random_walk' | 'track_food' | 'avoid_obstacle' | a user mode's name | 'none'."""
+    @property
+    def perception(self) -> Perception: ...
+    @property
+    def antenna_touch(self) -> npt.NDArray[np.bool_]:
+        """(2,) bool, [left, right]; a read-only view."""
+    def add_brain_mode(self, mode: Any) -> None: ...
+    @property
     def objective_turn(self) -> float: ...
 
 class Recorder:
@@ -305,7 +391,13 @@ class World:
         position: Sequence[float] = (0.0, 0.0),
         heading: float = 0.0,
         random_legs: bool = False,
+        brain: bool = True,
     ) -> Millipede: ...
+    def add_food(self, position: Sequence[float], amount: float = 1.0) -> int: ...
+    @property
+    def food(self) -> list[Food]: ...
+    @property
+    def events(self) -> list[Event]: ...
     def add_recorder(self, millipede: int = 0, every: int = 10, seconds: float = 60.0) -> Recorder: ...
     def add_obstacle(self, shape: Shape) -> int:
         """Adds a static obstacle; returns its id. Bodies touch it through contact forces."""

@@ -65,7 +65,7 @@ def run_gait(
     p = params or MillipedeParams()
     wp = (world or WorldParams()).replace(seed=seed)
     w = World(wp)
-    w.add_millipede(p, random_legs=random_legs)
+    w.add_millipede(p, random_legs=random_legs, brain=False)
     rec = w.add_recorder(0, every=every, seconds=seconds)
     w.step(int(round(seconds / wp.dt)))
     h = history_of(rec, p.segment_length)
@@ -85,7 +85,7 @@ def turn_test(
     path [m] and in body widths."""
     p = params or MillipedeParams()
     w = World(WorldParams(seed=seed))
-    m = w.add_millipede(p, random_legs=True)
+    m = w.add_millipede(p, random_legs=True, brain=False)
     # the path the head "came along": the initial body line, then the head's trajectory
     initial = np.array(m.positions[::-1, :2])
     rec = w.add_recorder(0, every=10, seconds=settle + seconds)

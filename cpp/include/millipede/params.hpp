@@ -72,6 +72,15 @@ struct MillipedeParams {
   double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
   // turning (MODEL.md 4)
   double turn_speed = 1.0;          ///< the head's turning rate in swing [rad/s]
+  // perception and brain (MODEL.md 6-7)
+  double antenna_length = 0.04;           ///< [m]
+  double antenna_angle = 0.5235987755982988;  ///< each antenna's angle off the heading [rad] (30 degrees)
+  double antenna_radius = 0.0003;         ///< [m]
+  double smell_range = 0.3;               ///< [m]
+  double eating_radius = 0.012;           ///< [m]
+  double random_turn_max = 1.0471975511965976;  ///< largest random-walk turn [rad] (60 degrees)
+  double random_turn_interval = 3.0;      ///< mean time between random-walk turns [s]
+  double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
 
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
@@ -160,6 +169,20 @@ struct MillipedeParams {
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
       ">= 0. Default 1.0.");
+    f("antenna_length", &P::antenna_length,
+      "Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04.");
+    f("antenna_angle", &P::antenna_angle,
+      "Angle of each antenna off the head's heading [rad], in [0, pi/2]. Default radians(30).");
+    f("antenna_radius", &P::antenna_radius, "Radius of the thin antenna capsules [m], > 0. Default 0.0003.");
+    f("smell_range", &P::smell_range, "Distance within which food is smelled [m], >= 0. Default 0.3.");
+    f("eating_radius", &P::eating_radius,
+      "Food within this distance of the head (in the ground plane) is eaten [m], > 0. Default 0.012.");
+    f("random_turn_max", &P::random_turn_max,
+      "Largest objective turn of the random walk [rad], >= 0 (turns uniform in +-this). Default radians(60).");
+    f("random_turn_interval", &P::random_turn_interval,
+      "Mean time between random-walk turns [s], > 0 (exponentially distributed). Default 3.0.");
+    f("avoid_turn", &P::avoid_turn,
+      "Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60).");
   }
 };
 
@@ -191,6 +214,9 @@ struct WorldParams {
   double friction_slip_speed = 1e-5;
   /// A node faster than this is taken as a diverging run [m/s], > 0. Default 1000.
   double max_speed = 1000.0;
+  /// Period of perception and the brain [s], > 0 (rounded to whole steps, at least one).
+  /// Default 0.02.
+  double control_period = 0.02;
 
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
@@ -219,6 +245,9 @@ struct WorldParams {
       "Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5.");
     f("max_speed", &WorldParams::max_speed,
       "A node faster than this is taken as a diverging run [m/s], > 0. Default 1000.");
+    f("control_period", &WorldParams::control_period,
+      "Period of perception and the brain [s], > 0, rounded to whole steps (at least one): they tick "
+      "slower than the physics. Default 0.02.");
   }
 };
 

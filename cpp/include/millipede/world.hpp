@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include "millipede/brain.hpp"
 #include "millipede/params.hpp"
 #include "millipede/shapes.hpp"
 
@@ -40,10 +41,30 @@ struct Placement {
   std::optional<double> height;
   /// Heading of the head [rad], counter-clockwise from +x; the body trails behind it. Default 0.
   double heading = 0.0;
+  /// Whether the millipede has a brain (default true): perception and brain modes steer it.
+  /// Without one it walks toward its objective (set_objective_turn; 0 = straight on).
+  bool brain = true;
   /// Legs' initial state: false (the default) plants every leg at angle 0; true draws each
   /// leg's angle uniformly in [-theta_max, theta_max] and its state (stance or swing) with
   /// probability 1/2, independently, from the world's seeded random stream.
   bool random_legs = false;
+};
+
+/// A food source on the ground. Eaten (removed, an Event "ate") when a head comes within
+/// its millipede's eating_radius of it.
+struct Food {
+  int id = 0;           ///< id given by World::add_food
+  double x = 0.0;       ///< position [m]
+  double y = 0.0;       ///< position [m]
+  double amount = 1.0;  ///< amount (> 0), weighs its smell
+};
+
+/// Something that happened: kind "ate" (millipede ate food).
+struct Event {
+  double time = 0.0;   ///< [s]
+  std::string kind;    ///< "ate"
+  int millipede = -1;  ///< index of the millipede
+  int food = -1;       ///< id of the food
 };
 
 /// Mechanical energy of one millipede [J]. Gravity energy is m g z, relative to z = 0.
@@ -116,6 +137,17 @@ class Millipede {
   void set_objective_turn(double angle);
   /// What is left of the objective turn [rad], + = left.
   double objective_turn() const;
+
+  /// Whether it has a brain (Placement::brain).
+  bool has_brain() const;
+  /// What it sensed at the last control tick (touch, smell).
+  const Perception& perception() const;
+  /// Name of the brain mode in control at the last control tick ("none" before the first, or
+  /// without a brain): "random_walk", "track_food", "avoid_obstacle" or a user mode's name.
+  std::string brain_mode() const;
+  /// Adds a user mode to the brain; it competes by its priority (built-ins: random_walk 0,
+  /// track_food 10, avoid_obstacle 20). Throws std::invalid_argument if there is no brain.
+  void add_brain_mode(std::shared_ptr<BrainMode> mode);
 
   /// Internal: the library's own data of this millipede (opaque outside the library).
   struct Impl;
@@ -198,6 +230,14 @@ class World {
   int obstacle_count() const;
   /// Obstacle `id`; throws std::out_of_range.
   const Shape& obstacle(int id) const;
+
+  /// Adds food at (x, y) [m] with `amount` (> 0, finite); returns its id. Throws
+  /// std::invalid_argument naming the field.
+  int add_food(double x, double y, double amount = 1.0);
+  /// The food not eaten yet, in id order.
+  const std::vector<Food>& food() const;
+  /// Everything that happened, in order.
+  const std::vector<Event>& events() const;
 
   /// Starts recording millipede `millipede` every `every` steps (>= 1), reserving room for
   /// `seconds` of simulated time; takes a first sample now. The recorder lives as long as

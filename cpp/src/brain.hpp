@@ -1,0 +1,82 @@
+#pragma once
+// Perception (antennas: touch and smell) and the brain's modes (MODEL.md 6-7). See the
+// public header millipede/brain.hpp for what a mode is.
+//
+// Touch: each antenna is a thin capsule from the head, at antenna_angle to either side of
+// the heading, in the horizontal plane. The obstacles near it come from the broadphase;
+// whether it touches one is FCL's narrowphase (capsule against the shape); where along it
+// the first contact lies is found by marching the exact signed distance along its axis.
+// Other millipedes' nodes are spheres, intersected exactly.
+// Smell: the nearest food within smell_range gives distance and bearing; the antenna tips
+// also sample a concentration sum amount exp(-d / (smell_range / 3)) over the food in
+// range, whose left-right difference is reported too.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "body.hpp"
+#include "millipede/brain.hpp"
+#include "millipede/params.hpp"
+#include "millipede/world.hpp"
+#include "obstacles.hpp"
+#include "rng.hpp"
+
+namespace millipede {
+
+struct BrainModel {
+  bool enabled = true;
+  double antenna_length = 0.0, antenna_angle = 0.0, antenna_radius = 0.0;
+  double smell_range = 0.0, eating_radius = 0.0;
+  double random_turn_max = 0.0, random_turn_interval = 0.0, avoid_turn = 0.0;
+  static BrainModel from_params(const MillipedeParams& p, bool enabled);
+};
+
+// The brain's own state (serialised with the world's).
+struct BrainState {
+  std::int32_t mode = -1;     // index of the mode in control (built-ins 0..2, then user modes)
+  double next_random = 0.0;   // time of the random walk's next turn [s]
+  std::int32_t avoiding = 0;  // +1 turning left away from a right contact, -1 right, 0 none
+};
+
+// Another body, as antennas see it.
+struct BodyView {
+  const std::vector<Eigen::Vector3d>* x = nullptr;
+  double radius = 0.0;
+};
+
+// Antenna axes of the head now: base (the head) and the two tips, [left, right].
+void antenna_axes(const BrainModel& brain, const BodyState& body, Eigen::Vector3d& base, Eigen::Vector3d tips[2]);
+
+// Senses: touch against the obstacles (with `near_scratch` as the broadphase buffer) and
+// the other bodies, and smell of the food.
+Perception sense(const BrainModel& brain, const BodyState& body, double time, const ObstacleSet& obstacles,
+                 std::vector<int>& near_scratch, const BodyView* others, int other_count,
+                 const std::vector<Food>& food, double objective_turn);
+
+// The brain's door for its modes: objective turns relative to the heading now, and the
+// world's random stream.
+class BrainTick : public BrainControl {
+ public:
+  BrainTick(Rng& rng, double* objective, double heading) : rng_(rng), objective_(objective), heading_(heading) {}
+  void set_objective_turn(double angle) override { *objective_ = heading_ + angle; }
+  double uniform() override { return rng_.uniform(); }
+
+ private:
+  Rng& rng_;
+  double* objective_;
+  double heading_;
+};
+
+void think(const BrainModel& brain, const Perception& p, BrainState& state,
+           const std::vector<std::shared_ptr<BrainMode>>& user_modes, BrainControl& control);
+
+// Name of mode index `mode` (built-ins, then user modes); "none" for -1.
+// One brain tick: picks the highest-priority mode that wants control (state.mode) and lets
+// it steer.
+std::string mode_name(std::int32_t mode, const std::vector<std::shared_ptr<BrainMode>>& user_modes);
+
+}  // namespace millipede

@@ -1,0 +1,143 @@
+"""Perception and the brain: smell, touch, modes and their priorities, food and events."""
+
+import math
+
+import numpy as np
+import pytest
+
+import millipede as mp
+
+
+def walker(seed=2, **params):
+    w = mp.World(mp.WorldParams(seed=seed))
+    m = w.add_millipede(mp.MillipedeParams(**params), random_legs=True)
+    return w, m
+
+
+def test_it_smells_food_tracks_it_and_eats_it():
+    w, m = walker()
+    food = w.add_food((0.25, 0.15), amount=2.0)
+    assert [f.id for f in w.food] == [food] and w.food[0].position == (0.25, 0.15)
+    modes = set()
+    for _ in range(400):
+        w.step(100)
+        modes.add(m.brain_mode)
+        if w.events:
+            break
+    assert w.events, "never ate"
+    e = w.events[0]
+    assert (e.kind, e.millipede, e.food) == ("ate", 0, food) and 0 < e.time <= w.time
+    assert w.food == []
+    assert "track_food" in modes
+    head = m.positions[0, :2]
+    assert np.hypot(*(head - (0.25, 0.15))) < 0.03
+
+
+def test_avoid_interrupts_track_food_and_track_food_interrupts_random_walk():
+    w, m = walker(seed=3)
+    w.step(100)
+    assert m.brain_mode == "random_walk"  # nothing to smell, nothing to touch
+    w.add_food((0.25, 0.0))
+    w.step(40)
+    assert m.brain_mode == "track_food"
+    w.add_obstacle(mp.Box(center=(0.035, 0.0, 0.05), half_extents=(0.005, 0.2, 0.05)))
+    w.step(40)
+    assert m.perception.touch[0] and m.perception.touch[1]
+    assert m.antenna_touch.tolist() == [True, True] and m.antenna_touch.base is m
+    assert m.brain_mode == "avoid_obstacle"
+    d = m.perception.touch_distance[0]
+    assert 0.0 < d < mp.MillipedeParams().antenna_length
+
+
+class Flee(mp.BrainMode):
+    """A user mode above track_food: fires when its trigger is set, and turns round."""
+
+    name = "flee_predator"
+    priority = 15
+
+    def __init__(self):
+        self.trigger = False
+        self.calls = 0
+
+    def wants_control(self, p):
+        return self.trigger
+
+    def control(self, p, brain):
+        self.calls += 1
+        brain.set_objective_turn(math.pi)
+
+
+def test_a_user_mode_above_track_food_takes_over_when_its_trigger_fires():
+    w, m = walker(seed=4)
+    flee = Flee()
+    m.add_brain_mode(flee)
+    w.add_food((0.25, 0.0))
+    w.step(60)
+    assert m.brain_mode == "track_food" and flee.calls == 0
+    flee.trigger = True
+    w.step(60)
+    assert m.brain_mode == "flee_predator" and flee.calls > 0
+    assert m.objective_turn > 2.5  # turning round
+    # avoid_obstacle (20) still beats it
+    w.add_obstacle(mp.Box(center=(0.035, 0.0, 0.05), half_extents=(0.005, 0.2, 0.05)))
+    w.step(60)
+    assert m.brain_mode == "avoid_obstacle"
+
+
+def test_a_mode_that_raises_leaves_the_world_as_it_was():
+    class Broken(mp.BrainMode):
+        name, priority = "broken", 50
+
+        def wants_control(self, p):
+            raise RuntimeError("boom")
+
+    w, m = walker()
+    w.step(5)
+    m.add_brain_mode(Broken())
+    with pytest.raises(RuntimeError, match="boom"):
+        w.step(100)
+    # control ticks come every 20 steps (control_period 0.02 s), the next at step 20: the
+    # world stopped there, as a twin without the broken mode after 20 steps
+    twin, tm = walker()
+    twin.step(20)
+    assert w.step_count == 20
+    np.testing.assert_array_equal(m.positions, tm.positions)
+    np.testing.assert_array_equal(m.leg_angles, tm.leg_angles)
+
+
+def test_without_a_brain_it_walks_straight_on():
+    w = mp.World()
+    m = w.add_millipede(random_legs=True, brain=False)
+    w.add_food((0.0, 0.1))
+    w.step(3000)
+    assert m.brain_mode == "none" and not m.has_brain
+    assert abs(m.positions[0, 1]) < 0.01
+    with pytest.raises(ValueError, match="no brain"):
+        m.add_brain_mode(Flee())
+
+
+def test_same_seed_same_random_walk_bitwise():
+    def run():
+        w, m = walker(seed=9)
+        w.add_food((0.2, -0.1))
+        w.step(4000)
+        return w.get_state()
+
+    assert run() == run()
+
+
+@pytest.mark.parametrize(
+    "call, field, value",
+    [
+        (lambda w: w.add_food((math.nan, 0.0)), "position[0]", "nan"),
+        (lambda w: w.add_food((0.0, 0.0), amount=0.0), "amount", "0"),
+        (lambda w: w.add_food((0.0, 0.0), amount=-1.0), "amount", "-1"),
+        (lambda w: mp.MillipedeParams(smell_range=-0.1), "MillipedeParams.smell_range", "-0.1"),
+        (lambda w: mp.MillipedeParams(antenna_length=0.0), "MillipedeParams.antenna_length", "0"),
+        (lambda w: mp.WorldParams(control_period=0.0), "WorldParams.control_period", "0"),
+    ],
+)
+def test_bad_perception_input_raises_value_error(call, field, value):
+    with pytest.raises(ValueError) as e:
+        call(mp.World())
+    assert field in str(e.value) and value in str(e.value)
