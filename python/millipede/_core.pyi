@@ -82,7 +82,7 @@ class MillipedeParams:
     wait_timeout: float
     """Longest wait of rule W [s], > 0. Default 1.0."""
     turn_speed: float
-    """Angular speed at which the head turns toward its objective while its legs swing [rad/s], >= 0. Default 1.0."""
+    """Angular speed at which the head turns toward its objective while its legs swing [rad/s], >= 0. Default 3.0."""
     antenna_length: float
     """Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04."""
     antenna_angle: float
@@ -132,7 +132,7 @@ class MillipedeParams:
         rule_pair: bool = True,
         sense_margin: float = 0.006,
         wait_timeout: float = 1.0,
-        turn_speed: float = 1.0,
+        turn_speed: float = 3.0,
         antenna_length: float = 0.04,
         antenna_angle: float = 0.5235987755982988,
         antenna_radius: float = 0.0003,

@@ -71,7 +71,7 @@ struct MillipedeParams {
   double sense_margin = 0.006;      ///< E senses a swinging neighbour within 2 r + margin [m]
   double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
   // turning (MODEL.md 4)
-  double turn_speed = 1.0;          ///< the head's turning rate in swing [rad/s]
+  double turn_speed = 3.0;          ///< the head's turning rate in swing [rad/s]
   // perception and brain (MODEL.md 6-7)
   double antenna_length = 0.04;           ///< [m]
   double antenna_angle = 0.5235987755982988;  ///< each antenna's angle off the heading [rad] (30 degrees)
@@ -168,7 +168,7 @@ struct MillipedeParams {
     f("wait_timeout", &P::wait_timeout, "Longest wait of rule W [s], > 0. Default 1.0.");
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
-      ">= 0. Default 1.0.");
+      ">= 0. Default 3.0.");
     f("antenna_length", &P::antenna_length,
       "Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04.");
     f("antenna_angle", &P::antenna_angle,
