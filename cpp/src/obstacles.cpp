@@ -181,4 +181,29 @@ void add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
   }
 }
 
+bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
+                              int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r,
+                              const Eigen::Vector3d& v, bool is_explicit, Loads& loads) {
+  bool touched = false;
+  for (int id : candidates) {
+    // the deepest of 9 points along the leg (it is straight; the shapes are convex)
+    double depth = 0.0;
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (int k = 0; k <= 8; ++k) {
+      Eigen::Vector3d nk;
+      const double sd = signed_distance(obstacles.shape(id), hip + (k / 8.0) * (foot - hip), nk);
+      if (r - sd > depth) depth = r - sd, n = nk;
+    }
+    if (depth <= 0.0) continue;
+    const double vn = v.dot(n);
+    const double fn = contact.stiffness * depth - contact.damping * vn;
+    if (is_explicit && fn <= 0.0) continue;
+    const auto i = static_cast<std::size_t>(node);
+    loads.f[i] += std::max(fn, 0.0) * n;
+    if (fn > 0.0) loads.add_jacobian(node, contact.stiffness * (n * n.transpose()), contact.damping * (n * n.transpose()));
+    touched = true;
+  }
+  return touched;
+}
+
 }  // namespace millipede

@@ -54,4 +54,12 @@ class ObstacleSet {
 void add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads);
 
+// Contact of a rigid leg (the segment hip-foot, radius r, carried by node `node`) with the
+// obstacles in `candidates`: at the leg's deepest point (sampled along it, then the foot)
+// a penalty force along the obstacle's normal acts on the node (the leg is rigid and
+// massless: it passes the push on), with its Jacobian. Returns whether it touched.
+bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
+                              int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r,
+                              const Eigen::Vector3d& v, bool is_explicit, Loads& loads);
+
 }  // namespace millipede

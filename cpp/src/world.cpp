@@ -386,6 +386,17 @@ void World::step(std::int64_t n) {
       }
       add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
       add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
+      if (c.legs.enabled && !c.near_obstacles.empty()) {
+        // rigid legs pressed against an obstacle push their node back
+        for (int node = 0; node < c.model.n; ++node) {
+          for (int side = 0; side < 2; ++side) {
+            const auto j = static_cast<std::size_t>(2 * node + side);
+            add_leg_obstacle_contact(w.obstacles, c.near_obstacles, w.ground, node, c.leg_scratch.hip[j],
+                                     c.leg_scratch.next_foot[j], c.legs.radius,
+                                     c.state.v[static_cast<std::size_t>(node)], is_explicit, c.loads);
+          }
+        }
+      }
 
       // 3. integrate
       bool solved = true;

@@ -46,7 +46,7 @@ def test_a_walking_millipede_does_not_enter_a_wall():
         hips, feet = m.leg_geometry()
         points = hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]  # along every leg
         leg_worst = min(leg_worst, min(mp.signed_distance(wall, p)[0] for p in points.reshape(-1, 3)))
-    assert deepest > 0  # it reached the wall
-    assert deepest < 1.5e-3  # a node's sphere sinks at most this far into it: never through
+    assert leg_worst < 2e-3  # it reached the wall: its legs came within 2 mm of it
+    assert leg_worst > 0.0  # and no leg ever went into it: rigid legs push the body back
+    assert deepest < 1.5e-3  # nor did a node's sphere sink into it by more than this
     assert np.all(m.positions[:, 0] < 0.11)
-    assert leg_worst > -1e-9  # no leg ever inside the wall
