@@ -36,18 +36,29 @@ E   proximity excitation (anticipated yield): a stance leg lifts off as soon as 
     posterior ipsilateral neighbour is in swing and closer than sense_dist (segment
     distance, > 2 r) - i.e. it lifts before the posterior leg actually hits it.
     Reads: own state, posterior neighbour's state and angle (distance).
+E_any  variant of E: the stance leg lifts when ANY posterior neighbour (stance too) comes
+    closer than sense_dist (matters only when legs have unequal speeds).
+S   swing stall: a swinging leg that would come closer than 2 r + stall_margin to its
+    anterior neighbour holds its angle this step (waits in the air).  Matters only when
+    legs have unequal speeds or the anterior leg is held by the LR gate.  Reads: own + anterior neighbour angle/state.
 W   wait at PEP: a stance leg that reaches -theta_max does not lift off by itself; it
     stays planted (stalls) until a trigger (E, Y or LR) lifts it.  The tail leg (no
     posterior neighbour) is exempt: it lifts at -theta_max, it is the pacemaker.
     Optional timeout wait_max (s).  Reads: own angle/state, neighbour existence.
-LR  contralateral catch-up, two implementations:
-    lr_mode 'contra'  (stretches locality: the two legs of ONE section read each other)
-                      a stance leg in late stance (theta <= lr_theta) lifts off while its
-                      contralateral partner is in swing.
-    lr_mode 'load'    (strictly local: reads its OWN load only) a stance leg in late
-                      stance lifts off when its normalised load >= lr_load (its partner
-                      is in swing, so it carries its section alone, or an unsupported
-                      neighbour loads it).
+LR  left-right coupling, lr_mode:
+    'gate'          RECOMMENDED (contralateral: the two legs of ONE section read each
+                    other, which stretches the locality rule): a leg at its PEP lifts
+                    (voluntarily: tail at PEP, or E) only if its partner is at its PEP or
+                    already in swing - the leader waits for the lagger.
+    'gate_tail'     the same, for the two tail (pacemaker) legs only.
+    'contra_excite' a stance leg in late stance (theta <= lr_theta) lifts off while its
+                    partner is in swing (the lagger is pulled forward).
+    'contra_pep'    the partner's swing releases a leg waiting at its PEP (+ late-stance
+                    catch-up, as contra_excite, for the tail legs).
+    'load_pep'      strictly local (reads its OWN load only): as contra_pep with "own
+                    normalised load >= lr_load" in place of "partner in swing".
+    'load_tail'     strictly local: a tail leg in late stance lifts off when its own load
+                    >= lr_load; no LR rule for the other legs.
 U   plain unloading rule (for comparison): a stance leg may not lift off (at PEP, by E
     or LR) while its normalised load > u_load; it waits planted.  Y still forces it.
 C1  Cruse rule 1 (ipsilateral): a stance leg may not lift off at PEP while its posterior
@@ -84,6 +95,7 @@ class Params:
     push_speed: float = 1.0            # stance angular speed (rad/s)
     swing_speed: float = 3.0           # swing angular speed (rad/s)
     dt: float = 0.001                  # s
+    speed_jitter: float = 0.0          # per-leg relative std of push and swing speeds
 
     @property
     def leg_length(self) -> float:
@@ -104,10 +116,15 @@ class Rules:
     yield_policy: str = "direct"       # 'direct' | 'retrograde' | 'none' (legs pass through)
     E: bool = True                     # proximity excitation by the approaching posterior leg
     sense_margin: float = 0.002        # sense_dist = 2 r + sense_margin (m)
+    E_any: bool = False                # E also when the posterior neighbour is in stance
+    S: bool = False                    # swing stall: don't close in on a swinging anterior leg
+    stall_margin: float = 0.001        # m; S acts below 2 r + stall_margin
     W: bool = True                     # wait planted at PEP for a trigger (tail exempt)
     wait_max: float = math.inf         # s; timeout of W
-    lr_mode: str = "gate"              # 'none'|'gate'|'contra_excite'|'contra_pep'|'load_pep'
+    lr_mode: str = "gate"   # 'none'|'gate'|'gate_tail'|'contra_excite'|'contra_pep'|'load_pep'|'load_tail'
     lr_theta: float = 0.0              # rad; LR acts only in late stance, theta <= lr_theta
+    lr_window: float = math.inf        # rad; gate: partner in swing counts as ready only
+                                       # while its angle <= -theta_max + lr_window
     lr_load: float = 1.5               # normalised load threshold for lr_mode 'load'
     U: bool = False                    # plain unloading rule
     u_load: float = 1.5
@@ -119,7 +136,16 @@ class Rules:
     ps_gain: float = 1.0
 
     def needs_load(self) -> bool:
-        return self.lr_mode == "load_pep" or self.U or self.PS
+        return self.lr_mode in ("load_pep", "load_tail") or self.U or self.PS
+
+
+def recommended_rules(**overrides) -> Rules:
+    """The rule set recommended in REPORT.md (v2).  Rules() defaults are the earlier v1 set
+    (LR gate on every section, no E_any / S) that tables 6.1-6.6 of the report used."""
+    kw = dict(yield_policy="direct", E=True, E_any=True, S=True, W=True,
+              lr_mode="gate_tail", lr_window=0.05)
+    kw.update(overrides)
+    return Rules(**kw)
 
 
 # --------------------------------------------------------------------------- geometry
@@ -238,10 +264,14 @@ class Result:
     max_run: np.ndarray     # (B,) longest unsupported run over the measuring window
     falling: np.ndarray     # (B,) steps with no section supported (measuring window)
     wait_frac: np.ndarray   # (B,) fraction of leg-steps spent waiting planted (window)
+    trace: np.ndarray = None  # (n, 2, N) stance of start 0 (if traced)
+    theta_trace: np.ndarray = None
 
 
 def simulate(p: Params, r: Rules, B: int = 200, n_cycles: float = 30.0, seed: int = 0,
-             measure_last: float = 8.0, init=None) -> Result:
+             measure_last: float = 8.0, init=None, trace_every: int = 0) -> Result:
+    """Run B random starts for n_cycles nominal cycles.  trace_every > 0 stores the
+    stance state of start 0 every trace_every steps in Result.trace (n, 2, N)."""
     rng = np.random.default_rng(seed)
     N = p.n_sections
     theta, stance = random_start(p, B, rng) if init is None else (init[0].copy(), init[1].copy())
@@ -268,6 +298,11 @@ def simulate(p: Params, r: Rules, B: int = 200, n_cycles: float = 30.0, seed: in
     waiting_since = np.full((B, 2, N), np.nan)
     last_td = np.full((B, 2, N), -np.inf)       # own last touch-down time (for C2)
     prev_hit = np.zeros((B, 2, N - 1), bool)
+    traces, th_traces = [], []
+    # per-leg speeds (identical legs unless speed_jitter > 0)
+    jit = lambda: np.clip(1 + p.speed_jitter * rng.standard_normal((B, 2, N)), 0.5, 1.5)
+    push_leg = p.push_speed * jit()
+    swing_leg = p.swing_speed * jit()
 
     def record(arr, cnt, mask, t):
         if not mask.any():
@@ -301,15 +336,26 @@ def simulate(p: Params, r: Rules, B: int = 200, n_cycles: float = 30.0, seed: in
             d = pair_dist(theta, p)                  # (B, 2, N-1)
             near = np.zeros_like(stance)
             near[..., :-1] = d < sense
-            trig |= stance & post_swing & near
+            trig |= stance & near & (post_swing | r.E_any)
         partner_swing = swing[:, ::-1, :]
-        partner_ready = (swing | at_pep)[:, ::-1, :]
+        # partner "ready": at its PEP, or in swing and (lr_window finite) no further than
+        # lr_window above -theta_max, i.e. it has only just lifted off
+        just_lifted = swing & (theta <= -tmax + r.lr_window)
+        partner_ready = (just_lifted | at_pep)[:, ::-1, :]
         if r.lr_mode == "gate":
             # a leg at its PEP lifts (voluntarily) only when its partner is also at its
             # PEP or already in swing: the leader waits for the lagger
             trig = (trig & ~at_pep) | (trig & at_pep & partner_ready)
         elif r.lr_mode == "contra_excite":
             trig |= stance & partner_swing & (theta <= r.lr_theta)
+        elif r.lr_mode == "gate_tail":
+            # the gate of mode 'gate', applied to the tail (pacemaker) legs only
+            pep_tail = at_pep & is_tail
+            trig = trig & ~(pep_tail & ~partner_ready)
+        elif r.lr_mode == "load_tail":
+            # strictly local: a tail (pacemaker) leg in late stance lifts off when its own
+            # load says its partner is in swing; other legs have no LR rule
+            trig |= is_tail & stance & (load >= r.lr_load - 1e-9) & (theta <= r.lr_theta)
         elif r.lr_mode in ("contra_pep", "load_pep"):
             sig = partner_swing if r.lr_mode == "contra_pep" else (load >= r.lr_load - 1e-9)
             trig |= at_pep & sig                                 # release from waiting
@@ -322,8 +368,8 @@ def simulate(p: Params, r: Rules, B: int = 200, n_cycles: float = 30.0, seed: in
         pep_ok = at_pep.copy()
         if r.W:
             pep_ok &= is_tail
-        if r.lr_mode == "gate":
-            pep_ok &= partner_ready
+        if r.lr_mode in ("gate", "gate_tail"):
+            pep_ok &= partner_ready | ~is_tail if r.lr_mode == "gate_tail" else partner_ready
         if r.C1:
             pep_ok &= ~post_swing
         lift = trig | pep_ok
@@ -346,11 +392,24 @@ def simulate(p: Params, r: Rules, B: int = 200, n_cycles: float = 30.0, seed: in
         stance = (stance | td_now) & ~lift
         # ---------------------------------------------------------------- motion
         if r.PS and load is not None:
-            ps = p.push_speed * np.clip(np.maximum(load, 1e-3) ** r.ps_gain, 0.5, 2.0)
+            ps = push_leg * np.clip(np.maximum(load, 1e-3) ** r.ps_gain, 0.5, 2.0)
         else:
-            ps = p.push_speed
-        vel = np.where(stance, -ps, p.swing_speed)
+            ps = push_leg
+        vel = np.where(stance, -ps, swing_leg)
         new = np.clip(theta + vel * dt, -tmax, tmax)
+        # ---------------------------------------------------------------- swing stall (S)
+        # a swinging leg closing in on its anterior neighbour (a faster swing, or an
+        # anterior leg that is not allowed to lift yet) holds its angle once closer than
+        # 2 r + stall_margin: it waits in the air
+        if r.S:
+            d_new = pair_dist(new, p)
+            d_old = pair_dist(theta, p)
+            post_sw = ~stance[..., 1:]
+            hold = post_sw & (d_new < two_r + r.stall_margin) & (d_new < d_old)
+            if hold.any():
+                hp = np.zeros_like(stance)
+                hp[..., 1:] = hold
+                new = np.where(hp, theta, new)
         # ---------------------------------------------------------------- contacts (Y)
         # Tentative step -> exact segment distances; a pair closer than 2 r yields.
         # Iterate because a yielding leg may run into its other neighbour.
@@ -372,7 +431,7 @@ def simulate(p: Params, r: Rules, B: int = 200, n_cycles: float = 30.0, seed: in
                     stall[..., 1:] |= other
                     record(lo, n_lo, y, t)
                     stance = stance & ~y
-                    new = np.where(y, np.clip(theta + p.swing_speed * dt, -tmax, tmax), new)
+                    new = np.where(y, np.clip(theta + swing_leg * dt, -tmax, tmax), new)
                 else:
                     # posterior swing leg touches down early; otherwise both stall
                     y = np.zeros_like(stance)
@@ -383,7 +442,7 @@ def simulate(p: Params, r: Rules, B: int = 200, n_cycles: float = 30.0, seed: in
                     record(td, n_td, y, t)
                     last_td = np.where(y, t, last_td)
                     stance = stance | y
-                    new = np.where(y, np.clip(theta - p.push_speed * dt, -tmax, tmax), new)
+                    new = np.where(y, np.clip(theta - push_leg * dt, -tmax, tmax), new)
                 new = np.where(stall, theta, new)
             else:
                 raise RuntimeError("contact resolution did not converge")
@@ -395,10 +454,14 @@ def simulate(p: Params, r: Rules, B: int = 200, n_cycles: float = 30.0, seed: in
             coll[:, min(int(t / T0), n_bins - 1)] += onset.sum(axis=(1, 2))
         prev_hit = hit_any
         theta = new
+        if trace_every and step % trace_every == 0:
+            traces.append(stance[0].copy())
+            th_traces.append(theta[0].copy())
         if in_win:
             stance_steps += stance
     return Result(p, r, n_steps * dt, td, n_td, lo, n_lo, coll, stance_steps,
-                  n_steps - win_start, max_load, max_run, falling_cnt, wait_cnt / (2 * N * max(1, n_steps - win_start)))
+                  n_steps - win_start, max_load, max_run, falling_cnt, wait_cnt / (2 * N * max(1, n_steps - win_start)),
+                  np.array(traces) if traces else None, np.array(th_traces) if th_traces else None)
 
 
 
@@ -529,8 +592,8 @@ def summary(m: dict) -> dict:
         success=float(np.mean(m["success"])),
         R_med=float(np.median(m["R_last"])),
         R_min=float(np.min(m["R_last"])),
-        conv_med=float(np.median(conv)),
-        conv_p95=float(np.percentile(conv, 95)),
+        conv_med=float(np.sort(conv)[int(math.ceil(0.5 * len(conv))) - 1]),   # nearest rank
+        conv_p95=float(np.sort(conv)[int(math.ceil(0.95 * len(conv))) - 1]),  # nearest rank
         direct=float(np.mean(m["direct"])),
         lag_med=float(np.nanmedian(lag)),
         legs_per_wave=float(1 / abs(np.nanmedian(lag))) if np.nanmedian(lag) != 0 else np.inf,
