@@ -26,6 +26,7 @@ Result run(Integrator integrator, double dt, double seconds) {
   World w(wp);
   Placement pl;
   pl.random_legs = true;
+  pl.brain = false;  // no perception: it walks straight on
   Millipede& m = w.add_millipede(MillipedeParams{}, pl);
   const auto steps = static_cast<std::int64_t>(seconds / dt);
   w.step(steps / 10);  // warm up

@@ -22,6 +22,13 @@ void add_gravity(const BodyModel& model, double gravity, Loads& loads) {
   }
 }
 
+void start_loads(const BodyModel& model, double gravity, Loads& loads) {
+  for (int i = 0; i < model.n; ++i) {
+    loads.f[static_cast<std::size_t>(i)] = Eigen::Vector3d(0.0, 0.0, -model.mass[static_cast<std::size_t>(i)] * gravity);
+  }
+  loads.jac.clear();
+}
+
 void add_ground_contacts(const GroundModel& ground, const BodyModel& model, const BodyState& state,
                          double dt, bool is_explicit, Loads& loads) {
   if (!ground.enabled) return;

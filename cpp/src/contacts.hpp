@@ -34,6 +34,8 @@ struct GroundModel {
 
 // Adds gravity (-g z^ per unit mass) to loads.f.
 void add_gravity(const BodyModel& model, double gravity, Loads& loads);
+// Starts the loads of a step: loads.f = gravity alone, no Jacobian entries (one pass).
+void start_loads(const BodyModel& model, double gravity, Loads& loads);
 
 // Adds the ground contacts of the nodes (after the other loads: an implicit contact
 // predicts the depth at the end of the step from the loads already in `loads`): normal force, friction, and their Jacobians.

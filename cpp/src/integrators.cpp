@@ -178,12 +178,10 @@ bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodySt
       ws.diag[i] += ws.lbeta[i] * inv;
     }
   }
-  for (int k = n - 2; k >= 0; --k) {
+  // back substitution, and the update in the same pass (dv_k needs only dv_{k+1})
+  for (int k = n - 1; k >= 0; --k) {
     const auto i = static_cast<std::size_t>(k);
-    ws.rhs[i].noalias() += ws.diag[i] * ws.rhs[i + 1];
-  }
-  for (int k = 0; k < n; ++k) {
-    const auto i = static_cast<std::size_t>(k);
+    if (k + 1 < n) ws.rhs[i].noalias() += ws.diag[i] * ws.rhs[i + 1];
     if (model.pinned[i]) continue;
     state.v[i] += ws.rhs[i];
     state.x[i] += dt * state.v[i];

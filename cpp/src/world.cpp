@@ -377,8 +377,7 @@ void World::step(std::int64_t n) {
                       c.leg_scratch);
 
       // 2. loads
-      c.loads.clear();
-      add_gravity(c.model, p.gravity, c.loads);
+      start_loads(c.model, p.gravity, c.loads);
       add_bending_forces(c.model, c.state, c.loads.f.data());
       if (w.ground.enabled) {  // with no ground a foot has nothing to push on
         add_leg_loads(c.legs, c.model, c.state, p.ground_height, p.dt, is_explicit, c.leg_scratch, c.leg_state,
