@@ -34,6 +34,7 @@ BrainModel BrainModel::from_params(const MillipedeParams& p, bool enabled) {
   b.random_turn_max = p.random_turn_max;
   b.random_turn_interval = p.random_turn_interval;
   b.avoid_turn = p.avoid_turn;
+  b.avoid_hold = p.avoid_hold;
   return b;
 }
 
@@ -116,7 +117,12 @@ void think(const BrainModel& brain, const Perception& p, BrainState& st,
   // who wants control: built-ins, then user modes; the highest priority wins, ties go to
   // the earlier one
   const bool touching = p.touch[0] || p.touch[1];
-  if (!touching && st.avoiding != 0 && std::abs(p.objective_turn) < 0.05) st.avoiding = 0;
+  if (touching) st.last_touch = p.time;
+  // an encounter ends once the antennas have been free for avoid_hold and the turn is done
+  if (!touching && st.avoiding != 0 && p.time - st.last_touch >= brain.avoid_hold &&
+      std::abs(p.objective_turn) < 0.05) {
+    st.avoiding = 0;
+  }
   const bool wants[3] = {true, p.smells_food, touching || st.avoiding != 0};
   int best = -1, best_priority = 0;
   for (int i = 0; i < 3; ++i) {
@@ -138,10 +144,14 @@ void think(const BrainModel& brain, const Perception& p, BrainState& st,
     case 1:  // track food: toward the nearest food smelled
       control.set_objective_turn(p.food_bearing);
       break;
-    case 2:  // avoid: away from the touching side (the nearer contact if both touch)
+    case 2:  // avoid: away from the touching side (the nearer contact if both touch); the
+             // side is chosen once per encounter, so that the millipede follows the
+             // obstacle round instead of swinging back and forth at it
       if (touching) {
-        const bool left = p.touch[0] && (!p.touch[1] || p.touch_distance[0] <= p.touch_distance[1]);
-        st.avoiding = left ? -1 : 1;
+        if (st.avoiding == 0) {
+          const bool left = p.touch[0] && (!p.touch[1] || p.touch_distance[0] <= p.touch_distance[1]);
+          st.avoiding = left ? -1 : 1;
+        }
         control.set_objective_turn(st.avoiding * brain.avoid_turn);
       }
       break;

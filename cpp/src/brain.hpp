@@ -31,7 +31,7 @@ struct BrainModel {
   bool enabled = true;
   double antenna_length = 0.0, antenna_angle = 0.0, antenna_radius = 0.0;
   double smell_range = 0.0, eating_radius = 0.0;
-  double random_turn_max = 0.0, random_turn_interval = 0.0, avoid_turn = 0.0;
+  double random_turn_max = 0.0, random_turn_interval = 0.0, avoid_turn = 0.0, avoid_hold = 0.0;
   static BrainModel from_params(const MillipedeParams& p, bool enabled);
 };
 
@@ -40,6 +40,7 @@ struct BrainState {
   std::int32_t mode = -1;     // index of the mode in control (built-ins 0..2, then user modes)
   double next_random = 0.0;   // time of the random walk's next turn [s]
   std::int32_t avoiding = 0;  // +1 turning left away from a right contact, -1 right, 0 none
+  double last_touch = -1e300; // time an antenna last touched [s]
 };
 
 // Another body, as antennas see it.

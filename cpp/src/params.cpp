@@ -75,6 +75,7 @@ void MillipedeParams::validate() const {
   check::non_negative("MillipedeParams.random_turn_max", random_turn_max);
   check::positive("MillipedeParams.random_turn_interval", random_turn_interval);
   check::positive("MillipedeParams.avoid_turn", avoid_turn);
+  check::non_negative("MillipedeParams.avoid_hold", avoid_hold);
 }
 
 void WorldParams::validate() const {

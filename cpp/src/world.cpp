@@ -585,7 +585,7 @@ std::string World::get_state() const {
     out.put_bytes(s.heading.data(), s.heading.size() * sizeof(double));
     put_legs(out, m->internal().leg_state);
     const BrainState& b = m->internal().brain_state;
-    out.put(b.mode), out.put(b.next_random), out.put(b.avoiding);
+    out.put(b.mode), out.put(b.next_random), out.put(b.avoiding), out.put(b.last_touch);
   }
   return out.take();
 }
@@ -665,6 +665,7 @@ void World::set_state(const std::string& blob) {
     brains[k].mode = in.get<std::int32_t>();
     brains[k].next_random = in.get<double>();
     brains[k].avoiding = in.get<std::int32_t>();
+    brains[k].last_touch = in.get<double>();
     if (brains[k].mode < -1 || brains[k].mode >= 3 + static_cast<int>(w.body(k).user_modes.size())) {
       throw std::invalid_argument("state: the blob's brain mode " + std::to_string(brains[k].mode) +
                                   " is not one of this world's millipede " + std::to_string(k));

@@ -99,6 +99,8 @@ class MillipedeParams:
     """Mean time between random-walk turns [s], > 0 (exponentially distributed). Default 3.0."""
     avoid_turn: float
     """Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60)."""
+    avoid_hold: float
+    """How long avoid_obstacle keeps control after the antennas last touched [s], >= 0 (it also keeps it until its turn is done). Default 1.0."""
 
     def __init__(
         self,
@@ -141,6 +143,7 @@ class MillipedeParams:
         random_turn_max: float = 1.0471975511965976,
         random_turn_interval: float = 3.0,
         avoid_turn: float = 1.0471975511965976,
+        avoid_hold: float = 1.0,
     ) -> None: ...
     def validate(self) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...

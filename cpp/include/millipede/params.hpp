@@ -81,6 +81,7 @@ struct MillipedeParams {
   double random_turn_max = 1.0471975511965976;  ///< largest random-walk turn [rad] (60 degrees)
   double random_turn_interval = 3.0;      ///< mean time between random-walk turns [s]
   double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
+  double avoid_hold = 1.0;                ///< avoiding goes on this long after the last touch [s]
 
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
@@ -183,6 +184,9 @@ struct MillipedeParams {
       "Mean time between random-walk turns [s], > 0 (exponentially distributed). Default 3.0.");
     f("avoid_turn", &P::avoid_turn,
       "Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60).");
+    f("avoid_hold", &P::avoid_hold,
+      "How long avoid_obstacle keeps control after the antennas last touched [s], >= 0 (it also "
+      "keeps it until its turn is done). Default 1.0.");
   }
 };
 
