@@ -3,3 +3,5 @@ target_include_directories(bench_integrators PRIVATE ${PROJECT_SOURCE_DIR}/tests
 target_link_libraries(bench_integrators PRIVATE millipede_internal)
 add_executable(bench_walk bench_walk.cpp)
 target_link_libraries(bench_walk PRIVATE millipede)
+add_executable(bench_perception bench_perception.cpp)
+target_link_libraries(bench_perception PRIVATE millipede)

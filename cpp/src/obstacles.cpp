@@ -74,6 +74,7 @@ bool record(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
 
 struct ObstacleSet::Impl {
   std::vector<Shape> shapes;
+  std::vector<Eigen::Vector3d> lo, hi;  // axis-aligned bounding boxes
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
   fcl::DynamicAABBTreeCollisionManagerd manager;
   bool dirty = false;
@@ -102,6 +103,8 @@ int ObstacleSet::add(const Shape& shape) {
   const int id = size();
   object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(id)));
   object->computeAABB();
+  impl_->lo.push_back(object->getAABB().min_);
+  impl_->hi.push_back(object->getAABB().max_);
   impl_->manager.registerObject(object.get());
   impl_->objects.push_back(std::move(object));
   impl_->shapes.push_back(shape);
@@ -124,7 +127,14 @@ void ObstacleSet::query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi
   std::sort(out.begin(), out.end());  // a fixed order: deterministic sums
 }
 
+bool ObstacleSet::near_capsule(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
+  const auto i = static_cast<std::size_t>(id);
+  const Eigen::Vector3d lo = a.cwiseMin(b).array() - r, hi = a.cwiseMax(b).array() + r;
+  return (lo.array() <= impl_->hi[i].array()).all() && (hi.array() >= impl_->lo[i].array()).all();
+}
+
 bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
+  if (!near_capsule(id, a, b, r)) return false;
   const Eigen::Vector3d axis = b - a;
   const double length = axis.norm();
   impl_->capsule->radius = r;
@@ -148,7 +158,9 @@ void add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& x = state.x[i];
     const Eigen::Vector3d& v = state.v[i];
+    const double reach = model.radius + dt * v.norm();
     for (int id : candidates) {
+      if (!obstacles.near_capsule(id, x, x, reach)) continue;
       Eigen::Vector3d n;
       const double sd = signed_distance(obstacles.shape(id), x, n);
       const double depth = model.radius - sd;
@@ -186,6 +198,7 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const std::vector<in
                               const Eigen::Vector3d& v, bool is_explicit, Loads& loads) {
   bool touched = false;
   for (int id : candidates) {
+    if (!obstacles.near_capsule(id, hip, foot, r)) continue;
     // the deepest of 9 points along the leg (it is straight; the shapes are convex)
     double depth = 0.0;
     Eigen::Vector3d n = Eigen::Vector3d::Zero();

@@ -40,7 +40,12 @@ class ObstacleSet {
   // (cleared first; its capacity is kept).
   void query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const;
 
-  // Whether the capsule (segment a-b, radius r) touches obstacle `id` (FCL narrowphase).
+  // Whether the axis-aligned box of obstacle `id` overlaps the box of the capsule (segment
+  // a-b, radius r): a cheap test before the narrowphase.
+  bool near_capsule(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
+
+  // Whether the capsule (segment a-b, radius r) touches obstacle `id` (FCL narrowphase,
+  // after the box test above).
   bool capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
 
   struct Impl;

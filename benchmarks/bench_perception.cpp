@@ -1,0 +1,94 @@
+// Perception benchmark: the cost of a control tick (antennas against the obstacles, smell,
+// brain) and of the per-step obstacle broadphase, against the number of obstacles, at a
+// constant density of obstacles (the field grows with their number, so the millipede's
+// surroundings stay alike and only the broadphase sees the difference). Then the default
+// scene: 50 obstacles and 10 food sources. Ratios within one run; nothing passes or fails.
+//
+//   bench_perception [--quick]
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+
+#include <millipede/millipede.hpp>
+
+using namespace millipede;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// A field of `count` random boxes, spheres and cylinders, 1 per 0.04 m^2, none within
+// 0.3 m of the origin (where the millipede starts).
+void add_field(World& w, int count, unsigned seed) {
+  std::mt19937_64 gen(seed);
+  const double half = 0.5 * std::sqrt(count * 0.04);
+  std::uniform_real_distribution<double> pos(-half, half), size(0.01, 0.04), angle(0.0, M_PI);
+  int added = 0;
+  while (added < count) {
+    const double x = pos(gen), y = pos(gen);
+    if (std::hypot(x, y) < 0.3) continue;
+    const double s = size(gen);
+    switch (added % 3) {
+      case 0: w.add_obstacle(Box{Eigen::Vector3d(x, y, s), Eigen::Vector3d(s, 0.6 * s, s), angle(gen)}); break;
+      case 1: w.add_obstacle(Sphere{Eigen::Vector3d(x, y, 0.5 * s), s}); break;
+      default: w.add_obstacle(Cylinder{Eigen::Vector3d(x, y, s), 0.7 * s, 2 * s}); break;
+    }
+    ++added;
+  }
+}
+
+double seconds_of(World& w, std::int64_t steps) {
+  const auto t0 = Clock::now();
+  w.step(steps);
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Wall time per step [us] of a millipede among `count` obstacles; brain ticking every step
+// or no brain.
+double us_per_step(int count, bool brain, std::int64_t steps) {
+  WorldParams wp;
+  wp.seed = 1;
+  wp.control_period = wp.dt;  // a control tick every step
+  World w(wp);
+  add_field(w, count, 7);
+  Placement pl;
+  pl.random_legs = true;
+  pl.brain = brain;
+  w.add_millipede(MillipedeParams{}, pl);
+  w.step(steps / 10);
+  double best = 1e300;
+  for (int r = 0; r < 3; ++r) best = std::min(best, seconds_of(w, steps));
+  return best / static_cast<double>(steps) * 1e6;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const std::int64_t steps = quick ? 500 : 3000;
+  std::printf("millipede %s perception benchmark (one thread)\n\n", version);
+  std::printf("%10s %22s %22s %22s\n", "obstacles", "step, no brain [us]", "step, brain [us]", "control tick [us]");
+  for (int count : {0, 10, 100, 1000, 10000}) {
+    const double without = us_per_step(count, false, steps);
+    const double with = us_per_step(count, true, steps);
+    std::printf("%10d %22.2f %22.2f %22.2f\n", count, without, with, with - without);
+    std::fflush(stdout);
+  }
+  // the default scene: 50 obstacles, 10 food, default control period, a brain
+  WorldParams wp;
+  wp.seed = 3;
+  World w(wp);
+  add_field(w, 50, 11);
+  std::mt19937_64 gen(5);
+  std::uniform_real_distribution<double> pos(-0.6, 0.6);
+  for (int i = 0; i < 10; ++i) w.add_food(pos(gen), pos(gen));
+  Placement pl;
+  pl.random_legs = true;
+  w.add_millipede(MillipedeParams{}, pl);
+  const double seconds = quick ? 5.0 : 30.0;
+  const double wall = seconds_of(w, static_cast<std::int64_t>(seconds / wp.dt));
+  std::printf("\ndefault scene (50 obstacles, 10 food, control period %g s): %.0fx real time, %zu food eaten\n",
+              wp.control_period, seconds / wall, w.events().size());
+  return 0;
+}
