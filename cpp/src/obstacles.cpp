@@ -95,14 +95,19 @@ ObstacleSet::~ObstacleSet() = default;
 ObstacleSet::ObstacleSet(ObstacleSet&&) noexcept = default;
 ObstacleSet& ObstacleSet::operator=(ObstacleSet&&) noexcept = default;
 
-int ObstacleSet::add(const Shape& shape) {
-  validate_shape(shape);
+std::unique_ptr<fcl::CollisionObjectd> make_collision_object(const Shape& shape) {
   fcl::Transform3d pose;
   auto geometry = geometry_of(shape, pose);
   auto object = std::make_unique<fcl::CollisionObjectd>(geometry, pose);
+  object->computeAABB();
+  return object;
+}
+
+int ObstacleSet::add(const Shape& shape) {
+  validate_shape(shape);
+  auto object = make_collision_object(shape);
   const int id = size();
   object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(id)));
-  object->computeAABB();
   impl_->lo.push_back(object->getAABB().min_);
   impl_->hi.push_back(object->getAABB().max_);
   impl_->manager.registerObject(object.get());

@@ -17,12 +17,17 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <fcl/narrowphase/collision_object.h>
 
 #include "body.hpp"
 #include "contacts.hpp"
 #include "millipede/shapes.hpp"
 
 namespace millipede {
+
+// The FCL object of a shape (its geometry and pose), as the broadphase and the
+// narrowphase use it.
+std::unique_ptr<fcl::CollisionObjectd> make_collision_object(const Shape& shape);
 
 class ObstacleSet {
  public:

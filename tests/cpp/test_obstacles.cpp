@@ -3,35 +3,14 @@
 #include <random>
 
 #include <catch2/catch.hpp>
-#include <fcl/geometry/shape/box.h>
-#include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/distance.h>
 
+#include "obstacles.hpp"
 #include "scenes.hpp"
 
 using namespace millipede;
 using Catch::Contains;
-
-namespace {
-
-std::shared_ptr<fcl::CollisionGeometryd> fcl_geometry(const Shape& shape, fcl::Transform3d& pose) {
-  pose.setIdentity();
-  if (const auto* b = std::get_if<Box>(&shape)) {
-    pose.translation() = b->center;
-    pose.linear() = Eigen::AngleAxisd(b->yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    return std::make_shared<fcl::Boxd>(2.0 * b->half_extents);
-  }
-  if (const auto* s = std::get_if<Sphere>(&shape)) {
-    pose.translation() = s->center;
-    return std::make_shared<fcl::Sphered>(s->radius);
-  }
-  const auto& c = std::get<Cylinder>(shape);
-  pose.translation() = c.center;
-  return std::make_shared<fcl::Cylinderd>(c.radius, c.height);
-}
-
-}  // namespace
 
 TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[obstacles]") {
   const Shape shapes[] = {Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7},
@@ -40,9 +19,7 @@ TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[
   std::mt19937_64 gen(3);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
   for (const Shape& shape : shapes) {
-    fcl::Transform3d pose;
-    auto geometry = fcl_geometry(shape, pose);
-    fcl::CollisionObjectd object(geometry, pose);
+    const auto object = make_collision_object(shape);  // the library's FCL object of it
     const double probe = 1e-4;
     auto sphere = std::make_shared<fcl::Sphered>(probe);
     int outside = 0;
@@ -62,7 +39,7 @@ TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[
       fcl::DistanceRequestd request;
       request.gjk_solver_type = fcl::GST_LIBCCD;
       fcl::DistanceResultd result;
-      fcl::distance(&point, &object, request, result);
+      fcl::distance(&point, object.get(), request, result);
       CHECK(result.min_distance + probe == Approx(sd).margin(1e-6));
     }
     CHECK(outside > 100);
