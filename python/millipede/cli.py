@@ -1,6 +1,6 @@
 """The ``millipede`` command line.
 
-    millipede run [--scene walk|drop] [--out DIR] [--integrator NAME] [--seconds T] [--dt DT] [--seed S]
+    millipede run [--scene walk|drop|forage] [--out DIR] [--integrator NAME] [--seconds T] [--dt DT] [--seed S]
         runs a scene (default: walk, a millipede from a random leg start) and writes
         DIR/summary.json, DIR/summary.txt and DIR/scene.png
     millipede version
@@ -99,11 +99,40 @@ def _run_drop(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run_forage(args: argparse.Namespace) -> int:
+    """A millipede with a brain in a field of obstacles and food (issue 4, in progress)."""
+    from millipede import world_plots
+
+    world = scenes.forage(seed=args.seed)
+    where = {f.id: f.position for f in world.food}
+    start = time.perf_counter()
+    tr = world_plots.trace(world, args.seconds)
+    wall = time.perf_counter() - start
+    modes = {mode: tr.modes.count(mode) / len(tr.modes) for mode in sorted(set(tr.modes))}
+    summary = {
+        "scene": "forage (30 obstacles, 8 food, brain on)",
+        "version": mp.__version__,
+        "seed": args.seed,
+        "simulated_s": world.time,
+        "wall_s_with_tracing": wall,
+        "food_eaten": len(world.events),
+        "eaten_at_s": [round(e.time, 3) for e in world.events],
+        "time_fraction_per_mode": modes,
+        "antenna_touch_fraction": float(np.mean([t.any() for t in tr.touch])),
+    }
+    lines = _write(args.out, summary)
+    png = world_plots.top_view(world, tr, os.path.join(args.out, "scene.png"), [where[e.food] for e in world.events],
+                               title=f"millipede {mp.__version__}: foraging, seed {args.seed}, {len(world.events)} food eaten")
+    print("\n".join(lines))
+    print(f"wrote {os.path.join(args.out, 'summary.json')}, {os.path.join(args.out, 'summary.txt')}, {png}")
+    return 0
+
+
 def _run(args: argparse.Namespace) -> int:
     os.makedirs(args.out, exist_ok=True)
     if args.seconds is None:
-        args.seconds = 20.0 if args.scene == "walk" else 1.5
-    return _run_walk(args) if args.scene == "walk" else _run_drop(args)
+        args.seconds = {"walk": 20.0, "drop": 1.5, "forage": 60.0}[args.scene]
+    return {"walk": _run_walk, "drop": _run_drop, "forage": _run_forage}[args.scene](args)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -112,9 +141,11 @@ def main(argv: list[str] | None = None) -> int:
     run = sub.add_parser("run", help="run the default scene, write a summary and a picture")
     run.add_argument("--out", default="results", help="output folder (default: results)")
     run.add_argument("--integrator", default="implicit", choices=["implicit", "implicit_scalar", "explicit"])
-    run.add_argument("--scene", default="walk", choices=["walk", "drop"],
-                     help="walk: a millipede from a random leg start (default); drop: the body alone dropped")
-    run.add_argument("--seconds", type=float, default=None, help="simulated seconds (default 20 walk, 1.5 drop)")
+    run.add_argument("--scene", default="walk", choices=["walk", "drop", "forage"],
+                     help="walk: a millipede from a random leg start (default); drop: the body alone "
+                          "dropped; forage: with a brain among obstacles and food")
+    run.add_argument("--seconds", type=float, default=None,
+                     help="simulated seconds (default 20 walk, 1.5 drop, 60 forage)")
     run.add_argument("--seed", type=int, default=0, help="seed of the world's random stream (default 0)")
     run.add_argument("--dt", type=float, default=1e-3, help="time step [s] (default 1e-3)")
     run.set_defaults(func=_run)

@@ -78,3 +78,32 @@ def record(world: World, seconds: float, every: int = 10, millipede: int = 0) ->
         vel[k] = m.velocities
         energy[k] = (e.kinetic, e.spring, e.gravity, e.ground)
     return Recording(times, pos, vel, energy, {"dt": world.params.dt, "every": every})
+
+
+def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,
+           params: MillipedeParams | None = None) -> World:
+    """A millipede with a brain, from a random leg start at the origin, in a square field of
+    side 2 ``half_size`` [m] with ``obstacles`` random boxes, spheres and cylinders (none
+    within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``."""
+    from millipede._core import Box, Cylinder, Sphere
+
+    rng = np.random.default_rng(seed)
+    world = World(WorldParams(seed=seed))
+    added = 0
+    while added < obstacles:
+        x, y = rng.uniform(-half_size, half_size, 2)
+        if np.hypot(x, y) < 0.25:
+            continue
+        s = rng.uniform(0.015, 0.04)
+        kind = added % 3
+        if kind == 0:
+            world.add_obstacle(Box(center=(x, y, s), half_extents=(s, 0.6 * s, s), yaw=rng.uniform(0, np.pi)))
+        elif kind == 1:
+            world.add_obstacle(Sphere(center=(x, y, 0.5 * s), radius=s))
+        else:
+            world.add_obstacle(Cylinder(center=(x, y, s), radius=0.7 * s, height=2 * s))
+        added += 1
+    for _ in range(food):
+        world.add_food(tuple(rng.uniform(-half_size, half_size, 2)))
+    world.add_millipede(params or MillipedeParams(), random_legs=True)
+    return world

@@ -25,3 +25,11 @@ def test_drop_scene_writes_a_summary_and_a_picture(tmp_path):
 def test_bad_arguments_give_an_error_not_a_traceback(tmp_path, capsys):
     assert main(["run", "--out", str(tmp_path), "--dt", "-1"]) == 2
     assert "WorldParams.dt" in capsys.readouterr().err
+
+
+def test_forage_scene_writes_a_top_view(tmp_path):
+    assert main(["run", "--scene", "forage", "--out", str(tmp_path), "--seconds", "20", "--seed", "1"]) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["food_eaten"] >= 1 and summary["time_fraction_per_mode"]["track_food"] > 0
+    png = tmp_path / "scene.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and os.path.getsize(png) > 10_000
