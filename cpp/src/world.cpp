@@ -34,6 +34,14 @@ struct Millipede::Impl {
   Workspace ws;
   LegScratch leg_scratch;
   std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
+  // contacts with other millipedes' nodes found at the start of the step: node, the
+  // other node's position and velocity
+  struct Touch {
+    int node;
+    Eigen::Vector3d other_x, other_v;
+    double reach;  // sum of the two radii [m]
+  };
+  std::vector<Touch> touches;  // capacity reserved
   BrainModel brain;
   BrainState brain_state, brain_backup;
   std::vector<std::shared_ptr<BrainMode>> user_modes;
@@ -280,6 +288,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->leg_backup = c->leg_state;
   c->brain = BrainModel::from_params(params, placement.brain);
   c->antenna_near.reserve(64);
+  c->touches.reserve(static_cast<std::size_t>(4 * n));
   impl_->others.reserve(impl_->creatures.size() + 1);
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
@@ -352,6 +361,30 @@ void World::step(std::int64_t n) {
         throw;
       }
     }
+    // millipedes touch each other: node spheres, found on the state at the start of the
+    // step (a pair of bodies whose bounding boxes do not meet is skipped)
+    if (w.creatures.size() > 1) {
+      for (std::size_t a = 0; a < w.creatures.size(); ++a) w.body(a).touches.clear();
+      for (std::size_t a = 0; a < w.creatures.size(); ++a) {
+        for (std::size_t b = a + 1; b < w.creatures.size(); ++b) {
+          Millipede::Impl& A = w.body(a);
+          Millipede::Impl& B = w.body(b);
+          const double reach = A.model.radius + B.model.radius;
+          Eigen::Vector3d alo = A.state.x[0], ahi = alo, blo = B.state.x[0], bhi = blo;
+          for (const auto& x : A.state.x) alo = alo.cwiseMin(x), ahi = ahi.cwiseMax(x);
+          for (const auto& x : B.state.x) blo = blo.cwiseMin(x), bhi = bhi.cwiseMax(x);
+          if ((alo.array() > bhi.array() + reach).any() || (blo.array() > ahi.array() + reach).any()) continue;
+          for (int i = 0; i < A.model.n; ++i) {
+            for (int j = 0; j < B.model.n; ++j) {
+              const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
+              if ((A.state.x[ui] - B.state.x[uj]).squaredNorm() >= reach * reach) continue;
+              if (A.touches.size() < A.touches.capacity()) A.touches.push_back({i, B.state.x[uj], B.state.v[uj], reach});
+              if (B.touches.size() < B.touches.capacity()) B.touches.push_back({j, A.state.x[ui], A.state.v[ui], reach});
+            }
+          }
+        }
+      }
+    }
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
 
@@ -385,6 +418,21 @@ void World::step(std::int64_t n) {
       }
       add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
       add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
+      // the other millipedes: a penalty between node spheres (the ground's contact
+      // parameters), the other node held where it was at the start of the step
+      for (const auto& t : c.touches) {
+        const auto i = static_cast<std::size_t>(t.node);
+        Eigen::Vector3d d = c.state.x[i] - t.other_x;
+        const double l = d.norm();
+        if (!(l > 0.0)) continue;
+        const Eigen::Vector3d dir = d / l;
+        const double depth = t.reach - l;
+        const double fn = w.ground.stiffness * depth - w.ground.damping * dir.dot(c.state.v[i] - t.other_v);
+        if (fn <= 0.0) continue;
+        c.loads.f[i] += fn * dir;
+        const Eigen::Matrix3d P = dir * dir.transpose();
+        c.loads.add_jacobian(t.node, w.ground.stiffness * P, w.ground.damping * P);
+      }
       if (c.legs.enabled && !c.near_obstacles.empty()) {
         // rigid legs pressed against an obstacle push their node back
         for (int node = 0; node < c.model.n; ++node) {
