@@ -340,6 +340,22 @@ void expose_world(py::module_& m) {
            "SimulationError if the run diverges; the world then keeps its last finite state. Do "
            "not use the world from another thread while it steps.")
       .def(
+          "set_height_field",
+          [](World& w, const py::object& heights, double spacing, const py::sequence& origin) {
+            auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(heights);
+            if (!a || a.ndim() != 2) throw std::invalid_argument("height_field.heights must be a 2-D array (ny, nx)");
+            if (origin.size() != 2) throw std::invalid_argument("height_field.origin must be (x0, y0)");
+            std::vector<double> h(a.data(), a.data() + a.size());
+            w.set_height_field(h, static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)), spacing,
+                               origin[0].cast<double>(), origin[1].cast<double>());
+          },
+          py::arg("heights"), py::arg("spacing"), py::arg("origin") = py::make_tuple(0.0, 0.0),
+          "Sets a height-field terrain: heights [m] above ground_height, a 2-D array (ny, nx) with\n"
+          "heights[j, i] at origin + (i, j) * spacing [m]; bilinear in between, flat beyond the edges.\n"
+          "Only before any millipede is added. ValueError naming the field on a bad shape, NaN, ...")
+      .def("ground_height_at", &World::ground_height_at, py::arg("x"), py::arg("y"),
+           "Ground height at (x, y) [m] (the plane, or the terrain).")
+      .def(
           "add_food",
           [](World& w, const py::sequence& position, double amount) {
             if (position.size() != 2) {

@@ -16,6 +16,44 @@ GroundModel GroundModel::from_params(const WorldParams& p) {
   return g;
 }
 
+namespace {
+// Bilinear interpolation of the field at (x, y), with its gradient.
+double field_at(const GroundModel& g, double x, double y, double& dhdx, double& dhdy) {
+  dhdx = dhdy = 0.0;
+  if (g.nx == 0) return 0.0;
+  const double u = std::clamp((x - g.x0) / g.spacing, 0.0, static_cast<double>(g.nx - 1));
+  const double w = std::clamp((y - g.y0) / g.spacing, 0.0, static_cast<double>(g.ny - 1));
+  const int i = std::min(static_cast<int>(u), std::max(g.nx - 2, 0));
+  const int j = std::min(static_cast<int>(w), std::max(g.ny - 2, 0));
+  const double fu = u - i, fw = w - j;
+  auto h = [&](int a, int b) {
+    return g.field[static_cast<std::size_t>(std::min(b, g.ny - 1) * g.nx + std::min(a, g.nx - 1))];
+  };
+  const double h00 = h(i, j), h10 = h(i + 1, j), h01 = h(i, j + 1), h11 = h(i + 1, j + 1);
+  const bool inside_x = x > g.x0 && x < g.x0 + (g.nx - 1) * g.spacing;
+  const bool inside_y = y > g.y0 && y < g.y0 + (g.ny - 1) * g.spacing;
+  if (inside_x) dhdx = ((h10 - h00) * (1 - fw) + (h11 - h01) * fw) / g.spacing;
+  if (inside_y) dhdy = ((h01 - h00) * (1 - fu) + (h11 - h10) * fu) / g.spacing;
+  return h00 * (1 - fu) * (1 - fw) + h10 * fu * (1 - fw) + h01 * (1 - fu) * fw + h11 * fu * fw;
+}
+}  // namespace
+
+double GroundModel::height_at(double x, double y) const {
+  double gx, gy;
+  return height + field_at(*this, x, y, gx, gy);
+}
+
+Eigen::Vector3d GroundModel::normal_at(double x, double y) const {
+  double gx, gy;
+  field_at(*this, x, y, gx, gy);
+  return Eigen::Vector3d(-gx, -gy, 1.0).normalized();
+}
+
+bool GroundModel::covers(double x, double y) const {
+  if (nx == 0) return true;
+  return x >= x0 && x <= x0 + (nx - 1) * spacing && y >= y0 && y <= y0 + (ny - 1) * spacing;
+}
+
 void add_gravity(const BodyModel& model, double gravity, Loads& loads) {
   for (int i = 0; i < model.n; ++i) {
     loads.f[static_cast<std::size_t>(i)].z() -= model.mass[static_cast<std::size_t>(i)] * gravity;
@@ -34,8 +72,13 @@ void add_ground_contacts(const GroundModel& ground, const BodyModel& model, cons
   if (!ground.enabled) return;
   for (int k = 0; k < model.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    const double depth = ground.depth(state.x[i].z(), model.radius);
-    const double vn = state.v[i].z();
+    const Eigen::Vector3d& x = state.x[i];
+    const double h = ground.height_at(x.x(), x.y());
+    // the ground as its tangent plane under the node: depth of the sphere along the normal
+    const Eigen::Vector3d n = ground.has_field() ? ground.normal_at(x.x(), x.y()) : Eigen::Vector3d::UnitZ();
+    const double depth = model.radius - (x.z() - h) * n.z();
+    if (depth < -model.radius) continue;  // far above
+    const double vn = state.v[i].dot(n);
     const double fn = ground.stiffness * depth - ground.damping * vn;
     double normal = 0.0;  // normal force taken for friction [N]
     if (is_explicit) {
@@ -44,34 +87,32 @@ void add_ground_contacts(const GroundModel& ground, const BodyModel& model, cons
       normal = fn;
     } else {
       // implicit: the contact acts in a step at whose end the node would be in it
-      // (depth predicted from v and the loads already on the node, gravity). The force is then evaluated, linearised, at the end of
-      // the step, where the depth is positive: the penalty does its (negative) work
-      // during the step in which the node strikes, rather than appearing, already
-      // compressed, one step later and giving the energy back.
-      const double vn_free = vn + dt * loads.f[i].z() / model.mass[i];
+      // (depth predicted from v and the loads already on the node, gravity). The force
+      // is then evaluated, linearised, at the end of the step, where the depth is
+      // positive: the penalty does its (negative) work during the step in which the node
+      // strikes, rather than appearing, already compressed, one step later and giving the
+      // energy back.
+      const double vn_free = vn + dt * loads.f[i].dot(n) / model.mass[i];
       const double predicted = depth - dt * vn_free;
       if (predicted <= 0.0) continue;
       // normal force for friction: the end-of-step force of this node's contact alone,
       // solved implicitly in 1D (m g at rest, the impact force when striking)
       const double m = model.mass[i];
-      const double vn_end = (m * vn + dt * (loads.f[i].z() + ground.stiffness * depth)) /
+      const double vn_end = (m * vn + dt * (loads.f[i].dot(n) + ground.stiffness * depth)) /
                             (m + dt * ground.damping + dt * dt * ground.stiffness);
       normal = std::max(0.0, ground.stiffness * (depth - dt * vn_end) - ground.damping * vn_end);
     }
-    Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    loads.f[i].z() += fn;
-    K(2, 2) = ground.stiffness;
-    C(2, 2) = ground.damping;
+    const Eigen::Matrix3d P = n * n.transpose();
+    Eigen::Matrix3d K = ground.stiffness * P;
+    Eigen::Matrix3d C = ground.damping * P;
+    loads.f[i] += fn * n;
     // tangential: regularised Coulomb friction, linearised as a damper
     if (ground.friction > 0.0) {
-      const Eigen::Vector2d vt(state.v[i].x(), state.v[i].y());
+      const Eigen::Vector3d vt = state.v[i] - vn * n;
       double ct = ground.friction * normal / std::max(vt.norm(), ground.slip_speed);
       if (is_explicit) ct = std::min(ct, model.mass[i] / dt);
-      loads.f[i].x() -= ct * vt.x();
-      loads.f[i].y() -= ct * vt.y();
-      C(0, 0) = ct;
-      C(1, 1) = ct;
+      loads.f[i] -= ct * vt;
+      C += ct * (Eigen::Matrix3d::Identity() - P);
     }
     loads.add_jacobian(k, K, C);
   }
@@ -81,8 +122,8 @@ double ground_energy(const GroundModel& ground, const BodyModel& model, const Bo
   if (!ground.enabled) return 0.0;
   double e = 0.0;
   for (int k = 0; k < model.n; ++k) {
-    const auto i = static_cast<std::size_t>(k);
-    const double depth = ground.depth(state.x[i].z(), model.radius);
+    const Eigen::Vector3d& x = state.x[static_cast<std::size_t>(k)];
+    const double depth = ground.height_at(x.x(), x.y()) + model.radius - x.z();
     if (depth > 0.0) e += 0.5 * ground.stiffness * depth * depth;
   }
   return e;

@@ -33,10 +33,10 @@ inline double angle_of(const BodyState& body, int k, int s, const Eigen::Vector3
 
 inline double wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
 
-void plant(const LegModel& legs, const BodyState& body, double ground, int k, int s, LegState& st) {
+void plant(const LegModel& legs, const BodyState& body, const GroundModel& ground, int k, int s, LegState& st) {
   const std::size_t j = leg(k, s);
   Eigen::Vector3d a = hip_of(legs, body, k, s) + legs.reach * leg_direction(body, k, s, st.theta[j]);
-  a.z() = ground;
+  a.z() = ground.height_at(a.x(), a.y());
   st.anchor[j] = a;
   st.stance[j] = 1;
   st.wait[j] = 0.0;
@@ -146,19 +146,19 @@ double leg_gap(const Eigen::Vector3d& hip_a, const Eigen::Vector3d& foot_a, cons
   return segment_distance(flat(hip_a), flat(foot_a), flat(hip_b), flat(foot_b));
 }
 
-void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, double ground, int k,
-                 int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot) {
+void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, const GroundModel& ground,
+                 int k, int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot) {
   const std::size_t j = leg(k, s);
   hip = hip_of(legs, body, k, s);
   if (state.stance[j]) {
     foot = state.anchor[j];
   } else {
     foot = hip + legs.reach * leg_direction(body, k, s, state.theta[j]);
-    foot.z() = std::max(hip.z() - legs.drop, ground) + legs.lift;
+    foot.z() = std::max(hip.z() - legs.drop, ground.height_at(foot.x(), foot.y())) + legs.lift;
   }
 }
 
-void init_legs(const LegModel& legs, const BodyState& body, double ground, Rng* rng, LegState& st) {
+void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, Rng* rng, LegState& st) {
   st.resize(legs.n);
   st.objective = body.heading.empty() ? 0.0 : body.heading[0];
   if (!legs.enabled) return;
@@ -193,18 +193,19 @@ void frames_and_hips(const LegModel& legs, const BodyState& body, LegScratch& sc
 
 // Foot of a leg at angle theta, planted (on the ground along the leg) or lifted.
 inline Eigen::Vector3d foot_at(const LegModel& legs, const LegScratch& sc, int k, int s, double theta, bool planted,
-                               double ground) {
+                               const GroundModel& ground) {
   const auto i = static_cast<std::size_t>(k);
   const std::size_t j = leg(k, s);
   Eigen::Vector3d f =
       sc.hip[j] + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
-  f.z() = planted ? ground : std::max(sc.hip[j].z() - legs.drop, ground) + legs.lift;
+  const double h = ground.height_at(f.x(), f.y());
+  f.z() = planted ? h : std::max(sc.hip[j].z() - legs.drop, h) + legs.lift;
   return f;
 }
 
 }  // namespace
 
-void coordinate_legs(const LegModel& legs, const BodyState& body, double ground, double dt,
+void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, double dt,
                      const ObstacleSet& obstacles, const std::vector<int>& near, LegState& st, LegScratch& sc) {
   if (!legs.enabled) return;
   const int n = legs.n;
@@ -353,7 +354,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, double ground,
   }
 }
 
-void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double ground, double dt,
+void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt,
                    bool is_explicit, const LegScratch& sc, LegState& st, Loads& loads) {
   if (!legs.enabled) return;
   for (int k = 0; k < legs.n; ++k) {
@@ -370,7 +371,7 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       Eigen::Vector3d F = Eigen::Vector3d::Zero();
       const Eigen::Vector3d& hip = sc.hip[j];
       // support: the rigid leg's foot is `drop` below the hip
-      const double depth = ground + legs.drop - hip.z();
+      const double depth = st.anchor[j].z() + legs.drop - hip.z();
       const double fz = legs.k_foot * depth - legs.c_foot * v.z();
       double normal = 0.0;
       bool support = false;
@@ -435,7 +436,7 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
   }
 }
 
-void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, double ground,
+void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const GroundModel& ground,
                             const ObstacleSet& obstacles, const std::vector<int>& near, const LegScratch& sc,
                             BodyState& body, LegState& st) {
   if (!legs.enabled) return;
@@ -452,9 +453,8 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
       if (st.slipping[j]) {
         const double theta = std::max(st.theta[j] - legs.push_speed * dt, -legs.theta_max);
         st.theta[j] = theta;
-        const double z = st.anchor[j].z();
         st.anchor[j] = hip + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
-        st.anchor[j].z() = z;
+        st.anchor[j].z() = ground.height_at(st.anchor[j].x(), st.anchor[j].y());  // it slides on the ground
       } else {
         const Eigen::Vector3d rho = st.anchor[j] - hip;
         const double ahead = rho.x() * sc.fwd[i].x() + rho.y() * sc.fwd[i].y();

@@ -105,7 +105,7 @@ struct LegScratch {
 // Puts the legs in their initial state: all planted at theta = 0, or, with rng, each
 // leg's angle uniform in [-theta_max, theta_max] and its state stance/swing with
 // probability 1/2, independently.
-void init_legs(const LegModel& legs, const BodyState& body, double ground_height, Rng* rng, LegState& state);
+void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, Rng* rng, LegState& state);
 
 // Stage "legs": the coordination rules and the swing motion, evaluated synchronously on
 // the state at the start of the step; touch-downs place feet, lift-offs release them.
@@ -113,26 +113,26 @@ void init_legs(const LegModel& legs, const BodyState& body, double ground_height
 // back if the body carries it in even so); a foot that
 // would come down inside one stays up; a planted leg that the body has pushed into one
 // lifts off. `near` lists the obstacles near the body (ObstacleSet::query_box).
-void coordinate_legs(const LegModel& legs, const BodyState& body, double ground_height, double dt,
+void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, double dt,
                      const ObstacleSet& obstacles, const std::vector<int>& near, LegState& state,
                      LegScratch& scratch);
 
 // Stage "loads": the forces of the planted legs on their nodes, with their Jacobians.
 // Uses the frames and hips that coordinate_legs left in `scratch` (same state).
-void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double ground_height,
-                   double dt, bool is_explicit, const LegScratch& scratch, LegState& state, Loads& loads);
+// The planted foot's height is its anchor's.
+void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt, bool is_explicit, const LegScratch& scratch, LegState& state, Loads& loads);
 
 // After the integration: planted legs' angles from their anchors, slipping feet slid,
 // headings turned (swinging sections) and the head turned toward its objective.
-void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, double ground_height,
+void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const GroundModel& ground,
                             const ObstacleSet& obstacles, const std::vector<int>& near, const LegScratch& scratch,
                             BodyState& body, LegState& state);
 
 // Hip and foot of leg (k, s) in the current state [m].
 // A swinging foot is held swing_lift above the ground (the lift is the swing's second,
 // kinematic, degree of freedom: under a sagging section the leg lifts higher).
-void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, double ground, int k,
-                 int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot);
+void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, const GroundModel& ground,
+                 int k, int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot);
 
 // Distance between two legs, hip to foot, as the legs move: in the horizontal plane. A
 // swinging foot is lifted only enough to clear the ground, not to pass over its

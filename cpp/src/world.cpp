@@ -142,8 +142,8 @@ Energy Millipede::energy() const {
         const auto j = static_cast<std::size_t>(2 * k + s);
         if (!c.leg_state.stance[j]) continue;
         Eigen::Vector3d hip, foot;
-        leg_segment(c.legs, c.state, c.leg_state, c.world->ground_height, k, s, hip, foot);
-        const double depth = c.world->ground_height + c.legs.drop - hip.z();
+        leg_segment(c.legs, c.state, c.leg_state, *c.ground, k, s, hip, foot);
+        const double depth = foot.z() + c.legs.drop - hip.z();
         if (depth > 0.0) e.legs += 0.5 * c.legs.k_foot * depth * depth;
         Eigen::Vector2d rho = (hip - foot).head<2>();
         const double stretch = rho.norm() - c.legs.reach;
@@ -163,7 +163,7 @@ void Millipede::leg_geometry(double* hips, double* feet) const {
   for (int k = 0; k < segments(); ++k) {
     for (int s = 0; s < 2; ++s) {
       Eigen::Vector3d hip, foot;
-      leg_segment(impl_->legs, impl_->state, impl_->leg_state, impl_->world->ground_height, k, s, hip, foot);
+      leg_segment(impl_->legs, impl_->state, impl_->leg_state, *impl_->ground, k, s, hip, foot);
       Eigen::Map<Eigen::Vector3d>(hips + 6 * k + 3 * s) = hip;
       Eigen::Map<Eigen::Vector3d>(feet + 6 * k + 3 * s) = foot;
     }
@@ -276,14 +276,15 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   // the head at (x, y), the body trailing straight behind it along the heading; standing
   // on its legs, or lying on the ground without them
   const double rest_height = c->legs.enabled ? params.standing_height : c->model.radius;
-  const double z = impl_->params.ground_height + placement.height.value_or(rest_height);
+  const double above = placement.height.value_or(rest_height);
   const Eigen::Vector3d back(-std::cos(placement.heading), -std::sin(placement.heading), 0.0);
   for (int i = 0; i < n; ++i) {
-    c->state.x[static_cast<std::size_t>(i)] =
-        Eigen::Vector3d(placement.x, placement.y, z) + (i * params.segment_length) * back;
+    Eigen::Vector3d x = Eigen::Vector3d(placement.x, placement.y, 0.0) + (i * params.segment_length) * back;
+    x.z() = impl_->ground.height_at(x.x(), x.y()) + above;  // over the ground (or the terrain) under it
+    c->state.x[static_cast<std::size_t>(i)] = x;
     c->state.heading[static_cast<std::size_t>(i)] = placement.heading;
   }
-  init_legs(c->legs, c->state, impl_->params.ground_height, placement.random_legs ? &impl_->rng : nullptr,
+  init_legs(c->legs, c->state, impl_->ground, placement.random_legs ? &impl_->rng : nullptr,
             c->leg_state);
   c->leg_backup = c->leg_state;
   c->brain = BrainModel::from_params(params, placement.brain);
@@ -406,14 +407,14 @@ void World::step(std::int64_t n) {
       }
 
       // 1. legs: coordination rules, swing motion, touch-downs and lift-offs
-      coordinate_legs(c.legs, c.state, p.ground_height, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
+      coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
                       c.leg_scratch);
 
       // 2. loads
       start_loads(c.model, p.gravity, c.loads);
       add_bending_forces(c.model, c.state, c.loads.f.data());
       if (w.ground.enabled) {  // with no ground a foot has nothing to push on
-        add_leg_loads(c.legs, c.model, c.state, p.ground_height, p.dt, is_explicit, c.leg_scratch, c.leg_state,
+        add_leg_loads(c.legs, c.model, c.state, p.dt, is_explicit, c.leg_scratch, c.leg_state,
                       c.loads);
       }
       add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
@@ -456,7 +457,7 @@ void World::step(std::int64_t n) {
       }
 
       // 4. legs after the step: planted angles, slipping feet, headings
-      update_legs_after_step(c.legs, c.model, p.dt, p.ground_height, w.obstacles, c.near_obstacles, c.leg_scratch,
+      update_legs_after_step(c.legs, c.model, p.dt, w.ground, w.obstacles, c.near_obstacles, c.leg_scratch,
                              c.state, c.leg_state);
 
       // 5. check; on failure roll back every millipede already advanced in this step
@@ -513,10 +514,41 @@ void World::step(std::int64_t n) {
   }
 }
 
+void World::set_height_field(const std::vector<double>& heights, int nx, int ny, double spacing, double x0,
+                             double y0) {
+  if (millipede_count() > 0) {
+    throw std::invalid_argument("set_height_field: the terrain must be set before any millipede is added");
+  }
+  check::at_least("height_field.nx", nx, 2);
+  check::at_least("height_field.ny", ny, 2);
+  check::positive("height_field.spacing", spacing);
+  check::finite("height_field.origin[0]", x0);
+  check::finite("height_field.origin[1]", y0);
+  if (heights.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)) {
+    check::fail("height_field.heights", "must have shape (ny, nx) = (" + std::to_string(ny) + ", " + std::to_string(nx) + ")",
+                std::to_string(heights.size()) + " values");
+  }
+  for (std::size_t k = 0; k < heights.size(); ++k) {
+    if (!std::isfinite(heights[k])) {
+      check::fail("height_field.heights[" + std::to_string(k / static_cast<std::size_t>(nx)) + ", " +
+                      std::to_string(k % static_cast<std::size_t>(nx)) + "]",
+                  "must be finite", check::show(heights[k]));
+    }
+  }
+  GroundModel& g = impl_->ground;
+  g.nx = nx, g.ny = ny, g.spacing = spacing, g.x0 = x0, g.y0 = y0;
+  g.field = heights;
+}
+
+double World::ground_height_at(double x, double y) const { return impl_->ground.height_at(x, y); }
+
 int World::add_food(double x, double y, double amount) {
   check::finite("position[0]", x);
   check::finite("position[1]", y);
   check::positive("amount", amount);
+  if (!impl_->ground.covers(x, y)) {
+    check::fail("position", "must lie over the height field", "(" + check::show(x) + ", " + check::show(y) + ")");
+  }
   Food f;
   f.id = impl_->next_food_id++;
   f.x = x;
@@ -571,6 +603,11 @@ void get_array(BlobReader& r, std::vector<T>& v) {
   r.get_bytes(v.data(), v.size() * sizeof(T));
 }
 
+void put_terrain(BlobWriter& w, const GroundModel& g) {
+  w.put(g.nx), w.put(g.ny), w.put(g.spacing), w.put(g.x0), w.put(g.y0);
+  w.put_bytes(g.field.data(), g.field.size() * sizeof(double));
+}
+
 void put_obstacles(BlobWriter& w, const ObstacleSet& obstacles) {
   w.put(static_cast<std::uint32_t>(obstacles.size()));
   for (int id = 0; id < obstacles.size(); ++id) {
@@ -608,6 +645,7 @@ std::string World::get_state() const {
   out.put(kByteOrder);
   write_params(out, w.params);
   put_obstacles(out, w.obstacles);
+  put_terrain(out, w.ground);
   out.put(static_cast<std::uint32_t>(w.creatures.size()));
   for (const auto& m : w.creatures) {
     write_params(out, m->internal().params);
@@ -658,10 +696,13 @@ void World::set_state(const std::string& blob) {
   {
     BlobWriter mine;
     put_obstacles(mine, w.obstacles);
+    put_terrain(mine, w.ground);
     const std::string expected = mine.take();
     std::string stored(expected.size(), '\0');
     in.get_bytes(stored.data(), stored.size());
-    if (stored != expected) throw std::invalid_argument("state: the blob's obstacles differ from this world's");
+    if (stored != expected) {
+      throw std::invalid_argument("state: the blob's obstacles or terrain differ from this world's");
+    }
   }
   const auto count = in.get<std::uint32_t>();
   if (count != w.creatures.size()) {

@@ -231,6 +231,16 @@ class World {
   /// Obstacle `id`; throws std::out_of_range.
   const Shape& obstacle(int id) const;
 
+  /// Sets a height-field terrain: heights [m] above WorldParams::ground_height on a regular
+  /// grid of nx (along x) by ny points, `spacing` [m] apart, the first at (x0, y0); row-major
+  /// (ny x nx), heights[j nx + i] at (x0 + i spacing, y0 + j spacing); bilinear in between,
+  /// flat beyond the edges. Nodes, feet and antennas follow it. Only before any millipede
+  /// is added; throws std::invalid_argument naming the field (nx, ny >= 2, spacing > 0,
+  /// finite heights, heights.size() == nx ny).
+  void set_height_field(const std::vector<double>& heights, int nx, int ny, double spacing, double x0, double y0);
+  /// Ground height at (x, y) [m] (the plane, or the terrain).
+  double ground_height_at(double x, double y) const;
+
   /// Adds food at (x, y) [m] with `amount` (> 0, finite); returns its id. Throws
   /// std::invalid_argument naming the field.
   int add_food(double x, double y, double amount = 1.0);
