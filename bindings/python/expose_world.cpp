@@ -215,6 +215,8 @@ void expose_world(py::module_& m) {
           },
           "Hips and feet of the legs now [m]: a pair of (N, 2, 3) arrays (copies).")
       .def_property_readonly("has_brain", &Millipede::has_brain, "Whether it has a brain.")
+      .def_property_readonly("obstacle_hits", &Millipede::obstacle_hits,
+                             "How many times its body (a node or a leg) came into contact with an obstacle.")
       .def_property_readonly("brain_mode", &Millipede::brain_mode,
                              "The brain mode in control at the last control tick: 'random_walk', 'track_food', "
                              "'avoid_obstacle', a user mode's name, or 'none'.")

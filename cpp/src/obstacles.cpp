@@ -156,9 +156,10 @@ bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen:
   return result.isCollision();
 }
 
-void add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
+bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads) {
-  if (candidates.empty()) return;
+  if (candidates.empty()) return false;
+  bool touched = false;
   for (int k = 0; k < model.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& x = state.x[i];
@@ -194,8 +195,10 @@ void add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
         C += ct * (Eigen::Matrix3d::Identity() - P);
       }
       loads.add_jacobian(k, K, C);
+      touched = touched || depth > 0.0;
     }
   }
+  return touched;
 }
 
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,

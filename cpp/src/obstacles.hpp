@@ -60,8 +60,9 @@ class ObstacleSet {
 };
 
 // Adds the contacts of the nodes with the obstacles in `candidates` (see ObstacleSet::
-// query_box) to loads, with the ground's contact parameters.
-void add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
+// query_box) to loads, with the ground's contact parameters. Returns whether any node
+// touched one.
+bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads);
 
 // Contact of a rigid leg (the segment hip-foot, radius r, carried by node `node`) with the

@@ -42,6 +42,9 @@ struct Millipede::Impl {
     double reach;  // sum of the two radii [m]
   };
   std::vector<Touch> touches;  // capacity reserved
+  bool touching_obstacle = false;  // a node or leg in contact with an obstacle in the last step
+  std::int64_t obstacle_hits = 0;  // onsets of such contact
+  std::pair<bool, std::int64_t> hits_backup{false, 0};
   BrainModel brain;
   BrainState brain_state, brain_backup;
   std::vector<std::shared_ptr<BrainMode>> user_modes;
@@ -171,6 +174,7 @@ void Millipede::leg_geometry(double* hips, double* feet) const {
 }
 
 bool Millipede::has_brain() const { return impl_->brain.enabled; }
+std::int64_t Millipede::obstacle_hits() const { return impl_->obstacle_hits; }
 const Perception& Millipede::perception() const { return impl_->perception; }
 std::string Millipede::brain_mode() const { return mode_name(impl_->brain_state.mode, impl_->user_modes); }
 void Millipede::add_brain_mode(std::shared_ptr<BrainMode> mode) {
@@ -328,6 +332,8 @@ void World::step(std::int64_t n) {
       r.state.heading = r.backup.heading;
       if (r.legs.enabled) r.leg_state = r.leg_backup;
       r.brain_state = r.brain_backup;
+      r.touching_obstacle = r.hits_backup.first;
+      r.obstacle_hits = r.hits_backup.second;
     }
   };
   for (std::int64_t s = 0; s < n; ++s) {
@@ -338,6 +344,7 @@ void World::step(std::int64_t n) {
       c.backup.heading = c.state.heading;
       if (c.legs.enabled) c.leg_backup = c.leg_state;
       c.brain_backup = c.brain_state;
+      c.hits_backup = {c.touching_obstacle, c.obstacle_hits};
     }
     // control tick (every control_period): perception, then the brain, for every
     // millipede on the state at the start of the step
@@ -418,7 +425,8 @@ void World::step(std::int64_t n) {
                       c.loads);
       }
       add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
-      add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
+      bool hit = add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit,
+                                       c.loads);
       // the other millipedes: a penalty between node spheres (the ground's contact
       // parameters), the other node held where it was at the start of the step
       for (const auto& t : c.touches) {
@@ -439,12 +447,17 @@ void World::step(std::int64_t n) {
         for (int node = 0; node < c.model.n; ++node) {
           for (int side = 0; side < 2; ++side) {
             const auto j = static_cast<std::size_t>(2 * node + side);
-            add_leg_obstacle_contact(w.obstacles, c.near_obstacles, w.ground, node, c.leg_scratch.hip[j],
-                                     c.leg_scratch.next_foot[j], c.legs.radius,
-                                     c.state.v[static_cast<std::size_t>(node)], is_explicit, c.loads);
+            hit = add_leg_obstacle_contact(w.obstacles, c.near_obstacles, w.ground, node, c.leg_scratch.hip[j],
+                                           c.leg_scratch.next_foot[j], c.legs.radius,
+                                           c.state.v[static_cast<std::size_t>(node)], is_explicit, c.loads) ||
+                  hit;
           }
         }
       }
+
+      // an obstacle hit: the body (a node or a leg) comes into contact with obstacles
+      if (hit && !c.touching_obstacle) ++c.obstacle_hits;
+      c.touching_obstacle = hit;
 
       // 3. integrate
       bool solved = true;
@@ -672,6 +685,7 @@ std::string World::get_state() const {
     put_legs(out, m->internal().leg_state);
     const BrainState& b = m->internal().brain_state;
     out.put(b.mode), out.put(b.next_random), out.put(b.avoiding), out.put(b.last_touch);
+    out.put(static_cast<std::uint8_t>(m->internal().touching_obstacle)), out.put(m->internal().obstacle_hits);
   }
   return out.take();
 }
@@ -743,6 +757,7 @@ void World::set_state(const std::string& blob) {
   std::vector<BodyState> states(count);
   std::vector<LegState> legs(count);
   std::vector<BrainState> brains(count);
+  std::vector<std::pair<bool, std::int64_t>> hits(count);
   for (std::size_t k = 0; k < count; ++k) {
     BodyState& s = states[k];
     s.resize(w.body(k).model.n);
@@ -755,6 +770,8 @@ void World::set_state(const std::string& blob) {
     brains[k].next_random = in.get<double>();
     brains[k].avoiding = in.get<std::int32_t>();
     brains[k].last_touch = in.get<double>();
+    hits[k].first = in.get<std::uint8_t>() != 0;
+    hits[k].second = in.get<std::int64_t>();
     if (brains[k].mode < -1 || brains[k].mode >= 3 + static_cast<int>(w.body(k).user_modes.size())) {
       throw std::invalid_argument("state: the blob's brain mode " + std::to_string(brains[k].mode) +
                                   " is not one of this world's millipede " + std::to_string(k));
@@ -777,6 +794,8 @@ void World::set_state(const std::string& blob) {
     // views stay valid (as for the body above)
     w.body(k).leg_state = legs[k];
     w.body(k).brain_state = brains[k];
+    w.body(k).touching_obstacle = hits[k].first;
+    w.body(k).obstacle_hits = hits[k].second;
   }
 }
 

@@ -346,6 +346,8 @@ class Millipede:
     @property
     def has_brain(self) -> bool: ...
     @property
+    def obstacle_hits(self) -> int: ...
+    @property
     def brain_mode(self) -> str:
         """'random_walk' | 'track_food' | 'avoid_obstacle' | a user mode's name | 'none'."""
     @property

@@ -140,6 +140,8 @@ class Millipede {
 
   /// Whether it has a brain (Placement::brain).
   bool has_brain() const;
+  /// How many times its body (a node or a leg) came into contact with an obstacle.
+  std::int64_t obstacle_hits() const;
   /// What it sensed at the last control tick (touch, smell).
   const Perception& perception() const;
   /// Name of the brain mode in control at the last control tick ("none" before the first, or

@@ -1,0 +1,123 @@
+"""The foraging study of issue 4: random cluttered fields, and antenna length against
+obstacle hits.
+
+    python benchmarks/forage_study.py [--fields 50] [--seconds 120] [--jobs 2]
+
+1. `--fields` random fields (scenes.forage: 30 obstacles in a 1.2 m square, none within
+   0.25 m of the start; one food source 0.3-0.45 m from the start, in the open): the time to
+   food (the first "ate" event), and the deepest any node's sphere or leg axis went into an
+   obstacle (sampled every 20 steps).
+2. Antenna length: a millipede with a brain random-walks among the obstacles of 20 fields
+   for 60 s with no food; obstacle hits (onsets of contact of a node or a leg) per metre
+   walked by the head.
+Prints markdown tables; nothing here passes or fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from multiprocessing import Pool
+
+import numpy as np
+
+import millipede as mp
+from millipede import scenes
+
+
+def _field(seed, with_food=True, antenna=None):
+    w = scenes.forage(obstacles=30, food=0, seed=seed,
+                      params=mp.MillipedeParams() if antenna is None else mp.MillipedeParams(antenna_length=antenna))
+    rng = np.random.default_rng(1000 + seed)
+    if with_food:
+        for _ in range(100):  # food in the open, 0.3-0.45 m away
+            r, a = rng.uniform(0.3, 0.45), rng.uniform(-math.pi, math.pi)
+            p = (r * math.cos(a), r * math.sin(a))
+            if all(mp.signed_distance(s, (p[0], p[1], 0.0))[0] > 0.03 for s in w.obstacles):
+                w.add_food(p)
+                break
+    return w
+
+
+def _depth(w, m):
+    """Deepest intrusion into any obstacle [m] of a node's sphere (its contact's penalty
+    depth) and of a leg's axis (<= 0: none), as a pair."""
+    r = m.params.body_width / 2
+    hips, feet = m.leg_geometry()
+    s = np.linspace(0.0, 1.0, 7)
+    legs = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
+    node = leg = -np.inf
+    for shape in w.obstacles:
+        c = np.asarray(shape.center)[:2]
+        if np.min(np.linalg.norm(m.positions[:, :2] - c, axis=1)) > 0.12:
+            continue
+        node = max(node, max(r - mp.signed_distance(shape, p)[0] for p in m.positions))
+        leg = max(leg, max(-mp.signed_distance(shape, p)[0] for p in legs))
+    return node, leg
+
+
+def _food_run(job):
+    seed, seconds = job
+    w = _field(seed)
+    m = w.millipedes[0]
+    node = leg = -np.inf
+    steps = int(seconds / w.params.dt)
+    for _ in range(steps // 20):
+        w.step(20)
+        d = _depth(w, m)
+        node, leg = max(node, d[0]), max(leg, d[1])
+        if w.events:
+            break
+    return {"seed": seed, "time": w.events[0].time if w.events else None, "node": node, "leg": leg,
+            "hits": m.obstacle_hits}
+
+
+def _antenna_run(job):
+    seed, length, seconds = job
+    w = _field(seed, with_food=False, antenna=length)
+    m = w.millipedes[0]
+    path, last = 0.0, np.array(m.positions[0, :2])
+    for _ in range(int(seconds / 0.1)):
+        w.step(100)
+        now = np.array(m.positions[0, :2])
+        path += float(np.linalg.norm(now - last))
+        last = now
+    return {"length": length, "hits": m.obstacle_hits, "metres": path}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--fields", type=int, default=50)
+    ap.add_argument("--seconds", type=float, default=120.0)
+    ap.add_argument("--jobs", type=int, default=2)
+    a = ap.parse_args(argv)
+    print(f"millipede {mp.__version__} foraging study")
+    with Pool(a.jobs) as pool:
+        rows = pool.map(_food_run, [(seed, a.seconds) for seed in range(a.fields)])
+        times = [r["time"] for r in rows if r["time"] is not None]
+        node = max(r["node"] for r in rows)
+        leg = max(r["leg"] for r in rows)
+        print(f"\n### {a.fields} random cluttered fields, food in the open 0.3-0.45 m away, {a.seconds:g} s\n")
+        print("| food reached | time to food median / p90 / max [s] | deepest node sphere into an obstacle "
+              "(penalty depth) [mm] | deepest leg axis into an obstacle [mm] (<= 0: never inside) |")
+        print("|---|---|---|---|")
+        q = (lambda p: f"{np.percentile(times, p):.1f}") if times else (lambda p: "-")
+        print(f"| {len(times)}/{a.fields} ({100 * len(times) / a.fields:.0f}%) | {q(50)} / {q(90)} / {q(100)} "
+              f"| {1000 * node:.3f} | {1000 * leg:.3f} |")
+        print("\ntimes to food [s]: " + ", ".join(f"{t:.1f}" for t in sorted(times)))
+        lengths = [0.01, 0.02, 0.04, 0.08]
+        runs = pool.map(_antenna_run, [(seed, L, 60.0) for L in lengths for seed in range(20)])
+        print("\n### antenna length vs obstacle hits, 20 fields x 60 s each, random walk, no food\n")
+        print("| antenna length [cm] | obstacle hits | metres walked | hits per metre |")
+        print("|---|---|---|---|")
+        for L in lengths:
+            sel = [r for r in runs if r["length"] == L]
+            hits = sum(r["hits"] for r in sel)
+            metres = sum(r["metres"] for r in sel)
+            print(f"| {100 * L:g} | {hits} | {metres:.2f} | {hits / metres:.2f} |")
+    sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
