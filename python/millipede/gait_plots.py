@@ -5,11 +5,11 @@ a PNG to ``path`` and returns ``path``."""
 
 from __future__ import annotations
 
-import os
 from typing import Any
 
 import numpy as np
 
+from millipede._mpl import pyplot
 from millipede.analysis import (
     SIDES,
     GaitHistory,
@@ -21,15 +21,6 @@ from millipede.analysis import (
 
 _DPI = 120
 
-
-def _pyplot():
-    import matplotlib
-
-    if "MPLBACKEND" not in os.environ:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def _sides(side: str) -> tuple[int, ...]:
@@ -113,7 +104,7 @@ def _draw_collisions(ax: Any, h: GaitHistory) -> None:
 def _save(fig: Any, path: str) -> str:
     fig.tight_layout()
     fig.savefig(path, dpi=_DPI)
-    _pyplot().close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -124,7 +115,7 @@ def gait_diagram(
     the top; a metachronal wave shows as diagonal stripes (rising toward the head over
     time for a direct wave). ``side`` is "left", "right" or "both" (stacked, left on top);
     ``t_range`` = (t0, t1) [s] limits the time axis. Returns ``path``."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(12, 2 + 0.12 * h.sections * len(_sides(side))))
     _draw_gait(ax, h, side, t_range)
     return _save(fig, path)
@@ -133,7 +124,7 @@ def gait_diagram(
 def coherence_plot(h: GaitHistory, path: str) -> str:
     """Windowed wave coherence R of both sides over time, with the 0.9 threshold and the
     convergence time (:func:`~millipede.analysis.convergence_time`). Returns ``path``."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     _draw_coherence(ax, h)
     return _save(fig, path)
@@ -142,7 +133,7 @@ def coherence_plot(h: GaitHistory, path: str) -> str:
 def path_plot(h: GaitHistory, path: str) -> str:
     """Top view of the head and tail paths with the body drawn at a few instants.
     Returns ``path``."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 5))
     _draw_path(ax, h)
     return _save(fig, path)
@@ -151,7 +142,7 @@ def path_plot(h: GaitHistory, path: str) -> str:
 def collisions_plot(h: GaitHistory, path: str) -> str:
     """Leg-leg collisions per leg per cycle over time, in a 2-cycle sliding window.
     Returns ``path``."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(7, 4))
     _draw_collisions(ax, h)
     return _save(fig, path)
@@ -160,7 +151,7 @@ def collisions_plot(h: GaitHistory, path: str) -> str:
 def gait_figure(h: GaitHistory, path: str, title: str = "") -> str:
     """One PNG with the gait diagram (both sides, top, full width) above the coherence,
     path and collision panels. Returns ``path``."""
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(17, 11))
     grid = fig.add_gridspec(2, 3, height_ratios=[1.6, 1])
     _draw_gait(fig.add_subplot(grid[0, :]), h, "both", None)

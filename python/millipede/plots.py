@@ -2,27 +2,16 @@
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
+from millipede._mpl import pyplot
 from millipede.scenes import Recording
-
-
-def _pyplot():
-    import matplotlib
-
-    if "MPLBACKEND" not in os.environ:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def drop_figure(rec: Recording, path: str, title: str = "", body_width: float | None = None) -> str:
     """Writes a PNG of a drop: side view of the body at a few instants, top view at the
     start and at rest, node heights over time, and the energy budget. Returns ``path``."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(19, 4.4))
     ax = axes[0]
     picks = np.unique(np.linspace(0, len(rec.times) - 1, 6).astype(int))

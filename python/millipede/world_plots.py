@@ -4,12 +4,12 @@ antenna contacts, and the mode over time (matplotlib, headless)."""
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from millipede._core import Box, Cylinder, Sphere, World
+from millipede._mpl import pyplot
 
 MODE_COLOURS = {"random_walk": "0.55", "track_food": "tab:green", "avoid_obstacle": "tab:red", "none": "0.3"}
 
@@ -40,20 +40,11 @@ def trace(world: World, seconds: float, every: int = 20, millipede: int = 0) -> 
     return t
 
 
-def _pyplot():
-    import matplotlib
-
-    if "MPLBACKEND" not in os.environ:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
 
 def top_view(world: World, tr: Trace, path: str, eaten_positions=(), title: str = "") -> str:
     """Writes a PNG: the world from above with the head's path coloured by brain mode, the
     places where an antenna touched, the food (eaten: crosses), and the mode over time."""
-    plt = _pyplot()
+    plt = pyplot()
     from matplotlib.patches import Circle, Polygon
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(15, 7), gridspec_kw={"width_ratios": [2.2, 1]})

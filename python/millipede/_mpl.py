@@ -1,0 +1,15 @@
+"""matplotlib, headless: the Agg backend unless MPLBACKEND says otherwise (imported lazily,
+so that the package does not need matplotlib unless a plot is drawn)."""
+
+import os
+
+
+def pyplot():
+    """matplotlib.pyplot, with the Agg backend chosen if no backend is set."""
+    import matplotlib
+
+    if "MPLBACKEND" not in os.environ:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
