@@ -13,3 +13,13 @@ def pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def save(fig, path: str, title: str = "", dpi: int = 110) -> str:
+    """Titles (if given), lays out, writes `fig` to the PNG `path`, closes it; returns `path`."""
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    pyplot().close(fig)
+    return path

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from millipede._mpl import pyplot
+from millipede._mpl import pyplot, save
 from millipede.analysis import (
     SIDES,
     GaitHistory,
@@ -102,10 +102,7 @@ def _draw_collisions(ax: Any, h: GaitHistory) -> None:
 
 
 def _save(fig: Any, path: str) -> str:
-    fig.tight_layout()
-    fig.savefig(path, dpi=_DPI)
-    pyplot().close(fig)
-    return path
+    return save(fig, path, dpi=_DPI)
 
 
 def gait_diagram(

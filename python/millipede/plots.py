@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from millipede._mpl import pyplot
+from millipede._mpl import pyplot, save
 from millipede.scenes import Recording
 
 
@@ -59,9 +59,4 @@ def drop_figure(rec: Recording, path: str, title: str = "", body_width: float | 
     ax.set_ylabel("energy [mJ]")
     ax.set_title("energy")
     ax.legend(fontsize=8)
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path, title)

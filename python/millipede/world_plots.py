@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from millipede._core import Box, Cylinder, Sphere, World
-from millipede._mpl import pyplot
+from millipede._mpl import pyplot, save
 
 MODE_COLOURS = {"random_walk": "0.55", "track_food": "tab:green", "avoid_obstacle": "tab:red", "none": "0.3"}
 
@@ -86,9 +86,4 @@ def top_view(world: World, tr: Trace, path: str, eaten_positions=(), title: str 
     bx.set_yticklabels(names)
     bx.set_xlabel("time [s]")
     bx.set_title("brain mode")
-    if title:
-        fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return save(fig, path, title, dpi=100)
