@@ -80,7 +80,7 @@ double dense_inverse_ns(int n, double budget_s, double& max_diff) {
     state.v[static_cast<std::size_t>(i)] = m.velocities().row(i).transpose();
   }
   Loads loads;
-  loads.resize(n, 2);
+  loads.resize(n);
   Workspace ws;
   ws.resize(n);
   const double dt = 1e-3;

@@ -2,9 +2,10 @@
 // leg start, in steps per wall second and simulated seconds per wall second, for the
 // integrators and a few time steps. Measured within one run; nothing passes or fails.
 //
-//   bench_walk [--quick]
+//   bench_walk [--quick] [--only INTEGRATOR DT]   (--only: one run, e.g. for a profiler)
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include <millipede/millipede.hpp>
@@ -39,14 +40,30 @@ Result run(Integrator integrator, double dt, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  bool quick = false;
+  const char* only = nullptr;
+  double only_dt = 0.0;
+  for (int a = 1; a < argc; ++a) {
+    if (std::strcmp(argv[a], "--quick") == 0) {
+      quick = true;
+    } else if (std::strcmp(argv[a], "--only") == 0 && a + 2 < argc) {
+      only = argv[a + 1];
+      only_dt = std::atof(argv[a + 2]);
+      a += 2;
+    } else {
+      std::fprintf(stderr, "usage: bench_walk [--quick] [--only INTEGRATOR DT]\n");
+      return 2;
+    }
+  }
   const double seconds = quick ? 5.0 : 30.0;
   std::printf("millipede %s walking benchmark: default millipede (20 segments, 40 legs), random start, %g s\n\n",
               version, seconds);
   std::printf("%16s %8s %14s %22s %14s\n", "integrator", "dt [s]", "steps / s", "simulated s / wall s", "head x [m]");
   const Integrator all[] = {Integrator::implicit, Integrator::implicit_scalar, Integrator::explicit_euler};
   for (Integrator integrator : all) {
-    for (double dt : {5e-4, 1e-3, 2e-3}) {
+    if (only && std::strcmp(only, to_string(integrator)) != 0) continue;
+    for (double dt : {5e-4, 1e-3, 2e-3, 4e-3}) {
+      if (only && dt != only_dt) continue;
       try {
         const Result r = run(integrator, dt, seconds);
         std::printf("%16s %8g %14.0f %22.0f %14.3f\n", to_string(integrator), dt, r.steps_per_s, r.real_time_factor,

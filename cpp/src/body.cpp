@@ -24,21 +24,35 @@ void BodyState::resize(int n) {
   heading.assign(static_cast<std::size_t>(n), 0.0);
 }
 
-void Loads::resize(int n, int entries_per_node) {
-  f.assign(static_cast<std::size_t>(n), Eigen::Vector3d::Zero());
-  jac.clear();
-  jac.reserve(static_cast<std::size_t>(n * entries_per_node));
+void Loads::resize(int n) {
+  const auto un = static_cast<std::size_t>(n);
+  f.assign(un, Eigen::Vector3d::Zero());
+  K.assign(un, Eigen::Matrix3d::Zero());
+  C.assign(un, Eigen::Matrix3d::Zero());
+  has.assign(un, 0);
 }
 
 void Loads::clear() {
   for (auto& e : f) e.setZero();
-  jac.clear();  // keeps the capacity
+  for (std::size_t i = 0; i < has.size(); ++i) {
+    if (!has[i]) continue;
+    K[i].setZero();
+    C[i].setZero();
+    has[i] = 0;
+  }
 }
 
-void Loads::add_jacobian(int node, const Eigen::Matrix3d& K, const Eigen::Matrix3d& C) {
-  // the capacity is sized for every load a node can carry; running past it is a bug
-  if (jac.size() == jac.capacity()) throw std::logic_error("Loads: Jacobian capacity exceeded");
-  jac.push_back({node, K, C});
+void Loads::add_jacobian(int node, const Eigen::Matrix3d& k, const Eigen::Matrix3d& c) {
+  const auto i = static_cast<std::size_t>(node);
+  K[i] += k;
+  C[i] += c;
+  has[i] = 1;
+}
+
+int Loads::jacobian_count() const {
+  int count = 0;
+  for (std::uint8_t h : has) count += h;
+  return count;
 }
 
 Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int link,
@@ -58,21 +72,25 @@ void add_link_forces(const BodyModel& model, const BodyState& state, Eigen::Vect
   }
 }
 
-void add_bending_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out) {
-  if (model.k_b <= 0.0) return;
+void add_bending_forces(const BodyModel& model, const BodyState& state, Loads& loads) {
+  if (model.k_b <= 0.0 || model.n < 3) return;
+  // link geometry walked along the body: link k - 1 is node k's back link
+  LinkGeometry a = link_geometry(state.x[0], state.x[1]);
   for (int k = 1; k + 1 < model.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    const LinkGeometry a = link_geometry(state.x[i - 1], state.x[i]);
     const LinkGeometry b = link_geometry(state.x[i], state.x[i + 1]);
-    if (!(a.length > 0.0) || !(b.length > 0.0)) continue;
-    const double c = a.dir.dot(b.dir);
-    // gradients of c = a^ . b^ with respect to the links a and b
-    const Eigen::Vector3d ga = (b.dir - c * a.dir) / a.length;
-    const Eigen::Vector3d gb = (a.dir - c * b.dir) / b.length;
-    // F = -dE/dx = k_b dc/dx; a = x_i - x_{i-1}, b = x_{i+1} - x_i
-    out[i - 1] -= model.k_b * ga;
-    out[i] += model.k_b * (ga - gb);
-    out[i + 1] += model.k_b * gb;
+    if (a.length > 0.0 && b.length > 0.0) {
+      const double c = a.dir.dot(b.dir);
+      const double inv_a = 1.0 / a.length, inv_b = 1.0 / b.length;
+      // gradients of c = a^ . b^ with respect to the links a and b
+      const Eigen::Vector3d ga = (b.dir - c * a.dir) * inv_a;
+      const Eigen::Vector3d gb = (a.dir - c * b.dir) * inv_b;
+      // F = -dE/dx = k_b dc/dx; a = x_i - x_{i-1}, b = x_{i+1} - x_i
+      loads.f[i - 1] -= model.k_b * ga;
+      loads.f[i] += model.k_b * (ga - gb);
+      loads.f[i + 1] += model.k_b * gb;
+    }
+    a = b;
   }
 }
 

@@ -41,23 +41,25 @@ struct BodyState {
 };
 
 // External loads on the nodes at time t and their linearisation around the state at t:
-//   f_i(x + dx, v + dv) ~= f_i - K dx_i - C dv_i   summed over the Jacobian entries of node i
-// K and C are symmetric positive semi-definite. Only nodes under a contact (or, later,
-// a stance leg) carry a Jacobian entry, so the list is short and the step cheap; its
-// capacity is reserved once, so filling it never allocates.
-struct LoadJacobian {
-  int node;           // node index
-  Eigen::Matrix3d K;  // stiffness -df/dx [N/m]
-  Eigen::Matrix3d C;  // damping -df/dv [N s/m]
-};
-
+//   f_i(x + dx, v + dv) ~= f_i - K_i dx_i - C_i dv_i
+// K_i and C_i are symmetric positive semi-definite 3x3 blocks of node i alone (a load that
+// couples nodes enters only through its diagonal blocks, so the system stays
+// block-tridiagonal). They are dense per node (at 2 x 72 bytes a node, cheaper to clear and
+// to read than a sparse list, and nothing to size): `has[i]` says whether node i carries
+// any, so that the integrators skip the others.
 struct Loads {
   std::vector<Eigen::Vector3d> f;   // force [N] (N)
-  std::vector<LoadJacobian> jac;    // Jacobian entries (at most capacity(), reserved)
+  std::vector<Eigen::Matrix3d> K;   // stiffness -df/dx [N/m] (N)
+  std::vector<Eigen::Matrix3d> C;   // damping -df/dv [N s/m] (N)
+  std::vector<std::uint8_t> has;    // 1 = node i carries a Jacobian this step (N)
 
-  void resize(int n, int entries_per_node);
+  void resize(int n);
+  // Zero forces, no Jacobians.
   void clear();
+  // Adds K and C to node's blocks.
   void add_jacobian(int node, const Eigen::Matrix3d& K, const Eigen::Matrix3d& C);
+  // Number of nodes that carry a Jacobian.
+  int jacobian_count() const;
 };
 
 // Geometry of one link: d = x_{l+1} - x_l, length, unit direction.
@@ -82,10 +84,13 @@ Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int l
 // Sum of link forces on every node, added to out (N).
 void add_link_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out);
 
-// Bending forces of the interior nodes, added to out (N): energy k_b (1 - a^ . b^) at node
-// i, with a, b its back and front links. Taken explicitly by every integrator (it would
-// couple three nodes and make the implicit system pentadiagonal).
-void add_bending_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out);
+// Bending forces of the interior nodes, added to loads.f: energy k_b (1 - a^ . b^) at node
+// i, with a, b its back and front links. Taken explicitly by every integrator: the exact
+// Hessian couples three nodes (the system would be pentadiagonal), and its diagonal blocks
+// alone would resist the body's smooth (rigid) motions too, which costs more accuracy than
+// it buys (measured, docs/MODEL.md 2). Explicit bending is stable while
+// dt^2 16 k_b / L^2 < 4 m, dt < about 5 ms at the defaults.
+void add_bending_forces(const BodyModel& model, const BodyState& state, Loads& loads);
 // Bending energy sum k_b (1 - a^ . b^) [J].
 double bending_energy(const BodyModel& model, const BodyState& state);
 

@@ -64,7 +64,12 @@ void start_loads(const BodyModel& model, double gravity, Loads& loads) {
   for (int i = 0; i < model.n; ++i) {
     loads.f[static_cast<std::size_t>(i)] = Eigen::Vector3d(0.0, 0.0, -model.mass[static_cast<std::size_t>(i)] * gravity);
   }
-  loads.jac.clear();
+  for (std::size_t i = 0; i < loads.has.size(); ++i) {
+    if (!loads.has[i]) continue;
+    loads.K[i].setZero();
+    loads.C[i].setZero();
+    loads.has[i] = 0;
+  }
 }
 
 void add_ground_contacts(const GroundModel& ground, const BodyModel& model, const BodyState& state,

@@ -112,10 +112,11 @@ inline void assemble_nodes(const BodyModel& model, const Loads& loads, double dt
     ws.diag[i] = model.mass[i] * Eigen::Matrix3d::Identity();
     ws.rhs[i] = dt * loads.f[i];
   }
-  for (const LoadJacobian& e : loads.jac) {
-    const auto i = static_cast<std::size_t>(e.node);
-    ws.diag[i] += dt * e.C + dt * dt * e.K;
-    ws.rhs[i] -= dt * dt * (e.K * state.v[i]);
+  for (int k = 0; k < model.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!loads.has[i]) continue;
+    ws.diag[i] += dt * loads.C[i] + dt * dt * loads.K[i];
+    ws.rhs[i] -= dt * dt * (loads.K[i] * state.v[i]);
   }
 }
 
@@ -215,10 +216,11 @@ void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double
     ws.rhs[i + 1] -= dt2 * f;
   }
   // external loads, implicit along each axis (the diagonal of K and C)
-  for (const LoadJacobian& e : loads.jac) {
-    const auto i = static_cast<std::size_t>(e.node);
-    const Eigen::Vector3d kd = e.K.diagonal();
-    const Eigen::Vector3d cd = e.C.diagonal();
+  for (int k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!loads.has[i]) continue;
+    const Eigen::Vector3d kd = loads.K[i].diagonal();
+    const Eigen::Vector3d cd = loads.C[i].diagonal();
     ws.sdiag[i] += dt2 * kd + dt * cd;
     ws.rhs[i] += dt2 * cd.cwiseProduct(state.v[i]);
   }

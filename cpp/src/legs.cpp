@@ -421,10 +421,14 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       }
       // friction at the foot: the massless leg passes on H; past mu N the foot slips
       const double cap = legs.mu * normal;
-      if (H.norm() > cap) {
-        H *= cap / H.norm();
-        Kh.setZero();
-        Ch.setZero();
+      const double h_norm = H.norm();
+      if (h_norm > cap) {
+        // slipping: the stuck force scaled by the frozen factor cap / |H| < 1, and so its
+        // Jacobian (symmetric, positive semi-definite: the slip stays implicit)
+        const double scale = cap / h_norm;
+        H *= scale;
+        Kh *= scale;
+        Ch *= scale;
         st.slipping[j] = 1;
       }
       F += H;

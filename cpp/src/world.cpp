@@ -273,7 +273,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->state.resize(n);
   c->backup.resize(n);
   c->legs = LegModel::from_params(params);
-  c->loads.resize(n, /*entries_per_node: ground, legs, a few obstacles*/ 8);
+  c->loads.resize(n);
   c->near_obstacles.reserve(256);
   c->ws.resize(n);
   c->leg_scratch.resize(n);
@@ -419,7 +419,7 @@ void World::step(std::int64_t n) {
 
       // 2. loads
       start_loads(c.model, p.gravity, c.loads);
-      add_bending_forces(c.model, c.state, c.loads.f.data());
+      add_bending_forces(c.model, c.state, c.loads);
       if (w.ground.enabled) {  // with no ground a foot has nothing to push on
         add_leg_loads(c.legs, c.model, c.state, p.dt, is_explicit, c.leg_scratch, c.leg_state,
                       c.loads);

@@ -36,7 +36,7 @@ Bench make_bench(bool pinned) {
     b.state.v[0].setZero();
     b.state.v[17].setZero();
   }
-  b.loads.resize(p.segments, 2);
+  b.loads.resize(p.segments);
   b.ws.resize(p.segments);
   add_gravity(b.model, 9.81, b.loads);
   add_ground_contacts(GroundModel::from_params(WorldParams{}), b.model, b.state, 1e-3, false, b.loads);
@@ -50,7 +50,7 @@ TEST_CASE("the fused implicit step equals assembly plus the generic block solve"
     DYNAMIC_SECTION((pinned ? "with" : "without") << " pinned nodes") {
       Bench a = make_bench(pinned);
       Bench b = make_bench(pinned);
-      REQUIRE(!a.loads.jac.empty());  // the ground contacts are in the system
+      REQUIRE(a.loads.jacobian_count() > 0);  // the ground contacts are in the system
       const double dt = 1e-3;
       // reference: assemble the full block matrix, solve with the generic block Thomas
       assemble_implicit(a.model, a.loads, dt, a.state, a.ws);
