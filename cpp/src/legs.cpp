@@ -107,10 +107,12 @@ void LegScratch::resize(int n) {
   next_theta.assign(m, 0.0);
 }
 
-double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
-                        const Eigen::Vector3d& q1) {
-  // closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9)
-  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+namespace {
+
+// Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9), in 2D or 3D.
+template <class V>
+inline double segment_distance_impl(const V& p0, const V& p1, const V& q0, const V& q1) {
+  const V d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
   const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   double s = 0.0, t = 0.0;
   if (a <= 1e-300 && e <= 1e-300) return r.norm();
@@ -134,16 +136,24 @@ double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, co
       }
     }
   }
-  return ((p0 + s * d1) - (q0 + t * d2)).norm();
+  return (r + s * d1 - t * d2).norm();
+}
+
+}  // namespace
+
+double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                        const Eigen::Vector3d& q1) {
+  return segment_distance_impl(p0, p1, q0, q1);
+}
+
+double segment_distance(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& q0,
+                        const Eigen::Vector2d& q1) {
+  return segment_distance_impl(p0, p1, q0, q1);
 }
 
 double leg_gap(const Eigen::Vector3d& hip_a, const Eigen::Vector3d& foot_a, const Eigen::Vector3d& hip_b,
                const Eigen::Vector3d& foot_b) {
-  auto flat = [](Eigen::Vector3d p) {
-    p.z() = 0.0;
-    return p;
-  };
-  return segment_distance(flat(hip_a), flat(foot_a), flat(hip_b), flat(foot_b));
+  return segment_distance_impl<Eigen::Vector2d>(hip_a.head<2>(), foot_a.head<2>(), hip_b.head<2>(), foot_b.head<2>());
 }
 
 void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, const GroundModel& ground,
@@ -357,62 +367,58 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
 void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt,
                    bool is_explicit, const LegScratch& sc, LegState& st, Loads& loads) {
   if (!legs.enabled) return;
+  // The support acts along z alone, the rigidity and the motor in the horizontal plane: the
+  // section's Jacobian is a 2x2 horizontal block and a zz entry, summed over its legs.
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& v = body.v[i];
-    // both legs of the section into one Jacobian entry of its node
-    Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
+    const Eigen::Vector2d vh = v.head<2>();
+    Eigen::Matrix2d Kxy = Eigen::Matrix2d::Zero(), Cxy = Eigen::Matrix2d::Zero();
+    double kzz = 0.0, czz = 0.0;
     bool any = false;
+    // the node's vertical speed at the end of the step under the loads so far (implicit
+    // support: a planted foot pushes only if the leg is still compressed then)
+    const double vz_free = v.z() + dt * loads.f[i].z() / model.mass[i];
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
       st.slipping[j] = 0;
       if (!st.stance[j]) continue;
       any = true;
-      Eigen::Vector3d F = Eigen::Vector3d::Zero();
       const Eigen::Vector3d& hip = sc.hip[j];
       // support: the rigid leg's foot is `drop` below the hip
       const double depth = st.anchor[j].z() + legs.drop - hip.z();
       const double fz = legs.k_foot * depth - legs.c_foot * v.z();
-      double normal = 0.0;
-      bool support = false;
-      if (is_explicit) {
-        support = depth > 0.0 && fz > 0.0;
-      } else {
-        const double vz_free = v.z() + dt * loads.f[i].z() / model.mass[i];
-        support = depth - dt * vz_free > 0.0;
-      }
+      const bool support = is_explicit ? depth > 0.0 && fz > 0.0 : depth - dt * vz_free > 0.0;
+      double Fz = 0.0, normal = 0.0;
       if (support) {
-        F.z() = fz;
-        K(2, 2) += legs.k_foot;
-        C(2, 2) += legs.c_foot;
+        Fz = fz;
+        kzz += legs.k_foot;
+        czz += legs.c_foot;
         normal = std::max(fz, 0.0);
       }
       // rigidity: hip held at reach r0 from the foot, horizontally
-      Eigen::Vector3d rho = hip - st.anchor[j];
-      rho.z() = 0.0;
-      const double r = rho.norm();
-      if (!(r > 1e-12)) {
-        loads.f[i] += F;
+      const Eigen::Vector2d rho = hip.head<2>() - st.anchor[j].head<2>();
+      const double r2 = rho.squaredNorm();
+      if (!(r2 > 1e-24)) {
+        loads.f[i].z() += Fz;
         continue;
       }
-      const Eigen::Vector3d rhat = rho / r;
-      const double vr = v.dot(rhat);
-      Eigen::Vector3d H = -(legs.k_rig * (r - legs.reach) + legs.c_rig * vr) * rhat;
-      Eigen::Matrix3d Kh = legs.k_rig * (rhat * rhat.transpose());
-      const double transverse = std::max(0.0, 1.0 - legs.reach / r);
-      if (transverse > 0.0) {
-        Eigen::Matrix3d T = Eigen::Matrix3d::Zero();
-        T(0, 0) = T(1, 1) = 1.0;
-        Kh += legs.k_rig * transverse * (T - rhat * rhat.transpose());
-      }
-      Eigen::Matrix3d Ch = legs.c_rig * (rhat * rhat.transpose());
+      const double r = std::sqrt(r2), inv_r = 1.0 / r;
+      const Eigen::Vector2d rhat = rho * inv_r;
+      const Eigen::Matrix2d RR = rhat * rhat.transpose();
+      Eigen::Vector2d H = -(legs.k_rig * (r - legs.reach) + legs.c_rig * vh.dot(rhat)) * rhat;
+      // the rigidity's stiffness: k_rig along rho, k_rig (1 - r0 / r) across it (clamped)
+      const double transverse = std::max(0.0, 1.0 - legs.reach * inv_r);
+      Eigen::Matrix2d Kh = (legs.k_rig * (1.0 - transverse)) * RR;
+      Kh.diagonal().array() += legs.k_rig * transverse;
+      Eigen::Matrix2d Ch = legs.c_rig * RR;
       // motor: along the sweep e_t (horizontal, perpendicular to rho, forward-pointing)
-      Eigen::Vector3d et(-rhat.y(), rhat.x(), 0.0);
-      if (et.dot(sc.fwd[i]) < 0.0) et = -et;
+      Eigen::Vector2d et(-rhat.y(), rhat.x());
+      if (et.x() * sc.fwd[i].x() + et.y() * sc.fwd[i].y() < 0.0) et = -et;
       const bool holding = st.theta[j] <= -legs.theta_max + 1e-9;  // at the joint limit: hold
       const double target = holding ? 0.0 : legs.push_speed * r;
-      const double limit = legs.torque_limit / r;
-      const double ft = legs.motor_gain * (target - v.dot(et));
+      const double limit = legs.torque_limit * inv_r;
+      const double ft = legs.motor_gain * (target - vh.dot(et));
       if (std::abs(ft) <= limit) {
         H += ft * et;
         Ch += legs.motor_gain * (et * et.transpose());
@@ -421,22 +427,27 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       }
       // friction at the foot: the massless leg passes on H; past mu N the foot slips
       const double cap = legs.mu * normal;
-      const double h_norm = H.norm();
-      if (h_norm > cap) {
+      const double h2 = H.squaredNorm();
+      if (h2 > cap * cap) {
         // slipping: the stuck force scaled by the frozen factor cap / |H| < 1, and so its
         // Jacobian (symmetric, positive semi-definite: the slip stays implicit)
-        const double scale = cap / h_norm;
+        const double scale = cap / std::sqrt(h2);
         H *= scale;
         Kh *= scale;
         Ch *= scale;
         st.slipping[j] = 1;
       }
-      F += H;
-      K += Kh;
-      C += Ch;
-      loads.f[i] += F;
+      loads.f[i] += Eigen::Vector3d(H.x(), H.y(), Fz);
+      Kxy += Kh;
+      Cxy += Ch;
     }
-    if (any) loads.add_jacobian(k, K, C);
+    if (!any) continue;
+    Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
+    K.topLeftCorner<2, 2>() = Kxy;
+    C.topLeftCorner<2, 2>() = Cxy;
+    K(2, 2) = kzz;
+    C(2, 2) = czz;
+    loads.add_jacobian(k, K, C);
   }
 }
 

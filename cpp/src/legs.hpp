@@ -141,8 +141,10 @@ void leg_segment(const LegModel& legs, const BodyState& body, const LegState& st
 double leg_gap(const Eigen::Vector3d& hip_a, const Eigen::Vector3d& foot_a, const Eigen::Vector3d& hip_b,
                const Eigen::Vector3d& foot_b);
 
-// Distance between segments [p0, p1] and [q0, q1] (exact) [m].
+// Distance between segments [p0, p1] and [q0, q1] (exact), in 3D and in the plane [m].
 double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
                         const Eigen::Vector3d& q1);
+double segment_distance(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& q0,
+                        const Eigen::Vector2d& q1);
 
 }  // namespace millipede

@@ -1,8 +1,11 @@
 // Legs: support, propulsion, swing sag, independence without coordination, validation.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <catch2/catch.hpp>
 
+#include "legs.hpp"
 #include "scenes.hpp"
 
 using namespace millipede;
@@ -147,4 +150,38 @@ TEST_CASE("bad leg parameters are refused, naming field and value", "[legs][vali
   World w;
   Millipede& m = w.add_millipede(MillipedeParams{});
   CHECK_THROWS_WITH(m.set_objective_turn(std::nan("")), Contains("angle") && Contains("nan"));
+}
+
+TEST_CASE("segment distance is exact, in 3D and in the plane", "[legs][geometry]") {
+  // against a brute-force minimum over a fine grid of both parameters: the exact distance
+  // is never above it, and below it by no more than the grid's resolution
+  std::uint64_t state = 12345;
+  auto uniform = [&state]() {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 9007199254740992.0 * 2.0 - 1.0;
+  };
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Vector3d p0(uniform(), uniform(), uniform()), p1(uniform(), uniform(), uniform());
+    Eigen::Vector3d q0(uniform(), uniform(), uniform()), q1(uniform(), uniform(), uniform());
+    if (trial % 10 == 0) q1 = q0 + 0.3 * (p1 - p0);  // parallel segments
+    if (trial % 17 == 0) p1 = p0;                     // a degenerate one
+    const int grid = 400;
+    double brute3 = 1e300, brute2 = 1e300;
+    for (int a = 0; a <= grid; ++a) {
+      for (int b = 0; b <= grid; ++b) {
+        const Eigen::Vector3d d = (p0 + (p1 - p0) * (a / double(grid))) - (q0 + (q1 - q0) * (b / double(grid)));
+        brute3 = std::min(brute3, d.norm());
+        brute2 = std::min(brute2, d.head<2>().norm());
+      }
+    }
+    const double exact3 = segment_distance(p0, p1, q0, q1);
+    const double exact2 = segment_distance(Eigen::Vector2d(p0.head<2>()), Eigen::Vector2d(p1.head<2>()),
+                                           Eigen::Vector2d(q0.head<2>()), Eigen::Vector2d(q1.head<2>()));
+    const double resolution = 2.0 * 2.0 * std::sqrt(3.0) / grid;  // both points within a grid step
+    CHECK(exact3 <= brute3 + 1e-12);
+    CHECK(brute3 - exact3 <= resolution);
+    CHECK(exact2 <= brute2 + 1e-12);
+    CHECK(brute2 - exact2 <= resolution);
+    CHECK(leg_gap(p0, p1, q0, q1) == exact2);
+  }
 }
