@@ -104,20 +104,23 @@ MILLIPEDE_ALWAYS_INLINE void assemble_link(const BodyModel& model, const BodySta
   ws.rhs[i + 1] -= r;
 }
 
-// The diagonal blocks and right-hand side before the links: mass and external loads.
-inline void assemble_nodes(const BodyModel& model, const Loads& loads, double dt, const BodyState& state,
-                           Workspace& ws) {
-  for (int k = 0; k < model.n; ++k) {
-    const auto i = static_cast<std::size_t>(k);
+// Node i's diagonal block and right-hand side before the links: mass and external loads.
+MILLIPEDE_ALWAYS_INLINE void assemble_node(const BodyModel& model, const Loads& loads, double dt,
+                                           const BodyState& state, std::size_t i, Workspace& ws) {
+  if (loads.has[i]) {
+    ws.diag[i] = dt * loads.C[i] + (dt * dt) * loads.K[i];
+    ws.diag[i].diagonal().array() += model.mass[i];
+    ws.rhs[i] = dt * loads.f[i] - (dt * dt) * (loads.K[i] * state.v[i]);
+  } else {
     ws.diag[i] = model.mass[i] * Eigen::Matrix3d::Identity();
     ws.rhs[i] = dt * loads.f[i];
   }
-  for (int k = 0; k < model.n; ++k) {
-    const auto i = static_cast<std::size_t>(k);
-    if (!loads.has[i]) continue;
-    ws.diag[i] += dt * loads.C[i] + dt * dt * loads.K[i];
-    ws.rhs[i] -= dt * dt * (loads.K[i] * state.v[i]);
-  }
+}
+
+// The diagonal blocks and right-hand side before the links: mass and external loads.
+inline void assemble_nodes(const BodyModel& model, const Loads& loads, double dt, const BodyState& state,
+                           Workspace& ws) {
+  for (int k = 0; k < model.n; ++k) assemble_node(model, loads, dt, state, static_cast<std::size_t>(k), ws);
 }
 
 }  // namespace
@@ -147,11 +150,12 @@ bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodySt
   //   x_{n-1} = u_{n-1},  x_k = u_k + G_k x_{k+1}
   // (signs: the off-diagonal block is -B). ws.diag[k] ends as G_k, ws.rhs[k] as x_k.
   const int n = model.n;
-  assemble_nodes(model, loads, dt, state, ws);
+  if (n > 0) assemble_node(model, loads, dt, state, 0, ws);
   Eigen::Matrix3d inv;
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     if (k + 1 < n) {
+      assemble_node(model, loads, dt, state, i + 1, ws);  // before link k adds to it
       assemble_link(model, state, dt, k, ws, false);
       // a pinned end: dv = 0 there, so the link no longer couples the two nodes
       if (model.pinned[i] || model.pinned[i + 1]) ws.lalpha[i] = ws.lbeta[i] = 0.0;
