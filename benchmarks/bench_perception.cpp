@@ -4,7 +4,7 @@
 // surroundings stay alike and only the broadphase sees the difference). Then the default
 // scene: 50 obstacles and 10 food sources. Ratios within one run; nothing passes or fails.
 //
-//   bench_perception [--quick]
+//   bench_perception [--quick] [--scene]   (--scene: the default scene alone, e.g. for a profiler)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -65,11 +65,22 @@ double us_per_step(int count, bool brain, std::int64_t steps) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  bool quick = false, scene_only = false;
+  for (int a = 1; a < argc; ++a) {
+    if (std::strcmp(argv[a], "--quick") == 0) {
+      quick = true;
+    } else if (std::strcmp(argv[a], "--scene") == 0) {
+      scene_only = true;
+    } else {
+      std::fprintf(stderr, "usage: bench_perception [--quick] [--scene]\n");
+      return 2;
+    }
+  }
   const std::int64_t steps = quick ? 500 : 3000;
   std::printf("millipede %s perception benchmark (one thread)\n\n", version);
   std::printf("%10s %22s %22s %22s\n", "obstacles", "step, no brain [us]", "step, brain [us]", "control tick [us]");
   for (int count : {0, 10, 100, 1000, 10000}) {
+    if (scene_only) break;
     const double without = us_per_step(count, false, steps);
     const double with = us_per_step(count, true, steps);
     std::printf("%10d %22.2f %22.2f %22.2f\n", count, without, with, with - without);

@@ -105,6 +105,10 @@ void LegScratch::resize(int n) {
   next_gap.assign(m, 0.0);
   next_stance.assign(m, 0);
   next_theta.assign(m, 0.0);
+  near_ids.clear();
+  near_ids.reserve(static_cast<std::size_t>(n) * 256);
+  near_count.assign(static_cast<std::size_t>(n), 0);
+  near_stride = 0;
 }
 
 namespace {
@@ -213,6 +217,27 @@ inline Eigen::Vector3d foot_at(const LegModel& legs, const LegScratch& sc, int k
   return f;
 }
 
+// Sorts the body's near obstacles by section: those whose bounding box comes within the
+// reach of section k's legs (hip offset, leg reach and radius, and what the node travels
+// in the step, in the horizontal plane) go in section k's list.
+void sort_obstacles_by_section(const LegModel& legs, const BodyState& body, double dt, const ObstacleSet& obstacles,
+                               const std::vector<int>& near, LegScratch& sc) {
+  sc.near_stride = static_cast<int>(near.size());
+  sc.near_ids.resize(static_cast<std::size_t>(legs.n) * near.size());  // within the reserve but for huge lists
+  for (int k = 0; k < legs.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Eigen::Vector3d& x = body.x[i];
+    const double reach = legs.half_width + legs.reach + legs.radius + dt * body.v[i].norm() + 1e-3;
+    const Eigen::Vector3d lo(x.x() - reach, x.y() - reach, -1e300), hi(x.x() + reach, x.y() + reach, 1e300);
+    int count = 0;
+    int* out = sc.near_ids.data() + i * near.size();
+    for (int id : near) {
+      if (obstacles.near_capsule(id, lo, hi, 0.0)) out[count++] = id;
+    }
+    sc.near_count[i] = count;
+  }
+}
+
 }  // namespace
 
 void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, double dt,
@@ -305,10 +330,16 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
     }
   }
   // obstacles: no leg enters one
-  if (!near.empty()) {
+  if (near.empty()) {
+    sc.near_stride = 0;
+    std::fill(sc.near_count.begin(), sc.near_count.end(), 0);
+  } else {
+    sort_obstacles_by_section(legs, body, dt, obstacles, near, sc);
     auto blocked = [&](std::size_t j) {
-      for (int id : near) {
-        if (obstacles.capsule_touches(id, sc.hip[j], sc.next_foot[j], legs.radius)) return true;
+      int count = 0;
+      const int* ids = sc.section_near(static_cast<int>(j / 2), count);
+      for (int c = 0; c < count; ++c) {
+        if (obstacles.capsule_touches(ids[c], sc.hip[j], sc.next_foot[j], legs.radius)) return true;
       }
       return false;
     };
@@ -452,7 +483,7 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
 }
 
 void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const GroundModel& ground,
-                            const ObstacleSet& obstacles, const std::vector<int>& near, const LegScratch& sc,
+                            const ObstacleSet& obstacles, const LegScratch& sc,
                             BodyState& body, LegState& st) {
   if (!legs.enabled) return;
   const int n = legs.n;
@@ -496,14 +527,16 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
     bool clear = true;
     // no section swings a leg into an obstacle by turning (known limit: a head pressed
     // against a wall with both legs swinging cannot turn away, docs/MODEL.md 7)
-    if (!near.empty()) {
+    int count = 0;
+    const int* ids = sc.section_near(k, count);
+    if (count > 0) {
       const double old = body.heading[i];
       body.heading[i] = heading;
       for (int s = 0; s < 2 && clear; ++s) {
         Eigen::Vector3d hip, foot;
         leg_segment(legs, body, st, ground, k, s, hip, foot);
-        for (int id : near) {
-          if (obstacles.capsule_touches(id, hip, foot, legs.radius)) {
+        for (int c = 0; c < count; ++c) {
+          if (obstacles.capsule_touches(ids[c], hip, foot, legs.radius)) {
             clear = false;
             break;
           }

@@ -98,8 +98,18 @@ struct LegScratch {
   std::vector<double> next_gap;            // the same after the step's decisions (N x 2)
   std::vector<std::uint8_t> next_stance;   // (N x 2)
   std::vector<double> next_theta;          // (N x 2)
+  // Obstacles near each section's legs (a subset of the body's broadphase list `near`):
+  // section k's ids are near_ids[k * near_stride + 0 .. near_count[k] - 1].
+  std::vector<int> near_ids;    // capacity N x 256 reserved
+  std::vector<int> near_count;  // (N)
+  int near_stride = 0;
 
   void resize(int n);
+  // The obstacles near section k's legs.
+  const int* section_near(int k, int& count) const {
+    count = near_count[static_cast<std::size_t>(k)];
+    return near_ids.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(near_stride);
+  }
 };
 
 // Puts the legs in their initial state: all planted at theta = 0, or, with rng, each
@@ -124,8 +134,9 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
 
 // After the integration: planted legs' angles from their anchors, slipping feet slid,
 // headings turned (swinging sections) and the head turned toward its objective.
+// Obstacles: those coordinate_legs sorted by section (LegScratch::section_near).
 void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const GroundModel& ground,
-                            const ObstacleSet& obstacles, const std::vector<int>& near, const LegScratch& scratch,
+                            const ObstacleSet& obstacles, const LegScratch& scratch,
                             BodyState& body, LegState& state);
 
 // Hip and foot of leg (k, s) in the current state [m].

@@ -74,7 +74,6 @@ bool record(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
 
 struct ObstacleSet::Impl {
   std::vector<Shape> shapes;
-  std::vector<Eigen::Vector3d> lo, hi;  // axis-aligned bounding boxes
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
   fcl::DynamicAABBTreeCollisionManagerd manager;
   bool dirty = false;
@@ -108,8 +107,8 @@ int ObstacleSet::add(const Shape& shape) {
   auto object = make_collision_object(shape);
   const int id = size();
   object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(id)));
-  impl_->lo.push_back(object->getAABB().min_);
-  impl_->hi.push_back(object->getAABB().max_);
+  lo_.push_back(object->getAABB().min_);
+  hi_.push_back(object->getAABB().max_);
   impl_->manager.registerObject(object.get());
   impl_->objects.push_back(std::move(object));
   impl_->shapes.push_back(shape);
@@ -132,16 +131,15 @@ void ObstacleSet::query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi
   std::sort(out.begin(), out.end());  // a fixed order: deterministic sums
 }
 
-bool ObstacleSet::near_capsule(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
-  const auto i = static_cast<std::size_t>(id);
-  const Eigen::Vector3d lo = a.cwiseMin(b).array() - r, hi = a.cwiseMax(b).array() + r;
-  return (lo.array() <= impl_->hi[i].array()).all() && (hi.array() >= impl_->lo[i].array()).all();
-}
-
 bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
   if (!near_capsule(id, a, b, r)) return false;
+  const Shape& s = shape(id);
   const Eigen::Vector3d axis = b - a;
   const double length = axis.norm();
+  Eigen::Vector3d normal;
+  const double mid = signed_distance(s, 0.5 * (a + b), normal);
+  if (mid > r + 0.5 * length) return false;
+  if (mid < r || signed_distance(s, a, normal) < r || signed_distance(s, b, normal) < r) return true;
   impl_->capsule->radius = r;
   impl_->capsule->lz = std::max(length, 1e-12);
   fcl::Transform3d pose = fcl::Transform3d::Identity();
@@ -201,18 +199,24 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
   return touched;
 }
 
-bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
+bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r,
                               const Eigen::Vector3d& v, bool is_explicit, Loads& loads) {
   bool touched = false;
-  for (int id : candidates) {
+  for (int c = 0; c < count; ++c) {
+    const int id = candidates[c];
     if (!obstacles.near_capsule(id, hip, foot, r)) continue;
+    const Shape& shape = obstacles.shape(id);
+    // the signed distance is 1-Lipschitz: no point of the leg within r of the shape if the
+    // midpoint is farther than r + half the leg
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    if (signed_distance(shape, 0.5 * (hip + foot), n) > r + 0.5 * (foot - hip).norm()) continue;
     // the deepest of 9 points along the leg (it is straight; the shapes are convex)
     double depth = 0.0;
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    n.setZero();
     for (int k = 0; k <= 8; ++k) {
       Eigen::Vector3d nk;
-      const double sd = signed_distance(obstacles.shape(id), hip + (k / 8.0) * (foot - hip), nk);
+      const double sd = signed_distance(shape, hip + (k / 8.0) * (foot - hip), nk);
       if (r - sd > depth) depth = r - sd, n = nk;
     }
     if (depth <= 0.0) continue;

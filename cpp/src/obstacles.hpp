@@ -13,6 +13,7 @@
 // activation under the implicit integrators): bodies never pass through obstacles, they
 // are pushed out by contact forces, taken implicitly.
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -47,16 +48,27 @@ class ObstacleSet {
 
   // Whether the axis-aligned box of obstacle `id` overlaps the box of the capsule (segment
   // a-b, radius r): a cheap test before the narrowphase.
-  bool near_capsule(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
+  bool near_capsule(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
+    const auto i = static_cast<std::size_t>(id);
+    const Eigen::Vector3d& lo = lo_[i];
+    const Eigen::Vector3d& hi = hi_[i];
+    for (int d = 0; d < 3; ++d) {
+      if (std::min(a[d], b[d]) - r > hi[d] || std::max(a[d], b[d]) + r < lo[d]) return false;
+    }
+    return true;
+  }
 
-  // Whether the capsule (segment a-b, radius r) touches obstacle `id` (FCL narrowphase,
-  // after the box test above).
+  // Whether the capsule (segment a-b, radius r) touches obstacle `id`. After the box test
+  // above, the exact signed distance d (1-Lipschitz) settles most cases: no point of the
+  // axis is within r if d(midpoint) > r + |b - a| / 2, and it touches if d < r at the
+  // midpoint or an end; what is left goes to FCL's narrowphase (GJK, GST_LIBCCD).
   bool capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
 
   struct Impl;
 
  private:
   std::unique_ptr<Impl> impl_;
+  std::vector<Eigen::Vector3d> lo_, hi_;  // axis-aligned bounding boxes of the obstacles
 };
 
 // Adds the contacts of the nodes with the obstacles in `candidates` (see ObstacleSet::
@@ -66,10 +78,10 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads);
 
 // Contact of a rigid leg (the segment hip-foot, radius r, carried by node `node`) with the
-// obstacles in `candidates`: at the leg's deepest point (sampled along it, then the foot)
+// `count` obstacles in `candidates`: at the leg's deepest point (sampled along it, then the foot)
 // a penalty force along the obstacle's normal acts on the node (the leg is rigid and
 // massless: it passes the push on), with its Jacobian. Returns whether it touched.
-bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
+bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r,
                               const Eigen::Vector3d& v, bool is_explicit, Loads& loads);
 

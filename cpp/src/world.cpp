@@ -445,9 +445,12 @@ void World::step(std::int64_t n) {
       if (c.legs.enabled && !c.near_obstacles.empty()) {
         // rigid legs pressed against an obstacle push their node back
         for (int node = 0; node < c.model.n; ++node) {
+          int count = 0;
+          const int* ids = c.leg_scratch.section_near(node, count);
+          if (count == 0) continue;
           for (int side = 0; side < 2; ++side) {
             const auto j = static_cast<std::size_t>(2 * node + side);
-            hit = add_leg_obstacle_contact(w.obstacles, c.near_obstacles, w.ground, node, c.leg_scratch.hip[j],
+            hit = add_leg_obstacle_contact(w.obstacles, ids, count, w.ground, node, c.leg_scratch.hip[j],
                                            c.leg_scratch.next_foot[j], c.legs.radius,
                                            c.state.v[static_cast<std::size_t>(node)], is_explicit, c.loads) ||
                   hit;
@@ -470,7 +473,7 @@ void World::step(std::int64_t n) {
       }
 
       // 4. legs after the step: planted angles, slipping feet, headings
-      update_legs_after_step(c.legs, c.model, p.dt, w.ground, w.obstacles, c.near_obstacles, c.leg_scratch,
+      update_legs_after_step(c.legs, c.model, p.dt, w.ground, w.obstacles, c.leg_scratch,
                              c.state, c.leg_state);
 
       // 5. check; on failure roll back every millipede already advanced in this step
