@@ -155,7 +155,7 @@ class WorldParams:
     """Parameters of a world: time step, integrator, gravity and ground. Units SI, z up."""
 
     dt: float
-    """Physics time step [s], > 0. Default 1e-3."""
+    """Physics time step [s], > 0. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to 4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k))."""
     integrator: IntegratorName
     """Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic Euler, the paper's eqs. 6-7). Default 'implicit'."""
     backend: BackendName
@@ -184,7 +184,7 @@ class WorldParams:
     def __init__(
         self,
         *,
-        dt: float = 0.001,
+        dt: float = 0.002,
         integrator: IntegratorName = 'implicit',
         backend: BackendName = 'native',
         gravity: float = 9.81,

@@ -132,6 +132,8 @@ def _run(args: argparse.Namespace) -> int:
     os.makedirs(args.out, exist_ok=True)
     if args.seconds is None:
         args.seconds = {"walk": 20.0, "drop": 1.5, "forage": 60.0}[args.scene]
+    if args.dt is None:
+        args.dt = mp.WorldParams().dt
     return {"walk": _run_walk, "drop": _run_drop, "forage": _run_forage}[args.scene](args)
 
 
@@ -147,7 +149,8 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--seconds", type=float, default=None,
                      help="simulated seconds (default 20 walk, 1.5 drop, 60 forage)")
     run.add_argument("--seed", type=int, default=0, help="seed of the world's random stream (default 0)")
-    run.add_argument("--dt", type=float, default=1e-3, help="time step [s] (default 1e-3)")
+    run.add_argument("--dt", type=float, default=None,
+                     help="time step [s] (default: WorldParams' default, 2e-3)")
     run.set_defaults(func=_run)
     ver = sub.add_parser("version", help="print the version")
     ver.set_defaults(func=lambda a: print(mp.__version__) or 0)

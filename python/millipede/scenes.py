@@ -27,7 +27,7 @@ class Recording:
 
 def drop_on_ground(
     integrator: str = "implicit",
-    dt: float = 1e-3,
+    dt: float = 2e-3,
     height: float = 0.05,
     pitch: float = 0.2,
     bend: float = 0.5,

@@ -27,6 +27,7 @@ WorldParams params(Integrator integrator) {
   WorldParams wp;
   wp.integrator = integrator;
   wp.seed = 1234;
+  wp.dt = 1e-3;  // within the explicit integrator's ground limit, about sqrt(m / k_g) = 1 ms
   return wp;
 }
 

@@ -13,6 +13,11 @@ using Catch::Contains;
 
 namespace {
 
+// Steps of the world's dt in `seconds`.
+std::int64_t steps_of(const World& w, double seconds) {
+  return static_cast<std::int64_t>(std::llround(seconds / w.params().dt));
+}
+
 double stance_fraction(const Millipede& m) {
   int planted = 0;
   for (int i = 0; i < 2 * m.segments(); ++i) planted += m.leg_stance_data()[i];
@@ -26,7 +31,7 @@ TEST_CASE("planted legs carry the body at its standing height", "[legs]") {
   MillipedeParams p;
   Millipede& m = w.add_millipede(p);  // every leg planted at angle 0
   REQUIRE(stance_fraction(m) == 1.0);
-  w.step(200);  // 0.2 s: no leg has reached its rear limit yet
+  w.step(steps_of(w, 0.2));  // no leg has reached its rear limit yet
   REQUIRE(stance_fraction(m) == 1.0);
   // two legs per node, each compressed by its share of the weight
   const double expected = p.standing_height - p.segment_mass * w.params().gravity / (2 * p.foot_stiffness);
@@ -39,9 +44,9 @@ TEST_CASE("stance legs push the body forward at about push_speed times their rea
   World w;
   MillipedeParams p;
   Millipede& m = w.add_millipede(p);
-  w.step(200);
+  w.step(steps_of(w, 0.2));
   const double x0 = m.positions()(0, 0);
-  w.step(100);
+  w.step(steps_of(w, 0.1));
   const double speed = (m.positions()(0, 0) - x0) / 0.1;
   const double reach = std::sqrt(p.leg_length * p.leg_length - p.standing_height * p.standing_height);
   // the legs sweep from about -0.2 to -0.3 rad here: forward speed push r cos(theta)

@@ -185,6 +185,7 @@ TEST_CASE("a body dropped onto the ground comes to rest on it", "[physics][groun
     DYNAMIC_SECTION(to_string(integrator)) {
       WorldParams wp;
       wp.integrator = integrator;
+      wp.dt = 1e-3;  // within the explicit integrator's ground limit, about sqrt(m / k_g) = 1 ms
       World w(wp);
       MillipedeParams p = scenes::body_only();
       Millipede& body = w.add_millipede(p, Placement{0.0, 0.0, 0.05, 0.0});
@@ -206,6 +207,7 @@ TEST_CASE("a body dropped onto the ground comes to rest on it", "[physics][groun
 
 TEST_CASE("friction stops a sliding body at the Coulomb rate mu g", "[physics][ground]") {
   WorldParams wp;
+  wp.dt = 1e-3;  // the slide lasts 64 ms: a first-order error dt / T below 2%
   World w(wp);
   MillipedeParams p = scenes::body_only();
   Millipede& body = w.add_millipede(p, Placement{});

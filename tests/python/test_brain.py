@@ -92,15 +92,16 @@ def test_a_mode_that_raises_leaves_the_world_as_it_was():
             raise RuntimeError("boom")
 
     w, m = walker()
-    w.step(5)
+    every = round(w.params.control_period / w.params.dt)  # steps between control ticks
+    w.step(every // 2)
     m.add_brain_mode(Broken())
     with pytest.raises(RuntimeError, match="boom"):
-        w.step(100)
-    # control ticks come every 20 steps (control_period 0.02 s), the next at step 20: the
-    # world stopped there, as a twin without the broken mode after 20 steps
+        w.step(10 * every)
+    # the next control tick is at step `every`: the world stopped there, as a twin without
+    # the broken mode after `every` steps
     twin, tm = walker()
-    twin.step(20)
-    assert w.step_count == 20
+    twin.step(every)
+    assert every > 1 and w.step_count == every
     np.testing.assert_array_equal(m.positions, tm.positions)
     np.testing.assert_array_equal(m.leg_angles, tm.leg_angles)
 

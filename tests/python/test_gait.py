@@ -71,7 +71,7 @@ def test_recorder_samples_every_k_steps():
     rec = w.add_recorder(0, every=10, seconds=1.0)
     w.step(1000)
     assert rec.samples == 101
-    assert rec.times[1] - rec.times[0] == pytest.approx(0.01)
+    assert rec.times[1] - rec.times[0] == pytest.approx(10 * w.params.dt)
     assert rec.leg_stance.shape == (101, 20, 2) and rec.positions.shape == (101, 20, 3)
     with pytest.raises(ValueError, match="every"):
         w.add_recorder(0, every=0)

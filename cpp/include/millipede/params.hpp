@@ -192,8 +192,9 @@ struct MillipedeParams {
 
 /// Parameters of a world: time step, integrator, gravity, ground. Units SI, z is up.
 struct WorldParams {
-  /// Physics time step [s], > 0. Default 1e-3.
-  double dt = 1e-3;
+  /// Physics time step [s], > 0. Default 2e-3 (the gait's figures are unchanged from
+  /// 0.25 ms to 4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k)).
+  double dt = 2e-3;
   /// Body integrator. Default Integrator::implicit.
   Integrator integrator = Integrator::implicit;
   /// Rigid-leg backend. Default Backend::native.
@@ -228,7 +229,9 @@ struct WorldParams {
   /// Calls f(name, member pointer, docstring) for every field, in declaration order.
   template <class F>
   static void fields(F&& f) {
-    f("dt", &WorldParams::dt, "Physics time step [s], > 0. Default 1e-3.");
+    f("dt", &WorldParams::dt,
+      "Physics time step [s], > 0. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to "
+      "4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k)).");
     f("integrator", &WorldParams::integrator,
       "Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), "
       "'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic "
