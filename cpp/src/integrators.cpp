@@ -26,6 +26,7 @@ void Workspace::resize(int n) {
   ldir.assign(links, Eigen::Vector3d::UnitX());
   lalpha.assign(links, 0.0);
   lbeta.assign(links, 0.0);
+  winv.assign(un, std::array<double, 6>{});
 }
 
 namespace {
@@ -52,33 +53,12 @@ bool step_explicit(const BodyModel& model, const Loads& loads, double dt, BodySt
 
 namespace {
 
-// Inverse of a symmetric 3x3 block by cofactors (one division); false if not positive
-// definite enough to invert safely.
-MILLIPEDE_ALWAYS_INLINE bool invert_symmetric3(const Eigen::Matrix3d& a, Eigen::Matrix3d& inv) {
-  const double c00 = a(1, 1) * a(2, 2) - a(1, 2) * a(1, 2);
-  const double c01 = a(0, 2) * a(1, 2) - a(0, 1) * a(2, 2);
-  const double c02 = a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1);
-  const double det = a(0, 0) * c00 + a(0, 1) * c01 + a(0, 2) * c02;
-  const double scale = a(0, 0) + a(1, 1) + a(2, 2);
-  if (!(det > 1e-14 * scale * scale * scale) || !std::isfinite(det)) return false;
-  const double r = 1.0 / det;
-  inv(0, 0) = c00 * r;
-  inv(0, 1) = inv(1, 0) = c01 * r;
-  inv(0, 2) = inv(2, 0) = c02 * r;
-  inv(1, 1) = (a(0, 0) * a(2, 2) - a(0, 2) * a(0, 2)) * r;
-  inv(1, 2) = inv(2, 1) = (a(0, 2) * a(0, 1) - a(0, 0) * a(1, 2)) * r;
-  inv(2, 2) = (a(0, 0) * a(1, 1) - a(0, 1) * a(0, 1)) * r;
-  return true;
-}
-
 // Assembles link l into the system: its off-diagonal block is -B_l, and B_l is added to
 // the diagonal blocks l and l+1. With P = d^ d^T and t = max(0, 1 - L/l):
 //   Ks = df_l/dx_{l+1} = k_s [P + t (I - P)] = k_s [(1 - t) P + t I]
 //   B  = dt k_d P + dt^2 Ks = alpha P + beta I
-// B is kept in that form (d^, alpha, beta in ws.ldir, ws.lalpha, ws.lbeta) so that every
-// product with it is a rank-one update; the full block goes to ws.off only if asked.
-MILLIPEDE_ALWAYS_INLINE void assemble_link(const BodyModel& model, const BodyState& state, double dt, int l, Workspace& ws,
-                          bool full_block) {
+// (step_implicit keeps B in that form: every product with it is a rank-one update.)
+inline void assemble_link(const BodyModel& model, const BodyState& state, double dt, int l, Workspace& ws) {
   const auto i = static_cast<std::size_t>(l);
   const double dt2 = dt * dt;
   const LinkGeometry g = link_geometry(state.x[i], state.x[i + 1]);
@@ -93,10 +73,7 @@ MILLIPEDE_ALWAYS_INLINE void assemble_link(const BodyModel& model, const BodySta
   B.diagonal().array() += beta;
   ws.diag[i] += B;
   ws.diag[i + 1] += B;
-  ws.ldir[i] = g.dir;
-  ws.lalpha[i] = alpha;
-  ws.lbeta[i] = beta;
-  if (full_block) ws.off[i] = -B;
+  ws.off[i] = -B;
   // dt (f + dt (df/dx) v): (df/dx v)_l = Ks (v_{l+1} - v_l) = -(df/dx v)_{l+1}
   const Eigen::Vector3d kv = (dt2 * model.k_s) * ((1.0 - t) * rate * g.dir + t * dv);
   const Eigen::Vector3d r = (dt * f) * g.dir + kv;
@@ -105,7 +82,7 @@ MILLIPEDE_ALWAYS_INLINE void assemble_link(const BodyModel& model, const BodySta
 }
 
 // Node i's diagonal block and right-hand side before the links: mass and external loads.
-MILLIPEDE_ALWAYS_INLINE void assemble_node(const BodyModel& model, const Loads& loads, double dt,
+inline void assemble_node(const BodyModel& model, const Loads& loads, double dt,
                                            const BodyState& state, std::size_t i, Workspace& ws) {
   if (loads.has[i]) {
     ws.diag[i] = dt * loads.C[i] + (dt * dt) * loads.K[i];
@@ -128,7 +105,7 @@ inline void assemble_nodes(const BodyModel& model, const Loads& loads, double dt
 void assemble_implicit(const BodyModel& model, const Loads& loads, double dt, const BodyState& state,
                        Workspace& ws) {
   assemble_nodes(model, loads, dt, state, ws);
-  for (int l = 0; l + 1 < model.n; ++l) assemble_link(model, state, dt, l, ws, true);
+  for (int l = 0; l + 1 < model.n; ++l) assemble_link(model, state, dt, l, ws);
   // pinned nodes: dv = 0, decoupled from their neighbours
   for (int k = 0; k < model.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
@@ -140,53 +117,131 @@ void assemble_implicit(const BodyModel& model, const Loads& loads, double dt, co
   }
 }
 
+namespace {
+
+// A symmetric 3x3 matrix by its upper triangle: xx xy xz yy yz zz.
+using Sym = std::array<double, 6>;
+
+// W = S^{-1} by cofactors (one division); false if S is not positive definite enough.
+MILLIPEDE_ALWAYS_INLINE bool invert_sym(const Sym& a, Sym& w) {
+  const double c00 = a[3] * a[5] - a[4] * a[4];
+  const double c01 = a[2] * a[4] - a[1] * a[5];
+  const double c02 = a[1] * a[4] - a[2] * a[3];
+  const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+  const double scale = a[0] + a[3] + a[5];
+  if (!(det > 1e-14 * scale * scale * scale) || !std::isfinite(det)) return false;
+  const double r = 1.0 / det;
+  w[0] = c00 * r;
+  w[1] = c01 * r;
+  w[2] = c02 * r;
+  w[3] = (a[0] * a[5] - a[2] * a[2]) * r;
+  w[4] = (a[2] * a[1] - a[0] * a[4]) * r;
+  w[5] = (a[0] * a[3] - a[1] * a[1]) * r;
+  return true;
+}
+
+MILLIPEDE_ALWAYS_INLINE Eigen::Vector3d mul(const Sym& w, const Eigen::Vector3d& x) {
+  return {w[0] * x.x() + w[1] * x.y() + w[2] * x.z(), w[1] * x.x() + w[3] * x.y() + w[4] * x.z(),
+          w[2] * x.x() + w[4] * x.y() + w[5] * x.z()};
+}
+
+// a += c (alpha d d^T + beta I)
+MILLIPEDE_ALWAYS_INLINE void add_link_block(Sym& a, const Eigen::Vector3d& d, double alpha, double beta) {
+  a[0] += alpha * d.x() * d.x() + beta;
+  a[1] += alpha * d.x() * d.y();
+  a[2] += alpha * d.x() * d.z();
+  a[3] += alpha * d.y() * d.y() + beta;
+  a[4] += alpha * d.y() * d.z();
+  a[5] += alpha * d.z() * d.z() + beta;
+}
+
+}  // namespace
+
 bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws) {
-  // The same system as assemble_implicit, solved by symmetric block elimination fused
-  // with the assembly: link k is assembled just before node k is eliminated, so the
-  // (independent) assembly work overlaps the serial dependency chain of the
-  // elimination. The off-diagonal blocks are -B_k with B_k = alpha_k P_k + beta_k I.
-  // With G_k = S_k^{-1} B_k and u_k = S_k^{-1} y_k:
-  //   S_0 = D_0,  S_k = D_k - B_{k-1} G_{k-1},  y_k = r_k + B_{k-1} u_{k-1}
-  //   x_{n-1} = u_{n-1},  x_k = u_k + G_k x_{k+1}
-  // (signs: the off-diagonal block is -B). ws.diag[k] ends as G_k, ws.rhs[k] as x_k.
+  // The system of assemble_implicit, solved by symmetric block elimination fused with the
+  // assembly, every block symmetric (6 numbers). The off-diagonal blocks are -B_k with
+  // B_k = alpha_k P_k + beta_k I, P_k = d_k d_k^T. With W_k = S_k^{-1}:
+  //   S_0 = D_0,  S_k = D_k - B_{k-1} W_{k-1} B_{k-1},  y_k = r_k + B_{k-1} u_{k-1},  u_k = W_k y_k
+  //   x_{n-1} = u_{n-1},  x_k = u_k + W_k B_k x_{k+1}
+  // and, with w = W d and s = d . w,
+  //   B W B = alpha^2 s d d^T + alpha beta (d w^T + w d^T) + beta^2 W.
+  // ws.rhs[k] holds r_k, then u_k, then x_k = dv_k.
   const int n = model.n;
-  if (n > 0) assemble_node(model, loads, dt, state, 0, ws);
-  Eigen::Matrix3d inv;
+  const double dt2 = dt * dt;
+  // node k's own diagonal block and right-hand side: mass and external loads
+  auto node_block = [&](std::size_t i, Sym& a) {
+    const double m = model.mass[i];
+    if (loads.has[i]) {
+      const Eigen::Matrix3d& K = loads.K[i];
+      const Eigen::Matrix3d& C = loads.C[i];
+      a = {m + dt * C(0, 0) + dt2 * K(0, 0), dt * C(0, 1) + dt2 * K(0, 1), dt * C(0, 2) + dt2 * K(0, 2),
+           m + dt * C(1, 1) + dt2 * K(1, 1), dt * C(1, 2) + dt2 * K(1, 2), m + dt * C(2, 2) + dt2 * K(2, 2)};
+      ws.rhs[i] += dt * loads.f[i] - dt2 * (K * state.v[i]);
+    } else {
+      a = {m, 0.0, 0.0, m, 0.0, m};
+      ws.rhs[i] += dt * loads.f[i];
+    }
+  };
+  for (int k = 0; k < n; ++k) ws.rhs[static_cast<std::size_t>(k)].setZero();
+  Sym a{}, next{};  // S_k being built, and D_{k+1}'s part so far
+  if (n > 0) node_block(0, a);
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     if (k + 1 < n) {
-      assemble_node(model, loads, dt, state, i + 1, ws);  // before link k adds to it
-      assemble_link(model, state, dt, k, ws, false);
+      node_block(i + 1, next);
+      // link k: B into both diagonal blocks, its force into both right-hand sides
+      const LinkGeometry g = link_geometry(state.x[i], state.x[i + 1]);
+      const Eigen::Vector3d dv = state.v[i + 1] - state.v[i];
+      const double rate = g.dir.dot(dv);
+      const double rest = model.rest_length[i];
+      const double f = model.k_s * (g.length - rest) + model.k_d * rate;  // along d^, on node k
+      const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
+      const double alpha = dt * model.k_d + dt2 * model.k_s * (1.0 - t);
+      const double beta = dt2 * model.k_s * t;
+      add_link_block(a, g.dir, alpha, beta);
+      add_link_block(next, g.dir, alpha, beta);
+      // dt (f + dt (df/dx) v): (df/dx v)_k = Ks (v_{k+1} - v_k) = -(df/dx v)_{k+1}
+      const Eigen::Vector3d r = (dt * f + dt2 * model.k_s * (1.0 - t) * rate) * g.dir + (dt2 * model.k_s * t) * dv;
+      ws.rhs[i] += r;
+      ws.rhs[i + 1] -= r;
+      ws.ldir[i] = g.dir;
       // a pinned end: dv = 0 there, so the link no longer couples the two nodes
-      if (model.pinned[i] || model.pinned[i + 1]) ws.lalpha[i] = ws.lbeta[i] = 0.0;
+      const bool decoupled = model.pinned[i] || model.pinned[i + 1];
+      ws.lalpha[i] = decoupled ? 0.0 : alpha;
+      ws.lbeta[i] = decoupled ? 0.0 : beta;
     }
     if (model.pinned[i]) {
-      ws.diag[i].setIdentity();
+      a = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
       ws.rhs[i].setZero();
-    }
-    if (k > 0) {
-      // B G = alpha d (d^T G) + beta G;  B u = alpha d (d . u) + beta u
+    } else if (k > 0) {
+      // eliminate node k - 1
       const Eigen::Vector3d& d = ws.ldir[i - 1];
-      const double alpha = ws.lalpha[i - 1], beta = ws.lbeta[i - 1];
-      const Eigen::RowVector3d dG = d.transpose() * ws.diag[i - 1];
-      ws.diag[i].noalias() -= (alpha * d) * dG;
-      ws.diag[i] -= beta * ws.diag[i - 1];
-      ws.rhs[i] += (alpha * d.dot(ws.rhs[i - 1])) * d + beta * ws.rhs[i - 1];
+      const double al = ws.lalpha[i - 1], be = ws.lbeta[i - 1];
+      const Sym& w = ws.winv[i - 1];
+      const Eigen::Vector3d wd = mul(w, d);
+      const double s = d.dot(wd);
+      const double a2s = al * al * s, ab = al * be, b2 = be * be;
+      a[0] -= a2s * d.x() * d.x() + 2.0 * ab * d.x() * wd.x() + b2 * w[0];
+      a[1] -= a2s * d.x() * d.y() + ab * (d.x() * wd.y() + wd.x() * d.y()) + b2 * w[1];
+      a[2] -= a2s * d.x() * d.z() + ab * (d.x() * wd.z() + wd.x() * d.z()) + b2 * w[2];
+      a[3] -= a2s * d.y() * d.y() + 2.0 * ab * d.y() * wd.y() + b2 * w[3];
+      a[4] -= a2s * d.y() * d.z() + ab * (d.y() * wd.z() + wd.y() * d.z()) + b2 * w[4];
+      a[5] -= a2s * d.z() * d.z() + 2.0 * ab * d.z() * wd.z() + b2 * w[5];
+      const Eigen::Vector3d& u = ws.rhs[i - 1];
+      ws.rhs[i] += (al * d.dot(u)) * d + be * u;
     }
-    if (!invert_symmetric3(ws.diag[i], inv)) return false;
-    ws.rhs[i] = inv * ws.rhs[i];
-    if (k + 1 < n) {
-      // G = S^{-1} B = alpha (S^{-1} d) d^T + beta S^{-1}
-      const Eigen::Vector3d& d = ws.ldir[i];
-      const Eigen::Vector3d sd = inv * d;
-      ws.diag[i].noalias() = (ws.lalpha[i] * sd) * d.transpose();
-      ws.diag[i] += ws.lbeta[i] * inv;
-    }
+    if (!invert_sym(a, ws.winv[i])) return false;
+    ws.rhs[i] = mul(ws.winv[i], ws.rhs[i]);
+    a = next;
   }
   // back substitution, and the update in the same pass (dv_k needs only dv_{k+1})
   for (int k = n - 1; k >= 0; --k) {
     const auto i = static_cast<std::size_t>(k);
-    if (k + 1 < n) ws.rhs[i].noalias() += ws.diag[i] * ws.rhs[i + 1];
+    if (k + 1 < n) {
+      const Eigen::Vector3d& x = ws.rhs[i + 1];
+      const Eigen::Vector3d& d = ws.ldir[i];
+      ws.rhs[i] += mul(ws.winv[i], (ws.lalpha[i] * d.dot(x)) * d + ws.lbeta[i] * x);
+    }
     if (model.pinned[i]) continue;
     state.v[i] += ws.rhs[i];
     state.x[i] += dt * state.v[i];

@@ -22,6 +22,7 @@
 // Pinned nodes keep their position and zero velocity in all three.
 // Nothing here allocates: every buffer lives in a Workspace sized once per body.
 
+#include <array>
 #include <vector>
 
 #include <Eigen/Core>
@@ -39,6 +40,7 @@ struct Workspace {
   std::vector<double> soff;                // implicit_scalar: shared off-diagonal (N-1)
   std::vector<Eigen::Vector3d> ldir;       // implicit: link directions d^ (N-1)
   std::vector<double> lalpha, lbeta;       // implicit: link blocks B = alpha d^d^T + beta I (N-1)
+  std::vector<std::array<double, 6>> winv; // implicit: S_k^{-1}, symmetric (xx xy xz yy yz zz) (N)
 
   void resize(int n);
 };
