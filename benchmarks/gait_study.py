@@ -1,8 +1,11 @@
-"""The gait study of issue 3: many random starts, ablations, gears, turning.
+"""The gait study of issue 3: many random starts, ablations, gears, turning, time step.
 
     python benchmarks/gait_study.py [--starts 200] [--ablation-starts 50] [--seconds 28]
-                                    [--jobs 2] [--only starts,ablation,gears,turning]
+                                    [--jobs 2] [--only starts,ablation,gears,turning,timestep]
                                     [--json results/gait_study.json]
+
+"timestep": the ablation's number of starts at each dt from 0.25 to 6 ms (the default is
+2 ms), recorded every 10 ms whatever the dt.
 
 Every run: one millipede (default MillipedeParams unless stated), brain off, walking straight
 on, from a random leg start drawn from the world's stream (seed = run number), recorded
@@ -29,9 +32,13 @@ from millipede import gait
 
 
 def _one(job):
-    overrides, seed, seconds = job
+    overrides, seed, seconds, dt = (*job, None) if len(job) == 3 else job
     p = mp.MillipedeParams(**overrides)
-    r = gait.run_gait(p, seed=seed, seconds=seconds)
+    if dt is None:
+        r = gait.run_gait(p, seed=seed, seconds=seconds)
+    else:
+        r = gait.run_gait(p, seed=seed, seconds=seconds, world=mp.WorldParams(dt=dt),
+                          every=max(1, round(0.01 / dt)))
     s = r.summary
     return {
         "seed": seed,
@@ -50,8 +57,8 @@ def _one(job):
     }
 
 
-def run_many(pool, overrides, starts, seconds):
-    return pool.map(_one, [(overrides, seed, seconds) for seed in range(starts)])
+def run_many(pool, overrides, starts, seconds, dt=None):
+    return pool.map(_one, [(overrides, seed, seconds, dt) for seed in range(starts)])
 
 
 def pct(x, q):
@@ -104,7 +111,7 @@ def main(argv=None):
     ap.add_argument("--ablation-starts", type=int, default=50)
     ap.add_argument("--seconds", type=float, default=28.0)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--only", default="starts,ablation,gears,turning")
+    ap.add_argument("--only", default="starts,ablation,gears,turning,timestep")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     only = set(a.only.split(","))
@@ -168,6 +175,21 @@ def main(argv=None):
             table("turning: objective 90 degrees after 5 s of walking, 30 s",
                   ["seed", "turned [deg]", "error [deg]", "time to within 5 deg [s]",
                    "tail's largest deviation from the head's path [body widths]"], rows)
+        if "timestep" in only:
+            rows, out["timestep"] = [], []
+            reference = None
+            for dt in (2.5e-4, 5e-4, 1e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3):
+                d = describe(run_many(pool, {}, a.ablation_starts, a.seconds, dt))
+                d.update(dt=dt)
+                out["timestep"].append(d)
+                reference = reference or d["speed_bl_cycle"]
+                rows.append([f"{dt * 1e3:g}", f"{d['success_pct']:.0f}%", f(d["conv_median_cycles"], 2),
+                             f(d["lag_median"], 3), f(d["duty_median"]), f(d["freq_median_hz"]),
+                             f(d["speed_bl_cycle"], 4), f"{100 * (d['speed_bl_cycle'] / reference - 1):+.1f}%",
+                             f(d["coll_last_median"], 3)])
+            table(f"time step, {a.ablation_starts} random starts each (default dt = 2 ms)",
+                  ["dt [ms]", "success", "convergence median [cycles]", "lag [cycle/leg]", "duty", "frequency [Hz]",
+                   "speed [BL/cycle]", "speed vs the smallest dt", "collisions/leg/cycle (last 8)"], rows)
     out["wall_s"] = time.perf_counter() - t0
     print(f"\nwall time {out['wall_s']:.0f} s")
     if a.json:
