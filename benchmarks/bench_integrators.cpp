@@ -36,6 +36,7 @@ double ns_per_node_step(Integrator integrator, int n, bool on_ground, double bud
   p.segments = n;
   WorldParams wp = on_ground ? WorldParams{} : scenes::free_space(integrator, 1e-3);
   wp.integrator = integrator;
+  wp.dt = 1e-3;  // both cases at 1 ms: within the explicit integrator's ground limit
   World w(wp);
   if (on_ground) {
     Millipede& m = w.add_millipede(p);
