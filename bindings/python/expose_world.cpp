@@ -108,7 +108,10 @@ void expose_world(py::module_& m) {
   py::class_<BrainControl>(m, "BrainControl", "The door through which a brain mode steers.")
       .def("set_objective_turn", &BrainControl::set_objective_turn, py::arg("angle"),
            "Sets the objective turn [rad], + = left, relative to the head's heading now.")
-      .def("uniform", &BrainControl::uniform, "A uniform number in [0, 1) from the world's seeded stream.");
+      .def("uniform", &BrainControl::uniform, "A uniform number in [0, 1) from the world's seeded stream.")
+      .def("set_backward", &BrainControl::set_backward, py::arg("backward"),
+           "Walks backward (True: the legs push forward and swing back, the coordination rules "
+           "mirrored) or forward (False). It stays so until changed.");
   py::class_<Food>(m, "Food", "A food source: id, position (x, y) [m], amount.")
       .def_readonly("id", &Food::id, "Id given by World.add_food.")
       .def_property_readonly("position", [](const Food& f) { return py::make_tuple(f.x, f.y); }, "(x, y) [m].")
@@ -242,6 +245,10 @@ void expose_world(py::module_& m) {
            "turns toward it at turn_speed while its legs swing; the body follows.")
       .def_property_readonly("objective_turn", &Millipede::objective_turn,
                              "What is left of the objective turn [rad], + = left.")
+      .def_property("walking_backward", &Millipede::walking_backward, &Millipede::set_walking_backward,
+                    "Whether it walks backward: every leg pushes forward and swings back, the "
+                    "coordination rules mirrored; the head still steers. Default False (a brain "
+                    "sets it through BrainControl.set_backward).")
       .def("__repr__", [](const Millipede& b) {
         return "<millipede.Millipede index=" + std::to_string(b.index()) + " segments=" + std::to_string(b.segments()) +
                ">";

@@ -35,6 +35,9 @@ BrainModel BrainModel::from_params(const MillipedeParams& p, bool enabled) {
   b.random_turn_interval = p.random_turn_interval;
   b.avoid_turn = p.avoid_turn;
   b.avoid_hold = p.avoid_hold;
+  b.follow_fraction = p.follow_fraction;
+  b.back_off_distance = p.back_off_distance;
+  b.back_off_time = p.back_off_time;
   return b;
 }
 
@@ -114,16 +117,36 @@ std::string mode_name(std::int32_t mode, const std::vector<std::shared_ptr<Brain
 
 void think(const BrainModel& brain, const Perception& p, BrainState& st,
            const std::vector<std::shared_ptr<BrainMode>>& user_modes, BrainControl& control) {
+  // an encounter with an obstacle (avoid_obstacle): its side st.avoiding (+1: turning left,
+  // the obstacle on the right) is chosen when an antenna first touches, away from the
+  // nearer contact, or kept from the last encounter if that one touched within 2 avoid_hold.
+  const bool touching = p.touch[0] || p.touch[1];
+  const double recent = p.time - st.last_touch;
+  if (touching) {
+    const double nearest = std::min(p.touch[0] ? p.touch_distance[0] : brain.antenna_length,
+                                    p.touch[1] ? p.touch_distance[1] : brain.antenna_length);
+    if (nearest < brain.back_off_distance) st.back_until = p.time + brain.back_off_time;
+    if (st.avoiding == 0) {
+      const bool left = p.touch[0] && (!p.touch[1] || p.touch_distance[0] <= p.touch_distance[1]);
+      st.avoiding = st.last_side != 0 && recent < 2.0 * brain.avoid_hold ? st.last_side : (left ? -1 : 1);
+    }
+    st.last_touch = p.time;
+  }
+  const bool backing = p.time < st.back_until;
+  // the encounter ends when the food is smelled on the free side (and that antenna is
+  // free), or when the antennas have been free for avoid_hold; not while backing up
+  if (st.avoiding != 0 && !backing) {
+    const int free_side = st.avoiding > 0 ? 0 : 1;
+    const bool food_free = p.smells_food && st.avoiding * p.food_bearing > 0.0 && !p.touch[free_side];
+    const bool lost = !touching && p.time - st.last_touch >= brain.avoid_hold;
+    if (food_free || lost) {
+      st.last_side = st.avoiding;
+      st.avoiding = 0;
+    }
+  }
   // who wants control: built-ins, then user modes; the highest priority wins, ties go to
   // the earlier one
-  const bool touching = p.touch[0] || p.touch[1];
-  if (touching) st.last_touch = p.time;
-  // an encounter ends once the antennas have been free for avoid_hold and the turn is done
-  if (!touching && st.avoiding != 0 && p.time - st.last_touch >= brain.avoid_hold &&
-      std::abs(p.objective_turn) < 0.05) {
-    st.avoiding = 0;
-  }
-  const bool wants[3] = {true, p.smells_food, touching || st.avoiding != 0};
+  const bool wants[3] = {true, p.smells_food, st.avoiding != 0 || backing};
   int best = -1, best_priority = 0;
   for (int i = 0; i < 3; ++i) {
     if (wants[i] && (best < 0 || kBuiltinPriority[i] > best_priority)) best = i, best_priority = kBuiltinPriority[i];
@@ -144,19 +167,31 @@ void think(const BrainModel& brain, const Perception& p, BrainState& st,
     case 1:  // track food: toward the nearest food smelled
       control.set_objective_turn(p.food_bearing);
       break;
-    case 2:  // avoid: away from the touching side (the nearer contact if both touch); the
-             // side is chosen once per encounter, so that the millipede follows the
-             // obstacle round instead of swinging back and forth at it
-      if (touching) {
-        if (st.avoiding == 0) {
-          const bool left = p.touch[0] && (!p.touch[1] || p.touch_distance[0] <= p.touch_distance[1]);
-          st.avoiding = left ? -1 : 1;
-        }
-        control.set_objective_turn(st.avoiding * brain.avoid_turn);
+    case 2: {  // avoid: back up from a near contact, then follow the obstacle (thigmotaxis)
+      const double away = st.avoiding != 0 ? st.avoiding : st.last_side;
+      const int wall_side = away > 0 ? 1 : 0;  // the antenna on the obstacle's side
+      double turn = 0.0;
+      if (backing || p.touch[1 - wall_side]) {
+        turn = brain.avoid_turn;  // the free side touches too (a corner, head-on): away
+      } else if (p.touch[wall_side]) {
+        // keep the contact at follow_fraction of the antenna: nearer, turn away; farther,
+        // toward the obstacle
+        const double set = brain.follow_fraction * brain.antenna_length;
+        turn = brain.avoid_turn * std::clamp((set - p.touch_distance[wall_side]) / set, -0.5, 1.0);
+      } else {
+        turn = -0.5 * brain.avoid_turn;  // lost it (its end or a corner): round it
       }
+      control.set_objective_turn(away * turn);
       break;
+    }
     default:
       user_modes[static_cast<std::size_t>(best - 3)]->control(p, control);
+  }
+  // walking backward only while avoid_obstacle backs up
+  const bool back = best == 2 && backing;
+  if (back != (st.backing != 0)) {
+    control.set_backward(back);
+    st.backing = back ? 1 : 0;
   }
 }
 

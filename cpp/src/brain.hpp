@@ -32,6 +32,7 @@ struct BrainModel {
   double antenna_length = 0.0, antenna_angle = 0.0, antenna_radius = 0.0;
   double smell_range = 0.0, eating_radius = 0.0;
   double random_turn_max = 0.0, random_turn_interval = 0.0, avoid_turn = 0.0, avoid_hold = 0.0;
+  double follow_fraction = 0.0, back_off_distance = 0.0, back_off_time = 0.0;
   static BrainModel from_params(const MillipedeParams& p, bool enabled);
 };
 
@@ -41,6 +42,9 @@ struct BrainState {
   double next_random = 0.0;   // time of the random walk's next turn [s]
   std::int32_t avoiding = 0;  // +1 turning left away from a right contact, -1 right, 0 none
   double last_touch = -1e300; // time an antenna last touched [s]
+  double back_until = -1e300; // backing up until then [s]
+  std::int32_t backing = 0;   // 1 while the brain has the millipede walking backward
+  std::int32_t last_side = 0; // side (avoiding) of the last encounter
 };
 
 // Another body, as antennas see it.
@@ -62,13 +66,16 @@ Perception sense(const BrainModel& brain, const BodyState& body, double time, co
 // world's random stream.
 class BrainTick : public BrainControl {
  public:
-  BrainTick(Rng& rng, double* objective, double heading) : rng_(rng), objective_(objective), heading_(heading) {}
+  BrainTick(Rng& rng, double* objective, std::uint8_t* backward, double heading)
+      : rng_(rng), objective_(objective), backward_(backward), heading_(heading) {}
   void set_objective_turn(double angle) override { *objective_ = heading_ + angle; }
   double uniform() override { return rng_.uniform(); }
+  void set_backward(bool backward) override { *backward_ = backward ? 1 : 0; }
 
  private:
   Rng& rng_;
   double* objective_;
+  std::uint8_t* backward_;
   double heading_;
 };
 

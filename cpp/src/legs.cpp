@@ -43,6 +43,17 @@ void plant(const LegModel& legs, const BodyState& body, const GroundModel& groun
   st.slipping[j] = 0;
 }
 
+// How deep the capsule (hip-foot, radius r) is in a shape: the largest r - signed distance
+// of 9 points along it (as the leg's contact force takes it) [m]; <= 0: clear.
+double leg_intrusion(const Shape& shape, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r) {
+  double depth = -1e300;
+  for (int k = 0; k <= 8; ++k) {
+    Eigen::Vector3d n;
+    depth = std::max(depth, r - signed_distance(shape, hip + (k / 8.0) * (foot - hip), n));
+  }
+  return depth;
+}
+
 void release(LegState& st, std::size_t j) {
   st.stance[j] = 0;
   st.wait[j] = 0.0;
@@ -92,6 +103,7 @@ void LegState::resize(int n) {
   contact.assign(m, 0);
   collisions.assign(m, 0);
   objective = 0.0;
+  backward = 0;
 }
 
 void LegScratch::resize(int n) {
@@ -221,8 +233,12 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       const std::size_t a = leg(k, s), b = leg(k + 1, s);
       sc.gap[a] = leg_gap(sc.hip[a], sc.foot[a], sc.hip[b], sc.foot[b]);
     }
+  // walking backward mirrors the cycle and the rules: dir = -1 swings the legs back and
+  // pushes forward, and the "posterior" neighbour of a leg is its anterior one
+  const double dir = st.backward ? -1.0 : 1.0;
+  const int behind = st.backward ? -1 : 1;
   const double rear = -legs.theta_max + 1e-9;
-  auto at_rear = [&](std::size_t j) { return st.stance[j] && st.theta[j] <= rear; };
+  auto at_rear = [&](std::size_t j) { return st.stance[j] && dir * st.theta[j] <= rear; };
 
   // decisions, all from the state at the start of the step (synchronous update)
   for (int k = 0; k < n; ++k) {
@@ -232,15 +248,17 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       sc.next_theta[j] = st.theta[j];
       if (!st.stance[j]) {
         // swing: forward at swing_speed; touch down at the front limit
-        if (st.theta[j] >= legs.theta_max) {
+        if (dir * st.theta[j] >= legs.theta_max) {
           sc.next_stance[j] = 1;
         } else {
-          sc.next_theta[j] = std::min(st.theta[j] + legs.swing_speed * dt, legs.theta_max);
+          sc.next_theta[j] = dir * std::min(dir * st.theta[j] + legs.swing_speed * dt, legs.theta_max);
         }
         continue;
       }
-      const bool has_posterior = k + 1 < n;
-      const bool early = legs.early && has_posterior && !st.stance[leg(k + 1, s)] && sc.gap[j] < legs.sense_distance;
+      const int post = k + behind;
+      const bool has_posterior = post >= 0 && post < n;
+      const bool early = legs.early && has_posterior && !st.stance[leg(post, s)] &&
+                         sc.gap[leg(std::min(k, post), s)] < legs.sense_distance;
       if (at_rear(j)) {
         const bool partner_ok = !legs.pair || !st.stance[partner] || at_rear(partner);
         const bool released = legs.wait && has_posterior ? early : true;
@@ -274,19 +292,21 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       bool changed = false;
       for (int k = 0; k + 1 < n; ++k) {
         for (int s = 0; s < 2; ++s) {
-          const std::size_t a = leg(k, s), b = leg(k + 1, s);
-          if (sc.next_gap[a] >= 2 * legs.radius) continue;
+          if (sc.next_gap[leg(k, s)] >= 2 * legs.radius) continue;
+          // anterior and posterior in the direction of walking
+          const int ka = st.backward ? k + 1 : k, kb = st.backward ? k : k + 1;
+          const std::size_t a = leg(ka, s), b = leg(kb, s);
           if (sc.next_stance[a]) {
             sc.next_stance[a] = 0;  // the anterior planted leg yields: lift-off
-            sc.next_foot[a] = tentative(k, s);
-            if (k > 0) next_gap(k - 1, s);
-            next_gap(k, s);
+            sc.next_foot[a] = tentative(ka, s);
+            if (ka > 0) next_gap(ka - 1, s);
+            if (ka + 1 < n) next_gap(ka, s);
             changed = true;
           } else if (!sc.next_stance[b] && sc.next_theta[b] != st.theta[b]) {
             sc.next_theta[b] = st.theta[b];  // the posterior swinging leg stalls
-            sc.next_foot[b] = tentative(k + 1, s);
-            next_gap(k, s);
-            if (k + 2 < n) next_gap(k + 1, s);
+            sc.next_foot[b] = tentative(kb, s);
+            if (kb > 0) next_gap(kb - 1, s);
+            if (kb + 1 < n) next_gap(kb, s);
             changed = true;
           }
         }
@@ -314,7 +334,9 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
           // swinging into it: stall; if the body carries it in even so, retreat
           sc.next_theta[j] = st.theta[j];
           sc.next_foot[j] = tentative(k, s);
-          if (blocked(j)) sc.next_theta[j] = std::max(st.theta[j] - legs.swing_speed * dt, -legs.theta_max);
+          if (blocked(j)) {
+            sc.next_theta[j] = dir * std::max(dir * st.theta[j] - legs.swing_speed * dt, -legs.theta_max);
+          }
         }
         sc.next_foot[j] = tentative(k, s);
         if (k > 0) next_gap(k - 1, s);
@@ -335,7 +357,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
         st.slipping[j] = 0;
       } else if (was && !now) {
         release(st, j);
-      } else if (now && st.theta[j] <= rear) {
+      } else if (now && dir * st.theta[j] <= rear) {
         st.wait[j] += dt;
       }
     }
@@ -409,8 +431,10 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       // motor: along the sweep e_t (horizontal, perpendicular to rho, forward-pointing)
       Eigen::Vector3d et(-rhat.y(), rhat.x(), 0.0);
       if (et.dot(sc.fwd[i]) < 0.0) et = -et;
-      const bool holding = st.theta[j] <= -legs.theta_max + 1e-9;  // at the joint limit: hold
-      const double target = holding ? 0.0 : legs.push_speed * r;
+      // at the joint limit: hold (walking backward, the motor pushes the other way)
+      const double dir = st.backward ? -1.0 : 1.0;
+      const bool holding = dir * st.theta[j] <= -legs.theta_max + 1e-9;
+      const double target = holding ? 0.0 : dir * legs.push_speed * r;
       const double limit = legs.torque_limit / r;
       const double ft = legs.motor_gain * (target - v.dot(et));
       if (std::abs(ft) <= limit) {
@@ -451,7 +475,8 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
       if (!st.stance[j]) continue;
       const Eigen::Vector3d hip = body.x[i] + (kSigma[s] * legs.half_width) * sc.lft[i];
       if (st.slipping[j]) {
-        const double theta = std::max(st.theta[j] - legs.push_speed * dt, -legs.theta_max);
+        const double dir = st.backward ? -1.0 : 1.0;
+        const double theta = dir * std::max(dir * st.theta[j] - legs.push_speed * dt, -legs.theta_max);
         st.theta[j] = theta;
         st.anchor[j] = hip + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
         st.anchor[j].z() = ground.height_at(st.anchor[j].x(), st.anchor[j].y());  // it slides on the ground
@@ -479,19 +504,26 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
     }
     if (heading == body.heading[i]) continue;
     bool clear = true;
-    // no section swings a leg into an obstacle by turning (known limit: a head pressed
-    // against a wall with both legs swinging cannot turn away, docs/MODEL.md 7)
+    // no section swings a leg into an obstacle by turning: a turn that would bring a leg
+    // into contact, or deeper into one it touches, is not made (a leg already touching may
+    // turn away from it)
     if (!near.empty()) {
       const double old = body.heading[i];
-      body.heading[i] = heading;
       for (int s = 0; s < 2 && clear; ++s) {
         Eigen::Vector3d hip, foot;
+        body.heading[i] = heading;
         leg_segment(legs, body, st, ground, k, s, hip, foot);
         for (int id : near) {
-          if (obstacles.capsule_touches(id, hip, foot, legs.radius)) {
+          if (!obstacles.capsule_touches(id, hip, foot, legs.radius)) continue;
+          Eigen::Vector3d hip0, foot0;
+          body.heading[i] = old;
+          leg_segment(legs, body, st, ground, k, s, hip0, foot0);
+          const Shape& shape = obstacles.shape(id);
+          if (leg_intrusion(shape, hip, foot, legs.radius) > std::max(leg_intrusion(shape, hip0, foot0, legs.radius), 0.0)) {
             clear = false;
             break;
           }
+          body.heading[i] = heading;
         }
       }
       body.heading[i] = old;

@@ -76,6 +76,7 @@ struct LegState {
   std::vector<std::uint8_t> contact;     // leg (k, s) touching leg (k+1, s) now
   std::vector<std::int64_t> collisions;  // cumulative leg-leg contact onsets of each leg
   double objective = 0.0;                // the head's objective heading [rad]
+  std::uint8_t backward = 0;             // 1 = walking backward (the cycle and the rules mirrored)
 
   void resize(int n);
   // Calls f(vector) for every per-leg array above, in a fixed order (serialisation, copies).

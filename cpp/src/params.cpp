@@ -76,6 +76,11 @@ void MillipedeParams::validate() const {
   check::positive("MillipedeParams.random_turn_interval", random_turn_interval);
   check::positive("MillipedeParams.avoid_turn", avoid_turn);
   check::non_negative("MillipedeParams.avoid_hold", avoid_hold);
+  if (!(follow_fraction > 0.0 && follow_fraction <= 1.0)) {
+    check::fail("MillipedeParams.follow_fraction", "must be in (0, 1]", check::show(follow_fraction));
+  }
+  check::non_negative("MillipedeParams.back_off_distance", back_off_distance);
+  check::non_negative("MillipedeParams.back_off_time", back_off_time);
 }
 
 void WorldParams::validate() const {

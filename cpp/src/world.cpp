@@ -194,6 +194,9 @@ double Millipede::objective_turn() const {
   return std::remainder(impl_->leg_state.objective - impl_->state.heading[0], 2.0 * M_PI);
 }
 
+void Millipede::set_walking_backward(bool backward) { impl_->leg_state.backward = backward ? 1 : 0; }
+bool Millipede::walking_backward() const { return impl_->leg_state.backward != 0; }
+
 // ---------------------------------------------------------------------------------------
 // Recorder
 
@@ -361,7 +364,7 @@ void World::step(std::int64_t n) {
           const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
           c.perception = sense(c.brain, c.state, time(), w.obstacles, c.antenna_near, w.others.data(),
                                static_cast<int>(w.others.size()), w.food, remaining);
-          BrainTick control(w.rng, &c.leg_state.objective, c.state.heading[0]);
+          BrainTick control(w.rng, &c.leg_state.objective, &c.leg_state.backward, c.state.heading[0]);
           think(c.brain, c.perception, c.brain_state, c.user_modes, control);
         }
       } catch (...) {
@@ -599,7 +602,7 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 3;
+constexpr std::uint32_t kFormat = 4;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {
@@ -641,11 +644,13 @@ void put_obstacles(BlobWriter& w, const ObstacleSet& obstacles) {
 void put_legs(BlobWriter& w, const LegState& l) {
   l.arrays([&](const auto& v) { put_array(w, v); });
   w.put(l.objective);
+  w.put(l.backward);
 }
 
 void get_legs(BlobReader& r, LegState& l) {
   l.arrays([&](auto& v) { get_array(r, v); });
   l.objective = r.get<double>();
+  l.backward = r.get<std::uint8_t>() != 0 ? 1 : 0;
 }
 
 }  // namespace
@@ -685,6 +690,7 @@ std::string World::get_state() const {
     put_legs(out, m->internal().leg_state);
     const BrainState& b = m->internal().brain_state;
     out.put(b.mode), out.put(b.next_random), out.put(b.avoiding), out.put(b.last_touch);
+    out.put(b.back_until), out.put(b.backing), out.put(b.last_side);
     out.put(static_cast<std::uint8_t>(m->internal().touching_obstacle)), out.put(m->internal().obstacle_hits);
   }
   return out.take();
@@ -770,6 +776,9 @@ void World::set_state(const std::string& blob) {
     brains[k].next_random = in.get<double>();
     brains[k].avoiding = in.get<std::int32_t>();
     brains[k].last_touch = in.get<double>();
+    brains[k].back_until = in.get<double>();
+    brains[k].backing = in.get<std::int32_t>();
+    brains[k].last_side = in.get<std::int32_t>();
     hits[k].first = in.get<std::uint8_t>() != 0;
     hits[k].second = in.get<std::int64_t>();
     if (brains[k].mode < -1 || brains[k].mode >= 3 + static_cast<int>(w.body(k).user_modes.size())) {

@@ -100,7 +100,13 @@ class MillipedeParams:
     avoid_turn: float
     """Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60)."""
     avoid_hold: float
-    """How long avoid_obstacle keeps control after the antennas last touched [s], >= 0 (it also keeps it until its turn is done). Default 1.0."""
+    """How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas last touched [s], >= 0; it ends sooner when the food is smelled on the side away from the obstacle. Default 1.0."""
+    follow_fraction: float
+    """Wall following (avoid_obstacle): the millipede steers to keep the contact of the antenna on the obstacle's side at this fraction of the antenna's length, turning away when it is nearer and toward the obstacle when it is farther or lost, in (0, 1]. Default 0.75."""
+    back_off_distance: float
+    """avoid_obstacle backs up (walks backward, turning away) when an antenna touches within this distance along it [m], >= 0 (0: never). Default 0.02."""
+    back_off_time: float
+    """How long backing up goes on after the last contact within back_off_distance [s], >= 0. Default 1.5."""
 
     def __init__(
         self,
@@ -144,6 +150,9 @@ class MillipedeParams:
         random_turn_interval: float = 3.0,
         avoid_turn: float = 1.0471975511965976,
         avoid_hold: float = 1.0,
+        follow_fraction: float = 0.75,
+        back_off_distance: float = 0.02,
+        back_off_time: float = 1.5,
     ) -> None: ...
     def validate(self) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...
@@ -266,6 +275,7 @@ class BrainControl:
 
     def set_objective_turn(self, angle: float) -> None: ...
     def uniform(self) -> float: ...
+    def set_backward(self, backward: bool) -> None: ...
 
 class Food:
     """A food source: id, position (x, y) [m], amount."""
@@ -358,6 +368,10 @@ class Millipede:
     def add_brain_mode(self, mode: Any) -> None: ...
     @property
     def objective_turn(self) -> float: ...
+    @property
+    def walking_backward(self) -> bool: ...
+    @walking_backward.setter
+    def walking_backward(self, backward: bool) -> None: ...
 
 class Recorder:
     """A history of one millipede sampled every `every` steps, kept in C++ (arrays are copies)."""

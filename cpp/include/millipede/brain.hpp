@@ -40,6 +40,9 @@ class BrainControl {
   virtual void set_objective_turn(double angle) = 0;
   /// A uniform number in [0, 1) from the world's seeded stream.
   virtual double uniform() = 0;
+  /// Walks backward (true) or forward (false): the legs push forward and swing back, the
+  /// coordination rules mirrored (Millipede::set_walking_backward). It stays so until changed.
+  virtual void set_backward(bool backward) = 0;
 };
 
 /// A mode of the brain: it wants control or not, and steers when it has it.

@@ -82,6 +82,9 @@ struct MillipedeParams {
   double random_turn_interval = 3.0;      ///< mean time between random-walk turns [s]
   double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
   double avoid_hold = 1.0;                ///< avoiding goes on this long after the last touch [s]
+  double follow_fraction = 0.75;          ///< wall following keeps the wall-side contact this far along the antenna (fraction)
+  double back_off_distance = 0.02;        ///< a contact this near along an antenna makes it back up [m]
+  double back_off_time = 1.5;             ///< backing up goes on this long after such a contact [s]
 
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
@@ -185,8 +188,19 @@ struct MillipedeParams {
     f("avoid_turn", &P::avoid_turn,
       "Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60).");
     f("avoid_hold", &P::avoid_hold,
-      "How long avoid_obstacle keeps control after the antennas last touched [s], >= 0 (it also "
-      "keeps it until its turn is done). Default 1.0.");
+      "How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas "
+      "last touched [s], >= 0; it ends sooner when the food is smelled on the side away from the "
+      "obstacle. Default 1.0.");
+    f("follow_fraction", &P::follow_fraction,
+      "Wall following (avoid_obstacle): the millipede steers to keep the contact of the antenna on "
+      "the obstacle's side at this fraction of the antenna's length, turning away when it is "
+      "nearer and toward the obstacle when it is farther or lost, in (0, 1]. Default 0.75.");
+    f("back_off_distance", &P::back_off_distance,
+      "avoid_obstacle backs up (walks backward, turning away) when an antenna touches within this "
+      "distance along it [m], >= 0 (0: never). Default 0.02.");
+    f("back_off_time", &P::back_off_time,
+      "How long backing up goes on after the last contact within back_off_distance [s], >= 0. "
+      "Default 1.5.");
   }
 };
 

@@ -137,6 +137,13 @@ class Millipede {
   void set_objective_turn(double angle);
   /// What is left of the objective turn [rad], + = left.
   double objective_turn() const;
+  /// Walks backward (true) or forward (false, the default): backward, every leg pushes
+  /// forward and swings back, and the coordination rules are mirrored (a leg's posterior
+  /// neighbour is its anterior one); the head still steers (MODEL.md 3-4). A brain sets it
+  /// through BrainControl::set_backward.
+  void set_walking_backward(bool backward);
+  /// Whether it walks backward.
+  bool walking_backward() const;
 
   /// Whether it has a brain (Placement::brain).
   bool has_brain() const;
