@@ -1,12 +1,12 @@
 """The foraging study of issue 4: random cluttered fields, and antenna length against
 obstacle hits.
 
-    python benchmarks/forage_study.py [--fields 50] [--seconds 120] [--jobs 2]
+    python benchmarks/forage_study.py [--fields 50] [--seconds 120] [--jobs 2] [--dt 0.001]
 
 1. `--fields` random fields (scenes.forage: 30 obstacles in a 1.2 m square, none within
    0.25 m of the start; one food source 0.3-0.45 m from the start, in the open): the time to
-   food (the first "ate" event), and the deepest any node's sphere or leg axis went into an
-   obstacle (sampled every 20 steps).
+   food (the first "ate" event), whether the food was ever smelled (within smell_range), and
+   the deepest any node's sphere or leg axis went into an obstacle (sampled every 20 ms).
 2. Antenna length: a millipede with a brain random-walks among the obstacles of 20 fields
    for 60 s with no food; obstacle hits (onsets of contact of a node or a leg) per metre
    walked by the head.
@@ -26,8 +26,8 @@ import millipede as mp
 from millipede import scenes
 
 
-def _field(seed, with_food=True, antenna=None):
-    w = scenes.forage(obstacles=30, food=0, seed=seed,
+def _field(seed, with_food=True, antenna=None, dt=1e-3):
+    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt,
                       params=mp.MillipedeParams() if antenna is None else mp.MillipedeParams(antenna_length=antenna))
     rng = np.random.default_rng(1000 + seed)
     if with_food:
@@ -58,19 +58,21 @@ def _depth(w, m):
 
 
 def _food_run(job):
-    seed, seconds = job
-    w = _field(seed)
+    seed, seconds, dt = job
+    w = _field(seed, dt=dt)
     m = w.millipedes[0]
     node = leg = -np.inf
-    steps = int(seconds / w.params.dt)
-    for _ in range(steps // 20):
-        w.step(20)
+    smelled = False
+    every = max(1, round(0.02 / dt))
+    for _ in range(int(round(seconds / dt)) // every):
+        w.step(every)
+        smelled = smelled or m.perception.smells_food
         d = _depth(w, m)
         node, leg = max(node, d[0]), max(leg, d[1])
         if w.events:
             break
     return {"seed": seed, "time": w.events[0].time if w.events else None, "node": node, "leg": leg,
-            "hits": m.obstacle_hits}
+            "hits": m.obstacle_hits, "smelled": smelled}
 
 
 def _antenna_run(job):
@@ -91,21 +93,28 @@ def main(argv=None):
     ap.add_argument("--fields", type=int, default=50)
     ap.add_argument("--seconds", type=float, default=120.0)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--dt", type=float, default=1e-3)
+    ap.add_argument("--no-antenna", action="store_true", help="skip the antenna-length table")
     a = ap.parse_args(argv)
     print(f"millipede {mp.__version__} foraging study")
     with Pool(a.jobs) as pool:
-        rows = pool.map(_food_run, [(seed, a.seconds) for seed in range(a.fields)])
+        rows = pool.map(_food_run, [(seed, a.seconds, a.dt) for seed in range(a.fields)])
         times = [r["time"] for r in rows if r["time"] is not None]
+        smelled = sum(r["smelled"] for r in rows)
         node = max(r["node"] for r in rows)
         leg = max(r["leg"] for r in rows)
-        print(f"\n### {a.fields} random cluttered fields, food in the open 0.3-0.45 m away, {a.seconds:g} s\n")
-        print("| food reached | time to food median / p90 / max [s] | deepest node sphere into an obstacle "
-              "(penalty depth) [mm] | deepest leg axis into an obstacle [mm] (<= 0: never inside) |")
-        print("|---|---|---|---|")
+        print(f"\n### {a.fields} random cluttered fields, food in the open 0.3-0.45 m away, {a.seconds:g} s, "
+              f"dt {1000 * a.dt:g} ms\n")
+        print("| food reached | food smelled | reached when smelled | time to food median / p95 / max [s] "
+              "| deepest node sphere into an obstacle (penalty depth) [mm] "
+              "| deepest leg axis into an obstacle [mm] (<= 0: never inside) |")
+        print("|---|---|---|---|---|---|")
         q = (lambda p: f"{np.percentile(times, p):.1f}") if times else (lambda p: "-")
-        print(f"| {len(times)}/{a.fields} ({100 * len(times) / a.fields:.0f}%) | {q(50)} / {q(90)} / {q(100)} "
-              f"| {1000 * node:.3f} | {1000 * leg:.3f} |")
+        print(f"| {len(times)}/{a.fields} ({100 * len(times) / a.fields:.0f}%) | {smelled}/{a.fields} "
+              f"| {len(times)}/{smelled} | {q(50)} / {q(95)} / {q(100)} | {1000 * node:.3f} | {1000 * leg:.3f} |")
         print("\ntimes to food [s]: " + ", ".join(f"{t:.1f}" for t in sorted(times)))
+        if a.no_antenna:
+            return
         lengths = [0.01, 0.02, 0.04, 0.08]
         runs = pool.map(_antenna_run, [(seed, L, 60.0) for L in lengths for seed in range(20)])
         print("\n### antenna length vs obstacle hits, 20 fields x 60 s each, random walk, no food\n")

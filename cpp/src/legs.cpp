@@ -90,6 +90,7 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.sense_distance = 2.0 * p.leg_radius + p.sense_margin;
   m.wait_timeout = p.wait_timeout;
   m.turn_speed = p.turn_speed;
+  m.head_limit = p.head_turn_limit;
   return m;
 }
 
@@ -496,7 +497,16 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
     double heading = body.heading[i];
     if (k == 0) {
       const double remaining = wrap(st.objective - body.heading[0]);
-      const double turn = std::clamp(remaining, -legs.turn_speed * dt, legs.turn_speed * dt);
+      double turn = std::clamp(remaining, -legs.turn_speed * dt, legs.turn_speed * dt);
+      // the head turns at most head_turn_limit off its neck (the link to section 1)
+      const Eigen::Vector3d neck = body.x[0] - body.x[1];
+      if (n > 1 && legs.head_limit > 0.0 && (neck.x() != 0.0 || neck.y() != 0.0)) {
+        const double axis = std::atan2(neck.y(), neck.x());
+        const double now = wrap(body.heading[0] - axis), next = wrap(body.heading[0] + turn - axis);
+        if (std::abs(next) > legs.head_limit && std::abs(next) > std::abs(now)) {
+          turn = std::abs(now) < legs.head_limit ? std::copysign(legs.head_limit, next) - now : 0.0;
+        }
+      }
       heading = wrap(body.heading[0] + turn);
     } else {
       const Eigen::Vector3d d = body.x[i - 1] - body.x[i];

@@ -62,6 +62,7 @@ struct LegModel {
   double sense_distance = 0.0;  // E fires below this distance between leg axes [m]
   double wait_timeout = 0.0;
   double turn_speed = 0.0;
+  double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
 
   static LegModel from_params(const MillipedeParams& p);
 };

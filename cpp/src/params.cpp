@@ -65,6 +65,9 @@ void MillipedeParams::validate() const {
   check::non_negative("MillipedeParams.sense_margin", sense_margin);
   check::positive("MillipedeParams.wait_timeout", wait_timeout);
   check::non_negative("MillipedeParams.turn_speed", turn_speed);
+  if (!(head_turn_limit >= 0.0 && head_turn_limit <= 3.141592653589793)) {
+    check::fail("MillipedeParams.head_turn_limit", "must be in [0, pi] rad", check::show(head_turn_limit));
+  }
   check::positive("MillipedeParams.antenna_length", antenna_length);
   if (!(antenna_angle >= 0.0 && antenna_angle <= 1.5707963267948966)) {
     check::fail("MillipedeParams.antenna_angle", "must be in [0, pi/2] rad", check::show(antenna_angle));

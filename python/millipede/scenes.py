@@ -81,14 +81,15 @@ def record(world: World, seconds: float, every: int = 10, millipede: int = 0) ->
 
 
 def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,
-           params: MillipedeParams | None = None) -> World:
+           params: MillipedeParams | None = None, dt: float = 1e-3) -> World:
     """A millipede with a brain, from a random leg start at the origin, in a square field of
     side 2 ``half_size`` [m] with ``obstacles`` random boxes, spheres and cylinders (none
-    within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``."""
+    within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``; time step
+    ``dt`` [s]."""
     from millipede._core import Box, Cylinder, Sphere
 
     rng = np.random.default_rng(seed)
-    world = World(WorldParams(seed=seed))
+    world = World(WorldParams(seed=seed, dt=dt))
     added = 0
     while added < obstacles:
         x, y = rng.uniform(-half_size, half_size, 2)

@@ -50,3 +50,43 @@ def test_a_walking_millipede_does_not_enter_a_wall():
     assert leg_worst > 0.0  # and no leg ever went into it: rigid legs push the body back
     assert deepest < 1.5e-3  # nor did a node's sphere sink into it by more than this
     assert np.all(m.positions[:, 0] < 0.11)
+
+
+def wall_scene(seed, dt=1e-3):
+    """A 16 cm wall across the path, 10 cm ahead; the food 20 cm behind it."""
+    w = mp.World(mp.WorldParams(seed=seed, dt=dt))
+    wall = mp.Box(center=(0.10, 0.0, 0.02), half_extents=(0.01, 0.08, 0.02))
+    w.add_obstacle(wall)
+    w.add_food((0.31, 0.0))
+    m = w.add_millipede(random_legs=True)
+    return w, m, wall
+
+
+@pytest.mark.parametrize("seed, dt", [(0, 1e-3), (5, 2e-3)])
+def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(seed, dt):
+    w, m, wall = wall_scene(seed, dt)
+    radius = m.params.body_width / 2
+    s = np.linspace(0.0, 1.0, 9)
+    touched = backed = False
+    modes, round_it = set(), False
+    node_worst = leg_worst = np.inf  # smallest distance to the wall: node centres, leg axes
+    sphere_deepest = 0.0
+    for _ in range(1200):  # at most 120 s, sampled every 0.1 s
+        w.step(round(0.1 / dt))
+        touched |= bool(m.antenna_touch.any())
+        backed |= m.walking_backward
+        modes.add(m.brain_mode)
+        d = np.array([mp.signed_distance(wall, p)[0] for p in m.positions])
+        node_worst = min(node_worst, d.min())
+        sphere_deepest = max(sphere_deepest, radius - d.min())
+        hips, feet = m.leg_geometry()
+        points = hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]
+        leg_worst = min(leg_worst, min(mp.signed_distance(wall, p)[0] for p in points.reshape(-1, 3)))
+        round_it |= abs(m.positions[0, 1]) > 0.08  # the head past an end of the wall
+        if w.events:
+            break
+    assert touched and "avoid_obstacle" in modes and backed
+    assert round_it and w.events and w.events[0].kind == "ate", "it did not get round the wall to its food"
+    assert m.positions[0, 0] > 0.11  # behind the wall
+    assert node_worst > 0.0 and leg_worst > 0.0  # no node centre, no leg axis ever inside the wall
+    assert sphere_deepest < 1e-3  # a node's sphere only within its contact's penalty depth

@@ -72,6 +72,7 @@ struct MillipedeParams {
   double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
   // turning (MODEL.md 4)
   double turn_speed = 3.0;          ///< the head's turning rate in swing [rad/s]
+  double head_turn_limit = 0.7853981633974483;  ///< the head's largest angle off its neck [rad] (45 degrees)
   // perception and brain (MODEL.md 6-7)
   double antenna_length = 0.04;           ///< [m]
   double antenna_angle = 0.5235987755982988;  ///< each antenna's angle off the heading [rad] (30 degrees)
@@ -173,6 +174,10 @@ struct MillipedeParams {
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
       ">= 0. Default 3.0.");
+    f("head_turn_limit", &P::head_turn_limit,
+      "Largest angle between the head's heading and its neck (the link from section 1 to the head) "
+      "[rad], in [0, pi] (0: no limit): the head does not turn farther off its body. "
+      "Default radians(45).");
     f("antenna_length", &P::antenna_length,
       "Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04.");
     f("antenna_angle", &P::antenna_angle,
