@@ -83,6 +83,8 @@ class MillipedeParams:
     """Longest wait of rule W [s], > 0. Default 1.0."""
     turn_speed: float
     """Angular speed at which the head turns toward its objective while its legs swing [rad/s], >= 0. Default 3.0."""
+    head_turn_limit: float
+    """Largest angle between the head's heading and its neck (the link from section 1 to the head) [rad], in [0, pi] (0: no limit): the head does not turn farther off its body. Default radians(45)."""
     antenna_length: float
     """Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04."""
     antenna_angle: float
@@ -141,6 +143,7 @@ class MillipedeParams:
         sense_margin: float = 0.006,
         wait_timeout: float = 1.0,
         turn_speed: float = 3.0,
+        head_turn_limit: float = 0.7853981633974483,
         antenna_length: float = 0.04,
         antenna_angle: float = 0.5235987755982988,
         antenna_radius: float = 0.0003,
