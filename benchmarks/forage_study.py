@@ -10,6 +10,8 @@ obstacle hits.
 2. Antenna length: a millipede with a brain random-walks among the obstacles of 20 fields
    for 60 s with no food; obstacle hits (onsets of contact of a node or a leg) per metre
    walked by the head.
+3. `--wall-seeds N` (instead of 1-2): the wall case (scenes.wall: a 16 cm wall across the
+   path, the food 20 cm behind it) over N seeds, at dt 1 and 2 ms and with 4, 6, 8 cm antennas.
 Prints markdown tables; nothing here passes or fails.
 """
 
@@ -75,6 +77,21 @@ def _food_run(job):
             "hits": m.obstacle_hits, "smelled": smelled}
 
 
+def _wall_run(job):
+    seed, dt, length = job
+    w = scenes.wall(seed, dt, mp.MillipedeParams(antenna_length=length))
+    m = w.millipedes[0]
+    node = leg = -np.inf
+    every = max(1, round(0.02 / dt))
+    for _ in range(int(round(120.0 / dt)) // every):
+        w.step(every)
+        d = _depth(w, m)
+        node, leg = max(node, d[0]), max(leg, d[1])
+        if w.events:
+            break
+    return {"time": w.events[0].time if w.events else None, "node": node, "leg": leg}
+
+
 def _antenna_run(job):
     seed, length, seconds = job
     w = _field(seed, with_food=False, antenna=length)
@@ -95,8 +112,23 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--dt", type=float, default=1e-3)
     ap.add_argument("--no-antenna", action="store_true", help="skip the antenna-length table")
+    ap.add_argument("--wall-seeds", type=int, default=0,
+                    help="instead: the wall case (scenes.wall) over this many seeds, at dt 1 and 2 ms")
     a = ap.parse_args(argv)
     print(f"millipede {mp.__version__} foraging study")
+    if a.wall_seeds:
+        with Pool(a.jobs) as pool:
+            print(f"\n### wall case: 16 cm wall, food 20 cm behind it, {a.wall_seeds} seeds, 120 s\n")
+            print("| dt [ms] | antenna [cm] | eaten | time to food median / max [s] | deepest node sphere [mm] "
+                  "| deepest leg axis [mm] |")
+            print("|---|---|---|---|---|---|")
+            for dt, length in [(1e-3, 0.04), (2e-3, 0.04), (1e-3, 0.06), (1e-3, 0.08)]:
+                rows = pool.map(_wall_run, [(s, dt, length) for s in range(a.wall_seeds)])
+                t = [r["time"] for r in rows if r["time"] is not None]
+                q = f"{np.median(t):.1f} / {max(t):.1f}" if t else "-"
+                print(f"| {1000 * dt:g} | {100 * length:g} | {len(t)}/{len(rows)} | {q} "
+                      f"| {1000 * max(r['node'] for r in rows):.3f} | {1000 * max(r['leg'] for r in rows):.3f} |")
+        return
     with Pool(a.jobs) as pool:
         rows = pool.map(_food_run, [(seed, a.seconds, a.dt) for seed in range(a.fields)])
         times = [r["time"] for r in rows if r["time"] is not None]

@@ -108,3 +108,16 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
         world.add_food(tuple(rng.uniform(-half_size, half_size, 2)))
     world.add_millipede(params or MillipedeParams(), random_legs=True)
     return world
+
+
+def wall(seed: int = 0, dt: float = 1e-3, params: MillipedeParams | None = None) -> World:
+    """A millipede with a brain, from a random leg start at the origin heading +x, a 16 cm
+    wall (2 cm thick, 4 cm high) across its path 9 cm ahead, and one food source 20 cm
+    behind the wall, at (0.31, 0). Obstacle 0 is the wall."""
+    from millipede._core import Box
+
+    world = World(WorldParams(seed=seed, dt=dt))
+    world.add_obstacle(Box(center=(0.10, 0.0, 0.02), half_extents=(0.01, 0.08, 0.02)))
+    world.add_food((0.31, 0.0))
+    world.add_millipede(params or MillipedeParams(), random_legs=True)
+    return world

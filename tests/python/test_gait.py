@@ -87,3 +87,23 @@ def test_recorder_samples_every_k_steps():
 def test_bad_leg_parameters_raise_value_error(field, value):
     with pytest.raises(ValueError, match=f"MillipedeParams.{field}"):
         mp.MillipedeParams(**{field: value})
+
+
+def test_walking_backward_mirrors_the_gait_and_is_in_the_state():
+    w = mp.World(mp.WorldParams(seed=1))
+    m = w.add_millipede(random_legs=True, brain=False)
+    w.step(5000)
+    x0 = m.positions[0, 0]
+    m.walking_backward = True
+    state = w.get_state()
+    w.step(5000)
+    assert m.walking_backward
+    assert x0 - m.positions[0, 0] > 0.08  # backward at more than 1.6 cm/s, as it came
+    assert abs(m.positions[0, 1]) < 0.02
+    after = m.positions.copy()
+    twin = mp.World(mp.WorldParams(seed=1))
+    tm = twin.add_millipede(random_legs=True, brain=False)
+    twin.set_state(state)
+    assert tm.walking_backward
+    twin.step(5000)
+    np.testing.assert_array_equal(tm.positions, after)

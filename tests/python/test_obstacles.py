@@ -52,19 +52,12 @@ def test_a_walking_millipede_does_not_enter_a_wall():
     assert np.all(m.positions[:, 0] < 0.11)
 
 
-def wall_scene(seed, dt=1e-3):
-    """A 16 cm wall across the path, 10 cm ahead; the food 20 cm behind it."""
-    w = mp.World(mp.WorldParams(seed=seed, dt=dt))
-    wall = mp.Box(center=(0.10, 0.0, 0.02), half_extents=(0.01, 0.08, 0.02))
-    w.add_obstacle(wall)
-    w.add_food((0.31, 0.0))
-    m = w.add_millipede(random_legs=True)
-    return w, m, wall
-
-
 @pytest.mark.parametrize("seed, dt", [(0, 1e-3), (5, 2e-3)])
 def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(seed, dt):
-    w, m, wall = wall_scene(seed, dt)
+    from millipede import scenes
+
+    w = scenes.wall(seed, dt)  # a 16 cm wall across its path, the food 20 cm behind it
+    m, wall = w.millipedes[0], w.obstacles[0]
     radius = m.params.body_width / 2
     s = np.linspace(0.0, 1.0, 9)
     touched = backed = False
