@@ -62,6 +62,7 @@ struct LegModel {
   double sense_distance = 0.0;  // E fires below this distance between leg axes [m]
   double wait_timeout = 0.0;
   double turn_speed = 0.0;
+  double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
 
   static LegModel from_params(const MillipedeParams& p);
 };
@@ -76,6 +77,7 @@ struct LegState {
   std::vector<std::uint8_t> contact;     // leg (k, s) touching leg (k+1, s) now
   std::vector<std::int64_t> collisions;  // cumulative leg-leg contact onsets of each leg
   double objective = 0.0;                // the head's objective heading [rad]
+  std::uint8_t backward = 0;             // 1 = walking backward (the cycle and the rules mirrored)
 
   void resize(int n);
   // Calls f(vector) for every per-leg array above, in a fixed order (serialisation, copies).

@@ -65,6 +65,9 @@ void MillipedeParams::validate() const {
   check::non_negative("MillipedeParams.sense_margin", sense_margin);
   check::positive("MillipedeParams.wait_timeout", wait_timeout);
   check::non_negative("MillipedeParams.turn_speed", turn_speed);
+  if (!(head_turn_limit >= 0.0 && head_turn_limit <= 3.141592653589793)) {
+    check::fail("MillipedeParams.head_turn_limit", "must be in [0, pi] rad", check::show(head_turn_limit));
+  }
   check::positive("MillipedeParams.antenna_length", antenna_length);
   if (!(antenna_angle >= 0.0 && antenna_angle <= 1.5707963267948966)) {
     check::fail("MillipedeParams.antenna_angle", "must be in [0, pi/2] rad", check::show(antenna_angle));
@@ -76,6 +79,11 @@ void MillipedeParams::validate() const {
   check::positive("MillipedeParams.random_turn_interval", random_turn_interval);
   check::positive("MillipedeParams.avoid_turn", avoid_turn);
   check::non_negative("MillipedeParams.avoid_hold", avoid_hold);
+  if (!(follow_fraction > 0.0 && follow_fraction <= 1.0)) {
+    check::fail("MillipedeParams.follow_fraction", "must be in (0, 1]", check::show(follow_fraction));
+  }
+  check::non_negative("MillipedeParams.back_off_distance", back_off_distance);
+  check::non_negative("MillipedeParams.back_off_time", back_off_time);
 }
 
 void WorldParams::validate() const {

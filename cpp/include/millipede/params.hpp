@@ -72,6 +72,7 @@ struct MillipedeParams {
   double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
   // turning (MODEL.md 4)
   double turn_speed = 3.0;          ///< the head's turning rate in swing [rad/s]
+  double head_turn_limit = 0.7853981633974483;  ///< the head's largest angle off its neck [rad] (45 degrees)
   // perception and brain (MODEL.md 6-7)
   double antenna_length = 0.04;           ///< [m]
   double antenna_angle = 0.5235987755982988;  ///< each antenna's angle off the heading [rad] (30 degrees)
@@ -82,6 +83,9 @@ struct MillipedeParams {
   double random_turn_interval = 3.0;      ///< mean time between random-walk turns [s]
   double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
   double avoid_hold = 1.0;                ///< avoiding goes on this long after the last touch [s]
+  double follow_fraction = 0.75;          ///< wall following keeps the wall-side contact this far along the antenna (fraction)
+  double back_off_distance = 0.02;        ///< a contact this near along an antenna makes it back up [m]
+  double back_off_time = 1.5;             ///< backing up goes on this long after such a contact [s]
 
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
@@ -170,6 +174,10 @@ struct MillipedeParams {
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
       ">= 0. Default 3.0.");
+    f("head_turn_limit", &P::head_turn_limit,
+      "Largest angle between the head's heading and its neck (the link from section 1 to the head) "
+      "[rad], in [0, pi] (0: no limit): the head does not turn farther off its body. "
+      "Default radians(45).");
     f("antenna_length", &P::antenna_length,
       "Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04.");
     f("antenna_angle", &P::antenna_angle,
@@ -185,8 +193,19 @@ struct MillipedeParams {
     f("avoid_turn", &P::avoid_turn,
       "Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60).");
     f("avoid_hold", &P::avoid_hold,
-      "How long avoid_obstacle keeps control after the antennas last touched [s], >= 0 (it also "
-      "keeps it until its turn is done). Default 1.0.");
+      "How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas "
+      "last touched [s], >= 0; it ends sooner when the food is smelled on the side away from the "
+      "obstacle. Default 1.0.");
+    f("follow_fraction", &P::follow_fraction,
+      "Wall following (avoid_obstacle): the millipede steers to keep the contact of the antenna on "
+      "the obstacle's side at this fraction of the antenna's length, turning away when it is "
+      "nearer and toward the obstacle when it is farther or lost, in (0, 1]. Default 0.75.");
+    f("back_off_distance", &P::back_off_distance,
+      "avoid_obstacle backs up (walks backward, turning away) when an antenna touches within this "
+      "distance along it [m], >= 0 (0: never). Default 0.02.");
+    f("back_off_time", &P::back_off_time,
+      "How long backing up goes on after the last contact within back_off_distance [s], >= 0. "
+      "Default 1.5.");
   }
 };
 
