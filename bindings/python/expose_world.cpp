@@ -104,7 +104,14 @@ void expose_world(py::module_& m) {
       .def_readonly("food_bearing", &Perception::food_bearing, "Direction of the nearest food, relative to the heading [rad].")
       .def_readonly("left_minus_right", &Perception::left_minus_right,
                     "Smell concentration at the left antenna tip minus the right one.")
-      .def_readonly("objective_turn", &Perception::objective_turn, "What is left of the objective turn [rad].");
+      .def_readonly("objective_turn", &Perception::objective_turn, "What is left of the objective turn [rad].")
+      .def_readonly("home_distance", &Perception::home_distance,
+                    "Distance from the head to home (where the millipede was placed, then where it last ate), "
+                    "in the ground plane [m]: the path integrator's vector.")
+      .def_readonly("home_bearing", &Perception::home_bearing,
+                    "Direction of home relative to the head's heading [rad], + = left.")
+      .def_property_readonly("position", [](const Perception& p) { return py::make_tuple(p.position[0], p.position[1]); },
+                             "Where the head is in the ground plane: (x, y) [m].");
   py::class_<BrainControl>(m, "BrainControl", "The door through which a brain mode steers.")
       .def("set_objective_turn", &BrainControl::set_objective_turn, py::arg("angle"),
            "Sets the objective turn [rad], + = left, relative to the head's heading now.")

@@ -33,6 +33,9 @@ BrainModel BrainModel::from_params(const MillipedeParams& p, bool enabled) {
   b.eating_radius = p.eating_radius;
   b.random_turn_max = p.random_turn_max;
   b.random_turn_interval = p.random_turn_interval;
+  b.home_range = p.home_range;
+  b.stuck_time = p.stuck_time;
+  b.stuck_distance = p.stuck_distance;
   b.avoid_turn = p.avoid_turn;
   b.avoid_hold = p.avoid_hold;
   b.follow_fraction = p.follow_fraction;
@@ -51,10 +54,16 @@ void antenna_axes(const BrainModel& brain, const BodyState& body, Eigen::Vector3
 
 Perception sense(const BrainModel& brain, const BodyState& body, double time, const ObstacleSet& obstacles,
                  std::vector<int>& near, const BodyView* others, int other_count, const std::vector<Food>& food,
-                 double objective_turn) {
+                 double objective_turn, const double home[2]) {
   Perception p;
   p.time = time;
   p.objective_turn = objective_turn;
+  // path integration: the vector home, in the ground plane
+  p.position[0] = body.x[0].x();
+  p.position[1] = body.x[0].y();
+  const double hx = home[0] - body.x[0].x(), hy = home[1] - body.x[0].y();
+  p.home_distance = std::hypot(hx, hy);
+  p.home_bearing = p.home_distance > 0.0 ? std::remainder(std::atan2(hy, hx) - body.heading[0], 2.0 * M_PI) : 0.0;
   Eigen::Vector3d base, tips[2];
   antenna_axes(brain, body, base, tips);
   const double r = brain.antenna_radius;
@@ -132,6 +141,18 @@ void think(const BrainModel& brain, const Perception& p, BrainState& st,
     }
     st.last_touch = p.time;
   }
+  // progress: a head that has not moved stuck_distance in stuck_time is stuck; it backs up,
+  // turning to a random side (unless an encounter has already chosen one)
+  if (p.time >= st.check_time + brain.stuck_time) {
+    const double moved = std::hypot(p.position[0] - st.check_at[0], p.position[1] - st.check_at[1]);
+    if (brain.stuck_distance > 0.0 && moved < brain.stuck_distance && p.time >= st.back_until) {
+      st.back_until = p.time + brain.back_off_time;
+      if (st.avoiding == 0) st.last_side = control.uniform() < 0.5 ? 1 : -1;
+    }
+    st.check_time = p.time;
+    st.check_at[0] = p.position[0];
+    st.check_at[1] = p.position[1];
+  }
   const bool backing = p.time < st.back_until;
   // the encounter ends when the food is smelled on the free side (and that antenna is
   // free), or when the antennas have been free for avoid_hold; not while backing up
@@ -158,9 +179,12 @@ void think(const BrainModel& brain, const Perception& p, BrainState& st,
   }
   st.mode = best;
   switch (best) {
-    case 0:  // random walk: a new random turn at exponentially distributed times
+    case 0:  // random walk: a new random turn at exponentially distributed times, toward
+      // home if it is beyond the home range
       if (p.time >= st.next_random) {
-        control.set_objective_turn(brain.random_turn_max * (2.0 * control.uniform() - 1.0));
+        const double u = 2.0 * control.uniform() - 1.0;
+        const bool far = brain.home_range > 0.0 && p.home_distance > brain.home_range;
+        control.set_objective_turn(far ? p.home_bearing + 0.5 * brain.random_turn_max * u : brain.random_turn_max * u);
         st.next_random = p.time - brain.random_turn_interval * std::log(1.0 - control.uniform());
       }
       break;

@@ -32,6 +32,8 @@ struct BrainModel {
   double antenna_length = 0.0, antenna_angle = 0.0, antenna_radius = 0.0;
   double smell_range = 0.0, eating_radius = 0.0;
   double random_turn_max = 0.0, random_turn_interval = 0.0, avoid_turn = 0.0, avoid_hold = 0.0;
+  double home_range = 0.0;
+  double stuck_time = 0.0, stuck_distance = 0.0;
   double follow_fraction = 0.0, back_off_distance = 0.0, back_off_time = 0.0;
   static BrainModel from_params(const MillipedeParams& p, bool enabled);
 };
@@ -45,6 +47,9 @@ struct BrainState {
   double back_until = -1e300; // backing up until then [s]
   std::int32_t backing = 0;   // 1 while the brain has the millipede walking backward
   std::int32_t last_side = 0; // side (avoiding) of the last encounter
+  double home[2] = {0.0, 0.0}; // home in the ground plane: where placed, then where it last ate [m]
+  double check_time = 0.0;     // time of the last progress check [s]
+  double check_at[2] = {0.0, 0.0};  // where the head was then [m]
 };
 
 // Another body, as antennas see it.
@@ -60,7 +65,7 @@ void antenna_axes(const BrainModel& brain, const BodyState& body, Eigen::Vector3
 // the other bodies, and smell of the food.
 Perception sense(const BrainModel& brain, const BodyState& body, double time, const ObstacleSet& obstacles,
                  std::vector<int>& near_scratch, const BodyView* others, int other_count,
-                 const std::vector<Food>& food, double objective_turn);
+                 const std::vector<Food>& food, double objective_turn, const double home[2]);
 
 // The brain's door for its modes: objective turns relative to the heading now, and the
 // world's random stream.

@@ -328,7 +328,13 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       bool changed = false;
       for (int k = 0; k + 1 < n; ++k) {
         for (int s = 0; s < 2; ++s) {
-          if (sc.next_gap[leg(k, s)] >= 2 * legs.radius) continue;
+          // a move into contact; or, for a pair that was already in contact after the last
+          // step (a turn of the body can press legs together and hold them so), a move that
+          // presses it deeper: moves that leave such a contact alone or open it are let be,
+          // so that legs pressed together can come apart instead of freezing
+          const std::size_t pair = leg(k, s);
+          if (sc.next_gap[pair] >= 2 * legs.radius) continue;
+          if (st.contact[pair] && sc.next_gap[pair] >= sc.gap[pair]) continue;
           // anterior and posterior in the direction of walking
           const int ka = st.backward ? k + 1 : k, kb = st.backward ? k : k + 1;
           const std::size_t a = leg(ka, s), b = leg(kb, s);

@@ -77,6 +77,7 @@ void MillipedeParams::validate() const {
   check::positive("MillipedeParams.eating_radius", eating_radius);
   check::non_negative("MillipedeParams.random_turn_max", random_turn_max);
   check::positive("MillipedeParams.random_turn_interval", random_turn_interval);
+  check::non_negative("MillipedeParams.home_range", home_range);
   check::positive("MillipedeParams.avoid_turn", avoid_turn);
   check::non_negative("MillipedeParams.avoid_hold", avoid_hold);
   if (!(follow_fraction > 0.0 && follow_fraction <= 1.0)) {
@@ -84,6 +85,8 @@ void MillipedeParams::validate() const {
   }
   check::non_negative("MillipedeParams.back_off_distance", back_off_distance);
   check::non_negative("MillipedeParams.back_off_time", back_off_time);
+  check::positive("MillipedeParams.stuck_time", stuck_time);
+  check::non_negative("MillipedeParams.stuck_distance", stuck_distance);
 }
 
 void WorldParams::validate() const {

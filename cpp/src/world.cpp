@@ -295,6 +295,11 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
             c->leg_state);
   c->leg_backup = c->leg_state;
   c->brain = BrainModel::from_params(params, placement.brain);
+  c->brain_state.home[0] = c->state.x[0].x();  // home: where it was placed
+  c->brain_state.home[1] = c->state.x[0].y();
+  c->brain_state.check_time = time();
+  c->brain_state.check_at[0] = c->brain_state.home[0];
+  c->brain_state.check_at[1] = c->brain_state.home[1];
   c->antenna_near.reserve(64);
   c->touches.reserve(static_cast<std::size_t>(4 * n));
   impl_->others.reserve(impl_->creatures.size() + 1);
@@ -363,7 +368,7 @@ void World::step(std::int64_t n) {
           }
           const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
           c.perception = sense(c.brain, c.state, time(), w.obstacles, c.antenna_near, w.others.data(),
-                               static_cast<int>(w.others.size()), w.food, remaining);
+                               static_cast<int>(w.others.size()), w.food, remaining, c.brain_state.home);
           BrainTick control(w.rng, &c.leg_state.objective, &c.leg_state.backward, c.state.heading[0]);
           think(c.brain, c.perception, c.brain_state, c.user_modes, control);
         }
@@ -515,6 +520,8 @@ void World::step(std::int64_t n) {
         for (std::size_t f = 0; f < w.food.size();) {
           if ((Eigen::Vector2d(w.food[f].x, w.food[f].y) - head).norm() <= c.brain.eating_radius) {
             w.events.push_back({time(), "ate", static_cast<int>(k), w.food[f].id});
+            c.brain_state.home[0] = w.food[f].x;  // home: where it last ate
+            c.brain_state.home[1] = w.food[f].y;
             w.food.erase(w.food.begin() + static_cast<std::ptrdiff_t>(f));
           } else {
             ++f;
@@ -605,7 +612,7 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 4;
+constexpr std::uint32_t kFormat = 5;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {
@@ -693,7 +700,8 @@ std::string World::get_state() const {
     put_legs(out, m->internal().leg_state);
     const BrainState& b = m->internal().brain_state;
     out.put(b.mode), out.put(b.next_random), out.put(b.avoiding), out.put(b.last_touch);
-    out.put(b.back_until), out.put(b.backing), out.put(b.last_side);
+    out.put(b.back_until), out.put(b.backing), out.put(b.last_side), out.put(b.home[0]), out.put(b.home[1]);
+    out.put(b.check_time), out.put(b.check_at[0]), out.put(b.check_at[1]);
     out.put(static_cast<std::uint8_t>(m->internal().touching_obstacle)), out.put(m->internal().obstacle_hits);
   }
   return out.take();
@@ -782,6 +790,11 @@ void World::set_state(const std::string& blob) {
     brains[k].back_until = in.get<double>();
     brains[k].backing = in.get<std::int32_t>();
     brains[k].last_side = in.get<std::int32_t>();
+    brains[k].home[0] = in.get<double>();
+    brains[k].home[1] = in.get<double>();
+    brains[k].check_time = in.get<double>();
+    brains[k].check_at[0] = in.get<double>();
+    brains[k].check_at[1] = in.get<double>();
     hits[k].first = in.get<std::uint8_t>() != 0;
     hits[k].second = in.get<std::int64_t>();
     if (brains[k].mode < -1 || brains[k].mode >= 3 + static_cast<int>(w.body(k).user_modes.size())) {

@@ -99,6 +99,8 @@ class MillipedeParams:
     """Largest objective turn of the random walk [rad], >= 0 (turns uniform in +-this). Default radians(60)."""
     random_turn_interval: float
     """Mean time between random-walk turns [s], > 0 (exponentially distributed). Default 3.0."""
+    home_range: float
+    """The random walk's home range [m], >= 0: at a random-walk turn farther than this from home (where the millipede was placed, then where it last ate; the path integrator's vector, Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, so that a millipede that smells nothing keeps searching around home instead of drifting off. 0: a plain random walk. Default 0.5."""
     avoid_turn: float
     """Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60)."""
     avoid_hold: float
@@ -109,6 +111,10 @@ class MillipedeParams:
     """avoid_obstacle backs up (walks backward, turning away) when an antenna touches within this distance along it [m], >= 0 (0: never). Default 0.02."""
     back_off_time: float
     """How long backing up goes on after the last contact within back_off_distance [s], >= 0. Default 1.5."""
+    stuck_time: float
+    """The brain compares where the head is with where it was stuck_time ago [s], > 0. Default 5.0."""
+    stuck_distance: float
+    """If the head has moved less than this in stuck_time [m], >= 0, the millipede is stuck (legs pressed together, the body wedged or wrapped round an obstacle): avoid_obstacle takes control and backs up for back_off_time, turning to a side drawn from the world's stream. 0: never. Default 0.01."""
 
     def __init__(
         self,
@@ -151,11 +157,14 @@ class MillipedeParams:
         eating_radius: float = 0.012,
         random_turn_max: float = 1.0471975511965976,
         random_turn_interval: float = 3.0,
+        home_range: float = 0.5,
         avoid_turn: float = 1.0471975511965976,
         avoid_hold: float = 1.0,
         follow_fraction: float = 0.75,
         back_off_distance: float = 0.02,
         back_off_time: float = 1.5,
+        stuck_time: float = 5.0,
+        stuck_distance: float = 0.01,
     ) -> None: ...
     def validate(self) -> None: ...
     def to_dict(self) -> dict[str, Any]: ...
@@ -216,7 +225,6 @@ class WorldParams:
     @staticmethod
     def fields() -> list[tuple[str, str]]: ...
 
-
 class Box:
     """A box obstacle: centre [m], half extents along its own axes [m], yaw about z [rad]."""
 
@@ -272,6 +280,12 @@ class Perception:
     def left_minus_right(self) -> float: ...
     @property
     def objective_turn(self) -> float: ...
+    @property
+    def home_distance(self) -> float: ...
+    @property
+    def home_bearing(self) -> float: ...
+    @property
+    def position(self) -> tuple[float, float]: ...
 
 class BrainControl:
     """The door through which a brain mode steers."""

@@ -81,11 +81,14 @@ struct MillipedeParams {
   double eating_radius = 0.012;           ///< [m]
   double random_turn_max = 1.0471975511965976;  ///< largest random-walk turn [rad] (60 degrees)
   double random_turn_interval = 3.0;      ///< mean time between random-walk turns [s]
+  double home_range = 0.5;                ///< the random walk turns home beyond this distance from home [m] (0: never)
   double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
   double avoid_hold = 1.0;                ///< avoiding goes on this long after the last touch [s]
   double follow_fraction = 0.75;          ///< wall following keeps the wall-side contact this far along the antenna (fraction)
   double back_off_distance = 0.02;        ///< a contact this near along an antenna makes it back up [m]
   double back_off_time = 1.5;             ///< backing up goes on this long after such a contact [s]
+  double stuck_time = 5.0;                ///< the brain checks its progress this often [s]
+  double stuck_distance = 0.01;           ///< less progress than this in stuck_time: it backs up [m] (0: never)
 
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
@@ -190,6 +193,12 @@ struct MillipedeParams {
       "Largest objective turn of the random walk [rad], >= 0 (turns uniform in +-this). Default radians(60).");
     f("random_turn_interval", &P::random_turn_interval,
       "Mean time between random-walk turns [s], > 0 (exponentially distributed). Default 3.0.");
+    f("home_range", &P::home_range,
+      "The random walk's home range [m], >= 0: at a random-walk turn farther than this from home "
+      "(where the millipede was placed, then where it last ate; the path integrator's vector, "
+      "Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, "
+      "so that a millipede that smells nothing keeps searching around home instead of drifting "
+      "off. 0: a plain random walk. Default 0.5.");
     f("avoid_turn", &P::avoid_turn,
       "Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60).");
     f("avoid_hold", &P::avoid_hold,
@@ -206,6 +215,13 @@ struct MillipedeParams {
     f("back_off_time", &P::back_off_time,
       "How long backing up goes on after the last contact within back_off_distance [s], >= 0. "
       "Default 1.5.");
+    f("stuck_time", &P::stuck_time,
+      "The brain compares where the head is with where it was stuck_time ago [s], > 0. Default 5.0.");
+    f("stuck_distance", &P::stuck_distance,
+      "If the head has moved less than this in stuck_time [m], >= 0, the millipede is stuck (legs "
+      "pressed together, the body wedged or wrapped round an obstacle): avoid_obstacle takes "
+      "control and backs up for back_off_time, turning to a side drawn from the world's stream. "
+      "0: never. Default 0.01.");
   }
 };
 
