@@ -142,3 +142,54 @@ def test_bad_perception_input_raises_value_error(call, field, value):
     with pytest.raises(ValueError) as e:
         call(mp.World())
     assert field in str(e.value) and value in str(e.value)
+
+
+def _distances_from_start(params, seed, seconds):
+    w = mp.World(mp.WorldParams(seed=seed))
+    m = w.add_millipede(params, random_legs=True)
+    every = round(1.0 / w.params.dt)
+    d = []
+    for _ in range(int(seconds)):
+        w.step(every)
+        d.append(float(np.hypot(*m.positions[0, :2])))
+        assert m.brain_mode == "random_walk"  # nothing to smell or touch out here
+    return np.array(d), m
+
+
+def test_the_random_walk_keeps_to_its_home_range():
+    # with nothing to smell, a home range keeps the search round the start; without one
+    # the random walk drifts off (its turns of +-60 degrees every ~3 s leave it nearly straight)
+    near, m = _distances_from_start(mp.MillipedeParams(home_range=0.3), seed=1, seconds=300)
+    far, _ = _distances_from_start(mp.MillipedeParams(home_range=0.0), seed=1, seconds=300)
+    assert near.max() < 0.8 and near[150:].mean() < 0.45
+    assert far.max() > 1.5
+    # the home vector the brain sees is the way back to the start
+    p = m.perception
+    head = m.positions[0, :2]
+    assert p.home_distance == pytest.approx(np.hypot(*head), abs=0.05)
+    assert p.position == pytest.approx(tuple(head), abs=0.05)
+
+
+def test_a_millipede_that_makes_no_progress_backs_up():
+    # a legless body cannot walk: after stuck_time without moving stuck_distance, the brain
+    # backs up (avoid_obstacle, walking backward) for back_off_time, then tries again
+    def world(**params):
+        w = mp.World()
+        return w, w.add_millipede(mp.MillipedeParams(legs=False, **params))
+
+    w, m = world()
+    p = m.params
+    w.step(round((p.stuck_time - 0.2) / w.params.dt))
+    assert m.brain_mode == "random_walk" and not m.walking_backward
+    w.step(round(0.4 / w.params.dt))
+    assert m.brain_mode == "avoid_obstacle" and m.walking_backward
+    w.step(round((p.back_off_time + 0.2) / w.params.dt))
+    assert m.brain_mode == "random_walk" and not m.walking_backward
+    # switched off
+    w, m = world(stuck_distance=0.0)
+    w.step(round(3 * p.stuck_time / w.params.dt))
+    assert m.brain_mode == "random_walk" and not m.walking_backward
+    with pytest.raises(ValueError, match="stuck_time"):
+        mp.MillipedeParams(stuck_time=0.0)
+    with pytest.raises(ValueError, match="home_range"):
+        mp.MillipedeParams(home_range=-1.0)
