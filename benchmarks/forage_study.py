@@ -1,7 +1,7 @@
 """The foraging study of issue 4: random cluttered fields, and antenna length against
 obstacle hits.
 
-    python benchmarks/forage_study.py [--fields 50] [--seconds 120] [--jobs 2] [--dt 0.001]
+    python benchmarks/forage_study.py [--fields 50] [--seconds 300] [--jobs 2] [--dt 0.002]
 
 1. `--fields` random fields (scenes.forage: 30 obstacles in a 1.2 m square, none within
    0.25 m of the start; one food source 0.3-0.45 m from the start, in the open): the time to
@@ -28,7 +28,7 @@ import millipede as mp
 from millipede import scenes
 
 
-def _field(seed, with_food=True, antenna=None, dt=1e-3):
+def _field(seed, with_food=True, antenna=None, dt=None):
     w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt,
                       params=mp.MillipedeParams() if antenna is None else mp.MillipedeParams(antenna_length=antenna))
     rng = np.random.default_rng(1000 + seed)
@@ -98,7 +98,7 @@ def _antenna_run(job):
     m = w.millipedes[0]
     path, last = 0.0, np.array(m.positions[0, :2])
     for _ in range(int(seconds / 0.1)):
-        w.step(100)
+        w.step(round(0.1 / w.params.dt))
         now = np.array(m.positions[0, :2])
         path += float(np.linalg.norm(now - last))
         last = now
@@ -108,9 +108,9 @@ def _antenna_run(job):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fields", type=int, default=50)
-    ap.add_argument("--seconds", type=float, default=120.0)
+    ap.add_argument("--seconds", type=float, default=300.0)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--dt", type=float, default=1e-3)
+    ap.add_argument("--dt", type=float, default=mp.WorldParams().dt)
     ap.add_argument("--no-antenna", action="store_true", help="skip the antenna-length table")
     ap.add_argument("--wall-seeds", type=int, default=0,
                     help="instead: the wall case (scenes.wall) over this many seeds, at dt 1 and 2 ms")

@@ -81,7 +81,7 @@ def record(world: World, seconds: float, every: int = 10, millipede: int = 0) ->
 
 
 def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,
-           params: MillipedeParams | None = None, dt: float = 1e-3) -> World:
+           params: MillipedeParams | None = None, dt: float | None = None) -> World:
     """A millipede with a brain, from a random leg start at the origin, in a square field of
     side 2 ``half_size`` [m] with ``obstacles`` random boxes, spheres and cylinders (none
     within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``; time step
@@ -89,7 +89,7 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
     from millipede._core import Box, Cylinder, Sphere
 
     rng = np.random.default_rng(seed)
-    world = World(WorldParams(seed=seed, dt=dt))
+    world = World(WorldParams(seed=seed) if dt is None else WorldParams(seed=seed, dt=dt))
     added = 0
     while added < obstacles:
         x, y = rng.uniform(-half_size, half_size, 2)
@@ -110,13 +110,13 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
     return world
 
 
-def wall(seed: int = 0, dt: float = 1e-3, params: MillipedeParams | None = None) -> World:
+def wall(seed: int = 0, dt: float | None = None, params: MillipedeParams | None = None) -> World:
     """A millipede with a brain, from a random leg start at the origin heading +x, a 16 cm
     wall (2 cm thick, 4 cm high) across its path 9 cm ahead, and one food source 20 cm
     behind the wall, at (0.31, 0). Obstacle 0 is the wall."""
     from millipede._core import Box
 
-    world = World(WorldParams(seed=seed, dt=dt))
+    world = World(WorldParams(seed=seed) if dt is None else WorldParams(seed=seed, dt=dt))
     world.add_obstacle(Box(center=(0.10, 0.0, 0.02), half_extents=(0.01, 0.08, 0.02)))
     world.add_food((0.31, 0.0))
     world.add_millipede(params or MillipedeParams(), random_legs=True)
