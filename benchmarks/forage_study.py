@@ -8,8 +8,9 @@ obstacle hits.
    food (the first "ate" event), whether the food was ever smelled (within smell_range), and
    the deepest any node's sphere or leg axis went into an obstacle (sampled every 20 ms).
 2. Antenna length: a millipede with a brain random-walks among the obstacles of 20 fields
-   for 60 s with no food; obstacle hits (onsets of contact of a node or a leg) per metre
-   walked by the head.
+   for 60 s with no food; obstacle hits (onsets of contact of a node or a leg) and body
+   bumps (onsets of contact of a node's sphere, sampled every 50 ms) per metre walked by
+   the head.
 3. `--wall-seeds N` (instead of 1-2): the wall case (scenes.wall: a 16 cm wall across the
    path, the food 20 cm behind it) over N seeds, at dt 1 and 2 ms and with 4, 6, 8 cm antennas.
 Prints markdown tables; nothing here passes or fails.
@@ -92,17 +93,33 @@ def _wall_run(job):
     return {"time": w.events[0].time if w.events else None, "node": node, "leg": leg}
 
 
+def _body_touches(w, m):
+    """Whether any node's sphere touches an obstacle now."""
+    r = m.params.body_width / 2
+    for shape in w.obstacles:
+        c = np.asarray(shape.center)[:2]
+        if np.min(np.linalg.norm(m.positions[:, :2] - c, axis=1)) > 0.12:
+            continue
+        if any(mp.signed_distance(shape, p)[0] < r for p in m.positions):
+            return True
+    return False
+
+
 def _antenna_run(job):
     seed, length, seconds = job
     w = _field(seed, with_food=False, antenna=length)
     m = w.millipedes[0]
     path, last = 0.0, np.array(m.positions[0, :2])
-    for _ in range(int(seconds / 0.1)):
-        w.step(round(0.1 / w.params.dt))
+    bumps, touching = 0, False
+    for _ in range(int(seconds / 0.05)):
+        w.step(round(0.05 / w.params.dt))
         now = np.array(m.positions[0, :2])
         path += float(np.linalg.norm(now - last))
         last = now
-    return {"length": length, "hits": m.obstacle_hits, "metres": path}
+        t = _body_touches(w, m)
+        bumps += t and not touching
+        touching = t
+    return {"length": length, "hits": m.obstacle_hits, "bumps": bumps, "metres": path}
 
 
 def main(argv=None):
@@ -150,13 +167,15 @@ def main(argv=None):
         lengths = [0.01, 0.02, 0.04, 0.08]
         runs = pool.map(_antenna_run, [(seed, L, 60.0) for L in lengths for seed in range(20)])
         print("\n### antenna length vs obstacle hits, 20 fields x 60 s each, random walk, no food\n")
-        print("| antenna length [cm] | obstacle hits | metres walked | hits per metre |")
-        print("|---|---|---|---|")
+        print("| antenna length [cm] | metres walked | obstacle hits (node or leg) | per metre "
+              "| body bumps (a node's sphere, sampled every 50 ms) | per metre |")
+        print("|---|---|---|---|---|---|")
         for L in lengths:
             sel = [r for r in runs if r["length"] == L]
             hits = sum(r["hits"] for r in sel)
+            bumps = sum(r["bumps"] for r in sel)
             metres = sum(r["metres"] for r in sel)
-            print(f"| {100 * L:g} | {hits} | {metres:.2f} | {hits / metres:.2f} |")
+            print(f"| {100 * L:g} | {metres:.2f} | {hits} | {hits / metres:.2f} | {bumps} | {bumps / metres:.2f} |")
     sys.stdout.flush()
 
 
