@@ -550,13 +550,16 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
     if (k == 0) {
       const double remaining = wrap(st.objective - body.heading[0]);
       double turn = std::clamp(remaining, -legs.turn_speed * dt, legs.turn_speed * dt);
-      // the head turns at most head_turn_limit off its neck (the link to section 1)
+      // the head turns at most head_turn_limit off its neck (the link to section 1); a head
+      // that the body has swung past the limit (it cannot turn while a foot is planted)
+      // turns back within it, at turn_speed, as soon as it can
       const Eigen::Vector3d neck = body.x[0] - body.x[1];
       if (n > 1 && legs.head_limit > 0.0 && (neck.x() != 0.0 || neck.y() != 0.0)) {
         const double axis = std::atan2(neck.y(), neck.x());
         const double now = wrap(body.heading[0] - axis), next = wrap(body.heading[0] + turn - axis);
-        if (std::abs(next) > legs.head_limit && std::abs(next) > std::abs(now)) {
-          turn = std::abs(now) < legs.head_limit ? std::copysign(legs.head_limit, next) - now : 0.0;
+        if (std::abs(next) > legs.head_limit) {
+          const double allowed = std::clamp(next, -legs.head_limit, legs.head_limit);
+          turn = std::clamp(allowed - now, -legs.turn_speed * dt, legs.turn_speed * dt);
         }
       }
       heading = wrap(body.heading[0] + turn);

@@ -52,34 +52,41 @@ def test_a_walking_millipede_does_not_enter_a_wall():
     assert np.all(m.positions[:, 0] < 0.11)
 
 
-@pytest.mark.parametrize("seed, dt", [(0, 1e-3), (5, 2e-3)])
-def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(seed, dt):
+def _round_the_wall(seed, dt):
+    """One run of scenes.wall for at most 120 s, sampled every 0.1 s."""
     from millipede import scenes
 
     w = scenes.wall(seed, dt)  # a 16 cm wall across its path, the food 20 cm behind it
     m, wall = w.millipedes[0], w.obstacles[0]
     radius = m.params.body_width / 2
     s = np.linspace(0.0, 1.0, 9)
-    touched = backed = False
-    modes, round_it = set(), False
-    node_worst = leg_worst = np.inf  # smallest distance to the wall: node centres, leg axes
-    sphere_deepest = 0.0
-    for _ in range(1200):  # at most 120 s, sampled every 0.1 s
+    r = dict(touched=False, backed=False, modes=set(), round_it=False, node_worst=np.inf, leg_worst=np.inf,
+             sphere_deepest=0.0)
+    for _ in range(1200):
         w.step(round(0.1 / dt))
-        touched |= bool(m.antenna_touch.any())
-        backed |= m.walking_backward
-        modes.add(m.brain_mode)
+        r["touched"] |= bool(m.antenna_touch.any())
+        r["backed"] |= m.walking_backward
+        r["modes"].add(m.brain_mode)
         d = np.array([mp.signed_distance(wall, p)[0] for p in m.positions])
-        node_worst = min(node_worst, d.min())
-        sphere_deepest = max(sphere_deepest, radius - d.min())
+        r["node_worst"] = min(r["node_worst"], d.min())  # smallest distance of a node centre to the wall
+        r["sphere_deepest"] = max(r["sphere_deepest"], radius - d.min())
         hips, feet = m.leg_geometry()
         points = hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]
-        leg_worst = min(leg_worst, min(mp.signed_distance(wall, p)[0] for p in points.reshape(-1, 3)))
-        round_it |= abs(m.positions[0, 1]) > 0.08  # the head past an end of the wall
+        r["leg_worst"] = min(r["leg_worst"], min(mp.signed_distance(wall, p)[0] for p in points.reshape(-1, 3)))
+        r["round_it"] |= abs(m.positions[0, 1]) > 0.08  # the head past an end of the wall
         if w.events:
             break
-    assert touched and "avoid_obstacle" in modes and backed
-    assert round_it and w.events and w.events[0].kind == "ate", "it did not get round the wall to its food"
-    assert m.positions[0, 0] > 0.11  # behind the wall
-    assert node_worst > 0.0 and leg_worst > 0.0  # no node centre, no leg axis ever inside the wall
-    assert sphere_deepest < 1e-3  # a node's sphere only within its contact's penalty depth
+    r["ate"] = bool(w.events) and w.events[0].kind == "ate" and m.positions[0, 0] > 0.11  # behind the wall
+    return r
+
+
+@pytest.mark.parametrize("dt", [1e-3, 2e-3])
+def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(dt):
+    # six seeds: the study (benchmarks/forage_study.py --wall-seeds 16) finds 13-14 of 16
+    runs = [_round_the_wall(seed, dt) for seed in range(6)]
+    for r in runs:
+        assert r["touched"] and "avoid_obstacle" in r["modes"] and r["backed"]
+        assert r["node_worst"] > 0.0 and r["leg_worst"] > 0.0  # no node centre, no leg axis ever inside the wall
+        assert r["sphere_deepest"] < 1e-3  # a node's sphere only within its contact's penalty depth
+    eaten = [r["ate"] and r["round_it"] for r in runs]
+    assert sum(eaten) >= 4, f"it got round the wall to its food in {sum(eaten)} of 6 seeds"
