@@ -53,13 +53,20 @@ bool step_explicit(const BodyModel& model, const Loads& loads, double dt, BodySt
 
 namespace {
 
-// Assembles link l into the system: its off-diagonal block is -B_l, and B_l is added to
-// the diagonal blocks l and l+1. With P = d^ d^T and t = max(0, 1 - L/l):
+// Link l linearised: its off-diagonal block is -B_l, and B_l is added to the diagonal
+// blocks l and l+1. With P = d^ d^T and t = max(0, 1 - L/l):
 //   Ks = df_l/dx_{l+1} = k_s [P + t (I - P)] = k_s [(1 - t) P + t I]
 //   B  = dt k_d P + dt^2 Ks = alpha P + beta I
-// (step_implicit keeps B in that form: every product with it is a rank-one update.)
-inline void assemble_link(const BodyModel& model, const BodyState& state, double dt, int l, Workspace& ws) {
-  const auto i = static_cast<std::size_t>(l);
+// (step_implicit keeps B in that form: every product with it is a rank-one update), and
+// r = dt (f + dt (df/dx) v) on node l (its negative on node l+1), where
+// (df/dx v)_l = Ks (v_{l+1} - v_l).
+struct LinkTerms {
+  Eigen::Vector3d dir;  // d^
+  double alpha, beta;   // B = alpha d^d^T + beta I
+  Eigen::Vector3d r;    // right-hand side on node l
+};
+
+MILLIPEDE_ALWAYS_INLINE LinkTerms link_terms(const BodyModel& model, const BodyState& state, double dt, std::size_t i) {
   const double dt2 = dt * dt;
   const LinkGeometry g = link_geometry(state.x[i], state.x[i + 1]);
   const Eigen::Vector3d dv = state.v[i + 1] - state.v[i];
@@ -67,18 +74,21 @@ inline void assemble_link(const BodyModel& model, const BodyState& state, double
   const double rest = model.rest_length[i];
   const double f = model.k_s * (g.length - rest) + model.k_d * rate;  // along d^, on node l
   const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
-  const double alpha = dt * model.k_d + dt2 * model.k_s * (1.0 - t);
-  const double beta = dt2 * model.k_s * t;
-  Eigen::Matrix3d B = alpha * (g.dir * g.dir.transpose());
-  B.diagonal().array() += beta;
+  return {g.dir, dt * model.k_d + dt2 * model.k_s * (1.0 - t), dt2 * model.k_s * t,
+          (dt * f + dt2 * model.k_s * (1.0 - t) * rate) * g.dir + (dt2 * model.k_s * t) * dv};
+}
+
+// Assembles link l into the full block system (ws.diag, ws.off, ws.rhs).
+inline void assemble_link(const BodyModel& model, const BodyState& state, double dt, int l, Workspace& ws) {
+  const auto i = static_cast<std::size_t>(l);
+  const LinkTerms lt = link_terms(model, state, dt, i);
+  Eigen::Matrix3d B = lt.alpha * (lt.dir * lt.dir.transpose());
+  B.diagonal().array() += lt.beta;
   ws.diag[i] += B;
   ws.diag[i + 1] += B;
   ws.off[i] = -B;
-  // dt (f + dt (df/dx) v): (df/dx v)_l = Ks (v_{l+1} - v_l) = -(df/dx v)_{l+1}
-  const Eigen::Vector3d kv = (dt2 * model.k_s) * ((1.0 - t) * rate * g.dir + t * dv);
-  const Eigen::Vector3d r = (dt * f) * g.dir + kv;
-  ws.rhs[i] += r;
-  ws.rhs[i + 1] -= r;
+  ws.rhs[i] += lt.r;
+  ws.rhs[i + 1] -= lt.r;
 }
 
 // Node i's diagonal block and right-hand side before the links: mass and external loads.
@@ -190,25 +200,16 @@ bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodySt
     if (k + 1 < n) {
       node_block(i + 1, next);
       // link k: B into both diagonal blocks, its force into both right-hand sides
-      const LinkGeometry g = link_geometry(state.x[i], state.x[i + 1]);
-      const Eigen::Vector3d dv = state.v[i + 1] - state.v[i];
-      const double rate = g.dir.dot(dv);
-      const double rest = model.rest_length[i];
-      const double f = model.k_s * (g.length - rest) + model.k_d * rate;  // along d^, on node k
-      const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
-      const double alpha = dt * model.k_d + dt2 * model.k_s * (1.0 - t);
-      const double beta = dt2 * model.k_s * t;
-      add_link_block(a, g.dir, alpha, beta);
-      add_link_block(next, g.dir, alpha, beta);
-      // dt (f + dt (df/dx) v): (df/dx v)_k = Ks (v_{k+1} - v_k) = -(df/dx v)_{k+1}
-      const Eigen::Vector3d r = (dt * f + dt2 * model.k_s * (1.0 - t) * rate) * g.dir + (dt2 * model.k_s * t) * dv;
-      ws.rhs[i] += r;
-      ws.rhs[i + 1] -= r;
-      ws.ldir[i] = g.dir;
+      const LinkTerms lt = link_terms(model, state, dt, i);
+      add_link_block(a, lt.dir, lt.alpha, lt.beta);
+      add_link_block(next, lt.dir, lt.alpha, lt.beta);
+      ws.rhs[i] += lt.r;
+      ws.rhs[i + 1] -= lt.r;
+      ws.ldir[i] = lt.dir;
       // a pinned end: dv = 0 there, so the link no longer couples the two nodes
       const bool decoupled = model.pinned[i] || model.pinned[i + 1];
-      ws.lalpha[i] = decoupled ? 0.0 : alpha;
-      ws.lbeta[i] = decoupled ? 0.0 : beta;
+      ws.lalpha[i] = decoupled ? 0.0 : lt.alpha;
+      ws.lbeta[i] = decoupled ? 0.0 : lt.beta;
     }
     if (model.pinned[i]) {
       a = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
