@@ -43,15 +43,11 @@ void plant(const LegModel& legs, const BodyState& body, const GroundModel& groun
   st.slipping[j] = 0;
 }
 
-// How deep the capsule (hip-foot, radius r) is in a shape: the largest r - signed distance
-// of 9 points along it (as the leg's contact force takes it) [m]; <= 0: clear.
+// How deep the capsule (hip-foot, radius r) is in a shape: r - its axis's smallest signed
+// distance (as the leg's contact force takes it) [m]; <= 0: clear.
 double leg_intrusion(const Shape& shape, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r) {
-  double depth = -1e300;
-  for (int k = 0; k <= 8; ++k) {
-    Eigen::Vector3d n;
-    depth = std::max(depth, r - signed_distance(shape, hip + (k / 8.0) * (foot - hip), n));
-  }
-  return depth;
+  Eigen::Vector3d n;
+  return r - nearest_along(shape, hip, foot, n);
 }
 
 void release(LegState& st, std::size_t j) {

@@ -199,6 +199,34 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
   return touched;
 }
 
+double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) {
+  // golden-section search of t in [0, 1] (20 steps: t to 1e-4), then the better end
+  auto at = [&](double t, Eigen::Vector3d& n) { return signed_distance(shape, a + t * (b - a), n); };
+  constexpr double g = 0.6180339887498949;
+  double lo = 0.0, hi = 1.0, t1 = hi - g * (hi - lo), t2 = lo + g * (hi - lo);
+  Eigen::Vector3d n1, n2;
+  double f1 = at(t1, n1), f2 = at(t2, n2);
+  for (int it = 0; it < 20; ++it) {
+    if (f1 <= f2) {
+      hi = t2, t2 = t1, f2 = f1, n2 = n1;
+      t1 = hi - g * (hi - lo);
+      f1 = at(t1, n1);
+    } else {
+      lo = t1, t1 = t2, f1 = f2, n1 = n2;
+      t2 = lo + g * (hi - lo);
+      f2 = at(t2, n2);
+    }
+  }
+  double best = f1 <= f2 ? f1 : f2;
+  normal = f1 <= f2 ? n1 : n2;
+  for (double t : {0.0, 1.0}) {
+    Eigen::Vector3d n;
+    const double f = at(t, n);
+    if (f < best) best = f, normal = n;
+  }
+  return best;
+}
+
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r,
                               const Eigen::Vector3d& v, bool is_explicit, Loads& loads) {
@@ -211,14 +239,8 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
     // midpoint is farther than r + half the leg
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     if (signed_distance(shape, 0.5 * (hip + foot), n) > r + 0.5 * (foot - hip).norm()) continue;
-    // the deepest of 9 points along the leg (it is straight; the shapes are convex)
-    double depth = 0.0;
-    n.setZero();
-    for (int k = 0; k <= 8; ++k) {
-      Eigen::Vector3d nk;
-      const double sd = signed_distance(shape, hip + (k / 8.0) * (foot - hip), nk);
-      if (r - sd > depth) depth = r - sd, n = nk;
-    }
+    // the deepest point of the leg's axis (exact: a corner between two samples counts too)
+    const double depth = r - nearest_along(shape, hip, foot, n);
     if (depth <= 0.0) continue;
     const double vn = v.dot(n);
     const double fn = contact.stiffness * depth - contact.damping * vn;

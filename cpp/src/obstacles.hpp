@@ -77,8 +77,14 @@ class ObstacleSet {
 bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads);
 
+// The smallest signed distance from the segment a-b to the shape [m], and the outward normal
+// there. The shapes are convex, so the signed distance is convex along the segment: a
+// golden-section search finds its minimum (t to 1e-4, a few um along a leg), whether it
+// lies at an end or, at a corner or an edge, between them.
+double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal);
+
 // Contact of a rigid leg (the segment hip-foot, radius r, carried by node `node`) with the
-// `count` obstacles in `candidates`: at the leg's deepest point (sampled along it, then the foot)
+// `count` obstacles in `candidates`: at the deepest point of the leg's axis (nearest_along)
 // a penalty force along the obstacle's normal acts on the node (the leg is rigid and
 // massless: it passes the push on), with its Jacobian. Returns whether it touched.
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,

@@ -2,6 +2,8 @@
 // bodies out, validation, and obstacles in the state blob's configuration.
 #include <random>
 
+#include <cstdint>
+
 #include <catch2/catch.hpp>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/distance.h>
@@ -98,4 +100,39 @@ TEST_CASE("a state blob from a world with other obstacles is refused", "[obstacl
   c.step(100);
   a.step(100);
   CHECK(a.get_state() == c.get_state());
+}
+
+TEST_CASE("the nearest point of a segment to a shape is found exactly, corners included", "[obstacles]") {
+  // against 20001 samples along the segment: within 1e-4 of the segment's length of the
+  // best sample (the search's resolution), and the samples never find a point nearer by
+  // more than their spacing allows
+  const Shape shapes[] = {Box{Eigen::Vector3d(0.1, 0.0, 0.02), Eigen::Vector3d(0.01, 0.08, 0.02), 0.3},
+                          Sphere{Eigen::Vector3d(0.0, 0.05, 0.01), 0.025},
+                          Cylinder{Eigen::Vector3d(-0.05, 0.0, 0.02), 0.02, 0.04}};
+  std::uint64_t state = 99;
+  auto uniform = [&state](double lo, double hi) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return lo + (hi - lo) * (static_cast<double>(state >> 11) / 9007199254740992.0);
+  };
+  int corners = 0;
+  for (const Shape& shape : shapes) {
+    for (int trial = 0; trial < 100; ++trial) {
+      const Eigen::Vector3d a(uniform(-0.1, 0.2), uniform(-0.1, 0.1), uniform(0.0, 0.05));
+      const Eigen::Vector3d b(uniform(-0.1, 0.2), uniform(-0.1, 0.1), uniform(0.0, 0.05));
+      Eigen::Vector3d n;
+      const double exact = nearest_along(shape, a, b, n);
+      double sampled = 1e300;
+      int argmin = 0;
+      for (int k = 0; k <= 20000; ++k) {
+        Eigen::Vector3d nk;
+        const double d = signed_distance(shape, a + (k / 20000.0) * (b - a), nk);
+        if (d < sampled) sampled = d, argmin = k;
+      }
+      CHECK(exact <= sampled + 1e-4 * (b - a).norm());  // t found to 1e-4
+      CHECK(sampled - exact <= (b - a).norm() / 20000.0 + 1e-12);
+      CHECK(n.norm() == Approx(1.0).margin(1e-9));
+      corners += argmin > 0 && argmin < 20000;  // the nearest point between the ends
+    }
+  }
+  CHECK(corners > 20);  // the interior case was exercised
 }
