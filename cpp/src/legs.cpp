@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace millipede {
 
@@ -107,6 +108,7 @@ void LegScratch::resize(int n) {
   const auto m = static_cast<std::size_t>(2 * n);
   fwd.assign(static_cast<std::size_t>(n), Eigen::Vector3d::UnitX());
   lft.assign(static_cast<std::size_t>(n), Eigen::Vector3d::UnitY());
+  frame_heading.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::quiet_NaN());
   hip.assign(m, Eigen::Vector3d::Zero());
   foot.assign(m, Eigen::Vector3d::Zero());
   next_foot.assign(m, Eigen::Vector3d::Zero());
@@ -207,9 +209,14 @@ namespace {
 void frames_and_hips(const LegModel& legs, const BodyState& body, LegScratch& sc) {
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    const double c = std::cos(body.heading[i]), sn = std::sin(body.heading[i]);
-    sc.fwd[i] = Eigen::Vector3d(c, sn, 0.0);
-    sc.lft[i] = Eigen::Vector3d(-sn, c, 0.0);
+    // a section's frame is kept while its heading does not change (most sections have a
+    // foot planted): the same heading gives the same numbers
+    if (!(body.heading[i] == sc.frame_heading[i])) {
+      const double c = std::cos(body.heading[i]), sn = std::sin(body.heading[i]);
+      sc.fwd[i] = Eigen::Vector3d(c, sn, 0.0);
+      sc.lft[i] = Eigen::Vector3d(-sn, c, 0.0);
+      sc.frame_heading[i] = body.heading[i];
+    }
     for (int s = 0; s < 2; ++s) sc.hip[leg(k, s)] = body.x[i] + (kSigma[s] * legs.half_width) * sc.lft[i];
   }
 }

@@ -94,6 +94,7 @@ struct LegState {
 // Per-step scratch of the legs.
 struct LegScratch {
   std::vector<Eigen::Vector3d> fwd, lft;   // section frames: forward, left (N)
+  std::vector<double> frame_heading;       // the heading fwd, lft were computed for (N; NaN: none)
   std::vector<Eigen::Vector3d> hip, foot;  // at the start of the step (N x 2)
   std::vector<Eigen::Vector3d> next_foot;  // after the step's decisions (N x 2)
   std::vector<double> gap;                 // distance between leg (k,s) and (k+1,s) axes, (N x 2)
