@@ -61,14 +61,9 @@ void add_gravity(const BodyModel& model, double gravity, Loads& loads) {
 }
 
 void start_loads(const BodyModel& model, double gravity, Loads& loads) {
+  loads.clear();
   for (int i = 0; i < model.n; ++i) {
-    loads.f[static_cast<std::size_t>(i)] = Eigen::Vector3d(0.0, 0.0, -model.mass[static_cast<std::size_t>(i)] * gravity);
-  }
-  for (std::size_t i = 0; i < loads.has.size(); ++i) {
-    if (!loads.has[i]) continue;
-    loads.K[i].setZero();
-    loads.C[i].setZero();
-    loads.has[i] = 0;
+    loads.f[static_cast<std::size_t>(i)].z() = -model.mass[static_cast<std::size_t>(i)] * gravity;
   }
 }
 

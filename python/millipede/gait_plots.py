@@ -105,6 +105,14 @@ def _save(fig: Any, path: str) -> str:
     return save(fig, path, dpi=_DPI)
 
 
+def _one_panel(draw: Any, h: GaitHistory, path: str, size: tuple[float, float]) -> str:
+    """A figure of one panel drawn by ``draw(ax, h)``, saved to ``path``."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=size)
+    draw(ax, h)
+    return _save(fig, path)
+
+
 def gait_diagram(
     h: GaitHistory, path: str, side: str = "both", t_range: tuple[float, float] | None = None
 ) -> str:
@@ -121,28 +129,19 @@ def gait_diagram(
 def coherence_plot(h: GaitHistory, path: str) -> str:
     """Windowed wave coherence R of both sides over time, with the 0.9 threshold and the
     convergence time (:func:`~millipede.analysis.convergence_time`). Returns ``path``."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4))
-    _draw_coherence(ax, h)
-    return _save(fig, path)
+    return _one_panel(_draw_coherence, h, path, (7, 4))
 
 
 def path_plot(h: GaitHistory, path: str) -> str:
     """Top view of the head and tail paths with the body drawn at a few instants.
     Returns ``path``."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(6, 5))
-    _draw_path(ax, h)
-    return _save(fig, path)
+    return _one_panel(_draw_path, h, path, (6, 5))
 
 
 def collisions_plot(h: GaitHistory, path: str) -> str:
     """Leg-leg collisions per leg per cycle over time, in a 2-cycle sliding window.
     Returns ``path``."""
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4))
-    _draw_collisions(ax, h)
-    return _save(fig, path)
+    return _one_panel(_draw_collisions, h, path, (7, 4))
 
 
 def gait_figure(h: GaitHistory, path: str, title: str = "") -> str:
