@@ -8,7 +8,8 @@ obstacle hits.
    food (the first "ate" event), whether the food was ever smelled (within smell_range), and
    the deepest any node's sphere or leg axis went into an obstacle (sampled every 20 ms).
 2. Antenna length: a millipede with a brain random-walks among the obstacles of 20 fields
-   for 60 s with no food; obstacle hits (onsets of contact of a node or a leg) and body
+   for 60 s with no food, with the paper's obstacle rule alone (PAPER_BRAIN) and with the
+   default brain; obstacle hits (onsets of contact of a node or a leg) and body
    bumps (onsets of contact of a node's sphere, sampled every 50 ms) per metre walked by
    the head.
 3. `--wall-seeds N` (instead of 1-2): the wall case (scenes.wall: a 16 cm wall across the
@@ -29,9 +30,16 @@ import millipede as mp
 from millipede import scenes
 
 
-def _field(seed, with_food=True, antenna=None, dt=None):
-    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt,
-                      params=mp.MillipedeParams() if antenna is None else mp.MillipedeParams(antenna_length=antenna))
+# The paper's obstacle rule alone (MODEL.md 7): turn away from the touching side while an
+# antenna touches; no wall following, no backing up, no stuck detector.
+PAPER_BRAIN = {"follow_walls": False, "back_off_distance": 0.0, "stuck_distance": 0.0}
+
+
+def _field(seed, with_food=True, antenna=None, dt=None, brain=None):
+    kw = dict(brain or {})
+    if antenna is not None:
+        kw["antenna_length"] = antenna
+    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt, params=mp.MillipedeParams(**kw))
     rng = np.random.default_rng(1000 + seed)
     if with_food:
         for _ in range(100):  # food in the open, 0.3-0.45 m away
@@ -106,8 +114,8 @@ def _body_touches(w, m):
 
 
 def _antenna_run(job):
-    seed, length, seconds = job
-    w = _field(seed, with_food=False, antenna=length)
+    seed, length, seconds, brain = job
+    w = _field(seed, with_food=False, antenna=length, brain=PAPER_BRAIN if brain == "paper" else None)
     m = w.millipedes[0]
     path, last = 0.0, np.array(m.positions[0, :2])
     bumps, touching = 0, False
@@ -119,7 +127,7 @@ def _antenna_run(job):
         t = _body_touches(w, m)
         bumps += t and not touching
         touching = t
-    return {"length": length, "hits": m.obstacle_hits, "bumps": bumps, "metres": path}
+    return {"length": length, "brain": brain, "hits": m.obstacle_hits, "bumps": bumps, "metres": path}
 
 
 def main(argv=None):
@@ -162,20 +170,28 @@ def main(argv=None):
         print(f"| {len(times)}/{a.fields} ({100 * len(times) / a.fields:.0f}%) | {smelled}/{a.fields} "
               f"| {len(times)}/{smelled} | {q(50)} / {q(95)} / {q(100)} | {1000 * node:.3f} | {1000 * leg:.3f} |")
         print("\ntimes to food [s]: " + ", ".join(f"{t:.1f}" for t in sorted(times)))
+        print("not reached (seed: smelled): " + ", ".join(
+            f"{r['seed']}: {'yes' if r['smelled'] else 'no'}" for r in rows if r["time"] is None))
+        print("leg axis inside (seed: depth [mm]): " + ", ".join(
+            f"{r['seed']}: {1000 * r['leg']:.3f}" for r in rows if r["leg"] > 0.0))
         if a.no_antenna:
             return
         lengths = [0.01, 0.02, 0.04, 0.08]
-        runs = pool.map(_antenna_run, [(seed, L, 60.0) for L in lengths for seed in range(20)])
+        brains = [("paper", "the paper's rule alone (turn away while touching)"),
+                  ("default", "the default brain (wall following, backing up, stuck detector)")]
+        runs = pool.map(_antenna_run, [(seed, L, 60.0, b) for b, _ in brains for L in lengths for seed in range(20)])
         print("\n### antenna length vs obstacle hits, 20 fields x 60 s each, random walk, no food\n")
-        print("| antenna length [cm] | metres walked | obstacle hits (node or leg) | per metre "
+        print("| brain | antenna length [cm] | metres walked | obstacle hits (node or leg) | per metre "
               "| body bumps (a node's sphere, sampled every 50 ms) | per metre |")
-        print("|---|---|---|---|---|---|")
-        for L in lengths:
-            sel = [r for r in runs if r["length"] == L]
-            hits = sum(r["hits"] for r in sel)
-            bumps = sum(r["bumps"] for r in sel)
-            metres = sum(r["metres"] for r in sel)
-            print(f"| {100 * L:g} | {metres:.2f} | {hits} | {hits / metres:.2f} | {bumps} | {bumps / metres:.2f} |")
+        print("|---|---|---|---|---|---|---|")
+        for b, label in brains:
+            for L in lengths:
+                sel = [r for r in runs if r["length"] == L and r["brain"] == b]
+                hits = sum(r["hits"] for r in sel)
+                bumps = sum(r["bumps"] for r in sel)
+                metres = sum(r["metres"] for r in sel)
+                print(f"| {label} | {100 * L:g} | {metres:.2f} | {hits} | {hits / metres:.2f} | {bumps} "
+                      f"| {bumps / metres:.2f} |")
     sys.stdout.flush()
 
 

@@ -38,6 +38,7 @@ BrainModel BrainModel::from_params(const MillipedeParams& p, bool enabled) {
   b.stuck_distance = p.stuck_distance;
   b.avoid_turn = p.avoid_turn;
   b.avoid_hold = p.avoid_hold;
+  b.follow_walls = p.follow_walls;
   b.follow_fraction = p.follow_fraction;
   b.back_off_distance = p.back_off_distance;
   b.back_off_time = p.back_off_time;
@@ -195,7 +196,9 @@ void think(const BrainModel& brain, const Perception& p, BrainState& st,
       const double away = st.avoiding != 0 ? st.avoiding : st.last_side;
       const int wall_side = away > 0 ? 1 : 0;  // the antenna on the obstacle's side
       double turn = 0.0;
-      if (backing || p.touch[1 - wall_side]) {
+      if (!brain.follow_walls) {
+        turn = touching || backing ? brain.avoid_turn : 0.0;  // the paper's rule: away while touching
+      } else if (backing || p.touch[1 - wall_side]) {
         turn = brain.avoid_turn;  // the free side touches too (a corner, head-on): away
       } else if (p.touch[wall_side]) {
         // keep the contact at follow_fraction of the antenna: nearer, turn away; farther,

@@ -100,6 +100,7 @@ void LegState::resize(int n) {
   slipping.assign(m, 0);
   contact.assign(m, 0);
   collisions.assign(m, 0);
+  lift.assign(m, 1.0);
   objective = 0.0;
   backward = 0;
 }
@@ -116,6 +117,7 @@ void LegScratch::resize(int n) {
   next_gap.assign(m, 0.0);
   next_stance.assign(m, 0);
   next_theta.assign(m, 0.0);
+  next_lift.assign(m, 1.0);
   near_ids.clear();
   near_ids.reserve(static_cast<std::size_t>(n) * 256);
   near_count.assign(static_cast<std::size_t>(n), 0);
@@ -179,7 +181,7 @@ void leg_segment(const LegModel& legs, const BodyState& body, const LegState& st
     foot = state.anchor[j];
   } else {
     foot = hip + legs.reach * leg_direction(body, k, s, state.theta[j]);
-    foot.z() = std::max(hip.z() - legs.drop, ground.height_at(foot.x(), foot.y())) + legs.lift;
+    foot.z() = std::max(hip.z() - legs.drop, ground.height_at(foot.x(), foot.y())) + state.lift[j] * legs.lift;
   }
 }
 
@@ -223,13 +225,13 @@ void frames_and_hips(const LegModel& legs, const BodyState& body, LegScratch& sc
 
 // Foot of a leg at angle theta, planted (on the ground along the leg) or lifted.
 inline Eigen::Vector3d foot_at(const LegModel& legs, const LegScratch& sc, int k, int s, double theta, bool planted,
-                               const GroundModel& ground) {
+                               double lift, const GroundModel& ground) {
   const auto i = static_cast<std::size_t>(k);
   const std::size_t j = leg(k, s);
   Eigen::Vector3d f =
       sc.hip[j] + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
   const double h = ground.height_at(f.x(), f.y());
-  f.z() = planted ? h : std::max(sc.hip[j].z() - legs.drop, h) + legs.lift;
+  f.z() = planted ? h : std::max(sc.hip[j].z() - legs.drop, h) + lift * legs.lift;
   return f;
 }
 
@@ -265,7 +267,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   for (int k = 0; k < n; ++k)
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
-      sc.foot[j] = st.stance[j] ? st.anchor[j] : foot_at(legs, sc, k, s, st.theta[j], false, ground);
+      sc.foot[j] = st.stance[j] ? st.anchor[j] : foot_at(legs, sc, k, s, st.theta[j], false, st.lift[j], ground);
     }
   for (int k = 0; k + 1 < n; ++k)
     for (int s = 0; s < 2; ++s) {
@@ -285,6 +287,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       const std::size_t j = leg(k, s), partner = leg(k, 1 - s);
       sc.next_stance[j] = st.stance[j];
       sc.next_theta[j] = st.theta[j];
+      sc.next_lift[j] = 1.0;  // a lowered swinging foot rises again unless that is into an obstacle
       if (!st.stance[j]) {
         // swing: forward at swing_speed; touch down at the front limit
         if (dir * st.theta[j] >= legs.theta_max) {
@@ -312,7 +315,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   auto tentative = [&](int k, int s) {
     const std::size_t j = leg(k, s);
     if (sc.next_stance[j] && st.stance[j]) return st.anchor[j];
-    return foot_at(legs, sc, k, s, sc.next_theta[j], sc.next_stance[j] != 0, ground);
+    return foot_at(legs, sc, k, s, sc.next_theta[j], sc.next_stance[j] != 0, sc.next_lift[j], ground);
   };
   for (int k = 0; k < n; ++k)
     for (int s = 0; s < 2; ++s) sc.next_foot[leg(k, s)] = tentative(k, s);
@@ -373,15 +376,60 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       }
       return false;
     };
+    // how deep leg j's capsule would be in the section's obstacles with this foot (<= 0: clear)
+    auto deepest = [&](std::size_t j, const Eigen::Vector3d& foot) {
+      int count = 0;
+      const int* ids = sc.section_near(static_cast<int>(j / 2), count);
+      double depth = 0.0;
+      for (int c = 0; c < count; ++c) {
+        if (!obstacles.capsule_touches(ids[c], sc.hip[j], foot, legs.radius)) continue;
+        depth = std::max(depth, leg_intrusion(obstacles.shape(ids[c]), sc.hip[j], foot, legs.radius));
+      }
+      return depth;
+    };
     for (int k = 0; k < n; ++k) {
       for (int s = 0; s < 2; ++s) {
         const std::size_t j = leg(k, s);
         if (!blocked(j)) continue;
-        if (st.stance[j] && sc.next_stance[j]) {
-          sc.next_stance[j] = 0;  // pushed into the obstacle by the body: lift off
-        } else if (!st.stance[j] && sc.next_stance[j]) {
-          sc.next_stance[j] = 0;  // its foot would come down inside: it stays up
+        if (st.stance[j]) {
+          // planted: pushed into the obstacle by the body (it stays planted so far), it lifts
+          // off; lifted by a rule, its lifted leg would touch. Either way it stays planted
+          // if the lifted leg would go deeper in (its foot rising into an overhang) than the
+          // planted one is: lifting must not carry a leg into an obstacle
+          sc.next_stance[j] = 0;
+          sc.next_foot[j] = tentative(k, s);
+          const double planted = deepest(j, st.anchor[j]);
+          if (deepest(j, sc.next_foot[j]) > planted) {
+            // it lifts only as high as it can (bisection on the lift); if even a foot that
+            // skims the ground would go deeper, it stays planted
+            sc.next_lift[j] = 0.0;
+            sc.next_foot[j] = tentative(k, s);
+            if (deepest(j, sc.next_foot[j]) > planted) {
+              sc.next_stance[j] = 1;
+              sc.next_lift[j] = 1.0;
+            } else {
+              double lo = 0.0, hi = 1.0;
+              for (int it = 0; it < 8; ++it) {
+                sc.next_lift[j] = 0.5 * (lo + hi);
+                (deepest(j, tentative(k, s)) > planted ? hi : lo) = sc.next_lift[j];
+              }
+              sc.next_lift[j] = lo;
+            }
+          }
+        } else if (sc.next_stance[j]) {
+          sc.next_stance[j] = 0;  // its foot would come down inside: it stays up, as low as it was
+          sc.next_lift[j] = st.lift[j];
         } else {
+          // a lowered foot rising into it stays as low as it was
+          if (sc.next_lift[j] != st.lift[j]) {
+            sc.next_lift[j] = st.lift[j];
+            sc.next_foot[j] = tentative(k, s);
+            if (!blocked(j)) {
+              if (k > 0) next_gap(k - 1, s);
+              if (k + 1 < n) next_gap(k, s);
+              continue;
+            }
+          }
           // swinging into it: stall; if the body carries it in even so, retreat
           sc.next_theta[j] = st.theta[j];
           sc.next_foot[j] = tentative(k, s);
@@ -401,6 +449,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       const std::size_t j = leg(k, s);
       const bool was = st.stance[j] != 0, now = sc.next_stance[j] != 0;
       st.theta[j] = sc.next_theta[j];
+      st.lift[j] = now ? 1.0 : sc.next_lift[j];
       if (!was && now) {
         st.anchor[j] = sc.next_foot[j];  // planted where the foot came down
         st.stance[j] = 1;
@@ -533,9 +582,45 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
       if (st.slipping[j]) {
         const double dir = st.backward ? -1.0 : 1.0;
         const double theta = dir * std::max(dir * st.theta[j] - legs.push_speed * dt, -legs.theta_max);
+        Eigen::Vector3d slid =
+            hip + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
+        slid.z() = ground.height_at(slid.x(), slid.y());  // it slides on the ground
+        // a foot does not slide its leg into an obstacle (or deeper into one): it slides
+        // as far as it can (bisection on the slide; lifting it instead could raise the foot
+        // into an overhang), and the leg's angle follows the foot as for a held one
+        int count = 0;
+        const int* ids = sc.section_near(k, count);
+        auto deepest = [&](const Eigen::Vector3d& foot) {
+          double depth = 0.0;
+          for (int c = 0; c < count; ++c) {
+            if (!obstacles.capsule_touches(ids[c], hip, foot, legs.radius)) continue;
+            depth = std::max(depth, leg_intrusion(obstacles.shape(ids[c]), hip, foot, legs.radius));
+          }
+          return depth;
+        };
+        if (count > 0) {
+          const double allowed = deepest(st.anchor[j]);
+          if (deepest(slid) > allowed) {
+            const Eigen::Vector3d from = st.anchor[j];
+            double lo = 0.0, hi = 1.0;
+            for (int it = 0; it < 12; ++it) {
+              const double mid = 0.5 * (lo + hi);
+              Eigen::Vector3d f = from + mid * (slid - from);
+              f.z() = ground.height_at(f.x(), f.y());
+              (deepest(f) > allowed ? hi : lo) = mid;
+            }
+            Eigen::Vector3d f = from + lo * (slid - from);
+            f.z() = ground.height_at(f.x(), f.y());
+            st.anchor[j] = f;
+            const Eigen::Vector3d rho = f - hip;
+            const double ahead = rho.x() * sc.fwd[i].x() + rho.y() * sc.fwd[i].y();
+            const double out = kSigma[s] * (rho.x() * sc.lft[i].x() + rho.y() * sc.lft[i].y());
+            st.theta[j] = std::clamp(std::atan2(ahead, out), -legs.theta_max, legs.theta_max);
+            continue;
+          }
+        }
         st.theta[j] = theta;
-        st.anchor[j] = hip + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
-        st.anchor[j].z() = ground.height_at(st.anchor[j].x(), st.anchor[j].y());  // it slides on the ground
+        st.anchor[j] = slid;
       } else {
         const Eigen::Vector3d rho = st.anchor[j] - hip;
         const double ahead = rho.x() * sc.fwd[i].x() + rho.y() * sc.fwd[i].y();

@@ -76,6 +76,7 @@ struct LegState {
   std::vector<std::uint8_t> slipping;    // planted foot slipping in this step
   std::vector<std::uint8_t> contact;     // leg (k, s) touching leg (k+1, s) now
   std::vector<std::int64_t> collisions;  // cumulative leg-leg contact onsets of each leg
+  std::vector<double> lift;              // a swinging foot's lift, as a fraction of the full lift (1 but under an overhang)
   double objective = 0.0;                // the head's objective heading [rad]
   std::uint8_t backward = 0;             // 1 = walking backward (the cycle and the rules mirrored)
 
@@ -83,11 +84,11 @@ struct LegState {
   // Calls f(vector) for every per-leg array above, in a fixed order (serialisation, copies).
   template <class F>
   void arrays(F&& f) {
-    f(theta), f(stance), f(anchor), f(wait), f(slipping), f(contact), f(collisions);
+    f(theta), f(stance), f(anchor), f(wait), f(slipping), f(contact), f(collisions), f(lift);
   }
   template <class F>
   void arrays(F&& f) const {
-    f(theta), f(stance), f(anchor), f(wait), f(slipping), f(contact), f(collisions);
+    f(theta), f(stance), f(anchor), f(wait), f(slipping), f(contact), f(collisions), f(lift);
   }
 };
 
@@ -101,6 +102,7 @@ struct LegScratch {
   std::vector<double> next_gap;            // the same after the step's decisions (N x 2)
   std::vector<std::uint8_t> next_stance;   // (N x 2)
   std::vector<double> next_theta;          // (N x 2)
+  std::vector<double> next_lift;           // (N x 2)
   // Obstacles near each section's legs (a subset of the body's broadphase list `near`):
   // section k's ids are near_ids[k * near_stride + 0 .. near_count[k] - 1].
   std::vector<int> near_ids;    // capacity N x 256 reserved

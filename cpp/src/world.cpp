@@ -612,7 +612,7 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 5;
+constexpr std::uint32_t kFormat = 6;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {

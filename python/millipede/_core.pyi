@@ -105,6 +105,8 @@ class MillipedeParams:
     """Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60)."""
     avoid_hold: float
     """How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas last touched [s], >= 0; it ends sooner when the food is smelled on the side away from the obstacle. Default 1.0."""
+    follow_walls: bool
+    """avoid_obstacle follows the obstacle (thigmotaxis, below) when True; when False it keeps the paper's rule alone: while an antenna touches, the objective is avoid_turn away from its side, and straight on once both are free (for the antenna-length study, docs/benchmarks.md). Default True."""
     follow_fraction: float
     """Wall following (avoid_obstacle): the millipede steers to keep the contact of the antenna on the obstacle's side at this fraction of the antenna's length, turning away when it is nearer and toward the obstacle when it is farther or lost, in (0, 1]. Default 0.75."""
     back_off_distance: float
@@ -160,6 +162,7 @@ class MillipedeParams:
         home_range: float = 0.5,
         avoid_turn: float = 1.0471975511965976,
         avoid_hold: float = 1.0,
+        follow_walls: bool = True,
         follow_fraction: float = 0.75,
         back_off_distance: float = 0.02,
         back_off_time: float = 1.5,

@@ -193,3 +193,26 @@ def test_a_millipede_that_makes_no_progress_backs_up():
         mp.MillipedeParams(stuck_time=0.0)
     with pytest.raises(ValueError, match="home_range"):
         mp.MillipedeParams(home_range=-1.0)
+
+
+def test_the_papers_rule_turns_away_where_wall_following_turns_toward():
+    # one contact near the tip of the left antenna of a body that cannot move (legless): the
+    # paper's rule (follow_walls=False) turns away from it by avoid_turn; wall following
+    # turns toward it, to bring the contact in to follow_fraction of the antenna
+    def objective(**params):
+        w = mp.World()
+        m = w.add_millipede(mp.MillipedeParams(legs=False, stuck_distance=0.0, **params))
+        p = m.params
+        head, psi = m.positions[0], m.headings[0]
+        a = psi + p.antenna_angle
+        tip = head[:2] + 0.85 * p.antenna_length * np.array([math.cos(a), math.sin(a)])
+        w.add_obstacle(mp.Box(center=(tip[0], tip[1], 0.01), half_extents=(0.0015, 0.0015, 0.02), yaw=psi))
+        w.step(round(0.1 / w.params.dt))
+        assert m.brain_mode == "avoid_obstacle"
+        assert m.perception.touch == (True, False)
+        return m.objective_turn, p.avoid_turn
+
+    turn, avoid = objective(follow_walls=False, back_off_distance=0.0)
+    assert turn == pytest.approx(-avoid, abs=1e-9)  # away: to the right
+    turn, avoid = objective()
+    assert 0.0 < turn < 0.5 * avoid  # toward: the contact is beyond follow_fraction

@@ -84,6 +84,7 @@ struct MillipedeParams {
   double home_range = 0.5;                ///< the random walk turns home beyond this distance from home [m] (0: never)
   double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
   double avoid_hold = 1.0;                ///< avoiding goes on this long after the last touch [s]
+  bool follow_walls = true;               ///< avoid_obstacle follows the obstacle (false: the paper's turn-away rule alone)
   double follow_fraction = 0.75;          ///< wall following keeps the wall-side contact this far along the antenna (fraction)
   double back_off_distance = 0.02;        ///< a contact this near along an antenna makes it back up [m]
   double back_off_time = 1.5;             ///< backing up goes on this long after such a contact [s]
@@ -205,6 +206,11 @@ struct MillipedeParams {
       "How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas "
       "last touched [s], >= 0; it ends sooner when the food is smelled on the side away from the "
       "obstacle. Default 1.0.");
+    f("follow_walls", &P::follow_walls,
+      "avoid_obstacle follows the obstacle (thigmotaxis, below) when True; when False it keeps the "
+      "paper's rule alone: while an antenna touches, the objective is avoid_turn away from its side, "
+      "and straight on once both are free (for the antenna-length study, docs/benchmarks.md). "
+      "Default True.");
     f("follow_fraction", &P::follow_fraction,
       "Wall following (avoid_obstacle): the millipede steers to keep the contact of the antenna on "
       "the obstacle's side at this fraction of the antenna's length, turning away when it is "
