@@ -7,8 +7,8 @@ obstacle hits.
    0.25 m of the start; one food source 0.3-0.45 m from the start, in the open): the time to
    food (the first "ate" event), whether the food was ever smelled (within smell_range), and
    the deepest any node's sphere or leg axis went into an obstacle (sampled every 20 ms).
-2. Antenna length: a millipede with a brain random-walks among the obstacles of 20 fields
-   for 60 s with no food, with the paper's obstacle rule alone (PAPER_BRAIN) and with the
+2. Antenna length: a millipede with a brain random-walks among the obstacles of N fields
+   (--antenna-fields, 40) for 60 s with no food, with the paper's obstacle rule alone (PAPER_BRAIN) and with the
    default brain; obstacle hits (onsets of contact of a node or a leg) and body
    bumps (onsets of contact of a node's sphere, sampled every 50 ms) per metre walked by
    the head.
@@ -137,6 +137,7 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--dt", type=float, default=mp.WorldParams().dt)
     ap.add_argument("--no-antenna", action="store_true", help="skip the antenna-length table")
+    ap.add_argument("--antenna-fields", type=int, default=40, help="fields of the antenna-length table")
     ap.add_argument("--wall-seeds", type=int, default=0,
                     help="instead: the wall case (scenes.wall) over this many seeds, at dt 1 and 2 ms")
     a = ap.parse_args(argv)
@@ -179,8 +180,8 @@ def main(argv=None):
         lengths = [0.01, 0.02, 0.04, 0.08]
         brains = [("paper", "the paper's rule alone (turn away while touching)"),
                   ("default", "the default brain (wall following, backing up, stuck detector)")]
-        runs = pool.map(_antenna_run, [(seed, L, 60.0, b) for b, _ in brains for L in lengths for seed in range(20)])
-        print("\n### antenna length vs obstacle hits, 20 fields x 60 s each, random walk, no food\n")
+        runs = pool.map(_antenna_run, [(seed, L, 60.0, b) for b, _ in brains for L in lengths for seed in range(a.antenna_fields)])
+        print(f"\n### antenna length vs obstacle hits, {a.antenna_fields} fields x 60 s each, random walk, no food\n")
         print("| brain | antenna length [cm] | metres walked | obstacle hits (node or leg) | per metre "
               "| body bumps (a node's sphere, sampled every 50 ms) | per metre |")
         print("|---|---|---|---|---|---|---|")

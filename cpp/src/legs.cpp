@@ -430,11 +430,23 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
               continue;
             }
           }
-          // swinging into it: stall; if the body carries it in even so, retreat
+          // swinging into it: stall; if the body carries it in even so, retreat, or, if
+          // retreating does not get it out (at its rear limit, or the obstacle behind),
+          // turn whichever way leaves it least deep (a section wedged between obstacles)
           sc.next_theta[j] = st.theta[j];
           sc.next_foot[j] = tentative(k, s);
           if (blocked(j)) {
+            const double stalled = deepest(j, sc.next_foot[j]);
             sc.next_theta[j] = dir * std::max(dir * st.theta[j] - legs.swing_speed * dt, -legs.theta_max);
+            const double back = deepest(j, tentative(k, s));
+            if (back > 0.0) {
+              const double back_theta = sc.next_theta[j];
+              sc.next_theta[j] = dir * std::min(dir * st.theta[j] + legs.swing_speed * dt, legs.theta_max);
+              const double ahead = deepest(j, tentative(k, s));
+              if (!(ahead < back && ahead < stalled)) {
+                sc.next_theta[j] = back < stalled || back_theta == st.theta[j] ? back_theta : st.theta[j];
+              }
+            }
           }
         }
         sc.next_foot[j] = tentative(k, s);
