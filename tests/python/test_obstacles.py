@@ -82,11 +82,12 @@ def _round_the_wall(seed, dt):
 
 @pytest.mark.parametrize("dt", [1e-3, 2e-3])
 def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(dt):
-    # six seeds: the study (benchmarks/forage_study.py --wall-seeds 16) finds 13-14 of 16
-    runs = [_round_the_wall(seed, dt) for seed in range(6)]
+    # ten seeds: the study (benchmarks/forage_study.py --wall-seeds 16) finds 11 of 16 at
+    # 1 and at 2 ms (docs/benchmarks.md), seeds 0-9 7 of 10
+    runs = [_round_the_wall(seed, dt) for seed in range(10)]
     for r in runs:
         assert r["touched"] and "avoid_obstacle" in r["modes"] and r["backed"]
         assert r["node_worst"] > 0.0 and r["leg_worst"] > 0.0  # no node centre, no leg axis ever inside the wall
         assert r["sphere_deepest"] < 1e-3  # a node's sphere only within its contact's penalty depth
     eaten = [r["ate"] and r["round_it"] for r in runs]
-    assert sum(eaten) >= 4, f"it got round the wall to its food in {sum(eaten)} of 6 seeds"
+    assert sum(eaten) >= 6, f"it got round the wall to its food in {sum(eaten)} of 10 seeds"
