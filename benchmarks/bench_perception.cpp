@@ -86,20 +86,31 @@ int main(int argc, char** argv) {
     std::printf("%10d %22.2f %22.2f %22.2f\n", count, without, with, with - without);
     std::fflush(stdout);
   }
-  // the default scene: 50 obstacles, 10 food, default control period, a brain
-  WorldParams wp;
-  wp.seed = 3;
-  World w(wp);
-  add_field(w, 50, 11);
-  std::mt19937_64 gen(5);
-  std::uniform_real_distribution<double> pos(-0.6, 0.6);
-  for (int i = 0; i < 10; ++i) w.add_food(pos(gen), pos(gen));
-  Placement pl;
-  pl.random_legs = true;
-  w.add_millipede(MillipedeParams{}, pl);
+  // the default scene: 50 obstacles, 10 food, default control period, a brain; over several
+  // fields (one trajectory's cost depends on how long it spends against obstacles)
+  const int fields = quick ? 2 : 8;
   const double seconds = quick ? 5.0 : 30.0;
-  const double wall = seconds_of(w, static_cast<std::int64_t>(seconds / wp.dt));
-  std::printf("\ndefault scene (50 obstacles, 10 food, control period %g s): %.0fx real time, %zu food eaten\n",
-              wp.control_period, seconds / wall, w.events().size());
+  double total_wall = 0.0, slowest = 1e300, fastest = 0.0;
+  std::size_t eaten = 0;
+  for (int f = 0; f < fields; ++f) {
+    WorldParams wp;
+    wp.seed = static_cast<std::uint64_t>(3 + f);
+    World w(wp);
+    add_field(w, 50, 11 + f);
+    std::mt19937_64 gen(static_cast<std::uint64_t>(5 + f));
+    std::uniform_real_distribution<double> pos(-0.6, 0.6);
+    for (int i = 0; i < 10; ++i) w.add_food(pos(gen), pos(gen));
+    Placement pl;
+    pl.random_legs = true;
+    w.add_millipede(MillipedeParams{}, pl);
+    const double wall = seconds_of(w, static_cast<std::int64_t>(seconds / wp.dt));
+    total_wall += wall;
+    slowest = std::min(slowest, seconds / wall);
+    fastest = std::max(fastest, seconds / wall);
+    eaten += w.events().size();
+  }
+  std::printf("\ndefault scene (50 obstacles, 10 food, control period %g s), %d fields x %g s: %.0fx real time "
+              "(fields %.0fx-%.0fx), %zu food eaten\n",
+              WorldParams{}.control_period, fields, seconds, fields * seconds / total_wall, slowest, fastest, eaten);
   return 0;
 }

@@ -610,9 +610,10 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
           }
           return depth;
         };
-        if (count > 0) {
+        const double slid_depth = count > 0 ? deepest(slid) : 0.0;
+        if (slid_depth > 0.0) {
           const double allowed = deepest(st.anchor[j]);
-          if (deepest(slid) > allowed) {
+          if (slid_depth > allowed) {
             const Eigen::Vector3d from = st.anchor[j];
             double lo = 0.0, hi = 1.0;
             for (int it = 0; it < 12; ++it) {
