@@ -91,3 +91,35 @@ def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(dt):
         assert r["sphere_deepest"] < 1e-3  # a node's sphere only within its contact's penalty depth
     eaten = [r["ate"] and r["round_it"] for r in runs]
     assert sum(eaten) >= 6, f"it got round the wall to its food in {sum(eaten)} of 10 seeds"
+
+
+@pytest.mark.parametrize("offset", [0.002, 0.005, 0.01])
+def test_legs_never_enter_spheres_sunk_in_the_ground_beside_the_path(offset):
+    # spheres whose centres are above the ground overhang their footprint: a foot planted at
+    # the footprint's edge would rise into the overhang as it lifts, and a slipping foot
+    # could slide in. The row of spheres reaches offset [m] into the right feet's reach.
+    # (Before the lift and the slide kept out of obstacles, 4 of these 9 runs went 0.01-0.53
+    # mm in.)
+    r, zc = 0.0287, 0.0144
+    footprint = (r * r - zc * zc) ** 0.5
+    s = np.linspace(0.0, 1.0, 9)
+    for seed in range(3):
+        w = mp.World(mp.WorldParams(seed=seed))
+        m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+        spheres = [mp.Sphere(center=(x, -(0.031 + footprint - offset), zc), radius=r)
+                   for x in np.arange(-0.15, 0.6, 0.06)]
+        for sphere in spheres:
+            w.add_obstacle(sphere)
+        closest = np.inf
+        for _ in range(2000):
+            w.step(5)
+            hips, feet = m.leg_geometry()
+            points = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
+            for sphere in spheres:
+                c = np.asarray(sphere.center)
+                near = points[np.linalg.norm(points[:, :2] - c[:2], axis=1) < r + 1e-3]
+                if len(near):
+                    closest = min(closest, min(mp.signed_distance(sphere, p)[0] for p in near))
+        assert closest < 1e-3  # the legs came within 1 mm of the spheres
+        assert closest > 0.0, f"seed {seed}: a leg axis {-1000 * closest:.3f} mm inside a sphere"
+        assert m.positions[0, 0] > 0.1  # and it walked on past them
