@@ -1,7 +1,7 @@
 """The foraging study of issue 4: random cluttered fields, and antenna length against
 obstacle hits.
 
-    python benchmarks/forage_study.py [--fields 50] [--seconds 300] [--jobs 2] [--dt 0.002]
+    python benchmarks/forage_study.py [--fields 50] [--seconds 1800] [--jobs 2] [--dt 0.002]
 
 1. `--fields` random fields (scenes.forage: 30 obstacles in a 1.2 m square, none within
    0.25 m of the start; one food source 0.3-0.45 m from the start, in the open): the time to
@@ -133,7 +133,7 @@ def _antenna_run(job):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fields", type=int, default=50)
-    ap.add_argument("--seconds", type=float, default=300.0)
+    ap.add_argument("--seconds", type=float, default=1800.0, help="the stated time to food [s]")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--dt", type=float, default=mp.WorldParams().dt)
     ap.add_argument("--no-antenna", action="store_true", help="skip the antenna-length table")
