@@ -51,6 +51,41 @@ double leg_intrusion(const Shape& shape, const Eigen::Vector3d& hip, const Eigen
   return r - nearest_along(shape, hip, foot, n);
 }
 
+// How deep the leg (hip-foot) would be in the deepest of the obstacles ids[0..count) [m];
+// 0: clear of them all.
+double deepest_intrusion(const ObstacleSet& obstacles, const int* ids, int count, const Eigen::Vector3d& hip,
+                         const Eigen::Vector3d& foot, double r) {
+  double depth = 0.0;
+  for (int c = 0; c < count; ++c) {
+    if (!obstacles.capsule_touches(ids[c], hip, foot, r)) continue;
+    depth = std::max(depth, leg_intrusion(obstacles.shape(ids[c]), hip, foot, r));
+  }
+  return depth;
+}
+
+// The largest t in [0, 1] (bisection, `iterations` halvings) at which depth(t) <= allowed,
+// for a move t of a leg that is clear enough at t = 0: how far the move can go without
+// taking the leg deeper into an obstacle.
+template <class Depth>
+double furthest_clear(Depth&& depth, double allowed, int iterations) {
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < iterations; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (depth(mid) > allowed ? hi : lo) = mid;
+  }
+  return lo;
+}
+
+// Angle of a planted leg from its foot, in the section's frame (fwd, lft), clamped to the
+// joint's limits.
+inline double held_angle(const LegModel& legs, const Eigen::Vector3d& fwd, const Eigen::Vector3d& lft, int s,
+                         const Eigen::Vector3d& hip, const Eigen::Vector3d& foot) {
+  const Eigen::Vector3d rho = foot - hip;
+  const double ahead = rho.x() * fwd.x() + rho.y() * fwd.y();
+  const double out = kSigma[s] * (rho.x() * lft.x() + rho.y() * lft.y());
+  return std::clamp(std::atan2(ahead, out), -legs.theta_max, legs.theta_max);
+}
+
 void release(LegState& st, std::size_t j) {
   st.stance[j] = 0;
   st.wait[j] = 0.0;
@@ -380,12 +415,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
     auto deepest = [&](std::size_t j, const Eigen::Vector3d& foot) {
       int count = 0;
       const int* ids = sc.section_near(static_cast<int>(j / 2), count);
-      double depth = 0.0;
-      for (int c = 0; c < count; ++c) {
-        if (!obstacles.capsule_touches(ids[c], sc.hip[j], foot, legs.radius)) continue;
-        depth = std::max(depth, leg_intrusion(obstacles.shape(ids[c]), sc.hip[j], foot, legs.radius));
-      }
-      return depth;
+      return deepest_intrusion(obstacles, ids, count, sc.hip[j], foot, legs.radius);
     };
     for (int k = 0; k < n; ++k) {
       for (int s = 0; s < 2; ++s) {
@@ -408,12 +438,12 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
               sc.next_stance[j] = 1;
               sc.next_lift[j] = 1.0;
             } else {
-              double lo = 0.0, hi = 1.0;
-              for (int it = 0; it < 8; ++it) {
-                sc.next_lift[j] = 0.5 * (lo + hi);
-                (deepest(j, tentative(k, s)) > planted ? hi : lo) = sc.next_lift[j];
-              }
-              sc.next_lift[j] = lo;
+              sc.next_lift[j] = furthest_clear(
+                  [&](double lift) {
+                    sc.next_lift[j] = lift;
+                    return deepest(j, tentative(k, s));
+                  },
+                  planted, 8);
             }
           }
         } else if (sc.next_stance[j]) {
@@ -443,9 +473,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
               const double back_theta = sc.next_theta[j];
               sc.next_theta[j] = dir * std::min(dir * st.theta[j] + legs.swing_speed * dt, legs.theta_max);
               const double ahead = deepest(j, tentative(k, s));
-              if (!(ahead < back && ahead < stalled)) {
-                sc.next_theta[j] = back < stalled || back_theta == st.theta[j] ? back_theta : st.theta[j];
-              }
+              if (!(ahead < back && ahead < stalled)) sc.next_theta[j] = back < stalled ? back_theta : st.theta[j];
             }
           }
         }
@@ -602,43 +630,28 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
         // into an overhang), and the leg's angle follows the foot as for a held one
         int count = 0;
         const int* ids = sc.section_near(k, count);
-        auto deepest = [&](const Eigen::Vector3d& foot) {
-          double depth = 0.0;
-          for (int c = 0; c < count; ++c) {
-            if (!obstacles.capsule_touches(ids[c], hip, foot, legs.radius)) continue;
-            depth = std::max(depth, leg_intrusion(obstacles.shape(ids[c]), hip, foot, legs.radius));
-          }
-          return depth;
-        };
-        const double slid_depth = count > 0 ? deepest(slid) : 0.0;
+        const double slid_depth = deepest_intrusion(obstacles, ids, count, hip, slid, legs.radius);
         if (slid_depth > 0.0) {
-          const double allowed = deepest(st.anchor[j]);
+          const double allowed = deepest_intrusion(obstacles, ids, count, hip, st.anchor[j], legs.radius);
           if (slid_depth > allowed) {
             const Eigen::Vector3d from = st.anchor[j];
-            double lo = 0.0, hi = 1.0;
-            for (int it = 0; it < 12; ++it) {
-              const double mid = 0.5 * (lo + hi);
-              Eigen::Vector3d f = from + mid * (slid - from);
+            auto along = [&](double t) {  // the foot a fraction t of the way, on the ground
+              Eigen::Vector3d f = from + t * (slid - from);
               f.z() = ground.height_at(f.x(), f.y());
-              (deepest(f) > allowed ? hi : lo) = mid;
-            }
-            Eigen::Vector3d f = from + lo * (slid - from);
-            f.z() = ground.height_at(f.x(), f.y());
-            st.anchor[j] = f;
-            const Eigen::Vector3d rho = f - hip;
-            const double ahead = rho.x() * sc.fwd[i].x() + rho.y() * sc.fwd[i].y();
-            const double out = kSigma[s] * (rho.x() * sc.lft[i].x() + rho.y() * sc.lft[i].y());
-            st.theta[j] = std::clamp(std::atan2(ahead, out), -legs.theta_max, legs.theta_max);
+              return f;
+            };
+            const double t = furthest_clear(
+                [&](double u) { return deepest_intrusion(obstacles, ids, count, hip, along(u), legs.radius); },
+                allowed, 12);
+            st.anchor[j] = along(t);
+            st.theta[j] = held_angle(legs, sc.fwd[i], sc.lft[i], s, hip, st.anchor[j]);
             continue;
           }
         }
         st.theta[j] = theta;
         st.anchor[j] = slid;
       } else {
-        const Eigen::Vector3d rho = st.anchor[j] - hip;
-        const double ahead = rho.x() * sc.fwd[i].x() + rho.y() * sc.fwd[i].y();
-        const double out = kSigma[s] * (rho.x() * sc.lft[i].x() + rho.y() * sc.lft[i].y());
-        st.theta[j] = std::clamp(std::atan2(ahead, out), -legs.theta_max, legs.theta_max);
+        st.theta[j] = held_angle(legs, sc.fwd[i], sc.lft[i], s, hip, st.anchor[j]);
       }
     }
   }
