@@ -51,6 +51,13 @@ struct BrainState {
   double home[2] = {0.0, 0.0}; // home in the ground plane: where placed, then where it last ate [m]
   double check_time = 0.0;     // time of the last progress check [s]
   double check_at[2] = {0.0, 0.0};  // where the head was then [m]
+
+  // Calls f(field) for every field above, in a fixed order (the state blob).
+  template <class Self, class F>
+  static void each(Self& b, F&& f) {
+    f(b.mode), f(b.next_random), f(b.avoiding), f(b.last_touch), f(b.back_until), f(b.backing), f(b.last_side);
+    f(b.home[0]), f(b.home[1]), f(b.check_time), f(b.check_at[0]), f(b.check_at[1]);
+  }
 };
 
 // Another body, as antennas see it.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "body.hpp"
 #include "brain.hpp"
@@ -698,10 +699,7 @@ std::string World::get_state() const {
     put_nodes(out, s.v);
     out.put_bytes(s.heading.data(), s.heading.size() * sizeof(double));
     put_legs(out, m->internal().leg_state);
-    const BrainState& b = m->internal().brain_state;
-    out.put(b.mode), out.put(b.next_random), out.put(b.avoiding), out.put(b.last_touch);
-    out.put(b.back_until), out.put(b.backing), out.put(b.last_side), out.put(b.home[0]), out.put(b.home[1]);
-    out.put(b.check_time), out.put(b.check_at[0]), out.put(b.check_at[1]);
+    BrainState::each(m->internal().brain_state, [&](const auto& v) { out.put(v); });
     out.put(static_cast<std::uint8_t>(m->internal().touching_obstacle)), out.put(m->internal().obstacle_hits);
   }
   return out.take();
@@ -783,18 +781,7 @@ void World::set_state(const std::string& blob) {
     in.get_bytes(s.heading.data(), s.heading.size() * sizeof(double));
     legs[k].resize(w.body(k).model.n);
     get_legs(in, legs[k]);
-    brains[k].mode = in.get<std::int32_t>();
-    brains[k].next_random = in.get<double>();
-    brains[k].avoiding = in.get<std::int32_t>();
-    brains[k].last_touch = in.get<double>();
-    brains[k].back_until = in.get<double>();
-    brains[k].backing = in.get<std::int32_t>();
-    brains[k].last_side = in.get<std::int32_t>();
-    brains[k].home[0] = in.get<double>();
-    brains[k].home[1] = in.get<double>();
-    brains[k].check_time = in.get<double>();
-    brains[k].check_at[0] = in.get<double>();
-    brains[k].check_at[1] = in.get<double>();
+    BrainState::each(brains[k], [&](auto& v) { v = in.get<std::decay_t<decltype(v)>>(); });
     hits[k].first = in.get<std::uint8_t>() != 0;
     hits[k].second = in.get<std::int64_t>();
     if (brains[k].mode < -1 || brains[k].mode >= 3 + static_cast<int>(w.body(k).user_modes.size())) {
