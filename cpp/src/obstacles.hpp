@@ -48,6 +48,12 @@ class ObstacleSet {
 
   // Whether the axis-aligned box of obstacle `id` overlaps the box of the capsule (segment
   // a-b, radius r): a cheap test before the narrowphase.
+  // Whether obstacle `id`'s bounding box overlaps the box [lo, hi].
+  bool overlaps_box(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+    const auto i = static_cast<std::size_t>(id);
+    return !((lo.array() > hi_[i].array()).any() || (hi.array() < lo_[i].array()).any());
+  }
+
   bool near_capsule(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
     const auto i = static_cast<std::size_t>(id);
     const Eigen::Vector3d& lo = lo_[i];

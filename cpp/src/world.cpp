@@ -20,6 +20,10 @@ namespace millipede {
 // ---------------------------------------------------------------------------------------
 // internal data
 
+// How far the box of a body's broadphase query reaches beyond what one step needs [m]: the
+// tree is asked again once the body has moved about this far (every ~1-2 s of walking).
+constexpr double kNearMargin = 0.02;
+
 struct Millipede::Impl {
   int index = 0;
   MillipedeParams params;
@@ -35,6 +39,11 @@ struct Millipede::Impl {
   Workspace ws;
   LegScratch leg_scratch;
   std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
+  // the broadphase's answer for a box grown by kNearMargin around the body's (a Verlet
+  // list): reused, filtered, while the box a step needs stays inside it (capacity reserved)
+  std::vector<int> near_cache;
+  Eigen::Vector3d cache_lo = Eigen::Vector3d::Zero(), cache_hi = Eigen::Vector3d::Zero();
+  int cache_obstacles = -1;  // obstacles in the world when near_cache was found (-1: none)
   // contacts with other millipedes' nodes found at the start of the step: node, the
   // other node's position and velocity
   struct Touch {
@@ -279,6 +288,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->legs = LegModel::from_params(params);
   c->loads.resize(n);
   c->near_obstacles.reserve(256);
+  c->near_cache.reserve(256);
   c->ws.resize(n);
   c->leg_scratch.resize(n);
   // the head at (x, y), the body trailing straight behind it along the heading; standing
@@ -419,7 +429,21 @@ void World::step(std::int64_t n) {
         const double reach = c.legs.enabled ? c.legs.half_width + c.legs.reach + c.legs.radius : 0.0;
         const double grow = std::max(c.model.radius, reach) + p.dt * std::sqrt(vmax) + 1e-3;
         lo.z() -= c.legs.enabled ? c.legs.drop : 0.0;
-        w.obstacles.query_box(lo.array() - grow, hi.array() + grow, c.near_obstacles);
+        const Eigen::Vector3d qlo = lo.array() - grow, qhi = hi.array() + grow;
+        // the tree is asked again only when the body leaves the grown box found last (or
+        // obstacles were added); the list is then the cached one filtered by the same box
+        // test, in the same (id) order: the same obstacles as a query of its own would give
+        // that can come into contact in the step, so the same numbers
+        if (c.cache_obstacles != w.obstacles.size() || (qlo.array() < c.cache_lo.array()).any() ||
+            (qhi.array() > c.cache_hi.array()).any()) {
+          c.cache_lo = qlo.array() - kNearMargin;
+          c.cache_hi = qhi.array() + kNearMargin;
+          w.obstacles.query_box(c.cache_lo, c.cache_hi, c.near_cache);
+          c.cache_obstacles = w.obstacles.size();
+        }
+        for (int id : c.near_cache) {
+          if (w.obstacles.overlaps_box(id, qlo, qhi)) c.near_obstacles.push_back(id);
+        }
       }
 
       // 1. legs: coordination rules, swing motion, touch-downs and lift-offs

@@ -136,3 +136,33 @@ TEST_CASE("the nearest point of a segment to a shape is found exactly, corners i
   }
   CHECK(corners > 20);  // the interior case was exercised
 }
+
+TEST_CASE("an obstacle added while the world runs is felt at once", "[obstacles][determinism]") {
+  // the body's broadphase list is kept between steps (renewed when the body leaves its
+  // grown box): adding an obstacle must renew it, so a running world and a fresh copy of
+  // it (restored from its state, no list kept) go on with the same numbers
+  auto make = [] {
+    auto w = std::make_unique<World>();
+    Placement no_brain;  // it walks straight on, into what is put in its way
+    no_brain.brain = false;
+    w->add_millipede(MillipedeParams{}, no_brain);
+    w->add_obstacle(Sphere{Eigen::Vector3d(0.0, 0.5, 0.0), 0.02});  // far: the list is kept, empty
+    return w;
+  };
+  auto running = make();
+  running->step(200);
+  auto fresh = make();
+  fresh->set_state(running->get_state());
+  auto untouched = make();
+  untouched->set_state(running->get_state());
+  const double head_x = running->millipede(0).positions()(0, 0);
+  const Box wall{Eigen::Vector3d(head_x + 0.008, 0.0, 0.02), Eigen::Vector3d(0.003, 0.05, 0.02), 0.0};
+  running->add_obstacle(wall);
+  fresh->add_obstacle(wall);
+  running->step(500);
+  fresh->step(500);
+  untouched->step(500);
+  CHECK(running->get_state() == fresh->get_state());
+  CHECK(running->millipede(0).obstacle_hits() > 0);
+  CHECK(untouched->millipede(0).obstacle_hits() == 0);
+}
