@@ -1,5 +1,7 @@
 #include "legs.hpp"
 
+#include "fastmath.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,8 +14,18 @@ constexpr double kSigma[2] = {1.0, -1.0};  // left, right
 
 inline std::size_t leg(int k, int s) { return static_cast<std::size_t>(2 * k + s); }
 
-inline Eigen::Vector3d forward(double psi) { return {std::cos(psi), std::sin(psi), 0.0}; }
-inline Eigen::Vector3d leftward(double psi) { return {-std::sin(psi), std::cos(psi), 0.0}; }
+// (sines, cosines and arc tangents of the legs: fastmath.hpp's, everywhere in this file, so
+// that every path computes a leg's geometry with the same numbers)
+inline Eigen::Vector3d forward(double psi) {
+  double s, c;
+  fastmath::sincos(psi, s, c);
+  return {c, s, 0.0};
+}
+inline Eigen::Vector3d leftward(double psi) {
+  double s, c;
+  fastmath::sincos(psi, s, c);
+  return {-s, c, 0.0};
+}
 
 inline Eigen::Vector3d hip_of(const LegModel& legs, const BodyState& body, int k, int s) {
   const auto i = static_cast<std::size_t>(k);
@@ -23,13 +35,15 @@ inline Eigen::Vector3d hip_of(const LegModel& legs, const BodyState& body, int k
 // Horizontal unit direction of leg (k, s) at angle theta.
 inline Eigen::Vector3d leg_direction(const BodyState& body, int k, int s, double theta) {
   const double psi = body.heading[static_cast<std::size_t>(k)];
-  return std::cos(theta) * kSigma[s] * leftward(psi) + std::sin(theta) * forward(psi);
+  double sin_t, cos_t;
+  fastmath::sincos(theta, sin_t, cos_t);
+  return cos_t * kSigma[s] * leftward(psi) + sin_t * forward(psi);
 }
 
 // Angle of the horizontal vector rho (hip -> foot) in the frame of section k, side s.
 inline double angle_of(const BodyState& body, int k, int s, const Eigen::Vector3d& rho) {
   const double psi = body.heading[static_cast<std::size_t>(k)];
-  return std::atan2(rho.dot(forward(psi)), kSigma[s] * rho.dot(leftward(psi)));
+  return fastmath::atan2(rho.dot(forward(psi)), kSigma[s] * rho.dot(leftward(psi)));
 }
 
 inline double wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
@@ -83,7 +97,7 @@ inline double held_angle(const LegModel& legs, const Eigen::Vector3d& fwd, const
   const Eigen::Vector3d rho = foot - hip;
   const double ahead = rho.x() * fwd.x() + rho.y() * fwd.y();
   const double out = kSigma[s] * (rho.x() * lft.x() + rho.y() * lft.y());
-  return std::clamp(std::atan2(ahead, out), -legs.theta_max, legs.theta_max);
+  return std::clamp(fastmath::atan2(ahead, out), -legs.theta_max, legs.theta_max);
 }
 
 void release(LegState& st, std::size_t j) {
@@ -249,7 +263,8 @@ void frames_and_hips(const LegModel& legs, const BodyState& body, LegScratch& sc
     // a section's frame is kept while its heading does not change (most sections have a
     // foot planted): the same heading gives the same numbers
     if (!(body.heading[i] == sc.frame_heading[i])) {
-      const double c = std::cos(body.heading[i]), sn = std::sin(body.heading[i]);
+      double sn, c;
+      fastmath::sincos(body.heading[i], sn, c);
       sc.fwd[i] = Eigen::Vector3d(c, sn, 0.0);
       sc.lft[i] = Eigen::Vector3d(-sn, c, 0.0);
       sc.frame_heading[i] = body.heading[i];
@@ -263,8 +278,9 @@ inline Eigen::Vector3d foot_at(const LegModel& legs, const LegScratch& sc, int k
                                double lift, const GroundModel& ground) {
   const auto i = static_cast<std::size_t>(k);
   const std::size_t j = leg(k, s);
-  Eigen::Vector3d f =
-      sc.hip[j] + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
+  double sin_t, cos_t;
+  fastmath::sincos(theta, sin_t, cos_t);
+  Eigen::Vector3d f = sc.hip[j] + legs.reach * (cos_t * kSigma[s] * sc.lft[i] + sin_t * sc.fwd[i]);
   const double h = ground.height_at(f.x(), f.y());
   f.z() = planted ? h : std::max(sc.hip[j].z() - legs.drop, h) + lift * legs.lift;
   return f;
@@ -622,8 +638,9 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
       if (st.slipping[j]) {
         const double dir = st.backward ? -1.0 : 1.0;
         const double theta = dir * std::max(dir * st.theta[j] - legs.push_speed * dt, -legs.theta_max);
-        Eigen::Vector3d slid =
-            hip + legs.reach * (std::cos(theta) * kSigma[s] * sc.lft[i] + std::sin(theta) * sc.fwd[i]);
+        double sin_t, cos_t;
+        fastmath::sincos(theta, sin_t, cos_t);
+        Eigen::Vector3d slid = hip + legs.reach * (cos_t * kSigma[s] * sc.lft[i] + sin_t * sc.fwd[i]);
         slid.z() = ground.height_at(slid.x(), slid.y());  // it slides on the ground
         // a foot does not slide its leg into an obstacle (or deeper into one): it slides
         // as far as it can (bisection on the slide; lifting it instead could raise the foot
@@ -669,7 +686,7 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
       // turns back within it, at turn_speed, as soon as it can
       const Eigen::Vector3d neck = body.x[0] - body.x[1];
       if (n > 1 && legs.head_limit > 0.0 && (neck.x() != 0.0 || neck.y() != 0.0)) {
-        const double axis = std::atan2(neck.y(), neck.x());
+        const double axis = fastmath::atan2(neck.y(), neck.x());
         const double now = wrap(body.heading[0] - axis), next = wrap(body.heading[0] + turn - axis);
         if (std::abs(next) > legs.head_limit) {
           const double allowed = std::clamp(next, -legs.head_limit, legs.head_limit);
@@ -679,7 +696,7 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
       heading = wrap(body.heading[0] + turn);
     } else {
       const Eigen::Vector3d d = body.x[i - 1] - body.x[i];
-      if (d.x() != 0.0 || d.y() != 0.0) heading = std::atan2(d.y(), d.x());
+      if (d.x() != 0.0 || d.y() != 0.0) heading = fastmath::atan2(d.y(), d.x());
     }
     if (heading == body.heading[i]) continue;
     bool clear = true;

@@ -10,6 +10,7 @@ add_executable(millipede_tests
   test_validation.cpp
   test_integrators.cpp
   test_legs.cpp
+  test_fastmath.cpp
   test_obstacles.cpp
 )
 target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
