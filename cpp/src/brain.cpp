@@ -80,7 +80,7 @@ Perception sense(const BrainModel& brain, const BodyState& body, double time, co
         const double step_min = 1e-5 / brain.antenna_length;
         for (int it = 0; it < 200 && t <= 1.0; ++it) {
           Eigen::Vector3d n;
-          const double sd = signed_distance(obstacles.shape(id), base + t * (tips[s] - base), n) - r;
+          const double sd = obstacles.distance(id, base + t * (tips[s] - base), n) - r;
           if (sd <= 1e-7) break;
           t += std::max(sd / brain.antenna_length, step_min);
         }

@@ -58,11 +58,12 @@ void plant(const LegModel& legs, const BodyState& body, const GroundModel& groun
   st.slipping[j] = 0;
 }
 
-// How deep the capsule (hip-foot, radius r) is in a shape: r - its axis's smallest signed
-// distance (as the leg's contact force takes it) [m]; <= 0: clear.
-double leg_intrusion(const Shape& shape, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r) {
+// How deep the capsule (hip-foot, radius r) is in obstacle `id`: r - its axis's smallest
+// signed distance (as the leg's contact force takes it) [m]; <= 0: clear.
+double leg_intrusion(const ObstacleSet& obstacles, int id, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
+                     double r) {
   Eigen::Vector3d n;
-  return r - nearest_along(shape, hip, foot, n);
+  return r - obstacles.nearest_along(id, hip, foot, n);
 }
 
 // How deep the leg (hip-foot) would be in the deepest of the obstacles ids[0..count) [m];
@@ -72,7 +73,7 @@ double deepest_intrusion(const ObstacleSet& obstacles, const int* ids, int count
   double depth = 0.0;
   for (int c = 0; c < count; ++c) {
     if (!obstacles.capsule_touches(ids[c], hip, foot, r)) continue;
-    depth = std::max(depth, leg_intrusion(obstacles.shape(ids[c]), hip, foot, r));
+    depth = std::max(depth, leg_intrusion(obstacles, ids[c], hip, foot, r));
   }
   return depth;
 }
@@ -717,8 +718,8 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
           Eigen::Vector3d hip0, foot0;
           body.heading[i] = old;
           leg_segment(legs, body, st, ground, k, s, hip0, foot0);
-          const Shape& shape = obstacles.shape(id);
-          if (leg_intrusion(shape, hip, foot, legs.radius) > std::max(leg_intrusion(shape, hip0, foot0, legs.radius), 0.0)) {
+          if (leg_intrusion(obstacles, id, hip, foot, legs.radius) >
+              std::max(leg_intrusion(obstacles, id, hip0, foot0, legs.radius), 0.0)) {
             clear = false;
             break;
           }

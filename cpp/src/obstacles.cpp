@@ -109,6 +109,9 @@ int ObstacleSet::add(const Shape& shape) {
   object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(id)));
   lo_.push_back(object->getAABB().min_);
   hi_.push_back(object->getAABB().max_);
+  const auto* box = std::get_if<Box>(&shape);
+  yaw_cos_.push_back(box ? std::cos(box->yaw) : 1.0);
+  yaw_sin_.push_back(box ? std::sin(box->yaw) : 0.0);
   impl_->manager.registerObject(object.get());
   impl_->objects.push_back(std::move(object));
   impl_->shapes.push_back(shape);
@@ -133,13 +136,12 @@ void ObstacleSet::query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi
 
 bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
   if (!near_capsule(id, a, b, r)) return false;
-  const Shape& s = shape(id);
   const Eigen::Vector3d axis = b - a;
   const double length = axis.norm();
   Eigen::Vector3d normal;
-  const double mid = signed_distance(s, 0.5 * (a + b), normal);
+  const double mid = distance(id, 0.5 * (a + b), normal);
   if (mid > r + 0.5 * length) return false;
-  if (mid < r || signed_distance(s, a, normal) < r || signed_distance(s, b, normal) < r) return true;
+  if (mid < r || distance(id, a, normal) < r || distance(id, b, normal) < r) return true;
   impl_->capsule->radius = r;
   impl_->capsule->lz = std::max(length, 1e-12);
   fcl::Transform3d pose = fcl::Transform3d::Identity();
@@ -166,7 +168,7 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
     for (int id : candidates) {
       if (!obstacles.near_capsule(id, x, x, reach)) continue;
       Eigen::Vector3d n;
-      const double sd = signed_distance(obstacles.shape(id), x, n);
+      const double sd = obstacles.distance(id, x, n);
       const double depth = model.radius - sd;
       const double vn = v.dot(n);
       const double fn = contact.stiffness * depth - contact.damping * vn;
@@ -199,9 +201,13 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
   return touched;
 }
 
-double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) {
+namespace {
+
+// nearest_along with the signed distance sd(p, n) of a shape
+template <class Distance>
+double nearest_along_by(Distance&& sd, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) {
   // golden-section search of t in [0, 1] (20 steps: t to 1e-4), then the better end
-  auto at = [&](double t, Eigen::Vector3d& n) { return signed_distance(shape, a + t * (b - a), n); };
+  auto at = [&](double t, Eigen::Vector3d& n) { return sd(a + t * (b - a), n); };
   constexpr double g = 0.6180339887498949;
   double lo = 0.0, hi = 1.0, t1 = hi - g * (hi - lo), t2 = lo + g * (hi - lo);
   Eigen::Vector3d n1, n2;
@@ -227,6 +233,19 @@ double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::
   return best;
 }
 
+}  // namespace
+
+double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) {
+  return nearest_along_by([&](const Eigen::Vector3d& p, Eigen::Vector3d& n) { return signed_distance(shape, p, n); },
+                          a, b, normal);
+}
+
+double ObstacleSet::nearest_along(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                  Eigen::Vector3d& normal) const {
+  return nearest_along_by([&](const Eigen::Vector3d& p, Eigen::Vector3d& n) { return distance(id, p, n); }, a, b,
+                          normal);
+}
+
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r,
                               const Eigen::Vector3d& v, bool is_explicit, Loads& loads) {
@@ -234,13 +253,12 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
   for (int c = 0; c < count; ++c) {
     const int id = candidates[c];
     if (!obstacles.near_capsule(id, hip, foot, r)) continue;
-    const Shape& shape = obstacles.shape(id);
     // the signed distance is 1-Lipschitz: no point of the leg within r of the shape if the
     // midpoint is farther than r + half the leg
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    if (signed_distance(shape, 0.5 * (hip + foot), n) > r + 0.5 * (foot - hip).norm()) continue;
+    if (obstacles.distance(id, 0.5 * (hip + foot), n) > r + 0.5 * (foot - hip).norm()) continue;
     // the deepest point of the leg's axis (exact: a corner between two samples counts too)
-    const double depth = r - nearest_along(shape, hip, foot, n);
+    const double depth = r - obstacles.nearest_along(id, hip, foot, n);
     if (depth <= 0.0) continue;
     const double vn = v.dot(n);
     const double fn = contact.stiffness * depth - contact.damping * vn;

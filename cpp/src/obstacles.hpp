@@ -26,6 +26,9 @@
 
 namespace millipede {
 
+// signed_distance of a box whose yaw's cosine c and sine s are given (shapes.cpp).
+double box_signed_distance(const Box& b, double c, double s, const Eigen::Vector3d& p, Eigen::Vector3d& normal);
+
 // The FCL object of a shape (its geometry and pose), as the broadphase and the
 // narrowphase use it.
 std::unique_ptr<fcl::CollisionObjectd> make_collision_object(const Shape& shape);
@@ -46,14 +49,14 @@ class ObstacleSet {
   // (cleared first; its capacity is kept).
   void query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const;
 
-  // Whether the axis-aligned box of obstacle `id` overlaps the box of the capsule (segment
-  // a-b, radius r): a cheap test before the narrowphase.
   // Whether obstacle `id`'s bounding box overlaps the box [lo, hi].
   bool overlaps_box(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
     const auto i = static_cast<std::size_t>(id);
     return !((lo.array() > hi_[i].array()).any() || (hi.array() < lo_[i].array()).any());
   }
 
+  // Whether the axis-aligned box of obstacle `id` overlaps the box of the capsule (segment
+  // a-b, radius r): a cheap test before the narrowphase.
   bool near_capsule(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
     const auto i = static_cast<std::size_t>(id);
     const Eigen::Vector3d& lo = lo_[i];
@@ -63,6 +66,18 @@ class ObstacleSet {
     }
     return true;
   }
+
+  // signed_distance (shapes.hpp) of obstacle `id` [m], with its normal: the same numbers,
+  // a box's yaw turned into its cosine and sine once, when it was added.
+  double distance(int id, const Eigen::Vector3d& p, Eigen::Vector3d& normal) const {
+    const auto i = static_cast<std::size_t>(id);
+    const Shape& s = shape(id);
+    if (const auto* b = std::get_if<Box>(&s)) return box_signed_distance(*b, yaw_cos_[i], yaw_sin_[i], p, normal);
+    return signed_distance(s, p, normal);
+  }
+
+  // nearest_along (below) for obstacle `id`.
+  double nearest_along(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) const;
 
   // Whether the capsule (segment a-b, radius r) touches obstacle `id`. After the box test
   // above, the exact signed distance d (1-Lipschitz) settles most cases: no point of the
@@ -75,6 +90,7 @@ class ObstacleSet {
  private:
   std::unique_ptr<Impl> impl_;
   std::vector<Eigen::Vector3d> lo_, hi_;  // axis-aligned bounding boxes of the obstacles
+  std::vector<double> yaw_cos_, yaw_sin_;  // a box's cos(yaw), sin(yaw) (1, 0 for the others)
 };
 
 // Adds the contacts of the nodes with the obstacles in `candidates` (see ObstacleSet::

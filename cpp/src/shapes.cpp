@@ -27,15 +27,18 @@ double box_distance(const Eigen::Vector3d& q, const Eigen::Vector3d& h, Eigen::V
 
 }  // namespace
 
+double box_signed_distance(const Box& b, double c, double s, const Eigen::Vector3d& p, Eigen::Vector3d& normal) {
+  const Eigen::Vector3d r = p - b.center;
+  const Eigen::Vector3d q(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());  // into the box frame
+  Eigen::Vector3d n;
+  const double d = box_distance(q, b.half_extents, n);
+  normal = Eigen::Vector3d(c * n.x() - s * n.y(), s * n.x() + c * n.y(), n.z());
+  return d;
+}
+
 double signed_distance(const Shape& shape, const Eigen::Vector3d& p, Eigen::Vector3d& normal) {
   if (const auto* b = std::get_if<Box>(&shape)) {
-    const double c = std::cos(b->yaw), s = std::sin(b->yaw);
-    const Eigen::Vector3d r = p - b->center;
-    const Eigen::Vector3d q(c * r.x() + s * r.y(), -s * r.x() + c * r.y(), r.z());  // into the box frame
-    Eigen::Vector3d n;
-    const double d = box_distance(q, b->half_extents, n);
-    normal = Eigen::Vector3d(c * n.x() - s * n.y(), s * n.x() + c * n.y(), n.z());
-    return d;
+    return box_signed_distance(*b, std::cos(b->yaw), std::sin(b->yaw), p, normal);
   }
   if (const auto* s = std::get_if<Sphere>(&shape)) {
     const Eigen::Vector3d r = p - s->center;
