@@ -206,29 +206,27 @@ namespace {
 // nearest_along with the signed distance sd(p, n) of a shape
 template <class Distance>
 double nearest_along_by(Distance&& sd, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) {
-  // golden-section search of t in [0, 1] (20 steps: t to 1e-4), then the better end
-  auto at = [&](double t, Eigen::Vector3d& n) { return sd(a + t * (b - a), n); };
-  constexpr double g = 0.6180339887498949;
-  double lo = 0.0, hi = 1.0, t1 = hi - g * (hi - lo), t2 = lo + g * (hi - lo);
-  Eigen::Vector3d n1, n2;
-  double f1 = at(t1, n1), f2 = at(t2, n2);
-  for (int it = 0; it < 20; ++it) {
-    if (f1 <= f2) {
-      hi = t2, t2 = t1, f2 = f1, n2 = n1;
-      t1 = hi - g * (hi - lo);
-      f1 = at(t1, n1);
-    } else {
-      lo = t1, t1 = t2, f1 = f2, n1 = n2;
-      t2 = lo + g * (hi - lo);
-      f2 = at(t2, n2);
-    }
+  // f(t) = sd(a + t (b - a)) is convex (the shapes are), and n . (b - a) is a subgradient of
+  // it (n: the normal sd gives, its gradient or, inside or at an edge, one of the faces'):
+  // the minimum is at an end if f grows from that end inward, else where the subgradient
+  // changes sign, found by bisection (16 halvings: t to 2e-5, under a micrometre along a leg)
+  const Eigen::Vector3d ab = b - a;
+  Eigen::Vector3d n0, n1;
+  const double f0 = sd(a, n0), f1 = sd(b, n1);
+  if (n0.dot(ab) >= 0.0 || n1.dot(ab) <= 0.0) {
+    const bool first = f0 <= f1;
+    normal = first ? n0 : n1;
+    return first ? f0 : f1;
   }
-  double best = f1 <= f2 ? f1 : f2;
-  normal = f1 <= f2 ? n1 : n2;
-  for (double t : {0.0, 1.0}) {
+  double best = f0 <= f1 ? f0 : f1;
+  normal = f0 <= f1 ? n0 : n1;
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < 16; ++it) {
+    const double mid = 0.5 * (lo + hi);
     Eigen::Vector3d n;
-    const double f = at(t, n);
+    const double f = sd(a + mid * ab, n);
     if (f < best) best = f, normal = n;
+    (n.dot(ab) > 0.0 ? hi : lo) = mid;
   }
   return best;
 }

@@ -100,9 +100,10 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads);
 
 // The smallest signed distance from the segment a-b to the shape [m], and the outward normal
-// there. The shapes are convex, so the signed distance is convex along the segment: a
-// golden-section search finds its minimum (t to 1e-4, a few um along a leg), whether it
-// lies at an end or, at a corner or an edge, between them.
+// there. The shapes are convex, so the signed distance is convex along the segment: its
+// minimum is at an end (two evaluations, the usual case of a leg touching with its foot) or
+// where its slope n . (b - a) changes sign (bisection, t to 2e-5, under a micrometre along
+// a leg), at a corner or an edge too.
 double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal);
 
 // Contact of a rigid leg (the segment hip-foot, radius r, carried by node `node`) with the

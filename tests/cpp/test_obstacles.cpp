@@ -103,7 +103,7 @@ TEST_CASE("a state blob from a world with other obstacles is refused", "[obstacl
 }
 
 TEST_CASE("the nearest point of a segment to a shape is found exactly, corners included", "[obstacles]") {
-  // against 20001 samples along the segment: within 1e-4 of the segment's length of the
+  // against 20001 samples along the segment: within 2e-5 of the segment's length of the
   // best sample (the search's resolution), and the samples never find a point nearer by
   // more than their spacing allows
   const Shape shapes[] = {Box{Eigen::Vector3d(0.1, 0.0, 0.02), Eigen::Vector3d(0.01, 0.08, 0.02), 0.3},
@@ -128,7 +128,7 @@ TEST_CASE("the nearest point of a segment to a shape is found exactly, corners i
         const double d = signed_distance(shape, a + (k / 20000.0) * (b - a), nk);
         if (d < sampled) sampled = d, argmin = k;
       }
-      CHECK(exact <= sampled + 1e-4 * (b - a).norm());  // t found to 1e-4
+      CHECK(exact <= sampled + 2e-5 * (b - a).norm());  // t found to 2e-5
       CHECK(sampled - exact <= (b - a).norm() / 20000.0 + 1e-12);
       CHECK(n.norm() == Approx(1.0).margin(1e-9));
       corners += argmin > 0 && argmin < 20000;  // the nearest point between the ends
