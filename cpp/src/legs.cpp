@@ -72,7 +72,7 @@ double deepest_intrusion(const ObstacleSet& obstacles, const int* ids, int count
                          const Eigen::Vector3d& foot, double r) {
   double depth = 0.0;
   for (int c = 0; c < count; ++c) {
-    if (!obstacles.capsule_touches(ids[c], hip, foot, r)) continue;
+    if (!obstacles.near_capsule(ids[c], hip, foot, r)) continue;
     depth = std::max(depth, leg_intrusion(obstacles, ids[c], hip, foot, r));
   }
   return depth;
@@ -424,7 +424,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       int count = 0;
       const int* ids = sc.section_near(static_cast<int>(j / 2), count);
       for (int c = 0; c < count; ++c) {
-        if (obstacles.capsule_touches(ids[c], sc.hip[j], sc.next_foot[j], legs.radius)) return true;
+        if (obstacles.segment_within(ids[c], sc.hip[j], sc.next_foot[j], legs.radius)) return true;
       }
       return false;
     };
@@ -714,7 +714,7 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
         leg_segment(legs, body, st, ground, k, s, hip, foot);
         for (int c = 0; c < count; ++c) {
           const int id = ids[c];
-          if (!obstacles.capsule_touches(id, hip, foot, legs.radius)) continue;
+          if (!obstacles.segment_within(id, hip, foot, legs.radius)) continue;
           Eigen::Vector3d hip0, foot0;
           body.heading[i] = old;
           leg_segment(legs, body, st, ground, k, s, hip0, foot0);

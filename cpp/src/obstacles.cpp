@@ -134,6 +134,14 @@ void ObstacleSet::query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi
   std::sort(out.begin(), out.end());  // a fixed order: deterministic sums
 }
 
+bool ObstacleSet::segment_within(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
+  if (!near_capsule(id, a, b, r)) return false;
+  Eigen::Vector3d n;
+  const double mid = distance(id, 0.5 * (a + b), n);
+  if (mid > r + 0.5 * (b - a).norm()) return false;  // the signed distance is 1-Lipschitz
+  return mid < r || nearest_along(id, a, b, n) < r;
+}
+
 bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
   if (!near_capsule(id, a, b, r)) return false;
   const Eigen::Vector3d axis = b - a;

@@ -76,6 +76,11 @@ class ObstacleSet {
     return signed_distance(s, p, normal);
   }
 
+  // Whether the segment a-b comes within r of obstacle `id` (a leg's capsule touches it):
+  // the legs' own test, by the signed distance their contact force uses (nearest_along),
+  // after the box test and the midpoint's bound. (Antennas ask FCL: capsule_touches.)
+  bool segment_within(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
+
   // nearest_along (below) for obstacle `id`.
   double nearest_along(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) const;
 

@@ -33,7 +33,9 @@ def test_signed_distance():
 
 def test_a_walking_millipede_does_not_enter_a_wall():
     w = mp.World()
-    m = w.add_millipede(random_legs=True)
+    # no brain: it walks straight on into the wall and goes on pushing against it (with
+    # one, whether its antennas turn it away before its legs touch depends on the start)
+    m = w.add_millipede(random_legs=True, brain=False)
     wall = mp.Box(center=(0.12, 0.0, 0.05), half_extents=(0.01, 0.3, 0.05))
     assert w.add_obstacle(wall) == 0
     radius = mp.MillipedeParams().body_width / 2
@@ -106,8 +108,10 @@ def test_legs_never_enter_spheres_sunk_in_the_ground_beside_the_path(offset):
     for seed in range(3):
         w = mp.World(mp.WorldParams(seed=seed))
         m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+        # (from 6 cm ahead of the head: none overlaps a leg of the random start, which
+        # would put that leg inside from the first step and fling the body aside)
         spheres = [mp.Sphere(center=(x, -(0.031 + footprint - offset), zc), radius=r)
-                   for x in np.arange(-0.15, 0.6, 0.06)]
+                   for x in np.arange(0.06, 0.6, 0.06)]
         for sphere in spheres:
             w.add_obstacle(sphere)
         closest = np.inf
