@@ -112,5 +112,20 @@ int main(int argc, char** argv) {
   std::printf("\ndefault scene (50 obstacles, 10 food, control period %g s), %d fields x %g s: %.0fx real time "
               "(fields %.0fx-%.0fx), %zu food eaten\n",
               WorldParams{}.control_period, fields, seconds, fields * seconds / total_wall, slowest, fastest, eaten);
+  // the same millipedes walking in the open, no brain: what the scene costs beyond the walk
+  double open_wall = 0.0;
+  for (int f = 0; f < fields; ++f) {
+    WorldParams wp;
+    wp.seed = static_cast<std::uint64_t>(3 + f);
+    World w(wp);
+    Placement pl;
+    pl.random_legs = true;
+    pl.brain = false;
+    w.add_millipede(MillipedeParams{}, pl);
+    open_wall += seconds_of(w, static_cast<std::int64_t>(seconds / wp.dt));
+  }
+  std::printf("the same starts walking in the open (no obstacles, no brain): %.0fx real time; the scene costs "
+              "%.2fx the walk\n",
+              fields * seconds / open_wall, total_wall / open_wall);
   return 0;
 }
