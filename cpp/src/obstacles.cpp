@@ -253,26 +253,39 @@ double ObstacleSet::nearest_along(int id, const Eigen::Vector3d& a, const Eigen:
 }
 
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
-                              int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r,
-                              const Eigen::Vector3d& v, bool is_explicit, Loads& loads) {
+                              const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
+                              double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads) {
   bool touched = false;
+  const auto i = static_cast<std::size_t>(node);
+  // what the leg, carried by its node, can travel in the step (implicit: a contact that
+  // begins within the step acts in it)
+  const double reach = is_explicit ? r : r + dt * v.norm();
   for (int c = 0; c < count; ++c) {
     const int id = candidates[c];
-    if (!obstacles.near_capsule(id, hip, foot, r)) continue;
-    // the signed distance is 1-Lipschitz: no point of the leg within r of the shape if the
-    // midpoint is farther than r + half the leg
+    if (!obstacles.near_capsule(id, hip, foot, reach)) continue;
+    // the signed distance is 1-Lipschitz: no point of the leg within reach of the shape if
+    // the midpoint is farther than that plus half the leg
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    if (obstacles.distance(id, 0.5 * (hip + foot), n) > r + 0.5 * (foot - hip).norm()) continue;
+    if (obstacles.distance(id, 0.5 * (hip + foot), n) > reach + 0.5 * (foot - hip).norm()) continue;
     // the deepest point of the leg's axis (exact: a corner between two samples counts too)
     const double depth = r - obstacles.nearest_along(id, hip, foot, n);
-    if (depth <= 0.0) continue;
     const double vn = v.dot(n);
     const double fn = contact.stiffness * depth - contact.damping * vn;
-    if (is_explicit && fn <= 0.0) continue;
-    const auto i = static_cast<std::size_t>(node);
-    loads.f[i] += std::max(fn, 0.0) * n;
-    if (fn > 0.0) loads.add_jacobian(node, contact.stiffness * (n * n.transpose()), contact.damping * (n * n.transpose()));
-    touched = true;
+    if (is_explicit) {
+      // explicit: the contact acts while the leg is in it and is pushed out
+      if (depth <= 0.0 || fn <= 0.0) continue;
+    } else {
+      // implicit, as for a node (predictive): the contact acts in a step at whose end the
+      // leg would be in it, the node's speed along n under the loads so far carrying it.
+      // Taken with its Jacobian, the solve gives the force at the end of the step; begun
+      // only once the leg was in, a node flung at the obstacle (0.4 m/s, a section whose
+      // legs had all lifted) carried its leg 0.16 mm in before the push began.
+      const double vn_free = vn + dt * loads.f[i].dot(n) / model.mass[i];
+      if (depth - dt * vn_free <= 0.0) continue;
+    }
+    loads.f[i] += fn * n;
+    loads.add_jacobian(node, contact.stiffness * (n * n.transpose()), contact.damping * (n * n.transpose()));
+    touched = touched || depth > 0.0;
   }
   return touched;
 }

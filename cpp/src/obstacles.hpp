@@ -114,9 +114,11 @@ double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::
 // Contact of a rigid leg (the segment hip-foot, radius r, carried by node `node`) with the
 // `count` obstacles in `candidates`: at the deepest point of the leg's axis (nearest_along)
 // a penalty force along the obstacle's normal acts on the node (the leg is rigid and
-// massless: it passes the push on), with its Jacobian. Returns whether it touched.
+// massless: it passes the push on), with its Jacobian; under the implicit integrators it
+// acts, as a node's does, in a step at whose end the leg would be in contact (v: the node's
+// velocity). Returns whether it touched.
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
-                              int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot, double r,
-                              const Eigen::Vector3d& v, bool is_explicit, Loads& loads);
+                              const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
+                              double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads);
 
 }  // namespace millipede

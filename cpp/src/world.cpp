@@ -483,9 +483,9 @@ void World::step(std::int64_t n) {
           if (count == 0) continue;
           for (int side = 0; side < 2; ++side) {
             const auto j = static_cast<std::size_t>(2 * node + side);
-            hit = add_leg_obstacle_contact(w.obstacles, ids, count, w.ground, node, c.leg_scratch.hip[j],
+            hit = add_leg_obstacle_contact(w.obstacles, ids, count, w.ground, c.model, node, c.leg_scratch.hip[j],
                                            c.leg_scratch.next_foot[j], c.legs.radius,
-                                           c.state.v[static_cast<std::size_t>(node)], is_explicit, c.loads) ||
+                                           c.state.v[static_cast<std::size_t>(node)], p.dt, is_explicit, c.loads) ||
                   hit;
           }
         }
