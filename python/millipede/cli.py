@@ -100,7 +100,7 @@ def _run_drop(args: argparse.Namespace) -> int:
 
 
 def _run_forage(args: argparse.Namespace) -> int:
-    """A millipede with a brain in a field of obstacles and food (issue 4, in progress)."""
+    """A millipede with a brain in a field of obstacles and food (issue 4)."""
     from millipede import world_plots
 
     world = scenes.forage(seed=args.seed)
@@ -131,7 +131,7 @@ def _run_forage(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     os.makedirs(args.out, exist_ok=True)
     if args.seconds is None:
-        args.seconds = {"walk": 20.0, "drop": 1.5, "forage": 60.0}[args.scene]
+        args.seconds = {"walk": 20.0, "drop": 1.5, "forage": 300.0}[args.scene]
     if args.dt is None:
         args.dt = mp.WorldParams().dt
     return {"walk": _run_walk, "drop": _run_drop, "forage": _run_forage}[args.scene](args)
@@ -147,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
                      help="walk: a millipede from a random leg start (default); drop: the body alone "
                           "dropped; forage: with a brain among obstacles and food")
     run.add_argument("--seconds", type=float, default=None,
-                     help="simulated seconds (default 20 walk, 1.5 drop, 60 forage)")
+                     help="simulated seconds (default 20 walk, 1.5 drop, 300 forage: in the foraging study half the fields need more than 160 s to reach their one food)")
     run.add_argument("--seed", type=int, default=0, help="seed of the world's random stream (default 0)")
     run.add_argument("--dt", type=float, default=None,
                      help="time step [s] (default: WorldParams' default, 2e-3)")
