@@ -84,8 +84,9 @@ def _round_the_wall(seed, dt):
 
 @pytest.mark.parametrize("dt", [1e-3, 2e-3])
 def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(dt):
-    # ten seeds: the study (benchmarks/forage_study.py --wall-seeds 16) finds 11 of 16 at
-    # 1 and at 2 ms (docs/benchmarks.md), seeds 0-9 7 of 10
+    # ten seeds: the study (benchmarks/forage_study.py --wall-seeds 16) finds 13 of 16 at
+    # 1 ms and 15 of 16 at 2 ms (docs/benchmarks.md), seeds 0-9 8 and 9 of 10; which seeds
+    # fail moves with every change of the last bits (7 of 10 at both before 2026-12-14)
     runs = [_round_the_wall(seed, dt) for seed in range(10)]
     for r in runs:
         assert r["touched"] and "avoid_obstacle" in r["modes"] and r["backed"]
