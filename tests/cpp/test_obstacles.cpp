@@ -166,3 +166,34 @@ TEST_CASE("an obstacle added while the world runs is felt at once", "[obstacles]
   CHECK(running->millipede(0).obstacle_hits() > 0);
   CHECK(untouched->millipede(0).obstacle_hits() == 0);
 }
+
+TEST_CASE("the legs' touch test agrees with FCL's capsule narrowphase", "[obstacles]") {
+  // legs decide touch by the exact distance along their axis (ObstacleSet::segment_within,
+  // the distance their contact force uses); antennas ask FCL (capsule_touches). On random
+  // capsules around the three shapes both say the same, but within a hair of touching
+  ObstacleSet set;
+  set.add(Box{Eigen::Vector3d(0.1, 0.0, 0.02), Eigen::Vector3d(0.01, 0.08, 0.02), 0.3});
+  set.add(Sphere{Eigen::Vector3d(0.0, 0.05, 0.01), 0.025});
+  set.add(Cylinder{Eigen::Vector3d(-0.05, 0.0, 0.02), 0.02, 0.04});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> x(-0.1, 0.15), y(-0.1, 0.12), z(0.0, 0.05), dir(-0.03, 0.03);
+  int touching = 0, apart = 0, disagree = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const Eigen::Vector3d a(x(rng), y(rng), z(rng));
+    const Eigen::Vector3d b = a + Eigen::Vector3d(dir(rng), dir(rng), 0.3 * dir(rng));
+    const double r = 0.0005;
+    for (int id = 0; id < set.size(); ++id) {
+      const bool mine = set.segment_within(id, a, b, r);
+      const bool fcl = set.capsule_touches(id, a, b, r);
+      Eigen::Vector3d n;
+      const double gap = set.nearest_along(id, a, b, n) - r;
+      if (std::abs(gap) < 1e-6) continue;  // within a micrometre of touching: either answer
+      disagree += mine != fcl;
+      (mine ? touching : apart) += 1;
+    }
+  }
+  INFO(touching << " touching, " << apart << " apart, " << disagree << " disagree");
+  CHECK(disagree == 0);
+  CHECK(touching > 100);  // both cases were exercised
+  CHECK(apart > 100);
+}
