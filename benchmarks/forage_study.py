@@ -133,6 +133,7 @@ def _antenna_run(job):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fields", type=int, default=50)
+    ap.add_argument("--first", type=int, default=0, help="seed of the first field (the fields are first .. first + fields - 1)")
     ap.add_argument("--seconds", type=float, default=1800.0, help="the stated time to food [s]")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--dt", type=float, default=mp.WorldParams().dt)
@@ -156,12 +157,13 @@ def main(argv=None):
                       f"| {1000 * max(r['node'] for r in rows):.3f} | {1000 * max(r['leg'] for r in rows):.3f} |")
         return
     with Pool(a.jobs) as pool:
-        rows = pool.map(_food_run, [(seed, a.seconds, a.dt) for seed in range(a.fields)])
+        rows = pool.map(_food_run, [(seed, a.seconds, a.dt) for seed in range(a.first, a.first + a.fields)])
         times = [r["time"] for r in rows if r["time"] is not None]
         smelled = sum(r["smelled"] for r in rows)
         node = max(r["node"] for r in rows)
         leg = max(r["leg"] for r in rows)
-        print(f"\n### {a.fields} random cluttered fields, food in the open 0.3-0.45 m away, {a.seconds:g} s, "
+        which = f" (seeds {a.first}-{a.first + a.fields - 1})" if a.first else ""
+        print(f"\n### {a.fields} random cluttered fields{which}, food in the open 0.3-0.45 m away, {a.seconds:g} s, "
               f"dt {1000 * a.dt:g} ms\n")
         print("| food reached | food smelled | reached when smelled | time to food median / p95 / max [s] "
               "| deepest node sphere into an obstacle (penalty depth) [mm] "
