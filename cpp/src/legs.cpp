@@ -72,7 +72,8 @@ double deepest_intrusion(const ObstacleSet& obstacles, const int* ids, int count
                          const Eigen::Vector3d& foot, double r) {
   double depth = 0.0;
   for (int c = 0; c < count; ++c) {
-    if (!obstacles.near_capsule(ids[c], hip, foot, r)) continue;
+    double mid;
+    if (obstacles.apart(ids[c], hip, foot, r, mid)) continue;  // it would be < 0
     depth = std::max(depth, leg_intrusion(obstacles, ids[c], hip, foot, r));
   }
   return depth;

@@ -135,21 +135,19 @@ void ObstacleSet::query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi
 }
 
 bool ObstacleSet::segment_within(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
-  if (!near_capsule(id, a, b, r)) return false;
+  double mid;
+  if (apart(id, a, b, r, mid)) return false;
   Eigen::Vector3d n;
-  const double mid = distance(id, 0.5 * (a + b), n);
-  if (mid > r + 0.5 * (b - a).norm()) return false;  // the signed distance is 1-Lipschitz
   return mid < r || nearest_along(id, a, b, n) < r;
 }
 
 bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
-  if (!near_capsule(id, a, b, r)) return false;
+  double mid;
+  if (apart(id, a, b, r, mid)) return false;
+  Eigen::Vector3d normal;
+  if (mid < r || distance(id, a, normal) < r || distance(id, b, normal) < r) return true;
   const Eigen::Vector3d axis = b - a;
   const double length = axis.norm();
-  Eigen::Vector3d normal;
-  const double mid = distance(id, 0.5 * (a + b), normal);
-  if (mid > r + 0.5 * length) return false;
-  if (mid < r || distance(id, a, normal) < r || distance(id, b, normal) < r) return true;
   impl_->capsule->radius = r;
   impl_->capsule->lz = std::max(length, 1e-12);
   fcl::Transform3d pose = fcl::Transform3d::Identity();
@@ -262,11 +260,9 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
   const double reach = is_explicit ? r : r + dt * v.norm();
   for (int c = 0; c < count; ++c) {
     const int id = candidates[c];
-    if (!obstacles.near_capsule(id, hip, foot, reach)) continue;
-    // the signed distance is 1-Lipschitz: no point of the leg within reach of the shape if
-    // the midpoint is farther than that plus half the leg
+    double mid;
+    if (obstacles.apart(id, hip, foot, reach, mid)) continue;
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    if (obstacles.distance(id, 0.5 * (hip + foot), n) > reach + 0.5 * (foot - hip).norm()) continue;
     // the deepest point of the leg's axis (exact: a corner between two samples counts too)
     const double depth = r - obstacles.nearest_along(id, hip, foot, n);
     const double vn = v.dot(n);

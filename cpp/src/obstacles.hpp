@@ -14,6 +14,7 @@
 // are pushed out by contact forces, taken implicitly.
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -74,6 +75,18 @@ class ObstacleSet {
     const Shape& s = shape(id);
     if (const auto* b = std::get_if<Box>(&s)) return box_signed_distance(*b, yaw_cos_[i], yaw_sin_[i], p, normal);
     return signed_distance(s, p, normal);
+  }
+
+  // Whether no point of the segment a-b can be within `reach` of obstacle `id`, by the box
+  // test and then, the signed distance being 1-Lipschitz, by the midpoint's distance
+  // (left in `mid`, or +inf if the box test settled it): farther than reach + |b - a| / 2.
+  // The cheap test before every exact one of a segment (legs, antennas).
+  bool apart(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double reach, double& mid) const {
+    mid = HUGE_VAL;
+    if (!near_capsule(id, a, b, reach)) return true;
+    Eigen::Vector3d n;
+    mid = distance(id, 0.5 * (a + b), n);
+    return mid > reach + 0.5 * (b - a).norm();
   }
 
   // Whether the segment a-b comes within r of obstacle `id` (a leg's capsule touches it):
