@@ -19,16 +19,19 @@ struct Result {
   double steps_per_s, real_time_factor, head_x;
 };
 
-Result run(Integrator integrator, double dt, double seconds) {
+Result run(Integrator integrator, double dt, double seconds, bool legs = true, bool coordination = true) {
   WorldParams wp;
   wp.integrator = integrator;
   wp.dt = dt;
   wp.seed = 1;
   World w(wp);
   Placement pl;
-  pl.random_legs = true;
+  pl.random_legs = legs;
   pl.brain = false;  // no perception: it walks straight on
-  Millipede& m = w.add_millipede(MillipedeParams{}, pl);
+  MillipedeParams p;
+  p.legs = legs;
+  p.leg_coordination = coordination;
+  Millipede& m = w.add_millipede(p, pl);
   const auto steps = static_cast<std::int64_t>(seconds / dt);
   w.step(steps / 10);  // warm up
   const auto t0 = Clock::now();
@@ -74,5 +77,22 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  if (only) return 0;
+  // Where a step's time goes, at the default dt, in this run: the same 20-node body with
+  // no legs (the implicit solve, ground contacts and friction, bending: a floor under any
+  // work on the legs), and with legs that cycle without the coordination rules.
+  const double dt = WorldParams{}.dt;
+  const Result walk = run(Integrator::implicit, dt, seconds);
+  const Result free_legs = run(Integrator::implicit, dt, seconds, true, false);
+  const Result body = run(Integrator::implicit, dt, seconds, false);
+  std::printf("\nwhere the time goes (implicit, dt = %g s, this run):\n", dt);
+  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "walking (default)", 1e6 / walk.steps_per_s,
+              walk.real_time_factor);
+  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "legs without coordination rules", 1e6 / free_legs.steps_per_s,
+              free_legs.real_time_factor);
+  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "the same body without legs", 1e6 / body.steps_per_s,
+              body.real_time_factor);
+  std::printf("  the body alone takes %.0f%% of a walking step; 1000x real time needs %.2f us per step\n",
+              100.0 * walk.steps_per_s / body.steps_per_s, 1e6 * dt / 1000.0);
   return 0;
 }
