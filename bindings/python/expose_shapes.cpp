@@ -1,5 +1,8 @@
-// Box, Sphere, Cylinder: keyword-constructible, validated on construction.
+// Box, Sphere, Cylinder, Mesh: keyword-constructible, validated on construction.
+#include <limits>
+
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
 #include <millipede/millipede.hpp>
@@ -17,6 +20,30 @@ Eigen::Vector3d vec3(const py::sequence& s, const char* field) {
   }
   return {s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>()};
 }
+// An (n, 3) array of `field`, as a NumPy array of T (floats: any real values; integers:
+// integer values only, not floats silently truncated).
+template <class T>
+py::array_t<T, py::array::c_style> rows3(const py::object& o, const char* field) {
+  py::array a = py::array::ensure(o);
+  if (!a) throw std::invalid_argument(std::string(field) + " must be an array of shape (n, 3)");
+  std::string got;
+  for (py::ssize_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
+  if (a.ndim() != 2 || a.shape(1) != 3) {
+    throw std::invalid_argument(std::string(field) + " must have shape (n, 3) (got (" + got + "))");
+  }
+  const char kind = a.dtype().kind();
+  if constexpr (std::is_integral_v<T>) {
+    if (kind != 'i' && kind != 'u') {
+      throw std::invalid_argument(std::string(field) + " must hold integers (got dtype " +
+                                  py::str(a.dtype()).cast<std::string>() + ")");
+    }
+  } else if (kind != 'f' && kind != 'i' && kind != 'u') {
+    throw std::invalid_argument(std::string(field) + " must hold real numbers (got dtype " +
+                                py::str(a.dtype()).cast<std::string>() + ")");
+  }
+  return py::array_t<T, py::array::c_style>::ensure(a);
+}
+
 std::string str(const Eigen::Vector3d& v) {
   return "(" + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " + std::to_string(v.z()) + ")";
 }
@@ -62,6 +89,40 @@ void expose_shapes(py::module_& m) {
       .def("__repr__", [](const Cylinder& c) {
         return "Cylinder(center=" + str(c.center) + ", radius=" + std::to_string(c.radius) + ", height=" + std::to_string(c.height) + ")";
       });
+  py::class_<Mesh>(m, "Mesh",
+                   "A triangle-mesh obstacle: a static surface (a shell, touched from either side; a closed mesh\n"
+                   "has no solid inside). vertices [m], (n, 3); triangles, (m, 3) 0-based vertex indices, each of\n"
+                   "non-zero area. Each triangle is a broadphase entry of the world: large meshes stay cheap.")
+      .def(py::init([](const py::object& vertices, const py::object& triangles) {
+             const auto v = rows3<double>(vertices, "Mesh.vertices");
+             const auto t = rows3<std::int64_t>(triangles, "Mesh.triangles");
+             Mesh mesh;
+             mesh.vertices.resize(v.shape(0), 3);
+             mesh.triangles.resize(t.shape(0), 3);
+             const auto vv = v.unchecked<2>();
+             const auto tt = t.unchecked<2>();
+             for (py::ssize_t r = 0; r < v.shape(0); ++r)
+               for (py::ssize_t d = 0; d < 3; ++d) mesh.vertices(r, d) = vv(r, d);
+             for (py::ssize_t r = 0; r < t.shape(0); ++r)
+               for (py::ssize_t d = 0; d < 3; ++d) {
+                 const std::int64_t i = tt(r, d);
+                 // out of int's range is out of the vertices' range too: validate_shape names it
+                 mesh.triangles(r, d) = i < 0 ? -1 : i > std::numeric_limits<int>::max() ? std::numeric_limits<int>::max()
+                                                                                           : static_cast<int>(i);
+               }
+             validate_shape(mesh);
+             return mesh;
+           }),
+           py::kw_only(), py::arg("vertices"), py::arg("triangles"),
+           "Raises ValueError naming the field: a wrong shape, a non-finite vertex, an index outside the\n"
+           "vertices, a triangle of zero area, no triangle.")
+      .def_property_readonly("vertices", [](const Mesh& m) { return m.vertices; }, "Vertices [m], (n, 3) (a copy).")
+      .def_property_readonly("triangles", [](const Mesh& m) { return m.triangles; },
+                             "Triangles, (m, 3) vertex indices (a copy).")
+      .def("__repr__", [](const Mesh& m) {
+        return "Mesh(" + std::to_string(m.vertices.rows()) + " vertices, " + std::to_string(m.triangles.rows()) +
+               " triangles)";
+      });
   m.def(
       "signed_distance",
       [](const Shape& shape, const Eigen::Vector3d& p) {
@@ -70,7 +131,8 @@ void expose_shapes(py::module_& m) {
         return py::make_tuple(d, n);
       },
       py::arg("shape"), py::arg("point"),
-      "Signed distance [m] from a point to the shape's surface (< 0 inside) and the outward unit normal.");
+      "Signed distance [m] from a point to the shape's surface (< 0 inside) and the outward unit normal.\n"
+      "A Mesh is a surface: its distance is unsigned (>= 0), the normal points from its nearest point to the point.");
 }
 
 }  // namespace millipede::python

@@ -384,7 +384,7 @@ void expose_world(py::module_& m) {
       .def_property_readonly("food", &World::food, "The food not eaten yet (copies), in id order.")
       .def_property_readonly("events", &World::events, "Everything that happened (copies): Event(time, kind, millipede, food).")
       .def("add_obstacle", &World::add_obstacle, py::arg("shape"),
-           "Adds a static obstacle (Box, Sphere or Cylinder) and returns its id (0, 1, ...). Bodies touch "
+           "Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ...). Bodies touch "
            "it through contact forces.")
       .def_property_readonly(
           "obstacles",

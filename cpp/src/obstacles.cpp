@@ -5,6 +5,7 @@
 #include <string>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
+#include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
@@ -31,11 +32,35 @@ void validate_shape(const Shape& shape) {
   } else if (const auto* s = std::get_if<Sphere>(&shape)) {
     validate_vector("Sphere.center", s->center);
     check::positive("Sphere.radius", s->radius);
+  } else if (const auto* c = std::get_if<Cylinder>(&shape)) {
+    validate_vector("Cylinder.center", c->center);
+    check::positive("Cylinder.radius", c->radius);
+    check::positive("Cylinder.height", c->height);
   } else {
-    const auto& c = std::get<Cylinder>(shape);
-    validate_vector("Cylinder.center", c.center);
-    check::positive("Cylinder.radius", c.radius);
-    check::positive("Cylinder.height", c.height);
+    const auto& m = std::get<Mesh>(shape);
+    const auto nv = m.vertices.rows();
+    if (m.triangles.rows() < 1) check::fail("Mesh.triangles", "must hold at least one triangle", "0 rows");
+    for (Eigen::Index v = 0; v < nv; ++v)
+      for (int d = 0; d < 3; ++d)
+        check::finite("Mesh.vertices[" + std::to_string(v) + "][" + std::to_string(d) + "]", m.vertices(v, d));
+    for (Eigen::Index t = 0; t < m.triangles.rows(); ++t) {
+      for (int k = 0; k < 3; ++k) {
+        const int i = m.triangles(t, k);
+        if (i < 0 || i >= nv) {
+          check::fail("Mesh.triangles[" + std::to_string(t) + "][" + std::to_string(k) + "]",
+                      "must be a vertex index in [0, " + std::to_string(nv - 1) + "]", std::to_string(i));
+        }
+      }
+      const Eigen::Vector3d a = m.vertices.row(m.triangles(t, 0)).transpose();
+      const Eigen::Vector3d ab = m.vertices.row(m.triangles(t, 1)).transpose() - a;
+      const Eigen::Vector3d ac = m.vertices.row(m.triangles(t, 2)).transpose() - a;
+      // zero area: coincident or collinear corners (relative to the triangle's size)
+      if (!(ab.cross(ac).norm() > 1e-12 * (ab.squaredNorm() + ac.squaredNorm()))) {
+        check::fail("Mesh.triangles[" + std::to_string(t) + "]", "must have a non-zero area",
+                    "vertices " + std::to_string(m.triangles(t, 0)) + ", " + std::to_string(m.triangles(t, 1)) + ", " +
+                        std::to_string(m.triangles(t, 2)));
+      }
+    }
   }
 }
 
@@ -52,9 +77,36 @@ std::shared_ptr<fcl::CollisionGeometryd> geometry_of(const Shape& shape, fcl::Tr
     pose.translation() = s->center;
     return std::make_shared<fcl::Sphered>(s->radius);
   }
-  const auto& c = std::get<Cylinder>(shape);
-  pose.translation() = c.center;
-  return std::make_shared<fcl::Cylinderd>(c.radius, c.height);
+  if (const auto* c = std::get_if<Cylinder>(&shape)) {
+    pose.translation() = c->center;
+    return std::make_shared<fcl::Cylinderd>(c->radius, c->height);
+  }
+  // a mesh: FCL's bounding-volume hierarchy of its triangles (the world's broadphase takes
+  // the triangles one by one instead: ObstacleSet::add)
+  const auto& m = std::get<Mesh>(shape);
+  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Vector3d> points(static_cast<std::size_t>(m.vertices.rows()));
+  for (std::size_t v = 0; v < points.size(); ++v) points[v] = m.vertices.row(static_cast<Eigen::Index>(v)).transpose();
+  std::vector<fcl::Triangle> triangles(static_cast<std::size_t>(m.triangles.rows()));
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const auto r = static_cast<Eigen::Index>(t);
+    triangles[t].set(static_cast<std::size_t>(m.triangles(r, 0)), static_cast<std::size_t>(m.triangles(r, 1)),
+                     static_cast<std::size_t>(m.triangles(r, 2)));
+  }
+  model->beginModel();
+  model->addSubModel(points, triangles);
+  model->endModel();
+  return model;
+}
+
+// A triangle's entry in the broadphase: its bounding box (FCL is asked only for which
+// pieces are near; a triangle's narrowphase is the exact distance).
+std::unique_ptr<fcl::CollisionObjectd> triangle_object(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  fcl::Transform3d pose = fcl::Transform3d::Identity();
+  pose.translation() = 0.5 * (lo + hi);
+  auto object = std::make_unique<fcl::CollisionObjectd>(std::make_shared<fcl::Boxd>((hi - lo).cwiseMax(1e-9)), pose);
+  object->computeAABB();
+  return object;
 }
 
 // Broadphase callback: records the id of every obstacle whose AABB overlaps the query.
@@ -104,19 +156,37 @@ std::unique_ptr<fcl::CollisionObjectd> make_collision_object(const Shape& shape)
 
 int ObstacleSet::add(const Shape& shape) {
   validate_shape(shape);
-  auto object = make_collision_object(shape);
-  const int id = size();
-  object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(id)));
-  lo_.push_back(object->getAABB().min_);
-  hi_.push_back(object->getAABB().max_);
-  const auto* box = std::get_if<Box>(&shape);
-  yaw_cos_.push_back(box ? std::cos(box->yaw) : 1.0);
-  yaw_sin_.push_back(box ? std::sin(box->yaw) : 0.0);
-  impl_->manager.registerObject(object.get());
-  impl_->objects.push_back(std::move(object));
+  const int obstacle = size();
+  auto add_piece = [&](std::unique_ptr<fcl::CollisionObjectd> object, double c, double s, int triangle) {
+    object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(pieces())));
+    lo_.push_back(object->getAABB().min_);
+    hi_.push_back(object->getAABB().max_);
+    yaw_cos_.push_back(c);
+    yaw_sin_.push_back(s);
+    owner_.push_back(obstacle);
+    triangle_of_.push_back(triangle);
+    impl_->manager.registerObject(object.get());
+    impl_->objects.push_back(std::move(object));
+  };
+  if (const auto* m = std::get_if<Mesh>(&shape)) {
+    for (Eigen::Index t = 0; t < m->triangles.rows(); ++t) {
+      Triangle tri;
+      tri.a = m->vertices.row(m->triangles(t, 0)).transpose();
+      tri.b = m->vertices.row(m->triangles(t, 1)).transpose();
+      tri.c = m->vertices.row(m->triangles(t, 2)).transpose();
+      tri.n = (tri.b - tri.a).cross(tri.c - tri.a).normalized();
+      const Eigen::Vector3d lo = tri.a.cwiseMin(tri.b).cwiseMin(tri.c), hi = tri.a.cwiseMax(tri.b).cwiseMax(tri.c);
+      add_piece(triangle_object(lo, hi), 1.0, 0.0, static_cast<int>(triangles_.size()));
+      lo_.back() = lo, hi_.back() = hi;  // the triangle's own box, not FCL's padded one
+      triangles_.push_back(tri);
+    }
+  } else {
+    const auto* box = std::get_if<Box>(&shape);
+    add_piece(make_collision_object(shape), box ? std::cos(box->yaw) : 1.0, box ? std::sin(box->yaw) : 0.0, -1);
+  }
   impl_->shapes.push_back(shape);
   impl_->dirty = true;
-  return id;
+  return obstacle;
 }
 
 int ObstacleSet::size() const { return static_cast<int>(impl_->shapes.size()); }
@@ -142,6 +212,7 @@ bool ObstacleSet::segment_within(int id, const Eigen::Vector3d& a, const Eigen::
 }
 
 bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const {
+  if (is_triangle(id)) return segment_within(id, a, b, r);
   double mid;
   if (apart(id, a, b, r, mid)) return false;
   Eigen::Vector3d normal;
@@ -166,27 +237,26 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads) {
   if (candidates.empty()) return false;
   bool touched = false;
+  const auto count = candidates.size();
   for (int k = 0; k < model.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& x = state.x[i];
     const Eigen::Vector3d& v = state.v[i];
     const double reach = model.radius + dt * v.norm();
-    for (int id : candidates) {
-      if (!obstacles.near_capsule(id, x, x, reach)) continue;
-      Eigen::Vector3d n;
-      const double sd = obstacles.distance(id, x, n);
+    // the contact of node k at signed distance sd along the surface's normal n
+    auto press = [&](double sd, const Eigen::Vector3d& n) {
       const double depth = model.radius - sd;
       const double vn = v.dot(n);
       const double fn = contact.stiffness * depth - contact.damping * vn;
       double normal = 0.0;
       if (is_explicit) {
-        if (depth <= 0.0 || fn <= 0.0) continue;
+        if (depth <= 0.0 || fn <= 0.0) return;
         normal = fn;
       } else {
         // predictive, as for the ground (contacts.cpp): acts in a step at whose end the
         // node would be in contact
         const double vn_free = vn + dt * loads.f[i].dot(n) / model.mass[i];
-        if (depth - dt * vn_free <= 0.0) continue;
+        if (depth - dt * vn_free <= 0.0) return;
         normal = std::max(0.0, contact.stiffness * (depth - dt * vn_free));
       }
       const Eigen::Matrix3d P = n * n.transpose();
@@ -202,6 +272,41 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
       }
       loads.add_jacobian(k, K, C);
       touched = touched || depth > 0.0;
+    };
+    for (std::size_t c = 0; c < count;) {
+      const int id = candidates[c];
+      if (!obstacles.is_triangle(id)) {
+        ++c;
+        if (!obstacles.near_capsule(id, x, x, reach)) continue;
+        Eigen::Vector3d n;
+        const double sd = obstacles.distance(id, x, n);
+        press(sd, n);
+        continue;
+      }
+      // a mesh: its triangles among the candidates come together (consecutive ids). Every
+      // face within reach presses; if none is, the nearest edge or vertex does, once.
+      const int mesh = obstacles.owner(id);
+      std::size_t end = c;
+      while (end < count && obstacles.owner(candidates[end]) == mesh) ++end;
+      bool face = false;
+      double nearest = HUGE_VAL;
+      Eigen::Vector3d nearest_n = Eigen::Vector3d::UnitZ();
+      for (; c < end; ++c) {
+        const int t = candidates[c];
+        if (!obstacles.near_capsule(t, x, x, reach)) continue;
+        const Triangle& tri = obstacles.triangle(t);
+        Eigen::Vector3d n;
+        int feature;
+        const double d = triangle_distance(x, tri.a, tri.b, tri.c, tri.n, n, feature);
+        if (d > reach) continue;
+        if (feature == 0) {
+          face = true;
+          press(d, n);
+        } else if (d < nearest) {
+          nearest = d, nearest_n = n;
+        }
+      }
+      if (!face && nearest < HUGE_VAL) press(nearest, nearest_n);
     }
   }
   return touched;
@@ -258,13 +363,29 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
   // what the leg, carried by its node, can travel in the step (implicit: a contact that
   // begins within the step acts in it)
   const double reach = is_explicit ? r : r + dt * v.norm();
-  for (int c = 0; c < count; ++c) {
+  for (int c = 0; c < count;) {
     const int id = candidates[c];
     double mid;
-    if (obstacles.apart(id, hip, foot, reach, mid)) continue;
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    // the deepest point of the leg's axis (exact: a corner between two samples counts too)
-    const double depth = r - obstacles.nearest_along(id, hip, foot, n);
+    double depth;
+    if (!obstacles.is_triangle(id)) {
+      ++c;
+      if (obstacles.apart(id, hip, foot, reach, mid)) continue;
+      // the deepest point of the leg's axis (exact: a corner between two samples counts too)
+      depth = r - obstacles.nearest_along(id, hip, foot, n);
+    } else {
+      // a mesh acts once, at the deepest point of the leg's axis over its triangles
+      const int mesh = obstacles.owner(id);
+      double nearest = HUGE_VAL;
+      for (; c < count && obstacles.owner(candidates[c]) == mesh; ++c) {
+        if (obstacles.apart(candidates[c], hip, foot, reach, mid)) continue;
+        Eigen::Vector3d nt;
+        const double d = obstacles.nearest_along(candidates[c], hip, foot, nt);
+        if (d < nearest) nearest = d, n = nt;
+      }
+      if (nearest == HUGE_VAL) continue;
+      depth = r - nearest;
+    }
     const double vn = v.dot(n);
     const double fn = contact.stiffness * depth - contact.damping * vn;
     if (is_explicit) {

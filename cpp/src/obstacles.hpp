@@ -8,6 +8,12 @@
 // signed distance and a normal, which for boxes, spheres and cylinders are exact in
 // closed form (shapes.cpp), cheaper and smooth. Both are built from the same Shape.
 //
+// Obstacles and pieces: an obstacle is what the user added (World::add_obstacle, its id
+// 0, 1, ...); a piece is an entry of the broadphase. A box, sphere or cylinder is one piece,
+// a mesh one piece per triangle (its pieces have consecutive ids, so in a sorted candidate
+// list they come together). Everything below that takes an `id` but shape() and owner()
+// takes a piece id; with no mesh in the world the two numberings are the same.
+//
 // A node touches an obstacle as a sphere of radius body_width/2, with the same penalty
 // model as the ground (stiffness, damping, regularised Coulomb friction, predictive
 // activation under the implicit integrators): bodies never pass through obstacles, they
@@ -30,6 +36,18 @@ namespace millipede {
 // signed_distance of a box whose yaw's cosine c and sine s are given (shapes.cpp).
 double box_signed_distance(const Box& b, double c, double s, const Eigen::Vector3d& p, Eigen::Vector3d& normal);
 
+// Distance from p to the triangle (a, b, c) [m] (unsigned), the unit normal from its nearest
+// point toward p (`face_normal` when p is on the triangle) and where that point lies
+// (closest_on_triangle's feature: 0 face, 1 edge, 2 vertex) (shapes.cpp).
+double triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const Eigen::Vector3d& c, const Eigen::Vector3d& face_normal, Eigen::Vector3d& normal,
+                         int& feature);
+
+// A mesh's triangle as a piece: its corners and its unit normal.
+struct Triangle {
+  Eigen::Vector3d a, b, c, n;
+};
+
 // The FCL object of a shape (its geometry and pose), as the broadphase and the
 // narrowphase use it.
 std::unique_ptr<fcl::CollisionObjectd> make_collision_object(const Shape& shape);
@@ -41,13 +59,21 @@ class ObstacleSet {
   ObstacleSet(ObstacleSet&&) noexcept;
   ObstacleSet& operator=(ObstacleSet&&) noexcept;
 
-  // Validates (naming the field) and adds a shape; returns its id (0, 1, ...).
+  // Validates (naming the field) and adds a shape; returns its obstacle id (0, 1, ...).
   int add(const Shape& shape);
-  int size() const;
-  const Shape& shape(int id) const;
+  int size() const;  // obstacles
+  int pieces() const { return static_cast<int>(owner_.size()); }
+  const Shape& shape(int obstacle) const;
+  // The obstacle a piece belongs to.
+  int owner(int id) const { return owner_[static_cast<std::size_t>(id)]; }
+  // Whether a piece is a mesh's triangle, and which (valid only if it is).
+  bool is_triangle(int id) const { return triangle_of_[static_cast<std::size_t>(id)] >= 0; }
+  const Triangle& triangle(int id) const {
+    return triangles_[static_cast<std::size_t>(triangle_of_[static_cast<std::size_t>(id)])];
+  }
 
-  // Ids of the obstacles whose bounding boxes overlap the box [lo, hi], into `out`
-  // (cleared first; its capacity is kept).
+  // Ids of the pieces whose bounding boxes overlap the box [lo, hi], into `out` in
+  // increasing order (cleared first; its capacity is kept).
   void query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const;
 
   // Whether obstacle `id`'s bounding box overlaps the box [lo, hi].
@@ -70,9 +96,15 @@ class ObstacleSet {
 
   // signed_distance (shapes.hpp) of obstacle `id` [m], with its normal: the same numbers,
   // a box's yaw turned into its cosine and sine once, when it was added.
+  // A triangle's distance is unsigned (triangle_distance).
   double distance(int id, const Eigen::Vector3d& p, Eigen::Vector3d& normal) const {
     const auto i = static_cast<std::size_t>(id);
-    const Shape& s = shape(id);
+    if (triangle_of_[i] >= 0) {
+      const Triangle& t = triangle(id);
+      int feature;
+      return triangle_distance(p, t.a, t.b, t.c, t.n, normal, feature);
+    }
+    const Shape& s = shape(owner_[i]);
     if (const auto* b = std::get_if<Box>(&s)) return box_signed_distance(*b, yaw_cos_[i], yaw_sin_[i], p, normal);
     return signed_distance(s, p, normal);
   }
@@ -100,7 +132,8 @@ class ObstacleSet {
   // Whether the capsule (segment a-b, radius r) touches obstacle `id`. After the box test
   // above, the exact signed distance d (1-Lipschitz) settles most cases: no point of the
   // axis is within r if d(midpoint) > r + |b - a| / 2, and it touches if d < r at the
-  // midpoint or an end; what is left goes to FCL's narrowphase (GJK, GST_LIBCCD).
+  // midpoint or an end; what is left goes to FCL's narrowphase (GJK, GST_LIBCCD). A
+  // triangle is settled by segment_within (FCL 0.7 has no capsule-triangle narrowphase).
   bool capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
 
   struct Impl;
@@ -109,11 +142,16 @@ class ObstacleSet {
   std::unique_ptr<Impl> impl_;
   std::vector<Eigen::Vector3d> lo_, hi_;  // axis-aligned bounding boxes of the obstacles
   std::vector<double> yaw_cos_, yaw_sin_;  // a box's cos(yaw), sin(yaw) (1, 0 for the others)
+  std::vector<int> owner_;                 // piece -> obstacle
+  std::vector<int> triangle_of_;           // piece -> its index in triangles_, -1: not a triangle
+  std::vector<Triangle> triangles_;
 };
 
-// Adds the contacts of the nodes with the obstacles in `candidates` (see ObstacleSet::
+// Adds the contacts of the nodes with the pieces in `candidates` (see ObstacleSet::
 // query_box) to loads, with the ground's contact parameters. Returns whether any node
-// touched one.
+// touched one. A mesh touches a node once per face it presses on (a node in a concave
+// corner feels both walls) or, if it presses on no face, once at its nearest edge or
+// vertex: not once per triangle, which would double the push along every shared edge.
 bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads);
 
@@ -129,7 +167,8 @@ double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::
 // a penalty force along the obstacle's normal acts on the node (the leg is rigid and
 // massless: it passes the push on), with its Jacobian; under the implicit integrators it
 // acts, as a node's does, in a step at whose end the leg would be in contact (v: the node's
-// velocity). Returns whether it touched.
+// velocity). A mesh acts once, at the deepest point over its triangles. Returns whether it
+// touched.
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
                               double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads);

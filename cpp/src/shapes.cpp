@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "millipede/shapes.hpp"
 
 namespace millipede {
@@ -36,7 +38,60 @@ double box_signed_distance(const Box& b, double c, double s, const Eigen::Vector
   return d;
 }
 
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c, int& feature) {
+  // p's Voronoi region of the triangle, from the barycentric signs (Ericson 5.1.5)
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  feature = 2;
+  if (d1 <= 0.0 && d2 <= 0.0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;
+  feature = 1;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + (d1 / (d1 - d3)) * ab;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  feature = 0;
+  const double denom = 1.0 / (va + vb + vc);
+  return a + (vb * denom) * ab + (vc * denom) * ac;
+}
+
+double triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                         const Eigen::Vector3d& c, const Eigen::Vector3d& face_normal, Eigen::Vector3d& normal,
+                         int& feature) {
+  const Eigen::Vector3d r = p - closest_on_triangle(p, a, b, c, feature);
+  const double l = r.norm();
+  if (l > 0.0) {
+    normal = r / l;
+  } else {
+    normal = face_normal;  // on the surface: the face's own normal
+  }
+  return l;
+}
+
 double signed_distance(const Shape& shape, const Eigen::Vector3d& p, Eigen::Vector3d& normal) {
+  if (const auto* m = std::get_if<Mesh>(&shape)) {
+    double best = HUGE_VAL;
+    normal = Eigen::Vector3d::UnitZ();
+    for (Eigen::Index t = 0; t < m->triangles.rows(); ++t) {
+      const Eigen::Vector3d a = m->vertices.row(m->triangles(t, 0)).transpose();
+      const Eigen::Vector3d b = m->vertices.row(m->triangles(t, 1)).transpose();
+      const Eigen::Vector3d c = m->vertices.row(m->triangles(t, 2)).transpose();
+      const Eigen::Vector3d face = (b - a).cross(c - a).normalized();
+      Eigen::Vector3d n;
+      int feature;
+      const double d = triangle_distance(p, a, b, c, face, n, feature);
+      if (d < best) best = d, normal = n;
+    }
+    return best;
+  }
   if (const auto* b = std::get_if<Box>(&shape)) {
     return box_signed_distance(*b, std::cos(b->yaw), std::sin(b->yaw), p, normal);
   }

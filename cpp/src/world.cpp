@@ -669,9 +669,13 @@ void put_obstacles(BlobWriter& w, const ObstacleSet& obstacles) {
       vec(b->center), vec(b->half_extents), w.put(b->yaw);
     } else if (const auto* sp = std::get_if<Sphere>(&s)) {
       vec(sp->center), w.put(sp->radius);
+    } else if (const auto* c = std::get_if<Cylinder>(&s)) {
+      vec(c->center), w.put(c->radius), w.put(c->height);
     } else {
-      const auto& c = std::get<Cylinder>(s);
-      vec(c.center), w.put(c.radius), w.put(c.height);
+      const auto& m = std::get<Mesh>(s);
+      w.put(static_cast<std::uint32_t>(m.vertices.rows())), w.put(static_cast<std::uint32_t>(m.triangles.rows()));
+      w.put_bytes(m.vertices.data(), static_cast<std::size_t>(m.vertices.size()) * sizeof(double));
+      w.put_bytes(m.triangles.data(), static_cast<std::size_t>(m.triangles.size()) * sizeof(int));
     }
   }
 }

@@ -259,10 +259,24 @@ class Cylinder:
     @property
     def height(self) -> float: ...
 
-Shape = Box | Sphere | Cylinder
+class Mesh:
+    """A triangle-mesh obstacle: a static surface (a shell, touched from either side; a closed mesh
+    has no solid inside). vertices [m], (n, 3); triangles, (m, 3) 0-based vertex indices, each of
+    non-zero area. Each triangle is a broadphase entry of the world: large meshes stay cheap."""
+
+    def __init__(self, *, vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> None: ...
+    @property
+    def vertices(self) -> npt.NDArray[np.float64]:
+        """Vertices [m], (n, 3) (a copy)."""
+    @property
+    def triangles(self) -> npt.NDArray[np.int32]:
+        """Triangles, (m, 3) vertex indices (a copy)."""
+
+Shape = Box | Sphere | Cylinder | Mesh
 
 def signed_distance(shape: Shape, point: Sequence[float]) -> tuple[float, npt.NDArray[np.float64]]:
-    """Signed distance [m] from a point to the shape's surface (< 0 inside) and the outward unit normal."""
+    """Signed distance [m] from a point to the shape's surface (< 0 inside) and the outward unit normal.
+    A Mesh is a surface: its distance is unsigned (>= 0), the normal points from its nearest point to the point."""
 
 class Perception:
     """What a millipede sensed at a control tick. Angles rad (+ = left), distances m."""

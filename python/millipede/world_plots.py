@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from millipede._core import Box, Cylinder, Sphere, World
+from millipede._core import Box, Cylinder, Mesh, Sphere, World
 from millipede._mpl import pyplot, save
 
 MODE_COLOURS = {"random_walk": "0.55", "track_food": "tab:green", "avoid_obstacle": "tab:red", "none": "0.3"}
@@ -56,6 +56,10 @@ def top_view(world: World, tr: Trace, path: str, eaten_positions=(), title: str 
             ax.add_patch(Polygon(corners @ rot.T + c[:2], color="0.25"))
         elif isinstance(shape, (Sphere, Cylinder)):
             ax.add_patch(Circle(shape.center[:2], shape.radius, color="0.25"))
+        elif isinstance(shape, Mesh):
+            v = shape.vertices
+            for tri in shape.triangles:
+                ax.add_patch(Polygon(v[tri, :2], closed=True, facecolor="0.25", edgecolor="0.4", lw=0.3))
     head = np.array(tr.head)
     modes = np.array(tr.modes)
     for mode, colour in MODE_COLOURS.items():

@@ -62,4 +62,24 @@ inline Millipede& perturbed_chain(World& world, const MillipedeParams& p, double
   return body;
 }
 
+// The surface of a box as a triangle mesh: 8 corners, 12 triangles (outward winding).
+inline Mesh box_mesh(const Box& b) {
+  Mesh m;
+  m.vertices.resize(8, 3);
+  const double c = std::cos(b.yaw), s = std::sin(b.yaw);
+  for (int v = 0; v < 8; ++v) {
+    const double x = (v & 1 ? 1 : -1) * b.half_extents.x(), y = (v & 2 ? 1 : -1) * b.half_extents.y();
+    const double z = (v & 4 ? 1 : -1) * b.half_extents.z();
+    m.vertices.row(v) << b.center.x() + c * x - s * y, b.center.y() + s * x + c * y, b.center.z() + z;
+  }
+  m.triangles.resize(12, 3);
+  m.triangles << 0, 2, 1, 1, 2, 3,  // bottom (z-)
+      4, 5, 6, 5, 7, 6,             // top (z+)
+      0, 1, 4, 1, 5, 4,             // y-
+      2, 6, 3, 3, 6, 7,             // y+
+      0, 4, 2, 2, 4, 6,             // x-
+      1, 3, 5, 3, 7, 5;             // x+
+  return m;
+}
+
 }  // namespace millipede::scenes

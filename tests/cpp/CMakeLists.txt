@@ -12,6 +12,7 @@ add_executable(millipede_tests
   test_legs.cpp
   test_fastmath.cpp
   test_obstacles.cpp
+  test_mesh.cpp
 )
 target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 find_package(fcl 0.7 REQUIRED)

@@ -231,8 +231,9 @@ class World {
   /// Number of steps taken since the world was made.
   std::int64_t step_count() const;
 
-  /// Adds a static obstacle and returns its id (0, 1, ... in insertion order). Throws
-  /// std::invalid_argument naming the field of a bad shape (a size <= 0, a NaN centre).
+  /// Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ... in
+  /// insertion order). Throws std::invalid_argument naming the field of a bad shape (a size
+  /// <= 0, a NaN centre, a mesh's index out of range or triangle of zero area).
   /// Bodies touch obstacles through contact forces (the ground's contact parameters).
   int add_obstacle(const Shape& shape);
   /// Number of obstacles.

@@ -1,0 +1,293 @@
+// Triangle-mesh obstacles: exact distances (checked against FCL and against sampling),
+// contacts that act as the solid's on bodies outside it, no extra push along shared
+// edges, touch tests that agree with FCL, validation and the state blob.
+#include <cmath>
+#include <random>
+
+#include <catch2/catch.hpp>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include "obstacles.hpp"
+#include "scenes.hpp"
+
+using namespace millipede;
+using Catch::Contains;
+
+namespace {
+
+// A surface that is not convex: a roof of two slopes over a square, and a floating
+// triangle beside it (a mesh need not be connected, nor closed).
+Mesh roof() {
+  Mesh m;
+  m.vertices.resize(9, 3);
+  m.vertices << -0.05, -0.05, 0.0, 0.05, -0.05, 0.0, 0.05, 0.05, 0.0, -0.05, 0.05, 0.0,  // eaves
+      -0.05, 0.0, 0.04, 0.05, 0.0, 0.04,                                                  // ridge
+      0.08, -0.02, 0.01, 0.12, 0.0, 0.02, 0.09, 0.04, 0.03;                               // a loose one
+  m.triangles.resize(5, 3);
+  m.triangles << 0, 1, 5, 0, 5, 4, 3, 4, 5, 3, 5, 2, 6, 7, 8;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("a mesh's distance is the distance to its nearest triangle, as FCL measures it", "[mesh]") {
+  const Mesh meshes[] = {scenes::box_mesh(Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7}),
+                         roof()};
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  for (const Mesh& mesh : meshes) {
+    const Shape shape = mesh;
+    const auto object = make_collision_object(shape);  // FCL's BVH model of the mesh
+    const double probe = 1e-4;
+    auto sphere = std::make_shared<fcl::Sphered>(probe);
+    int measured = 0;
+    for (int k = 0; k < 300; ++k) {
+      const Eigen::Vector3d p(u(gen), u(gen), u(gen));
+      Eigen::Vector3d n;
+      const double d = signed_distance(shape, p, n);
+      CHECK(d >= 0.0);  // a surface: unsigned
+      CHECK(n.norm() == Approx(1.0));
+      Eigen::Vector3d n2;
+      CHECK(signed_distance(shape, p + 1e-6 * n, n2) > d);  // the normal points away from it
+      if (d < 2 * probe) continue;
+      ++measured;
+      fcl::Transform3d at = fcl::Transform3d::Identity();
+      at.translation() = p;
+      fcl::CollisionObjectd point(sphere, at);
+      fcl::DistanceRequestd request;
+      request.gjk_solver_type = fcl::GST_LIBCCD;
+      fcl::DistanceResultd result;
+      fcl::distance(&point, object.get(), request, result);
+      CHECK(result.min_distance + probe == Approx(d).margin(1e-6));
+    }
+    CHECK(measured > 200);
+  }
+  // outside the box, its mesh and the box itself are the same distance and normal
+  const Box box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7};
+  const Shape as_mesh = scenes::box_mesh(box);
+  int outside = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d p(u(gen), u(gen), u(gen));
+    Eigen::Vector3d nb, nm;
+    const double db = signed_distance(box, p, nb);
+    if (db <= 0.0) continue;
+    ++outside;
+    CHECK(signed_distance(as_mesh, p, nm) == Approx(db).margin(1e-15));
+    CHECK((nm - nb).norm() < 1e-9);
+  }
+  CHECK(outside > 1000);
+}
+
+TEST_CASE("the nearest point of a triangle, and of a segment to a mesh, against sampling", "[mesh]") {
+  std::mt19937_64 gen(12);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  int features[3] = {0, 0, 0};
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Vector3d a(u(gen), u(gen), u(gen)), b(u(gen), u(gen), u(gen)), c(u(gen), u(gen), u(gen));
+    const Eigen::Vector3d p(2 * u(gen), 2 * u(gen), 2 * u(gen));
+    int feature = -1;
+    const Eigen::Vector3d q = closest_on_triangle(p, a, b, c, feature);
+    REQUIRE(feature >= 0);
+    ++features[feature];
+    // q is on the triangle (barycentric coordinates in [0, 1]) and no sample is nearer
+    const Eigen::Vector3d n = (b - a).cross(c - a);
+    const double area2 = n.squaredNorm();
+    const double beta = (q - a).cross(c - a).dot(n) / area2, gamma = (b - a).cross(q - a).dot(n) / area2;
+    CHECK(beta >= -1e-9);
+    CHECK(gamma >= -1e-9);
+    CHECK(beta + gamma <= 1.0 + 1e-9);
+    CHECK(std::abs((q - a).dot(n)) <= 1e-9 * std::sqrt(area2));
+    double sampled = 1e300;
+    const int grid = 200;
+    for (int i = 0; i <= grid; ++i)
+      for (int j = 0; i + j <= grid; ++j) {
+        const Eigen::Vector3d s = a + (double(i) / grid) * (b - a) + (double(j) / grid) * (c - a);
+        sampled = std::min(sampled, (p - s).norm());
+      }
+    CHECK((p - q).norm() <= sampled + 1e-12);
+    // where it lies: inside the face, the nearest point's direction is the face's normal
+    if (feature == 0) CHECK(std::abs(n.normalized().dot((p - q).normalized())) == Approx(1.0));
+  }
+  INFO("face " << features[0] << ", edge " << features[1] << ", vertex " << features[2]);
+  CHECK(features[0] > 10);  // every case exercised
+  CHECK(features[1] > 10);
+  CHECK(features[2] > 10);
+
+  // a segment's deepest point over a mesh (the legs' contact and intrusion query)
+  ObstacleSet set;
+  set.add(roof());
+  std::uniform_real_distribution<double> x(-0.08, 0.14), z(0.0, 0.06);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::Vector3d s0(x(gen), x(gen), z(gen)), s1(x(gen), x(gen), z(gen));
+    double exact = 1e300;
+    for (int id = 0; id < set.pieces(); ++id) {
+      Eigen::Vector3d n;
+      exact = std::min(exact, set.nearest_along(id, s0, s1, n));
+    }
+    double sampled = 1e300;
+    for (int k = 0; k <= 20000; ++k) {
+      Eigen::Vector3d n;
+      sampled = std::min(sampled, signed_distance(set.shape(0), s0 + (k / 20000.0) * (s1 - s0), n));
+    }
+    CHECK(exact <= sampled + 2e-5 * (s1 - s0).norm());
+    CHECK(sampled - exact <= (s1 - s0).norm() / 20000.0 + 1e-12);
+  }
+}
+
+TEST_CASE("a mesh of a box stops a body as the box does", "[mesh]") {
+  // outside a box its mesh has the box's distance and normal (above), so a body sliding
+  // into a wall moves the same, to rounding, whether the wall is a Box or its 12 triangles
+  const Box wall{Eigen::Vector3d(0.025, 0.0, 0.05), Eigen::Vector3d(0.01, 0.2, 0.05), 0.0};
+  auto run = [&](const Shape& shape) {
+    World w;
+    MillipedeParams p = scenes::body_only();
+    Millipede& m = w.add_millipede(p, Placement{0.0, 0.0, {}, 0.0});
+    w.add_obstacle(shape);
+    std::vector<double> v(3 * p.segments, 0.0);
+    for (int i = 0; i < p.segments; ++i) v[3 * i] = 0.6;  // toward the wall at x = 0.015
+    m.set_velocities(v.data(), v.size());
+    double deepest = 0.0;
+    for (int s = 0; s < 1000; ++s) {
+      w.step();
+      for (int i = 0; i < p.segments; ++i) {
+        Eigen::Vector3d n;
+        deepest = std::max(deepest, 0.5 * p.body_width - signed_distance(wall, m.positions().row(i).transpose(), n));
+      }
+    }
+    return std::make_pair(Eigen::MatrixXd(m.positions()), deepest);
+  };
+  const auto [box_x, box_deepest] = run(wall);
+  const auto [mesh_x, mesh_deepest] = run(scenes::box_mesh(wall));
+  INFO("box: deepest " << box_deepest << " m; mesh: deepest " << mesh_deepest << " m; largest difference "
+                       << (box_x - mesh_x).cwiseAbs().maxCoeff() << " m");
+  CHECK(mesh_deepest > 0.0);     // it hit the mesh
+  CHECK(mesh_deepest < 1.5e-3);  // and was held out
+  CHECK(mesh_x.col(0).maxCoeff() < 0.015);
+  CHECK((box_x - mesh_x).cwiseAbs().maxCoeff() < 1e-9);
+}
+
+TEST_CASE("a body resting on a mesh feels no extra push along its triangles' shared edges", "[mesh]") {
+  // a raised plate of four triangles whose shared edge runs under the body's axis (y = 0):
+  // every node is over that edge. Each face the node presses on pushes once; the triangle
+  // beyond the edge (whose nearest point is the edge) does not push again. The body
+  // settles at the height it settles at on a Box plate with the same top.
+  constexpr double top = 0.02;
+  Mesh plate;
+  plate.vertices.resize(6, 3);
+  plate.vertices << -0.5, -0.2, top, 0.5, -0.2, top, 0.5, 0.0, top, -0.5, 0.0, top, 0.5, 0.2, top, -0.5, 0.2, top;
+  plate.triangles.resize(4, 3);
+  plate.triangles << 0, 1, 2, 0, 2, 3, 3, 2, 4, 3, 4, 5;
+  auto settle = [top](const Shape& shape, double y) {
+    World w;
+    MillipedeParams p = scenes::body_only();
+    Millipede& m = w.add_millipede(p, Placement{-0.2, y, top + 0.5 * p.body_width + 0.003, 0.0});  // 3 mm above
+    w.add_obstacle(shape);
+    w.step(1500);  // 3 s: it falls onto the plate and comes to rest
+    return Eigen::VectorXd(m.positions().col(2));
+  };
+  const Box slab{Eigen::Vector3d(0.0, 0.0, top - 0.01), Eigen::Vector3d(0.5, 0.2, 0.01), 0.0};
+  for (double y : {0.0, 1e-7, -3e-4}) {
+    const Eigen::VectorXd on_box = settle(slab, y), on_mesh = settle(plate, y);
+    INFO("y = " << y << ": node heights on the box " << on_box.minCoeff() << "-" << on_box.maxCoeff()
+                << " m, on the mesh " << on_mesh.minCoeff() << "-" << on_mesh.maxCoeff() << " m");
+    CHECK(on_box.minCoeff() > top);  // on the plate, not fallen to the ground
+    CHECK((on_mesh - on_box).cwiseAbs().maxCoeff() < 1e-9);
+  }
+}
+
+TEST_CASE("the touch tests of a mesh agree with FCL's mesh-capsule collision", "[mesh]") {
+  // legs (segment_within) and antennas (capsule_touches) decide a triangle's touch by the
+  // exact distance along their axis; FCL, asked about the whole mesh (its BVH model and
+  // GJK per triangle), agrees but within a micrometre of touching
+  ObstacleSet set;
+  const Shape shape = roof();
+  set.add(shape);
+  const auto object = make_collision_object(shape);
+  auto capsule = std::make_shared<fcl::Capsuled>(1.0, 1.0);
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> x(-0.08, 0.14), y(-0.08, 0.08), z(-0.01, 0.06), dir(-0.03, 0.03);
+  int touching = 0, apart = 0, disagree = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const Eigen::Vector3d a(x(rng), y(rng), z(rng));
+    const Eigen::Vector3d b = a + Eigen::Vector3d(dir(rng), dir(rng), dir(rng));
+    const double r = 0.0005;
+    bool legs = false, antennas = false;
+    double gap = 1e300;
+    for (int id = 0; id < set.pieces(); ++id) {
+      legs = legs || set.segment_within(id, a, b, r);
+      antennas = antennas || set.capsule_touches(id, a, b, r);
+      Eigen::Vector3d n;
+      gap = std::min(gap, set.nearest_along(id, a, b, n) - r);
+    }
+    capsule->radius = r;
+    capsule->lz = (b - a).norm();
+    fcl::Transform3d pose = fcl::Transform3d::Identity();
+    pose.translation() = 0.5 * (a + b);
+    pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized()).toRotationMatrix();
+    fcl::CollisionObjectd c(capsule, pose);
+    fcl::CollisionRequestd request;
+    request.gjk_solver_type = fcl::GST_LIBCCD;
+    fcl::CollisionResultd result;
+    fcl::collide(&c, object.get(), request, result);
+    CHECK(legs == antennas);
+    if (std::abs(gap) < 1e-6) continue;  // within a micrometre of touching: either answer
+    disagree += legs != result.isCollision();
+    (legs ? touching : apart) += 1;
+  }
+  INFO(touching << " touching, " << apart << " apart, " << disagree << " disagree");
+  CHECK(disagree == 0);
+  CHECK(touching > 100);
+  CHECK(apart > 100);
+}
+
+TEST_CASE("bad meshes are refused, naming field and value", "[mesh][validation]") {
+  World w;
+  Mesh m = roof();
+  m.vertices(3, 1) = std::nan("");
+  CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.vertices[3][1]") && Contains("nan"));
+  m = roof();
+  m.triangles(2, 2) = 9;
+  CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles[2][2]") && Contains("[0, 8]") && Contains("9"));
+  m = roof();
+  m.triangles(1, 2) = -1;
+  CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles[1][2]") && Contains("-1"));
+  m = roof();
+  m.triangles.row(4) << 6, 7, 6;  // a corner twice
+  CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles[4]") && Contains("non-zero area"));
+  m = roof();
+  m.vertices.row(8) = 2 * m.vertices.row(7) - m.vertices.row(6);  // collinear corners
+  CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles[4]") && Contains("non-zero area"));
+  m = roof();
+  m.triangles.resize(0, 3);
+  CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles") && Contains("at least one"));
+  CHECK(w.obstacle_count() == 0);
+}
+
+TEST_CASE("a world with a mesh restores from its state and refuses another mesh's", "[mesh][determinism]") {
+  auto make = [](double lift) {
+    auto w = std::make_unique<World>();
+    Placement no_brain;
+    no_brain.brain = false;
+    w->add_millipede(MillipedeParams{}, no_brain);
+    Mesh m = roof();
+    m.vertices.col(0).swap(m.vertices.col(1));  // the ridge across its way,
+    m.vertices.col(0).array() += 0.07;          // the eaves 2 cm ahead of the head
+    m.vertices.col(2).array() += lift;
+    w->add_obstacle(m);
+    w->add_obstacle(Sphere{Eigen::Vector3d(0.3, 0.2, 0.0), 0.02});
+    return w;
+  };
+  auto a = make(0.0), b = make(0.0), other = make(1e-3);
+  CHECK(a->obstacle_count() == 2);
+  CHECK(std::get<Mesh>(a->obstacle(0)).triangles.rows() == 5);
+  a->step(400);
+  b->set_state(a->get_state());
+  a->step(600);
+  b->step(600);
+  CHECK(a->get_state() == b->get_state());
+  CHECK(a->millipede(0).obstacle_hits() > 0);  // it met the roof
+  CHECK_THROWS_WITH(other->set_state(a->get_state()), Contains("obstacles"));
+}
