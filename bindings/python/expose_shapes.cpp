@@ -1,6 +1,4 @@
 // Box, Sphere, Cylinder, Mesh: keyword-constructible, validated on construction.
-#include <limits>
-
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -106,9 +104,12 @@ void expose_shapes(py::module_& m) {
              for (py::ssize_t r = 0; r < t.shape(0); ++r)
                for (py::ssize_t d = 0; d < 3; ++d) {
                  const std::int64_t i = tt(r, d);
-                 // out of int's range is out of the vertices' range too: validate_shape names it
-                 mesh.triangles(r, d) = i < 0 ? -1 : i > std::numeric_limits<int>::max() ? std::numeric_limits<int>::max()
-                                                                                           : static_cast<int>(i);
+                 if (i < 0 || i >= v.shape(0)) {  // before narrowing to int: the message shows i itself
+                   throw std::invalid_argument("Mesh.triangles[" + std::to_string(r) + "][" + std::to_string(d) +
+                                               "] must be a vertex index in [0, " + std::to_string(v.shape(0) - 1) +
+                                               "] (got " + std::to_string(i) + ")");
+                 }
+                 mesh.triangles(r, d) = static_cast<int>(i);
                }
              validate_shape(mesh);
              return mesh;

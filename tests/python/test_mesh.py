@@ -1,0 +1,133 @@
+"""Triangle-mesh obstacles from Python: validated arrays, exact distances, bodies and legs kept
+out, antennas that feel them, the picture and the state blob."""
+
+import math
+
+import numpy as np
+import pytest
+
+import millipede as mp
+
+
+def box_mesh(center, half, yaw=0.0):
+    """The surface of a box as 8 vertices and 12 outward triangles."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    v = []
+    for k in range(8):
+        x, y, z = [(1 if k & bit else -1) * h for bit, h in zip((1, 2, 4), half)]
+        v.append((center[0] + c * x - s * y, center[1] + s * x + c * y, center[2] + z))
+    t = [[0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
+         [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5]]
+    return mp.Mesh(vertices=np.array(v), triangles=np.array(t))
+
+
+TRI = np.array([[0, 1, 2]])
+V3 = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]])
+
+
+@pytest.mark.parametrize(
+    "vertices, triangles, field, value",
+    [
+        (V3[:, :2], TRI, "Mesh.vertices", "(3, 2)"),
+        (V3, np.array([0, 1, 2]), "Mesh.triangles", "(3)"),
+        (V3, TRI.astype(float), "Mesh.triangles", "integers"),
+        (np.where(np.eye(3, dtype=bool), math.nan, V3), TRI, "Mesh.vertices[0][0]", "nan"),
+        (V3, np.array([[0, 1, 3]]), "Mesh.triangles[0][2]", "3"),
+        (V3, np.array([[0, -1, 2]]), "Mesh.triangles[0][1]", "-1"),
+        (V3, np.array([[0, 2**40, 2]]), "Mesh.triangles[0][1]", str(2**40)),
+        (V3, np.array([[0, 1, 1]]), "Mesh.triangles[0]", "non-zero area"),
+        (V3, np.zeros((0, 3), dtype=int), "Mesh.triangles", "at least one"),
+    ],
+)
+def test_bad_meshes_raise_value_error(vertices, triangles, field, value):
+    with pytest.raises(ValueError) as e:
+        mp.Mesh(vertices=vertices, triangles=triangles)
+    assert field in str(e.value) and value in str(e.value)
+
+
+def test_a_mesh_keeps_its_arrays_and_is_listed_among_the_obstacles():
+    m = mp.Mesh(vertices=V3.tolist(), triangles=[[0, 1, 2]])
+    assert repr(m) == "Mesh(3 vertices, 1 triangles)"
+    w = mp.World()
+    assert w.add_obstacle(mp.Sphere(center=(1, 0, 0), radius=0.1)) == 0
+    assert w.add_obstacle(m) == 1
+    listed = w.obstacles[1]
+    assert isinstance(listed, mp.Mesh)
+    assert np.array_equal(listed.vertices, V3) and np.array_equal(listed.triangles, TRI)
+
+
+def test_outside_a_box_its_mesh_has_the_box_distance_and_normal():
+    rng = np.random.default_rng(1)
+    box = mp.Box(center=(0.1, -0.05, 0.02), half_extents=(0.05, 0.02, 0.03), yaw=0.7)
+    mesh = box_mesh((0.1, -0.05, 0.02), (0.05, 0.02, 0.03), 0.7)
+    outside = 0
+    for p in rng.uniform(-0.2, 0.2, size=(500, 3)):
+        db, nb = mp.signed_distance(box, p)
+        dm, nm = mp.signed_distance(mesh, p)
+        assert dm >= 0.0
+        if db > 0:
+            outside += 1
+            assert dm == pytest.approx(db, abs=1e-15) and nm == pytest.approx(nb, abs=1e-9)
+        else:
+            assert dm == pytest.approx(-db, abs=1e-15)  # inside: the distance to the surface
+    assert outside > 300
+
+
+def test_a_walking_millipede_does_not_enter_a_mesh_wall():
+    w = mp.World()
+    m = w.add_millipede(random_legs=True, brain=False)  # walks straight on into it
+    wall = mp.Box(center=(0.12, 0.0, 0.05), half_extents=(0.01, 0.3, 0.05))  # the region it must stay out of
+    w.add_obstacle(box_mesh((0.12, 0.0, 0.05), (0.01, 0.3, 0.05)))
+    radius = mp.MillipedeParams().body_width / 2
+    deepest, leg_worst = 0.0, np.inf
+    s = np.linspace(0.0, 1.0, 12)
+    for _ in range(60):
+        w.step(100)
+        deepest = max(deepest, radius - min(mp.signed_distance(wall, p)[0] for p in m.positions))
+        hips, feet = m.leg_geometry()
+        points = hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]
+        leg_worst = min(leg_worst, min(mp.signed_distance(wall, p)[0] for p in points.reshape(-1, 3)))
+    assert m.obstacle_hits > 0
+    assert leg_worst < 2e-3  # its legs reached the wall
+    assert leg_worst > 0.0  # and never went in
+    assert deepest < 1.5e-3
+    assert np.all(m.positions[:, 0] < 0.11)
+
+
+def test_antennas_feel_a_mesh_as_they_feel_the_box():
+    def touch(shape):
+        w = mp.World()
+        m = w.add_millipede(brain=True)
+        w.add_obstacle(shape)
+        w.step(1)
+        return m.antenna_touch, m.perception.touch_distance
+
+    center, half = (0.015, 0.0, 0.02), (0.003, 0.1, 0.02)
+    box = touch(mp.Box(center=center, half_extents=half))
+    mesh = touch(box_mesh(center, half))
+    assert all(box[0]) and all(mesh[0])  # the wall is within both antennas' reach
+    assert mesh[1] == pytest.approx(box[1], abs=1e-6)
+
+
+def test_a_world_with_a_mesh_is_deterministic_and_draws(tmp_path):
+    from millipede import world_plots
+
+    def run():
+        w = mp.World(mp.WorldParams(seed=4))
+        w.add_millipede(random_legs=True)
+        w.add_obstacle(box_mesh((0.1, 0.02, 0.02), (0.02, 0.04, 0.02), 0.4))
+        w.add_food((0.3, 0.0))
+        return w, world_plots.trace(w, 4.0)
+
+    (a, ta), (b, _) = run(), run()
+    assert a.get_state() == b.get_state()
+    c = mp.World(mp.WorldParams(seed=4))
+    c.add_millipede(random_legs=True)
+    c.add_obstacle(box_mesh((0.1, 0.02, 0.02), (0.02, 0.04, 0.02), 0.4))
+    c.add_food((0.3, 0.0))
+    c.set_state(a.get_state())
+    a.step(500)
+    c.step(500)
+    assert a.get_state() == c.get_state()
+    path = world_plots.top_view(a, ta, str(tmp_path / "mesh.png"))
+    assert (tmp_path / "mesh.png").stat().st_size > 10_000 and path.endswith("mesh.png")
