@@ -197,6 +197,10 @@ void ObstacleSet::query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi
   if (impl_->shapes.empty()) return;
   impl_->setup();
   impl_->query_box->side = (hi - lo).cwiseMax(1e-9);
+  // FCL keeps a shape's local bounding box from its construction: without this the query
+  // was a cube of 1.7 m (the 1 m box it was made as), whatever [lo, hi] (found 2026-12-14:
+  // every query returned most of the obstacles, which the callers' own box tests dropped)
+  impl_->query_box->computeLocalAABB();
   impl_->query.setTranslation(0.5 * (lo + hi));
   impl_->query.computeAABB();
   Candidates c{&impl_->query, &out};
@@ -221,6 +225,7 @@ bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen:
   const double length = axis.norm();
   impl_->capsule->radius = r;
   impl_->capsule->lz = std::max(length, 1e-12);
+  impl_->capsule->computeLocalAABB();  // as for the query box
   fcl::Transform3d pose = fcl::Transform3d::Identity();
   pose.translation() = 0.5 * (a + b);
   if (length > 0.0) pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis / length).toRotationMatrix();

@@ -197,3 +197,31 @@ TEST_CASE("the legs' touch test agrees with FCL's capsule narrowphase", "[obstac
   CHECK(touching > 100);  // both cases were exercised
   CHECK(apart > 100);
 }
+
+TEST_CASE("the broadphase finds exactly the obstacles whose boxes overlap the query", "[obstacles]") {
+  // FCL keeps a shape's local bounding box from its construction; a query box resized
+  // without recomputing it answered for a 1.7 m cube (most of the field) whatever its size
+  ObstacleSet set;
+  std::mt19937_64 g(21);
+  std::uniform_real_distribution<double> u(-0.6, 0.6), size(0.005, 0.04);
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d c(u(g), u(g), 0.02);
+    if (k % 4 == 0) set.add(Box{c, Eigen::Vector3d(size(g), size(g), size(g)), u(g)});
+    if (k % 4 == 1) set.add(Sphere{c, size(g)});
+    if (k % 4 == 2) set.add(Cylinder{c, size(g), size(g)});
+    if (k % 4 == 3) set.add(scenes::box_mesh(Box{c, Eigen::Vector3d(size(g), size(g), size(g)), u(g)}));
+  }
+  std::vector<int> found;
+  int total = 0;
+  for (int q = 0; q < 200; ++q) {
+    const Eigen::Vector3d lo(u(g), u(g), -0.01);
+    const Eigen::Vector3d hi = lo + Eigen::Vector3d(size(g), size(g), size(g)) * (q % 2 ? 1.0 : 5.0);
+    set.query_box(lo, hi, found);
+    std::vector<int> brute;
+    for (int id = 0; id < set.pieces(); ++id)
+      if (set.overlaps_box(id, lo, hi)) brute.push_back(id);
+    CHECK(found == brute);
+    total += static_cast<int>(brute.size());
+  }
+  CHECK(total > 100);  // queries that found something, and (above) nothing more
+}
