@@ -12,6 +12,8 @@ obstacle hits.
    default brain; obstacle hits (onsets of contact of a node or a leg) and body
    bumps (onsets of contact of a node's sphere, sampled every 50 ms) per metre walked by
    the head.
+`--rocks`: the fields' obstacles are random rock meshes (triangle meshes, scenes.forage);
+the depths are then measured against each rock's solid (its winding number says inside).
 3. `--wall-seeds N` (instead of 1-2): the wall case (scenes.wall: a 16 cm wall across the
    path, the food 20 cm behind it) over N seeds, at dt 1 and 2 ms and with 4, 6, 8 cm antennas.
 Prints markdown tables; nothing here passes or fails.
@@ -27,7 +29,7 @@ from multiprocessing import Pool
 import numpy as np
 
 import millipede as mp
-from millipede import scenes
+from millipede import meshes, scenes
 
 
 # The paper's obstacle rule alone (MODEL.md 7): turn away from the touching side while an
@@ -35,20 +37,33 @@ from millipede import scenes
 PAPER_BRAIN = {"follow_walls": False, "back_off_distance": 0.0, "stuck_distance": 0.0}
 
 
-def _field(seed, with_food=True, antenna=None, dt=None, brain=None):
+def _field(seed, with_food=True, antenna=None, dt=None, brain=None, rocks=False):
     kw = dict(brain or {})
     if antenna is not None:
         kw["antenna_length"] = antenna
-    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt, params=mp.MillipedeParams(**kw))
+    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt, params=mp.MillipedeParams(**kw), rocks=rocks)
     rng = np.random.default_rng(1000 + seed)
     if with_food:
         for _ in range(100):  # food in the open, 0.3-0.45 m away
             r, a = rng.uniform(0.3, 0.45), rng.uniform(-math.pi, math.pi)
             p = (r * math.cos(a), r * math.sin(a))
-            if all(mp.signed_distance(s, (p[0], p[1], 0.0))[0] > 0.03 for s in w.obstacles):
+            if all(_solid_distance(s, np.array([[p[0], p[1], 0.0]]))[0] > 0.03 for s in w.obstacles):
                 w.add_food(p)
                 break
     return w
+
+
+def _centre(shape):
+    return np.asarray(shape.vertices.mean(axis=0) if isinstance(shape, mp.Mesh) else shape.center)
+
+
+def _solid_distance(shape, points):
+    """Signed distance [m] of each point (k, 3) to the obstacle's solid (< 0 inside): a
+    mesh's surface distance, negative where its winding number says inside."""
+    d = np.array([mp.signed_distance(shape, p)[0] for p in points])
+    if isinstance(shape, mp.Mesh):
+        d = np.where(meshes.inside(shape, points), -d, d)
+    return d
 
 
 def _depth(w, m):
@@ -60,17 +75,17 @@ def _depth(w, m):
     legs = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
     node = leg = -np.inf
     for shape in w.obstacles:
-        c = np.asarray(shape.center)[:2]
+        c = _centre(shape)[:2]
         if np.min(np.linalg.norm(m.positions[:, :2] - c, axis=1)) > 0.12:
             continue
-        node = max(node, max(r - mp.signed_distance(shape, p)[0] for p in m.positions))
-        leg = max(leg, max(-mp.signed_distance(shape, p)[0] for p in legs))
+        node = max(node, float(np.max(r - _solid_distance(shape, m.positions))))
+        leg = max(leg, float(np.max(-_solid_distance(shape, legs))))
     return node, leg
 
 
 def _food_run(job):
-    seed, seconds, dt = job
-    w = _field(seed, dt=dt)
+    seed, seconds, dt, rocks = job
+    w = _field(seed, dt=dt, rocks=rocks)
     m = w.millipedes[0]
     node = leg = -np.inf
     smelled = False
@@ -105,10 +120,10 @@ def _body_touches(w, m):
     """Whether any node's sphere touches an obstacle now."""
     r = m.params.body_width / 2
     for shape in w.obstacles:
-        c = np.asarray(shape.center)[:2]
+        c = _centre(shape)[:2]
         if np.min(np.linalg.norm(m.positions[:, :2] - c, axis=1)) > 0.12:
             continue
-        if any(mp.signed_distance(shape, p)[0] < r for p in m.positions):
+        if np.any(_solid_distance(shape, m.positions) < r):
             return True
     return False
 
@@ -138,6 +153,7 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--dt", type=float, default=mp.WorldParams().dt)
     ap.add_argument("--no-antenna", action="store_true", help="skip the antenna-length table")
+    ap.add_argument("--rocks", action="store_true", help="fields of random rock meshes instead of boxes, spheres, cylinders")
     ap.add_argument("--antenna-fields", type=int, default=40, help="fields of the antenna-length table")
     ap.add_argument("--wall-seeds", type=int, default=0,
                     help="instead: the wall case (scenes.wall) over this many seeds, at dt 1 and 2 ms")
@@ -157,12 +173,13 @@ def main(argv=None):
                       f"| {1000 * max(r['node'] for r in rows):.3f} | {1000 * max(r['leg'] for r in rows):.3f} |")
         return
     with Pool(a.jobs) as pool:
-        rows = pool.map(_food_run, [(seed, a.seconds, a.dt) for seed in range(a.first, a.first + a.fields)])
+        rows = pool.map(_food_run, [(seed, a.seconds, a.dt, a.rocks) for seed in range(a.first, a.first + a.fields)])
         times = [r["time"] for r in rows if r["time"] is not None]
         smelled = sum(r["smelled"] for r in rows)
         node = max(r["node"] for r in rows)
         leg = max(r["leg"] for r in rows)
         which = f" (seeds {a.first}-{a.first + a.fields - 1})" if a.first else ""
+        which += " of rock meshes (80 triangles each)" if a.rocks else ""
         print(f"\n### {a.fields} random cluttered fields{which}, food in the open 0.3-0.45 m away, {a.seconds:g} s, "
               f"dt {1000 * a.dt:g} ms\n")
         print("| food reached | food smelled | reached when smelled | time to food median / p95 / max [s] "

@@ -81,11 +81,13 @@ def record(world: World, seconds: float, every: int = 10, millipede: int = 0) ->
 
 
 def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,
-           params: MillipedeParams | None = None, dt: float | None = None) -> World:
+           params: MillipedeParams | None = None, dt: float | None = None, rocks: bool = False) -> World:
     """A millipede with a brain, from a random leg start at the origin, in a square field of
     side 2 ``half_size`` [m] with ``obstacles`` random boxes, spheres and cylinders (none
     within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``; time step
-    ``dt`` [s]."""
+    ``dt`` [s]. ``rocks``: the obstacles are random rock meshes instead (meshes.rock, 80
+    triangles each, 1.5-5.2 cm across their widest radius, a third sunk in the ground)."""
+    from millipede import meshes
     from millipede._core import Box, Cylinder, Sphere
 
     rng = np.random.default_rng(seed)
@@ -97,7 +99,9 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
             continue
         s = rng.uniform(0.015, 0.04)
         kind = added % 3
-        if kind == 0:
+        if rocks:
+            world.add_obstacle(meshes.rock((x, y, 0.3 * s), 1.2 * s, rng))
+        elif kind == 0:
             world.add_obstacle(Box(center=(x, y, s), half_extents=(s, 0.6 * s, s), yaw=rng.uniform(0, np.pi)))
         elif kind == 1:
             world.add_obstacle(Sphere(center=(x, y, 0.5 * s), radius=s))

@@ -131,3 +131,63 @@ def test_a_world_with_a_mesh_is_deterministic_and_draws(tmp_path):
     assert a.get_state() == c.get_state()
     path = world_plots.top_view(a, ta, str(tmp_path / "mesh.png"))
     assert (tmp_path / "mesh.png").stat().st_size > 10_000 and path.endswith("mesh.png")
+
+
+def test_meshes_box_is_the_box_and_winding_number_says_inside():
+    from millipede import meshes
+
+    rng = np.random.default_rng(2)
+    box = mp.Box(center=(0.1, -0.05, 0.02), half_extents=(0.05, 0.02, 0.03), yaw=0.7)
+    mesh = meshes.box((0.1, -0.05, 0.02), (0.05, 0.02, 0.03), 0.7)
+    points = np.array((0.1, -0.05, 0.02)) + rng.uniform(-0.07, 0.07, size=(400, 3))
+    sd = np.array([mp.signed_distance(box, p)[0] for p in points])
+    w = meshes.winding_number(mesh, points)
+    assert np.allclose(np.abs(w), (sd < 0).astype(float), atol=1e-9)
+    assert np.array_equal(meshes.inside(mesh, points), sd < 0)
+    assert (sd < 0).sum() > 20 and (sd > 0).sum() > 200
+
+
+def test_icosphere_and_rock_are_closed_surfaces_of_their_size():
+    from millipede import meshes
+
+    s = meshes.icosphere((0.0, 0.0, 0.1), 0.05)
+    assert s.triangles.shape == (320, 3)
+    assert np.allclose(np.linalg.norm(s.vertices - (0, 0, 0.1), axis=1), 0.05)
+    d, _ = mp.signed_distance(s, (0.0, 0.0, 0.1))
+    assert 0.05 * 0.98 < d <= 0.05  # its faces lie just inside the sphere
+    rng = np.random.default_rng(3)
+    r = meshes.rock((0.2, 0.1, 0.01), 0.03, rng)
+    assert r.triangles.shape == (80, 3)
+    radial = np.linalg.norm((r.vertices - (0.2, 0.1, 0.01))[:, :2], axis=1)
+    assert radial.max() <= 0.03 * 1.3 + 1e-12 and radial.max() > 0.03
+    assert meshes.winding_number(r, [(0.2, 0.1, 0.01)])[0] == pytest.approx(1.0, abs=1e-9)  # closed, outward
+    assert not meshes.inside(r, [(0.3, 0.1, 0.01)])[0]
+    with pytest.raises(ValueError, match="rock size"):
+        meshes.rock((0, 0, 0), -1.0, rng)
+
+
+def test_load_obj_reads_polygons_and_names_a_bad_index(tmp_path):
+    from millipede import meshes
+
+    obj = tmp_path / "cube.obj"
+    corners = [(x, y, z) for z in (-1, 1) for y in (-1, 1) for x in (-1, 1)]
+    faces = ["1 3 4 2", "5 6 8 7", "1 2 6 5", "3 7 8 4", "1 5 7 3", "2 4 8 6"]  # quads, 1-based
+    obj.write_text("# a cube\n" + "".join(f"v {x} {y} {z}\n" for x, y, z in corners) + "vn 0 0 1\n"
+                   + "".join(f"f {' '.join(i + '/1/1' for i in f.split())}\n" for f in faces))
+    m = meshes.load_obj(obj, scale=0.02, offset=(0.1, 0.0, 0.02))
+    assert m.triangles.shape == (12, 3)
+    box = mp.Box(center=(0.1, 0.0, 0.02), half_extents=(0.02, 0.02, 0.02))
+    for p in [(0.2, 0.0, 0.02), (0.1, 0.05, 0.05), (0.0, -0.1, 0.0)]:
+        assert mp.signed_distance(m, p)[0] == pytest.approx(mp.signed_distance(box, p)[0], abs=1e-15)
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n")
+    with pytest.raises(ValueError, match="line 4"):
+        meshes.load_obj(obj)
+
+
+def test_forage_scene_with_rocks_is_a_field_of_meshes():
+    from millipede import scenes
+
+    w = scenes.forage(seed=5, rocks=True)
+    assert len(w.obstacles) == 30
+    assert all(isinstance(o, mp.Mesh) and o.triangles.shape == (80, 3) for o in w.obstacles)
+    w.step(200)  # it walks among them
