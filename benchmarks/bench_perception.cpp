@@ -13,14 +13,17 @@
 
 #include <millipede/millipede.hpp>
 
+#include "scenes.hpp"
+
 using namespace millipede;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
 // A field of `count` random boxes, spheres and cylinders, 1 per 0.04 m^2, none within
-// 0.3 m of the origin (where the millipede starts).
-void add_field(World& w, int count, unsigned seed) {
+// 0.3 m of the origin (where the millipede starts); `meshes`: the same shapes as triangle
+// meshes (a box 12 triangles, a sphere 320, a cylinder 128). Returns the triangles added.
+int add_field(World& w, int count, unsigned seed, bool meshes = false) {
   std::mt19937_64 gen(seed);
   const double half = 0.5 * std::sqrt(count * 0.04);
   std::uniform_real_distribution<double> pos(-half, half), size(0.01, 0.04), angle(0.0, M_PI);
@@ -30,18 +33,68 @@ void add_field(World& w, int count, unsigned seed) {
     if (std::hypot(x, y) < 0.3) continue;
     const double s = size(gen);
     switch (added % 3) {
-      case 0: w.add_obstacle(Box{Eigen::Vector3d(x, y, s), Eigen::Vector3d(s, 0.6 * s, s), angle(gen)}); break;
-      case 1: w.add_obstacle(Sphere{Eigen::Vector3d(x, y, 0.5 * s), s}); break;
-      default: w.add_obstacle(Cylinder{Eigen::Vector3d(x, y, s), 0.7 * s, 2 * s}); break;
+      case 0: {
+        const Box b{Eigen::Vector3d(x, y, s), Eigen::Vector3d(s, 0.6 * s, s), angle(gen)};
+        w.add_obstacle(meshes ? Shape(scenes::box_mesh(b)) : Shape(b));
+        break;
+      }
+      case 1: {
+        const Sphere b{Eigen::Vector3d(x, y, 0.5 * s), s};
+        w.add_obstacle(meshes ? Shape(scenes::icosphere_mesh(b.center, b.radius)) : Shape(b));
+        break;
+      }
+      default: {
+        const Cylinder b{Eigen::Vector3d(x, y, s), 0.7 * s, 2 * s};
+        w.add_obstacle(meshes ? Shape(scenes::prism_mesh(b)) : Shape(b));
+        break;
+      }
     }
     ++added;
   }
+  int triangles = 0;
+  for (int id = 0; id < w.obstacle_count(); ++id) {
+    if (const auto* m = std::get_if<Mesh>(&w.obstacle(id))) triangles += static_cast<int>(m->triangles.rows());
+  }
+  return triangles;
 }
 
 double seconds_of(World& w, std::int64_t steps) {
   const auto t0 = Clock::now();
   w.step(steps);
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+struct Scene {
+  double real_time, slowest, fastest;
+  std::size_t eaten;
+  int triangles;
+};
+
+// The default scene: 50 obstacles, 10 food, default control period, a brain; over several
+// fields (one trajectory's cost depends on how long it spends against obstacles).
+Scene default_scene(int fields, double seconds, bool meshes) {
+  double total_wall = 0.0;
+  Scene r{0.0, 1e300, 0.0, 0, 0};
+  for (int f = 0; f < fields; ++f) {
+    WorldParams wp;
+    wp.seed = static_cast<std::uint64_t>(3 + f);
+    World w(wp);
+    r.triangles += add_field(w, 50, 11 + f, meshes);
+    std::mt19937_64 gen(static_cast<std::uint64_t>(5 + f));
+    std::uniform_real_distribution<double> pos(-0.6, 0.6);
+    for (int i = 0; i < 10; ++i) w.add_food(pos(gen), pos(gen));
+    Placement pl;
+    pl.random_legs = true;
+    w.add_millipede(MillipedeParams{}, pl);
+    const double wall = seconds_of(w, static_cast<std::int64_t>(seconds / wp.dt));
+    total_wall += wall;
+    r.slowest = std::min(r.slowest, seconds / wall);
+    r.fastest = std::max(r.fastest, seconds / wall);
+    r.eaten += w.events().size();
+  }
+  r.real_time = fields * seconds / total_wall;
+  r.triangles /= fields;
+  return r;
 }
 
 // Wall time per step [us] of a millipede among `count` obstacles; brain ticking every step
@@ -86,32 +139,12 @@ int main(int argc, char** argv) {
     std::printf("%10d %22.2f %22.2f %22.2f\n", count, without, with, with - without);
     std::fflush(stdout);
   }
-  // the default scene: 50 obstacles, 10 food, default control period, a brain; over several
-  // fields (one trajectory's cost depends on how long it spends against obstacles)
   const int fields = quick ? 2 : 8;
   const double seconds = quick ? 5.0 : 30.0;
-  double total_wall = 0.0, slowest = 1e300, fastest = 0.0;
-  std::size_t eaten = 0;
-  for (int f = 0; f < fields; ++f) {
-    WorldParams wp;
-    wp.seed = static_cast<std::uint64_t>(3 + f);
-    World w(wp);
-    add_field(w, 50, 11 + f);
-    std::mt19937_64 gen(static_cast<std::uint64_t>(5 + f));
-    std::uniform_real_distribution<double> pos(-0.6, 0.6);
-    for (int i = 0; i < 10; ++i) w.add_food(pos(gen), pos(gen));
-    Placement pl;
-    pl.random_legs = true;
-    w.add_millipede(MillipedeParams{}, pl);
-    const double wall = seconds_of(w, static_cast<std::int64_t>(seconds / wp.dt));
-    total_wall += wall;
-    slowest = std::min(slowest, seconds / wall);
-    fastest = std::max(fastest, seconds / wall);
-    eaten += w.events().size();
-  }
+  const Scene scene = default_scene(fields, seconds, false);
   std::printf("\ndefault scene (50 obstacles, 10 food, control period %g s), %d fields x %g s: %.0fx real time "
               "(fields %.0fx-%.0fx), %zu food eaten\n",
-              WorldParams{}.control_period, fields, seconds, fields * seconds / total_wall, slowest, fastest, eaten);
+              WorldParams{}.control_period, fields, seconds, scene.real_time, scene.slowest, scene.fastest, scene.eaten);
   // the same millipedes walking in the open, no brain: what the scene costs beyond the walk
   double open_wall = 0.0;
   for (int f = 0; f < fields; ++f) {
@@ -126,6 +159,13 @@ int main(int argc, char** argv) {
   }
   std::printf("the same starts walking in the open (no obstacles, no brain): %.0fx real time; the scene costs "
               "%.2fx the walk\n",
-              fields * seconds / open_wall, total_wall / open_wall);
+              fields * seconds / open_wall, fields * seconds / scene.real_time / open_wall);
+  if (scene_only) return 0;
+  // the same fields with every obstacle a triangle mesh of it: the pieces' broadphase
+  const Scene meshes = default_scene(fields, seconds, true);
+  std::printf("the same scene, its obstacles as triangle meshes (%d triangles a field): %.0fx real time (fields "
+              "%.0fx-%.0fx), %zu food eaten; %.2fx the cost of the shapes\n",
+              meshes.triangles, meshes.real_time, meshes.slowest, meshes.fastest, meshes.eaten,
+              scene.real_time / meshes.real_time);
   return 0;
 }

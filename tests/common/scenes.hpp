@@ -1,7 +1,11 @@
 #pragma once
 // Scenes shared by the C++ tests and benchmarks (one place, as in Box2D's samples).
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include <millipede/millipede.hpp>
@@ -79,6 +83,65 @@ inline Mesh box_mesh(const Box& b) {
       2, 6, 3, 3, 6, 7,             // y+
       0, 4, 2, 2, 4, 6,             // x-
       1, 3, 5, 3, 7, 5;             // x+
+  return m;
+}
+
+// A sphere as a geodesic mesh: an icosahedron subdivided `subdivisions` times (20 * 4^s
+// triangles), its vertices on the sphere, wound outward.
+inline Mesh icosphere_mesh(const Eigen::Vector3d& center, double radius, int subdivisions = 2) {
+  const double g = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
+                                    {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+  for (auto& p : v) p.normalize();
+  std::vector<std::array<int, 3>> t = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int s = 0; s < subdivisions; ++s) {
+    std::map<std::pair<int, int>, int> mid;
+    auto middle = [&](int i, int j) {
+      const auto key = std::minmax(i, j);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[static_cast<std::size_t>(i)] + v[static_cast<std::size_t>(j)]).normalized());
+      return mid[key] = static_cast<int>(v.size()) - 1;
+    };
+    std::vector<std::array<int, 3>> next;
+    for (const auto& [a, b, c] : t) {
+      const int ab = middle(a, b), bc = middle(b, c), ca = middle(c, a);
+      next.insert(next.end(), {{a, ab, ca}, {b, bc, ab}, {c, ca, bc}, {ab, bc, ca}});
+    }
+    t = std::move(next);
+  }
+  Mesh m;
+  m.vertices.resize(static_cast<Eigen::Index>(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) m.vertices.row(static_cast<Eigen::Index>(i)) = (center + radius * v[i]).transpose();
+  m.triangles.resize(static_cast<Eigen::Index>(t.size()), 3);
+  for (std::size_t i = 0; i < t.size(); ++i) m.triangles.row(static_cast<Eigen::Index>(i)) << t[i][0], t[i][1], t[i][2];
+  return m;
+}
+
+// An upright cylinder (axis z) as a prism of `sides` sides with its two caps: 4 * sides
+// triangles.
+inline Mesh prism_mesh(const Cylinder& c, int sides = 32) {
+  Mesh m;
+  m.vertices.resize(2 * sides + 2, 3);
+  for (int k = 0; k < sides; ++k) {
+    const double a = 2.0 * M_PI * k / sides;
+    const double x = c.center.x() + c.radius * std::cos(a), y = c.center.y() + c.radius * std::sin(a);
+    m.vertices.row(k) << x, y, c.center.z() - 0.5 * c.height;
+    m.vertices.row(sides + k) << x, y, c.center.z() + 0.5 * c.height;
+  }
+  m.vertices.row(2 * sides) << c.center.x(), c.center.y(), c.center.z() - 0.5 * c.height;
+  m.vertices.row(2 * sides + 1) << c.center.x(), c.center.y(), c.center.z() + 0.5 * c.height;
+  m.triangles.resize(4 * sides, 3);
+  for (int k = 0; k < sides; ++k) {
+    const int n = (k + 1) % sides;
+    m.triangles.row(4 * k) << k, n, sides + n;
+    m.triangles.row(4 * k + 1) << k, sides + n, sides + k;
+    m.triangles.row(4 * k + 2) << 2 * sides, n, k;
+    m.triangles.row(4 * k + 3) << 2 * sides + 1, sides + k, sides + n;
+  }
   return m;
 }
 
