@@ -67,9 +67,61 @@ void start_loads(const BodyModel& model, double gravity, Loads& loads) {
   }
 }
 
+namespace {
+
+// add_ground_contacts on a plane (no height field): the same formulas with n = +z written
+// out, so that each product with a zero component of n (and each zero block of n n^T) is
+// not computed: the same numbers (benchmarks/state_hashes.py), a third of the work.
+void add_plane_contacts(const GroundModel& ground, const BodyModel& model, const BodyState& state, double dt,
+                        bool is_explicit, Loads& loads) {
+  const double h = ground.height;
+  for (int k = 0; k < model.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Eigen::Vector3d& x = state.x[i];
+    const Eigen::Vector3d& v = state.v[i];
+    const double depth = model.radius - (x.z() - h);
+    if (depth < -model.radius) continue;  // far above
+    const double vn = v.z();
+    const double fn = ground.stiffness * depth - ground.damping * vn;
+    double normal = 0.0;
+    Eigen::Vector3d& f = loads.f[i];
+    if (is_explicit) {
+      if (depth <= 0.0 || fn <= 0.0) continue;
+      normal = fn;
+    } else {
+      const double vn_free = vn + dt * f.z() / model.mass[i];
+      if (depth - dt * vn_free <= 0.0) continue;
+      const double m = model.mass[i];
+      const double vn_end = (m * vn + dt * (f.z() + ground.stiffness * depth)) /
+                            (m + dt * ground.damping + dt * dt * ground.stiffness);
+      normal = std::max(0.0, ground.stiffness * (depth - dt * vn_end) - ground.damping * vn_end);
+    }
+    f.z() += fn;
+    Eigen::Matrix3d& K = loads.K[i];
+    Eigen::Matrix3d& C = loads.C[i];
+    K(2, 2) += ground.stiffness;
+    C(2, 2) += ground.damping;
+    if (ground.friction > 0.0) {
+      double ct = ground.friction * normal / std::max(std::sqrt(v.x() * v.x() + v.y() * v.y()), ground.slip_speed);
+      if (is_explicit) ct = std::min(ct, model.mass[i] / dt);
+      f.x() -= ct * v.x();
+      f.y() -= ct * v.y();
+      C(0, 0) += ct;
+      C(1, 1) += ct;
+    }
+    loads.has[i] = 1;
+  }
+}
+
+}  // namespace
+
 void add_ground_contacts(const GroundModel& ground, const BodyModel& model, const BodyState& state,
                          double dt, bool is_explicit, Loads& loads) {
   if (!ground.enabled) return;
+  if (!ground.has_field()) {
+    add_plane_contacts(ground, model, state, dt, is_explicit, loads);
+    return;
+  }
   for (int k = 0; k < model.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& x = state.x[i];
