@@ -1,6 +1,6 @@
 """The ``millipede`` command line.
 
-    millipede run [--scene walk|drop|forage] [--out DIR] [--integrator NAME] [--seconds T] [--dt DT] [--seed S]
+    millipede run [--scene walk|drop|forage|rocks] [--out DIR] [--integrator NAME] [--seconds T] [--dt DT] [--seed S]
         runs a scene (default: walk, a millipede from a random leg start) and writes
         DIR/summary.json, DIR/summary.txt and DIR/scene.png
     millipede version
@@ -103,14 +103,18 @@ def _run_forage(args: argparse.Namespace) -> int:
     """A millipede with a brain in a field of obstacles and food (issue 4)."""
     from millipede import world_plots
 
-    world = scenes.forage(seed=args.seed)
+    rocks = args.scene == "rocks"
+    world = scenes.forage(seed=args.seed, dt=args.dt, integrator=args.integrator, rocks=rocks)
     where = {f.id: f.position for f in world.food}
     start = time.perf_counter()
     tr = world_plots.trace(world, args.seconds)
     wall = time.perf_counter() - start
     modes = {mode: tr.modes.count(mode) / len(tr.modes) for mode in sorted(set(tr.modes))}
     summary = {
-        "scene": "forage (30 obstacles, 8 food, brain on)",
+        "scene": "forage among 30 rock meshes (80 triangles each), 8 food, brain on" if rocks
+                 else "forage (30 obstacles, 8 food, brain on)",
+        "integrator": args.integrator,
+        "dt_s": args.dt,
         "version": mp.__version__,
         "seed": args.seed,
         "simulated_s": world.time,
@@ -122,7 +126,8 @@ def _run_forage(args: argparse.Namespace) -> int:
     }
     lines = _write(args.out, summary)
     png = world_plots.top_view(world, tr, os.path.join(args.out, "scene.png"), [where[e.food] for e in world.events],
-                               title=f"millipede {mp.__version__}: foraging, seed {args.seed}, {len(world.events)} food eaten")
+                               title=f"millipede {mp.__version__}: foraging{' among rocks' if rocks else ''}, seed {args.seed}, "
+                                     f"{len(world.events)} food eaten")
     print("\n".join(lines))
     print(f"wrote {os.path.join(args.out, 'summary.json')}, {os.path.join(args.out, 'summary.txt')}, {png}")
     return 0
@@ -131,10 +136,10 @@ def _run_forage(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     os.makedirs(args.out, exist_ok=True)
     if args.seconds is None:
-        args.seconds = {"walk": 20.0, "drop": 1.5, "forage": 300.0}[args.scene]
+        args.seconds = {"walk": 20.0, "drop": 1.5, "forage": 300.0, "rocks": 300.0}[args.scene]
     if args.dt is None:
         args.dt = mp.WorldParams().dt
-    return {"walk": _run_walk, "drop": _run_drop, "forage": _run_forage}[args.scene](args)
+    return {"walk": _run_walk, "drop": _run_drop, "forage": _run_forage, "rocks": _run_forage}[args.scene](args)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -143,11 +148,12 @@ def main(argv: list[str] | None = None) -> int:
     run = sub.add_parser("run", help="run the default scene, write a summary and a picture")
     run.add_argument("--out", default="results", help="output folder (default: results)")
     run.add_argument("--integrator", default="implicit", choices=["implicit", "implicit_scalar", "explicit"])
-    run.add_argument("--scene", default="walk", choices=["walk", "drop", "forage"],
+    run.add_argument("--scene", default="walk", choices=["walk", "drop", "forage", "rocks"],
                      help="walk: a millipede from a random leg start (default); drop: the body alone "
-                          "dropped; forage: with a brain among obstacles and food")
+                          "dropped; forage: with a brain among obstacles and food; rocks: the same among "
+                          "random rock meshes")
     run.add_argument("--seconds", type=float, default=None,
-                     help="simulated seconds (default 20 walk, 1.5 drop, 300 forage: in the foraging study half the fields need more than 160 s to reach their one food)")
+                     help="simulated seconds (default 20 walk, 1.5 drop, 300 forage and rocks: in the foraging study half the fields need more than 160 s to reach their one food)")
     run.add_argument("--seed", type=int, default=0, help="seed of the world's random stream (default 0)")
     run.add_argument("--dt", type=float, default=None,
                      help="time step [s] (default: WorldParams' default, 2e-3)")

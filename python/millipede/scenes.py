@@ -81,17 +81,24 @@ def record(world: World, seconds: float, every: int = 10, millipede: int = 0) ->
 
 
 def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,
-           params: MillipedeParams | None = None, dt: float | None = None, rocks: bool = False) -> World:
+           params: MillipedeParams | None = None, dt: float | None = None, rocks: bool = False,
+           integrator: str | None = None) -> World:
     """A millipede with a brain, from a random leg start at the origin, in a square field of
     side 2 ``half_size`` [m] with ``obstacles`` random boxes, spheres and cylinders (none
     within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``; time step
-    ``dt`` [s]. ``rocks``: the obstacles are random rock meshes instead (meshes.rock, 80
-    triangles each, 1.5-5.2 cm across their widest radius, a third sunk in the ground)."""
+    ``dt`` [s] and ``integrator`` (default: WorldParams' defaults). ``rocks``: the obstacles
+    are random rock meshes instead (meshes.rock, 80 triangles each, 1.3-5.2 cm in their
+    widest radius, a third sunk in the ground)."""
     from millipede import meshes
     from millipede._core import Box, Cylinder, Sphere
 
     rng = np.random.default_rng(seed)
-    world = World(WorldParams(seed=seed) if dt is None else WorldParams(seed=seed, dt=dt))
+    wp = WorldParams(seed=seed)
+    if dt is not None:
+        wp.dt = dt
+    if integrator is not None:
+        wp.integrator = integrator
+    world = World(wp)
     added = 0
     while added < obstacles:
         x, y = rng.uniform(-half_size, half_size, 2)

@@ -38,3 +38,14 @@ def test_forage_scene_writes_a_top_view(tmp_path):
     assert isinstance(summary["food_eaten"], int) and summary["food_eaten"] >= 0
     png = tmp_path / "scene.png"
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and os.path.getsize(png) > 10_000
+
+
+def test_rocks_scene_forages_among_meshes_with_the_given_step(tmp_path):
+    out = tmp_path / "rocks"
+    assert main(["run", "--scene", "rocks", "--out", str(out), "--seconds", "6", "--dt", "0.001",
+                 "--integrator", "implicit_scalar"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert "rock meshes" in summary["scene"]
+    assert summary["dt_s"] == 0.001 and summary["integrator"] == "implicit_scalar"
+    assert abs(summary["simulated_s"] - 6.0) < 0.05  # 6 s in steps of 1 ms, traced every 20 steps
+    assert (out / "scene.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
