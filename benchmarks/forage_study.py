@@ -57,12 +57,21 @@ def _centre(shape):
     return np.asarray(shape.vertices.mean(axis=0) if isinstance(shape, mp.Mesh) else shape.center)
 
 
-def _solid_distance(shape, points):
+def _solid_distance(shape, points, margin=0.01):
     """Signed distance [m] of each point (k, 3) to the obstacle's solid (< 0 inside): a
-    mesh's surface distance, negative where its winding number says inside."""
-    d = np.array([mp.signed_distance(shape, p)[0] for p in points])
-    if isinstance(shape, mp.Mesh):
-        d = np.where(meshes.inside(shape, points), -d, d)
+    mesh's surface distance, negative where its winding number says inside; for a mesh,
+    +inf for points farther than ``margin`` [m] outside its bounding box (they are farther
+    than that from it: what is measured here is how deep anything went, near zero)."""
+    points = np.atleast_2d(points)
+    if not isinstance(shape, mp.Mesh):
+        return np.array([mp.signed_distance(shape, p)[0] for p in points])
+    v = shape.vertices
+    near = np.all((points >= v.min(axis=0) - margin) & (points <= v.max(axis=0) + margin), axis=1)
+    d = np.full(len(points), np.inf)
+    if near.any():
+        p = points[near]
+        dn = np.array([mp.signed_distance(shape, q)[0] for q in p])
+        d[near] = np.where(meshes.inside(shape, p), -dn, dn)
     return d
 
 
