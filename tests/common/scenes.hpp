@@ -145,4 +145,17 @@ inline Mesh prism_mesh(const Cylinder& c, int sides = 32) {
   return m;
 }
 
+// A surface that is not convex: a roof of two slopes over a square, and a floating
+// triangle beside it (a mesh need not be connected, nor closed).
+inline Mesh roof_mesh() {
+  Mesh m;
+  m.vertices.resize(9, 3);
+  m.vertices << -0.05, -0.05, 0.0, 0.05, -0.05, 0.0, 0.05, 0.05, 0.0, -0.05, 0.05, 0.0,  // eaves
+      -0.05, 0.0, 0.04, 0.05, 0.0, 0.04,                                                  // ridge
+      0.08, -0.02, 0.01, 0.12, 0.0, 0.02, 0.09, 0.04, 0.03;                               // a loose one
+  m.triangles.resize(5, 3);
+  m.triangles << 0, 1, 5, 0, 5, 4, 3, 4, 5, 3, 5, 2, 6, 7, 8;
+  return m;
+}
+
 }  // namespace millipede::scenes

@@ -1,4 +1,4 @@
-// Triangle-mesh obstacles: exact distances (checked against FCL and against sampling),
+// Triangle-mesh obstacles: exact distances (against the box's and against sampling),
 // contacts that act as the solid's on bodies outside it, no extra push along shared
 // edges, touch tests that agree with FCL, validation and the state blob.
 #include <cmath>
@@ -6,9 +6,7 @@
 
 #include <catch2/catch.hpp>
 #include <fcl/geometry/shape/capsule.h>
-#include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
-#include <fcl/narrowphase/distance.h>
 
 #include "obstacles.hpp"
 #include "scenes.hpp"
@@ -16,56 +14,10 @@
 using namespace millipede;
 using Catch::Contains;
 
-namespace {
-
-// A surface that is not convex: a roof of two slopes over a square, and a floating
-// triangle beside it (a mesh need not be connected, nor closed).
-Mesh roof() {
-  Mesh m;
-  m.vertices.resize(9, 3);
-  m.vertices << -0.05, -0.05, 0.0, 0.05, -0.05, 0.0, 0.05, 0.05, 0.0, -0.05, 0.05, 0.0,  // eaves
-      -0.05, 0.0, 0.04, 0.05, 0.0, 0.04,                                                  // ridge
-      0.08, -0.02, 0.01, 0.12, 0.0, 0.02, 0.09, 0.04, 0.03;                               // a loose one
-  m.triangles.resize(5, 3);
-  m.triangles << 0, 1, 5, 0, 5, 4, 3, 4, 5, 3, 5, 2, 6, 7, 8;
-  return m;
-}
-
-}  // namespace
-
-TEST_CASE("a mesh's distance is the distance to its nearest triangle, as FCL measures it", "[mesh]") {
-  const Mesh meshes[] = {scenes::box_mesh(Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7}),
-                         roof()};
+TEST_CASE("outside a box, its mesh has the box's distance and normal", "[mesh]") {
+  // (a mesh's distance against FCL's: with the other shapes, test_obstacles.cpp)
   std::mt19937_64 gen(11);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
-  for (const Mesh& mesh : meshes) {
-    const Shape shape = mesh;
-    const auto object = make_collision_object(shape);  // FCL's BVH model of the mesh
-    const double probe = 1e-4;
-    auto sphere = std::make_shared<fcl::Sphered>(probe);
-    int measured = 0;
-    for (int k = 0; k < 300; ++k) {
-      const Eigen::Vector3d p(u(gen), u(gen), u(gen));
-      Eigen::Vector3d n;
-      const double d = signed_distance(shape, p, n);
-      CHECK(d >= 0.0);  // a surface: unsigned
-      CHECK(n.norm() == Approx(1.0));
-      Eigen::Vector3d n2;
-      CHECK(signed_distance(shape, p + 1e-6 * n, n2) > d);  // the normal points away from it
-      if (d < 2 * probe) continue;
-      ++measured;
-      fcl::Transform3d at = fcl::Transform3d::Identity();
-      at.translation() = p;
-      fcl::CollisionObjectd point(sphere, at);
-      fcl::DistanceRequestd request;
-      request.gjk_solver_type = fcl::GST_LIBCCD;
-      fcl::DistanceResultd result;
-      fcl::distance(&point, object.get(), request, result);
-      CHECK(result.min_distance + probe == Approx(d).margin(1e-6));
-    }
-    CHECK(measured > 200);
-  }
-  // outside the box, its mesh and the box itself are the same distance and normal
   const Box box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7};
   const Shape as_mesh = scenes::box_mesh(box);
   int outside = 0;
@@ -118,7 +70,7 @@ TEST_CASE("the nearest point of a triangle, and of a segment to a mesh, against 
 
   // a segment's deepest point over a mesh (the legs' contact and intrusion query)
   ObstacleSet set;
-  set.add(roof());
+  set.add(scenes::roof_mesh());
   std::uniform_real_distribution<double> x(-0.08, 0.14), z(0.0, 0.06);
   for (int trial = 0; trial < 100; ++trial) {
     const Eigen::Vector3d s0(x(gen), x(gen), z(gen)), s1(x(gen), x(gen), z(gen));
@@ -203,7 +155,7 @@ TEST_CASE("the touch tests of a mesh agree with FCL's mesh-capsule collision", "
   // exact distance along their axis; FCL, asked about the whole mesh (its BVH model and
   // GJK per triangle), agrees but within a micrometre of touching
   ObstacleSet set;
-  const Shape shape = roof();
+  const Shape shape = scenes::roof_mesh();
   set.add(shape);
   const auto object = make_collision_object(shape);
   auto capsule = std::make_shared<fcl::Capsuled>(1.0, 1.0);
@@ -245,22 +197,22 @@ TEST_CASE("the touch tests of a mesh agree with FCL's mesh-capsule collision", "
 
 TEST_CASE("bad meshes are refused, naming field and value", "[mesh][validation]") {
   World w;
-  Mesh m = roof();
+  Mesh m = scenes::roof_mesh();
   m.vertices(3, 1) = std::nan("");
   CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.vertices[3][1]") && Contains("nan"));
-  m = roof();
+  m = scenes::roof_mesh();
   m.triangles(2, 2) = 9;
   CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles[2][2]") && Contains("[0, 8]") && Contains("9"));
-  m = roof();
+  m = scenes::roof_mesh();
   m.triangles(1, 2) = -1;
   CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles[1][2]") && Contains("-1"));
-  m = roof();
+  m = scenes::roof_mesh();
   m.triangles.row(4) << 6, 7, 6;  // a corner twice
   CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles[4]") && Contains("non-zero area"));
-  m = roof();
+  m = scenes::roof_mesh();
   m.vertices.row(8) = 2 * m.vertices.row(7) - m.vertices.row(6);  // collinear corners
   CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles[4]") && Contains("non-zero area"));
-  m = roof();
+  m = scenes::roof_mesh();
   m.triangles.resize(0, 3);
   CHECK_THROWS_WITH(w.add_obstacle(m), Contains("Mesh.triangles") && Contains("at least one"));
   CHECK(w.obstacle_count() == 0);
@@ -272,7 +224,7 @@ TEST_CASE("a world with a mesh restores from its state and refuses another mesh'
     Placement no_brain;
     no_brain.brain = false;
     w->add_millipede(MillipedeParams{}, no_brain);
-    Mesh m = roof();
+    Mesh m = scenes::roof_mesh();
     m.vertices.col(0).swap(m.vertices.col(1));  // the ridge across its way,
     m.vertices.col(0).array() += 0.07;          // the eaves 2 cm ahead of the head
     m.vertices.col(2).array() += lift;

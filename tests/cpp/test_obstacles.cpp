@@ -14,10 +14,13 @@
 using namespace millipede;
 using Catch::Contains;
 
-TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[obstacles]") {
+TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[obstacles][mesh]") {
+  // a mesh's distance is unsigned, to its nearest triangle; FCL measures it on its BVH model
   const Shape shapes[] = {Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7},
                           Sphere{Eigen::Vector3d(-0.02, 0.03, 0.01), 0.04},
-                          Cylinder{Eigen::Vector3d(0.0, 0.0, 0.05), 0.03, 0.1}};
+                          Cylinder{Eigen::Vector3d(0.0, 0.0, 0.05), 0.03, 0.1},
+                          scenes::box_mesh(Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7}),
+                          scenes::roof_mesh()};
   std::mt19937_64 gen(3);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
   for (const Shape& shape : shapes) {
@@ -29,6 +32,7 @@ TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[
       const Eigen::Vector3d p(u(gen), u(gen), u(gen));
       Eigen::Vector3d n;
       const double sd = signed_distance(shape, p, n);
+      if (std::holds_alternative<Mesh>(shape)) CHECK(sd >= 0.0);
       CHECK(n.norm() == Approx(1.0));
       // the normal points away from the shape: stepping along it increases the distance
       Eigen::Vector3d n2;

@@ -7,18 +7,7 @@ import numpy as np
 import pytest
 
 import millipede as mp
-
-
-def box_mesh(center, half, yaw=0.0):
-    """The surface of a box as 8 vertices and 12 outward triangles."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    v = []
-    for k in range(8):
-        x, y, z = [(1 if k & bit else -1) * h for bit, h in zip((1, 2, 4), half)]
-        v.append((center[0] + c * x - s * y, center[1] + s * x + c * y, center[2] + z))
-    t = [[0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-         [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5]]
-    return mp.Mesh(vertices=np.array(v), triangles=np.array(t))
+from millipede import meshes
 
 
 TRI = np.array([[0, 1, 2]])
@@ -59,7 +48,7 @@ def test_a_mesh_keeps_its_arrays_and_is_listed_among_the_obstacles():
 def test_outside_a_box_its_mesh_has_the_box_distance_and_normal():
     rng = np.random.default_rng(1)
     box = mp.Box(center=(0.1, -0.05, 0.02), half_extents=(0.05, 0.02, 0.03), yaw=0.7)
-    mesh = box_mesh((0.1, -0.05, 0.02), (0.05, 0.02, 0.03), 0.7)
+    mesh = meshes.box((0.1, -0.05, 0.02), (0.05, 0.02, 0.03), 0.7)
     outside = 0
     for p in rng.uniform(-0.2, 0.2, size=(500, 3)):
         db, nb = mp.signed_distance(box, p)
@@ -77,7 +66,7 @@ def test_a_walking_millipede_does_not_enter_a_mesh_wall():
     w = mp.World()
     m = w.add_millipede(random_legs=True, brain=False)  # walks straight on into it
     wall = mp.Box(center=(0.12, 0.0, 0.05), half_extents=(0.01, 0.3, 0.05))  # the region it must stay out of
-    w.add_obstacle(box_mesh((0.12, 0.0, 0.05), (0.01, 0.3, 0.05)))
+    w.add_obstacle(meshes.box((0.12, 0.0, 0.05), (0.01, 0.3, 0.05)))
     radius = mp.MillipedeParams().body_width / 2
     deepest, leg_worst = 0.0, np.inf
     s = np.linspace(0.0, 1.0, 12)
@@ -104,7 +93,7 @@ def test_antennas_feel_a_mesh_as_they_feel_the_box():
 
     center, half = (0.015, 0.0, 0.02), (0.003, 0.1, 0.02)
     box = touch(mp.Box(center=center, half_extents=half))
-    mesh = touch(box_mesh(center, half))
+    mesh = touch(meshes.box(center, half))
     assert all(box[0]) and all(mesh[0])  # the wall is within both antennas' reach
     assert mesh[1] == pytest.approx(box[1], abs=1e-6)
 
@@ -115,7 +104,7 @@ def test_a_world_with_a_mesh_is_deterministic_and_draws(tmp_path):
     def run():
         w = mp.World(mp.WorldParams(seed=4))
         w.add_millipede(random_legs=True)
-        w.add_obstacle(box_mesh((0.1, 0.02, 0.02), (0.02, 0.04, 0.02), 0.4))
+        w.add_obstacle(meshes.box((0.1, 0.02, 0.02), (0.02, 0.04, 0.02), 0.4))
         w.add_food((0.3, 0.0))
         return w, world_plots.trace(w, 4.0)
 
@@ -123,7 +112,7 @@ def test_a_world_with_a_mesh_is_deterministic_and_draws(tmp_path):
     assert a.get_state() == b.get_state()
     c = mp.World(mp.WorldParams(seed=4))
     c.add_millipede(random_legs=True)
-    c.add_obstacle(box_mesh((0.1, 0.02, 0.02), (0.02, 0.04, 0.02), 0.4))
+    c.add_obstacle(meshes.box((0.1, 0.02, 0.02), (0.02, 0.04, 0.02), 0.4))
     c.add_food((0.3, 0.0))
     c.set_state(a.get_state())
     a.step(500)
