@@ -52,28 +52,36 @@ TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[
   }
 }
 
-TEST_CASE("a body sliding into a wall is stopped by contact forces, not let through", "[obstacles]") {
-  WorldParams wp;
-  World w(wp);
-  MillipedeParams p = scenes::body_only();
-  Millipede& m = w.add_millipede(p, Placement{0.0, 0.0, {}, 0.0});
-  w.add_obstacle(Box{Eigen::Vector3d(0.025, 0.0, 0.05), Eigen::Vector3d(0.01, 0.2, 0.05), 0.0});
-  std::vector<double> v(3 * p.segments, 0.0);
-  for (int i = 0; i < p.segments; ++i) v[3 * i] = 0.6;  // toward the wall at x = 0.015
-  m.set_velocities(v.data(), v.size());
-  double deepest = 0.0;
-  for (int s = 0; s < 1000; ++s) {
-    w.step();
-    for (int i = 0; i < p.segments; ++i) {
-      Eigen::Vector3d n;
-      const double sd = signed_distance(w.obstacle(0), m.positions().row(i).transpose(), n);
-      deepest = std::max(deepest, 0.5 * p.body_width - sd);
+TEST_CASE("a body sliding into a wall is stopped by contact forces, not let through", "[obstacles][mesh]") {
+  // outside a box its mesh has the box's distance and normal (above), so a body sliding
+  // into a wall moves the same, to rounding, whether the wall is a Box or its 12 triangles
+  const Box wall{Eigen::Vector3d(0.025, 0.0, 0.05), Eigen::Vector3d(0.01, 0.2, 0.05), 0.0};
+  auto run = [&](const Shape& shape) {
+    World w;
+    MillipedeParams p = scenes::body_only();
+    Millipede& m = w.add_millipede(p, Placement{0.0, 0.0, {}, 0.0});
+    w.add_obstacle(shape);
+    std::vector<double> v(3 * p.segments, 0.0);
+    for (int i = 0; i < p.segments; ++i) v[3 * i] = 0.6;  // toward the wall at x = 0.015
+    m.set_velocities(v.data(), v.size());
+    double deepest = 0.0;
+    for (int s = 0; s < 1000; ++s) {
+      w.step();
+      for (int i = 0; i < p.segments; ++i) {
+        Eigen::Vector3d n;
+        deepest = std::max(deepest, 0.5 * p.body_width - signed_distance(wall, m.positions().row(i).transpose(), n));
+      }
     }
-  }
-  INFO("deepest penetration of a node's sphere into the wall " << deepest << " m");
-  CHECK(deepest > 0.0);     // it did hit the wall
-  CHECK(deepest < 1.5e-3);  // and was held out of it
-  CHECK(m.positions().col(0).maxCoeff() < 0.015);
+    return std::make_pair(Eigen::MatrixXd(m.positions()), deepest);
+  };
+  const auto [box_x, box_deepest] = run(wall);
+  const auto [mesh_x, mesh_deepest] = run(scenes::box_mesh(wall));
+  INFO("box: deepest " << box_deepest << " m; mesh: deepest " << mesh_deepest << " m; largest difference "
+                       << (box_x - mesh_x).cwiseAbs().maxCoeff() << " m");
+  CHECK(mesh_deepest > 0.0);     // it hit the mesh
+  CHECK(mesh_deepest < 1.5e-3);  // and was held out
+  CHECK(mesh_x.col(0).maxCoeff() < 0.015);
+  CHECK((box_x - mesh_x).cwiseAbs().maxCoeff() < 1e-9);
 }
 
 TEST_CASE("bad shapes are refused, naming field and value", "[obstacles][validation]") {
