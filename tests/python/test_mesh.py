@@ -180,3 +180,35 @@ def test_forage_scene_with_rocks_is_a_field_of_meshes():
     assert len(w.obstacles) == 30
     assert all(isinstance(o, mp.Mesh) and o.triangles.shape == (80, 3) for o in w.obstacles)
     w.step(200)  # it walks among them
+
+
+@pytest.mark.parametrize("seed", [1, 5])
+def test_a_forager_among_rock_meshes_never_enters_one(seed):
+    """30 s among rocks (seeds where it meets them: 17 and 24 contact onsets): no leg axis
+    ever inside a rock's solid, no node's sphere deeper than its penalty depth."""
+    from millipede import scenes
+
+    w = scenes.forage(seed=seed, rocks=True)
+    m = w.millipedes[0]
+    r = m.params.body_width / 2
+    s = np.linspace(0.0, 1.0, 7)
+    node, leg = -np.inf, -np.inf
+    for _ in range(1500):
+        w.step(10)
+        hips, feet = m.leg_geometry()
+        legs = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
+        for rock in w.obstacles:
+            lo, hi = rock.vertices.min(axis=0) - 0.01, rock.vertices.max(axis=0) + 0.01
+            for pts, is_leg in ((m.positions, False), (legs, True)):
+                near = pts[np.all((pts >= lo) & (pts <= hi), axis=1)]
+                if not len(near):
+                    continue
+                d = np.array([mp.signed_distance(rock, p)[0] for p in near])
+                d = np.where(meshes.inside(rock, near), -d, d)  # distance to the rock's solid
+                if is_leg:
+                    leg = max(leg, float(np.max(-d)))
+                else:
+                    node = max(node, float(np.max(r - d)))
+    assert m.obstacle_hits > 5  # it met the rocks
+    assert leg < 0.0  # no leg axis inside one
+    assert node < 1.5e-3  # nor a node's sphere in deeper than its penalty depth
