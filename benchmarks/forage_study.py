@@ -75,7 +75,12 @@ def _solid_distance(shape, points, margin=0.01):
     return d
 
 
-def _depth(w, m):
+def _obstacles(w):
+    """The world's obstacles with their centres, read once per run (World.obstacles copies)."""
+    return [(shape, _centre(shape)[:2]) for shape in w.obstacles]
+
+
+def _depth(obstacles, m):
     """Deepest intrusion into any obstacle [m] of a node's sphere (its contact's penalty
     depth) and of a leg's axis (<= 0: none), as a pair."""
     r = m.params.body_width / 2
@@ -83,8 +88,7 @@ def _depth(w, m):
     s = np.linspace(0.0, 1.0, 7)
     legs = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
     node = leg = -np.inf
-    for shape in w.obstacles:
-        c = _centre(shape)[:2]
+    for shape, c in obstacles:
         if np.min(np.linalg.norm(m.positions[:, :2] - c, axis=1)) > 0.12:
             continue
         node = max(node, float(np.max(r - _solid_distance(shape, m.positions))))
@@ -96,13 +100,14 @@ def _food_run(job):
     seed, seconds, dt, rocks = job
     w = _field(seed, dt=dt, rocks=rocks)
     m = w.millipedes[0]
+    obs = _obstacles(w)
     node = leg = -np.inf
     smelled = False
     every = max(1, round(0.02 / dt))
     for _ in range(int(round(seconds / dt)) // every):
         w.step(every)
         smelled = smelled or m.perception.smells_food
-        d = _depth(w, m)
+        d = _depth(obs, m)
         node, leg = max(node, d[0]), max(leg, d[1])
         if w.events:
             break
@@ -114,22 +119,22 @@ def _wall_run(job):
     seed, dt, length = job
     w = scenes.wall(seed, dt, mp.MillipedeParams(antenna_length=length))
     m = w.millipedes[0]
+    obs = _obstacles(w)
     node = leg = -np.inf
     every = max(1, round(0.02 / dt))
     for _ in range(int(round(120.0 / dt)) // every):
         w.step(every)
-        d = _depth(w, m)
+        d = _depth(obs, m)
         node, leg = max(node, d[0]), max(leg, d[1])
         if w.events:
             break
     return {"time": w.events[0].time if w.events else None, "node": node, "leg": leg}
 
 
-def _body_touches(w, m):
+def _body_touches(obstacles, m):
     """Whether any node's sphere touches an obstacle now."""
     r = m.params.body_width / 2
-    for shape in w.obstacles:
-        c = _centre(shape)[:2]
+    for shape, c in obstacles:
         if np.min(np.linalg.norm(m.positions[:, :2] - c, axis=1)) > 0.12:
             continue
         if np.any(_solid_distance(shape, m.positions) < r):
@@ -141,6 +146,7 @@ def _antenna_run(job):
     seed, length, seconds, brain = job
     w = _field(seed, with_food=False, antenna=length, brain=PAPER_BRAIN if brain == "paper" else None)
     m = w.millipedes[0]
+    obs = _obstacles(w)
     path, last = 0.0, np.array(m.positions[0, :2])
     bumps, touching = 0, False
     for _ in range(int(seconds / 0.05)):
@@ -148,7 +154,7 @@ def _antenna_run(job):
         now = np.array(m.positions[0, :2])
         path += float(np.linalg.norm(now - last))
         last = now
-        t = _body_touches(w, m)
+        t = _body_touches(obs, m)
         bumps += t and not touching
         touching = t
     return {"length": length, "brain": brain, "hits": m.obstacle_hits, "bumps": bumps, "metres": path}

@@ -175,6 +175,8 @@ int ObstacleSet::add(const Shape& shape) {
       tri.b = m->vertices.row(m->triangles(t, 1)).transpose();
       tri.c = m->vertices.row(m->triangles(t, 2)).transpose();
       tri.n = (tri.b - tri.a).cross(tri.c - tri.a).normalized();
+      tri.centroid = (tri.a + tri.b + tri.c) / 3.0;
+      tri.radius = std::max({(tri.a - tri.centroid).norm(), (tri.b - tri.centroid).norm(), (tri.c - tri.centroid).norm()});
       const Eigen::Vector3d lo = tri.a.cwiseMin(tri.b).cwiseMin(tri.c), hi = tri.a.cwiseMax(tri.b).cwiseMax(tri.c);
       add_piece(triangle_object(lo, hi), 1.0, 0.0, static_cast<int>(triangles_.size()));
       lo_.back() = lo, hi_.back() = hi;  // the triangle's own box, not FCL's padded one
@@ -300,6 +302,7 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
         const int t = candidates[c];
         if (!obstacles.near_capsule(t, x, x, reach)) continue;
         const Triangle& tri = obstacles.triangle(t);
+        if (std::abs((x - tri.a).dot(tri.n)) > reach || (x - tri.centroid).norm() > tri.radius + reach) continue;
         Eigen::Vector3d n;
         int feature;
         const double d = triangle_distance(x, tri.a, tri.b, tri.c, tri.n, n, feature);
@@ -356,6 +359,10 @@ double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::
 
 double ObstacleSet::nearest_along(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                   Eigen::Vector3d& normal) const {
+  if (is_triangle(id)) {
+    const Triangle& t = triangle(id);
+    return segment_triangle_distance(a, b, t.a, t.b, t.c, t.n, normal);
+  }
   return nearest_along_by([&](const Eigen::Vector3d& p, Eigen::Vector3d& n) { return distance(id, p, n); }, a, b,
                           normal);
 }
@@ -379,14 +386,15 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
       // the deepest point of the leg's axis (exact: a corner between two samples counts too)
       depth = r - obstacles.nearest_along(id, hip, foot, n);
     } else {
-      // a mesh acts once, at the deepest point of the leg's axis over its triangles
+      // a mesh acts once, at the deepest point of the leg's axis over its triangles within
+      // reach (as a node's: exactly those, whatever the cheap tests let through)
       const int mesh = obstacles.owner(id);
       double nearest = HUGE_VAL;
       for (; c < count && obstacles.owner(candidates[c]) == mesh; ++c) {
         if (obstacles.apart(candidates[c], hip, foot, reach, mid)) continue;
         Eigen::Vector3d nt;
         const double d = obstacles.nearest_along(candidates[c], hip, foot, nt);
-        if (d < nearest) nearest = d, n = nt;
+        if (d <= reach && d < nearest) nearest = d, n = nt;
       }
       if (nearest == HUGE_VAL) continue;
       depth = r - nearest;

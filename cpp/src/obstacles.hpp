@@ -43,10 +43,29 @@ double triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, con
                          const Eigen::Vector3d& c, const Eigen::Vector3d& face_normal, Eigen::Vector3d& normal,
                          int& feature);
 
-// A mesh's triangle as a piece: its corners and its unit normal.
+// The smallest distance from the segment a-b to the triangle (ta, tb, tc) with unit normal
+// face_normal [m] (unsigned), and the unit normal there, from the triangle toward the
+// segment (if the segment passes through it: 0, and the face's normal turned toward a).
+// Exact, in closed form: the ends against the triangle and the segment against its edges
+// (shapes.cpp).
+double segment_triangle_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& ta,
+                                 const Eigen::Vector3d& tb, const Eigen::Vector3d& tc, const Eigen::Vector3d& face_normal,
+                                 Eigen::Vector3d& normal);
+
+// A mesh's triangle as a piece: its corners, its unit normal, and a sphere around it (the
+// centroid and the largest distance to a corner), for cheap tests before the exact ones.
 struct Triangle {
-  Eigen::Vector3d a, b, c, n;
+  Eigen::Vector3d a, b, c, n, centroid;
+  double radius;
 };
+
+// The distance from point p to the segment a-b [m].
+inline double point_segment_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
 
 // The FCL object of a shape (its geometry and pose), as the broadphase and the
 // narrowphase use it.
@@ -113,9 +132,17 @@ class ObstacleSet {
   // test and then, the signed distance being 1-Lipschitz, by the midpoint's distance
   // (left in `mid`, or +inf if the box test settled it): farther than reach + |b - a| / 2.
   // The cheap test before every exact one of a segment (legs, antennas).
+  // A triangle is tested instead by its plane (both ends beyond reach on one side) and its
+  // sphere (the segment farther than reach from it), `mid` left +inf.
   bool apart(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double reach, double& mid) const {
     mid = HUGE_VAL;
     if (!near_capsule(id, a, b, reach)) return true;
+    if (triangle_of_[static_cast<std::size_t>(id)] >= 0) {
+      const Triangle& t = triangle(id);
+      const double da = (a - t.a).dot(t.n), db = (b - t.a).dot(t.n);
+      if ((da > reach && db > reach) || (da < -reach && db < -reach)) return true;
+      return point_segment_distance(t.centroid, a, b) > t.radius + reach;
+    }
     Eigen::Vector3d n;
     mid = distance(id, 0.5 * (a + b), n);
     return mid > reach + 0.5 * (b - a).norm();
@@ -126,7 +153,7 @@ class ObstacleSet {
   // after the box test and the midpoint's bound. (Antennas ask FCL: capsule_touches.)
   bool segment_within(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
 
-  // nearest_along (below) for obstacle `id`.
+  // nearest_along (below) for piece `id`; a triangle's in closed form (segment_triangle_distance).
   double nearest_along(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) const;
 
   // Whether the capsule (segment a-b, radius r) touches obstacle `id`. After the box test

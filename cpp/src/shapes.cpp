@@ -76,6 +76,77 @@ double triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, con
   return l;
 }
 
+namespace {
+
+// The closest points c1, c2 of the segments p1-q1 and p2-q2 (Ericson 5.1.9); returns their
+// squared distance.
+double closest_of_segments(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
+                           const Eigen::Vector3d& q2, Eigen::Vector3d& c1, Eigen::Vector3d& c2) {
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  double s = 0.0, t = 0.0;
+  if (a <= 0.0 && e <= 0.0) {
+    // two points
+  } else if (a <= 0.0) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = d1.dot(r);
+    if (e <= 0.0) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = d1.dot(d2), denom = a * e - b * b;
+      s = denom > 0.0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  c1 = p1 + s * d1;
+  c2 = p2 + t * d2;
+  return (c1 - c2).squaredNorm();
+}
+
+}  // namespace
+
+double segment_triangle_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& ta,
+                                 const Eigen::Vector3d& tb, const Eigen::Vector3d& tc, const Eigen::Vector3d& face_normal,
+                                 Eigen::Vector3d& normal) {
+  // the segment through the triangle: distance 0, pushed back toward a's side
+  const double da = (a - ta).dot(face_normal), db = (b - ta).dot(face_normal);
+  if (da != db && ((da <= 0.0 && db >= 0.0) || (da >= 0.0 && db <= 0.0))) {
+    const Eigen::Vector3d p = a + (da / (da - db)) * (b - a);
+    int feature;
+    const Eigen::Vector3d q = closest_on_triangle(p, ta, tb, tc, feature);
+    if (feature == 0 || (p - q).squaredNorm() == 0.0) {
+      normal = da >= 0.0 ? face_normal : Eigen::Vector3d(-face_normal);
+      return 0.0;
+    }
+  }
+  // otherwise the nearest pair is an end of the segment and the triangle, or the segment
+  // and an edge (a nearest point inside both would make the segment parallel to the
+  // triangle, and then an end is as near)
+  int feature;
+  Eigen::Vector3d n;
+  double best = triangle_distance(a, ta, tb, tc, face_normal, normal, feature);
+  const double at_b = triangle_distance(b, ta, tb, tc, face_normal, n, feature);
+  if (at_b < best) best = at_b, normal = n;
+  const Eigen::Vector3d* corners[4] = {&ta, &tb, &tc, &ta};
+  for (int e = 0; e < 3; ++e) {
+    Eigen::Vector3d on_segment, on_edge;
+    const double d2 = closest_of_segments(a, b, *corners[e], *corners[e + 1], on_segment, on_edge);
+    if (d2 < best * best) {
+      best = std::sqrt(d2);
+      normal = best > 0.0 ? Eigen::Vector3d((on_segment - on_edge) / best) : face_normal;
+    }
+  }
+  return best;
+}
+
 double signed_distance(const Shape& shape, const Eigen::Vector3d& p, Eigen::Vector3d& normal) {
   if (const auto* m = std::get_if<Mesh>(&shape)) {
     double best = HUGE_VAL;

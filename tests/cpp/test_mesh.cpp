@@ -68,25 +68,47 @@ TEST_CASE("the nearest point of a triangle, and of a segment to a mesh, against 
   CHECK(features[1] > 10);
   CHECK(features[2] > 10);
 
-  // a segment's deepest point over a mesh (the legs' contact and intrusion query)
+  // a segment's deepest point over a mesh (the legs' contact and intrusion query), in
+  // closed form per triangle: against 20001 samples along the segment, and against the
+  // generic convex search (bisection on the slope, nearest_along of a one-triangle shape)
   ObstacleSet set;
   set.add(scenes::roof_mesh());
   std::uniform_real_distribution<double> x(-0.08, 0.14), z(0.0, 0.06);
-  for (int trial = 0; trial < 100; ++trial) {
+  int through = 0, inner = 0;
+  for (int trial = 0; trial < 300; ++trial) {
     const Eigen::Vector3d s0(x(gen), x(gen), z(gen)), s1(x(gen), x(gen), z(gen));
+    const double length = (s1 - s0).norm();
     double exact = 1e300;
     for (int id = 0; id < set.pieces(); ++id) {
       Eigen::Vector3d n;
-      exact = std::min(exact, set.nearest_along(id, s0, s1, n));
+      const double d = set.nearest_along(id, s0, s1, n);
+      CHECK(n.norm() == Approx(1.0));
+      Mesh one;
+      one.vertices.resize(3, 3);
+      one.vertices << set.triangle(id).a.transpose(), set.triangle(id).b.transpose(), set.triangle(id).c.transpose();
+      one.triangles.resize(1, 3);
+      one.triangles << 0, 1, 2;
+      Eigen::Vector3d nb;
+      const double bisected = nearest_along(Shape(one), s0, s1, nb);
+      CHECK(d <= bisected + 1e-15);
+      CHECK(bisected - d <= 2e-5 * length);
+      through += d == 0.0;
+      exact = std::min(exact, d);
     }
     double sampled = 1e300;
+    int argmin = 0;
     for (int k = 0; k <= 20000; ++k) {
       Eigen::Vector3d n;
-      sampled = std::min(sampled, signed_distance(set.shape(0), s0 + (k / 20000.0) * (s1 - s0), n));
+      const double d = signed_distance(set.shape(0), s0 + (k / 20000.0) * (s1 - s0), n);
+      if (d < sampled) sampled = d, argmin = k;
     }
-    CHECK(exact <= sampled + 2e-5 * (s1 - s0).norm());
-    CHECK(sampled - exact <= (s1 - s0).norm() / 20000.0 + 1e-12);
+    inner += argmin > 0 && argmin < 20000;
+    CHECK(exact <= sampled + 1e-15);
+    CHECK(sampled - exact <= length / 20000.0 + 1e-12);
   }
+  INFO(through << " segments through a triangle, " << inner << " nearest between the ends");
+  CHECK(through > 10);  // both cases exercised
+  CHECK(inner > 10);
 }
 
 TEST_CASE("a body resting on a mesh feels no extra push along its triangles' shared edges", "[mesh]") {
