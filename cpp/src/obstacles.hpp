@@ -95,7 +95,7 @@ class ObstacleSet {
   // increasing order (cleared first; its capacity is kept).
   void query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const;
 
-  // Whether obstacle `id`'s bounding box overlaps the box [lo, hi].
+  // Whether piece `id`'s bounding box overlaps the box [lo, hi].
   bool overlaps_box(int id, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
     const auto i = static_cast<std::size_t>(id);
     return !((lo.array() > hi_[i].array()).any() || (hi.array() < lo_[i].array()).any());
@@ -167,7 +167,7 @@ class ObstacleSet {
 
  private:
   std::unique_ptr<Impl> impl_;
-  std::vector<Eigen::Vector3d> lo_, hi_;  // axis-aligned bounding boxes of the obstacles
+  std::vector<Eigen::Vector3d> lo_, hi_;  // axis-aligned bounding boxes of the pieces
   std::vector<double> yaw_cos_, yaw_sin_;  // a box's cos(yaw), sin(yaw) (1, 0 for the others)
   std::vector<int> owner_;                 // piece -> obstacle
   std::vector<int> triangle_of_;           // piece -> its index in triangles_, -1: not a triangle
