@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
+#include <utility>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -168,7 +170,17 @@ int ObstacleSet::add(const Shape& shape) {
     impl_->manager.registerObject(object.get());
     impl_->objects.push_back(std::move(object));
   };
+  MeshInfo info;
   if (const auto* m = std::get_if<Mesh>(&shape)) {
+    info.first = pieces();
+    info.count = static_cast<int>(m->triangles.rows());
+    info.lo = m->vertices.colwise().minCoeff().transpose();
+    info.hi = m->vertices.colwise().maxCoeff().transpose();
+    // closed: every edge in exactly two triangles
+    std::map<std::pair<int, int>, int> edges;
+    for (Eigen::Index t = 0; t < m->triangles.rows(); ++t)
+      for (int k = 0; k < 3; ++k) ++edges[std::minmax(m->triangles(t, k), m->triangles(t, (k + 1) % 3))];
+    info.closed = std::all_of(edges.begin(), edges.end(), [](const auto& e) { return e.second == 2; });
     for (Eigen::Index t = 0; t < m->triangles.rows(); ++t) {
       Triangle tri;
       tri.a = m->vertices.row(m->triangles(t, 0)).transpose();
@@ -182,13 +194,87 @@ int ObstacleSet::add(const Shape& shape) {
       lo_.back() = lo, hi_.back() = hi;  // the triangle's own box, not FCL's padded one
       triangles_.push_back(tri);
     }
+    if (info.closed) {
+      // the inside test's grid: about 2 triangles a cell
+      info.grid = std::clamp(static_cast<int>(std::sqrt(info.count / 2.0)), 1, 64);
+      const int g = info.grid;
+      const Eigen::Vector3d size = (info.hi - info.lo).cwiseMax(1e-12);
+      auto cell = [&](double v, int d) {
+        return std::clamp(static_cast<int>((v - info.lo[d]) / size[d] * g), 0, g - 1);
+      };
+      std::vector<std::vector<int>> lists(static_cast<std::size_t>(g * g));
+      for (int k = info.first; k < info.first + info.count; ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        for (int cy = cell(lo_[i].y(), 1); cy <= cell(hi_[i].y(), 1); ++cy)
+          for (int cx = cell(lo_[i].x(), 0); cx <= cell(hi_[i].x(), 0); ++cx)
+            lists[static_cast<std::size_t>(cy * g + cx)].push_back(k);
+      }
+      info.start.push_back(0);
+      for (const auto& l : lists) {
+        info.cells.insert(info.cells.end(), l.begin(), l.end());
+        info.start.push_back(static_cast<int>(info.cells.size()));
+      }
+    }
   } else {
     const auto* box = std::get_if<Box>(&shape);
     add_piece(make_collision_object(shape), box ? std::cos(box->yaw) : 1.0, box ? std::sin(box->yaw) : 0.0, -1);
   }
+  meshes_.push_back(info);
   impl_->shapes.push_back(shape);
   impl_->dirty = true;
+  memo_[0] = memo_[1] = Memo{};
   return obstacle;
+}
+
+double ObstacleSet::inside_depth(int obstacle, const Eigen::Vector3d& p, Eigen::Vector3d& q) const {
+  const MeshInfo& m = meshes_[static_cast<std::size_t>(obstacle)];
+  if (!m.closed || (p.array() < m.lo.array()).any() || (p.array() > m.hi.array()).any()) return -1.0;
+  for (const Memo& memo : memo_) {
+    if (memo.mesh == obstacle && memo.p == p) {
+      q = memo.q;
+      return memo.depth;
+    }
+  }
+  // the parity of the crossings of the ray from p straight up (its cell's triangles)
+  const Eigen::Vector3d size = (m.hi - m.lo).cwiseMax(1e-12);
+  const int g = m.grid;
+  const int cx = std::clamp(static_cast<int>((p.x() - m.lo.x()) / size.x() * g), 0, g - 1);
+  const int cy = std::clamp(static_cast<int>((p.y() - m.lo.y()) / size.y() * g), 0, g - 1);
+  const auto c = static_cast<std::size_t>(cy * g + cx);
+  int crossings = 0;
+  for (int at = m.start[c]; at < m.start[c + 1]; ++at) {
+    const int k = m.cells[static_cast<std::size_t>(at)];
+    const auto i = static_cast<std::size_t>(k);
+    if (p.x() < lo_[i].x() || p.x() > hi_[i].x() || p.y() < lo_[i].y() || p.y() > hi_[i].y() || p.z() > hi_[i].z()) {
+      continue;  // the ray misses its box
+    }
+    const Triangle& t = triangles_[static_cast<std::size_t>(triangle_of_[i])];
+    if (t.n.z() == 0.0) continue;  // vertical: the ray runs along it
+    auto edge = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+      return (v.x() - u.x()) * (p.y() - u.y()) - (v.y() - u.y()) * (p.x() - u.x());
+    };
+    const double e0 = edge(t.a, t.b), e1 = edge(t.b, t.c), e2 = edge(t.c, t.a);
+    if (!((e0 > 0.0 && e1 > 0.0 && e2 > 0.0) || (e0 < 0.0 && e1 < 0.0 && e2 < 0.0))) continue;
+    const double z = t.a.z() - (t.n.x() * (p.x() - t.a.x()) + t.n.y() * (p.y() - t.a.y())) / t.n.z();
+    crossings += z > p.z();
+  }
+  double depth = -1.0;
+  if (crossings % 2 == 1) {
+    depth = HUGE_VAL;
+    for (int k = m.first; k < m.first + m.count; ++k) {
+      const Triangle& t = triangles_[static_cast<std::size_t>(triangle_of_[static_cast<std::size_t>(k)])];
+      int feature;
+      const Eigen::Vector3d on = closest_on_triangle(p, t.a, t.b, t.c, feature);
+      const double d = (p - on).norm();
+      if (d < depth) depth = d, q = on;
+    }
+  } else {
+    q = p;
+  }
+  Memo& memo = memo_[memo_next_];
+  memo_next_ = 1 - memo_next_;
+  memo.mesh = obstacle, memo.p = p, memo.q = q, memo.depth = depth;
+  return depth;
 }
 
 int ObstacleSet::size() const { return static_cast<int>(impl_->shapes.size()); }
@@ -361,7 +447,18 @@ double ObstacleSet::nearest_along(int id, const Eigen::Vector3d& a, const Eigen:
                                   Eigen::Vector3d& normal) const {
   if (is_triangle(id)) {
     const Triangle& t = triangle(id);
-    return segment_triangle_distance(a, b, t.a, t.b, t.c, t.n, normal);
+    double d = segment_triangle_distance(a, b, t.a, t.b, t.c, t.n, normal);
+    if (closed(owner(id))) {
+      for (const Eigen::Vector3d* p : {&a, &b}) {
+        Eigen::Vector3d q;
+        const double in = inside_depth(owner(id), *p, q);
+        if (in >= 0.0 && -in < d) {
+          d = -in;
+          normal = in > 0.0 ? Eigen::Vector3d((q - *p) / in) : t.n;
+        }
+      }
+    }
+    return d;
   }
   return nearest_along_by([&](const Eigen::Vector3d& p, Eigen::Vector3d& n) { return distance(id, p, n); }, a, b,
                           normal);

@@ -90,6 +90,14 @@ class ObstacleSet {
   const Triangle& triangle(int id) const {
     return triangles_[static_cast<std::size_t>(triangle_of_[static_cast<std::size_t>(id)])];
   }
+  // Whether obstacle `obstacle` is a closed mesh (every edge shared by exactly two
+  // triangles): one with an inside, which its triangles' queries then see (below).
+  bool closed(int obstacle) const { return meshes_[static_cast<std::size_t>(obstacle)].closed; }
+  // For a closed mesh and a point inside it: the distance to its surface [m] (>= 0) and the
+  // nearest surface point q; -1 if the point is outside (or the mesh not closed). Inside
+  // by the parity of an upward ray's crossings; remembered for the last two points asked
+  // (a leg's hip and foot, asked for each triangle of the mesh in turn).
+  double inside_depth(int obstacle, const Eigen::Vector3d& p, Eigen::Vector3d& q) const;
 
   // Ids of the pieces whose bounding boxes overlap the box [lo, hi], into `out` in
   // increasing order (cleared first; its capacity is kept).
@@ -134,15 +142,22 @@ class ObstacleSet {
   // The cheap test before every exact one of a segment (legs, antennas).
   // A triangle is tested instead by its plane (both ends beyond reach on one side) and its
   // sphere (the segment farther than reach from it), `mid` left +inf.
+  // A triangle of a closed mesh whose box the segment's meets is not apart if an end of the
+  // segment is inside the mesh (a leg in it is seen by every triangle near it).
   bool apart(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double reach, double& mid) const {
     mid = HUGE_VAL;
-    if (!near_capsule(id, a, b, reach)) return true;
     if (triangle_of_[static_cast<std::size_t>(id)] >= 0) {
+      if (!near_capsule(id, a, b, reach)) return true;
+      if (closed(owner(id))) {
+        Eigen::Vector3d q;
+        if (inside_depth(owner(id), a, q) >= 0.0 || inside_depth(owner(id), b, q) >= 0.0) return false;
+      }
       const Triangle& t = triangle(id);
       const double da = (a - t.a).dot(t.n), db = (b - t.a).dot(t.n);
       if ((da > reach && db > reach) || (da < -reach && db < -reach)) return true;
       return point_segment_distance(t.centroid, a, b) > t.radius + reach;
     }
+    if (!near_capsule(id, a, b, reach)) return true;
     Eigen::Vector3d n;
     mid = distance(id, 0.5 * (a + b), n);
     return mid > reach + 0.5 * (b - a).norm();
@@ -153,7 +168,10 @@ class ObstacleSet {
   // after the box test and the midpoint's bound. (Antennas ask FCL: capsule_touches.)
   bool segment_within(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
 
-  // nearest_along (below) for piece `id`; a triangle's in closed form (segment_triangle_distance).
+  // nearest_along (below) for piece `id`; a triangle's in closed form (segment_triangle_distance)
+  // and, for a closed mesh, an end of the segment inside it as deep as it is from the surface
+  // (signed distance -inside_depth, the normal toward that surface): a leg that is in stays
+  // seen as in, however far, and a move that takes it farther in is deeper.
   double nearest_along(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) const;
 
   // Whether the capsule (segment a-b, radius r) touches obstacle `id`. After the box test
@@ -172,6 +190,23 @@ class ObstacleSet {
   std::vector<int> owner_;                 // piece -> obstacle
   std::vector<int> triangle_of_;           // piece -> its index in triangles_, -1: not a triangle
   std::vector<Triangle> triangles_;
+  struct MeshInfo {
+    int first = 0, count = 0;  // its pieces
+    bool closed = false;
+    Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();  // its bounding box
+    // a grid of cells over its box in x, y, each listing the pieces whose boxes meet it (the
+    // upward ray from a point meets only its cell's): cell c's are cells[start[c] .. start[c+1])
+    int grid = 0;
+    std::vector<int> start, cells;
+  };
+  std::vector<MeshInfo> meshes_;  // per obstacle (count 0: not a mesh)
+  struct Memo {
+    int mesh = -1;
+    Eigen::Vector3d p = Eigen::Vector3d::Zero(), q = Eigen::Vector3d::Zero();
+    double depth = -1.0;
+  };
+  mutable Memo memo_[2];
+  mutable int memo_next_ = 0;
 };
 
 // Adds the contacts of the nodes with the pieces in `candidates` (see ObstacleSet::

@@ -233,3 +233,59 @@ TEST_CASE("a world with a mesh restores from its state and refuses another mesh'
   CHECK(a->millipede(0).obstacle_hits() > 0);  // it met the roof
   CHECK_THROWS_WITH(other->set_state(a->get_state()), Contains("obstacles"));
 }
+
+TEST_CASE("a closed mesh has an inside: a leg in it is seen in, as deep as it is from the surface", "[mesh]") {
+  // a shell alone would let a leg that crossed its surface slide all the way in without
+  // going "deeper" (its distance saturates at the surface): the forage study over rock
+  // meshes found legs 7 mm inside. A closed mesh's triangles see the inside instead.
+  const Box box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7};
+  ObstacleSet set;
+  set.add(scenes::box_mesh(box));
+  set.add(scenes::roof_mesh());
+  CHECK(set.closed(0));
+  CHECK_FALSE(set.closed(1));  // the roof is open: a shell
+  std::mt19937_64 gen(14);
+  std::uniform_real_distribution<double> u(-0.08, 0.08);
+  int inside = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d p = box.center + Eigen::Vector3d(u(gen), u(gen), u(gen));
+    Eigen::Vector3d n, q;
+    const double sd = signed_distance(box, p, n);
+    const double depth = set.inside_depth(0, p, q);
+    if (sd < 0.0) {
+      ++inside;
+      CHECK(depth == Approx(-sd).margin(1e-12));
+      CHECK((q - (p - sd * n)).norm() < 1e-9);  // the nearest surface point
+    } else {
+      CHECK(depth == -1.0);
+    }
+    CHECK(set.inside_depth(1, p, q) == -1.0);
+  }
+  CHECK(inside > 50);
+  // a leg wholly inside: touching, and deeper the farther in
+  const Eigen::Vector3d across(-std::sin(box.yaw), std::cos(box.yaw), 0.0);  // the box's thinnest way
+  const Eigen::Vector3d hip = box.center + 0.018 * across, foot = box.center + 0.015 * across;  // 2 and 5 mm in
+  const Eigen::Vector3d deeper_foot = box.center;                                               // 20 mm in
+  double d_in = HUGE_VAL, d_deeper = HUGE_VAL;
+  bool touching = false;
+  int seen = 0;
+  Eigen::Vector3d normal;
+  for (int id = 0; id < 12; ++id) {
+    double mid;
+    // every triangle whose box the leg's meets sees it (not only those within reach)
+    if (set.overlaps_box(id, hip.cwiseMin(foot).array() - 0.001, hip.cwiseMax(foot).array() + 0.001)) {
+      CHECK_FALSE(set.apart(id, hip, foot, 0.001, mid));
+      ++seen;
+    }
+    touching = touching || set.segment_within(id, hip, foot, 0.001);
+    Eigen::Vector3d n;
+    const double d = set.nearest_along(id, hip, foot, n);
+    if (d < d_in) d_in = d, normal = n;
+    d_deeper = std::min(d_deeper, set.nearest_along(id, hip, deeper_foot, n));
+  }
+  CHECK(seen > 0);
+  CHECK(touching);
+  CHECK(d_in == Approx(-0.005).margin(1e-12));     // the foot, 5 mm from the nearest face
+  CHECK(d_deeper == Approx(-0.02).margin(1e-12));  // farther in is deeper
+  CHECK((normal - across).norm() < 1e-9);           // pushed out through the nearest face
+}
