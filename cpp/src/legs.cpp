@@ -1,6 +1,7 @@
 #include "legs.hpp"
 
 #include "fastmath.hpp"
+#include "segments.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -177,33 +178,12 @@ void LegScratch::resize(int n) {
 
 namespace {
 
-// Closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9), in 2D or 3D.
+// The distance of two segments, in 2D or 3D (segments.hpp).
 template <class V>
 inline double segment_distance_impl(const V& p0, const V& p1, const V& q0, const V& q1) {
   const V d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  double s = 0.0, t = 0.0;
-  if (a <= 1e-300 && e <= 1e-300) return r.norm();
-  if (a <= 1e-300) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= 1e-300) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2);
-      const double denom = a * e - b * b;
-      s = denom > 1e-300 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0.0) {
-        t = 0.0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1.0) {
-        t = 1.0;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
+  double s, t;
+  closest_segment_params(d1, d2, r, s, t);
   return (r + s * d1 - t * d2).norm();
 }
 

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "millipede/shapes.hpp"
+#include "segments.hpp"
 
 namespace millipede {
 
@@ -78,34 +79,13 @@ double triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, con
 
 namespace {
 
-// The closest points c1, c2 of the segments p1-q1 and p2-q2 (Ericson 5.1.9); returns their
+// The closest points c1, c2 of the segments p1-q1 and p2-q2 (segments.hpp); returns their
 // squared distance.
 double closest_of_segments(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1, const Eigen::Vector3d& p2,
                            const Eigen::Vector3d& q2, Eigen::Vector3d& c1, Eigen::Vector3d& c2) {
-  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
-  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
-  double s = 0.0, t = 0.0;
-  if (a <= 0.0 && e <= 0.0) {
-    // two points
-  } else if (a <= 0.0) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = d1.dot(r);
-    if (e <= 0.0) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = d1.dot(d2), denom = a * e - b * b;
-      s = denom > 0.0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0.0) {
-        t = 0.0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1.0) {
-        t = 1.0;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
+  const Eigen::Vector3d d1 = q1 - p1, d2 = q2 - p2;
+  double s, t;
+  closest_segment_params<Eigen::Vector3d>(d1, d2, p1 - p2, s, t);
   c1 = p1 + s * d1;
   c2 = p2 + t * d2;
   return (c1 - c2).squaredNorm();
