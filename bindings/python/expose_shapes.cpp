@@ -59,6 +59,12 @@ void expose_shapes(py::module_& m) {
       .def_property_readonly("center", [](const Box& b) { return b.center; }, "Centre [m], (3,).")
       .def_property_readonly("half_extents", [](const Box& b) { return b.half_extents; }, "Half extents [m], (3,).")
       .def_property_readonly("yaw", [](const Box& b) { return b.yaw; }, "Rotation about z [rad].")
+      .def(py::pickle([](const Box& b) { return py::make_tuple(b.center, b.half_extents, b.yaw); },
+                      [](const py::tuple& t) {
+                        Box b{t[0].cast<Eigen::Vector3d>(), t[1].cast<Eigen::Vector3d>(), t[2].cast<double>()};
+                        validate_shape(b);
+                        return b;
+                      }))
       .def("__repr__", [](const Box& b) {
         return "Box(center=" + str(b.center) + ", half_extents=" + str(b.half_extents) + ", yaw=" + std::to_string(b.yaw) + ")";
       });
@@ -72,6 +78,12 @@ void expose_shapes(py::module_& m) {
            "Raises ValueError naming the field if the radius is <= 0 or a value is not finite.")
       .def_property_readonly("center", [](const Sphere& s) { return s.center; }, "Centre [m], (3,).")
       .def_property_readonly("radius", [](const Sphere& s) { return s.radius; }, "Radius [m].")
+      .def(py::pickle([](const Sphere& s) { return py::make_tuple(s.center, s.radius); },
+                      [](const py::tuple& t) {
+                        Sphere s{t[0].cast<Eigen::Vector3d>(), t[1].cast<double>()};
+                        validate_shape(s);
+                        return s;
+                      }))
       .def("__repr__", [](const Sphere& s) { return "Sphere(center=" + str(s.center) + ", radius=" + std::to_string(s.radius) + ")"; });
   py::class_<Cylinder>(m, "Cylinder", "An upright cylinder obstacle (axis z): centre [m] (half way up), radius [m], height [m].")
       .def(py::init([](const py::sequence& center, double radius, double height) {
@@ -84,6 +96,12 @@ void expose_shapes(py::module_& m) {
       .def_property_readonly("center", [](const Cylinder& c) { return c.center; }, "Centre [m], (3,).")
       .def_property_readonly("radius", [](const Cylinder& c) { return c.radius; }, "Radius [m].")
       .def_property_readonly("height", [](const Cylinder& c) { return c.height; }, "Height [m].")
+      .def(py::pickle([](const Cylinder& c) { return py::make_tuple(c.center, c.radius, c.height); },
+                      [](const py::tuple& t) {
+                        Cylinder c{t[0].cast<Eigen::Vector3d>(), t[1].cast<double>(), t[2].cast<double>()};
+                        validate_shape(c);
+                        return c;
+                      }))
       .def("__repr__", [](const Cylinder& c) {
         return "Cylinder(center=" + str(c.center) + ", radius=" + std::to_string(c.radius) + ", height=" + std::to_string(c.height) + ")";
       });
@@ -120,6 +138,14 @@ void expose_shapes(py::module_& m) {
       .def_property_readonly("vertices", [](const Mesh& m) { return m.vertices; }, "Vertices [m], (n, 3) (a copy).")
       .def_property_readonly("triangles", [](const Mesh& m) { return m.triangles; },
                              "Triangles, (m, 3) vertex indices (a copy).")
+      .def(py::pickle([](const Mesh& m) { return py::make_tuple(m.vertices, m.triangles); },
+                      [](const py::tuple& t) {
+                        Mesh m;
+                        m.vertices = t[0].cast<decltype(m.vertices)>();
+                        m.triangles = t[1].cast<decltype(m.triangles)>();
+                        validate_shape(m);
+                        return m;
+                      }))
       .def("__repr__", [](const Mesh& m) {
         return "Mesh(" + std::to_string(m.vertices.rows()) + " vertices, " + std::to_string(m.triangles.rows()) +
                " triangles)";

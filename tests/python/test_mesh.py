@@ -212,3 +212,19 @@ def test_a_forager_among_rock_meshes_never_enters_one(seed):
     assert m.obstacle_hits > 5  # it met the rocks
     assert leg < 0.0  # no leg axis inside one
     assert node < 1.5e-3  # nor a node's sphere in deeper than its penalty depth
+
+
+def test_shapes_pickle_for_worker_processes():
+    """Shapes travel to worker processes (multiprocessing, Dask, Ray) and come back equal."""
+    import pickle
+
+    rng = np.random.default_rng(9)
+    shapes = [mp.Box(center=(0.1, 0.2, 0.03), half_extents=(0.01, 0.02, 0.03), yaw=0.4),
+              mp.Sphere(center=(0.0, -0.1, 0.01), radius=0.02),
+              mp.Cylinder(center=(0.3, 0.0, 0.02), radius=0.01, height=0.04),
+              meshes.rock((0.2, 0.1, 0.01), 0.03, rng)]
+    for s in shapes:
+        back = pickle.loads(pickle.dumps(s))
+        assert type(back) is type(s) and repr(back) == repr(s)
+        for p in rng.uniform(-0.2, 0.4, size=(20, 3)):
+            assert mp.signed_distance(back, p)[0] == mp.signed_distance(s, p)[0]
