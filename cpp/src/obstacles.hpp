@@ -205,6 +205,8 @@ class ObstacleSet {
     Eigen::Vector3d p = Eigen::Vector3d::Zero(), q = Eigen::Vector3d::Zero();
     double depth = -1.0;
   };
+  // a cache of inside_depth (no number depends on it); it makes the const queries of one
+  // set unsafe to share between threads: each World has its own set, stepped by one thread
   mutable Memo memo_[2];
   mutable int memo_next_ = 0;
 };
