@@ -198,15 +198,11 @@ int ObstacleSet::add(const Shape& shape) {
       // the inside test's grid: about 2 triangles a cell
       info.grid = std::clamp(static_cast<int>(std::sqrt(info.count / 2.0)), 1, 64);
       const int g = info.grid;
-      const Eigen::Vector3d size = (info.hi - info.lo).cwiseMax(1e-12);
-      auto cell = [&](double v, int d) {
-        return std::clamp(static_cast<int>((v - info.lo[d]) / size[d] * g), 0, g - 1);
-      };
       std::vector<std::vector<int>> lists(static_cast<std::size_t>(g * g));
       for (int k = info.first; k < info.first + info.count; ++k) {
         const auto i = static_cast<std::size_t>(k);
-        for (int cy = cell(lo_[i].y(), 1); cy <= cell(hi_[i].y(), 1); ++cy)
-          for (int cx = cell(lo_[i].x(), 0); cx <= cell(hi_[i].x(), 0); ++cx)
+        for (int cy = info.cell(lo_[i].y(), 1); cy <= info.cell(hi_[i].y(), 1); ++cy)
+          for (int cx = info.cell(lo_[i].x(), 0); cx <= info.cell(hi_[i].x(), 0); ++cx)
             lists[static_cast<std::size_t>(cy * g + cx)].push_back(k);
       }
       info.start.push_back(0);
@@ -236,11 +232,7 @@ double ObstacleSet::inside_depth(int obstacle, const Eigen::Vector3d& p, Eigen::
     }
   }
   // the parity of the crossings of the ray from p straight up (its cell's triangles)
-  const Eigen::Vector3d size = (m.hi - m.lo).cwiseMax(1e-12);
-  const int g = m.grid;
-  const int cx = std::clamp(static_cast<int>((p.x() - m.lo.x()) / size.x() * g), 0, g - 1);
-  const int cy = std::clamp(static_cast<int>((p.y() - m.lo.y()) / size.y() * g), 0, g - 1);
-  const auto c = static_cast<std::size_t>(cy * g + cx);
+  const auto c = static_cast<std::size_t>(m.cell(p.y(), 1) * m.grid + m.cell(p.x(), 0));
   int crossings = 0;
   for (int at = m.start[c]; at < m.start[c + 1]; ++at) {
     const int k = m.cells[static_cast<std::size_t>(at)];
@@ -248,7 +240,7 @@ double ObstacleSet::inside_depth(int obstacle, const Eigen::Vector3d& p, Eigen::
     if (p.x() < lo_[i].x() || p.x() > hi_[i].x() || p.y() < lo_[i].y() || p.y() > hi_[i].y() || p.z() > hi_[i].z()) {
       continue;  // the ray misses its box
     }
-    const Triangle& t = triangles_[static_cast<std::size_t>(triangle_of_[i])];
+    const Triangle& t = triangle(k);
     if (t.n.z() == 0.0) continue;  // vertical: the ray runs along it
     auto edge = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
       return (v.x() - u.x()) * (p.y() - u.y()) - (v.y() - u.y()) * (p.x() - u.x());
@@ -262,7 +254,7 @@ double ObstacleSet::inside_depth(int obstacle, const Eigen::Vector3d& p, Eigen::
   if (crossings % 2 == 1) {
     depth = HUGE_VAL;
     for (int k = m.first; k < m.first + m.count; ++k) {
-      const Triangle& t = triangles_[static_cast<std::size_t>(triangle_of_[static_cast<std::size_t>(k)])];
+      const Triangle& t = triangle(k);
       int feature;
       const Eigen::Vector3d on = closest_on_triangle(p, t.a, t.b, t.c, feature);
       const double d = (p - on).norm();

@@ -198,6 +198,11 @@ class ObstacleSet {
     // upward ray from a point meets only its cell's): cell c's are cells[start[c] .. start[c+1])
     int grid = 0;
     std::vector<int> start, cells;
+    // the column (x or y: d = 0 or 1) of the grid that holds coordinate v
+    int cell(double v, int d) const {
+      const double size = std::max(hi[d] - lo[d], 1e-12);
+      return std::clamp(static_cast<int>((v - lo[d]) / size * grid), 0, grid - 1);
+    }
   };
   std::vector<MeshInfo> meshes_;  // per obstacle (count 0: not a mesh)
   struct Memo {
