@@ -6,6 +6,7 @@
 #include <millipede/millipede.hpp>
 
 #include "bindings.hpp"
+#include "convert.hpp"
 
 namespace py = pybind11;
 
@@ -34,8 +35,7 @@ py::array bool_view(const std::uint8_t* data, py::ssize_t rows, py::ssize_t cols
 // (N, 3) float array from any array-like, checked for shape.
 py::array_t<double, py::array::c_style | py::array::forcecast> nodes_array(const Millipede& m, const py::object& value,
                                                                             const char* field) {
-  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(value);
-  if (!a) throw py::type_error(std::string(field) + " must be an array of floats");
+  auto a = to_float_array(field, value);
   if (a.ndim() != 2 || a.shape(0) != m.segments() || a.shape(1) != 3) {
     std::string shape = "(";
     for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
@@ -46,18 +46,44 @@ py::array_t<double, py::array::c_style | py::array::forcecast> nodes_array(const
   return a;
 }
 
-Placement placement_from(const py::sequence& position, double heading) {
-  if (position.size() != 2 && position.size() != 3) {
-    throw std::invalid_argument("position must be (x, y) or (x, y, height) (got " + std::to_string(position.size()) +
-                                " values)");
-  }
+Placement placement_from(const py::object& position, const py::object& heading) {
+  const std::vector<double> xy = to_reals("position", position, {2, 3}, "(x, y) or (x, y, height) [m]");
   Placement p;
-  p.x = position[0].cast<double>();
-  p.y = position[1].cast<double>();
-  if (position.size() == 3) p.height = position[2].cast<double>();
-  p.heading = heading;
+  p.x = xy[0];
+  p.y = xy[1];
+  if (xy.size() == 3) p.height = xy[2];
+  p.heading = to_double("heading", heading);
   return p;
 }
+
+// Steps `steps` steps without the GIL, taking it back every 1000 steps to run Python's
+// signal handlers: Ctrl-C stops the world at a step boundary and raises KeyboardInterrupt.
+void step_answering_signals(World& w, std::int64_t steps) {
+  bool stopped = false;
+  {
+    py::gil_scoped_release release;
+    const auto poll = [] {
+      py::gil_scoped_acquire gil;
+      return PyErr_CheckSignals() != 0;
+    };
+    stopped = w.step_until(steps, poll, 1000) < steps;
+  }
+  if (stopped) throw py::error_already_set();
+}
+
+// The BrainControl a Python mode is handed: valid during its control() call only (the
+// C++ control lives on the step's stack); used later it raises instead of touching it.
+struct ControlHandle {
+  BrainControl* target = nullptr;
+  BrainControl& get() {
+    if (!target) {
+      throw std::runtime_error(
+          "BrainControl: used outside the control() call it was given to (keep no reference to it; "
+          "steer in control(), or use Millipede.set_objective_turn between steps)");
+    }
+    return *target;
+  }
+};
 
 }  // namespace
 
@@ -67,8 +93,20 @@ Placement placement_from(const py::sequence& position, double heading) {
 class PythonMode : public BrainMode {
  public:
   explicit PythonMode(py::object mode) : mode_(std::move(mode)) {
-    name_ = py::str(mode_.attr("name"));
-    priority_ = mode_.attr("priority").cast<int>();
+    for (const char* method : {"wants_control", "control"}) {
+      if (!py::hasattr(mode_, method) || !PyCallable_Check(mode_.attr(method).ptr())) {
+        throw py::type_error(std::string("add_brain_mode: mode must have a callable ") + method +
+                             (std::string(method) == "control" ? "(perception, brain)" : "(perception)") + " (got " +
+                             describe(mode_) + ")");
+      }
+    }
+    if (!py::hasattr(mode_, "name") || !py::isinstance<py::str>(mode_.attr("name"))) {
+      throw py::type_error("add_brain_mode: mode.name must be a str (got " +
+                           (py::hasattr(mode_, "name") ? describe(mode_.attr("name")) : std::string("none")) + ")");
+    }
+    name_ = mode_.attr("name").cast<std::string>();
+    if (!py::hasattr(mode_, "priority")) throw py::type_error("add_brain_mode: mode.priority must be an int (got none)");
+    priority_ = to_int("add_brain_mode: mode.priority", mode_.attr("priority"));
   }
   ~PythonMode() override {
     py::gil_scoped_acquire gil;
@@ -78,11 +116,22 @@ class PythonMode : public BrainMode {
   int priority() const override { return priority_; }
   bool wants_control(const Perception& p) override {
     py::gil_scoped_acquire gil;
-    return mode_.attr("wants_control")(p).cast<bool>();
+    const py::object wants = mode_.attr("wants_control")(p);
+    const int truth = PyObject_IsTrue(wants.ptr());
+    if (truth < 0) throw py::error_already_set();
+    return truth == 1;
   }
   void control(const Perception& p, BrainControl& brain) override {
     py::gil_scoped_acquire gil;
-    mode_.attr("control")(p, py::cast(&brain, py::return_value_policy::reference));
+    auto handle = std::make_shared<ControlHandle>();
+    handle->target = &brain;
+    try {
+      mode_.attr("control")(p, py::cast(handle));
+    } catch (...) {
+      handle->target = nullptr;
+      throw;
+    }
+    handle->target = nullptr;
   }
 
  private:
@@ -112,11 +161,21 @@ void expose_world(py::module_& m) {
                     "Direction of home relative to the head's heading [rad], + = left.")
       .def_property_readonly("position", [](const Perception& p) { return py::make_tuple(p.position[0], p.position[1]); },
                              "Where the head is in the ground plane: (x, y) [m].");
-  py::class_<BrainControl>(m, "BrainControl", "The door through which a brain mode steers.")
-      .def("set_objective_turn", &BrainControl::set_objective_turn, py::arg("angle"),
-           "Sets the objective turn [rad], + = left, relative to the head's heading now.")
-      .def("uniform", &BrainControl::uniform, "A uniform number in [0, 1) from the world's seeded stream.")
-      .def("set_backward", &BrainControl::set_backward, py::arg("backward"),
+  py::class_<ControlHandle, std::shared_ptr<ControlHandle>>(
+      m, "BrainControl",
+      "The door through which a brain mode steers, handed to its control(perception, brain); "
+      "valid during that call only (used later it raises RuntimeError).")
+      .def(
+          "set_objective_turn",
+          [](ControlHandle& h, const py::object& angle) {
+            h.get().set_objective_turn(to_double("BrainControl.set_objective_turn: angle", angle));
+          },
+          py::arg("angle"), "Sets the objective turn [rad], + = left, relative to the head's heading now; finite.")
+      .def(
+          "uniform", [](ControlHandle& h) { return h.get().uniform(); },
+          "A uniform number in [0, 1) from the world's seeded stream.")
+      .def(
+          "set_backward", [](ControlHandle& h, bool backward) { h.get().set_backward(backward); }, py::arg("backward"),
            "Walks backward (True: the legs push forward and swing back, the coordination rules "
            "mirrored) or forward (False). It stays so until changed.");
   py::class_<Food>(m, "Food", "A food source: id, position (x, y) [m], amount.")
@@ -190,9 +249,16 @@ void expose_world(py::module_& m) {
             b.set_velocities(a.data(), static_cast<std::size_t>(a.size()));
           },
           py::arg("velocities"), "Overwrites the node velocities [m/s], an (N, 3) array.")
-      .def("set_pinned", &Millipede::set_pinned, py::arg("node"), py::arg("pinned") = true,
+      .def(
+          "set_pinned",
+          [](Millipede& b, const py::object& node, bool pinned) {
+            b.set_pinned(to_int("node", node, 0, b.segments() - 1), pinned);
+          },
+          py::arg("node"), py::arg("pinned") = true,
            "Pins node `node` (0..N-1) where it is (it no longer moves), or frees it with pinned=False.")
-      .def("is_pinned", &Millipede::pinned, py::arg("node"), "Whether node `node` is pinned.")
+      .def(
+          "is_pinned", [](const Millipede& b, const py::object& node) { return b.pinned(to_int("node", node, 0, b.segments() - 1)); },
+          py::arg("node"), "Whether node `node` (0..N-1) is pinned.")
       .def("energy", &Millipede::energy, "Mechanical energy now [J], an Energy.")
       .def_property_readonly("has_legs", &Millipede::has_legs, "Whether the sections carry legs.")
       .def_property_readonly(
@@ -247,7 +313,9 @@ void expose_world(py::module_& m) {
           "Adds a user brain mode (a millipede.BrainMode or any object with name, priority, "
           "wants_control(perception) and control(perception, brain)). It competes by priority with "
           "random_walk (0), track_food (10) and avoid_obstacle (20).")
-      .def("set_objective_turn", &Millipede::set_objective_turn, py::arg("angle"),
+      .def(
+          "set_objective_turn", [](Millipede& b, const py::object& angle) { b.set_objective_turn(to_double("angle", angle)); },
+          py::arg("angle"),
            "Sets the objective turn [rad], + = left, relative to the head's current heading: the head "
            "turns toward it at turn_speed while its legs swing; the body follows.")
       .def_property_readonly("objective_turn", &Millipede::objective_turn,
@@ -274,39 +342,46 @@ void expose_world(py::module_& m) {
       .def_property_readonly("every", &Recorder::every, "Sampling interval [steps].")
       .def_property_readonly("samples", &Recorder::samples, "Number of samples T.")
       .def_property_readonly(
-          "times", [copy](const Recorder& r) { return copy(r.times(), {static_cast<py::ssize_t>(r.samples())}); },
+          "times", [copy](const Recorder& r) {
+            r.check_idle("Recorder"); return copy(r.times(), {static_cast<py::ssize_t>(r.samples())}); },
           "Sample times [s], (T,).")
       .def_property_readonly(
           "positions",
           [copy](const Recorder& r) {
+            r.check_idle("Recorder");
             return copy(r.positions(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 3});
           },
           "Node positions [m], (T, N, 3).")
       .def_property_readonly(
           "velocities",
           [copy](const Recorder& r) {
+            r.check_idle("Recorder");
             return copy(r.velocities(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 3});
           },
           "Node velocities [m/s], (T, N, 3).")
       .def_property_readonly(
           "headings",
-          [copy](const Recorder& r) { return copy(r.headings(), {static_cast<py::ssize_t>(r.samples()), r.segments()}); },
+          [copy](const Recorder& r) {
+            r.check_idle("Recorder"); return copy(r.headings(), {static_cast<py::ssize_t>(r.samples()), r.segments()}); },
           "Section headings [rad], (T, N).")
       .def_property_readonly(
           "leg_angles",
           [copy](const Recorder& r) {
+            r.check_idle("Recorder");
             return copy(r.leg_angles(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2});
           },
           "Leg angles [rad], (T, N, 2).")
       .def_property_readonly(
           "leg_stance",
           [copy](const Recorder& r) {
+            r.check_idle("Recorder");
             return copy(r.leg_stance(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2}).attr("astype")("bool");
           },
           "Leg states, (T, N, 2) bool, True = stance.")
       .def_property_readonly(
           "collisions",
           [copy](const Recorder& r) {
+            r.check_idle("Recorder");
             return copy(r.leg_collisions(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2});
           },
           "Cumulative leg-leg contact onsets of each leg, (T, N, 2) int64.")
@@ -320,8 +395,8 @@ void expose_world(py::module_& m) {
       .def_property_readonly("params", &World::params, "The WorldParams it was made with (a copy).")
       .def(
           "add_millipede",
-          [](World& w, const std::optional<MillipedeParams>& params, const py::sequence& position, double heading,
-             bool random_legs, bool brain) {
+          [](World& w, const std::optional<MillipedeParams>& params, const py::object& position,
+             const py::object& heading, bool random_legs, bool brain) {
             Placement pl = placement_from(position, heading);
             pl.random_legs = random_legs;
             pl.brain = brain;
@@ -351,38 +426,76 @@ void expose_world(py::module_& m) {
             return out;
           },
           "The millipedes, in insertion order (a new list of handles each time).")
-      .def("step", &World::step, py::arg("n") = 1, py::call_guard<py::gil_scoped_release>(),
-           "Advances n physics steps of dt (n >= 0), releasing the GIL meanwhile. Raises "
-           "SimulationError if the run diverges; the world then keeps its last finite state. Do "
-           "not use the world from another thread while it steps.")
+      .def(
+          "step",
+          [](World& w, const py::object& n) {
+            step_answering_signals(w, to_int64("World.step: n", n, 0, std::int64_t{1} << 62));
+          },
+          py::arg("n") = 1,
+          "Advances n physics steps of dt (an integer, 0 <= n <= 2^62; default 1), releasing the GIL\n"
+          "meanwhile. Raises SimulationError if the run diverges (the world keeps its last finite\n"
+          "state), KeyboardInterrupt on Ctrl-C (the world stops at a step boundary: as if step(k)\n"
+          "had been called with the k steps taken), WorldInUseError if another thread is stepping or\n"
+          "changing this world, or if called from inside its own step (a brain mode).")
+      .def(
+          "run",
+          [](World& w, const py::object& seconds) { step_answering_signals(w, w.steps_for(to_double("seconds", seconds))); },
+          py::arg("seconds"),
+          "Advances by `seconds` of simulated time [s] (finite, >= 0): round(seconds / dt) steps,\n"
+          "as step() does (GIL released, Ctrl-C answered, SimulationError on divergence).")
+      .def("steps_for", [](const World& w, const py::object& seconds) { return w.steps_for(to_double("seconds", seconds)); },
+           py::arg("seconds"), "The number of steps run(seconds) takes: round(seconds / dt).")
+      .def_property_readonly("stepping", &World::stepping,
+                             "Whether the world is being stepped now (by any thread).")
       .def(
           "set_height_field",
-          [](World& w, const py::object& heights, double spacing, const py::sequence& origin) {
-            auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(heights);
-            if (!a || a.ndim() != 2) throw std::invalid_argument("height_field.heights must be a 2-D array (ny, nx)");
-            if (origin.size() != 2) throw std::invalid_argument("height_field.origin must be (x0, y0)");
+          [](World& w, const py::object& heights, const py::object& spacing, const py::object& origin) {
+            auto a = to_float_array("height_field.heights", heights);
+            if (a.ndim() != 2) {
+              throw std::invalid_argument("height_field.heights must be a 2-D array (ny, nx) (got " +
+                                          std::to_string(a.ndim()) + " dimensions)");
+            }
+            if (a.shape(0) > 100000 || a.shape(1) > 100000) {
+              throw std::invalid_argument("height_field.heights must have at most 100000 points a side (got (" +
+                                          std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) + "))");
+            }
+            const auto o = to_reals("height_field.origin", origin, {2}, "(x0, y0) [m]");
+            const double d = to_double("height_field.spacing", spacing);
             std::vector<double> h(a.data(), a.data() + a.size());
-            w.set_height_field(h, static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)), spacing,
-                               origin[0].cast<double>(), origin[1].cast<double>());
+            w.set_height_field(h, static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)), d, o[0], o[1]);
           },
           py::arg("heights"), py::arg("spacing"), py::arg("origin") = py::make_tuple(0.0, 0.0),
           "Sets a height-field terrain: heights [m] above ground_height, a 2-D array (ny, nx) with\n"
           "heights[j, i] at origin + (i, j) * spacing [m]; bilinear in between, flat beyond the edges.\n"
           "Only before any millipede is added. ValueError naming the field on a bad shape, NaN, ...")
-      .def("ground_height_at", &World::ground_height_at, py::arg("x"), py::arg("y"),
-           "Ground height at (x, y) [m] (the plane, or the terrain).")
+      .def(
+          "ground_height_at",
+          [](const World& w, const py::object& x, const py::object& y) {
+            return w.ground_height_at(to_double("x", x), to_double("y", y));
+          },
+          py::arg("x"), py::arg("y"), "Ground height at (x, y) [m] (the plane, or the terrain); x, y finite [m].")
       .def(
           "add_food",
-          [](World& w, const py::sequence& position, double amount) {
-            if (position.size() != 2) {
-              throw std::invalid_argument("position must be (x, y) (got " + std::to_string(position.size()) + " values)");
-            }
-            return w.add_food(position[0].cast<double>(), position[1].cast<double>(), amount);
+          [](World& w, const py::object& position, const py::object& amount) {
+            const auto xy = to_reals("position", position, {2}, "(x, y) [m]");
+            return w.add_food(xy[0], xy[1], to_double("amount", amount));
           },
           py::arg("position"), py::arg("amount") = 1.0,
           "Adds food at position (x, y) [m] with amount (> 0); returns its id. ValueError on NaN or amount <= 0.")
-      .def_property_readonly("food", &World::food, "The food not eaten yet (copies), in id order.")
-      .def_property_readonly("events", &World::events, "Everything that happened (copies): Event(time, kind, millipede, food).")
+      .def_property_readonly(
+          "food",
+          [](const World& w) {
+            w.check_idle("World.food");
+            return w.food();
+          },
+          "The food not eaten yet (copies), in id order.")
+      .def_property_readonly(
+          "events",
+          [](const World& w) {
+            w.check_idle("World.events");
+            return w.events();
+          },
+          "Everything that happened (copies): Event(time, kind, millipede, food).")
       .def("add_obstacle", &World::add_obstacle, py::arg("shape"),
            "Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ...). Bodies touch "
            "it through contact forces.")
@@ -396,7 +509,10 @@ void expose_world(py::module_& m) {
           "The obstacles, in id order (copies).")
       .def(
           "add_recorder",
-          [](World& w, int millipede, int every, double seconds) { return &w.add_recorder(millipede, every, seconds); },
+          [](World& w, const py::object& millipede, const py::object& every, const py::object& seconds) {
+            return &w.add_recorder(to_int("millipede", millipede), to_int("every", every),
+                                   to_double("seconds", seconds));
+          },
           py::arg("millipede") = 0, py::arg("every") = 10, py::arg("seconds") = 60.0,
           py::return_value_policy::reference_internal,
           "Starts recording millipede `millipede` every `every` steps (and now), in C++, with room "
@@ -408,7 +524,14 @@ void expose_world(py::module_& m) {
           "Everything needed to continue, as bytes: set_state(get_state()) in a world of the same "
           "configuration, then stepping, is bitwise identical to never stopping.")
       .def(
-          "set_state", [](World& w, const py::bytes& blob) { w.set_state(std::string(blob)); }, py::arg("state"),
+          "set_state",
+          [](World& w, const py::object& state) {
+            if (!PyBytes_Check(state.ptr()) && !PyByteArray_Check(state.ptr()) && !PyMemoryView_Check(state.ptr())) {
+              throw py::type_error("state must be bytes from World.get_state() (got " + describe(state) + ")");
+            }
+            w.set_state(py::bytes(state).cast<std::string>());
+          },
+          py::arg("state"),
           "Restores a get_state() blob. The world must have the same configuration; otherwise "
           "ValueError naming the first difference, and nothing changes. Views stay valid.")
       .def("__repr__", [](const World& w) {

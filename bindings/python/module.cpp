@@ -20,6 +20,13 @@ PYBIND11_MODULE(_core, m) {
                                 "(index, -1 if none in particular).",
                                 PyExc_RuntimeError, nullptr);
   m.add_object("SimulationError", py::handle(simulation_error).inc_ref());
+  static PyObject* in_use_error =
+      PyErr_NewExceptionWithDoc("millipede._core.WorldInUseError",
+                                "A world was used while it is being stepped: from a second thread, or "
+                                "from inside its own step (a brain mode that steps or changes its "
+                                "world). The refused call changed nothing.",
+                                PyExc_RuntimeError, nullptr);
+  m.add_object("WorldInUseError", py::handle(in_use_error).inc_ref());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -31,6 +38,8 @@ PYBIND11_MODULE(_core, m) {
       err.attr("millipede") = e.millipede();
       err.attr("node") = e.node();
       PyErr_SetObject(simulation_error, err.ptr());
+    } catch (const millipede::WorldInUseError& e) {
+      PyErr_SetString(in_use_error, e.what());
     }
   });
 

@@ -23,7 +23,9 @@
 #include "millipede/params.hpp"
 #include "millipede/world.hpp"
 #include "obstacles.hpp"
+#include "validate.hpp"
 #include "rng.hpp"
+#include "validate.hpp"
 
 namespace millipede {
 
@@ -81,7 +83,10 @@ class BrainTick : public BrainControl {
  public:
   BrainTick(Rng& rng, double* objective, std::uint8_t* backward, double heading)
       : rng_(rng), objective_(objective), backward_(backward), heading_(heading) {}
-  void set_objective_turn(double angle) override { *objective_ = heading_ + angle; }
+  void set_objective_turn(double angle) override {
+    check::finite("BrainControl.set_objective_turn: angle", angle);
+    *objective_ = heading_ + angle;
+  }
   double uniform() override { return rng_.uniform(); }
   void set_backward(bool backward) override { *backward_ = backward ? 1 : 0; }
 

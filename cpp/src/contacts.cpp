@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace millipede {
 
@@ -21,6 +22,8 @@ namespace {
 double field_at(const GroundModel& g, double x, double y, double& dhdx, double& dhdy) {
   dhdx = dhdy = 0.0;
   if (g.nx == 0) return 0.0;
+  // a NaN place has no height (and no cell: a NaN index would read anywhere)
+  if (std::isnan(x) || std::isnan(y)) return std::numeric_limits<double>::quiet_NaN();
   const double u = std::clamp((x - g.x0) / g.spacing, 0.0, static_cast<double>(g.nx - 1));
   const double w = std::clamp((y - g.y0) / g.spacing, 0.0, static_cast<double>(g.ny - 1));
   const int i = std::min(static_cast<int>(u), std::max(g.nx - 2, 0));

@@ -35,14 +35,14 @@ Backend parse_backend(const std::string& name, const char* field) {
 }
 
 void MillipedeParams::validate() const {
-  check::at_least("MillipedeParams.segments", segments, 2);
-  check::positive("MillipedeParams.segment_length", segment_length);
-  check::positive("MillipedeParams.segment_mass", segment_mass);
-  check::non_negative("MillipedeParams.spring_stiffness", spring_stiffness);
-  check::non_negative("MillipedeParams.spring_damping", spring_damping);
-  check::positive("MillipedeParams.body_width", body_width);
-  check::non_negative("MillipedeParams.bending_stiffness", bending_stiffness);
-  check::positive("MillipedeParams.leg_length", leg_length);
+  check::in_range("MillipedeParams.segments", segments, 2, kMaxSegments);
+  check::positive_at_most("MillipedeParams.segment_length", segment_length, 10.0);
+  check::positive_at_most("MillipedeParams.segment_mass", segment_mass, 1000.0);
+  check::non_negative_at_most("MillipedeParams.spring_stiffness", spring_stiffness, 1e9);
+  check::non_negative_at_most("MillipedeParams.spring_damping", spring_damping, 1e9);
+  check::positive_at_most("MillipedeParams.body_width", body_width, 10.0);
+  check::non_negative_at_most("MillipedeParams.bending_stiffness", bending_stiffness, 1e6);
+  check::positive_at_most("MillipedeParams.leg_length", leg_length, 10.0);
   check::positive("MillipedeParams.standing_height", standing_height);
   if (!(standing_height < leg_length)) {
     check::fail("MillipedeParams.standing_height", "must be < leg_length (" + check::show(leg_length) + ")",
@@ -51,46 +51,46 @@ void MillipedeParams::validate() const {
   if (!(leg_swing_limit > 0.0 && leg_swing_limit < 1.5707963267948966)) {
     check::fail("MillipedeParams.leg_swing_limit", "must be in (0, pi/2) rad", check::show(leg_swing_limit));
   }
-  check::positive("MillipedeParams.push_speed", push_speed);
-  check::positive("MillipedeParams.swing_speed", swing_speed);
-  check::non_negative("MillipedeParams.swing_lift", swing_lift);
-  check::positive("MillipedeParams.leg_radius", leg_radius);
-  check::positive("MillipedeParams.foot_stiffness", foot_stiffness);
-  check::non_negative("MillipedeParams.foot_damping", foot_damping);
-  check::positive("MillipedeParams.leg_rigidity", leg_rigidity);
-  check::non_negative("MillipedeParams.leg_rigidity_damping", leg_rigidity_damping);
-  check::non_negative("MillipedeParams.foot_friction", foot_friction);
-  check::positive("MillipedeParams.motor_gain", motor_gain);
-  check::positive("MillipedeParams.motor_torque_limit", motor_torque_limit);
-  check::non_negative("MillipedeParams.sense_margin", sense_margin);
-  check::positive("MillipedeParams.wait_timeout", wait_timeout);
-  check::non_negative("MillipedeParams.turn_speed", turn_speed);
+  check::positive_at_most("MillipedeParams.push_speed", push_speed, 1000.0);
+  check::positive_at_most("MillipedeParams.swing_speed", swing_speed, 1000.0);
+  check::non_negative_at_most("MillipedeParams.swing_lift", swing_lift, 10.0);
+  check::positive_at_most("MillipedeParams.leg_radius", leg_radius, 1.0);
+  check::positive_at_most("MillipedeParams.foot_stiffness", foot_stiffness, 1e9);
+  check::non_negative_at_most("MillipedeParams.foot_damping", foot_damping, 1e9);
+  check::positive_at_most("MillipedeParams.leg_rigidity", leg_rigidity, 1e9);
+  check::non_negative_at_most("MillipedeParams.leg_rigidity_damping", leg_rigidity_damping, 1e9);
+  check::non_negative_at_most("MillipedeParams.foot_friction", foot_friction, 100.0);
+  check::positive_at_most("MillipedeParams.motor_gain", motor_gain, 1e9);
+  check::positive_at_most("MillipedeParams.motor_torque_limit", motor_torque_limit, 1e6);
+  check::non_negative_at_most("MillipedeParams.sense_margin", sense_margin, 10.0);
+  check::positive_at_most("MillipedeParams.wait_timeout", wait_timeout, 1e6);
+  check::non_negative_at_most("MillipedeParams.turn_speed", turn_speed, 1000.0);
   if (!(head_turn_limit >= 0.0 && head_turn_limit <= 3.141592653589793)) {
     check::fail("MillipedeParams.head_turn_limit", "must be in [0, pi] rad", check::show(head_turn_limit));
   }
-  check::positive("MillipedeParams.antenna_length", antenna_length);
+  check::positive_at_most("MillipedeParams.antenna_length", antenna_length, 10.0);
   if (!(antenna_angle >= 0.0 && antenna_angle <= 1.5707963267948966)) {
     check::fail("MillipedeParams.antenna_angle", "must be in [0, pi/2] rad", check::show(antenna_angle));
   }
-  check::positive("MillipedeParams.antenna_radius", antenna_radius);
-  check::non_negative("MillipedeParams.smell_range", smell_range);
-  check::positive("MillipedeParams.eating_radius", eating_radius);
-  check::non_negative("MillipedeParams.random_turn_max", random_turn_max);
-  check::positive("MillipedeParams.random_turn_interval", random_turn_interval);
-  check::non_negative("MillipedeParams.home_range", home_range);
-  check::positive("MillipedeParams.avoid_turn", avoid_turn);
-  check::non_negative("MillipedeParams.avoid_hold", avoid_hold);
+  check::positive_at_most("MillipedeParams.antenna_radius", antenna_radius, 1.0);
+  check::non_negative_at_most("MillipedeParams.smell_range", smell_range, 1e4);
+  check::positive_at_most("MillipedeParams.eating_radius", eating_radius, 100.0);
+  check::non_negative_at_most("MillipedeParams.random_turn_max", random_turn_max, 3.141592653589793);
+  check::positive_at_most("MillipedeParams.random_turn_interval", random_turn_interval, 1e6);
+  check::non_negative_at_most("MillipedeParams.home_range", home_range, 1e4);
+  check::positive_at_most("MillipedeParams.avoid_turn", avoid_turn, 3.141592653589793);
+  check::non_negative_at_most("MillipedeParams.avoid_hold", avoid_hold, 1e6);
   if (!(follow_fraction > 0.0 && follow_fraction <= 1.0)) {
     check::fail("MillipedeParams.follow_fraction", "must be in (0, 1]", check::show(follow_fraction));
   }
-  check::non_negative("MillipedeParams.back_off_distance", back_off_distance);
-  check::non_negative("MillipedeParams.back_off_time", back_off_time);
-  check::positive("MillipedeParams.stuck_time", stuck_time);
-  check::non_negative("MillipedeParams.stuck_distance", stuck_distance);
+  check::non_negative_at_most("MillipedeParams.back_off_distance", back_off_distance, 10.0);
+  check::non_negative_at_most("MillipedeParams.back_off_time", back_off_time, 1e6);
+  check::positive_at_most("MillipedeParams.stuck_time", stuck_time, 1e6);
+  check::non_negative_at_most("MillipedeParams.stuck_distance", stuck_distance, 100.0);
 }
 
 void WorldParams::validate() const {
-  check::positive("WorldParams.dt", dt);
+  check::in_range("WorldParams.dt", dt, 1e-9, 1.0);
   const auto i = static_cast<std::int32_t>(integrator);
   if (i < 0 || i > 2) check::fail("WorldParams.integrator", "is not a known integrator", check::show(i));
   const auto b = static_cast<std::int32_t>(backend);
@@ -99,14 +99,14 @@ void WorldParams::validate() const {
     check::fail("WorldParams.backend", "'bullet' is not available in this build yet (use 'native')",
                 "'bullet'");
   }
-  check::non_negative("WorldParams.gravity", gravity);
-  check::finite("WorldParams.ground_height", ground_height);
-  check::positive("WorldParams.ground_stiffness", ground_stiffness);
-  check::non_negative("WorldParams.ground_damping", ground_damping);
-  check::non_negative("WorldParams.ground_friction", ground_friction);
-  check::positive("WorldParams.friction_slip_speed", friction_slip_speed);
-  check::positive("WorldParams.max_speed", max_speed);
-  check::positive("WorldParams.control_period", control_period);
+  check::non_negative_at_most("WorldParams.gravity", gravity, 1000.0);
+  check::in_range("WorldParams.ground_height", ground_height, -1e6, 1e6);
+  check::positive_at_most("WorldParams.ground_stiffness", ground_stiffness, 1e12);
+  check::non_negative_at_most("WorldParams.ground_damping", ground_damping, 1e9);
+  check::non_negative_at_most("WorldParams.ground_friction", ground_friction, 100.0);
+  check::positive_at_most("WorldParams.friction_slip_speed", friction_slip_speed, 1000.0);
+  check::positive_at_most("WorldParams.max_speed", max_speed, 1e8);
+  check::positive_at_most("WorldParams.control_period", control_period, 1e6);
 }
 
 }  // namespace millipede

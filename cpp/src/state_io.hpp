@@ -5,6 +5,7 @@
 //   WorldParams fields, u32 millipede count, per millipede: MillipedeParams fields and
 //   pinned flags                                          -> the configuration
 //   i64 step count, 4 x u64 random stream, per millipede: x, v, heading -> the state
+//   u32 CRC-32C of every byte before it                   -> damage is refused
 //
 // Parameters are written field by field from their fields() lists, so that set_state
 // can name the first field in which a blob's configuration differs from the world's.
@@ -51,6 +52,17 @@ class BlobReader {
     pos_ += size;
   }
   bool at_end() const { return pos_ == in_.size(); }
+  std::size_t remaining() const { return in_.size() - pos_; }
+  // Reads a count of records of at least `record_bytes` each, refused before anything is
+  // sized from it if the blob cannot hold that many.
+  std::size_t get_count(std::size_t record_bytes, const char* what) {
+    const auto count = get<std::uint32_t>();
+    if (record_bytes > 0 && count > remaining() / record_bytes) {
+      throw std::invalid_argument(std::string("state: the blob's count of ") + what + " (" + std::to_string(count) +
+                                  ") does not fit in its remaining " + std::to_string(remaining()) + " bytes");
+    }
+    return count;
+  }
 
  private:
   const std::string& in_;

@@ -38,6 +38,18 @@ inline void positive(const std::string& field, double v) {
 inline void non_negative(const std::string& field, double v) {
   if (!(v >= 0.0) || !std::isfinite(v)) fail(field, "must be finite and >= 0", show(v));
 }
+// v in (0, hi], finite.
+inline void positive_at_most(const std::string& field, double v, double hi) {
+  if (!(v > 0.0 && v <= hi)) fail(field, "must be in (0, " + show(hi) + "]", show(v));
+}
+// v in [0, hi], finite.
+inline void non_negative_at_most(const std::string& field, double v, double hi) {
+  if (!(v >= 0.0 && v <= hi)) fail(field, "must be in [0, " + show(hi) + "]", show(v));
+}
+template <class T>
+void in_range(const std::string& field, T v, T lo, T hi) {
+  if (!(v >= lo && v <= hi)) fail(field, "must be in [" + show(lo) + ", " + show(hi) + "]", show(v));
+}
 template <class T>
 void at_least(const std::string& field, T v, T lo) {
   if (v < lo) fail(field, "must be >= " + show(lo), show(v));

@@ -7,6 +7,8 @@
 #include "body.hpp"
 #include "brain.hpp"
 #include "contacts.hpp"
+#include "crc32c.hpp"
+#include "in_use.hpp"
 #include "integrators.hpp"
 #include "legs.hpp"
 #include "obstacles.hpp"
@@ -23,11 +25,14 @@ namespace millipede {
 // How far the box of a body's broadphase query reaches beyond what one step needs [m]: the
 // tree is asked again once the body has moved about this far (every ~1-2 s of walking).
 constexpr double kNearMargin = 0.02;
+// The most memory one recorder may reserve when it is made [bytes] (4 GiB).
+constexpr double kMaxRecorderBytes = 4.0 * 1024 * 1024 * 1024;
 
 struct Millipede::Impl {
   int index = 0;
   MillipedeParams params;
   const WorldParams* world = nullptr;  // the owning world's parameters
+  UseFlag* user = nullptr;             // the owning world's use flag (in_use.hpp)
   const GroundModel* ground = nullptr;
   BodyModel model;
   LegModel legs;
@@ -75,6 +80,8 @@ struct World::Impl {
   std::vector<Event> events;
   std::vector<BodyView> others;  // scratch of perception: the other bodies
   std::int64_t control_every = 1;  // steps per control tick
+  Rng rng_backup;                  // the random stream before the current step, for rollback
+  mutable UseFlag user{};          // the thread stepping or changing the world now (in_use.hpp)
 
   Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
 };
@@ -114,11 +121,13 @@ void copy_nodes(const char* field, int n, const double* xyz, std::size_t count,
 }  // namespace
 
 void Millipede::set_positions(const double* xyz, std::size_t count) {
+  UseGuard guard(*impl_->user, "Millipede.set_positions");
   copy_nodes("positions", segments(), xyz, count, impl_->state.x);
   update_headings(impl_->model, impl_->state);
 }
 
 void Millipede::set_velocities(const double* xyz, std::size_t count) {
+  UseGuard guard(*impl_->user, "Millipede.set_velocities");
   copy_nodes("velocities", segments(), xyz, count, impl_->state.v);
   for (int i = 0; i < segments(); ++i) {
     if (impl_->model.pinned[static_cast<std::size_t>(i)]) impl_->state.v[static_cast<std::size_t>(i)].setZero();
@@ -126,6 +135,7 @@ void Millipede::set_velocities(const double* xyz, std::size_t count) {
 }
 
 void Millipede::set_pinned(int node, bool pinned) {
+  UseGuard guard(*impl_->user, "Millipede.set_pinned");
   if (node < 0 || node >= segments()) {
     check::fail("node", "must be in [0, " + std::to_string(segments() - 1) + "]", std::to_string(node));
   }
@@ -188,6 +198,7 @@ std::int64_t Millipede::obstacle_hits() const { return impl_->obstacle_hits; }
 const Perception& Millipede::perception() const { return impl_->perception; }
 std::string Millipede::brain_mode() const { return mode_name(impl_->brain_state.mode, impl_->user_modes); }
 void Millipede::add_brain_mode(std::shared_ptr<BrainMode> mode) {
+  UseGuard guard(*impl_->user, "Millipede.add_brain_mode");
   if (!impl_->brain.enabled) {
     throw std::invalid_argument("add_brain_mode: this millipede has no brain (it was added with brain=False)");
   }
@@ -197,6 +208,7 @@ void Millipede::add_brain_mode(std::shared_ptr<BrainMode> mode) {
 
 void Millipede::set_objective_turn(double angle) {
   check::finite("angle", angle);
+  UseGuard guard(*impl_->user, "Millipede.set_objective_turn");
   impl_->leg_state.objective = impl_->state.heading[0] + angle;
 }
 
@@ -204,13 +216,17 @@ double Millipede::objective_turn() const {
   return std::remainder(impl_->leg_state.objective - impl_->state.heading[0], 2.0 * M_PI);
 }
 
-void Millipede::set_walking_backward(bool backward) { impl_->leg_state.backward = backward ? 1 : 0; }
+void Millipede::set_walking_backward(bool backward) {
+  UseGuard guard(*impl_->user, "Millipede.set_walking_backward");
+  impl_->leg_state.backward = backward ? 1 : 0;
+}
 bool Millipede::walking_backward() const { return impl_->leg_state.backward != 0; }
 
 // ---------------------------------------------------------------------------------------
 // Recorder
 
-Recorder::Recorder(int millipede, int every, int n, std::size_t reserve) : millipede_(millipede), every_(every), n_(n) {
+Recorder::Recorder(int millipede, int every, int n, std::size_t reserve, const void* world)
+    : millipede_(millipede), every_(every), n_(n), world_(world) {
   const auto un = static_cast<std::size_t>(n);
   times_.reserve(reserve);
   positions_.reserve(reserve * un * 3);
@@ -221,7 +237,12 @@ Recorder::Recorder(int millipede, int every, int n, std::size_t reserve) : milli
   collisions_.reserve(reserve * un * 2);
 }
 
+void Recorder::check_idle(const char* what) const {
+  UseGuard guard(static_cast<const World::Impl*>(world_)->user, what, UseGuard::read);
+}
+
 void Recorder::clear() {
+  UseGuard guard(static_cast<const World::Impl*>(world_)->user, "Recorder.clear");
   times_.clear();
   positions_.clear();
   velocities_.clear();
@@ -250,6 +271,7 @@ World::World(const WorldParams& params) : impl_(std::make_unique<Impl>()) {
   impl_->params = params;
   impl_->ground = GroundModel::from_params(params);
   impl_->rng.reseed(params.seed);
+  // validate() bounds control_period / dt well inside the range of a 64-bit count
   impl_->control_every = std::max<std::int64_t>(1, std::llround(params.control_period / params.dt));
   impl_->events.reserve(64);
 }
@@ -270,6 +292,7 @@ const Millipede& World::millipede(int index) const {
 }
 
 Millipede& World::add_millipede(const MillipedeParams& params, const Placement& placement) {
+  UseGuard guard(impl_->user, "World.add_millipede");
   params.validate();
   check::finite("position[0]", placement.x);
   check::finite("position[1]", placement.y);
@@ -280,6 +303,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->index = millipede_count();
   c->params = params;
   c->world = &impl_->params;
+  c->user = &impl_->user;
   c->ground = &impl_->ground;
   c->model = BodyModel::from_params(params);
   const int n = params.segments;
@@ -301,6 +325,13 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
     x.z() = impl_->ground.height_at(x.x(), x.y()) + above;  // over the ground (or the terrain) under it
     c->state.x[static_cast<std::size_t>(i)] = x;
     c->state.heading[static_cast<std::size_t>(i)] = placement.heading;
+  }
+  // a placement far out, or a body so long that its tail leaves the range of doubles
+  for (int i = 0; i < n; ++i) {
+    if (!c->state.x[static_cast<std::size_t>(i)].allFinite()) {
+      check::fail("position", "must put every node at a finite place (node " + std::to_string(i) + " is not)",
+                  "(" + check::show(placement.x) + ", " + check::show(placement.y) + ")");
+    }
   }
   init_legs(c->legs, c->state, impl_->ground, placement.random_legs ? &impl_->rng : nullptr,
             c->leg_state);
@@ -338,8 +369,28 @@ int diverged_node(const BodyState& s, double max_speed, double& speed) {
 
 }  // namespace
 
-void World::step(std::int64_t n) {
+void World::step(std::int64_t n) { step_until(n, std::function<bool()>{}); }
+
+std::int64_t World::steps_for(double seconds) const {
+  if (!(seconds >= 0.0) || !std::isfinite(seconds)) check::fail("seconds", "must be finite and >= 0", check::show(seconds));
+  const double steps = std::round(seconds / impl_->params.dt);
+  if (!(steps <= 0x1.0p62)) {
+    check::fail("seconds", "must be at most 2^62 steps of dt = " + check::show(impl_->params.dt) + " s",
+                check::show(seconds));
+  }
+  return static_cast<std::int64_t>(steps);
+}
+
+void World::run(double seconds) { step(steps_for(seconds)); }
+
+void World::check_idle(const char* what) const { UseGuard guard(impl_->user, what, UseGuard::read); }
+
+bool World::stepping() const { return impl_->user.load(std::memory_order_acquire) != std::thread::id{}; }
+
+std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop, std::int64_t poll_every) {
   if (n < 0) check::fail("World.step: n", "must be >= 0", std::to_string(n));
+  if (poll_every < 1) check::fail("World.step: poll_every", "must be >= 1", std::to_string(poll_every));
+  UseGuard guard(impl_->user, "World.step");
   Impl& w = *impl_;
   const WorldParams& p = w.params;
   const bool is_explicit = p.integrator == Integrator::explicit_euler;
@@ -354,8 +405,12 @@ void World::step(std::int64_t n) {
       r.touching_obstacle = r.hits_backup.first;
       r.obstacle_hits = r.hits_backup.second;
     }
+    w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
   };
-  for (std::int64_t s = 0; s < n; ++s) {
+  std::int64_t done = 0;
+  for (; done < n; ++done) {
+    if (stop && done > 0 && done % poll_every == 0 && stop()) break;
+    w.rng_backup = w.rng;
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
       c.backup.x = c.state.x;  // same sizes: copies, no allocation
@@ -563,10 +618,12 @@ void World::step(std::int64_t n) {
   for (std::size_t k = 0; k < w.creatures.size(); ++k) {
     if (!w.body(k).legs.enabled) update_headings(w.body(k).model, w.body(k).state);
   }
+  return done;
 }
 
 void World::set_height_field(const std::vector<double>& heights, int nx, int ny, double spacing, double x0,
                              double y0) {
+  UseGuard guard(impl_->user, "World.set_height_field");
   if (millipede_count() > 0) {
     throw std::invalid_argument("set_height_field: the terrain must be set before any millipede is added");
   }
@@ -591,9 +648,14 @@ void World::set_height_field(const std::vector<double>& heights, int nx, int ny,
   g.field = heights;
 }
 
-double World::ground_height_at(double x, double y) const { return impl_->ground.height_at(x, y); }
+double World::ground_height_at(double x, double y) const {
+  check::finite("x", x);
+  check::finite("y", y);
+  return impl_->ground.height_at(x, y);
+}
 
 int World::add_food(double x, double y, double amount) {
+  UseGuard guard(impl_->user, "World.add_food");
   check::finite("position[0]", x);
   check::finite("position[1]", y);
   check::positive("amount", amount);
@@ -611,7 +673,10 @@ int World::add_food(double x, double y, double amount) {
 const std::vector<Food>& World::food() const { return impl_->food; }
 const std::vector<Event>& World::events() const { return impl_->events; }
 
-int World::add_obstacle(const Shape& shape) { return impl_->obstacles.add(shape); }
+int World::add_obstacle(const Shape& shape) {
+  UseGuard guard(impl_->user, "World.add_obstacle");
+  return impl_->obstacles.add(shape);
+}
 int World::obstacle_count() const { return impl_->obstacles.size(); }
 const Shape& World::obstacle(int id) const {
   if (id < 0 || id >= obstacle_count()) throw std::out_of_range("obstacle id out of range");
@@ -619,14 +684,25 @@ const Shape& World::obstacle(int id) const {
 }
 
 Recorder& World::add_recorder(int millipede, int every, double seconds) {
+  UseGuard guard(impl_->user, "World.add_recorder");
   if (millipede < 0 || millipede >= millipede_count()) {
     check::fail("millipede", "must be in [0, " + std::to_string(millipede_count() - 1) + "]", std::to_string(millipede));
   }
   check::at_least("every", every, 1);
   check::non_negative("seconds", seconds);
   const double samples = seconds / impl_->params.dt / every + 2.0;
-  const auto reserve = static_cast<std::size_t>(std::min(samples, 1e8));
-  auto* r = new Recorder(millipede, every, this->millipede(millipede).segments(), reserve);
+  // a sample: time, positions, velocities, headings, leg angles, stances, collisions
+  const double n = this->millipede(millipede).segments();
+  const double bytes = samples * (8.0 + n * (3 * 8 + 3 * 8 + 8 + 2 * 8 + 2 * 1 + 2 * 8));
+  if (!(bytes <= kMaxRecorderBytes)) {
+    check::fail("seconds", "needs room for " + check::show(std::ceil(samples)) + " samples, " +
+                               check::show(std::ceil(bytes / 1048576.0)) + " MiB, more than the " +
+                               check::show(kMaxRecorderBytes / 1048576.0) +
+                               " MiB a recorder may reserve: record fewer seconds or sample less often (every)",
+                check::show(seconds));
+  }
+  const auto reserve = static_cast<std::size_t>(samples);
+  auto* r = new Recorder(millipede, every, this->millipede(millipede).segments(), reserve, impl_.get());
   impl_->recorders.emplace_back(r);
   r->sample(this->millipede(millipede), time());
   return *r;
@@ -637,7 +713,7 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 6;
+constexpr std::uint32_t kFormat = 7;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {
@@ -686,15 +762,43 @@ void put_legs(BlobWriter& w, const LegState& l) {
   w.put(l.backward);
 }
 
-void get_legs(BlobReader& r, LegState& l) {
+// A value read from a blob, refused unless it passes `ok` ("state: millipede 0:
+// legs.stance[3] is 2 in the blob: must be 0 or 1").
+template <class T, class Ok>
+void expect(const std::string& where, const char* name, std::size_t i, const T& v, Ok ok, const char* rule) {
+  if (ok(v)) return;
+  std::string value;
+  if constexpr (std::is_same_v<T, std::uint8_t>) value = std::to_string(static_cast<int>(v));
+  else value = check::show(v);
+  throw std::invalid_argument("state: " + where + name + (i == std::size_t(-1) ? "" : "[" + std::to_string(i) + "]") +
+                              " is " + value + " in the blob: " + rule);
+}
+const auto kFinite = [](double v) { return std::isfinite(v); };
+const auto kBool = [](std::uint8_t v) { return v <= 1; };
+
+void get_legs(BlobReader& r, LegState& l, const std::string& where) {
   l.arrays([&](auto& v) { get_array(r, v); });
   l.objective = r.get<double>();
-  l.backward = r.get<std::uint8_t>() != 0 ? 1 : 0;
+  l.backward = r.get<std::uint8_t>();
+  const std::string at = where + "legs.";
+  for (std::size_t j = 0; j < l.theta.size(); ++j) {
+    expect(at, "theta", j, l.theta[j], kFinite, "must be finite");
+    expect(at, "stance", j, l.stance[j], kBool, "must be 0 or 1");
+    for (int c = 0; c < 3; ++c) expect(at, "anchor", j, l.anchor[j][c], kFinite, "must be finite");
+    expect(at, "wait", j, l.wait[j], [](double v) { return v >= 0.0 && std::isfinite(v); }, "must be finite and >= 0");
+    expect(at, "slipping", j, l.slipping[j], kBool, "must be 0 or 1");
+    expect(at, "contact", j, l.contact[j], kBool, "must be 0 or 1");
+    expect(at, "collisions", j, l.collisions[j], [](std::int64_t v) { return v >= 0; }, "must be >= 0");
+    expect(at, "lift", j, l.lift[j], [](double v) { return v >= 0.0 && v <= 1.0; }, "must be in [0, 1]");
+  }
+  expect(at, "objective", std::size_t(-1), l.objective, kFinite, "must be finite");
+  expect(at, "backward", std::size_t(-1), l.backward, kBool, "must be 0 or 1");
 }
 
 }  // namespace
 
 std::string World::get_state() const {
+  UseGuard guard(impl_->user, "World.get_state", UseGuard::read);
   const Impl& w = *impl_;
   BlobWriter out;
   out.put_bytes(kMagic, 4);
@@ -730,22 +834,36 @@ std::string World::get_state() const {
     BrainState::each(m->internal().brain_state, [&](const auto& v) { out.put(v); });
     out.put(static_cast<std::uint8_t>(m->internal().touching_obstacle)), out.put(m->internal().obstacle_hits);
   }
-  return out.take();
+  std::string blob = out.take();
+  const std::uint32_t crc = crc32c(blob.data(), blob.size());
+  blob.append(reinterpret_cast<const char*>(&crc), sizeof crc);
+  return blob;
 }
 
-void World::set_state(const std::string& blob) {
+void World::set_state(const std::string& whole) {
+  UseGuard guard(impl_->user, "World.set_state");
   Impl& w = *impl_;
-  BlobReader in(blob);
-  char magic[4];
-  in.get_bytes(magic, 4);
-  if (std::memcmp(magic, kMagic, 4) != 0) {
-    throw std::invalid_argument("state: not a millipede state blob (bad magic)");
+  if (whole.size() < 16 || std::memcmp(whole.data(), kMagic, 4) != 0) {
+    throw std::invalid_argument("state: not a millipede state blob (" + std::to_string(whole.size()) +
+                                " bytes; it does not start with the magic 'MLPD')");
   }
-  const auto format = in.get<std::uint32_t>();
+  std::uint32_t format = 0;
+  std::memcpy(&format, whole.data() + 4, sizeof format);
   if (format != kFormat) {
     throw std::invalid_argument("state: blob format " + std::to_string(format) + " is not supported (expected " +
                                 std::to_string(kFormat) + ")");
   }
+  std::uint32_t stored_crc = 0;
+  std::memcpy(&stored_crc, whole.data() + whole.size() - 4, sizeof stored_crc);
+  if (crc32c(whole.data(), whole.size() - 4) != stored_crc) {
+    throw std::invalid_argument("state: the blob is damaged (its CRC-32C checksum does not match its " +
+                                std::to_string(whole.size()) + " bytes)");
+  }
+  const std::string blob = whole.substr(0, whole.size() - 4);
+  BlobReader in(blob);
+  char magic[4];
+  in.get_bytes(magic, 4);
+  in.get<std::uint32_t>();
   if (in.get<std::uint32_t>() != kByteOrder) {
     throw std::invalid_argument("state: blob was written on a machine of another byte order");
   }
@@ -761,7 +879,7 @@ void World::set_state(const std::string& blob) {
       throw std::invalid_argument("state: the blob's obstacles or terrain differ from this world's");
     }
   }
-  const auto count = in.get<std::uint32_t>();
+  const auto count = in.get_count(0, "millipedes");
   if (count != w.creatures.size()) {
     throw std::invalid_argument("state: the blob holds " + std::to_string(count) + " millipedes but this world " +
                                 std::to_string(w.creatures.size()));
@@ -784,18 +902,48 @@ void World::set_state(const std::string& blob) {
   }
   // read everything before changing anything
   const auto steps = in.get<std::int64_t>();
+  if (steps < 0 || !std::isfinite(static_cast<double>(steps) * w.params.dt)) {
+    throw std::invalid_argument("state: the blob's step count " + std::to_string(steps) + " is negative or too large");
+  }
   Rng rng;
   for (auto& s : rng.s) s = in.get<std::uint64_t>();
+  if ((rng.s[0] | rng.s[1] | rng.s[2] | rng.s[3]) == 0) {
+    throw std::invalid_argument("state: the blob's random stream is all zeros (xoshiro256** never reaches it)");
+  }
   const auto next_food_id = in.get<std::int32_t>();
-  std::vector<Food> food(in.get<std::uint32_t>());
-  for (Food& f : food) f.id = in.get<int>(), f.x = in.get<double>(), f.y = in.get<double>(), f.amount = in.get<double>();
-  std::vector<Event> events(in.get<std::uint32_t>());
-  for (Event& e : events) {
+  if (next_food_id < 0) {
+    throw std::invalid_argument("state: the blob's next food id " + std::to_string(next_food_id) + " is negative");
+  }
+  constexpr std::size_t kFoodBytes = sizeof(int) + 3 * sizeof(double);
+  std::vector<Food> food(in.get_count(kFoodBytes, "food"));
+  int last_id = -1;
+  for (Food& f : food) {
+    f.id = in.get<int>(), f.x = in.get<double>(), f.y = in.get<double>(), f.amount = in.get<double>();
+    if (f.id <= last_id || f.id >= next_food_id) {
+      throw std::invalid_argument("state: the blob's food id " + std::to_string(f.id) +
+                                  " is out of order or not below its next id " + std::to_string(next_food_id));
+    }
+    last_id = f.id;
+    expect("", "food.position", static_cast<std::size_t>(f.id), f.x, kFinite, "must be finite");
+    expect("", "food.position", static_cast<std::size_t>(f.id), f.y, kFinite, "must be finite");
+    expect("", "food.amount", static_cast<std::size_t>(f.id), f.amount,
+           [](double v) { return v > 0.0 && std::isfinite(v); }, "must be finite and > 0");
+  }
+  constexpr std::size_t kEventBytes = sizeof(double) + 2 * sizeof(int) + sizeof(std::uint32_t);
+  std::vector<Event> events(in.get_count(kEventBytes, "events"));
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    Event& e = events[i];
     e.time = in.get<double>(), e.millipede = in.get<int>(), e.food = in.get<int>();
     const auto size = in.get<std::uint32_t>();
     if (size > 64) throw std::invalid_argument("state: blob has a malformed event");
     e.kind.resize(size);
     in.get_bytes(e.kind.data(), size);
+    expect("", "events.time", i, e.time, [](double v) { return v >= 0.0 && std::isfinite(v); }, "must be finite and >= 0");
+    if (e.kind != "ate" || e.millipede < 0 || static_cast<std::size_t>(e.millipede) >= count || e.food < 0 ||
+        e.food >= next_food_id) {
+      throw std::invalid_argument("state: the blob's event " + std::to_string(i) +
+                                  " is not an 'ate' event of one of this world's millipedes and food");
+    }
   }
   std::vector<BodyState> states(count);
   std::vector<LegState> legs(count);
@@ -803,22 +951,44 @@ void World::set_state(const std::string& blob) {
   std::vector<std::pair<bool, std::int64_t>> hits(count);
   for (std::size_t k = 0; k < count; ++k) {
     BodyState& s = states[k];
+    const std::string where = "millipede " + std::to_string(k) + ": ";
     s.resize(w.body(k).model.n);
     in.get_bytes(s.x.front().data(), s.x.size() * sizeof(Eigen::Vector3d));
     in.get_bytes(s.v.front().data(), s.v.size() * sizeof(Eigen::Vector3d));
     in.get_bytes(s.heading.data(), s.heading.size() * sizeof(double));
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      for (int c = 0; c < 3; ++c) {
+        expect(where, "positions", i, s.x[i][c], kFinite, "must be finite");
+        expect(where, "velocities", i, s.v[i][c], kFinite, "must be finite");
+      }
+      expect(where, "headings", i, s.heading[i], kFinite, "must be finite");
+    }
     legs[k].resize(w.body(k).model.n);
-    get_legs(in, legs[k]);
+    get_legs(in, legs[k], where);
     BrainState::each(brains[k], [&](auto& v) { v = in.get<std::decay_t<decltype(v)>>(); });
-    hits[k].first = in.get<std::uint8_t>() != 0;
+    BrainState::each(brains[k], [&](const auto& v) {
+      if constexpr (std::is_floating_point_v<std::decay_t<decltype(v)>>) {
+        expect(where, "brain state", std::size_t(-1), v, kFinite, "must be finite");
+      }
+    });
+    const BrainState& b = brains[k];
+    auto sign = [](std::int32_t v) { return v >= -1 && v <= 1; };
+    expect(where, "brain.avoiding", std::size_t(-1), b.avoiding, sign, "must be -1, 0 or 1");
+    expect(where, "brain.last_side", std::size_t(-1), b.last_side, sign, "must be -1, 0 or 1");
+    expect(where, "brain.backing", std::size_t(-1), b.backing, [](std::int32_t v) { return v == 0 || v == 1; },
+           "must be 0 or 1");
+    const auto touching = in.get<std::uint8_t>();
+    expect(where, "touching_obstacle", std::size_t(-1), touching, kBool, "must be 0 or 1");
+    hits[k].first = touching != 0;
     hits[k].second = in.get<std::int64_t>();
+    expect(where, "obstacle_hits", std::size_t(-1), hits[k].second, [](std::int64_t v) { return v >= 0; },
+           "must be >= 0");
     if (brains[k].mode < -1 || brains[k].mode >= 3 + static_cast<int>(w.body(k).user_modes.size())) {
       throw std::invalid_argument("state: the blob's brain mode " + std::to_string(brains[k].mode) +
                                   " is not one of this world's millipede " + std::to_string(k));
     }
   }
   if (!in.at_end()) throw std::invalid_argument("state: blob has trailing bytes; it is not a millipede state");
-  if (steps < 0) throw std::invalid_argument("state: negative step count in blob");
   // commit: copy into the existing buffers, so that views into them stay valid
   w.steps = steps;
   w.rng = rng;

@@ -10,6 +10,10 @@ __version__: str
 IntegratorName = Literal["implicit", "implicit_scalar", "explicit"]
 BackendName = Literal["native", "bullet"]
 
+class WorldInUseError(RuntimeError):
+    """A world was used while it is being stepped (from a second thread, or from inside its own
+    step); the refused call changed nothing."""
+
 class SimulationError(RuntimeError):
     """A step produced a non-finite or runaway state; the world keeps its last finite state."""
 
@@ -305,7 +309,8 @@ class Perception:
     def position(self) -> tuple[float, float]: ...
 
 class BrainControl:
-    """The door through which a brain mode steers."""
+    """The door through which a brain mode steers, handed to its control(perception, brain); valid
+    during that call only (used later it raises RuntimeError)."""
 
     def set_objective_turn(self, angle: float) -> None: ...
     def uniform(self) -> float: ...
@@ -461,7 +466,16 @@ class World:
     @property
     def millipedes(self) -> list[Millipede]: ...
     def step(self, n: int = 1) -> None:
-        """Advances n physics steps (releases the GIL)."""
+        """Advances n physics steps of dt (0 <= n <= 2^62), releasing the GIL; Ctrl-C stops it at a
+        step boundary (KeyboardInterrupt); WorldInUseError if another thread steps or changes this
+        world, or if called from inside its own step."""
+    def run(self, seconds: float) -> None:
+        """Advances by `seconds` of simulated time [s] (finite, >= 0): round(seconds / dt) steps."""
+    def steps_for(self, seconds: float) -> int:
+        """The number of steps run(seconds) takes: round(seconds / dt)."""
+    @property
+    def stepping(self) -> bool:
+        """Whether the world is being stepped now (by any thread)."""
     @property
     def time(self) -> float: ...
     @property

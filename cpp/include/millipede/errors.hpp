@@ -1,6 +1,6 @@
 #pragma once
 /// \file errors.hpp
-/// The two kinds of error the library raises.
+/// The kinds of error the library raises.
 ///
 /// - Bad input (a parameter out of range, a NaN, an unknown name, a foreign state blob)
 ///   throws std::invalid_argument (Python: ValueError) whose message names the field and
@@ -8,6 +8,10 @@
 /// - A run that diverges throws SimulationError (Python: millipede.SimulationError, a
 ///   RuntimeError). The world is left at its last finite state: the step that failed is
 ///   rolled back as a whole.
+/// - A world used while it steps (from another thread, or re-entrantly from a brain mode
+///   that steps or changes its own world) throws WorldInUseError (Python:
+///   millipede.WorldInUseError, a RuntimeError); the world is not touched by the refused call.
+/// - A long step(n) asked to stop early (Ctrl-C in Python) stops at a step boundary.
 
 #include <stdexcept>
 #include <string>
@@ -31,6 +35,14 @@ class SimulationError : public std::runtime_error {
   double time_;
   int millipede_;
   int node_;
+};
+
+/// A world was used while it is being stepped: from a second thread, or from inside its
+/// own step (a brain mode that calls step() or changes the world). The refused call
+/// changes nothing.
+class WorldInUseError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 }  // namespace millipede

@@ -35,7 +35,14 @@ Integrator parse_integrator(const std::string& name, const char* field = "WorldP
 /// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
 Backend parse_backend(const std::string& name, const char* field = "WorldParams.backend");
 
+/// The most sections a millipede may have (MillipedeParams::segments): a section holds
+/// about 1.1 kB, so 10^6 of them take about a gigabyte.
+inline constexpr int kMaxSegments = 1000000;
+
 /// Parameters of one millipede: body, legs, gait. Units SI; index 0 is the head.
+/// Every number has a finite range (validate() refuses values outside it, naming the
+/// field): wide enough for any physical millipede or robot, narrow enough that no product
+/// of parameters leaves the range of doubles.
 /// Every field's docstring (unit, rule, default) is in fields() below.
 struct MillipedeParams {
   // body (MODEL.md 1)
@@ -98,17 +105,17 @@ struct MillipedeParams {
   template <class F>
   static void fields(F&& f) {
     using P = MillipedeParams;
-    f("segments", &P::segments, "Number of sections (mass nodes) N, >= 2. Default 20.");
+    f("segments", &P::segments, "Number of sections (mass nodes) N, in [2, 1000000]. Default 20.");
     f("segment_length", &P::segment_length,
-      "Rest length L of every link between neighbouring nodes [m], > 0. Default 0.01.");
-    f("segment_mass", &P::segment_mass, "Mass m_i of every node [kg], > 0. Default 0.002.");
-    f("spring_stiffness", &P::spring_stiffness, "Spring stiffness k_s of every link [N/m], >= 0. Default 40.");
-    f("spring_damping", &P::spring_damping, "Damping k_d of every link, along the link [N s/m], >= 0. Default 0.1.");
+      "Rest length L of every link between neighbouring nodes [m], in (0, 10]. Default 0.01.");
+    f("segment_mass", &P::segment_mass, "Mass m_i of every node [kg], in (0, 1000]. Default 0.002.");
+    f("spring_stiffness", &P::spring_stiffness, "Spring stiffness k_s of every link [N/m], in [0, 1e9]. Default 40.");
+    f("spring_damping", &P::spring_damping, "Damping k_d of every link, along the link [N s/m], in [0, 1e9]. Default 0.1.");
     f("body_width", &P::body_width,
-      "Body width [m], > 0; each node touches the ground as a sphere of radius body_width/2, and the "
+      "Body width [m], in (0, 10]; each node touches the ground as a sphere of radius body_width/2, and the "
       "hips sit body_width/2 to each side. Default 0.008.");
     f("bending_stiffness", &P::bending_stiffness,
-      "Stiffness of the body against bending at each interior node [N m], >= 0: the energy "
+      "Stiffness of the body against bending at each interior node [N m], in [0, 1e6]: the energy "
       "bending_stiffness (1 - cos a) for an angle a between consecutive links, in every "
       "direction. The paper's chain has none (0); a real millipede's rings are stiff, and without "
       "it a body pushed by its legs buckles sideways. Taken explicitly: keep "
@@ -116,7 +123,7 @@ struct MillipedeParams {
     f("legs", &P::legs, "Whether every section carries a left and a right leg. Default True.");
     f("leg_length", &P::leg_length,
       "Length of a rigid leg, hip to foot [m], > standing_height; legs of neighbouring sections can "
-      "touch when 2 leg_length sin(leg_swing_limit) > segment_length. Default 0.03.");
+      "touch when 2 leg_length sin(leg_swing_limit) > segment_length. In (0, 10]. Default 0.03.");
     f("standing_height", &P::standing_height,
       "Height of a node above the ground when its legs are planted [m], > 0 and < leg_length; it sets "
       "the leg's fixed elevation asin(standing_height / leg_length). Default 0.01.");
@@ -124,34 +131,34 @@ struct MillipedeParams {
       "Leg angle limit theta_max [rad], in (0, pi/2): a leg swings between -theta_max (rear) and "
       "+theta_max (front). Default radians(20).");
     f("push_speed", &P::push_speed,
-      "Angular speed of a leg in stance, backward [rad/s], > 0: the motor's target. With swing_speed "
+      "Angular speed of a leg in stance, backward [rad/s], in (0, 1000]: the motor's target. With swing_speed "
       "it sets the duty factor ~ swing_speed / (push_speed + swing_speed). Default 1.0.");
-    f("swing_speed", &P::swing_speed, "Angular speed of a leg in swing, forward [rad/s], > 0. Default 3.0.");
+    f("swing_speed", &P::swing_speed, "Angular speed of a leg in swing, forward [rad/s], in (0, 1000]. Default 3.0.");
     f("swing_lift", &P::swing_lift,
-      "Height above the ground of a swinging foot [m], >= 0: enough to clear the ground, not to "
+      "Height above the ground of a swinging foot [m], in [0, 10]: enough to clear the ground, not to "
       "pass over a neighbouring leg. Default 0.004.");
     f("leg_radius", &P::leg_radius,
-      "Radius of the capsule of a leg for leg-leg contacts [m], > 0. Default 0.0005.");
+      "Radius of the capsule of a leg for leg-leg contacts [m], in (0, 1]. Default 0.0005.");
     f("foot_stiffness", &P::foot_stiffness,
-      "Vertical stiffness of a planted leg, foot contact and leg compliance together [N/m], > 0: a "
+      "Vertical stiffness of a planted leg, foot contact and leg compliance together [N/m], in (0, 1e9]: a "
       "leg carrying one node's weight m g is compressed by m g / foot_stiffness, and a leg that "
       "touches down under a sagging section pushes it back up. Default 20.");
     f("foot_damping", &P::foot_damping,
-      "Vertical damping of a planted leg [N s/m], >= 0. Default 0.3.");
+      "Vertical damping of a planted leg [N s/m], in [0, 1e9]. Default 0.3.");
     f("leg_rigidity", &P::leg_rigidity,
       "Stiffness that holds a planted leg's hip at its horizontal reach from the foot (the rigid "
-      "leg, as a stiff penalty) [N/m], > 0. Default 500.");
+      "leg, as a stiff penalty) [N/m], in (0, 1e9]. Default 500.");
     f("leg_rigidity_damping", &P::leg_rigidity_damping,
-      "Damping of that hold, along the reach [N s/m], >= 0. Default 0.5.");
+      "Damping of that hold, along the reach [N s/m], in [0, 1e9]. Default 0.5.");
     f("foot_friction", &P::foot_friction,
-      "Coulomb friction coefficient of a planted foot, >= 0: the foot slips when the horizontal force "
+      "Coulomb friction coefficient of a planted foot, in [0, 100]: the foot slips when the horizontal force "
       "it transmits exceeds foot_friction times its normal load. Default 1.0.");
     f("motor_gain", &P::motor_gain,
-      "Velocity gain of a leg motor, expressed at the hip [N s/m], > 0: the motor force is "
+      "Velocity gain of a leg motor, expressed at the hip [N s/m], in (0, 1e9]: the motor force is "
       "motor_gain (push_speed r - v_t), r the reach, v_t the hip's speed along the leg's sweep. "
       "Default 1.0.");
     f("motor_torque_limit", &P::motor_torque_limit,
-      "Torque limit of a leg motor [N m], > 0 (a force limit motor_torque_limit / r at the hip). "
+      "Torque limit of a leg motor [N m], in (0, 1e6] (a force limit motor_torque_limit / r at the hip). "
       "Default 1e-3.");
     f("leg_coordination", &P::leg_coordination,
       "Master switch of the coordination rules (yield, early lift-off, wait, pair): False makes every "
@@ -170,41 +177,41 @@ struct MillipedeParams {
       "Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its "
       "rear limit or in swing. Default True.");
     f("sense_margin", &P::sense_margin,
-      "Margin of rule E beyond contact [m], >= 0: it sets the phase lag between neighbours (a wider "
+      "Margin of rule E beyond contact [m], in [0, 10]: it sets the phase lag between neighbours (a wider "
       "margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets "
       "them touch). "
       "Default 0.006.");
-    f("wait_timeout", &P::wait_timeout, "Longest wait of rule W [s], > 0. Default 1.0.");
+    f("wait_timeout", &P::wait_timeout, "Longest wait of rule W [s], in (0, 1e6]. Default 1.0.");
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
-      ">= 0. Default 3.0.");
+      "in [0, 1000]. Default 3.0.");
     f("head_turn_limit", &P::head_turn_limit,
       "Largest angle between the head's heading and its neck (the link from section 1 to the head) "
       "[rad], in [0, pi] (0: no limit): the head does not turn farther off its body. "
       "Default radians(45).");
     f("antenna_length", &P::antenna_length,
-      "Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04.");
+      "Length of each antenna, from the head forward-left and forward-right [m], in (0, 10]. Default 0.04.");
     f("antenna_angle", &P::antenna_angle,
       "Angle of each antenna off the head's heading [rad], in [0, pi/2]. Default radians(30).");
-    f("antenna_radius", &P::antenna_radius, "Radius of the thin antenna capsules [m], > 0. Default 0.0003.");
-    f("smell_range", &P::smell_range, "Distance within which food is smelled [m], >= 0. Default 0.3.");
+    f("antenna_radius", &P::antenna_radius, "Radius of the thin antenna capsules [m], in (0, 1]. Default 0.0003.");
+    f("smell_range", &P::smell_range, "Distance within which food is smelled [m], in [0, 10000]. Default 0.3.");
     f("eating_radius", &P::eating_radius,
-      "Food within this distance of the head (in the ground plane) is eaten [m], > 0. Default 0.012.");
+      "Food within this distance of the head (in the ground plane) is eaten [m], in (0, 100]. Default 0.012.");
     f("random_turn_max", &P::random_turn_max,
-      "Largest objective turn of the random walk [rad], >= 0 (turns uniform in +-this). Default radians(60).");
+      "Largest objective turn of the random walk [rad], in [0, pi] (turns uniform in +-this). Default radians(60).");
     f("random_turn_interval", &P::random_turn_interval,
-      "Mean time between random-walk turns [s], > 0 (exponentially distributed). Default 3.0.");
+      "Mean time between random-walk turns [s], in (0, 1e6] (exponentially distributed). Default 3.0.");
     f("home_range", &P::home_range,
-      "The random walk's home range [m], >= 0: at a random-walk turn farther than this from home "
+      "The random walk's home range [m], in [0, 10000]: at a random-walk turn farther than this from home "
       "(where the millipede was placed, then where it last ate; the path integrator's vector, "
       "Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, "
       "so that a millipede that smells nothing keeps searching around home instead of drifting "
       "off. 0: a plain random walk. Default 0.5.");
     f("avoid_turn", &P::avoid_turn,
-      "Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60).");
+      "Objective turn away from the side whose antenna touches [rad], in (0, pi]. Default radians(60).");
     f("avoid_hold", &P::avoid_hold,
       "How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas "
-      "last touched [s], >= 0; it ends sooner when the food is smelled on the side away from the "
+      "last touched [s], in [0, 1e6]; it ends sooner when the food is smelled on the side away from the "
       "obstacle. Default 1.0.");
     f("follow_walls", &P::follow_walls,
       "avoid_obstacle follows the obstacle (thigmotaxis, below) when True; when False it keeps the "
@@ -217,14 +224,14 @@ struct MillipedeParams {
       "nearer and toward the obstacle when it is farther or lost, in (0, 1]. Default 0.75.");
     f("back_off_distance", &P::back_off_distance,
       "avoid_obstacle backs up (walks backward, turning away) when an antenna touches within this "
-      "distance along it [m], >= 0 (0: never). Default 0.02.");
+      "distance along it [m], in [0, 10] (0: never). Default 0.02.");
     f("back_off_time", &P::back_off_time,
-      "How long backing up goes on after the last contact within back_off_distance [s], >= 0. "
+      "How long backing up goes on after the last contact within back_off_distance [s], in [0, 1e6]. "
       "Default 1.5.");
     f("stuck_time", &P::stuck_time,
-      "The brain compares where the head is with where it was stuck_time ago [s], > 0. Default 5.0.");
+      "The brain compares where the head is with where it was stuck_time ago [s], in (0, 1e6]. Default 5.0.");
     f("stuck_distance", &P::stuck_distance,
-      "If the head has moved less than this in stuck_time [m], >= 0, the millipede is stuck (legs "
+      "If the head has moved less than this in stuck_time [m], in [0, 100], the millipede is stuck (legs "
       "pressed together, the body wedged or wrapped round an obstacle): avoid_obstacle takes "
       "control and backs up for back_off_time, turning to a side drawn from the world's stream. "
       "0: never. Default 0.01.");
@@ -271,7 +278,7 @@ struct WorldParams {
   template <class F>
   static void fields(F&& f) {
     f("dt", &WorldParams::dt,
-      "Physics time step [s], > 0. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to "
+      "Physics time step [s], in [1e-9, 1]. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to "
       "4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k)).");
     f("integrator", &WorldParams::integrator,
       "Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), "
@@ -279,22 +286,22 @@ struct WorldParams {
       "Euler, the paper's eqs. 6-7). Default 'implicit'.");
     f("backend", &WorldParams::backend,
       "Rigid-leg backend: 'native' or 'bullet' (not available yet). Default 'native'.");
-    f("gravity", &WorldParams::gravity, "Gravitational acceleration along -z [m/s^2], >= 0. Default 9.81.");
+    f("gravity", &WorldParams::gravity, "Gravitational acceleration along -z [m/s^2], in [0, 1000]. Default 9.81.");
     f("seed", &WorldParams::seed, "Seed of the world's random stream. Default 0.");
     f("ground", &WorldParams::ground, "Whether the ground plane z = ground_height exists. Default True.");
-    f("ground_height", &WorldParams::ground_height, "Height of the ground plane [m]. Default 0.");
+    f("ground_height", &WorldParams::ground_height, "Height of the ground plane [m]. In [-1e6, 1e6]. Default 0.");
     f("ground_stiffness", &WorldParams::ground_stiffness,
-      "Penalty stiffness of a node's ground contact [N/m], > 0. Default 2000.");
+      "Penalty stiffness of a node's ground contact [N/m], in (0, 1e12]. Default 2000.");
     f("ground_damping", &WorldParams::ground_damping,
-      "Damping of a node's ground contact along the normal [N s/m], >= 0. Default 1.0.");
+      "Damping of a node's ground contact along the normal [N s/m], in [0, 1e9]. Default 1.0.");
     f("ground_friction", &WorldParams::ground_friction,
-      "Coulomb friction coefficient mu between nodes and ground, >= 0. Default 0.8.");
+      "Coulomb friction coefficient mu between nodes and ground, in [0, 100]. Default 0.8.");
     f("friction_slip_speed", &WorldParams::friction_slip_speed,
-      "Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5.");
+      "Slip speed below which Coulomb friction is regularised to viscous [m/s], in (0, 1000]; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5.");
     f("max_speed", &WorldParams::max_speed,
-      "A node faster than this is taken as a diverging run [m/s], > 0. Default 1000.");
+      "A node faster than this is taken as a diverging run [m/s], in (0, 1e8]. Default 1000.");
     f("control_period", &WorldParams::control_period,
-      "Period of perception and the brain [s], > 0, rounded to whole steps (at least one): they tick "
+      "Period of perception and the brain [s], in (0, 1e6], rounded to whole steps (at least one): they tick "
       "slower than the physics. Default 0.02.");
   }
 };

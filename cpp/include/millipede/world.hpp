@@ -13,8 +13,13 @@
 ///                 rolled back and SimulationError is thrown
 /// and once at the end of each step(n) call: the headings of legless bodies.
 /// Nothing on this path allocates: every buffer is sized when a millipede is added.
+///
+/// A world is stepped by one thread at a time. While it steps, every other use of it that
+/// could change it or read something the step changes (from another thread, or from inside
+/// the step, e.g. a brain mode calling step()) throws WorldInUseError and changes nothing.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -189,11 +194,15 @@ class Recorder {
   void clear();
   /// Takes one sample of `m` at time `t` now (World calls this).
   void sample(const Millipede& m, double t);
+  /// Throws WorldInUseError naming `what` if its world is being stepped now (the
+  /// buffers may grow under a reader): the Python accessors call it.
+  void check_idle(const char* what) const;
 
  private:
   friend class World;
-  Recorder(int millipede, int every, int n, std::size_t reserve);
+  Recorder(int millipede, int every, int n, std::size_t reserve, const void* world);
   int millipede_, every_, n_;
+  const void* world_;  // the owning World::Impl
   std::vector<double> times_, positions_, velocities_, headings_, leg_angles_;
   std::vector<std::uint8_t> leg_stance_;
   std::vector<std::int64_t> collisions_;
@@ -226,6 +235,21 @@ class World {
   /// SimulationError if the run diverges; the world then keeps the state before the
   /// failing step (steps before it are kept).
   void step(std::int64_t n = 1);
+  /// Advances up to n steps as step(n) does, asking `stop()` every `poll_every` steps
+  /// (>= 1; default 1000): when it returns true the world stops there, at a step
+  /// boundary, exactly as if step(k) had been called with the k steps taken, and k is
+  /// returned (n if it never stopped). Python's step() and run() answer Ctrl-C with it.
+  std::int64_t step_until(std::int64_t n, const std::function<bool()>& stop, std::int64_t poll_every = 1000);
+  /// Advances by `seconds` of simulated time [s]: steps_for(seconds) steps.
+  void run(double seconds);
+  /// The number of steps run(seconds) takes: round(seconds / dt). Throws
+  /// std::invalid_argument naming `seconds` if it is negative, not finite, or more than
+  /// 2^62 steps.
+  std::int64_t steps_for(double seconds) const;
+  /// Throws WorldInUseError naming `what` if the world is being stepped now (by any thread).
+  void check_idle(const char* what) const;
+  /// Whether the world is being stepped now.
+  bool stepping() const;
   /// Simulated time [s] = steps * dt.
   double time() const;
   /// Number of steps taken since the world was made.
