@@ -39,11 +39,20 @@ def _world(kind, seed):
     raise ValueError(kind)
 
 
+def state_digest(w):
+    """SHA-256 of what a state blob holds, without its framing: the 12-byte header (magic,
+    format, byte order) and, from format 7 on, the closing CRC-32C, so that a change of the
+    framing alone keeps every line."""
+    blob = bytes(w.get_state())
+    fmt = int.from_bytes(blob[4:8], "little")
+    return hashlib.sha256(blob[12:-4] if fmt >= 7 else blob[12:]).hexdigest()[:24]
+
+
 def _run(job):
     kind, seed, seconds = job
     w = _world(kind, seed)
     w.step(int(round(seconds / w.params.dt)))
-    return f"{kind:7s} {seed:3d} {hashlib.sha256(bytes(w.get_state())).hexdigest()[:24]}"
+    return f"{kind:7s} {seed:3d} {state_digest(w)}"
 
 
 def main(argv=None):
