@@ -25,6 +25,9 @@ namespace millipede {
 // How far the box of a body's broadphase query reaches beyond what one step needs [m]: the
 // tree is asked again once the body has moved about this far (every ~1-2 s of walking).
 constexpr double kNearMargin = 0.02;
+// The largest coordinate of a placement or food [m]: a world is at most 2000 km across,
+// where a double still resolves 0.2 nm.
+constexpr double kMaxCoordinate = 1e6;
 // The most memory one recorder may reserve when it is made [bytes] (4 GiB).
 constexpr double kMaxRecorderBytes = 4.0 * 1024 * 1024 * 1024;
 
@@ -294,10 +297,10 @@ const Millipede& World::millipede(int index) const {
 Millipede& World::add_millipede(const MillipedeParams& params, const Placement& placement) {
   UseGuard guard(impl_->user, "World.add_millipede");
   params.validate();
-  check::finite("position[0]", placement.x);
-  check::finite("position[1]", placement.y);
-  check::finite("heading", placement.heading);
-  if (placement.height) check::finite("height", *placement.height);
+  check::in_range("position[0]", placement.x, -kMaxCoordinate, kMaxCoordinate);
+  check::in_range("position[1]", placement.y, -kMaxCoordinate, kMaxCoordinate);
+  check::in_range("heading", placement.heading, -kMaxCoordinate, kMaxCoordinate);
+  if (placement.height) check::in_range("position[2]", *placement.height, -kMaxCoordinate, kMaxCoordinate);
 
   auto c = std::make_unique<Millipede::Impl>();
   c->index = millipede_count();
@@ -326,10 +329,12 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
     c->state.x[static_cast<std::size_t>(i)] = x;
     c->state.heading[static_cast<std::size_t>(i)] = placement.heading;
   }
-  // a placement far out, or a body so long that its tail leaves the range of doubles
+  // a body so long that its tail leaves the world
   for (int i = 0; i < n; ++i) {
-    if (!c->state.x[static_cast<std::size_t>(i)].allFinite()) {
-      check::fail("position", "must put every node at a finite place (node " + std::to_string(i) + " is not)",
+    const Eigen::Vector3d& x = c->state.x[static_cast<std::size_t>(i)];
+    if (!(x.cwiseAbs().maxCoeff() <= kMaxCoordinate)) {
+      check::fail("position", "must put every node within 1e6 m of the origin (node " + std::to_string(i) + " is at " +
+                                  check::show(x.x()) + ", " + check::show(x.y()) + ")",
                   "(" + check::show(placement.x) + ", " + check::show(placement.y) + ")");
     }
   }
@@ -656,9 +661,9 @@ double World::ground_height_at(double x, double y) const {
 
 int World::add_food(double x, double y, double amount) {
   UseGuard guard(impl_->user, "World.add_food");
-  check::finite("position[0]", x);
-  check::finite("position[1]", y);
-  check::positive("amount", amount);
+  check::in_range("position[0]", x, -kMaxCoordinate, kMaxCoordinate);
+  check::in_range("position[1]", y, -kMaxCoordinate, kMaxCoordinate);
+  check::positive_at_most("amount", amount, 1e12);
   if (!impl_->ground.covers(x, y)) {
     check::fail("position", "must lie over the height field", "(" + check::show(x) + ", " + check::show(y) + ")");
   }

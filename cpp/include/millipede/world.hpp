@@ -37,9 +37,9 @@ class World;
 
 /// Where and how a millipede is put into a world.
 struct Placement {
-  /// Head position in the ground plane, x [m]. Default 0.
+  /// Head position in the ground plane, x [m], in [-1e6, 1e6]. Default 0.
   double x = 0.0;
-  /// Head position in the ground plane, y [m]. Default 0.
+  /// Head position in the ground plane, y [m], in [-1e6, 1e6]. Default 0.
   double y = 0.0;
   /// Height of the node centres above the ground plane [m]; unset (the default) puts the
   /// body resting on the ground (node centres at body_width / 2).
@@ -275,7 +275,7 @@ class World {
   /// Ground height at (x, y) [m] (the plane, or the terrain).
   double ground_height_at(double x, double y) const;
 
-  /// Adds food at (x, y) [m] with `amount` (> 0, finite); returns its id. Throws
+  /// Adds food at (x, y) [m], each in [-1e6, 1e6], with `amount` in (0, 1e12]; returns its id. Throws
   /// std::invalid_argument naming the field.
   int add_food(double x, double y, double amount = 1.0);
   /// The food not eaten yet, in id order.
