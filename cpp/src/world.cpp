@@ -300,7 +300,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   check::in_range("position[0]", placement.x, -kMaxCoordinate, kMaxCoordinate);
   check::in_range("position[1]", placement.y, -kMaxCoordinate, kMaxCoordinate);
   check::in_range("heading", placement.heading, -kMaxCoordinate, kMaxCoordinate);
-  if (placement.height) check::in_range("position[2]", *placement.height, -kMaxCoordinate, kMaxCoordinate);
+  if (placement.height) check::in_range("height", *placement.height, -kMaxCoordinate, kMaxCoordinate);
 
   auto c = std::make_unique<Millipede::Impl>();
   c->index = millipede_count();

@@ -1,6 +1,8 @@
 // Bad input raises std::invalid_argument naming the field and the value; never a crash.
 #include <cmath>
+#include <atomic>
 #include <limits>
+#include <thread>
 
 #include <catch2/catch.hpp>
 
@@ -80,4 +82,83 @@ TEST_CASE("bad placements, positions and step counts are refused", "[validation]
   CHECK_THROWS_WITH(w.step(-1), Contains("n") && Contains("-1"));
   CHECK(w.time() == 0.0);
   CHECK(m.positions().allFinite());
+}
+
+TEST_CASE("a world is used by one thread at a time: a second one is refused, nothing torn", "[validation][threads]") {
+  World w;
+  w.add_millipede(MillipedeParams{}, Placement{0, 0, {}, 0.0, false, true});
+  World twin;
+  twin.add_millipede(MillipedeParams{}, Placement{0, 0, {}, 0.0, false, true});
+  std::atomic<int> refused{0};
+  std::thread other([&] {
+    while (!w.stepping()) std::this_thread::yield();
+    try {
+      w.step(1);
+    } catch (const WorldInUseError& e) {
+      CHECK_THAT(e.what(), Contains("another thread"));
+      ++refused;
+    }
+    try {
+      w.add_food(0.1, 0.1);
+    } catch (const WorldInUseError&) {
+      ++refused;
+    }
+  });
+  w.step(4000);
+  other.join();
+  twin.step(4000);
+  CHECK(refused == 2);
+  CHECK(w.get_state() == twin.get_state());
+  CHECK(w.food().empty());
+}
+
+namespace {
+struct Reentrant : BrainMode {
+  World* world = nullptr;
+  std::string name() const override { return "reentrant"; }
+  int priority() const override { return 99; }
+  bool wants_control(const Perception&) override { return true; }
+  void control(const Perception&, BrainControl&) override { world->step(1); }
+};
+}  // namespace
+
+TEST_CASE("a brain mode that steps its own world is refused and the world rolled back", "[validation]") {
+  World w;
+  Millipede& m = w.add_millipede(MillipedeParams{});
+  auto mode = std::make_shared<Reentrant>();
+  mode->world = &w;
+  m.add_brain_mode(mode);
+  const std::string before = w.get_state();
+  CHECK_THROWS_AS(w.step(3), WorldInUseError);
+  CHECK(w.get_state() == before);
+  CHECK_FALSE(w.stepping());
+}
+
+TEST_CASE("step_until stops at a step boundary, as step(k) would", "[validation]") {
+  World a, b;
+  a.add_millipede(MillipedeParams{}, Placement{0, 0, {}, 0.0, false, true});
+  b.add_millipede(MillipedeParams{}, Placement{0, 0, {}, 0.0, false, true});
+  int polls = 0;
+  const auto k = a.step_until(10000, [&] { return ++polls == 3; }, 700);
+  CHECK(k == 2100);
+  b.step(2100);
+  CHECK(a.get_state() == b.get_state());
+  CHECK(a.steps_for(1.0) == 500);
+  CHECK_THROWS_WITH(a.steps_for(-1.0), Contains("seconds"));
+  CHECK_THROWS_WITH(a.steps_for(kNaN), Contains("seconds"));
+}
+
+TEST_CASE("a blob with a flipped bit is refused by its checksum; counts cannot size memory", "[validation][state]") {
+  World w;
+  w.add_millipede(MillipedeParams{}, Placement{0, 0, {}, 0.0, true, true});
+  w.add_food(0.2, 0.1);
+  w.step(50);
+  const std::string good = w.get_state();
+  for (std::size_t bit = 0; bit < good.size() * 8; bit += 7) {
+    std::string bad = good;
+    bad[bit / 8] = static_cast<char>(bad[bit / 8] ^ (1 << (bit % 8)));
+    CHECK_THROWS_AS(w.set_state(bad), std::invalid_argument);
+  }
+  CHECK(w.get_state() == good);
+  CHECK_THROWS_WITH(w.set_state(good.substr(0, 15)), Contains("not a millipede state blob"));
 }
