@@ -13,6 +13,9 @@ add_executable(millipede_tests
   test_fastmath.cpp
   test_obstacles.cpp
   test_mesh.cpp
+  test_rules.cpp
+  test_jacobians.cpp
+  test_flat_field.cpp
 )
 target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 find_package(fcl 0.7 REQUIRED)

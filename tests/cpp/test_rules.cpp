@@ -1,0 +1,300 @@
+// The coordination rules one by one (docs/gait.md, "The rules"), each on a hand-made leg
+// configuration whose decision the rule alone determines: coordinate_legs is called once on
+// a straight 3-section body and the decision it took for the leg under test is asserted,
+// beside a control configuration that differs only in what the rule reads. (The statistical
+// gait tests, test_gait.py, check what the rules make together.)
+#include <cmath>
+#include <vector>
+
+#include <catch2/catch.hpp>
+
+#include "contacts.hpp"
+#include "legs.hpp"
+#include "obstacles.hpp"
+
+using namespace millipede;
+
+namespace {
+
+constexpr int kLeft = 0, kRight = 1;
+
+// A straight body of n sections along -x (head at the origin, heading +x), at its standing
+// height on a flat ground at z = 0, every leg planted at angle 0; no obstacle.
+struct Rig {
+  MillipedeParams p;
+  LegModel legs;
+  BodyState body;
+  LegState st;
+  LegScratch sc;
+  GroundModel ground;
+  ObstacleSet obstacles;
+  std::vector<int> near;
+  double dt = 2e-3;
+
+  explicit Rig(int n = 3) {
+    p.segments = n;
+    legs = LegModel::from_params(p);
+    body.resize(n);
+    for (int k = 0; k < n; ++k) body.x[static_cast<std::size_t>(k)] = {-k * p.segment_length, 0.0, p.standing_height};
+    sc.resize(n);
+    init_legs(legs, body, ground, nullptr, st);
+  }
+  static std::size_t j(int k, int s) { return static_cast<std::size_t>(2 * k + s); }
+  // Leg (k, s) at angle theta, planted (its foot on the ground under the leg's end) or
+  // swinging.
+  void set(int k, int s, double theta, bool planted) {
+    const std::size_t i = j(k, s);
+    st.theta[i] = theta;
+    st.stance[i] = 0;
+    st.wait[i] = 0.0;
+    st.lift[i] = 1.0;
+    st.contact[i] = 0;
+    if (planted) {
+      Eigen::Vector3d hip, foot;
+      leg_segment(legs, body, st, ground, k, s, hip, foot);
+      foot.z() = 0.0;
+      st.anchor[i] = foot;
+      st.stance[i] = 1;
+    }
+  }
+  // Distance between the axes of legs (k, s) and (k + 1, s) now [m].
+  double gap(int k, int s) const {
+    Eigen::Vector3d ha, fa, hb, fb;
+    leg_segment(legs, body, st, ground, k, s, ha, fa);
+    leg_segment(legs, body, st, ground, k + 1, s, hb, fb);
+    return leg_gap(ha, fa, hb, fb);
+  }
+  void decide() { coordinate_legs(legs, body, ground, dt, obstacles, near, st, sc); }
+  bool planted(int k, int s) const { return st.stance[j(k, s)] != 0; }
+  double theta(int k, int s) const { return st.theta[j(k, s)]; }
+};
+
+// The angle in [lo, hi] of leg (k_moving, s) (the other legs as they are) at which the gap
+// of the pair (k, s)-(k + 1, s) is `target`, by bisection; the gap must be monotone in it.
+double angle_for_gap(Rig& r, int k, int k_moving, int s, bool planted, double lo, double hi, double target) {
+  auto gap_at = [&](double th) {
+    r.set(k_moving, s, th, planted);
+    return r.gap(k, s);
+  };
+  const bool rising = gap_at(hi) > gap_at(lo);
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    ((gap_at(mid) > target) == rising ? hi : lo) = mid;
+  }
+  const double th = 0.5 * (lo + hi);
+  r.set(k_moving, s, th, planted);
+  return th;
+}
+
+// Sections 1 and 2 with both legs planted at their rear limit (parallel pairs, 9.4 mm
+// apart: out of E's range, and no contact), but leg (2, s) if !posterior_planted.
+void at_rear(Rig& r, int s, bool posterior_planted) {
+  const double rear = -r.legs.theta_max;
+  for (int side = 0; side < 2; ++side) {
+    r.set(1, side, rear, true);
+    if (side != s || posterior_planted) r.set(2, side, rear, true);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("rig: legs planted at angle 0 are a body length apart, farther than E senses", "[rules]") {
+  Rig r;
+  REQUIRE(r.legs.sense_distance == Approx(2 * r.p.leg_radius + r.p.sense_margin));
+  for (int s = 0; s < 2; ++s) CHECK(r.gap(0, s) == Approx(r.p.segment_length).epsilon(1e-12));
+  r.decide();  // nothing to decide: every leg planted mid-stroke
+  for (int k = 0; k < 3; ++k)
+    for (int s = 0; s < 2; ++s) {
+      CHECK(r.planted(k, s));
+      CHECK(r.theta(k, s) == 0.0);
+    }
+}
+
+TEST_CASE("swing: a swinging leg turns forward at swing_speed and touches down at the front limit", "[rules]") {
+  Rig r;
+  r.set(1, kLeft, 0.1, false);
+  r.set(2, kRight, r.legs.theta_max, false);
+  r.decide();
+  CHECK(!r.planted(1, kLeft));
+  CHECK(r.theta(1, kLeft) == Approx(0.1 + r.p.swing_speed * r.dt).epsilon(1e-14));
+  REQUIRE(r.planted(2, kRight));
+  CHECK(r.theta(2, kRight) == r.legs.theta_max);
+  // planted where the leg's end was, on the ground
+  Eigen::Vector3d hip, foot;
+  leg_segment(r.legs, r.body, r.st, r.ground, 2, kRight, hip, foot);
+  CHECK(foot.z() == 0.0);
+  CHECK((foot.head<2>() - (hip.head<2>() + r.legs.reach * Eigen::Vector2d(std::sin(r.legs.theta_max),
+                                                                           -std::cos(r.legs.theta_max))))
+            .norm() < 1e-9);
+  // walking backward the cycle is mirrored: a swing goes backward, touching down at -theta_max
+  Rig b;
+  b.st.backward = 1;
+  b.set(1, kLeft, 0.1, false);
+  b.set(0, kLeft, -b.legs.theta_max, false);
+  b.decide();
+  CHECK(b.theta(1, kLeft) == Approx(0.1 - b.p.swing_speed * b.dt).epsilon(1e-14));
+  CHECK(b.planted(0, kLeft));
+}
+
+TEST_CASE("rule E: a planted leg lifts off when its posterior neighbour swings within sense distance", "[rules]") {
+  const double target = 0.004;  // between 2 leg_radius (1 mm) and the sense distance (7 mm)
+  for (int s = 0; s < 2; ++s) {
+    INFO("side " << s);
+    // posterior (2, s) swinging, its foot 4 mm from the planted leg (1, s)
+    Rig r;
+    REQUIRE(target < r.legs.sense_distance - 1e-3);
+    angle_for_gap(r, 1, 2, s, false, 0.0, r.legs.theta_max, target);
+    REQUIRE(r.gap(1, s) == Approx(target).margin(1e-9));
+    REQUIRE(r.gap(0, s) > r.legs.sense_distance);
+    r.decide();
+    CHECK(!r.planted(1, s));  // E
+    CHECK(r.planted(0, s));
+    CHECK(r.theta(1, s) == 0.0);  // lifted where it was
+    // the same neighbour, planted: nothing to anticipate
+    Rig c;
+    angle_for_gap(c, 1, 2, s, true, 0.0, c.legs.theta_max, target);
+    c.decide();
+    CHECK(c.planted(1, s));
+    // the same configuration with rule E off
+    Rig off;
+    off.legs.early = false;
+    angle_for_gap(off, 1, 2, s, false, 0.0, off.legs.theta_max, target);
+    off.decide();
+    CHECK(off.planted(1, s));
+  }
+}
+
+TEST_CASE("rule E reads the posterior neighbour, not the anterior one", "[rules]") {
+  const double target = 0.004;
+  for (int s = 0; s < 2; ++s) {
+    INFO("side " << s);
+    // the anterior neighbour (0, s) swinging 4 mm from the planted leg (1, s), whose
+    // posterior neighbour (2, s) is planted a body length away: (1, s) does not lift
+    Rig r;
+    angle_for_gap(r, 0, 0, s, false, -r.legs.theta_max, 0.0, target);
+    REQUIRE(r.gap(0, s) == Approx(target).margin(1e-9));
+    REQUIRE(r.gap(1, s) > r.legs.sense_distance);
+    r.decide();
+    CHECK(r.planted(1, s));
+    CHECK(r.planted(2, s));
+    // walking backward the posterior neighbour is the anterior one: now (1, s) lifts off
+    Rig b;
+    b.st.backward = 1;
+    angle_for_gap(b, 0, 0, s, false, -b.legs.theta_max, 0.0, target);
+    b.decide();
+    CHECK(!b.planted(1, s));
+    // and backward, a swinging leg behind it (2, s) is not read
+    Rig bb;
+    bb.st.backward = 1;
+    angle_for_gap(bb, 1, 2, s, false, 0.0, bb.legs.theta_max, target);
+    REQUIRE(bb.gap(1, s) == Approx(target).margin(1e-9));
+    bb.decide();
+    CHECK(bb.planted(1, s));
+  }
+}
+
+TEST_CASE("rule W: a planted leg at its rear limit waits for E; E, the timeout or being the tail release it",
+          "[rules]") {
+  const double target = 0.004;
+  for (int s = 0; s < 2; ++s) {
+    INFO("side " << s);
+    // (1, s) and its partner at the rear limit, the posterior neighbour parallel to it (at
+    // its rear limit too, 9.4 mm away: out of E's range): (1, s) waits
+    Rig r;
+    const double rear = -r.legs.theta_max;
+    at_rear(r, s, true);
+    REQUIRE(r.gap(1, s) > r.legs.sense_distance);
+    r.decide();
+    CHECK(r.planted(1, s));
+    CHECK(r.st.wait[Rig::j(1, s)] == Approx(r.dt).epsilon(1e-12));
+    r.decide();
+    CHECK(r.planted(1, s));
+    CHECK(r.st.wait[Rig::j(1, s)] == Approx(2 * r.dt).epsilon(1e-12));
+    // the tail's legs (section 2) have no posterior neighbour: they do not wait
+    CHECK(!r.planted(2, s));
+
+    // released by E: the posterior neighbour swings within sense distance
+    Rig e;
+    at_rear(e, s, false);
+    angle_for_gap(e, 1, 2, s, false, rear, e.legs.theta_max, target);
+    REQUIRE(e.gap(1, s) == Approx(target).margin(1e-9));
+    e.decide();
+    CHECK(!e.planted(1, s));
+
+    // released by the timeout
+    Rig t;
+    at_rear(t, s, true);
+    t.st.wait[Rig::j(1, s)] = t.legs.wait_timeout;
+    t.decide();
+    CHECK(!t.planted(1, s));
+
+    // without rule W the same leg lifts off at once
+    Rig off;
+    off.legs.wait = false;
+    at_rear(off, s, true);
+    off.decide();
+    CHECK(!off.planted(1, s));
+  }
+}
+
+TEST_CASE("rule P: a leg at its rear limit lifts off only when its partner is at its rear limit or swinging",
+          "[rules]") {
+  const double target = 0.004;
+  for (int s = 0; s < 2; ++s) {
+    INFO("side " << s);
+    const int other = 1 - s;
+    for (int partner = 0; partner < 4; ++partner) {
+      INFO("partner case " << partner);
+      Rig r;
+      const double rear = -r.legs.theta_max;
+      r.set(1, s, rear, true);
+      if (partner == 0) r.set(1, other, 0.0, true);  // planted mid-stroke: hold
+      if (partner == 1) {  // at its rear limit too (its posterior neighbour parallel to it)
+        r.set(1, other, rear, true);
+        r.set(2, other, rear, true);
+      }
+      if (partner == 2) r.set(1, other, 0.0, false);  // swinging
+      if (partner == 3) {                              // rule P off: the partner is not read
+        r.legs.pair = false;
+        r.set(1, other, 0.0, true);
+      }
+      // released by E (the posterior neighbour swinging near): only P can hold it
+      angle_for_gap(r, 1, 2, s, false, rear, r.legs.theta_max, target);
+      r.decide();
+      CHECK(r.planted(1, s) == (partner == 0));
+    }
+  }
+}
+
+TEST_CASE("rule Y: a move into contact makes the anterior planted leg lift off and stalls the swinging one",
+          "[rules]") {
+  for (int s = 0; s < 2; ++s) {
+    INFO("side " << s);
+    // (2, s) swinging toward the planted (1, s): after its step of swing_speed dt the gap
+    // would be 0.9 mm, in contact (2 leg_radius = 1 mm); now it is more than that. Rule E is off, so that
+    // the lift-off is Y's.
+    Rig r;
+    r.legs.early = false;
+    const double touch = 2 * r.p.leg_radius;
+    const double step = r.p.swing_speed * r.dt;
+    const double th = angle_for_gap(r, 1, 2, s, false, 0.0, r.legs.theta_max, touch - 1e-4) - step;
+    r.set(2, s, th, false);
+    REQUIRE(r.gap(1, s) > touch);
+    r.decide();
+    CHECK(!r.planted(1, s));            // the anterior planted leg yields
+    CHECK(r.theta(2, s) == th);         // the posterior swinging one stalls: no contact
+    CHECK(r.st.contact[Rig::j(1, s)] == 0);
+    CHECK(r.st.collisions[Rig::j(1, s)] == 0);
+    // without Y the legs run into each other: a contact onset is counted on both
+    Rig off;
+    off.legs.early = false;
+    off.legs.yield = false;
+    off.set(2, s, th, false);
+    off.decide();
+    CHECK(off.planted(1, s));
+    CHECK(off.theta(2, s) == Approx(th + step).epsilon(1e-14));
+    CHECK(off.st.contact[Rig::j(1, s)] == 1);
+    CHECK(off.st.collisions[Rig::j(1, s)] == 1);
+    CHECK(off.st.collisions[Rig::j(2, s)] == 1);
+  }
+}

@@ -1,0 +1,128 @@
+"""Pinned hashes of short fixed runs: any change to the arithmetic of the native mechanics,
+the rules, the contacts, the brain or the random stream changes at least one of them.
+
+The fast sibling of ``benchmarks/state_hashes.py`` (15 runs of 60 s, compared by hand
+before and after a change): here seven runs of 10-20 s (about 2 s in all), pinned. What is hashed is the
+physical state read through the public views (time, step count, and per millipede its
+positions, velocities, headings, leg angles, leg states, leg collision counts, obstacle
+hits and brain mode; the food left and the event log), not the ``get_state()`` blob, whose
+framing (version, checksum) may change without a number changing.
+
+Regenerate (print the current hashes):
+
+    PYTHONPATH=python .venv/bin/python tests/python/test_state_hashes.py
+
+and paste them into PINNED below ONLY when a change is meant to change the numbers (a
+model change, a new contact term, a fix whose figures are re-measured); the commit that
+does so must say that it changes the pinned hashes and why, and the studies of
+docs/gait.md and docs/benchmarks.md are then due again. A refactor, an optimisation or a
+hardening fix must leave every hash as it is.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import sys
+
+import numpy as np
+import pytest
+
+import millipede as mp
+from millipede import scenes
+
+
+def _walk(integrator, seconds=10.0):
+    w = mp.World(mp.WorldParams(seed=3, integrator=integrator))
+    w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+    return w, seconds
+
+
+def _forage():
+    # obstacles met in the run (27 hits), food found (one eaten) and the brain's modes
+    w = scenes.forage(obstacles=16, food=8, half_size=0.3, seed=4)
+    return w, 20.0
+
+
+def _wall():
+    return scenes.wall(seed=1), 20.0
+
+
+def _two():
+    # two millipedes walking toward each other: body-body contacts (their nodes come within
+    # a body width)
+    w = mp.World(mp.WorldParams(seed=7))
+    w.add_millipede(mp.MillipedeParams(), position=(0.0, 0.0), heading=0.0, random_legs=True, brain=False)
+    w.add_millipede(mp.MillipedeParams(), position=(0.24, 0.005), heading=np.pi, random_legs=True, brain=False)
+    return w, 10.0
+
+
+def _terrain():
+    # a rough height field under a walking millipede with a brain
+    w = mp.World(mp.WorldParams(seed=11))
+    rng = np.random.default_rng(11)
+    w.set_height_field(rng.uniform(0.0, 0.004, (30, 30)), 0.02, origin=(-0.3, -0.3))
+    w.add_millipede(mp.MillipedeParams(), random_legs=True)
+    return w, 10.0
+
+
+RUNS = {
+    "walk_implicit": lambda: _walk("implicit"),
+    "walk_implicit_scalar": lambda: _walk("implicit_scalar"),
+    "walk_explicit": lambda: _walk("explicit"),
+    "forage": _forage,
+    "wall": _wall,
+    "two_millipedes": _two,
+    "terrain": _terrain,
+}
+
+# Hashes of the code as of this file's last commit (see the module docstring before
+# changing any).
+PINNED = {
+    "forage": "52bde8038549730a68b5abfe",
+    "terrain": "3f5c3180eef8ee19fd110d2d",
+    "two_millipedes": "6ac224bf8f8e357c3fc44839",
+    "walk_explicit": "75004dd2a47da2630b1e5a8f",
+    "walk_implicit": "73e9a2434f5bf017b61baaaf",
+    "walk_implicit_scalar": "babcca1485171797c7155c11",
+    "wall": "cf3ffca5bb26b5bf4dac962e",
+}
+
+
+def state_hash(w) -> str:
+    h = hashlib.sha256()
+    h.update(np.float64(w.time).tobytes())
+    h.update(np.int64(w.step_count).tobytes())
+    for m in w.millipedes:
+        for a in (m.positions, m.velocities, m.headings):
+            h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+        if m.has_legs:
+            h.update(np.ascontiguousarray(m.leg_angles, dtype=np.float64).tobytes())
+            h.update(np.ascontiguousarray(m.leg_stance, dtype=np.uint8).tobytes())
+            h.update(np.ascontiguousarray(m.leg_collisions, dtype=np.int64).tobytes())
+        h.update(np.int64(m.obstacle_hits).tobytes())
+        h.update(m.brain_mode.encode())
+    for f in w.food:
+        h.update(repr(f).encode())
+    for e in w.events:
+        h.update(repr(e).encode())
+    return h.hexdigest()[:24]
+
+
+def run(name: str) -> str:
+    w, seconds = RUNS[name]()
+    w.step(int(round(seconds / w.params.dt)))
+    return state_hash(w)
+
+
+@pytest.mark.parametrize("name", sorted(RUNS))
+def test_state_hash_pinned(name):
+    assert name in PINNED, f"no pinned hash for {name}: regenerate (see the module docstring)"
+    assert run(name) == PINNED[name], (
+        f"{name}: the state after the fixed run changed. If the change is not meant to change "
+        "numbers, it is a regression; else regenerate PINNED and say so in the commit.")
+
+
+if __name__ == "__main__":
+    for name in sorted(RUNS):
+        print(f'    "{name}": "{run(name)}",', flush=True)
+    sys.exit(0)
