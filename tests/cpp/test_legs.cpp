@@ -49,10 +49,14 @@ TEST_CASE("stance legs push the body forward at about push_speed times their rea
   w.step(steps_of(w, 0.1));
   const double speed = (m.positions()(0, 0) - x0) / 0.1;
   const double reach = std::sqrt(p.leg_length * p.leg_length - p.standing_height * p.standing_height);
-  // the legs sweep from about -0.2 to -0.3 rad here: forward speed push r cos(theta)
+  // the legs sweep from -0.20 to -0.29 rad here, every foot planted. Measured: 0.908
+  // push_speed r, i.e. 0.936 push_speed r cos(theta) at the legs' mean cos(theta) of 0.970:
+  // the velocity servo's finite gain (motor_gain 1 N s/m) leaves the hips lagging (with
+  // motor_gain 10 the same measure gives 1.05 push_speed r cos(theta)). The window is +-2%
+  // of the measured speed.
   INFO("speed " << speed << " m/s, push_speed r = " << p.push_speed * reach);
-  CHECK(speed > 0.9 * p.push_speed * reach * std::cos(0.3));
-  CHECK(speed < 1.02 * p.push_speed * reach);
+  CHECK(speed > 0.89 * p.push_speed * reach);
+  CHECK(speed < 0.926 * p.push_speed * reach);
   CHECK(std::abs(m.positions()(0, 1)) < 1e-9);  // straight on
 }
 

@@ -31,10 +31,23 @@ TEST_CASE("implicit stays bounded at 100x the explicit limit with gravity and gr
   wp.dt = 100.0 * scenes::explicit_limit(p);
   World w(wp);
   Millipede& body = w.add_millipede(p, Placement{0.0, 0.0, 0.02, 0.0});
-  w.step(500);
-  CHECK(body.positions().allFinite());
-  CHECK(body.positions().col(2).maxCoeff() < 0.03);
-  CHECK(body.velocities().cwiseAbs().maxCoeff() < 1e-3);
+  w.step(500);  // 353 s in steps of 0.707 s
+  REQUIRE(body.positions().allFinite());
+  // at rest on the ground, straight, where it was dropped: every node at the penalty's static
+  // depth m g / k_g (9.81 um), every link at its rest length, no drift sideways (measured: z
+  // exact to the last bit, links within 2e-15, speeds 7e-19 m/s, drift 6e-19 m)
+  const double depth = p.segment_mass * wp.gravity / wp.ground_stiffness;
+  for (int i = 0; i < p.segments; ++i) {
+    INFO("node " << i);
+    CHECK(body.positions()(i, 2) == Approx(0.5 * p.body_width - depth).margin(1e-3 * depth));
+    CHECK(std::abs(body.positions()(i, 0) + i * p.segment_length) < 1e-12);
+    CHECK(std::abs(body.positions()(i, 1)) < 1e-12);
+    if (i + 1 < p.segments) {
+      const double l = (body.positions().row(i + 1) - body.positions().row(i)).norm();
+      CHECK(std::abs(l / p.segment_length - 1.0) < 1e-9);
+    }
+  }
+  CHECK(body.velocities().cwiseAbs().maxCoeff() < 1e-9);
 }
 
 TEST_CASE("explicit at 20x its limit diverges, raises, and keeps the last finite state", "[stability]") {

@@ -304,3 +304,23 @@ def test_figure_of_a_degenerate_history(tmp_path):
     h = history(None, duration=1.0, stance=np.zeros((500, N, 2), dtype=bool))
     out = gait_plots.gait_figure(h, str(tmp_path / "empty.png"))
     assert Path(out).read_bytes()[:8] == PNG
+
+
+def test_gait_diagram_draws_the_stance_it_is_given(tmp_path):
+    """The picture holds the data: the black of a gait diagram (its text subtracted, drawn
+    from a history with no stance at all) grows with the stance it is given. Measured: a
+    duty of 0.3 draws 0.49999 of the black of a duty of 0.6 (antialiased bar edges aside)."""
+    import matplotlib.image
+
+    times = np.arange(int(round(6.0 / DT))) * DT
+    phase = ((times[:, None, None] - wave_offsets("direct")[None]) / T) % 1.0
+
+    def black(stance, name):
+        out = gait_plots.gait_diagram(history(None, duration=6.0, stance=stance), str(tmp_path / name))
+        rgb = matplotlib.image.imread(out)[..., :3]
+        return int(np.count_nonzero(rgb.max(axis=2) < 0.5))
+
+    text = black(np.zeros_like(phase, dtype=bool), "none.png")
+    low, high = black(phase < 0.3, "low.png") - text, black(phase < 0.6, "high.png") - text
+    assert high > 10_000
+    assert low / high == pytest.approx(0.5, abs=0.005)

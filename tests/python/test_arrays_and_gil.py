@@ -51,11 +51,13 @@ def test_array_keeps_its_world_alive():
 def test_views_survive_set_state():
     w, m = make_world()
     x = m.positions
+    saved = np.array(x)  # a copy: the positions the blob holds
     blob = w.get_state()
     w.step(100)
+    assert not np.array_equal(x, saved)  # the view followed the steps
     w.set_state(blob)
     assert x.base is m
-    np.testing.assert_array_equal(x, m.positions)
+    np.testing.assert_array_equal(x, saved)  # and the restore, through the same memory
 
 
 def test_step_releases_the_gil():

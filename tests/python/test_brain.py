@@ -163,11 +163,13 @@ def test_the_random_walk_keeps_to_its_home_range():
     far, _ = _distances_from_start(mp.MillipedeParams(home_range=0.0), seed=1, seconds=300)
     assert near.max() < 0.8 and near[150:].mean() < 0.45
     assert far.max() > 1.5
-    # the home vector the brain sees is the way back to the start
+    # the home vector the brain sees is the way back to the start: after 300 s and ~60 m
+    # of path, the path integrator is measured 0.52 mm off the head's true position (the
+    # distance home 0.02 mm off)
     p = m.perception
     head = m.positions[0, :2]
-    assert p.home_distance == pytest.approx(np.hypot(*head), abs=0.05)
-    assert p.position == pytest.approx(tuple(head), abs=0.05)
+    assert p.home_distance == pytest.approx(np.hypot(*head), abs=2e-3)
+    assert p.position == pytest.approx(tuple(head), abs=2e-3)
 
 
 def test_a_millipede_that_makes_no_progress_backs_up():

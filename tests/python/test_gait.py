@@ -1,6 +1,6 @@
 """The emergent gait: from random leg starts local rules give a direct, in-phase wave.
 
-These are a handful of fixed seeds; benchmarks/gait_study.py runs the 200-start study."""
+These are 16 fixed seeds; benchmarks/gait_study.py runs the 200-start study."""
 
 import math
 
@@ -11,16 +11,22 @@ import millipede as mp
 from millipede import analysis, gait
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+@pytest.mark.parametrize("seed", range(16))
 def test_random_starts_converge_to_a_direct_in_phase_wave(seed):
+    # measured over seeds 0-23 (20 s each): converged in 1.0-1.5 cycles (the measure's
+    # floor is 1.0, its step 0.25), R >= 0.984 on both sides, lag -0.049 to -0.044
+    # cycle/leg, |dphi_LR| median <= 0.054, speed 0.112-0.118 BL/cycle (docs/gait.md, 200
+    # starts: 1.2 / 1.5 cycles, lag -0.047, |dphi_LR| 0.032, 0.116 BL/cycle)
     run = gait.run_gait(seed=seed, seconds=20.0)
     s = run.summary
     assert s["coherent"], s
-    assert run.converged_within <= 20
+    assert run.converged_within <= 2.0
+    assert min(s["R_left"], s["R_right"]) >= 0.97
     assert s["direction_left"] == "direct" and s["direction_right"] == "direct"
-    assert s["lag_left"] < 0 and s["lag_right"] < 0  # direct: the posterior leg steps first
-    assert s["left_right_median_abs_phase"] <= 0.1
-    assert s["speed_body_lengths_per_cycle"] > 0.05  # it walks forward
+    for lag in (s["lag_left"], s["lag_right"]):  # direct: the posterior leg steps first
+        assert -0.055 <= lag <= -0.040
+    assert s["left_right_median_abs_phase"] <= 0.07
+    assert 0.105 <= s["speed_body_lengths_per_cycle"] <= 0.125
 
 
 def test_without_coordination_no_wave_forms():
@@ -34,14 +40,19 @@ def test_collisions_fall_once_the_wave_has_formed():
     h = run.history
     early = analysis.collisions_per_leg_per_cycle(h, 0.0, 2.0)
     late = analysis.collisions_per_leg_per_cycle(h, 10.0, 20.0)
-    assert late < 0.05
-    assert late < early
+    # measured: 0.21 contact onsets per leg per cycle in the first 2 s, none in 10-20 s
+    # (docs/gait.md, 200 starts: 0.006 over the last 8 cycles)
+    assert early > 0.1
+    assert late < 0.02
 
 
 def test_a_90_degree_objective_is_reached_within_5_degrees():
+    # measured (docs/gait.md, seeds 0-4): error 0.00 degrees, within 5 degrees after 4.8-7.3
+    # s, the tail at most 0.64-0.88 body widths off the head's path (0.88 for this seed)
     t = gait.turn_test(math.pi / 2, seed=1)
-    assert t["error_deg"] < 5.0
-    assert t["tail_max_lateral_deviation_body_widths"] < 3.0
+    assert t["error_deg"] < 0.5
+    assert t["time_to_within_5deg_s"] < 9.0
+    assert t["tail_max_lateral_deviation_body_widths"] < 1.2
 
 
 def test_same_seed_same_gait_bitwise():
@@ -98,8 +109,10 @@ def test_walking_backward_mirrors_the_gait_and_is_in_the_state():
     state = w.get_state()
     w.step(5000)
     assert m.walking_backward
-    assert x0 - m.positions[0, 0] > 0.08  # backward at more than 1.6 cm/s, as it came
-    assert abs(m.positions[0, 1]) < 0.02
+    # measured: 0.218 m forward in the first 10 s, 0.228 m back in the next 10 (y -2 mm)
+    back = x0 - m.positions[0, 0]
+    assert back == pytest.approx(x0, rel=0.15)  # backward as fast as it came
+    assert abs(m.positions[0, 1]) < 0.006
     after = m.positions.copy()
     twin = mp.World(mp.WorldParams(seed=1))
     tm = twin.add_millipede(random_legs=True, brain=False)

@@ -179,22 +179,31 @@ def test_forage_scene_with_rocks_is_a_field_of_meshes():
     w = scenes.forage(seed=5, rocks=True)
     assert len(w.obstacles) == 30
     assert all(isinstance(o, mp.Mesh) and o.triangles.shape == (80, 3) for o in w.obstacles)
-    w.step(200)  # it walks among them
+    # the field as scenes.forage says: rock centres in the 1.2 m square and >= 0.25 m from
+    # the start, so no vertex nearer than 0.25 - 1.56 x 0.048 m (the largest rock's reach;
+    # measured 0.227 m) nor farther out than 0.6 + 0.075 m; each a third sunk in the ground
+    v = np.concatenate([o.vertices for o in w.obstacles])
+    assert np.hypot(v[:, 0], v[:, 1]).min() > 0.25 - 1.56 * 0.048
+    assert np.abs(v[:, :2]).max() < 0.6 + 0.075
+    assert all(o.vertices[:, 2].min() < 0.0 < o.vertices[:, 2].max() for o in w.obstacles)
+    m = w.millipedes[0]
+    x0 = m.positions.copy()
+    w.step(200)  # 0.4 s: it stands on its legs and sets off (measured: nodes at 9.20-9.53 mm, the head 9.3 mm on)
+    z = m.positions[:, 2]
+    p = m.params
+    assert z.min() > p.standing_height - 2e-3 and z.max() < p.standing_height + 1e-3
+    assert 0.004 < np.hypot(*(m.positions[0, :2] - x0[0, :2])) < 0.02
 
 
-@pytest.mark.parametrize("seed", [1, 5])
-def test_a_forager_among_rock_meshes_never_enters_one(seed):
-    """30 s among rocks (seeds where it meets them: 17 and 24 contact onsets): no leg axis
-    ever inside a rock's solid, no node's sphere deeper than its penalty depth."""
-    from millipede import scenes
-
-    w = scenes.forage(seed=seed, rocks=True)
+def _worst_rock_depths(w, steps, every=10):
+    """Steps w, every ``every`` steps measuring how far a leg axis goes into a rock's solid
+    and how deep a node's sphere goes (largest values over the run, <= 0: clear) [m]."""
     m = w.millipedes[0]
     r = m.params.body_width / 2
     s = np.linspace(0.0, 1.0, 7)
     node, leg = -np.inf, -np.inf
-    for _ in range(1500):
-        w.step(10)
+    for _ in range(steps // every):
+        w.step(every)
         hips, feet = m.leg_geometry()
         legs = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
         for rock in w.obstacles:
@@ -209,7 +218,35 @@ def test_a_forager_among_rock_meshes_never_enters_one(seed):
                     leg = max(leg, float(np.max(-d)))
                 else:
                     node = max(node, float(np.max(r - d)))
-    assert m.obstacle_hits > 5  # it met the rocks
+    return leg, node
+
+
+def test_a_walker_pushed_into_a_row_of_rocks_never_enters_one():
+    """No brain: it walks straight on into five rocks across its path, 12 cm ahead, and
+    keeps pushing (it meets them by geometry, not by the chances of a path: measured 5
+    contact onsets in 10 s)."""
+    w = mp.World(mp.WorldParams(seed=1))
+    rng = np.random.default_rng(3)
+    for y in np.arange(-0.06, 0.061, 0.03):
+        w.add_obstacle(meshes.rock((0.12, y, 0.006), 0.02, rng))
+    m = w.add_millipede(random_legs=True, brain=False)
+    leg, node = _worst_rock_depths(w, 5000)
+    assert m.obstacle_hits >= 1  # it met them
+    assert m.positions[0, 0] > 0.07  # it got there, and no further than the rocks let it
+    assert leg < 0.0  # no leg axis inside one
+    assert node < 1.5e-3  # nor a node's sphere in deeper than its penalty depth
+
+
+@pytest.mark.parametrize("seed", [1, 5])
+def test_a_forager_among_rock_meshes_never_enters_one(seed):
+    """30 s among rocks (seeds where it meets them today: 17 and 24 contact onsets; whether
+    it does depends on the last bits of a chaotic path, so it is not asserted here: the row
+    above meets them for sure): no leg axis ever inside a rock's solid, no node's sphere
+    deeper than its penalty depth."""
+    from millipede import scenes
+
+    w = scenes.forage(seed=seed, rocks=True)
+    leg, node = _worst_rock_depths(w, 15000)
     assert leg < 0.0  # no leg axis inside one
     assert node < 1.5e-3  # nor a node's sphere in deeper than its penalty depth
 

@@ -62,8 +62,7 @@ def _round_the_wall(seed, dt):
     m, wall = w.millipedes[0], w.obstacles[0]
     radius = m.params.body_width / 2
     s = np.linspace(0.0, 1.0, 9)
-    r = dict(touched=False, backed=False, modes=set(), round_it=False, node_worst=np.inf, leg_worst=np.inf,
-             sphere_deepest=0.0)
+    r = dict(touched=False, backed=False, modes=set(), round_it=False, node_worst=np.inf, leg_worst=np.inf)
     for _ in range(1200):
         w.step(round(0.1 / dt))
         r["touched"] |= bool(m.antenna_touch.any())
@@ -71,7 +70,6 @@ def _round_the_wall(seed, dt):
         r["modes"].add(m.brain_mode)
         d = np.array([mp.signed_distance(wall, p)[0] for p in m.positions])
         r["node_worst"] = min(r["node_worst"], d.min())  # smallest distance of a node centre to the wall
-        r["sphere_deepest"] = max(r["sphere_deepest"], radius - d.min())
         hips, feet = m.leg_geometry()
         points = hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]
         r["leg_worst"] = min(r["leg_worst"], min(mp.signed_distance(wall, p)[0] for p in points.reshape(-1, 3)))
@@ -82,18 +80,24 @@ def _round_the_wall(seed, dt):
     return r
 
 
-@pytest.mark.parametrize("dt", [1e-3, 2e-3])
-def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(dt):
+@pytest.mark.parametrize("dt, at_least", [(1e-3, 7), (2e-3, 8)])
+def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(dt, at_least):
     # ten seeds: the study (benchmarks/forage_study.py --wall-seeds 16) finds 13 of 16 at
-    # 1 ms and 15 of 16 at 2 ms (docs/benchmarks.md), seeds 0-9 8 and 9 of 10; which seeds
-    # fail moves with every change of the last bits (7 of 10 at both before 2026-12-14)
+    # 1 ms and 15 of 16 at 2 ms (docs/benchmarks.md); seeds 0-9 measured 8 and 9 of 10.
+    # Which seeds fail moves with every change of the last bits (7 of 10 at both before
+    # 2026-12-14), so the bar is one below the measured count: at the study's rates 10 seeds
+    # fall below it with probability 0.10 (1 ms) and 0.02 (2 ms) after a change that moves
+    # the last bits; a regression to the old 7 of 10 at 2 ms fails it.
     runs = [_round_the_wall(seed, dt) for seed in range(10)]
+    radius = mp.MillipedeParams().body_width / 2
     for r in runs:
         assert r["touched"] and "avoid_obstacle" in r["modes"] and r["backed"]
-        assert r["node_worst"] > 0.0 and r["leg_worst"] > 0.0  # no node centre, no leg axis ever inside the wall
-        assert r["sphere_deepest"] < 1e-3  # a node's sphere only within its contact's penalty depth
+        # measured: no leg axis nearer the wall than 0.40 mm, no node centre nearer than
+        # 8.7 mm (twice its sphere's radius, 4 mm: the antennas keep the body off it)
+        assert r["leg_worst"] > 0.0  # no leg axis ever inside the wall
+        assert r["node_worst"] > radius  # no node's sphere ever touches it
     eaten = [r["ate"] and r["round_it"] for r in runs]
-    assert sum(eaten) >= 6, f"it got round the wall to its food in {sum(eaten)} of 10 seeds"
+    assert sum(eaten) >= at_least, f"it got round the wall to its food in {sum(eaten)} of 10 seeds"
 
 
 @pytest.mark.parametrize("offset", [0.002, 0.005, 0.01])

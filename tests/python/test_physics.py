@@ -34,8 +34,14 @@ def test_body_comes_to_rest_on_the_ground_without_passing_through():
     w = scenes.drop_on_ground()
     rec = scenes.record(w, 1.5, every=5)
     r = mp.MillipedeParams(legs=False).body_width / 2
-    assert (rec.positions[..., 2] > r - 2e-3).all()  # never more than 2 mm into the ground
-    assert np.abs(rec.velocities[-1]).max() < 1e-4
-    assert rec.positions[-1, :, 2] == pytest.approx(r, abs=1e-4)
+    # measured: at most 0.142 mm into the ground on impact; at rest after 1.5 s the fastest
+    # node moves at 7.6 um/s and every node sits at the penalty's static depth m g / k_g
+    # (9.81 um) to the last bit
+    assert (rec.positions[..., 2] > r - 3e-4).all()  # never more than 0.3 mm into the ground
+    assert np.abs(rec.velocities[-1]).max() < 2e-5
+    p, wp = w.millipedes[0].params, w.params
+    depth = p.segment_mass * wp.gravity / wp.ground_stiffness
+    assert depth == pytest.approx(9.81e-6)
+    assert rec.positions[-1, :, 2] == pytest.approx(r - depth, abs=1e-3 * depth)
     total = rec.energies.sum(axis=1)
     assert (np.diff(total) <= 1e-12 * abs(total[0])).all()  # implicit: energy never grows
