@@ -59,9 +59,10 @@ EOF
 }
 
 log "copy of $ROOT in $TREE"
+rm -rf "$TREE/cpp" "$TREE/bindings" "$TREE/tests" "$TREE/python"  # keep build/ (incremental), refresh the sources
 mkdir -p "$TREE"
-rsync -a --delete --exclude build/ --exclude .git/ --exclude .venv/ --exclude '*.so' --exclude results/ \
-  --exclude __pycache__/ "$ROOT/" "$TREE/"
+tar -C "$ROOT" --exclude=./build --exclude=./.git --exclude=./.venv --exclude='*.so' --exclude=./results \
+  --exclude=__pycache__ -cf - . | tar -C "$TREE" -xf -
 
 # check that every mutation applies before spending time on builds
 for m in "${MUTANTS[@]}"; do
