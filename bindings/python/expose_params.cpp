@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "bindings.hpp"
+#include "convert.hpp"
 
 namespace py = pybind11;
 
@@ -26,40 +27,39 @@ py::object to_python(const T& value) {
   }
 }
 
+// C++ value of a field from a Python value, refused with an error naming the field and the
+// value (convert.hpp says what each type takes: numpy scalars too, never a bool for a number).
 template <class T>
 T from_python(const char* struct_name, const char* field, const py::handle& value) {
   const std::string full = std::string(struct_name) + "." + field;
   if constexpr (std::is_same_v<T, Integrator>) {
-    if (!py::isinstance<py::str>(value)) throw py::type_error(full + " must be a str");
-    return parse_integrator(value.cast<std::string>(), full.c_str());
+    return parse_integrator(convert::to_str(value, full), full.c_str());
   } else if constexpr (std::is_same_v<T, Backend>) {
-    if (!py::isinstance<py::str>(value)) throw py::type_error(full + " must be a str");
-    return parse_backend(value.cast<std::string>(), full.c_str());
+    return parse_backend(convert::to_str(value, full), full.c_str());
   } else if constexpr (std::is_same_v<T, bool>) {
-    if (!py::isinstance<py::bool_>(value)) throw py::type_error(full + " must be a bool");
-    return value.cast<bool>();
+    return convert::to_bool(value, full);
   } else if constexpr (std::is_integral_v<T>) {
-    if (py::isinstance<py::bool_>(value) || !py::isinstance<py::int_>(value)) {
-      throw py::type_error(full + " must be an int (got " + std::string(py::str(value.get_type().attr("__name__"))) + ")");
-    }
-    // range check before narrowing, so that -1 for an unsigned seed is a ValueError
-    const auto big = value.cast<py::int_>();
-    if (py::int_(big) < py::int_(std::numeric_limits<T>::min()) || py::int_(big) > py::int_(std::numeric_limits<T>::max())) {
-      throw std::invalid_argument(full + " is out of range (got " + std::string(py::str(value)) + ")");
-    }
-    return value.cast<T>();
+    return convert::to_integer<T>(value, full);
   } else {
-    if (!py::isinstance<py::float_>(value) && !py::isinstance<py::int_>(value)) {
-      throw py::type_error(full + " must be a number (got " + std::string(py::str(value.get_type().attr("__name__"))) + ")");
-    }
-    return value.cast<T>();
+    return convert::to_double(value, full);
+  }
+}
+
+// The constructor and replace() take keyword arguments only.
+void refuse_positional(const char* struct_name, const char* what, const py::args& args) {
+  if (args.size() != 0) {
+    throw py::type_error(std::string(struct_name) + what + " takes keyword arguments only (field=value), got " +
+                         std::to_string(args.size()) + " positional: " + convert::describe(args));
   }
 }
 
 template <class P>
 void set_from_kwargs(P& p, const char* struct_name, const py::kwargs& kwargs) {
   for (const auto& item : kwargs) {
-    const std::string key = item.first.cast<std::string>();
+    if (!PyUnicode_Check(item.first.ptr())) {
+      throw py::type_error(std::string(struct_name) + " field names must be str (got " + convert::describe(item.first) + ")");
+    }
+    const std::string key = convert::to_str(item.first, std::string(struct_name) + " field name");
     bool found = false;
     P::fields([&](const char* name, auto member, const char*) {
       if (key != name) return;
@@ -98,7 +98,8 @@ void expose_struct(py::module_& m, const char* struct_name, const char* doc) {
   P::fields([&](const char* name, auto, const char* field_doc) { full_doc << "  " << name << ": " << field_doc << "\n"; });
 
   py::class_<P> cls(m, struct_name, full_doc.str().c_str());
-  cls.def(py::init([struct_name](const py::kwargs& kwargs) {
+  cls.def(py::init([struct_name](const py::args& args, const py::kwargs& kwargs) {
+            refuse_positional(struct_name, "()", args);
             P p;
             set_from_kwargs(p, struct_name, kwargs);
             p.validate();
@@ -127,7 +128,8 @@ void expose_struct(py::module_& m, const char* struct_name, const char* doc) {
   cls.def("to_dict", &to_dict<P>, "The fields as a dict {name: value}.");
   cls.def(
       "replace",
-      [struct_name](const P& p, const py::kwargs& kwargs) {
+      [struct_name](const P& p, const py::args& args, const py::kwargs& kwargs) {
+        refuse_positional(struct_name, ".replace()", args);
         P q = p;
         set_from_kwargs(q, struct_name, kwargs);
         q.validate();
@@ -150,11 +152,18 @@ void expose_struct(py::module_& m, const char* struct_name, const char* doc) {
   cls.attr("__hash__") = py::none();
   cls.def("__copy__", [](const P& p) { return P(p); });
   cls.def("__deepcopy__", [](const P& p, const py::dict&) { return P(p); });
+  // unpickled parameters are validated like constructed ones: a blob edited or from
+  // another version cannot bring in a value the constructor refuses
   cls.def(py::pickle([](const P& p) { return to_dict(p); },
-                     [struct_name](const py::dict& d) {
+                     [struct_name](const py::object& state) {
+                       if (!PyDict_Check(state.ptr())) {
+                         throw py::type_error(std::string(struct_name) + ".__setstate__ takes a dict of fields (got " +
+                                              convert::describe(state) + ")");
+                       }
                        P p;
-                       py::kwargs kw(d);
+                       py::kwargs kw(py::reinterpret_borrow<py::dict>(state));
                        set_from_kwargs(p, struct_name, kw);
+                       p.validate();
                        return p;
                      }));
 }

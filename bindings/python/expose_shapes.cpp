@@ -6,40 +6,143 @@
 #include <millipede/millipede.hpp>
 
 #include "bindings.hpp"
+#include "convert.hpp"
 
 namespace py = pybind11;
 
 namespace millipede::python {
 
 namespace {
-Eigen::Vector3d vec3(const py::sequence& s, const char* field) {
-  if (s.size() != 3) {
-    throw std::invalid_argument(std::string(field) + " must have 3 values (got " + std::to_string(s.size()) + ")");
+using convert::describe;
+using convert::to_double;
+using convert::to_vec3;
+
+using Vertices = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using Triangles = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+// `o` as an (n, 3) NumPy array (any dtype yet), or TypeError/ValueError naming `field`.
+py::array rows3(const py::handle& o, const std::string& field) {
+  if (PyUnicode_Check(o.ptr()) || PyBytes_Check(o.ptr())) {
+    throw py::type_error(field + " must be an array of shape (n, 3), not text (got " + describe(o) + ")");
   }
-  return {s[0].cast<double>(), s[1].cast<double>(), s[2].cast<double>()};
-}
-// An (n, 3) array of `field`, as a NumPy array of T (floats: any real values; integers:
-// integer values only, not floats silently truncated).
-template <class T>
-py::array_t<T, py::array::c_style> rows3(const py::object& o, const char* field) {
-  py::array a = py::array::ensure(o);
-  if (!a) throw std::invalid_argument(std::string(field) + " must be an array of shape (n, 3)");
-  std::string got;
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
+  py::array a = py::array::ensure(o);  // nullptr (error cleared) for a ragged list
+  if (!a) throw py::value_error(field + " must be an array of shape (n, 3) (got " + describe(o) + ")");
   if (a.ndim() != 2 || a.shape(1) != 3) {
-    throw std::invalid_argument(std::string(field) + " must have shape (n, 3) (got (" + got + "))");
+    std::string got;
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) got += (i ? ", " : "") + std::to_string(a.shape(i));
+    throw py::value_error(field + " must have shape (n, 3) (got shape (" + got + "))");
   }
+  return a;
+}
+
+std::string dtype_name(const py::array& a) { return py::str(a.dtype()).cast<std::string>(); }
+
+// Element [r, c] of a 2-D array, as a Python object (for object arrays).
+py::object item(const py::array& a, py::ssize_t r, py::ssize_t c) {
+  return a.attr("__getitem__")(py::make_tuple(r, c));
+}
+
+std::string at(const std::string& field, py::ssize_t r, py::ssize_t c) {
+  return field + "[" + std::to_string(r) + "][" + std::to_string(c) + "]";
+}
+
+// Vertices [m]: an (n, 3) array of real numbers of any integer or floating dtype (long double
+// included: rounded to double), or an object array of real numbers; never bool, complex, text.
+Vertices vertices_from(const py::handle& o, const std::string& field) {
+  const py::array a = rows3(o, field);
+  Vertices v(a.shape(0), 3);
   const char kind = a.dtype().kind();
-  if constexpr (std::is_integral_v<T>) {
-    if (kind != 'i' && kind != 'u') {
-      throw std::invalid_argument(std::string(field) + " must hold integers (got dtype " +
-                                  py::str(a.dtype()).cast<std::string>() + ")");
-    }
-  } else if (kind != 'f' && kind != 'i' && kind != 'u') {
-    throw std::invalid_argument(std::string(field) + " must hold real numbers (got dtype " +
-                                py::str(a.dtype()).cast<std::string>() + ")");
+  if (kind == 'O') {
+    for (py::ssize_t r = 0; r < a.shape(0); ++r)
+      for (py::ssize_t c = 0; c < 3; ++c) v(r, c) = to_double(item(a, r, c), at(field, r, c));
+    return v;
   }
-  return py::array_t<T, py::array::c_style>::ensure(a);
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    throw py::value_error(field + " must hold real numbers (got dtype " + dtype_name(a) + ")");
+  }
+  // forcecast: long double to double rounds; a value beyond double's range fails the cast
+  // (numpy's overflow warning, an error under -W error) or becomes inf, refused below
+  const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+  if (!d) throw py::value_error(field + " of dtype " + dtype_name(a) + " does not convert to float64");
+  const auto dd = d.unchecked<2>();
+  for (py::ssize_t r = 0; r < a.shape(0); ++r)
+    for (py::ssize_t c = 0; c < 3; ++c) v(r, c) = dd(r, c);
+  return v;
+}
+
+// Triangles: an (m, 3) array of vertex indices in [0, vertex_count) of any integer dtype
+// (uint64 included), or an object array of ints; never floats (not truncated), bool, text.
+Triangles triangles_from(const py::handle& o, const std::string& field, py::ssize_t vertex_count) {
+  const py::array a = rows3(o, field);
+  Triangles t(a.shape(0), 3);
+  const char kind = a.dtype().kind();
+  auto set = [&](py::ssize_t r, py::ssize_t c, bool negative, std::uint64_t magnitude, const std::string& shown) {
+    if (negative || magnitude >= static_cast<std::uint64_t>(vertex_count)) {  // before narrowing to int
+      throw py::value_error(at(field, r, c) + " must be a vertex index in [0, " + std::to_string(vertex_count - 1) +
+                            "] (got " + shown + ")");
+    }
+    t(r, c) = static_cast<int>(magnitude);
+  };
+  if (kind == 'O') {
+    for (py::ssize_t r = 0; r < a.shape(0); ++r)
+      for (py::ssize_t c = 0; c < 3; ++c) {
+        const py::object x = item(a, r, c);
+        const auto i = convert::to_integer<std::int64_t>(x, at(field, r, c));
+        set(r, c, i < 0, static_cast<std::uint64_t>(i < 0 ? 0 : i), std::to_string(i));
+      }
+  } else if (kind == 'u') {
+    const auto u = py::array_t<std::uint64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!u) throw py::value_error(field + " of dtype " + dtype_name(a) + " does not convert to uint64");
+    const auto uu = u.unchecked<2>();
+    for (py::ssize_t r = 0; r < a.shape(0); ++r)
+      for (py::ssize_t c = 0; c < 3; ++c) set(r, c, false, uu(r, c), std::to_string(uu(r, c)));
+  } else if (kind == 'i') {
+    const auto s = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!s) throw py::value_error(field + " of dtype " + dtype_name(a) + " does not convert to int64");
+    const auto ss = s.unchecked<2>();
+    for (py::ssize_t r = 0; r < a.shape(0); ++r)
+      for (py::ssize_t c = 0; c < 3; ++c) {
+        const std::int64_t i = ss(r, c);
+        set(r, c, i < 0, static_cast<std::uint64_t>(i < 0 ? 0 : i), std::to_string(i));
+      }
+  } else {
+    throw py::value_error(field + " must hold integers (got dtype " + dtype_name(a) + ")");
+  }
+  return t;
+}
+
+Mesh mesh_from(const py::handle& vertices, const py::handle& triangles) {
+  Mesh mesh;
+  mesh.vertices = vertices_from(vertices, "Mesh.vertices");
+  mesh.triangles = triangles_from(triangles, "Mesh.triangles", mesh.vertices.rows());
+  validate_shape(mesh);
+  return mesh;
+}
+
+// The tuple of a pickled shape, of `n` items.
+py::tuple state_tuple(const py::handle& state, std::size_t n, const char* type) {
+  if (!PyTuple_Check(state.ptr()) || py::len(state) != n) {
+    throw py::type_error(std::string(type) + ".__setstate__ takes a tuple of " + std::to_string(n) + " values (got " +
+                         describe(state) + ")");
+  }
+  return py::reinterpret_borrow<py::tuple>(state);
+}
+
+Box make_box(const py::handle& center, const py::handle& half_extents, const py::handle& yaw) {
+  Box b{to_vec3(center, "Box.center"), to_vec3(half_extents, "Box.half_extents"), to_double(yaw, "Box.yaw")};
+  validate_shape(b);
+  return b;
+}
+Sphere make_sphere(const py::handle& center, const py::handle& radius) {
+  Sphere s{to_vec3(center, "Sphere.center"), to_double(radius, "Sphere.radius")};
+  validate_shape(s);
+  return s;
+}
+Cylinder make_cylinder(const py::handle& center, const py::handle& radius, const py::handle& height) {
+  Cylinder c{to_vec3(center, "Cylinder.center"), to_double(radius, "Cylinder.radius"),
+             to_double(height, "Cylinder.height")};
+  validate_shape(c);
+  return c;
 }
 
 std::string str(const Eigen::Vector3d& v) {
@@ -49,58 +152,43 @@ std::string str(const Eigen::Vector3d& v) {
 
 void expose_shapes(py::module_& m) {
   py::class_<Box>(m, "Box", "A box obstacle: centre [m], half extents along its own axes [m], yaw about z [rad].")
-      .def(py::init([](const py::sequence& center, const py::sequence& half_extents, double yaw) {
-             Box b{vec3(center, "Box.center"), vec3(half_extents, "Box.half_extents"), yaw};
-             validate_shape(b);
-             return b;
-           }),
+      .def(py::init(&make_box),
            py::kw_only(), py::arg("center"), py::arg("half_extents"), py::arg("yaw") = 0.0,
            "Raises ValueError naming the field if a half extent is <= 0 or a value is not finite.")
       .def_property_readonly("center", [](const Box& b) { return b.center; }, "Centre [m], (3,).")
       .def_property_readonly("half_extents", [](const Box& b) { return b.half_extents; }, "Half extents [m], (3,).")
       .def_property_readonly("yaw", [](const Box& b) { return b.yaw; }, "Rotation about z [rad].")
       .def(py::pickle([](const Box& b) { return py::make_tuple(b.center, b.half_extents, b.yaw); },
-                      [](const py::tuple& t) {
-                        Box b{t[0].cast<Eigen::Vector3d>(), t[1].cast<Eigen::Vector3d>(), t[2].cast<double>()};
-                        validate_shape(b);
-                        return b;
+                      [](const py::object& state) {
+                        const py::tuple t = state_tuple(state, 3, "Box");
+                        return make_box(t[0], t[1], t[2]);
                       }))
       .def("__repr__", [](const Box& b) {
         return "Box(center=" + str(b.center) + ", half_extents=" + str(b.half_extents) + ", yaw=" + std::to_string(b.yaw) + ")";
       });
   py::class_<Sphere>(m, "Sphere", "A sphere obstacle: centre [m], radius [m].")
-      .def(py::init([](const py::sequence& center, double radius) {
-             Sphere s{vec3(center, "Sphere.center"), radius};
-             validate_shape(s);
-             return s;
-           }),
+      .def(py::init(&make_sphere),
            py::kw_only(), py::arg("center"), py::arg("radius"),
            "Raises ValueError naming the field if the radius is <= 0 or a value is not finite.")
       .def_property_readonly("center", [](const Sphere& s) { return s.center; }, "Centre [m], (3,).")
       .def_property_readonly("radius", [](const Sphere& s) { return s.radius; }, "Radius [m].")
       .def(py::pickle([](const Sphere& s) { return py::make_tuple(s.center, s.radius); },
-                      [](const py::tuple& t) {
-                        Sphere s{t[0].cast<Eigen::Vector3d>(), t[1].cast<double>()};
-                        validate_shape(s);
-                        return s;
+                      [](const py::object& state) {
+                        const py::tuple t = state_tuple(state, 2, "Sphere");
+                        return make_sphere(t[0], t[1]);
                       }))
       .def("__repr__", [](const Sphere& s) { return "Sphere(center=" + str(s.center) + ", radius=" + std::to_string(s.radius) + ")"; });
   py::class_<Cylinder>(m, "Cylinder", "An upright cylinder obstacle (axis z): centre [m] (half way up), radius [m], height [m].")
-      .def(py::init([](const py::sequence& center, double radius, double height) {
-             Cylinder c{vec3(center, "Cylinder.center"), radius, height};
-             validate_shape(c);
-             return c;
-           }),
+      .def(py::init(&make_cylinder),
            py::kw_only(), py::arg("center"), py::arg("radius"), py::arg("height"),
            "Raises ValueError naming the field if the radius or height is <= 0 or a value is not finite.")
       .def_property_readonly("center", [](const Cylinder& c) { return c.center; }, "Centre [m], (3,).")
       .def_property_readonly("radius", [](const Cylinder& c) { return c.radius; }, "Radius [m].")
       .def_property_readonly("height", [](const Cylinder& c) { return c.height; }, "Height [m].")
       .def(py::pickle([](const Cylinder& c) { return py::make_tuple(c.center, c.radius, c.height); },
-                      [](const py::tuple& t) {
-                        Cylinder c{t[0].cast<Eigen::Vector3d>(), t[1].cast<double>(), t[2].cast<double>()};
-                        validate_shape(c);
-                        return c;
+                      [](const py::object& state) {
+                        const py::tuple t = state_tuple(state, 3, "Cylinder");
+                        return make_cylinder(t[0], t[1], t[2]);
                       }))
       .def("__repr__", [](const Cylinder& c) {
         return "Cylinder(center=" + str(c.center) + ", radius=" + std::to_string(c.radius) + ", height=" + std::to_string(c.height) + ")";
@@ -109,29 +197,7 @@ void expose_shapes(py::module_& m) {
                    "A triangle-mesh obstacle: a static surface (a shell, touched from either side; a closed mesh\n"
                    "has no solid inside). vertices [m], (n, 3); triangles, (m, 3) 0-based vertex indices, each of\n"
                    "non-zero area. Each triangle is a broadphase entry of the world: large meshes stay cheap.")
-      .def(py::init([](const py::object& vertices, const py::object& triangles) {
-             const auto v = rows3<double>(vertices, "Mesh.vertices");
-             const auto t = rows3<std::int64_t>(triangles, "Mesh.triangles");
-             Mesh mesh;
-             mesh.vertices.resize(v.shape(0), 3);
-             mesh.triangles.resize(t.shape(0), 3);
-             const auto vv = v.unchecked<2>();
-             const auto tt = t.unchecked<2>();
-             for (py::ssize_t r = 0; r < v.shape(0); ++r)
-               for (py::ssize_t d = 0; d < 3; ++d) mesh.vertices(r, d) = vv(r, d);
-             for (py::ssize_t r = 0; r < t.shape(0); ++r)
-               for (py::ssize_t d = 0; d < 3; ++d) {
-                 const std::int64_t i = tt(r, d);
-                 if (i < 0 || i >= v.shape(0)) {  // before narrowing to int: the message shows i itself
-                   throw std::invalid_argument("Mesh.triangles[" + std::to_string(r) + "][" + std::to_string(d) +
-                                               "] must be a vertex index in [0, " + std::to_string(v.shape(0) - 1) +
-                                               "] (got " + std::to_string(i) + ")");
-                 }
-                 mesh.triangles(r, d) = static_cast<int>(i);
-               }
-             validate_shape(mesh);
-             return mesh;
-           }),
+      .def(py::init(&mesh_from),
            py::kw_only(), py::arg("vertices"), py::arg("triangles"),
            "Raises ValueError naming the field: a wrong shape, a non-finite vertex, an index outside the\n"
            "vertices, a triangle of zero area, no triangle.")
@@ -139,12 +205,9 @@ void expose_shapes(py::module_& m) {
       .def_property_readonly("triangles", [](const Mesh& m) { return m.triangles; },
                              "Triangles, (m, 3) vertex indices (a copy).")
       .def(py::pickle([](const Mesh& m) { return py::make_tuple(m.vertices, m.triangles); },
-                      [](const py::tuple& t) {
-                        Mesh m;
-                        m.vertices = t[0].cast<decltype(m.vertices)>();
-                        m.triangles = t[1].cast<decltype(m.triangles)>();
-                        validate_shape(m);
-                        return m;
+                      [](const py::object& state) {
+                        const py::tuple t = state_tuple(state, 2, "Mesh");
+                        return mesh_from(t[0], t[1]);
                       }))
       .def("__repr__", [](const Mesh& m) {
         return "Mesh(" + std::to_string(m.vertices.rows()) + " vertices, " + std::to_string(m.triangles.rows()) +
@@ -152,7 +215,14 @@ void expose_shapes(py::module_& m) {
       });
   m.def(
       "signed_distance",
-      [](const Shape& shape, const Eigen::Vector3d& p) {
+      [](const py::object& shape_object, const py::object& point) {
+        Shape shape;
+        if (py::isinstance<Box>(shape_object)) shape = shape_object.cast<Box>();
+        else if (py::isinstance<Sphere>(shape_object)) shape = shape_object.cast<Sphere>();
+        else if (py::isinstance<Cylinder>(shape_object)) shape = shape_object.cast<Cylinder>();
+        else if (py::isinstance<Mesh>(shape_object)) shape = shape_object.cast<Mesh>();
+        else throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + describe(shape_object) + ")");
+        const Eigen::Vector3d p = to_vec3(point, "point");
         Eigen::Vector3d n;
         const double d = signed_distance(shape, p, n);
         return py::make_tuple(d, n);

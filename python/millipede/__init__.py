@@ -33,7 +33,10 @@ from millipede._core import (
     __version__,
     signed_distance,
 )
+from millipede import _core, _pickle
 from millipede.brain import BrainMode
+
+_pickle.install(_core)
 
 __all__ = [
     "BrainControl",
