@@ -81,7 +81,7 @@ KNOWN: dict[str, dict[str, str]] = {
     "fuzz_world_params_physics": {"invalid": "D7/D11 (no upper bounds)"},
     "fuzz_world": {"unnamed": "D17 (World(params=junk): incompatible function arguments)"},
     "fuzz_add_millipede": {"unnamed": "D17 (add_millipede(position='ab'): Unable to cast)",
-                           "invalid": "D7 (bool args take any number)"},
+                           "invalid": "N2 (bool arguments take any number: random_legs=0.5)"},
     "fuzz_add_food": {"unnamed": "D17 (add_food(position=junk): Unable to cast)"},
     "fuzz_add_obstacle": {"unnamed": "D17 (add_obstacle(3): incompatible function arguments)"},
     "fuzz_height_field": {"unnamed": "D17 (set_height_field(spacing='x'): incompatible function arguments)",
@@ -91,8 +91,8 @@ KNOWN: dict[str, dict[str, str]] = {
                           "wrong_error": "D16 (add_recorder(seconds=1e9): MemoryError)"},
     "fuzz_step": {"unnamed": "D18 (step(2**63), step(1.5): incompatible function arguments)"},
     "fuzz_millipede_methods": {"unnamed": "D17/D18 (set_pinned(2**31), set_positions('abc'): no field named)",
-                               "invalid": "D10 (complex arrays lose their imaginary part with a warning); "
-                                          "bool arguments take any number (walking_backward=1.5)"},
+                               "invalid": "D10 (complex arrays and scalars lose their imaginary part with a "
+                                          "warning); N2 (bool arguments take any number: walking_backward=1.5)"},
     "fuzz_brain_control": {"unnamed": "D17 (brain.set_objective_turn('x'): incompatible function arguments)",
                            "invalid": "D8 (brain.set_objective_turn(nan) taken)"},
     "fuzz_brain_mode_objects": {"unnamed": "D12 (a mode without control() fails at step(), not at add_brain_mode)",
@@ -972,6 +972,7 @@ def fuzz_state_blob(data):
     before = w.get_state()
     how, blob = mutate(data, REFERENCE_BLOB)
     if data.draw(st.integers(0, 9)) == 0:
+        how = "not bytes"
         blob = data.draw(st.one_of(text, st.none(), anything, st.just(bytearray(blob)), st.just(memoryview(blob))))
 
     def valid(_):
@@ -1009,7 +1010,7 @@ def fuzz_state_blob_nan_on_terrain(node, value):
 
 @crash_prone("D14/D15: unchecked sizes (a 193-byte blob peaks at 4 GB; segments=10**8 exhausts memory)")
 @SETTINGS
-@given(st.sampled_from([10**7, 10**8, 2**31 - 1]))
+@given(st.sampled_from([2**31 - 1, 10**9] + ([10**7, 10**8] if LONG or COUNTING else [])))
 def fuzz_huge_sizes(segments):
     if UNDER_ASAN:
         pytest.skip("without an address-space limit under ASan, an unchecked size exhausts the machine")
@@ -1036,16 +1037,14 @@ def run_property(name):
         pytest.xfail("; ".join(f"{d}: {len(ex)} cases, e.g. {ex[0][:200]}" for d, ex in TALLY.known.items()))
 
 
-@pytest.mark.skipif(not CHILD, reason="runs in the child process of test_fuzz_properties")
-@pytest.mark.parametrize("name", sorted(set(PROPERTIES) - set(CRASH_PRONE)))
-def test_property(name):
-    run_property(name)
+if CHILD:  # collected only in the child processes that the tests below start
+    @pytest.mark.parametrize("name", sorted(set(PROPERTIES) - set(CRASH_PRONE)))
+    def test_property(name):
+        run_property(name)
 
-
-@pytest.mark.skipif(not CHILD, reason="runs in the child process of test_crash_prone")
-@pytest.mark.parametrize("name", sorted(CRASH_PRONE))
-def test_crash_prone_property(name):
-    run_property(name)
+    @pytest.mark.parametrize("name", sorted(CRASH_PRONE))
+    def test_crash_prone_property(name):
+        run_property(name)
 
 
 def child_env():
@@ -1071,7 +1070,6 @@ def run_child_pytest(selector, timeout):
     return out
 
 
-@pytest.mark.skipif(CHILD, reason="the parent")
 def test_fuzz_properties():
     """Every property that does not crash the process today, in one child process."""
     out = run_child_pytest("test_property", timeout=3600 if LONG else 600)
@@ -1080,7 +1078,6 @@ def test_fuzz_properties():
         pytest.xfail("known failures: " + " | ".join(f"{n}: {r[:300]}" for n, r in xfails))
 
 
-@pytest.mark.skipif(CHILD, reason="the parent")
 @pytest.mark.parametrize("name", sorted(CRASH_PRONE))
 def test_crash_prone(name):
     """Each property that crashed the process, in a child of its own: xfail until fixed."""
@@ -1095,9 +1092,9 @@ def test_crash_prone(name):
 def child_count(name, examples, seed):
     """In a child: runs property `name` for `examples` cases, one JSON line per case."""
     TALLY.reset(name)
-    f = settings(SETTINGS, max_examples=examples, derandomize=False, database=None)(PROPERTIES[name])
+    assert COUNTING and EXAMPLES == examples  # SETTINGS were made for this run (environment)
     try:
-        hypothesis_seed(seed)(f)()
+        hypothesis_seed(seed)(PROPERTIES[name])()
     except BaseException as e:  # noqa: BLE001 - a fault of the fuzzer itself (or a skip)
         if type(e).__name__ == "Skipped":
             return 0
@@ -1117,7 +1114,7 @@ def harness(cases_per_property, properties, hang_seconds=60):
     for name in properties:
         done, seed, restarts = 0, 1, 0
         while done < cases_per_property and restarts < 5:
-            env = child_env() | {"MILLIPEDE_FUZZ_COUNT": "1"}
+            env = child_env() | {"MILLIPEDE_FUZZ_COUNT": "1", "MILLIPEDE_FUZZ_EXAMPLES": str(cases_per_property - done)}
             env.pop("MILLIPEDE_FUZZ_CHILD", None)
             cmd = [sys.executable, str(HERE), "--child", name, str(cases_per_property - done), str(seed)]
             p = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -1142,7 +1139,8 @@ def harness(cases_per_property, properties, hang_seconds=60):
                 totals[rec["case"]] += 1
                 n_here += 1
                 if rec["case"] not in ("accepted", "refused"):
-                    findings[(name, rec["case"])].append(f"{rec['label'][:200]} -> {rec['detail'][:200]}")
+                    findings[(name, rec["case"])].append(
+                        " ".join(f"{rec['label'][:200]} -> {rec['detail'][:200]}".split()))
             p.wait()
             err = p.stderr.read()
             done += max(n_here, 1)
@@ -1150,15 +1148,17 @@ def harness(cases_per_property, properties, hang_seconds=60):
                 totals["hang"] += 1
                 findings[(name, "hang")].append(f"{last}")
                 restarts += 1
-            elif p.returncode == 3:
+            elif p.returncode > 0:  # a Python error of the fuzzer itself, not a crash
                 totals["fuzzer_error"] += 1
                 findings[(name, "fuzzer_error")].append(err.strip()[-600:])
                 break
-            elif p.returncode != 0:
+            elif p.returncode < 0:  # killed by a signal: SIGSEGV, SIGABRT (std::terminate, ASan)
                 totals["crash"] += 1
                 tail = err.strip().splitlines()[-1:] if err.strip() else [""]
                 findings[(name, "crash")].append(f"{last} -> return code {p.returncode} {tail[0][:200]}")
                 restarts += 1
+                if n_here == 0 and restarts >= 2:
+                    break
             else:
                 break
             seed += 1
