@@ -1070,6 +1070,34 @@ def run_child_pytest(selector, timeout):
     return out
 
 
+def test_the_classifier_fails_each_kind_of_bad_outcome():
+    """The properties can fail: generic messages, unnamed fields, other exception types,
+    acceptance with only a warning, and an invalid accepted result are each a failure."""
+    TALLY.reset("none")
+
+    def raise_(e):
+        def f():
+            raise e
+        return f
+
+    def warn():
+        warnings.warn("lost the imaginary part", RuntimeWarning)
+
+    def invalid(_):
+        raise Invalid("nan stored")
+
+    for call, valid in [(raise_(TypeError("f(): incompatible function arguments")), None),
+                        (raise_(ValueError("must be > 0 (got -1)")), None),
+                        (raise_(RuntimeError("Unable to cast")), None), (raise_(MemoryError()), None),
+                        (raise_(mp.SimulationError("diverged")), None), (warn, None), (lambda: 1, invalid)]:
+        with pytest.raises(AssertionError):
+            outcome(call, "case", ["x"], valid=valid)
+    assert outcome(raise_(ValueError("P.x must be > 0 (got -1)")), "case", ["x"]) == "refused"
+    assert outcome(raise_(mp.SimulationError("diverged")), "case", ["x"], simulation_ok=True) == "refused"
+    assert outcome(lambda: 1, "case", ["x"], valid=lambda r: None) == "accepted"
+
+
+@pytest.mark.slow
 def test_fuzz_properties():
     """Every property that does not crash the process today, in one child process."""
     out = run_child_pytest("test_property", timeout=3600 if LONG else 600)
@@ -1078,6 +1106,7 @@ def test_fuzz_properties():
         pytest.xfail("known failures: " + " | ".join(f"{n}: {r[:300]}" for n, r in xfails))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(CRASH_PRONE))
 def test_crash_prone(name):
     """Each property that crashed the process, in a child of its own: xfail until fixed."""
