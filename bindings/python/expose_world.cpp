@@ -35,7 +35,7 @@ py::array bool_view(const std::uint8_t* data, py::ssize_t rows, py::ssize_t cols
 // (N, 3) float array from any array-like, checked for shape.
 py::array_t<double, py::array::c_style | py::array::forcecast> nodes_array(const Millipede& m, const py::object& value,
                                                                             const char* field) {
-  auto a = to_float_array(field, value);
+  auto a = convert::to_float_array(value, field);
   if (a.ndim() != 2 || a.shape(0) != m.segments() || a.shape(1) != 3) {
     std::string shape = "(";
     for (py::ssize_t i = 0; i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));
@@ -47,12 +47,12 @@ py::array_t<double, py::array::c_style | py::array::forcecast> nodes_array(const
 }
 
 Placement placement_from(const py::object& position, const py::object& heading) {
-  const std::vector<double> xy = to_reals("position", position, {2, 3}, "(x, y) or (x, y, height) [m]");
+  const std::vector<double> xy = convert::to_reals(position, "position", {2, 3}, "(x, y) or (x, y, height) [m]");
   Placement p;
   p.x = xy[0];
   p.y = xy[1];
   if (xy.size() == 3) p.height = xy[2];
-  p.heading = to_double("heading", heading);
+  p.heading = convert::to_double(heading, "heading");
   return p;
 }
 
@@ -97,16 +97,16 @@ class PythonMode : public BrainMode {
       if (!py::hasattr(mode_, method) || !PyCallable_Check(mode_.attr(method).ptr())) {
         throw py::type_error(std::string("add_brain_mode: mode must have a callable ") + method +
                              (std::string(method) == "control" ? "(perception, brain)" : "(perception)") + " (got " +
-                             describe(mode_) + ")");
+                             convert::describe(mode_) + ")");
       }
     }
     if (!py::hasattr(mode_, "name") || !py::isinstance<py::str>(mode_.attr("name"))) {
       throw py::type_error("add_brain_mode: mode.name must be a str (got " +
-                           (py::hasattr(mode_, "name") ? describe(mode_.attr("name")) : std::string("none")) + ")");
+                           (py::hasattr(mode_, "name") ? convert::describe(mode_.attr("name")) : std::string("none")) + ")");
     }
     name_ = mode_.attr("name").cast<std::string>();
     if (!py::hasattr(mode_, "priority")) throw py::type_error("add_brain_mode: mode.priority must be an int (got none)");
-    priority_ = to_int("add_brain_mode: mode.priority", mode_.attr("priority"));
+    priority_ = convert::to_int(mode_.attr("priority"), "add_brain_mode: mode.priority");
   }
   ~PythonMode() override {
     py::gil_scoped_acquire gil;
@@ -168,7 +168,7 @@ void expose_world(py::module_& m) {
       .def(
           "set_objective_turn",
           [](ControlHandle& h, const py::object& angle) {
-            h.get().set_objective_turn(to_double("BrainControl.set_objective_turn: angle", angle));
+            h.get().set_objective_turn(convert::to_double(angle, "BrainControl.set_objective_turn: angle"));
           },
           py::arg("angle"), "Sets the objective turn [rad], + = left, relative to the head's heading now; finite.")
       .def(
@@ -252,12 +252,12 @@ void expose_world(py::module_& m) {
       .def(
           "set_pinned",
           [](Millipede& b, const py::object& node, bool pinned) {
-            b.set_pinned(to_int("node", node, 0, b.segments() - 1), pinned);
+            b.set_pinned(convert::to_int(node, "node", 0, b.segments() - 1), pinned);
           },
           py::arg("node"), py::arg("pinned") = true,
            "Pins node `node` (0..N-1) where it is (it no longer moves), or frees it with pinned=False.")
       .def(
-          "is_pinned", [](const Millipede& b, const py::object& node) { return b.pinned(to_int("node", node, 0, b.segments() - 1)); },
+          "is_pinned", [](const Millipede& b, const py::object& node) { return b.pinned(convert::to_int(node, "node", 0, b.segments() - 1)); },
           py::arg("node"), "Whether node `node` (0..N-1) is pinned.")
       .def("energy", &Millipede::energy, "Mechanical energy now [J], an Energy.")
       .def_property_readonly("has_legs", &Millipede::has_legs, "Whether the sections carry legs.")
@@ -314,7 +314,7 @@ void expose_world(py::module_& m) {
           "wants_control(perception) and control(perception, brain)). It competes by priority with "
           "random_walk (0), track_food (10) and avoid_obstacle (20).")
       .def(
-          "set_objective_turn", [](Millipede& b, const py::object& angle) { b.set_objective_turn(to_double("angle", angle)); },
+          "set_objective_turn", [](Millipede& b, const py::object& angle) { b.set_objective_turn(convert::to_double(angle, "angle")); },
           py::arg("angle"),
            "Sets the objective turn [rad], + = left, relative to the head's current heading: the head "
            "turns toward it at turn_speed while its legs swing; the body follows.")
@@ -429,7 +429,7 @@ void expose_world(py::module_& m) {
       .def(
           "step",
           [](World& w, const py::object& n) {
-            step_answering_signals(w, to_int64("World.step: n", n, 0, std::int64_t{1} << 62));
+            step_answering_signals(w, convert::to_int64(n, "World.step: n", 0, std::int64_t{1} << 62));
           },
           py::arg("n") = 1,
           "Advances n physics steps of dt (an integer, 0 <= n <= 2^62; default 1), releasing the GIL\n"
@@ -439,18 +439,18 @@ void expose_world(py::module_& m) {
           "changing this world, or if called from inside its own step (a brain mode).")
       .def(
           "run",
-          [](World& w, const py::object& seconds) { step_answering_signals(w, w.steps_for(to_double("seconds", seconds))); },
+          [](World& w, const py::object& seconds) { step_answering_signals(w, w.steps_for(convert::to_double(seconds, "seconds"))); },
           py::arg("seconds"),
           "Advances by `seconds` of simulated time [s] (finite, >= 0): round(seconds / dt) steps,\n"
           "as step() does (GIL released, Ctrl-C answered, SimulationError on divergence).")
-      .def("steps_for", [](const World& w, const py::object& seconds) { return w.steps_for(to_double("seconds", seconds)); },
+      .def("steps_for", [](const World& w, const py::object& seconds) { return w.steps_for(convert::to_double(seconds, "seconds")); },
            py::arg("seconds"), "The number of steps run(seconds) takes: round(seconds / dt).")
       .def_property_readonly("stepping", &World::stepping,
                              "Whether the world is being stepped now (by any thread).")
       .def(
           "set_height_field",
           [](World& w, const py::object& heights, const py::object& spacing, const py::object& origin) {
-            auto a = to_float_array("height_field.heights", heights);
+            auto a = convert::to_float_array(heights, "height_field.heights");
             if (a.ndim() != 2) {
               throw std::invalid_argument("height_field.heights must be a 2-D array (ny, nx) (got " +
                                           std::to_string(a.ndim()) + " dimensions)");
@@ -459,8 +459,8 @@ void expose_world(py::module_& m) {
               throw std::invalid_argument("height_field.heights must have at most 100000 points a side (got (" +
                                           std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) + "))");
             }
-            const auto o = to_reals("height_field.origin", origin, {2}, "(x0, y0) [m]");
-            const double d = to_double("height_field.spacing", spacing);
+            const auto o = convert::to_reals(origin, "height_field.origin", {2}, "(x0, y0) [m]");
+            const double d = convert::to_double(spacing, "height_field.spacing");
             std::vector<double> h(a.data(), a.data() + a.size());
             w.set_height_field(h, static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)), d, o[0], o[1]);
           },
@@ -471,14 +471,14 @@ void expose_world(py::module_& m) {
       .def(
           "ground_height_at",
           [](const World& w, const py::object& x, const py::object& y) {
-            return w.ground_height_at(to_double("x", x), to_double("y", y));
+            return w.ground_height_at(convert::to_double(x, "x"), convert::to_double(y, "y"));
           },
           py::arg("x"), py::arg("y"), "Ground height at (x, y) [m] (the plane, or the terrain); x, y finite [m].")
       .def(
           "add_food",
           [](World& w, const py::object& position, const py::object& amount) {
-            const auto xy = to_reals("position", position, {2}, "(x, y) [m]");
-            return w.add_food(xy[0], xy[1], to_double("amount", amount));
+            const auto xy = convert::to_reals(position, "position", {2}, "(x, y) [m]");
+            return w.add_food(xy[0], xy[1], convert::to_double(amount, "amount"));
           },
           py::arg("position"), py::arg("amount") = 1.0,
           "Adds food at position (x, y) [m] with amount (> 0); returns its id. ValueError on NaN or amount <= 0.")
@@ -510,8 +510,8 @@ void expose_world(py::module_& m) {
       .def(
           "add_recorder",
           [](World& w, const py::object& millipede, const py::object& every, const py::object& seconds) {
-            return &w.add_recorder(to_int("millipede", millipede), to_int("every", every),
-                                   to_double("seconds", seconds));
+            return &w.add_recorder(convert::to_int(millipede, "millipede"), convert::to_int(every, "every"),
+                                   convert::to_double(seconds, "seconds"));
           },
           py::arg("millipede") = 0, py::arg("every") = 10, py::arg("seconds") = 60.0,
           py::return_value_policy::reference_internal,
@@ -527,7 +527,7 @@ void expose_world(py::module_& m) {
           "set_state",
           [](World& w, const py::object& state) {
             if (!PyBytes_Check(state.ptr()) && !PyByteArray_Check(state.ptr()) && !PyMemoryView_Check(state.ptr())) {
-              throw py::type_error("state must be bytes from World.get_state() (got " + describe(state) + ")");
+              throw py::type_error("state must be bytes from World.get_state() (got " + convert::describe(state) + ")");
             }
             w.set_state(py::bytes(state).cast<std::string>());
           },

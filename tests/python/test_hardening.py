@@ -411,7 +411,7 @@ def test_d16_a_recorder_too_large_to_reserve_names_its_size():
 ])
 def test_d17_d18_errors_name_the_argument(call, exc, field):
     w, m = walker()
-    with pytest.raises(exc, match=field + " .*must"):
+    with pytest.raises(exc, match=field + " .*(must|out of the range)"):
         call(w, m)
 
 
