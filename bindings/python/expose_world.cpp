@@ -56,6 +56,18 @@ Placement placement_from(const py::object& position, const py::object& heading) 
   return p;
 }
 
+// Parameters given as None (the defaults) or as an instance of P; anything else is refused
+// naming the argument.
+template <class P>
+P params_or_default(const py::object& v, const char* field) {
+  if (v.is_none()) return P{};
+  if (!py::isinstance<P>(v)) {
+    throw py::type_error(std::string(field) + " must be a " + py::str(py::type::of<P>().attr("__name__")).cast<std::string>() +
+                         " or None (got " + convert::describe(v) + ")");
+  }
+  return v.cast<P>();
+}
+
 // Steps `steps` steps without the GIL, taking it back every 1000 steps to run Python's
 // signal handlers: Ctrl-C stops the world at a step boundary and raises KeyboardInterrupt.
 void step_answering_signals(World& w, std::int64_t steps) {
@@ -175,7 +187,10 @@ void expose_world(py::module_& m) {
           "uniform", [](ControlHandle& h) { return h.get().uniform(); },
           "A uniform number in [0, 1) from the world's seeded stream.")
       .def(
-          "set_backward", [](ControlHandle& h, bool backward) { h.get().set_backward(backward); }, py::arg("backward"),
+          "set_backward",
+          [](ControlHandle& h, const py::object& backward) {
+            h.get().set_backward(convert::to_bool(backward, "BrainControl.set_backward: backward"));
+          }, py::arg("backward"),
            "Walks backward (True: the legs push forward and swing back, the coordination rules "
            "mirrored) or forward (False). It stays so until changed.");
   py::class_<Food>(m, "Food", "A food source: id, position (x, y) [m], amount.")
@@ -251,8 +266,8 @@ void expose_world(py::module_& m) {
           py::arg("velocities"), "Overwrites the node velocities [m/s], an (N, 3) array.")
       .def(
           "set_pinned",
-          [](Millipede& b, const py::object& node, bool pinned) {
-            b.set_pinned(convert::to_int(node, "node", 0, b.segments() - 1), pinned);
+          [](Millipede& b, const py::object& node, const py::object& pinned) {
+            b.set_pinned(convert::to_int(node, "node", 0, b.segments() - 1), convert::to_bool(pinned, "pinned"));
           },
           py::arg("node"), py::arg("pinned") = true,
            "Pins node `node` (0..N-1) where it is (it no longer moves), or frees it with pinned=False.")
@@ -320,7 +335,9 @@ void expose_world(py::module_& m) {
            "turns toward it at turn_speed while its legs swing; the body follows.")
       .def_property_readonly("objective_turn", &Millipede::objective_turn,
                              "What is left of the objective turn [rad], + = left.")
-      .def_property("walking_backward", &Millipede::walking_backward, &Millipede::set_walking_backward,
+      .def_property(
+          "walking_backward", &Millipede::walking_backward,
+          [](Millipede& b, const py::object& v) { b.set_walking_backward(convert::to_bool(v, "walking_backward")); },
                     "Whether it walks backward: every leg pushes forward and swings back, the "
                     "coordination rules mirrored; the head still steers. Default False (a brain "
                     "sets it through BrainControl.set_backward).")
@@ -389,18 +406,18 @@ void expose_world(py::module_& m) {
 
   py::class_<World>(m, "World",
                     "The simulated world: parameters, millipedes, time and the seeded random stream.")
-      .def(py::init([](const std::optional<WorldParams>& params) { return World(params.value_or(WorldParams{})); }),
+      .def(py::init([](const py::object& params) { return World(params_or_default<WorldParams>(params, "params")); }),
            py::arg("params") = py::none(),
            "Makes a world from WorldParams (the defaults if None); ValueError if they are invalid.")
       .def_property_readonly("params", &World::params, "The WorldParams it was made with (a copy).")
       .def(
           "add_millipede",
-          [](World& w, const std::optional<MillipedeParams>& params, const py::object& position,
-             const py::object& heading, bool random_legs, bool brain) {
+          [](World& w, const py::object& params, const py::object& position, const py::object& heading,
+             const py::object& random_legs, const py::object& brain) {
             Placement pl = placement_from(position, heading);
-            pl.random_legs = random_legs;
-            pl.brain = brain;
-            return &w.add_millipede(params.value_or(MillipedeParams{}), pl);
+            pl.random_legs = convert::to_bool(random_legs, "random_legs");
+            pl.brain = convert::to_bool(brain, "brain");
+            return &w.add_millipede(params_or_default<MillipedeParams>(params, "params"), pl);
           },
           py::arg("params") = py::none(), py::arg("position") = py::make_tuple(0.0, 0.0), py::arg("heading") = 0.0,
           py::arg("random_legs") = false, py::arg("brain") = true,
@@ -496,7 +513,17 @@ void expose_world(py::module_& m) {
             return w.events();
           },
           "Everything that happened (copies): Event(time, kind, millipede, food).")
-      .def("add_obstacle", &World::add_obstacle, py::arg("shape"),
+      .def(
+          "add_obstacle",
+          [](World& w, const py::object& shape) {
+            for (const char* kind : {"Box", "Sphere", "Cylinder", "Mesh"}) {
+              if (py::isinstance(shape, py::module_::import("millipede._core").attr(kind))) {
+                return w.add_obstacle(shape.cast<Shape>());
+              }
+            }
+            throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + convert::describe(shape) + ")");
+          },
+          py::arg("shape"),
            "Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ...). Bodies touch "
            "it through contact forces.")
       .def_property_readonly(
