@@ -163,7 +163,28 @@ std::string machine() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  bool quick = false;
+  const char* dense_csv = nullptr;  // --dense-csv FILE: the dense inverse's column alone, as CSV (benchmarks/suite.py)
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) quick = true;
+    if (std::strcmp(argv[i], "--dense-csv") == 0 && i + 1 < argc) dense_csv = argv[++i];
+  }
+  if (dense_csv) {
+    std::FILE* f = std::fopen(dense_csv, "w");
+    if (!f) {
+      std::fprintf(stderr, "bench_integrators: cannot write %s\n", dense_csv);
+      return 1;
+    }
+    std::fprintf(f, "N,ns_per_node_step,max_diff_m\n");
+    for (int n : {10, 100, 1000}) {
+      if (quick && n > 10) break;
+      double diff = 0.0;
+      const double ns = dense_inverse_ns(n, quick ? 0.05 : 1.0, diff);
+      std::fprintf(f, "%d,%.6g,%.3g\n", n, ns, diff);
+    }
+    std::fclose(f);
+    return 0;
+  }
   const double budget = quick ? 0.05 : 0.4;
   std::printf("millipede %s integrator benchmark\n", version);
   std::printf("machine: %s; compiler: %s; one thread\n\n", machine().c_str(), __VERSION__);
