@@ -1,0 +1,402 @@
+"""The browser viewer (millipede.viewer): served on loopback, opened in headless Chromium
+(Debian's chromium, installed by scripts/setup.sh), the millipede found in a screenshot
+where its nodes project through the viewer's camera, and not found in a world without it.
+Also: the controls (pause, step, speed), playback of a recording, and bad arguments."""
+
+from __future__ import annotations
+
+import base64
+import colorsys
+import io
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+import millipede as mp
+from millipede import viewer
+
+WIDTH, HEIGHT = 960, 640
+
+
+# ---------------------------------------------------------------------------------------
+# headless Chromium through the DevTools protocol
+
+
+def _chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def _read(path: str) -> str:
+    with open(path) as f:
+        return f.read()
+
+
+class _Browser:
+    """A headless Chromium with one page, driven over the DevTools protocol: real-time
+    rendering (WebGL in SwiftShader), so a screenshot can be retaken until the page is
+    drawn instead of guessing a fixed delay."""
+
+    def __init__(self, exe: str) -> None:
+        from websockets.sync.client import connect
+
+        self.profile = tempfile.mkdtemp(prefix="mp-chromium-")
+        self.proc = subprocess.Popen(
+            [exe, "--headless", "--no-sandbox", "--disable-gpu", "--use-gl=swiftshader", "--enable-unsafe-swiftshader",
+             "--remote-debugging-port=0", f"--user-data-dir={self.profile}", f"--window-size={WIDTH},{HEIGHT}",
+             "--no-first-run", "--no-default-browser-check", "--disable-extensions", "about:blank"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        port_file = os.path.join(self.profile, "DevToolsActivePort")
+        deadline = time.monotonic() + 30
+        while not (os.path.exists(port_file) and _read(port_file).count("\n") >= 1):
+            if time.monotonic() > deadline or self.proc.poll() is not None:
+                self.close()
+                raise RuntimeError("chromium did not start its DevTools endpoint")
+            time.sleep(0.05)
+        port = int(_read(port_file).split()[0])
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10) as r:
+            pages = json.load(r)
+        page = next(p for p in pages if p["type"] == "page")
+        self.ws = connect(page["webSocketDebuggerUrl"], max_size=None, open_timeout=10)
+        self._id = 0
+        self.call("Emulation.setDeviceMetricsOverride",
+                  width=WIDTH, height=HEIGHT, deviceScaleFactor=1, mobile=False)
+
+    def call(self, method: str, **params):
+        self._id += 1
+        self.ws.send(json.dumps({"id": self._id, "method": method, "params": params}))
+        while True:
+            msg = json.loads(self.ws.recv(timeout=30))
+            if msg.get("id") == self._id:
+                if "error" in msg:
+                    raise RuntimeError(f"{method}: {msg['error']}")
+                return msg.get("result", {})
+
+    def open(self, url: str) -> None:
+        self.call("Page.navigate", url=url)
+
+    def screenshot(self) -> np.ndarray:
+        from PIL import Image
+
+        data = base64.b64decode(self.call("Page.captureScreenshot", format="png")["data"])
+        return np.asarray(Image.open(io.BytesIO(data)).convert("RGB"))
+
+    def close(self) -> None:
+        try:
+            self.ws.close()
+        except Exception:  # noqa: BLE001
+            pass
+        self.proc.kill()
+        self.proc.wait(timeout=10)
+        shutil.rmtree(self.profile, ignore_errors=True)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    exe = _chromium()
+    if exe is None:
+        pytest.skip("no chromium on PATH (Debian: apt-get install chromium; scripts/setup.sh installs it)")
+    b = _Browser(exe)
+    yield b
+    b.close()
+
+
+# ---------------------------------------------------------------------------------------
+# what counts as the creature in a picture
+
+
+def _creature_mask(img: np.ndarray) -> np.ndarray:
+    """Pixels of the body's colour family: its hue (within 12 degrees), saturated and not
+    dark, as lighting shades it. The ground, obstacles, food, legs in swing, the panel's
+    blue are all outside it."""
+    rgb = img.astype(float) / 255.0
+    mx, mn = rgb.max(axis=2), rgb.min(axis=2)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        hue = np.where(mx == r, (60.0 * (g - b) / (mx - mn)) % 360.0, -1.0)
+        sat = np.where(mx > 0, (mx - mn) / mx, 0.0)
+    body_hue = 360.0 * colorsys.rgb_to_hsv(*(np.array(viewer.BODY_COLOR) / 255.0))[0]
+    return (np.abs(hue - body_hue) <= 12.0) & (sat >= 0.4) & (mx >= 0.3) & (mx > mn)
+
+
+def _overlays(h: int, w: int) -> np.ndarray:
+    """The page's overlays, not the 3D canvas: the notification at the top left (headless
+    Chromium renders WebGL in software, and the client says so, with an orange bar), the
+    control panel at the top right and the axes at the bottom left."""
+    m = np.zeros((h, w), dtype=bool)
+    m[:170, :340] = True
+    m[: int(0.92 * h), w - 350:] = True
+    m[h - 80:, :80] = True
+    return m
+
+
+def _node_hits(img: np.ndarray, px: np.ndarray, r: int = 3) -> np.ndarray:
+    """For each projected node, whether a creature pixel lies within r pixels of it."""
+    mask = _creature_mask(img)
+    h, w = mask.shape
+    hits = []
+    for x, y in px:
+        xi, yi = int(round(x)), int(round(y))
+        win = mask[max(0, yi - r): yi + r + 1, max(0, xi - r): xi + r + 1]
+        hits.append(0 <= xi < w and 0 <= yi < h and bool(win.any()))
+    return np.array(hits)
+
+
+def _save(img: np.ndarray, name: str) -> str:
+    """Keeps a screenshot for a person to look at (MILLIPEDE_TEST_OUT, else the temp dir)."""
+    from PIL import Image
+
+    out = os.environ.get("MILLIPEDE_TEST_OUT", tempfile.gettempdir())
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, name)
+    Image.fromarray(img).save(path)
+    return path
+
+
+def _wait_for(browser: _Browser, ready, timeout: float = 25.0) -> np.ndarray:
+    """Screenshots until ready(img) or the timeout; returns the last one."""
+    deadline = time.monotonic() + timeout
+    while True:
+        try:
+            img = browser.screenshot()
+        except RuntimeError:  # between two documents right after a navigation: again
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.3)
+            continue
+        if ready(img) or time.monotonic() > deadline:
+            return img
+        time.sleep(0.5)
+
+
+def _ground_drawn(img: np.ndarray) -> bool:
+    """The 3D scene has arrived: the ground plane covers the lower half (before, the
+    canvas is blank white)."""
+    lower = img[HEIGHT // 2:, : WIDTH - 350].astype(int)
+    ground = (np.abs(lower - np.array(viewer.GROUND_COLOR)).max(axis=2) < 40) & (lower.min(axis=2) < 245)
+    return ground.mean() > 0.3
+
+
+def _food_drawn(img: np.ndarray) -> bool:
+    """The food is drawn (green, saturated); the viewer adds it last, after the ground,
+    the obstacles and the millipedes, so once it shows the whole scene has arrived."""
+    rgb = img.astype(int)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    green = (g > r + 60) & (g > b + 50) & ~_overlays(*img.shape[:2])
+    return int(green.sum()) >= 20
+
+
+def _scene_drawn(img: np.ndarray) -> bool:
+    return _ground_drawn(img) and _food_drawn(img)
+
+
+# ---------------------------------------------------------------------------------------
+# the browser tests
+
+
+def _env() -> dict:
+    env = dict(os.environ)
+    pkg_root = os.path.dirname(os.path.dirname(os.path.abspath(mp.__file__)))
+    env["PYTHONPATH"] = os.pathsep.join([pkg_root, env.get("PYTHONPATH", "")])
+    return env
+
+
+def _start_cli(args: list[str]) -> tuple[subprocess.Popen, str]:
+    proc = subprocess.Popen([sys.executable, "-m", "millipede.viewer", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=_env())
+    deadline = time.monotonic() + 30
+    for line in proc.stdout:
+        if line.startswith("millipede viewer: "):
+            return proc, line.split()[2]
+        if time.monotonic() > deadline:
+            break
+    proc.kill()
+    _, err = proc.communicate(timeout=15)
+    raise AssertionError(f"the viewer did not start: {err}")
+
+
+def test_millipede_drawn_in_chromium(browser):
+    """`python -m millipede.viewer --demo --paused` on loopback: in the screenshot, pixels
+    of the body's colour where each node projects through the viewer's camera."""
+    proc, url = _start_cli(["--demo", "--paused", "--port", "0", "--host", "127.0.0.1"])
+    try:
+        assert url.startswith("http://127.0.0.1:")
+        world = viewer.demo_world()  # the same world (deterministic), at t = 0 as served paused
+        px = viewer.default_camera(world).project(np.asarray(world.millipedes[0].positions), WIDTH, HEIGHT)
+        assert not _overlays(HEIGHT, WIDTH)[px[:, 1].astype(int), px[:, 0].astype(int)].any(), \
+            "the camera puts the body under the page's overlays"
+        browser.open(url)
+        img = _wait_for(browser, lambda im: _scene_drawn(im) and _node_hits(im, px).mean() >= 0.9)
+        path = _save(img, "viewer_millipede.png")
+        hits = _node_hits(img, px)
+        assert hits.mean() >= 0.9, f"creature pixels at {hits.sum()} of {len(hits)} nodes ({path})"
+        # and not everywhere: the body covers a small part of the canvas
+        mask = _creature_mask(img) & ~_overlays(HEIGHT, WIDTH)
+        assert 0.001 < mask.mean() < 0.1, f"creature pixels cover {mask.mean():.3%} of the canvas ({path})"
+        # the pixels are the body's: near the nodes' projected segment, none far from it
+        ys, xs = np.nonzero(mask)
+        far = np.hypot(xs[:, None] - px[None, :, 0], ys[:, None] - px[None, :, 1]).min(axis=1) > 60
+        assert far.mean() < 0.02, f"{far.sum()} creature pixels far from every node ({path})"
+    finally:
+        proc.terminate()
+        proc.communicate(timeout=15)
+
+
+def test_no_millipede_no_creature_pixels(browser):
+    """The same scene and camera without the millipede: the scene is drawn (the ground is
+    there) and not one pixel of the body's colour on the canvas, at the nodes or anywhere."""
+    with_it = viewer.demo_world()
+    camera = viewer.default_camera(with_it)
+    px = camera.project(np.asarray(with_it.millipedes[0].positions), WIDTH, HEIGHT)
+    v = viewer.serve(viewer.demo_world(millipede=False), port=0, block=False, paused=True, camera=camera)
+    try:
+        browser.open(v.url)
+        img = _wait_for(browser, _scene_drawn)
+        path = _save(img, "viewer_empty.png")
+        assert _scene_drawn(img), f"the scene was not drawn ({path})"
+        assert not _node_hits(img, px).any(), f"creature pixels where the nodes would be ({path})"
+        n = int((_creature_mask(img) & ~_overlays(HEIGHT, WIDTH)).sum())
+        assert n == 0, f"{n} creature pixels in a world without a millipede ({path})"
+    finally:
+        v.stop()
+
+
+# ---------------------------------------------------------------------------------------
+# the viewer without a browser: controls, playback, arguments
+
+
+def _serve(world, **kw):
+    kw.setdefault("paused", True)
+    return viewer.serve(world, port=0, host="127.0.0.1", block=False, **kw)
+
+
+def test_pause_step_resume_and_bitwise_stepping():
+    """Paused, the world stands; step(n) advances exactly n physics steps (in chunks that
+    give bitwise the trajectory of stepping directly); resume lets time run."""
+    world = viewer.demo_world()
+    v = _serve(world)
+    try:
+        assert v.url.startswith("http://127.0.0.1:") and v.port > 0
+        v.step(7)
+        v.step(5)
+        assert world.step_count == 12
+        assert v.time == world.time  # the frame shown is the world's
+        ref = viewer.demo_world()
+        ref.step(12)
+        assert np.array_equal(np.asarray(world.millipedes[0].positions), np.asarray(ref.millipedes[0].positions))
+        assert world.get_state() == ref.get_state()
+        v.resume()
+        deadline = time.monotonic() + 30
+        while world.step_count == 12 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert world.step_count > 12, "resumed, the world did not advance"
+        v.pause()
+        v.step(1)  # done in an iteration that saw the pause
+        c = world.step_count
+        v.step(1)
+        assert world.step_count == c + 1
+        assert v.paused
+        v.speed = 2.5
+        assert v.speed == 2.5
+        with pytest.raises(ValueError, match="speed"):
+            v.speed = 0.0
+        with pytest.raises(ValueError, match="n must be >= 1"):
+            v.step(0)
+    finally:
+        v.stop()
+    v.stop()  # twice: a no-op
+
+
+def test_playback_of_a_recorder_and_of_an_npz(tmp_path):
+    """A Recorder plays back sample by sample: the frame's nodes are the recorded ones, the
+    hips rebuilt from them are the model's, the feet within a millimetre; the same from an
+    .npz with the same-named arrays, with brain modes as names."""
+    world = viewer.demo_world()
+    rec = world.add_recorder(0, every=25, seconds=2.0)
+    world.step(500)
+    m = world.millipedes[0]
+    pb = viewer.Playback(rec, world=world)
+    assert len(pb) == rec.samples and pb.millipedes == 1
+    last = pb.frame(len(pb) - 1)
+    assert np.array_equal(last.creatures[0].positions, np.asarray(rec.positions)[-1])
+    hips, feet = m.leg_geometry()
+    assert np.allclose(last.creatures[0].hips, hips, atol=1e-12)
+    assert np.abs(last.creatures[0].feet - feet).max() < 1e-3
+    assert np.array_equal(last.creatures[0].stance, np.asarray(m.leg_stance))
+    assert pb.index_at(-1.0) == 0 and pb.index_at(1e9) == len(pb) - 1
+    assert pb.index_at(float(rec.times[3])) == 3
+
+    v = _serve(world, recording=rec)
+    try:
+        v.step(3)
+        assert v.time == float(rec.times[3])
+        shown = np.asarray(v._scene.nodes[0].batched_positions)
+        assert np.allclose(shown, np.asarray(rec.positions)[3].astype(np.float32))
+        v.step(10_000)  # clamps at the last sample
+        assert v.time == float(rec.times[-1])
+    finally:
+        v.stop()
+
+    path = tmp_path / "rec.npz"
+    modes = np.array(["random_walk"] * rec.samples)
+    np.savez(path, times=rec.times, positions=rec.positions, headings=rec.headings,
+             leg_angles=rec.leg_angles, leg_stance=rec.leg_stance, brain_mode=modes)
+    pb2 = viewer.Playback(str(path), world=world)
+    f = pb2.frame(2)
+    assert np.array_equal(f.creatures[0].positions, np.asarray(rec.positions)[2])
+    assert f.creatures[0].mode == "random_walk"
+    codes = {"times": rec.times, "positions": rec.positions,
+             "brain_modes": np.array([-1] + [1] * (rec.samples - 1)),
+             "brain_mode_names": np.array(["random_walk", "track_food", "avoid_obstacle"])}
+    pb3 = viewer.Playback(codes)
+    assert [pb3.frame(k).creatures[0].mode for k in (0, 1)] == ["none", "track_food"]
+    assert pb3.frame(1).creatures[0].hips is None  # no leg angles recorded: no legs drawn
+
+
+def test_bad_arguments_name_what_is_wrong(tmp_path, monkeypatch):
+    world = viewer.demo_world()
+    with pytest.raises(TypeError, match="world"):
+        viewer.serve("world.toml", block=False)
+    with pytest.raises(ValueError, match="port"):
+        viewer.serve(world, port=-1, block=False)
+    with pytest.raises(TypeError, match="port"):
+        viewer.serve(world, port="8080", block=False)
+    with pytest.raises(ValueError, match="speed"):
+        viewer.serve(world, speed=float("nan"), block=False)
+    with pytest.raises(FileNotFoundError, match="nope.npz"):
+        viewer.serve(world, recording=str(tmp_path / "nope.npz"), block=False)
+    np.savez(tmp_path / "bad.npz", times=np.arange(3.0))
+    with pytest.raises(ValueError, match="positions"):
+        viewer.serve(world, recording=str(tmp_path / "bad.npz"), block=False)
+    with pytest.raises(ValueError, match="times"):
+        viewer.Playback({"times": np.array([0.0, 2.0, 1.0]), "positions": np.zeros((3, 4, 3))})
+    with pytest.raises(ValueError, match="a world, or a recording"):
+        viewer.serve(None, block=False)
+    with pytest.raises(SystemExit):
+        viewer.main([])
+    monkeypatch.setitem(sys.modules, "viser", None)  # as if the extra were not installed
+    with pytest.raises(ImportError, match=r"millipede\[viewer\]"):
+        viewer.serve(world, block=False)
+
+
+def test_camera_projection():
+    """The camera's projection: its target at the canvas centre, up is up, behind is NaN."""
+    world = viewer.demo_world()
+    cam = viewer.default_camera(world)
+    c = cam.project(cam.look_at, 800, 600)
+    assert np.allclose(c, (400.0, 300.0))
+    above = cam.project(cam.look_at + [0.0, 0.0, 0.01], 800, 600)
+    assert above[1] < 300.0
+    behind = cam.project(cam.position + (cam.position - cam.look_at), 800, 600)
+    assert np.isnan(behind).all()
