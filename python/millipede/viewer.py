@@ -6,8 +6,8 @@ colours), antennas (red while touching), the brain mode in control over its head
 obstacles (boxes, spheres, cylinders, meshes), the food not eaten yet and the ground (a grid,
 or the height field as a surface). A panel shows the simulated time, the real-time factor
 reached and each millipede's mode, with controls: pause/resume, speed (the real-time factor
-asked for), step (a given number of physics steps, or recording samples) and follow (the
-camera keeps its offset to the first millipede).
+asked for), step (a given number of physics steps, or recording samples) and follow (on by
+default: the camera keeps its offset to the first millipede as it walks).
 
 The world is stepped in a background thread paced to real time times ``speed`` (World.step
 releases the GIL, so the web server keeps serving); a frame is sent about 30 times a second.
@@ -39,7 +39,6 @@ from millipede._core import (
     Mesh,
     Millipede,
     MillipedeParams,
-    SimulationError,
     Sphere,
     World,
     WorldParams,
@@ -829,7 +828,7 @@ class Viewer:
                                           initial_value=1, min=1, max=100000, step=1)
         step_button = gui.add_button("Step")
         step_button.on_click(lambda _: self.step(int(self._step_count.value), wait=False))
-        self._follow = gui.add_checkbox("Follow the millipede", initial_value=False)
+        self._follow = gui.add_checkbox("Follow the millipede", initial_value=True)
         if not live:
             t = self.playback.times
             span = float(t[-1] - t[0])
@@ -901,9 +900,10 @@ class Viewer:
             delta = c - self._centroid
             if np.any(delta != 0):
                 for client in self.server.get_clients().values():
-                    with client.atomic():
-                        client.camera.look_at = client.camera.look_at + delta
+                    try:  # moving the camera moves its look_at point with it
                         client.camera.position = client.camera.position + delta
+                    except AssertionError:  # this client has not reported its camera yet
+                        pass
         self._centroid = c
 
     # -- the thread
@@ -926,7 +926,7 @@ class Viewer:
                 if changed:
                     self._draw(self.playback.frame(self._index, self._playback_food(self.playback.times[self._index]))
                                if self.playback is not None else frame_of_world(self.world))
-            except (SimulationError, RuntimeError, ValueError) as e:
+            except Exception as e:  # noqa: BLE001 - shown in the panel; the server keeps serving
                 self._error = f"{type(e).__name__}: {e}"
                 self._set_paused(True)
             finally:
