@@ -215,7 +215,11 @@ def _load_source(path: str | os.PathLike) -> Any:
 
     rec_type = getattr(millipede, "Recording", None)
     if rec_type is not None and hasattr(rec_type, "load"):
-        return rec_type.load(p)
+        try:
+            return rec_type.load(p)
+        except Exception:  # noqa: BLE001 - not one of its files: an .npz of plain arrays is read below
+            if not p.endswith(".npz"):
+                raise
     if p.endswith(".npz"):
         try:
             return dict(np.load(p, allow_pickle=False))
@@ -473,6 +477,11 @@ class _Scene:
         self.server = server
         scene = server.scene
         scene.set_up_direction("+z")
+        # No environment map (its prefiltering tripled the first draw in software WebGL, 25 s
+        # against 8 s on a loaded machine); a hemisphere light fills the shaded sides instead.
+        scene.configure_environment_map(None)
+        scene.add_light_hemisphere("/light/sky", sky_color=(255, 255, 255), ground_color=(120, 110, 100),
+                                   intensity=2.0)
         self.params = params
         if world is not None:
             self._add_ground(world, first)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import base64
 import colorsys
+import glob
 import io
 import json
 import os
@@ -164,7 +165,7 @@ def _save(img: np.ndarray, name: str) -> str:
     return path
 
 
-def _wait_for(browser: _Browser, ready, timeout: float = 25.0) -> np.ndarray:
+def _wait_for(browser: _Browser, ready, timeout: float = 90.0) -> np.ndarray:
     """Screenshots until ready(img) or the timeout; returns the last one."""
     deadline = time.monotonic() + timeout
     while True:
@@ -212,9 +213,8 @@ def _env() -> dict:
     return env
 
 
-def _start_cli(args: list[str]) -> tuple[subprocess.Popen, str]:
-    proc = subprocess.Popen([sys.executable, "-m", "millipede.viewer", *args], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=_env())
+def _start_cli(command: list[str]) -> tuple[subprocess.Popen, str]:
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=_env())
     deadline = time.monotonic() + 30
     for line in proc.stdout:
         if line.startswith("millipede viewer: "):
@@ -226,13 +226,30 @@ def _start_cli(args: list[str]) -> tuple[subprocess.Popen, str]:
     raise AssertionError(f"the viewer did not start: {err}")
 
 
+def _view_command() -> tuple[list[str], object]:
+    """The command that serves a world paused at t = 0, and a function that builds the same
+    world: `millipede view SCENARIO --paused` once the CLI has it and a scenario ships, else
+    this module's own entry on its demo world."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    scenarios = sorted(glob.glob(os.path.join(root, "examples", "scenarios", "*.toml")))
+    if hasattr(mp, "load_scenario") and scenarios:
+        h = subprocess.run([sys.executable, "-m", "millipede", "view", "--help"], capture_output=True, text=True,
+                           env=_env(), timeout=60)
+        if h.returncode == 0 and "--paused" in h.stdout:
+            return ([sys.executable, "-m", "millipede", "view", scenarios[0], "--paused", "--port", "0"],
+                    lambda: mp.load_scenario(scenarios[0]))
+    return [sys.executable, "-m", "millipede.viewer", "--demo", "--paused", "--port", "0"], viewer.demo_world
+
+
 def test_millipede_drawn_in_chromium(browser):
-    """`python -m millipede.viewer --demo --paused` on loopback: in the screenshot, pixels
-    of the body's colour where each node projects through the viewer's camera."""
-    proc, url = _start_cli(["--demo", "--paused", "--port", "0", "--host", "127.0.0.1"])
+    """`millipede view` (or `python -m millipede.viewer --demo`) paused on loopback: in the
+    screenshot, pixels of the body's colour where each node projects through the viewer's
+    camera."""
+    command, build = _view_command()
+    proc, url = _start_cli(command)
     try:
         assert url.startswith("http://127.0.0.1:")
-        world = viewer.demo_world()  # the same world (deterministic), at t = 0 as served paused
+        world = build()  # the same world (deterministic), at t = 0 as served paused
         px = viewer.default_camera(world).project(np.asarray(world.millipedes[0].positions), WIDTH, HEIGHT)
         assert not _overlays(HEIGHT, WIDTH)[px[:, 1].astype(int), px[:, 0].astype(int)].any(), \
             "the camera puts the body under the page's overlays"
@@ -244,10 +261,15 @@ def test_millipede_drawn_in_chromium(browser):
         # and not everywhere: the body covers a small part of the canvas
         mask = _creature_mask(img) & ~_overlays(HEIGHT, WIDTH)
         assert 0.001 < mask.mean() < 0.1, f"creature pixels cover {mask.mean():.3%} of the canvas ({path})"
-        # the pixels are the body's: near the nodes' projected segment, none far from it
+        # and they are the creature's: near its nodes or legs (points along each leg), not elsewhere
+        hips, feet = world.millipedes[0].leg_geometry()
+        f = np.linspace(0.0, 1.0, 6)[:, None, None, None]
+        legs = (hips[None] + f * (feet - hips)[None]).reshape(-1, 3)
+        ref = viewer.default_camera(world).project(np.concatenate([np.asarray(world.millipedes[0].positions), legs]),
+                                                   WIDTH, HEIGHT)
         ys, xs = np.nonzero(mask)
-        far = np.hypot(xs[:, None] - px[None, :, 0], ys[:, None] - px[None, :, 1]).min(axis=1) > 60
-        assert far.mean() < 0.02, f"{far.sum()} creature pixels far from every node ({path})"
+        far = np.hypot(xs[:, None] - ref[None, :, 0], ys[:, None] - ref[None, :, 1]).min(axis=1) > 20
+        assert far.mean() < 0.02, f"{far.sum()} creature pixels far from its nodes and legs ({path})"
     finally:
         proc.terminate()
         proc.communicate(timeout=15)
@@ -388,6 +410,30 @@ def test_bad_arguments_name_what_is_wrong(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "viser", None)  # as if the extra were not installed
     with pytest.raises(ImportError, match=r"millipede\[viewer\]"):
         viewer.serve(world, block=False)
+
+
+def test_several_millipedes_legless_brainless_and_a_height_field():
+    """Every millipede is drawn (a legless one without legs, a brainless one without
+    antennas), over a height field drawn as a surface; stepping draws them all."""
+    world = mp.World(mp.WorldParams(seed=1))
+    x = np.arange(40) * 0.02 - 0.4
+    world.set_height_field(0.005 * np.sin(x[None, :] * 20) * np.cos(x[:, None] * 15), 0.02, (-0.4, -0.4))
+    world.add_millipede(mp.MillipedeParams(segments=12), position=(0.0, 0.0))
+    world.add_millipede(mp.MillipedeParams(segments=8, legs=False), position=(0.0, 0.1), brain=False)
+    v = _serve(world)
+    try:
+        assert len(v._scene.nodes) == 2
+        assert v._scene.legs[1] is None and v._scene.antennas[1] is None
+        assert v._scene.server.scene.get_handle_by_name("/ground/terrain") is not None
+        v.step(50)
+        f = v.frame
+        assert [len(c.positions) for c in f.creatures] == [12, 8]
+        for i, c in enumerate(f.creatures):
+            shown = np.asarray(v._scene.nodes[i].batched_positions)
+            assert np.allclose(shown, np.asarray(world.millipedes[i].positions).astype(np.float32))
+        assert f.creatures[1].mode == "none" and f.creatures[1].hips is None
+    finally:
+        v.stop()
 
 
 def test_camera_projection():
