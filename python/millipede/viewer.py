@@ -392,9 +392,10 @@ class Camera:
 
 
 def default_camera(world: World) -> Camera:
-    """The camera the viewer starts with: it looks at the centre of the millipedes (of the
-    scene if there are none) from the first one's right flank, a little behind and above, from a
-    distance of 1.7 body lengths (at least 15 cm); fov 50 degrees."""
+    """The camera the viewer starts with: from the first millipede's right flank, a little
+    behind and above, 1.7 body lengths (at least 15 cm) from a point 0.3 body lengths ahead
+    of the middle of the millipedes (so that they sit left of the panel), looking at it; with
+    no millipede, at the middle of the obstacles. fov 50 degrees."""
     pts = [np.asarray(m.positions) for m in world.millipedes]
     if pts:
         allp = np.concatenate(pts)
@@ -863,7 +864,7 @@ class Viewer:
         lines = [f"**t = {f.time:.3f} s** ({src}; speed {self._speed:.2f}x asked, {state})", ""]
         for i, c in enumerate(f.creatures):
             touch = "/".join("touch" if t else "-" for t in np.asarray(c.touch, dtype=bool))
-            lines.append(f"- millipede {i}: **{c.mode or '?'}**, antennas L/R {touch}")
+            lines.append(f"- millipede {i}: **{c.mode or 'mode not recorded'}**, antennas L/R {touch}")
         if not f.creatures:
             lines.append("- no millipede")
         lines.append(f"- food left: {len(f.food)}")
@@ -948,8 +949,10 @@ class Viewer:
             if now - last_status > 0.2:
                 (w0, s0), (w1, s1) = self._rtf_window[0], self._rtf_window[-1]
                 rtf = (s1 - s0) / (w1 - w0) if w1 > w0 else 0.0
-                self._status.content = self._status_text(rtf)
-                if self.playback is not None and not self._paused:
+                text = self._status_text(rtf)
+                if text != self._status.content:
+                    self._status.content = text
+                if self.playback is not None and self._time_slider.value != self.frame.time:
                     self._time_slider.value = float(self.frame.time)
                 last_status = now
             self._stop.wait(max(0.0, self._frame_period - (_time.perf_counter() - t0)))

@@ -254,7 +254,7 @@ def test_millipede_drawn_in_chromium(browser):
         assert not _overlays(HEIGHT, WIDTH)[px[:, 1].astype(int), px[:, 0].astype(int)].any(), \
             "the camera puts the body under the page's overlays"
         browser.open(url)
-        img = _wait_for(browser, lambda im: _scene_drawn(im) and _node_hits(im, px).mean() >= 0.9)
+        img = _wait_for(browser, lambda im: _ground_drawn(im) and _node_hits(im, px).mean() >= 0.9)
         path = _save(img, "viewer_millipede.png")
         hits = _node_hits(img, px)
         assert hits.mean() >= 0.9, f"creature pixels at {hits.sum()} of {len(hits)} nodes ({path})"
@@ -331,6 +331,8 @@ def test_pause_step_resume_and_bitwise_stepping():
         assert v.paused
         v.speed = 2.5
         assert v.speed == 2.5
+        v.speed = 20.0  # past the slider's end: the slider grows
+        assert v.speed == 20.0 and v._speed_slider.max >= 20.0
         with pytest.raises(ValueError, match="speed"):
             v.speed = 0.0
         with pytest.raises(ValueError, match="n must be >= 1"):
