@@ -231,9 +231,11 @@ def _load_source(path: str | os.PathLike) -> Any:
 class Playback:
     """Frames of a saved recording, by sample.
 
-    ``source``: a millipede.Recorder; an object or mapping (dict, np.load's NpzFile,
-    ``millipede.Recording``) with the same-named arrays; a path to an .npz of them; or a
-    list of those, one per millipede, sampled at the same times. Arrays read (T samples,
+    ``source``: a millipede.Recorder; an object or mapping (dict, np.load's NpzFile) with
+    the same-named arrays; a path to an .npz of them; a list of those, one per millipede,
+    sampled at the same times; or an object with such a list as ``tracks`` (a
+    ``millipede.Recording``), whose ``events`` (Events or dicts) say when food was eaten.
+    A source's ``millipede`` (an int) says which of the world's millipedes it recorded. Arrays read (T samples,
     N sections): ``times`` (T,) [s] and ``positions`` (T, N, 3) [m] (or (T, M, N, 3) for M
     millipedes) are required; ``headings`` (T, N) [rad], ``leg_angles`` (T, N, 2) [rad] and
     ``leg_stance`` (T, N, 2), or ``hips``/``feet`` (T, N, 2, 3) [m], give the legs;
@@ -246,7 +248,13 @@ class Playback:
                  params: MillipedeParams | Sequence[MillipedeParams] | None = None) -> None:
         if isinstance(source, (str, os.PathLike)):
             source = _load_source(source)
-        sources = list(source) if isinstance(source, (list, tuple)) else [source]
+        tracks = None if isinstance(source, (list, tuple)) else _field(source, "tracks")
+        if isinstance(source, (list, tuple)):
+            sources = list(source)
+        elif isinstance(tracks, (list, tuple)):  # a Recording: one track per recorded millipede
+            sources = list(tracks)
+        else:
+            sources = [source]
         if not sources:
             raise ValueError("recording: an empty list")
         self.source = source
@@ -266,12 +274,13 @@ class Playback:
         self.times = self.times[:t]
         world_params = [m.params for m in world.millipedes] if world is not None else []
         for i, tr in enumerate(self._tracks):
+            k = tr["millipede"] if tr["millipede"] is not None else i
             if isinstance(params, MillipedeParams):
                 tr["params"] = params
             elif params is not None:
                 tr["params"] = list(params)[i]
-            elif i < len(world_params):
-                tr["params"] = world_params[i]
+            elif 0 <= k < len(world_params) and world_params[k].segments == tr["positions"].shape[1]:
+                tr["params"] = world_params[k]
             else:
                 tr["params"] = MillipedeParams(segments=tr["positions"].shape[1])
 
@@ -312,8 +321,10 @@ class Playback:
             if m is not None:
                 m = np.asarray(m).astype(str)
                 modes = split(m) if pos.ndim == 4 else [m]
+        index = _field(src, "millipede") if pos.ndim == 3 else None
+        index = int(index) if isinstance(index, (int, np.integer)) and not isinstance(index, bool) else None
         for i, p in enumerate(per):
-            self._tracks.append({"positions": p, "headings": headings[i], "leg_angles": angles[i],
+            self._tracks.append({"millipede": index if pos.ndim == 3 else i, "positions": p, "headings": headings[i], "leg_angles": angles[i],
                                  "leg_stance": stance[i], "hips": hips[i], "feet": feet[i],
                                  "antenna_touch": touch[i], "modes": modes[i]})
 
@@ -648,7 +659,9 @@ def _world_of_recording(rec: Any) -> World | None:
     if isinstance(w, World):
         return w
     spec = _field(rec, "spec")
-    from_spec = getattr(World, "from_spec", None)
+    import millipede  # noqa: PLC0415
+
+    from_spec = getattr(millipede, "from_spec", None) or getattr(World, "from_spec", None)
     if spec is not None and from_spec is not None:
         try:
             if isinstance(spec, np.ndarray):
@@ -898,7 +911,10 @@ class Viewer:
             events = _field(src, "events") if not isinstance(src, (list, tuple)) else None
         if events is None or isinstance(events, np.ndarray):
             events = self.world.events if self.world is not None else []
-        eaten = {e.food for e in events if getattr(e, "kind", "") == "ate" and e.time <= t}
+        def get(e: Any, key: str) -> Any:  # an Event, or a dict of one (a Recording's events)
+            return e.get(key) if isinstance(e, dict) else getattr(e, key, None)
+
+        eaten = {get(e, "food") for e in events if get(e, "kind") == "ate" and (get(e, "time") or 0.0) <= t}
         rows = [(f.position[0], f.position[1], f.amount) for f in (self._food_all or []) if f.id not in eaten]
         return np.array(rows, dtype=float).reshape(-1, 3)
 

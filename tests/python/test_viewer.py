@@ -388,6 +388,36 @@ def test_playback_of_a_recorder_and_of_an_npz(tmp_path):
     assert pb3.frame(1).creatures[0].hips is None  # no leg angles recorded: no legs drawn
 
 
+def test_playback_of_a_recording_with_tracks_and_events():
+    """A Recording-like object (tracks, one per millipede, each saying which it recorded;
+    events as dicts): every track is drawn with its millipede's parameters, and food
+    disappears when an 'ate' event says so."""
+    from types import SimpleNamespace
+
+    world = mp.World(mp.WorldParams(seed=2))
+    world.add_millipede(mp.MillipedeParams(segments=10), position=(0.0, 0.0))
+    world.add_millipede(mp.MillipedeParams(segments=6, body_width=0.012), position=(0.0, 0.15))
+    world.add_food((0.3, 0.0))
+    world.add_food((0.3, 0.2))
+    recs = [world.add_recorder(1, every=10), world.add_recorder(0, every=10)]  # in another order
+    world.step(100)
+    eaten_id = world.food[0].id
+    rec = SimpleNamespace(tracks=recs, events=[{"time": 0.1, "kind": "ate", "millipede": 0, "food": eaten_id}])
+    pb = viewer.Playback(rec, world=world)
+    assert pb.millipedes == 2
+    assert [tr["params"].segments for tr in pb._tracks] == [6, 10]
+    assert pb._tracks[0]["params"].body_width == 0.012
+    v = _serve(world, recording=rec)
+    try:
+        assert len(v.frame.food) == 2  # t = 0: nothing eaten yet
+        v.step(len(pb) - 1)
+        assert v.time == float(recs[0].times[-1]) and v.time > 0.1
+        assert len(v.frame.food) == 1 and v.frame.food[0][1] == 0.2
+        assert [len(c.positions) for c in v.frame.creatures] == [6, 10]
+    finally:
+        v.stop()
+
+
 def test_bad_arguments_name_what_is_wrong(tmp_path, monkeypatch):
     world = viewer.demo_world()
     with pytest.raises(TypeError, match="world"):
