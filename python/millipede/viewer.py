@@ -552,10 +552,14 @@ class _Scene:
                                   flat_shading=False, cast_shadow=False)
         size = float(max(hi - lo))
         centre = 0.5 * (lo + hi)
-        scene.add_grid("/ground/grid", width=size, height=size, cell_size=0.01, section_size=0.1,
-                       position=(float(centre[0]), float(centre[1]), float(z.max() if np.ptp(z) > 1e-9 else g0)),
-                       plane_color=GROUND_COLOR, plane_opacity=0.0 if np.ptp(z) > 1e-9 else 1.0,
-                       fade_distance=4.0 * size, shadow_opacity=0.0)
+        if np.ptp(z) > 1e-9:  # the terrain, with a grid over its highest point
+            scene.add_grid("/ground/grid", width=size, height=size, cell_size=0.01, section_size=0.1,
+                           position=(float(centre[0]), float(centre[1]), float(z.max())), plane_opacity=0.0,
+                           fade_distance=4.0 * size, shadow_opacity=0.0)
+        else:  # a flat ground: a plane without end, the grid fading with the distance
+            scene.add_grid("/ground/grid", infinite_grid=True, cell_size=0.01, section_size=0.1,
+                           position=(float(centre[0]), float(centre[1]), float(g0)), plane_color=GROUND_COLOR,
+                           plane_opacity=1.0, fade_distance=max(3.0, 4.0 * size), shadow_opacity=0.0)
 
     def _add_obstacles(self, world: World) -> None:
         scene = self.server.scene

@@ -12,6 +12,7 @@ import io
 import json
 import os
 import shutil
+import socket
 import subprocess
 import sys
 import tempfile
@@ -230,15 +231,19 @@ def _view_command() -> tuple[list[str], object]:
     """The command that serves a world paused at t = 0, and a function that builds the same
     world: `millipede view SCENARIO --paused` once the CLI has it and a scenario ships, else
     this module's own entry on its demo world."""
+    with socket.socket() as sock:  # a free port (the viewer takes the next one if it went meanwhile)
+        sock.bind(("127.0.0.1", 0))
+        port = str(sock.getsockname()[1])
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    scenarios = sorted(glob.glob(os.path.join(root, "examples", "scenarios", "*.toml")))
+    scenarios = sorted(glob.glob(os.path.join(root, "examples", "scenarios", "*.toml")),
+                       key=lambda p: os.path.basename(p) != "walk.toml")  # the walk first
     if hasattr(mp, "load_scenario") and scenarios:
         h = subprocess.run([sys.executable, "-m", "millipede", "view", "--help"], capture_output=True, text=True,
                            env=_env(), timeout=60)
         if h.returncode == 0 and "--paused" in h.stdout:
-            return ([sys.executable, "-m", "millipede", "view", scenarios[0], "--paused", "--port", "0"],
+            return ([sys.executable, "-m", "millipede", "view", scenarios[0], "--paused", "--port", port],
                     lambda: mp.load_scenario(scenarios[0]))
-    return [sys.executable, "-m", "millipede.viewer", "--demo", "--paused", "--port", "0"], viewer.demo_world
+    return [sys.executable, "-m", "millipede.viewer", "--demo", "--paused", "--port", port], viewer.demo_world
 
 
 def test_millipede_drawn_in_chromium(browser):
