@@ -68,6 +68,7 @@ TOUCH_COLOR = (230, 20, 20)
 FOOD_COLOR = (40, 170, 60)
 OBSTACLE_COLOR = (120, 135, 160)
 GROUND_COLOR = (205, 200, 185)
+TERRAIN_COLOR = (175, 160, 130)
 
 _EXTRA_HINT = "pip install 'millipede[viewer]' (or: pip install viser)"
 
@@ -538,6 +539,12 @@ class _Scene:
         lo, hi = _scene_extent(world, first)
         if not world.params.ground:
             return
+        field = getattr(world, "height_field", None)  # where a World tells its terrain's extent
+        if isinstance(field, dict):
+            h = np.asarray(field["heights"])
+            f0 = np.asarray(field["origin"], dtype=float)
+            f1 = f0 + float(field["spacing"]) * (np.array(h.shape[::-1]) - 1)
+            lo, hi = np.minimum(lo, f0), np.maximum(hi, f1)
         nx = int(np.clip((hi[0] - lo[0]) / 0.01, 2, 160)) + 1
         ny = int(np.clip((hi[1] - lo[1]) / 0.01, 2, 160)) + 1
         xs, ys = np.linspace(lo[0], hi[0], nx), np.linspace(lo[1], hi[1], ny)
@@ -548,18 +555,15 @@ class _Scene:
             idx = np.arange(nx * ny).reshape(ny, nx)
             a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
             faces = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)]).astype(np.uint32)
-            scene.add_mesh_simple("/ground/terrain", verts, faces, color=GROUND_COLOR, side="double",
-                                  flat_shading=False, cast_shadow=False)
+            scene.add_mesh_simple("/ground/terrain", verts, faces, color=TERRAIN_COLOR, side="double",
+                                  flat_shading=True, cast_shadow=False)
         size = float(max(hi - lo))
         centre = 0.5 * (lo + hi)
-        if np.ptp(z) > 1e-9:  # the terrain, with a grid over its highest point
-            scene.add_grid("/ground/grid", width=size, height=size, cell_size=0.01, section_size=0.1,
-                           position=(float(centre[0]), float(centre[1]), float(z.max())), plane_opacity=0.0,
-                           fade_distance=4.0 * size, shadow_opacity=0.0)
-        else:  # a flat ground: a plane without end, the grid fading with the distance
-            scene.add_grid("/ground/grid", infinite_grid=True, cell_size=0.01, section_size=0.1,
-                           position=(float(centre[0]), float(centre[1]), float(g0)), plane_color=GROUND_COLOR,
-                           plane_opacity=1.0, fade_distance=max(3.0, 4.0 * size), shadow_opacity=0.0)
+        # a plane without end (under the terrain, if any), its grid fading with the distance
+        scene.add_grid("/ground/grid", infinite_grid=True, cell_size=0.01, section_size=0.1,
+                       position=(float(centre[0]), float(centre[1]), float(min(g0, z.min()) - (2e-4 if np.ptp(z) > 1e-9 else 0.0))),
+                       plane_color=GROUND_COLOR, plane_opacity=1.0, fade_distance=max(3.0, 4.0 * size),
+                       shadow_opacity=0.0)
 
     def _add_obstacles(self, world: World) -> None:
         scene = self.server.scene
