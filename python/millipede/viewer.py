@@ -729,6 +729,14 @@ class Viewer:
             camera = default_camera(world) if world is not None else self._camera_of_playback()
         self.camera = camera
         self.server = viser.ViserServer(host=host, port=port, label="millipede", verbose=False)
+        try:
+            self._start(world)
+        except BaseException:
+            self.server.stop()
+            raise
+
+    def _start(self, world: World | None) -> None:
+        """The panel, the scene and the stepping thread (the server is up)."""
         self.server.gui.configure_theme(show_share_button=False, control_width="medium")
         cam = self.server.initial_camera
         cam.up = tuple(self.camera.up)
