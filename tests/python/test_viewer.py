@@ -347,6 +347,27 @@ def test_pause_step_resume_and_bitwise_stepping():
     v.stop()  # twice: a no-op
 
 
+def test_a_diverging_world_pauses_with_the_error_shown():
+    """A SimulationError in the stepping thread pauses the viewer and shows in its panel;
+    the server keeps serving and the world keeps its last finite state."""
+    world = mp.World()
+    m = world.add_millipede()
+    m.set_velocities(np.full((m.segments, 3), 2e3))  # past WorldParams.max_speed in one step
+    v = _serve(world, paused=False)
+    try:
+        deadline = time.monotonic() + 30
+        while not v.error and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert v.error.startswith("SimulationError") and v.paused
+        assert world.step_count == 0
+        deadline = time.monotonic() + 30
+        while "stopped by an error" not in v._status.content and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert "SimulationError" in v._status.content
+    finally:
+        v.stop()
+
+
 def test_playback_of_a_recorder_and_of_an_npz(tmp_path):
     """A Recorder plays back sample by sample: the frame's nodes are the recorded ones, the
     hips rebuilt from them are the model's, the feet within a millimetre; the same from an
