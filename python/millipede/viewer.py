@@ -403,20 +403,23 @@ class Camera:
         return out
 
 
-def default_camera(world: World) -> Camera:
+def default_camera(world: World | None, positions: Sequence[np.ndarray] | None = None) -> Camera:
     """The camera the viewer starts with: from the first millipede's right flank, a little
     behind and above, 1.7 body lengths (at least 15 cm) from a point 0.3 body lengths ahead
     of the middle of the millipedes (so that they sit left of the panel), looking at it; with
-    no millipede, at the middle of the obstacles. fov 50 degrees."""
-    pts = [np.asarray(m.positions) for m in world.millipedes]
+    no millipede, at the middle of the obstacles. fov 50 degrees. ``positions``: the
+    millipedes' node positions to frame ((N, 3) arrays; default: the world's now)."""
+    if positions is None:
+        positions = [np.asarray(m.positions) for m in world.millipedes] if world is not None else []
+    pts = [np.asarray(p, dtype=float) for p in positions if len(p)]
     if pts:
         allp = np.concatenate(pts)
         c = 0.5 * (allp.min(axis=0) + allp.max(axis=0))
         length = float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0)))
-        heading = float(world.millipedes[0].headings[0])
+        heading = float(_headings_from_positions(pts[0])[0])
     else:
         c, length, heading = np.zeros(3), 0.2, 0.0
-        centres = [np.asarray(getattr(o, "center", np.zeros(3))) for o in world.obstacles]
+        centres = [np.asarray(getattr(o, "center", np.zeros(3))) for o in (world.obstacles if world else [])]
         if centres:
             c = np.mean(centres, axis=0)
     fwd = np.array([math.cos(heading), math.sin(heading), 0.0])
@@ -726,7 +729,8 @@ class Viewer:
         if camera is not None and not isinstance(camera, Camera):
             raise TypeError(f"camera must be a millipede.viewer.Camera, got {type(camera).__name__}")
         if camera is None:
-            camera = default_camera(world) if world is not None else self._camera_of_playback()
+            camera = (default_camera(world) if self.playback is None else
+                      default_camera(world, [c.positions for c in self.playback.frame(0).creatures]))
         self.camera = camera
         self.server = viser.ViserServer(host=host, port=port, label="millipede", verbose=False)
         try:
@@ -907,12 +911,6 @@ class Viewer:
         if not frame.creatures:
             return None
         return frame.creatures[0].positions.mean(axis=0)
-
-    def _camera_of_playback(self) -> Camera:
-        p = self.playback.frame(0).creatures
-        c = p[0].positions.mean(axis=0) if p else np.zeros(3)
-        return Camera(position=c + np.array([-0.12, -0.2, 0.2]), look_at=c, up=np.array([0.0, 0.0, 1.0]),
-                      fov=math.radians(50.0))
 
     def _food_list(self) -> list[Any]:
         if self.world is None:
