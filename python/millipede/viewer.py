@@ -822,6 +822,8 @@ class Viewer:
             raise TypeError(f"n must be an int, got {type(n).__name__}")
         if n < 1:
             raise ValueError(f"n must be >= 1, got {n}")
+        if self._stop.is_set():
+            raise RuntimeError("the viewer is stopped")
         done = threading.Event()
         with self._lock:
             self._requests.append((int(n), done))

@@ -345,6 +345,8 @@ def test_pause_step_resume_and_bitwise_stepping():
     finally:
         v.stop()
     v.stop()  # twice: a no-op
+    with pytest.raises(RuntimeError, match="stopped"):
+        v.step(1)
 
 
 def test_a_diverging_world_pauses_with_the_error_shown():
