@@ -72,21 +72,38 @@ class _Browser:
         page = next(p for p in pages if p["type"] == "page")
         self.ws = connect(page["webSocketDebuggerUrl"], max_size=None, open_timeout=10)
         self._id = 0
+        self.events: list[dict] = []
         self.call("Emulation.setDeviceMetricsOverride",
                   width=WIDTH, height=HEIGHT, deviceScaleFactor=1, mobile=False)
+        self.call("Network.enable")
 
     def call(self, method: str, **params):
         self._id += 1
         self.ws.send(json.dumps({"id": self._id, "method": method, "params": params}))
         while True:
             msg = json.loads(self.ws.recv(timeout=30))
+            if "method" in msg:
+                self.events.append(msg)
             if msg.get("id") == self._id:
                 if "error" in msg:
                     raise RuntimeError(f"{method}: {msg['error']}")
                 return msg.get("result", {})
 
     def open(self, url: str) -> None:
+        self.events.clear()
         self.call("Page.navigate", url=url)
+
+    def requested(self) -> list[str]:
+        """The addresses the page has asked for since open(): documents, scripts, images,
+        fetches, websockets (not those of its workers: viser's websocket lives in one, made
+        from a blob: of the page)."""
+        urls = []
+        for e in self.events:
+            if e["method"] == "Network.requestWillBeSent":
+                urls.append(e["params"]["request"]["url"])
+            elif e["method"] == "Network.webSocketCreated":
+                urls.append(e["params"]["url"])
+        return urls
 
     def screenshot(self) -> np.ndarray:
         from PIL import Image
@@ -261,6 +278,12 @@ def test_millipede_drawn_in_chromium(browser):
         browser.open(url)
         img = _wait_for(browser, lambda im: _ground_drawn(im) and _node_hits(im, px).mean() >= 0.9)
         path = _save(img, "viewer_millipede.png")
+        # offline: the page asks nothing of any server but the viewer (its client is in the wheel)
+        host = url.split("//")[1].rstrip("/")
+        foreign = [u for u in browser.requested() if not u.startswith(("data:", "blob:"))
+                   and u.split("//")[1].split("/")[0] != host]
+        assert not foreign, f"the page asked other servers for {foreign}"
+        assert url in browser.requested(), browser.requested()  # the events were seen
         hits = _node_hits(img, px)
         assert hits.mean() >= 0.9, f"creature pixels at {hits.sum()} of {len(hits)} nodes ({path})"
         # and not everywhere: the body covers a small part of the canvas
