@@ -761,6 +761,7 @@ class Viewer:
         self.frame = first
         self._scene = _Scene(self.server, world, first, params)
         self._centroid = self._centroid_of(first)
+        self._look_offset = self.camera.look_at - (self._centroid if self._centroid is not None else 0.0)
         self._build_gui()
         self._rtf_window: list[tuple[float, float]] = []
         self._thread = threading.Thread(target=self._run, name="millipede-viewer", daemon=True)
@@ -938,14 +939,20 @@ class Viewer:
         self.frame = frame
         self._scene.draw(frame, self._ground)
         c = self._centroid_of(frame)
-        if self._follow.value and c is not None and self._centroid is not None:
-            delta = c - self._centroid
-            if np.any(delta != 0):
-                for client in self.server.get_clients().values():
-                    try:  # moving the camera moves its look_at point with it
-                        client.camera.position = client.camera.position + delta
-                    except AssertionError:  # this client has not reported its camera yet
-                        pass
+        if self._follow.value and c is not None and self._centroid is not None and np.any(c != self._centroid):
+            # The camera looks at the same point relative to the first millipede as at the
+            # start, from where the browser's orbit puts it (set absolutely: a browser
+            # reports its camera late, so a shift added to what it reported would drift).
+            target = c + self._look_offset
+            for client in self.server.get_clients().values():
+                try:
+                    cam = client.camera
+                    orbit = cam.position - cam.look_at
+                    with client.atomic():
+                        cam.position = target + orbit  # moves look_at by as much
+                        cam.look_at = target
+                except (AssertionError, ValueError):  # no camera reported yet, or a degenerate one
+                    pass
         self._centroid = c
 
     # -- the thread
