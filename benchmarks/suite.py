@@ -420,46 +420,34 @@ def plots(out, cost, stab, acc):
     except ImportError:
         print("  plots: matplotlib not installed (pip install millipede[plot]); skipped")
         return
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for label in dict.fromkeys(r["engine"] for r in cost):
-        pts = [(r["N"], r["ns_per_node_step"]) for r in cost if r["engine"] == label and
-               math.isfinite(r["ns_per_node_step"])]
-        if pts:
-            ax.loglog(*zip(*pts), "o-", label=label)
-    ax.set_xlabel("nodes N")
-    ax.set_ylabel("cost [ns per node-step]")
-    ax.set_title("cost per node-step, free chain, dt = 1 ms")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "cost.png", dpi=120)
-    plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for label in dict.fromkeys(r["engine"] for r in stab):
-        pts = [(r["stiffness"], r["largest_stable_dt"]) for r in stab if r["engine"] == label]
-        ax.loglog(*zip(*pts), "o-", label=label)
-    ks = sorted({r["stiffness"] for r in stab})
-    ax.loglog(ks, [math.sqrt(0.002 / k) for k in ks], "k--", label="sqrt(m/k)")
-    ax.set_xlabel("link stiffness k [N/m]")
-    ax.set_ylabel("largest stable dt [s]")
-    ax.set_title("stability (searched up to dt = 1 s)")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "stability.png", dpi=120)
-    plt.close(fig)
+    def loglog(name, rows, x, y, xlabel, ylabel, title, extra=None):
+        """One log-log line per engine of the finite, positive points (x, y) of `rows`."""
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for label in dict.fromkeys(r["engine"] for r in rows):
+            pts = sorted((r[x], r[y]) for r in rows if r["engine"] == label and math.isfinite(r[y]) and r[y] > 0)
+            if pts:
+                ax.loglog(*zip(*pts), "o-", label=label)
+        if extra:
+            extra(ax)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=120)
+        plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for label in dict.fromkeys(r["engine"] for r in acc):
-        pts = [(r["dt"], r["error_m"]) for r in acc if r["engine"] == label and r["error_m"] > 0]
-        if pts:
-            ax.loglog(*zip(*sorted(pts)), "o-", label=label)
-    ax.set_xlabel("dt [s]")
-    ax.set_ylabel("max node error at t = 0.5 s [m]")
-    ax.set_title("accuracy: a falling, swinging chain")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "accuracy.png", dpi=120)
-    plt.close(fig)
+    def explicit_line(ax):
+        ks = sorted({r["stiffness"] for r in stab})
+        ax.loglog(ks, [math.sqrt(0.002 / k) for k in ks], "k--", label="sqrt(m/k)")
+
+    loglog("cost.png", cost, "N", "ns_per_node_step", "nodes N", "cost [ns per node-step]",
+           "cost per node-step, free chain, dt = 1 ms")
+    loglog("stability.png", stab, "stiffness", "largest_stable_dt", "link stiffness k [N/m]", "largest stable dt [s]",
+           "stability (searched up to dt = 1 s)", explicit_line)
+    loglog("accuracy.png", acc, "dt", "error_m", "dt [s]", "max node error at t = 0.5 s [m]",
+           "accuracy: a falling, swinging chain")
 
 
 def main(argv=None):
