@@ -165,7 +165,7 @@ def part_stability(quick):
     m = 0.002
     for label, backend, integrator in engines():
         for k in stiffnesses:
-            lo, hi = 1e-6, 1.0
+            lo, hi = 1e-6, 10.0
             if stable(backend, integrator, hi, k):
                 best = hi
             else:
@@ -445,7 +445,7 @@ def plots(out, cost, stab, acc):
     loglog("cost.png", cost, "N", "ns_per_node_step", "nodes N", "cost [ns per node-step]",
            "cost per node-step, free chain, dt = 1 ms")
     loglog("stability.png", stab, "stiffness", "largest_stable_dt", "link stiffness k [N/m]", "largest stable dt [s]",
-           "stability (searched up to dt = 1 s)", explicit_line)
+           "stability (searched up to dt = 10 s)", explicit_line)
     loglog("accuracy.png", acc, "dt", "error_m", "dt [s]", "max node error at t = 0.5 s [m]",
            "accuracy: a falling, swinging chain")
 

@@ -90,7 +90,7 @@ void MillipedeParams::validate() const {
 }
 
 void WorldParams::validate() const {
-  check::in_range("WorldParams.dt", dt, 1e-9, 1.0);
+  check::in_range("WorldParams.dt", dt, 1e-9, 10.0);
   const auto i = static_cast<std::int32_t>(integrator);
   if (i < 0 || i > 2) check::fail("WorldParams.integrator", "is not a known integrator", check::show(i));
   const auto b = static_cast<std::int32_t>(backend);

@@ -291,7 +291,7 @@ def test_d10_a_complex_height_field_is_refused():
 def test_d11_control_period_is_bounded_and_the_brain_ticks_at_it():
     with pytest.raises(ValueError, match=r"WorldParams\.control_period must be in \(0, 1e\+06\]"):
         mp.WorldParams(control_period=1e30)
-    with pytest.raises(ValueError, match=r"WorldParams\.dt must be in \[1e-09, 1\]"):
+    with pytest.raises(ValueError, match=r"WorldParams\.dt must be in \[1e-09, 10\]"):
         mp.WorldParams(dt=1e-300)
     ticks = []
 

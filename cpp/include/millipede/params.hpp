@@ -278,7 +278,7 @@ struct WorldParams {
   template <class F>
   static void fields(F&& f) {
     f("dt", &WorldParams::dt,
-      "Physics time step [s], in [1e-9, 1]. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to "
+      "Physics time step [s], in [1e-9, 10]. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to "
       "4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k)).");
     f("integrator", &WorldParams::integrator,
       "Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), "

@@ -1,0 +1,48 @@
+"""The benchmarks are not tests, but CI runs each once at its smallest size (--quick) so that
+they keep running: the suite writes its tables and plots, the C++ benchmarks exit 0."""
+
+from __future__ import annotations
+
+import csv
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def rows_of(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+BUILT = [ROOT / "build" / "cpp" / "benchmarks", ROOT / "build" / "bench" / "benchmarks"]
+
+
+def test_the_suite_runs_quick_and_writes_its_tables(tmp_path):
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "suite.py"), "--quick", "--out", str(tmp_path)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    for name in ("cost", "stability", "accuracy", "energy", "walk"):
+        rows = rows_of(tmp_path / f"{name}.csv")
+        engines = {row["engine"] for row in rows}
+        assert {"implicit", "implicit_scalar", "explicit"} <= engines, (name, engines)
+    cost = {row["engine"]: float(row["ns_per_node_step"]) for row in rows_of(tmp_path / "cost.csv")}
+    assert all(math.isfinite(v) and v > 0 for k, v in cost.items() if not k.startswith("dense")), cost
+    # the implicit integrator is unconditionally stable on the chain; the explicit one is not
+    stab = {row["engine"]: float(row["ratio"]) for row in rows_of(tmp_path / "stability.csv")}
+    assert stab["implicit"] > 100 and stab["explicit"] < 1.0, stab
+    assert (tmp_path / "suite.md").read_text().count("|") > 20
+    for png in ("cost.png", "stability.png", "accuracy.png"):
+        assert (tmp_path / png).stat().st_size > 5000
+
+
+@pytest.mark.parametrize("name", ["bench_integrators", "bench_walk", "bench_perception"])
+def test_a_cpp_benchmark_runs_quick(name):
+    exe = next((d / name for d in BUILT if (d / name).exists()), None)
+    if exe is None:
+        pytest.skip(f"{name} is not built (bash scripts/test.sh builds it into build/cpp)")
+    r = subprocess.run([str(exe), "--quick"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "ratio" in r.stdout or "x real time" in r.stdout or "us" in r.stdout
