@@ -344,6 +344,39 @@ TEST_CASE("obstacle face: K and C of a node pressing on a box's side are the con
   }
 }
 
+TEST_CASE("obstacle sphere: K leaves out only the curvature term -(f_n / rho)(I - n n^T), which would make it indefinite",
+          "[jacobians][obstacles]") {
+  Node node;
+  const GroundModel g = ground_with_friction();
+  ObstacleSet obstacles;
+  Sphere sp;
+  sp.center = {0.0, 0.0, 0.05};
+  sp.radius = 0.02;
+  obstacles.add(Shape(sp));
+  std::vector<int> ids;
+  obstacles.query_box(Eigen::Vector3d::Constant(-1.0), Eigen::Vector3d::Constant(1.0), ids);
+  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.4, 0.2).normalized();
+  const double depth = 2e-5, rho = sp.radius + node.model.radius - depth;  // node centre to sphere centre
+  BodyState s;
+  s.resize(1);
+  s.x[0] = sp.center + rho * n;  // at rest: the damping and friction have no position derivative
+  for (bool is_explicit : {false, true}) {
+    INFO("explicit " << is_explicit);
+    auto add = [&](const BodyState& st, Loads& l) {
+      add_obstacle_contacts(obstacles, ids, g, node.model, st, node.dt, is_explicit, l);
+    };
+    const Loads l = node.loads(s, add);
+    REQUIRE(l.has[0]);
+    const Forces f = [&](const BodyState& st) { return node.loads(st, add).f; };
+    const Eigen::Matrix3d K_fd = -fd_block(f, s, 0, 0, false), C_fd = -fd_block(f, s, 0, 0, true);
+    const Eigen::Matrix3d curvature =
+        -(g.stiffness * depth / rho) * (Eigen::Matrix3d::Identity() - n * n.transpose());
+    INFO("K\n" << l.K[0] << "\nfinite differences\n" << K_fd);
+    CHECK(rel(l.K[0] + curvature, K_fd) < 1e-5);
+    CHECK(rel(l.C[0], C_fd) < 1e-5);
+  }
+}
+
 namespace {
 
 // A straight section pair standing on planted legs, for add_leg_loads: the legs' scratch
