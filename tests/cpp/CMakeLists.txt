@@ -21,6 +21,15 @@ target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.
 find_package(fcl 0.7 REQUIRED)
 target_link_libraries(millipede_tests PRIVATE millipede_internal Catch2::Catch2 fcl)
 catch_discover_tests(millipede_tests)
+# ctest's test names are the Catch2 names, and a ';' in one splits it (a CMake list) into
+# names that match no test case, which ctest then reports as passed without running it
+file(GLOB _test_sources ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(_src IN LISTS _test_sources)
+  file(STRINGS ${_src} _bad REGEX "(TEST_CASE|SCENARIO)\\(\"[^\"]*;")
+  if(_bad)
+    message(FATAL_ERROR "${_src}: a test name with ';' (ctest would not run it): ${_bad}")
+  endif()
+endforeach()
 
 # an outside project finds the installed library with find_package(millipede)
 add_test(NAME find_package_consumer

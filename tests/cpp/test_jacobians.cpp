@@ -83,7 +83,7 @@ std::vector<Eigen::Vector3d> link_forces(const BodyModel& model, const BodyState
 
 }  // namespace
 
-TEST_CASE("link forces are minus the gradient of the spring energy; bending forces of the bending energy",
+TEST_CASE("link forces are minus the gradient of the spring energy, bending forces of the bending energy",
           "[jacobians]") {
   BodyModel model;
   BodyState s;
@@ -453,7 +453,7 @@ TEST_CASE("planted legs: K and C are the legs' exact Jacobians at the rear limit
   CHECK(l.K[0](2, 2) == Approx(2 * stand.p.foot_stiffness).epsilon(1e-12));
 }
 
-TEST_CASE("planted legs mid-stroke: C exact; K leaves out only the motor's target, of order motor_gain push_speed",
+TEST_CASE("planted legs mid-stroke: C exact, K leaves out only the motor's target, of order motor_gain push_speed",
           "[jacobians][legs]") {
   Stand stand;
   for (int s = 0; s < 2; ++s) stand.plant(s, 0.1, 2e-5, 2e-3);

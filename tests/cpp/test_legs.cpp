@@ -60,7 +60,7 @@ TEST_CASE("stance legs push the body forward at about push_speed times their rea
   CHECK(std::abs(m.positions()(0, 1)) < 1e-9);  // straight on
 }
 
-TEST_CASE("a section whose legs both swing sags; lifting costs effort", "[legs]") {
+TEST_CASE("a section whose legs both swing sags: lifting costs effort", "[legs]") {
   World w;
   MillipedeParams p;
   Millipede& m = w.add_millipede(p);

@@ -193,7 +193,7 @@ TEST_CASE("rule E reads the posterior neighbour, not the anterior one", "[rules]
   }
 }
 
-TEST_CASE("rule W: a planted leg at its rear limit waits for E; E, the timeout or being the tail release it",
+TEST_CASE("rule W: a planted leg at its rear limit waits for E (E, the timeout or being the tail release it)",
           "[rules]") {
   const double target = 0.004;
   for (int s = 0; s < 2; ++s) {
