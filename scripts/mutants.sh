@@ -11,7 +11,8 @@
 #   bash scripts/mutants.sh W E        # some, by name
 #   MUTANTS_DIR=/tmp/m bash scripts/mutants.sh   # keep the copy and its builds there
 #
-# Not in CI (a build and a test run per mutant: ~10 min on 2 cores; the run time is printed).
+# Not in CI: a build and a test run per mutant, ~35 min on 2 shared cores from scratch (the
+# first run's builds), less with MUTANTS_DIR kept; the run time is printed.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -84,19 +85,23 @@ build() {
   cp "$(find "$TREE/build/py" -name '_core*.so' | head -1)" "$TREE/python/millipede/"
 }
 
-# the failing tests' names, one a line: "ctest: <name>" and "pytest: <node id>"
+# the failing tests' names, one a line: "ctest: <name>" and "pytest: <node id>"; the full
+# outputs in $WORK/logs/<label>.{ctest,pytest}.txt
 run_tests() {
-  local out="$WORK/out.txt"
+  local label="$1" out
+  mkdir -p "$WORK/logs"
+  out="$WORK/logs/$label.ctest.txt"
   (ctest --test-dir "$TREE/build/cpp" -j "$JOBS" -E find_package_consumer >"$out" 2>&1) || true
   awk '/The following tests FAILED/ {f = 1; next}
        f && match($0, /^[ \t]*[0-9]+ - /) {s = substr($0, RLENGTH + 1); sub(/ \([^)]*\)$/, "", s); print "ctest: " s}' "$out"
+  out="$WORK/logs/$label.pytest.txt"
   (cd "$TREE" && PYTHONPATH=python "$PY" -m pytest -q -p no:cacheprovider -rf --tb=no "${PYTESTS[@]}" >"$out" 2>&1) || true
   sed -n 's/^FAILED \([^ ]*\).*/pytest: \1/p; s/^ERROR \([^ ]*\).*/pytest: \1 (error)/p' "$out"
 }
 
 log "baseline: the unmutated copy must pass"
 build
-base="$(run_tests)"
+base="$(run_tests baseline)"
 if [[ -n "$base" ]]; then
   log "FAIL: the unmutated tree already fails:"
   echo "$base"
@@ -117,7 +122,7 @@ for m in "${MUTANTS[@]}"; do
     cp "$WORK/original.txt" "$TREE/$file"
     survivors=$((survivors + 1)); summary+=("$name: DOES NOT BUILD"); continue
   fi
-  caught="$(run_tests)"
+  caught="$(run_tests "$name")"
   cp "$WORK/original.txt" "$TREE/$file"  # a fresh mtime: the next build recompiles it
   touch "$TREE/$file"
   if [[ -z "$caught" ]]; then
