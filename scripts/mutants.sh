@@ -60,10 +60,25 @@ EOF
 }
 
 log "copy of $ROOT in $TREE"
-rm -rf "$TREE/cpp" "$TREE/bindings" "$TREE/tests" "$TREE/python"  # keep build/ (incremental), refresh the sources
-mkdir -p "$TREE"
+# The sources into $TREE, keeping its build/ for incremental builds: a file is copied only if
+# it differs from the copy's (with a fresh mtime, so that the build sees it), never with the
+# checkout's own mtime (older than objects a previous run built from a mutant).
+STAGE="$WORK/stage"
+rm -rf "$STAGE"
+mkdir -p "$STAGE" "$TREE"
 tar -C "$ROOT" --exclude=./build --exclude=./.git --exclude=./.venv --exclude='*.so' --exclude=./results \
-  --exclude=__pycache__ -cf - . | tar -C "$TREE" -xf -
+  --exclude=__pycache__ -cf - . | tar -C "$STAGE" -xf -
+(cd "$STAGE" && find . -type f) | while read -r f; do
+  if ! cmp -s "$STAGE/$f" "$TREE/$f"; then
+    mkdir -p "$(dirname "$TREE/$f")"
+    cp "$STAGE/$f" "$TREE/$f"
+    touch "$TREE/$f"
+  fi
+done
+(cd "$TREE" && find . -path ./build -prune -o -type f -print) | while read -r f; do
+  [[ "$f" == *.so || "$f" == */__pycache__/* ]] && continue
+  [[ -e "$STAGE/$f" ]] || rm -f "$TREE/$f"  # gone from the checkout
+done
 
 # check that every mutation applies before spending time on builds
 for m in "${MUTANTS[@]}"; do
