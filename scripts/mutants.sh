@@ -11,8 +11,8 @@
 #   bash scripts/mutants.sh W E        # some, by name
 #   MUTANTS_DIR=/tmp/m bash scripts/mutants.sh   # keep the copy and its builds there
 #
-# Not in CI: a build and a test run per mutant, ~35 min on 2 shared cores from scratch (the
-# first run's builds), less with MUTANTS_DIR kept; the run time is printed.
+# Not in CI: a build and a test run per mutant, 35 min on 2 shared cores from scratch (the
+# first run's builds), 16 min with MUTANTS_DIR kept; the run time is printed.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
