@@ -11,7 +11,8 @@
 #   bash scripts/mutants.sh W E        # some, by name
 #   MUTANTS_DIR=/tmp/m bash scripts/mutants.sh   # keep the copy and its builds there
 #
-# Not in CI (a build and a test run per mutant: ~10 min on 2 cores; the run time is printed).
+# Not in CI: a build and a test run per mutant, 35 min on 2 shared cores from scratch (the
+# first run's builds), 16 min with MUTANTS_DIR kept; the run time is printed.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -59,10 +60,25 @@ EOF
 }
 
 log "copy of $ROOT in $TREE"
-rm -rf "$TREE/cpp" "$TREE/bindings" "$TREE/tests" "$TREE/python"  # keep build/ (incremental), refresh the sources
-mkdir -p "$TREE"
+# The sources into $TREE, keeping its build/ for incremental builds: a file is copied only if
+# it differs from the copy's (with a fresh mtime, so that the build sees it), never with the
+# checkout's own mtime (older than objects a previous run built from a mutant).
+STAGE="$WORK/stage"
+rm -rf "$STAGE"
+mkdir -p "$STAGE" "$TREE"
 tar -C "$ROOT" --exclude=./build --exclude=./.git --exclude=./.venv --exclude='*.so' --exclude=./results \
-  --exclude=__pycache__ -cf - . | tar -C "$TREE" -xf -
+  --exclude=__pycache__ -cf - . | tar -C "$STAGE" -xf -
+(cd "$STAGE" && find . -type f) | while read -r f; do
+  if ! cmp -s "$STAGE/$f" "$TREE/$f"; then
+    mkdir -p "$(dirname "$TREE/$f")"
+    cp "$STAGE/$f" "$TREE/$f"
+    touch "$TREE/$f"
+  fi
+done
+(cd "$TREE" && find . -path ./build -prune -o -type f -print) | while read -r f; do
+  [[ "$f" == *.so || "$f" == */__pycache__/* ]] && continue
+  [[ -e "$STAGE/$f" ]] || rm -f "$TREE/$f"  # gone from the checkout
+done
 
 # check that every mutation applies before spending time on builds
 for m in "${MUTANTS[@]}"; do
@@ -84,19 +100,23 @@ build() {
   cp "$(find "$TREE/build/py" -name '_core*.so' | head -1)" "$TREE/python/millipede/"
 }
 
-# the failing tests' names, one a line: "ctest: <name>" and "pytest: <node id>"
+# the failing tests' names, one a line: "ctest: <name>" and "pytest: <node id>"; the full
+# outputs in $WORK/logs/<label>.{ctest,pytest}.txt
 run_tests() {
-  local out="$WORK/out.txt"
+  local label="$1" out
+  mkdir -p "$WORK/logs"
+  out="$WORK/logs/$label.ctest.txt"
   (ctest --test-dir "$TREE/build/cpp" -j "$JOBS" -E find_package_consumer >"$out" 2>&1) || true
   awk '/The following tests FAILED/ {f = 1; next}
        f && match($0, /^[ \t]*[0-9]+ - /) {s = substr($0, RLENGTH + 1); sub(/ \([^)]*\)$/, "", s); print "ctest: " s}' "$out"
+  out="$WORK/logs/$label.pytest.txt"
   (cd "$TREE" && PYTHONPATH=python "$PY" -m pytest -q -p no:cacheprovider -rf --tb=no "${PYTESTS[@]}" >"$out" 2>&1) || true
   sed -n 's/^FAILED \([^ ]*\).*/pytest: \1/p; s/^ERROR \([^ ]*\).*/pytest: \1 (error)/p' "$out"
 }
 
 log "baseline: the unmutated copy must pass"
 build
-base="$(run_tests)"
+base="$(run_tests baseline)"
 if [[ -n "$base" ]]; then
   log "FAIL: the unmutated tree already fails:"
   echo "$base"
@@ -117,7 +137,7 @@ for m in "${MUTANTS[@]}"; do
     cp "$WORK/original.txt" "$TREE/$file"
     survivors=$((survivors + 1)); summary+=("$name: DOES NOT BUILD"); continue
   fi
-  caught="$(run_tests)"
+  caught="$(run_tests "$name")"
   cp "$WORK/original.txt" "$TREE/$file"  # a fresh mtime: the next build recompiles it
   touch "$TREE/$file"
   if [[ -z "$caught" ]]; then
