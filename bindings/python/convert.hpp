@@ -27,17 +27,27 @@ namespace millipede::python::convert {
 
 namespace py = pybind11;
 
-// "<type> <repr>", the repr cut to ~60 characters (a 400-digit int, a large array).
+// "<type> <repr>", the repr cut to ~64 characters (a 400-digit int, a large array), cut
+// between characters (never inside a UTF-8 sequence).
 inline std::string describe(py::handle v) {
   std::string type = "?";
   std::string text = "?";
   try {
     type = py::str(py::type::handle_of(v).attr("__name__"));
-    text = py::repr(v);
+    py::str r = py::repr(v);
+    const auto n = py::len(r);
+    if (n > 64) {
+      r = py::str(r[py::slice(0, 40, 1)]) + py::str("...") + py::str(r[py::slice(n - 12, n, 1)]) +
+          py::str(", " + std::to_string(n) + " chars");
+    }
+    // a lone surrogate in a str: shown escaped
+    PyObject* utf8 = PyUnicode_AsEncodedString(r.ptr(), "utf-8", "backslashreplace");
+    if (utf8) {
+      text = py::reinterpret_steal<py::bytes>(utf8);
+    } else {
+      PyErr_Clear();
+    }
   } catch (const py::error_already_set&) {
-  }
-  if (text.size() > 64) {
-    text = text.substr(0, 40) + "..." + text.substr(text.size() - 12) + ", " + std::to_string(text.size()) + " chars";
   }
   return type + " " + text;
 }

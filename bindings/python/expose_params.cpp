@@ -67,7 +67,10 @@ void set_from_kwargs(P& p, const char* struct_name, const py::kwargs& kwargs) {
       p.*member = from_python<T>(struct_name, name, item.second);
       found = true;
     });
-    if (!found) throw py::type_error(std::string(struct_name) + "() got an unexpected keyword argument '" + key + "'");
+    if (!found) {
+      throw py::type_error(std::string(struct_name) + "() got an unexpected keyword argument " +
+                           std::string(py::str(py::repr(item.first))));
+    }
   }
 }
 

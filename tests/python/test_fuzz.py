@@ -73,34 +73,46 @@ if (CHILD or COUNTING) and not UNDER_ASAN:
 
     resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
 
-# --- failures the issue already lists, by property and category ------------------------
+# --- failures the issue already lists, by property: (category, pattern, label) ---------
 # category: "unnamed" (a refusal without the field named, or pybind11's generic message),
-# "wrong_error" (not ValueError/TypeError), "invalid" (accepted invalid input).
-KNOWN: dict[str, dict[str, str]] = {
-    "fuzz_millipede_params_physics": {"invalid": "D7 (no upper bounds: segment_length=1e308 steps to inf)"},
-    "fuzz_world_params_physics": {"invalid": "D7/D11 (no upper bounds)"},
-    "fuzz_world": {"unnamed": "D17 (World(params=junk): incompatible function arguments)"},
-    "fuzz_add_millipede": {"unnamed": "D17 (add_millipede(position='ab'): Unable to cast)",
-                           "invalid": "N2 (bool arguments take any number: random_legs=0.5)"},
-    "fuzz_add_food": {"unnamed": "D17 (add_food(position=junk): Unable to cast)"},
-    "fuzz_add_obstacle": {"unnamed": "D17 (add_obstacle(3): incompatible function arguments)"},
-    "fuzz_height_field": {"unnamed": "D17 (set_height_field(spacing='x'): incompatible function arguments)",
-                          "invalid": "D10 (complex heights lose their imaginary part with a warning)"},
-    "fuzz_ground_height_at": {"unnamed": "D17 (ground_height_at('x', 0): incompatible function arguments)"},
-    "fuzz_add_recorder": {"unnamed": "D17/D18 (add_recorder(every=2**31): incompatible function arguments)",
-                          "wrong_error": "D16 (add_recorder(seconds=1e9): MemoryError)"},
-    "fuzz_step": {"unnamed": "D18 (step(2**63), step(1.5): incompatible function arguments)"},
-    "fuzz_millipede_methods": {"unnamed": "D17/D18 (set_pinned(2**31), set_positions('abc'): no field named)",
-                               "invalid": "D10 (complex arrays and scalars lose their imaginary part with a "
-                                          "warning); N2 (bool arguments take any number: walking_backward=1.5)"},
-    "fuzz_brain_control": {"unnamed": "D17 (brain.set_objective_turn('x'): incompatible function arguments)",
-                           "invalid": "D8 (brain.set_objective_turn(nan) taken)"},
-    "fuzz_brain_mode_objects": {"unnamed": "D12 (a mode without control() fails at step(), not at add_brain_mode)",
-                                "wrong_error": "D12 (AttributeError at step())",
-                                "invalid": "D12 (a mode without wants_control/control is taken)"},
-    "fuzz_state_blob": {"invalid": "blob checksum (a damaged blob loads unnoticed); D5 (non-finite values taken)",
-                        "wrong_error": "D14 (MemoryError sizing lists from unchecked counts)",
-                        "unnamed": "D17 (set_state(str): incompatible function arguments)"},
+# "wrong_error" (not ValueError/TypeError), "invalid" (accepted invalid input). A failure
+# is known when the pattern is found in "<case> -> <detail>"; any other fails the property.
+GEN = r"incompatible (function|constructor) arguments|Unable to cast"
+COMPLEX = r"Casting complex values to real discards"
+KNOWN: dict[str, list[tuple[str, str, str]]] = {
+    "fuzz_millipede_params_physics": [("invalid", r"non-finite state after stepping", "D7 (no upper bounds)")],
+    "fuzz_world_params_physics": [("invalid", r"non-finite state after stepping", "D7/D11 (no upper bounds)")],
+    "fuzz_world": [("unnamed", GEN, "D17 (World(params=junk): incompatible constructor arguments)")],
+    "fuzz_add_millipede": [("unnamed", GEN, "D17 (add_millipede(position='ab'): no field named)"),
+                           ("wrong_error", GEN, "D17 (add_millipede(position=[0, np.str_('1')]): Unable to cast)"),
+                           ("invalid", r"a bool argument took", "N2 (bool arguments take any number)")],
+    "fuzz_add_food": [("unnamed", GEN, "D17 (add_food(junk): no field named)"),
+                      ("wrong_error", GEN, "D17 (add_food([np.str_('1'), 0]): Unable to cast)"),
+                      ("invalid", COMPLEX, "D10 (a complex amount loses its imaginary part with a warning)")],
+    "fuzz_add_obstacle": [("unnamed", GEN, "D17 (add_obstacle(3): incompatible function arguments)")],
+    "fuzz_height_field": [("unnamed", GEN, "D17 (set_height_field(spacing='x'): no field named)"),
+                          ("wrong_error", GEN, "D17 (set_height_field(origin=[np.str_('1'), 0]): Unable to cast)"),
+                          ("invalid", COMPLEX, "D10 (complex heights or spacing lose their imaginary part)")],
+    "fuzz_ground_height_at": [("unnamed", GEN, "D17 (ground_height_at('x', 0): incompatible function arguments)"),
+                              ("invalid", COMPLEX, "D10 (ground_height_at(np.complex128(1), 0) with a warning)")],
+    "fuzz_add_recorder": [("unnamed", GEN, "D17/D18 (add_recorder(0.0, ...): incompatible function arguments)"),
+                          ("wrong_error", r"MemoryError", "D16 (add_recorder(seconds=1e9): MemoryError)"),
+                          ("invalid", COMPLEX, "D10 (a complex seconds with a warning)")],
+    "fuzz_step": [("unnamed", GEN, "D18 (step(2**63), step(1.5): incompatible function arguments)")],
+    "fuzz_millipede_methods": [("unnamed", GEN, "D17/D18 (set_pinned(2**31), walking_backward=[]: no field named)"),
+                               ("invalid", COMPLEX, "D10 (complex arrays and scalars lose their imaginary part)"),
+                               ("invalid", r"took", "N2 (bool arguments take any number: walking_backward=1.5)")],
+    "fuzz_brain_control": [("unnamed", GEN, "D17 (brain.set_objective_turn('x'): incompatible function arguments)"),
+                           ("invalid", r"left objective_turn nan", "D8 (brain.set_objective_turn(nan) taken)"),
+                           ("invalid", r"set_backward took", "N2 (brain.set_backward(0.0) taken)")],
+    "fuzz_brain_mode_objects": [
+        ("wrong_error", r"AttributeError|" + GEN, "D12 (add_brain_mode: AttributeError, not a TypeError naming it)"),
+        ("invalid", r"add_brain_mode took", "D12 (a mode without wants_control/control is taken)"),
+        ("unnamed", r"not callable|has no attribute", "D12 (such a mode fails at step())")],
+    "fuzz_state_blob": [("invalid", r"blob was taken", "blob checksum (a damaged blob loads unnoticed)"),
+                        ("invalid", r"non-finite", "D5 (non-finite values in a blob taken)"),
+                        ("wrong_error", r"MemoryError", "D14 (sizes from unchecked counts)"),
+                        ("unnamed", GEN, "D17 (set_state(str), set_state(bytearray)): no field named")],
 }
 
 # the properties that crash the process today: each runs in a child of its own
@@ -157,7 +169,8 @@ def record(category, label, detail=""):
     emit({"case": category, "label": label, "detail": detail[:300]})
     if category in ("accepted", "refused"):
         return category
-    known = KNOWN.get(TALLY.target, {}).get(category)
+    known = next((lab for cat, pattern, lab in KNOWN.get(TALLY.target, [])
+                  if cat == category and re.search(pattern, f"{label} -> {detail}")), None)
     if known:
         TALLY.known[known].append(f"{label}: {detail}")
         return category
@@ -348,7 +361,7 @@ def near(default, kind):
         return st.sampled_from(["implicit", "implicit_scalar", "explicit", "native", "bullet", "Implicit", ""])
     if kind is int:
         base = st.integers(max(-2, default - 25), default + 40)
-        return st.one_of(base, base.map(np.int64), base.map(np.int32), base.map(np.uint16))
+        return st.one_of(base, base.map(np.int64), base.map(np.int32), base.filter(lambda v: v >= 0).map(np.uint16))
     scaled = st.tuples(st.integers(-3, 3), st.sampled_from([1.0, -1.0, 0.5, 2.0, 0.0])).map(
         lambda t: default * t[1] * 10.0 ** t[0] if default else t[1] * 10.0 ** t[0])
     return st.one_of(scaled, scaled.map(np.float32), scaled.map(np.float64), st.sampled_from([0.0, -0.0]))
@@ -450,7 +463,7 @@ def fuzz_params_setattr_replace_pickle(data):
         q.__setstate__(state)
         return q
 
-    outcome(setstate, f"{cls.__name__}.__setstate__({short(kw)})", list(state) + ["__setstate__"],
+    outcome(setstate, f"{cls.__name__}.__setstate__({short(kw)})", list(state) + [repr(k) for k in state] + ["__setstate__"],
             valid=lambda q: stored_as_given(q, kw))
 
 
@@ -498,7 +511,9 @@ def valid_shape(shape):
     if not all(np.isfinite(v).all() for v in values):
         raise Invalid(f"non-finite shape accepted: {shape!r}")
     d, n = mp.signed_distance(shape, (0.3, 0.2, 0.1))
-    if not (math.isfinite(d) and np.isfinite(n).all()):
+    # a distance beyond ~1e154 m may overflow to inf as it is computed (N3); nan never
+    far = max([float(np.max(np.abs(v))) for v in values] + [0.0]) > 1e150
+    if math.isnan(d) or np.isnan(n).any() or (not far and not (math.isfinite(d) and np.isfinite(n).all())):
         raise Invalid(f"signed_distance {d}, {n}")
     w = small_world()
     w.add_obstacle(shape)
@@ -550,7 +565,8 @@ def fuzz_mesh(vertices, triangles):
 def fuzz_signed_distance(shape, point):
     def valid(r):
         d, n = r
-        if not (math.isfinite(d) and np.isfinite(n).all()):
+        far = float(np.max(np.abs(np.asarray(point, dtype=float)))) > 1e150
+        if math.isnan(d) or np.isnan(n).any() or (not far and not (math.isfinite(d) and np.isfinite(n).all())):
             raise Invalid(f"non-finite distance {d} {n}")
 
     outcome(lambda: mp.signed_distance(shape, point), f"signed_distance({short(shape)}, {short(point)})",
