@@ -54,15 +54,17 @@ if [ -z "${SANITIZE_SKIP_PYTEST:-}" ]; then
   rm -f "$PKG"/millipede/_core*.so
   find "$PKG" -name __pycache__ -prune -exec rm -rf {} +
   cp "$(find "$BUILD/bindings/python" -maxdepth 1 -name '_core*.so' | head -1)" "$PKG/millipede/"
-  LIBASAN="$(gcc -print-file-name=libasan.so)"
+  # libasan first; libstdc++ too, so that ASan finds the real __cxa_throw for extension
+  # modules loaded later (matplotlib's ft2font aborts with "CHECK failed ... real___cxa_throw")
+  PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libstdc++.so)"
   # Python itself is not instrumented and keeps some memory to the end: leaks off. Its
   # allocator is plain malloc, so that ASan sees every Python buffer the module touches.
   # allocator_may_return_null: a huge request is a std::bad_alloc (MemoryError), as without ASan.
-  export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:allocator_may_return_null=1:detect_stack_use_after_return=1"
+  export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:allocator_may_return_null=1:max_allocation_size_mb=4096:detect_stack_use_after_return=1"
   export PYTHONMALLOC=malloc
-  where="$(LD_PRELOAD="$LIBASAN" PYTHONPATH="$PKG" "$PY" -c 'import millipede; print(millipede._core.__file__)')"
+  where="$(LD_PRELOAD="$PRELOAD" PYTHONPATH="$PKG" "$PY" -c 'import millipede; print(millipede._core.__file__)')"
   case "$where" in "$PKG"/*) ;; *) echo "sanitize: imported $where, not the instrumented module" >&2; exit 1 ;; esac
   cd "$ROOT"
-  LD_PRELOAD="$LIBASAN" PYTHONPATH="$PKG" "$PY" -m pytest -p no:cacheprovider -q "$@"
+  LD_PRELOAD="$PRELOAD" PYTHONPATH="$PKG" "$PY" -m pytest -p no:cacheprovider -q "$@"
 fi
 stage "done: no sanitizer finding"
