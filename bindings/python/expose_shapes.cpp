@@ -5,6 +5,8 @@
 
 #include <millipede/millipede.hpp>
 
+#include <cmath>
+
 #include "bindings.hpp"
 #include "convert.hpp"
 
@@ -223,12 +225,17 @@ void expose_shapes(py::module_& m) {
         else if (py::isinstance<Mesh>(shape_object)) shape = shape_object.cast<Mesh>();
         else throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + describe(shape_object) + ")");
         const Eigen::Vector3d p = to_vec3(point, "point");
+        for (int i = 0; i < 3; ++i) {
+          if (!std::isfinite(p[i])) {
+            throw py::value_error("point[" + std::to_string(i) + "] must be finite (got " + describe(py::float_(p[i])) + ")");
+          }
+        }
         Eigen::Vector3d n;
         const double d = signed_distance(shape, p, n);
         return py::make_tuple(d, n);
       },
       py::arg("shape"), py::arg("point"),
-      "Signed distance [m] from a point to the shape's surface (< 0 inside) and the outward unit normal.\n"
+      "Signed distance [m] from a point (finite, else ValueError) to the shape's surface (< 0 inside) and the outward unit normal.\n"
       "A Mesh is a surface: its distance is unsigned (>= 0), the normal points from its nearest point to the point.");
 }
 

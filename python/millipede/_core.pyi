@@ -279,7 +279,7 @@ class Mesh:
 Shape = Box | Sphere | Cylinder | Mesh
 
 def signed_distance(shape: Shape, point: Sequence[float]) -> tuple[float, npt.NDArray[np.float64]]:
-    """Signed distance [m] from a point to the shape's surface (< 0 inside) and the outward unit normal.
+    """Signed distance [m] from a point (finite, else ValueError) to the shape's surface (< 0 inside) and the outward unit normal.
     A Mesh is a surface: its distance is unsigned (>= 0), the normal points from its nearest point to the point."""
 
 class Perception:

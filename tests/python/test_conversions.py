@@ -239,3 +239,10 @@ def test_every_value_type_pickles_at_every_protocol(protocol):
             pickle.dumps(thing, protocol)
     with pytest.raises(TypeError, match="cannot pickle"):
         w.__reduce__()
+
+
+@pytest.mark.parametrize("point, index", [((0.0, math.inf, 0.0), 1), ((math.nan, 0, 0), 0), ((0, 0, -math.inf), 2)])
+def test_signed_distance_refuses_a_point_that_is_not_finite(point, index):
+    # it gave inf and a normal of nan
+    with pytest.raises(ValueError, match=rf"point\[{index}\] must be finite"):
+        mp.signed_distance(mp.Sphere(center=(0, 0, 0), radius=0.1), point)

@@ -179,9 +179,11 @@ def record(category, label, detail=""):
     return category
 
 
-def outcome(call, label, fields, valid=None, simulation_ok=False):
+def outcome(call, label, fields, valid=None, simulation_ok=False, misuse_ok=False):
     """Runs call() and classifies it (see the module docstring). `fields`: names of which a
-    refusal must contain one. `valid(result)` raises Invalid if an accepted result is not."""
+    refusal must contain one. `valid(result)` raises Invalid if an accepted result is not.
+    misuse_ok: a RuntimeError naming a field is a right refusal too (a call made at the
+    wrong time, not a bad value: a BrainControl kept past its control() call)."""
     emit({"begin": label})
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -191,7 +193,9 @@ def outcome(call, label, fields, valid=None, simulation_ok=False):
             if simulation_ok:
                 return record("refused", label)
             return record("wrong_error", label, f"SimulationError: {e}")
-        except (ValueError, TypeError) as e:
+        except (ValueError, TypeError) + ((RuntimeError,) if misuse_ok else ()) as e:
+            if isinstance(e, RecursionError):
+                return record("wrong_error", label, f"RecursionError: {str(e)[:200]}")
             msg = str(e)
             if any(g in msg for g in GENERIC):
                 return record("unnamed", label, f"{type(e).__name__}: {msg[:200]}")
@@ -676,7 +680,6 @@ def fuzz_ground_height_at(x, y, terrain):
             ["x", "y"], valid=valid)
 
 
-@crash_prone("D1: ground_height_at(nan) on a height field segfaults")
 @SETTINGS
 @given(st.one_of(st.sampled_from([NAN, INF, -INF, 1e300, -1e300, 1e19, -1e19]), floats),
        st.one_of(st.sampled_from([NAN, 0.0, 1e300]), floats))
@@ -857,7 +860,6 @@ def fuzz_brain_mode_objects(attrs):
         outcome(lambda: w.step(25), f"step() with mode {short(attrs)}", ["mode", "name", "priority", "control"])
 
 
-@crash_prone("D3: a mode that keeps its brain control and uses it after step() returns segfaults")
 @SETTINGS
 @given(st.floats(-1, 1))
 def fuzz_brain_control_kept(turn):
@@ -876,15 +878,23 @@ def fuzz_brain_control_kept(turn):
 
     m.add_brain_mode(Keeper())
     w.step(12)
-    outcome(lambda: kept[0].set_objective_turn(turn), "brain used after step()", ["brain", "control", "step"])
-    outcome(lambda: kept[0].uniform(), "brain.uniform() after step()", ["brain", "control", "step"])
+    outcome(lambda: kept[0].set_objective_turn(turn), "brain used after step()", ["BrainControl", "control()"],
+            misuse_ok=True)
+    outcome(lambda: kept[0].uniform(), "brain.uniform() after step()", ["BrainControl", "control()"], misuse_ok=True)
 
 
-@crash_prone("D6: a mode whose control() calls w.step() recurses (RecursionError, or SIGSEGV)")
 @SETTINGS
 @given(st.integers(1, 5))
 def fuzz_reentrant_step(n):
-    sys.setrecursionlimit(100000)
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(20000)  # deep enough that unchecked re-entry overflowed the C stack (SIGSEGV)
+    try:
+        reenter(n)
+    finally:
+        sys.setrecursionlimit(limit)
+
+
+def reenter(n):
     w = mp.World()
     m = w.add_millipede(mp.MillipedeParams(**SMALL))
 
@@ -910,7 +920,6 @@ def fuzz_reentrant_step(n):
         record("invalid", "re-entrant step", "taken")
 
 
-@crash_prone("D4: two threads stepping one World with a recorder: SIGSEGV or double free")
 @SETTINGS
 @given(st.integers(50, 400))
 def fuzz_two_threads_step_one_world(n):
@@ -1003,7 +1012,6 @@ def fuzz_state_blob(data):
         record("invalid", f"set_state({how})", "a refused blob changed the world")
 
 
-@crash_prone("D5+D1: a blob with a NaN position is taken, then the height field lookup segfaults")
 @SETTINGS
 @given(st.integers(0, 5), st.sampled_from([NAN, INF, 1e300]))
 def fuzz_state_blob_nan_on_terrain(node, value):
@@ -1024,7 +1032,6 @@ def fuzz_state_blob_nan_on_terrain(node, value):
     outcome(lambda: w.set_state(bytes(blob)), f"set_state(position[{node}] = {value})", ["state"], valid=valid)
 
 
-@crash_prone("D14/D15: unchecked sizes (a 193-byte blob peaks at 4 GB; segments=10**8 exhausts memory)")
 @SETTINGS
 @given(st.sampled_from([2**31 - 1, 10**9] + ([10**7, 10**8] if LONG or COUNTING else [])))
 def fuzz_huge_sizes(segments):
@@ -1123,7 +1130,8 @@ def test_fuzz_properties():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(CRASH_PRONE))
+@pytest.mark.parametrize("name", sorted(CRASH_PRONE) or [pytest.param("none", marks=pytest.mark.skip(
+    reason="no property is known to crash the process today"))])
 def test_crash_prone(name):
     """Each property that crashed the process, in a child of its own: xfail until fixed."""
     try:
