@@ -148,7 +148,7 @@ TEST_CASE("step_until stops at a step boundary, as step(k) would", "[validation]
   CHECK_THROWS_WITH(a.steps_for(kNaN), Contains("seconds"));
 }
 
-TEST_CASE("a blob with a flipped bit is refused by its checksum; counts cannot size memory", "[validation][state]") {
+TEST_CASE("a blob with a flipped bit is refused by its checksum, and counts cannot size memory", "[validation][state]") {
   World w;
   w.add_millipede(MillipedeParams{}, Placement{0, 0, {}, 0.0, true, true});
   w.add_food(0.2, 0.1);
