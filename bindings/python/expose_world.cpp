@@ -341,6 +341,22 @@ void expose_world(py::module_& m) {
                     "Whether it walks backward: every leg pushes forward and swings back, the "
                     "coordination rules mirrored; the head still steers. Default False (a brain "
                     "sets it through BrainControl.set_backward).")
+      .def_property_readonly(
+          "placement",
+          [](const Millipede& b) {
+            const Placement& p = b.placement();
+            py::dict d;
+            d["position"] = py::make_tuple(p.x, p.y);
+            d["height"] = p.height ? py::cast(*p.height) : py::none();
+            d["heading"] = p.heading;
+            d["random_legs"] = p.random_legs;
+            d["brain"] = p.brain;
+            return d;
+          },
+          "Where and how it was added (a new dict): position (x, y) [m], height [m] or None (resting "
+          "on the ground), heading [rad], random_legs, brain.")
+      .def_property_readonly("user_mode_count", &Millipede::user_mode_count,
+                             "Number of user brain modes added with add_brain_mode.")
       .def("__repr__", [](const Millipede& b) {
         return "<millipede.Millipede index=" + std::to_string(b.index()) + " segments=" + std::to_string(b.segments()) +
                ">";
@@ -354,7 +370,9 @@ void expose_world(py::module_& m) {
   };
   py::class_<Recorder>(m, "Recorder",
                        "A history of one millipede sampled every `every` steps, kept in C++. Its arrays are "
-                       "copies (the history grows), shaped (T, ...) with T samples.")
+                       "copies (the history grows), shaped (T, ...) with T samples. `world` is the World "
+                       "that made it; save(path) writes it (with the world's spec) to .npz or .h5.",
+                       py::dynamic_attr())
       .def_property_readonly("millipede", &Recorder::millipede, "Index of the recorded millipede.")
       .def_property_readonly("every", &Recorder::every, "Sampling interval [steps].")
       .def_property_readonly("samples", &Recorder::samples, "Number of samples T.")
@@ -402,6 +420,31 @@ void expose_world(py::module_& m) {
             return copy(r.leg_collisions(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2});
           },
           "Cumulative leg-leg contact onsets of each leg, (T, N, 2) int64.")
+      .def_property_readonly(
+          "brain_modes",
+          [copy](const Recorder& r) {
+            r.check_idle("Recorder");
+            return copy(r.brain_modes(), {static_cast<py::ssize_t>(r.samples())});
+          },
+          "Brain mode in control at each sample, (T,) int32: -1 = none, else an index into brain_mode_names.")
+      .def_property_readonly("brain_mode_names", &Recorder::brain_mode_names,
+                             "Names of the brain modes by index: random_walk, track_food, avoid_obstacle, then "
+                             "the millipede's user modes.")
+      .def_property_readonly(
+          "antenna_touch",
+          [copy](const Recorder& r) {
+            r.check_idle("Recorder");
+            return copy(r.antenna_touch(), {static_cast<py::ssize_t>(r.samples()), 2}).attr("astype")("bool");
+          },
+          "Antenna touches at each sample, (T, 2) bool: [left, right].")
+      .def_property_readonly(
+          "energies",
+          [copy](const Recorder& r) {
+            r.check_idle("Recorder");
+            return copy(r.energies(), {static_cast<py::ssize_t>(r.samples()), 5});
+          },
+          "Energy at each sample [J], (T, 5): kinetic, spring, gravity, ground, legs.")
+      .def_property_readonly("segments", &Recorder::segments, "Number of sections N of the recorded millipede.")
       .def("clear", &Recorder::clear, "Drops the samples taken so far.");
 
   py::class_<World>(m, "World",
@@ -536,14 +579,34 @@ void expose_world(py::module_& m) {
           "The obstacles, in id order (copies).")
       .def(
           "add_recorder",
-          [](World& w, const py::object& millipede, const py::object& every, const py::object& seconds) {
-            return &w.add_recorder(convert::to_int(millipede, "millipede"), convert::to_int(every, "every"),
-                                   convert::to_double(seconds, "seconds"));
+          [](py::object self, const py::object& millipede, const py::object& every, const py::object& seconds) {
+            World& w = self.cast<World&>();
+            Recorder* r = &w.add_recorder(convert::to_int(millipede, "millipede"), convert::to_int(every, "every"),
+                                          convert::to_double(seconds, "seconds"));
+            py::object out = py::cast(r, py::return_value_policy::reference);
+            out.attr("world") = self;  // keeps the world alive and lets save() write its spec
+            return out;
           },
           py::arg("millipede") = 0, py::arg("every") = 10, py::arg("seconds") = 60.0,
-          py::return_value_policy::reference_internal,
           "Starts recording millipede `millipede` every `every` steps (and now), in C++, with room "
           "reserved for `seconds` of simulated time. Returns a Recorder; it lives as long as the world.")
+      .def_property_readonly(
+          "height_field",
+          [](const World& w) -> py::object {
+            HeightField h = w.height_field();
+            if (h.nx == 0) return py::none();
+            py::array_t<double> a({h.ny, h.nx});
+            std::copy(h.heights.begin(), h.heights.end(), a.mutable_data());
+            py::dict d;
+            d["heights"] = a;
+            d["spacing"] = h.spacing;
+            d["origin"] = py::make_tuple(h.x0, h.y0);
+            return d;
+          },
+          "The height-field terrain as set by set_height_field (a dict: heights (ny, nx) [m], spacing [m], "
+          "origin (x0, y0) [m]), or None.")
+      .def_property_readonly("food_added", &World::food_added,
+                             "Every food source ever added, eaten or not (copies), in id order.")
       .def_property_readonly("time", &World::time, "Simulated time [s] = step_count * dt.")
       .def_property_readonly("step_count", &World::step_count, "Number of steps taken since the world was made.")
       .def(

@@ -68,6 +68,7 @@ struct Millipede::Impl {
   std::vector<std::shared_ptr<BrainMode>> user_modes;
   Perception perception;
   std::vector<int> antenna_near;  // broadphase buffer of the antennas
+  Placement placement;            // as given to World::add_millipede
 };
 
 struct World::Impl {
@@ -79,6 +80,7 @@ struct World::Impl {
   std::vector<std::unique_ptr<Recorder>> recorders;
   ObstacleSet obstacles;
   std::vector<Food> food;
+  std::vector<Food> food_added;  // every food ever added (World::to_spec needs the eaten ones)
   int next_food_id = 0;
   std::vector<Event> events;
   std::vector<BodyView> others;  // scratch of perception: the other bodies
@@ -238,6 +240,9 @@ Recorder::Recorder(int millipede, int every, int n, std::size_t reserve, const v
   leg_angles_.reserve(reserve * un * 2);
   leg_stance_.reserve(reserve * un * 2);
   collisions_.reserve(reserve * un * 2);
+  brain_modes_.reserve(reserve);
+  touch_.reserve(reserve * 2);
+  energies_.reserve(reserve * 5);
 }
 
 void Recorder::check_idle(const char* what) const {
@@ -253,6 +258,9 @@ void Recorder::clear() {
   leg_angles_.clear();
   leg_stance_.clear();
   collisions_.clear();
+  brain_modes_.clear();
+  touch_.clear();
+  energies_.clear();
 }
 
 void Recorder::sample(const Millipede& m, double t) {
@@ -264,6 +272,20 @@ void Recorder::sample(const Millipede& m, double t) {
   leg_angles_.insert(leg_angles_.end(), m.leg_angles_data(), m.leg_angles_data() + 2 * un);
   leg_stance_.insert(leg_stance_.end(), m.leg_stance_data(), m.leg_stance_data() + 2 * un);
   collisions_.insert(collisions_.end(), m.leg_collisions_data(), m.leg_collisions_data() + 2 * un);
+  brain_modes_.push_back(m.internal().brain_state.mode);
+  touch_.push_back(m.perception().touch[0] ? 1 : 0);
+  touch_.push_back(m.perception().touch[1] ? 1 : 0);
+  const Energy e = m.energy();
+  for (double v : {e.kinetic, e.spring, e.gravity, e.ground, e.legs}) energies_.push_back(v);
+}
+
+std::vector<std::string> Recorder::brain_mode_names() const {
+  const auto& c = static_cast<const World::Impl*>(world_)->creatures[static_cast<std::size_t>(millipede_)]->internal();
+  std::vector<std::string> names;
+  for (std::int32_t k = 0; k < 3 + static_cast<std::int32_t>(c.user_modes.size()); ++k) {
+    names.push_back(mode_name(k, c.user_modes));
+  }
+  return names;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -304,6 +326,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
 
   auto c = std::make_unique<Millipede::Impl>();
   c->index = millipede_count();
+  c->placement = placement;
   c->params = params;
   c->world = &impl_->params;
   c->user = &impl_->user;
@@ -673,6 +696,7 @@ int World::add_food(double x, double y, double amount) {
   f.y = y;
   f.amount = amount;
   impl_->food.push_back(f);
+  impl_->food_added.push_back(f);
   return f.id;
 }
 const std::vector<Food>& World::food() const { return impl_->food; }
@@ -696,9 +720,10 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
   check::at_least("every", every, 1);
   check::non_negative("seconds", seconds);
   const double samples = seconds / impl_->params.dt / every + 2.0;
-  // a sample: time, positions, velocities, headings, leg angles, stances, collisions
+  // a sample: time, brain mode, antenna touches, energies, then per node: positions,
+  // velocities, headings, leg angles, stances, collisions
   const double n = this->millipede(millipede).segments();
-  const double bytes = samples * (8.0 + n * (3 * 8 + 3 * 8 + 8 + 2 * 8 + 2 * 1 + 2 * 8));
+  const double bytes = samples * (8.0 + 4 + 2 + 5 * 8 + n * (3 * 8 + 3 * 8 + 8 + 2 * 8 + 2 * 1 + 2 * 8));
   if (!(bytes <= kMaxRecorderBytes)) {
     check::fail("seconds", "needs room for " + check::show(std::ceil(samples)) + " samples, " +
                                check::show(std::ceil(bytes / 1048576.0)) + " MiB, more than the " +
@@ -1013,5 +1038,22 @@ void World::set_state(const std::string& whole) {
     w.body(k).obstacle_hits = hits[k].second;
   }
 }
+
+// ---------------------------------------------------------------------------------------
+// what World::to_spec (Python) reads back
+
+const Placement& Millipede::placement() const { return impl_->placement; }
+int Millipede::user_mode_count() const { return static_cast<int>(impl_->user_modes.size()); }
+
+HeightField World::height_field() const {
+  const GroundModel& g = impl_->ground;
+  HeightField h;
+  if (!g.has_field()) return h;
+  h.heights = g.field;
+  h.nx = g.nx, h.ny = g.ny, h.spacing = g.spacing, h.x0 = g.x0, h.y0 = g.y0;
+  return h;
+}
+
+const std::vector<Food>& World::food_added() const { return impl_->food_added; }
 
 }  // namespace millipede

@@ -162,6 +162,10 @@ class Millipede {
   /// Adds a user mode to the brain; it competes by its priority (built-ins: random_walk 0,
   /// track_food 10, avoid_obstacle 20). Throws std::invalid_argument if there is no brain.
   void add_brain_mode(std::shared_ptr<BrainMode> mode);
+  /// Where and how it was put into the world (World::add_millipede's placement).
+  const Placement& placement() const;
+  /// Number of user brain modes added (add_brain_mode).
+  int user_mode_count() const;
 
   /// Internal: the library's own data of this millipede (opaque outside the library).
   struct Impl;
@@ -177,6 +181,8 @@ class Millipede {
 /// A history of one millipede sampled every `every` steps (and when made), kept in
 /// memory by the World that owns it. Reserve room for the run when making it (World::
 /// add_recorder) and the step does not allocate; past that room the buffers grow.
+/// Channels: times, node positions, velocities and headings, leg angles, states and
+/// collision counts, the brain mode in control, the antennas' touches and the energy.
 class Recorder {
  public:
   int millipede() const { return millipede_; }  ///< the recorded millipede's index
@@ -190,6 +196,15 @@ class Recorder {
   const std::vector<double>& leg_angles() const { return leg_angles_; }     ///< (T x N x 2) [rad]
   const std::vector<std::uint8_t>& leg_stance() const { return leg_stance_; }   ///< (T x N x 2)
   const std::vector<std::int64_t>& leg_collisions() const { return collisions_; }  ///< (T x N x 2)
+  /// Brain mode in control at each sample, (T): -1 = none, else an index into
+  /// brain_mode_names().
+  const std::vector<std::int32_t>& brain_modes() const { return brain_modes_; }
+  /// Antenna touches at each sample, (T x 2): [left, right], 1 = touching.
+  const std::vector<std::uint8_t>& antenna_touch() const { return touch_; }
+  /// Energy at each sample [J], (T x 5): kinetic, spring, gravity, ground, legs.
+  const std::vector<double>& energies() const { return energies_; }
+  /// Names of the brain modes by index (the built-ins, then the millipede's user modes).
+  std::vector<std::string> brain_mode_names() const;
   /// Drops the samples taken so far (the room stays reserved).
   void clear();
   /// Takes one sample of `m` at time `t` now (World calls this).
@@ -203,9 +218,18 @@ class Recorder {
   Recorder(int millipede, int every, int n, std::size_t reserve, const void* world);
   int millipede_, every_, n_;
   const void* world_;  // the owning World::Impl
-  std::vector<double> times_, positions_, velocities_, headings_, leg_angles_;
-  std::vector<std::uint8_t> leg_stance_;
+  std::vector<double> times_, positions_, velocities_, headings_, leg_angles_, energies_;
+  std::vector<std::uint8_t> leg_stance_, touch_;
   std::vector<std::int64_t> collisions_;
+  std::vector<std::int32_t> brain_modes_;
+};
+
+/// A height-field terrain as set by World::set_height_field (nx = 0: none).
+struct HeightField {
+  std::vector<double> heights;  ///< (ny x nx) row-major [m] above WorldParams::ground_height
+  int nx = 0, ny = 0;           ///< grid points along x and y
+  double spacing = 0.0;         ///< [m]
+  double x0 = 0.0, y0 = 0.0;    ///< the first point [m]
 };
 
 /// The simulated world: parameters, millipedes, time and the seeded random stream.
@@ -296,6 +320,11 @@ class World {
   /// parameters, same millipedes in the same order); otherwise std::invalid_argument
   /// naming the first difference, and nothing is changed.
   void set_state(const std::string& blob);
+
+  /// The height-field terrain (nx = 0 if none was set).
+  HeightField height_field() const;
+  /// Every food source ever added, eaten or not, in id order (food() is what is left).
+  const std::vector<Food>& food_added() const;
 
   struct Impl;
 
