@@ -225,7 +225,9 @@ void expose_world(py::module_& m) {
 
   py::class_<Millipede>(m, "Millipede",
                         "A handle to one millipede of a World (made by World.add_millipede). Its arrays are "
-                        "read-only views into the simulation that change in place on every step.")
+                        "read-only views into the simulation that change in place on every step. `world` is "
+                        "the World that owns it.",
+                        py::dynamic_attr())
       .def_property_readonly("index", &Millipede::index, "Index in the world's insertion order.")
       .def_property_readonly("params", &Millipede::params, "The MillipedeParams it was made with (a copy).")
       .def_property_readonly("segments", &Millipede::segments, "Number of sections N.")
@@ -455,16 +457,19 @@ void expose_world(py::module_& m) {
       .def_property_readonly("params", &World::params, "The WorldParams it was made with (a copy).")
       .def(
           "add_millipede",
-          [](World& w, const py::object& params, const py::object& position, const py::object& heading,
+          [](py::object self, const py::object& params, const py::object& position, const py::object& heading,
              const py::object& random_legs, const py::object& brain) {
+            World& w = self.cast<World&>();
             Placement pl = placement_from(position, heading);
             pl.random_legs = convert::to_bool(random_legs, "random_legs");
             pl.brain = convert::to_bool(brain, "brain");
-            return &w.add_millipede(params_or_default<MillipedeParams>(params, "params"), pl);
+            py::object out = py::cast(&w.add_millipede(params_or_default<MillipedeParams>(params, "params"), pl),
+                                      py::return_value_policy::reference_internal, self);
+            out.attr("world") = self;
+            return out;
           },
           py::arg("params") = py::none(), py::arg("position") = py::make_tuple(0.0, 0.0), py::arg("heading") = 0.0,
           py::arg("random_legs") = false, py::arg("brain") = true,
-          py::return_value_policy::reference_internal,
           "Adds a millipede and returns its handle.\n\n"
           "params: MillipedeParams (the defaults if None).\n"
           "position: head position (x, y) [m], or (x, y, height) with the height [m] of the node\n"
@@ -481,7 +486,9 @@ void expose_world(py::module_& m) {
             World& w = self.cast<World&>();
             py::list out;
             for (int i = 0; i < w.millipede_count(); ++i) {
-              out.append(py::cast(&w.millipede(i), py::return_value_policy::reference_internal, self));
+              py::object h = py::cast(&w.millipede(i), py::return_value_policy::reference_internal, self);
+              h.attr("world") = self;
+              out.append(h);
             }
             return out;
           },

@@ -36,6 +36,25 @@ from millipede._core import (
 )
 from millipede import _core, _pickle
 from millipede.brain import BrainMode
+from millipede import spec as _spec
+from millipede.recording import Recording, Track, record
+from millipede.spec import ScenarioError, from_spec, load_scenario, save_scenario, to_spec
+
+_spec.install()
+
+
+def cmake_dir() -> str:
+    """The folder of the installed CMake package config (millipedeConfig.cmake), for
+    ``cmake -Dmillipede_DIR=...`` to build C++ against this package. Raises
+    FileNotFoundError if the package was installed without it."""
+    import os
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    d = os.path.join(here, "lib", "cmake", "millipede")
+    if not os.path.isfile(os.path.join(d, "millipedeConfig.cmake")):
+        raise FileNotFoundError(f"{d}: no millipedeConfig.cmake; this millipede was not installed from a wheel "
+                                "with its C++ package (pip install .)")
+    return d
 
 _pickle.install(_core)
 
@@ -52,6 +71,15 @@ __all__ = [
     "MillipedeParams",
     "Perception",
     "Recorder",
+    "Recording",
+    "ScenarioError",
+    "Track",
+    "cmake_dir",
+    "from_spec",
+    "load_scenario",
+    "record",
+    "save_scenario",
+    "to_spec",
     "SimulationError",
     "Sphere",
     "World",

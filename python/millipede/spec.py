@@ -1,0 +1,551 @@
+"""A world as plain data: :func:`to_spec` / :func:`from_spec`, scenario files (TOML or JSON)
+and pickling of World and Millipede.
+
+A spec is a dict of plain Python values (str, bool, int, float, lists, dicts)::
+
+    {
+      "format": 1,
+      "world": {...WorldParams fields...},           # missing fields: the defaults
+      "height_field": {"heights": [[...], ...],      # optional, (ny, nx) [m]
+                       "spacing": 0.01, "origin": [x0, y0]},
+      "obstacles": [{"kind": "box", "center": [x, y, z], "half_extents": [hx, hy, hz], "yaw": 0.0},
+                    {"kind": "sphere", "center": [...], "radius": r},
+                    {"kind": "cylinder", "center": [...], "radius": r, "height": h},
+                    {"kind": "mesh", "vertices": [[x, y, z], ...], "triangles": [[i, j, k], ...]},
+                    {"kind": "rock", "center": [...], "size": s, "seed": 0},   # meshes.rock, read only
+                    {"kind": "obj", "path": "log.obj", "scale": 1.0, "offset": [0, 0, 0]}],  # read only
+      "food": [{"position": [x, y], "amount": 1.0}, ...],  # every food ever added, eaten or not
+      "millipedes": [{"params": {...MillipedeParams fields...},
+                      "position": [x, y], "height": h (optional), "heading": 0.0,
+                      "random_legs": false, "brain": true, "pinned": [node, ...],
+                      "positions": [[x, y, z], ...] (optional: node positions set after placing),
+                      "velocities": [[...], ...] (optional)}],
+      "state": "<base64 of World.get_state()>",       # optional: where the world is now
+      "run": {"seconds": 20.0, "description": "..."}, # optional: how `millipede run` runs it
+    }
+
+What a spec holds: the world as it was built (parameters, terrain, obstacles, all food,
+every millipede with its placement) and, only when the world is not what building it gives
+(it has stepped, or its nodes were moved), its state blob, so that ``from_spec(to_spec(w))``
+steps on bitwise as ``w`` does. ``to_spec(w, state=False)`` leaves the state out: the spec of
+the initial world. A world with Python brain modes (Millipede.add_brain_mode) has no spec
+(the modes are code): to_spec raises ValueError.
+
+Errors (:class:`ScenarioError`, a ValueError) name the file, the key (``millipedes[0].params.
+segments``) and what was expected.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from millipede._core import Box, Cylinder, Mesh, MillipedeParams, Sphere, World, WorldParams
+
+FORMAT = 1
+
+__all__ = ["ScenarioError", "to_spec", "from_spec", "load_scenario", "save_scenario", "read_spec", "write_spec"]
+
+
+class ScenarioError(ValueError):
+    """A scenario or spec that cannot be read: names the file (if any), the key and what was
+    expected."""
+
+
+# ---------------------------------------------------------------------------------------
+# world -> spec
+
+
+def _floats(a) -> list:
+    return np.asarray(a, dtype=float).tolist()
+
+
+def _shape_spec(shape) -> dict:
+    if isinstance(shape, Box):
+        return {"kind": "box", "center": _floats(shape.center), "half_extents": _floats(shape.half_extents),
+                "yaw": float(shape.yaw)}
+    if isinstance(shape, Sphere):
+        return {"kind": "sphere", "center": _floats(shape.center), "radius": float(shape.radius)}
+    if isinstance(shape, Cylinder):
+        return {"kind": "cylinder", "center": _floats(shape.center), "radius": float(shape.radius),
+                "height": float(shape.height)}
+    if isinstance(shape, Mesh):
+        return {"kind": "mesh", "vertices": _floats(shape.vertices),
+                "triangles": np.asarray(shape.triangles, dtype=np.int64).tolist()}
+    raise ValueError(f"obstacle of unknown type {type(shape).__name__}")
+
+
+def _config(world: World) -> dict:
+    spec: dict[str, Any] = {"format": FORMAT, "world": world.params.to_dict()}
+    hf = world.height_field
+    if hf is not None:
+        spec["height_field"] = {"heights": _floats(hf["heights"]), "spacing": float(hf["spacing"]),
+                                "origin": [float(v) for v in hf["origin"]]}
+    spec["obstacles"] = [_shape_spec(s) for s in world.obstacles]
+    spec["food"] = [{"position": [float(v) for v in f.position], "amount": float(f.amount)} for f in world.food_added]
+    creatures = []
+    for m in world.millipedes:
+        if m.user_mode_count:
+            raise ValueError(f"millipede {m.index} has Python brain modes (add_brain_mode): a spec cannot hold "
+                             "them; save the world without them and add them after loading")
+        pl = m.placement
+        c: dict[str, Any] = {"params": m.params.to_dict(), "position": [float(v) for v in pl["position"]]}
+        if pl["height"] is not None:
+            c["height"] = float(pl["height"])
+        c.update(heading=float(pl["heading"]), random_legs=bool(pl["random_legs"]), brain=bool(pl["brain"]))
+        pins = [i for i in range(m.segments) if m.is_pinned(i)]
+        if pins:
+            c["pinned"] = pins
+        creatures.append(c)
+    spec["millipedes"] = creatures
+    return spec
+
+
+def to_spec(world: World, state: bool | None = None) -> dict:
+    """The world as a plain dict (see the module docstring). ``state``: None (default) adds
+    the node positions, or the state blob, only if the world differs from what building the
+    spec gives (so the spec continues bitwise); True always adds the state blob; False never
+    (the spec of the world as built)."""
+    spec = _config(world)
+    if state is False:
+        return spec
+    now = world.get_state()
+    if state is None:
+        if from_spec(spec).get_state() == now:
+            return spec
+        if world.step_count == 0:
+            moved = {**spec, "millipedes": [dict(c, positions=_floats(m.positions), velocities=_floats(m.velocities))
+                                            for c, m in zip(spec["millipedes"], world.millipedes)]}
+            if from_spec(moved).get_state() == now:
+                return moved
+    spec["state"] = base64.b64encode(now).decode("ascii")
+    return spec
+
+
+# ---------------------------------------------------------------------------------------
+# spec -> world, checked
+
+
+class _Reader:
+    """Checks values of a spec, naming the file and the key in errors."""
+
+    def __init__(self, source: str | None):
+        self.source = source
+
+    def fail(self, key: str, message: str) -> ScenarioError:
+        where = f"{self.source}: " if self.source else ""
+        return ScenarioError(f"{where}{key}: {message}")
+
+    def table(self, value, key: str, allowed: set[str], required: tuple[str, ...] = ()) -> dict:
+        if not isinstance(value, dict):
+            raise self.fail(key, f"expected a table (dict), got {type(value).__name__} {value!r}")
+        for k in value:
+            if k not in allowed:
+                raise self.fail(f"{key}.{k}" if key else k, f"unknown key (expected one of: {', '.join(sorted(allowed))})")
+        for k in required:
+            if k not in value:
+                raise self.fail(f"{key}.{k}" if key else k, "missing (required)")
+        return value
+
+    def number(self, value, key: str, minimum: float | None = None, positive: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.fail(key, f"expected a number, got {type(value).__name__} {value!r}")
+        v = float(value)
+        if not math.isfinite(v):
+            raise self.fail(key, f"expected a finite number, got {value!r}")
+        if positive and v <= 0:
+            raise self.fail(key, f"expected a number > 0, got {value!r}")
+        if minimum is not None and v < minimum:
+            raise self.fail(key, f"expected a number >= {minimum:g}, got {value!r}")
+        return v
+
+    def integer(self, value, key: str, minimum: int | None = None) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.fail(key, f"expected an integer, got {type(value).__name__} {value!r}")
+        if minimum is not None and value < minimum:
+            raise self.fail(key, f"expected an integer >= {minimum}, got {value!r}")
+        return int(value)
+
+    def boolean(self, value, key: str) -> bool:
+        if not isinstance(value, bool):
+            raise self.fail(key, f"expected true or false, got {type(value).__name__} {value!r}")
+        return value
+
+    def string(self, value, key: str) -> str:
+        if not isinstance(value, str):
+            raise self.fail(key, f"expected a string, got {type(value).__name__} {value!r}")
+        return value
+
+    def vector(self, value, key: str, length: int) -> list[float]:
+        if not isinstance(value, (list, tuple)) or len(value) != length:
+            raise self.fail(key, f"expected a list of {length} numbers, got {value!r}")
+        return [self.number(v, f"{key}[{i}]") for i, v in enumerate(value)]
+
+    def array(self, value, key: str, columns: int, dtype=float) -> np.ndarray:
+        try:
+            a = np.asarray(value, dtype=dtype)
+        except (TypeError, ValueError):
+            raise self.fail(key, f"expected a list of rows of {columns} numbers") from None
+        if a.ndim != 2 or (columns and a.shape[1] != columns):
+            raise self.fail(key, f"expected a list of rows of {columns} numbers, got shape {a.shape}")
+        if dtype is float and not np.all(np.isfinite(a)):
+            raise self.fail(key, "expected finite numbers")
+        return a
+
+    def params(self, value, key: str, cls):
+        defaults = cls().to_dict()
+        self.table(value, key, set(defaults))
+        kwargs = {}
+        for name, v in value.items():
+            d = defaults[name]
+            k = f"{key}.{name}"
+            if isinstance(d, bool):
+                kwargs[name] = self.boolean(v, k)
+            elif isinstance(d, int):
+                kwargs[name] = self.integer(v, k)
+            elif isinstance(d, float):
+                kwargs[name] = self.number(v, k) if not (isinstance(v, float) and math.isinf(v)) else v
+            else:
+                kwargs[name] = self.string(v, k)
+        try:
+            return cls(**kwargs)
+        except (ValueError, TypeError) as e:
+            raise self.fail(key, str(e)) from None
+
+
+_TOP = {"format", "version", "world", "height_field", "obstacles", "food", "millipedes", "state", "run"}
+_SHAPES = {
+    "box": ({"kind", "center", "half_extents", "yaw"}, ("center", "half_extents")),
+    "sphere": ({"kind", "center", "radius"}, ("center", "radius")),
+    "cylinder": ({"kind", "center", "radius", "height"}, ("center", "radius", "height")),
+    "mesh": ({"kind", "vertices", "triangles"}, ("vertices", "triangles")),
+    "rock": ({"kind", "center", "size", "seed", "roughness", "flatness"}, ("center", "size")),
+    "obj": ({"kind", "path", "scale", "offset"}, ("path",)),
+}
+_CREATURE = {"params", "position", "height", "heading", "random_legs", "brain", "pinned", "positions", "velocities"}
+
+
+def _shape(r: _Reader, o, key: str, base: Path | None):
+    if not isinstance(o, dict) or "kind" not in o:
+        raise r.fail(key, f"expected a table with a kind ({', '.join(_SHAPES)}), got {o!r}")
+    kind = r.string(o["kind"], f"{key}.kind")
+    if kind not in _SHAPES:
+        raise r.fail(f"{key}.kind", f"expected one of {', '.join(_SHAPES)}, got {kind!r}")
+    allowed, required = _SHAPES[kind]
+    r.table(o, key, allowed, required)
+    try:
+        if kind == "box":
+            return Box(center=r.vector(o["center"], f"{key}.center", 3),
+                       half_extents=r.vector(o["half_extents"], f"{key}.half_extents", 3),
+                       yaw=r.number(o.get("yaw", 0.0), f"{key}.yaw"))
+        if kind == "sphere":
+            return Sphere(center=r.vector(o["center"], f"{key}.center", 3), radius=r.number(o["radius"], f"{key}.radius"))
+        if kind == "cylinder":
+            return Cylinder(center=r.vector(o["center"], f"{key}.center", 3), radius=r.number(o["radius"], f"{key}.radius"),
+                            height=r.number(o["height"], f"{key}.height"))
+        if kind == "mesh":
+            return Mesh(vertices=r.array(o["vertices"], f"{key}.vertices", 3),
+                        triangles=r.array(o["triangles"], f"{key}.triangles", 3, dtype=np.int64))
+        from millipede import meshes
+
+        if kind == "rock":
+            rng = np.random.default_rng(r.integer(o.get("seed", 0), f"{key}.seed", 0))
+            extra = {k: r.number(o[k], f"{key}.{k}") for k in ("roughness", "flatness") if k in o}
+            return meshes.rock(r.vector(o["center"], f"{key}.center", 3), r.number(o["size"], f"{key}.size", positive=True),
+                               rng, **extra)
+        path = Path(r.string(o["path"], f"{key}.path"))
+        if base is not None and not path.is_absolute():
+            path = base / path
+        if not path.exists():
+            raise r.fail(f"{key}.path", f"no such file {str(path)!r}")
+        return meshes.load_obj(path, scale=r.number(o.get("scale", 1.0), f"{key}.scale", positive=True),
+                               offset=r.vector(o.get("offset", [0.0, 0.0, 0.0]), f"{key}.offset", 3))
+    except ScenarioError:
+        raise
+    except (ValueError, TypeError) as e:
+        raise r.fail(key, str(e)) from None
+
+
+def from_spec(spec: dict, source: str | None = None) -> World:
+    """Builds the world a spec describes (:func:`to_spec`); with a ``state`` the world is
+    restored to it. ``source`` (a file name) goes into error messages. Raises
+    :class:`ScenarioError` naming the key of a bad value."""
+    r = _Reader(source)
+    base = Path(source).parent if source else None
+    r.table(spec, "", _TOP)
+    if "format" in spec and r.integer(spec["format"], "format") != FORMAT:
+        raise r.fail("format", f"expected {FORMAT}, got {spec['format']!r}")
+    wp = r.params(spec.get("world", {}), "world", WorldParams)
+    world = World(wp)
+    if "height_field" in spec:
+        hf = r.table(spec["height_field"], "height_field", {"heights", "spacing", "origin"}, ("heights", "spacing"))
+        heights = r.array(hf["heights"], "height_field.heights", 0)
+        try:
+            world.set_height_field(heights, r.number(hf["spacing"], "height_field.spacing", positive=True),
+                                   r.vector(hf.get("origin", [0.0, 0.0]), "height_field.origin", 2))
+        except ValueError as e:
+            raise r.fail("height_field", str(e)) from None
+    obstacles = spec.get("obstacles", [])
+    if not isinstance(obstacles, list):
+        raise r.fail("obstacles", f"expected a list of tables, got {obstacles!r}")
+    for i, o in enumerate(obstacles):
+        world.add_obstacle(_shape(r, o, f"obstacles[{i}]", base))
+    food = spec.get("food", [])
+    if not isinstance(food, list):
+        raise r.fail("food", f"expected a list of tables, got {food!r}")
+    for i, f in enumerate(food):
+        key = f"food[{i}]"
+        r.table(f, key, {"position", "amount"}, ("position",))
+        try:
+            world.add_food(r.vector(f["position"], f"{key}.position", 2),
+                           r.number(f.get("amount", 1.0), f"{key}.amount", positive=True))
+        except ScenarioError:
+            raise
+        except ValueError as e:
+            raise r.fail(key, str(e)) from None
+    creatures = spec.get("millipedes", [])
+    if not isinstance(creatures, list):
+        raise r.fail("millipedes", f"expected a list of tables, got {creatures!r}")
+    for i, c in enumerate(creatures):
+        key = f"millipedes[{i}]"
+        r.table(c, key, _CREATURE)
+        params = r.params(c.get("params", {}), f"{key}.params", MillipedeParams)
+        position = r.vector(c.get("position", [0.0, 0.0]), f"{key}.position", 2)
+        if "height" in c:
+            position.append(r.number(c["height"], f"{key}.height", minimum=0.0))
+        try:
+            m = world.add_millipede(params, position=tuple(position), heading=r.number(c.get("heading", 0.0), f"{key}.heading"),
+                                    random_legs=r.boolean(c.get("random_legs", False), f"{key}.random_legs"),
+                                    brain=r.boolean(c.get("brain", True), f"{key}.brain"))
+            pins = c.get("pinned", [])
+            if not isinstance(pins, list):
+                raise r.fail(f"{key}.pinned", f"expected a list of node indices, got {pins!r}")
+            for j, node in enumerate(pins):
+                node = r.integer(node, f"{key}.pinned[{j}]", 0)
+                if node >= m.segments:
+                    raise r.fail(f"{key}.pinned[{j}]", f"expected a node index < {m.segments}, got {node}")
+                m.set_pinned(node)
+            if "positions" in c:
+                m.set_positions(r.array(c["positions"], f"{key}.positions", 3))
+            if "velocities" in c:
+                m.set_velocities(r.array(c["velocities"], f"{key}.velocities", 3))
+        except ScenarioError:
+            raise
+        except ValueError as e:
+            raise r.fail(key, str(e)) from None
+    if "state" in spec:
+        try:
+            blob = base64.b64decode(r.string(spec["state"], "state"), validate=True)
+        except (ValueError, TypeError):
+            raise r.fail("state", "expected the base64 text of World.get_state()") from None
+        try:
+            world.set_state(blob)
+        except ValueError as e:
+            raise r.fail("state", str(e)) from None
+    if "run" in spec:
+        run = r.table(spec["run"], "run", {"seconds", "description", "name"})
+        if "seconds" in run:
+            r.number(run["seconds"], "run.seconds", minimum=0.0)
+        for k in ("description", "name"):
+            if k in run:
+                r.string(run[k], f"run.{k}")
+    return world
+
+
+# ---------------------------------------------------------------------------------------
+# files
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        v = float(v)
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + "}"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def _toml_key(k: str) -> str:
+    return k if k.replace("_", "").replace("-", "").isalnum() else json.dumps(k)
+
+
+def _is_table(v) -> bool:
+    return isinstance(v, dict)
+
+
+def _is_table_array(v) -> bool:
+    return isinstance(v, list) and len(v) > 0 and all(isinstance(x, dict) for x in v)
+
+
+def _toml_table(d: dict, prefix: str, lines: list[str]) -> None:
+    for k, v in d.items():
+        if v is None or _is_table(v) or _is_table_array(v):
+            continue
+        lines.append(f"{_toml_key(k)} = {_toml_value(v)}")
+    for k, v in d.items():
+        name = f"{prefix}.{_toml_key(k)}" if prefix else _toml_key(k)
+        if _is_table(v):
+            lines += ["", f"[{name}]"]
+            _toml_table(v, name, lines)
+        elif _is_table_array(v):
+            for item in v:
+                lines += ["", f"[[{name}]]"]
+                _toml_table(item, name, lines)
+
+
+def dumps_toml(spec: dict) -> str:
+    """The spec as TOML text (floats written exactly, as Python's repr)."""
+    lines: list[str] = []
+    _toml_table(spec, "", lines)
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _loads_toml(text: str):
+    try:
+        import tomllib  # Python >= 3.11
+    except ModuleNotFoundError:  # pragma: no cover
+        try:
+            import tomli as tomllib
+        except ModuleNotFoundError:
+            raise ModuleNotFoundError("reading TOML on Python < 3.11 needs tomli: pip install tomli") from None
+    return tomllib.loads(text), tomllib.TOMLDecodeError
+
+
+def _kind(path: Path) -> str:
+    suffix = path.suffix.lower()
+    if suffix == ".toml":
+        return "toml"
+    if suffix == ".json":
+        return "json"
+    raise ScenarioError(f"{path}: expected a .toml or .json file (got the suffix {suffix or 'none'!r})")
+
+
+def read_spec(path) -> dict:
+    """Reads a spec from a .toml or .json file, unchecked (from_spec checks it). Raises
+    FileNotFoundError or ScenarioError naming the file."""
+    path = Path(path)
+    kind = _kind(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such scenario file")
+    text = path.read_text(encoding="utf-8")
+    if kind == "json":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as e:
+            raise ScenarioError(f"{path}: not valid JSON: {e}") from None
+    try:
+        import tomllib as _t  # noqa: F401
+    except ModuleNotFoundError:  # pragma: no cover
+        pass
+    data, error = None, None
+    try:
+        data, error = _loads_toml(text)
+    except Exception as e:  # tomllib.TOMLDecodeError
+        if type(e).__name__ != "TOMLDecodeError":
+            raise
+        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    return data
+
+
+def write_spec(spec: dict, path) -> Path:
+    """Writes a spec to a .toml or .json file (by its suffix); returns the path."""
+    path = Path(path)
+    kind = _kind(path)
+    text = dumps_toml(spec) if kind == "toml" else json.dumps(spec, indent=1) + "\n"
+    try:
+        path.write_text(text, encoding="utf-8")
+    except OSError as e:
+        raise OSError(f"{path}: cannot write the scenario ({e.strerror or e})") from None
+    return path
+
+
+def load_scenario(path) -> World:
+    """The world of a scenario file (.toml or .json; see :mod:`millipede.spec`). Errors name
+    the file, the key and what was expected."""
+    return from_spec(read_spec(path), source=str(path))
+
+
+def scenario_run(path_or_spec) -> dict:
+    """The ``run`` table of a scenario (seconds, description), or {}."""
+    spec = read_spec(path_or_spec) if isinstance(path_or_spec, (str, os.PathLike)) else path_or_spec
+    return dict(spec.get("run", {}))
+
+
+def save_scenario(world: World, path, state: bool | None = None, run: dict | None = None) -> Path:
+    """Writes ``world`` to a scenario file (.toml or .json): ``to_spec(world, state)``, with
+    an optional ``run`` table (e.g. {"seconds": 20.0}). Returns the path."""
+    spec = to_spec(world, state=state)
+    if run:
+        spec["run"] = dict(run)
+    return write_spec(spec, path)
+
+
+# ---------------------------------------------------------------------------------------
+# pickle and deepcopy: spec + state
+
+
+def _world_from_spec(spec: dict) -> World:
+    return from_spec(spec)
+
+
+def _world_reduce(self: World):
+    return (_world_from_spec, (to_spec(self, state=True),))
+
+
+def _millipede_of(world: World, index: int):
+    return world.millipedes[index]
+
+
+def _millipede_reduce(self):
+    return (_millipede_of, (self.world, self.index))
+
+
+def install() -> None:
+    """Adds to_spec / from_spec and pickling to World and Millipede, and the spec of the world
+    to every Recorder made (called once on import of millipede)."""
+    if getattr(World, "_spec_installed", False):
+        return
+
+    def world_to_spec(self, state=None):
+        return to_spec(self, state)
+
+    world_to_spec.__doc__ = to_spec.__doc__
+    World.to_spec = world_to_spec
+    World.from_spec = staticmethod(from_spec)
+    World.__reduce__ = _world_reduce
+    from millipede._core import Millipede, Recorder
+    from millipede.recording import _save_recorder
+
+    Millipede.__reduce__ = _millipede_reduce
+    Recorder.save = _save_recorder
+    add_recorder = World.add_recorder
+
+    def add_recorder_with_spec(self, millipede=0, every=10, seconds=60.0):
+        rec = add_recorder(self, millipede, every, seconds)
+        try:
+            rec.spec = to_spec(self)
+        except ValueError:  # Python brain modes: no spec
+            rec.spec = None
+        return rec
+
+    add_recorder_with_spec.__doc__ = add_recorder.__doc__
+    World.add_recorder = add_recorder_with_spec
+    World._spec_installed = True
