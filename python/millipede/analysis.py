@@ -602,7 +602,7 @@ def summary(h: GaitHistory, last_cycles: float = 8, threshold: float = 0.9) -> d
     duty = duty_factor(h)
     v = speed(h)
     out: dict[str, Any] = {
-        "sections": h.sections,
+        "segments": h.sections,
         "duration_s": h.duration,
         "frequency_hz": _plain(freq.frequency),
         "period_s": _plain(freq.period),

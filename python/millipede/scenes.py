@@ -1,28 +1,15 @@
 """Scenes: ready-made worlds shared by the command line, examples, tests and benchmarks.
 
 Each scene function builds a fresh World and returns it with its millipedes; running it is
-left to the caller (``world.step(n)``) or to :func:`record`.
+left to the caller (``world.run(seconds)``) or to :func:`millipede.record`. The shipped
+scenario files (examples/scenarios/, ``millipede run NAME``) are made from these.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from millipede._core import MillipedeParams, World, WorldParams
-
-
-@dataclass
-class Recording:
-    """Sampled history of one millipede: times (T,) [s], positions (T, N, 3) [m],
-    velocities (T, N, 3) [m/s] and energies (T, 4) [J] (kinetic, spring, gravity, ground)."""
-
-    times: np.ndarray
-    positions: np.ndarray
-    velocities: np.ndarray
-    energies: np.ndarray
-    meta: dict = field(default_factory=dict)
 
 
 def drop_on_ground(
@@ -53,31 +40,6 @@ def drop_on_ground(
         x[i] = x[i - 1] + length * back
     m.set_positions(x)
     return world
-
-
-def record(world: World, seconds: float, every: int = 10, millipede: int = 0) -> Recording:
-    """Steps ``world`` for ``seconds`` [s], sampling millipede ``millipede`` every ``every``
-    steps (and once at the start)."""
-    if every < 1:
-        raise ValueError(f"every must be >= 1 (got {every})")
-    if not np.isfinite(seconds) or seconds < 0:
-        raise ValueError(f"seconds must be finite and >= 0 (got {seconds})")
-    m = world.millipedes[millipede]
-    steps = int(round(seconds / world.params.dt))
-    samples = steps // every + 1
-    times = np.empty(samples)
-    pos = np.empty((samples, m.segments, 3))
-    vel = np.empty((samples, m.segments, 3))
-    energy = np.empty((samples, 4))
-    for k in range(samples):
-        if k:
-            world.step(every)
-        e = m.energy()
-        times[k] = world.time
-        pos[k] = m.positions
-        vel[k] = m.velocities
-        energy[k] = (e.kinetic, e.spring, e.gravity, e.ground)
-    return Recording(times, pos, vel, energy, {"dt": world.params.dt, "every": every})
 
 
 def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,

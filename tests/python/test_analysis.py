@@ -1,4 +1,4 @@
-"""Gait analysis (millipede.analysis, millipede.gait_plots) on synthetic histories: no
+"""Gait analysis (millipede.analysis, millipede.plots) on synthetic histories: no
 simulator involved."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from millipede import analysis as an
-from millipede import gait_plots
+from millipede import plots as gait_plots
 
 N = 20
 L = 0.01  # segment length [m]

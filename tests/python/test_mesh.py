@@ -99,14 +99,14 @@ def test_antennas_feel_a_mesh_as_they_feel_the_box():
 
 
 def test_a_world_with_a_mesh_is_deterministic_and_draws(tmp_path):
-    from millipede import world_plots
+    from millipede import plots
 
     def run():
         w = mp.World(mp.WorldParams(seed=4))
         w.add_millipede(random_legs=True)
         w.add_obstacle(meshes.box((0.1, 0.02, 0.02), (0.02, 0.04, 0.02), 0.4))
         w.add_food((0.3, 0.0))
-        return w, world_plots.trace(w, 4.0)
+        return w, mp.record(w, 4.0, every=20)
 
     (a, ta), (b, _) = run(), run()
     assert a.get_state() == b.get_state()
@@ -118,7 +118,7 @@ def test_a_world_with_a_mesh_is_deterministic_and_draws(tmp_path):
     a.step(500)
     c.step(500)
     assert a.get_state() == c.get_state()
-    path = world_plots.top_view(a, ta, str(tmp_path / "mesh.png"))
+    path = plots.top_view(ta, str(tmp_path / "mesh.png"))
     assert (tmp_path / "mesh.png").stat().st_size > 10_000 and path.endswith("mesh.png")
 
 

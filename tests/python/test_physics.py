@@ -32,7 +32,7 @@ def test_body_comes_to_rest_on_the_ground_without_passing_through():
     from millipede import scenes
 
     w = scenes.drop_on_ground()
-    rec = scenes.record(w, 1.5, every=5)
+    rec = mp.record(w, 1.5, every=5)
     r = mp.MillipedeParams(legs=False).body_width / 2
     # measured: at most 0.142 mm into the ground on impact; at rest after 1.5 s the fastest
     # node moves at 7.6 um/s and every node sits at the penalty's static depth m g / k_g

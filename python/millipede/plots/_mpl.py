@@ -3,11 +3,21 @@ so that the package does not need matplotlib unless a plot is drawn)."""
 
 import os
 
+PLOT_EXTRA = "plots need matplotlib: pip install 'millipede[plot]'"
+
+
+def require_matplotlib():
+    """Imports matplotlib, or raises ModuleNotFoundError naming the [plot] extra."""
+    try:
+        import matplotlib
+    except ModuleNotFoundError:
+        raise ModuleNotFoundError(PLOT_EXTRA) from None
+    return matplotlib
+
 
 def pyplot():
     """matplotlib.pyplot, with the Agg backend chosen if no backend is set."""
-    import matplotlib
-
+    matplotlib = require_matplotlib()
     if "MPLBACKEND" not in os.environ:
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -22,4 +32,4 @@ def save(fig, path: str, title: str = "", dpi: int = 110) -> str:
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
     pyplot().close(fig)
-    return path
+    return str(path)

@@ -1,4 +1,5 @@
-"""Plots of a :class:`~millipede.analysis.GaitHistory`: the gait diagram, the wave
+"""Plots of a :class:`~millipede.analysis.GaitHistory` (or of a recording's track, via
+``GaitHistory.from_recording``): the gait diagram, the wave
 coherence over time, the body's path and the leg-leg collision rate (matplotlib,
 headless: the Agg backend is chosen unless ``MPLBACKEND`` is set). Each function writes
 a PNG to ``path`` and returns ``path``."""
@@ -9,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from millipede._mpl import pyplot, save
+from millipede.plots._mpl import pyplot, save
 from millipede.analysis import (
     SIDES,
     GaitHistory,
@@ -71,25 +72,33 @@ def _draw_coherence(ax: Any, h: GaitHistory, threshold: float = 0.9) -> None:
         ax.axvline(conv.time, color="C3", lw=1, label=f"converged {conv.time:.1f} s ({conv.cycles:.1f} cycles)")
     ax.set_ylim(0, 1.05)
     _time_axis(ax, h)
-    ax.set_ylabel("wave coherence R")
+    ax.set_ylabel("wave coherence R (left, right)")
     ax.set_title("coherence (2-cycle window)")
     ax.legend(fontsize=7, loc="lower right")
 
 
 def _draw_path(ax: Any, h: GaitHistory, instants: int = 5) -> None:
+    """Top view in cm: the head's and the tail's paths (drawn over the body outlines) and the
+    body at a few instants; the axes fit the whole path (equal scale)."""
     xy = h.positions[:, :, :2] * 100  # [cm]
-    ax.plot(xy[:, 0, 0], xy[:, 0, 1], color="C3", lw=1, label="head")
-    ax.plot(xy[:, -1, 0], xy[:, -1, 1], color="C0", lw=1, label="tail")
     for j, i in enumerate(np.unique(np.linspace(0, h.times.size - 1, instants).astype(int))):
-        shade = str(0.75 - 0.6 * j / max(instants - 1, 1))
-        ax.plot(xy[i, :, 0], xy[i, :, 1], ".-", color=shade, ms=3, lw=1)
-        ax.plot(xy[i, 0, 0], xy[i, 0, 1], "o", color=shade, ms=4)
+        shade = str(0.75 - 0.5 * j / max(instants - 1, 1))
+        ax.plot(xy[i, :, 0], xy[i, :, 1], ".-", color=shade, ms=3, lw=1, zorder=1)
+        ax.plot(xy[i, 0, 0], xy[i, 0, 1], "o", color=shade, ms=4, zorder=1)
         ax.annotate(f"{h.times[i]:.0f} s", xy[i, 0], fontsize=7, xytext=(3, 3), textcoords="offset points")
+    ax.plot(xy[:, 0, 0], xy[:, 0, 1], color="C3", lw=2, label="head path", zorder=3)
+    ax.plot(xy[:, -1, 0], xy[:, -1, 1], color="C0", lw=2, ls="--", label="tail path", zorder=2)
+    lo, hi = xy.reshape(-1, 2).min(axis=0), xy.reshape(-1, 2).max(axis=0)
+    span = max(float((hi - lo).max()), 1.0)
+    mid = (lo + hi) / 2
+    pad = 0.08 * span
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(mid[1] - (hi[1] - lo[1]) / 2 - pad, mid[1] + (hi[1] - lo[1]) / 2 + pad)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [cm]")
     ax.set_ylabel("y [cm]")
-    ax.set_title("top view (body at a few instants, head = dot)")
-    ax.legend(fontsize=7)
+    ax.set_title("top view (grey: the body at a few instants, dot = head)")
+    ax.legend(fontsize=7, loc="best")
 
 
 def _draw_collisions(ax: Any, h: GaitHistory) -> None:
@@ -148,12 +157,12 @@ def gait_figure(h: GaitHistory, path: str, title: str = "") -> str:
     """One PNG with the gait diagram (both sides, top, full width) above the coherence,
     path and collision panels. Returns ``path``."""
     plt = pyplot()
-    fig = plt.figure(figsize=(17, 11))
-    grid = fig.add_gridspec(2, 3, height_ratios=[1.6, 1])
+    fig = plt.figure(figsize=(17, 13))
+    grid = fig.add_gridspec(3, 2, height_ratios=[1.6, 1, 1])
     _draw_gait(fig.add_subplot(grid[0, :]), h, "both", None)
-    _draw_coherence(fig.add_subplot(grid[1, 0]), h)
-    _draw_path(fig.add_subplot(grid[1, 1]), h)
-    _draw_collisions(fig.add_subplot(grid[1, 2]), h)
+    _draw_path(fig.add_subplot(grid[1, :]), h)
+    _draw_coherence(fig.add_subplot(grid[2, 0]), h)
+    _draw_collisions(fig.add_subplot(grid[2, 1]), h)
     if title:
         fig.suptitle(title)
     return _save(fig, path)

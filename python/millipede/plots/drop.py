@@ -1,14 +1,14 @@
-"""Plots of recordings (matplotlib, headless: the Agg backend is chosen if none is set)."""
+"""The figure of a body dropped on the ground, from a :class:`millipede.Recording` (or its
+track): side and top views, node heights and the energy budget. Lengths in cm, energy in mJ."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from millipede._mpl import pyplot, save
-from millipede.scenes import Recording
+from millipede.plots._mpl import pyplot, save
 
 
-def drop_figure(rec: Recording, path: str, title: str = "", body_width: float | None = None) -> str:
+def drop_figure(rec, path: str, title: str = "", body_width: float | None = None) -> str:
     """Writes a PNG of a drop: side view of the body at a few instants, top view at the
     start and at rest, node heights over time, and the energy budget. Returns ``path``."""
     plt = pyplot()
@@ -40,19 +40,22 @@ def drop_figure(rec: Recording, path: str, title: str = "", body_width: float | 
     ax.legend(fontsize=8)
 
     ax = axes[2]
-    ax.plot(rec.times, rec.positions[:, 0, 2] * 1000, label="head")
-    ax.plot(rec.times, rec.positions[:, -1, 2] * 1000, label="tail")
+    ax.plot(rec.times, rec.positions[:, 0, 2] * 100, label="head")
+    ax.plot(rec.times, rec.positions[:, -1, 2] * 100, label="tail")
     if body_width is not None:
-        ax.axhline(body_width / 2 * 1000, color="k", ls=":", lw=1, label="resting height")
+        ax.axhline(body_width / 2 * 100, color="k", ls=":", lw=1, label="resting height")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("node height [mm]")
+    ax.set_ylabel("node height [cm]")
     ax.set_title("node heights")
     ax.legend(fontsize=8)
 
     ax = axes[3]
-    names = ["kinetic", "spring", "gravity", "ground"]
-    e = rec.energies - np.array([0.0, 0.0, rec.energies[-1, 2], 0.0])
+    names = ["kinetic", "spring", "gravity", "ground", "legs"]
+    e = np.array(rec.energies, dtype=float)
+    e[:, 2] -= e[-1, 2]
     for j, name in enumerate(names):
+        if j == 4 and not np.any(e[:, 4]):
+            continue
         ax.plot(rec.times, e[:, j] * 1000, label=name if j != 2 else "gravity (rel. to rest)")
     ax.plot(rec.times, e.sum(axis=1) * 1000, "k", lw=2, label="total")
     ax.set_xlabel("time [s]")
