@@ -88,12 +88,7 @@ def _draw_path(ax: Any, h: GaitHistory, instants: int = 5) -> None:
         ax.annotate(f"{h.times[i]:.0f} s", xy[i, 0], fontsize=7, xytext=(3, 3), textcoords="offset points")
     ax.plot(xy[:, 0, 0], xy[:, 0, 1], color="C3", lw=2, label="head path", zorder=3)
     ax.plot(xy[:, -1, 0], xy[:, -1, 1], color="C0", lw=2, ls="--", label="tail path", zorder=2)
-    lo, hi = xy.reshape(-1, 2).min(axis=0), xy.reshape(-1, 2).max(axis=0)
-    span = max(float((hi - lo).max()), 1.0)
-    mid = (lo + hi) / 2
-    pad = 0.08 * span
-    ax.set_xlim(lo[0] - pad, hi[0] + pad)
-    ax.set_ylim(mid[1] - (hi[1] - lo[1]) / 2 - pad, mid[1] + (hi[1] - lo[1]) / 2 + pad)
+    ax.margins(0.05)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [cm]")
     ax.set_ylabel("y [cm]")

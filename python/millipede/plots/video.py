@@ -47,7 +47,7 @@ def _legs(track, params, k: int):
     return hips, feet
 
 
-def write_video(rec, path, fps: int = 20, speed: float | None = None, max_seconds: float = 30.0,
+def write_video(rec, path, fps: int = 15, speed: float | None = None, max_seconds: float = 20.0,
                 dpi: int = 80, title: str = "") -> Path:
     """Writes a video of ``rec`` to ``path`` (.mp4 with ffmpeg, otherwise a .gif next to it:
     the returned path says which). ``speed``: simulated seconds per video second (default: 1,
@@ -78,19 +78,21 @@ def write_video(rec, path, fps: int = 20, speed: float | None = None, max_second
             p.update(spec_params[t.millipede])
         params.append(p)
 
-    fig, ax = plt.subplots(figsize=(8, 7))
-    world = world_of(rec)
-    if world is not None:
-        draw_obstacles(ax, world.obstacles)
     all_xy = np.concatenate([t.positions[:, :, :2].reshape(-1, 2) for t in tracks]) * CM
     food, eaten = food_positions(rec)
     if len(food):
         all_xy = np.concatenate([all_xy, food * CM])
     lo, hi = all_xy.min(axis=0), all_xy.max(axis=0)
-    pad = 0.1 * max(float((hi - lo).max()), 3.0)
+    pad = 0.1 * max(float((hi - lo).max()), 3.0) + 3.0  # room for the legs
+    ratio = (hi[1] - lo[1] + 2 * pad) / (hi[0] - lo[0] + 2 * pad)
+    height = round(min(max(8 * ratio + 1.2, 3.0), 9.0), 1)  # 0.1 in steps: whole, even pixels at 80 dpi
+    fig, ax = plt.subplots(figsize=(8, height))
+    world = world_of(rec)
+    if world is not None:
+        draw_obstacles(ax, world.obstacles)
     ax.set_xlim(lo[0] - pad, hi[0] + pad)
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
-    ax.set_aspect("equal")
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x [cm]")
     ax.set_ylabel("y [cm]")
     eaten_at = {tuple(np.round(e["position"], 9)): e["time"] for e in rec.eaten() if e.get("position")}
@@ -136,6 +138,7 @@ def write_video(rec, path, fps: int = 20, speed: float | None = None, max_second
         label.set_text("\n".join(lines))
         return []
 
+    fig.tight_layout()
     anim = animation.FuncAnimation(fig, draw, frames=n_frames, blit=False)
     writer = animation.FFMpegWriter(fps=fps) if writer_name == "ffmpeg" else animation.PillowWriter(fps=fps)
     anim.save(str(out), writer=writer, dpi=dpi)
