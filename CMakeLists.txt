@@ -55,21 +55,31 @@ if(MILLIPEDE_EXAMPLES)
 endif()
 
 # --- install: headers, library and a relocatable package config -------------
+# In a wheel (scikit-build-core sets SKBUILD) the C++ package goes inside the Python
+# package, millipede/{include,lib}, where millipede.cmake_dir() finds its config.
 include(CMakePackageConfigHelpers)
+if(DEFINED SKBUILD)
+  set(_inc "millipede/${CMAKE_INSTALL_INCLUDEDIR}")
+  set(_lib "millipede/${CMAKE_INSTALL_LIBDIR}")
+else()
+  set(_inc "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(_lib "${CMAKE_INSTALL_LIBDIR}")
+endif()
 install(TARGETS millipede EXPORT millipedeTargets
-        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev
-        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY cpp/include/millipede DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+        ARCHIVE DESTINATION ${_lib} COMPONENT dev
+        LIBRARY DESTINATION ${_lib} COMPONENT dev
+        INCLUDES DESTINATION ${_inc})
+# the headers, without the template of version.hpp: the generated one goes in its place
+install(DIRECTORY cpp/include/millipede DESTINATION ${_inc} COMPONENT dev PATTERN "*.in" EXCLUDE)
 install(FILES ${PROJECT_BINARY_DIR}/generated/millipede/version.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/millipede COMPONENT dev)
+        DESTINATION ${_inc}/millipede COMPONENT dev)
 install(EXPORT millipedeTargets NAMESPACE millipede::
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/millipede COMPONENT dev)
+        DESTINATION ${_lib}/cmake/millipede COMPONENT dev)
 configure_package_config_file(cmake/millipedeConfig.cmake.in
   ${PROJECT_BINARY_DIR}/millipedeConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/millipede)
+  INSTALL_DESTINATION ${_lib}/cmake/millipede)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/millipedeConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/millipedeConfig.cmake
               ${PROJECT_BINARY_DIR}/millipedeConfigVersion.cmake
-        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/millipede COMPONENT dev)
+        DESTINATION ${_lib}/cmake/millipede COMPONENT dev)

@@ -18,3 +18,6 @@ pybind11_add_module(_core MODULE
 target_link_libraries(_core PRIVATE millipede)
 target_compile_definitions(_core PRIVATE MILLIPEDE_VERSION_INFO="${PROJECT_VERSION}")
 install(TARGETS _core LIBRARY DESTINATION millipede COMPONENT python)
+# the shipped scenarios, found by name by `millipede run NAME`
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/scenarios/ DESTINATION millipede/scenarios COMPONENT python
+        FILES_MATCHING PATTERN "*.toml")
