@@ -9,6 +9,8 @@ cmake -S "$ROOT" -B "$ROOT/build/cpp" -G Ninja -DCMAKE_BUILD_TYPE=Release \
 cmake --build "$ROOT/build/cpp" -j "$(nproc)"
 log "C++ tests (ctest)"
 ctest --test-dir "$ROOT/build/cpp" --output-on-failure -j "$(nproc)"
+log "pip install into a fresh venv, then examples/cpp against it (scripts/test_pip_install.sh)"
+PY="$VENV/bin/python" bash "$ROOT/scripts/test_pip_install.sh"
 log "Python tests (pytest)"
 cd "$ROOT"
 python -m pytest "$@"

@@ -12,7 +12,7 @@ int main() {
   start.brain = false;       // walk straight on
   millipede::Millipede& m = world.add_millipede(millipede::MillipedeParams{}, start);
   millipede::Recorder& rec = world.add_recorder(0, /*every=*/5, /*seconds=*/10.0);
-  world.step(10000);  // 10 s
+  world.run(10.0);  // 10 simulated seconds: round(10 / dt) steps
   int planted = 0;
   for (int j = 0; j < 2 * m.segments(); ++j) planted += m.leg_stance_data()[j];
   std::printf("t = %.1f s: head at x = %.3f m, %d of %d feet planted, %zu samples recorded\n", world.time(),

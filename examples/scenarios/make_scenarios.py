@@ -70,7 +70,7 @@ def main() -> None:
     s["millipedes"][0].pop("velocities", None)  # at rest
     write("drop", s, 1.5, "drop: the body alone (no legs), released 5 cm up, tail first, bent in an S")
 
-    f = minimal(scenes.forage(seed=0).to_spec())
+    f = minimal(scenes.forage(seed=1).to_spec())  # field 1: five of eight food found in 150 s
     write("forage", rounded(f), 300.0, "forage: a millipede with a brain among 30 boxes, spheres and "
           "cylinders in a 1.2 m square, with 8 food sources")
 

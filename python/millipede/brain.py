@@ -2,8 +2,8 @@
 
 A mode competes for control by its ``priority`` with the built-in modes random_walk (0),
 track_food (10) and avoid_obstacle (20); at each control tick the highest-priority mode
-that wants control steers. Subclass :class:`BrainMode` and add it with
-``millipede.add_brain_mode(mode)``::
+that wants control steers. Subclass :class:`BrainMode` and add it to a millipede ``m``
+(a :class:`millipede.Millipede` with a brain) with ``m.add_brain_mode(mode)``::
 
     class FleePredator(mp.BrainMode):
         name, priority = "flee_predator", 15
@@ -12,9 +12,13 @@ that wants control steers. Subclass :class:`BrainMode` and add it with
         def control(self, p, brain):
             brain.set_objective_turn(math.pi)   # turn round
 
+    m = world.add_millipede(brain=True)
+    m.add_brain_mode(FleePredator())
+
 The step runs without the GIL and takes it to call a Python mode: a Python mode costs a
 Python call per control tick (WorldParams.control_period), not per physics step. Its own
-state is not part of World.get_state.
+state is not part of World.get_state, and a world with a Python mode has no spec
+(World.to_spec raises: the mode is code; add it again after loading).
 """
 
 from __future__ import annotations

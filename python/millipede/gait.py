@@ -37,8 +37,18 @@ class GaitRun:
         return math.inf if c is None else float(c)
 
 
-def history_of(recorder, segment_length: float) -> analysis.GaitHistory:
-    """A GaitHistory from a millipede.Recorder."""
+def history_of(recorder, segment_length: float | None = None) -> analysis.GaitHistory:
+    """A GaitHistory from a millipede.Recorder (or a Recording's track). ``segment_length``
+    [m], the rest length of one link, scales the speeds into body lengths; by default it is
+    the recorded millipede's own (MillipedeParams.segment_length, 0.01 m by default)."""
+    if segment_length is None:
+        length = getattr(recorder, "segment_length", None)
+        if length is None:
+            world = getattr(recorder, "world", None)
+            if world is None:
+                raise ValueError("history_of: give segment_length (this recorder does not know its world)")
+            length = world.millipedes[recorder.millipede].params.segment_length
+        segment_length = float(length)
     return analysis.GaitHistory(
         times=recorder.times,
         leg_stance=recorder.leg_stance,

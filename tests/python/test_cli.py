@@ -97,7 +97,7 @@ def test_set_changes_any_parameter(tmp_path):
         (["--set", "segments=many"], "--set segments=many: expected an integer"),
         (["--set", "legs=maybe"], "--set legs=maybe: expected true or false"),
         (["--set", "segments"], "--set 'segments': expected NAME=VALUE"),
-        (["--set", "segments=1"], "MillipedeParams.segments must be >= 2 (got 1)"),
+        (["--set", "segments=1"], "millipedes[0].params: MillipedeParams.segments must be"),
         (["--dt", "-1"], "WorldParams.dt"),
         (["--seconds", "-1"], "--seconds -1: expected a finite number"),
         (["--seconds", "nan"], "--seconds nan"),

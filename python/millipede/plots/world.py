@@ -73,7 +73,7 @@ def top_view(rec, path: str, title: str = "", millipede: int = 0) -> str:
     modes = track.modes
     occurring = [m for m in dict.fromkeys(modes.tolist())]
     if has_modes:
-        for k, mode in enumerate(occurring):
+        for k, mode in enumerate(m for m in occurring if m != "none"):
             sel = modes == mode
             ax.scatter(head[sel, 0], head[sel, 1], s=3, color=mode_colour(mode, k), label=f"head: {mode}")
     else:
