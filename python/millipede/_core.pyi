@@ -1,5 +1,7 @@
 """Type stubs of millipede._core, the compiled core (re-exported by the package)."""
 
+import os
+from pathlib import Path
 from typing import Any, Literal, Sequence
 
 import numpy as np
@@ -235,40 +237,54 @@ class WorldParams:
 class Box:
     """A box obstacle: centre [m], half extents along its own axes [m], yaw about z [rad]."""
 
-    def __init__(self, *, center: Sequence[float], half_extents: Sequence[float], yaw: float = 0.0) -> None: ...
+    def __init__(self, *, center: Sequence[float], half_extents: Sequence[float], yaw: float = 0.0) -> None:
+        """Raises ValueError naming the field if a half extent is <= 0 or a value is not finite."""
     @property
-    def center(self) -> npt.NDArray[np.float64]: ...
+    def center(self) -> npt.NDArray[np.float64]:
+        """Centre [m], (3,)."""
     @property
-    def half_extents(self) -> npt.NDArray[np.float64]: ...
+    def half_extents(self) -> npt.NDArray[np.float64]:
+        """Half extents [m], (3,)."""
     @property
-    def yaw(self) -> float: ...
+    def yaw(self) -> float:
+        """Rotation about z [rad]."""
 
 class Sphere:
     """A sphere obstacle: centre [m], radius [m]."""
 
-    def __init__(self, *, center: Sequence[float], radius: float) -> None: ...
+    def __init__(self, *, center: Sequence[float], radius: float) -> None:
+        """Raises ValueError naming the field if the radius is <= 0 or a value is not finite."""
     @property
-    def center(self) -> npt.NDArray[np.float64]: ...
+    def center(self) -> npt.NDArray[np.float64]:
+        """Centre [m], (3,)."""
     @property
-    def radius(self) -> float: ...
+    def radius(self) -> float:
+        """Radius [m]."""
 
 class Cylinder:
     """An upright cylinder obstacle (axis z): centre [m] (half way up), radius [m], height [m]."""
 
-    def __init__(self, *, center: Sequence[float], radius: float, height: float) -> None: ...
+    def __init__(self, *, center: Sequence[float], radius: float, height: float) -> None:
+        """Raises ValueError naming the field if the radius or height is <= 0 or a value is not finite."""
     @property
-    def center(self) -> npt.NDArray[np.float64]: ...
+    def center(self) -> npt.NDArray[np.float64]:
+        """Centre [m], (3,)."""
     @property
-    def radius(self) -> float: ...
+    def radius(self) -> float:
+        """Radius [m]."""
     @property
-    def height(self) -> float: ...
+    def height(self) -> float:
+        """Height [m]."""
 
 class Mesh:
     """A triangle-mesh obstacle: a static surface (a shell, touched from either side; a closed mesh
     has no solid inside). vertices [m], (n, 3); triangles, (m, 3) 0-based vertex indices, each of
     non-zero area. Each triangle is a broadphase entry of the world: large meshes stay cheap."""
 
-    def __init__(self, *, vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> None: ...
+    def __init__(self, *, vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> None:
+        """Raises ValueError naming the field: a wrong shape, a non-finite vertex, an index outside the
+        vertices, a triangle of zero area, no triangle.
+        """
     @property
     def vertices(self) -> npt.NDArray[np.float64]:
         """Vertices [m], (n, 3) (a copy)."""
@@ -286,163 +302,249 @@ class Perception:
     """What a millipede sensed at a control tick. Angles rad (+ = left), distances m."""
 
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Simulated time [s]."""
     @property
-    def touch(self) -> tuple[bool, bool]: ...
+    def touch(self) -> tuple[bool, bool]:
+        """Whether each antenna touches something: (left, right)."""
     @property
-    def touch_distance(self) -> tuple[float, float]: ...
+    def touch_distance(self) -> tuple[float, float]:
+        """Distance along each antenna to its first contact [m] (its length if none): (left, right)."""
     @property
-    def smells_food(self) -> bool: ...
+    def smells_food(self) -> bool:
+        """Whether food is within smell_range."""
     @property
-    def food_distance(self) -> float: ...
+    def food_distance(self) -> float:
+        """Distance to the nearest food smelled [m]."""
     @property
-    def food_bearing(self) -> float: ...
+    def food_bearing(self) -> float:
+        """Direction of the nearest food, relative to the heading [rad]."""
     @property
-    def left_minus_right(self) -> float: ...
+    def left_minus_right(self) -> float:
+        """Smell concentration at the left antenna tip minus the right one."""
     @property
-    def objective_turn(self) -> float: ...
+    def objective_turn(self) -> float:
+        """What is left of the objective turn [rad]."""
     @property
-    def home_distance(self) -> float: ...
+    def home_distance(self) -> float:
+        """Distance from the head to home (where the millipede was placed, then where it last ate), in the ground plane [m]: the path integrator's vector."""
     @property
-    def home_bearing(self) -> float: ...
+    def home_bearing(self) -> float:
+        """Direction of home relative to the head's heading [rad], + = left."""
     @property
-    def position(self) -> tuple[float, float]: ...
+    def position(self) -> tuple[float, float]:
+        """Where the head is in the ground plane: (x, y) [m]."""
 
 class BrainControl:
     """The door through which a brain mode steers, handed to its control(perception, brain); valid
     during that call only (used later it raises RuntimeError)."""
 
-    def set_objective_turn(self, angle: float) -> None: ...
-    def uniform(self) -> float: ...
-    def set_backward(self, backward: bool) -> None: ...
+    def set_objective_turn(self, angle: float) -> None:
+        """Sets the objective turn [rad], + = left, relative to the head's heading now; finite."""
+    def uniform(self) -> float:
+        """A uniform number in [0, 1) from the world's seeded stream."""
+    def set_backward(self, backward: bool) -> None:
+        """Walks backward (True: the legs push forward and swing back, the coordination rules mirrored) or forward (False). It stays so until changed."""
 
 class Food:
     """A food source: id, position (x, y) [m], amount."""
 
     @property
-    def id(self) -> int: ...
+    def id(self) -> int:
+        """Id given by World.add_food."""
     @property
-    def position(self) -> tuple[float, float]: ...
+    def position(self) -> tuple[float, float]:
+        """(x, y) [m]."""
     @property
-    def amount(self) -> float: ...
+    def amount(self) -> float:
+        """Amount (> 0)."""
 
 class Event:
     """Something that happened: time [s], kind ('ate'), millipede index, food id."""
 
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """[s]"""
     @property
-    def kind(self) -> str: ...
+    def kind(self) -> str:
+        """'ate'"""
     @property
-    def millipede(self) -> int: ...
+    def millipede(self) -> int:
+        """Index of the millipede."""
     @property
-    def food(self) -> int: ...
+    def food(self) -> int:
+        """Id of the food."""
 
 class Energy:
     """Mechanical energy of one millipede [J]."""
 
     @property
-    def kinetic(self) -> float: ...
+    def kinetic(self) -> float:
+        """Sum of m |v|^2 / 2 [J]."""
     @property
-    def spring(self) -> float: ...
+    def spring(self) -> float:
+        """Sum of k_s (l - L)^2 / 2 over the links [J]."""
     @property
-    def gravity(self) -> float: ...
+    def gravity(self) -> float:
+        """Sum of m g z [J]."""
     @property
-    def ground(self) -> float: ...
+    def ground(self) -> float:
+        """Penalty energy of ground contacts, sum of k_g depth^2 / 2 [J]."""
     @property
-    def legs(self) -> float: ...
+    def legs(self) -> float:
+        """Penalty energy of the planted legs (foot contact, rigidity) [J]."""
     @property
-    def total(self) -> float: ...
+    def total(self) -> float:
+        """kinetic + spring + gravity + ground [J]."""
 
 class Millipede:
     """A handle to one millipede of a World."""
 
     @property
-    def index(self) -> int: ...
+    def index(self) -> int:
+        """Index in the world's insertion order."""
     @property
-    def params(self) -> MillipedeParams: ...
+    def params(self) -> MillipedeParams:
+        """The MillipedeParams it was made with (a copy)."""
     @property
-    def segments(self) -> int: ...
+    def segments(self) -> int:
+        """Number of sections N."""
     @property
     def positions(self) -> npt.NDArray[np.float64]:
-        """Node positions [m], (N, 3), index 0 = head; read-only view."""
+        """Node positions [m], (N, 3) float64, index 0 = head; a read-only view that follows step()."""
     @property
     def velocities(self) -> npt.NDArray[np.float64]:
-        """Node velocities [m/s], (N, 3); read-only view."""
+        """Node velocities [m/s], (N, 3) float64; a read-only view."""
     @property
     def headings(self) -> npt.NDArray[np.float64]:
-        """Section headings [rad], (N,); read-only view."""
-    def set_positions(self, positions: npt.ArrayLike) -> None: ...
-    def set_velocities(self, velocities: npt.ArrayLike) -> None: ...
-    def set_pinned(self, node: int, pinned: bool = True) -> None: ...
-    def is_pinned(self, node: int) -> bool: ...
-    def energy(self) -> Energy: ...
+        """Section headings [rad], (N,) float64: the head's own, the others that of their front link."""
+    def set_positions(self, positions: npt.ArrayLike) -> None:
+        """Overwrites the node positions [m], an (N, 3) array; ValueError on NaN or shape."""
+    def set_velocities(self, velocities: npt.ArrayLike) -> None:
+        """Overwrites the node velocities [m/s], an (N, 3) array."""
+    def set_pinned(self, node: int, pinned: bool = True) -> None:
+        """Pins node `node` (0..N-1) where it is (it no longer moves), or frees it with pinned=False."""
+    def is_pinned(self, node: int) -> bool:
+        """Whether node `node` (0..N-1) is pinned."""
+    def energy(self) -> Energy:
+        """Mechanical energy now [J], an Energy."""
     @property
-    def has_legs(self) -> bool: ...
+    def has_legs(self) -> bool:
+        """Whether the sections carry legs."""
     @property
     def leg_angles(self) -> npt.NDArray[np.float64]:
-        """Leg angles [rad], (N, 2): column 0 = left, 1 = right, + = forward; read-only view."""
+        """Leg angles [rad], (N, 2) float64: column 0 = left, 1 = right, + = forward; a read-only view."""
     @property
     def leg_stance(self) -> npt.NDArray[np.bool_]:
-        """Leg states, (N, 2), True = foot on the ground; read-only view."""
+        """Leg states, (N, 2) bool: True = foot on the ground (stance); a read-only view."""
     @property
     def leg_collisions(self) -> npt.NDArray[np.int64]:
-        """Cumulative leg-leg contact onsets of each leg, (N, 2); read-only view."""
+        """Cumulative counts of leg-leg contact onsets of each leg, (N, 2) int64; a read-only view."""
     def leg_geometry(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
         """Hips and feet of the legs now [m]: a pair of (N, 2, 3) arrays (copies)."""
     def set_objective_turn(self, angle: float) -> None:
-        """Objective turn [rad], + = left, relative to the head's current heading."""
+        """Sets the objective turn [rad], + = left, relative to the head's current heading: the head turns toward it at turn_speed while its legs swing; the body follows."""
     @property
-    def has_brain(self) -> bool: ...
+    def has_brain(self) -> bool:
+        """Whether it has a brain."""
     @property
-    def obstacle_hits(self) -> int: ...
+    def obstacle_hits(self) -> int:
+        """How many times its body (a node or a leg) came into contact with an obstacle."""
     @property
     def brain_mode(self) -> str:
-        """'random_walk' | 'track_food' | 'avoid_obstacle' | a user mode's name | 'none'."""
+        """The brain mode in control at the last control tick: 'random_walk', 'track_food', 'avoid_obstacle', a user mode's name, or 'none'."""
     @property
-    def perception(self) -> Perception: ...
+    def perception(self) -> Perception:
+        """What it sensed at the last control tick (a copy)."""
     @property
     def antenna_touch(self) -> npt.NDArray[np.bool_]:
-        """(2,) bool, [left, right]; a read-only view."""
-    def add_brain_mode(self, mode: Any) -> None: ...
+        """(2,) bool, [left, right]: whether each antenna touched something at the last control tick; a view."""
+    def add_brain_mode(self, mode: Any) -> None:
+        """Adds a user brain mode (a millipede.BrainMode or any object with name, priority, wants_control(perception) and control(perception, brain)). It competes by priority with random_walk (0), track_food (10) and avoid_obstacle (20)."""
     @property
-    def objective_turn(self) -> float: ...
+    def objective_turn(self) -> float:
+        """What is left of the objective turn [rad], + = left."""
     @property
-    def walking_backward(self) -> bool: ...
+    def walking_backward(self) -> bool:
+        """Whether it walks backward: every leg pushes forward and swings back, the coordination rules mirrored; the head still steers. Default False (a brain sets it through BrainControl.set_backward)."""
     @walking_backward.setter
     def walking_backward(self, backward: bool) -> None: ...
+    @property
+    def placement(self) -> dict[str, Any]:
+        """Where and how it was added (a new dict): position (x, y) [m], height [m] or None (resting on the ground), heading [rad], random_legs, brain."""
+    @property
+    def user_mode_count(self) -> int:
+        """Number of user brain modes added with add_brain_mode."""
+    world: World
+    """The World that owns it."""
 
 class Recorder:
     """A history of one millipede sampled every `every` steps, kept in C++ (arrays are copies)."""
 
     @property
-    def millipede(self) -> int: ...
+    def millipede(self) -> int:
+        """Index of the recorded millipede."""
     @property
-    def every(self) -> int: ...
+    def every(self) -> int:
+        """Sampling interval [steps]."""
     @property
-    def samples(self) -> int: ...
+    def samples(self) -> int:
+        """Number of samples T."""
     @property
-    def times(self) -> npt.NDArray[np.float64]: ...
+    def times(self) -> npt.NDArray[np.float64]:
+        """Sample times [s], (T,)."""
     @property
-    def positions(self) -> npt.NDArray[np.float64]: ...
+    def positions(self) -> npt.NDArray[np.float64]:
+        """Node positions [m], (T, N, 3)."""
     @property
-    def velocities(self) -> npt.NDArray[np.float64]: ...
+    def velocities(self) -> npt.NDArray[np.float64]:
+        """Node velocities [m/s], (T, N, 3)."""
     @property
-    def headings(self) -> npt.NDArray[np.float64]: ...
+    def headings(self) -> npt.NDArray[np.float64]:
+        """Section headings [rad], (T, N)."""
     @property
-    def leg_angles(self) -> npt.NDArray[np.float64]: ...
+    def leg_angles(self) -> npt.NDArray[np.float64]:
+        """Leg angles [rad], (T, N, 2)."""
     @property
-    def leg_stance(self) -> npt.NDArray[np.bool_]: ...
+    def leg_stance(self) -> npt.NDArray[np.bool_]:
+        """Leg states, (T, N, 2) bool, True = stance."""
     @property
-    def collisions(self) -> npt.NDArray[np.int64]: ...
-    def clear(self) -> None: ...
+    def collisions(self) -> npt.NDArray[np.int64]:
+        """Cumulative leg-leg contact onsets of each leg, (T, N, 2) int64."""
+    @property
+    def brain_modes(self) -> npt.NDArray[np.int32]:
+        """Brain mode in control at each sample, (T,) int32: -1 = none, else an index into brain_mode_names."""
+    @property
+    def brain_mode_names(self) -> list[str]:
+        """Names of the brain modes by index: random_walk, track_food, avoid_obstacle, then the millipede's user modes."""
+    @property
+    def antenna_touch(self) -> npt.NDArray[np.bool_]:
+        """Antenna touches at each sample, (T, 2) bool: [left, right]."""
+    @property
+    def energies(self) -> npt.NDArray[np.float64]:
+        """Energy at each sample [J], (T, 5): kinetic, spring, gravity, ground, legs."""
+    @property
+    def segments(self) -> int:
+        """Number of sections N of the recorded millipede."""
+    def clear(self) -> None:
+        """Drops the samples taken so far."""
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Writes this recorder (with its world's spec and events) to .npz or .h5; see
+        millipede.Recording.save.
+        """
+    world: World
+    """The World that made it."""
+    spec: dict[str, Any] | None
+    """The world's spec when the recorder was made (World.to_spec), or None (Python brain modes)."""
 
 class World:
     """The simulated world."""
 
-    def __init__(self, params: WorldParams | None = None) -> None: ...
+    def __init__(self, params: WorldParams | None = None) -> None:
+        """Makes a world from WorldParams (the defaults if None); ValueError if they are invalid."""
     @property
-    def params(self) -> WorldParams: ...
+    def params(self) -> WorldParams:
+        """The WorldParams it was made with (a copy)."""
     def add_millipede(
         self,
         params: MillipedeParams | None = None,
@@ -450,35 +552,85 @@ class World:
         heading: float = 0.0,
         random_legs: bool = False,
         brain: bool = True,
-    ) -> Millipede: ...
-    def add_food(self, position: Sequence[float], amount: float = 1.0) -> int: ...
-    def set_height_field(self, heights: npt.ArrayLike, spacing: float, origin: Sequence[float] = (0.0, 0.0)) -> None: ...
-    def ground_height_at(self, x: float, y: float) -> float: ...
+    ) -> Millipede:
+        """Adds a millipede and returns its handle.
+
+        params: MillipedeParams (the defaults if None).
+        position: head position (x, y) [m], or (x, y, height) with the height [m] of the node
+            centres above the ground; without a height the body rests on the ground.
+        heading: heading of the head [rad], counter-clockwise from +x; the body trails behind.
+        random_legs: False plants every leg at angle 0; True draws each leg's angle and state
+            (stance/swing) independently from the world's seeded random stream.
+        brain: True (default): perception and brain modes steer it; False: it walks toward its
+            objective (set_objective_turn; 0 = straight on).
+        Raises ValueError naming the field and the value on bad input.
+        """
+    def add_food(self, position: Sequence[float], amount: float = 1.0) -> int:
+        """Adds food at position (x, y) [m] with amount (> 0); returns its id. ValueError on NaN or amount <= 0."""
+    def set_height_field(self, heights: npt.ArrayLike, spacing: float, origin: Sequence[float] = (0.0, 0.0)) -> None:
+        """Sets a height-field terrain: heights [m] above ground_height, a 2-D array (ny, nx) with
+        heights[j, i] at origin + (i, j) * spacing [m]; bilinear in between, flat beyond the edges.
+        Only before any millipede is added. ValueError naming the field on a bad shape, NaN, ...
+        """
+    def ground_height_at(self, x: float, y: float) -> float:
+        """Ground height at (x, y) [m] (the plane, or the terrain); x, y finite [m]."""
     @property
-    def food(self) -> list[Food]: ...
+    def food(self) -> list[Food]:
+        """The food not eaten yet (copies), in id order."""
     @property
-    def events(self) -> list[Event]: ...
-    def add_recorder(self, millipede: int = 0, every: int = 10, seconds: float = 60.0) -> Recorder: ...
+    def events(self) -> list[Event]:
+        """Everything that happened (copies): Event(time, kind, millipede, food)."""
+    def add_recorder(self, millipede: int = 0, every: int = 10, seconds: float = 60.0) -> Recorder:
+        """Starts recording millipede `millipede` every `every` steps (and now), in C++, with room reserved for `seconds` of simulated time. Returns a Recorder; it lives as long as the world."""
     def add_obstacle(self, shape: Shape) -> int:
-        """Adds a static obstacle; returns its id. Bodies touch it through contact forces."""
+        """Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ...). Bodies touch it through contact forces."""
     @property
-    def obstacles(self) -> list[Shape]: ...
+    def obstacles(self) -> list[Shape]:
+        """The obstacles, in id order (copies)."""
     @property
-    def millipedes(self) -> list[Millipede]: ...
+    def millipedes(self) -> list[Millipede]:
+        """The millipedes, in insertion order (a new list of handles each time)."""
     def step(self, n: int = 1) -> None:
-        """Advances n physics steps of dt (0 <= n <= 2^62), releasing the GIL; Ctrl-C stops it at a
-        step boundary (KeyboardInterrupt); WorldInUseError if another thread steps or changes this
-        world, or if called from inside its own step."""
+        """Advances n physics steps of dt (an integer, 0 <= n <= 2^62; default 1), releasing the GIL
+        meanwhile. Raises SimulationError if the run diverges (the world keeps its last finite
+        state), KeyboardInterrupt on Ctrl-C (the world stops at a step boundary: as if step(k)
+        had been called with the k steps taken), WorldInUseError if another thread is stepping or
+        changing this world, or if called from inside its own step (a brain mode).
+        """
     def run(self, seconds: float) -> None:
-        """Advances by `seconds` of simulated time [s] (finite, >= 0): round(seconds / dt) steps."""
+        """Advances by `seconds` of simulated time [s] (finite, >= 0): round(seconds / dt) steps,
+        as step() does (GIL released, Ctrl-C answered, SimulationError on divergence).
+        """
     def steps_for(self, seconds: float) -> int:
         """The number of steps run(seconds) takes: round(seconds / dt)."""
     @property
     def stepping(self) -> bool:
         """Whether the world is being stepped now (by any thread)."""
     @property
-    def time(self) -> float: ...
+    def time(self) -> float:
+        """Simulated time [s] = step_count * dt."""
     @property
-    def step_count(self) -> int: ...
-    def get_state(self) -> bytes: ...
-    def set_state(self, state: bytes) -> None: ...
+    def step_count(self) -> int:
+        """Number of steps taken since the world was made."""
+    def get_state(self) -> bytes:
+        """Everything needed to continue, as bytes: set_state(get_state()) in a world of the same configuration, then stepping, is bitwise identical to never stopping."""
+    def set_state(self, state: bytes) -> None:
+        """Restores a get_state() blob. The world must have the same configuration; otherwise ValueError naming the first difference, and nothing changes. Views stay valid."""
+    @property
+    def height_field(self) -> dict[str, Any] | None:
+        """The height-field terrain as set by set_height_field (a dict: heights (ny, nx) [m], spacing [m], origin (x0, y0) [m]), or None."""
+    @property
+    def food_added(self) -> list[Food]:
+        """Every food source ever added, eaten or not (copies), in id order."""
+    def to_spec(self, state: bool | None = None) -> dict[str, Any]:
+        """The world as a plain dict (see the module docstring). ``state``: None (default) adds
+        the node positions, or the state blob, only if the world differs from what building the
+        spec gives (so the spec continues bitwise); True always adds the state blob; False never
+        (the spec of the world as built).
+        """
+    @staticmethod
+    def from_spec(spec: dict[str, Any], source: str | None = None) -> World:
+        """Builds the world a spec describes (:func:`to_spec`); with a ``state`` the world is
+        restored to it. ``source`` (a file name) goes into error messages. Raises
+        :class:`ScenarioError` naming the key of a bad value.
+        """

@@ -43,3 +43,42 @@ def test_stub_names_every_public_method():
         in_stub |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
         public = {name for name, _ in inspect.getmembers(cls) if not name.startswith("_")}
         assert public <= in_stub, public - in_stub
+
+
+def _stub_docs():
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[2] / "scripts" / "stub_docs.py"
+    spec = importlib.util.spec_from_file_location("stub_docs", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_world_millipede_recorder_members_have_docstrings_in_the_stub():
+    classes = stub_classes()
+    for cls in (mp.World, mp.Millipede, mp.Recorder):
+        node = classes[cls.__name__]
+        undocumented = []
+        body = node.body
+        for k, n in enumerate(body):
+            if isinstance(n, ast.FunctionDef):
+                if any(isinstance(d, ast.Attribute) and d.attr == "setter" for d in n.decorator_list):
+                    continue
+                if ast.get_docstring(n) is None:
+                    undocumented.append(n.name)
+            elif isinstance(n, ast.AnnAssign):
+                following = body[k + 1] if k + 1 < len(body) else None
+                if not (isinstance(following, ast.Expr) and isinstance(following.value, ast.Constant)
+                        and isinstance(following.value.value, str)):
+                    undocumented.append(n.target.id)
+        assert not undocumented, f"{cls.__name__}: no docstring in the stub for {undocumented}"
+
+
+def test_stub_docstrings_are_the_modules():
+    # scripts/stub_docs.py writes help()'s docstrings into the stub; run it after changing one
+    docs = _stub_docs()
+    text = STUB.read_text()
+    new, missing = docs.rewrite(text)
+    assert not missing, missing
+    assert new == text, "the stub's docstrings differ from the module's: run scripts/stub_docs.py"
