@@ -125,7 +125,7 @@ def apply_settings(spec: dict, settings: list[str]) -> dict:
 # summaries
 
 
-def _round(x, digits: int = 4):
+def _round(x, digits: int = 5):
     """Floats to ``digits`` significant digits, recursively (ints, bools, strings as they are)."""
     if isinstance(x, bool) or x is None or isinstance(x, (int, str)):
         return x

@@ -143,3 +143,40 @@ def test_missing_and_misnamed_scenario_files(tmp_path):
     (tmp_path / "broken.json").write_text("{")
     with pytest.raises(mp.ScenarioError, match="broken.json: not valid JSON"):
         mp.load_scenario(tmp_path / "broken.json")
+
+
+def test_recording_saves_and_loads_npz_and_h5_with_every_channel(tmp_path):
+    w = scenes.wall(seed=1)
+    rec = w.add_recorder(0, every=10, seconds=3.0)
+    w.run(3.0)
+    formats = ["r.npz"]
+    try:
+        import h5py  # noqa: F401
+
+        formats.append("r.h5")
+    except ModuleNotFoundError:
+        pass
+    for name in formats:
+        path = rec.save(tmp_path / name)
+        back = mp.Recording.load(path)
+        assert back.spec == rec.spec and back.food_total == 1
+        for channel in ("times", "positions", "velocities", "headings", "leg_angles", "leg_stance", "collisions",
+                        "brain_modes", "antenna_touch", "energies"):
+            assert np.array_equal(getattr(back, channel), getattr(rec, channel)), channel
+        assert back.tracks[0].brain_mode_names == rec.brain_mode_names
+        assert set(back.tracks[0].modes) <= {"none", "random_walk", "track_food", "avoid_obstacle"}
+    with pytest.raises(ValueError, match="r.csv: a recording is saved as .npz or .h5"):
+        rec.save(tmp_path / "r.csv")
+    with pytest.raises(FileNotFoundError, match="nothing.npz"):
+        mp.Recording.load(tmp_path / "nothing.npz")
+
+
+def test_record_every_millipede_and_rerun_from_the_recordings_spec():
+    w = busy_world()
+    w.step(50)  # the recording starts later: its spec carries the state
+    rec = mp.record(w, 1.0, every=5)
+    assert [t.millipede for t in rec.tracks] == [0, 1] and rec.tracks[1].segments == 8
+    again = mp.from_spec(rec.spec)
+    assert again.time == pytest.approx(rec.times[0])
+    again.run(1.0)
+    assert np.array_equal(again.millipedes[1].positions, rec.tracks[1].positions[-1])
