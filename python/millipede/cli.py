@@ -297,7 +297,7 @@ def _run(args: argparse.Namespace) -> int:
     every = args.every if args.every is not None else max(1, int(round(0.01 / dt)))
     if every < 1:
         raise UserError(f"--every {every}: expected an integer >= 1")
-    progress = not args.quiet and seconds >= 1.0
+    progress = not args.quiet  # the bar appears once the run has taken a second
     start = time.perf_counter()
     rec = mp.record(world, seconds, every=every, progress=progress)
     wall = time.perf_counter() - start
@@ -446,7 +446,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--every", type=_positive_int, default=None,
                      help="record every N steps (default: every 10 ms of simulated time)")
     run.add_argument("--no-plots", action="store_true", help="write no figures (no matplotlib needed)")
-    run.add_argument("--quiet", action="store_true", help="no progress bar, no summary on the terminal")
+    run.add_argument("--quiet", action="store_true",
+                     help="no progress bar (otherwise shown once a run takes more than a second), no summary "
+                          "on the terminal")
     run.set_defaults(func=_run)
 
     view = sub.add_parser(

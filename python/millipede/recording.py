@@ -228,13 +228,14 @@ def _save_recorder(self, path) -> Path:
     return Recording.from_recorders([self]).save(path)
 
 
-def progress_bar(total: float, enabled: bool = True, desc: str = "simulating", unit: str = "s"):
-    """A tqdm bar over ``total`` (simulated seconds), or a no-op without tqdm or if disabled."""
+def progress_bar(total: float, enabled: bool = True, desc: str = "simulating", unit: str = "s", delay: float = 1.0):
+    """A tqdm bar over ``total`` (simulated seconds) that appears once the work has taken
+    ``delay`` seconds of wall time, or a no-op without tqdm or if disabled."""
     if enabled:
         try:
             from tqdm.auto import tqdm
 
-            return tqdm(total=total, desc=desc, unit=unit, leave=False,
+            return tqdm(total=total, desc=desc, unit=unit, leave=False, delay=delay,
                         bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
         except ModuleNotFoundError:
             pass

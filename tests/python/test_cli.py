@@ -183,3 +183,19 @@ def test_drop_comes_to_rest_without_sinking(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["simulated_s"] == 0.5 and summary["max_penetration_m"] < 2e-3
     assert (tmp_path / "drop.png").read_bytes()[:8] == PNG
+
+
+def test_a_long_run_shows_a_progress_bar(tmp_path, capsys, monkeypatch):
+    from millipede import recording
+
+    made = []
+    original = recording.progress_bar
+
+    def spy(total, enabled=True, **kw):
+        made.append((total, enabled))
+        return original(total, enabled, **{**kw, "delay": 0.0})
+
+    monkeypatch.setattr(recording, "progress_bar", spy)
+    assert main(["run", "walk", "--out", str(tmp_path), "--seconds", "3", "--no-plots"]) == 0
+    assert made == [(3.0, True)]
+    assert "simulating" in capsys.readouterr().err
