@@ -9,9 +9,13 @@ node 0 is the head.
     >>> import millipede as mp
     >>> w = mp.World(mp.WorldParams(dt=1e-3))
     >>> m = w.add_millipede(mp.MillipedeParams(segments=20), position=(0.0, 0.0, 0.05))
-    >>> w.step(1000)              # one simulated second; releases the GIL
+    >>> w.run(1.0)                # one simulated second (1000 steps); releases the GIL
     >>> m.positions.shape         # a read-only zero-copy view, updated in place
     (20, 3)
+
+Scenario files (``mp.load_scenario``, ``mp.save_scenario``, :mod:`millipede.spec`),
+recordings (``Recorder.save``, ``mp.Recording.load``, :mod:`millipede.recording`), figures
+and videos (:mod:`millipede.plots`) and the command line ``millipede run | view | info``.
 """
 
 from millipede._core import (

@@ -418,7 +418,7 @@ def dumps_toml(spec: dict) -> str:
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
-def _loads_toml(text: str):
+def _loads_toml(text: str) -> dict:
     try:
         import tomllib  # Python >= 3.11
     except ModuleNotFoundError:  # pragma: no cover
@@ -426,7 +426,7 @@ def _loads_toml(text: str):
             import tomli as tomllib
         except ModuleNotFoundError:
             raise ModuleNotFoundError("reading TOML on Python < 3.11 needs tomli: pip install tomli") from None
-    return tomllib.loads(text), tomllib.TOMLDecodeError
+    return tomllib.loads(text)
 
 
 def _kind(path: Path) -> str:
@@ -452,17 +452,9 @@ def read_spec(path) -> dict:
         except json.JSONDecodeError as e:
             raise ScenarioError(f"{path}: not valid JSON: {e}") from None
     try:
-        import tomllib as _t  # noqa: F401
-    except ModuleNotFoundError:  # pragma: no cover
-        pass
-    data, error = None, None
-    try:
-        data, error = _loads_toml(text)
-    except Exception as e:  # tomllib.TOMLDecodeError
-        if type(e).__name__ != "TOMLDecodeError":
-            raise
+        return _loads_toml(text)
+    except ValueError as e:  # tomllib.TOMLDecodeError is a ValueError
         raise ScenarioError(f"{path}: not valid TOML: {e}") from None
-    return data
 
 
 def write_spec(spec: dict, path) -> Path:
