@@ -68,7 +68,7 @@ endif()
 install(TARGETS millipede EXPORT millipedeTargets
         ARCHIVE DESTINATION ${_lib} COMPONENT dev
         LIBRARY DESTINATION ${_lib} COMPONENT dev
-        INCLUDES DESTINATION ${_inc})
+        INCLUDES DESTINATION ${_inc})  # the installed target's include directory
 # the headers, without the template of version.hpp: the generated one goes in its place
 install(DIRECTORY cpp/include/millipede DESTINATION ${_inc} COMPONENT dev PATTERN "*.in" EXCLUDE)
 install(FILES ${PROJECT_BINARY_DIR}/generated/millipede/version.hpp
