@@ -44,7 +44,6 @@ from millipede import spec as _spec
 from millipede.recording import Recording, Track, record
 from millipede.spec import ScenarioError, from_spec, load_scenario, save_scenario, to_spec
 
-_spec.install()
 
 
 def cmake_dir() -> str:
@@ -61,6 +60,7 @@ def cmake_dir() -> str:
     return d
 
 _pickle.install(_core)
+_spec.install()  # after _pickle: World and Millipede pickle as spec + state
 
 __all__ = [
     "BrainControl",

@@ -6,7 +6,8 @@ failed"): ``pickle.dumps(mp.MillipedeParams(), 0)`` or ``p.__reduce__()`` killed
 :func:`install` gives every compiled class a ``__reduce_ex__`` and ``__reduce__`` that
 work at every protocol: a class with pickle support (``__getstate__``/``__setstate__``,
 validated on the way back) is rebuilt through ``copyreg.__newobj__``, as protocol 2 does;
-the others (World, Millipede, ...) raise TypeError, as Python does for unpicklable objects.
+the others (Recorder, ...) raise TypeError, as Python does for unpicklable objects. World and
+Millipede then get their own (millipede.spec.install): their spec and state.
 """
 
 from __future__ import annotations

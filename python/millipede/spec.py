@@ -523,10 +523,12 @@ def install() -> None:
     World.to_spec = world_to_spec
     World.from_spec = staticmethod(from_spec)
     World.__reduce__ = _world_reduce
+    World.__reduce_ex__ = lambda self, protocol=2: _world_reduce(self)
     from millipede._core import Millipede, Recorder
     from millipede.recording import _save_recorder
 
     Millipede.__reduce__ = _millipede_reduce
+    Millipede.__reduce_ex__ = lambda self, protocol=2: _millipede_reduce(self)
     Recorder.save = _save_recorder
     add_recorder = World.add_recorder
 

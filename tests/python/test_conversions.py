@@ -233,9 +233,13 @@ def test_every_value_type_pickles_at_every_protocol(protocol):
     for v in values:
         back = pickle.loads(pickle.dumps(v, protocol))
         assert type(back) is type(v) and repr(back) == repr(v)
+    # a World (and a Millipede, with its world) pickles as its spec and state (millipede.spec)
     w = mp.World()
-    for thing in (w, w.add_millipede(), w.add_recorder()):
-        with pytest.raises(TypeError, match="cannot pickle"):
-            pickle.dumps(thing, protocol)
+    m = w.add_millipede()
+    w.step(3)
+    assert pickle.loads(pickle.dumps(w, protocol)).get_state() == w.get_state()
+    back = pickle.loads(pickle.dumps(m, protocol))
+    assert back.index == 0 and back.world.get_state() == w.get_state()
+    # a Recorder is a live buffer of its world: it is saved with rec.save(path), not pickled
     with pytest.raises(TypeError, match="cannot pickle"):
-        w.__reduce__()
+        pickle.dumps(w.add_recorder(), protocol)
