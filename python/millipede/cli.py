@@ -181,9 +181,13 @@ def millipede_summary(rec: mp.Recording, k: int, world: mp.World) -> dict:
     return out
 
 
-def run_summary(name: str, description: str, rec: mp.Recording, world: mp.World, wall: float) -> dict:
-    """The summary of a run: the same keys for every scenario (plus each millipede's own)."""
+def run_summary(name: str, description: str, rec: mp.Recording, world: mp.World, wall: float,
+                steps: int | None = None) -> dict:
+    """The summary of a run: the same keys for every scenario (plus each millipede's own).
+    ``simulated_s`` and ``steps`` are the run's (a scenario with a saved state starts at
+    ``start_s`` > 0)."""
     wp = world.params
+    start = float(rec.tracks[0].times[0]) if rec.tracks and rec.tracks[0].samples else 0.0
     summary = {
         "scenario": name,
         "description": description,
@@ -192,8 +196,9 @@ def run_summary(name: str, description: str, rec: mp.Recording, world: mp.World,
         "backend": wp.backend,
         "dt_s": wp.dt,
         "seed": wp.seed,
-        "simulated_s": world.time,
-        "steps": world.step_count,
+        "start_s": start,
+        "simulated_s": world.time - start,
+        "steps": world.step_count if steps is None else steps,
         "wall_s": wall,
         "millipedes": len(world.millipedes),
         "obstacles": len(world.obstacles),
@@ -298,10 +303,11 @@ def _run(args: argparse.Namespace) -> int:
     if every < 1:
         raise UserError(f"--every {every}: expected an integer >= 1")
     progress = not args.quiet  # the bar appears once the run has taken a second
-    start = time.perf_counter()
+    start, first_step = time.perf_counter(), world.step_count
     rec = mp.record(world, seconds, every=every, progress=progress)
     wall = time.perf_counter() - start
-    summary = run_summary(name, str(run_table.get("description", "")), rec, world, wall)
+    summary = run_summary(name, str(run_table.get("description", "")), rec, world, wall,
+                          steps=world.step_count - first_step)
     lines = _write_summary(out, summary)
     written = [str(out / "summary.json"), str(out / "summary.txt")]
     written.append(str(rec.save(out / "recording.npz")))

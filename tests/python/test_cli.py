@@ -199,3 +199,15 @@ def test_a_long_run_shows_a_progress_bar(tmp_path, capsys, monkeypatch):
     assert main(["run", "walk", "--out", str(tmp_path), "--seconds", "3", "--no-plots"]) == 0
     assert made == [(3.0, True)]
     assert "simulating" in capsys.readouterr().err
+
+
+def test_a_saved_stepped_world_runs_on_from_where_it_was(tmp_path):
+    w = mp.load_scenario(shipped_scenarios()["wall"])
+    w.run(2.0)
+    mp.save_scenario(w, tmp_path / "later.json")
+    run_ok(str(tmp_path / "later.json"), "--out", str(tmp_path / "o"), "--seconds", "1", "--no-plots")
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert summary["start_s"] == 2.0 and summary["simulated_s"] == 1.0 and summary["steps"] == 500
+    w.run(1.0)
+    rec = mp.Recording.load(tmp_path / "o" / "recording.npz")
+    assert np.array_equal(rec.positions[-1], w.millipedes[0].positions)
