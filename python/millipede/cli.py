@@ -334,11 +334,17 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _view(args: argparse.Namespace) -> int:
-    path = resolve_scenario(args.scenario)
-    world = specs.from_spec(apply_settings(specs.read_spec(path), list(args.set or [])), source=str(path))
+    world = None
+    if args.scenario is not None or args.recording is None:
+        path = resolve_scenario(args.scenario or "walk")
+        world = specs.from_spec(apply_settings(specs.read_spec(path), list(args.set or [])), source=str(path))
     recording = None
     if args.recording:
         recording = mp.Recording.load(args.recording)
+    if not 0 <= args.port < 65536:
+        raise UserError(f"--port {args.port}: expected 0 (any free port) .. 65535")
+    if not (math.isfinite(args.speed) and args.speed > 0):
+        raise UserError(f"--speed {args.speed:g}: expected a real-time factor > 0")
     import importlib
 
     try:
@@ -347,9 +353,12 @@ def _view(args: argparse.Namespace) -> int:
         if e.name == "millipede.viewer":
             raise UserError("this millipede has no browser viewer (no module millipede.viewer)") from None
         raise UserError(f"the browser viewer needs {e.name or 'viser'}: pip install 'millipede[viewer]'") from None
-    if not 0 < args.port < 65536:
-        raise UserError(f"--port {args.port}: expected 1..65535")
-    viewer.serve(world, port=args.port, host=args.host, recording=recording)
+    try:
+        viewer.serve(world, port=args.port, host=args.host, recording=recording, speed=args.speed, paused=args.paused)
+    except ModuleNotFoundError as e:
+        raise UserError(f"the browser viewer needs {e.name or 'viser'}: pip install 'millipede[viewer]'") from None
+    except ImportError as e:
+        raise UserError(str(e)) from None
     return 0
 
 
@@ -462,10 +471,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Serves a live 3D view of a scenario in the browser (viser; pip install "
                     "'millipede[viewer]'): body, legs, antennas, obstacles, food and brain mode, with pause, "
                     "speed and step. With --recording it plays a saved recording instead.")
-    view.add_argument("scenario", nargs="?", default="walk", metavar="SCENARIO", help=scenario_help)
-    view.add_argument("--port", type=_positive_int, default=8080, help="port (default 8080)")
+    view.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
+                      help=scenario_help.replace("default: walk", "default: walk, or the recording's world"))
+    view.add_argument("--port", type=_positive_int, default=8080,
+                      help="port (default 8080; 0: any free port; a taken port: the next free one)")
     view.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
     view.add_argument("--recording", default=None, metavar="FILE", help="play this recording (.npz or .h5)")
+    view.add_argument("--speed", type=_number, default=1.0, help="real-time factor (default 1.0)")
+    view.add_argument("--paused", action="store_true", help="start with time stopped (step or play from the page)")
     view.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a parameter, as for run")
     view.set_defaults(func=_view)
 
