@@ -298,6 +298,8 @@ def _run(args: argparse.Namespace) -> int:
         except ModuleNotFoundError as e:
             raise UserError(f"{e} (or run with --no-plots and without --video)") from None
     world = specs.from_spec(spec, source=str(path))
+    if not world.millipedes:
+        raise UserError(f"SCENARIO {str(path)!r}: no millipedes to run (add a [[millipedes]] table)")
     dt = world.params.dt
     every = args.every if args.every is not None else max(1, int(round(0.01 / dt)))
     if every < 1:

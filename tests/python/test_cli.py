@@ -211,3 +211,9 @@ def test_a_saved_stepped_world_runs_on_from_where_it_was(tmp_path):
     w.run(1.0)
     rec = mp.Recording.load(tmp_path / "o" / "recording.npz")
     assert np.array_equal(rec.positions[-1], w.millipedes[0].positions)
+
+
+def test_a_scenario_without_millipedes_is_refused_by_name(tmp_path, capsys):
+    (tmp_path / "empty.toml").write_text("[world]\nseed = 1\n")
+    assert main(["run", str(tmp_path / "empty.toml"), "--out", str(tmp_path / "o"), "--quiet"]) == 2
+    assert "empty.toml': no millipedes to run" in capsys.readouterr().err
