@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test: installs what is needed, builds the C++ library and its Catch2 tests, runs
-# them with ctest, then runs the Python tests with pytest.
+# them with ctest, installs the wheel with every extra into a fresh venv and builds
+# examples/cpp against it (scripts/test_pip_install.sh), then runs the Python tests with pytest.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 log "building the C++ library, tests, benchmarks and examples (build/cpp)"
