@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Every test: installs what is needed, builds the C++ library and its Catch2 tests, runs
-# them with ctest, then runs the Python tests with pytest.
+# them with ctest, installs the wheel with every extra into a fresh venv and builds
+# examples/cpp against it (scripts/test_pip_install.sh), then runs the Python tests with pytest.
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 log "building the C++ library, tests, benchmarks and examples (build/cpp)"
@@ -9,6 +10,8 @@ cmake -S "$ROOT" -B "$ROOT/build/cpp" -G Ninja -DCMAKE_BUILD_TYPE=Release \
 cmake --build "$ROOT/build/cpp" -j "$(nproc)"
 log "C++ tests (ctest)"
 ctest --test-dir "$ROOT/build/cpp" --output-on-failure -j "$(nproc)"
+log "pip install into a fresh venv, then examples/cpp against it (scripts/test_pip_install.sh)"
+PY="$VENV/bin/python" bash "$ROOT/scripts/test_pip_install.sh"
 log "Python tests (pytest)"
 cd "$ROOT"
 python -m pytest "$@"

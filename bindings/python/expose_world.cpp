@@ -225,7 +225,9 @@ void expose_world(py::module_& m) {
 
   py::class_<Millipede>(m, "Millipede",
                         "A handle to one millipede of a World (made by World.add_millipede). Its arrays are "
-                        "read-only views into the simulation that change in place on every step.")
+                        "read-only views into the simulation that change in place on every step. `world` is "
+                        "the World that owns it.",
+                        py::dynamic_attr())
       .def_property_readonly("index", &Millipede::index, "Index in the world's insertion order.")
       .def_property_readonly("params", &Millipede::params, "The MillipedeParams it was made with (a copy).")
       .def_property_readonly("segments", &Millipede::segments, "Number of sections N.")
@@ -341,6 +343,22 @@ void expose_world(py::module_& m) {
                     "Whether it walks backward: every leg pushes forward and swings back, the "
                     "coordination rules mirrored; the head still steers. Default False (a brain "
                     "sets it through BrainControl.set_backward).")
+      .def_property_readonly(
+          "placement",
+          [](const Millipede& b) {
+            const Placement& p = b.placement();
+            py::dict d;
+            d["position"] = py::make_tuple(p.x, p.y);
+            d["height"] = p.height ? py::cast(*p.height) : py::none();
+            d["heading"] = p.heading;
+            d["random_legs"] = p.random_legs;
+            d["brain"] = p.brain;
+            return d;
+          },
+          "Where and how it was added (a new dict): position (x, y) [m], height [m] or None (resting "
+          "on the ground), heading [rad], random_legs, brain.")
+      .def_property_readonly("user_mode_count", &Millipede::user_mode_count,
+                             "Number of user brain modes added with add_brain_mode.")
       .def("__repr__", [](const Millipede& b) {
         return "<millipede.Millipede index=" + std::to_string(b.index()) + " segments=" + std::to_string(b.segments()) +
                ">";
@@ -354,7 +372,9 @@ void expose_world(py::module_& m) {
   };
   py::class_<Recorder>(m, "Recorder",
                        "A history of one millipede sampled every `every` steps, kept in C++. Its arrays are "
-                       "copies (the history grows), shaped (T, ...) with T samples.")
+                       "copies (the history grows), shaped (T, ...) with T samples. `world` is the World "
+                       "that made it; save(path) writes it (with the world's spec) to .npz or .h5.",
+                       py::dynamic_attr())
       .def_property_readonly("millipede", &Recorder::millipede, "Index of the recorded millipede.")
       .def_property_readonly("every", &Recorder::every, "Sampling interval [steps].")
       .def_property_readonly("samples", &Recorder::samples, "Number of samples T.")
@@ -402,6 +422,31 @@ void expose_world(py::module_& m) {
             return copy(r.leg_collisions(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2});
           },
           "Cumulative leg-leg contact onsets of each leg, (T, N, 2) int64.")
+      .def_property_readonly(
+          "brain_modes",
+          [copy](const Recorder& r) {
+            r.check_idle("Recorder");
+            return copy(r.brain_modes(), {static_cast<py::ssize_t>(r.samples())});
+          },
+          "Brain mode in control at each sample, (T,) int32: -1 = none, else an index into brain_mode_names.")
+      .def_property_readonly("brain_mode_names", &Recorder::brain_mode_names,
+                             "Names of the brain modes by index: random_walk, track_food, avoid_obstacle, then "
+                             "the millipede's user modes.")
+      .def_property_readonly(
+          "antenna_touch",
+          [copy](const Recorder& r) {
+            r.check_idle("Recorder");
+            return copy(r.antenna_touch(), {static_cast<py::ssize_t>(r.samples()), 2}).attr("astype")("bool");
+          },
+          "Antenna touches at each sample, (T, 2) bool: [left, right].")
+      .def_property_readonly(
+          "energies",
+          [copy](const Recorder& r) {
+            r.check_idle("Recorder");
+            return copy(r.energies(), {static_cast<py::ssize_t>(r.samples()), 5});
+          },
+          "Energy at each sample [J], (T, 5): kinetic, spring, gravity, ground, legs.")
+      .def_property_readonly("segments", &Recorder::segments, "Number of sections N of the recorded millipede.")
       .def("clear", &Recorder::clear, "Drops the samples taken so far.");
 
   py::class_<World>(m, "World",
@@ -412,16 +457,19 @@ void expose_world(py::module_& m) {
       .def_property_readonly("params", &World::params, "The WorldParams it was made with (a copy).")
       .def(
           "add_millipede",
-          [](World& w, const py::object& params, const py::object& position, const py::object& heading,
+          [](py::object self, const py::object& params, const py::object& position, const py::object& heading,
              const py::object& random_legs, const py::object& brain) {
+            World& w = self.cast<World&>();
             Placement pl = placement_from(position, heading);
             pl.random_legs = convert::to_bool(random_legs, "random_legs");
             pl.brain = convert::to_bool(brain, "brain");
-            return &w.add_millipede(params_or_default<MillipedeParams>(params, "params"), pl);
+            py::object out = py::cast(&w.add_millipede(params_or_default<MillipedeParams>(params, "params"), pl),
+                                      py::return_value_policy::reference_internal, self);
+            out.attr("world") = self;
+            return out;
           },
           py::arg("params") = py::none(), py::arg("position") = py::make_tuple(0.0, 0.0), py::arg("heading") = 0.0,
           py::arg("random_legs") = false, py::arg("brain") = true,
-          py::return_value_policy::reference_internal,
           "Adds a millipede and returns its handle.\n\n"
           "params: MillipedeParams (the defaults if None).\n"
           "position: head position (x, y) [m], or (x, y, height) with the height [m] of the node\n"
@@ -438,7 +486,9 @@ void expose_world(py::module_& m) {
             World& w = self.cast<World&>();
             py::list out;
             for (int i = 0; i < w.millipede_count(); ++i) {
-              out.append(py::cast(&w.millipede(i), py::return_value_policy::reference_internal, self));
+              py::object h = py::cast(&w.millipede(i), py::return_value_policy::reference_internal, self);
+              h.attr("world") = self;
+              out.append(h);
             }
             return out;
           },
@@ -536,14 +586,34 @@ void expose_world(py::module_& m) {
           "The obstacles, in id order (copies).")
       .def(
           "add_recorder",
-          [](World& w, const py::object& millipede, const py::object& every, const py::object& seconds) {
-            return &w.add_recorder(convert::to_int(millipede, "millipede"), convert::to_int(every, "every"),
-                                   convert::to_double(seconds, "seconds"));
+          [](py::object self, const py::object& millipede, const py::object& every, const py::object& seconds) {
+            World& w = self.cast<World&>();
+            Recorder* r = &w.add_recorder(convert::to_int(millipede, "millipede"), convert::to_int(every, "every"),
+                                          convert::to_double(seconds, "seconds"));
+            py::object out = py::cast(r, py::return_value_policy::reference);
+            out.attr("world") = self;  // keeps the world alive and lets save() write its spec
+            return out;
           },
           py::arg("millipede") = 0, py::arg("every") = 10, py::arg("seconds") = 60.0,
-          py::return_value_policy::reference_internal,
           "Starts recording millipede `millipede` every `every` steps (and now), in C++, with room "
           "reserved for `seconds` of simulated time. Returns a Recorder; it lives as long as the world.")
+      .def_property_readonly(
+          "height_field",
+          [](const World& w) -> py::object {
+            HeightField h = w.height_field();
+            if (h.nx == 0) return py::none();
+            py::array_t<double> a({h.ny, h.nx});
+            std::copy(h.heights.begin(), h.heights.end(), a.mutable_data());
+            py::dict d;
+            d["heights"] = a;
+            d["spacing"] = h.spacing;
+            d["origin"] = py::make_tuple(h.x0, h.y0);
+            return d;
+          },
+          "The height-field terrain as set by set_height_field (a dict: heights (ny, nx) [m], spacing [m], "
+          "origin (x0, y0) [m]), or None.")
+      .def_property_readonly("food_added", &World::food_added,
+                             "Every food source ever added, eaten or not (copies), in id order.")
       .def_property_readonly("time", &World::time, "Simulated time [s] = step_count * dt.")
       .def_property_readonly("step_count", &World::step_count, "Number of steps taken since the world was made.")
       .def(

@@ -9,9 +9,13 @@ node 0 is the head.
     >>> import millipede as mp
     >>> w = mp.World(mp.WorldParams(dt=1e-3))
     >>> m = w.add_millipede(mp.MillipedeParams(segments=20), position=(0.0, 0.0, 0.05))
-    >>> w.step(1000)              # one simulated second; releases the GIL
+    >>> w.run(1.0)                # one simulated second (1000 steps); releases the GIL
     >>> m.positions.shape         # a read-only zero-copy view, updated in place
     (20, 3)
+
+Scenario files (``mp.load_scenario``, ``mp.save_scenario``, :mod:`millipede.spec`),
+recordings (``Recorder.save``, ``mp.Recording.load``, :mod:`millipede.recording`), figures
+and videos (:mod:`millipede.plots`) and the command line ``millipede run | view | info``.
 """
 
 from millipede._core import (
@@ -36,8 +40,27 @@ from millipede._core import (
 )
 from millipede import _core, _pickle
 from millipede.brain import BrainMode
+from millipede import spec as _spec
+from millipede.recording import Recording, Track, record
+from millipede.spec import ScenarioError, from_spec, load_scenario, save_scenario, to_spec
+
+
+
+def cmake_dir() -> str:
+    """The folder of the installed CMake package config (millipedeConfig.cmake), for
+    ``cmake -Dmillipede_DIR=...`` to build C++ against this package. Raises
+    FileNotFoundError if the package was installed without it."""
+    import os
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    d = os.path.join(here, "lib", "cmake", "millipede")
+    if not os.path.isfile(os.path.join(d, "millipedeConfig.cmake")):
+        raise FileNotFoundError(f"{d}: no millipedeConfig.cmake; this millipede was not installed from a wheel "
+                                "with its C++ package (pip install .)")
+    return d
 
 _pickle.install(_core)
+_spec.install()  # after _pickle: World and Millipede pickle as spec + state
 
 __all__ = [
     "BrainControl",
@@ -52,6 +75,15 @@ __all__ = [
     "MillipedeParams",
     "Perception",
     "Recorder",
+    "Recording",
+    "ScenarioError",
+    "Track",
+    "cmake_dir",
+    "from_spec",
+    "load_scenario",
+    "record",
+    "save_scenario",
+    "to_spec",
     "SimulationError",
     "Sphere",
     "World",
