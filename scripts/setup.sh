@@ -14,7 +14,7 @@ VENV="$ROOT/.venv"
 log() { printf '\033[1m[setup]\033[0m %s\n' "$*"; }
 
 # --- Debian packages ---------------------------------------------------------------
-apt_packages="libeigen3-dev libfcl-dev libbullet-dev catch2 pkg-config chromium"
+apt_packages="libeigen3-dev libfcl-dev libbullet-dev catch2 pkg-config chromium ffmpeg"
 if ! "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1; then
   apt_packages="$apt_packages python3-venv"
 fi

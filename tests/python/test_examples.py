@@ -30,8 +30,9 @@ def test_readme_python_snippets_run(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("name", ["walk.py", "drop_on_ground.py", "forage.py"])
 def test_python_examples_run(tmp_path, name):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT / "python"), os.environ.get("PYTHONPATH", "")]))
-    out = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / name)], cwd=tmp_path, env=env,
+    # the same millipede as this process imports (installed, or on PYTHONPATH): the child
+    # inherits the environment
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / name)], cwd=tmp_path,
                          capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr
     assert "t = " in out.stdout
