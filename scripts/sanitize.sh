@@ -51,6 +51,7 @@ if [ -z "${SANITIZE_SKIP_PYTEST:-}" ]; then
   stage "pytest against the instrumented module ($PKG)"
   rm -rf "$PKG" && mkdir -p "$PKG"
   cp -r "$ROOT/python/millipede" "$PKG/"
+  cp -r "$ROOT/examples/scenarios" "$PKG/millipede/scenarios"  # as the wheel ships them
   rm -f "$PKG"/millipede/_core*.so
   find "$PKG" -name __pycache__ -prune -exec rm -rf {} +
   cp "$(find "$BUILD/bindings/python" -maxdepth 1 -name '_core*.so' | head -1)" "$PKG/millipede/"
