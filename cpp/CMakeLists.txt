@@ -2,6 +2,7 @@ configure_file(include/millipede/version.hpp.in
                ${PROJECT_BINARY_DIR}/generated/millipede/version.hpp @ONLY)
 
 add_library(millipede
+  src/batch.cpp
   src/params.cpp
   src/rng.cpp
   src/block_tridiagonal.cpp

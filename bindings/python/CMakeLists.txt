@@ -14,6 +14,7 @@ pybind11_add_module(_core MODULE
   expose_params.cpp
   expose_shapes.cpp
   expose_world.cpp
+  expose_batch.cpp
 )
 target_link_libraries(_core PRIVATE millipede)
 target_compile_definitions(_core PRIVATE MILLIPEDE_VERSION_INFO="${PROJECT_VERSION}")

@@ -6,4 +6,5 @@ namespace millipede::python {
 void expose_params(pybind11::module_& m);
 void expose_shapes(pybind11::module_& m);
 void expose_world(pybind11::module_& m);
+void expose_batch(pybind11::module_& m);
 }  // namespace millipede::python

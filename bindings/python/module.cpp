@@ -46,4 +46,5 @@ PYBIND11_MODULE(_core, m) {
   millipede::python::expose_params(m);
   millipede::python::expose_shapes(m);
   millipede::python::expose_world(m);
+  millipede::python::expose_batch(m);
 }

@@ -19,6 +19,7 @@ and videos (:mod:`millipede.plots`) and the command line ``millipede run | view 
 """
 
 from millipede._core import (
+    BatchError,
     BrainControl,
     Box,
     Cylinder,
@@ -37,6 +38,7 @@ from millipede._core import (
     WorldParams,
     __version__,
     signed_distance,
+    step_all,
 )
 from millipede import _core, _pickle
 from millipede.brain import BrainMode
@@ -63,6 +65,7 @@ _pickle.install(_core)
 _spec.install()  # after _pickle: World and Millipede pickle as spec + state
 
 __all__ = [
+    "BatchError",
     "BrainControl",
     "BrainMode",
     "Box",
@@ -91,4 +94,5 @@ __all__ = [
     "WorldParams",
     "__version__",
     "signed_distance",
+    "step_all",
 ]

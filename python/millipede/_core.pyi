@@ -26,6 +26,12 @@ class SimulationError(RuntimeError):
     node: int
     """Index of the first node found diverged, -1 if none in particular."""
 
+class BatchError(RuntimeError):
+    """Some worlds of a step_all batch failed; every other world ran its time."""
+
+    errors: list[tuple[int, BaseException]]
+    """(index in the batch, the exception that world raised), in batch order; __cause__ is the first."""
+
 class MillipedeParams:
     """Parameters of one millipede: body, legs, gait. Units SI; index 0 is the head."""
 
@@ -634,3 +640,11 @@ class World:
         restored to it. ``source`` (a file name) goes into error messages. Raises
         :class:`ScenarioError` naming the key of a bad value.
         """
+
+def step_all(worlds: Sequence[World], seconds: float, threads: int | None = None) -> None:
+    """Advances every world by `seconds` [s] of simulated time on `threads` C++ worker threads
+    (None: one per core, never more than there are worlds), the GIL released; each world is run
+    by one thread for the whole time and ends bitwise where it ends alone. A world that fails
+    does not stop the others: BatchError afterwards lists the failed ones. Ctrl-C: no further
+    world is started, then KeyboardInterrupt. ValueError if seconds < 0 or not finite,
+    threads < 0, or a world appears twice."""

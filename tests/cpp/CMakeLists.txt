@@ -16,6 +16,7 @@ add_executable(millipede_tests
   test_rules.cpp
   test_jacobians.cpp
   test_flat_field.cpp
+  test_batch.cpp
 )
 target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 find_package(fcl 0.7 REQUIRED)

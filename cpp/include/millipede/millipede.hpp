@@ -7,6 +7,7 @@
 ///   world.step(1000);                             // one simulated second at dt = 1 ms
 ///   auto head = m.positions().row(0);
 
+#include "millipede/batch.hpp"
 #include "millipede/errors.hpp"
 #include "millipede/params.hpp"
 #include "millipede/shapes.hpp"

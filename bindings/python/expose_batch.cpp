@@ -1,0 +1,98 @@
+// step_all: many worlds on a pool of C++ threads, the GIL released. The calling thread
+// polls for Ctrl-C (PyErr_CheckSignals) while it waits; single worlds' failures come back
+// as one BatchError listing them, each with its own Python exception.
+#include <pybind11/stl.h>
+
+#include <millipede/millipede.hpp>
+
+#include "bindings.hpp"
+
+namespace py = pybind11;
+
+namespace millipede::python {
+
+namespace {
+
+// The Python exception a C++ exception_ptr stands for, through pybind11's translators
+// (SimulationError, ValueError, a brain mode's own exception, ...). GIL held.
+py::object to_python(const std::exception_ptr& p) {
+  try {
+    std::rethrow_exception(p);
+  } catch (py::error_already_set& e) {
+    return e.value();
+  } catch (...) {
+    py::detail::try_translate_exceptions();
+  }
+  PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
+  PyErr_Fetch(&type, &value, &trace);
+  PyErr_NormalizeException(&type, &value, &trace);
+  if (trace) PyException_SetTraceback(value, trace);
+  Py_XDECREF(type);
+  Py_XDECREF(trace);
+  return py::reinterpret_steal<py::object>(value);
+}
+
+}  // namespace
+
+void expose_batch(py::module_& m) {
+  // kept for the process's lifetime, as SimulationError
+  static PyObject* batch_error = PyErr_NewExceptionWithDoc(
+      "millipede._core.BatchError",
+      "Some worlds of a step_all batch failed; every other world ran its time. Attributes: "
+      "errors, a list of (index, exception) in batch order (the exception is what the world "
+      "alone would have raised: SimulationError, ...); __cause__ is the first of them.",
+      PyExc_RuntimeError, nullptr);
+  m.add_object("BatchError", py::handle(batch_error).inc_ref());
+
+  m.def(
+      "step_all",
+      [](const std::vector<World*>& worlds, double seconds, std::optional<int> threads) {
+        BatchOptions options;
+        options.threads = threads.value_or(0);
+        py::object interrupt;  // a KeyboardInterrupt (or a signal handler's error) caught while polling
+        options.cancel = [&interrupt]() {
+          py::gil_scoped_acquire gil;
+          if (PyErr_CheckSignals() == 0) return false;
+          PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
+          PyErr_Fetch(&type, &value, &trace);
+          PyErr_NormalizeException(&type, &value, &trace);
+          if (trace) PyException_SetTraceback(value, trace);
+          Py_XDECREF(type);
+          Py_XDECREF(trace);
+          interrupt = py::reinterpret_steal<py::object>(value);
+          return true;
+        };
+        BatchResult r;
+        {
+          py::gil_scoped_release release;
+          r = run_batch(worlds, seconds, options);
+        }
+        options.cancel = nullptr;
+        if (interrupt) {
+          PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(interrupt.ptr())), interrupt.ptr());
+          throw py::error_already_set();
+        }
+        if (r.failures.empty()) return;
+        py::list errors;
+        for (const auto& f : r.failures) errors.append(py::make_tuple(f.index, to_python(f.error)));
+        const std::string message = BatchError(r.failures, worlds.size()).what();
+        py::object err = py::reinterpret_steal<py::object>(PyObject_CallFunction(batch_error, "s", message.c_str()));
+        if (!err) throw py::error_already_set();
+        err.attr("errors") = errors;
+        PyException_SetCause(err.ptr(), py::object(errors[0].cast<py::tuple>()[1]).release().ptr());
+        PyErr_SetObject(batch_error, err.ptr());
+        throw py::error_already_set();
+      },
+      py::arg("worlds"), py::arg("seconds"), py::arg("threads") = py::none(),
+      "Advances every world of `worlds` (a sequence of World) by `seconds` [s] of simulated\n"
+      "time on a pool of `threads` C++ worker threads (None, the default: one per core; never\n"
+      "more than there are worlds), the GIL released. Each world is run by one thread for the\n"
+      "whole time, so each ends bitwise where World.run(seconds) alone would leave it, whatever\n"
+      "the thread count.\n\n"
+      "A world that fails does not stop the others: every world runs its time, then BatchError\n"
+      "lists the failed ones (.errors: [(index, exception)]). Ctrl-C: no further world is\n"
+      "started, the ones being stepped finish their time, then KeyboardInterrupt. ValueError\n"
+      "(nothing stepped) if seconds < 0 or not finite, threads < 0, or a world appears twice.");
+}
+
+}  // namespace millipede::python

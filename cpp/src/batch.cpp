@@ -1,0 +1,134 @@
+// step_all / run_batch: a pool of worker threads, each taking the next world by an atomic
+// counter and running it for the whole time; the calling thread waits (and polls `cancel`).
+#include "millipede/batch.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+
+#include "validate.hpp"
+
+namespace millipede {
+
+namespace {
+
+// World::run(seconds), until main has it: the steps of dt nearest to `seconds`
+void advance(World& w, double seconds) { w.step(std::llround(seconds / w.params().dt)); }
+
+std::string describe(const std::vector<BatchFailure>& failures, std::size_t worlds) {
+  std::string s = "step_all: " + std::to_string(failures.size()) + " of " + std::to_string(worlds) +
+                  (worlds == 1 ? " world failed" : " worlds failed");
+  for (const auto& f : failures) s += "; world " + std::to_string(f.index) + ": " + f.message;
+  return s;
+}
+
+}  // namespace
+
+BatchError::BatchError(std::vector<BatchFailure> failures, std::size_t worlds)
+    : std::runtime_error(describe(failures, worlds)), failures_(std::move(failures)) {}
+
+BatchResult run_batch(const std::vector<World*>& worlds, double seconds, const BatchOptions& options) {
+  check::non_negative("step_all: seconds", seconds);
+  if (options.threads < 0) check::fail("step_all: threads", "must be >= 0", std::to_string(options.threads));
+  check::positive("step_all: poll_interval", options.poll_interval);
+  std::unordered_map<const World*, std::size_t> seen;
+  for (std::size_t i = 0; i < worlds.size(); ++i) {
+    if (!worlds[i]) check::fail("step_all: worlds[" + std::to_string(i) + "]", "must be a World", "null");
+    auto [it, fresh] = seen.emplace(worlds[i], i);
+    if (!fresh) {
+      check::fail("step_all: worlds[" + std::to_string(i) + "]",
+                  "must be a world not already in the batch (a world is stepped by one thread at a time)",
+                  "the same World as worlds[" + std::to_string(it->second) + "]");
+    }
+  }
+
+  const std::size_t n = worlds.size();
+  BatchResult result;
+  result.completed.assign(n, 0);
+  int threads = options.threads;
+  if (threads == 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), n));
+  result.threads = threads;
+  if (n == 0) return result;
+
+  std::vector<std::exception_ptr> errors(n);  // slot i written only by the thread that ran world i
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  std::condition_variable finished;
+  int running = threads;
+
+  auto work = [&] {
+    while (!stop.load(std::memory_order_relaxed)) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= n) break;
+      try {
+        advance(*worlds[i], seconds);
+        result.completed[i] = 1;
+      } catch (...) {
+        errors[i] = std::current_exception();
+      }
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    if (--running == 0) finished.notify_all();
+  };
+
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(threads));
+  try {
+    for (int t = 0; t < threads; ++t) pool.emplace_back(work);
+  } catch (...) {  // a thread could not be made: stop the others, then report it
+    stop = true;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      running -= threads - static_cast<int>(pool.size());
+    }
+    for (auto& t : pool) t.join();
+    throw;
+  }
+  if (options.cancel) {
+    const auto interval = std::chrono::duration<double>(options.poll_interval);
+    std::unique_lock<std::mutex> lock(mutex);
+    while (running > 0) {
+      if (finished.wait_for(lock, interval, [&] { return running == 0; })) break;
+      lock.unlock();
+      const bool cancel = !stop && options.cancel();
+      lock.lock();
+      if (cancel) {
+        stop = true;
+        result.cancelled = true;
+      }
+    }
+  }
+  for (auto& t : pool) t.join();
+
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!errors[i]) continue;
+    BatchFailure f;
+    f.index = static_cast<int>(i);
+    f.error = errors[i];
+    try {
+      std::rethrow_exception(errors[i]);
+    } catch (const std::exception& e) {
+      f.message = e.what();
+    } catch (...) {
+      f.message = "unknown error";
+    }
+    result.failures.push_back(std::move(f));
+  }
+  return result;
+}
+
+void step_all(const std::vector<World*>& worlds, double seconds, int threads) {
+  BatchOptions options;
+  options.threads = threads;
+  BatchResult r = run_batch(worlds, seconds, options);
+  if (!r.failures.empty()) throw BatchError(std::move(r.failures), worlds.size());
+}
+
+}  // namespace millipede

@@ -1,0 +1,140 @@
+// step_all: a batch of worlds on a thread pool ends bitwise where each world ends alone,
+// whatever the thread count; a failing world is reported and the others run their time.
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include <millipede/millipede.hpp>
+
+#include "scenes.hpp"
+
+using namespace millipede;
+
+namespace {
+
+// world k: a walker from a random leg start among a few obstacles, its own seed and size
+std::unique_ptr<World> make_world(int k) {
+  WorldParams wp;
+  wp.seed = static_cast<std::uint64_t>(k);
+  wp.integrator = k % 3 == 0 ? Integrator::implicit_scalar : Integrator::implicit;
+  auto w = std::make_unique<World>(wp);
+  w->add_obstacle(Box{{0.15 + 0.01 * k, 0.02, 0.02}, {0.02, 0.02, 0.02}, 0.3});
+  w->add_obstacle(Sphere{{0.1, -0.08, 0.01}, 0.03});
+  w->add_food(0.3, 0.05 * (k % 4));
+  MillipedeParams p;
+  p.segments = 10 + k % 5;
+  Placement pl;
+  pl.random_legs = true;
+  pl.brain = k % 2 == 0;
+  w->add_millipede(p, pl);
+  return w;
+}
+
+// a brain mode that throws after `after` seconds
+class Throws : public BrainMode {
+ public:
+  std::string name() const override { return "throws"; }
+  int priority() const override { return 30; }
+  bool wants_control(const Perception& p) override { return p.time > 0.4; }
+  void control(const Perception&, BrainControl&) override { throw std::runtime_error("a broken mode"); }
+};
+
+}  // namespace
+
+TEST_CASE("a batch on 1 or 2 threads ends bitwise where each world ends alone", "[batch]") {
+  const int n = 16;
+  const double seconds = 1.0;
+  std::vector<std::string> alone;
+  for (int k = 0; k < n; ++k) {
+    auto w = make_world(k);
+    w->step(static_cast<std::int64_t>(std::llround(seconds / w->params().dt)));
+    alone.push_back(w->get_state());
+  }
+  for (int threads : {1, 2, 0}) {
+    DYNAMIC_SECTION("threads " << threads) {
+      std::vector<std::unique_ptr<World>> owned;
+      std::vector<World*> worlds;
+      for (int k = 0; k < n; ++k) owned.push_back(make_world(k)), worlds.push_back(owned.back().get());
+      step_all(worlds, seconds, threads);
+      for (int k = 0; k < n; ++k) CHECK(worlds[static_cast<std::size_t>(k)]->get_state() == alone[static_cast<std::size_t>(k)]);
+      CHECK(alone[0] != alone[1]);
+    }
+  }
+}
+
+TEST_CASE("a failing world is reported; the others run their time", "[batch]") {
+  std::vector<std::unique_ptr<World>> owned;
+  std::vector<World*> worlds;
+  for (int k = 0; k < 4; ++k) owned.push_back(make_world(2 * k)), worlds.push_back(owned.back().get());
+  worlds[2]->millipede(0).add_brain_mode(std::make_shared<Throws>());
+  try {
+    step_all(worlds, 1.0, 2);
+    FAIL("no BatchError");
+  } catch (const BatchError& e) {
+    REQUIRE(e.failures().size() == 1);
+    CHECK(e.failures()[0].index == 2);
+    CHECK(e.failures()[0].message == "a broken mode");
+    CHECK(std::string(e.what()).find("1 of 4 worlds failed; world 2: a broken mode") != std::string::npos);
+  }
+  for (int k : {0, 1, 3}) CHECK(worlds[static_cast<std::size_t>(k)]->time() == Approx(1.0));
+  CHECK(worlds[2]->time() < 1.0);
+}
+
+TEST_CASE("a batch refuses bad input before stepping anything", "[batch][validation]") {
+  auto a = make_world(0);
+  std::vector<World*> twice{a.get(), a.get()};
+  CHECK_THROWS_WITH(step_all(twice, 1.0), Catch::Contains("worlds[1]") && Catch::Contains("the same World as worlds[0]"));
+  std::vector<World*> one{a.get()};
+  CHECK_THROWS_AS(step_all(one, -1.0), std::invalid_argument);
+  CHECK_THROWS_AS(step_all(one, 1.0, -2), std::invalid_argument);
+  std::vector<World*> null{nullptr};
+  CHECK_THROWS_AS(step_all(null, 1.0), std::invalid_argument);
+  CHECK(a->step_count() == 0);
+}
+
+// a brain mode that holds its world's first control tick until `open` is set
+class Gate : public BrainMode {
+ public:
+  explicit Gate(std::atomic<bool>& open) : open_(open) {}
+  std::string name() const override { return "gate"; }
+  int priority() const override { return 30; }
+  bool wants_control(const Perception&) override {
+    while (!open_.load()) std::this_thread::yield();
+    return false;
+  }
+  void control(const Perception&, BrainControl&) override {}
+
+ private:
+  std::atomic<bool>& open_;
+};
+
+TEST_CASE("a cancelled batch finishes the world it runs and starts no further one", "[batch]") {
+  std::vector<std::unique_ptr<World>> owned;
+  std::vector<World*> worlds;
+  for (int k = 0; k < 6; ++k) owned.push_back(make_world(2 * k)), worlds.push_back(owned.back().get());
+  // world 0 (the first one the single worker takes) waits at its first tick for the first
+  // poll, which cancels; it then has 2 s of simulated time to run, the stop is set at once
+  std::atomic<bool> polled{false};
+  worlds[0]->millipede(0).add_brain_mode(std::make_shared<Gate>(polled));
+  BatchOptions options;
+  options.threads = 1;
+  options.poll_interval = 1e-3;
+  int polls = 0;
+  options.cancel = [&] {
+    ++polls;
+    polled = true;
+    return true;
+  };
+  BatchResult r = run_batch(worlds, 2.0, options);
+  CHECK(r.cancelled);
+  CHECK(polls == 1);
+  CHECK(r.failures.empty());
+  CHECK(r.completed[0] == 1);
+  CHECK(worlds[0]->time() == Approx(2.0));
+  for (std::size_t k = 1; k < worlds.size(); ++k) {
+    CHECK(r.completed[k] == 0);
+    CHECK(worlds[k]->step_count() == 0);
+  }
+}

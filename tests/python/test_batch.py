@@ -1,0 +1,169 @@
+"""step_all: many worlds on a pool of C++ threads, each ending bitwise where it ends alone."""
+
+import threading
+
+import numpy as np
+import pytest
+
+import millipede as mp
+from millipede import scenes
+
+
+class Steer(mp.BrainMode):
+    """A Python mode: it takes the GIL from a worker thread at every control tick."""
+
+    name, priority = "steer", 30
+
+    def wants_control(self, p):
+        return p.time > 0.3
+
+    def control(self, p, brain):
+        brain.set_objective_turn(0.5 * (brain.uniform() - 0.5))
+
+
+def sixteen_worlds():
+    """Sixteen different worlds: foragers among obstacles (boxes, and rock meshes), walkers
+    from random leg starts, two creatures in one world, a legless body, a Python brain mode."""
+    worlds = []
+    for seed in range(6):
+        worlds.append(scenes.forage(obstacles=12, food=4, seed=seed, rocks=seed % 3 == 2))
+    for seed in range(4):
+        w = mp.World(mp.WorldParams(seed=100 + seed, integrator=["implicit", "implicit_scalar", "explicit"][seed % 3],
+                                    dt=1e-3 if seed % 3 == 2 else 2e-3))
+        w.add_millipede(mp.MillipedeParams(segments=8 + 4 * seed), random_legs=True, brain=False)
+        worlds.append(w)
+    w = mp.World(mp.WorldParams(seed=7))
+    w.add_millipede(random_legs=True, position=(0.0, 0.0))
+    w.add_millipede(random_legs=True, position=(0.3, 0.0), heading=np.pi)
+    worlds.append(w)
+    w = scenes.drop_on_ground(seed=3)
+    worlds.append(w)
+    for seed in range(4):
+        w = scenes.forage(obstacles=6, food=6, seed=20 + seed)
+        w.millipedes[0].add_brain_mode(Steer())
+        worlds.append(w)
+    assert len(worlds) == 16
+    return worlds
+
+
+SECONDS = 1.5
+
+
+@pytest.fixture(scope="module")
+def alone():
+    """Each world stepped alone: its state blob after SECONDS."""
+    states = []
+    for w in sixteen_worlds():
+        w.step(round(SECONDS / w.params.dt))
+        states.append(w.get_state())
+    return states
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_sixteen_worlds_batched_end_bitwise_where_they_end_alone(alone, threads):
+    worlds = sixteen_worlds()
+    mp.step_all(worlds, SECONDS, threads=threads)
+    assert [w.get_state() for w in worlds] == alone
+    assert [w.time for w in worlds] == pytest.approx([SECONDS] * 16)
+    # and the runs differ from each other (the test compares sixteen different runs)
+    assert len(set(alone)) == 16
+
+
+def test_the_order_of_the_batch_does_not_matter(alone):
+    worlds = sixteen_worlds()
+    mp.step_all(worlds[::-1], SECONDS, threads=2)
+    assert [w.get_state() for w in worlds] == alone
+
+
+def test_a_batch_continued_is_a_batch_run_at_once():
+    worlds = sixteen_worlds()[:4]
+    twice = sixteen_worlds()[:4]
+    mp.step_all(worlds, 1.0, threads=2)
+    mp.step_all(twice, 0.5, threads=2)
+    mp.step_all(twice, 0.5, threads=2)
+    assert [w.get_state() for w in worlds] == [w.get_state() for w in twice]
+
+
+def test_a_world_twice_in_a_batch_is_refused():
+    w = mp.World()
+    w.add_millipede()
+    with pytest.raises(ValueError, match=r"worlds\[1\].*the same World as worlds\[0\]"):
+        mp.step_all([w, w], 0.1)
+    assert w.step_count == 0
+
+
+@pytest.mark.parametrize("seconds, threads, field", [(-1.0, None, "seconds"), (float("nan"), None, "seconds"),
+                                                      (0.1, -1, "threads")])
+def test_bad_input_is_refused_naming_the_field(seconds, threads, field):
+    w = mp.World()
+    with pytest.raises(ValueError, match=f"step_all: {field}"):
+        mp.step_all([w], seconds, threads=threads)
+    assert w.step_count == 0
+
+
+def test_not_a_world_is_a_type_error():
+    with pytest.raises(TypeError):
+        mp.step_all([mp.World(), "world"], 0.1)
+
+
+def test_empty_batch_does_nothing():
+    mp.step_all([], 1.0)
+
+
+class Raises(mp.BrainMode):
+    name, priority = "raises", 30
+
+    def wants_control(self, p):
+        return p.time > 0.5
+
+    def control(self, p, brain):
+        raise ZeroDivisionError("a broken brain mode")
+
+
+def test_a_failing_world_is_reported_and_the_others_run_their_time():
+    worlds = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(5)]
+    reference = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(5)]
+    worlds[3].millipedes[0].add_brain_mode(Raises())
+    with pytest.raises(mp.BatchError, match="1 of 5 worlds failed; world 3: ZeroDivisionError") as info:
+        mp.step_all(worlds, 1.0, threads=2)
+    (index, error), = info.value.errors
+    assert index == 3 and isinstance(error, ZeroDivisionError)
+    assert info.value.__cause__ is error
+    # the others ran their whole second, bitwise as alone; the failed one stopped at its tick
+    for k in (0, 1, 2, 4):
+        reference[k].step(500)
+        assert worlds[k].get_state() == reference[k].get_state()
+    assert 0.5 < worlds[3].time < 1.0
+
+
+def test_a_diverging_world_raises_its_simulation_error_inside_the_batch_error():
+    good = scenes.forage(obstacles=4, food=2, seed=1)
+    bad = mp.World(mp.WorldParams(integrator="explicit", dt=0.02))  # far beyond the explicit limit
+    bad.add_millipede(mp.MillipedeParams(legs=False), position=(0.0, 0.0, 0.05))
+    with pytest.raises(mp.BatchError) as info:
+        mp.step_all([good, bad], 2.0)
+    (index, error), = info.value.errors
+    assert index == 1 and isinstance(error, mp.SimulationError)
+    assert error.time == bad.time < 2.0
+    assert good.time == pytest.approx(2.0)
+
+
+def test_step_all_releases_the_gil():
+    """A Python thread counts while the batch runs on C++ threads."""
+    worlds = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(2)]
+    counts, stop = [0], threading.Event()
+
+    def count():
+        while not stop.is_set():
+            counts[0] += 1
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        before = counts[0]
+        mp.step_all(worlds, 4.0, threads=1)
+        during = counts[0] - before
+    finally:
+        stop.set()
+        t.join()
+    assert during > 1000
