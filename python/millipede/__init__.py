@@ -45,6 +45,7 @@ from millipede.brain import BrainMode
 from millipede import spec as _spec
 from millipede.recording import Recording, Track, record
 from millipede.spec import ScenarioError, from_spec, load_scenario, save_scenario, to_spec
+from millipede.sweep import sweep
 
 
 
@@ -95,4 +96,5 @@ __all__ = [
     "__version__",
     "signed_distance",
     "step_all",
+    "sweep",
 ]

@@ -129,3 +129,37 @@ def turn_test(
         "tail_max_lateral_deviation_m": worst,
         "tail_max_lateral_deviation_body_widths": worst / p.body_width,
     }
+
+
+def sweep_run(params: dict, seed: int) -> dict:
+    """One run of the gait study for :func:`millipede.sweep`: ``params`` are
+    MillipedeParams fields (their defaults otherwise) and optionally ``seconds`` (default
+    28) and ``dt`` [s] (default WorldParams' dt, recorded every 5 steps; with a dt, every
+    10 ms). Returns the run's figures: coherent, converged_cycles (inf if never), R (the
+    lower side's), lag [cycle/leg, mean of the sides], direct (both sides), lr (median
+    |dphi_LR| [cycle]), duty, freq [Hz], speed_bl_cycle, speed_bl_s, coll_last and
+    coll_all (collisions per leg per cycle over the last 8 cycles, and the whole run)."""
+    params = dict(params)
+    seconds = float(params.pop("seconds", 28.0))
+    dt = params.pop("dt", None)
+    p = MillipedeParams(**params)
+    if dt is None:
+        r = run_gait(p, seed=seed, seconds=seconds)
+    else:
+        r = run_gait(p, seed=seed, seconds=seconds, world=WorldParams(dt=dt), every=max(1, round(0.01 / dt)))
+    s = r.summary
+    sides = [s["lag_left"] or math.nan, s["lag_right"] or math.nan]
+    return {
+        "coherent": r.coherent,
+        "converged_cycles": r.converged_within,
+        "R": min(s["R_left"] or 0.0, s["R_right"] or 0.0),
+        "lag": math.nan if all(math.isnan(x) for x in sides) else float(np.nanmean(sides)),
+        "direct": s["direction_left"] == "direct" and s["direction_right"] == "direct",
+        "lr": s["left_right_median_abs_phase"],
+        "duty": s["duty_factor"],
+        "freq": s["frequency_hz"],
+        "speed_bl_cycle": s["speed_body_lengths_per_cycle"],
+        "speed_bl_s": s["speed_body_lengths_per_s"],
+        "coll_last": s["collisions_per_leg_per_cycle_last"],
+        "coll_all": s["collisions_per_leg_per_cycle"],
+    }

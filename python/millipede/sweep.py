@@ -1,0 +1,491 @@
+"""Sweeps: one run function mapped over a grid of parameters and seeds, on any executor.
+
+    >>> import millipede as mp
+    >>> from millipede import studies
+    >>> table = mp.sweep(studies.walk_run, {"push_speed": [1.0, 1.5], "seconds": [2.0]},
+    ...                  seeds=3, out="walk.csv")
+
+``run(params: dict, seed: int) -> dict`` is called once per combination of the grid (a
+dict of lists; the combinations in the grid's order, the last key fastest) and seed. The
+table has one row per run, in that order: the parameters, ``seed``, the run's figures
+(the keys of the dict it returned), ``wall_s`` (the run's wall time [s]) and ``error``
+(None, or "ExceptionType: message" when the run raised: the row is kept, the sweep goes
+on). It is a pandas DataFrame if pandas is installed, else a list of dicts.
+
+Executors: any ``concurrent.futures.Executor``. None (the default) runs the runs on
+threads of this process (one per core): World.step and mp.step_all release the GIL, so
+runs that spend their time stepping worlds run in parallel; runs that loop in Python do
+not (use processes). ``concurrent.futures.ProcessPoolExecutor(n)``: the run function must
+be importable by the workers (a module's top-level function; a script's functions work
+with the default "fork" start method on Linux). A Dask cluster:
+``dask.distributed.Client("tcp://host:8786").get_executor()``. Ray (not a dependency):
+``ray.util.multiprocessing.Pool`` is not an Executor; wrap ``ray.remote`` calls in an
+Executor, or use Ray's Dask scheduler. Runs travel as (run, params, seed): worlds are
+built inside the run, so nothing of a World is pickled.
+
+Streaming and resume: with ``out`` (a .csv path) every finished row is appended to the
+file at once (floats written exactly: ``repr``, which reads back to the same bits). A
+sweep started again with the same ``out`` reads the rows there and runs only what is
+missing: a run counts as done when its row has no error (failed runs are run again).
+Rows of the file that are not in this sweep's grid are kept in the file and left out of
+the table. When pyarrow is installed and ``out`` ends with ``.parquet``, the rows stream
+to ``<out without .parquet>.csv`` and the whole table is written to ``out`` as Parquet at
+the end.
+
+Command line (``millipede sweep``, or ``python -c "from millipede.sweep import main; main()"``):
+
+    millipede sweep SPEC.toml [--executor local|processes|dask://HOST:PORT] [--jobs N]
+                              [--out DIR] [--no-progress]
+
+SPEC.toml::
+
+    run = "millipede.studies:walk_run"   # module:function, importable by the workers
+    seeds = 4                            # an int n (seeds 0 .. n-1) or a list of ints
+    [grid]                               # every combination of these lists
+    push_speed = [1.0, 1.5]
+    seconds = [2.0]
+
+It writes DIR/results.csv (streamed; DIR/results.parquet too with pyarrow) and prints the
+table's figures (means over the seeds) when done. ``--executor local``: threads of this
+process; ``processes``: a ProcessPoolExecutor of ``--jobs`` processes (default: one per
+core); ``dask://HOST:PORT``: the Dask scheduler there (dask.distributed must be installed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import concurrent.futures as cf
+import csv
+import importlib
+import itertools
+import math
+import numbers
+import os
+import sys
+import time
+from typing import Any, Callable, Iterable, Mapping
+
+__all__ = ["sweep", "load_spec", "add_sweep_command", "main"]
+
+_RESERVED = ("seed", "wall_s", "error")
+
+
+def _call(run: Callable[[dict, int], dict], params: dict, seed: int) -> dict:
+    """One run, in the worker: its figures, wall time and error (never raises an Exception)."""
+    start = time.perf_counter()
+    try:
+        figures = run(dict(params), seed)
+        error = None
+        if not isinstance(figures, Mapping):
+            figures, error = {}, f"TypeError: run must return a dict (got {type(figures).__name__})"
+        else:
+            figures = dict(figures)
+            for name, value in list(figures.items()):
+                if not isinstance(name, str):
+                    error = f"TypeError: figure names must be str (got {name!r})"
+                elif name in params or name in _RESERVED:
+                    error = f"ValueError: figure {name!r} has the name of a parameter or of a column of the table"
+                else:
+                    try:
+                        figures[name] = _scalar(value)
+                    except TypeError:
+                        error = (f"TypeError: figure {name!r} must be a number, bool, str or None "
+                                 f"(got {type(value).__name__})")
+            if error:
+                figures = {}
+    except Exception as e:  # a failing run is a row, not the end of the sweep
+        figures, error = {}, f"{type(e).__name__}: {e}"
+    return {"figures": figures, "wall_s": time.perf_counter() - start, "error": error}
+
+
+def _scalar(value: Any) -> Any:
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    if isinstance(value, numbers.Integral):
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    if hasattr(value, "item") and getattr(value, "ndim", None) == 0:  # a numpy scalar or 0-d array
+        return _scalar(value.item())
+    raise TypeError(type(value).__name__)
+
+
+def _cell(value: Any) -> str:
+    """How a value is written in the CSV; floats exactly (repr reads back to the same bits)."""
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def _parse(text: str) -> Any:
+    """A CSV cell read back: None, bool, int, float (bitwise what was written) or str."""
+    if text == "":
+        return None
+    if text in ("True", "False"):
+        return text == "True"
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+class _Journal:
+    """The CSV file rows stream to: append-only, one row per finished run; a later row of
+    the same run replaces an earlier one when read. A new column rewrites the file."""
+
+    def __init__(self, path: str, names: list[str]):
+        self.path, self.names = path, names
+        self.columns: list[str] = []
+        self.rows: list[dict[str, str]] = []  # as text, as in the file
+        if os.path.exists(path):
+            with open(path, "rb+") as f:  # drop a line cut short by a stopped sweep
+                data = f.read()
+                if data and not data.endswith(b"\n"):
+                    f.truncate(data.rfind(b"\n") + 1)
+            with open(path, newline="") as f:
+                reader = csv.DictReader(f)
+                self.columns = list(reader.fieldnames or [])
+                missing = [c for c in [*names, *_RESERVED] if c not in self.columns]
+                if self.columns and missing:
+                    raise ValueError(f"sweep out={path!r} holds another sweep: it has no column {missing[0]!r} "
+                                     f"(its columns: {', '.join(self.columns)})")
+                for row in reader:
+                    if None in row or any(v is None for v in row.values()):
+                        continue  # a damaged row
+                    self.rows.append(row)
+
+    def done(self) -> dict[tuple, dict[str, str]]:
+        """The rows without error, by run key (the last one of a run wins)."""
+        out = {}
+        for row in self.rows:
+            key = tuple(row[n] for n in self.names) + (row["seed"],)
+            if row["error"] == "":
+                out[key] = row
+            else:
+                out.pop(key, None)
+        return out
+
+    def append(self, row: dict[str, Any]) -> None:
+        text = {k: _cell(v) for k, v in row.items()}
+        new = [k for k in text if k not in self.columns]
+        if new:
+            fixed = [*self.names, "seed"]
+            figures = [c for c in self.columns if c not in fixed and c not in ("wall_s", "error")]
+            self.columns = [*fixed, *figures, *[k for k in new if k not in fixed + ["wall_s", "error"]],
+                            "wall_s", "error"]
+            self.rows.append(text)
+            tmp = self.path + ".tmp"
+            with open(tmp, "w", newline="") as f:
+                w = csv.DictWriter(f, self.columns, restval="")
+                w.writeheader()
+                w.writerows(self.rows)
+            os.replace(tmp, self.path)
+            return
+        self.rows.append(text)
+        with open(self.path, "a", newline="") as f:
+            csv.DictWriter(f, self.columns, restval="").writerow(text)
+
+
+class _Progress:
+    """tqdm's bar when tqdm is installed, else a plain line every 2 s (and at the end)."""
+
+    def __init__(self, enabled: bool, total: int, done: int):
+        self.total, self.count, self.failed = total, done, 0
+        self.bar = None
+        self.enabled = enabled
+        self.start = self.last = time.perf_counter()
+        if not enabled:
+            return
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            print(f"sweep: {total} runs, {done} done before", file=sys.stderr, flush=True)
+        else:
+            self.bar = tqdm(total=total, initial=done, desc="sweep", unit="run", file=sys.stderr, dynamic_ncols=True)
+
+    def update(self, failed: bool) -> None:
+        self.count += 1
+        self.failed += failed
+        if self.bar is not None:
+            self.bar.update(1)
+            if failed:
+                self.bar.set_postfix(failed=self.failed)
+        elif self.enabled:
+            now = time.perf_counter()
+            if now - self.last >= 2.0 or self.count == self.total:
+                self.last = now
+                print(f"sweep: {self.count}/{self.total} runs ({self.failed} failed), {now - self.start:.0f} s",
+                      file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _check_value(where: str, value: Any) -> Any:
+    try:
+        return _scalar(value)
+    except TypeError:
+        raise TypeError(f"{where} must be a number, bool, str or None (got {type(value).__name__})") from None
+
+
+def _tasks(grid: Mapping[str, Iterable], seeds) -> tuple[list[str], list[tuple[dict, int]]]:
+    if not isinstance(grid, Mapping):
+        raise TypeError(f"grid must be a dict of lists (got {type(grid).__name__})")
+    names, values = [], []
+    for name, vals in grid.items():
+        if not isinstance(name, str):
+            raise TypeError(f"grid keys must be str (got {name!r})")
+        if name in _RESERVED:
+            raise ValueError(f"grid[{name!r}]: {name!r} is a column of the table; name the parameter otherwise")
+        if isinstance(vals, (str, bytes)) or not isinstance(vals, Iterable):
+            raise TypeError(f"grid[{name!r}] must be a list of values (got {type(vals).__name__})")
+        vals = [_check_value(f"grid[{name!r}][{i}]", v) for i, v in enumerate(vals)]
+        if not vals:
+            raise ValueError(f"grid[{name!r}] must hold at least one value (got [])")
+        names.append(name)
+        values.append(vals)
+    if isinstance(seeds, bool) or not isinstance(seeds, (numbers.Integral, Iterable)):
+        raise TypeError(f"seeds must be an int n (seeds 0 .. n-1) or a list of ints (got {type(seeds).__name__})")
+    if isinstance(seeds, numbers.Integral):
+        if seeds < 1:
+            raise ValueError(f"seeds must be >= 1 (got {seeds})")
+        seeds = range(int(seeds))
+    seeds = list(seeds)
+    for i, s in enumerate(seeds):
+        if isinstance(s, bool) or not isinstance(s, numbers.Integral):
+            raise TypeError(f"seeds[{i}] must be an int (got {type(s).__name__})")
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed (got [])")
+    if len(set(seeds)) != len(seeds):
+        raise ValueError(f"seeds must not repeat (got {seeds})")
+    tasks = [(dict(zip(names, combo)), int(s)) for combo in itertools.product(*values) for s in seeds]
+    return names, tasks
+
+
+def _table(rows: list[dict], names: list[str]):
+    columns = [*names, "seed"]
+    for r in rows:
+        columns += [k for k in r if k not in columns and k not in ("wall_s", "error")]
+    columns += ["wall_s", "error"]
+    try:
+        import pandas as pd
+    except ImportError:
+        return [{c: r.get(c) for c in columns} for r in rows]
+    return pd.DataFrame([{c: r.get(c) for c in columns} for r in rows], columns=columns)
+
+
+def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds, executor: cf.Executor | None = None,
+          progress: bool = True, out: str | os.PathLike | None = None):
+    """Runs ``run(params, seed)`` for every combination of ``grid`` (a dict of lists of
+    numbers, bools or str) and every seed of ``seeds`` (an int n: 0 .. n-1, or a list of
+    ints) on ``executor`` (any concurrent.futures.Executor; None: threads of this process,
+    one per core), and returns the table: a pandas DataFrame if pandas is installed, else a
+    list of dicts, one row per run in grid order (the last key fastest, then the seeds):
+    the parameters, ``seed``, the run's figures (numbers, bools, str or None), ``wall_s``
+    [s] and ``error`` (None, or "Type: message" when the run raised: it stays a row).
+
+    ``progress``: a progress bar (tqdm if installed, else a plain line every 2 s) on stderr.
+    ``out``: a .csv path the rows stream to as they finish; a sweep run again with the same
+    ``out`` skips the runs whose rows are there without error (resume). A ``.parquet`` path
+    (pyarrow needed) streams to the .csv beside it and writes the Parquet file at the end.
+    The module's docstring says more (executors, the command line). Raises TypeError or
+    ValueError naming the argument on a bad grid or seeds.
+    """
+    if not callable(run):
+        raise TypeError(f"run must be callable (got {type(run).__name__})")
+    names, tasks = _tasks(grid, seeds)
+    parquet = None
+    journal = None
+    if out is not None:
+        path = os.fspath(out)
+        if path.endswith(".parquet"):
+            import pyarrow  # noqa: F401  (ImportError now, not after the sweep)
+
+            parquet, path = path, path[: -len(".parquet")] + ".csv"
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        journal = _Journal(path, names)
+    results: list[dict | None] = [None] * len(tasks)
+    if journal is not None:
+        done = journal.done()
+        for i, (params, seed) in enumerate(tasks):
+            row = done.get(tuple(_cell(params[n]) for n in names) + (_cell(seed),))
+            if row is not None:
+                figures = {k: _parse(v) for k, v in row.items() if k not in names and k != "seed"}
+                results[i] = {**params, "seed": seed, **figures}
+    todo = [i for i, r in enumerate(results) if r is None]
+    bar = _Progress(progress, len(tasks), len(tasks) - len(todo))
+    own = executor is None
+    if own:
+        executor = cf.ThreadPoolExecutor(max_workers=os.cpu_count() or 1)
+    futures: dict[cf.Future, int] = {}
+    try:
+        for i in todo:
+            params, seed = tasks[i]
+            futures[executor.submit(_call, run, params, seed)] = i
+        for fut in cf.as_completed(futures):
+            i = futures[fut]
+            params, seed = tasks[i]
+            try:
+                r = fut.result()
+            except Exception as e:  # the executor lost the run (a worker died, ...)
+                r = {"figures": {}, "wall_s": math.nan, "error": f"{type(e).__name__}: {e}"}
+            row = {**params, "seed": seed, **r["figures"], "wall_s": r["wall_s"], "error": r["error"]}
+            results[i] = row
+            if journal is not None:
+                journal.append(row)
+            bar.update(r["error"] is not None)
+    except BaseException:
+        for fut in futures:
+            fut.cancel()
+        raise
+    finally:
+        bar.close()
+        if own:
+            executor.shutdown(wait=True, cancel_futures=True)
+    table = _table(results, names)
+    if parquet is not None:
+        import pandas as pd
+
+        frame = table if isinstance(table, pd.DataFrame) else pd.DataFrame(table)
+        frame.to_parquet(parquet)
+    return table
+
+
+# --- the command line -------------------------------------------------------------------
+
+def load_spec(path: str | os.PathLike) -> dict:
+    """Reads a sweep SPEC (TOML): ``run = "module:function"``, ``seeds`` (an int n or a
+    list of ints) and a ``[grid]`` table of lists. Returns {"run": the function, "run_name",
+    "grid", "seeds"}; ValueError naming the field on a bad spec."""
+    try:
+        import tomllib
+    except ImportError:  # Python < 3.11
+        import tomli as tomllib
+    with open(path, "rb") as f:
+        spec = tomllib.load(f)
+    unknown = sorted(set(spec) - {"run", "grid", "seeds"})
+    if unknown:
+        raise ValueError(f"{path}: unknown field {unknown[0]!r} (a spec has run, seeds and [grid])")
+    name = spec.get("run")
+    if not isinstance(name, str) or name.count(":") != 1:
+        raise ValueError(f"{path}: run must be 'module:function' (got {name!r})")
+    module, function = name.split(":")
+    try:
+        fn = getattr(importlib.import_module(module), function)
+    except (ImportError, AttributeError) as e:
+        raise ValueError(f"{path}: run = {name!r} cannot be imported ({e})") from None
+    grid = spec.get("grid", {})
+    if not isinstance(grid, dict):
+        raise ValueError(f"{path}: grid must be a table of lists (got {type(grid).__name__})")
+    grid = {k: v if isinstance(v, list) else [v] for k, v in grid.items()}
+    if "seeds" not in spec:
+        raise ValueError(f"{path}: seeds is missing (an int n, seeds 0 .. n-1, or a list of ints)")
+    return {"run": fn, "run_name": name, "grid": grid, "seeds": spec["seeds"]}
+
+
+def _executor(spec: str, jobs: int | None):
+    if spec == "local":
+        return cf.ThreadPoolExecutor(max_workers=jobs or os.cpu_count() or 1), None
+    if spec == "processes":
+        return cf.ProcessPoolExecutor(max_workers=jobs or os.cpu_count() or 1), None
+    if spec.startswith("dask://"):
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise SystemExit("millipede sweep: --executor dask://... needs dask.distributed "
+                             "(pip install 'millipede[dask]')") from None
+        client = Client("tcp://" + spec[len("dask://"):])
+        return client.get_executor(), client
+    raise SystemExit(f"millipede sweep: --executor must be local, processes or dask://HOST:PORT (got {spec!r})")
+
+
+def _summary(table, names: list[str]) -> str:
+    rows = table if isinstance(table, list) else table.to_dict("records")
+    figures = []
+    for r in rows:
+        figures += [k for k, v in r.items() if k not in figures and k not in names and k not in _RESERVED
+                    and isinstance(v, (int, float)) and not isinstance(v, bool)]
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault(tuple(r[n] for n in names), []).append(r)
+    header = [*names, "runs", "failed", *[f"{f} (mean)" for f in figures]]
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for key, rs in groups.items():
+        ok = [r for r in rs if r["error"] is None]
+        means = []
+        for f in figures:
+            v = [r[f] for r in ok if isinstance(r.get(f), (int, float)) and math.isfinite(r[f])]
+            means.append(f"{sum(v) / len(v):.6g}" if v else "-")
+        lines.append("| " + " | ".join([*map(str, key), str(len(rs)), str(len(rs) - len(ok)), *means]) + " |")
+    return "\n".join(lines)
+
+
+def run_sweep_command(args: argparse.Namespace) -> int:
+    """``millipede sweep``: runs a SPEC's sweep, streams DIR/results.csv, prints a summary."""
+    try:
+        spec = load_spec(args.spec)
+    except (OSError, ValueError) as e:
+        print(f"millipede sweep: {e}", file=sys.stderr)
+        return 2
+    os.makedirs(args.out, exist_ok=True)
+    executor, client = _executor(args.executor, args.jobs)
+    out = os.path.join(args.out, "results.csv")
+    try:
+        import pyarrow  # noqa: F401
+
+        out = os.path.join(args.out, "results.parquet")
+    except ImportError:
+        pass
+    try:
+        with executor:
+            table = sweep(spec["run"], spec["grid"], spec["seeds"], executor=executor,
+                          progress=not args.no_progress, out=out)
+    except (TypeError, ValueError) as e:
+        print(f"millipede sweep: {args.spec}: {e}", file=sys.stderr)
+        return 2
+    finally:
+        if client is not None:
+            client.close()
+    rows = table if isinstance(table, list) else table.to_dict("records")
+    failed = [r for r in rows if r["error"] is not None]
+    print(f"{spec['run_name']}: {len(rows)} runs, {len(failed)} failed; rows in {out}")
+    print(_summary(table, list(spec["grid"])))
+    for r in failed[:10]:
+        print(f"failed: seed {r['seed']} {', '.join(f'{n}={r[n]}' for n in spec['grid'])}: {r['error']}")
+    return 1 if failed else 0
+
+
+def add_sweep_command(subparsers) -> argparse.ArgumentParser:
+    """Adds ``sweep`` to an argparse subparsers object (``millipede sweep``); its handler is
+    ``args.func(args)`` -> exit status (0: every run ok, 1: some failed, 2: a bad spec)."""
+    p = subparsers.add_parser("sweep", help="run a sweep SPEC.toml (a run function over a grid and seeds)",
+                              description="Runs run(params, seed) of a SPEC.toml over its grid and seeds; the rows "
+                                          "stream to DIR/results.csv, and a sweep run again resumes.")
+    p.add_argument("spec", metavar="SPEC.toml", help="run = 'module:function', seeds = n or [..], [grid] of lists")
+    p.add_argument("--executor", default="local", help="local (threads, the default), processes, or dask://HOST:PORT")
+    p.add_argument("--jobs", type=int, default=None, help="workers of local or processes (default: one per core)")
+    p.add_argument("--out", default="sweep-out", help="output folder (default sweep-out)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_sweep_command)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``millipede sweep ...`` on its own: ``main(["SPEC.toml", "--out", "DIR"])``."""
+    ap = argparse.ArgumentParser(prog="millipede")
+    sub = ap.add_subparsers(dest="command", required=True)
+    add_sweep_command(sub)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] != "sweep":
+        argv = ["sweep", *argv]
+    args = ap.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

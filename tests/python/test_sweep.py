@@ -1,0 +1,188 @@
+"""millipede.sweep: a run function over a grid and seeds, on threads, processes and a real
+Dask cluster; failures kept as rows; a stopped sweep resumes where it stopped."""
+
+import concurrent.futures as cf
+import hashlib
+import math
+import threading
+
+import pytest
+
+import millipede as mp
+from millipede import gait
+
+pd = pytest.importorskip("pandas")
+
+GRID = {"push_speed": [1.0, 1.5], "swing_speed": [2.5, 3.0, 3.5], "seconds": [2.0]}
+
+
+def walk(params, seed):
+    """A short walk: the head's displacement and a hash of the final state (the bits)."""
+    w = mp.World(mp.WorldParams(seed=seed))
+    m = w.add_millipede(mp.MillipedeParams(segments=10, push_speed=params["push_speed"]), random_legs=True,
+                        brain=False)
+    w.step(round(params["seconds"] / w.params.dt))
+    if params.get("fail") and seed == 1:
+        raise ArithmeticError(f"seed {seed} fails on purpose")
+    return {"x": float(m.positions[0, 0]), "y": m.positions[0, 1], "state": hashlib.sha1(w.get_state()).hexdigest(),
+            "stance": int(m.leg_stance.sum())}
+
+
+def figures(table):
+    return table.drop(columns=["wall_s"])
+
+
+def test_the_table_has_a_row_per_run_in_grid_order():
+    table = mp.sweep(walk, {"push_speed": [1.0, 1.5], "seconds": [0.5]}, seeds=[3, 4], progress=False)
+    assert list(table.columns) == ["push_speed", "seconds", "seed", "x", "y", "state", "stance", "wall_s", "error"]
+    assert table[["push_speed", "seed"]].values.tolist() == [[1.0, 3], [1.0, 4], [1.5, 3], [1.5, 4]]
+    assert table["error"].isna().all()
+    assert (table["wall_s"] > 0).all()
+    # each row is the run done alone
+    alone = walk({"push_speed": 1.5, "seconds": 0.5}, 4)
+    assert table.iloc[3]["x"] == alone["x"] and table.iloc[3]["state"] == alone["state"]
+    assert table["state"].nunique() == 4
+
+
+def test_threads_and_processes_give_the_same_table_bit_for_bit():
+    grid = {"push_speed": [1.0, 1.5], "seconds": [2.0]}
+    threads = mp.sweep(gait.sweep_run, grid, seeds=2, progress=False)
+    with cf.ProcessPoolExecutor(2) as pool:
+        processes = mp.sweep(gait.sweep_run, grid, seeds=2, executor=pool, progress=False)
+    pd.testing.assert_frame_equal(figures(threads), figures(processes), check_exact=True)
+    assert threads["speed_bl_s"].nunique() == 4
+
+
+@pytest.mark.slow
+def test_a_sweep_on_a_dask_cluster_gives_the_in_process_table_bit_for_bit():
+    distributed = pytest.importorskip("dask.distributed")
+    local = mp.sweep(gait.sweep_run, GRID, seeds=2, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+        assert len(client.scheduler_info()["workers"]) == 2
+        remote = mp.sweep(gait.sweep_run, GRID, seeds=2, executor=client.get_executor(), progress=False)
+        # the runs ran in the two worker processes, not here
+        pids = set(client.run(lambda: __import__("os").getpid()).values())
+    assert len(pids) == 2
+    assert len(remote) == 2 * 3 * 2
+    assert remote["error"].isna().all()
+    pd.testing.assert_frame_equal(figures(local), figures(remote), check_exact=True)
+    # 12 different runs: the comparison is of 12 different trajectories
+    assert local["speed_bl_s"].nunique() == 12
+
+
+def test_a_failing_run_is_a_row_with_its_error_and_the_rest_runs():
+    table = mp.sweep(walk, {"push_speed": [1.0, 1.5], "seconds": [0.3], "fail": [True]}, seeds=3, progress=False)
+    assert len(table) == 6
+    failed = table[table["error"].notna()]
+    assert failed["seed"].tolist() == [1, 1]
+    assert (failed["error"] == "ArithmeticError: seed 1 fails on purpose").all()
+    assert failed["x"].isna().all()
+    ok = table[table["error"].isna()]
+    assert len(ok) == 4 and ok["x"].notna().all()
+
+
+def test_a_run_returning_something_else_than_a_dict_is_a_failed_row():
+    table = mp.sweep(lambda p, s: [1, 2], {"a": [1]}, seeds=1, progress=False)
+    assert table["error"].tolist() == ["TypeError: run must return a dict (got list)"]
+    table = mp.sweep(lambda p, s: {"a": 2}, {"a": [1]}, seeds=1, progress=False)
+    assert "figure 'a' has the name of a parameter" in table["error"][0]
+
+
+def test_a_stopped_sweep_resumes_and_runs_only_what_is_missing(tmp_path):
+    out = tmp_path / "walk.csv"
+    grid = {"push_speed": [1.0, 1.5, 2.0], "seconds": [0.3]}
+    calls, lock = [], threading.Lock()
+
+    def stopped_at_the_fourth(params, seed):
+        with lock:
+            calls.append((params["push_speed"], seed))
+            if len(calls) == 4:
+                raise KeyboardInterrupt  # as Ctrl-C would stop it
+        return walk(params, seed)
+
+    with pytest.raises(KeyboardInterrupt):
+        with cf.ThreadPoolExecutor(1) as one:
+            mp.sweep(stopped_at_the_fourth, grid, seeds=3, executor=one, progress=False, out=out)
+    done = pd.read_csv(out)
+    assert len(done) == 3 and done["error"].isna().all()
+    # a line cut short by the stop is dropped on resume
+    with open(out, "a") as f:
+        f.write("2.0,0.3,2,0.01")
+    calls.clear()
+
+    def counted(params, seed):
+        with lock:
+            calls.append((params["push_speed"], seed))
+        return walk(params, seed)
+
+    resumed = mp.sweep(counted, grid, seeds=3, progress=False, out=out)
+    everything = {(p, s) for p in grid["push_speed"] for s in range(3)}
+    first = set(zip(done["push_speed"], done["seed"]))
+    assert sorted(calls) == sorted(everything - first)  # only the missing six
+    fresh = mp.sweep(walk, grid, seeds=3, progress=False)
+    pd.testing.assert_frame_equal(figures(resumed), figures(fresh), check_exact=True)
+    # a third time: nothing left to run
+    calls.clear()
+    again = mp.sweep(counted, grid, seeds=3, progress=False, out=out)
+    assert calls == []
+    pd.testing.assert_frame_equal(figures(again), figures(fresh), check_exact=True)
+    assert len(pd.read_csv(out)) == 9
+
+
+def test_failed_rows_are_run_again_on_resume(tmp_path):
+    out = tmp_path / "s.csv"
+    flaky = {"fail": True}
+
+    def run(params, seed):
+        if flaky["fail"] and seed == 2:
+            raise RuntimeError("not now")
+        return {"v": seed * params["k"]}
+
+    first = mp.sweep(run, {"k": [1, 2]}, seeds=3, progress=False, out=out)
+    assert first["error"].notna().sum() == 2
+    flaky["fail"] = False
+    second = mp.sweep(run, {"k": [1, 2]}, seeds=3, progress=False, out=out)
+    assert second["error"].isna().all()
+    assert second["v"].tolist() == [0, 1, 2, 0, 2, 4]
+
+
+def test_resume_refuses_a_file_of_another_sweep(tmp_path):
+    out = tmp_path / "s.csv"
+    mp.sweep(lambda p, s: {"v": 1}, {"k": [1]}, seeds=1, progress=False, out=out)
+    with pytest.raises(ValueError, match="no column 'j'"):
+        mp.sweep(lambda p, s: {"v": 1}, {"j": [1]}, seeds=1, progress=False, out=out)
+
+
+def test_figures_round_trip_the_file_exactly(tmp_path):
+    """Floats written to the CSV read back to the same bits (resume returns the same table)."""
+    values = [0.1, 1 / 3, math.pi * 1e-300, -2.5e17, float("inf"), 7]
+
+    def run(params, seed):
+        return {"f": values[seed], "b": seed % 2 == 0, "s": f"run {seed}", "n": None}
+
+    out = tmp_path / "r.csv"
+    a = mp.sweep(run, {}, seeds=len(values), progress=False, out=out)
+    b = mp.sweep(run, {}, seeds=len(values), progress=False, out=out)  # every row read back
+    pd.testing.assert_frame_equal(figures(a), figures(b), check_exact=True)
+
+
+@pytest.mark.parametrize("grid, seeds, error, match", [
+    ({"a": 1}, 1, TypeError, r"grid\['a'\] must be a list"),
+    ({"a": []}, 1, ValueError, r"grid\['a'\] must hold at least one value"),
+    ({"seed": [1]}, 1, ValueError, r"grid\['seed'\]"),
+    ({"a": [[1, 2]]}, 1, TypeError, r"grid\['a'\]\[0\] must be a number"),
+    ({"a": [1]}, 0, ValueError, "seeds must be >= 1"),
+    ({"a": [1]}, [0, 0], ValueError, "seeds must not repeat"),
+    ({"a": [1]}, [0, 1.5], TypeError, r"seeds\[1\] must be an int"),
+    ([1, 2], 1, TypeError, "grid must be a dict"),
+])
+def test_bad_grid_or_seeds_name_the_argument(grid, seeds, error, match):
+    with pytest.raises(error, match=match):
+        mp.sweep(walk, grid, seeds, progress=False)
+
+
+def test_the_progress_bar_reaches_the_end(capsys):
+    mp.sweep(lambda p, s: {"v": s}, {"k": [1, 2]}, seeds=2, progress=True)
+    err = capsys.readouterr().err
+    assert "4/4" in err
