@@ -2,28 +2,33 @@
 
     python benchmarks/gait_study.py [--starts 200] [--ablation-starts 50] [--seconds 28]
                                     [--jobs 2] [--only starts,ablation,gears,turning,timestep]
-                                    [--json results/gait_study.json]
+                                    [--json results/gait_study.json] [--out DIR] [--executor ADDR]
+                                    [--no-progress]
 
 "timestep": the ablation's number of starts at each dt from 0.25 to 6 ms (the default is
 2 ms), recorded every 10 ms whatever the dt.
 
 Every run: one millipede (default MillipedeParams unless stated), brain off, walking straight
 on, from a random leg start drawn from the world's stream (seed = run number), recorded
-every 5 steps in C++ and measured by millipede.analysis. "Coherent" = R >= 0.9 on both
-sides over the last 8 cycles; "success" = coherent and converged within 20 cycles.
-Prints markdown tables; nothing here passes or fails.
+every 5 steps in C++ and measured by millipede.analysis (millipede.gait.sweep_run). "Coherent"
+= R >= 0.9 on both sides over the last 8 cycles; "success" = coherent and converged within
+20 cycles. Each table is one millipede.sweep over its variants and seeds, with a progress
+bar, on --jobs worker processes (or a Dask scheduler: --executor dask://HOST:PORT);
+--out DIR streams every table's rows to DIR/<table>.csv, and a study run again with the
+same --out resumes (runs only what is missing). Prints markdown tables; nothing here passes
+or fails.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures as cf
 import json
 import math
 import os
 import platform
 import sys
 import time
-from multiprocessing import Pool
 
 import numpy as np
 
@@ -31,34 +36,38 @@ import millipede as mp
 from millipede import gait
 
 
-def _one(job):
-    overrides, seed, seconds, dt = (*job, None) if len(job) == 3 else job
-    p = mp.MillipedeParams(**overrides)
-    if dt is None:
-        r = gait.run_gait(p, seed=seed, seconds=seconds)
-    else:
-        r = gait.run_gait(p, seed=seed, seconds=seconds, world=mp.WorldParams(dt=dt),
-                          every=max(1, round(0.01 / dt)))
-    s = r.summary
-    return {
-        "seed": seed,
-        "coherent": r.coherent,
-        "converged_cycles": r.converged_within,
-        "R": min(s["R_left"] or 0.0, s["R_right"] or 0.0),
-        "lag": np.nanmean([s["lag_left"] or np.nan, s["lag_right"] or np.nan]),
-        "direct": s["direction_left"] == "direct" and s["direction_right"] == "direct",
-        "lr": s["left_right_median_abs_phase"],
-        "duty": s["duty_factor"],
-        "freq": s["frequency_hz"],
-        "speed_bl_cycle": s["speed_body_lengths_per_cycle"],
-        "speed_bl_s": s["speed_body_lengths_per_s"],
-        "coll_last": s["collisions_per_leg_per_cycle_last"],
-        "coll_all": s["collisions_per_leg_per_cycle"],
-    }
+def _variant_run(params, seed):
+    """gait.sweep_run with the variant's MillipedeParams overrides (a JSON object)."""
+    p = dict(params)
+    overrides = json.loads(p.pop("variant"))
+    return gait.sweep_run({**p, **overrides}, seed)
 
 
-def run_many(pool, overrides, starts, seconds, dt=None):
-    return pool.map(_one, [(overrides, seed, seconds, dt) for seed in range(starts)])
+def _turn_run(params, seed):
+    return gait.turn_test(params["angle"], seed=seed)
+
+
+class Study:
+    """Where the study's sweeps run and stream."""
+
+    def __init__(self, executor, out, progress):
+        self.executor, self.out, self.progress = executor, out, progress
+
+    def sweep(self, name, run, grid, seeds):
+        out = os.path.join(self.out, f"{name}.csv") if self.out else None
+        table = mp.sweep(run, grid, seeds, executor=self.executor, progress=self.progress and name, out=out)
+        rows = table if isinstance(table, list) else table.to_dict("records")
+        failed = [r for r in rows if r["error"] is not None]
+        if failed:
+            raise SystemExit(f"{name}: {len(failed)} runs failed, the first: seed {failed[0]['seed']}: "
+                             f"{failed[0]['error']}")
+        return rows
+
+    def many(self, name, overrides, starts, seconds, dt=None):
+        grid = {"variant": [json.dumps(overrides, sort_keys=True)], "seconds": [seconds]}
+        if dt is not None:
+            grid["dt"] = [dt]
+        return self.sweep(name, _variant_run, grid, list(range(starts)))
 
 
 def pct(x, q):
@@ -113,14 +122,27 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="starts,ablation,gears,turning,timestep")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--out", default=None, help="stream each table's rows to DIR/<table>.csv (and resume)")
+    ap.add_argument("--executor", default=None, help="dask://HOST:PORT: run on that Dask scheduler")
+    ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     only = set(a.only.split(","))
     out = {"version": mp.__version__, "machine": platform.processor() or platform.machine(), "seconds": a.seconds}
     t0 = time.perf_counter()
-    print(f"millipede {mp.__version__} gait study: {a.seconds:g} s per run, {a.jobs} processes")
-    with Pool(a.jobs) as pool:
+    print(f"millipede {mp.__version__} gait study: {a.seconds:g} s per run, "
+          f"{a.executor or f'{a.jobs} processes'}")
+    client = None
+    if a.executor:
+        from dask.distributed import Client
+
+        client = Client("tcp://" + a.executor.removeprefix("dask://"))
+        executor = client.get_executor()
+    else:
+        executor = cf.ProcessPoolExecutor(a.jobs)
+    with executor:
+        study = Study(executor, a.out, not a.no_progress)
         if "starts" in only:
-            d = describe(run_many(pool, {}, a.starts, a.seconds))
+            d = describe(study.many("starts", {}, a.starts, a.seconds))
             out["starts"] = d
             table(
                 f"{a.starts} random starts, default parameters",
@@ -143,8 +165,8 @@ def main(argv=None):
                 ("paper's body: bending_stiffness=0", {"bending_stiffness": 0.0}),
             ]
             rows, out["ablation"] = [], {}
-            for name, ov in variants:
-                d = describe(run_many(pool, ov, a.ablation_starts, a.seconds))
+            for k, (name, ov) in enumerate(variants):
+                d = describe(study.many(f"ablation-{k}", ov, a.ablation_starts, a.seconds))
                 out["ablation"][name] = d
                 rows.append([name, f"{d['success_pct']:.0f}%", f"{f(d['R_p5'])} / {f(d['R_median'])}",
                              f"{d['direct_pct']:.0f}%", f(d["lr_median"], 3), f(d["coll_last_median"], 3),
@@ -156,7 +178,8 @@ def main(argv=None):
             gears = [(5.0, 1.2), (3.5, 1.5), (2.0, 2.0), (1.5, 2.5), (1.0, 3.0), (0.8, 3.2)]
             rows, out["gears"] = [], []
             for push, swing in gears:
-                d = describe(run_many(pool, {"push_speed": push, "swing_speed": swing}, a.ablation_starts, a.seconds))
+                d = describe(study.many(f"gears-{push:g}-{swing:g}", {"push_speed": push, "swing_speed": swing},
+                                        a.ablation_starts, a.seconds))
                 d.update(push_speed=push, swing_speed=swing)
                 out["gears"].append(d)
                 rows.append([f"{push:g} / {swing:g}", f(swing / (push + swing)), f(d["duty_median"]),
@@ -167,8 +190,8 @@ def main(argv=None):
                    "frequency [Hz]", "speed [BL/cycle]", "speed [BL/s]", "success"], rows)
         if "turning" in only:
             rows, out["turning"] = [], []
-            for seed in range(5):
-                t = gait.turn_test(math.pi / 2, seed=seed)
+            for seed, t in enumerate(study.sweep("turning", _turn_run, {"angle": [math.pi / 2]}, list(range(5)))):
+                t = {k: v for k, v in t.items() if k not in ("angle", "seed", "wall_s", "error")}
                 out["turning"].append(t)
                 rows.append([str(seed), f(t["turned_deg"], 1), f(t["error_deg"], 2), f(t["time_to_within_5deg_s"], 1),
                              f(t["tail_max_lateral_deviation_body_widths"], 2)])
@@ -179,7 +202,7 @@ def main(argv=None):
             rows, out["timestep"] = [], []
             reference = None
             for dt in (2.5e-4, 5e-4, 1e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3):
-                d = describe(run_many(pool, {}, a.ablation_starts, a.seconds, dt))
+                d = describe(study.many(f"timestep-{dt * 1e3:g}ms", {}, a.ablation_starts, a.seconds, dt))
                 d.update(dt=dt)
                 out["timestep"].append(d)
                 reference = reference or d["speed_bl_cycle"]
@@ -190,6 +213,8 @@ def main(argv=None):
             table(f"time step, {a.ablation_starts} random starts each (default dt = 2 ms)",
                   ["dt [ms]", "success", "convergence median [cycles]", "lag [cycle/leg]", "duty", "frequency [Hz]",
                    "speed [BL/cycle]", "speed vs the smallest dt", "collisions/leg/cycle (last 8)"], rows)
+    if client is not None:
+        client.close()
     out["wall_s"] = time.perf_counter() - t0
     print(f"\nwall time {out['wall_s']:.0f} s")
     if a.json:

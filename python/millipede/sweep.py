@@ -193,19 +193,20 @@ class _Journal:
 class _Progress:
     """tqdm's bar when tqdm is installed, else a plain line every 2 s (and at the end)."""
 
-    def __init__(self, enabled: bool, total: int, done: int):
+    def __init__(self, enabled: bool | str, total: int, done: int):
         self.total, self.count, self.failed = total, done, 0
         self.bar = None
-        self.enabled = enabled
+        self.enabled = bool(enabled)
+        self.label = enabled if isinstance(enabled, str) else "sweep"
         self.start = self.last = time.perf_counter()
         if not enabled:
             return
         try:
             from tqdm import tqdm
         except ImportError:
-            print(f"sweep: {total} runs, {done} done before", file=sys.stderr, flush=True)
+            print(f"{self.label}: {total} runs, {done} done before", file=sys.stderr, flush=True)
         else:
-            self.bar = tqdm(total=total, initial=done, desc="sweep", unit="run", file=sys.stderr, dynamic_ncols=True)
+            self.bar = tqdm(total=total, initial=done, desc=self.label, unit="run", file=sys.stderr, dynamic_ncols=True)
 
     def update(self, failed: bool) -> None:
         self.count += 1
@@ -218,7 +219,7 @@ class _Progress:
             now = time.perf_counter()
             if now - self.last >= 2.0 or self.count == self.total:
                 self.last = now
-                print(f"sweep: {self.count}/{self.total} runs ({self.failed} failed), {now - self.start:.0f} s",
+                print(f"{self.label}: {self.count}/{self.total} runs ({self.failed} failed), {now - self.start:.0f} s",
                       file=sys.stderr, flush=True)
 
     def close(self) -> None:
@@ -280,7 +281,7 @@ def _table(rows: list[dict], names: list[str]):
 
 
 def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds, executor: cf.Executor | None = None,
-          progress: bool = True, out: str | os.PathLike | None = None):
+          progress: bool | str = True, out: str | os.PathLike | None = None):
     """Runs ``run(params, seed)`` for every combination of ``grid`` (a dict of lists of
     numbers, bools or str) and every seed of ``seeds`` (an int n: 0 .. n-1, or a list of
     ints) on ``executor`` (any concurrent.futures.Executor; None: threads of this process,
@@ -289,7 +290,8 @@ def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds,
     the parameters, ``seed``, the run's figures (numbers, bools, str or None), ``wall_s``
     [s] and ``error`` (None, or "Type: message" when the run raised: it stays a row).
 
-    ``progress``: a progress bar (tqdm if installed, else a plain line every 2 s) on stderr.
+    ``progress``: a progress bar (tqdm if installed, else a plain line every 2 s) on stderr;
+    a str is the bar's label (default "sweep").
     ``out``: a .csv path the rows stream to as they finish; a sweep run again with the same
     ``out`` skips the runs whose rows are there without error (resume). A ``.parquet`` path
     (pyarrow needed) streams to the .csv beside it and writes the Parquet file at the end.
