@@ -2,6 +2,7 @@
 obstacle hits.
 
     python benchmarks/forage_study.py [--fields 50] [--seconds 1800] [--jobs 2] [--dt 0.002]
+                                      [--out DIR] [--no-progress]
 
 1. `--fields` random fields (scenes.forage: 30 obstacles in a 1.2 m square, none within
    0.25 m of the start; one food source 0.3-0.45 m from the start, in the open): the time to
@@ -16,15 +17,18 @@ obstacle hits.
 the depths are then measured against each rock's solid (its winding number says inside).
 3. `--wall-seeds N` (instead of 1-2): the wall case (scenes.wall: a 16 cm wall across the
    path, the food 20 cm behind it) over N seeds, at dt 1 and 2 ms and with 4, 6, 8 cm antennas.
-Prints markdown tables; nothing here passes or fails.
+Every table is one millipede.sweep (a progress bar per table) on --jobs worker processes;
+--out DIR streams its rows to DIR/<table>.csv, and a study run again with the same --out
+resumes (runs only what is missing). Prints markdown tables; nothing here passes or fails.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures as cf
 import math
+import os
 import sys
-from multiprocessing import Pool
 
 import numpy as np
 
@@ -96,8 +100,8 @@ def _depth(obstacles, m):
     return node, leg
 
 
-def _food_run(job):
-    seed, seconds, dt, rocks = job
+def _food_run(params, seed):
+    seconds, dt, rocks = params["seconds"], params["dt"], params["rocks"]
     w = _field(seed, dt=dt, rocks=rocks)
     m = w.millipedes[0]
     obs = _obstacles(w)
@@ -111,12 +115,12 @@ def _food_run(job):
         node, leg = max(node, d[0]), max(leg, d[1])
         if w.events:
             break
-    return {"seed": seed, "time": w.events[0].time if w.events else None, "node": node, "leg": leg,
+    return {"time": w.events[0].time if w.events else None, "node": node, "leg": leg,
             "hits": m.obstacle_hits, "smelled": smelled}
 
 
-def _wall_run(job):
-    seed, dt, length = job
+def _wall_run(params, seed):
+    dt, length = params["dt"], params["length"]
     w = scenes.wall(seed, dt, mp.MillipedeParams(antenna_length=length))
     m = w.millipedes[0]
     obs = _obstacles(w)
@@ -142,8 +146,8 @@ def _body_touches(obstacles, m):
     return False
 
 
-def _antenna_run(job):
-    seed, length, seconds, brain = job
+def _antenna_run(params, seed):
+    length, seconds, brain = params["length"], params["seconds"], params["brain"]
     w = _field(seed, with_food=False, antenna=length, brain=PAPER_BRAIN if brain == "paper" else None)
     m = w.millipedes[0]
     obs = _obstacles(w)
@@ -157,7 +161,20 @@ def _antenna_run(job):
         t = _body_touches(obs, m)
         bumps += t and not touching
         touching = t
-    return {"length": length, "brain": brain, "hits": m.obstacle_hits, "bumps": bumps, "metres": path}
+    return {"hits": m.obstacle_hits, "bumps": bumps, "metres": path}
+
+
+def _sweep(pool, a, name, run, grid, seeds):
+    """One table's runs: a millipede.sweep (rows streamed to --out/<name>.csv), as dicts
+    (None where a run gave None); a failed run stops the study."""
+    out = os.path.join(a.out, f"{name}.csv") if a.out else None
+    table = mp.sweep(run, grid, seeds, executor=pool, progress=not a.no_progress and name, out=out)
+    rows = table if isinstance(table, list) else table.to_dict("records")
+    rows = [{k: None if isinstance(v, float) and math.isnan(v) else v for k, v in r.items()} for r in rows]
+    failed = [r for r in rows if r["error"] is not None]
+    if failed:
+        raise SystemExit(f"{name}: {len(failed)} runs failed, the first: seed {failed[0]['seed']}: {failed[0]['error']}")
+    return rows
 
 
 def main(argv=None):
@@ -172,23 +189,27 @@ def main(argv=None):
     ap.add_argument("--antenna-fields", type=int, default=40, help="fields of the antenna-length table")
     ap.add_argument("--wall-seeds", type=int, default=0,
                     help="instead: the wall case (scenes.wall) over this many seeds, at dt 1 and 2 ms")
+    ap.add_argument("--out", default=None, help="stream each table's rows to DIR/<table>.csv (and resume)")
+    ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     print(f"millipede {mp.__version__} foraging study")
     if a.wall_seeds:
-        with Pool(a.jobs) as pool:
+        with cf.ProcessPoolExecutor(a.jobs) as pool:
             print(f"\n### wall case: 16 cm wall, food 20 cm behind it, {a.wall_seeds} seeds, 120 s\n")
             print("| dt [ms] | antenna [cm] | eaten | time to food median / max [s] | deepest node sphere [mm] "
                   "| deepest leg axis [mm] |")
             print("|---|---|---|---|---|---|")
             for dt, length in [(1e-3, 0.04), (2e-3, 0.04), (1e-3, 0.06), (1e-3, 0.08)]:
-                rows = pool.map(_wall_run, [(s, dt, length) for s in range(a.wall_seeds)])
+                rows = _sweep(pool, a, f"wall-{1000 * dt:g}ms-{100 * length:g}cm", _wall_run,
+                              {"dt": [dt], "length": [length]}, list(range(a.wall_seeds)))
                 t = [r["time"] for r in rows if r["time"] is not None]
                 q = f"{np.median(t):.1f} / {max(t):.1f}" if t else "-"
                 print(f"| {1000 * dt:g} | {100 * length:g} | {len(t)}/{len(rows)} | {q} "
                       f"| {1000 * max(r['node'] for r in rows):.3f} | {1000 * max(r['leg'] for r in rows):.3f} |")
         return
-    with Pool(a.jobs) as pool:
-        rows = pool.map(_food_run, [(seed, a.seconds, a.dt, a.rocks) for seed in range(a.first, a.first + a.fields)])
+    with cf.ProcessPoolExecutor(a.jobs) as pool:
+        rows = _sweep(pool, a, "fields", _food_run, {"seconds": [a.seconds], "dt": [a.dt], "rocks": [a.rocks]},
+                      list(range(a.first, a.first + a.fields)))
         times = [r["time"] for r in rows if r["time"] is not None]
         smelled = sum(r["smelled"] for r in rows)
         node = max(r["node"] for r in rows)
@@ -214,7 +235,8 @@ def main(argv=None):
         lengths = [0.01, 0.02, 0.04, 0.08]
         brains = [("paper", "the paper's rule alone (turn away while touching)"),
                   ("default", "the default brain (wall following, backing up, stuck detector)")]
-        runs = pool.map(_antenna_run, [(seed, L, 60.0, b) for b, _ in brains for L in lengths for seed in range(a.antenna_fields)])
+        runs = _sweep(pool, a, "antenna", _antenna_run, {"brain": [b for b, _ in brains], "length": lengths,
+                                                         "seconds": [60.0]}, list(range(a.antenna_fields)))
         print(f"\n### antenna length vs obstacle hits, {a.antenna_fields} fields x 60 s each, random walk, no food\n")
         print("| brain | antenna length [cm] | metres walked | obstacle hits (node or leg) | per metre "
               "| body bumps (a node's sphere, sampled every 50 ms) | per metre |")
