@@ -90,9 +90,11 @@ void expose_batch(py::module_& m) {
       "whole time, so each ends bitwise where World.run(seconds) alone would leave it, whatever\n"
       "the thread count.\n\n"
       "A world that fails does not stop the others: every world runs its time, then BatchError\n"
-      "lists the failed ones (.errors: [(index, exception)]). Ctrl-C: no further world is\n"
-      "started, the ones being stepped finish their time, then KeyboardInterrupt. ValueError\n"
-      "(nothing stepped) if seconds < 0 or not finite, threads < 0, or a world appears twice.");
+      "lists the failed ones (.errors: [(index, exception)]; a world another thread is stepping\n"
+      "fails with WorldInUseError, untouched). Ctrl-C: no further world is started, the ones\n"
+      "being stepped stop within 1000 steps at a step boundary, then KeyboardInterrupt.\n"
+      "ValueError (nothing stepped) if seconds < 0 or not finite, threads < 0, or a world\n"
+      "appears twice.");
 }
 
 }  // namespace millipede::python

@@ -1,5 +1,6 @@
 // step_all / run_batch: a pool of worker threads, each taking the next world by an atomic
-// counter and running it for the whole time; the calling thread waits (and polls `cancel`).
+// counter and running it for the whole time (World::step_until, World::run's steps); the
+// calling thread waits (and polls `cancel`).
 #include "millipede/batch.hpp"
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <thread>
 #include <unordered_map>
@@ -16,9 +18,6 @@
 namespace millipede {
 
 namespace {
-
-// World::run(seconds), until main has it: the steps of dt nearest to `seconds`
-void advance(World& w, double seconds) { w.step(std::llround(seconds / w.params().dt)); }
 
 std::string describe(const std::vector<BatchFailure>& failures, std::size_t worlds) {
   std::string s = "step_all: " + std::to_string(failures.size()) + " of " + std::to_string(worlds) +
@@ -48,6 +47,8 @@ BatchResult run_batch(const std::vector<World*>& worlds, double seconds, const B
   }
 
   const std::size_t n = worlds.size();
+  std::vector<std::int64_t> steps(n);  // World::run's steps: round(seconds / dt) of each world
+  for (std::size_t i = 0; i < n; ++i) steps[i] = worlds[i]->steps_for(seconds);
   BatchResult result;
   result.completed.assign(n, 0);
   int threads = options.threads;
@@ -63,13 +64,15 @@ BatchResult run_batch(const std::vector<World*>& worlds, double seconds, const B
   std::condition_variable finished;
   int running = threads;
 
+  const std::function<bool()> stopped = [&stop] { return stop.load(std::memory_order_relaxed); };
   auto work = [&] {
     while (!stop.load(std::memory_order_relaxed)) {
       const std::size_t i = next.fetch_add(1);
       if (i >= n) break;
       try {
-        advance(*worlds[i], seconds);
-        result.completed[i] = 1;
+        // as World::run(seconds), asking every 1000 steps whether the batch is cancelled
+        const std::int64_t done = worlds[i]->step_until(steps[i], stopped, 1000);
+        result.completed[i] = done == steps[i];
       } catch (...) {
         errors[i] = std::current_exception();
       }

@@ -645,6 +645,8 @@ def step_all(worlds: Sequence[World], seconds: float, threads: int | None = None
     """Advances every world by `seconds` [s] of simulated time on `threads` C++ worker threads
     (None: one per core, never more than there are worlds), the GIL released; each world is run
     by one thread for the whole time and ends bitwise where it ends alone. A world that fails
-    does not stop the others: BatchError afterwards lists the failed ones. Ctrl-C: no further
-    world is started, then KeyboardInterrupt. ValueError if seconds < 0 or not finite,
-    threads < 0, or a world appears twice."""
+    does not stop the others: BatchError afterwards lists the failed ones (a world another
+    thread is stepping fails with WorldInUseError, untouched). Ctrl-C: no further world is
+    started, the ones being stepped stop within 1000 steps at a step boundary, then
+    KeyboardInterrupt. ValueError if seconds < 0 or not finite, threads < 0, or a world
+    appears twice."""

@@ -41,6 +41,22 @@ class Throws : public BrainMode {
   void control(const Perception&, BrainControl&) override { throw std::runtime_error("a broken mode"); }
 };
 
+// a brain mode that holds its world's first control tick until `open` is set
+class Gate : public BrainMode {
+ public:
+  explicit Gate(std::atomic<bool>& open) : open_(open) {}
+  std::string name() const override { return "gate"; }
+  int priority() const override { return 30; }
+  bool wants_control(const Perception&) override {
+    while (!open_.load()) std::this_thread::yield();
+    return false;
+  }
+  void control(const Perception&, BrainControl&) override {}
+
+ private:
+  std::atomic<bool>& open_;
+};
+
 }  // namespace
 
 TEST_CASE("a batch on 1 or 2 threads ends bitwise where each world ends alone", "[batch]") {
@@ -49,7 +65,7 @@ TEST_CASE("a batch on 1 or 2 threads ends bitwise where each world ends alone", 
   std::vector<std::string> alone;
   for (int k = 0; k < n; ++k) {
     auto w = make_world(k);
-    w->step(static_cast<std::int64_t>(std::llround(seconds / w->params().dt)));
+    w->run(seconds);
     alone.push_back(w->get_state());
   }
   for (int threads : {1, 2, 0}) {
@@ -82,6 +98,29 @@ TEST_CASE("a failing world is reported; the others run their time", "[batch]") {
   CHECK(worlds[2]->time() < 1.0);
 }
 
+TEST_CASE("a world another thread is stepping fails in the batch, untouched", "[batch]") {
+  auto busy = make_world(0);
+  auto free_world = make_world(2);
+  std::atomic<bool> open{false};
+  busy->millipede(0).add_brain_mode(std::make_shared<Gate>(open));
+  std::thread other([&] { busy->run(0.5); });  // held at its first tick until `open`
+  while (!busy->stepping()) std::this_thread::yield();
+  std::vector<World*> worlds{free_world.get(), busy.get()};
+  try {
+    step_all(worlds, 0.5, 2);
+    FAIL("no BatchError");
+  } catch (const BatchError& e) {
+    REQUIRE(e.failures().size() == 1);
+    CHECK(e.failures()[0].index == 1);
+    CHECK_THROWS_AS(std::rethrow_exception(e.failures()[0].error), WorldInUseError);
+    CHECK(e.failures()[0].message.find("another thread") != std::string::npos);
+  }
+  open = true;
+  other.join();
+  CHECK(busy->time() == Approx(0.5));  // the other thread's run, nothing of the batch
+  CHECK(free_world->time() == Approx(0.5));
+}
+
 TEST_CASE("a batch refuses bad input before stepping anything", "[batch][validation]") {
   auto a = make_world(0);
   std::vector<World*> twice{a.get(), a.get()};
@@ -94,28 +133,13 @@ TEST_CASE("a batch refuses bad input before stepping anything", "[batch][validat
   CHECK(a->step_count() == 0);
 }
 
-// a brain mode that holds its world's first control tick until `open` is set
-class Gate : public BrainMode {
- public:
-  explicit Gate(std::atomic<bool>& open) : open_(open) {}
-  std::string name() const override { return "gate"; }
-  int priority() const override { return 30; }
-  bool wants_control(const Perception&) override {
-    while (!open_.load()) std::this_thread::yield();
-    return false;
-  }
-  void control(const Perception&, BrainControl&) override {}
-
- private:
-  std::atomic<bool>& open_;
-};
-
-TEST_CASE("a cancelled batch finishes the world it runs and starts no further one", "[batch]") {
+TEST_CASE("a cancelled batch stops the world it runs at a step boundary and starts no other", "[batch]") {
   std::vector<std::unique_ptr<World>> owned;
   std::vector<World*> worlds;
   for (int k = 0; k < 6; ++k) owned.push_back(make_world(2 * k)), worlds.push_back(owned.back().get());
   // world 0 (the first one the single worker takes) waits at its first tick for the first
-  // poll, which cancels; it then has 2 s of simulated time to run, the stop is set at once
+  // poll, which cancels; the world stops at its next poll (every 1000 steps), short of its
+  // 5000
   std::atomic<bool> polled{false};
   worlds[0]->millipede(0).add_brain_mode(std::make_shared<Gate>(polled));
   BatchOptions options;
@@ -127,12 +151,14 @@ TEST_CASE("a cancelled batch finishes the world it runs and starts no further on
     polled = true;
     return true;
   };
-  BatchResult r = run_batch(worlds, 2.0, options);
+  BatchResult r = run_batch(worlds, 10.0, options);
   CHECK(r.cancelled);
   CHECK(polls == 1);
   CHECK(r.failures.empty());
-  CHECK(r.completed[0] == 1);
-  CHECK(worlds[0]->time() == Approx(2.0));
+  CHECK(r.completed[0] == 0);
+  CHECK(worlds[0]->step_count() % 1000 == 0);
+  CHECK(worlds[0]->step_count() > 0);
+  CHECK(worlds[0]->step_count() < 5000);
   for (std::size_t k = 1; k < worlds.size(); ++k) {
     CHECK(r.completed[k] == 0);
     CHECK(worlds[k]->step_count() == 0);

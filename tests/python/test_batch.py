@@ -1,5 +1,6 @@
 """step_all: many worlds on a pool of C++ threads, each ending bitwise where it ends alone."""
 
+import signal
 import threading
 
 import numpy as np
@@ -54,7 +55,7 @@ def alone():
     """Each world stepped alone: its state blob after SECONDS."""
     states = []
     for w in sixteen_worlds():
-        w.step(round(SECONDS / w.params.dt))
+        w.run(SECONDS)
         states.append(w.get_state())
     return states
 
@@ -167,3 +168,75 @@ def test_step_all_releases_the_gil():
         stop.set()
         t.join()
     assert during > 1000
+
+
+class Gate(mp.BrainMode):
+    """Holds its world's first control tick until `open` is set (the GIL released)."""
+
+    name, priority = "gate", 30
+
+    def __init__(self, open_):
+        self.open = open_
+
+    def wants_control(self, p):
+        self.open.wait()
+        return False
+
+    def control(self, p, brain):
+        pass
+
+
+def test_a_world_another_thread_is_stepping_fails_in_the_batch_untouched():
+    busy, free = scenes.forage(obstacles=4, food=2, seed=1), scenes.forage(obstacles=4, food=2, seed=2)
+    open_ = threading.Event()
+    busy.millipedes[0].add_brain_mode(Gate(open_))
+    other = threading.Thread(target=busy.run, args=(0.5,))
+    other.start()
+    try:
+        while not busy.stepping:
+            pass
+        with pytest.raises(mp.BatchError, match="world 1: .*another thread") as info:
+            mp.step_all([free, busy], 0.5, threads=2)
+        (index, error), = info.value.errors
+        assert index == 1 and isinstance(error, mp.WorldInUseError)
+        # and the other way round: a world the batch is stepping refuses a second stepper
+        gate2 = threading.Event()
+        free.millipedes[0].add_brain_mode(Gate(gate2))
+        batch = threading.Thread(target=mp.step_all, args=([free], 0.5))
+        batch.start()
+        while not free.stepping:
+            pass
+        with pytest.raises(mp.WorldInUseError, match="another thread"):
+            free.step(1)
+        gate2.set()
+        batch.join()
+    finally:
+        open_.set()
+        other.join()
+    assert busy.time == pytest.approx(0.5) and free.time == pytest.approx(1.0)
+
+
+class CtrlC(mp.BrainMode):
+    """Presses Ctrl-C (SIGINT to the process) at its world's first control tick."""
+
+    name, priority = "ctrl_c", 30
+    pressed = False
+
+    def wants_control(self, p):
+        if not self.pressed:
+            self.pressed = True
+            signal.raise_signal(signal.SIGINT)
+        return False
+
+    def control(self, p, brain):
+        pass
+
+
+def test_ctrl_c_stops_the_batch_at_a_step_boundary():
+    worlds = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(4)]
+    worlds[0].millipedes[0].add_brain_mode(CtrlC())
+    with pytest.raises(KeyboardInterrupt):
+        mp.step_all(worlds, 300.0, threads=1)  # 150000 steps each
+    first = worlds[0].step_count
+    assert 0 < first < 150000 and first % 1000 == 0  # stopped at one of its polls
+    assert [w.step_count for w in worlds[1:]] == [0, 0, 0]  # never started

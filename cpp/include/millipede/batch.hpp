@@ -40,8 +40,9 @@ struct BatchOptions {
   /// Never more than there are worlds.
   int threads = 0;
   /// Called on the calling thread every `poll_interval` while the workers run (unset: never);
-  /// returning true cancels the batch: no further world is started, the worlds being
-  /// stepped finish their `seconds`. The Python binding answers Ctrl-C with it.
+  /// returning true cancels the batch: no further world is started, and the worlds being
+  /// stepped stop within 1000 steps, at a step boundary (World::step_until: as if step(k)
+  /// had been called with the k steps taken). The Python binding answers Ctrl-C with it.
   std::function<bool()> cancel;
   /// Wall time between calls of `cancel` [s] (> 0). Default 0.05.
   double poll_interval = 0.05;
@@ -50,7 +51,7 @@ struct BatchOptions {
 /// What a batch did.
 struct BatchResult {
   /// Per world (in batch order): 1 if it ran its `seconds` to the end, else 0 (it failed,
-  /// or the batch was cancelled before it started).
+  /// or the batch was cancelled before it started or while it ran).
   std::vector<std::uint8_t> completed;
   /// The worlds that failed, in batch order.
   std::vector<BatchFailure> failures;
@@ -73,11 +74,12 @@ class BatchError : public std::runtime_error {
   std::vector<BatchFailure> failures_;
 };
 
-/// Advances every world of `worlds` by `seconds` of simulated time (World::run) on a pool
-/// of worker threads (see the file's notes). Never throws for a single world's failure:
-/// those are in the result. Throws std::invalid_argument (nothing stepped) if `seconds` is
-/// negative or not finite, a pointer is null, a world appears twice, threads < 0 or
-/// poll_interval <= 0.
+/// Advances every world of `worlds` by `seconds` of simulated time (World::run: its
+/// steps_for(seconds) steps) on a pool of worker threads (see the file's notes). Never
+/// throws for a single world's failure: those are in the result (a world another thread
+/// is stepping fails with WorldInUseError, untouched). Throws std::invalid_argument
+/// (nothing stepped) if `seconds` is negative, not finite or too many steps of a world's
+/// dt, a pointer is null, a world appears twice, threads < 0 or poll_interval <= 0.
 BatchResult run_batch(const std::vector<World*>& worlds, double seconds, const BatchOptions& options = {});
 
 /// Advances every world of `worlds` by `seconds` [s] of simulated time on `threads` worker
