@@ -186,3 +186,78 @@ def test_the_progress_bar_reaches_the_end(capsys):
     mp.sweep(lambda p, s: {"v": s}, {"k": [1, 2]}, seeds=2, progress=True)
     err = capsys.readouterr().err
     assert "4/4" in err
+
+
+SPEC = """run = "millipede.gait:sweep_run"
+seeds = 2
+[grid]
+push_speed = [1.0, 1.5]
+seconds = [1.0]
+"""
+
+
+def test_the_sweep_command_runs_a_spec_and_resumes(tmp_path, capsys):
+    from millipede.sweep import main
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC)
+    out = tmp_path / "out"
+    assert main([str(spec), "--out", str(out), "--no-progress"]) == 0
+    printed = capsys.readouterr().out
+    assert "millipede.gait:sweep_run: 4 runs, 0 failed" in printed
+    assert "| push_speed | seconds | runs | failed |" in printed
+    first = pd.read_csv(out / "results.csv")
+    assert len(first) == 4 and first["error"].isna().all()
+    # a second time: every row is there, nothing runs, the same table
+    assert main(["sweep", str(spec), "--out", str(out), "--executor", "processes", "--jobs", "2"]) == 0
+    assert "4/4" in capsys.readouterr().err  # the bar starts full
+    second = pd.read_csv(out / "results.csv")
+    assert len(second) == 4  # no run appended a row
+    pd.testing.assert_frame_equal(first, second, check_exact=True)
+
+
+def test_the_sweep_command_names_what_is_wrong_in_a_spec(tmp_path, capsys):
+    from millipede.sweep import main
+
+    spec = tmp_path / "bad.toml"
+    for text, message in [('run = "millipede.gait"\nseeds = 1\n', "run must be 'module:function'"),
+                          ('run = "millipede.gait:nothing"\nseeds = 1\n', "cannot be imported"),
+                          ('run = "millipede.gait:sweep_run"\n', "seeds is missing"),
+                          ('run = "millipede.gait:sweep_run"\nseeds = 1\nextra = 2\n', "unknown field 'extra'"),
+                          ('run = "millipede.gait:sweep_run"\nseeds = 0\n', "seeds must be >= 1")]:
+        spec.write_text(text)
+        assert main([str(spec), "--out", str(tmp_path / "o"), "--no-progress"]) == 2
+        assert message in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_a_sweep_command_stopped_by_ctrl_c_resumes_with_only_what_is_missing(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(SPEC.replace("seeds = 2", "seeds = 10").replace("seconds = [1.0]", "seconds = [3.0]"))
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-c", "import sys; from millipede.sweep import main; sys.exit(main(sys.argv[1:]))",
+           str(spec), "--out", str(out), "--jobs", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    results = out / "results.csv"
+    while proc.poll() is None and (not results.exists() or len(results.read_text().splitlines()) < 4):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode != 0 and "KeyboardInterrupt" in err
+    done = len(pd.read_csv(results))
+    assert 3 <= done < 20
+    resumed = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"sweep: 20 runs, {done} done before" in resumed.stderr or f"{done}/20" in resumed.stderr
+    table = pd.read_csv(results)
+    assert len(table) == 20 and table["error"].isna().all()
+    # the stopped-and-resumed table is the table of a sweep never stopped, bit for bit
+    fresh = mp.sweep(gait.sweep_run, {"push_speed": [1.0, 1.5], "seconds": [3.0]}, seeds=10, progress=False)
+    resumed_table = mp.sweep(gait.sweep_run, {"push_speed": [1.0, 1.5], "seconds": [3.0]}, seeds=10,
+                             progress=False, out=results)  # every row read back from the file
+    pd.testing.assert_frame_equal(figures(resumed_table), figures(fresh), check_exact=True)
