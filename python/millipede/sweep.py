@@ -18,10 +18,11 @@ runs that spend their time stepping worlds run in parallel; runs that loop in Py
 not (use processes). ``concurrent.futures.ProcessPoolExecutor(n)``: the run function must
 be importable by the workers (a module's top-level function; a script's functions work
 with the default "fork" start method on Linux). A Dask cluster:
-``dask.distributed.Client("tcp://host:8786").get_executor()``. Ray (not a dependency):
-``ray.util.multiprocessing.Pool`` is not an Executor; wrap ``ray.remote`` calls in an
-Executor, or use Ray's Dask scheduler. Runs travel as (run, params, seed): worlds are
-built inside the run, so nothing of a World is pickled.
+``dask.distributed.Client("tcp://host:8786").get_executor()``. Ray (not a dependency, not
+tested here): an Executor whose ``submit(fn, *args)`` calls ``ray.remote(fn).remote(*args)``
+and returns the ObjectRef's ``.future()`` (a concurrent.futures.Future) serves, as does the
+``concurrent.futures`` adapter of Ray versions that ship one. Runs travel as (run, params,
+seed): worlds are built inside the run, so nothing of a World is pickled.
 
 Streaming and resume: with ``out`` (a .csv path) every finished row is appended to the
 file at once (floats written exactly: ``repr``, which reads back to the same bits). A
