@@ -4,6 +4,7 @@ Dask cluster; failures kept as rows; a stopped sweep resumes where it stopped.""
 import concurrent.futures as cf
 import hashlib
 import math
+import sys
 import threading
 
 import pytest
@@ -54,7 +55,7 @@ def test_threads_and_processes_give_the_same_table_bit_for_bit():
 
 
 @pytest.mark.slow
-def test_a_sweep_on_a_dask_cluster_gives_the_in_process_table_bit_for_bit():
+def test_a_sweep_on_a_dask_cluster_gives_the_in_process_table_bit_for_bit(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     local = mp.sweep(gait.sweep_run, GRID, seeds=2, progress=False)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -63,8 +64,18 @@ def test_a_sweep_on_a_dask_cluster_gives_the_in_process_table_bit_for_bit():
         remote = mp.sweep(gait.sweep_run, GRID, seeds=2, executor=client.get_executor(), progress=False)
         # the runs ran in the two worker processes, not here
         pids = set(client.run(lambda: __import__("os").getpid()).values())
+        # the command line on the same cluster: --executor dask://HOST:PORT
+        from millipede.sweep import main
+
+        spec = tmp_path / "spec.toml"
+        spec.write_text('run = "millipede.gait:sweep_run"\nseeds = 2\n[grid]\npush_speed = [1.0, 1.5]\n'
+                        'swing_speed = [2.5, 3.0, 3.5]\nseconds = [2.0]\n')
+        address = cluster.scheduler_address.removeprefix("tcp://")
+        assert main([str(spec), "--executor", f"dask://{address}", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
     assert len(pids) == 2
     assert len(remote) == 2 * 3 * 2
+    from_cli = pd.read_csv(tmp_path / "o" / "results.csv")
+    assert len(from_cli) == 12 and from_cli["error"].isna().all()
     assert remote["error"].isna().all()
     pd.testing.assert_frame_equal(figures(local), figures(remote), check_exact=True)
     # 12 different runs: the comparison is of 12 different trajectories
@@ -261,3 +272,21 @@ def test_a_sweep_command_stopped_by_ctrl_c_resumes_with_only_what_is_missing(tmp
     resumed_table = mp.sweep(gait.sweep_run, {"push_speed": [1.0, 1.5], "seconds": [3.0]}, seeds=10,
                              progress=False, out=results)  # every row read back from the file
     pd.testing.assert_frame_equal(figures(resumed_table), figures(fresh), check_exact=True)
+
+
+def test_without_pandas_the_table_is_a_list_of_dicts_and_without_tqdm_progress_is_plain_lines(monkeypatch, capsys):
+    monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas -> ImportError
+    monkeypatch.setitem(sys.modules, "tqdm", None)
+    rows = mp.sweep(lambda p, s: {"v": s * p["k"]}, {"k": [1, 2]}, seeds=2)
+    assert rows == [{"k": k, "seed": s, "v": s * k, "wall_s": rows[i]["wall_s"], "error": None}
+                    for i, (k, s) in enumerate([(1, 0), (1, 1), (2, 0), (2, 1)])]
+    err = capsys.readouterr().err
+    assert "sweep: 4 runs, 0 done before" in err and "sweep: 4/4 runs (0 failed)" in err
+
+
+def test_a_parquet_out_streams_to_csv_and_ends_as_parquet(tmp_path):
+    pytest.importorskip("pyarrow")
+    out = tmp_path / "t.parquet"
+    table = mp.sweep(lambda p, s: {"v": s / 3}, {"k": [1]}, seeds=3, progress=False, out=out)
+    assert (tmp_path / "t.csv").exists()
+    pd.testing.assert_frame_equal(pd.read_parquet(out), table, check_exact=True)
