@@ -6,6 +6,7 @@
 #include <millipede/millipede.hpp>
 
 #include "bindings.hpp"
+#include "convert.hpp"
 
 namespace py = pybind11;
 
@@ -46,9 +47,26 @@ void expose_batch(py::module_& m) {
 
   m.def(
       "step_all",
-      [](const std::vector<World*>& worlds, double seconds, std::optional<int> threads) {
+      [](const py::object& sequence, const py::object& seconds_arg, const py::object& threads) {
+        // the worlds, each held by a reference of our own while the GIL is released (another
+        // thread may drop the caller's)
+        if (!py::isinstance<py::sequence>(sequence) || py::isinstance<py::str>(sequence)) {
+          throw py::type_error("step_all: worlds must be a sequence of World (got " +
+                               std::string(py::str(py::type::of(sequence).attr("__name__"))) + ")");
+        }
+        const py::tuple keep(sequence);
+        std::vector<World*> worlds;
+        worlds.reserve(keep.size());
+        for (std::size_t i = 0; i < keep.size(); ++i) {
+          if (!py::isinstance<World>(keep[i])) {
+            throw py::type_error("step_all: worlds[" + std::to_string(i) + "] must be a World (got " +
+                                 convert::describe(keep[i]) + ")");
+          }
+          worlds.push_back(keep[i].cast<World*>());
+        }
+        const double seconds = convert::to_double(seconds_arg, "step_all: seconds");
         BatchOptions options;
-        options.threads = threads.value_or(0);
+        options.threads = threads.is_none() ? 0 : convert::to_int(threads, "step_all: threads");
         py::object interrupt;  // a KeyboardInterrupt (or a signal handler's error) caught while polling
         options.cancel = [&interrupt]() {
           py::gil_scoped_acquire gil;

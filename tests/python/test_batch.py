@@ -102,9 +102,35 @@ def test_bad_input_is_refused_naming_the_field(seconds, threads, field):
     assert w.step_count == 0
 
 
-def test_not_a_world_is_a_type_error():
-    with pytest.raises(TypeError):
-        mp.step_all([mp.World(), "world"], 0.1)
+@pytest.mark.parametrize("worlds, seconds, threads, match", [
+    ("one", 0.1, None, "step_all: worlds must be a sequence of World"),
+    ([mp.World(), "world"], 0.1, None, r"step_all: worlds\[1\] must be a World \(got str"),
+    ([mp.World()], True, None, "step_all: seconds must be a real number"),
+    ([mp.World()], 0.1, 1.5, "step_all: threads"),
+])
+def test_a_wrong_kind_of_argument_is_a_type_error_naming_it(worlds, seconds, threads, match):
+    with pytest.raises(TypeError, match=match):
+        mp.step_all(worlds, seconds, threads=threads)
+
+
+def test_the_batch_holds_its_worlds_while_it_runs():
+    """The caller's list may lose its worlds meanwhile (another thread): the batch keeps them."""
+    worlds = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(3)]
+    blobs = []
+
+    class Drop(mp.BrainMode):
+        name, priority = "drop", 30
+
+        def wants_control(self, p):
+            worlds.clear()  # the caller's only references, dropped inside the batch
+            return False
+
+        def control(self, p, brain):
+            pass
+
+    worlds[0].millipedes[0].add_brain_mode(Drop())
+    mp.step_all(worlds, 0.5, threads=2)  # the worlds are not freed under the threads stepping them
+    assert worlds == []
 
 
 def test_empty_batch_does_nothing():
