@@ -4,6 +4,7 @@ Dask cluster; failures kept as rows; a stopped sweep resumes where it stopped.""
 import concurrent.futures as cf
 import hashlib
 import math
+import multiprocessing
 import sys
 import threading
 
@@ -48,7 +49,8 @@ def test_the_table_has_a_row_per_run_in_grid_order():
 def test_threads_and_processes_give_the_same_table_bit_for_bit():
     grid = {"push_speed": [1.0, 1.5], "seconds": [2.0]}
     threads = mp.sweep(gait.sweep_run, grid, seeds=2, progress=False)
-    with cf.ProcessPoolExecutor(2) as pool:
+    # forkserver: no fork of this (threaded) process; the run is importable by the workers
+    with cf.ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("forkserver")) as pool:
         processes = mp.sweep(gait.sweep_run, grid, seeds=2, executor=pool, progress=False)
     pd.testing.assert_frame_equal(figures(threads), figures(processes), check_exact=True)
     assert threads["speed_bl_s"].nunique() == 4
