@@ -19,7 +19,7 @@ episode's seed). The agent steers its head; the legs walk by their own rules.
   MillipedeParams, fixed per creature): pass ``params=MillipedeParams(push_speed=...,
   swing_speed=...)`` to choose a gear for the episode. Nor is the brain's mode an action:
   the brain picks its mode by priority among those that want control, and the library has
-  no command to force one (``Forage(autopilot=True)`` is not offered for that reason).
+  no command to force one.
 - *Observation* (Box, float64, 14 values, each scaled to about [-1, 1]): 0-1 antenna
   touch (left, right: 0/1); 2-3 distance along each antenna to its contact / antenna_length;
   4 food smelled (0/1); 5 bearing of the nearest food smelled / pi (0 if none); 6 its
