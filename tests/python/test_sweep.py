@@ -60,8 +60,10 @@ def test_threads_and_processes_give_the_same_table_bit_for_bit():
 def test_a_sweep_on_a_dask_cluster_gives_the_in_process_table_bit_for_bit(tmp_path):
     distributed = pytest.importorskip("dask.distributed")
     local = mp.sweep(gait.sweep_run, GRID, seeds=2, progress=False)
+    # loopback only; the scheduler's HTTP server on a free loopback port (dashboard_address=None
+    # would still take 8787, which another cluster on the machine may hold)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+                                  dashboard_address="127.0.0.1:0") as cluster, distributed.Client(cluster) as client:
         assert len(client.scheduler_info()["workers"]) == 2
         remote = mp.sweep(gait.sweep_run, GRID, seeds=2, executor=client.get_executor(), progress=False)
         # the runs ran in the two worker processes, not here
