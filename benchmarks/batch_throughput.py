@@ -2,7 +2,7 @@
 1 thread and on 2 (or --threads) threads, the ratio measured in one run.
 
     .venv/bin/python benchmarks/batch_throughput.py [--worlds 16] [--seconds 10] [--repeats 3]
-                                                    [--scene walk|forage] [--threads 1,2]
+                                                    [--scene walk|forage] [--threads 1,2] [--quick]
 
 Each repeat makes --worlds fresh worlds (walk: one 20-section millipede from a random leg
 start, brain off, in the open; forage: scenes.forage, a forager with a brain among 30
@@ -42,7 +42,10 @@ def main(argv=None):
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--scene", default="walk")
     ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--quick", action="store_true", help="4 worlds x 1 s, one repeat (a smoke run)")
     a = ap.parse_args(argv)
+    if a.quick:
+        a.worlds, a.seconds, a.repeats = 4, 1.0, 1
     counts = [int(t) for t in a.threads.split(",")]
     load0 = os.getloadavg()
     print(f"millipede {mp.__version__} batch throughput: {a.worlds} {a.scene} worlds x {a.seconds:g} s, "

@@ -1,0 +1,40 @@
+"""The studies and the batch benchmark run on the sweep API and the batch, at their smallest
+size (they are not tests; this keeps them running)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(script, *args):
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), *args], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return r
+
+
+def test_the_gait_study_runs_on_sweeps_and_resumes_from_its_rows(tmp_path):
+    args = ["--starts", "3", "--ablation-starts", "2", "--seconds", "3", "--only", "starts,gears,timestep",
+            "--jobs", "2", "--out", str(tmp_path)]
+    first = run("gait_study.py", *args)
+    assert "### 3 random starts, default parameters" in first.stdout and "### gears" in first.stdout
+    assert "starts" in first.stderr  # a progress bar per table
+    assert (tmp_path / "starts.csv").exists() and (tmp_path / "timestep-0.25ms.csv").exists()
+    again = run("gait_study.py", *args)  # every row read back: the same tables
+    assert [l for l in again.stdout.splitlines() if l.startswith("|")] == \
+        [l for l in first.stdout.splitlines() if l.startswith("|")]
+
+
+def test_the_foraging_study_runs_on_sweeps():
+    r = run("forage_study.py", "--fields", "2", "--seconds", "4", "--antenna-fields", "1", "--no-progress")
+    assert "### 2 random cluttered fields" in r.stdout and "### antenna length vs obstacle hits" in r.stdout
+    assert r.stdout.count("| the default brain") == 4
+
+
+def test_the_batch_benchmark_runs_quick():
+    r = run("batch_throughput.py", "--quick")
+    assert "| 2 |" in r.stdout and "every world's state bitwise the same on 1, 2 thread(s)" in r.stdout
