@@ -80,7 +80,7 @@ TEST_CASE("a batch on 1 or 2 threads ends bitwise where each world ends alone", 
   }
 }
 
-TEST_CASE("a failing world is reported; the others run their time", "[batch]") {
+TEST_CASE("a failing world is reported and the others run their time", "[batch]") {
   std::vector<std::unique_ptr<World>> owned;
   std::vector<World*> worlds;
   for (int k = 0; k < 4; ++k) owned.push_back(make_world(2 * k)), worlds.push_back(owned.back().get());
