@@ -19,6 +19,7 @@ and videos (:mod:`millipede.plots`) and the command line ``millipede run | view 
 """
 
 from millipede._core import (
+    BatchError,
     BrainControl,
     Box,
     Cylinder,
@@ -37,12 +38,14 @@ from millipede._core import (
     WorldParams,
     __version__,
     signed_distance,
+    step_all,
 )
 from millipede import _core, _pickle
 from millipede.brain import BrainMode
 from millipede import spec as _spec
 from millipede.recording import Recording, Track, record
 from millipede.spec import ScenarioError, from_spec, load_scenario, save_scenario, to_spec
+from millipede.sweep import sweep
 
 
 
@@ -63,6 +66,7 @@ _pickle.install(_core)
 _spec.install()  # after _pickle: World and Millipede pickle as spec + state
 
 __all__ = [
+    "BatchError",
     "BrainControl",
     "BrainMode",
     "Box",
@@ -91,4 +95,6 @@ __all__ = [
     "WorldParams",
     "__version__",
     "signed_distance",
+    "step_all",
+    "sweep",
 ]
