@@ -35,6 +35,24 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+# Bullet (optional): the "bullet" mechanics backend, built when pkg-config finds
+# bullet-float64 (Debian: libbullet-dev), unless MILLIPEDE_WITH_BULLET=OFF
+find_package(PkgConfig QUIET)
+set(_bullet_found OFF)
+if(PkgConfig_FOUND)
+  pkg_check_modules(MILLIPEDE_BULLET QUIET IMPORTED_TARGET GLOBAL bullet-float64)
+  if(MILLIPEDE_BULLET_FOUND)
+    set(_bullet_found ON)
+  endif()
+endif()
+option(MILLIPEDE_WITH_BULLET "Build the Bullet mechanics backend (needs pkg-config bullet-float64)"
+       ${_bullet_found})
+if(MILLIPEDE_WITH_BULLET AND NOT _bullet_found)
+  message(FATAL_ERROR "MILLIPEDE_WITH_BULLET=ON but pkg-config finds no bullet-float64 "
+                      "(Debian: apt-get install libbullet-dev pkg-config)")
+endif()
+message(STATUS "millipede: Bullet backend ${MILLIPEDE_WITH_BULLET}")
+
 add_subdirectory(cpp)
 
 if(MILLIPEDE_PYTHON)

@@ -24,6 +24,17 @@ target_include_directories(millipede
     ${CMAKE_CURRENT_SOURCE_DIR}/src)
 find_package(fcl 0.7 REQUIRED)
 target_link_libraries(millipede PUBLIC Eigen3::Eigen PRIVATE fcl)
+
+# Bullet, the second mechanics backend (WorldParams.backend = "bullet"), in double
+# precision: pkg-config's bullet-float64 (its cflags carry -DBT_USE_DOUBLE_PRECISION, so
+# every file that includes a Bullet header agrees on btScalar). Debian's BulletConfig.cmake
+# names libraries it does not ship, so it is not used. Only bullet_backend.cpp includes
+# Bullet, and the library links it privately.
+if(MILLIPEDE_WITH_BULLET)
+  target_sources(millipede PRIVATE src/bullet_backend.cpp)
+  target_link_libraries(millipede PRIVATE PkgConfig::MILLIPEDE_BULLET)
+  target_compile_definitions(millipede PUBLIC MILLIPEDE_HAS_BULLET=1)
+endif()
 target_compile_features(millipede PUBLIC cxx_std_17)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(millipede PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion

@@ -606,6 +606,13 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
 void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const GroundModel& ground,
                             const ObstacleSet& obstacles, const LegScratch& sc,
                             BodyState& body, LegState& st) {
+  update_planted_legs(legs, dt, ground, obstacles, sc, body, st);
+  turn_sections(legs, dt, ground, obstacles, sc, body, st);
+  (void)model;
+}
+
+void update_planted_legs(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
+                         const LegScratch& sc, const BodyState& body, LegState& st) {
   if (!legs.enabled) return;
   const int n = legs.n;
   // planted legs: the angle follows the body over the foot; a slipping foot slides so that
@@ -654,6 +661,12 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
       }
     }
   }
+}
+
+void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
+                   const LegScratch& sc, BodyState& body, const LegState& st) {
+  if (!legs.enabled) return;
+  const int n = legs.n;
   // headings: sections with both legs in swing follow their front link; the head turns
   // toward its objective (the angles of the swinging legs are relative to the heading).
   for (int k = 0; k < n; ++k) {
@@ -711,7 +724,6 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
     }
     if (clear) body.heading[i] = heading;
   }
-  (void)model;
 }
 
 }  // namespace millipede

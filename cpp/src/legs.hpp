@@ -144,6 +144,14 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
                             const ObstacleSet& obstacles, const LegScratch& scratch,
                             BodyState& body, LegState& state);
 
+// The two halves of update_legs_after_step, in this order. The first is mechanics (the
+// native backend's planted legs); the second is the rules' (the headings, MODEL.md 4), run
+// after any backend's step.
+void update_planted_legs(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
+                         const LegScratch& scratch, const BodyState& body, LegState& state);
+void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
+                   const LegScratch& scratch, BodyState& body, const LegState& state);
+
 // Hip and foot of leg (k, s) in the current state [m].
 // A swinging foot is held swing_lift above the ground (the lift is the swing's second,
 // kinematic, degree of freedom: under a sagging section the leg lifts higher).

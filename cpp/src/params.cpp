@@ -89,14 +89,33 @@ void MillipedeParams::validate() const {
   check::non_negative_at_most("MillipedeParams.stuck_distance", stuck_distance, 100.0);
 }
 
+bool backend_available(Backend backend) {
+#ifdef MILLIPEDE_HAS_BULLET
+  return backend == Backend::native || backend == Backend::bullet;
+#else
+  return backend == Backend::native;
+#endif
+}
+
+std::vector<std::string> available_backends() {
+  std::vector<std::string> names;
+  for (Backend b : {Backend::native, Backend::bullet}) {
+    if (backend_available(b)) names.emplace_back(to_string(b));
+  }
+  return names;
+}
+
 void WorldParams::validate() const {
   check::in_range("WorldParams.dt", dt, 1e-9, 10.0);
   const auto i = static_cast<std::int32_t>(integrator);
   if (i < 0 || i > 2) check::fail("WorldParams.integrator", "is not a known integrator", check::show(i));
   const auto b = static_cast<std::int32_t>(backend);
   if (b < 0 || b > 1) check::fail("WorldParams.backend", "is not a known backend", check::show(b));
-  if (backend == Backend::bullet) {
-    check::fail("WorldParams.backend", "'bullet' is not available in this build yet (use 'native')",
+  if (backend == Backend::bullet && !backend_available(Backend::bullet)) {
+    check::fail("WorldParams.backend",
+                "'bullet' is not built into this copy of millipede (use 'native'; to get it, install Bullet "
+                "in double precision, e.g. apt-get install libbullet-dev pkg-config, and rebuild: "
+                "pip install . or cmake -DMILLIPEDE_WITH_BULLET=ON)",
                 "'bullet'");
   }
   check::non_negative_at_most("WorldParams.gravity", gravity, 1000.0);

@@ -5,6 +5,9 @@
 #include <type_traits>
 
 #include "body.hpp"
+#ifdef MILLIPEDE_HAS_BULLET
+#include "bullet_backend.hpp"
+#endif
 #include "brain.hpp"
 #include "contacts.hpp"
 #include "crc32c.hpp"
@@ -87,6 +90,11 @@ struct World::Impl {
   std::int64_t control_every = 1;  // steps per control tick
   Rng rng_backup;                  // the random stream before the current step, for rollback
   mutable UseFlag user{};          // the thread stepping or changing the world now (in_use.hpp)
+#ifdef MILLIPEDE_HAS_BULLET
+  // the Bullet backend's world, made with the first millipede (the terrain is fixed then)
+  std::unique_ptr<BulletMechanics> bullet;
+  std::vector<BulletBodyStep> bullet_steps;  // (millipedes)
+#endif
 
   Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
 };
@@ -373,6 +381,16 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->antenna_near.reserve(64);
   c->touches.reserve(static_cast<std::size_t>(4 * n));
   impl_->others.reserve(impl_->creatures.size() + 1);
+#ifdef MILLIPEDE_HAS_BULLET
+  if (impl_->params.backend == Backend::bullet) {
+    if (!impl_->bullet) {
+      impl_->bullet = std::make_unique<BulletMechanics>(impl_->params, impl_->ground);
+      for (int id = 0; id < impl_->obstacles.size(); ++id) impl_->bullet->add_obstacle(impl_->obstacles.shape(id));
+    }
+    impl_->bullet->add_body(c->model, c->legs);
+    impl_->bullet_steps.emplace_back();
+  }
+#endif
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
 }
@@ -393,6 +411,39 @@ int diverged_node(const BodyState& s, double max_speed, double& speed) {
     }
   }
   return -1;
+}
+
+// Stage 0: the obstacles near the body, one broadphase query for its bounding box, grown by
+// the legs' reach and by what a node can travel in a step.
+void find_near(const ObstacleSet& obstacles, double dt, Millipede::Impl& c) {
+  c.near_obstacles.clear();
+  if (obstacles.size() > 0) {
+    Eigen::Vector3d lo = c.state.x[0], hi = c.state.x[0];
+    double vmax = 0.0;
+    for (std::size_t i = 0; i < c.state.x.size(); ++i) {
+      lo = lo.cwiseMin(c.state.x[i]);
+      hi = hi.cwiseMax(c.state.x[i]);
+      vmax = std::max(vmax, c.state.v[i].squaredNorm());
+    }
+    const double reach = c.legs.enabled ? c.legs.half_width + c.legs.reach + c.legs.radius : 0.0;
+    const double grow = std::max(c.model.radius, reach) + dt * std::sqrt(vmax) + 1e-3;
+    lo.z() -= c.legs.enabled ? c.legs.drop : 0.0;
+    const Eigen::Vector3d qlo = lo.array() - grow, qhi = hi.array() + grow;
+    // the tree is asked again only when the body leaves the grown box found last (or
+    // obstacles were added); the list is then the cached one filtered by the same box
+    // test, in the same (id) order: the same obstacles as a query of its own would give
+    // that can come into contact in the step, so the same numbers
+    if (c.cache_obstacles != obstacles.size() || (qlo.array() < c.cache_lo.array()).any() ||
+        (qhi.array() > c.cache_hi.array()).any()) {
+      c.cache_lo = qlo.array() - kNearMargin;
+      c.cache_hi = qhi.array() + kNearMargin;
+      obstacles.query_box(c.cache_lo, c.cache_hi, c.near_cache);
+      c.cache_obstacles = obstacles.size();
+    }
+    for (int id : c.near_cache) {
+      if (obstacles.overlaps_box(id, qlo, qhi)) c.near_obstacles.push_back(id);
+    }
+  }
 }
 
 }  // namespace
@@ -435,6 +486,35 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     }
     w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
   };
+  // a diverged step: every millipede back to its state before the step, and the error
+  auto fail = [&](std::size_t k, bool solved, int bad, double speed) {
+    Millipede::Impl& c = w.body(k);
+    restore_all();
+    for (std::size_t j = 0; j < w.creatures.size(); ++j) {
+      if (!w.body(j).legs.enabled) update_headings(w.body(j).model, w.body(j).state);
+    }
+    std::ostringstream msg;
+    msg.precision(6);
+    const double t0 = time();
+    msg << "simulation diverged in step " << w.steps << " (t = " << t0 << " s -> " << t0 + p.dt
+        << " s): millipede " << k << ", ";
+    if (!solved) {
+      msg << "the " << to_string(p.integrator) << " system became singular";
+    } else {
+      msg << "node " << bad << " reached speed " << speed << " m/s (max_speed " << p.max_speed << ")";
+    }
+    if (p.backend == Backend::bullet) {
+      const double limit = std::sqrt(c.params.segment_mass / std::max(c.params.spring_stiffness, 1e-300));
+      msg << "; under Bullet the links are explicit forces, stable only for dt below about sqrt(m/k) = "
+          << limit << " s (dt = " << p.dt << " s)";
+    } else if (is_explicit) {
+      const double limit = std::sqrt(c.params.segment_mass / std::max(c.params.spring_stiffness, 1e-300));
+      msg << "; the explicit integrator is stable only for dt below about sqrt(m/k) = " << limit
+          << " s (dt = " << p.dt << " s)";
+    }
+    msg << ". The world keeps its last finite state, at t = " << t0 << " s.";
+    throw SimulationError(msg.str(), t0, static_cast<int>(k), solved ? bad : -1);
+  };
   std::int64_t done = 0;
   for (; done < n; ++done) {
     if (stop && done > 0 && done % poll_every == 0 && stop()) break;
@@ -473,7 +553,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     }
     // millipedes touch each other: node spheres, found on the state at the start of the
     // step (a pair of bodies whose bounding boxes do not meet is skipped)
-    if (w.creatures.size() > 1) {
+    if (w.creatures.size() > 1 && p.backend == Backend::native) {  // Bullet finds its own
       for (std::size_t a = 0; a < w.creatures.size(); ++a) w.body(a).touches.clear();
       for (std::size_t a = 0; a < w.creatures.size(); ++a) {
         for (std::size_t b = a + 1; b < w.creatures.size(); ++b) {
@@ -495,39 +575,42 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
         }
       }
     }
+#ifdef MILLIPEDE_HAS_BULLET
+    if (w.bullet) {
+      // the Bullet backend: stages 0 and 1 for every millipede, one Bullet step for them all
+      // (2-3: loads, contacts, integration), then 4 (headings) and 5
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+        Millipede::Impl& c = w.body(k);
+        find_near(w.obstacles, p.dt, c);
+        coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
+                        c.leg_scratch);
+        BulletBodyStep& b = w.bullet_steps[k];
+        b.model = &c.model;
+        b.legs = &c.legs;
+        b.state = &c.state;
+        b.before = &c.leg_backup;
+        b.legs_state = &c.leg_state;
+      }
+      if (!w.creatures.empty()) {
+        w.bullet->step(p.dt, w.bullet_steps.data(), static_cast<int>(w.creatures.size()));
+      }
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+        Millipede::Impl& c = w.body(k);
+        const bool hit = w.bullet_steps[k].hit;
+        if (hit && !c.touching_obstacle) ++c.obstacle_hits;
+        c.touching_obstacle = hit;
+        turn_sections(c.legs, p.dt, w.ground, w.obstacles, c.leg_scratch, c.state, c.leg_state);
+        double speed = 0.0;
+        const int bad = diverged_node(c.state, p.max_speed, speed);
+        if (bad >= 0) fail(k, true, bad, speed);
+      }
+    } else
+#endif
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
 
-      // 0. the obstacles near the body: one broadphase query for its bounding box, grown by
-      // the legs' reach and by what a node can travel in a step
-      c.near_obstacles.clear();
-      if (w.obstacles.size() > 0) {
-        Eigen::Vector3d lo = c.state.x[0], hi = c.state.x[0];
-        double vmax = 0.0;
-        for (std::size_t i = 0; i < c.state.x.size(); ++i) {
-          lo = lo.cwiseMin(c.state.x[i]);
-          hi = hi.cwiseMax(c.state.x[i]);
-          vmax = std::max(vmax, c.state.v[i].squaredNorm());
-        }
-        const double reach = c.legs.enabled ? c.legs.half_width + c.legs.reach + c.legs.radius : 0.0;
-        const double grow = std::max(c.model.radius, reach) + p.dt * std::sqrt(vmax) + 1e-3;
-        lo.z() -= c.legs.enabled ? c.legs.drop : 0.0;
-        const Eigen::Vector3d qlo = lo.array() - grow, qhi = hi.array() + grow;
-        // the tree is asked again only when the body leaves the grown box found last (or
-        // obstacles were added); the list is then the cached one filtered by the same box
-        // test, in the same (id) order: the same obstacles as a query of its own would give
-        // that can come into contact in the step, so the same numbers
-        if (c.cache_obstacles != w.obstacles.size() || (qlo.array() < c.cache_lo.array()).any() ||
-            (qhi.array() > c.cache_hi.array()).any()) {
-          c.cache_lo = qlo.array() - kNearMargin;
-          c.cache_hi = qhi.array() + kNearMargin;
-          w.obstacles.query_box(c.cache_lo, c.cache_hi, c.near_cache);
-          c.cache_obstacles = w.obstacles.size();
-        }
-        for (int id : c.near_cache) {
-          if (w.obstacles.overlaps_box(id, qlo, qhi)) c.near_obstacles.push_back(id);
-        }
-      }
+      // 0. the obstacles near the body
+      find_near(w.obstacles, p.dt, c);
 
       // 1. legs: coordination rules, swing motion, touch-downs and lift-offs
       coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
@@ -595,29 +678,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       // 5. check; on failure roll back every millipede already advanced in this step
       double speed = 0.0;
       const int bad = solved ? diverged_node(c.state, p.max_speed, speed) : 0;
-      if (!solved || bad >= 0) {
-        restore_all();
-        for (std::size_t j = 0; j < w.creatures.size(); ++j) {
-          if (!w.body(j).legs.enabled) update_headings(w.body(j).model, w.body(j).state);
-        }
-        std::ostringstream msg;
-        msg.precision(6);
-        const double t0 = time();
-        msg << "simulation diverged in step " << w.steps << " (t = " << t0 << " s -> " << t0 + p.dt
-            << " s): millipede " << k << ", ";
-        if (!solved) {
-          msg << "the " << to_string(p.integrator) << " system became singular";
-        } else {
-          msg << "node " << bad << " reached speed " << speed << " m/s (max_speed " << p.max_speed << ")";
-        }
-        if (is_explicit) {
-          const double limit = std::sqrt(c.params.segment_mass / std::max(c.params.spring_stiffness, 1e-300));
-          msg << "; the explicit integrator is stable only for dt below about sqrt(m/k) = " << limit
-              << " s (dt = " << p.dt << " s)";
-        }
-        msg << ". The world keeps its last finite state, at t = " << t0 << " s.";
-        throw SimulationError(msg.str(), t0, static_cast<int>(k), solved ? bad : -1);
-      }
+      if (!solved || bad >= 0) fail(k, solved, bad, speed);
     }
     ++w.steps;
     // eating, once the step is known good: a head within its eating radius of food
@@ -704,7 +765,11 @@ const std::vector<Event>& World::events() const { return impl_->events; }
 
 int World::add_obstacle(const Shape& shape) {
   UseGuard guard(impl_->user, "World.add_obstacle");
-  return impl_->obstacles.add(shape);
+  const int id = impl_->obstacles.add(shape);
+#ifdef MILLIPEDE_HAS_BULLET
+  if (impl_->bullet) impl_->bullet->add_obstacle(impl_->obstacles.shape(id));
+#endif
+  return id;
 }
 int World::obstacle_count() const { return impl_->obstacles.size(); }
 const Shape& World::obstacle(int id) const {

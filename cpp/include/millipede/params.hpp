@@ -20,10 +20,10 @@ enum class Integrator : std::int32_t {
   explicit_euler = 2,   ///< the paper's eqs. 6-7 (symplectic Euler); Python name "explicit"
 };
 
-/// Rigid-body backend for the legs.
+/// Mechanics backend: who simulates the bodies, legs and contacts (MODEL.md 8).
 enum class Backend : std::int32_t {
-  native = 0,  ///< the library's own dynamics
-  bullet = 1,  ///< Bullet Physics (not built yet: asking for it raises)
+  native = 0,  ///< the library's own dynamics (the chosen Integrator)
+  bullet = 1,  ///< Bullet Physics, double precision (only in builds with Bullet; MODEL.md 8)
 };
 
 /// Name used in Python and in messages: "implicit", "implicit_scalar", "explicit".
@@ -32,6 +32,10 @@ const char* to_string(Integrator integrator);
 const char* to_string(Backend backend);
 /// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
 Integrator parse_integrator(const std::string& name, const char* field = "WorldParams.integrator");
+/// Whether this build has `backend` ("bullet" needs Bullet at build time).
+bool backend_available(Backend backend);
+/// Names of the backends this build has, "native" first.
+std::vector<std::string> available_backends();
 /// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
 Backend parse_backend(const std::string& name, const char* field = "WorldParams.backend");
 
@@ -245,7 +249,7 @@ struct WorldParams {
   double dt = 2e-3;
   /// Body integrator. Default Integrator::implicit.
   Integrator integrator = Integrator::implicit;
-  /// Rigid-leg backend. Default Backend::native.
+  /// Mechanics backend (native or bullet, where built). Default Backend::native.
   Backend backend = Backend::native;
   /// Gravitational acceleration along -z [m/s^2], >= 0. Default 9.81.
   double gravity = 9.81;
@@ -285,7 +289,9 @@ struct WorldParams {
       "'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic "
       "Euler, the paper's eqs. 6-7). Default 'implicit'.");
     f("backend", &WorldParams::backend,
-      "Rigid-leg backend: 'native' or 'bullet' (not available yet). Default 'native'.");
+      "Mechanics backend: 'native' (the library's own dynamics, with `integrator`) or 'bullet' "
+      "(Bullet Physics, in builds that have it: millipede.backends(); the integrator is then "
+      "Bullet's). Default 'native'.");
     f("gravity", &WorldParams::gravity, "Gravitational acceleration along -z [m/s^2], in [0, 1000]. Default 9.81.");
     f("seed", &WorldParams::seed, "Seed of the world's random stream. Default 0.");
     f("ground", &WorldParams::ground, "Whether the ground plane z = ground_height exists. Default True.");

@@ -1,0 +1,90 @@
+#pragma once
+// The Bullet mechanics backend (WorldParams.backend = "bullet"; MODEL.md 8).
+//
+// The same MillipedeParams give the same creature, built of Bullet (double precision)
+// objects in one btDiscreteDynamicsWorld per World:
+//   nodes   a btRigidBody sphere of radius body_width / 2 per section, its mass the
+//           section's less its legs'; it does not rotate (angular factor 0): its yaw is set
+//           to the section's heading before each step, as the native model takes the
+//           section's orientation kinematically (MODEL.md 3)
+//   links   spring-dampers k_s, k_d and the bending forces, applied as external forces from
+//           the state at t (the native link and bending functions): physically the native
+//           model, integrated by Bullet's symplectic Euler. Not btGeneric6DofSpring2
+//           Constraint: it clamps a spring's stiffness to m / (16 dt^2), m the two bodies'
+//           reduced mass, so that omega dt <= 1/4: at dt = 2 ms and 2 g nodes 15.6 N/m, where
+//           the default link is 40 N/m (it keeps 40 N/m only for dt < 1.25 ms); forces of our
+//           own keep the stiffness at any dt the explicit step is stable at (omega_max dt < 2)
+//   legs    a rigid capsule (leg_radius, hip to foot) per leg, mass 5% of the section's, on a
+//           btHingeConstraint about the vertical through the hip, limits +-(theta_max + 0.05),
+//           driven by the hinge's velocity motor with an impulse limit motor_torque_limit dt:
+//           in stance at -push_speed (held at the rear limit), in swing toward the angle the
+//           rules chose for this step (the swing's speed, stalls)
+//   feet    the capsule's end on the ground: a soft contact of stiffness foot_stiffness and
+//           damping foot_damping (Bullet's per-contact stiffness and damping, an implicit
+//           spring-damper through the solver's ERP/CFM), Coulomb friction foot_friction (two
+//           friction directions, a friction pyramid); in swing the foot's ground contact is
+//           filtered out (the swing lift: the foot passes above the ground)
+//   contact nodes with the ground, obstacles and other millipedes' nodes: ground_stiffness,
+//           ground_damping, ground_friction, as soft contacts; legs with obstacles alike
+//   ground  a btStaticPlaneShape, and the height field as a btHeightfieldTerrainShape
+//   shapes  Box, Sphere, Cylinder as Bullet primitives, Mesh as a btBvhTriangleMeshShape
+//
+// One Bullet step per world step (stepSimulation(dt, 0, dt)); sleeping off. Determinism and
+// state. Every step starts from the library's own state: node positions, velocities and
+// headings (BodyState) and leg angles (LegState), written into the Bullet bodies; each
+// leg's hinge rate starts at zero (the legs are light: the motor brings a leg to its speed
+// within the step, as the native legs are massless). Contact manifolds are cleared before
+// the collision pass (no point persists from one step to the next) and the constraint
+// solver is given every body, contact manifold (sorted by the pair's bodies) and joint in a
+// fixed order, without warm starting: a step is a function of the state the World
+// serialises, so that get_state/set_state restore a Bullet run bitwise and the same seed
+// gives the same run.
+
+#include <memory>
+
+#include "body.hpp"
+#include "contacts.hpp"
+#include "legs.hpp"
+#include "millipede/params.hpp"
+#include "millipede/shapes.hpp"
+
+namespace millipede {
+
+// One millipede, as a Bullet step reads and writes it.
+struct BulletBodyStep {
+  const BodyModel* model = nullptr;
+  const LegModel* legs = nullptr;
+  BodyState* state = nullptr;        // in: x, v, headings at t; out: x, v at t + dt
+  const LegState* before = nullptr;  // the legs at the start of the step: their angles now
+  LegState* legs_state = nullptr;    // in: the rules' decisions (stance, swing angles);
+                                     // out: angles, planted feet, slipping at t + dt
+  bool hit = false;                  // out: a node or leg touched an obstacle in the step
+};
+
+class BulletMechanics {
+ public:
+  // The world's parameters and ground (plane and height field), fixed from now on.
+  BulletMechanics(const WorldParams& params, const GroundModel& ground);
+  ~BulletMechanics();
+  BulletMechanics(const BulletMechanics&) = delete;
+  BulletMechanics& operator=(const BulletMechanics&) = delete;
+
+  // Adds a static obstacle (a valid shape).
+  void add_obstacle(const Shape& shape);
+  // Adds a millipede's bodies; returns its index (0, 1, ... in order).
+  int add_body(const BodyModel& model, const LegModel& legs);
+  // One Bullet step of every millipede added (bodies[i] is millipede i, count all of them).
+  void step(double dt, BulletBodyStep* bodies, int count);
+  // Contact points in the last step (diagnostics).
+  int contact_count() const;
+
+  // Mass of a leg as a fraction of its section's mass.
+  static constexpr double kLegMassFraction = 0.05;
+
+  struct Impl;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace millipede
