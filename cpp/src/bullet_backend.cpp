@@ -15,8 +15,8 @@ namespace {
 static_assert(sizeof(btScalar) == sizeof(double), "Bullet must be built in double precision (bullet-float64)");
 
 constexpr double kSigma[2] = {1.0, -1.0};  // left, right
-constexpr double kLimitSlack = 0.05;       // the hinge's limits beyond +-theta_max [rad]
 constexpr double kSnap = 1e-5;             // an angle this near a limit is at it [rad]
+constexpr double kNodeInertia = 1e3;       // a node's moment of inertia [kg m^2]: it does not turn
 
 // what a collision object is (its user index); its millipede in user index 2, its node or
 // leg in user index 3
@@ -290,10 +290,14 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
   c->loads.resize(n);
   c->pinned = model.pinned;
   const double friction = 0.0;  // the near callback gives every contact its law
-  btVector3 inertia(0, 0, 0);
+  // a node does not rotate: an angular factor 0, and an inertia so large that the
+  // solver's joint rows (whose effective masses use the inertia, not the angular factor)
+  // see a node that does not turn either: a leg's motor then turns the leg, not its node
+  const btVector3 inertia(kNodeInertia, kNodeInertia, kNodeInertia);
   for (int i = 0; i < n; ++i) {
-    const double mi = c->pinned[static_cast<std::size_t>(i)] ? 0.0 : c->node_mass;
-    btRigidBody::btRigidBodyConstructionInfo ci(mi, nullptr, c->node_shape.get(), inertia);
+    const bool pinned = c->pinned[static_cast<std::size_t>(i)] != 0;
+    btRigidBody::btRigidBodyConstructionInfo ci(pinned ? 0.0 : c->node_mass, nullptr, c->node_shape.get(),
+                                                pinned ? btVector3(0, 0, 0) : inertia);
     ci.m_friction = friction;
     auto b = std::make_unique<btRigidBody>(ci);
     b->setAngularFactor(0.0);  // the section's orientation is kinematic
@@ -311,8 +315,13 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
     const double out = legs.reach, down = legs.drop - r;
     c->leg_axis_length = std::sqrt(out * out + down * down);
     c->leg_shape = std::make_unique<btCapsuleShapeX>(r, c->leg_axis_length);
+    // a rod's inertia across it, about every axis: a capsule's own inertia about its long
+    // axis is ~2000 times smaller, and the hinge's rows then spin the leg about that axis
+    // instead of turning it (measured: a motor at 3 rad/s turned a leg at 0.05 rad/s)
     btVector3 leg_inertia;
     c->leg_shape->calculateLocalInertia(c->leg_mass, leg_inertia);
+    const double across = std::max(leg_inertia.y(), leg_inertia.z());
+    leg_inertia = btVector3(across, across, across);
     for (int s = 0; s < 2; ++s) {
       const btVector3 hip(0.0, kSigma[s] * legs.half_width, 0.0);
       const btVector3 axis = btVector3(0.0, kSigma[s] * out, -down).normalized();  // hip -> foot at theta = 0
@@ -346,8 +355,7 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
         const btTransform probe = leg_at(*c, s, 0.1);
         const double a = h->getHingeAngle(btTransform::getIdentity(), probe);
         c->hinge_sign[static_cast<std::size_t>(2 * i + s)] = a >= 0.0 ? 1.0 : -1.0;
-        const double lim = legs.theta_max + kLimitSlack;
-        h->setLimit(-lim, lim);
+        h->setLimit(-legs.theta_max, legs.theta_max);
         m.world->addConstraint(h.get(), true);  // a leg does not collide with its node
         c->leg_bodies.push_back(std::move(b));
         c->hinges.push_back(std::move(h));
@@ -380,7 +388,8 @@ void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
       btRigidBody& node = *c.nodes[ui];
       const bool pinned = in.model->pinned[ui] != 0;
       if (pinned != (c.pinned[ui] != 0)) {
-        node.setMassProps(pinned ? 0.0 : c.node_mass, btVector3(0, 0, 0));
+        node.setMassProps(pinned ? 0.0 : c.node_mass,
+                          pinned ? btVector3(0, 0, 0) : btVector3(kNodeInertia, kNodeInertia, kNodeInertia));
         node.setGravity(btVector3(0, 0, -m.params.gravity));
         c.pinned[ui] = pinned ? 1 : 0;
       }
@@ -457,11 +466,15 @@ void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
         const btRigidBody& leg = *c.leg_bodies[j];
         const btTransform& lp = leg.getWorldTransform();
         const Eigen::Vector3d axis = eig(lp.getBasis().getColumn(0));  // hip -> foot
+        // the physical angle, not clamped (the next step starts the leg from it: a clamped
+        // angle would carry a planted foot forward); the hinge's limits hold it near
+        // +-theta_max. The rules test the limits exactly: an angle short of one by less than
+        // kSnap is taken at it
         double theta = std::atan2(axis.dot(fwd), kSigma[s] * axis.dot(lft));
-        theta = std::clamp(theta, -c.legs.theta_max, c.legs.theta_max);
-        // the rules test the limits exactly: an angle within kSnap of one is at it
-        if (ls.stance[j] && dir * theta <= -c.legs.theta_max + kSnap) theta = -dir * c.legs.theta_max;
-        if (!ls.stance[j] && dir * theta >= c.legs.theta_max - kSnap) theta = dir * c.legs.theta_max;
+        const double rear = -dir * theta - c.legs.theta_max;  // > 0: short of the rear limit
+        if (ls.stance[j] && rear > -kSnap && rear < kSnap && rear > 0.0) theta = -dir * c.legs.theta_max;
+        const double front = c.legs.theta_max - dir * theta;  // > 0: short of the front limit
+        if (!ls.stance[j] && front > 0.0 && front < kSnap) theta = dir * c.legs.theta_max;
         ls.theta[j] = theta;
         if (ls.stance[j]) {
           const btVector3 foot = lp * foot_local(c);

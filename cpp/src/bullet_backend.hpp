@@ -15,7 +15,7 @@
 //           the default link is 40 N/m (it keeps 40 N/m only for dt < 1.25 ms); forces of our
 //           own keep the stiffness at any dt the explicit step is stable at (omega_max dt < 2)
 //   legs    a rigid capsule (leg_radius, hip to foot) per leg, mass 5% of the section's, on a
-//           btHingeConstraint about the vertical through the hip, limits +-(theta_max + 0.05),
+//           btHingeConstraint about the vertical through the hip, limits +-theta_max,
 //           driven by the hinge's velocity motor with an impulse limit motor_torque_limit dt:
 //           in stance at -push_speed (held at the rear limit), in swing toward the angle the
 //           rules chose for this step (the swing's speed, stalls)
