@@ -43,6 +43,13 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
+  m.def("backends", [] {
+          py::list names;
+          for (const auto& b : millipede::available_backends()) names.append(b);
+          return names;
+        },
+        "Names of the mechanics backends this build has (WorldParams.backend), 'native' first; "
+        "'bullet' only where Bullet was found at build time.");
   millipede::python::expose_params(m);
   millipede::python::expose_shapes(m);
   millipede::python::expose_world(m);

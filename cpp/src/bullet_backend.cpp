@@ -219,7 +219,7 @@ BulletMechanics::BulletMechanics(const WorldParams& params, const GroundModel& g
   m.world = std::make_unique<StepWorld>(m.dispatcher.get(), m.broadphase.get(), m.solver.get(), &m.config);
   m.world->setGravity(btVector3(0, 0, -params.gravity));
   btContactSolverInfo& info = m.world->getSolverInfo();
-  info.m_numIterations = 30;
+  info.m_numIterations = kSolverIterations;
   info.m_splitImpulse = false;  // soft contacts act as springs only without split impulses
   info.m_solverMode = SOLVER_USE_2_FRICTION_DIRECTIONS;  // no warm starting, no random order
   m.world->getDispatchInfo().m_useContinuous = false;

@@ -14,7 +14,7 @@
 //           reduced mass, so that omega dt <= 1/4: at dt = 2 ms and 2 g nodes 15.6 N/m, where
 //           the default link is 40 N/m (it keeps 40 N/m only for dt < 1.25 ms); forces of our
 //           own keep the stiffness at any dt the explicit step is stable at (omega_max dt < 2)
-//   legs    a rigid capsule (leg_radius, hip to foot) per leg, mass 5% of the section's, on a
+//   legs    a rigid capsule (leg_radius, hip to foot) per leg, mass 20% of the section's (kLegMassFraction), on a
 //           btHingeConstraint about the vertical through the hip, limits +-theta_max,
 //           driven by the hinge's velocity motor with an impulse limit motor_torque_limit dt:
 //           in stance at -push_speed (held at the rear limit), in swing toward the angle the
@@ -78,8 +78,15 @@ class BulletMechanics {
   // Contact points in the last step (diagnostics).
   int contact_count() const;
 
-  // Mass of a leg as a fraction of its section's mass.
-  static constexpr double kLegMassFraction = 0.05;
+  // Mass of a leg as a fraction of its section's mass (the node has the rest: a section
+  // weighs segment_mass). The native legs are massless; Bullet's iterative solver needs
+  // legs not too light against their node to hold the hinges: a standing body's sag
+  // (analytic 0.4905 mm at the defaults) came out 1.09 mm with legs of 5% and 30
+  // iterations, 0.55 mm with 15%, 0.5135 mm with 20%, 0.4930 mm with 25% (300 iterations
+  // and 5%: 0.4906 mm): solver error, not physics.
+  static constexpr double kLegMassFraction = 0.2;
+  // Iterations of Bullet's sequential-impulse solver per step (its default is 10).
+  static constexpr int kSolverIterations = 30;
 
   struct Impl;
 

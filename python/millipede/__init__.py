@@ -37,6 +37,7 @@ from millipede._core import (
     WorldInUseError,
     WorldParams,
     __version__,
+    backends,
     signed_distance,
     step_all,
 )
@@ -94,6 +95,7 @@ __all__ = [
     "WorldInUseError",
     "WorldParams",
     "__version__",
+    "backends",
     "signed_distance",
     "step_all",
     "sweep",

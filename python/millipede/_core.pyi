@@ -195,7 +195,7 @@ class WorldParams:
     integrator: IntegratorName
     """Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic Euler, the paper's eqs. 6-7). Default 'implicit'."""
     backend: BackendName
-    """Rigid-leg backend: 'native' or 'bullet' (not available yet). Default 'native'."""
+    """Mechanics backend: 'native' (the library's own dynamics, with `integrator`) or 'bullet' (Bullet Physics, in builds that have it: millipede.backends(); the integrator is then Bullet's). Default 'native'."""
     gravity: float
     """Gravitational acceleration along -z [m/s^2], >= 0. Default 9.81."""
     seed: int
@@ -299,6 +299,9 @@ class Mesh:
         """Triangles, (m, 3) vertex indices (a copy)."""
 
 Shape = Box | Sphere | Cylinder | Mesh
+
+def backends() -> list[str]:
+    """Names of the mechanics backends this build has (WorldParams.backend), 'native' first; 'bullet' only where Bullet was found at build time."""
 
 def signed_distance(shape: Shape, point: Sequence[float]) -> tuple[float, npt.NDArray[np.float64]]:
     """Signed distance [m] from a point (finite, else ValueError) to the shape's surface (< 0 inside) and the outward unit normal.
