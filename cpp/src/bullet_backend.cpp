@@ -396,6 +396,7 @@ void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
       const btTransform pose(yaw(st.heading[ui]), bt(st.x[ui]));
       node.setWorldTransform(pose);
       node.setInterpolationWorldTransform(pose);
+      node.updateInertiaTensor();  // of this pose, not of the last step's (hidden state)
       node.setLinearVelocity(pinned ? btVector3(0, 0, 0) : bt(st.v[ui]));
       node.setAngularVelocity(btVector3(0, 0, 0));
       node.clearForces();
@@ -409,6 +410,7 @@ void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
         const btTransform lp = pose * leg_at(c, s, theta);
         leg.setWorldTransform(lp);
         leg.setInterpolationWorldTransform(lp);
+        leg.updateInertiaTensor();
         leg.setLinearVelocity(node.getLinearVelocity());
         leg.setAngularVelocity(btVector3(0, 0, 0));
         leg.clearForces();

@@ -44,11 +44,11 @@ def drop_on_ground(
 
 def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,
            params: MillipedeParams | None = None, dt: float | None = None, rocks: bool = False,
-           integrator: str | None = None) -> World:
+           integrator: str | None = None, backend: str | None = None) -> World:
     """A millipede with a brain, from a random leg start at the origin, in a square field of
     side 2 ``half_size`` [m] with ``obstacles`` random boxes, spheres and cylinders (none
     within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``; time step
-    ``dt`` [s] and ``integrator`` (default: WorldParams' defaults). ``rocks``: the obstacles
+    ``dt`` [s], ``integrator`` and ``backend`` (default: WorldParams' defaults). ``rocks``: the obstacles
     are random rock meshes instead (meshes.rock, 80 triangles each, 1.3-5.2 cm in their
     widest radius, a third sunk in the ground)."""
     from millipede import meshes
@@ -60,6 +60,8 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
         wp.dt = dt
     if integrator is not None:
         wp.integrator = integrator
+    if backend is not None:
+        wp.backend = backend
     world = World(wp)
     added = 0
     while added < obstacles:

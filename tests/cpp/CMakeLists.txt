@@ -18,6 +18,9 @@ add_executable(millipede_tests
   test_flat_field.cpp
   test_batch.cpp
 )
+if(MILLIPEDE_WITH_BULLET)
+  target_sources(millipede_tests PRIVATE test_bullet.cpp)
+endif()
 target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 find_package(fcl 0.7 REQUIRED)
 target_link_libraries(millipede_tests PRIVATE millipede_internal Catch2::Catch2 fcl)

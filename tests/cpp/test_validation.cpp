@@ -54,7 +54,13 @@ TEST_CASE("bad world parameters are refused, naming field and value", "[validati
   check_bad_world([](auto& w) { w.gravity = kNaN; }, "WorldParams.gravity", "nan");
   check_bad_world([](auto& w) { w.ground_stiffness = -1.0; }, "WorldParams.ground_stiffness", "-1");
   check_bad_world([](auto& w) { w.ground_friction = -0.1; }, "WorldParams.ground_friction", "-0.1");
-  check_bad_world([](auto& w) { w.backend = Backend::bullet; }, "WorldParams.backend", "bullet");
+  if (!backend_available(Backend::bullet)) {  // a build without Bullet says how to get it
+    check_bad_world([](auto& w) { w.backend = Backend::bullet; }, "WorldParams.backend", "bullet");
+    WorldParams w;
+    w.backend = Backend::bullet;
+    CHECK_THROWS_WITH(w.validate(), Contains("libbullet-dev"));
+  }
+  check_bad_world([](auto& w) { w.backend = static_cast<Backend>(5); }, "WorldParams.backend", "5");
   check_bad_world([](auto& w) { w.integrator = static_cast<Integrator>(7); }, "WorldParams.integrator", "7");
 }
 

@@ -42,7 +42,6 @@ def test_every_field_has_a_docstring_with_a_default():
         (lambda: mp.WorldParams(dt=math.nan), "WorldParams.dt", "nan"),
         (lambda: mp.WorldParams(integrator="rk4"), "WorldParams.integrator", "rk4"),
         (lambda: mp.WorldParams(backend="ode"), "WorldParams.backend", "ode"),
-        (lambda: mp.WorldParams(backend="bullet"), "WorldParams.backend", "bullet"),
         (lambda: mp.World().add_millipede(position=(math.nan, 0.0)), "position[0]", "nan"),
         (lambda: mp.World().add_millipede(position=(0.0, 0.0, math.inf)), "height", "inf"),
         (lambda: mp.World().add_millipede(heading=math.nan), "heading", "nan"),
