@@ -1,0 +1,129 @@
+"""The mechanics backends from Python: which this build has, the Bullet backend under the
+rules, brain, food, recorder and views, its state blobs, and its errors (issue 12)."""
+
+import numpy as np
+import pytest
+
+import millipede as mp
+from millipede import scenes
+
+needs_bullet = pytest.mark.skipif("bullet" not in mp.backends(), reason="this build has no Bullet")
+
+
+def test_backends_lists_native_first():
+    names = mp.backends()
+    assert names[0] == "native" and set(names) <= {"native", "bullet"}
+
+
+@pytest.mark.skipif("bullet" in mp.backends(), reason="this build has Bullet")
+def test_bullet_asked_for_without_it_says_how_to_get_it():
+    with pytest.raises(ValueError, match="WorldParams.backend") as e:
+        mp.WorldParams(backend="bullet")
+    assert "libbullet-dev" in str(e.value)
+
+
+def test_an_unknown_backend_is_refused_naming_it():
+    with pytest.raises(ValueError, match="WorldParams.backend.*'ode'"):
+        mp.WorldParams(backend="ode")
+    wp = mp.WorldParams()
+    with pytest.raises(ValueError, match="ode"):
+        wp.backend = "ode"
+    assert wp.backend == "native"
+
+
+@needs_bullet
+def test_bullet_walks_with_views_recorder_and_brain():
+    w = mp.World(mp.WorldParams(backend="bullet", seed=3))
+    m = w.add_millipede(random_legs=True)  # with a brain
+    w.add_food((0.3, 0.0))
+    pos, angles = m.positions, m.leg_angles
+    rec = w.add_recorder(0, every=10, seconds=1.0)
+    x0 = pos[0, 0]
+    w.step(500)
+    assert w.params.backend == "bullet"
+    assert pos[0, 0] != x0  # the view follows the Bullet bodies
+    assert np.all(np.abs(angles) <= m.params.leg_swing_limit + 0.05)
+    assert rec.samples == 51 and m.brain_mode in ("random_walk", "track_food")
+    assert np.isfinite(m.energy().total)
+
+
+@needs_bullet
+def test_bullet_runs_repeat_and_a_blob_continues_bitwise():
+    def world():
+        w = scenes.forage(obstacles=10, food=3, half_size=0.3, seed=4, backend="bullet")
+        w.add_millipede(mp.MillipedeParams(segments=8), position=(0.0, 0.05), random_legs=True, brain=False)
+        return w
+
+    a, b, c = world(), world(), world()
+    a.step(200)
+    b.step(200)
+    blob = a.get_state()
+    assert blob == b.get_state()
+    c.set_state(blob)
+    for w in (a, c):
+        w.step(300)
+    assert a.get_state() == c.get_state()
+    assert np.array_equal(a.millipedes[1].positions, c.millipedes[1].positions)
+
+
+@needs_bullet
+def test_a_blob_of_the_other_backend_is_refused_and_the_world_kept():
+    native = mp.World(mp.WorldParams(backend="native"))
+    bullet = mp.World(mp.WorldParams(backend="bullet"))
+    for w in (native, bullet):
+        w.add_millipede(brain=False)
+        w.step(20)
+    before = bullet.get_state()
+    with pytest.raises(ValueError, match="backend"):
+        bullet.set_state(native.get_state())
+    with pytest.raises(ValueError, match="backend"):
+        native.set_state(before)
+    assert bullet.get_state() == before
+
+
+@needs_bullet
+def test_bullet_divergence_raises_simulation_error_and_keeps_the_state():
+    p = mp.MillipedeParams(legs=False, spring_stiffness=4e4, bending_stiffness=0.0)
+    w = mp.World(mp.WorldParams(backend="bullet", ground=False, gravity=0.0))
+    m = w.add_millipede(p, position=(0.0, 0.0, 1.0))
+    x = m.positions.copy()
+    x[::2, 1] += 1e-3
+    m.set_positions(x)
+    with pytest.raises(mp.SimulationError, match="Bullet") as e:
+        w.step(1000)
+    assert e.value.millipede == 0 and np.all(np.isfinite(m.positions))
+
+
+@needs_bullet
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [4, 7])
+def test_a_forager_under_bullet_finds_food_and_keeps_out_of_obstacles(seed):
+    """scenes.forage under Bullet (seeds where the native forager meets obstacles on its way
+    to food): it eats within 60 s, no node's sphere deeper in an obstacle than 1.5 mm (a soft
+    contact of ground_stiffness), no leg axis inside one."""
+    w = scenes.forage(seed=seed, backend="bullet")
+    m = w.millipedes[0]
+    r = m.params.body_width / 2
+    s = np.linspace(0.0, 1.0, 7)
+    node, leg = -np.inf, -np.inf
+    for _ in range(300):
+        w.step(100)
+        hips, feet = m.leg_geometry()
+        legs = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
+        for o in w.obstacles:
+            c = np.asarray(o.center)
+            for pts, is_leg in ((m.positions, False), (legs, True)):
+                near = pts[np.linalg.norm(pts[:, :2] - c[:2], axis=1) < 0.12]
+                if not len(near):
+                    continue
+                d = np.array([mp.signed_distance(o, p)[0] for p in near])
+                if is_leg:
+                    leg = max(leg, float(np.max(-d)))
+                else:
+                    node = max(node, float(np.max(r - d)))
+        if w.events:
+            break
+    assert [e.kind for e in w.events] == ["ate"]
+    assert m.obstacle_hits > 0  # it met obstacles on the way
+    assert node < 1.5e-3
+    assert leg < 0.0
