@@ -11,6 +11,8 @@ add_library(millipede
   src/contacts.cpp
   src/integrators.cpp
   src/legs.cpp
+  src/mechanics_native.cpp
+  src/near.cpp
   src/obstacles.cpp
   src/shapes.cpp
   src/world.cpp
@@ -31,7 +33,7 @@ target_link_libraries(millipede PUBLIC Eigen3::Eigen PRIVATE fcl)
 # names libraries it does not ship, so it is not used. Only bullet_backend.cpp includes
 # Bullet, and the library links it privately.
 if(MILLIPEDE_WITH_BULLET)
-  target_sources(millipede PRIVATE src/bullet_backend.cpp)
+  target_sources(millipede PRIVATE src/bullet_backend.cpp src/mechanics_bullet.cpp)
   target_link_libraries(millipede PRIVATE PkgConfig::MILLIPEDE_BULLET)
   target_compile_definitions(millipede PUBLIC MILLIPEDE_HAS_BULLET=1)
 endif()

@@ -1,5 +1,5 @@
 #pragma once
-// The Bullet mechanics backend (WorldParams.backend = "bullet"; MODEL.md 8).
+// The Bullet mechanics backend (WorldParams.backend = "bullet"; MODEL.md 9).
 //
 // The same MillipedeParams give the same creature, built of Bullet (double precision)
 // objects in one btDiscreteDynamicsWorld per World:

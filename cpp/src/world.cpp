@@ -5,9 +5,6 @@
 #include <type_traits>
 
 #include "body.hpp"
-#ifdef MILLIPEDE_HAS_BULLET
-#include "bullet_backend.hpp"
-#endif
 #include "brain.hpp"
 #include "contacts.hpp"
 #include "crc32c.hpp"
@@ -19,85 +16,17 @@
 #include "rng.hpp"
 #include "state_io.hpp"
 #include "validate.hpp"
+#include "world_impl.hpp"
 
 namespace millipede {
 
 // ---------------------------------------------------------------------------------------
 // internal data
 
-// How far the box of a body's broadphase query reaches beyond what one step needs [m]: the
-// tree is asked again once the body has moved about this far (every ~1-2 s of walking).
-constexpr double kNearMargin = 0.02;
-// The largest coordinate of a placement or food [m]: a world is at most 2000 km across,
-// where a double still resolves 0.2 nm.
 constexpr double kMaxCoordinate = 1e6;
 // The most memory one recorder may reserve when it is made [bytes] (4 GiB).
 constexpr double kMaxRecorderBytes = 4.0 * 1024 * 1024 * 1024;
 
-struct Millipede::Impl {
-  int index = 0;
-  MillipedeParams params;
-  const WorldParams* world = nullptr;  // the owning world's parameters
-  UseFlag* user = nullptr;             // the owning world's use flag (in_use.hpp)
-  const GroundModel* ground = nullptr;
-  BodyModel model;
-  LegModel legs;
-  BodyState state;   // hot: what a step changes
-  LegState leg_state;
-  BodyState backup;  // the state before the current step, for rollback
-  LegState leg_backup;
-  Loads loads;
-  Workspace ws;
-  LegScratch leg_scratch;
-  std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
-  // the broadphase's answer for a box grown by kNearMargin around the body's (a Verlet
-  // list): reused, filtered, while the box a step needs stays inside it (capacity reserved)
-  std::vector<int> near_cache;
-  Eigen::Vector3d cache_lo = Eigen::Vector3d::Zero(), cache_hi = Eigen::Vector3d::Zero();
-  int cache_obstacles = -1;  // obstacles in the world when near_cache was found (-1: none)
-  // contacts with other millipedes' nodes found at the start of the step: node, the
-  // other node's position and velocity
-  struct Touch {
-    int node;
-    Eigen::Vector3d other_x, other_v;
-    double reach;  // sum of the two radii [m]
-  };
-  std::vector<Touch> touches;  // capacity reserved
-  bool touching_obstacle = false;  // a node or leg in contact with an obstacle in the last step
-  std::int64_t obstacle_hits = 0;  // onsets of such contact
-  std::pair<bool, std::int64_t> hits_backup{false, 0};
-  BrainModel brain;
-  BrainState brain_state, brain_backup;
-  std::vector<std::shared_ptr<BrainMode>> user_modes;
-  Perception perception;
-  std::vector<int> antenna_near;  // broadphase buffer of the antennas
-  Placement placement;            // as given to World::add_millipede
-};
-
-struct World::Impl {
-  WorldParams params;
-  GroundModel ground;
-  std::vector<std::unique_ptr<Millipede>> creatures;
-  std::int64_t steps = 0;
-  Rng rng;
-  std::vector<std::unique_ptr<Recorder>> recorders;
-  ObstacleSet obstacles;
-  std::vector<Food> food;
-  std::vector<Food> food_added;  // every food ever added (World::to_spec needs the eaten ones)
-  int next_food_id = 0;
-  std::vector<Event> events;
-  std::vector<BodyView> others;  // scratch of perception: the other bodies
-  std::int64_t control_every = 1;  // steps per control tick
-  Rng rng_backup;                  // the random stream before the current step, for rollback
-  mutable UseFlag user{};          // the thread stepping or changing the world now (in_use.hpp)
-#ifdef MILLIPEDE_HAS_BULLET
-  // the Bullet backend's world, made with the first millipede (the terrain is fixed then)
-  std::unique_ptr<BulletMechanics> bullet;
-  std::vector<BulletBodyStep> bullet_steps;  // (millipedes)
-#endif
-
-  Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
-};
 
 // ---------------------------------------------------------------------------------------
 // Millipede
@@ -381,16 +310,11 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->antenna_near.reserve(64);
   c->touches.reserve(static_cast<std::size_t>(4 * n));
   impl_->others.reserve(impl_->creatures.size() + 1);
-#ifdef MILLIPEDE_HAS_BULLET
-  if (impl_->params.backend == Backend::bullet) {
-    if (!impl_->bullet) {
-      impl_->bullet = std::make_unique<BulletMechanics>(impl_->params, impl_->ground);
-      for (int id = 0; id < impl_->obstacles.size(); ++id) impl_->bullet->add_obstacle(impl_->obstacles.shape(id));
-    }
-    impl_->bullet->add_body(c->model, c->legs);
-    impl_->bullet_steps.emplace_back();
+  if (!impl_->mechanics) {  // the terrain is fixed from now on
+    impl_->mechanics = make_mechanics(impl_->params, impl_->ground);
+    for (int id = 0; id < impl_->obstacles.size(); ++id) impl_->mechanics->add_obstacle(impl_->obstacles.shape(id));
   }
-#endif
+  impl_->mechanics->add_body(*c);
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
 }
@@ -411,39 +335,6 @@ int diverged_node(const BodyState& s, double max_speed, double& speed) {
     }
   }
   return -1;
-}
-
-// Stage 0: the obstacles near the body, one broadphase query for its bounding box, grown by
-// the legs' reach and by what a node can travel in a step.
-void find_near(const ObstacleSet& obstacles, double dt, Millipede::Impl& c) {
-  c.near_obstacles.clear();
-  if (obstacles.size() > 0) {
-    Eigen::Vector3d lo = c.state.x[0], hi = c.state.x[0];
-    double vmax = 0.0;
-    for (std::size_t i = 0; i < c.state.x.size(); ++i) {
-      lo = lo.cwiseMin(c.state.x[i]);
-      hi = hi.cwiseMax(c.state.x[i]);
-      vmax = std::max(vmax, c.state.v[i].squaredNorm());
-    }
-    const double reach = c.legs.enabled ? c.legs.half_width + c.legs.reach + c.legs.radius : 0.0;
-    const double grow = std::max(c.model.radius, reach) + dt * std::sqrt(vmax) + 1e-3;
-    lo.z() -= c.legs.enabled ? c.legs.drop : 0.0;
-    const Eigen::Vector3d qlo = lo.array() - grow, qhi = hi.array() + grow;
-    // the tree is asked again only when the body leaves the grown box found last (or
-    // obstacles were added); the list is then the cached one filtered by the same box
-    // test, in the same (id) order: the same obstacles as a query of its own would give
-    // that can come into contact in the step, so the same numbers
-    if (c.cache_obstacles != obstacles.size() || (qlo.array() < c.cache_lo.array()).any() ||
-        (qhi.array() > c.cache_hi.array()).any()) {
-      c.cache_lo = qlo.array() - kNearMargin;
-      c.cache_hi = qhi.array() + kNearMargin;
-      obstacles.query_box(c.cache_lo, c.cache_hi, c.near_cache);
-      c.cache_obstacles = obstacles.size();
-    }
-    for (int id : c.near_cache) {
-      if (obstacles.overlaps_box(id, qlo, qhi)) c.near_obstacles.push_back(id);
-    }
-  }
 }
 
 }  // namespace
@@ -472,7 +363,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   UseGuard guard(impl_->user, "World.step");
   Impl& w = *impl_;
   const WorldParams& p = w.params;
-  const bool is_explicit = p.integrator == Integrator::explicit_euler;
+  const bool is_explicit = p.backend == Backend::native && p.integrator == Integrator::explicit_euler;
   auto restore_all = [&] {
     for (std::size_t j = 0; j < w.creatures.size(); ++j) {
       Millipede::Impl& r = w.body(j);
@@ -528,7 +419,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       c.brain_backup = c.brain_state;
       c.hits_backup = {c.touching_obstacle, c.obstacle_hits};
     }
-    // control tick (every control_period): perception, then the brain, for every
+    // 0. control tick (every control_period): perception, then the brain, for every
     // millipede on the state at the start of the step
     const bool tick = w.steps % w.control_every == 0;
     if (tick) {
@@ -551,134 +442,28 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
         throw;
       }
     }
-    // millipedes touch each other: node spheres, found on the state at the start of the
-    // step (a pair of bodies whose bounding boxes do not meet is skipped)
-    if (w.creatures.size() > 1 && p.backend == Backend::native) {  // Bullet finds its own
-      for (std::size_t a = 0; a < w.creatures.size(); ++a) w.body(a).touches.clear();
-      for (std::size_t a = 0; a < w.creatures.size(); ++a) {
-        for (std::size_t b = a + 1; b < w.creatures.size(); ++b) {
-          Millipede::Impl& A = w.body(a);
-          Millipede::Impl& B = w.body(b);
-          const double reach = A.model.radius + B.model.radius;
-          Eigen::Vector3d alo = A.state.x[0], ahi = alo, blo = B.state.x[0], bhi = blo;
-          for (const auto& x : A.state.x) alo = alo.cwiseMin(x), ahi = ahi.cwiseMax(x);
-          for (const auto& x : B.state.x) blo = blo.cwiseMin(x), bhi = bhi.cwiseMax(x);
-          if ((alo.array() > bhi.array() + reach).any() || (blo.array() > ahi.array() + reach).any()) continue;
-          for (int i = 0; i < A.model.n; ++i) {
-            for (int j = 0; j < B.model.n; ++j) {
-              const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
-              if ((A.state.x[ui] - B.state.x[uj]).squaredNorm() >= reach * reach) continue;
-              if (A.touches.size() < A.touches.capacity()) A.touches.push_back({i, B.state.x[uj], B.state.v[uj], reach});
-              if (B.touches.size() < B.touches.capacity()) B.touches.push_back({j, A.state.x[ui], A.state.v[ui], reach});
-            }
-          }
-        }
-      }
-    }
-#ifdef MILLIPEDE_HAS_BULLET
-    if (w.bullet) {
-      // the Bullet backend: stages 0 and 1 for every millipede, one Bullet step for them all
-      // (2-3: loads, contacts, integration), then 4 (headings) and 5
-      for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-        Millipede::Impl& c = w.body(k);
-        find_near(w.obstacles, p.dt, c);
-        coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
-                        c.leg_scratch);
-        BulletBodyStep& b = w.bullet_steps[k];
-        b.model = &c.model;
-        b.legs = &c.legs;
-        b.state = &c.state;
-        b.before = &c.leg_backup;
-        b.legs_state = &c.leg_state;
-      }
-      if (!w.creatures.empty()) {
-        w.bullet->step(p.dt, w.bullet_steps.data(), static_cast<int>(w.creatures.size()));
-      }
-      for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-        Millipede::Impl& c = w.body(k);
-        const bool hit = w.bullet_steps[k].hit;
-        if (hit && !c.touching_obstacle) ++c.obstacle_hits;
-        c.touching_obstacle = hit;
-        turn_sections(c.legs, p.dt, w.ground, w.obstacles, c.leg_scratch, c.state, c.leg_state);
-        double speed = 0.0;
-        const int bad = diverged_node(c.state, p.max_speed, speed);
-        if (bad >= 0) fail(k, true, bad, speed);
-      }
-    } else
-#endif
+    // 1-2. for every millipede: the obstacles near it, then the coordination rules (stance
+    // or swing, the swing's angles, touch-downs and lift-offs), on the state at t
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
-
-      // 0. the obstacles near the body
       find_near(w.obstacles, p.dt, c);
-
-      // 1. legs: coordination rules, swing motion, touch-downs and lift-offs
       coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
                       c.leg_scratch);
-
-      // 2. loads
-      start_loads(c.model, p.gravity, c.loads);
-      add_bending_forces(c.model, c.state, c.loads);
-      if (w.ground.enabled) {  // with no ground a foot has nothing to push on
-        add_leg_loads(c.legs, c.model, c.state, p.dt, is_explicit, c.leg_scratch, c.leg_state,
-                      c.loads);
-      }
-      add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
-      bool hit = add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit,
-                                       c.loads);
-      // the other millipedes: a penalty between node spheres (the ground's contact
-      // parameters), the other node held where it was at the start of the step
-      for (const auto& t : c.touches) {
-        const auto i = static_cast<std::size_t>(t.node);
-        Eigen::Vector3d d = c.state.x[i] - t.other_x;
-        const double l = d.norm();
-        if (!(l > 0.0)) continue;
-        const Eigen::Vector3d dir = d / l;
-        const double depth = t.reach - l;
-        const double fn = w.ground.stiffness * depth - w.ground.damping * dir.dot(c.state.v[i] - t.other_v);
-        if (fn <= 0.0) continue;
-        c.loads.f[i] += fn * dir;
-        const Eigen::Matrix3d P = dir * dir.transpose();
-        c.loads.add_jacobian(t.node, w.ground.stiffness * P, w.ground.damping * P);
-      }
-      if (c.legs.enabled && !c.near_obstacles.empty()) {
-        // rigid legs pressed against an obstacle push their node back
-        for (int node = 0; node < c.model.n; ++node) {
-          int count = 0;
-          const int* ids = c.leg_scratch.section_near(node, count);
-          if (count == 0) continue;
-          for (int side = 0; side < 2; ++side) {
-            const auto j = static_cast<std::size_t>(2 * node + side);
-            hit = add_leg_obstacle_contact(w.obstacles, ids, count, w.ground, c.model, node, c.leg_scratch.hip[j],
-                                           c.leg_scratch.next_foot[j], c.legs.radius,
-                                           c.state.v[static_cast<std::size_t>(node)], p.dt, is_explicit, c.loads) ||
-                  hit;
-          }
-        }
-      }
-
+    }
+    // 3. the mechanics (native or Bullet): loads and contacts at t, the integration to
+    // t + dt, the planted legs at t + dt
+    if (w.mechanics) w.mechanics->step(w);
+    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+      Millipede::Impl& c = w.body(k);
       // an obstacle hit: the body (a node or a leg) comes into contact with obstacles
-      if (hit && !c.touching_obstacle) ++c.obstacle_hits;
-      c.touching_obstacle = hit;
-
-      // 3. integrate
-      bool solved = true;
-      switch (p.integrator) {
-        case Integrator::implicit: solved = step_implicit(c.model, c.loads, p.dt, c.state, c.ws); break;
-        case Integrator::implicit_scalar:
-          solved = step_implicit_scalar(c.model, c.loads, p.dt, c.state, c.ws);
-          break;
-        case Integrator::explicit_euler: solved = step_explicit(c.model, c.loads, p.dt, c.state, c.ws); break;
-      }
-
-      // 4. legs after the step: planted angles, slipping feet, headings
-      update_legs_after_step(c.legs, c.model, p.dt, w.ground, w.obstacles, c.leg_scratch,
-                             c.state, c.leg_state);
-
-      // 5. check; on failure roll back every millipede already advanced in this step
+      if (c.step_hit && !c.touching_obstacle) ++c.obstacle_hits;
+      c.touching_obstacle = c.step_hit;
+      // 4. headings: swinging sections follow their front links, the head its objective
+      turn_sections(c.legs, p.dt, w.ground, w.obstacles, c.leg_scratch, c.state, c.leg_state);
+      // 5. check; on failure roll back every millipede (all were advanced in this step)
       double speed = 0.0;
-      const int bad = solved ? diverged_node(c.state, p.max_speed, speed) : 0;
-      if (!solved || bad >= 0) fail(k, solved, bad, speed);
+      const int bad = c.step_solved ? diverged_node(c.state, p.max_speed, speed) : 0;
+      if (!c.step_solved || bad >= 0) fail(k, c.step_solved, bad, speed);
     }
     ++w.steps;
     // eating, once the step is known good: a head within its eating radius of food
@@ -702,7 +487,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       if (w.steps % r->every() == 0) r->sample(*w.creatures[static_cast<std::size_t>(r->millipede())], time());
     }
   }
-  // 5. headings of legless bodies follow their positions alone (every section aligns
+  // 6. headings of legless bodies follow their positions alone (every section aligns
   // with its front link, the head keeps its own): brought up to date once per call
   for (std::size_t k = 0; k < w.creatures.size(); ++k) {
     if (!w.body(k).legs.enabled) update_headings(w.body(k).model, w.body(k).state);
@@ -766,9 +551,7 @@ const std::vector<Event>& World::events() const { return impl_->events; }
 int World::add_obstacle(const Shape& shape) {
   UseGuard guard(impl_->user, "World.add_obstacle");
   const int id = impl_->obstacles.add(shape);
-#ifdef MILLIPEDE_HAS_BULLET
-  if (impl_->bullet) impl_->bullet->add_obstacle(impl_->obstacles.shape(id));
-#endif
+  if (impl_->mechanics) impl_->mechanics->add_obstacle(impl_->obstacles.shape(id));
   return id;
 }
 int World::obstacle_count() const { return impl_->obstacles.size(); }

@@ -20,10 +20,10 @@ enum class Integrator : std::int32_t {
   explicit_euler = 2,   ///< the paper's eqs. 6-7 (symplectic Euler); Python name "explicit"
 };
 
-/// Mechanics backend: who simulates the bodies, legs and contacts (MODEL.md 8).
+/// Mechanics backend: who simulates the bodies, legs and contacts (MODEL.md 9).
 enum class Backend : std::int32_t {
   native = 0,  ///< the library's own dynamics (the chosen Integrator)
-  bullet = 1,  ///< Bullet Physics, double precision (only in builds with Bullet; MODEL.md 8)
+  bullet = 1,  ///< Bullet Physics, double precision (only in builds with Bullet; MODEL.md 9)
 };
 
 /// Name used in Python and in messages: "implicit", "implicit_scalar", "explicit".

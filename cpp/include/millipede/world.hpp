@@ -2,16 +2,21 @@
 /// \file world.hpp
 /// The World owns millipedes and steps them; a Millipede is a handle to one creature.
 ///
-/// A step is a fixed sequence of named stages, for every millipede in insertion order:
-///   0. near       one broadphase query: the obstacles near the body
-///   1. legs       coordination rules, swing motion, touch-downs and lift-offs
-///   2. loads      gravity, bending, planted legs, ground and obstacle contacts at time t
-///                 (forces and their Jacobians)
-///   3. integrate  the chosen integrator advances positions and velocities to t + dt
-///   4. after      planted legs' angles, slipping feet, headings, the head's turn
+/// A step is a fixed sequence of named stages (design.md, "The step"), each over every
+/// millipede in insertion order:
+///   0. control    every control_period: perception, then the brain
+///   1. near       one broadphase query: the obstacles near the body (near.cpp)
+///   2. legs       coordination rules, swing motion, touch-downs and lift-offs
+///   3. mechanics  the backend (WorldParams.backend; mechanics.hpp) moves the bodies from t
+///                 to t + dt: native: 3a loads (gravity, bending, planted legs, ground,
+///                 obstacles, other millipedes, with their Jacobians), 3b the integrator,
+///                 3c planted legs' angles and slipping feet; bullet: one Bullet step
+///   4. headings   swinging sections follow their front links, the head its objective;
+///                 obstacle hits counted
 ///   5. check      every node finite and slower than max_speed, or the whole step is
 ///                 rolled back and SimulationError is thrown
-/// and once at the end of each step(n) call: the headings of legless bodies.
+/// then eating and the recorders; once at the end of each step(n) call: 6. the headings
+/// of legless bodies.
 /// Nothing on this path allocates: every buffer is sized when a millipede is added.
 ///
 /// A world is stepped by one thread at a time. While it steps, every other use of it that

@@ -1,0 +1,54 @@
+#pragma once
+// The mechanics seam (design.md, "A step"; MODEL.md 9): one Mechanics object per World owns
+// how the bodies, the legs' hinges and the contacts move, and is driven by what the rules
+// decided. Above it, knowing nothing of which backend runs: the control tick (perception,
+// brain), the near query (stage 1), the coordination rules (stage 2: stance or swing, the
+// swing's angles, touch-downs and lift-offs, legs kept out of obstacles), the headings
+// (stage 4), the check and rollback (stage 5), food, events, recorders, the state blob.
+//
+// A backend reads each body's BodyState and the rules' LegState at t and writes the state
+// at t + dt: node positions and velocities, the planted legs' angles, feet and slipping, and
+// the step's result (solved, obstacle hit). It keeps no state of its own that changes from
+// step to step (the native one has none; the Bullet one rebuilds every step from the
+// library's state): get_state/set_state need nothing from it.
+//
+//   native  the library's own dynamics: loads with their Jacobians (gravity, bending, legs,
+//           ground, obstacles, other millipedes), one of three integrators
+//           (mechanics_native.cpp; MODEL.md 1-5)
+//   bullet  Bullet Physics, double precision (mechanics_bullet.cpp over bullet_backend.hpp;
+//           MODEL.md 9), in builds that have it
+
+#include <memory>
+
+#include "contacts.hpp"
+#include "millipede/params.hpp"
+#include "millipede/shapes.hpp"
+#include "millipede/world.hpp"
+
+namespace millipede {
+
+class ObstacleSet;
+
+class Mechanics {
+ public:
+  virtual ~Mechanics() = default;
+  // An obstacle the world has just added (in id order).
+  virtual void add_obstacle(const Shape& shape) = 0;
+  // A millipede the world has just added (models and initial state set).
+  virtual void add_body(Millipede::Impl& body) = 0;
+  // Stage 3 of a step for every millipede, after stage 2: loads and contacts at t,
+  // integration to t + dt, planted legs at t + dt; each body's step_solved and step_hit.
+  virtual void step(World::Impl& world) = 0;
+};
+
+// The backend `params.backend` names (a valid, available one), over `ground`.
+std::unique_ptr<Mechanics> make_mechanics(const WorldParams& params, const GroundModel& ground);
+std::unique_ptr<Mechanics> make_native_mechanics();
+#ifdef MILLIPEDE_HAS_BULLET
+std::unique_ptr<Mechanics> make_bullet_mechanics(const WorldParams& params, const GroundModel& ground);
+#endif
+
+// Stage 1: the obstacles near the body (near.cpp).
+void find_near(const ObstacleSet& obstacles, double dt, Millipede::Impl& body);
+
+}  // namespace millipede

@@ -1,0 +1,97 @@
+#pragma once
+// The data of a World and of its millipedes (private; world.cpp, the stages and the
+// mechanics backends share it). Hot state (what a step changes and get_state serialises)
+// sits next to its backup (the state before the current step, for rollback) and the
+// scratch the stages fill; parameters and models are fixed once a millipede is added.
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "body.hpp"
+#include "brain.hpp"
+#include "contacts.hpp"
+#include "in_use.hpp"
+#include "integrators.hpp"
+#include "legs.hpp"
+#include "mechanics.hpp"
+#include "obstacles.hpp"
+#include "millipede/world.hpp"
+#include "rng.hpp"
+
+namespace millipede {
+
+// How far the box of a body's broadphase query reaches beyond what one step needs [m]: the
+// tree is asked again once the body has moved about this far (every ~1-2 s of walking).
+constexpr double kNearMargin = 0.02;
+// The largest coordinate of a placement or food [m]: a world is at most 2000 km across,
+// where a double still resolves 0.2 nm.
+struct Millipede::Impl {
+  int index = 0;
+  MillipedeParams params;
+  const WorldParams* world = nullptr;  // the owning world's parameters
+  UseFlag* user = nullptr;             // the owning world's use flag (in_use.hpp)
+  const GroundModel* ground = nullptr;
+  BodyModel model;
+  LegModel legs;
+  BodyState state;   // hot: what a step changes
+  LegState leg_state;
+  BodyState backup;  // the state before the current step, for rollback
+  LegState leg_backup;
+  Loads loads;
+  Workspace ws;
+  LegScratch leg_scratch;
+  std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
+  // the broadphase's answer for a box grown by kNearMargin around the body's (a Verlet
+  // list): reused, filtered, while the box a step needs stays inside it (capacity reserved)
+  std::vector<int> near_cache;
+  Eigen::Vector3d cache_lo = Eigen::Vector3d::Zero(), cache_hi = Eigen::Vector3d::Zero();
+  int cache_obstacles = -1;  // obstacles in the world when near_cache was found (-1: none)
+  // contacts with other millipedes' nodes found at the start of the step: node, the
+  // other node's position and velocity
+  struct Touch {
+    int node;
+    Eigen::Vector3d other_x, other_v;
+    double reach;  // sum of the two radii [m]
+  };
+  std::vector<Touch> touches;  // capacity reserved
+  bool touching_obstacle = false;  // a node or leg in contact with an obstacle in the last step
+  std::int64_t obstacle_hits = 0;  // onsets of such contact
+  std::pair<bool, std::int64_t> hits_backup{false, 0};
+  // what the mechanics said of this body's last step (stages 2-4)
+  bool step_solved = true;  // false: the integrator's system was singular
+  bool step_hit = false;    // a node or leg touched an obstacle
+  BrainModel brain;
+  BrainState brain_state, brain_backup;
+  std::vector<std::shared_ptr<BrainMode>> user_modes;
+  Perception perception;
+  std::vector<int> antenna_near;  // broadphase buffer of the antennas
+  Placement placement;            // as given to World::add_millipede
+};
+
+struct World::Impl {
+  WorldParams params;
+  GroundModel ground;
+  std::vector<std::unique_ptr<Millipede>> creatures;
+  std::int64_t steps = 0;
+  Rng rng;
+  std::vector<std::unique_ptr<Recorder>> recorders;
+  ObstacleSet obstacles;
+  std::vector<Food> food;
+  std::vector<Food> food_added;  // every food ever added (World::to_spec needs the eaten ones)
+  int next_food_id = 0;
+  std::vector<Event> events;
+  std::vector<BodyView> others;  // scratch of perception: the other bodies
+  std::int64_t control_every = 1;  // steps per control tick
+  Rng rng_backup;                  // the random stream before the current step, for rollback
+  mutable UseFlag user{};          // the thread stepping or changing the world now (in_use.hpp)
+  // the mechanics backend (WorldParams.backend), made with the first millipede (the
+  // terrain is fixed then)
+  std::unique_ptr<Mechanics> mechanics;
+
+  Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
+};
+
+}  // namespace millipede
