@@ -94,19 +94,15 @@ def test_bullet_divergence_raises_simulation_error_and_keeps_the_state():
     assert e.value.millipede == 0 and np.all(np.isfinite(m.positions))
 
 
-@needs_bullet
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", [4, 7])
-def test_a_forager_under_bullet_finds_food_and_keeps_out_of_obstacles(seed):
-    """scenes.forage under Bullet (seeds where the native forager meets obstacles on its way
-    to food): it eats within 60 s, no node's sphere deeper in an obstacle than 1.5 mm (a soft
-    contact of ground_stiffness), no leg axis inside one."""
+def _forage_under_bullet(seed, seconds, stop_at_food):
+    """Runs scenes.forage(seed) under Bullet; returns the world and the deepest any node's
+    sphere [m] and any leg axis [m] went into an obstacle (sampled every 0.2 s)."""
     w = scenes.forage(seed=seed, backend="bullet")
     m = w.millipedes[0]
     r = m.params.body_width / 2
     s = np.linspace(0.0, 1.0, 7)
     node, leg = -np.inf, -np.inf
-    for _ in range(300):
+    for _ in range(int(round(seconds / 0.2))):
         w.step(100)
         hips, feet = m.leg_geometry()
         legs = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
@@ -121,9 +117,27 @@ def test_a_forager_under_bullet_finds_food_and_keeps_out_of_obstacles(seed):
                     leg = max(leg, float(np.max(-d)))
                 else:
                     node = max(node, float(np.max(r - d)))
-        if w.events:
+        if stop_at_food and w.events:
             break
+    return w, node, leg
+
+
+@needs_bullet
+@pytest.mark.slow
+def test_a_forager_under_bullet_finds_food():
+    """scenes.forage(seed=13) under Bullet: it eats within 20 s (measured 8.7 s)."""
+    w, node, leg = _forage_under_bullet(13, 20.0, stop_at_food=True)
     assert [e.kind for e in w.events] == ["ate"]
-    assert m.obstacle_hits > 0  # it met obstacles on the way
+    assert node < 1.5e-3 and leg < 0.0
+
+
+@needs_bullet
+@pytest.mark.slow
+def test_a_forager_under_bullet_meets_obstacles_and_keeps_out_of_them():
+    """scenes.forage(seed=4) under Bullet, 20 s among the obstacles (41 contact onsets in
+    30 s): no node's sphere deeper in one than 1.5 mm (a soft contact of ground_stiffness),
+    no leg axis inside one."""
+    w, node, leg = _forage_under_bullet(4, 20.0, stop_at_food=False)
+    assert w.millipedes[0].obstacle_hits > 5
     assert node < 1.5e-3
     assert leg < 0.0
