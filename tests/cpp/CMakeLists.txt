@@ -19,7 +19,8 @@ add_executable(millipede_tests
   test_batch.cpp
 )
 if(MILLIPEDE_WITH_BULLET)
-  target_sources(millipede_tests PRIVATE test_bullet.cpp)
+  target_sources(millipede_tests PRIVATE test_bullet.cpp test_bullet_spring2.cpp)
+  target_link_libraries(millipede_tests PRIVATE PkgConfig::MILLIPEDE_BULLET)  # the Spring2 measurement
 endif()
 target_include_directories(millipede_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../common)
 find_package(fcl 0.7 REQUIRED)
