@@ -1,7 +1,7 @@
 """Native against Bullet on the default walking creature (issue 12): cost per simulated
 second at the default dt, in one run, and each one's largest stable dt.
 
-    python benchmarks/backend_cost.py [--seconds 10] [--repeats 3]
+    python benchmarks/backend_cost.py [--seconds 10] [--repeats 3] [--quick]
 
 1. Cost: one default millipede (brain off, random leg start, seed 0) walks `--seconds` at
    dt = 2 ms under native implicit, native explicit and Bullet; the best of `--repeats`
@@ -11,7 +11,8 @@ second at the default dt, in one run, and each one's largest stable dt.
    without a SimulationError and stays up (its mean node height above half the standing
    height): for native implicit, native explicit and Bullet; and whether native implicit is
    stable at 100 times explicit's limit.
-Prints markdown; nothing here passes or fails.
+`--quick` (CI: it keeps running): 0.5 s, one repeat, 1 s walks. Prints markdown; nothing
+here passes or fails.
 """
 
 from __future__ import annotations
@@ -56,12 +57,12 @@ def stable(backend, integrator, dt, seconds=5.0):
     return bool(np.all(np.isfinite(m.positions))) and m.positions[:, 2].mean() > 0.5 * m.params.standing_height
 
 
-def largest_stable(backend, integrator):
+def largest_stable(backend, integrator, seconds=5.0):
     best = None
     for dt in GRID:
         if backend == "bullet" and dt < 1e-3:
             continue  # Bullet is stable there (2 ms is); skip the long runs
-        if stable(backend, integrator, dt):
+        if stable(backend, integrator, dt, seconds):
             best = dt
         elif best is not None:
             break
@@ -72,7 +73,11 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true")
     a = ap.parse_args(argv)
+    walk = 5.0
+    if a.quick:
+        a.seconds, a.repeats, walk = 0.5, 1, 1.0
     print(f"## Cost per simulated second, default walking creature, dt = 2 ms ({a.seconds:g} s, best of {a.repeats})\n")
     print("| mechanics | us per step | simulated s per wall s | cost / native implicit |")
     print("|---|---|---|---|")
@@ -80,16 +85,16 @@ def main(argv=None):
     base = costs["native implicit"]
     for name, c in costs.items():
         print(f"| {name} | {c * 1e6:.1f} | {2e-3 / c:.1f} | {c / base:.1f} |")
-    print("\n## Largest stable dt (5 s walk, no divergence, body up; grid 0.25 ms - 1 s)\n")
+    print(f"\n## Largest stable dt ({walk:g} s walk, no divergence, body up; grid 0.25 ms - 1 s)\n")
     print("| mechanics | largest stable dt [ms] |")
     print("|---|---|")
     limits = {}
     for name, b, i in CONFIGS:
-        limits[name] = largest_stable(b, i)
+        limits[name] = largest_stable(b, i, walk)
         print(f"| {name} | {limits[name] * 1e3:g} |" if limits[name] else f"| {name} | none on the grid |")
     ex = limits.get("native explicit")
     if ex:
-        ok = stable("native", "implicit", 100 * ex)
+        ok = stable("native", "implicit", 100 * ex, walk)
         print(f"\nnative implicit at 100 x explicit's limit (dt = {100 * ex * 1e3:g} ms): "
               f"{'stable' if ok else 'NOT stable'}")
 

@@ -2,12 +2,13 @@
 
     python benchmarks/backend_study.py [--starts 50] [--seconds 28] [--jobs 2]
                                        [--backends native,bullet] [--json results/backend_study.json]
+                                       [--quick]
 
 Every run: one millipede (default MillipedeParams), brain off, walking straight on, from a
 random leg start drawn from the world's stream (seed = run number), at the default dt, as in
 gait_study.py. "Success" = R >= 0.9 on both sides over the last 8 cycles, the wave direct,
 and converged within 20 cycles. Prints a markdown table per backend side by side; nothing
-here passes or fails.
+here passes or fails. `--quick` (CI: it keeps running): 2 starts of 6 s, one job.
 """
 
 from __future__ import annotations
@@ -58,7 +59,10 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--backends", default=",".join(mp.backends()))
     ap.add_argument("--json", default=None)
+    ap.add_argument("--quick", action="store_true")
     a = ap.parse_args(argv)
+    if a.quick:
+        a.starts, a.seconds, a.jobs = 2, 6.0, 1
     backends = a.backends.split(",")
     jobs = [(b, seed, a.seconds) for b in backends for seed in range(a.starts)]
     with Pool(a.jobs) as pool:

@@ -46,3 +46,11 @@ def test_a_cpp_benchmark_runs_quick(name):
     r = subprocess.run([str(exe), "--quick"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "ratio" in r.stdout or "x real time" in r.stdout or "us" in r.stdout
+
+
+@pytest.mark.parametrize("script", ["backend_study.py", "backend_cost.py"])
+def test_a_backend_benchmark_runs_quick(script):
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), "--quick"], capture_output=True, text=True,
+                       timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "| native" in r.stdout or "| | native" in r.stdout
