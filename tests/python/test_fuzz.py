@@ -19,7 +19,7 @@ pytest by name). `test_fuzz_properties` runs them all in a child pytest process,
 crash (a segfault kills the process) is reported as a failure of that one test rather than
 killing the whole suite; the cases known to crash the process are marked `crash_prone(D...)`
 and each runs in a child of its own (`test_crash_prone`), so that the others still run. A
-property that meets only failures the issue already lists (`KNOWN`, by D-number) ends as
+property that meets only known failures (`KNOWN`, by issue number) ends as
 XFAIL naming them; any other failure fails. The default profile is short (CI); `pytest
 --long` (or MILLIPEDE_FUZZ_LONG=1) runs >= 600 cases per property.
 
@@ -73,46 +73,19 @@ if (CHILD or COUNTING) and not UNDER_ASAN:
 
     resource.setrlimit(resource.RLIMIT_AS, (4 << 30, 4 << 30))
 
-# --- failures the issue already lists, by property: (category, pattern, label) ---------
+# --- known failures, by property: (category, pattern, label) ---------------------------
 # category: "unnamed" (a refusal without the field named, or pybind11's generic message),
 # "wrong_error" (not ValueError/TypeError), "invalid" (accepted invalid input). A failure
 # is known when the pattern is found in "<case> -> <detail>"; any other fails the property.
-GEN = r"incompatible (function|constructor) arguments|Unable to cast"
-COMPLEX = r"Casting complex values to real discards"
 KNOWN: dict[str, list[tuple[str, str, str]]] = {
-    "fuzz_millipede_params_physics": [("invalid", r"non-finite state after stepping", "D7 (no upper bounds)")],
-    "fuzz_world_params_physics": [("invalid", r"non-finite state after stepping", "D7/D11 (no upper bounds)")],
-    "fuzz_world": [("unnamed", GEN, "D17 (World(params=junk): incompatible constructor arguments)")],
-    "fuzz_add_millipede": [("unnamed", GEN, "D17 (add_millipede(position='ab'): no field named)"),
-                           ("wrong_error", GEN, "D17 (add_millipede(position=[0, np.str_('1')]): Unable to cast)"),
-                           ("invalid", r"a bool argument took", "N2 (bool arguments take any number)")],
-    "fuzz_add_food": [("unnamed", GEN, "D17 (add_food(junk): no field named)"),
-                      ("wrong_error", GEN, "D17 (add_food([np.str_('1'), 0]): Unable to cast)"),
-                      ("invalid", COMPLEX, "D10 (a complex amount loses its imaginary part with a warning)")],
-    "fuzz_add_obstacle": [("unnamed", GEN, "D17 (add_obstacle(3): incompatible function arguments)")],
-    "fuzz_height_field": [("unnamed", GEN, "D17 (set_height_field(spacing='x'): no field named)"),
-                          ("wrong_error", GEN, "D17 (set_height_field(origin=[np.str_('1'), 0]): Unable to cast)"),
-                          ("invalid", COMPLEX, "D10 (complex heights or spacing lose their imaginary part)")],
-    "fuzz_ground_height_at": [("unnamed", GEN, "D17 (ground_height_at('x', 0): incompatible function arguments)"),
-                              ("invalid", COMPLEX, "D10 (ground_height_at(np.complex128(1), 0) with a warning)")],
-    "fuzz_add_recorder": [("unnamed", GEN, "D17/D18 (add_recorder(0.0, ...): incompatible function arguments)"),
-                          ("wrong_error", r"MemoryError", "D16 (add_recorder(seconds=1e9): MemoryError)"),
-                          ("invalid", COMPLEX, "D10 (a complex seconds with a warning)")],
-    "fuzz_step": [("unnamed", GEN, "D18 (step(2**63), step(1.5): incompatible function arguments)")],
-    "fuzz_millipede_methods": [("unnamed", GEN, "D17/D18 (set_pinned(2**31), walking_backward=[]: no field named)"),
-                               ("invalid", COMPLEX, "D10 (complex arrays and scalars lose their imaginary part)"),
-                               ("invalid", r"took", "N2 (bool arguments take any number: walking_backward=1.5)")],
-    "fuzz_brain_control": [("unnamed", GEN, "D17 (brain.set_objective_turn('x'): incompatible function arguments)"),
-                           ("invalid", r"left objective_turn nan", "D8 (brain.set_objective_turn(nan) taken)"),
-                           ("invalid", r"set_backward took", "N2 (brain.set_backward(0.0) taken)")],
+    # D1-D20 of issue 11 no longer fail (15,094 cases before the lead's fixes, 16,902 after):
+    # what is left, found after them (fuzz-findings.md)
     "fuzz_brain_mode_objects": [
-        ("wrong_error", r"AttributeError|" + GEN, "D12 (add_brain_mode: AttributeError, not a TypeError naming it)"),
-        ("invalid", r"add_brain_mode took", "D12 (a mode without wants_control/control is taken)"),
-        ("unnamed", r"not callable|has no attribute", "D12 (such a mode fails at step())")],
-    "fuzz_state_blob": [("invalid", r"blob was taken", "blob checksum (a damaged blob loads unnoticed)"),
-                        ("invalid", r"non-finite", "D5 (non-finite values in a blob taken)"),
-                        ("wrong_error", r"MemoryError", "D14 (sizes from unchecked counts)"),
-                        ("unnamed", GEN, "D17 (set_state(str), set_state(bytearray)): no field named")],
+        ("wrong_error", r"Unable to cast", "N4 (a mode whose name has a lone surrogate: 'Unable to cast')")],
+    "fuzz_state_blob": [
+        ("unnamed", r"is not an instance of 'bytes'", "N5 (set_state(bytearray) names no argument)")],
+    "fuzz_height_field": [
+        ("invalid", r"within 1e6 m of the origin", "N6 (heights of 1e16 m are taken; then no millipede can be added)")],
 }
 
 # the properties that crash the process today: each runs in a child of its own
