@@ -9,6 +9,7 @@
 #   bash scripts/sanitize.sh -k fuzz        # extra arguments go to pytest
 #   SANITIZE_PYTHON=/path/to/python bash scripts/sanitize.sh   # use that Python, skip setup.sh
 #   SANITIZE_SKIP_CTEST=1 / SANITIZE_SKIP_PYTEST=1             # one half only
+#   SANITIZE_SKIP_BUILD=1                                      # use build/sanitize as it is
 #
 # Prints the time of each stage and exits non-zero on the first finding (a sanitizer
 # report aborts the process that hit it; ctest or pytest then fails).
@@ -28,6 +29,7 @@ SAN="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=
 t0=$(date +%s)
 stage() { log "$1 ($(( $(date +%s) - t0 )) s so far)"; }
 
+if [ -z "${SANITIZE_SKIP_BUILD:-}" ]; then
 stage "configuring and building with $SAN ($BUILD)"
 cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g -DNDEBUG" \
@@ -38,6 +40,7 @@ cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DMILLIPEDE_TESTS=ON -DMILLIPEDE_PYTHON=ON -DMILLIPEDE_BENCHMARKS=OFF -DMILLIPEDE_EXAMPLES=OFF \
   -DPython_EXECUTABLE="$PY" -Dpybind11_DIR="$("$PY" -m pybind11 --cmakedir)" >/dev/null
 cmake --build "$BUILD" -j "$(nproc)"
+fi
 
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 if [ -z "${SANITIZE_SKIP_CTEST:-}" ]; then
