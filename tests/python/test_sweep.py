@@ -229,6 +229,11 @@ def test_the_sweep_command_runs_a_spec_and_resumes(tmp_path, capsys):
     second = pd.read_csv(out / "results.csv")
     assert len(second) == 4  # no run appended a row
     pd.testing.assert_frame_equal(first, second, check_exact=True)
+    # and as `millipede sweep` of the package's command line
+    from millipede import cli
+
+    assert cli.main(["sweep", str(spec), "--out", str(out), "--no-progress"]) == 0
+    assert "4 runs, 0 failed" in capsys.readouterr().out
 
 
 def test_the_sweep_command_names_what_is_wrong_in_a_spec(tmp_path, capsys):
