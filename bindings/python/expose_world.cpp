@@ -116,7 +116,7 @@ class PythonMode : public BrainMode {
       throw py::type_error("add_brain_mode: mode.name must be a str (got " +
                            (py::hasattr(mode_, "name") ? convert::describe(mode_.attr("name")) : std::string("none")) + ")");
     }
-    name_ = mode_.attr("name").cast<std::string>();
+    name_ = convert::to_str(mode_.attr("name"), "add_brain_mode: mode.name");
     if (!py::hasattr(mode_, "priority")) throw py::type_error("add_brain_mode: mode.priority must be an int (got none)");
     priority_ = convert::to_int(mode_.attr("priority"), "add_brain_mode: mode.priority");
   }
@@ -626,7 +626,10 @@ void expose_world(py::module_& m) {
             if (!PyBytes_Check(state.ptr()) && !PyByteArray_Check(state.ptr()) && !PyMemoryView_Check(state.ptr())) {
               throw py::type_error("state must be bytes from World.get_state() (got " + convert::describe(state) + ")");
             }
-            w.set_state(py::bytes(state).cast<std::string>());
+            // any bytes-like object: bytes, bytearray, memoryview
+            const auto bytes = py::reinterpret_steal<py::bytes>(PyBytes_FromObject(state.ptr()));
+            if (!bytes) throw py::error_already_set();
+            w.set_state(bytes.cast<std::string>());
           },
           py::arg("state"),
           "Restores a get_state() blob. The world must have the same configuration; otherwise "

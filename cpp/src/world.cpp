@@ -503,18 +503,19 @@ void World::set_height_field(const std::vector<double>& heights, int nx, int ny,
   }
   check::at_least("height_field.nx", nx, 2);
   check::at_least("height_field.ny", ny, 2);
-  check::positive("height_field.spacing", spacing);
-  check::finite("height_field.origin[0]", x0);
-  check::finite("height_field.origin[1]", y0);
+  check::positive_at_most("height_field.spacing", spacing, kMaxCoordinate);
+  check::in_range("height_field.origin[0]", x0, -kMaxCoordinate, kMaxCoordinate);
+  check::in_range("height_field.origin[1]", y0, -kMaxCoordinate, kMaxCoordinate);
   if (heights.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)) {
     check::fail("height_field.heights", "must have shape (ny, nx) = (" + std::to_string(ny) + ", " + std::to_string(nx) + ")",
                 std::to_string(heights.size()) + " values");
   }
   for (std::size_t k = 0; k < heights.size(); ++k) {
-    if (!std::isfinite(heights[k])) {
+    // a terrain within the world's extent: a body resting on it stays within 1e6 m
+    if (!(std::abs(heights[k]) <= kMaxCoordinate / 2)) {
       check::fail("height_field.heights[" + std::to_string(k / static_cast<std::size_t>(nx)) + ", " +
                       std::to_string(k % static_cast<std::size_t>(nx)) + "]",
-                  "must be finite", check::show(heights[k]));
+                  "must be finite and in [-5e5, 5e5] m", check::show(heights[k]));
     }
   }
   GroundModel& g = impl_->ground;

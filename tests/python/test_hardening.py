@@ -456,3 +456,41 @@ def test_d20_ctrl_c_stops_a_long_step_at_a_step_boundary():
     """)
     assert r.returncode == 0, r.stderr
     assert float(r.stdout.split()[-1]) < 30.0
+
+
+# --- what the fuzzer found after the fixes (N4-N6 of docs/reliability.md) --------------------
+
+def test_n4_a_mode_whose_name_is_not_valid_text_is_refused_naming_it():
+    class Bad(mp.BrainMode):
+        name, priority = "\ud800", 1
+
+        def wants_control(self, p):
+            return False
+
+        def control(self, p, brain):
+            pass
+
+    w = mp.World()
+    m = w.add_millipede(mp.MillipedeParams(segments=4))
+    with pytest.raises(ValueError, match="mode.name must be valid text"):
+        m.add_brain_mode(Bad())
+
+
+def test_n5_set_state_takes_any_bytes_like_object():
+    w, _ = walker()
+    w.step(5)
+    blob = w.get_state()
+    for like in (bytearray(blob), memoryview(blob)):
+        w.step(3)
+        w.set_state(like)
+        assert w.get_state() == blob
+
+
+def test_n6_terrain_heights_are_bounded_naming_the_point():
+    w = mp.World()
+    with pytest.raises(ValueError, match=r"height_field.heights\[0, 0\] must be finite and in \[-5e5, 5e5\] m"):
+        w.set_height_field(np.full((2, 4), -7e16, np.float32), 979.26, (2, 2))
+    with pytest.raises(ValueError, match=r"height_field.spacing must be in"):
+        w.set_height_field(np.zeros((2, 2)), 1e7)
+    w.set_height_field(np.full((2, 4), 0.01), 0.1)
+    w.add_millipede(mp.MillipedeParams(segments=6))
