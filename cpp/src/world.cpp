@@ -367,13 +367,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   auto restore_all = [&] {
     for (std::size_t j = 0; j < w.creatures.size(); ++j) {
       Millipede::Impl& r = w.body(j);
-      r.state.x = r.backup.x;
-      r.state.v = r.backup.v;
-      r.state.heading = r.backup.heading;
-      if (r.legs.enabled) r.leg_state = r.leg_backup;
-      r.brain_state = r.brain_backup;
-      r.touching_obstacle = r.hits_backup.first;
-      r.obstacle_hits = r.hits_backup.second;
+      Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& backup) { part = backup; });
     }
     w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
   };
@@ -412,12 +406,8 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     w.rng_backup = w.rng;
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
-      c.backup.x = c.state.x;  // same sizes: copies, no allocation
-      c.backup.v = c.state.v;
-      c.backup.heading = c.state.heading;
-      if (c.legs.enabled) c.leg_backup = c.leg_state;
-      c.brain_backup = c.brain_state;
-      c.hits_backup = {c.touching_obstacle, c.obstacle_hits};
+      // vectors of equal sizes: copies, no allocation
+      Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& backup) { backup = part; });
     }
     // 0. control tick (every control_period): perception, then the brain, for every
     // millipede on the state at the start of the step
@@ -635,11 +625,6 @@ void put_obstacles(BlobWriter& w, const ObstacleSet& obstacles) {
   }
 }
 
-void put_legs(BlobWriter& w, const LegState& l) {
-  l.arrays([&](const auto& v) { put_array(w, v); });
-  w.put(l.objective);
-  w.put(l.backward);
-}
 
 // A value read from a blob, refused unless it passes `ok` ("state: millipede 0:
 // legs.stance[3] is 2 in the blob: must be 0 or 1").
@@ -655,11 +640,40 @@ void expect(const std::string& where, const char* name, std::size_t i, const T& 
 const auto kFinite = [](double v) { return std::isfinite(v); };
 const auto kBool = [](std::uint8_t v) { return v <= 1; };
 
-void get_legs(BlobReader& r, LegState& l, const std::string& where) {
+// The parts of a creature's state (Millipede::Impl::each_state) in a blob: each written
+// as it is, and read back checked, naming what is wrong ("millipede 0: legs.stance[3]").
+void put_part(BlobWriter& w, const BodyState& s) {
+  put_nodes(w, s.x);
+  put_nodes(w, s.v);
+  w.put_bytes(s.heading.data(), s.heading.size() * sizeof(double));
+}
+void put_part(BlobWriter& w, const LegState& l) {
+  l.arrays([&](const auto& v) { put_array(w, v); });
+  w.put(l.objective);
+  w.put(l.backward);
+}
+void put_part(BlobWriter& w, const BrainState& b) {
+  BrainState::each(b, [&](const auto& v) { w.put(v); });
+}
+void put_part(BlobWriter& w, bool b) { w.put(static_cast<std::uint8_t>(b)); }
+void put_part(BlobWriter& w, std::int64_t v) { w.put(v); }
+
+void get_part(BlobReader& r, BodyState& s, const std::string& where) {
+  r.get_bytes(s.x.front().data(), s.x.size() * sizeof(Eigen::Vector3d));
+  r.get_bytes(s.v.front().data(), s.v.size() * sizeof(Eigen::Vector3d));
+  r.get_bytes(s.heading.data(), s.heading.size() * sizeof(double));
+  for (std::size_t i = 0; i < s.x.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      expect(where, "positions", i, s.x[i][c], kFinite, "must be finite");
+      expect(where, "velocities", i, s.v[i][c], kFinite, "must be finite");
+    }
+    expect(where, "headings", i, s.heading[i], kFinite, "must be finite");
+  }
+}
+void get_part(BlobReader& r, LegState& l, const std::string& at) {
   l.arrays([&](auto& v) { get_array(r, v); });
   l.objective = r.get<double>();
   l.backward = r.get<std::uint8_t>();
-  const std::string at = where + "legs.";
   for (std::size_t j = 0; j < l.theta.size(); ++j) {
     expect(at, "theta", j, l.theta[j], kFinite, "must be finite");
     expect(at, "stance", j, l.stance[j], kBool, "must be 0 or 1");
@@ -672,6 +686,28 @@ void get_legs(BlobReader& r, LegState& l, const std::string& where) {
   }
   expect(at, "objective", std::size_t(-1), l.objective, kFinite, "must be finite");
   expect(at, "backward", std::size_t(-1), l.backward, kBool, "must be 0 or 1");
+}
+void get_part(BlobReader& r, BrainState& b, const std::string& where) {
+  BrainState::each(b, [&](auto& v) { v = r.get<std::decay_t<decltype(v)>>(); });
+  BrainState::each(b, [&](const auto& v) {
+    if constexpr (std::is_floating_point_v<std::decay_t<decltype(v)>>) {
+      expect(where, "state", std::size_t(-1), v, kFinite, "must be finite");
+    }
+  });
+  auto sign = [](std::int32_t v) { return v >= -1 && v <= 1; };
+  expect(where, "avoiding", std::size_t(-1), b.avoiding, sign, "must be -1, 0 or 1");
+  expect(where, "last_side", std::size_t(-1), b.last_side, sign, "must be -1, 0 or 1");
+  expect(where, "backing", std::size_t(-1), b.backing, [](std::int32_t v) { return v == 0 || v == 1; },
+         "must be 0 or 1");
+}
+void get_part(BlobReader& r, bool& b, const std::string& where) {
+  const auto v = r.get<std::uint8_t>();
+  expect(where, "", std::size_t(-1), v, kBool, "must be 0 or 1");
+  b = v != 0;
+}
+void get_part(BlobReader& r, std::int64_t& v, const std::string& where) {
+  v = r.get<std::int64_t>();
+  expect(where, "", std::size_t(-1), v, [](std::int64_t x) { return x >= 0; }, "must be >= 0");
 }
 
 }  // namespace
@@ -705,13 +741,7 @@ std::string World::get_state() const {
     out.put_bytes(e.kind.data(), e.kind.size());
   }
   for (const auto& m : w.creatures) {
-    const BodyState& s = m->internal().state;
-    put_nodes(out, s.x);
-    put_nodes(out, s.v);
-    out.put_bytes(s.heading.data(), s.heading.size() * sizeof(double));
-    put_legs(out, m->internal().leg_state);
-    BrainState::each(m->internal().brain_state, [&](const auto& v) { out.put(v); });
-    out.put(static_cast<std::uint8_t>(m->internal().touching_obstacle)), out.put(m->internal().obstacle_hits);
+    Millipede::Impl::each_state(m->internal(), [&](const char*, const auto& part, const auto&) { put_part(out, part); });
   }
   std::string blob = out.take();
   const std::uint32_t crc = crc32c(blob.data(), blob.size());
@@ -824,46 +854,14 @@ void World::set_state(const std::string& whole) {
                                   " is not an 'ate' event of one of this world's millipedes and food");
     }
   }
-  std::vector<BodyState> states(count);
-  std::vector<LegState> legs(count);
-  std::vector<BrainState> brains(count);
-  std::vector<std::pair<bool, std::int64_t>> hits(count);
   for (std::size_t k = 0; k < count; ++k) {
-    BodyState& s = states[k];
+    Millipede::Impl& c = w.body(k);
     const std::string where = "millipede " + std::to_string(k) + ": ";
-    s.resize(w.body(k).model.n);
-    in.get_bytes(s.x.front().data(), s.x.size() * sizeof(Eigen::Vector3d));
-    in.get_bytes(s.v.front().data(), s.v.size() * sizeof(Eigen::Vector3d));
-    in.get_bytes(s.heading.data(), s.heading.size() * sizeof(double));
-    for (std::size_t i = 0; i < s.x.size(); ++i) {
-      for (int c = 0; c < 3; ++c) {
-        expect(where, "positions", i, s.x[i][c], kFinite, "must be finite");
-        expect(where, "velocities", i, s.v[i][c], kFinite, "must be finite");
-      }
-      expect(where, "headings", i, s.heading[i], kFinite, "must be finite");
-    }
-    legs[k].resize(w.body(k).model.n);
-    get_legs(in, legs[k], where);
-    BrainState::each(brains[k], [&](auto& v) { v = in.get<std::decay_t<decltype(v)>>(); });
-    BrainState::each(brains[k], [&](const auto& v) {
-      if constexpr (std::is_floating_point_v<std::decay_t<decltype(v)>>) {
-        expect(where, "brain state", std::size_t(-1), v, kFinite, "must be finite");
-      }
+    Millipede::Impl::each_state(c, [&](const char* name, const auto&, auto& staged) {
+      get_part(in, staged, where + name);
     });
-    const BrainState& b = brains[k];
-    auto sign = [](std::int32_t v) { return v >= -1 && v <= 1; };
-    expect(where, "brain.avoiding", std::size_t(-1), b.avoiding, sign, "must be -1, 0 or 1");
-    expect(where, "brain.last_side", std::size_t(-1), b.last_side, sign, "must be -1, 0 or 1");
-    expect(where, "brain.backing", std::size_t(-1), b.backing, [](std::int32_t v) { return v == 0 || v == 1; },
-           "must be 0 or 1");
-    const auto touching = in.get<std::uint8_t>();
-    expect(where, "touching_obstacle", std::size_t(-1), touching, kBool, "must be 0 or 1");
-    hits[k].first = touching != 0;
-    hits[k].second = in.get<std::int64_t>();
-    expect(where, "obstacle_hits", std::size_t(-1), hits[k].second, [](std::int64_t v) { return v >= 0; },
-           "must be >= 0");
-    if (brains[k].mode < -1 || brains[k].mode >= 3 + static_cast<int>(w.body(k).user_modes.size())) {
-      throw std::invalid_argument("state: the blob's brain mode " + std::to_string(brains[k].mode) +
+    if (c.brain_backup.mode < -1 || c.brain_backup.mode >= 3 + static_cast<int>(c.user_modes.size())) {
+      throw std::invalid_argument("state: the blob's brain mode " + std::to_string(c.brain_backup.mode) +
                                   " is not one of this world's millipede " + std::to_string(k));
     }
   }
@@ -874,17 +872,10 @@ void World::set_state(const std::string& whole) {
   w.next_food_id = next_food_id;
   w.food = std::move(food);
   w.events = std::move(events);
+  // vector assignments between equal sizes copy into the existing buffers: the views
+  // into them stay valid
   for (std::size_t k = 0; k < count; ++k) {
-    BodyState& s = w.body(k).state;
-    s.x = states[k].x;
-    s.v = states[k].v;
-    s.heading = states[k].heading;
-    // vector assignments between equal sizes copy into the existing buffers: the leg
-    // views stay valid (as for the body above)
-    w.body(k).leg_state = legs[k];
-    w.body(k).brain_state = brains[k];
-    w.body(k).touching_obstacle = hits[k].first;
-    w.body(k).obstacle_hits = hits[k].second;
+    Millipede::Impl::each_state(w.body(k), [](const char*, auto& part, const auto& staged) { part = staged; });
   }
 }
 

@@ -59,7 +59,8 @@ struct Millipede::Impl {
   std::vector<Touch> touches;  // capacity reserved
   bool touching_obstacle = false;  // a node or leg in contact with an obstacle in the last step
   std::int64_t obstacle_hits = 0;  // onsets of such contact
-  std::pair<bool, std::int64_t> hits_backup{false, 0};
+  bool touching_backup = false;
+  std::int64_t hits_backup = 0;
   // what the mechanics said of this body's last step (stages 2-4)
   bool step_solved = true;  // false: the integrator's system was singular
   bool step_hit = false;    // a node or leg touched an obstacle
@@ -69,6 +70,20 @@ struct Millipede::Impl {
   Perception perception;
   std::vector<int> antenna_near;  // broadphase buffer of the antennas
   Placement placement;            // as given to World::add_millipede
+
+  // Every part of the creature's state that a step changes, listed once, each beside its
+  // backup: f(name, part, backup). The step's backup and rollback, get_state and set_state
+  // walk this list, and a state blob holds the parts in its order (set_state reads a blob
+  // into the backups, checks it whole, then copies them in: a refused blob changes no
+  // state, only backups that every step rewrites before it reads them).
+  template <class Self, class F>
+  static void each_state(Self& c, F&& f) {
+    f("", c.state, c.backup);
+    f("legs.", c.leg_state, c.leg_backup);
+    f("brain.", c.brain_state, c.brain_backup);
+    f("touching_obstacle", c.touching_obstacle, c.touching_backup);
+    f("obstacle_hits", c.obstacle_hits, c.hits_backup);
+  }
 };
 
 struct World::Impl {
