@@ -69,6 +69,12 @@ if [ -z "${SANITIZE_SKIP_PYTEST:-}" ]; then
   where="$(LD_PRELOAD="$PRELOAD" PYTHONPATH="$PKG" "$PY" -c 'import millipede; print(millipede._core.__file__)')"
   case "$where" in "$PKG"/*) ;; *) echo "sanitize: imported $where, not the instrumented module" >&2; exit 1 ;; esac
   cd "$ROOT"
-  LD_PRELOAD="$PRELOAD" PYTHONPATH="$PKG" "$PY" -m pytest -p no:cacheprovider -q "$@"
+  # left out under ASan: the headless-Chromium tests (Chromium does not start with libasan
+  # preloaded) and the D14 bound on peak RSS (ASan's shadow memory and quarantine add ~1 GB)
+  LD_PRELOAD="$PRELOAD" PYTHONPATH="$PKG" "$PY" -m pytest -p no:cacheprovider -q \
+    --deselect tests/python/test_viewer.py::test_millipede_drawn_in_chromium \
+    --deselect tests/python/test_viewer.py::test_no_millipede_no_creature_pixels \
+    --deselect tests/python/test_hardening.py::test_d14_a_short_blob_claiming_huge_counts_is_refused_without_sizing_anything \
+    "$@"
 fi
 stage "done: no sanitizer finding"
