@@ -78,14 +78,9 @@ if (CHILD or COUNTING) and not UNDER_ASAN:
 # "wrong_error" (not ValueError/TypeError), "invalid" (accepted invalid input). A failure
 # is known when the pattern is found in "<case> -> <detail>"; any other fails the property.
 KNOWN: dict[str, list[tuple[str, str, str]]] = {
-    # D1-D20 of issue 11 no longer fail (15,094 cases before the lead's fixes, 16,902 after):
-    # what is left, found after them (fuzz-findings.md)
-    "fuzz_brain_mode_objects": [
-        ("wrong_error", r"Unable to cast", "N4 (a mode whose name has a lone surrogate: 'Unable to cast')")],
-    "fuzz_state_blob": [
-        ("unnamed", r"is not an instance of 'bytes'", "N5 (set_state(bytearray) names no argument)")],
-    "fuzz_height_field": [
-        ("invalid", r"within 1e6 m of the origin", "N6 (heights of 1e16 m are taken; then no millipede can be added)")],
+    # none today: D1-D20 of issue 11 and N4-N6 found after them are fixed (fuzz-findings.md:
+    # 15,094 cases before, 16,901 after with 0 crashes). Add an entry here, with the issue's
+    # number, for a failure found and not fixed yet.
 }
 
 # the properties that crash the process today: each runs in a child of its own
