@@ -78,8 +78,9 @@ if (CHILD or COUNTING) and not UNDER_ASAN:
 # "wrong_error" (not ValueError/TypeError), "invalid" (accepted invalid input). A failure
 # is known when the pattern is found in "<case> -> <detail>"; any other fails the property.
 KNOWN: dict[str, list[tuple[str, str, str]]] = {
-    # D1-D20 of issue 11 no longer fail (15,094 cases before the fixes, 16,902 after), nor
-    # N4-N6, found after them (docs/reliability.md): any failure now fails its property
+    # none today: D1-D20 of issue 11 and N4-N6 found after them are fixed (fuzz-findings.md:
+    # 15,094 cases before, 16,901 after with 0 crashes). Add an entry here, with the issue's
+    # number, for a failure found and not fixed yet.
 }
 
 # the properties that crash the process today: each runs in a child of its own
