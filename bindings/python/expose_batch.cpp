@@ -14,6 +14,18 @@ namespace millipede::python {
 
 namespace {
 
+// The Python error set now, taken out of the interpreter as an object with its traceback
+// (the error indicator is cleared). The GIL must be held.
+py::object fetch_error() {
+  PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
+  PyErr_Fetch(&type, &value, &trace);
+  PyErr_NormalizeException(&type, &value, &trace);
+  if (trace) PyException_SetTraceback(value, trace);
+  Py_XDECREF(type);
+  Py_XDECREF(trace);
+  return py::reinterpret_steal<py::object>(value);
+}
+
 // The Python exception a C++ exception_ptr stands for, through pybind11's translators
 // (SimulationError, ValueError, a brain mode's own exception, ...). GIL held.
 py::object to_python(const std::exception_ptr& p) {
@@ -24,13 +36,7 @@ py::object to_python(const std::exception_ptr& p) {
   } catch (...) {
     py::detail::try_translate_exceptions();
   }
-  PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
-  PyErr_Fetch(&type, &value, &trace);
-  PyErr_NormalizeException(&type, &value, &trace);
-  if (trace) PyException_SetTraceback(value, trace);
-  Py_XDECREF(type);
-  Py_XDECREF(trace);
-  return py::reinterpret_steal<py::object>(value);
+  return fetch_error();
 }
 
 }  // namespace
@@ -71,13 +77,7 @@ void expose_batch(py::module_& m) {
         options.cancel = [&interrupt]() {
           py::gil_scoped_acquire gil;
           if (PyErr_CheckSignals() == 0) return false;
-          PyObject *type = nullptr, *value = nullptr, *trace = nullptr;
-          PyErr_Fetch(&type, &value, &trace);
-          PyErr_NormalizeException(&type, &value, &trace);
-          if (trace) PyException_SetTraceback(value, trace);
-          Py_XDECREF(type);
-          Py_XDECREF(trace);
-          interrupt = py::reinterpret_steal<py::object>(value);
+          interrupt = fetch_error();
           return true;
         };
         BatchResult r;
