@@ -112,15 +112,20 @@ def part_cost(quick, budget_s):
     sizes = [10] if quick else [10, 100, 1000, 10_000, 100_000]
     rows = []
     for label, backend, integrator in engines():
-        spent = 0.0
+        spent, last = 0.0, None  # last: (N, s per step) of the size before
         for n in sizes:
-            if backend == "bullet" and spent > (5.0 if quick else 60.0):
+            # Bullet as far as it goes in a minute: a size whose steps would take more than
+            # 20 ms each (predicted from the size before, linearly) is left out
+            predicted = last[1] * n / last[0] if last else 0.0
+            if backend == "bullet" and (spent > (5.0 if quick else 60.0) or predicted > 0.02):
                 rows.append(dict(engine=label, N=n, ns_per_node_step=math.nan, note="past its minute"))
+                print(f"  cost  {label:16s} N = {n:6d}: left out (about {predicted * 1e3:.0f} ms a step)")
                 continue
             t0 = time.perf_counter()
             w, _ = free_chain(backend, integrator, 1e-3, n)
             per_step = timed(w, budget_s)
             spent += time.perf_counter() - t0
+            last = (n, per_step)
             rows.append(dict(engine=label, N=n, ns_per_node_step=per_step * 1e9 / n, note=""))
             print(f"  cost  {label:16s} N = {n:6d}: {per_step * 1e9 / n:9.1f} ns/node-step", flush=True)
     rows += dense_inverse_rows(quick)
@@ -315,9 +320,13 @@ def mujoco_chain_rows(sizes, budget_s):
         return []
     rows = []
     for n in sizes:
-        if n > 10_000:
+        if n > 1000:  # MuJoCo's dense mass matrix: 3N x 3N doubles (N = 10^4: 7 GB)
             break
-        model = mujoco.MjModel.from_xml_string(mujoco_chain_xml(n))
+        try:
+            model = mujoco.MjModel.from_xml_string(mujoco_chain_xml(n))
+        except ValueError as e:
+            print(f"  cost  MuJoCo           N = {n:6d}: {e}")
+            break
         data = mujoco.MjData(model)
         data.qpos[:] = np.random.default_rng(0).uniform(-0.001, 0.001, model.nq)
         steps = 1
