@@ -3,7 +3,9 @@
 // integrators and a few time steps. Measured within one run; nothing passes or fails.
 //
 //   bench_walk [--quick] [--only INTEGRATOR DT]   (--only: one run, e.g. for a profiler)
+#include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -15,11 +17,20 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+double thread_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 struct Result {
   double steps_per_s, real_time_factor, head_x;
+  double cpu_steps_per_s = 0.0, cpu_real_time_factor = 0.0;  // by the stepping thread's CPU time
+  Profile profile{};
 };
 
-Result run(Integrator integrator, double dt, double seconds, bool legs = true, bool coordination = true) {
+Result run(Integrator integrator, double dt, double seconds, bool legs = true, bool coordination = true,
+           bool profiling = false) {
   WorldParams wp;
   wp.integrator = integrator;
   wp.dt = dt;
@@ -34,10 +45,37 @@ Result run(Integrator integrator, double dt, double seconds, bool legs = true, b
   Millipede& m = w.add_millipede(p, pl);
   const auto steps = static_cast<std::int64_t>(seconds / dt);
   w.step(steps / 10);  // warm up
+  w.set_profiling(profiling);
   const auto t0 = Clock::now();
+  const double c0 = thread_seconds();
   w.step(steps);
+  const double cpu = thread_seconds() - c0;
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  return {static_cast<double>(steps) / wall, seconds / wall, m.positions()(0, 0)};
+  Result r{static_cast<double>(steps) / wall, seconds / wall, m.positions()(0, 0)};
+  r.cpu_steps_per_s = static_cast<double>(steps) / cpu;
+  r.cpu_real_time_factor = seconds / cpu;
+  r.profile = w.profile();
+  return r;
+}
+
+// The profile of a run, stage by stage: us per step and share of the step.
+void print_profile(const Profile& p) {
+  const double per = 1e6 / static_cast<double>(std::max<std::int64_t>(p.steps, 1));
+  const struct {
+    const char* name;
+    double s;
+  } rows[] = {{"0 control", p.control},          {"1 near", p.near},
+              {"2 legs", p.legs},                {"3 mechanics", p.mechanics},
+              {"  3a loads", p.loads},           {"  3b solve", p.solve},
+              {"  3c update", p.update},         {"  (3 between bodies, rest)", p.mechanics - p.loads - p.solve - p.update},
+              {"4 headings", p.headings},        {"5 check and backups", p.check},
+              {"6 legless headings", p.legless}, {"eating, recorders", p.other},
+              {"(loop, not in a stage)", p.step - p.control - p.near - p.legs - p.mechanics - p.headings - p.check -
+                                                     p.legless - p.other}};
+  for (const auto& r : rows) {
+    std::printf("    %-30s %8.3f us/step %6.1f%%\n", r.name, r.s * per, 100.0 * r.s / p.step);
+  }
+  std::printf("    %-30s %8.3f us/step (wall, %lld steps)\n", "step", p.step * per, static_cast<long long>(p.steps));
 }
 
 }  // namespace
@@ -61,7 +99,8 @@ int main(int argc, char** argv) {
   const double seconds = quick ? 5.0 : 30.0;
   std::printf("millipede %s walking benchmark: default millipede (20 segments, 40 legs), random start, %g s\n\n",
               version, seconds);
-  std::printf("%16s %8s %14s %22s %14s\n", "integrator", "dt [s]", "steps / s", "simulated s / wall s", "head x [m]");
+  std::printf("%16s %8s %14s %22s %21s %14s\n", "integrator", "dt [s]", "steps / s", "simulated s / wall s",
+              "simulated s / CPU s", "head x [m]");
   const Integrator all[] = {Integrator::implicit, Integrator::implicit_scalar, Integrator::explicit_euler};
   for (Integrator integrator : all) {
     if (only && std::strcmp(only, to_string(integrator)) != 0) continue;
@@ -69,10 +108,10 @@ int main(int argc, char** argv) {
       if (only && dt != only_dt) continue;
       try {
         const Result r = run(integrator, dt, seconds);
-        std::printf("%16s %8g %14.0f %22.0f %14.3f\n", to_string(integrator), dt, r.steps_per_s, r.real_time_factor,
-                    r.head_x);
+        std::printf("%16s %8g %14.0f %22.0f %21.0f %14.3f\n", to_string(integrator), dt, r.steps_per_s,
+                    r.real_time_factor, r.cpu_real_time_factor, r.head_x);
       } catch (const SimulationError& e) {
-        std::printf("%16s %8g %14s %22s %14s\n", to_string(integrator), dt, "diverged", "-", "-");
+        std::printf("%16s %8g %14s %22s %21s %14s\n", to_string(integrator), dt, "diverged", "-", "-", "-");
       }
       std::fflush(stdout);
     }
@@ -86,13 +125,24 @@ int main(int argc, char** argv) {
   const Result free_legs = run(Integrator::implicit, dt, seconds, true, false);
   const Result body = run(Integrator::implicit, dt, seconds, false);
   std::printf("\nwhere the time goes (implicit, dt = %g s, this run):\n", dt);
-  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "walking (default)", 1e6 / walk.steps_per_s,
-              walk.real_time_factor);
-  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "legs without coordination rules", 1e6 / free_legs.steps_per_s,
-              free_legs.real_time_factor);
-  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "the same body without legs", 1e6 / body.steps_per_s,
-              body.real_time_factor);
+  std::printf("  (thread CPU time)\n");
+  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "walking (default)", 1e6 / walk.cpu_steps_per_s,
+              walk.cpu_real_time_factor);
+  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "legs without coordination rules",
+              1e6 / free_legs.cpu_steps_per_s, free_legs.cpu_real_time_factor);
+  std::printf("  %-44s %8.2f us/step %8.0fx real time\n", "the same body without legs", 1e6 / body.cpu_steps_per_s,
+              body.cpu_real_time_factor);
   std::printf("  the body alone takes %.0f%% of a walking step; 1000x real time needs %.2f us per step\n",
-              100.0 * walk.steps_per_s / body.steps_per_s, 1e6 * dt / 1000.0);
+              100.0 * walk.cpu_steps_per_s / body.cpu_steps_per_s, 1e6 * dt / 1000.0);
+  // World::profile of the walking run, and what its clock reads cost: the same run with
+  // the timers off and on, by the stepping thread's CPU time
+  const Result off = run(Integrator::implicit, dt, seconds);
+  const Result on = run(Integrator::implicit, dt, seconds, true, true, true);
+  std::printf("\nWorld::profile of the walking run (implicit, dt = %g s):\n", dt);
+  print_profile(on.profile);
+  std::printf("  timers off: %.3f us/step (%.0fx real time), on: %.3f us/step (%.0fx), by thread CPU time: "
+              "the timers cost %+.1f%%\n",
+              1e6 / off.cpu_steps_per_s, off.cpu_real_time_factor, 1e6 / on.cpu_steps_per_s, on.cpu_real_time_factor,
+              100.0 * (off.cpu_steps_per_s / on.cpu_steps_per_s - 1.0));
   return 0;
 }

@@ -449,6 +449,45 @@ void expose_world(py::module_& m) {
       .def_property_readonly("segments", &Recorder::segments, "Number of sections N of the recorded millipede.")
       .def("clear", &Recorder::clear, "Drops the samples taken so far.");
 
+  py::class_<Profile>(m, "Profile",
+                      "Where World.step's time went (like Box2D's b2Profile): seconds of the steady clock\n"
+                      "(wall time of the stepping thread) in each stage of a step, summed over the steps taken\n"
+                      "while World.profiling is on, since it was turned on or World.reset_profile() was called.")
+      .def_readonly("control", &Profile::control, "0. perception and the brains, on control ticks [s].")
+      .def_readonly("near", &Profile::near, "1. the obstacles near each body [s].")
+      .def_readonly("legs", &Profile::legs, "2. the coordination rules, swing motion, touch-downs and lift-offs [s].")
+      .def_readonly("mechanics", &Profile::mechanics,
+                    "3. the backend's step, whole (loads + solve + update, and the contacts between bodies) [s].")
+      .def_readonly("loads", &Profile::loads, "3a. loads and their Jacobians (native backend; 0 under Bullet) [s].")
+      .def_readonly("solve", &Profile::solve, "3b. the integrator (native backend; 0 under Bullet) [s].")
+      .def_readonly("update", &Profile::update,
+                    "3c. planted legs after the integration (native backend; 0 under Bullet) [s].")
+      .def_readonly("headings", &Profile::headings, "4. headings and obstacle hits [s].")
+      .def_readonly("check", &Profile::check, "5. the divergence check, and the backups a rollback needs [s].")
+      .def_readonly("legless", &Profile::legless, "6. the headings of legless bodies, once per step(n) call [s].")
+      .def_readonly("other", &Profile::other, "Eating and the recorders [s].")
+      .def_readonly("step", &Profile::step, "All of World.step (the stages above and the rest) [s].")
+      .def_readonly("steps", &Profile::steps, "Steps taken while profiling.")
+      .def(
+          "as_dict",
+          [](const Profile& p) {
+            py::dict d;
+            d["control"] = p.control, d["near"] = p.near, d["legs"] = p.legs, d["mechanics"] = p.mechanics;
+            d["loads"] = p.loads, d["solve"] = p.solve, d["update"] = p.update, d["headings"] = p.headings;
+            d["check"] = p.check, d["legless"] = p.legless, d["other"] = p.other, d["step"] = p.step;
+            d["steps"] = p.steps;
+            return d;
+          },
+          "The timers as a dict {name: seconds} (and 'steps': the count).")
+      .def("__repr__", [](const Profile& p) {
+        auto f = [](double v) { return std::to_string(v); };
+        return "Profile(steps=" + std::to_string(p.steps) + ", step=" + f(p.step) + ", control=" + f(p.control) +
+               ", near=" + f(p.near) + ", legs=" + f(p.legs) + ", mechanics=" + f(p.mechanics) +
+               " (loads=" + f(p.loads) + ", solve=" + f(p.solve) + ", update=" + f(p.update) +
+               "), headings=" + f(p.headings) + ", check=" + f(p.check) + ", legless=" + f(p.legless) +
+               ", other=" + f(p.other) + ")";
+      });
+
   py::class_<World>(m, "World",
                     "The simulated world: parameters, millipedes, time and the seeded random stream.")
       .def(py::init([](const py::object& params) { return World(params_or_default<WorldParams>(params, "params")); }),
@@ -616,6 +655,17 @@ void expose_world(py::module_& m) {
                              "Every food source ever added, eaten or not (copies), in id order.")
       .def_property_readonly("time", &World::time, "Simulated time [s] = step_count * dt.")
       .def_property_readonly("step_count", &World::step_count, "Number of steps taken since the world was made.")
+      .def_property(
+          "profiling", &World::profiling,
+          [](World& w, const py::object& on) { w.set_profiling(convert::to_bool(on, "profiling")); },
+          "Whether the per-stage timers of World.profile run (a bool; default False: the clock reads\n"
+          "cost ~7% of a step of one 20-segment creature). Turning it on resets the profile; turning\n"
+          "it off keeps what it measured.")
+      .def_property_readonly(
+          "profile", &World::profile,
+          "Where the time of the steps went since profiling was turned on or reset: a Profile\n"
+          "(seconds per stage; all zero while profiling is off).")
+      .def("reset_profile", &World::reset_profile, "Sets every timer of World.profile back to zero.")
       .def(
           "get_state", [](const World& w) { return py::bytes(w.get_state()); },
           "Everything needed to continue, as bytes: set_state(get_state()) in a world of the same "

@@ -19,6 +19,7 @@ class NativeMechanics final : public Mechanics {
 void NativeMechanics::step(World::Impl& w) {
   const WorldParams& p = w.params;
   const bool is_explicit = p.integrator == Integrator::explicit_euler;
+  Stopwatch sw(w.profiling);  // stages 3a-3c of World::profile
   // millipedes touch each other: node spheres, found on the state at the start of the
   // step (a pair of bodies whose bounding boxes do not meet is skipped)
   if (w.creatures.size() > 1) {
@@ -46,7 +47,7 @@ void NativeMechanics::step(World::Impl& w) {
   for (std::size_t k = 0; k < w.creatures.size(); ++k) {
     Millipede::Impl& c = w.body(k);
 
-    // 3a. loads
+    // 3a. loads (and, timed with them, the contacts between bodies found above)
     start_loads(c.model, p.gravity, c.loads);
     add_bending_forces(c.model, c.state, c.loads);
     if (w.ground.enabled) {  // with no ground a foot has nothing to push on
@@ -87,6 +88,7 @@ void NativeMechanics::step(World::Impl& w) {
       }
     }
     c.step_hit = hit;
+    sw.lap(w.profile.loads);
 
     // 3b. integrate
     bool solved = true;
@@ -98,9 +100,12 @@ void NativeMechanics::step(World::Impl& w) {
       case Integrator::explicit_euler: solved = step_explicit(c.model, c.loads, p.dt, c.state, c.ws); break;
     }
 
+    sw.lap(w.profile.solve);
+
     // 3c. planted legs after the step: their angles from their feet, slipping feet slid
     update_planted_legs(c.legs, p.dt, w.ground, w.obstacles, c.leg_scratch, c.state, c.leg_state);
     c.step_solved = solved;
+    sw.lap(w.profile.update);
   }
 }
 

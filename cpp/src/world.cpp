@@ -1,5 +1,6 @@
 #include "millipede/world.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <type_traits>
@@ -319,6 +320,21 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   return *impl_->creatures.back();
 }
 
+void World::set_profiling(bool on) {
+  UseGuard guard(impl_->user, "World.profiling");
+  if (on && !impl_->profiling) impl_->profile = Profile{};  // turned on: from zero
+  impl_->profiling = on;
+}
+bool World::profiling() const { return impl_->profiling; }
+Profile World::profile() const {
+  UseGuard guard(impl_->user, "World.profile", UseGuard::read);
+  return impl_->profile;
+}
+void World::reset_profile() {
+  UseGuard guard(impl_->user, "World.reset_profile");
+  impl_->profile = Profile{};
+}
+
 double World::time() const { return static_cast<double>(impl_->steps) * impl_->params.dt; }
 std::int64_t World::step_count() const { return impl_->steps; }
 
@@ -400,15 +416,23 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     msg << ". The world keeps its last finite state, at t = " << t0 << " s.";
     throw SimulationError(msg.str(), t0, static_cast<int>(k), solved ? bad : -1);
   };
+  // the stages' timers (World::profile): each lap ends one stage
+  const auto call_start = std::chrono::steady_clock::now();  // (before the first lap starts)
+  Stopwatch sw(w.profiling);
+  Profile& prof = w.profile;
   std::int64_t done = 0;
   for (; done < n; ++done) {
-    if (stop && done > 0 && done % poll_every == 0 && stop()) break;
+    if (stop && done > 0 && done % poll_every == 0) {
+      if (stop()) break;
+      sw.lap(prof.other);
+    }
     w.rng_backup = w.rng;
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
       // vectors of equal sizes: copies, no allocation
       Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& backup) { backup = part; });
     }
+    sw.lap(prof.check);
     // 0. control tick (every control_period): perception, then the brain, for every
     // millipede on the state at the start of the step
     const bool tick = w.steps % w.control_every == 0;
@@ -431,18 +455,22 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
         restore_all();  // a user mode raised: the world stays as it was
         throw;
       }
+      sw.lap(prof.control);
     }
     // 1-2. for every millipede: the obstacles near it, then the coordination rules (stance
     // or swing, the swing's angles, touch-downs and lift-offs), on the state at t
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
       find_near(w.obstacles, p.dt, c);
+      sw.lap(prof.near);
       coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
                       c.leg_scratch);
+      sw.lap(prof.legs);
     }
     // 3. the mechanics (native or Bullet): loads and contacts at t, the integration to
     // t + dt, the planted legs at t + dt
     if (w.mechanics) w.mechanics->step(w);
+    sw.lap(prof.mechanics);
     for (std::size_t k = 0; k < w.creatures.size(); ++k) {
       Millipede::Impl& c = w.body(k);
       // an obstacle hit: the body (a node or a leg) comes into contact with obstacles
@@ -450,12 +478,15 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       c.touching_obstacle = c.step_hit;
       // 4. headings: swinging sections follow their front links, the head its objective
       turn_sections(c.legs, p.dt, w.ground, w.obstacles, c.leg_scratch, c.state, c.leg_state);
+      sw.lap(prof.headings);
       // 5. check; on failure roll back every millipede (all were advanced in this step)
       double speed = 0.0;
       const int bad = c.step_solved ? diverged_node(c.state, p.max_speed, speed) : 0;
       if (!c.step_solved || bad >= 0) fail(k, c.step_solved, bad, speed);
+      sw.lap(prof.check);
     }
     ++w.steps;
+    if (sw.on()) ++prof.steps;
     // eating, once the step is known good: a head within its eating radius of food
     if (tick && !w.food.empty()) {
       for (std::size_t k = 0; k < w.creatures.size(); ++k) {
@@ -476,12 +507,15 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     for (auto& r : w.recorders) {
       if (w.steps % r->every() == 0) r->sample(*w.creatures[static_cast<std::size_t>(r->millipede())], time());
     }
+    sw.lap(prof.other);
   }
   // 6. headings of legless bodies follow their positions alone (every section aligns
   // with its front link, the head keeps its own): brought up to date once per call
   for (std::size_t k = 0; k < w.creatures.size(); ++k) {
     if (!w.body(k).legs.enabled) update_headings(w.body(k).model, w.body(k).state);
   }
+  sw.lap(prof.legless);
+  if (sw.on()) prof.step += std::chrono::duration<double>(std::chrono::steady_clock::now() - call_start).count();
   return done;
 }
 

@@ -4,6 +4,7 @@
 // sits next to its backup (the state before the current step, for rollback) and the
 // scratch the stages fill; parameters and models are fixed once a millipede is added.
 
+#include <chrono>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -105,8 +106,32 @@ struct World::Impl {
   // the mechanics backend (WorldParams.backend), made with the first millipede (the
   // terrain is fixed then)
   std::unique_ptr<Mechanics> mechanics;
+  bool profiling = false;  // World::profiling: the stages' timers (Stopwatch) run
+  Profile profile;         // what they measured
 
   Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
 };
+
+// The per-stage timers of World::profile: lap(into) adds the time since the last lap to
+// `into`. Off, a lap is a test of one flag: no clock is read.
+class Stopwatch {
+ public:
+  explicit Stopwatch(bool on) : on_(on) {
+    if (on_) last_ = Clock::now();
+  }
+  void lap(double& into) {
+    if (!on_) return;
+    const Clock::time_point now = Clock::now();
+    into += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  bool on() const { return on_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool on_;
+  Clock::time_point last_{};
+};
+
 
 }  // namespace millipede

@@ -406,6 +406,51 @@ class Energy:
     def total(self) -> float:
         """kinetic + spring + gravity + ground [J]."""
 
+class Profile:
+    """x"""
+
+    @property
+    def control(self) -> float:
+        """0. perception and the brains, on control ticks [s]."""
+    @property
+    def near(self) -> float:
+        """1. the obstacles near each body [s]."""
+    @property
+    def legs(self) -> float:
+        """2. the coordination rules, swing motion, touch-downs and lift-offs [s]."""
+    @property
+    def mechanics(self) -> float:
+        """3. the backend's step, whole (loads + solve + update, and the contacts between bodies) [s]."""
+    @property
+    def loads(self) -> float:
+        """3a. loads and their Jacobians (native backend; 0 under Bullet) [s]."""
+    @property
+    def solve(self) -> float:
+        """3b. the integrator (native backend; 0 under Bullet) [s]."""
+    @property
+    def update(self) -> float:
+        """3c. planted legs after the integration (native backend; 0 under Bullet) [s]."""
+    @property
+    def headings(self) -> float:
+        """4. headings and obstacle hits [s]."""
+    @property
+    def check(self) -> float:
+        """5. the divergence check, and the backups a rollback needs [s]."""
+    @property
+    def legless(self) -> float:
+        """6. the headings of legless bodies, once per step(n) call [s]."""
+    @property
+    def other(self) -> float:
+        """Eating and the recorders [s]."""
+    @property
+    def step(self) -> float:
+        """All of World.step (the stages above and the rest) [s]."""
+    @property
+    def steps(self) -> int:
+        """Steps taken while profiling."""
+    def as_dict(self) -> dict[str, float]:
+        """The timers as a dict {name: seconds} (and 'steps': the count)."""
+
 class Millipede:
     """A handle to one millipede of a World."""
 
@@ -621,6 +666,21 @@ class World:
     @property
     def step_count(self) -> int:
         """Number of steps taken since the world was made."""
+    @property
+    def profiling(self) -> bool:
+        """Whether the per-stage timers of World.profile run (a bool; default False: the clock reads
+        cost ~7% of a step of one 20-segment creature). Turning it on resets the profile; turning
+        it off keeps what it measured.
+        """
+    @profiling.setter
+    def profiling(self, on: bool) -> None: ...
+    @property
+    def profile(self) -> Profile:
+        """Where the time of the steps went since profiling was turned on or reset: a Profile
+        (seconds per stage; all zero while profiling is off).
+        """
+    def reset_profile(self) -> None:
+        """Sets every timer of World.profile back to zero."""
     def get_state(self) -> bytes:
         """Everything needed to continue, as bytes: set_state(get_state()) in a world of the same configuration, then stepping, is bitwise identical to never stopping."""
     def set_state(self, state: bytes) -> None:

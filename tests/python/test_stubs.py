@@ -36,7 +36,7 @@ def test_stub_lists_every_field_with_its_default():
 
 def test_stub_names_every_public_method():
     classes = stub_classes()
-    for cls in (mp.World, mp.Millipede, mp.MillipedeParams, mp.WorldParams, mp.Energy, mp.Recorder, mp.Box,
+    for cls in (mp.World, mp.Millipede, mp.MillipedeParams, mp.WorldParams, mp.Energy, mp.Profile, mp.Recorder, mp.Box,
                 mp.Sphere, mp.Cylinder, mp.Mesh, mp.Perception, mp.BrainControl, mp.Food, mp.Event):
         node = classes[cls.__name__]
         in_stub = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}

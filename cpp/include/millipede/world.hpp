@@ -229,6 +229,27 @@ class Recorder {
   std::vector<std::int32_t> brain_modes_;
 };
 
+/// Where World::step's time went (like Box2D's b2Profile): seconds of the steady clock
+/// (wall time of the stepping thread) in each stage of a step (world.hpp's list), summed
+/// over the steps taken while World::profiling is on, since it was turned on or
+/// World::reset_profile was called. All zero while profiling is off (the default: the
+/// clock reads cost ~7% of a step of one 20-segment creature: bench_walk).
+struct Profile {
+  double control = 0.0;    ///< 0. perception and the brains, on control ticks [s]
+  double near = 0.0;       ///< 1. the obstacles near each body [s]
+  double legs = 0.0;       ///< 2. the coordination rules, swing motion, touch-downs and lift-offs [s]
+  double mechanics = 0.0;  ///< 3. the backend's step, whole (loads + solve + update, and the contacts between bodies) [s]
+  double loads = 0.0;      ///< 3a. loads and their Jacobians (native backend; 0 under Bullet) [s]
+  double solve = 0.0;      ///< 3b. the integrator (native backend; 0 under Bullet) [s]
+  double update = 0.0;     ///< 3c. planted legs after the integration (native backend; 0 under Bullet) [s]
+  double headings = 0.0;   ///< 4. headings and obstacle hits [s]
+  double check = 0.0;      ///< 5. the divergence check, and the backups a rollback needs [s]
+  double legless = 0.0;    ///< 6. the headings of legless bodies, once per step(n) call [s]
+  double other = 0.0;      ///< eating and the recorders [s]
+  double step = 0.0;       ///< all of World::step (the stages above and the rest) [s]
+  std::int64_t steps = 0;  ///< steps taken while profiling
+};
+
 /// A height-field terrain as set by World::set_height_field (nx = 0: none).
 struct HeightField {
   std::vector<double> heights;  ///< (ny x nx) row-major [m] above WorldParams::ground_height
@@ -283,6 +304,17 @@ class World {
   double time() const;
   /// Number of steps taken since the world was made.
   std::int64_t step_count() const;
+
+  /// Turns the per-stage timers on or off (default off); turning them on resets them,
+  /// turning them off keeps what they measured.
+  /// Throws WorldInUseError while the world steps.
+  void set_profiling(bool on);
+  /// Whether the per-stage timers run.
+  bool profiling() const;
+  /// Where the time of the steps went since profiling was turned on or reset (a copy).
+  Profile profile() const;
+  /// Sets every timer of profile() back to zero.
+  void reset_profile();
 
   /// Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ... in
   /// insertion order). Throws std::invalid_argument naming the field of a bad shape (a size
