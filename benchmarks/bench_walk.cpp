@@ -2,13 +2,17 @@
 // leg start, in steps per wall second and simulated seconds per wall second, for the
 // integrators and a few time steps. Measured within one run; nothing passes or fails.
 //
-//   bench_walk [--quick] [--only INTEGRATOR DT]   (--only: one run, e.g. for a profiler)
+//   bench_walk [--quick] [--only INTEGRATOR DT] [--crowd]
+//     --only: one run, e.g. for a profiler; --crowd: only the many-creatures table
 #include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+
+#include <cmath>
+#include <random>
 
 #include <millipede/millipede.hpp>
 
@@ -58,6 +62,34 @@ Result run(Integrator integrator, double dt, double seconds, bool legs = true, b
   return r;
 }
 
+// Many creatures in one world: `count` default millipedes with brains, their heads on a
+// square lattice 0.4 m apart (the 20 cm bodies do not reach each other), random headings
+// and leg starts; CPU time of the stepping thread per creature-step [us], and its profile.
+double crowd_cost(int count, double seconds, Profile* profile = nullptr) {
+  WorldParams wp;
+  wp.seed = 1;
+  World w(wp);
+  std::mt19937_64 gen(1);
+  std::uniform_real_distribution<double> heading(-M_PI, M_PI);
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
+  for (int k = 0; k < count; ++k) {
+    Placement pl;
+    pl.x = 0.4 * (k % side);
+    pl.y = 0.4 * (k / side);
+    pl.heading = heading(gen);
+    pl.random_legs = true;
+    w.add_millipede(MillipedeParams{}, pl);
+  }
+  w.step(50);  // warm up
+  const auto steps = std::max<std::int64_t>(50, static_cast<std::int64_t>(seconds / wp.dt / count));
+  w.set_profiling(profile != nullptr);
+  const double c0 = thread_seconds();
+  w.step(steps);
+  const double cpu = thread_seconds() - c0;
+  if (profile) *profile = w.profile();
+  return 1e6 * cpu / static_cast<double>(steps * count);
+}
+
 // The profile of a run, stage by stage: us per step and share of the step.
 void print_profile(const Profile& p) {
   const double per = 1e6 / static_cast<double>(std::max<std::int64_t>(p.steps, 1));
@@ -80,21 +112,47 @@ void print_profile(const Profile& p) {
 
 }  // namespace
 
+void print_crowd(bool quick) {
+  // creature-steps per count: ~the same total for each count
+  const double budget = quick ? 4.0 : 20.0;  // simulated creature-seconds per count
+  std::printf("\nmany creatures in one world (brains on, 0.4 m apart; thread CPU time, this run):\n");
+  std::printf("%10s %22s %14s\n", "creatures", "us per creature-step", "vs one alone");
+  double one = 0.0;
+  for (int count : {1, 16, 256, 1000}) {
+    const double us = crowd_cost(count, budget);
+    if (count == 1) one = us;
+    std::printf("%10d %22.3f %14.2f\n", count, us, us / one);
+    std::fflush(stdout);
+  }
+  Profile p;
+  crowd_cost(1000, budget, &p);
+  std::printf("  World::profile at 1000 creatures (per creature-step):\n");
+  p.steps *= 1000;
+  print_profile(p);
+}
+
 int main(int argc, char** argv) {
   bool quick = false;
+  bool crowd_only = false;
   const char* only = nullptr;
   double only_dt = 0.0;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--quick") == 0) {
       quick = true;
+    } else if (std::strcmp(argv[a], "--crowd") == 0) {
+      crowd_only = true;
     } else if (std::strcmp(argv[a], "--only") == 0 && a + 2 < argc) {
       only = argv[a + 1];
       only_dt = std::atof(argv[a + 2]);
       a += 2;
     } else {
-      std::fprintf(stderr, "usage: bench_walk [--quick] [--only INTEGRATOR DT]\n");
+      std::fprintf(stderr, "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--crowd]\n");
       return 2;
     }
+  }
+  if (crowd_only) {
+    print_crowd(quick);
+    return 0;
   }
   const double seconds = quick ? 5.0 : 30.0;
   std::printf("millipede %s walking benchmark: default millipede (20 segments, 40 legs), random start, %g s\n\n",
@@ -144,5 +202,6 @@ int main(int argc, char** argv) {
               "the timers cost %+.1f%%\n",
               1e6 / off.cpu_steps_per_s, off.cpu_real_time_factor, 1e6 / on.cpu_steps_per_s, on.cpu_real_time_factor,
               100.0 * (off.cpu_steps_per_s / on.cpu_steps_per_s - 1.0));
+  print_crowd(quick);
   return 0;
 }

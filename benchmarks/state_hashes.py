@@ -5,7 +5,7 @@
     .venv/bin/python benchmarks/state_hashes.py [--seconds 60] [--jobs 2] | diff before.txt -
 
 Each line is a run (walking from random starts in the open, cluttered foraging fields of
-forage_study.py, the wall scene, the paper's brain) and the SHA-256 of `World.get_state()`
+forage_study.py, the wall scene, the paper's brain, 24 creatures in contact) and the SHA-256 of `World.get_state()`
 after it. A refactor or an optimisation that keeps every number the same keeps every line;
 one that changes the arithmetic (even in the last bit) changes them, and then the studies
 of docs/gait.md and docs/benchmarks.md must be run again.
@@ -34,6 +34,8 @@ def _world(kind, seed):
         return _field(seed)
     if kind == "wall":
         return scenes.wall(seed, 0.002, mp.MillipedeParams())
+    if kind == "crowd":
+        return scenes.crowd(24, 0.1, seed=seed)
     if kind == "paper":
         return _field(seed, brain=PAPER_BRAIN)
     raise ValueError(kind)
@@ -64,6 +66,7 @@ def main(argv=None):
     jobs += [("forage", s, a.seconds) for s in range(6)]
     jobs += [("wall", s, a.seconds) for s in range(4)]
     jobs += [("paper", 0, a.seconds)]
+    jobs += [("crowd", s, a.seconds) for s in range(2)]
     with Pool(a.jobs) as pool:
         for line in pool.imap(_run, jobs):
             print(line, flush=True)

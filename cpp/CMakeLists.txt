@@ -12,6 +12,7 @@ add_library(millipede
   src/integrators.cpp
   src/legs.cpp
   src/mechanics_native.cpp
+  src/body_grid.cpp
   src/near.cpp
   src/obstacles.cpp
   src/shapes.cpp

@@ -84,7 +84,8 @@ class BrainTick : public BrainControl {
   BrainTick(Rng& rng, double* objective, std::uint8_t* backward, double heading)
       : rng_(rng), objective_(objective), backward_(backward), heading_(heading) {}
   void set_objective_turn(double angle) override {
-    check::finite("BrainControl.set_objective_turn: angle", angle);
+    // (the field's name is a std::string made only for the error: a tick allocates nothing)
+    if (!std::isfinite(angle)) check::finite("BrainControl.set_objective_turn: angle", angle);
     *objective_ = heading_ + angle;
   }
   double uniform() override { return rng_.uniform(); }

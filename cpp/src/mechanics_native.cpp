@@ -21,17 +21,20 @@ void NativeMechanics::step(World::Impl& w) {
   const bool is_explicit = p.integrator == Integrator::explicit_euler;
   Stopwatch sw(w.profiling);  // stages 3a-3c of World::profile
   // millipedes touch each other: node spheres, found on the state at the start of the
-  // step (a pair of bodies whose bounding boxes do not meet is skipped)
+  // step. The pairs (a, b > a) in increasing order, as a loop over every pair takes them,
+  // but only those the grid of stage 1 proposes (near.cpp): a pair of bodies whose
+  // bounding boxes do not meet is skipped, as before, by the same test
   if (w.creatures.size() > 1) {
     for (std::size_t a = 0; a < w.creatures.size(); ++a) w.body(a).touches.clear();
     for (std::size_t a = 0; a < w.creatures.size(); ++a) {
-      for (std::size_t b = a + 1; b < w.creatures.size(); ++b) {
+      bodies_near(w, a);
+      for (int near_b : w.neighbours) {
+        const auto b = static_cast<std::size_t>(near_b);
+        if (b <= a) continue;
         Millipede::Impl& A = w.body(a);
         Millipede::Impl& B = w.body(b);
         const double reach = A.model.radius + B.model.radius;
-        Eigen::Vector3d alo = A.state.x[0], ahi = alo, blo = B.state.x[0], bhi = blo;
-        for (const auto& x : A.state.x) alo = alo.cwiseMin(x), ahi = ahi.cwiseMax(x);
-        for (const auto& x : B.state.x) blo = blo.cwiseMin(x), bhi = bhi.cwiseMax(x);
+        const Eigen::Vector3d &alo = w.body_lo[a], &ahi = w.body_hi[a], &blo = w.body_lo[b], &bhi = w.body_hi[b];
         if ((alo.array() > bhi.array() + reach).any() || (blo.array() > ahi.array() + reach).any()) continue;
         for (int i = 0; i < A.model.n; ++i) {
           for (int j = 0; j < B.model.n; ++j) {

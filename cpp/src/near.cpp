@@ -39,4 +39,24 @@ void find_near(const ObstacleSet& obstacles, double dt, Millipede::Impl& c) {
   }
 }
 
+void index_bodies(World::Impl& w) {
+  const std::size_t count = w.creatures.size();
+  w.body_lo.resize(count), w.body_hi.resize(count);  // within the capacity reserved
+  w.grid_lo.resize(count), w.grid_hi.resize(count);
+  for (std::size_t b = 0; b < count; ++b) {
+    const BodyState& s = w.body(b).state;
+    Eigen::Vector3d lo = s.x[0], hi = lo;
+    for (const auto& x : s.x) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+    w.body_lo[b] = lo, w.body_hi[b] = hi;
+    const double grow = w.body(b).model.radius + kGridMargin;
+    w.grid_lo[b] = lo.array() - grow;
+    w.grid_hi[b] = hi.array() + grow;
+  }
+  w.grid.build(w.grid_lo.data(), w.grid_hi.data(), static_cast<int>(count));
+}
+
+void bodies_near(World::Impl& w, std::size_t k) {
+  w.grid.query(w.grid_lo[k], w.grid_hi[k], w.neighbours);
+}
+
 }  // namespace millipede

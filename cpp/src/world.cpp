@@ -310,7 +310,11 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->brain_state.check_at[1] = c->brain_state.home[1];
   c->antenna_near.reserve(64);
   c->touches.reserve(static_cast<std::size_t>(4 * n));
-  impl_->others.reserve(impl_->creatures.size() + 1);
+  const std::size_t bodies = impl_->creatures.size() + 1;
+  impl_->others.reserve(bodies);
+  for (auto* v : {&impl_->body_lo, &impl_->body_hi, &impl_->grid_lo, &impl_->grid_hi}) v->reserve(bodies);
+  impl_->grid.reserve(bodies);
+  impl_->neighbours.reserve(bodies);
   if (!impl_->mechanics) {  // the terrain is fixed from now on
     impl_->mechanics = make_mechanics(impl_->params, impl_->ground);
     for (int id = 0; id < impl_->obstacles.size(); ++id) impl_->mechanics->add_obstacle(impl_->obstacles.shape(id));
@@ -433,6 +437,12 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& backup) { backup = part; });
     }
     sw.lap(prof.check);
+    // (1.) the bodies' boxes and the grid over them, for perception and the contacts between
+    // bodies: on the state at t, which stages 0-2 do not change
+    if (w.creatures.size() > 1) {
+      index_bodies(w);
+      sw.lap(prof.near);
+    }
     // 0. control tick (every control_period): perception, then the brain, for every
     // millipede on the state at the start of the step
     const bool tick = w.steps % w.control_every == 0;
@@ -442,8 +452,16 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
           Millipede::Impl& c = w.body(k);
           if (!c.brain.enabled) continue;
           w.others.clear();  // capacity reserved: no allocation
-          for (std::size_t o = 0; o < w.creatures.size(); ++o) {
-            if (o != k) w.others.push_back({&w.body(o).state.x, w.body(o).model.radius});
+          if (w.creatures.size() > 1) {
+            // the other bodies an antenna can reach (the grid's candidates: a superset; the
+            // nearest contact over them is the same whatever their order)
+            const double reach = c.brain.antenna_length + c.brain.antenna_radius + kGridMargin;
+            const Eigen::Vector3d& head = c.state.x[0];
+            w.grid.query(head.array() - reach, head.array() + reach, w.neighbours);
+            for (int o : w.neighbours) {
+              const auto uo = static_cast<std::size_t>(o);
+              if (uo != k) w.others.push_back({&w.body(uo).state.x, w.body(uo).model.radius});
+            }
           }
           const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
           c.perception = sense(c.brain, c.state, time(), w.obstacles, c.antenna_near, w.others.data(),

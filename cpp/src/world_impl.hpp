@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "body.hpp"
+#include "body_grid.hpp"
 #include "brain.hpp"
 #include "contacts.hpp"
 #include "in_use.hpp"
@@ -27,6 +28,10 @@ namespace millipede {
 // How far the box of a body's broadphase query reaches beyond what one step needs [m]: the
 // tree is asked again once the body has moved about this far (every ~1-2 s of walking).
 constexpr double kNearMargin = 0.02;
+// How much more the boxes of the bodies' grid are grown than the tests on its candidates
+// need [m]: far above the rounding of coordinates within 1e6 m (~1e-10 m), so that the grid
+// never drops a pair that the tests would keep.
+constexpr double kGridMargin = 1e-6;
 // The largest coordinate of a placement or food [m]: a world is at most 2000 km across,
 // where a double still resolves 0.2 nm.
 struct Millipede::Impl {
@@ -100,6 +105,12 @@ struct World::Impl {
   int next_food_id = 0;
   std::vector<Event> events;
   std::vector<BodyView> others;  // scratch of perception: the other bodies
+  // the bodies near each body (stage 1, near.cpp; rebuilt every step when there are two or
+  // more): each body's bounding box at t (K), the grid over them grown by their radius,
+  // and a query's answer (capacities reserved: K)
+  std::vector<Eigen::Vector3d> body_lo, body_hi, grid_lo, grid_hi;
+  BodyGrid grid;
+  std::vector<int> neighbours;
   std::int64_t control_every = 1;  // steps per control tick
   Rng rng_backup;                  // the random stream before the current step, for rollback
   mutable UseFlag user{};          // the thread stepping or changing the world now (in_use.hpp)

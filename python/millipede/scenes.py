@@ -85,6 +85,27 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
     return world
 
 
+def crowd(count: int = 16, spacing: float = 0.4, seed: int = 0, brain: bool = True,
+          params: MillipedeParams | None = None, dt: float | None = None) -> World:
+    """``count`` millipedes in one world, their heads on a square lattice ``spacing`` [m]
+    apart (row by row, ceil(sqrt(count)) a row), each heading drawn uniformly from
+    ``seed``, from random leg starts, with or without a ``brain``; time step ``dt`` [s]
+    (default: WorldParams'). At the default 0.4 m apart (the 20 cm bodies do not reach each
+    other) it measures what many creatures in one world cost; closer (0.1 m) they touch:
+    contacts between bodies and antennas that meet other bodies."""
+    rng = np.random.default_rng(seed)
+    wp = WorldParams(seed=seed)
+    if dt is not None:
+        wp.dt = dt
+    world = World(wp)
+    side = int(np.ceil(np.sqrt(count)))
+    for k in range(count):
+        x, y = spacing * (k % side), spacing * (k // side)
+        world.add_millipede(params or MillipedeParams(), position=(x, y), heading=rng.uniform(-np.pi, np.pi),
+                            random_legs=True, brain=brain)
+    return world
+
+
 def wall(seed: int = 0, dt: float | None = None, params: MillipedeParams | None = None) -> World:
     """A millipede with a brain, from a random leg start at the origin heading +x, a 16 cm
     wall (2 cm thick, 4 cm high) across its path 9 cm ahead, and one food source 20 cm

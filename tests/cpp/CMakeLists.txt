@@ -17,6 +17,7 @@ add_executable(millipede_tests
   test_jacobians.cpp
   test_flat_field.cpp
   test_batch.cpp
+  test_body_grid.cpp
 )
 if(MILLIPEDE_WITH_BULLET)
   target_sources(millipede_tests PRIVATE test_bullet.cpp test_bullet_spring2.cpp)

@@ -65,7 +65,14 @@ def _terrain():
     return w, 10.0
 
 
+def _crowd():
+    # 16 millipedes with brains 0.1 m apart: bodies in contact, antennas that meet other
+    # bodies (the bodies' grid, body_grid.hpp; pinned from the loop over every pair)
+    return scenes.crowd(16, 0.1, seed=5), 5.0
+
+
 RUNS = {
+    "crowd": _crowd,
     "walk_implicit": lambda: _walk("implicit"),
     "walk_implicit_scalar": lambda: _walk("implicit_scalar"),
     "walk_explicit": lambda: _walk("explicit"),
@@ -78,6 +85,7 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
+    "crowd": "3e854c4501e7273ed6c5af32",
     "forage": "52bde8038549730a68b5abfe",
     "terrain": "3f5c3180eef8ee19fd110d2d",
     "two_millipedes": "6ac224bf8f8e357c3fc44839",
