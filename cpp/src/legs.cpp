@@ -171,9 +171,7 @@ void LegScratch::resize(int n) {
   next_theta.assign(m, 0.0);
   next_lift.assign(m, 1.0);
   near_ids.clear();
-  near_ids.reserve(static_cast<std::size_t>(n) * 256);
-  near_count.assign(static_cast<std::size_t>(n), 0);
-  near_stride = 0;
+  near_start.assign(static_cast<std::size_t>(n) + 1, 0);
 }
 
 namespace {
@@ -273,20 +271,18 @@ inline Eigen::Vector3d foot_at(const LegModel& legs, const LegScratch& sc, int k
 // in the step, in the horizontal plane) go in section k's list.
 void sort_obstacles_by_section(const LegModel& legs, const BodyState& body, double dt, const ObstacleSet& obstacles,
                                const std::vector<int>& near, LegScratch& sc) {
-  sc.near_stride = static_cast<int>(near.size());
-  sc.near_ids.resize(static_cast<std::size_t>(legs.n) * near.size());  // within the reserve but for huge lists
+  sc.near_ids.clear();  // (grow-only: past the longest lists so far, no allocation)
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& x = body.x[i];
     const double reach = legs.half_width + legs.reach + legs.radius + dt * body.v[i].norm() + 1e-3;
     const Eigen::Vector3d lo(x.x() - reach, x.y() - reach, -1e300), hi(x.x() + reach, x.y() + reach, 1e300);
-    int count = 0;
-    int* out = sc.near_ids.data() + i * near.size();
+    sc.near_start[i] = static_cast<int>(sc.near_ids.size());
     for (int id : near) {
-      if (obstacles.near_capsule(id, lo, hi, 0.0)) out[count++] = id;
+      if (obstacles.near_capsule(id, lo, hi, 0.0)) sc.near_ids.push_back(id);
     }
-    sc.near_count[i] = count;
   }
+  sc.near_start[static_cast<std::size_t>(legs.n)] = static_cast<int>(sc.near_ids.size());
 }
 
 }  // namespace
@@ -397,8 +393,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   }
   // obstacles: no leg enters one
   if (near.empty()) {
-    sc.near_stride = 0;
-    std::fill(sc.near_count.begin(), sc.near_count.end(), 0);
+    sc.clear_near();
   } else {
     sort_obstacles_by_section(legs, body, dt, obstacles, near, sc);
     auto blocked = [&](std::size_t j) {

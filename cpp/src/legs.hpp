@@ -36,6 +36,7 @@
 // front link; the head instead turns toward its objective at turn_speed. A section with a
 // planted foot keeps its heading.
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -103,17 +104,25 @@ struct LegScratch {
   std::vector<std::uint8_t> next_stance;   // (N x 2)
   std::vector<double> next_theta;          // (N x 2)
   std::vector<double> next_lift;           // (N x 2)
-  // Obstacles near each section's legs (a subset of the body's broadphase list `near`):
-  // section k's ids are near_ids[k * near_stride + 0 .. near_count[k] - 1].
-  std::vector<int> near_ids;    // capacity N x 256 reserved
-  std::vector<int> near_count;  // (N)
-  int near_stride = 0;
+  // Obstacles near each section's legs (a subset of the body's broadphase list `near`), the
+  // sections' lists one after the other: section k's ids are near_ids[near_start[k] ..
+  // near_start[k + 1]). Sized to what is used: near_ids grows (and never shrinks) to the
+  // longest a step has needed, so a warm step allocates nothing and a body far from
+  // obstacles holds none.
+  std::vector<int> near_ids;
+  std::vector<int> near_start;  // (N + 1)
 
   void resize(int n);
+  // No obstacles near any section.
+  void clear_near() {
+    near_ids.clear();
+    std::fill(near_start.begin(), near_start.end(), 0);
+  }
   // The obstacles near section k's legs.
   const int* section_near(int k, int& count) const {
-    count = near_count[static_cast<std::size_t>(k)];
-    return near_ids.data() + static_cast<std::size_t>(k) * static_cast<std::size_t>(near_stride);
+    const auto i = static_cast<std::size_t>(k);
+    count = near_start[i + 1] - near_start[i];
+    return near_ids.data() + near_start[i];
   }
 };
 
