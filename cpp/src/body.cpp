@@ -32,9 +32,12 @@ void Loads::resize(int n) {
   has.assign(un, 0);
 }
 
-void Loads::clear() {
-  for (auto& e : f) e.setZero();
-  for (std::size_t i = 0; i < has.size(); ++i) {
+void Loads::clear() { clear(static_cast<int>(f.size())); }
+
+void Loads::clear(int n) {
+  const auto un = static_cast<std::size_t>(n);
+  for (std::size_t i = 0; i < un; ++i) f[i].setZero();
+  for (std::size_t i = 0; i < un; ++i) {
     if (!has[i]) continue;
     K[i].setZero();
     C[i].setZero();

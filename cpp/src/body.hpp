@@ -54,8 +54,9 @@ struct Loads {
   std::vector<std::uint8_t> has;    // 1 = node i carries a Jacobian this step (N)
 
   void resize(int n);
-  // Zero forces, no Jacobians.
+  // Zero forces, no Jacobians (of the first n nodes: a longer Loads can serve a shorter body).
   void clear();
+  void clear(int n);
   // Adds K and C to node's blocks.
   void add_jacobian(int node, const Eigen::Matrix3d& K, const Eigen::Matrix3d& C);
   // Number of nodes that carry a Jacobian.

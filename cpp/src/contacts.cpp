@@ -64,7 +64,7 @@ void add_gravity(const BodyModel& model, double gravity, Loads& loads) {
 }
 
 void start_loads(const BodyModel& model, double gravity, Loads& loads) {
-  loads.clear();
+  loads.clear(model.n);
   for (int i = 0; i < model.n; ++i) {
     loads.f[static_cast<std::size_t>(i)].z() = -model.mass[static_cast<std::size_t>(i)] * gravity;
   }

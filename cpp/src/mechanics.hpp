@@ -39,6 +39,16 @@ class Mechanics {
   // Stage 3 of a step for every millipede, after stage 2: loads and contacts at t,
   // integration to t + dt, planted legs at t + dt; each body's step_solved and step_hit.
   virtual void step(World::Impl& world) = 0;
+  // Whether stage 3 of one body depends on no other body's stage 1-3 of the same step but
+  // through what prepare() found at t: then World runs stages 1-5 body by body (prepare,
+  // then for each body 1, 2, step_body, 4, 5), each body's data staying in the cache from
+  // one stage to the next, with the same numbers as step() after stages 1-2 of every body.
+  virtual bool steps_each_body() const { return false; }
+  // What stage 3 of every body needs of the others at t (native: the contacts between
+  // bodies), before any body's stage 1.
+  virtual void prepare(World::Impl&) {}
+  // Stage 3 of body k alone (after prepare and body k's stages 1-2).
+  virtual void step_body(World::Impl&, std::size_t) {}
 };
 
 // The backend `params.backend` names (a valid, available one), over `ground`.

@@ -2,6 +2,7 @@
 // dynamics (MODEL.md 1-5): the loads of every body at t, each with its Jacobian, then the
 // chosen integrator, then the planted legs.
 #include <cmath>
+#include <stdexcept>
 
 #include "world_impl.hpp"
 
@@ -13,13 +14,14 @@ class NativeMechanics final : public Mechanics {
  public:
   void add_obstacle(const Shape&) override {}  // World's ObstacleSet is what the loads read
   void add_body(Millipede::Impl&) override {}
-  void step(World::Impl& w) override;
+  // (World steps the native backend body by body: its bodies share one scratch)
+  void step(World::Impl&) override { throw std::logic_error("NativeMechanics::step: use prepare and step_body"); }
+  bool steps_each_body() const override { return true; }
+  void prepare(World::Impl& w) override;
+  void step_body(World::Impl& w, std::size_t k) override;
 };
 
-void NativeMechanics::step(World::Impl& w) {
-  const WorldParams& p = w.params;
-  const bool is_explicit = p.integrator == Integrator::explicit_euler;
-  Stopwatch sw(w.profiling);  // stages 3a-3c of World::profile
+void NativeMechanics::prepare(World::Impl& w) {
   // millipedes touch each other: node spheres, found on the state at the start of the
   // step. The pairs (a, b > a) in increasing order, as a loop over every pair takes them,
   // but only those the grid of stage 1 proposes (near.cpp): a pair of bodies whose
@@ -47,19 +49,25 @@ void NativeMechanics::step(World::Impl& w) {
       }
     }
   }
-  for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+}
+
+void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
+  const WorldParams& p = w.params;
+  const bool is_explicit = p.integrator == Integrator::explicit_euler;
+  Stopwatch sw(w.profiling);  // stages 3a-3c of World::profile
+  {
     Millipede::Impl& c = w.body(k);
 
-    // 3a. loads (and, timed with them, the contacts between bodies found above)
-    start_loads(c.model, p.gravity, c.loads);
-    add_bending_forces(c.model, c.state, c.loads);
+    // 3a. loads
+    start_loads(c.model, p.gravity, w.loads);
+    add_bending_forces(c.model, c.state, w.loads);
     if (w.ground.enabled) {  // with no ground a foot has nothing to push on
-      add_leg_loads(c.legs, c.model, c.state, p.dt, is_explicit, c.leg_scratch, c.leg_state,
-                    c.loads);
+      add_leg_loads(c.legs, c.model, c.state, p.dt, is_explicit, w.leg_scratch, c.leg_state,
+                    w.loads);
     }
-    add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, c.loads);
+    add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, w.loads);
     bool hit = add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit,
-                                     c.loads);
+                                     w.loads);
     // the other millipedes: a penalty between node spheres (the ground's contact
     // parameters), the other node held where it was at the start of the step
     for (const auto& t : c.touches) {
@@ -71,21 +79,21 @@ void NativeMechanics::step(World::Impl& w) {
       const double depth = t.reach - l;
       const double fn = w.ground.stiffness * depth - w.ground.damping * dir.dot(c.state.v[i] - t.other_v);
       if (fn <= 0.0) continue;
-      c.loads.f[i] += fn * dir;
+      w.loads.f[i] += fn * dir;
       const Eigen::Matrix3d P = dir * dir.transpose();
-      c.loads.add_jacobian(t.node, w.ground.stiffness * P, w.ground.damping * P);
+      w.loads.add_jacobian(t.node, w.ground.stiffness * P, w.ground.damping * P);
     }
     if (c.legs.enabled && !c.near_obstacles.empty()) {
       // rigid legs pressed against an obstacle push their node back
       for (int node = 0; node < c.model.n; ++node) {
         int count = 0;
-        const int* ids = c.leg_scratch.section_near(node, count);
+        const int* ids = w.leg_scratch.section_near(node, count);
         if (count == 0) continue;
         for (int side = 0; side < 2; ++side) {
           const auto j = static_cast<std::size_t>(2 * node + side);
-          hit = add_leg_obstacle_contact(w.obstacles, ids, count, w.ground, c.model, node, c.leg_scratch.hip[j],
-                                         c.leg_scratch.next_foot[j], c.legs.radius,
-                                         c.state.v[static_cast<std::size_t>(node)], p.dt, is_explicit, c.loads) ||
+          hit = add_leg_obstacle_contact(w.obstacles, ids, count, w.ground, c.model, node, w.leg_scratch.hip[j],
+                                         w.leg_scratch.next_foot[j], c.legs.radius,
+                                         c.state.v[static_cast<std::size_t>(node)], p.dt, is_explicit, w.loads) ||
                 hit;
         }
       }
@@ -96,17 +104,17 @@ void NativeMechanics::step(World::Impl& w) {
     // 3b. integrate
     bool solved = true;
     switch (p.integrator) {
-      case Integrator::implicit: solved = step_implicit(c.model, c.loads, p.dt, c.state, c.ws); break;
+      case Integrator::implicit: solved = step_implicit(c.model, w.loads, p.dt, c.state, w.ws); break;
       case Integrator::implicit_scalar:
-        solved = step_implicit_scalar(c.model, c.loads, p.dt, c.state, c.ws);
+        solved = step_implicit_scalar(c.model, w.loads, p.dt, c.state, w.ws);
         break;
-      case Integrator::explicit_euler: solved = step_explicit(c.model, c.loads, p.dt, c.state, c.ws); break;
+      case Integrator::explicit_euler: solved = step_explicit(c.model, w.loads, p.dt, c.state, w.ws); break;
     }
 
     sw.lap(w.profile.solve);
 
     // 3c. planted legs after the step: their angles from their feet, slipping feet slid
-    update_planted_legs(c.legs, p.dt, w.ground, w.obstacles, c.leg_scratch, c.state, c.leg_state);
+    update_planted_legs(c.legs, p.dt, w.ground, w.obstacles, w.leg_scratch, c.state, c.leg_state);
     c.step_solved = solved;
     sw.lap(w.profile.update);
   }

@@ -274,11 +274,8 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->state.resize(n);
   c->backup.resize(n);
   c->legs = LegModel::from_params(params);
-  c->loads.resize(n);
   c->near_obstacles.reserve(256);
   c->near_cache.reserve(256);
-  c->ws.resize(n);
-  c->leg_scratch.resize(n);
   // the head at (x, y), the body trailing straight behind it along the heading; standing
   // on its legs, or lying on the ground without them
   const double rest_height = c->legs.enabled ? params.standing_height : c->model.radius;
@@ -320,6 +317,14 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
     for (int id = 0; id < impl_->obstacles.size(); ++id) impl_->mechanics->add_obstacle(impl_->obstacles.shape(id));
   }
   impl_->mechanics->add_body(*c);
+  if (!impl_->mechanics->steps_each_body()) {
+    c->leg_scratch.resize(n);
+  } else if (n > impl_->scratch_n) {  // the shared scratch grows to the longest body
+    impl_->leg_scratch.resize(n);
+    impl_->loads.resize(n);
+    impl_->ws.resize(n);
+    impl_->scratch_n = n;
+  }
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
 }
@@ -475,33 +480,50 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       }
       sw.lap(prof.control);
     }
-    // 1-2. for every millipede: the obstacles near it, then the coordination rules (stance
-    // or swing, the swing's angles, touch-downs and lift-offs), on the state at t
-    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-      Millipede::Impl& c = w.body(k);
+    // 1-2. the obstacles near a millipede, then the coordination rules (stance or swing, the
+    // swing's angles, touch-downs and lift-offs), on the state at t
+    auto near_and_legs = [&](Millipede::Impl& c) {
       find_near(w.obstacles, p.dt, c);
       sw.lap(prof.near);
       coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
-                      c.leg_scratch);
+                      w.scratch_of(c));
       sw.lap(prof.legs);
-    }
-    // 3. the mechanics (native or Bullet): loads and contacts at t, the integration to
-    // t + dt, the planted legs at t + dt
-    if (w.mechanics) w.mechanics->step(w);
-    sw.lap(prof.mechanics);
-    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+    };
+    // 4-5. after its mechanics
+    auto headings_and_check = [&](std::size_t k) {
       Millipede::Impl& c = w.body(k);
       // an obstacle hit: the body (a node or a leg) comes into contact with obstacles
       if (c.step_hit && !c.touching_obstacle) ++c.obstacle_hits;
       c.touching_obstacle = c.step_hit;
       // 4. headings: swinging sections follow their front links, the head its objective
-      turn_sections(c.legs, p.dt, w.ground, w.obstacles, c.leg_scratch, c.state, c.leg_state);
+      turn_sections(c.legs, p.dt, w.ground, w.obstacles, w.scratch_of(c), c.state, c.leg_state);
       sw.lap(prof.headings);
-      // 5. check; on failure roll back every millipede (all were advanced in this step)
+      // 5. check; on failure roll back every millipede (to its state before this step)
       double speed = 0.0;
       const int bad = c.step_solved ? diverged_node(c.state, p.max_speed, speed) : 0;
       if (!c.step_solved || bad >= 0) fail(k, c.step_solved, bad, speed);
       sw.lap(prof.check);
+    };
+    if (w.mechanics && w.mechanics->steps_each_body()) {
+      // 3. (native) one body's mechanics needs of the others only their contacts at t, found
+      // first: stages 1-5 then run body by body, each body's data hot in the cache from one
+      // stage to the next; the same numbers as stage by stage (and the same first failing
+      // body: a failure rolls back every body)
+      w.mechanics->prepare(w);
+      sw.lap(prof.mechanics);
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+        near_and_legs(w.body(k));
+        w.mechanics->step_body(w, k);
+        sw.lap(prof.mechanics);
+        headings_and_check(k);
+      }
+    } else {
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) near_and_legs(w.body(k));
+      // 3. the mechanics (Bullet: every body in one world): loads and contacts at t, the
+      // integration to t + dt, the planted legs at t + dt
+      if (w.mechanics) w.mechanics->step(w);
+      sw.lap(prof.mechanics);
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) headings_and_check(k);
     }
     ++w.steps;
     if (sw.on()) ++prof.steps;

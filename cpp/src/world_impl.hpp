@@ -46,8 +46,9 @@ struct Millipede::Impl {
   LegState leg_state;
   BodyState backup;  // the state before the current step, for rollback
   LegState leg_backup;
-  Loads loads;
-  Workspace ws;
+  // the legs' scratch of a backend that steps every body at once (Bullet: stages 1-2 of
+  // every body, then 3, then 4-5); empty under the native one, whose bodies, stepped one
+  // after the other, share World::Impl::leg_scratch
   LegScratch leg_scratch;
   std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
   // the broadphase's answer for a box grown by kNearMargin around the body's (a Verlet
@@ -117,6 +118,22 @@ struct World::Impl {
   // the mechanics backend (WorldParams.backend), made with the first millipede (the
   // terrain is fixed then)
   std::unique_ptr<Mechanics> mechanics;
+  // The scratch of the body being stepped (native backend: stages 1-5 run body by body, so
+  // one set serves them all and stays in the cache; sized to the longest body, the frames'
+  // cache of LegScratch keyed by the heading it was computed for, so that a body reads only
+  // what it or, for the same heading, another body computed: the same numbers).
+  // Hot/cold: a body keeps its state and its backup (what a step changes), its models
+  // (fixed) and its lists; what a stage fills and the next reads lives here.
+  LegScratch leg_scratch;
+  Loads loads;
+  Workspace ws;
+  int scratch_n = 0;  // sections the shared scratch is sized for
+
+  // The legs' scratch of body c in this world's backend.
+  LegScratch& scratch_of(Millipede::Impl& c) {
+    return mechanics && mechanics->steps_each_body() ? leg_scratch : c.leg_scratch;
+  }
+
   bool profiling = false;  // World::profiling: the stages' timers (Stopwatch) run
   Profile profile;         // what they measured
 

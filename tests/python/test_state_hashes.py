@@ -71,7 +71,20 @@ def _crowd():
     return scenes.crowd(16, 0.1, seed=5), 5.0
 
 
+def _mixed():
+    # bodies of 5 to 40 sections (one legless) near each other and obstacles, some with
+    # brains: the native backend steps them one after the other through one shared scratch
+    w = mp.World(mp.WorldParams(seed=4))
+    for k in range(5):
+        w.add_obstacle(mp.Box(center=(0.05 * k, 0.03, 0.01), half_extents=(0.01, 0.01, 0.01)))
+    for k, n in enumerate([30, 10, 20, 5, 40]):
+        w.add_millipede(mp.MillipedeParams(segments=n, legs=(k != 3)), position=(0.03 * k, 0.02 * (k % 2)),
+                        heading=0.5 * k, random_legs=k != 3, brain=k % 2 == 0)
+    return w, 5.0
+
+
 RUNS = {
+    "mixed": _mixed,
     "crowd": _crowd,
     "walk_implicit": lambda: _walk("implicit"),
     "walk_implicit_scalar": lambda: _walk("implicit_scalar"),
@@ -85,6 +98,7 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
+    "mixed": "f6253e1c84c42a7526017ebe",
     "crowd": "3e854c4501e7273ed6c5af32",
     "forage": "52bde8038549730a68b5abfe",
     "terrain": "3f5c3180eef8ee19fd110d2d",
