@@ -389,10 +389,16 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   Impl& w = *impl_;
   const WorldParams& p = w.params;
   const bool is_explicit = p.backend == Backend::native && p.integrator == Integrator::explicit_euler;
+  // the bodies backed up in this step (0 .. backed - 1); the others have not changed in it
+  std::size_t backed = 0;
+  auto backup = [](Millipede::Impl& c) {
+    // vectors of equal sizes: copies, no allocation
+    Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& saved) { saved = part; });
+  };
   auto restore_all = [&] {
-    for (std::size_t j = 0; j < w.creatures.size(); ++j) {
+    for (std::size_t j = 0; j < backed; ++j) {
       Millipede::Impl& r = w.body(j);
-      Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& backup) { part = backup; });
+      Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& saved) { part = saved; });
     }
     w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
   };
@@ -436,10 +442,17 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       sw.lap(prof.other);
     }
     w.rng_backup = w.rng;
-    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-      Millipede::Impl& c = w.body(k);
-      // vectors of equal sizes: copies, no allocation
-      Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& backup) { backup = part; });
+    // the backups a rollback needs: every body's now, before stage 0 changes a brain's state;
+    // or, in a step without a control tick under a backend that steps body by body, each
+    // body's just before its own stage 1, while its data is coming into the cache anyway
+    // (until then a body has not changed in the step: a failure restores those backed up)
+    const bool tick = w.steps % w.control_every == 0;
+    const bool each_body = w.mechanics && w.mechanics->steps_each_body();
+    const bool lazy = each_body && !tick;
+    backed = 0;
+    if (!lazy) {
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) backup(w.body(k));
+      backed = w.creatures.size();
     }
     sw.lap(prof.check);
     // (1.) the bodies' boxes and the grid over them, for perception and the contacts between
@@ -450,7 +463,6 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     }
     // 0. control tick (every control_period): perception, then the brain, for every
     // millipede on the state at the start of the step
-    const bool tick = w.steps % w.control_every == 0;
     if (tick) {
       try {
         for (std::size_t k = 0; k < w.creatures.size(); ++k) {
@@ -504,7 +516,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       if (!c.step_solved || bad >= 0) fail(k, c.step_solved, bad, speed);
       sw.lap(prof.check);
     };
-    if (w.mechanics && w.mechanics->steps_each_body()) {
+    if (each_body) {
       // 3. (native) one body's mechanics needs of the others only their contacts at t, found
       // first: stages 1-5 then run body by body, each body's data hot in the cache from one
       // stage to the next; the same numbers as stage by stage (and the same first failing
@@ -512,6 +524,11 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       w.mechanics->prepare(w);
       sw.lap(prof.mechanics);
       for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+        if (lazy) {
+          backup(w.body(k));
+          backed = k + 1;
+          sw.lap(prof.check);
+        }
         near_and_legs(w.body(k));
         w.mechanics->step_body(w, k);
         sw.lap(prof.mechanics);
