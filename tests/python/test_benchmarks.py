@@ -54,3 +54,13 @@ def test_a_backend_benchmark_runs_quick(script):
                        timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert "| native" in r.stdout or "| | native" in r.stdout
+
+
+def test_the_scaling_benchmark_runs_at_small_sizes():
+    # benchmarks/scaling.py, each size in a fresh process: its table, one row a size
+    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "scaling.py"), "--segments", "30", "60",
+                        "--warm", "5", "--steps", "5"], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    rows = [line.split() for line in r.stdout.splitlines()[2:]]
+    assert [row[0] for row in rows] == ["30", "60"]
+    assert all(float(row[1]) > 0.0 for row in rows)  # (the RSS of so small a body may not move)
