@@ -17,9 +17,10 @@ void BodyGrid::reserve(std::size_t bodies) {
 }
 
 std::int64_t BodyGrid::cell_of(double v) const {
-  // coordinates are finite and within 1e6 m (World checks them), the cell >= 1 mm: the
-  // index fits easily
-  return static_cast<std::int64_t>(std::floor(v / cell_));
+  // coordinates are finite and near the world's 1e6 m (World checks them), the cell >= 1
+  // mm: the index fits easily; clamped all the same (far beyond, every body is a candidate
+  // of its neighbouring cells: still a superset)
+  return static_cast<std::int64_t>(std::floor(std::clamp(v / cell_, -1e15, 1e15)));
 }
 
 void BodyGrid::build(const Eigen::Vector3d* lo, const Eigen::Vector3d* hi, int count) {
