@@ -16,7 +16,9 @@
 ///   5. check      every node finite and slower than max_speed, or the whole step is
 ///                 rolled back and SimulationError is thrown
 /// then eating and the recorders; once at the end of each step(n) call: 6. the headings
-/// of legless bodies.
+/// of legless bodies. Under the native backend stages 1-5 run body by body (the contacts
+/// between bodies found first, at t), with the same numbers as stage by stage.
+/// World::profile says where the time went, stage by stage.
 /// Nothing on this path allocates: every buffer is sized when a millipede is added.
 ///
 /// A world is stepped by one thread at a time. While it steps, every other use of it that
