@@ -2,8 +2,9 @@
 // leg start, in steps per wall second and simulated seconds per wall second, for the
 // integrators and a few time steps. Measured within one run; nothing passes or fails.
 //
-//   bench_walk [--quick] [--only INTEGRATOR DT] [--crowd]
-//     --only: one run, e.g. for a profiler; --crowd: only the many-creatures table
+//   bench_walk [--quick] [--only INTEGRATOR DT] [--crowd] [--crowd-of N]
+//     --only: one run, e.g. for a profiler; --crowd: only the many-creatures table;
+//     --crowd-of N: one crowd of N creatures (4 creature-seconds), e.g. for a profiler
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -141,12 +142,17 @@ int main(int argc, char** argv) {
       quick = true;
     } else if (std::strcmp(argv[a], "--crowd") == 0) {
       crowd_only = true;
+    } else if (std::strcmp(argv[a], "--crowd-of") == 0 && a + 1 < argc) {
+      // one crowd of that many creatures, e.g. for a profiler
+      const int count = std::atoi(argv[++a]);
+      std::printf("%d creatures: %.3f us per creature-step\n", count, crowd_cost(count, 4.0));
+      return 0;
     } else if (std::strcmp(argv[a], "--only") == 0 && a + 2 < argc) {
       only = argv[a + 1];
       only_dt = std::atof(argv[a + 2]);
       a += 2;
     } else {
-      std::fprintf(stderr, "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--crowd]\n");
+      std::fprintf(stderr, "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--crowd] [--crowd-of N]\n");
       return 2;
     }
   }
