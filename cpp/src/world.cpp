@@ -1,5 +1,6 @@
 #include "millipede/world.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <type_traits>
@@ -273,11 +274,8 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->state.resize(n);
   c->backup.resize(n);
   c->legs = LegModel::from_params(params);
-  c->loads.resize(n);
   c->near_obstacles.reserve(256);
   c->near_cache.reserve(256);
-  c->ws.resize(n);
-  c->leg_scratch.resize(n);
   // the head at (x, y), the body trailing straight behind it along the heading; standing
   // on its legs, or lying on the ground without them
   const double rest_height = c->legs.enabled ? params.standing_height : c->model.radius;
@@ -309,14 +307,41 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->brain_state.check_at[1] = c->brain_state.home[1];
   c->antenna_near.reserve(64);
   c->touches.reserve(static_cast<std::size_t>(4 * n));
-  impl_->others.reserve(impl_->creatures.size() + 1);
+  const std::size_t bodies = impl_->creatures.size() + 1;
+  impl_->others.reserve(bodies);
+  for (auto* v : {&impl_->body_lo, &impl_->body_hi, &impl_->grid_lo, &impl_->grid_hi}) v->reserve(bodies);
+  impl_->grid.reserve(bodies);
+  impl_->neighbours.reserve(bodies);
   if (!impl_->mechanics) {  // the terrain is fixed from now on
     impl_->mechanics = make_mechanics(impl_->params, impl_->ground);
     for (int id = 0; id < impl_->obstacles.size(); ++id) impl_->mechanics->add_obstacle(impl_->obstacles.shape(id));
   }
   impl_->mechanics->add_body(*c);
+  if (!impl_->mechanics->steps_each_body()) {
+    c->leg_scratch.resize(n);
+  } else if (n > impl_->scratch_n) {  // the shared scratch grows to the longest body
+    impl_->leg_scratch.resize(n);
+    impl_->loads.resize(n);
+    impl_->ws.resize(n);
+    impl_->scratch_n = n;
+  }
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
+}
+
+void World::set_profiling(bool on) {
+  UseGuard guard(impl_->user, "World.profiling");
+  if (on && !impl_->profiling) impl_->profile = Profile{};  // turned on: from zero
+  impl_->profiling = on;
+}
+bool World::profiling() const { return impl_->profiling; }
+Profile World::profile() const {
+  UseGuard guard(impl_->user, "World.profile", UseGuard::read);
+  return impl_->profile;
+}
+void World::reset_profile() {
+  UseGuard guard(impl_->user, "World.reset_profile");
+  impl_->profile = Profile{};
 }
 
 double World::time() const { return static_cast<double>(impl_->steps) * impl_->params.dt; }
@@ -364,10 +389,16 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   Impl& w = *impl_;
   const WorldParams& p = w.params;
   const bool is_explicit = p.backend == Backend::native && p.integrator == Integrator::explicit_euler;
+  // the bodies backed up in this step (0 .. backed - 1); the others have not changed in it
+  std::size_t backed = 0;
+  auto backup = [](Millipede::Impl& c) {
+    // vectors of equal sizes: copies, no allocation
+    Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& saved) { saved = part; });
+  };
   auto restore_all = [&] {
-    for (std::size_t j = 0; j < w.creatures.size(); ++j) {
+    for (std::size_t j = 0; j < backed; ++j) {
       Millipede::Impl& r = w.body(j);
-      Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& backup) { part = backup; });
+      Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& saved) { part = saved; });
     }
     w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
   };
@@ -400,26 +431,54 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     msg << ". The world keeps its last finite state, at t = " << t0 << " s.";
     throw SimulationError(msg.str(), t0, static_cast<int>(k), solved ? bad : -1);
   };
+  // the stages' timers (World::profile): each lap ends one stage
+  const auto call_start = std::chrono::steady_clock::now();  // (before the first lap starts)
+  Stopwatch sw(w.profiling);
+  Profile& prof = w.profile;
   std::int64_t done = 0;
   for (; done < n; ++done) {
-    if (stop && done > 0 && done % poll_every == 0 && stop()) break;
+    if (stop && done > 0 && done % poll_every == 0) {
+      if (stop()) break;
+      sw.lap(prof.other);
+    }
     w.rng_backup = w.rng;
-    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-      Millipede::Impl& c = w.body(k);
-      // vectors of equal sizes: copies, no allocation
-      Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& backup) { backup = part; });
+    // the backups a rollback needs: every body's now, before stage 0 changes a brain's state;
+    // or, in a step without a control tick under a backend that steps body by body, each
+    // body's just before its own stage 1, while its data is coming into the cache anyway
+    // (until then a body has not changed in the step: a failure restores those backed up)
+    const bool tick = w.steps % w.control_every == 0;
+    const bool each_body = w.mechanics && w.mechanics->steps_each_body();
+    const bool lazy = each_body && !tick;
+    backed = 0;
+    if (!lazy) {
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) backup(w.body(k));
+      backed = w.creatures.size();
+    }
+    sw.lap(prof.check);
+    // (1.) the bodies' boxes and the grid over them, for perception and the contacts between
+    // bodies: on the state at t, which stages 0-2 do not change
+    if (w.creatures.size() > 1) {
+      index_bodies(w);
+      sw.lap(prof.near);
     }
     // 0. control tick (every control_period): perception, then the brain, for every
     // millipede on the state at the start of the step
-    const bool tick = w.steps % w.control_every == 0;
     if (tick) {
       try {
         for (std::size_t k = 0; k < w.creatures.size(); ++k) {
           Millipede::Impl& c = w.body(k);
           if (!c.brain.enabled) continue;
           w.others.clear();  // capacity reserved: no allocation
-          for (std::size_t o = 0; o < w.creatures.size(); ++o) {
-            if (o != k) w.others.push_back({&w.body(o).state.x, w.body(o).model.radius});
+          if (w.creatures.size() > 1) {
+            // the other bodies an antenna can reach (the grid's candidates: a superset; the
+            // nearest contact over them is the same whatever their order)
+            const double reach = c.brain.antenna_length + c.brain.antenna_radius + kGridMargin;
+            const Eigen::Vector3d& head = c.state.x[0];
+            w.grid.query(head.array() - reach, head.array() + reach, w.neighbours);
+            for (int o : w.neighbours) {
+              const auto uo = static_cast<std::size_t>(o);
+              if (uo != k) w.others.push_back({&w.body(uo).state.x, w.body(uo).model.radius});
+            }
           }
           const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
           c.perception = sense(c.brain, c.state, time(), w.obstacles, c.antenna_near, w.others.data(),
@@ -431,31 +490,60 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
         restore_all();  // a user mode raised: the world stays as it was
         throw;
       }
+      sw.lap(prof.control);
     }
-    // 1-2. for every millipede: the obstacles near it, then the coordination rules (stance
-    // or swing, the swing's angles, touch-downs and lift-offs), on the state at t
-    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-      Millipede::Impl& c = w.body(k);
+    // 1-2. the obstacles near a millipede, then the coordination rules (stance or swing, the
+    // swing's angles, touch-downs and lift-offs), on the state at t
+    auto near_and_legs = [&](Millipede::Impl& c) {
       find_near(w.obstacles, p.dt, c);
+      sw.lap(prof.near);
       coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
-                      c.leg_scratch);
-    }
-    // 3. the mechanics (native or Bullet): loads and contacts at t, the integration to
-    // t + dt, the planted legs at t + dt
-    if (w.mechanics) w.mechanics->step(w);
-    for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+                      w.scratch_of(c));
+      sw.lap(prof.legs);
+    };
+    // 4-5. after its mechanics
+    auto headings_and_check = [&](std::size_t k) {
       Millipede::Impl& c = w.body(k);
       // an obstacle hit: the body (a node or a leg) comes into contact with obstacles
       if (c.step_hit && !c.touching_obstacle) ++c.obstacle_hits;
       c.touching_obstacle = c.step_hit;
       // 4. headings: swinging sections follow their front links, the head its objective
-      turn_sections(c.legs, p.dt, w.ground, w.obstacles, c.leg_scratch, c.state, c.leg_state);
-      // 5. check; on failure roll back every millipede (all were advanced in this step)
+      turn_sections(c.legs, p.dt, w.ground, w.obstacles, w.scratch_of(c), c.state, c.leg_state);
+      sw.lap(prof.headings);
+      // 5. check; on failure roll back every millipede (to its state before this step)
       double speed = 0.0;
       const int bad = c.step_solved ? diverged_node(c.state, p.max_speed, speed) : 0;
       if (!c.step_solved || bad >= 0) fail(k, c.step_solved, bad, speed);
+      sw.lap(prof.check);
+    };
+    if (each_body) {
+      // 3. (native) one body's mechanics needs of the others only their contacts at t, found
+      // first: stages 1-5 then run body by body, each body's data hot in the cache from one
+      // stage to the next; the same numbers as stage by stage (and the same first failing
+      // body: a failure rolls back every body)
+      w.mechanics->prepare(w);
+      sw.lap(prof.mechanics);
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+        if (lazy) {
+          backup(w.body(k));
+          backed = k + 1;
+          sw.lap(prof.check);
+        }
+        near_and_legs(w.body(k));
+        w.mechanics->step_body(w, k);
+        sw.lap(prof.mechanics);
+        headings_and_check(k);
+      }
+    } else {
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) near_and_legs(w.body(k));
+      // 3. the mechanics (Bullet: every body in one world): loads and contacts at t, the
+      // integration to t + dt, the planted legs at t + dt
+      if (w.mechanics) w.mechanics->step(w);
+      sw.lap(prof.mechanics);
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) headings_and_check(k);
     }
     ++w.steps;
+    if (sw.on()) ++prof.steps;
     // eating, once the step is known good: a head within its eating radius of food
     if (tick && !w.food.empty()) {
       for (std::size_t k = 0; k < w.creatures.size(); ++k) {
@@ -476,12 +564,15 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     for (auto& r : w.recorders) {
       if (w.steps % r->every() == 0) r->sample(*w.creatures[static_cast<std::size_t>(r->millipede())], time());
     }
+    sw.lap(prof.other);
   }
   // 6. headings of legless bodies follow their positions alone (every section aligns
   // with its front link, the head keeps its own): brought up to date once per call
   for (std::size_t k = 0; k < w.creatures.size(); ++k) {
     if (!w.body(k).legs.enabled) update_headings(w.body(k).model, w.body(k).state);
   }
+  sw.lap(prof.legless);
+  if (sw.on()) prof.step += std::chrono::duration<double>(std::chrono::steady_clock::now() - call_start).count();
   return done;
 }
 

@@ -4,6 +4,7 @@
 // sits next to its backup (the state before the current step, for rollback) and the
 // scratch the stages fill; parameters and models are fixed once a millipede is added.
 
+#include <chrono>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -11,6 +12,7 @@
 #include <Eigen/Core>
 
 #include "body.hpp"
+#include "body_grid.hpp"
 #include "brain.hpp"
 #include "contacts.hpp"
 #include "in_use.hpp"
@@ -26,6 +28,10 @@ namespace millipede {
 // How far the box of a body's broadphase query reaches beyond what one step needs [m]: the
 // tree is asked again once the body has moved about this far (every ~1-2 s of walking).
 constexpr double kNearMargin = 0.02;
+// How much more the boxes of the bodies' grid are grown than the tests on its candidates
+// need [m]: far above the rounding of coordinates within 1e6 m (~1e-10 m), so that the grid
+// never drops a pair that the tests would keep.
+constexpr double kGridMargin = 1e-6;
 // The largest coordinate of a placement or food [m]: a world is at most 2000 km across,
 // where a double still resolves 0.2 nm.
 struct Millipede::Impl {
@@ -40,8 +46,9 @@ struct Millipede::Impl {
   LegState leg_state;
   BodyState backup;  // the state before the current step, for rollback
   LegState leg_backup;
-  Loads loads;
-  Workspace ws;
+  // the legs' scratch of a backend that steps every body at once (Bullet: stages 1-2 of
+  // every body, then 3, then 4-5); empty under the native one, whose bodies, stepped one
+  // after the other, share World::Impl::leg_scratch
   LegScratch leg_scratch;
   std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
   // the broadphase's answer for a box grown by kNearMargin around the body's (a Verlet
@@ -99,14 +106,60 @@ struct World::Impl {
   int next_food_id = 0;
   std::vector<Event> events;
   std::vector<BodyView> others;  // scratch of perception: the other bodies
+  // the bodies near each body (stage 1, near.cpp; rebuilt every step when there are two or
+  // more): each body's bounding box at t (K), the grid over them grown by their radius,
+  // and a query's answer (capacities reserved: K)
+  std::vector<Eigen::Vector3d> body_lo, body_hi, grid_lo, grid_hi;
+  BodyGrid grid;
+  std::vector<int> neighbours;
   std::int64_t control_every = 1;  // steps per control tick
   Rng rng_backup;                  // the random stream before the current step, for rollback
   mutable UseFlag user{};          // the thread stepping or changing the world now (in_use.hpp)
   // the mechanics backend (WorldParams.backend), made with the first millipede (the
   // terrain is fixed then)
   std::unique_ptr<Mechanics> mechanics;
+  // The scratch of the body being stepped (native backend: stages 1-5 run body by body, so
+  // one set serves them all and stays in the cache; sized to the longest body, the frames'
+  // cache of LegScratch keyed by the heading it was computed for, so that a body reads only
+  // what it or, for the same heading, another body computed: the same numbers).
+  // Hot/cold: a body keeps its state and its backup (what a step changes), its models
+  // (fixed) and its lists; what a stage fills and the next reads lives here.
+  LegScratch leg_scratch;
+  Loads loads;
+  Workspace ws;
+  int scratch_n = 0;  // sections the shared scratch is sized for
+
+  // The legs' scratch of body c in this world's backend.
+  LegScratch& scratch_of(Millipede::Impl& c) {
+    return mechanics && mechanics->steps_each_body() ? leg_scratch : c.leg_scratch;
+  }
+
+  bool profiling = false;  // World::profiling: the stages' timers (Stopwatch) run
+  Profile profile;         // what they measured
 
   Millipede::Impl& body(std::size_t i) { return creatures[i]->internal(); }
 };
+
+// The per-stage timers of World::profile: lap(into) adds the time since the last lap to
+// `into`. Off, a lap is a test of one flag: no clock is read.
+class Stopwatch {
+ public:
+  explicit Stopwatch(bool on) : on_(on) {
+    if (on_) last_ = Clock::now();
+  }
+  void lap(double& into) {
+    if (!on_) return;
+    const Clock::time_point now = Clock::now();
+    into += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
+  }
+  bool on() const { return on_; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool on_;
+  Clock::time_point last_{};
+};
+
 
 }  // namespace millipede
