@@ -83,7 +83,7 @@ double dense_inverse_ns(int n, double budget_s, double& max_diff) {
   Loads loads;
   loads.resize(n);
   Workspace ws;
-  ws.resize(n);
+  ws.resize(n, Integrator::implicit_scalar);
   const double dt = 1e-3;
   Eigen::MatrixXd a(n, n);
   Eigen::MatrixXd b(n, 3);
@@ -104,7 +104,7 @@ double dense_inverse_ns(int n, double budget_s, double& max_diff) {
   // check it against the library's Thomas solve, one step
   BodyState thomas = state;
   Workspace ws2;
-  ws2.resize(n);
+  ws2.resize(n, Integrator::implicit_scalar);
   step_implicit_scalar(model, loads, dt, thomas, ws2);
   BodyState dense = state;
   dense_step(dense);

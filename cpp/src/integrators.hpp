@@ -13,16 +13,37 @@
 //                    to its diagonal per coordinate); the paper inverted it densely, here
 //                    it is a Thomas solve. Under strong compression a < 0 and the matrix
 //                    can lose definiteness: that is the paper's scheme, and it is checked.
+//                    Bending is explicit (a force in Loads).
 //   implicit         linearised backward Euler with the full spring Jacobian (Baraff &
 //                    Witkin 1998): (M + dt C + dt^2 K) dv = dt (f + dt (df/dx) v), with
 //                    the link stiffness block k_s [d^d^T + max(0, 1 - L/l)(I - d^d^T)]
-//                    (clamped so the matrix stays SPD under compression) and damping
-//                    block k_d d^d^T. Block-tridiagonal with 3x3 blocks, O(N) block
-//                    Thomas solve; loads add to the diagonal blocks.
-// Pinned nodes keep their position and zero velocity in all three.
-// Nothing here allocates: every buffer lives in a Workspace sized once per body.
+//                    (clamped so the matrix stays SPD under compression), damping block
+//                    k_d d^d^T, and the bending energy's Gauss-Newton Hessian (below).
+//                    Loads add to the diagonal blocks.
+//   bdf2             the same linearisation in the second-order backward differentiation
+//                    formula: x' = (4x - x_prev)/3 + h v', v' = (4v - v_prev)/3 + h a',
+//                    h = 2 dt / 3. One solve per step with the same matrix as implicit
+//                    (dt replaced by h); it keeps the last step's increments of x and v
+//                    (BodyHistory, part of the state) and takes a backward Euler step
+//                    when it has none (the first step, or after the state was set).
+//
+// Bending in the solve: the energy k_b (1 - a^.b^) at node i (links a, b) is exactly
+// k_b |r|^2 / 2 with r = b^ - a^; its Gauss-Newton Hessian k_b J^T J (J = dr/dx:
+// P_a = (I - a^a^T)/|a| on node i-1, -(P_a + P_b) on node i, P_b on node i+1) is positive
+// semi-definite, exact when the body is straight, and leaves out k_b r . d^2 r/dx^2, of
+// order |r| = 2 sin(angle / 2) of it. It couples nodes i-1 and i+1: the matrix is block
+// pentadiagonal (3x3 blocks, symmetric positive definite), solved by block elimination in
+// O(N) without fill-in beyond the band. The back substitution keeps, per node, the inverse
+// of its Schur complement (6 numbers), its modified coupling to the next node (9), the
+// right-hand side (3) and the link's direction and inverse length (4): 176 bytes a node;
+// the coupling two nodes on, k_b h^2 P_a P_b, is recomputed from the link directions.
+// Pinned nodes keep their position and zero velocity in all of them.
+// Nothing here allocates: every buffer lives in a Workspace sized once per body for its
+// integrator (Workspace::resize).
 
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -31,16 +52,32 @@
 
 namespace millipede {
 
+// A symmetric 3x3 matrix by its upper triangle: xx xy xz yy yz zz.
+using Sym3 = std::array<double, 6>;
+
 struct Workspace {
-  std::vector<Eigen::Vector3d> force;      // total force at t [N] (N)
-  std::vector<Eigen::Matrix3d> diag;       // implicit: diagonal blocks (N)
-  std::vector<Eigen::Matrix3d> off;        // implicit: off-diagonal blocks A(l, l+1) = A(l+1, l) (N-1)
-  std::vector<Eigen::Vector3d> rhs;        // right-hand side, then solution (N)
+  std::vector<Eigen::Vector3d> force;      // explicit: total force at t [N] (N)
+  std::vector<Eigen::Vector3d> rhs;        // implicit: right-hand side, then solution (N)
+  std::vector<Sym3> winv;                  // implicit, bdf2: inverses of the Schur complements (N)
+  std::vector<Eigen::Matrix3d> upper;      // implicit, bdf2: row k's coupling to k+1 after elimination (N-1)
+  std::vector<Eigen::Vector3d> ldir;       // implicit, bdf2: link directions d^ (N-1)
+  std::vector<double> linv;                // implicit, bdf2: inverse link lengths [1/m] (N-1)
   std::vector<Eigen::Vector3d> sdiag;      // implicit_scalar: diagonal per coordinate (N)
   std::vector<double> soff;                // implicit_scalar: shared off-diagonal (N-1)
-  std::vector<Eigen::Vector3d> ldir;       // implicit: link directions d^ (N-1)
-  std::vector<double> lalpha, lbeta;       // implicit: link blocks B = alpha d^d^T + beta I (N-1)
-  std::vector<std::array<double, 6>> winv; // implicit: S_k^{-1}, symmetric (xx xy xz yy yz zz) (N)
+
+  // Sizes the buffers `integrator` uses for n nodes (the others are left empty).
+  void resize(int n, Integrator integrator);
+  // Heap bytes the buffers hold.
+  std::size_t bytes() const;
+};
+
+// What bdf2 remembers of the last step (empty under the other integrators): the
+// increments x(t) - x(t - dt) and v(t) - v(t - dt) of every node, and whether they are
+// there (0 after placement or after positions, velocities or pins were set).
+struct BodyHistory {
+  std::vector<Eigen::Vector3d> dx;  // [m] (N, or 0)
+  std::vector<Eigen::Vector3d> dv;  // [m/s] (N, or 0)
+  std::uint8_t valid = 0;
 
   void resize(int n);
 };
@@ -51,14 +88,23 @@ bool step_explicit(const BodyModel& model, const Loads& loads, double dt, BodySt
                    Workspace& ws);
 bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
                    Workspace& ws);
+bool step_bdf2(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
+               BodyHistory& history, Workspace& ws);
 bool step_implicit_scalar(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
                           Workspace& ws);
 
-// Assembly of the two implicit systems, exposed so that tests and benchmarks can solve
-// exactly the same system by other means.
-// implicit: fills ws.diag, ws.off, ws.rhs with A dv = b (dv = v(t+dt) - v(t)).
+// The system of implicit (and of bdf2's backward Euler start) as blocks, for tests and
+// benchmarks that solve exactly the same system by other means: A dv = b with
+//   diag[i] = A(i, i), off[i] = A(i, i+1) = A(i+1, i)^T, off2[i] = A(i, i+2) = A(i+2, i)^T.
+struct BlockSystem {
+  std::vector<Eigen::Matrix3d> diag;   // (N)
+  std::vector<Eigen::Matrix3d> off;    // (N-1)
+  std::vector<Eigen::Matrix3d> off2;   // (N-2)
+  std::vector<Eigen::Vector3d> rhs;    // (N)
+};
+// Fills `sys` (sized here) with implicit's system, dv = v(t+dt) - v(t).
 void assemble_implicit(const BodyModel& model, const Loads& loads, double dt,
-                       const BodyState& state, Workspace& ws);
+                       const BodyState& state, BlockSystem& sys);
 // implicit_scalar: fills ws.sdiag, ws.soff, ws.rhs with A_c u_c = b_c for each
 // coordinate c (u = x(t+dt) - x(t)).
 void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double dt,

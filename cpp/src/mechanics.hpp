@@ -13,7 +13,7 @@
 // library's state): get_state/set_state need nothing from it.
 //
 //   native  the library's own dynamics: loads with their Jacobians (gravity, bending, legs,
-//           ground, obstacles, other millipedes), one of three integrators
+//           ground, obstacles, other millipedes), one of four integrators
 //           (mechanics_native.cpp; MODEL.md 1-5)
 //   bullet  Bullet Physics, double precision (mechanics_bullet.cpp over bullet_backend.hpp;
 //           MODEL.md 9), in builds that have it

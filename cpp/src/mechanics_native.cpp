@@ -96,6 +96,7 @@ void NativeMechanics::step(World::Impl& w) {
         solved = step_implicit_scalar(c.model, c.loads, p.dt, c.state, c.ws);
         break;
       case Integrator::explicit_euler: solved = step_explicit(c.model, c.loads, p.dt, c.state, c.ws); break;
+      case Integrator::bdf2: solved = step_bdf2(c.model, c.loads, p.dt, c.state, c.history, c.ws); break;
     }
 
     // 3c. planted legs after the step: their angles from their feet, slipping feet slid

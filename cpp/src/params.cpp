@@ -9,6 +9,7 @@ const char* to_string(Integrator integrator) {
     case Integrator::implicit: return "implicit";
     case Integrator::implicit_scalar: return "implicit_scalar";
     case Integrator::explicit_euler: return "explicit";
+    case Integrator::bdf2: return "bdf2";
   }
   return "unknown";
 }
@@ -25,7 +26,8 @@ Integrator parse_integrator(const std::string& name, const char* field) {
   if (name == "implicit") return Integrator::implicit;
   if (name == "implicit_scalar") return Integrator::implicit_scalar;
   if (name == "explicit") return Integrator::explicit_euler;
-  check::fail(field, "must be one of 'implicit', 'implicit_scalar', 'explicit'", "'" + name + "'");
+  if (name == "bdf2") return Integrator::bdf2;
+  check::fail(field, "must be one of 'implicit', 'implicit_scalar', 'explicit', 'bdf2'", "'" + name + "'");
 }
 
 Backend parse_backend(const std::string& name, const char* field) {
@@ -108,7 +110,7 @@ std::vector<std::string> available_backends() {
 void WorldParams::validate() const {
   check::in_range("WorldParams.dt", dt, 1e-9, 10.0);
   const auto i = static_cast<std::int32_t>(integrator);
-  if (i < 0 || i > 2) check::fail("WorldParams.integrator", "is not a known integrator", check::show(i));
+  if (i < 0 || i > 3) check::fail("WorldParams.integrator", "is not a known integrator", check::show(i));
   const auto b = static_cast<std::int32_t>(backend);
   if (b < 0 || b > 1) check::fail("WorldParams.backend", "is not a known backend", check::show(b));
   if (backend == Backend::bullet && !backend_available(Backend::bullet)) {

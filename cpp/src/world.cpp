@@ -66,11 +66,13 @@ void Millipede::set_positions(const double* xyz, std::size_t count) {
   UseGuard guard(*impl_->user, "Millipede.set_positions");
   copy_nodes("positions", segments(), xyz, count, impl_->state.x);
   update_headings(impl_->model, impl_->state);
+  impl_->history.valid = 0;  // bdf2 starts again from here
 }
 
 void Millipede::set_velocities(const double* xyz, std::size_t count) {
   UseGuard guard(*impl_->user, "Millipede.set_velocities");
   copy_nodes("velocities", segments(), xyz, count, impl_->state.v);
+  impl_->history.valid = 0;
   for (int i = 0; i < segments(); ++i) {
     if (impl_->model.pinned[static_cast<std::size_t>(i)]) impl_->state.v[static_cast<std::size_t>(i)].setZero();
   }
@@ -82,6 +84,7 @@ void Millipede::set_pinned(int node, bool pinned) {
     check::fail("node", "must be in [0, " + std::to_string(segments() - 1) + "]", std::to_string(node));
   }
   impl_->model.pinned[static_cast<std::size_t>(node)] = pinned ? 1 : 0;
+  impl_->history.valid = 0;
   if (pinned) impl_->state.v[static_cast<std::size_t>(node)].setZero();
 }
 
@@ -276,7 +279,11 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->loads.resize(n);
   c->near_obstacles.reserve(256);
   c->near_cache.reserve(256);
-  c->ws.resize(n);
+  c->ws.resize(n, impl_->params.integrator);
+  if (impl_->params.backend == Backend::native && impl_->params.integrator == Integrator::bdf2) {
+    c->history.resize(n);
+    c->history_backup.resize(n);
+  }
   c->leg_scratch.resize(n);
   // the head at (x, y), the body trailing straight behind it along the heading; standing
   // on its legs, or lying on the ground without them
@@ -655,6 +662,13 @@ void put_part(BlobWriter& w, const LegState& l) {
 void put_part(BlobWriter& w, const BrainState& b) {
   BrainState::each(b, [&](const auto& v) { w.put(v); });
 }
+// bdf2's history: nothing under the other integrators (their blobs are as before)
+void put_part(BlobWriter& w, const BodyHistory& h) {
+  if (h.dx.empty()) return;
+  w.put(h.valid);
+  put_nodes(w, h.dx);
+  put_nodes(w, h.dv);
+}
 void put_part(BlobWriter& w, bool b) { w.put(static_cast<std::uint8_t>(b)); }
 void put_part(BlobWriter& w, std::int64_t v) { w.put(v); }
 
@@ -699,6 +713,19 @@ void get_part(BlobReader& r, BrainState& b, const std::string& where) {
   expect(where, "last_side", std::size_t(-1), b.last_side, sign, "must be -1, 0 or 1");
   expect(where, "backing", std::size_t(-1), b.backing, [](std::int32_t v) { return v == 0 || v == 1; },
          "must be 0 or 1");
+}
+void get_part(BlobReader& r, BodyHistory& h, const std::string& where) {
+  if (h.dx.empty()) return;
+  h.valid = r.get<std::uint8_t>();
+  expect(where, "valid", std::size_t(-1), h.valid, kBool, "must be 0 or 1");
+  r.get_bytes(h.dx.front().data(), h.dx.size() * sizeof(Eigen::Vector3d));
+  r.get_bytes(h.dv.front().data(), h.dv.size() * sizeof(Eigen::Vector3d));
+  for (std::size_t i = 0; i < h.dx.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      expect(where, "dx", i, h.dx[i][c], kFinite, "must be finite");
+      expect(where, "dv", i, h.dv[i][c], kFinite, "must be finite");
+    }
+  }
 }
 void get_part(BlobReader& r, bool& b, const std::string& where) {
   const auto v = r.get<std::uint8_t>();

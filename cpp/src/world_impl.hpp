@@ -40,6 +40,8 @@ struct Millipede::Impl {
   LegState leg_state;
   BodyState backup;  // the state before the current step, for rollback
   LegState leg_backup;
+  BodyHistory history;  // bdf2's memory of the last step (empty under the other integrators)
+  BodyHistory history_backup;
   Loads loads;
   Workspace ws;
   LegScratch leg_scratch;
@@ -80,6 +82,7 @@ struct Millipede::Impl {
   static void each_state(Self& c, F&& f) {
     f("", c.state, c.backup);
     f("legs.", c.leg_state, c.leg_backup);
+    f("history.", c.history, c.history_backup);
     f("brain.", c.brain_state, c.brain_backup);
     f("touching_obstacle", c.touching_obstacle, c.touching_backup);
     f("obstacle_hits", c.obstacle_hits, c.hits_backup);

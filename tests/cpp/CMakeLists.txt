@@ -3,6 +3,7 @@ include(Catch)
 
 add_executable(millipede_tests
   main.cpp
+  alloc_count.cpp
   test_block_tridiagonal.cpp
   test_physics.cpp
   test_stability.cpp

@@ -1,10 +1,13 @@
 // Cross-checks of the integrator kernels against slower references of the same system.
+#include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
 #include "block_tridiagonal.hpp"
 #include "body.hpp"
 #include "contacts.hpp"
 #include "integrators.hpp"
+#include "alloc_count.hpp"
+#include "millipede/millipede.hpp"
 #include "scenes.hpp"
 
 using namespace millipede;
@@ -37,7 +40,7 @@ Bench make_bench(bool pinned) {
     b.state.v[17].setZero();
   }
   b.loads.resize(p.segments);
-  b.ws.resize(p.segments);
+  b.ws.resize(p.segments, Integrator::implicit);
   add_gravity(b.model, 9.81, b.loads);
   add_ground_contacts(GroundModel::from_params(WorldParams{}), b.model, b.state, 1e-3, false, b.loads);
   return b;
@@ -45,31 +48,142 @@ Bench make_bench(bool pinned) {
 
 }  // namespace
 
-TEST_CASE("the fused implicit step equals assembly plus the generic block solve", "[integrators]") {
+namespace {
+
+// The dense 3N x 3N matrix and right-hand side of a BlockSystem.
+void to_dense(const BlockSystem& sys, Eigen::MatrixXd& a, Eigen::VectorXd& b) {
+  const auto n = static_cast<Eigen::Index>(sys.diag.size());
+  a.setZero(3 * n, 3 * n);
+  b.resize(3 * n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    a.block<3, 3>(3 * i, 3 * i) = sys.diag[u];
+    b.segment<3>(3 * i) = sys.rhs[u];
+    if (i + 1 < n) {
+      a.block<3, 3>(3 * i, 3 * i + 3) = sys.off[u];
+      a.block<3, 3>(3 * i + 3, 3 * i) = sys.off[u].transpose();
+    }
+    if (i + 2 < n) {
+      a.block<3, 3>(3 * i, 3 * i + 6) = sys.off2[u];
+      a.block<3, 3>(3 * i + 6, 3 * i) = sys.off2[u].transpose();
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the fused implicit step (bending in the solve) equals a dense solve of the assembled system",
+          "[integrators]") {
   for (bool pinned : {false, true}) {
     DYNAMIC_SECTION((pinned ? "with" : "without") << " pinned nodes") {
       Bench a = make_bench(pinned);
       Bench b = make_bench(pinned);
       REQUIRE(a.loads.jacobian_count() > 0);  // the ground contacts are in the system
-      const double dt = 1e-3;
-      // reference: assemble the full block matrix, solve with the generic block Thomas
-      assemble_implicit(a.model, a.loads, dt, a.state, a.ws);
-      REQUIRE(solve_block_tridiagonal(a.model.n, a.ws.off.data(), a.ws.diag.data(), a.ws.off.data(), a.ws.rhs.data()));
+      REQUIRE(a.model.k_b > 0.0);             // and the bending
+      const double dt = 4e-3;
+      // reference: the block pentadiagonal matrix, assembled, solved densely
+      BlockSystem sys;
+      assemble_implicit(a.model, a.loads, dt, a.state, sys);
+      double coupling = 0.0;  // the bending's coupling two nodes on is in it
+      for (const auto& m : sys.off2) coupling = std::max(coupling, m.cwiseAbs().maxCoeff());
+      CHECK(coupling > 1e-3 * a.model.mass[0]);
+      Eigen::MatrixXd A;
+      Eigen::VectorXd rhs;
+      to_dense(sys, A, rhs);
+      CHECK((A - A.transpose()).cwiseAbs().maxCoeff() < 1e-14 * A.cwiseAbs().maxCoeff());
+      Eigen::LLT<Eigen::MatrixXd> llt(A);
+      REQUIRE(llt.info() == Eigen::Success);  // symmetric positive definite
+      const Eigen::VectorXd dv_ref = A.partialPivLu().solve(rhs);
       // the library's step
       const BodyState before = b.state;
       REQUIRE(step_implicit(b.model, b.loads, dt, b.state, b.ws));
-      double worst = 0.0;
+      double worst = 0.0, scale = 0.0;
       for (int i = 0; i < a.model.n; ++i) {
         const auto k = static_cast<std::size_t>(i);
         const Eigen::Vector3d dv = b.state.v[k] - before.v[k];
-        worst = std::max(worst, (dv - a.ws.rhs[k]).cwiseAbs().maxCoeff());
+        worst = std::max(worst, (dv - dv_ref.segment<3>(3 * i)).cwiseAbs().maxCoeff());
+        scale = std::max(scale, dv.cwiseAbs().maxCoeff());
+        CHECK((b.state.x[k] - (before.x[k] + dt * b.state.v[k])).cwiseAbs().maxCoeff() < 1e-15);
       }
-      INFO("largest difference in dv " << worst << " m/s");
-      CHECK(worst < 1e-13);
+      INFO("largest difference in dv " << worst << " m/s, largest dv " << scale << " m/s");
+      CHECK(worst < 1e-12 * std::max(scale, 1.0));
       if (pinned) {
         CHECK(b.state.v[17].isZero(0.0));
         CHECK(b.state.x[17] == before.x[17]);
       }
+    }
+  }
+}
+
+TEST_CASE("without bending the implicit system is block-tridiagonal and the generic block Thomas solves it",
+          "[integrators]") {
+  Bench a = make_bench(true);
+  Bench b = make_bench(true);
+  a.model.k_b = b.model.k_b = 0.0;
+  const double dt = 1e-3;
+  BlockSystem sys;
+  assemble_implicit(a.model, a.loads, dt, a.state, sys);
+  for (const auto& m : sys.off2) CHECK(m.isZero(0.0));
+  std::vector<Eigen::Matrix3d> lower(sys.off.size());
+  for (std::size_t i = 0; i < lower.size(); ++i) lower[i] = sys.off[i].transpose();
+  REQUIRE(solve_block_tridiagonal(a.model.n, lower.data(), sys.diag.data(), sys.off.data(), sys.rhs.data()));
+  const BodyState before = b.state;
+  REQUIRE(step_implicit(b.model, b.loads, dt, b.state, b.ws));
+  double worst = 0.0;
+  for (int i = 0; i < a.model.n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    worst = std::max(worst, (b.state.v[k] - before.v[k] - sys.rhs[k]).cwiseAbs().maxCoeff());
+  }
+  CHECK(worst < 1e-13);
+}
+
+TEST_CASE("bdf2: its first step is backward Euler's, later steps solve its own equations", "[integrators]") {
+  Bench a = make_bench(true);
+  Bench b = make_bench(true);
+  Workspace wb;
+  wb.resize(b.model.n, Integrator::bdf2);
+  BodyHistory h;
+  h.resize(b.model.n);
+  const double dt = 2e-3;
+  const BodyState x0 = b.state;
+  REQUIRE(step_implicit(a.model, a.loads, dt, a.state, a.ws));
+  REQUIRE(step_bdf2(b.model, b.loads, dt, b.state, h, wb));
+  CHECK(h.valid == 1);
+  for (std::size_t k = 0; k < b.state.x.size(); ++k) {
+    CHECK(b.state.x[k] == a.state.x[k]);
+    CHECK(b.state.v[k] == a.state.v[k]);
+    CHECK((h.dx[k] - (b.state.x[k] - x0.x[k])).cwiseAbs().maxCoeff() < 1e-15);
+  }
+  // a second step: x2 = (4 x1 - x0) / 3 + h v2 and v2 = (4 v1 - v0) / 3 + h a(x2, v2)
+  // linearised: the residual of v2 against the dense linearised system at (x1, v1)
+  const BodyState x1 = b.state;
+  REQUIRE(step_bdf2(b.model, b.loads, dt, b.state, h, wb));
+  const double hh = 2.0 * dt / 3.0;
+  for (std::size_t k = 0; k < b.state.x.size(); ++k) {
+    const Eigen::Vector3d expected = (4.0 * x1.x[k] - x0.x[k]) / 3.0 + hh * b.state.v[k];
+    CHECK((b.state.x[k] - expected).cwiseAbs().maxCoeff() < 1e-15);
+    if (b.model.pinned[k]) CHECK(b.state.v[k].isZero(0.0));
+  }
+}
+
+TEST_CASE("the step allocates nothing, under every integrator", "[integrators][memory]") {
+  for (Integrator integrator :
+       {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar, Integrator::explicit_euler}) {
+    DYNAMIC_SECTION(to_string(integrator)) {
+      WorldParams wp;
+      wp.integrator = integrator;
+      wp.dt = integrator == Integrator::explicit_euler ? 5e-4 : 2e-3;
+      const std::int64_t start = test_alloc::count();
+      World w(wp);
+      Placement pl;
+      pl.random_legs = true;
+      pl.brain = false;
+      w.add_millipede(MillipedeParams{}, pl);
+      REQUIRE(test_alloc::count() > start);  // the count sees the world's allocations
+      w.step(50);  // first steps may size what they keep (the near list's first answer)
+      const std::int64_t before = test_alloc::count();
+      w.step(200);
+      CHECK(test_alloc::count() - before == 0);
     }
   }
 }

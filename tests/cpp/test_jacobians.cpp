@@ -2,8 +2,11 @@
 // forces they linearise: the links (in the assembled system, with their geometric
 // stiffness and the dt^2 K v term of the right-hand side), the ground plane, a height
 // field, an obstacle's face and the planted legs (Loads::K = -df/dx, Loads::C = -df/dv).
-// Bending is taken explicitly (body.hpp): its force is checked against the gradient of its
-// energy, as the links' is.
+// Bending: its force against the gradient of its energy, as the links' is, and its block
+// in the implicit system (the energy's Gauss-Newton Hessian k_b J^T J, r = b^ - a^,
+// J = dr/dx) against J by central differences, and against the force's exact Jacobian
+// when the body is straight (where the two agree) and bent (where the left-out term is
+// bounded).
 //
 // Central differences with h = 1e-7 (m or m/s): their error here is below 1e-6 of the
 // entries (truncation ~ h^2 f''' and round-off ~ 1e-16 |f| / h); the tolerances below are
@@ -112,11 +115,10 @@ TEST_CASE("implicit: the assembled link blocks are the links' Jacobians, geometr
   BodyModel model;
   BodyState s;
   stretched_chain(model, s);
+  model.k_b = 0.0;  // the links alone (bending: its own test below)
   Loads loads;
   loads.resize(model.n);  // no external load: the system holds the links alone
-  Workspace w1, w2;
-  w1.resize(model.n);
-  w2.resize(model.n);
+  BlockSystem w1, w2;
   const double dt = 1e-3;
   assemble_implicit(model, loads, dt, s, w1);
   assemble_implicit(model, loads, 2 * dt, s, w2);
@@ -160,6 +162,146 @@ TEST_CASE("implicit: the assembled link blocks are the links' Jacobians, geometr
   }
 }
 
+namespace {
+
+// r_i = b^ - a^ at every interior node i, stacked (3 (N-2)): the bending energy is
+// k_b sum |r_i|^2 / 2.
+Eigen::VectorXd bend_residual(const BodyState& s) {
+  const int n = static_cast<int>(s.x.size());
+  Eigen::VectorXd r(3 * (n - 2));
+  for (int i = 1; i + 1 < n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    r.segment<3>(3 * (i - 1)) = (s.x[u + 1] - s.x[u]).normalized() - (s.x[u] - s.x[u - 1]).normalized();
+  }
+  return r;
+}
+
+// The bending part of the assembled implicit system, as a dense stiffness matrix
+// (3N x 3N): (A - M) / dt^2 with the links' stiffness and damping switched off.
+Eigen::MatrixXd bending_block(BodyModel model, const BodyState& s, double dt, BlockSystem& sys) {
+  model.k_s = model.k_d = 0.0;
+  Loads loads;
+  loads.resize(model.n);
+  add_bending_forces(model, s, loads);
+  assemble_implicit(model, loads, dt, s, sys);
+  const auto n = static_cast<Eigen::Index>(model.n);
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(3 * n, 3 * n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    K.block<3, 3>(3 * i, 3 * i) = sys.diag[u] - model.mass[u] * Eigen::Matrix3d::Identity();
+    if (i + 1 < n) K.block<3, 3>(3 * i, 3 * i + 3) = sys.off[u], K.block<3, 3>(3 * i + 3, 3 * i) = sys.off[u].transpose();
+    if (i + 2 < n) K.block<3, 3>(3 * i, 3 * i + 6) = sys.off2[u], K.block<3, 3>(3 * i + 6, 3 * i) = sys.off2[u].transpose();
+  }
+  return K / (dt * dt);
+}
+
+// -d(bending force)/dx by central differences (3N x 3N).
+Eigen::MatrixXd bending_hessian_fd(const BodyModel& model, const BodyState& s) {
+  const auto n = static_cast<Eigen::Index>(model.n);
+  Eigen::MatrixXd H(3 * n, 3 * n);
+  for (Eigen::Index j = 0; j < 3 * n; ++j) {
+    BodyState sp = s, sm = s;
+    sp.x[static_cast<std::size_t>(j / 3)][j % 3] += kH;
+    sm.x[static_cast<std::size_t>(j / 3)][j % 3] -= kH;
+    Loads lp, lm;
+    lp.resize(model.n);
+    lm.resize(model.n);
+    add_bending_forces(model, sp, lp);
+    add_bending_forces(model, sm, lm);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      H.block<3, 1>(3 * i, j) = -(lp.f[static_cast<std::size_t>(i)] - lm.f[static_cast<std::size_t>(i)]) / (2 * kH);
+    }
+  }
+  return H;
+}
+
+double rel_dense(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), 1e-300);
+}
+
+}  // namespace
+
+TEST_CASE("implicit: the bending blocks are k_b J^T J, the pentadiagonal Gauss-Newton Hessian of the bending energy",
+          "[jacobians][integrators][bending]") {
+  MillipedeParams p;
+  p.segments = 6;
+  BodyModel model = BodyModel::from_params(p);
+  BodyState s;
+  s.resize(6);
+  for (int i = 0; i < 6; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    s.x[u] = {-1.05 * i * p.segment_length + 1e-3 * std::sin(1.3 * i), 2e-3 * std::cos(2.1 * i), 0.05 + 1e-3 * i * i};
+    s.v[u] = {0.03 * std::cos(0.7 * i), 0.02 * std::sin(1.9 * i + 0.4), -0.01 * i};
+  }
+  const double dt = 2e-3;
+  BlockSystem sys;
+  const Eigen::MatrixXd K = bending_block(model, s, dt, sys);
+  // J by central differences of r
+  const auto n = static_cast<Eigen::Index>(model.n);
+  Eigen::MatrixXd J(3 * (n - 2), 3 * n);
+  for (Eigen::Index j = 0; j < 3 * n; ++j) {
+    BodyState sp = s, sm = s;
+    sp.x[static_cast<std::size_t>(j / 3)][j % 3] += kH;
+    sm.x[static_cast<std::size_t>(j / 3)][j % 3] -= kH;
+    J.col(j) = (bend_residual(sp) - bend_residual(sm)) / (2 * kH);
+  }
+  const Eigen::MatrixXd K_gn = model.k_b * J.transpose() * J;
+  INFO("assembled\n" << K << "\nk_b J^T J\n" << K_gn);
+  CHECK(rel_dense(K, K_gn) < 1e-5);
+  // it couples i-1 and i+1 (the pentadiagonal band) and nothing farther
+  CHECK(K.block<3, 3>(0, 6).cwiseAbs().maxCoeff() > 0.1 * K.cwiseAbs().maxCoeff());
+  CHECK(K_gn.block<3, 3>(0, 9).cwiseAbs().maxCoeff() < 1e-6 * K.cwiseAbs().maxCoeff());
+  // the right-hand side: dt f_bending - dt^2 (k_b J^T J) v
+  Eigen::VectorXd v(3 * n), f(3 * n), b(3 * n);
+  BodyModel bend = model;
+  bend.k_s = bend.k_d = 0.0;
+  Loads loads;
+  loads.resize(model.n);
+  add_bending_forces(bend, s, loads);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    v.segment<3>(3 * i) = s.v[static_cast<std::size_t>(i)];
+    f.segment<3>(3 * i) = loads.f[static_cast<std::size_t>(i)];
+    b.segment<3>(3 * i) = sys.rhs[static_cast<std::size_t>(i)];
+  }
+  const Eigen::VectorXd expected = dt * f - dt * dt * (K_gn * v);
+  CHECK((b - expected).cwiseAbs().maxCoeff() < 1e-6 * (dt * dt * (K_gn * v)).cwiseAbs().maxCoeff());
+  // and the force is -k_b J^T r
+  CHECK((f + model.k_b * J.transpose() * bend_residual(s)).cwiseAbs().maxCoeff() < 1e-6 * f.cwiseAbs().maxCoeff());
+}
+
+TEST_CASE("implicit: the bending blocks are the force's exact Jacobian on a straight body, bent they leave out k_b r . d2r/dx2",
+          "[jacobians][integrators][bending]") {
+  MillipedeParams p;
+  p.segments = 5;
+  const BodyModel model = BodyModel::from_params(p);
+  BodyState s;
+  s.resize(5);
+  const Eigen::Vector3d dir = Eigen::Vector3d(-0.8, 0.5, 0.2).normalized();
+  const double lengths[] = {0.0, 0.9, 1.1, 1.0, 0.95};
+  double along = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    along += lengths[i] * p.segment_length;
+    s.x[static_cast<std::size_t>(i)] = Eigen::Vector3d(0.0, 0.0, 0.05) + along * dir;
+  }
+  BlockSystem sys;
+  const double dt = 2e-3;
+  {
+    INFO("straight");
+    const Eigen::MatrixXd K = bending_block(model, s, dt, sys), H = bending_hessian_fd(model, s);
+    CHECK(rel_dense(K, H) < 1e-5);
+  }
+  // bent by 0.05-0.2 rad at each interior node: the omitted term is of order |r| of the block
+  for (double amp : {0.5e-3, 2e-3}) {
+    BodyState b = s;
+    for (int i = 0; i < 5; ++i) b.x[static_cast<std::size_t>(i)] += amp * Eigen::Vector3d(std::sin(2.1 * i), std::cos(1.7 * i), 0.3 * i);
+    const Eigen::MatrixXd K = bending_block(model, b, dt, sys), H = bending_hessian_fd(model, b);
+    const double r = bend_residual(b).cwiseAbs().maxCoeff();
+    INFO("amplitude " << amp << " m, largest |r| component " << r << ", relative difference " << rel_dense(K, H));
+    CHECK(rel_dense(K, H) > 0.1 * r);  // the term is there
+    CHECK(rel_dense(K, H) < 3.0 * r);  // and no more than that
+  }
+}
+
 TEST_CASE("implicit: a compressed link's stiffness is clamped to the axial one (SPD), not the exact Jacobian",
           "[jacobians][integrators]") {
   MillipedeParams p;
@@ -171,9 +313,7 @@ TEST_CASE("implicit: a compressed link's stiffness is clamped to the axial one (
   s.x[1] = {-0.8 * p.segment_length, 1e-3, 0.0};  // compressed 19 %
   Loads loads;
   loads.resize(2);
-  Workspace w1, w2;
-  w1.resize(2);
-  w2.resize(2);
+  BlockSystem w1, w2;
   assemble_implicit(model, loads, 1e-3, s, w1);
   assemble_implicit(model, loads, 2e-3, s, w2);
   const Eigen::Matrix3d K = (-w2.off[0] + 2 * w1.off[0]) / (2e-6);

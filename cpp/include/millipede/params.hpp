@@ -15,9 +15,10 @@ namespace millipede {
 
 /// Time integrator of the body (MODEL.md section 2).
 enum class Integrator : std::int32_t {
-  implicit = 0,         ///< linearised backward Euler, full spring Jacobian, block-tridiagonal O(N) solve
+  implicit = 0,         ///< linearised backward Euler, full spring and bending Jacobians, O(N) block solve
   implicit_scalar = 1,  ///< the paper's scheme (eqs. 8-13): one scalar tridiagonal matrix, O(N) Thomas solve
   explicit_euler = 2,   ///< the paper's eqs. 6-7 (symplectic Euler); Python name "explicit"
+  bdf2 = 3,             ///< linearised second-order BDF, the same Jacobians and O(N) solve as implicit
 };
 
 /// Mechanics backend: who simulates the bodies, legs and contacts (MODEL.md 9).
@@ -26,7 +27,7 @@ enum class Backend : std::int32_t {
   bullet = 1,  ///< Bullet Physics, double precision (only in builds with Bullet; MODEL.md 9)
 };
 
-/// Name used in Python and in messages: "implicit", "implicit_scalar", "explicit".
+/// Name used in Python and in messages: "implicit", "implicit_scalar", "explicit", "bdf2".
 const char* to_string(Integrator integrator);
 /// "native" or "bullet".
 const char* to_string(Backend backend);
@@ -285,9 +286,10 @@ struct WorldParams {
       "Physics time step [s], in [1e-9, 10]. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to "
       "4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k)).");
     f("integrator", &WorldParams::integrator,
-      "Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), "
-      "'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic "
-      "Euler, the paper's eqs. 6-7). Default 'implicit'.");
+      "Body integrator: 'implicit' (linearised backward Euler, full spring and bending Jacobians, O(N) "
+      "block solve), 'bdf2' (linearised second-order BDF with the same solve; it keeps the last step's "
+      "increments, part of the state), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve, bending "
+      "explicit) or 'explicit' (symplectic Euler, the paper's eqs. 6-7). Default 'implicit'.");
     f("backend", &WorldParams::backend,
       "Mechanics backend: 'native' (the library's own dynamics, with `integrator`) or 'bullet' "
       "(Bullet Physics, in builds that have it: millipede.backends(); the integrator is then "
