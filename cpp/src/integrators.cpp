@@ -14,28 +14,33 @@
 
 namespace millipede {
 
-void Workspace::resize(int n, Integrator integrator) {
+void Workspace::resize(int n, Integrator integrator, bool bending_in_solve) {
   const auto un = static_cast<std::size_t>(std::max(n, 0));
   const auto links = static_cast<std::size_t>(std::max(n - 1, 0));
-  const bool block = integrator == Integrator::implicit || integrator == Integrator::bdf2;
+  // implicit with the bending explicit: the tridiagonal solve's buffers; with the bending
+  // in the solve (and bdf2): the pentadiagonal one's
+  const bool tri = integrator == Integrator::implicit && !bending_in_solve;
+  const bool block = (integrator == Integrator::implicit && bending_in_solve) || integrator == Integrator::bdf2;
   const bool scalar = integrator == Integrator::implicit_scalar;
   auto size = [](auto& v, std::size_t count, const auto& value) {
     v.assign(count, value);
     v.shrink_to_fit();
   };
   size(force, integrator == Integrator::explicit_euler ? un : 0, Eigen::Vector3d::Zero());
-  size(rhs, block || scalar ? un : 0, Eigen::Vector3d::Zero());
-  size(winv, block ? un : 0, Sym3{});
+  size(rhs, tri || block || scalar ? un : 0, Eigen::Vector3d::Zero());
+  size(winv, tri || block ? un : 0, Sym3{});
   size(upper, block ? links : 0, Eigen::Matrix3d::Zero());
-  size(ldir, block ? links : 0, Eigen::Vector3d::UnitX());
+  size(ldir, tri || block ? links : 0, Eigen::Vector3d::UnitX());
   size(linv, block ? links : 0, 0.0);
+  size(lalpha, tri ? links : 0, 0.0);
+  size(lbeta, tri ? links : 0, 0.0);
   size(sdiag, scalar ? un : 0, Eigen::Vector3d::Zero());
   size(soff, scalar ? links : 0, 0.0);
 }
 
 std::size_t Workspace::bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(force) + b(rhs) + b(winv) + b(upper) + b(ldir) + b(linv) + b(sdiag) + b(soff);
+  return b(force) + b(rhs) + b(winv) + b(upper) + b(ldir) + b(linv) + b(lalpha) + b(lbeta) + b(sdiag) + b(soff);
 }
 
 void BodyHistory::resize(int n) {
@@ -99,26 +104,6 @@ MILLIPEDE_ALWAYS_INLINE Eigen::Matrix3d sym_matrix(const Sym3& w) {
   Eigen::Matrix3d m;
   m << w[0], w[1], w[2], w[1], w[3], w[4], w[2], w[4], w[5];
   return m;
-}
-
-// W = S^{-1} by cofactors (one division), from S's upper triangle; false if S is not
-// positive definite enough.
-MILLIPEDE_ALWAYS_INLINE bool invert_sym(const Eigen::Matrix3d& s, Sym3& w) {
-  const Sym3 a{s(0, 0), s(0, 1), s(0, 2), s(1, 1), s(1, 2), s(2, 2)};
-  const double c00 = a[3] * a[5] - a[4] * a[4];
-  const double c01 = a[2] * a[4] - a[1] * a[5];
-  const double c02 = a[1] * a[4] - a[2] * a[3];
-  const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
-  const double scale = a[0] + a[3] + a[5];
-  if (!(det > 1e-14 * scale * scale * scale) || !std::isfinite(det)) return false;
-  const double r = 1.0 / det;
-  w[0] = c00 * r;
-  w[1] = c01 * r;
-  w[2] = c02 * r;
-  w[3] = (a[0] * a[5] - a[2] * a[2]) * r;
-  w[4] = (a[2] * a[1] - a[0] * a[4]) * r;
-  w[5] = (a[0] * a[3] - a[1] * a[1]) * r;
-  return true;
 }
 
 // (I - d d^T) / |link|, applied: inv (x - d (d . x))
@@ -221,52 +206,142 @@ struct Terms {
   }
 };
 
+// Symmetric 3x3 helpers for the fused solve (upper triangles, Sym3 order xx xy xz yy yz zz).
+constexpr int kRow[6] = {0, 0, 0, 1, 1, 2}, kCol[6] = {0, 1, 2, 1, 2, 2};
+
+// a += s m (m symmetric, read from its upper triangle)
+MILLIPEDE_ALWAYS_INLINE void add_sym(Sym3& a, double s, const Eigen::Matrix3d& m) {
+  for (int e = 0; e < 6; ++e) a[e] += s * m(kRow[e], kCol[e]);
+}
+// a += alpha d d^T + beta I
+MILLIPEDE_ALWAYS_INLINE void add_rank_one(Sym3& a, const Eigen::Vector3d& d, double alpha, double beta) {
+  a[0] += alpha * d.x() * d.x() + beta;
+  a[1] += alpha * d.x() * d.y();
+  a[2] += alpha * d.x() * d.z();
+  a[3] += alpha * d.y() * d.y() + beta;
+  a[4] += alpha * d.y() * d.z();
+  a[5] += alpha * d.z() * d.z() + beta;
+}
+// a -= (p q), the product known to be symmetric: its upper triangle only
+MILLIPEDE_ALWAYS_INLINE void sub_product_sym(Sym3& a, const Eigen::Matrix3d& p, const Eigen::Matrix3d& q) {
+  for (int e = 0; e < 6; ++e) a[e] -= p.row(kRow[e]).dot(q.col(kCol[e]));
+}
+MILLIPEDE_ALWAYS_INLINE Eigen::Vector3d mul_sym(const Sym3& w, const Eigen::Vector3d& x) {
+  return {w[0] * x.x() + w[1] * x.y() + w[2] * x.z(), w[1] * x.x() + w[3] * x.y() + w[4] * x.z(),
+          w[2] * x.x() + w[4] * x.y() + w[5] * x.z()};
+}
+// W = S^{-1} by cofactors (one division); false if S is not positive definite enough.
+MILLIPEDE_ALWAYS_INLINE bool invert_sym3(const Sym3& a, Sym3& w) {
+  const double c00 = a[3] * a[5] - a[4] * a[4];
+  const double c01 = a[2] * a[4] - a[1] * a[5];
+  const double c02 = a[1] * a[4] - a[2] * a[3];
+  const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+  const double scale = a[0] + a[3] + a[5];
+  if (!(det > 1e-14 * scale * scale * scale) || !std::isfinite(det)) return false;
+  const double r = 1.0 / det;
+  w[0] = c00 * r;
+  w[1] = c01 * r;
+  w[2] = c02 * r;
+  w[3] = (a[0] * a[5] - a[2] * a[2]) * r;
+  w[4] = (a[2] * a[1] - a[0] * a[4]) * r;
+  w[5] = (a[0] * a[3] - a[1] * a[1]) * r;
+  return true;
+}
+
 template <class Scheme>
 bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState& state, const Scheme& scheme,
                 Workspace& ws) {
   const int n = model.n;
   if (n <= 0) return true;
-  const double cb = (model.k_b > 0.0 && n >= 3) ? h * h * model.k_b : 0.0;
-  const Terms<Scheme> T{model, loads, state, scheme, h, h * h, cb};
+  const double h2 = h * h;
+  const double cb = (model.k_b > 0.0 && n >= 3) ? h2 * model.k_b : 0.0;
   const double hkb = h * model.k_b;
-  Eigen::Matrix3d D[3];  // the diagonal blocks of nodes k, k+1, k+2 being built (ring)
+  Sym3 D[3];            // the diagonal blocks of nodes k, k+1, k+2 being built (a ring)
+  Eigen::Matrix3d F[2];  // A(k, k+2) and A(k+1, k+3) as the bending at k+1, k+2 made them (a ring)
   auto slot = [](int i) { return static_cast<std::size_t>(i % 3); };
+  // node i's own block and right-hand side: mass and external loads
+  auto add_node = [&](int k) {
+    const auto i = static_cast<std::size_t>(k);
+    Sym3& d = D[slot(k)];
+    const double m = model.mass[i];
+    Eigen::Vector3d r = h * loads.f[i];
+    if (loads.has[i]) {
+      const Eigen::Matrix3d& K = loads.K[i];
+      const Eigen::Matrix3d& C = loads.C[i];
+      for (int e = 0; e < 6; ++e) d[e] = h * C(kRow[e], kCol[e]) + h2 * K(kRow[e], kCol[e]);
+      d[0] += m, d[3] += m, d[5] += m;
+      r -= h * (K * scheme.q(state, i));
+    } else {
+      d = {m, 0.0, 0.0, m, 0.0, m};
+    }
+    if constexpr (Scheme::has_momentum) r += m * scheme.m(i);
+    ws.rhs[i] = r;
+  };
+  // link l (integrators.hpp): B = alpha d^d^T + beta I into both diagonal blocks, -B their coupling
   auto add_link = [&](int l) {
     const auto u = static_cast<std::size_t>(l);
-    Eigen::Matrix3d B;
-    Eigen::Vector3d r;
-    T.link(u, ws.ldir[u], ws.linv[u], B, r);
-    D[slot(l)] += B;
-    D[slot(l + 1)] += B;
-    ws.upper[u] = -B;
+    const LinkGeometry g = link_geometry(state.x[u], state.x[u + 1]);
+    const Eigen::Vector3d dv = state.v[u + 1] - state.v[u];
+    const Eigen::Vector3d dq = scheme.q(state, u + 1) - scheme.q(state, u);
+    const double rest = model.rest_length[u];
+    const double f = model.k_s * (g.length - rest) + model.k_d * g.dir.dot(dv);  // along d^, on node l
+    const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
+    const double alpha = h * model.k_d + h2 * model.k_s * (1.0 - t), beta = h2 * model.k_s * t;
+    const Eigen::Vector3d r = (h * f + h * model.k_s * (1.0 - t) * g.dir.dot(dq)) * g.dir + (h * model.k_s * t) * dq;
+    add_rank_one(D[slot(l)], g.dir, alpha, beta);
+    add_rank_one(D[slot(l + 1)], g.dir, alpha, beta);
+    Eigen::Matrix3d& U = ws.upper[u];
+    U = (-alpha) * (g.dir * g.dir.transpose());
+    U.diagonal().array() -= beta;
     ws.rhs[u] += r;
     ws.rhs[u + 1] -= r;
+    ws.ldir[u] = g.dir;
+    ws.linv[u] = g.length > 0.0 ? 1.0 / g.length : 0.0;
   };
-  auto add_bend = [&](int i) {  // interior node i, links i-1 and i
+  // bending at interior node i (links a = i-1, b = i): with Qa = P_a P_a = (I - a^a^T)/|a|^2,
+  // X = P_a P_b: (i-1,i-1) += c Qa, (i+1,i+1) += c Qb, (i,i) += c (Qa + Qb + X + X^T),
+  // (i-1,i) -= c (Qa + X), (i,i+1) -= c (X + Qb), (i-1,i+1) = c X
+  auto add_bend = [&](int i) {
     const auto u = static_cast<std::size_t>(i);
-    const Eigen::Matrix3d Pa = projector(ws.ldir[u - 1], ws.linv[u - 1]);
-    const Eigen::Matrix3d Pb = projector(ws.ldir[u], ws.linv[u]);
-    const Eigen::Matrix3d S = Pa + Pb;
-    D[slot(i - 1)] += cb * (Pa * Pa);
-    D[slot(i)] += cb * (S * S);
-    D[slot(i + 1)] += cb * (Pb * Pb);
-    ws.upper[u - 1] -= cb * (Pa * S);
-    ws.upper[u] -= cb * (S * Pb);
+    const Eigen::Vector3d& da = ws.ldir[u - 1];
+    const Eigen::Vector3d& db = ws.ldir[u];
+    const double ia = ws.linv[u - 1], ib = ws.linv[u];
+    const double caa = cb * ia * ia, cbb = cb * ib * ib, cab = cb * ia * ib;
+    // c X = cab (I - a a^T - b b^T + (a.b) a b^T)
+    Eigen::Matrix3d& X = F[static_cast<std::size_t>((i - 1) & 1)];
+    X = (cab * da.dot(db)) * (da * db.transpose()) - cab * (da * da.transpose() + db * db.transpose());
+    X.diagonal().array() += cab;
+    add_rank_one(D[slot(i - 1)], da, -caa, caa);
+    add_rank_one(D[slot(i + 1)], db, -cbb, cbb);
+    Sym3& di = D[slot(i)];
+    add_rank_one(di, da, -caa, caa);
+    add_rank_one(di, db, -cbb, cbb);
+    for (int e = 0; e < 6; ++e) di[e] += X(kRow[e], kCol[e]) + X(kCol[e], kRow[e]);
+    Eigen::Matrix3d& U0 = ws.upper[u - 1];
+    Eigen::Matrix3d& U1 = ws.upper[u];
+    U0 -= X;
+    U0 += caa * (da * da.transpose());
+    U0.diagonal().array() -= caa;
+    U1 -= X;
+    U1 += cbb * (db * db.transpose());
+    U1.diagonal().array() -= cbb;
     const Eigen::Vector3d qi = scheme.q(state, u);
-    const Eigen::Vector3d s = Pa * (scheme.q(state, u - 1) - qi) + Pb * (scheme.q(state, u + 1) - qi);
-    ws.rhs[u - 1] -= hkb * (Pa * s);
-    ws.rhs[u] += hkb * (S * s);
-    ws.rhs[u + 1] -= hkb * (Pb * s);
+    const Eigen::Vector3d s = project(da, ia, scheme.q(state, u - 1) - qi) + project(db, ib, scheme.q(state, u + 1) - qi);
+    const Eigen::Vector3d sa = project(da, ia, s), sb = project(db, ib, s);
+    ws.rhs[u - 1] -= hkb * sa;
+    ws.rhs[u] += hkb * (sa + sb);
+    ws.rhs[u + 1] -= hkb * sb;
   };
-  T.node(0, D[0], ws.rhs[0]);
+  add_node(0);
   if (n > 1) {
-    T.node(1, D[1], ws.rhs[1]);
+    add_node(1);
     add_link(0);
   }
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
+    const bool band = cb > 0.0 && k + 2 < n;  // node k couples node k+2
     if (k + 2 < n) {
-      T.node(i + 2, D[slot(k + 2)], ws.rhs[i + 2]);
+      add_node(k + 2);
       add_link(k + 1);
       if (cb > 0.0) add_bend(k + 1);
     }
@@ -276,23 +351,28 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
       ws.winv[i] = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
       ws.rhs[i].setZero();
       if (k + 1 < n) ws.upper[i].setZero();
+      if (band) F[i & 1].setZero();
       continue;
     }
-    if (!invert_sym(D[slot(k)], ws.winv[i])) return false;
+    Sym3& w = ws.winv[i];
+    if (!invert_sym3(D[slot(k)], w)) return false;
     if (k + 1 == n) break;
-    const Eigen::Matrix3d W = sym_matrix(ws.winv[i]);
-    const Eigen::Matrix3d UW = ws.upper[i].transpose() * W;  // U_k^T W_k
-    D[slot(k + 1)] -= UW * ws.upper[i];
-    ws.rhs[i + 1] -= UW * ws.rhs[i];
-    if (k + 2 < n && cb > 0.0) {
-      const Eigen::Matrix3d F = cb * (projector(ws.ldir[i], ws.linv[i]) * projector(ws.ldir[i + 1], ws.linv[i + 1]));
-      const Eigen::Matrix3d FW = F.transpose() * W;  // F_k^T W_k
-      ws.upper[i + 1] -= UW * F;
-      D[slot(k + 2)] -= FW * F;
-      ws.rhs[i + 2] -= FW * ws.rhs[i];
+    const Eigen::Matrix3d W = sym_matrix(w);
+    const Eigen::Matrix3d& U = ws.upper[i];
+    const Eigen::Matrix3d UW = U.transpose() * W;  // U_k^T W_k
+    const Eigen::Vector3d& y = ws.rhs[i];
+    sub_product_sym(D[slot(k + 1)], UW, U);
+    ws.rhs[i + 1] -= UW * y;
+    if (band) {
+      const Eigen::Matrix3d& Fk = F[i & 1];
+      const Eigen::Matrix3d FW = Fk.transpose() * W;  // F_k^T W_k
+      ws.upper[i + 1] -= UW * Fk;
+      sub_product_sym(D[slot(k + 2)], FW, Fk);
+      ws.rhs[i + 2] -= FW * y;
     }
   }
-  // back substitution, and the update in the same pass (dv_k needs only dv_{k+1}, dv_{k+2})
+  // back substitution, and the update in the same pass (dv_k needs only dv_{k+1}, dv_{k+2});
+  // F_k x_{k+2} = c P_k P_{k+1} x_{k+2} from the link directions
   for (int k = n - 1; k >= 0; --k) {
     const auto i = static_cast<std::size_t>(k);
     if (model.pinned[i]) {
@@ -302,11 +382,160 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
     }
     Eigen::Vector3d y = ws.rhs[i];
     if (k + 1 < n) y -= ws.upper[i] * ws.rhs[i + 1];
-    if (k + 2 < n && cb > 0.0) {
+    if (cb > 0.0 && k + 2 < n) {
       y -= cb * project(ws.ldir[i], ws.linv[i], project(ws.ldir[i + 1], ws.linv[i + 1], ws.rhs[i + 2]));
     }
-    ws.rhs[i] = sym_matrix(ws.winv[i]) * y;
+    ws.rhs[i] = mul_sym(ws.winv[i], y);
     scheme.update(state, i, ws.rhs[i]);
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// implicit with the bending explicit: the system is block-tridiagonal, each coupling block
+// of the form alpha d^d^T + beta I
+
+// Link l linearised: its off-diagonal block is -B_l, and B_l is added to the diagonal
+// blocks l and l+1. With P = d^ d^T and t = max(0, 1 - L/l):
+//   Ks = df_l/dx_{l+1} = k_s [P + t (I - P)] = k_s [(1 - t) P + t I]
+//   B  = dt k_d P + dt^2 Ks = alpha P + beta I
+// (step_implicit keeps B in that form: every product with it is a rank-one update), and
+// r = dt (f + dt (df/dx) v) on node l (its negative on node l+1), where
+// (df/dx v)_l = Ks (v_{l+1} - v_l).
+struct LinkTerms {
+  Eigen::Vector3d dir;  // d^
+  double alpha, beta;   // B = alpha d^d^T + beta I
+  Eigen::Vector3d r;    // right-hand side on node l
+};
+
+MILLIPEDE_ALWAYS_INLINE LinkTerms link_terms(const BodyModel& model, const BodyState& state, double dt, std::size_t i) {
+  const double dt2 = dt * dt;
+  const LinkGeometry g = link_geometry(state.x[i], state.x[i + 1]);
+  const Eigen::Vector3d dv = state.v[i + 1] - state.v[i];
+  const double rate = g.dir.dot(dv);
+  const double rest = model.rest_length[i];
+  const double f = model.k_s * (g.length - rest) + model.k_d * rate;  // along d^, on node l
+  const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
+  return {g.dir, dt * model.k_d + dt2 * model.k_s * (1.0 - t), dt2 * model.k_s * t,
+          (dt * f + dt2 * model.k_s * (1.0 - t) * rate) * g.dir + (dt2 * model.k_s * t) * dv};
+}
+
+// A symmetric 3x3 matrix by its upper triangle: xx xy xz yy yz zz.
+using Sym = std::array<double, 6>;
+
+// W = S^{-1} by cofactors (one division); false if S is not positive definite enough.
+MILLIPEDE_ALWAYS_INLINE bool invert_sym(const Sym& a, Sym& w) {
+  const double c00 = a[3] * a[5] - a[4] * a[4];
+  const double c01 = a[2] * a[4] - a[1] * a[5];
+  const double c02 = a[1] * a[4] - a[2] * a[3];
+  const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
+  const double scale = a[0] + a[3] + a[5];
+  if (!(det > 1e-14 * scale * scale * scale) || !std::isfinite(det)) return false;
+  const double r = 1.0 / det;
+  w[0] = c00 * r;
+  w[1] = c01 * r;
+  w[2] = c02 * r;
+  w[3] = (a[0] * a[5] - a[2] * a[2]) * r;
+  w[4] = (a[2] * a[1] - a[0] * a[4]) * r;
+  w[5] = (a[0] * a[3] - a[1] * a[1]) * r;
+  return true;
+}
+
+MILLIPEDE_ALWAYS_INLINE Eigen::Vector3d mul(const Sym& w, const Eigen::Vector3d& x) {
+  return {w[0] * x.x() + w[1] * x.y() + w[2] * x.z(), w[1] * x.x() + w[3] * x.y() + w[4] * x.z(),
+          w[2] * x.x() + w[4] * x.y() + w[5] * x.z()};
+}
+
+// a += c (alpha d d^T + beta I)
+MILLIPEDE_ALWAYS_INLINE void add_link_block(Sym& a, const Eigen::Vector3d& d, double alpha, double beta) {
+  a[0] += alpha * d.x() * d.x() + beta;
+  a[1] += alpha * d.x() * d.y();
+  a[2] += alpha * d.x() * d.z();
+  a[3] += alpha * d.y() * d.y() + beta;
+  a[4] += alpha * d.y() * d.z();
+  a[5] += alpha * d.z() * d.z() + beta;
+}
+
+bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
+                               Workspace& ws) {
+  // The links-only system (bending explicit), solved by symmetric block elimination fused with the
+  // assembly, every block symmetric (6 numbers). The off-diagonal blocks are -B_k with
+  // B_k = alpha_k P_k + beta_k I, P_k = d_k d_k^T. With W_k = S_k^{-1}:
+  //   S_0 = D_0,  S_k = D_k - B_{k-1} W_{k-1} B_{k-1},  y_k = r_k + B_{k-1} u_{k-1},  u_k = W_k y_k
+  //   x_{n-1} = u_{n-1},  x_k = u_k + W_k B_k x_{k+1}
+  // and, with w = W d and s = d . w,
+  //   B W B = alpha^2 s d d^T + alpha beta (d w^T + w d^T) + beta^2 W.
+  // ws.rhs[k] holds r_k, then u_k, then x_k = dv_k.
+  const int n = model.n;
+  const double dt2 = dt * dt;
+  // node k's own diagonal block and right-hand side: mass and external loads
+  auto node_block = [&](std::size_t i, Sym& a) {
+    const double m = model.mass[i];
+    if (loads.has[i]) {
+      const Eigen::Matrix3d& K = loads.K[i];
+      const Eigen::Matrix3d& C = loads.C[i];
+      a = {m + dt * C(0, 0) + dt2 * K(0, 0), dt * C(0, 1) + dt2 * K(0, 1), dt * C(0, 2) + dt2 * K(0, 2),
+           m + dt * C(1, 1) + dt2 * K(1, 1), dt * C(1, 2) + dt2 * K(1, 2), m + dt * C(2, 2) + dt2 * K(2, 2)};
+      ws.rhs[i] += dt * loads.f[i] - dt2 * (K * state.v[i]);
+    } else {
+      a = {m, 0.0, 0.0, m, 0.0, m};
+      ws.rhs[i] += dt * loads.f[i];
+    }
+  };
+  for (int k = 0; k < n; ++k) ws.rhs[static_cast<std::size_t>(k)].setZero();
+  Sym a{}, next{};  // S_k being built, and D_{k+1}'s part so far
+  if (n > 0) node_block(0, a);
+  for (int k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (k + 1 < n) {
+      node_block(i + 1, next);
+      // link k: B into both diagonal blocks, its force into both right-hand sides
+      const LinkTerms lt = link_terms(model, state, dt, i);
+      add_link_block(a, lt.dir, lt.alpha, lt.beta);
+      add_link_block(next, lt.dir, lt.alpha, lt.beta);
+      ws.rhs[i] += lt.r;
+      ws.rhs[i + 1] -= lt.r;
+      ws.ldir[i] = lt.dir;
+      // a pinned end: dv = 0 there, so the link no longer couples the two nodes
+      const bool decoupled = model.pinned[i] || model.pinned[i + 1];
+      ws.lalpha[i] = decoupled ? 0.0 : lt.alpha;
+      ws.lbeta[i] = decoupled ? 0.0 : lt.beta;
+    }
+    if (model.pinned[i]) {
+      a = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
+      ws.rhs[i].setZero();
+    } else if (k > 0) {
+      // eliminate node k - 1
+      const Eigen::Vector3d& d = ws.ldir[i - 1];
+      const double al = ws.lalpha[i - 1], be = ws.lbeta[i - 1];
+      const Sym& w = ws.winv[i - 1];
+      const Eigen::Vector3d wd = mul(w, d);
+      const double s = d.dot(wd);
+      const double a2s = al * al * s, ab = al * be, b2 = be * be;
+      a[0] -= a2s * d.x() * d.x() + 2.0 * ab * d.x() * wd.x() + b2 * w[0];
+      a[1] -= a2s * d.x() * d.y() + ab * (d.x() * wd.y() + wd.x() * d.y()) + b2 * w[1];
+      a[2] -= a2s * d.x() * d.z() + ab * (d.x() * wd.z() + wd.x() * d.z()) + b2 * w[2];
+      a[3] -= a2s * d.y() * d.y() + 2.0 * ab * d.y() * wd.y() + b2 * w[3];
+      a[4] -= a2s * d.y() * d.z() + ab * (d.y() * wd.z() + wd.y() * d.z()) + b2 * w[4];
+      a[5] -= a2s * d.z() * d.z() + 2.0 * ab * d.z() * wd.z() + b2 * w[5];
+      const Eigen::Vector3d& u = ws.rhs[i - 1];
+      ws.rhs[i] += (al * d.dot(u)) * d + be * u;
+    }
+    if (!invert_sym(a, ws.winv[i])) return false;
+    ws.rhs[i] = mul(ws.winv[i], ws.rhs[i]);
+    a = next;
+  }
+  // back substitution, and the update in the same pass (dv_k needs only dv_{k+1})
+  for (int k = n - 1; k >= 0; --k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (k + 1 < n) {
+      const Eigen::Vector3d& x = ws.rhs[i + 1];
+      const Eigen::Vector3d& d = ws.ldir[i];
+      ws.rhs[i] += mul(ws.winv[i], (ws.lalpha[i] * d.dot(x)) * d + ws.lbeta[i] * x);
+    }
+    if (model.pinned[i]) continue;
+    state.v[i] += ws.rhs[i];
+    state.x[i] += dt * state.v[i];
   }
   return true;
 }
@@ -314,7 +543,7 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
 }  // namespace
 
 void assemble_implicit(const BodyModel& model, const Loads& loads, double dt, const BodyState& state,
-                       BlockSystem& sys) {
+                       BlockSystem& sys, bool bending_in_solve) {
   const int n = model.n;
   const auto un = static_cast<std::size_t>(n);
   sys.diag.assign(un, Eigen::Matrix3d::Zero());
@@ -322,7 +551,7 @@ void assemble_implicit(const BodyModel& model, const Loads& loads, double dt, co
   sys.off2.assign(n > 2 ? un - 2 : 0, Eigen::Matrix3d::Zero());
   sys.rhs.assign(un, Eigen::Vector3d::Zero());
   const EulerScheme scheme{dt};
-  const double cb = (model.k_b > 0.0 && n >= 3) ? dt * dt * model.k_b : 0.0;
+  const double cb = (bending_in_solve && model.k_b > 0.0 && n >= 3) ? dt * dt * model.k_b : 0.0;
   const Terms<EulerScheme> T{model, loads, state, scheme, dt, dt * dt, cb};
   for (std::size_t i = 0; i < un; ++i) T.node(i, sys.diag[i], sys.rhs[i]);
   std::vector<Eigen::Vector3d> dir(sys.off.size());
@@ -365,7 +594,9 @@ void assemble_implicit(const BodyModel& model, const Loads& loads, double dt, co
   }
 }
 
-bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws) {
+bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws,
+                   bool bending_in_solve) {
+  if (!bending_in_solve) return step_implicit_tridiagonal(model, loads, dt, state, ws);
   return solve_step(model, loads, dt, state, EulerScheme{dt}, ws);
 }
 

@@ -37,6 +37,11 @@
 // of its Schur complement (6 numbers), its modified coupling to the next node (9), the
 // right-hand side (3) and the link's direction and inverse length (4): 176 bytes a node;
 // the coupling two nodes on, k_b h^2 P_a P_b, is recomputed from the link directions.
+// It costs more than the tridiagonal solve of the links alone (every coupling block a
+// general 3x3 instead of alpha d^d^T + beta I: about 1.3 us more a step at 20 nodes), so
+// `implicit` takes it only when WorldParams.implicit_bending is set; otherwise the bending
+// force is explicit (stable while dt^2 16 k_b / L^2 < 4 m, ~5 ms at the defaults) and the
+// system block-tridiagonal (112 bytes a node).
 // Pinned nodes keep their position and zero velocity in all of them.
 // Nothing here allocates: every buffer lives in a Workspace sized once per body for its
 // integrator (Workspace::resize).
@@ -62,11 +67,13 @@ struct Workspace {
   std::vector<Eigen::Matrix3d> upper;      // implicit, bdf2: row k's coupling to k+1 after elimination (N-1)
   std::vector<Eigen::Vector3d> ldir;       // implicit, bdf2: link directions d^ (N-1)
   std::vector<double> linv;                // implicit, bdf2: inverse link lengths [1/m] (N-1)
+  std::vector<double> lalpha, lbeta;       // implicit, bending explicit: link blocks alpha d^d^T + beta I (N-1)
   std::vector<Eigen::Vector3d> sdiag;      // implicit_scalar: diagonal per coordinate (N)
   std::vector<double> soff;                // implicit_scalar: shared off-diagonal (N-1)
 
-  // Sizes the buffers `integrator` uses for n nodes (the others are left empty).
-  void resize(int n, Integrator integrator);
+  // Sizes the buffers `integrator` uses for n nodes (the others are left empty);
+  // bending_in_solve: implicit's pentadiagonal system (bdf2 always has it).
+  void resize(int n, Integrator integrator, bool bending_in_solve = true);
   // Heap bytes the buffers hold.
   std::size_t bytes() const;
 };
@@ -86,8 +93,10 @@ struct BodyHistory {
 // unchanged); true otherwise. They do not check the result for divergence: World does.
 bool step_explicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
                    Workspace& ws);
+// bending_in_solve: the bending energy's Jacobian in the system (pentadiagonal; ws sized
+// so); false: the bending force in `loads` is taken explicitly (tridiagonal, as implicit_scalar).
 bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
-                   Workspace& ws);
+                   Workspace& ws, bool bending_in_solve = true);
 bool step_bdf2(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
                BodyHistory& history, Workspace& ws);
 bool step_implicit_scalar(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
@@ -104,7 +113,7 @@ struct BlockSystem {
 };
 // Fills `sys` (sized here) with implicit's system, dv = v(t+dt) - v(t).
 void assemble_implicit(const BodyModel& model, const Loads& loads, double dt,
-                       const BodyState& state, BlockSystem& sys);
+                       const BodyState& state, BlockSystem& sys, bool bending_in_solve = true);
 // implicit_scalar: fills ws.sdiag, ws.soff, ws.rhs with A_c u_c = b_c for each
 // coordinate c (u = x(t+dt) - x(t)).
 void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double dt,

@@ -91,7 +91,9 @@ void NativeMechanics::step(World::Impl& w) {
     // 3b. integrate
     bool solved = true;
     switch (p.integrator) {
-      case Integrator::implicit: solved = step_implicit(c.model, c.loads, p.dt, c.state, c.ws); break;
+      case Integrator::implicit:
+        solved = step_implicit(c.model, c.loads, p.dt, c.state, c.ws, p.implicit_bending);
+        break;
       case Integrator::implicit_scalar:
         solved = step_implicit_scalar(c.model, c.loads, p.dt, c.state, c.ws);
         break;

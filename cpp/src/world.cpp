@@ -279,7 +279,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->loads.resize(n);
   c->near_obstacles.reserve(256);
   c->near_cache.reserve(256);
-  c->ws.resize(n, impl_->params.integrator);
+  c->ws.resize(n, impl_->params.integrator, impl_->params.implicit_bending);
   if (impl_->params.backend == Backend::native && impl_->params.integrator == Integrator::bdf2) {
     c->history.resize(n);
     c->history_backup.resize(n);
@@ -589,7 +589,7 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 7;
+constexpr std::uint32_t kFormat = 8;  // 8: WorldParams.implicit_bending; bdf2's history
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {

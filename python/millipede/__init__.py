@@ -1,9 +1,11 @@
 """millipede: an artificial millipede for modelling and physics research.
 
 A 3D spring-damper body (mass nodes joined by spring-dampers) on a ground with friction,
-stepped by one of three integrators: ``"implicit"`` (default; backward Euler with the full
-spring Jacobian, O(N) block-tridiagonal solve), ``"implicit_scalar"`` (the source paper's
-scheme, O(N) Thomas solve) or ``"explicit"`` (symplectic Euler). Units are SI, z is up,
+stepped by one of four integrators: ``"implicit"`` (default; backward Euler with the full
+spring Jacobian, O(N) block solve; with ``WorldParams.implicit_bending`` the bending's too),
+``"bdf2"`` (second-order BDF, spring and bending Jacobians, the same O(N) solve),
+``"implicit_scalar"`` (the source paper's scheme, O(N) Thomas solve) or ``"explicit"``
+(symplectic Euler). Units are SI, z is up,
 node 0 is the head.
 
     >>> import millipede as mp

@@ -9,7 +9,7 @@ import numpy.typing as npt
 
 __version__: str
 
-IntegratorName = Literal["implicit", "implicit_scalar", "explicit"]
+IntegratorName = Literal["implicit", "implicit_scalar", "explicit", "bdf2"]
 BackendName = Literal["native", "bullet"]
 
 class WorldInUseError(RuntimeError):
@@ -193,7 +193,9 @@ class WorldParams:
     dt: float
     """Physics time step [s], > 0. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to 4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k))."""
     integrator: IntegratorName
-    """Body integrator: 'implicit' (backward Euler, full spring Jacobian, O(N) block solve), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic Euler, the paper's eqs. 6-7). Default 'implicit'."""
+    """Body integrator: 'implicit' (linearised backward Euler, full spring Jacobian, O(N) block solve; the bending's Jacobian too with implicit_bending), 'bdf2' (linearised second-order BDF, spring and bending Jacobians, O(N) block solve; it keeps the last step's increments, part of the state), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic Euler, the paper's eqs. 6-7). Default 'implicit'."""
+    implicit_bending: bool
+    """Whether 'implicit' takes the bending force into its solve (its Gauss-Newton Jacobian: a block pentadiagonal system, still O(N)): stable at any dt (the gait holds at 8 ms), but about 1.3 us more a step at 20 segments; False: the bending force is explicit, stable while dt is below ~5 ms at the defaults (docs/MODEL.md 1b). 'bdf2' always takes it into its solve; 'implicit_scalar' and 'explicit' never. Default False."""
     backend: BackendName
     """Mechanics backend: 'native' (the library's own dynamics, with `integrator`) or 'bullet' (Bullet Physics, in builds that have it: millipede.backends(); the integrator is then Bullet's). Default 'native'."""
     gravity: float
@@ -222,6 +224,7 @@ class WorldParams:
         *,
         dt: float = 0.002,
         integrator: IntegratorName = 'implicit',
+        implicit_bending: bool = False,
         backend: BackendName = 'native',
         gravity: float = 9.81,
         seed: int = 0,

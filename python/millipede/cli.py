@@ -453,9 +453,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="change a parameter: any WorldParams field (dt=0.001, world.seed=3) or "
                           "MillipedeParams field for every millipede (segments=30) or one "
                           "(millipede[0].push_speed=1.2); repeatable")
-    run.add_argument("--integrator", default=None, choices=["implicit", "implicit_scalar", "explicit"],
+    run.add_argument("--integrator", default=None, choices=["implicit", "bdf2", "implicit_scalar", "explicit"],
                      help="time integrator (default: the scenario's, else implicit): implicit = backward "
-                          "Euler with the full spring Jacobian; implicit_scalar = the source paper's scheme; "
+                          "Euler with the full spring Jacobian; bdf2 = second-order BDF with the spring and "
+                          "bending Jacobians; implicit_scalar = the source paper's scheme; "
                           "explicit = symplectic Euler (needs a small dt)")
     run.add_argument("--dt", type=_number, default=None, help="time step [s] (default: the scenario's, else 2e-3)")
     run.add_argument("--seed", type=_positive_int, default=None,

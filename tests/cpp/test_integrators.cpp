@@ -115,26 +115,32 @@ TEST_CASE("the fused implicit step (bending in the solve) equals a dense solve o
   }
 }
 
-TEST_CASE("without bending the implicit system is block-tridiagonal and the generic block Thomas solves it",
+TEST_CASE("with the bending explicit the implicit system is block-tridiagonal and the generic block Thomas solves it",
           "[integrators]") {
+  for (bool no_bending : {false, true}) {
+  DYNAMIC_SECTION((no_bending ? "k_b = 0, pentadiagonal solve" : "k_b > 0, bending explicit: tridiagonal solve")) {
   Bench a = make_bench(true);
   Bench b = make_bench(true);
-  a.model.k_b = b.model.k_b = 0.0;
+  if (no_bending) a.model.k_b = b.model.k_b = 0.0;
+  const bool in_solve = no_bending;  // k_b = 0 through the pentadiagonal kernel; else the tridiagonal one
+  b.ws.resize(b.model.n, Integrator::implicit, in_solve);
   const double dt = 1e-3;
   BlockSystem sys;
-  assemble_implicit(a.model, a.loads, dt, a.state, sys);
+  assemble_implicit(a.model, a.loads, dt, a.state, sys, in_solve);
   for (const auto& m : sys.off2) CHECK(m.isZero(0.0));
   std::vector<Eigen::Matrix3d> lower(sys.off.size());
   for (std::size_t i = 0; i < lower.size(); ++i) lower[i] = sys.off[i].transpose();
   REQUIRE(solve_block_tridiagonal(a.model.n, lower.data(), sys.diag.data(), sys.off.data(), sys.rhs.data()));
   const BodyState before = b.state;
-  REQUIRE(step_implicit(b.model, b.loads, dt, b.state, b.ws));
+  REQUIRE(step_implicit(b.model, b.loads, dt, b.state, b.ws, in_solve));
   double worst = 0.0;
   for (int i = 0; i < a.model.n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     worst = std::max(worst, (b.state.v[k] - before.v[k] - sys.rhs[k]).cwiseAbs().maxCoeff());
   }
   CHECK(worst < 1e-13);
+  }
+  }
 }
 
 TEST_CASE("bdf2: its first step is backward Euler's, later steps solve its own equations", "[integrators]") {
@@ -167,11 +173,12 @@ TEST_CASE("bdf2: its first step is backward Euler's, later steps solve its own e
 }
 
 TEST_CASE("the step allocates nothing, under every integrator", "[integrators][memory]") {
-  for (Integrator integrator :
-       {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar, Integrator::explicit_euler}) {
-    DYNAMIC_SECTION(to_string(integrator)) {
+  for (int which = 0; which < 5; ++which) {
+    const Integrator integrator = which == 4 ? Integrator::implicit : static_cast<Integrator>(which);
+    DYNAMIC_SECTION(to_string(integrator) << (which == 4 ? " (implicit_bending)" : "")) {
       WorldParams wp;
       wp.integrator = integrator;
+      wp.implicit_bending = which == 4;
       wp.dt = integrator == Integrator::explicit_euler ? 5e-4 : 2e-3;
       const std::int64_t start = test_alloc::count();
       World w(wp);

@@ -8,7 +8,7 @@ import pytest
 import millipede as mp
 
 
-@pytest.mark.parametrize("integrator", ["implicit", "implicit_scalar", "explicit"])
+@pytest.mark.parametrize("integrator", ["implicit", "bdf2", "implicit_scalar", "explicit"])
 def test_two_node_spring_frequency(integrator):
     k, m, dt = 40.0, 0.002, 1e-5
     w = mp.World(mp.WorldParams(dt=dt, integrator=integrator, gravity=0.0, ground=False))

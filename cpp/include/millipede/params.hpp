@@ -15,7 +15,7 @@ namespace millipede {
 
 /// Time integrator of the body (MODEL.md section 2).
 enum class Integrator : std::int32_t {
-  implicit = 0,         ///< linearised backward Euler, full spring and bending Jacobians, O(N) block solve
+  implicit = 0,         ///< linearised backward Euler, full spring Jacobian (and bending's: WorldParams::implicit_bending), O(N) block solve
   implicit_scalar = 1,  ///< the paper's scheme (eqs. 8-13): one scalar tridiagonal matrix, O(N) Thomas solve
   explicit_euler = 2,   ///< the paper's eqs. 6-7 (symplectic Euler); Python name "explicit"
   bdf2 = 3,             ///< linearised second-order BDF, the same Jacobians and O(N) solve as implicit
@@ -250,6 +250,11 @@ struct WorldParams {
   double dt = 2e-3;
   /// Body integrator. Default Integrator::implicit.
   Integrator integrator = Integrator::implicit;
+  /// Whether `implicit` takes the bending force into its solve (its Jacobian: a block
+  /// pentadiagonal system, O(N)): stable at any dt, but ~1.3 us more a step at 20
+  /// segments; false: bending explicit, stable below ~5 ms at the defaults (MODEL.md 1b).
+  /// bdf2 always takes it; implicit_scalar and explicit never. Default false.
+  bool implicit_bending = false;
   /// Mechanics backend (native or bullet, where built). Default Backend::native.
   Backend backend = Backend::native;
   /// Gravitational acceleration along -z [m/s^2], >= 0. Default 9.81.
@@ -286,10 +291,17 @@ struct WorldParams {
       "Physics time step [s], in [1e-9, 10]. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to "
       "4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k)).");
     f("integrator", &WorldParams::integrator,
-      "Body integrator: 'implicit' (linearised backward Euler, full spring and bending Jacobians, O(N) "
-      "block solve), 'bdf2' (linearised second-order BDF with the same solve; it keeps the last step's "
-      "increments, part of the state), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve, bending "
-      "explicit) or 'explicit' (symplectic Euler, the paper's eqs. 6-7). Default 'implicit'.");
+      "Body integrator: 'implicit' (linearised backward Euler, full spring Jacobian, O(N) block solve; the "
+      "bending's Jacobian too with implicit_bending), 'bdf2' (linearised second-order BDF, spring and bending "
+      "Jacobians, O(N) block solve; it keeps the last step's increments, part of the state), "
+      "'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic Euler, the paper's "
+      "eqs. 6-7). Default 'implicit'.");
+    f("implicit_bending", &WorldParams::implicit_bending,
+      "Whether 'implicit' takes the bending force into its solve (its Gauss-Newton Jacobian: a block "
+      "pentadiagonal system, still O(N)): stable at any dt (the gait holds at 8 ms), but about 1.3 us more a "
+      "step at 20 segments; False: the bending force is explicit, stable while dt is below ~5 ms at the "
+      "defaults (docs/MODEL.md 1b). 'bdf2' always takes it into its solve; 'implicit_scalar' and 'explicit' "
+      "never. Default False.");
     f("backend", &WorldParams::backend,
       "Mechanics backend: 'native' (the library's own dynamics, with `integrator`) or 'bullet' "
       "(Bullet Physics, in builds that have it: millipede.backends(); the integrator is then "
