@@ -1,6 +1,6 @@
 """The walking millipede's speed against the time step, for each integrator (issue 16).
 
-    python benchmarks/integrator_study.py [--integrators implicit,bdf2,implicit_scalar,explicit]
+    python benchmarks/integrator_study.py [--integrators implicit,implicit+bending,bdf2,implicit_scalar,explicit]
                                           [--dts 0.25,0.5,1,2,3,4,5,6,8] [--starts 20]
                                           [--seconds 28] [--reference-dt 0.25] [--jobs 2]
                                           [--legless] [--json FILE]
@@ -37,8 +37,15 @@ import millipede as mp
 from millipede import analysis, gait
 
 
+def world_params(integrator: str, dt: float, seed: int) -> mp.WorldParams:
+    """"implicit+bending": implicit with WorldParams.implicit_bending."""
+    if integrator == "implicit+bending":
+        return mp.WorldParams(seed=seed, integrator="implicit", implicit_bending=True, dt=dt)
+    return mp.WorldParams(seed=seed, integrator=integrator, dt=dt)
+
+
 def walk_run(integrator: str, dt: float, seed: int, seconds: float) -> dict:
-    wp = mp.WorldParams(seed=seed, integrator=integrator, dt=dt)
+    wp = world_params(integrator, dt, seed)
     w = mp.World(wp)
     p = mp.MillipedeParams()
     w.add_millipede(p, random_legs=True, brain=False)
@@ -60,7 +67,7 @@ def walk_run(integrator: str, dt: float, seed: int, seconds: float) -> dict:
 
 def timing_run(integrator: str, dt: float, seconds: float = 10.0) -> float:
     """Real-time factor on the CPU time of this thread, no recorder, seed 0."""
-    w = mp.World(mp.WorldParams(seed=0, integrator=integrator, dt=dt))
+    w = mp.World(world_params(integrator, dt, 0))
     w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
     steps = int(round(seconds / dt))
     try:
@@ -75,7 +82,7 @@ def timing_run(integrator: str, dt: float, seconds: float = 10.0) -> float:
 
 def legless_run(integrator: str, dt: float, seconds: float = 2.0) -> dict:
     """A legless body pushed along its axis: its speed after `seconds` [m/s]."""
-    w = mp.World(mp.WorldParams(seed=0, integrator=integrator, dt=dt))
+    w = mp.World(world_params(integrator, dt, 0))
     p = mp.MillipedeParams(legs=False)
     m = w.add_millipede(p, brain=False)
     w.step(max(1, int(round(0.2 / dt))))  # settle on the ground
@@ -103,7 +110,8 @@ def _job(args):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--integrators", default="implicit,bdf2,implicit_scalar,explicit")
+    ap.add_argument("--integrators", default="implicit,implicit+bending,bdf2,implicit_scalar,explicit",
+                    help="comma-separated; implicit+bending: implicit with WorldParams.implicit_bending")
     ap.add_argument("--dts", default="0.25,0.5,1,2,3,4,5,6,8", help="time steps [ms]")
     ap.add_argument("--starts", type=int, default=20)
     ap.add_argument("--seconds", type=float, default=28.0)

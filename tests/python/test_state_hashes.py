@@ -2,7 +2,7 @@
 the rules, the contacts, the brain or the random stream changes at least one of them.
 
 The fast sibling of ``benchmarks/state_hashes.py`` (15 runs of 60 s, compared by hand
-before and after a change): here seven runs of 10-20 s (about 2 s in all), pinned. What is hashed is the
+before and after a change): here nine runs of 10-20 s (about 2 s in all), pinned. What is hashed is the
 physical state read through the public views (time, step count, and per millipede its
 positions, velocities, headings, leg angles, leg states, leg collision counts, obstacle
 hits and brain mode; the food left and the event log), not the ``get_state()`` blob, whose
@@ -31,8 +31,8 @@ import millipede as mp
 from millipede import scenes
 
 
-def _walk(integrator, seconds=10.0):
-    w = mp.World(mp.WorldParams(seed=3, integrator=integrator))
+def _walk(integrator, seconds=10.0, **world):
+    w = mp.World(mp.WorldParams(seed=3, integrator=integrator, **world))
     w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
     return w, seconds
 
@@ -69,6 +69,8 @@ RUNS = {
     "walk_implicit": lambda: _walk("implicit"),
     "walk_implicit_scalar": lambda: _walk("implicit_scalar"),
     "walk_explicit": lambda: _walk("explicit"),
+    "walk_bdf2": lambda: _walk("bdf2"),
+    "walk_implicit_bending": lambda: _walk("implicit", implicit_bending=True),
     "forage": _forage,
     "wall": _wall,
     "two_millipedes": _two,
@@ -81,8 +83,10 @@ PINNED = {
     "forage": "52bde8038549730a68b5abfe",
     "terrain": "3f5c3180eef8ee19fd110d2d",
     "two_millipedes": "6ac224bf8f8e357c3fc44839",
+    "walk_bdf2": "8f59c2a7cd269ccbdd9357fc",
     "walk_explicit": "75004dd2a47da2630b1e5a8f",
     "walk_implicit": "73e9a2434f5bf017b61baaaf",
+    "walk_implicit_bending": "b2c1f5bf369326f1a2fa8c12",
     "walk_implicit_scalar": "babcca1485171797c7155c11",
     "wall": "cf3ffca5bb26b5bf4dac962e",
 }
