@@ -31,11 +31,16 @@ double seconds_since(Clock::time_point t0) {
 }
 
 // Time World::step (the real path: loads, integrate, headings, checks) per node-step [ns].
-double ns_per_node_step(Integrator integrator, int n, bool on_ground, double budget_s) {
+// bending: the default bending stiffness (else the paper's body, k_b = 0), taken into the
+// solve if implicit_bending (bdf2 always does).
+double ns_per_node_step(Integrator integrator, int n, bool on_ground, double budget_s, bool bending = false,
+                        bool implicit_bending = false) {
   MillipedeParams p = scenes::body_only();
   p.segments = n;
+  if (bending) p.bending_stiffness = MillipedeParams{}.bending_stiffness;
   WorldParams wp = on_ground ? WorldParams{} : scenes::free_space(integrator, 1e-3);
   wp.integrator = integrator;
+  wp.implicit_bending = implicit_bending;
   wp.dt = 1e-3;  // both cases at 1 ms: within the explicit integrator's ground limit
   World w(wp);
   if (on_ground) {
@@ -217,6 +222,22 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   }
+  // the bending stiffness in the system: the pentadiagonal solve against the tridiagonal
+  // one with the bending explicit, free chain (every coupling block a general 3x3)
+  std::printf("free chain with the default bending stiffness (k_b = %g N m), dt = 1 ms\n",
+              MillipedeParams{}.bending_stiffness);
+  std::printf("%8s %22s %22s %14s %10s\n", "N", "implicit (explicit k_b)", "implicit_bending", "bdf2", "ratio");
+  std::printf("%8s %22s %22s %14s %10s\n", "", "ns/node-step", "ns/node-step", "ns/node-step", "pent/tri");
+  std::map<int, double> tri, pent;
+  for (int n : sizes) {
+    tri[n] = ns_per_node_step(Integrator::implicit, n, false, budget, true, false);
+    pent[n] = ns_per_node_step(Integrator::implicit, n, false, budget, true, true);
+    const double bdf2 = ns_per_node_step(Integrator::bdf2, n, false, budget, true);
+    std::printf("%8d %22.1f %22.1f %14.1f %10.2f\n", n, tri[n], pent[n], bdf2, pent[n] / tri[n]);
+    std::fflush(stdout);
+  }
+  std::printf("  implicit_bending cost per node, N = 1e5 / N = 1e3: %.2f\n\n", pent[100000] / pent[1000]);
+
   const double imp3 = free_ns[{0, 1000}], imp5 = free_ns[{0, 100000}], dense3 = free_ns[{-1, 1000}];
   std::printf("ratios (free chain, this run):\n");
   std::printf("  implicit at N = 1e5: %.1f ns per node-step (goal <= 100)\n", imp5);
@@ -230,7 +251,8 @@ int main(int argc, char** argv) {
   std::printf("%18s", "c =");
   for (double c : multiples) std::printf(" %7g", c);
   std::printf("\n");
-  for (Integrator integrator : all) {
+  for (Integrator integrator : {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar,
+                                 Integrator::explicit_euler}) {
     std::printf("%18s", to_string(integrator));
     for (double c : multiples) std::printf(" %7s", stability(integrator, c));
     std::printf("\n");

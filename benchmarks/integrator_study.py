@@ -3,7 +3,7 @@
     python benchmarks/integrator_study.py [--integrators implicit,implicit+bending,bdf2,implicit_scalar,explicit]
                                           [--dts 0.25,0.5,1,2,3,4,5,6,8] [--starts 20]
                                           [--seconds 28] [--reference-dt 0.25] [--jobs 2]
-                                          [--legless] [--json FILE]
+                                          [--timing-repeats 3] [--json FILE]
 
 Every run: the default millipede (brain off, walking straight on) from a random leg start
 (seed = run number), recorded every 10 ms, measured by millipede.analysis as the gait study's
@@ -13,11 +13,6 @@ error against the reference (`implicit` at --reference-dt, the same starts), and
 factor: simulated seconds per second of CPU time of the stepping thread
 (time.thread_time(), so that the other processes of a shared machine do not count), from a
 run of its own without a recorder. "diverged": SimulationError in some start.
-
---legless: the same body without legs, pushed along its axis by a constant force at each
-node (0.4 of its weight, against friction mu = 0.8 at half the nodes' load: it slides), a
-mechanics-only measure of the integrators' error with no leg rule in it: its speed after
-2 s against the reference.
 
 Prints markdown tables; nothing here passes or fails.
 """
@@ -65,47 +60,30 @@ def walk_run(integrator: str, dt: float, seed: int, seconds: float) -> dict:
     }
 
 
-def timing_run(integrator: str, dt: float, seconds: float = 10.0) -> float:
-    """Real-time factor on the CPU time of this thread, no recorder, seed 0."""
-    w = mp.World(world_params(integrator, dt, 0))
-    w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
-    steps = int(round(seconds / dt))
-    try:
-        w.step(max(1, steps // 10))
-        t0 = time.thread_time()
-        w.step(steps)
-        cpu = time.thread_time() - t0
-    except mp.SimulationError:
-        return math.nan
-    return seconds / cpu
-
-
-def legless_run(integrator: str, dt: float, seconds: float = 2.0) -> dict:
-    """A legless body pushed along its axis: its speed after `seconds` [m/s]."""
-    w = mp.World(world_params(integrator, dt, 0))
-    p = mp.MillipedeParams(legs=False)
-    m = w.add_millipede(p, brain=False)
-    w.step(max(1, int(round(0.2 / dt))))  # settle on the ground
-    # a slight bend so that the bending term works while it slides
-    x = np.array(m.positions)
-    x[:, 1] += 2e-3 * np.sin(np.arange(p.segments) * 0.6)
-    m.set_positions(x)
-    m.set_velocities(np.tile([0.05, 0.0, 0.0], (p.segments, 1)))
-    try:
-        w.step(int(round(seconds / dt)))
-    except mp.SimulationError:
-        return {"diverged": True}
-    v = np.asarray(m.velocities)
-    return {"diverged": False, "speed": float(v[:, 0].mean()), "x": float(np.asarray(m.positions)[:, 0].mean())}
+def timing_run(integrator: str, dt: float, seconds: float = 10.0, repeats: int = 3) -> float:
+    """Real-time factor on the CPU time of this thread, no recorder, seed 0: the best of
+    `repeats` runs of `seconds`."""
+    best = math.nan
+    for _ in range(repeats):
+        w = mp.World(world_params(integrator, dt, 0))
+        w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+        steps = int(round(seconds / dt))
+        try:
+            w.step(max(1, steps // 10))
+            t0 = time.thread_time()
+            w.step(steps)
+            cpu = time.thread_time() - t0
+        except mp.SimulationError:
+            return math.nan
+        best = seconds / cpu if math.isnan(best) else max(best, seconds / cpu)
+    return best
 
 
 def _job(args):
     kind, integrator, dt, seed, seconds = args
     if kind == "walk":
         return walk_run(integrator, dt, seed, seconds)
-    if kind == "time":
-        return timing_run(integrator, dt)
-    return legless_run(integrator, dt)
+    return timing_run(integrator, dt, repeats=seconds)
 
 
 def main(argv=None):
@@ -117,28 +95,22 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=28.0)
     ap.add_argument("--reference-dt", type=float, default=0.25, help="[ms], implicit")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--legless", action="store_true")
+    ap.add_argument("--timing-repeats", type=int, default=3, help="real-time factor: the best of this many runs")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     integrators = a.integrators.split(",")
     dts = [float(x) * 1e-3 for x in a.dts.split(",")]
     ref_dt = a.reference_dt * 1e-3
-    kind = "legless" if a.legless else "walk"
+    kind = "walk"
     jobs = []
     for integ in integrators:
         for dt in dts:
             if integ == "explicit" and dt > 1e-3 + 1e-12:
                 continue  # beyond its limit on the ground (MODEL.md 2)
-            if a.legless:
-                jobs.append((kind, integ, dt, 0, 0.0))
-            else:
-                jobs += [(kind, integ, dt, s, a.seconds) for s in range(a.starts)]
-                jobs.append(("time", integ, dt, 0, 0.0))
+            jobs += [(kind, integ, dt, s, a.seconds) for s in range(a.starts)]
+            jobs.append(("time", integ, dt, 0, a.timing_repeats))
     if ("implicit", ref_dt) not in {(j[1], j[2]) for j in jobs if j[0] == kind}:
-        if a.legless:
-            jobs.append((kind, "implicit", ref_dt, 0, 0.0))
-        else:
-            jobs += [(kind, "implicit", ref_dt, s, a.seconds) for s in range(a.starts)]
+        jobs += [(kind, "implicit", ref_dt, s, a.seconds) for s in range(a.starts)]
     t0 = time.time()
     with cf.ProcessPoolExecutor(a.jobs) as ex:
         results = list(ex.map(_job, jobs, chunksize=1))
@@ -148,57 +120,39 @@ def main(argv=None):
     for j, r in zip(jobs, results):
         by.setdefault((j[0], j[1], j[2]), []).append(r)
     out = []
-    if a.legless:
-        ref = by[(kind, "implicit", ref_dt)][0]
-        print(f"\n### Legless body pushed along its axis: speed after 2 s vs implicit at dt = {a.reference_dt:g} ms\n")
-        print("| integrator | dt [ms] | speed [mm/s] | error |")
-        print("|---|---|---|---|")
-        for integ in integrators:
-            for dt in dts:
-                rs = by.get((kind, integ, dt))
-                if not rs:
-                    continue
-                r = rs[0]
-                if r["diverged"]:
-                    print(f"| {integ} | {dt * 1e3:g} | diverged | - |")
-                    continue
-                err = r["speed"] / ref["speed"] - 1.0
-                out.append({"integrator": integ, "dt": dt, **r, "error": err})
-                print(f"| {integ} | {dt * 1e3:g} | {1e3 * r['speed']:.3f} | {100 * err:+.2f}% |")
-    else:
-        ref_rows = by[(kind, "implicit", ref_dt)]
-        ref = float(np.median([r["speed_bl_cycle"] for r in ref_rows]))
-        ref_s = float(np.median([r["speed_bl_s"] for r in ref_rows]))
-        print(f"\n### Speed vs time step, {a.starts} random starts each, {a.seconds:g} s; reference: implicit at "
-              f"dt = {a.reference_dt:g} ms ({ref:.4f} BL/cycle, {ref_s:.4f} BL/s)\n")
-        print("| integrator | dt [ms] | success | speed [BL/cycle] | error | speed [BL/s] | error | "
-              "real-time factor (CPU) |")
-        print("|---|---|---|---|---|---|---|---|")
-        for integ in integrators:
-            largest = None
-            for dt in dts:
-                rs = by.get((kind, integ, dt))
-                if not rs:
-                    continue
-                rtf = by[("time", integ, dt)][0]
-                if any(r["diverged"] for r in rs):
-                    n = sum(r["diverged"] for r in rs)
-                    print(f"| {integ} | {dt * 1e3:g} | diverged ({n}/{len(rs)}) | - | - | - | - | - |")
-                    out.append({"integrator": integ, "dt": dt, "diverged": n})
-                    continue
-                sc = float(np.median([r["speed_bl_cycle"] for r in rs]))
-                ss = float(np.median([r["speed_bl_s"] for r in rs]))
-                succ = 100.0 * np.mean([r["success"] for r in rs])
-                e1, e2 = sc / ref - 1.0, ss / ref_s - 1.0
-                if abs(e1) <= 0.02 and abs(e2) <= 0.02 and succ == 100.0:
-                    largest = (dt, rtf)
-                out.append({"integrator": integ, "dt": dt, "success_pct": succ, "speed_bl_cycle": sc,
-                            "speed_bl_s": ss, "error_cycle": e1, "error_s": e2, "rtf": rtf})
-                print(f"| {integ} | {dt * 1e3:g} | {succ:.0f}% | {sc:.4f} | {100 * e1:+.1f}% | {ss:.4f} | "
-                      f"{100 * e2:+.1f}% | {rtf:.0f}x |")
-            if largest:
-                print(f"| {integ}: largest dt within 2% (both speeds, every start a success) | "
-                      f"{largest[0] * 1e3:g} | | | | | | {largest[1]:.0f}x |")
+    ref_rows = by[(kind, "implicit", ref_dt)]
+    ref = float(np.median([r["speed_bl_cycle"] for r in ref_rows]))
+    ref_s = float(np.median([r["speed_bl_s"] for r in ref_rows]))
+    print(f"\n### Speed vs time step, {a.starts} random starts each, {a.seconds:g} s; reference: implicit at "
+          f"dt = {a.reference_dt:g} ms ({ref:.4f} BL/cycle, {ref_s:.4f} BL/s)\n")
+    print("| integrator | dt [ms] | success | speed [BL/cycle] | error | speed [BL/s] | error | "
+          "real-time factor (CPU) |")
+    print("|---|---|---|---|---|---|---|---|")
+    for integ in integrators:
+        largest = None
+        for dt in dts:
+            rs = by.get((kind, integ, dt))
+            if not rs:
+                continue
+            rtf = by[("time", integ, dt)][0]
+            if any(r["diverged"] for r in rs):
+                n = sum(r["diverged"] for r in rs)
+                print(f"| {integ} | {dt * 1e3:g} | diverged ({n}/{len(rs)}) | - | - | - | - | - |")
+                out.append({"integrator": integ, "dt": dt, "diverged": n})
+                continue
+            sc = float(np.median([r["speed_bl_cycle"] for r in rs]))
+            ss = float(np.median([r["speed_bl_s"] for r in rs]))
+            succ = 100.0 * np.mean([r["success"] for r in rs])
+            e1, e2 = sc / ref - 1.0, ss / ref_s - 1.0
+            if abs(e1) <= 0.02 and abs(e2) <= 0.02 and succ == 100.0:
+                largest = (dt, rtf)
+            out.append({"integrator": integ, "dt": dt, "success_pct": succ, "speed_bl_cycle": sc,
+                        "speed_bl_s": ss, "error_cycle": e1, "error_s": e2, "rtf": rtf})
+            print(f"| {integ} | {dt * 1e3:g} | {succ:.0f}% | {sc:.4f} | {100 * e1:+.1f}% | {ss:.4f} | "
+                  f"{100 * e2:+.1f}% | {rtf:.0f}x |")
+        if largest:
+            print(f"| {integ}: largest dt within 2% (both speeds, every start a success) | "
+                  f"{largest[0] * 1e3:g} | | | | | | {largest[1]:.0f}x |")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(out, f, indent=1)

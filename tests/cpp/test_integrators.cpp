@@ -118,28 +118,28 @@ TEST_CASE("the fused implicit step (bending in the solve) equals a dense solve o
 TEST_CASE("with the bending explicit the implicit system is block-tridiagonal and the generic block Thomas solves it",
           "[integrators]") {
   for (bool no_bending : {false, true}) {
-  DYNAMIC_SECTION((no_bending ? "k_b = 0, pentadiagonal solve" : "k_b > 0, bending explicit: tridiagonal solve")) {
-  Bench a = make_bench(true);
-  Bench b = make_bench(true);
-  if (no_bending) a.model.k_b = b.model.k_b = 0.0;
-  const bool in_solve = no_bending;  // k_b = 0 through the pentadiagonal kernel; else the tridiagonal one
-  b.ws.resize(b.model.n, Integrator::implicit, in_solve);
-  const double dt = 1e-3;
-  BlockSystem sys;
-  assemble_implicit(a.model, a.loads, dt, a.state, sys, in_solve);
-  for (const auto& m : sys.off2) CHECK(m.isZero(0.0));
-  std::vector<Eigen::Matrix3d> lower(sys.off.size());
-  for (std::size_t i = 0; i < lower.size(); ++i) lower[i] = sys.off[i].transpose();
-  REQUIRE(solve_block_tridiagonal(a.model.n, lower.data(), sys.diag.data(), sys.off.data(), sys.rhs.data()));
-  const BodyState before = b.state;
-  REQUIRE(step_implicit(b.model, b.loads, dt, b.state, b.ws, in_solve));
-  double worst = 0.0;
-  for (int i = 0; i < a.model.n; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    worst = std::max(worst, (b.state.v[k] - before.v[k] - sys.rhs[k]).cwiseAbs().maxCoeff());
-  }
-  CHECK(worst < 1e-13);
-  }
+    DYNAMIC_SECTION((no_bending ? "k_b = 0, pentadiagonal solve" : "k_b > 0, bending explicit: tridiagonal solve")) {
+      Bench a = make_bench(true);
+      Bench b = make_bench(true);
+      if (no_bending) a.model.k_b = b.model.k_b = 0.0;
+      const bool in_solve = no_bending;  // k_b = 0 through the pentadiagonal kernel; else the tridiagonal one
+      b.ws.resize(b.model.n, Integrator::implicit, in_solve);
+      const double dt = 1e-3;
+      BlockSystem sys;
+      assemble_implicit(a.model, a.loads, dt, a.state, sys, in_solve);
+      for (const auto& m : sys.off2) CHECK(m.isZero(0.0));
+      std::vector<Eigen::Matrix3d> lower(sys.off.size());
+      for (std::size_t i = 0; i < lower.size(); ++i) lower[i] = sys.off[i].transpose();
+      REQUIRE(solve_block_tridiagonal(a.model.n, lower.data(), sys.diag.data(), sys.off.data(), sys.rhs.data()));
+      const BodyState before = b.state;
+      REQUIRE(step_implicit(b.model, b.loads, dt, b.state, b.ws, in_solve));
+      double worst = 0.0;
+      for (int i = 0; i < a.model.n; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        worst = std::max(worst, (b.state.v[k] - before.v[k] - sys.rhs[k]).cwiseAbs().maxCoeff());
+      }
+      CHECK(worst < 1e-13);
+    }
   }
 }
 
@@ -160,11 +160,44 @@ TEST_CASE("bdf2: its first step is backward Euler's, later steps solve its own e
     CHECK(b.state.v[k] == a.state.v[k]);
     CHECK((h.dx[k] - (b.state.x[k] - x0.x[k])).cwiseAbs().maxCoeff() < 1e-15);
   }
-  // a second step: x2 = (4 x1 - x0) / 3 + h v2 and v2 = (4 v1 - v0) / 3 + h a(x2, v2)
-  // linearised: the residual of v2 against the dense linearised system at (x1, v1)
+  // a second step: x2 = (4 x1 - x0) / 3 + h v2 and v2 = (4 v1 - v0) / 3 + h a(x2, v2),
+  // linearised at (x1, v1): (M + h C + h^2 K) dv = h (f - K q) + M (v1 - v0) / 3 with
+  // q = (x1 - x0) / 3 + h v1. Reference: implicit's assembled system at step h (whose
+  // right-hand side has q = h v1), corrected by -h K (x1 - x0) / 3 + M (v1 - v0) / 3, with K
+  // read off the systems at h and 2 h, solved densely.
   const BodyState x1 = b.state;
-  REQUIRE(step_bdf2(b.model, b.loads, dt, b.state, h, wb));
   const double hh = 2.0 * dt / 3.0;
+  BlockSystem s1, s2;
+  assemble_implicit(b.model, b.loads, hh, x1, s1);
+  assemble_implicit(b.model, b.loads, 2.0 * hh, x1, s2);
+  Eigen::MatrixXd A1, A2;
+  Eigen::VectorXd r1, r2;
+  to_dense(s1, A1, r1);
+  to_dense(s2, A2, r2);
+  const auto n3 = A1.rows();
+  Eigen::VectorXd mass(n3), dx(n3), dvp(n3);
+  for (Eigen::Index i = 0; i < n3; ++i) {
+    const auto k = static_cast<std::size_t>(i / 3);
+    mass(i) = b.model.pinned[k] ? 0.0 : b.model.mass[k];
+    dx(i) = x1.x[k][i % 3] - x0.x[k][i % 3];
+    dvp(i) = x1.v[k][i % 3] - x0.v[k][i % 3];
+  }
+  Eigen::MatrixXd M = mass.asDiagonal();
+  for (Eigen::Index i = 0; i < n3; ++i) if (mass(i) == 0.0) M(i, i) = 1.0;  // pinned rows: identity
+  const Eigen::MatrixXd K = (A2 - 2.0 * A1 + M) / (2.0 * hh * hh);
+  Eigen::VectorXd rhs = r1 - hh * (K * dx) / 3.0 + mass.asDiagonal() * dvp / 3.0;
+  for (Eigen::Index i = 0; i < n3; ++i) if (mass(i) == 0.0) rhs(i) = 0.0;
+  const Eigen::VectorXd dv_ref = A1.partialPivLu().solve(rhs);
+  REQUIRE(step_bdf2(b.model, b.loads, dt, b.state, h, wb));
+  double worst = 0.0, scale = 0.0;
+  for (Eigen::Index i = 0; i < n3; ++i) {
+    const auto k = static_cast<std::size_t>(i / 3);
+    const double dv = b.state.v[k][i % 3] - x1.v[k][i % 3];
+    worst = std::max(worst, std::abs(dv - dv_ref(i)));
+    scale = std::max(scale, std::abs(dv));
+  }
+  INFO("largest difference in dv " << worst << " m/s, largest dv " << scale << " m/s");
+  CHECK(worst < 1e-9 * std::max(scale, 1e-3));
   for (std::size_t k = 0; k < b.state.x.size(); ++k) {
     const Eigen::Vector3d expected = (4.0 * x1.x[k] - x0.x[k]) / 3.0 + hh * b.state.v[k];
     CHECK((b.state.x[k] - expected).cwiseAbs().maxCoeff() < 1e-15);
