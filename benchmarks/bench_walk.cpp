@@ -62,7 +62,8 @@ int main(int argc, char** argv) {
   std::printf("millipede %s walking benchmark: default millipede (20 segments, 40 legs), random start, %g s\n\n",
               version, seconds);
   std::printf("%16s %8s %14s %22s %14s\n", "integrator", "dt [s]", "steps / s", "simulated s / wall s", "head x [m]");
-  const Integrator all[] = {Integrator::implicit, Integrator::implicit_scalar, Integrator::explicit_euler};
+  const Integrator all[] = {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar,
+                            Integrator::explicit_euler};
   for (Integrator integrator : all) {
     if (only && std::strcmp(only, to_string(integrator)) != 0) continue;
     for (double dt : {5e-4, 1e-3, 2e-3, 4e-3}) {

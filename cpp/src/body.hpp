@@ -85,11 +85,13 @@ Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int l
 void add_link_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out);
 
 // Bending forces of the interior nodes, added to loads.f: energy k_b (1 - a^ . b^) at node
-// i, with a, b its back and front links. Taken explicitly by every integrator: the exact
-// Hessian couples three nodes (the system would be pentadiagonal), and its diagonal blocks
-// alone would resist the body's smooth (rigid) motions too, which costs more accuracy than
-// it buys (measured, docs/MODEL.md 2). Explicit bending is stable while
-// dt^2 16 k_b / L^2 < 4 m, dt < about 5 ms at the defaults.
+// i, with a, b its back and front links. explicit, implicit_scalar and implicit (by
+// default) take this force explicitly, stable while dt^2 16 k_b / L^2 < 4 m (dt < about
+// 5 ms at the defaults); implicit with WorldParams::implicit_bending and bdf2 add its
+// Gauss-Newton Jacobian, which couples three nodes, to their system (a block-pentadiagonal
+// solve, integrators.hpp; its diagonal blocks alone would resist the body's smooth, rigid
+// motions too, which costs more accuracy than it buys: docs/MODEL.md 1b). The Bullet
+// backend applies this force too.
 void add_bending_forces(const BodyModel& model, const BodyState& state, Loads& loads);
 // Bending energy sum k_b (1 - a^ . b^) [J].
 double bending_energy(const BodyModel& model, const BodyState& state);

@@ -1,5 +1,5 @@
 #pragma once
-// The three body integrators (MODEL.md section 2). Each advances a body from t to t + dt
+// The four body integrators (MODEL.md section 2). Each advances a body from t to t + dt
 // under its link forces and the external Loads of the step, writing into BodyState.
 //
 //   explicit         paper eqs. 6-7, symplectic Euler: v' = v + dt f(x, v) / m; x' = x + dt v'.
@@ -18,12 +18,13 @@
 //                    Witkin 1998): (M + dt C + dt^2 K) dv = dt (f + dt (df/dx) v), with
 //                    the link stiffness block k_s [d^d^T + max(0, 1 - L/l)(I - d^d^T)]
 //                    (clamped so the matrix stays SPD under compression), damping block
-//                    k_d d^d^T, and the bending energy's Gauss-Newton Hessian (below).
-//                    Loads add to the diagonal blocks.
+//                    k_d d^d^T; with WorldParams::implicit_bending also the bending
+//                    energy's Gauss-Newton Hessian (below), else the bending force is
+//                    explicit (a force in Loads). Loads add to the diagonal blocks.
 //   bdf2             the same linearisation in the second-order backward differentiation
 //                    formula: x' = (4x - x_prev)/3 + h v', v' = (4v - v_prev)/3 + h a',
 //                    h = 2 dt / 3. One solve per step with the same matrix as implicit
-//                    (dt replaced by h); it keeps the last step's increments of x and v
+//                    with the bending in it (dt replaced by h); it keeps the last step's increments of x and v
 //                    (BodyHistory, part of the state) and takes a backward Euler step
 //                    when it has none (the first step, or after the state was set).
 //

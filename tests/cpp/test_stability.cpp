@@ -100,3 +100,28 @@ TEST_CASE("a failing step rolls back every millipede of the world", "[stability]
   CHECK(a.positions().allFinite());
   CHECK(a.positions() != a_before);  // it did move in the good steps
 }
+
+TEST_CASE("bdf2 and implicit with the bending in the solve stay bounded at 100x the explicit limits", "[stability]") {
+  // the default body, bending included: 100x the links' sqrt(m/k), ~140x the bending's limit
+  MillipedeParams p = scenes::body_only();
+  p.bending_stiffness = MillipedeParams{}.bending_stiffness;
+  for (int which = 0; which < 2; ++which) {
+    DYNAMIC_SECTION((which == 0 ? "bdf2" : "implicit_bending")) {
+      WorldParams wp = scenes::free_space(which == 0 ? Integrator::bdf2 : Integrator::implicit,
+                                          100.0 * scenes::explicit_limit(p));
+      wp.implicit_bending = which == 1;
+      World w(wp);
+      Millipede& body = scenes::perturbed_chain(w, p, 0.003);
+      const double e0 = body.energy().total();
+      for (int s = 0; s < 1000; ++s) {
+        w.step();
+        REQUIRE(body.positions().allFinite());
+      }
+      CHECK(body.energy().total() < e0);  // it damps, over many steps
+      for (int i = 0; i + 1 < p.segments; ++i) {
+        const double l = (body.positions().row(i + 1) - body.positions().row(i)).norm();
+        CHECK(std::abs(l / p.segment_length - 1.0) < 0.5);
+      }
+    }
+  }
+}
