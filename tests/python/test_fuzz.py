@@ -330,7 +330,7 @@ def near(default, kind):
     if kind is bool:
         return st.one_of(st.booleans(), st.booleans().map(np.bool_))
     if kind is str:
-        return st.sampled_from(["implicit", "implicit_scalar", "explicit", "native", "bullet", "Implicit", ""])
+        return st.sampled_from(["implicit", "implicit_scalar", "explicit", "bdf2", "native", "bullet", "Implicit", ""])
     if kind is int:
         base = st.integers(max(-2, default - 25), default + 40)
         return st.one_of(base, base.map(np.int64), base.map(np.int32), base.filter(lambda v: v >= 0).map(np.uint16))
