@@ -27,8 +27,8 @@ void BodyState::resize(int n) {
 void Loads::resize(int n) {
   const auto un = static_cast<std::size_t>(n);
   f.assign(un, Eigen::Vector3d::Zero());
-  K.assign(un, Sym3{});
-  C.assign(un, Sym3{});
+  K.assign(un, Eigen::Matrix3d::Zero());
+  C.assign(un, Eigen::Matrix3d::Zero());
   has.assign(un, 0);
 }
 
@@ -36,24 +36,18 @@ void Loads::clear() {
   for (auto& e : f) e.setZero();
   for (std::size_t i = 0; i < has.size(); ++i) {
     if (!has[i]) continue;
-    K[i] = Sym3{};
-    C[i] = Sym3{};
+    K[i].setZero();
+    C[i].setZero();
     has[i] = 0;
   }
 }
 
 void Loads::add_jacobian(int node, const Eigen::Matrix3d& k, const Eigen::Matrix3d& c) {
   const auto i = static_cast<std::size_t>(node);
-  constexpr int row[6] = {0, 0, 0, 1, 1, 2}, col[6] = {0, 1, 2, 1, 2, 2};
-  for (int e = 0; e < 6; ++e) {
-    K[i][e] += k(row[e], col[e]);
-    C[i][e] += c(row[e], col[e]);
-  }
+  K[i] += k;
+  C[i] += c;
   has[i] = 1;
 }
-
-Eigen::Matrix3d Loads::stiffness(int node) const { return sym_to_matrix(K[static_cast<std::size_t>(node)]); }
-Eigen::Matrix3d Loads::damping(int node) const { return sym_to_matrix(C[static_cast<std::size_t>(node)]); }
 
 int Loads::jacobian_count() const {
   int count = 0;

@@ -10,7 +10,6 @@
 //              system matrix so that stiff contacts stay stable
 // Link l joins node l and node l + 1 (l = 0..N-2); node 0 is the head.
 
-#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -41,46 +40,27 @@ struct BodyState {
   void resize(int n);
 };
 
-// A symmetric 3x3 matrix by its upper triangle: xx xy xz yy yz zz.
-using Sym3 = std::array<double, 6>;
-
 // External loads on the nodes at time t and their linearisation around the state at t:
 //   f_i(x + dx, v + dv) ~= f_i - K_i dx_i - C_i dv_i
 // K_i and C_i are symmetric positive semi-definite 3x3 blocks of node i alone (a load that
-// couples nodes enters only through its diagonal blocks, so the system stays banded). They
-// are dense per node and kept by their upper triangles (at 2 x 48 bytes a node, cheaper to
-// clear and to read than a sparse list, and nothing to size): `has[i]` says whether node i
-// carries any, so that the integrators skip the others.
+// couples nodes enters only through its diagonal blocks, so the system stays
+// block-tridiagonal). They are dense per node (at 2 x 72 bytes a node, cheaper to clear and
+// to read than a sparse list, and nothing to size): `has[i]` says whether node i carries
+// any, so that the integrators skip the others.
 struct Loads {
   std::vector<Eigen::Vector3d> f;   // force [N] (N)
-  std::vector<Sym3> K;              // stiffness -df/dx [N/m], upper triangle (N)
-  std::vector<Sym3> C;              // damping -df/dv [N s/m], upper triangle (N)
+  std::vector<Eigen::Matrix3d> K;   // stiffness -df/dx [N/m] (N)
+  std::vector<Eigen::Matrix3d> C;   // damping -df/dv [N s/m] (N)
   std::vector<std::uint8_t> has;    // 1 = node i carries a Jacobian this step (N)
 
   void resize(int n);
   // Zero forces, no Jacobians.
   void clear();
-  // Adds K and C (symmetric: their upper triangles are read) to node's blocks.
+  // Adds K and C to node's blocks.
   void add_jacobian(int node, const Eigen::Matrix3d& K, const Eigen::Matrix3d& C);
-  // Node's blocks as matrices.
-  Eigen::Matrix3d stiffness(int node) const;
-  Eigen::Matrix3d damping(int node) const;
   // Number of nodes that carry a Jacobian.
   int jacobian_count() const;
 };
-
-// Entry (r, c) of a Sym3 is at kSymIndex[r][c].
-inline constexpr int kSymIndex[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
-// s x, summed in the order of a dense product (row by row, columns 0, 1, 2).
-inline Eigen::Vector3d sym_times(const Sym3& s, const Eigen::Vector3d& x) {
-  return {s[0] * x.x() + s[1] * x.y() + s[2] * x.z(), s[1] * x.x() + s[3] * x.y() + s[4] * x.z(),
-          s[2] * x.x() + s[4] * x.y() + s[5] * x.z()};
-}
-inline Eigen::Matrix3d sym_to_matrix(const Sym3& s) {
-  Eigen::Matrix3d m;
-  m << s[0], s[1], s[2], s[1], s[3], s[4], s[2], s[4], s[5];
-  return m;
-}
 
 // Geometry of one link: d = x_{l+1} - x_l, length, unit direction.
 struct LinkGeometry {

@@ -100,17 +100,17 @@ void add_plane_contacts(const GroundModel& ground, const BodyModel& model, const
       normal = std::max(0.0, ground.stiffness * (depth - dt * vn_end) - ground.damping * vn_end);
     }
     f.z() += fn;
-    Sym3& K = loads.K[i];
-    Sym3& C = loads.C[i];
-    K[5] += ground.stiffness;  // zz
-    C[5] += ground.damping;
+    Eigen::Matrix3d& K = loads.K[i];
+    Eigen::Matrix3d& C = loads.C[i];
+    K(2, 2) += ground.stiffness;
+    C(2, 2) += ground.damping;
     if (ground.friction > 0.0) {
       double ct = ground.friction * normal / std::max(std::sqrt(v.x() * v.x() + v.y() * v.y()), ground.slip_speed);
       if (is_explicit) ct = std::min(ct, model.mass[i] / dt);
       f.x() -= ct * v.x();
       f.y() -= ct * v.y();
-      C[0] += ct;  // xx
-      C[3] += ct;  // yy
+      C(0, 0) += ct;
+      C(1, 1) += ct;
     }
     loads.has[i] = 1;
   }

@@ -175,9 +175,9 @@ struct Terms {
   MILLIPEDE_ALWAYS_INLINE void node(std::size_t i, Eigen::Matrix3d& d, Eigen::Vector3d& r) const {
     const double m = model.mass[i];
     if (loads.has[i]) {
-      d = h * sym_to_matrix(loads.C[i]) + h2 * sym_to_matrix(loads.K[i]);
+      d = h * loads.C[i] + h2 * loads.K[i];
       d.diagonal().array() += m;
-      r = h * (loads.f[i] - sym_to_matrix(loads.K[i]) * scheme.q(state, i));
+      r = h * (loads.f[i] - loads.K[i] * scheme.q(state, i));
     } else {
       d = m * Eigen::Matrix3d::Identity();
       r = h * loads.f[i];
@@ -262,11 +262,11 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
     const double m = model.mass[i];
     Eigen::Vector3d r = h * loads.f[i];
     if (loads.has[i]) {
-      const Sym3& K = loads.K[i];
-      const Sym3& C = loads.C[i];
-      for (int e = 0; e < 6; ++e) d[e] = h * C[e] + h2 * K[e];
+      const Eigen::Matrix3d& K = loads.K[i];
+      const Eigen::Matrix3d& C = loads.C[i];
+      for (int e = 0; e < 6; ++e) d[e] = h * C(kRow[e], kCol[e]) + h2 * K(kRow[e], kCol[e]);
       d[0] += m, d[3] += m, d[5] += m;
-      r -= h * (sym_to_matrix(K) * scheme.q(state, i));
+      r -= h * (K * scheme.q(state, i));
     } else {
       d = {m, 0.0, 0.0, m, 0.0, m};
     }
@@ -416,7 +416,8 @@ MILLIPEDE_ALWAYS_INLINE LinkTerms link_terms(const BodyModel& model, const BodyS
           (dt * f + dt2 * model.k_s * (1.0 - t) * rate) * g.dir + (dt2 * model.k_s * t) * dv};
 }
 
-using Sym = Sym3;
+// A symmetric 3x3 matrix by its upper triangle: xx xy xz yy yz zz.
+using Sym = std::array<double, 6>;
 
 // W = S^{-1} by cofactors (one division); false if S is not positive definite enough.
 MILLIPEDE_ALWAYS_INLINE bool invert_sym(const Sym& a, Sym& w) {
@@ -467,11 +468,11 @@ bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, doubl
   auto node_block = [&](std::size_t i, Sym& a) {
     const double m = model.mass[i];
     if (loads.has[i]) {
-      const Sym3& K = loads.K[i];
-      const Sym3& C = loads.C[i];
-      a = {m + dt * C[0] + dt2 * K[0], dt * C[1] + dt2 * K[1], dt * C[2] + dt2 * K[2],
-           m + dt * C[3] + dt2 * K[3], dt * C[4] + dt2 * K[4], m + dt * C[5] + dt2 * K[5]};
-      ws.rhs[i] += dt * loads.f[i] - dt2 * (sym_to_matrix(K) * state.v[i]);
+      const Eigen::Matrix3d& K = loads.K[i];
+      const Eigen::Matrix3d& C = loads.C[i];
+      a = {m + dt * C(0, 0) + dt2 * K(0, 0), dt * C(0, 1) + dt2 * K(0, 1), dt * C(0, 2) + dt2 * K(0, 2),
+           m + dt * C(1, 1) + dt2 * K(1, 1), dt * C(1, 2) + dt2 * K(1, 2), m + dt * C(2, 2) + dt2 * K(2, 2)};
+      ws.rhs[i] += dt * loads.f[i] - dt2 * (K * state.v[i]);
     } else {
       a = {m, 0.0, 0.0, m, 0.0, m};
       ws.rhs[i] += dt * loads.f[i];
@@ -637,8 +638,8 @@ void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     if (!loads.has[i]) continue;
-    const Eigen::Vector3d kd(loads.K[i][0], loads.K[i][3], loads.K[i][5]);
-    const Eigen::Vector3d cd(loads.C[i][0], loads.C[i][3], loads.C[i][5]);
+    const Eigen::Vector3d kd = loads.K[i].diagonal();
+    const Eigen::Vector3d cd = loads.C[i].diagonal();
     ws.sdiag[i] += dt2 * kd + dt * cd;
     ws.rhs[i] += dt2 * cd.cwiseProduct(state.v[i]);
   }

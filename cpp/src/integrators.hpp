@@ -58,6 +58,9 @@
 
 namespace millipede {
 
+// A symmetric 3x3 matrix by its upper triangle: xx xy xz yy yz zz.
+using Sym3 = std::array<double, 6>;
+
 struct Workspace {
   std::vector<Eigen::Vector3d> force;      // explicit: total force at t [N] (N)
   std::vector<Eigen::Vector3d> rhs;        // implicit: right-hand side, then solution (N)

@@ -367,10 +367,10 @@ void check_node_jacobian(const Node& node, const BodyState& s, AddContacts&& add
   REQUIRE(l.has[0]);
   const Forces f = [&](const BodyState& st) { return node.loads(st, add).f; };
   const Eigen::Matrix3d K_fd = -fd_block(f, s, 0, 0, false), C_fd = -fd_block(f, s, 0, 0, true);
-  INFO("K\n" << l.stiffness(0) << "\nfinite differences\n" << K_fd);
-  INFO("C\n" << l.damping(0) << "\nfinite differences\n" << C_fd);
-  CHECK(rel(l.stiffness(0), K_fd) < tol);
-  CHECK(rel(l.damping(0), C_fd) < tol);
+  INFO("K\n" << l.K[0] << "\nfinite differences\n" << K_fd);
+  INFO("C\n" << l.C[0] << "\nfinite differences\n" << C_fd);
+  CHECK(rel(l.K[0], K_fd) < tol);
+  CHECK(rel(l.C[0], C_fd) < tol);
 }
 
 }  // namespace
@@ -388,11 +388,11 @@ TEST_CASE("ground plane: K and C of a resting node are the contact's exact Jacob
     auto add = [&](const BodyState& st, Loads& l) { add_ground_contacts(g, node.model, st, node.dt, is_explicit, l); };
     check_node_jacobian(node, s, add, 1e-5);
     const Loads l = node.loads(s, add);
-    CHECK(l.stiffness(0)(2, 2) == g.stiffness);
+    CHECK(l.K[0](2, 2) == g.stiffness);
     // the friction's block is there: mu N / v_slip, capped at m / dt under the explicit step
     const double ct = is_explicit ? node.model.mass[0] / node.dt : 10 * g.damping;
-    if (is_explicit) CHECK(l.damping(0)(0, 0) == Approx(ct).epsilon(1e-12));
-    else CHECK(l.damping(0)(0, 0) > ct);
+    if (is_explicit) CHECK(l.C[0](0, 0) == Approx(ct).epsilon(1e-12));
+    else CHECK(l.C[0](0, 0) > ct);
   }
 }
 
@@ -411,13 +411,13 @@ TEST_CASE("ground: friction's damping is exact across the sliding direction, fro
     const Forces f = [&](const BodyState& st) { return node.loads(st, add).f; };
     const Eigen::Matrix3d C_fd = -fd_block(f, s, 0, 0, true);
     // across the sliding direction (y): exact in both regimes
-    CHECK(l.damping(0)(1, 1) == Approx(C_fd(1, 1)).epsilon(1e-5));
+    CHECK(l.C[0](1, 1) == Approx(C_fd(1, 1)).epsilon(1e-5));
     if (speed < g.slip_speed) {
-      CHECK(l.damping(0)(0, 0) == Approx(C_fd(0, 0)).epsilon(1e-5));  // viscous: exact
+      CHECK(l.C[0](0, 0) == Approx(C_fd(0, 0)).epsilon(1e-5));  // viscous: exact
     } else {
       // Coulomb: the force's size mu N does not change along the slip, the damper
       // mu N / |v_t| stands in for it (stable for any dt, docs/MODEL.md)
-      CHECK(std::abs(C_fd(0, 0)) < 1e-6 * l.damping(0)(0, 0));
+      CHECK(std::abs(C_fd(0, 0)) < 1e-6 * l.C[0](0, 0));
     }
   }
 }
@@ -449,8 +449,8 @@ TEST_CASE("height field: K and C on a slope are the contact's exact Jacobians, f
     // the tangential (friction) block: what the implicit step takes the friction with
     const Loads l = node.loads(s, add);
     const Eigen::Vector3d t = Eigen::Vector3d::UnitY().cross(n).normalized();
-    if (is_explicit) CHECK(t.dot(l.damping(0) * t) == Approx(node.model.mass[0] / node.dt).epsilon(1e-9));
-    else CHECK(t.dot(l.damping(0) * t) > 10 * g.damping);
+    if (is_explicit) CHECK(t.dot(l.C[0] * t) == Approx(node.model.mass[0] / node.dt).epsilon(1e-9));
+    else CHECK(t.dot(l.C[0] * t) > 10 * g.damping);
   }
 }
 
@@ -511,9 +511,9 @@ TEST_CASE("obstacle sphere: K leaves out only the curvature term -(f_n / rho)(I 
     const Eigen::Matrix3d K_fd = -fd_block(f, s, 0, 0, false), C_fd = -fd_block(f, s, 0, 0, true);
     const Eigen::Matrix3d curvature =
         -(g.stiffness * depth / rho) * (Eigen::Matrix3d::Identity() - n * n.transpose());
-    INFO("K\n" << l.stiffness(0) << "\nfinite differences\n" << K_fd);
-    CHECK(rel(l.stiffness(0) + curvature, K_fd) < 1e-5);
-    CHECK(rel(l.damping(0), C_fd) < 1e-5);
+    INFO("K\n" << l.K[0] << "\nfinite differences\n" << K_fd);
+    CHECK(rel(l.K[0] + curvature, K_fd) < 1e-5);
+    CHECK(rel(l.C[0], C_fd) < 1e-5);
   }
 }
 
@@ -586,11 +586,11 @@ TEST_CASE("planted legs: K and C are the legs' exact Jacobians at the rear limit
   const Forces f = [&](const BodyState& b) { return stand.forces(b); };
   const Eigen::Matrix3d K_fd = -fd_block(f, stand.body, 0, 0, false);
   const Eigen::Matrix3d C_fd = -fd_block(f, stand.body, 0, 0, true);
-  INFO("K\n" << l.stiffness(0) << "\nfinite differences\n" << K_fd);
-  INFO("C\n" << l.damping(0) << "\nfinite differences\n" << C_fd);
-  CHECK(rel(l.stiffness(0), K_fd) < 1e-5);
-  CHECK(rel(l.damping(0), C_fd) < 1e-5);
-  CHECK(l.stiffness(0)(2, 2) == Approx(2 * stand.p.foot_stiffness).epsilon(1e-12));
+  INFO("K\n" << l.K[0] << "\nfinite differences\n" << K_fd);
+  INFO("C\n" << l.C[0] << "\nfinite differences\n" << C_fd);
+  CHECK(rel(l.K[0], K_fd) < 1e-5);
+  CHECK(rel(l.C[0], C_fd) < 1e-5);
+  CHECK(l.K[0](2, 2) == Approx(2 * stand.p.foot_stiffness).epsilon(1e-12));
 }
 
 TEST_CASE("planted legs mid-stroke: C exact, K leaves out only the motor's target, of order motor_gain push_speed",
@@ -604,14 +604,14 @@ TEST_CASE("planted legs mid-stroke: C exact, K leaves out only the motor's targe
   REQUIRE(!stand.st.slipping[1]);
   const Forces f = [&](const BodyState& b) { return stand.forces(b); };
   const Eigen::Matrix3d C_fd = -fd_block(f, stand.body, 0, 0, true);
-  INFO("C\n" << l.damping(0) << "\nfinite differences\n" << C_fd);
-  CHECK(rel(l.damping(0), C_fd) < 1e-5);
+  INFO("C\n" << l.C[0] << "\nfinite differences\n" << C_fd);
+  CHECK(rel(l.C[0], C_fd) < 1e-5);
   // the motor's force motor_gain (push_speed r - v . e_t) e_t turns with the leg and grows
   // with r: the Jacobian freezes r and e_t (measured here: 0.070 N/m in the largest entry,
   // against motor_gain push_speed = 1 N/m and 2 x 500 N/m of rigidity)
   const Eigen::Matrix3d K_fd = -fd_block(f, stand.body, 0, 0, false);
-  const double omitted = (l.stiffness(0) - K_fd).cwiseAbs().maxCoeff();
-  INFO("K\n" << l.stiffness(0) << "\nfinite differences\n" << K_fd);
+  const double omitted = (l.K[0] - K_fd).cwiseAbs().maxCoeff();
+  INFO("K\n" << l.K[0] << "\nfinite differences\n" << K_fd);
   CHECK(omitted < stand.p.motor_gain * stand.p.push_speed);
-  CHECK(omitted < 3e-3 * l.stiffness(0).cwiseAbs().maxCoeff());
+  CHECK(omitted < 3e-3 * l.K[0].cwiseAbs().maxCoeff());
 }

@@ -80,7 +80,7 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "forage": "68e956d2c9771585f5ff16a3",
+    "forage": "52bde8038549730a68b5abfe",
     "terrain": "3f5c3180eef8ee19fd110d2d",
     "two_millipedes": "6ac224bf8f8e357c3fc44839",
     "walk_bdf2": "8f59c2a7cd269ccbdd9357fc",
