@@ -100,6 +100,12 @@ namespace {
 //   y_{k+1} -= U_k^T W_k y_k,   y_{k+2} -= F_k^T W_k y_k,
 // then x_k = W_k (y_k - U_k x_{k+1} - F_k x_{k+2}) from the tail.
 
+MILLIPEDE_ALWAYS_INLINE Eigen::Matrix3d sym_matrix(const Sym3& w) {
+  Eigen::Matrix3d m;
+  m << w[0], w[1], w[2], w[1], w[3], w[4], w[2], w[4], w[5];
+  return m;
+}
+
 // (I - d d^T) / |link|, applied: inv (x - d (d . x))
 MILLIPEDE_ALWAYS_INLINE Eigen::Vector3d project(const Eigen::Vector3d& d, double inv, const Eigen::Vector3d& x) {
   return inv * (x - d * d.dot(x));
@@ -353,7 +359,7 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
     Sym3& w = ws.winv[i];
     if (!invert_sym3(D[slot(k)], w)) return false;
     if (k + 1 == n) break;
-    const Eigen::Matrix3d W = sym_to_matrix(w);
+    const Eigen::Matrix3d W = sym_matrix(w);
     const Eigen::Matrix3d& U = ws.upper[i];
     const Eigen::Matrix3d UW = U.transpose() * W;  // U_k^T W_k
     const Eigen::Vector3d& y = ws.rhs[i];
