@@ -104,11 +104,14 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
     // 3b. integrate
     bool solved = true;
     switch (p.integrator) {
-      case Integrator::implicit: solved = step_implicit(c.model, w.loads, p.dt, c.state, w.ws); break;
+      case Integrator::implicit:
+        solved = step_implicit(c.model, w.loads, p.dt, c.state, w.ws, p.implicit_bending);
+        break;
       case Integrator::implicit_scalar:
         solved = step_implicit_scalar(c.model, w.loads, p.dt, c.state, w.ws);
         break;
       case Integrator::explicit_euler: solved = step_explicit(c.model, w.loads, p.dt, c.state, w.ws); break;
+      case Integrator::bdf2: solved = step_bdf2(c.model, w.loads, p.dt, c.state, c.history, w.ws); break;
     }
 
     sw.lap(w.profile.solve);

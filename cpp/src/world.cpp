@@ -67,11 +67,13 @@ void Millipede::set_positions(const double* xyz, std::size_t count) {
   UseGuard guard(*impl_->user, "Millipede.set_positions");
   copy_nodes("positions", segments(), xyz, count, impl_->state.x);
   update_headings(impl_->model, impl_->state);
+  impl_->history.valid = 0;  // bdf2 starts again from here
 }
 
 void Millipede::set_velocities(const double* xyz, std::size_t count) {
   UseGuard guard(*impl_->user, "Millipede.set_velocities");
   copy_nodes("velocities", segments(), xyz, count, impl_->state.v);
+  impl_->history.valid = 0;
   for (int i = 0; i < segments(); ++i) {
     if (impl_->model.pinned[static_cast<std::size_t>(i)]) impl_->state.v[static_cast<std::size_t>(i)].setZero();
   }
@@ -83,6 +85,7 @@ void Millipede::set_pinned(int node, bool pinned) {
     check::fail("node", "must be in [0, " + std::to_string(segments() - 1) + "]", std::to_string(node));
   }
   impl_->model.pinned[static_cast<std::size_t>(node)] = pinned ? 1 : 0;
+  impl_->history.valid = 0;
   if (pinned) impl_->state.v[static_cast<std::size_t>(node)].setZero();
 }
 
@@ -276,6 +279,10 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->legs = LegModel::from_params(params);
   c->near_obstacles.reserve(256);
   c->near_cache.reserve(256);
+  if (impl_->params.backend == Backend::native && impl_->params.integrator == Integrator::bdf2) {
+    c->history.resize(n);
+    c->history_backup.resize(n);
+  }
   // the head at (x, y), the body trailing straight behind it along the heading; standing
   // on its legs, or lying on the ground without them
   const double rest_height = c->legs.enabled ? params.standing_height : c->model.radius;
@@ -322,7 +329,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   } else if (n > impl_->scratch_n) {  // the shared scratch grows to the longest body
     impl_->leg_scratch.resize(n);
     impl_->loads.resize(n);
-    impl_->ws.resize(n);
+    impl_->ws.resize(n, impl_->params.integrator, impl_->params.implicit_bending);
     impl_->scratch_n = n;
   }
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
@@ -673,7 +680,7 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 7;
+constexpr std::uint32_t kFormat = 8;  // 8: WorldParams.implicit_bending; bdf2's history
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {
@@ -746,6 +753,13 @@ void put_part(BlobWriter& w, const LegState& l) {
 void put_part(BlobWriter& w, const BrainState& b) {
   BrainState::each(b, [&](const auto& v) { w.put(v); });
 }
+// bdf2's history: nothing under the other integrators (their blobs are as before)
+void put_part(BlobWriter& w, const BodyHistory& h) {
+  if (h.dx.empty()) return;
+  w.put(h.valid);
+  put_nodes(w, h.dx);
+  put_nodes(w, h.dv);
+}
 void put_part(BlobWriter& w, bool b) { w.put(static_cast<std::uint8_t>(b)); }
 void put_part(BlobWriter& w, std::int64_t v) { w.put(v); }
 
@@ -790,6 +804,19 @@ void get_part(BlobReader& r, BrainState& b, const std::string& where) {
   expect(where, "last_side", std::size_t(-1), b.last_side, sign, "must be -1, 0 or 1");
   expect(where, "backing", std::size_t(-1), b.backing, [](std::int32_t v) { return v == 0 || v == 1; },
          "must be 0 or 1");
+}
+void get_part(BlobReader& r, BodyHistory& h, const std::string& where) {
+  if (h.dx.empty()) return;
+  h.valid = r.get<std::uint8_t>();
+  expect(where, "valid", std::size_t(-1), h.valid, kBool, "must be 0 or 1");
+  r.get_bytes(h.dx.front().data(), h.dx.size() * sizeof(Eigen::Vector3d));
+  r.get_bytes(h.dv.front().data(), h.dv.size() * sizeof(Eigen::Vector3d));
+  for (std::size_t i = 0; i < h.dx.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      expect(where, "dx", i, h.dx[i][c], kFinite, "must be finite");
+      expect(where, "dv", i, h.dv[i][c], kFinite, "must be finite");
+    }
+  }
 }
 void get_part(BlobReader& r, bool& b, const std::string& where) {
   const auto v = r.get<std::uint8_t>();

@@ -49,6 +49,8 @@ struct Millipede::Impl {
   // the legs' scratch of a backend that steps every body at once (Bullet: stages 1-2 of
   // every body, then 3, then 4-5); empty under the native one, whose bodies, stepped one
   // after the other, share World::Impl::leg_scratch
+  BodyHistory history;  // bdf2's memory of the last step (empty under the other integrators)
+  BodyHistory history_backup;
   LegScratch leg_scratch;
   std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
   // the broadphase's answer for a box grown by kNearMargin around the body's (a Verlet
@@ -87,6 +89,7 @@ struct Millipede::Impl {
   static void each_state(Self& c, F&& f) {
     f("", c.state, c.backup);
     f("legs.", c.leg_state, c.leg_backup);
+    f("history.", c.history, c.history_backup);
     f("brain.", c.brain_state, c.brain_backup);
     f("touching_obstacle", c.touching_obstacle, c.touching_backup);
     f("obstacle_hits", c.obstacle_hits, c.hits_backup);

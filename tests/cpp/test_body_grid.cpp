@@ -8,27 +8,12 @@
 
 #include <catch2/catch.hpp>
 
+#include "../common/alloc_count.hpp"
 #include "body_grid.hpp"
 #include "millipede/millipede.hpp"
 
 using namespace millipede;
 
-namespace {
-// allocations counted while `counting` is set (this binary's operator new)
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  if (counting.load(std::memory_order_relaxed)) {
-    allocations.fetch_add(1, std::memory_order_relaxed);
-    if (std::getenv("MILLIPEDE_ABORT_ON_ALLOC")) std::abort();
-  }
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 TEST_CASE("the bodies' grid proposes exactly the boxes that overlap a query, in order", "[grid]") {
   std::mt19937_64 gen(5);
@@ -68,11 +53,9 @@ TEST_CASE("the bodies' grid proposes exactly the boxes that overlap a query, in 
 
 // Steps `steps` steps of a warm world and returns how many allocations they made.
 long allocations_in(World& w, std::int64_t steps) {
-  allocations = 0;
-  counting = true;
+  const std::int64_t before = test_alloc::count();
   w.step(steps);
-  counting = false;
-  return allocations.load();
+  return static_cast<long>(test_alloc::count() - before);
 }
 
 TEST_CASE("a step of crowded worlds allocates nothing once warm", "[grid][alloc]") {
