@@ -136,8 +136,15 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.early = p.leg_coordination && p.rule_early_liftoff;
   m.wait = p.leg_coordination && p.rule_wait;
   m.pair = p.leg_coordination && p.rule_pair;
+  m.swing_stall = p.leg_coordination && p.rule_swing_stall;
+  m.retrograde = p.wave == Wave::retrograde;
+  m.antiphase = p.pairing == Pairing::antiphase;
   m.sense_distance = 2.0 * p.leg_radius + p.sense_margin;
   m.wait_timeout = p.wait_timeout;
+  m.pair_window = p.pair_window;
+  m.antiphase_window = p.antiphase_window;
+  m.sense_fraction = p.sense_fraction;
+  m.sense_distance_max = 2.0 * p.leg_radius + p.sense_fraction * 2.0 * p.leg_length;
   m.turn_speed = p.turn_speed;
   m.head_limit = p.head_turn_limit;
   return m;
@@ -309,6 +316,36 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   const int behind = st.backward ? -1 : 1;
   const double rear = -legs.theta_max + 1e-9;
   auto at_rear = [&](std::size_t j) { return st.stance[j] && dir * st.theta[j] <= rear; };
+  // How far leg j is through its cycle, from its lift-off (0) to its next one (1), as its
+  // state and angle say at the gear's speeds (a swing takes 2 theta_max / swing_speed, a
+  // stance 2 theta_max / push_speed): what rule P compares (no clock: it is read off the leg).
+  const double t_swing = 2.0 * legs.theta_max / legs.swing_speed;
+  const double cycle = t_swing + 2.0 * legs.theta_max / legs.push_speed;
+  auto progress = [&](std::size_t j) {
+    const double a = dir * st.theta[j];
+    const double t = st.stance[j] ? t_swing + (legs.theta_max - a) / legs.push_speed : (a + legs.theta_max) / legs.swing_speed;
+    return std::clamp(t / cycle, 0.0, 1.0);
+  };
+  // rule P: may leg j, at its rear limit, lift off as far as its partner is concerned?
+  // in_phase: the partner is at its rear limit too, or swinging and at most pair_window on
+  // (just lifted; pair_window 0.5 takes any swing of a gear with a duty of 0.5 or more);
+  // antiphase: the partner is more than half a cycle on, by antiphase_window (so that each
+  // leg waits for the other: the cycle stretches a little and the offset settles at one half);
+  // of two antiphase legs both waiting at their rear limits, the one that has waited longer
+  // (the left one if equal) goes
+  auto partner_ready = [&](std::size_t j, std::size_t partner) {
+    if (!legs.pair) return true;
+    const double f = progress(partner);
+    if (!legs.antiphase) return at_rear(partner) || (!st.stance[partner] && f <= legs.pair_window);
+    if (at_rear(partner)) return st.wait[j] > st.wait[partner] || (st.wait[j] == st.wait[partner] && j % 2 == 0);
+    return f >= 0.5 + legs.antiphase_window;
+  };
+  // retrograde: the leg ahead (a, swinging) has swung clear of leg j (at its rear limit): their
+  // feet are farther apart than their hips by sense_margin
+  const double margin = legs.sense_distance - 2.0 * legs.radius;
+  auto swung_clear = [&](std::size_t a, std::size_t j) {
+    return (sc.foot[a] - sc.foot[j]).head<2>().norm() >= (sc.hip[a] - sc.hip[j]).head<2>().norm() + margin;
+  };
 
   // decisions, all from the state at the start of the step (synchronous update)
   for (int k = 0; k < n; ++k) {
@@ -317,24 +354,49 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       sc.next_stance[j] = st.stance[j];
       sc.next_theta[j] = st.theta[j];
       sc.next_lift[j] = 1.0;  // a lowered swinging foot rises again unless that is into an obstacle
+      const int post = k + behind, ant = k - behind;
+      const bool has_posterior = post >= 0 && post < n, has_anterior = ant >= 0 && ant < n;
       if (!st.stance[j]) {
-        // swing: forward at swing_speed; touch down at the front limit
+        // swing: forward at swing_speed; touch down at the front limit. Retrograde, rule E
+        // anticipates Y: a swinging leg touches down where it is when the planted leg ahead
+        // of it comes within the sense distance
         if (dir * st.theta[j] >= legs.theta_max) {
+          sc.next_stance[j] = 1;
+        } else if (legs.retrograde && legs.early && has_anterior && st.stance[leg(ant, s)] &&
+                   sc.gap[leg(std::min(k, ant), s)] < legs.sense_distance) {
           sc.next_stance[j] = 1;
         } else {
           sc.next_theta[j] = dir * std::min(dir * st.theta[j] + legs.swing_speed * dt, legs.theta_max);
         }
         continue;
       }
-      const int post = k + behind;
-      const bool has_posterior = post >= 0 && post < n;
-      const bool early = legs.early && has_posterior && !st.stance[leg(post, s)] &&
-                         sc.gap[leg(std::min(k, post), s)] < legs.sense_distance;
+      const bool timed_out = st.wait[j] >= legs.wait_timeout;
+      if (legs.retrograde) {
+        // the head's legs pace; a leg at its rear limit waits (W) until the leg ahead swings clear
+        if (at_rear(j)) {
+          const bool released = legs.wait && has_anterior ? !st.stance[leg(ant, s)] && swung_clear(leg(ant, s), j) : true;
+          if ((released && partner_ready(j, partner)) || timed_out) sc.next_stance[j] = 0;
+        }
+        continue;
+      }
+      // rule E: the swinging posterior neighbour has closed sense_fraction of the way from
+      // where the pair would be side by side (the posterior at this leg's angle: the gap the
+      // hips' actual spacing and headings leave) to contact
+      // (sense_fraction 0: within the fixed sense distance 2 leg_radius + sense_margin)
+      bool early = false;
+      if (legs.early && has_posterior && !st.stance[leg(post, s)]) {
+        const double gap = sc.gap[leg(std::min(k, post), s)];
+        if (legs.sense_fraction == 0.0) {
+          early = gap < legs.sense_distance;
+        } else if (gap < legs.sense_distance_max) {
+          const Eigen::Vector3d beside = foot_at(legs, sc, post, s, st.theta[j], false, 1.0, ground);
+          const double parallel = leg_gap(sc.hip[j], sc.foot[j], sc.hip[leg(post, s)], beside);
+          early = gap < 2.0 * legs.radius + legs.sense_fraction * std::max(parallel - 2.0 * legs.radius, 0.0);
+        }
+      }
       if (at_rear(j)) {
-        const bool partner_ok = !legs.pair || !st.stance[partner] || at_rear(partner);
         const bool released = legs.wait && has_posterior ? early : true;
-        const bool timed_out = st.wait[j] >= legs.wait_timeout;
-        if ((released && partner_ok) || timed_out) sc.next_stance[j] = 0;
+        if ((released && partner_ready(j, partner)) || timed_out) sc.next_stance[j] = 0;
       } else if (early) {
         sc.next_stance[j] = 0;
       }
@@ -356,8 +418,29 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   };
   for (int k = 0; k + 1 < n; ++k)
     for (int s = 0; s < 2; ++s) next_gap(k, s);
-  // rule Y: no leg moves into its neighbour. The anterior leg of a pair that would touch
-  // lifts off if planted (its lift clears the way); else the posterior one stalls.
+  // rule S: a swinging leg does not close in on the swinging leg ahead of it nearer than the
+  // sense distance: it holds its angle (pairs taken from the front back, so that a stall
+  // passes on to the legs behind in the same step)
+  if (legs.swing_stall) {
+    for (int i = 0; i + 1 < n; ++i) {
+      const int k = st.backward ? n - 2 - i : i;
+      const int ka = st.backward ? k + 1 : k, kb = st.backward ? k : k + 1;
+      for (int s = 0; s < 2; ++s) {
+        const std::size_t pair = leg(k, s), a = leg(ka, s), b = leg(kb, s);
+        if (sc.next_stance[a] || st.stance[a] || sc.next_stance[b] || st.stance[b]) continue;
+        if (sc.next_theta[b] == st.theta[b]) continue;
+        if (!(sc.next_gap[pair] < legs.sense_distance && sc.next_gap[pair] < sc.gap[pair])) continue;
+        sc.next_theta[b] = st.theta[b];
+        sc.next_foot[b] = tentative(kb, s);
+        if (kb > 0) next_gap(kb - 1, s);
+        if (kb + 1 < n) next_gap(kb, s);
+      }
+    }
+  }
+  // rule Y: no leg moves into its neighbour. Direct: the anterior leg of a pair that would
+  // touch lifts off if planted (its lift clears the way); else the posterior one stalls.
+  // Retrograde: the posterior leg touches down where it is if swinging; else the anterior
+  // planted one lifts off.
   if (legs.yield) {
     for (int pass = 0; pass < 4; ++pass) {
       bool changed = false;
@@ -373,7 +456,14 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
           // anterior and posterior in the direction of walking
           const int ka = st.backward ? k + 1 : k, kb = st.backward ? k : k + 1;
           const std::size_t a = leg(ka, s), b = leg(kb, s);
-          if (sc.next_stance[a]) {
+          if (legs.retrograde && !sc.next_stance[b] && !st.stance[b]) {
+            sc.next_stance[b] = 1;  // the posterior swinging leg yields: touch-down
+            sc.next_theta[b] = st.theta[b];
+            sc.next_foot[b] = tentative(kb, s);
+            if (kb > 0) next_gap(kb - 1, s);
+            if (kb + 1 < n) next_gap(kb, s);
+            changed = true;
+          } else if (sc.next_stance[a]) {
             sc.next_stance[a] = 0;  // the anterior planted leg yields: lift-off
             sc.next_foot[a] = tentative(ka, s);
             if (ka > 0) next_gap(ka - 1, s);

@@ -60,8 +60,15 @@ struct LegModel {
   double k_foot = 0.0, c_foot = 0.0, k_rig = 0.0, c_rig = 0.0, mu = 0.0;
   double motor_gain = 0.0, torque_limit = 0.0;
   bool coordination = true, yield = true, early = true, wait = true, pair = true;
+  bool swing_stall = true;      // rule S
+  bool retrograde = false;      // MillipedeParams::wave: the posterior leg yields, the head paces
+  bool antiphase = false;       // MillipedeParams::pairing: the two legs of a section half a cycle apart
   double sense_distance = 0.0;  // E fires below this distance between leg axes [m]
   double wait_timeout = 0.0;
+  double pair_window = 0.0;       // rule P's window, in_phase [cycle]
+  double antiphase_window = 0.0;  // rule P's window, antiphase [cycle]
+  double sense_fraction = 0.0;  // rule E fires this far from side by side to contact (0: at sense_distance)
+  double sense_distance_max = 0.0;  // no pair farther apart than this can fire E [m]
   double turn_speed = 0.0;
   double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
 

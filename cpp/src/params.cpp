@@ -21,6 +21,34 @@ const char* to_string(Backend backend) {
   return "unknown";
 }
 
+const char* to_string(Wave wave) {
+  switch (wave) {
+    case Wave::direct: return "direct";
+    case Wave::retrograde: return "retrograde";
+  }
+  return "unknown";
+}
+
+const char* to_string(Pairing pairing) {
+  switch (pairing) {
+    case Pairing::in_phase: return "in_phase";
+    case Pairing::antiphase: return "antiphase";
+  }
+  return "unknown";
+}
+
+Wave parse_wave(const std::string& name, const char* field) {
+  if (name == "direct") return Wave::direct;
+  if (name == "retrograde") return Wave::retrograde;
+  check::fail(field, "must be one of 'direct', 'retrograde'", "'" + name + "'");
+}
+
+Pairing parse_pairing(const std::string& name, const char* field) {
+  if (name == "in_phase") return Pairing::in_phase;
+  if (name == "antiphase") return Pairing::antiphase;
+  check::fail(field, "must be one of 'in_phase', 'antiphase'", "'" + name + "'");
+}
+
 Integrator parse_integrator(const std::string& name, const char* field) {
   if (name == "implicit") return Integrator::implicit;
   if (name == "implicit_scalar") return Integrator::implicit_scalar;
@@ -64,6 +92,21 @@ void MillipedeParams::validate() const {
   check::positive_at_most("MillipedeParams.motor_torque_limit", motor_torque_limit, 1e6);
   check::non_negative_at_most("MillipedeParams.sense_margin", sense_margin, 10.0);
   check::positive_at_most("MillipedeParams.wait_timeout", wait_timeout, 1e6);
+  if (!(sense_fraction >= 0.0 && sense_fraction < 1.0)) {
+    check::fail("MillipedeParams.sense_fraction", "must be in [0, 1)", check::show(sense_fraction));
+  }
+  if (!(pair_window > 0.0 && pair_window <= 1.0)) {
+    check::fail("MillipedeParams.pair_window", "must be in (0, 1] cycle", check::show(pair_window));
+  }
+  if (!(antiphase_window > 0.0 && antiphase_window < 0.5)) {
+    check::fail("MillipedeParams.antiphase_window", "must be in (0, 0.5) cycle", check::show(antiphase_window));
+  }
+  {
+    const auto w = static_cast<std::int32_t>(wave);
+    if (w < 0 || w > 1) check::fail("MillipedeParams.wave", "is not a known wave", check::show(w));
+    const auto q = static_cast<std::int32_t>(pairing);
+    if (q < 0 || q > 1) check::fail("MillipedeParams.pairing", "is not a known pairing", check::show(q));
+  }
   check::non_negative_at_most("MillipedeParams.turn_speed", turn_speed, 1000.0);
   if (!(head_turn_limit >= 0.0 && head_turn_limit <= 3.141592653589793)) {
     check::fail("MillipedeParams.head_turn_limit", "must be in [0, pi] rad", check::show(head_turn_limit));

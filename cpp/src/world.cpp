@@ -673,7 +673,7 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 7;
+constexpr std::uint32_t kFormat = 8;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {

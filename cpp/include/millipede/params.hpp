@@ -26,6 +26,27 @@ enum class Backend : std::int32_t {
   bullet = 1,  ///< Bullet Physics, double precision (only in builds with Bullet; MODEL.md 9)
 };
 
+/// Which way the legs' metachronal wave travels (MillipedeParams::wave, docs/gait.md).
+enum class Wave : std::int32_t {
+  direct = 0,      ///< tail to head (millipedes): the anterior leg of a touching pair yields, the tail paces
+  retrograde = 1,  ///< head to tail (centipedes): the posterior leg yields, the head paces
+};
+
+/// How the two legs of a section step (MillipedeParams::pairing, docs/gait.md).
+enum class Pairing : std::int32_t {
+  in_phase = 0,   ///< together (millipedes)
+  antiphase = 1,  ///< half a cycle apart (centipedes)
+};
+
+/// "direct" or "retrograde".
+const char* to_string(Wave wave);
+/// "in_phase" or "antiphase".
+const char* to_string(Pairing pairing);
+/// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
+Wave parse_wave(const std::string& name, const char* field = "MillipedeParams.wave");
+/// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
+Pairing parse_pairing(const std::string& name, const char* field = "MillipedeParams.pairing");
+
 /// Name used in Python and in messages: "implicit", "implicit_scalar", "explicit".
 const char* to_string(Integrator integrator);
 /// "native" or "bullet".
@@ -79,8 +100,14 @@ struct MillipedeParams {
   bool rule_early_liftoff = true;   ///< E: a stance leg lifts when its posterior neighbour swings close
   bool rule_wait = true;            ///< W: a stance leg at its rear limit waits for E (the tail does not)
   bool rule_pair = true;            ///< P: a leg at its rear limit lifts only with its partner
-  double sense_margin = 0.006;      ///< E senses a swinging neighbour within 2 r + margin [m]
+  bool rule_swing_stall = false;    ///< S: a swinging leg keeps its distance from the swinging leg ahead
+  double sense_margin = 0.006;      ///< S (and the retrograde release) keep this beyond contact [m]
+  double sense_fraction = 0.0;      ///< E fires this far (fraction) from side by side to contact (0: at 2 r + sense_margin)
   double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
+  double pair_window = 0.5;         ///< P, in_phase: a swinging partner at most this far through its cycle counts [cycle]
+  double antiphase_window = 0.1;    ///< P, antiphase: the partner at least 1/2 + this through its cycle [cycle]
+  Wave wave = Wave::direct;         ///< direction of the wave: direct (millipede) or retrograde (centipede)
+  Pairing pairing = Pairing::in_phase;  ///< the two legs of a section: in_phase (millipede) or antiphase (centipede)
   // turning (MODEL.md 4)
   double turn_speed = 3.0;          ///< the head's turning rate in swing [rad/s]
   double head_turn_limit = 0.7853981633974483;  ///< the head's largest angle off its neck [rad] (45 degrees)
@@ -180,12 +207,37 @@ struct MillipedeParams {
     f("rule_pair", &P::rule_pair,
       "Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its "
       "rear limit or in swing. Default True.");
+    f("rule_swing_stall", &P::rule_swing_stall,
+      "Rule S: a swinging leg does not close in on the swinging leg ahead of it nearer than "
+      "2 leg_radius + sense_margin: it holds its angle in the air. Default False.");
     f("sense_margin", &P::sense_margin,
       "Margin of rule E beyond contact [m], in [0, 10]: it sets the phase lag between neighbours (a wider "
       "margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets "
       "them touch). "
       "Default 0.006.");
+    f("sense_fraction", &P::sense_fraction,
+      "Rule E's trigger, in [0, 1): 0 (default) fires E within the fixed 2 leg_radius + sense_margin; "
+      "a fraction f > 0 fires it when the swinging posterior neighbour has closed f of the gap the "
+      "pair would have side by side (the posterior leg at this leg's angle, with the hips where they "
+      "are now: it follows the body's sag and bending) down to contact. Default 0.");
     f("wait_timeout", &P::wait_timeout, "Longest wait of rule W [s], in (0, 1e6]. Default 1.0.");
+    f("pair_window", &P::pair_window,
+      "Rule P, in_phase, in (0, 1] [cycle]: a leg at its rear limit lifts off only if its partner is "
+      "at its rear limit too or swinging and at most pair_window through its cycle (its progress read "
+      "from its state and angle at the gear's speeds). 0.5 (default) takes any swing of a gear whose "
+      "duty is 0.5 or more, as the rule always did. Default 0.5.");
+    f("antiphase_window", &P::antiphase_window,
+      "Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is "
+      "at least 1/2 + antiphase_window through its cycle (its progress read as for pair_window), so that "
+      "each leg waits for the other and their offset settles at half a cycle; of two legs both waiting "
+      "at their rear limits the one that has waited longer goes, the left one if equal. Default 0.1.");
+    f("wave", &P::wave,
+      "Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a "
+      "touching pair yields by lifting, the tail's legs pace) or 'retrograde' (head to tail, "
+      "centipedes: the posterior leg yields by touching down, the head's legs pace). Default 'direct'.");
+    f("pairing", &P::pairing,
+      "How the two legs of a section step (rule P): 'in_phase' (together, millipedes) or "
+      "'antiphase' (half a cycle apart, centipedes). Default 'in_phase'.");
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
       "in [0, 1000]. Default 3.0.");
