@@ -192,7 +192,13 @@ void expose_world(py::module_& m) {
             h.get().set_backward(convert::to_bool(backward, "BrainControl.set_backward: backward"));
           }, py::arg("backward"),
            "Walks backward (True: the legs push forward and swing back, the coordination rules "
-           "mirrored) or forward (False). It stays so until changed.");
+           "mirrored) or forward (False). It stays so until changed.")
+      .def(
+          "set_gear",
+          [](ControlHandle& h, const py::object& duty) {
+            h.get().set_gear(convert::to_double(duty, "BrainControl.set_gear: duty"));
+          }, py::arg("duty"),
+          "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.3, 0.8], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.");
   py::class_<Food>(m, "Food", "A food source: id, position (x, y) [m], amount.")
       .def_readonly("id", &Food::id, "Id given by World.add_food.")
       .def_property_readonly("position", [](const Food& f) { return py::make_tuple(f.x, f.y); }, "(x, y) [m].")
@@ -337,6 +343,14 @@ void expose_world(py::module_& m) {
            "turns toward it at turn_speed while its legs swing; the body follows.")
       .def_property_readonly("objective_turn", &Millipede::objective_turn,
                              "What is left of the objective turn [rad], + = left.")
+      .def(
+          "set_gear", [](Millipede& b, const py::object& duty) { b.set_gear(convert::to_double(duty, "Millipede.set_gear: duty")); },
+          py::arg("duty"), "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.3, 0.8], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.")
+      .def_property_readonly("gear", &Millipede::gear,
+                             "The nominal duty factor of the current gear: swing / (push + swing) of gear_speeds.")
+      .def_property_readonly("gear_speeds", &Millipede::gear_speeds,
+                             "The leg speeds of the current gear, (push_speed, swing_speed) [rad/s]: the "
+                             "MillipedeParams' until set_gear changes them.")
       .def_property(
           "walking_backward", &Millipede::walking_backward,
           [](Millipede& b, const py::object& v) { b.set_walking_backward(convert::to_bool(v, "walking_backward")); },

@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 
 #include "body.hpp"
+#include "legs.hpp"
 #include "millipede/brain.hpp"
 #include "millipede/params.hpp"
 #include "millipede/world.hpp"
@@ -81,8 +82,9 @@ Perception sense(const BrainModel& brain, const BodyState& body, double time, co
 // world's random stream.
 class BrainTick : public BrainControl {
  public:
-  BrainTick(Rng& rng, double* objective, std::uint8_t* backward, double heading)
-      : rng_(rng), objective_(objective), backward_(backward), heading_(heading) {}
+  BrainTick(Rng& rng, double* objective, std::uint8_t* backward, double heading, const LegModel* legs = nullptr,
+            LegState* leg_state = nullptr)
+      : rng_(rng), objective_(objective), backward_(backward), heading_(heading), legs_(legs), leg_state_(leg_state) {}
   void set_objective_turn(double angle) override {
     // (the field's name is a std::string made only for the error: a tick allocates nothing)
     if (!std::isfinite(angle)) check::finite("BrainControl.set_objective_turn: angle", angle);
@@ -90,12 +92,18 @@ class BrainTick : public BrainControl {
   }
   double uniform() override { return rng_.uniform(); }
   void set_backward(bool backward) override { *backward_ = backward ? 1 : 0; }
+  void set_gear(double duty) override {
+    if (!legs_ || !legs_->enabled) throw std::logic_error("BrainControl.set_gear: this millipede has no legs");
+    millipede::set_gear(*legs_, duty, *leg_state_, "BrainControl.set_gear: duty");
+  }
 
  private:
   Rng& rng_;
   double* objective_;
   std::uint8_t* backward_;
   double heading_;
+  const LegModel* legs_;
+  LegState* leg_state_;
 };
 
 void think(const BrainModel& brain, const Perception& p, BrainState& state,

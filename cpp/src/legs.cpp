@@ -2,6 +2,7 @@
 
 #include "fastmath.hpp"
 #include "segments.hpp"
+#include "validate.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -122,6 +123,7 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.theta_max = p.leg_swing_limit;
   m.push_speed = p.push_speed;
   m.swing_speed = p.swing_speed;
+  m.gear_sum = p.push_speed + p.swing_speed;
   m.lift = p.swing_lift;
   m.radius = p.leg_radius;
   m.k_foot = p.foot_stiffness;
@@ -162,6 +164,15 @@ void LegState::resize(int n) {
   lift.assign(m, 1.0);
   objective = 0.0;
   backward = 0;
+  push_speed = swing_speed = 0.0;
+}
+
+void set_gear(const LegModel& legs, double duty, LegState& st, const char* field) {
+  if (!(duty >= kMinGear && duty <= kMaxGear)) {
+    check::fail(field, "must be a duty factor in [0.3, 0.8]", check::show(duty));
+  }
+  st.swing_speed = legs.gear_sum * duty;
+  st.push_speed = legs.gear_sum * (1.0 - duty);
 }
 
 void LegScratch::resize(int n) {
@@ -224,6 +235,8 @@ void leg_segment(const LegModel& legs, const BodyState& body, const LegState& st
 void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, Rng* rng, LegState& st) {
   st.resize(legs.n);
   st.objective = body.heading.empty() ? 0.0 : body.heading[0];
+  st.push_speed = legs.push_speed;
+  st.swing_speed = legs.swing_speed;
   if (!legs.enabled) return;
   for (int k = 0; k < legs.n; ++k) {
     for (int s = 0; s < 2; ++s) {

@@ -69,6 +69,7 @@ struct LegModel {
   double antiphase_window = 0.0;  // rule P's window, antiphase [cycle]
   double sense_fraction = 0.0;  // rule E fires this far from side by side to contact (0: at sense_distance)
   double sense_distance_max = 0.0;  // no pair farther apart than this can fire E [m]
+  double gear_sum = 0.0;  // push_speed + swing_speed of the params: what set_gear holds [rad/s]
   double turn_speed = 0.0;
   double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
 
@@ -87,6 +88,7 @@ struct LegState {
   std::vector<double> lift;              // a swinging foot's lift, as a fraction of the full lift (1 but under an overhang)
   double objective = 0.0;                // the head's objective heading [rad]
   std::uint8_t backward = 0;             // 1 = walking backward (the cycle and the rules mirrored)
+  double push_speed = 0.0, swing_speed = 0.0;  // the gear now [rad/s] (set_gear; the LegModel follows)
 
   void resize(int n);
   // Calls f(vector) for every per-leg array above, in a fixed order (serialisation, copies).
@@ -132,6 +134,19 @@ struct LegScratch {
     return near_ids.data() + near_start[i];
   }
 };
+
+// The gear's bounds (Millipede::set_gear): nominal duty factors.
+inline constexpr double kMinGear = 0.3, kMaxGear = 0.8;
+
+// Sets the gear `duty` (checked: in [kMinGear, kMaxGear], finite; `field` names it in the
+// error) into the state: swing = S duty, push = S (1 - duty), S = gear_sum.
+void set_gear(const LegModel& legs, double duty, LegState& state, const char* field);
+
+// The LegModel's leg speeds from the state's gear (before each step's rules).
+inline void follow_gear(LegModel& legs, const LegState& state) {
+  legs.push_speed = state.push_speed;
+  legs.swing_speed = state.swing_speed;
+}
 
 // Puts the legs in their initial state: all planted at theta = 0, or, with rng, each
 // leg's angle uniform in [-theta_max, theta_max] and its state stance/swing with

@@ -165,6 +165,19 @@ void Millipede::set_walking_backward(bool backward) {
 }
 bool Millipede::walking_backward() const { return impl_->leg_state.backward != 0; }
 
+void Millipede::set_gear(double duty) {
+  if (!impl_->legs.enabled) throw std::logic_error("Millipede.set_gear: this millipede has no legs");
+  UseGuard guard(*impl_->user, "Millipede.set_gear");
+  millipede::set_gear(impl_->legs, duty, impl_->leg_state, "Millipede.set_gear: duty");
+}
+double Millipede::gear() const {
+  const LegState& l = impl_->leg_state;
+  return l.swing_speed / (l.push_speed + l.swing_speed);
+}
+std::pair<double, double> Millipede::gear_speeds() const {
+  return {impl_->leg_state.push_speed, impl_->leg_state.swing_speed};
+}
+
 // ---------------------------------------------------------------------------------------
 // Recorder
 
@@ -483,7 +496,8 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
           const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
           c.perception = sense(c.brain, c.state, time(), w.obstacles, c.antenna_near, w.others.data(),
                                static_cast<int>(w.others.size()), w.food, remaining, c.brain_state.home);
-          BrainTick control(w.rng, &c.leg_state.objective, &c.leg_state.backward, c.state.heading[0]);
+          BrainTick control(w.rng, &c.leg_state.objective, &c.leg_state.backward, c.state.heading[0], &c.legs,
+                            &c.leg_state);
           think(c.brain, c.perception, c.brain_state, c.user_modes, control);
         }
       } catch (...) {
@@ -497,6 +511,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     auto near_and_legs = [&](Millipede::Impl& c) {
       find_near(w.obstacles, p.dt, c);
       sw.lap(prof.near);
+      follow_gear(c.legs, c.leg_state);  // the gear now (Millipede::set_gear, a brain's, a blob's)
       coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
                       w.scratch_of(c));
       sw.lap(prof.legs);
@@ -742,6 +757,8 @@ void put_part(BlobWriter& w, const LegState& l) {
   l.arrays([&](const auto& v) { put_array(w, v); });
   w.put(l.objective);
   w.put(l.backward);
+  w.put(l.push_speed);
+  w.put(l.swing_speed);
 }
 void put_part(BlobWriter& w, const BrainState& b) {
   BrainState::each(b, [&](const auto& v) { w.put(v); });
@@ -765,6 +782,8 @@ void get_part(BlobReader& r, LegState& l, const std::string& at) {
   l.arrays([&](auto& v) { get_array(r, v); });
   l.objective = r.get<double>();
   l.backward = r.get<std::uint8_t>();
+  l.push_speed = r.get<double>();
+  l.swing_speed = r.get<double>();
   for (std::size_t j = 0; j < l.theta.size(); ++j) {
     expect(at, "theta", j, l.theta[j], kFinite, "must be finite");
     expect(at, "stance", j, l.stance[j], kBool, "must be 0 or 1");
@@ -777,6 +796,9 @@ void get_part(BlobReader& r, LegState& l, const std::string& at) {
   }
   expect(at, "objective", std::size_t(-1), l.objective, kFinite, "must be finite");
   expect(at, "backward", std::size_t(-1), l.backward, kBool, "must be 0 or 1");
+  auto speed = [](double v) { return v >= 0.0 && v <= 1000.0; };
+  expect(at, "push_speed", std::size_t(-1), l.push_speed, speed, "must be in [0, 1000] rad/s");
+  expect(at, "swing_speed", std::size_t(-1), l.swing_speed, speed, "must be in [0, 1000] rad/s");
 }
 void get_part(BlobReader& r, BrainState& b, const std::string& where) {
   BrainState::each(b, [&](auto& v) { v = r.get<std::decay_t<decltype(v)>>(); });

@@ -89,10 +89,22 @@ class MillipedeParams:
     """Rule W: a stance leg that reaches its rear limit waits there for rule E (at most wait_timeout); the tail's legs, with no posterior neighbour, do not wait. Default True."""
     rule_pair: bool
     """Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its rear limit or in swing. Default True."""
+    rule_swing_stall: bool
+    """Rule S: a swinging leg does not close in on the swinging leg ahead of it nearer than 2 leg_radius + sense_margin: it holds its angle in the air. Default False."""
     sense_margin: float
-    """Margin of rule E beyond contact [m], >= 0: it sets the phase lag between neighbours (a wider margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets them touch). Default 0.006."""
+    """Margin of rule E beyond contact [m], >= 0: it sets the phase lag between neighbours (a wider margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets them touch); also the distance of rule S and of the retrograde release. Default 0.006."""
+    sense_fraction: float
+    """Rule E's trigger, in [0, 1): 0 (default) fires E within the fixed 2 leg_radius + sense_margin; a fraction f > 0 fires it when the swinging posterior neighbour has closed f of the gap the pair would have side by side (the posterior leg at this leg's angle, with the hips where they are now) down to contact. Default 0."""
     wait_timeout: float
     """Longest wait of rule W [s], > 0. Default 1.0."""
+    pair_window: float
+    """Rule P, in_phase, in (0, 1] [cycle]: a leg at its rear limit lifts off only if its partner is at its rear limit too or swinging and at most pair_window through its cycle (read from its state and angle at the gear's speeds). 0.5 (default) takes any swing of a gear whose duty is 0.5 or more. Default 0.5."""
+    antiphase_window: float
+    """Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is at least 1/2 + antiphase_window through its cycle; of two legs both waiting, the one that waited longer goes (the left one if equal). Default 0.1."""
+    wave: str
+    """Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a touching pair yields by lifting, the tail paces) or 'retrograde' (head to tail, centipedes: the posterior leg yields by touching down, the head paces). Default 'direct'."""
+    pairing: str
+    """How the two legs of a section step (rule P): 'in_phase' (together, millipedes) or 'antiphase' (half a cycle apart, centipedes). Default 'in_phase'."""
     turn_speed: float
     """Angular speed at which the head turns toward its objective while its legs swing [rad/s], >= 0. Default 3.0."""
     head_turn_limit: float
@@ -160,8 +172,14 @@ class MillipedeParams:
         rule_early_liftoff: bool = True,
         rule_wait: bool = True,
         rule_pair: bool = True,
+        rule_swing_stall: bool = False,
         sense_margin: float = 0.006,
+        sense_fraction: float = 0.0,
         wait_timeout: float = 1.0,
+        pair_window: float = 0.5,
+        antiphase_window: float = 0.1,
+        wave: str = "direct",
+        pairing: str = "in_phase",
         turn_speed: float = 3.0,
         head_turn_limit: float = 0.7853981633974483,
         antenna_length: float = 0.04,
@@ -354,6 +372,8 @@ class BrainControl:
         """A uniform number in [0, 1) from the world's seeded stream."""
     def set_backward(self, backward: bool) -> None:
         """Walks backward (True: the legs push forward and swing back, the coordination rules mirrored) or forward (False). It stays so until changed."""
+    def set_gear(self, duty: float) -> None:
+        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.3, 0.8], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
 
 class Food:
     """A food source: id, position (x, y) [m], amount."""
@@ -523,6 +543,14 @@ class Millipede:
         """Whether it walks backward: every leg pushes forward and swings back, the coordination rules mirrored; the head still steers. Default False (a brain sets it through BrainControl.set_backward)."""
     @walking_backward.setter
     def walking_backward(self, backward: bool) -> None: ...
+    def set_gear(self, duty: float) -> None:
+        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.3, 0.8], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
+    @property
+    def gear(self) -> float:
+        """The nominal duty factor of the current gear: swing / (push + swing) of gear_speeds."""
+    @property
+    def gear_speeds(self) -> tuple[float, float]:
+        """The leg speeds of the current gear, (push_speed, swing_speed) [rad/s]: the MillipedeParams' until set_gear changes them."""
     @property
     def placement(self) -> dict[str, Any]:
         """Where and how it was added (a new dict): position (x, y) [m], height [m] or None (resting on the ground), heading [rad], random_legs, brain."""

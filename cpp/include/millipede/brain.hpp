@@ -16,6 +16,7 @@
 /// with their own priority, e.g. flee_predator at 15.
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 namespace millipede {
@@ -46,6 +47,13 @@ class BrainControl {
   /// Walks backward (true) or forward (false): the legs push forward and swing back, the
   /// coordination rules mirrored (Millipede::set_walking_backward). It stays so until changed.
   virtual void set_backward(bool backward) = 0;
+  /// Shifts gear: the legs' nominal duty factor, in [0.3, 0.8] (Millipede::set_gear; it stays
+  /// so until changed). Throws std::invalid_argument naming the value outside the range.
+  /// The default refuses (std::logic_error): a control that cannot shift gear.
+  virtual void set_gear(double duty) {
+    (void)duty;
+    throw std::logic_error("BrainControl.set_gear: this control cannot shift gear");
+  }
 };
 
 /// A mode of the brain: it wants control or not, and steers when it has it.

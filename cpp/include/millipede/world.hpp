@@ -30,6 +30,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -156,6 +157,20 @@ class Millipede {
   void set_walking_backward(bool backward);
   /// Whether it walks backward.
   bool walking_backward() const;
+  /// Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle
+  /// a leg is planted) to `duty`, in [kMinGear, kMaxGear] = [0.3, 0.8], through the two leg
+  /// speeds: swing_speed = S duty, push_speed = S (1 - duty), S = the sum of the
+  /// MillipedeParams' push_speed and swing_speed (4 rad/s by default), which it holds
+  /// constant (and with it, to within 20% over the range, the stepping frequency
+  /// S duty (1 - duty) / (2 leg_swing_limit)). The new speeds act from the next step; the
+  /// measured duty runs above the nominal one in the faster gears (docs/gait.md). A brain sets
+  /// it through BrainControl::set_gear. Throws std::invalid_argument naming the value if
+  /// duty is outside the range or not finite, std::logic_error if the millipede has no legs.
+  void set_gear(double duty);
+  /// The nominal duty factor now: swing_speed / (push_speed + swing_speed) of the current gear.
+  double gear() const;
+  /// The leg speeds of the current gear [rad/s]: (push, swing).
+  std::pair<double, double> gear_speeds() const;
 
   /// Whether it has a brain (Placement::brain).
   bool has_brain() const;
