@@ -163,3 +163,69 @@ def sweep_run(params: dict, seed: int) -> dict:
         "coll_last": s["collisions_per_leg_per_cycle_last"],
         "coll_all": s["collisions_per_leg_per_cycle"],
     }
+
+
+def _slice(h: analysis.GaitHistory, t0: float, t1: float) -> analysis.GaitHistory:
+    """The part of a history with t0 <= time <= t1."""
+    sel = (h.times >= t0) & (h.times <= t1)
+    return analysis.GaitHistory(times=h.times[sel], leg_stance=h.leg_stance[sel], leg_angles=h.leg_angles[sel],
+                                positions=h.positions[sel], collisions=h.collisions[sel],
+                                segment_length=h.segment_length)
+
+
+def gear_change_run(
+    params: MillipedeParams | None = None,
+    seed: int = 0,
+    gears: tuple = ((0.75, 10.0), (0.4, 10.0), (0.75, 10.0)),
+    world: WorldParams | None = None,
+    threshold: float = 0.9,
+) -> dict:
+    """Walks from a random start through ``gears``, a sequence of (duty, seconds): each
+    duty is set with :meth:`millipede.Millipede.set_gear` while walking (the first one at
+    the start) and held for its seconds [s]. Returns ``recovery_cycles``: for each change
+    after the first, the time from the change to the first window centre from which the
+    windowed R of both sides (:func:`millipede.analysis.coherence_over_time`: 2 cycles
+    wide, a quarter cycle apart) stays >= ``threshold`` to the end of that stretch, in the
+    new gear's stepping periods (0 if it never dropped; ``None`` if it does not recover);
+    and ``stretches``: per gear its duty set, measured duty, R (the lower side's) and lag
+    over its second half, speed [body lengths per cycle] and stepping period [s]."""
+    p = params or MillipedeParams()
+    wp = (world or WorldParams()).replace(seed=seed)
+    w = World(wp)
+    m = w.add_millipede(p, random_legs=True, brain=False)
+    total = sum(s for _, s in gears)
+    rec = w.add_recorder(0, every=5, seconds=total + 1.0)
+    bounds = []
+    for duty, seconds in gears:
+        m.set_gear(duty)
+        t0 = w.time
+        w.step(int(round(seconds / wp.dt)))
+        bounds.append((t0, w.time))
+    h = history_of(rec, p.segment_length)
+    t, r_l = analysis.coherence_over_time(h, 0)
+    _, r_r = analysis.coherence_over_time(h, 1)
+    good = (np.nan_to_num(r_l, nan=-1.0) >= threshold) & (np.nan_to_num(r_r, nan=-1.0) >= threshold)
+    stretches, recovery = [], []
+    for i, (t0, t1) in enumerate(bounds):
+        part = _slice(h, t0, t1)
+        period = analysis.stepping_period(part)
+        half = _slice(h, 0.5 * (t0 + t1), t1)
+        sides = [analysis.coherence(half, s) for s in (0, 1)]
+        stretches.append({
+            "duty_set": gears[i][0],
+            "duty": analysis.duty_factor(part).mean,
+            "R": min(x.R for x in sides),
+            "lag": float(np.mean([x.mean_lag for x in sides])),
+            "speed_bl_cycle": analysis.speed(part).body_lengths_per_cycle,
+            "period_s": period,
+        })
+        if i == 0:
+            continue
+        inside = (t >= t0) & (t <= t1 - period)
+        ok, tt = good[inside], t[inside]
+        if ok.size == 0 or not ok[-1]:
+            recovery.append(None)
+            continue
+        bad = np.flatnonzero(~ok)
+        recovery.append(0.0 if not bad.size else max(0.0, float(tt[int(bad[-1]) + 1] - t0) / period))
+    return {"recovery_cycles": recovery, "stretches": stretches}
