@@ -71,6 +71,27 @@ TEST_CASE("unknown integrator and backend names are refused", "[validation]") {
   CHECK(parse_backend("native") == Backend::native);
 }
 
+TEST_CASE("wave, pairing, the new rule numbers and the gear are checked", "[validation]") {
+  CHECK_THROWS_WITH(parse_wave("sideways"), Contains("MillipedeParams.wave") && Contains("'sideways'"));
+  CHECK_THROWS_WITH(parse_pairing("alternate"), Contains("MillipedeParams.pairing") && Contains("'alternate'"));
+  CHECK(parse_wave("retrograde") == Wave::retrograde);
+  CHECK(parse_pairing("antiphase") == Pairing::antiphase);
+  CHECK(std::string(to_string(Wave::direct)) == "direct");
+  CHECK(std::string(to_string(Pairing::in_phase)) == "in_phase");
+  check_bad_millipede([](auto& p) { p.wave = static_cast<Wave>(3); }, "MillipedeParams.wave", "3");
+  check_bad_millipede([](auto& p) { p.pairing = static_cast<Pairing>(-1); }, "MillipedeParams.pairing", "-1");
+  check_bad_millipede([](auto& p) { p.sense_fraction = 1.0; }, "MillipedeParams.sense_fraction", "1");
+  check_bad_millipede([](auto& p) { p.pair_window = 0.0; }, "MillipedeParams.pair_window", "0");
+  check_bad_millipede([](auto& p) { p.antiphase_window = 0.5; }, "MillipedeParams.antiphase_window", "0.5");
+  World w;
+  Millipede& m = w.add_millipede(MillipedeParams{});
+  CHECK_THROWS_WITH(m.set_gear(0.9), Contains("set_gear") && Contains("0.9"));
+  CHECK_THROWS_WITH(m.set_gear(kNaN), Contains("set_gear") && Contains("nan"));
+  m.set_gear(0.3);
+  CHECK(m.gear() == Approx(0.3));
+  CHECK(m.gear_speeds().first == Approx(2.8));
+}
+
 TEST_CASE("bad placements, positions and step counts are refused", "[validation]") {
   World w;
   CHECK_THROWS_WITH(w.add_millipede(MillipedeParams{}, Placement{kNaN, 0.0, {}, 0.0}),
