@@ -1,10 +1,17 @@
 """The gait study of issue 3: many random starts, ablations, gears, turning, time step.
 
     python benchmarks/gait_study.py [--starts 200] [--ablation-starts 50] [--seconds 28]
-                                    [--jobs 2] [--only starts,ablation,gears,turning,timestep]
+                                    [--jobs 2] [--only starts,ablation,gears,centipede,gearchange,
+                                                       newablation,turning,timestep]
                                     [--json results/gait_study.json] [--out DIR] [--executor ADDR]
                                     [--no-progress]
 
+"gears": nominal duty 0.3-0.8 set as Millipede.set_gear does (push = S (1 - duty), swing =
+S duty, S = 4 rad/s), with the gear legs (leg_length 0.02, sense_fraction 0.5) and with the
+default legs; a plot of lag and legs per wave against the measured duty goes to
+docs/images/gait_gears.png (--plot PATH). "centipede": wave="retrograde",
+pairing="antiphase". "gearchange": push -> fast -> push gear while walking
+(millipede.gait.gear_change_run). "newablation": the new pieces taken away one at a time.
 "timestep": the ablation's number of starts at each dt from 0.25 to 6 ms (the default is
 2 ms), recorded every 10 ms whatever the dt.
 
@@ -41,6 +48,27 @@ def _variant_run(params, seed):
     p = dict(params)
     overrides = json.loads(p.pop("variant"))
     return gait.sweep_run({**p, **overrides}, seed)
+
+
+def _gear_change(params, seed):
+    p = dict(params)
+    overrides = json.loads(p.pop("variant"))
+    gears = tuple(tuple(g) for g in json.loads(p.pop("gears")))
+    r = gait.gear_change_run(mp.MillipedeParams(**overrides), seed=seed, gears=gears)
+    out = {f"recovery_{i}": (math.inf if c is None else c) for i, c in enumerate(r["recovery_cycles"])}
+    for i, st in enumerate(r["stretches"]):
+        out.update({f"duty_{i}": st["duty"], f"R_{i}": st["R"], f"speed_{i}": st["speed_bl_cycle"]})
+    return out
+
+
+# the gear legs: shorter legs (r0 = 17.3 mm: neighbours have 29 degrees of room before they
+# touch, against 17 with the default 30 mm legs) and rule E read from the pair's own gap
+GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.5}
+GEAR_SUM = 4.0  # push_speed + swing_speed of the default params, which set_gear holds
+
+
+def gear_speeds(duty):
+    return {"push_speed": GEAR_SUM * (1 - duty), "swing_speed": GEAR_SUM * duty}
 
 
 def _turn_run(params, seed):
@@ -120,7 +148,8 @@ def main(argv=None):
     ap.add_argument("--ablation-starts", type=int, default=50)
     ap.add_argument("--seconds", type=float, default=28.0)
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--only", default="starts,ablation,gears,turning,timestep")
+    ap.add_argument("--only", default="starts,ablation,gears,centipede,gearchange,newablation,turning,timestep")
+    ap.add_argument("--plot", default=os.path.join(os.path.dirname(__file__), "..", "docs", "images", "gait_gears.png"))
     ap.add_argument("--json", default=None)
     ap.add_argument("--out", default=None, help="stream each table's rows to DIR/<table>.csv (and resume)")
     ap.add_argument("--executor", default=None, help="dask://HOST:PORT: run on that Dask scheduler")
@@ -175,19 +204,124 @@ def main(argv=None):
                   ["variant", "success", "R p5 / median", "direct", "|dphi_LR|", "collisions/leg/cycle (last 8)",
                    "speed [BL/cycle]"], rows)
         if "gears" in only:
-            gears = [(5.0, 1.2), (3.5, 1.5), (2.0, 2.0), (1.5, 2.5), (1.0, 3.0), (0.8, 3.2)]
+            duties = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
             rows, out["gears"] = [], []
-            for push, swing in gears:
-                d = describe(study.many(f"gears-{push:g}-{swing:g}", {"push_speed": push, "swing_speed": swing},
-                                        a.ablation_starts, a.seconds))
-                d.update(push_speed=push, swing_speed=swing)
-                out["gears"].append(d)
-                rows.append([f"{push:g} / {swing:g}", f(swing / (push + swing)), f(d["duty_median"]),
-                             f(d["lag_median"], 3), f(1 / abs(d["lag_median"]), 1), f(d["freq_median_hz"]),
-                             f(d["speed_bl_cycle"], 3), f(d["speed_bl_s"], 3), f"{d['success_pct']:.0f}%"])
-            table(f"gears, {a.ablation_starts} random starts each",
-                  ["push / swing [rad/s]", "nominal duty", "measured duty", "lag [cycle/leg]", "legs per wave",
-                   "frequency [Hz]", "speed [BL/cycle]", "speed [BL/s]", "success"], rows)
+            for legs_name, legs in (("gear legs", GEAR_LEGS), ("default legs", {})):
+                for duty in duties:
+                    d = describe(study.many(f"gears-{'g' if legs else 'd'}-{duty:g}", {**legs, **gear_speeds(duty)},
+                                            a.ablation_starts, a.seconds))
+                    d.update(legs=legs_name, duty_set=duty)
+                    out["gears"].append(d)
+                    rows.append([legs_name, f(duty), f"{GEAR_SUM * (1 - duty):.2f} / {GEAR_SUM * duty:.2f}",
+                                 f(d["duty_median"]), f"{d['success_pct']:.0f}%", f"{f(d['R_p5'])} / {f(d['R_median'], 3)}",
+                                 f(d["lag_median"], 3), f(1 / abs(d["lag_median"]), 1), f(d["lr_median"], 3),
+                                 f(d["freq_median_hz"]), f(d["speed_bl_cycle"], 3), f(d["speed_bl_s"], 3),
+                                 f(d["coll_last_median"], 3)])
+            table(f"gears (set_gear's mapping), {a.ablation_starts} random starts each",
+                  ["legs", "duty set", "push / swing [rad/s]", "measured duty", "success", "R p5 / median",
+                   "lag [cycle/leg]", "legs per wave", "|dphi_LR|", "frequency [Hz]", "speed [BL/cycle]",
+                   "speed [BL/s]", "collisions/leg/cycle (last 8)"], rows)
+            if a.plot:
+                try:
+                    import matplotlib
+
+                    matplotlib.use("Agg")
+                    import matplotlib.pyplot as plt
+
+                    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
+                    for legs_name, marker in (("gear legs", "o-"), ("default legs", "s--")):
+                        g = [d for d in out["gears"] if d["legs"] == legs_name]
+                        x = [d["duty_median"] for d in g]
+                        ok = [d["success_pct"] >= 95 for d in g]
+                        axes[0].plot(x, [d["lag_median"] for d in g], marker, label=legs_name)
+                        axes[1].plot(x, [1 / abs(d["lag_median"]) for d in g], marker, label=legs_name)
+                        for ax, y in ((axes[0], [d["lag_median"] for d in g]), (axes[1], [1 / abs(d["lag_median"]) for d in g])):
+                            ax.scatter([xi for xi, o in zip(x, ok) if not o], [yi for yi, o in zip(y, ok) if not o],
+                                       s=90, facecolors="none", edgecolors="r")
+                    axes[0].set(xlabel="measured duty factor", ylabel="lag [cycle per leg] (< 0: direct)")
+                    axes[1].set(xlabel="measured duty factor", ylabel="legs per wave")
+                    axes[0].legend(fontsize=8)
+                    axes[1].set_title("red circles: success < 95%", fontsize=8)
+                    fig.tight_layout()
+                    os.makedirs(os.path.dirname(a.plot) or ".", exist_ok=True)
+                    fig.savefig(a.plot, dpi=110)
+                    print(f"\nplot: {a.plot}")
+                except ImportError:
+                    print("\n(no matplotlib: no plot)")
+        if "centipede" in only:
+            variants = [
+                ("millipede (default)", {}),
+                ("centipede: wave=retrograde, pairing=antiphase", {"wave": "retrograde", "pairing": "antiphase"}),
+                ("wave=retrograde only", {"wave": "retrograde"}),
+                ("pairing=antiphase only", {"pairing": "antiphase"}),
+                ("centipede, gear legs, duty 0.5", {"wave": "retrograde", "pairing": "antiphase", **GEAR_LEGS,
+                                                    **gear_speeds(0.5)}),
+            ]
+            rows, out["centipede"] = [], {}
+            for k, (name, ov) in enumerate(variants):
+                rs = study.many(f"centipede-{k}", ov, a.ablation_starts, a.seconds)
+                d = describe(rs)
+                d["retrograde_pct"] = 100.0 * sum(r["lag"] > 0 for r in rs if r["lag"] == r["lag"]) / len(rs)
+                out["centipede"][name] = d
+                rows.append([name, f"{d['success_pct']:.0f}%", f"{d['direct_pct']:.0f}% / {d['retrograde_pct']:.0f}%",
+                             f"{f(d['R_p5'])} / {f(d['R_median'], 3)}", f(d["lag_median"], 3), f(d["lr_median"], 3),
+                             f(d["duty_median"]), f(d["freq_median_hz"]), f(d["speed_bl_cycle"], 3),
+                             f(d["coll_last_median"], 3)])
+            table(f"centipede, {a.ablation_starts} random starts each",
+                  ["variant", "success", "direct / retrograde", "R p5 / median", "lag [cycle/leg]", "|dphi_LR|",
+                   "duty", "frequency [Hz]", "speed [BL/cycle]", "collisions/leg/cycle (last 8)"], rows)
+        if "gearchange" in only:
+            cases = [("gear legs: 0.75 -> 0.4 -> 0.75", GEAR_LEGS, [[0.75, 10.0], [0.4, 10.0], [0.75, 10.0]]),
+                     ("gear legs: 0.75 -> 0.3 -> 0.75", GEAR_LEGS, [[0.75, 10.0], [0.3, 10.0], [0.75, 10.0]]),
+                     ("default legs: 0.75 -> 0.6 -> 0.75", {}, [[0.75, 10.0], [0.6, 10.0], [0.75, 10.0]])]
+            rows, out["gearchange"] = [], {}
+            starts = min(a.ablation_starts, 20)
+            for k, (name, ov, gears) in enumerate(cases):
+                rs = study.sweep(f"gearchange-{k}", _gear_change,
+                                 {"variant": [json.dumps(ov, sort_keys=True)], "gears": [json.dumps(gears)]},
+                                 list(range(starts)))
+                within = [sum(r[f"recovery_{i}"] <= 3 for r in rs) for i in (0, 1)]
+                d = {"runs": len(rs), "within3": within,
+                     "recovery_p95": [pct([r[f"recovery_{i}"] for r in rs], 95) if all(np.isfinite(r[f"recovery_{i}"]) for r in rs) else math.inf for i in (0, 1)],
+                     "duty": [pct([r[f"duty_{i}"] for r in rs], 50) for i in range(3)],
+                     "R": [pct([r[f"R_{i}"] for r in rs], 50) for i in range(3)],
+                     "speed": [pct([r[f"speed_{i}"] for r in rs], 50) for i in range(3)]}
+                out["gearchange"][name] = d
+                rows.append([name, f"{within[0]}/{len(rs)} ({f(d['recovery_p95'][0], 2)})",
+                             f"{within[1]}/{len(rs)} ({f(d['recovery_p95'][1], 2)})",
+                             " / ".join(f(x) for x in d["duty"]), " / ".join(f(x, 3) for x in d["R"]),
+                             " / ".join(f(x, 3) for x in d["speed"])])
+            table(f"gear change while walking (10 s each gear), {starts} random starts each",
+                  ["gears (nominal duty)", "R >= 0.9 again within 3 cycles: to the fast gear (p95 cycles)",
+                   "back to the push gear (p95 cycles)", "measured duty per stretch",
+                   "R per stretch (2nd half)", "speed per stretch [BL/cycle]"], rows)
+        if "newablation" in only:
+            fast = gear_speeds(0.4)
+            variants = [
+                ("gear legs, duty 0.4: all (leg_length 0.02, sense_fraction 0.5)", {**GEAR_LEGS, **fast}),
+                ("  without the E fraction (sense_fraction 0: fixed 7 mm)", {**GEAR_LEGS, **fast, "sense_fraction": 0.0}),
+                ("  without the shorter legs (leg_length 0.03)", {**GEAR_LEGS, **fast, "leg_length": 0.03}),
+                ("  with rule S (swing stall)", {**GEAR_LEGS, **fast, "rule_swing_stall": True}),
+                ("  P window 0.05 (just lifted)", {**GEAR_LEGS, **fast, "pair_window": 0.05}),
+                ("centipede: all", {"wave": "retrograde", "pairing": "antiphase"}),
+                ("  without E (no early touch-down)", {"wave": "retrograde", "pairing": "antiphase",
+                                                       "rule_early_liftoff": False}),
+                ("  without W (no wait for the leg ahead)", {"wave": "retrograde", "pairing": "antiphase",
+                                                             "rule_wait": False}),
+                ("  without Y", {"wave": "retrograde", "pairing": "antiphase", "rule_yield": False}),
+                ("  without P (pair gate)", {"wave": "retrograde", "pairing": "antiphase", "rule_pair": False}),
+            ]
+            rows, out["newablation"] = [], {}
+            for k, (name, ov) in enumerate(variants):
+                rs = study.many(f"newablation-{k}", ov, a.ablation_starts, a.seconds)
+                d = describe(rs)
+                out["newablation"][name] = d
+                rows.append([name, f"{d['success_pct']:.0f}%", f"{f(d['R_p5'])} / {f(d['R_median'])}",
+                             f(d["lag_median"], 3), f(d["lr_median"], 3), f(d["duty_median"]),
+                             f(d["coll_last_median"], 3), f(d["speed_bl_cycle"], 3)])
+            table(f"ablation of the new pieces, {a.ablation_starts} random starts each",
+                  ["variant", "success", "R p5 / median", "lag [cycle/leg]", "|dphi_LR|", "duty",
+                   "collisions/leg/cycle (last 8)", "speed [BL/cycle]"], rows)
         if "turning" in only:
             rows, out["turning"] = [], []
             for seed, t in enumerate(study.sweep("turning", _turn_run, {"angle": [math.pi / 2]}, list(range(5)))):
