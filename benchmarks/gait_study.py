@@ -63,7 +63,7 @@ def _gear_change(params, seed):
 
 # the gear legs: shorter legs (r0 = 17.3 mm: neighbours have 29 degrees of room before they
 # touch, against 17 with the default 30 mm legs) and rule E read from the pair's own gap
-GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.5}
+GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55}
 GEAR_SUM = 4.0  # push_speed + swing_speed of the default params, which set_gear holds
 
 
@@ -296,9 +296,9 @@ def main(argv=None):
                    "back to the push gear (p95 cycles)", "measured duty per stretch",
                    "R per stretch (2nd half)", "speed per stretch [BL/cycle]"], rows)
         if "newablation" in only:
-            fast = gear_speeds(0.4)
+            fast = gear_speeds(0.3)
             variants = [
-                ("gear legs, duty 0.4: all (leg_length 0.02, sense_fraction 0.5)", {**GEAR_LEGS, **fast}),
+                ("gear legs, duty 0.3: all (leg_length 0.02, sense_fraction 0.55)", {**GEAR_LEGS, **fast}),
                 ("  without the E fraction (sense_fraction 0: fixed 7 mm)", {**GEAR_LEGS, **fast, "sense_fraction": 0.0}),
                 ("  without the shorter legs (leg_length 0.03)", {**GEAR_LEGS, **fast, "leg_length": 0.03}),
                 ("  with rule S (swing stall)", {**GEAR_LEGS, **fast, "rule_swing_stall": True}),

@@ -100,7 +100,7 @@ class MillipedeParams:
     pair_window: float
     """Rule P, in_phase, in (0, 1] [cycle]: a leg at its rear limit lifts off only if its partner is at its rear limit too or swinging and at most pair_window through its cycle (read from its state and angle at the gear's speeds). 0.5 (default) takes any swing of a gear whose duty is 0.5 or more. Default 0.5."""
     antiphase_window: float
-    """Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is at least 1/2 + antiphase_window through its cycle; of two legs both waiting, the one that waited longer goes (the left one if equal). Default 0.1."""
+    """Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is at least 1/2 + antiphase_window through its cycle; of two legs both waiting, the one that waited longer goes (the left one if equal). Default 0.05."""
     wave: str
     """Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a touching pair yields by lifting, the tail paces) or 'retrograde' (head to tail, centipedes: the posterior leg yields by touching down, the head paces). Default 'direct'."""
     pairing: str
@@ -177,7 +177,7 @@ class MillipedeParams:
         sense_fraction: float = 0.0,
         wait_timeout: float = 1.0,
         pair_window: float = 0.5,
-        antiphase_window: float = 0.1,
+        antiphase_window: float = 0.05,
         wave: str = "direct",
         pairing: str = "in_phase",
         turn_speed: float = 3.0,

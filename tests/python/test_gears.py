@@ -14,7 +14,7 @@ needs_bullet = pytest.mark.skipif("bullet" not in mp.backends(), reason="this bu
 
 # the legs of the gears table (docs/gait.md): shorter legs leave neighbours room to swing,
 # and rule E reads the pair's own side-by-side gap
-GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.5}
+GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55}
 
 
 # --- the centipede: the same rules with two parameters flipped ------------------------------
@@ -163,7 +163,7 @@ def test_new_numbers_are_range_checked(field, value):
 def test_defaults_and_round_trips_of_the_new_fields():
     p = mp.MillipedeParams()
     assert (p.wave, p.pairing, p.rule_swing_stall, p.sense_fraction, p.pair_window, p.antiphase_window) == \
-        ("direct", "in_phase", False, 0.0, 0.5, 0.1)
+        ("direct", "in_phase", False, 0.0, 0.5, 0.05)
     q = mp.MillipedeParams(wave="retrograde", pairing="antiphase", sense_fraction=0.5, rule_swing_stall=True)
     assert mp.MillipedeParams(**q.to_dict()) == q
     import pickle

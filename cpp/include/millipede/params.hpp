@@ -105,7 +105,7 @@ struct MillipedeParams {
   double sense_fraction = 0.0;      ///< E fires this far (fraction) from side by side to contact (0: at 2 r + sense_margin)
   double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
   double pair_window = 0.5;         ///< P, in_phase: a swinging partner at most this far through its cycle counts [cycle]
-  double antiphase_window = 0.1;    ///< P, antiphase: the partner at least 1/2 + this through its cycle [cycle]
+  double antiphase_window = 0.05;   ///< P, antiphase: the partner at least 1/2 + this through its cycle [cycle]
   Wave wave = Wave::direct;         ///< direction of the wave: direct (millipede) or retrograde (centipede)
   Pairing pairing = Pairing::in_phase;  ///< the two legs of a section: in_phase (millipede) or antiphase (centipede)
   // turning (MODEL.md 4)
@@ -230,7 +230,7 @@ struct MillipedeParams {
       "Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is "
       "at least 1/2 + antiphase_window through its cycle (its progress read as for pair_window), so that "
       "each leg waits for the other and their offset settles at half a cycle; of two legs both waiting "
-      "at their rear limits the one that has waited longer goes, the left one if equal. Default 0.1.");
+      "at their rear limits the one that has waited longer goes, the left one if equal. Default 0.05.");
     f("wave", &P::wave,
       "Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a "
       "touching pair yields by lifting, the tail's legs pace) or 'retrograde' (head to tail, "

@@ -161,7 +161,7 @@ class Millipede {
   /// a leg is planted) to `duty`, in [kMinGear, kMaxGear] = [0.3, 0.8], through the two leg
   /// speeds: swing_speed = S duty, push_speed = S (1 - duty), S = the sum of the
   /// MillipedeParams' push_speed and swing_speed (4 rad/s by default), which it holds
-  /// constant (and with it, to within 20% over the range, the stepping frequency
+  /// constant (the nominal stepping frequency, within a factor 1.6 over the range, is
   /// S duty (1 - duty) / (2 leg_swing_limit)). The new speeds act from the next step; the
   /// measured duty runs above the nominal one in the faster gears (docs/gait.md). A brain sets
   /// it through BrainControl::set_gear. Throws std::invalid_argument naming the value if
