@@ -298,3 +298,79 @@ TEST_CASE("rule Y: a move into contact makes the anterior planted leg lift off a
     CHECK(off.st.collisions[Rig::j(2, s)] == 1);
   }
 }
+
+TEST_CASE("rule P, antiphase: a leg at its rear limit waits until its partner is past half its cycle",
+          "[rules]") {
+  // the tail (section 2: no posterior neighbour, so only P holds it) at its rear limit; its
+  // partner's progress reaches 1/2 + antiphase_window, at the default gear (swing 1/4 of
+  // the cycle), planted at theta_max - 2 theta_max (0.55 - 0.25) / 0.75 = +0.2 theta_max
+  const double threshold = 0.2 * 0.3490658503988659;
+  for (int s = 0; s < 2; ++s) {
+    for (double partner : {0.5 * 0.349, threshold + 0.02, threshold - 0.02, -0.3}) {
+      INFO("side " << s << ", partner planted at " << partner);
+      Rig r;
+      r.legs.antiphase = true;
+      r.set(2, s, -r.legs.theta_max, true);
+      r.set(2, 1 - s, partner, true);
+      r.decide();
+      CHECK(r.planted(2, s) == (partner > threshold));
+    }
+    // both at the rear limit: the one that has waited longer goes
+    Rig r;
+    r.legs.antiphase = true;
+    r.set(2, s, -r.legs.theta_max, true);
+    r.set(2, 1 - s, -r.legs.theta_max, true);
+    r.st.wait[Rig::j(2, s)] = 0.2;
+    r.st.wait[Rig::j(2, 1 - s)] = 0.1;
+    r.decide();
+    CHECK(!r.planted(2, s));
+    CHECK(r.planted(2, 1 - s));
+  }
+}
+
+TEST_CASE("retrograde: the posterior swinging leg yields by touching down; the head paces", "[rules]") {
+  for (int s = 0; s < 2; ++s) {
+    INFO("side " << s);
+    // section 1 planted at 0, its posterior neighbour swinging toward it: direct, the
+    // anterior (1) lifts off (E, at 4 mm); retrograde, the posterior (2) touches down where it is
+    for (bool retro : {false, true}) {
+      Rig r;
+      r.legs.retrograde = retro;
+      r.set(1, s, 0.0, true);
+      r.set(1, 1 - s, 0.0, true);
+      const double th = angle_for_gap(r, 1, 2, s, false, 0.0, r.legs.theta_max, 0.004);
+      r.decide();
+      CHECK(r.planted(1, s) == retro);
+      CHECK(r.planted(2, s) == retro);
+      if (retro) CHECK(r.theta(2, s) == th);  // down where it was
+    }
+    // the head's legs pace: at their rear limit with nothing ahead they lift; a leg behind
+    // a planted leg waits (W) until that one swings clear
+    Rig r;
+    r.legs.retrograde = true;
+    for (int k = 0; k < 3; ++k) {
+      for (int side = 0; side < 2; ++side) r.set(k, side, -r.legs.theta_max, true);
+    }
+    r.decide();
+    CHECK(!r.planted(0, s));
+    CHECK(r.planted(1, s));
+  }
+}
+
+TEST_CASE("rule E with sense_fraction: the fraction of the side-by-side gap, not a fixed margin", "[rules]") {
+  // two legs side by side are 9.4 mm apart at the rear limit (L cos 20 degrees); with
+  // fraction 0.5 E fires below 2 r + 0.5 (9.4 - 2 r) = 5.2 mm, the fixed margin at 7 mm
+  for (double gap : {0.006, 0.0045}) {
+    for (double fraction : {0.0, 0.5}) {
+      INFO("gap " << gap << ", fraction " << fraction);
+      Rig r;
+      r.legs.sense_fraction = fraction;
+      r.legs.sense_distance_max = 2.0 * r.legs.radius + fraction * 2.0 * r.p.leg_length;
+      for (int side = 0; side < 2; ++side) r.set(1, side, -0.5 * r.legs.theta_max, true);
+      angle_for_gap(r, 1, 2, kLeft, false, -r.legs.theta_max, r.legs.theta_max, gap);
+      r.decide();
+      const bool fires = fraction == 0.0 ? gap < r.legs.sense_distance : gap < 0.0052;
+      CHECK(r.planted(1, kLeft) == !fires);
+    }
+  }
+}
