@@ -310,6 +310,10 @@ def main(argv=None):
                                                              "rule_wait": False}),
                 ("  without Y", {"wave": "retrograde", "pairing": "antiphase", "rule_yield": False}),
                 ("  without P (pair gate)", {"wave": "retrograde", "pairing": "antiphase", "rule_pair": False}),
+                ("  without E and W (neither the early touch-down nor the wait)",
+                 {"wave": "retrograde", "pairing": "antiphase", "rule_early_liftoff": False, "rule_wait": False}),
+                ("  without E, W and Y", {"wave": "retrograde", "pairing": "antiphase", "rule_early_liftoff": False,
+                                          "rule_wait": False, "rule_yield": False}),
             ]
             rows, out["newablation"] = [], {}
             for k, (name, ov) in enumerate(variants):
