@@ -197,13 +197,16 @@ struct MillipedeParams {
       "ablations. Default True.");
     f("rule_yield", &P::rule_yield,
       "Rule Y: legs may not collide; the anterior leg of a touching pair lifts off if in stance, "
-      "else the posterior one stalls. Default True.");
+      "else the posterior one stalls (wave='retrograde': the posterior leg touches down if it swings, "
+      "else the anterior one lifts off). Default True.");
     f("rule_early_liftoff", &P::rule_early_liftoff,
       "Rule E: a stance leg lifts off when its posterior neighbour, swinging, comes within "
-      "2 leg_radius + sense_margin. Default True.");
+      "2 leg_radius + sense_margin (or as sense_fraction says); wave='retrograde': a swinging leg "
+      "touches down where it is when the planted leg ahead comes that near. Default True.");
     f("rule_wait", &P::rule_wait,
       "Rule W: a stance leg that reaches its rear limit waits there for rule E (at most wait_timeout); "
-      "the tail's legs, with no posterior neighbour, do not wait. Default True.");
+      "the tail's legs, with no posterior neighbour, do not wait (wave='retrograde': it waits until the "
+      "leg ahead swings and has swung clear, and the head's legs do not wait). Default True.");
     f("rule_pair", &P::rule_pair,
       "Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its "
       "rear limit or in swing. Default True.");
@@ -213,8 +216,8 @@ struct MillipedeParams {
     f("sense_margin", &P::sense_margin,
       "Margin of rule E beyond contact [m], in [0, 10]: it sets the phase lag between neighbours (a wider "
       "margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets "
-      "them touch). "
-      "Default 0.006.");
+      "them touch); also rule S's distance and, retrograde, how far the leg ahead must have swung "
+      "clear (its foot sense_margin farther than the hips are apart). Default 0.006.");
     f("sense_fraction", &P::sense_fraction,
       "Rule E's trigger, in [0, 1): 0 (default) fires E within the fixed 2 leg_radius + sense_margin; "
       "a fraction f > 0 fires it when the swinging posterior neighbour has closed f of the gap the "
