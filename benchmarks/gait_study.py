@@ -8,8 +8,8 @@
 
 "gears": nominal duty 0.3-0.8 set as Millipede.set_gear does (push = S (1 - duty), swing =
 S duty, S = 4 rad/s), with the gear legs (leg_length 0.02, sense_fraction 0.5) and with the
-default legs; a plot of lag and legs per wave against the measured duty goes to
-docs/images/gait_gears.png (--plot PATH). "centipede": wave="retrograde",
+default legs; --plot PATH writes a plot of lag and legs per wave against the measured
+duty (docs/images/gait_gears.png). "centipede": wave="retrograde",
 pairing="antiphase". "gearchange": push -> fast -> push gear while walking
 (millipede.gait.gear_change_run). "newablation": the new pieces taken away one at a time.
 "timestep": the ablation's number of starts at each dt from 0.25 to 6 ms (the default is
@@ -149,7 +149,8 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=28.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="starts,ablation,gears,centipede,gearchange,newablation,turning,timestep")
-    ap.add_argument("--plot", default=os.path.join(os.path.dirname(__file__), "..", "docs", "images", "gait_gears.png"))
+    ap.add_argument("--plot", default=None, help="gears: write the lag / legs-per-wave plot here "
+                    "(docs/images/gait_gears.png)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--out", default=None, help="stream each table's rows to DIR/<table>.csv (and resume)")
     ap.add_argument("--executor", default=None, help="dask://HOST:PORT: run on that Dask scheduler")

@@ -29,6 +29,17 @@ def test_the_gait_study_runs_on_sweeps_and_resumes_from_its_rows(tmp_path):
         [l for l in first.stdout.splitlines() if l.startswith("|")]
 
 
+def test_the_gait_studys_gear_and_centipede_tables_run(tmp_path):
+    plot = tmp_path / "gears.png"
+    r = run("gait_study.py", "--ablation-starts", "1", "--seconds", "3", "--only",
+            "gears,centipede,gearchange,newablation", "--jobs", "2", "--no-progress", "--plot", str(plot))
+    for title in ("### gears (set_gear's mapping)", "### centipede", "### gear change while walking",
+                  "### ablation of the new pieces"):
+        assert title in r.stdout
+    assert r.stdout.count("| gear legs |") == 6 and r.stdout.count("| default legs |") == 6
+    assert plot.exists() and plot.stat().st_size > 0
+
+
 def test_the_foraging_study_runs_on_sweeps():
     r = run("forage_study.py", "--fields", "2", "--seconds", "4", "--antenna-fields", "1", "--no-progress")
     assert "### 2 random cluttered fields" in r.stdout and "### antenna length vs obstacle hits" in r.stdout
