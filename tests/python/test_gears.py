@@ -226,3 +226,18 @@ def test_bullet_walks_the_centipede_and_a_fast_gear():
                       world=world, last_cycles=6).summary
     assert f["direction_left"] == "direct" and min(f["R_left"], f["R_right"]) >= 0.9
     assert f["duty_factor"] < 0.5
+
+
+def test_scenario_file_carries_wave_pairing_and_gear(tmp_path):
+    w = mp.World(mp.WorldParams(seed=4))
+    m = w.add_millipede(mp.MillipedeParams(wave="retrograde", pairing="antiphase"), random_legs=True)
+    m.set_gear(0.45)
+    w.step(50)
+    path = tmp_path / "centipede.toml"
+    mp.save_scenario(w, str(path))
+    text = path.read_text()
+    assert 'wave = "retrograde"' in text and 'pairing = "antiphase"' in text
+    back = mp.load_scenario(str(path))
+    assert back.millipedes[0].params.wave == "retrograde"
+    assert back.millipedes[0].gear == pytest.approx(0.45)
+    assert back.get_state() == w.get_state()
