@@ -341,7 +341,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   };
   // rule P: may leg j, at its rear limit, lift off as far as its partner is concerned?
   // in_phase: the partner is at its rear limit too, or swinging and at most pair_window on
-  // (just lifted; pair_window 0.5 takes any swing of a gear with a duty of 0.5 or more);
+  // (just lifted; pair_window 0.6 takes any swing of a gear with a duty of 0.4 or more);
   // antiphase: the partner is more than half a cycle on, by antiphase_window (so that each
   // leg waits for the other: the cycle stretches a little and the offset settles at one half);
   // of two antiphase legs both waiting at their rear limits, the one that has waited longer

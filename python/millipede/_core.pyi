@@ -176,7 +176,7 @@ class MillipedeParams:
         sense_margin: float = 0.006,
         sense_fraction: float = 0.0,
         wait_timeout: float = 1.0,
-        pair_window: float = 0.5,
+        pair_window: float = 0.6,
         antiphase_window: float = 0.05,
         wave: str = "direct",
         pairing: str = "in_phase",

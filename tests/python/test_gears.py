@@ -163,7 +163,7 @@ def test_new_numbers_are_range_checked(field, value):
 def test_defaults_and_round_trips_of_the_new_fields():
     p = mp.MillipedeParams()
     assert (p.wave, p.pairing, p.rule_swing_stall, p.sense_fraction, p.pair_window, p.antiphase_window) == \
-        ("direct", "in_phase", False, 0.0, 0.5, 0.05)
+        ("direct", "in_phase", False, 0.0, 0.6, 0.05)
     q = mp.MillipedeParams(wave="retrograde", pairing="antiphase", sense_fraction=0.5, rule_swing_stall=True)
     assert mp.MillipedeParams(**q.to_dict()) == q
     import pickle

@@ -104,7 +104,7 @@ struct MillipedeParams {
   double sense_margin = 0.006;      ///< S (and the retrograde release) keep this beyond contact [m]
   double sense_fraction = 0.0;      ///< E fires this far (fraction) from side by side to contact (0: at 2 r + sense_margin)
   double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
-  double pair_window = 0.5;         ///< P, in_phase: a swinging partner at most this far through its cycle counts [cycle]
+  double pair_window = 0.6;         ///< P, in_phase: a swinging partner at most this far through its cycle counts [cycle]
   double antiphase_window = 0.05;   ///< P, antiphase: the partner at least 1/2 + this through its cycle [cycle]
   Wave wave = Wave::direct;         ///< direction of the wave: direct (millipede) or retrograde (centipede)
   Pairing pairing = Pairing::in_phase;  ///< the two legs of a section: in_phase (millipede) or antiphase (centipede)
@@ -227,8 +227,8 @@ struct MillipedeParams {
     f("pair_window", &P::pair_window,
       "Rule P, in_phase, in (0, 1] [cycle]: a leg at its rear limit lifts off only if its partner is "
       "at its rear limit too or swinging and at most pair_window through its cycle (its progress read "
-      "from its state and angle at the gear's speeds). 0.5 (default) takes any swing of a gear whose "
-      "duty is 0.5 or more, as the rule always did. Default 0.5.");
+      "from its state and angle at the gear's speeds). 0.6 (default) takes any swing of a gear whose "
+      "duty is 0.4 or more, as the rule always did. Default 0.6.");
     f("antiphase_window", &P::antiphase_window,
       "Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is "
       "at least 1/2 + antiphase_window through its cycle (its progress read as for pair_window), so that "
