@@ -62,8 +62,14 @@ def _gear_change(params, seed):
 
 
 # the gear legs: shorter legs (r0 = 17.3 mm: neighbours have 29 degrees of room before they
-# touch, against 17 with the default 30 mm legs) and rule E read from the pair's own gap
-GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55}
+# touch, against 17 with the default 30 mm legs), a wider sweep (25 degrees: a longer stride),
+# rule E read from the pair's own gap, and swinging sections that turn only 0.3 of the way
+# from the heading of the section ahead to their front link's (less sway)
+GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55, "leg_swing_limit": math.radians(25),
+             "swing_heading_link": 0.3}
+# nominal duties whose measured duty is 0.3, 0.4, ..., 0.8 with the gear legs (the legs wait
+# at their rear limits a little, so the measured duty runs 0.03-0.05 above the nominal one)
+GEAR_DUTIES = (0.26, 0.37, 0.47, 0.575, 0.675, 0.77)
 GEAR_SUM = 4.0  # push_speed + swing_speed of the default params, which set_gear holds
 
 
@@ -72,7 +78,8 @@ def gear_speeds(duty):
 
 
 def _turn_run(params, seed):
-    return gait.turn_test(params["angle"], seed=seed)
+    legs = json.loads(params.get("legs", "{}"))
+    return gait.turn_test(params["angle"], params=mp.MillipedeParams(**legs) if legs else None, seed=seed)
 
 
 class Study:
@@ -205,9 +212,9 @@ def main(argv=None):
                   ["variant", "success", "R p5 / median", "direct", "|dphi_LR|", "collisions/leg/cycle (last 8)",
                    "speed [BL/cycle]"], rows)
         if "gears" in only:
-            duties = (0.3, 0.4, 0.5, 0.6, 0.7, 0.8)
             rows, out["gears"] = [], []
-            for legs_name, legs in (("gear legs", GEAR_LEGS), ("default legs", {})):
+            for legs_name, legs, duties in (("gear legs", GEAR_LEGS, GEAR_DUTIES),
+                                            ("default legs", {}, (0.3, 0.4, 0.5, 0.6, 0.7, 0.8))):
                 for duty in duties:
                     d = describe(study.many(f"gears-{'g' if legs else 'd'}-{duty:g}", {**legs, **gear_speeds(duty)},
                                             a.ablation_starts, a.seconds))
@@ -272,8 +279,8 @@ def main(argv=None):
                   ["variant", "success", "direct / retrograde", "R p5 / median", "lag [cycle/leg]", "|dphi_LR|",
                    "duty", "frequency [Hz]", "speed [BL/cycle]", "collisions/leg/cycle (last 8)"], rows)
         if "gearchange" in only:
-            cases = [("gear legs: 0.75 -> 0.4 -> 0.75", GEAR_LEGS, [[0.75, 10.0], [0.4, 10.0], [0.75, 10.0]]),
-                     ("gear legs: 0.75 -> 0.3 -> 0.75", GEAR_LEGS, [[0.75, 10.0], [0.3, 10.0], [0.75, 10.0]]),
+            cases = [("gear legs: 0.77 -> 0.37 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.37, 10.0], [0.77, 10.0]]),
+                     ("gear legs: 0.77 -> 0.26 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.26, 10.0], [0.77, 10.0]]),
                      ("default legs: 0.75 -> 0.6 -> 0.75", {}, [[0.75, 10.0], [0.6, 10.0], [0.75, 10.0]])]
             rows, out["gearchange"] = [], {}
             starts = min(a.ablation_starts, 20)
@@ -297,11 +304,15 @@ def main(argv=None):
                    "back to the push gear (p95 cycles)", "measured duty per stretch",
                    "R per stretch (2nd half)", "speed per stretch [BL/cycle]"], rows)
         if "newablation" in only:
-            fast = gear_speeds(0.3)
+            fast = gear_speeds(GEAR_DUTIES[0])
             variants = [
-                ("gear legs, duty 0.3: all (leg_length 0.02, sense_fraction 0.55)", {**GEAR_LEGS, **fast}),
+                (f"gear legs, set_gear({GEAR_DUTIES[0]}): all (leg_length 0.02, sense_fraction 0.55, 25 degrees, "
+                 "swing_heading_link 0.3)", {**GEAR_LEGS, **fast}),
                 ("  without the E fraction (sense_fraction 0: fixed 7 mm)", {**GEAR_LEGS, **fast, "sense_fraction": 0.0}),
                 ("  without the shorter legs (leg_length 0.03)", {**GEAR_LEGS, **fast, "leg_length": 0.03}),
+                ("  without the heading's damping (swing_heading_link 1: the front link)",
+                 {**GEAR_LEGS, **fast, "swing_heading_link": 1.0}),
+                ("  without the wider sweep (20 degrees)", {**GEAR_LEGS, **fast, "leg_swing_limit": math.radians(20)}),
                 ("  with rule S (swing stall)", {**GEAR_LEGS, **fast, "rule_swing_stall": True}),
                 ("  P window 0.05 (just lifted)", {**GEAR_LEGS, **fast, "pair_window": 0.05}),
                 ("centipede: all", {"wave": "retrograde", "pairing": "antiphase"}),
@@ -329,13 +340,18 @@ def main(argv=None):
                    "collisions/leg/cycle (last 8)", "speed [BL/cycle]"], rows)
         if "turning" in only:
             rows, out["turning"] = [], []
-            for seed, t in enumerate(study.sweep("turning", _turn_run, {"angle": [math.pi / 2]}, list(range(5)))):
-                t = {k: v for k, v in t.items() if k not in ("angle", "seed", "wall_s", "error")}
-                out["turning"].append(t)
-                rows.append([str(seed), f(t["turned_deg"], 1), f(t["error_deg"], 2), f(t["time_to_within_5deg_s"], 1),
-                             f(t["tail_max_lateral_deviation_body_widths"], 2)])
+            for legs_name, legs in (("default", {}), ("gear legs", GEAR_LEGS)):
+                grid = {"angle": [math.pi / 2]}
+                if legs:
+                    grid["legs"] = [json.dumps(legs, sort_keys=True)]
+                for seed, t in enumerate(study.sweep(f"turning{'-g' if legs else ''}", _turn_run, grid, list(range(5)))):
+                    t = {k: v for k, v in t.items() if k not in ("angle", "seed", "wall_s", "error", "legs")}
+                    t["legs"] = legs_name
+                    out["turning"].append(t)
+                    rows.append([legs_name, str(seed), f(t["turned_deg"], 1), f(t["error_deg"], 2),
+                                 f(t["time_to_within_5deg_s"], 1), f(t["tail_max_lateral_deviation_body_widths"], 2)])
             table("turning: objective 90 degrees after 5 s of walking, 30 s",
-                  ["seed", "turned [deg]", "error [deg]", "time to within 5 deg [s]",
+                  ["legs", "seed", "turned [deg]", "error [deg]", "time to within 5 deg [s]",
                    "tail's largest deviation from the head's path [body widths]"], rows)
         if "timestep" in only:
             rows, out["timestep"] = [], []

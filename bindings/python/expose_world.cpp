@@ -198,7 +198,7 @@ void expose_world(py::module_& m) {
           [](ControlHandle& h, const py::object& duty) {
             h.get().set_gear(convert::to_double(duty, "BrainControl.set_gear: duty"));
           }, py::arg("duty"),
-          "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.3, 0.8], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.");
+          "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.");
   py::class_<Food>(m, "Food", "A food source: id, position (x, y) [m], amount.")
       .def_readonly("id", &Food::id, "Id given by World.add_food.")
       .def_property_readonly("position", [](const Food& f) { return py::make_tuple(f.x, f.y); }, "(x, y) [m].")
@@ -345,7 +345,7 @@ void expose_world(py::module_& m) {
                              "What is left of the objective turn [rad], + = left.")
       .def(
           "set_gear", [](Millipede& b, const py::object& duty) { b.set_gear(convert::to_double(duty, "Millipede.set_gear: duty")); },
-          py::arg("duty"), "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.3, 0.8], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.")
+          py::arg("duty"), "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.")
       .def_property_readonly("gear", &Millipede::gear,
                              "The nominal duty factor of the current gear: swing / (push + swing) of gear_speeds.")
       .def_property_readonly("gear_speeds", &Millipede::gear_speeds,

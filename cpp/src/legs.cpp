@@ -146,6 +146,7 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.pair_window = p.pair_window;
   m.antiphase_window = p.antiphase_window;
   m.sense_fraction = p.sense_fraction;
+  m.heading_link = p.swing_heading_link;
   m.sense_distance_max = 2.0 * p.leg_radius + p.sense_fraction * 2.0 * p.leg_length;
   m.turn_speed = p.turn_speed;
   m.head_limit = p.head_turn_limit;
@@ -169,7 +170,7 @@ void LegState::resize(int n) {
 
 void set_gear(const LegModel& legs, double duty, LegState& st, const char* field) {
   if (!(duty >= kMinGear && duty <= kMaxGear)) {
-    check::fail(field, "must be a duty factor in [0.3, 0.8]", check::show(duty));
+    check::fail(field, "must be a duty factor in [0.2, 0.85]", check::show(duty));
   }
   st.swing_speed = legs.gear_sum * duty;
   st.push_speed = legs.gear_sum * (1.0 - duty);
@@ -765,9 +766,12 @@ void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, c
                    const LegScratch& sc, BodyState& body, const LegState& st) {
   if (!legs.enabled) return;
   const int n = legs.n;
-  // headings: sections with both legs in swing follow their front link; the head turns
-  // toward its objective (the angles of the swinging legs are relative to the heading).
-  for (int k = 0; k < n; ++k) {
+  // headings: sections with both legs in swing follow their front link (or, with
+  // heading_link < 1, part of the way from the heading of the section ahead to it); the head turns toward its
+  // objective (the angles of the swinging legs are relative to the heading). From the tail
+  // forward, so that a section reads the heading its anterior neighbour had at the start
+  // of the stage (synchronous: no update order leaks along the body).
+  for (int k = n - 1; k >= 0; --k) {
     const auto i = static_cast<std::size_t>(k);
     if (st.stance[leg(k, 0)] || st.stance[leg(k, 1)]) continue;
     double heading = body.heading[i];
@@ -790,6 +794,10 @@ void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, c
     } else {
       const Eigen::Vector3d d = body.x[i - 1] - body.x[i];
       if (d.x() != 0.0 || d.y() != 0.0) heading = fastmath::atan2(d.y(), d.x());
+      if (legs.heading_link < 1.0) {  // part of the way from the anterior's heading to the link's
+        const double ahead = body.heading[i - 1];
+        heading = wrap(ahead + legs.heading_link * wrap(heading - ahead));
+      }
     }
     if (heading == body.heading[i]) continue;
     bool clear = true;

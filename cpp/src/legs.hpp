@@ -72,6 +72,7 @@ struct LegModel {
   double gear_sum = 0.0;  // push_speed + swing_speed of the params: what set_gear holds [rad/s]
   double turn_speed = 0.0;
   double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
+  double heading_link = 1.0;  // a swinging section's heading: from the anterior's (0) to its front link's (1)
 
   static LegModel from_params(const MillipedeParams& p);
 };
@@ -136,7 +137,7 @@ struct LegScratch {
 };
 
 // The gear's bounds (Millipede::set_gear): nominal duty factors.
-inline constexpr double kMinGear = 0.3, kMaxGear = 0.8;
+inline constexpr double kMinGear = 0.2, kMaxGear = 0.85;
 
 // Sets the gear `duty` (checked: in [kMinGear, kMaxGear], finite; `field` names it in the
 // error) into the state: swing = S duty, push = S (1 - duty), S = gear_sum.

@@ -94,6 +94,9 @@ void MillipedeParams::validate() const {
   check::positive_at_most("MillipedeParams.motor_torque_limit", motor_torque_limit, 1e6);
   check::non_negative_at_most("MillipedeParams.sense_margin", sense_margin, 10.0);
   check::positive_at_most("MillipedeParams.wait_timeout", wait_timeout, 1e6);
+  if (!(swing_heading_link >= 0.0 && swing_heading_link <= 1.0)) {
+    check::fail("MillipedeParams.swing_heading_link", "must be in [0, 1]", check::show(swing_heading_link));
+  }
   if (!(sense_fraction >= 0.0 && sense_fraction < 1.0)) {
     check::fail("MillipedeParams.sense_fraction", "must be in [0, 1)", check::show(sense_fraction));
   }

@@ -107,6 +107,8 @@ class MillipedeParams:
     """How the two legs of a section step (rule P): 'in_phase' (together, millipedes) or 'antiphase' (half a cycle apart, centipedes). Default 'in_phase'."""
     turn_speed: float
     """Angular speed at which the head turns toward its objective while its legs swing [rad/s], >= 0. Default 3.0."""
+    swing_heading_link: float
+    """How a section whose two legs both swing turns (MODEL.md 4), in [0, 1]: it takes the heading this fraction of the way from the heading the section ahead has at the start of the stage (0) to the direction of its front link, toward the section ahead (1: aligned with the link). Below 1 a swinging section turns less with the body's lateral sway, which is what holds the fast gears (docs/gait.md, the gear legs: 0.3). Default 1.0."""
     head_turn_limit: float
     """Largest angle between the head's heading and its neck (the link from section 1 to the head) [rad], in [0, pi] (0: no limit): the head does not turn farther off its body. Default radians(45)."""
     antenna_length: float
@@ -181,6 +183,7 @@ class MillipedeParams:
         wave: str = "direct",
         pairing: str = "in_phase",
         turn_speed: float = 3.0,
+        swing_heading_link: float = 1.0,
         head_turn_limit: float = 0.7853981633974483,
         antenna_length: float = 0.04,
         antenna_angle: float = 0.5235987755982988,
@@ -376,7 +379,7 @@ class BrainControl:
     def set_backward(self, backward: bool) -> None:
         """Walks backward (True: the legs push forward and swing back, the coordination rules mirrored) or forward (False). It stays so until changed."""
     def set_gear(self, duty: float) -> None:
-        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.3, 0.8], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
+        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
 
 class Food:
     """A food source: id, position (x, y) [m], amount."""
@@ -547,7 +550,7 @@ class Millipede:
     @walking_backward.setter
     def walking_backward(self, backward: bool) -> None: ...
     def set_gear(self, duty: float) -> None:
-        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.3, 0.8], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
+        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
     @property
     def gear(self) -> float:
         """The nominal duty factor of the current gear: swing / (push + swing) of gear_speeds."""

@@ -14,7 +14,7 @@ needs_bullet = pytest.mark.skipif("bullet" not in mp.backends(), reason="this bu
 
 # the legs of the gears table (docs/gait.md): shorter legs leave neighbours room to swing,
 # and rule E reads the pair's own side-by-side gap
-GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55}
+GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55, "leg_swing_limit": math.radians(25), "swing_heading_link": 0.3}
 
 
 # --- the centipede: the same rules with two parameters flipped ------------------------------
@@ -62,12 +62,12 @@ def test_set_gear_sets_the_speeds_holding_their_sum():
     assert m.gear == pytest.approx(0.8)
 
 
-@pytest.mark.parametrize("bad", [0.29, 0.81, -1.0, math.nan, math.inf])
+@pytest.mark.parametrize("bad", [0.19, 0.86, -1.0, math.nan, math.inf])
 def test_set_gear_refuses_a_duty_outside_its_range_naming_it(bad):
     w = mp.World()
     m = w.add_millipede(mp.MillipedeParams())
     before = m.gear_speeds
-    with pytest.raises(ValueError, match=r"Millipede.set_gear: duty .*\[0.3, 0.8\]"):
+    with pytest.raises(ValueError, match=r"Millipede.set_gear: duty .*\[0.2, 0.85\]"):
         m.set_gear(bad)
     assert m.gear_speeds == before
 
@@ -241,3 +241,30 @@ def test_scenario_file_carries_wave_pairing_and_gear(tmp_path):
     assert back.millipedes[0].params.wave == "retrograde"
     assert back.millipedes[0].gear == pytest.approx(0.45)
     assert back.get_state() == w.get_state()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(2))
+def test_the_fastest_gear_walks_a_quarter_body_length_a_cycle(seed):
+    # measured (seeds 0-7, 28 s): set_gear(0.26) measures duty 0.29-0.31, R >= 0.91,
+    # no collisions, 0.247-0.252 BL/cycle; with the front link's heading (1.0) the same
+    # legs fail (R 0.6-0.8)
+    def run(**over):
+        p = {**GEAR_LEGS, **over}
+        return gait.sweep_run({**p, "push_speed": 4.0 * 0.75, "swing_speed": 4.0 * 0.25, "seconds": 24.0}, seed)
+    r = run()
+    assert r["coherent"] and r["duty"] < 0.32 and r["coll_last"] <= 0.05, r
+    assert r["speed_bl_cycle"] >= 0.24, r
+    assert not run(swing_heading_link=1.0)["coherent"]
+
+
+def test_swing_heading_link_is_checked_and_one_is_the_front_link_bitwise():
+    with pytest.raises(ValueError, match=r"MillipedeParams.swing_heading_link.*1.5"):
+        mp.World().add_millipede(mp.MillipedeParams(swing_heading_link=1.5))
+    def blob(**over):
+        w = mp.World(mp.WorldParams(seed=2))
+        w.add_millipede(mp.MillipedeParams(**over), random_legs=True, brain=False)
+        w.step(2000)
+        return np.array(w.millipedes[0].headings)
+    assert np.array_equal(blob(), blob(swing_heading_link=1.0))
+    assert not np.array_equal(blob(), blob(swing_heading_link=0.3))

@@ -47,7 +47,7 @@ class BrainControl {
   /// Walks backward (true) or forward (false): the legs push forward and swing back, the
   /// coordination rules mirrored (Millipede::set_walking_backward). It stays so until changed.
   virtual void set_backward(bool backward) = 0;
-  /// Shifts gear: the legs' nominal duty factor, in [0.3, 0.8] (Millipede::set_gear; it stays
+  /// Shifts gear: the legs' nominal duty factor, in [0.2, 0.85] (Millipede::set_gear; it stays
   /// so until changed). Throws std::invalid_argument naming the value outside the range.
   /// The default refuses (std::logic_error): a control that cannot shift gear.
   virtual void set_gear(double duty) {

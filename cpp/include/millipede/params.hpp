@@ -111,6 +111,7 @@ struct MillipedeParams {
   Pairing pairing = Pairing::in_phase;  ///< the two legs of a section: in_phase (millipede) or antiphase (centipede)
   // turning (MODEL.md 4)
   double turn_speed = 3.0;          ///< the head's turning rate in swing [rad/s]
+  double swing_heading_link = 1.0;  ///< a swinging section's heading: this far from the anterior's heading (0) to its front link's (1)
   double head_turn_limit = 0.7853981633974483;  ///< the head's largest angle off its neck [rad] (45 degrees)
   // perception and brain (MODEL.md 6-7)
   double antenna_length = 0.04;           ///< [m]
@@ -245,6 +246,12 @@ struct MillipedeParams {
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
       "in [0, 1000]. Default 3.0.");
+    f("swing_heading_link", &P::swing_heading_link,
+      "How a section whose two legs both swing turns (MODEL.md 4), in [0, 1]: it takes the heading "
+      "this fraction of the way from the heading the section ahead has at the start of the stage (0) "
+      "to the direction of its front link, toward the section ahead (1: aligned with the link). "
+      "Below 1 a swinging section turns less with the body's lateral sway, which is what holds the "
+      "fast gears (docs/gait.md, the gear legs: 0.3). Default 1.0.");
     f("head_turn_limit", &P::head_turn_limit,
       "Largest angle between the head's heading and its neck (the link from section 1 to the head) "
       "[rad], in [0, pi] (0: no limit): the head does not turn farther off its body. "

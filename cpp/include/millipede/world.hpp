@@ -158,7 +158,7 @@ class Millipede {
   /// Whether it walks backward.
   bool walking_backward() const;
   /// Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle
-  /// a leg is planted) to `duty`, in [kMinGear, kMaxGear] = [0.3, 0.8], through the two leg
+  /// a leg is planted) to `duty`, in [kMinGear, kMaxGear] = [0.2, 0.85], through the two leg
   /// speeds: swing_speed = S duty, push_speed = S (1 - duty), S = the sum of the
   /// MillipedeParams' push_speed and swing_speed (4 rad/s by default), which it holds
   /// constant (the nominal stepping frequency, within a factor 1.6 over the range, is
