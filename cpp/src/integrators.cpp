@@ -422,34 +422,10 @@ MILLIPEDE_ALWAYS_INLINE LinkTerms link_terms(const BodyModel& model, const BodyS
           (dt * f + dt2 * model.k_s * (1.0 - t) * rate) * g.dir + (dt2 * model.k_s * t) * dv};
 }
 
-// A symmetric 3x3 matrix by its upper triangle: xx xy xz yy yz zz.
-using Sym = std::array<double, 6>;
-
-// W = S^{-1} by cofactors (one division); false if S is not positive definite enough.
-MILLIPEDE_ALWAYS_INLINE bool invert_sym(const Sym& a, Sym& w) {
-  const double c00 = a[3] * a[5] - a[4] * a[4];
-  const double c01 = a[2] * a[4] - a[1] * a[5];
-  const double c02 = a[1] * a[4] - a[2] * a[3];
-  const double det = a[0] * c00 + a[1] * c01 + a[2] * c02;
-  const double scale = a[0] + a[3] + a[5];
-  if (!(det > 1e-14 * scale * scale * scale) || !std::isfinite(det)) return false;
-  const double r = 1.0 / det;
-  w[0] = c00 * r;
-  w[1] = c01 * r;
-  w[2] = c02 * r;
-  w[3] = (a[0] * a[5] - a[2] * a[2]) * r;
-  w[4] = (a[2] * a[1] - a[0] * a[4]) * r;
-  w[5] = (a[0] * a[3] - a[1] * a[1]) * r;
-  return true;
-}
-
-MILLIPEDE_ALWAYS_INLINE Eigen::Vector3d mul(const Sym& w, const Eigen::Vector3d& x) {
-  return {w[0] * x.x() + w[1] * x.y() + w[2] * x.z(), w[1] * x.x() + w[3] * x.y() + w[4] * x.z(),
-          w[2] * x.x() + w[4] * x.y() + w[5] * x.z()};
-}
+// (invert_sym3 and mul_sym above serve this solve too: the same arithmetic)
 
 // a += c (alpha d d^T + beta I)
-MILLIPEDE_ALWAYS_INLINE void add_link_block(Sym& a, const Eigen::Vector3d& d, double alpha, double beta) {
+MILLIPEDE_ALWAYS_INLINE void add_link_block(Sym3& a, const Eigen::Vector3d& d, double alpha, double beta) {
   a[0] += alpha * d.x() * d.x() + beta;
   a[1] += alpha * d.x() * d.y();
   a[2] += alpha * d.x() * d.z();
@@ -471,7 +447,7 @@ bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, doubl
   const int n = model.n;
   const double dt2 = dt * dt;
   // node k's own diagonal block and right-hand side: mass and external loads
-  auto node_block = [&](std::size_t i, Sym& a) {
+  auto node_block = [&](std::size_t i, Sym3& a) {
     const double m = model.mass[i];
     if (loads.has[i]) {
       const Eigen::Matrix3d& K = loads.K[i];
@@ -485,7 +461,7 @@ bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, doubl
     }
   };
   for (int k = 0; k < n; ++k) ws.rhs[static_cast<std::size_t>(k)].setZero();
-  Sym a{}, next{};  // S_k being built, and D_{k+1}'s part so far
+  Sym3 a{}, next{};  // S_k being built, and D_{k+1}'s part so far
   if (n > 0) node_block(0, a);
   for (int k = 0; k < n; ++k) {
     const auto i = static_cast<std::size_t>(k);
@@ -510,8 +486,8 @@ bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, doubl
       // eliminate node k - 1
       const Eigen::Vector3d& d = ws.ldir[i - 1];
       const double al = ws.lalpha[i - 1], be = ws.lbeta[i - 1];
-      const Sym& w = ws.winv[i - 1];
-      const Eigen::Vector3d wd = mul(w, d);
+      const Sym3& w = ws.winv[i - 1];
+      const Eigen::Vector3d wd = mul_sym(w, d);
       const double s = d.dot(wd);
       const double a2s = al * al * s, ab = al * be, b2 = be * be;
       a[0] -= a2s * d.x() * d.x() + 2.0 * ab * d.x() * wd.x() + b2 * w[0];
@@ -523,8 +499,8 @@ bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, doubl
       const Eigen::Vector3d& u = ws.rhs[i - 1];
       ws.rhs[i] += (al * d.dot(u)) * d + be * u;
     }
-    if (!invert_sym(a, ws.winv[i])) return false;
-    ws.rhs[i] = mul(ws.winv[i], ws.rhs[i]);
+    if (!invert_sym3(a, ws.winv[i])) return false;
+    ws.rhs[i] = mul_sym(ws.winv[i], ws.rhs[i]);
     a = next;
   }
   // back substitution, and the update in the same pass (dv_k needs only dv_{k+1})
@@ -533,7 +509,7 @@ bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, doubl
     if (k + 1 < n) {
       const Eigen::Vector3d& x = ws.rhs[i + 1];
       const Eigen::Vector3d& d = ws.ldir[i];
-      ws.rhs[i] += mul(ws.winv[i], (ws.lalpha[i] * d.dot(x)) * d + ws.lbeta[i] * x);
+      ws.rhs[i] += mul_sym(ws.winv[i], (ws.lalpha[i] * d.dot(x)) * d + ws.lbeta[i] * x);
     }
     if (model.pinned[i]) continue;
     state.v[i] += ws.rhs[i];

@@ -41,13 +41,15 @@ class Throws : public BrainMode {
   void control(const Perception&, BrainControl&) override { throw std::runtime_error("a broken mode"); }
 };
 
-// a brain mode that holds its world's first control tick until `open` is set
+// a brain mode that holds its world's first control tick until `open` is set (and says,
+// through `reached`, when a tick has come to it)
 class Gate : public BrainMode {
  public:
-  explicit Gate(std::atomic<bool>& open) : open_(open) {}
+  explicit Gate(std::atomic<bool>& open, std::atomic<bool>* reached = nullptr) : open_(open), reached_(reached) {}
   std::string name() const override { return "gate"; }
   int priority() const override { return 30; }
   bool wants_control(const Perception&) override {
+    if (reached_) *reached_ = true;
     while (!open_.load()) std::this_thread::yield();
     return false;
   }
@@ -55,6 +57,7 @@ class Gate : public BrainMode {
 
  private:
   std::atomic<bool>& open_;
+  std::atomic<bool>* reached_;
 };
 
 }  // namespace
@@ -138,22 +141,25 @@ TEST_CASE("a cancelled batch stops the world it runs at a step boundary and star
   std::vector<World*> worlds;
   for (int k = 0; k < 6; ++k) owned.push_back(make_world(2 * k)), worlds.push_back(owned.back().get());
   // world 0 (the first one the single worker takes) waits at its first tick for the first
-  // poll, which cancels; the world stops at its next poll (every 1000 steps), short of its
-  // 5000
-  std::atomic<bool> polled{false};
-  worlds[0]->millipede(0).add_brain_mode(std::make_shared<Gate>(polled));
+  // poll after the worker has reached that tick, which cancels (a poll before it, while
+  // the worker is still starting, does not: under load a thread can take longer than a
+  // poll interval to start); the world stops at its next poll (every 1000 steps), short
+  // of its 5000
+  std::atomic<bool> polled{false}, reached{false};
+  worlds[0]->millipede(0).add_brain_mode(std::make_shared<Gate>(polled, &reached));
   BatchOptions options;
   options.threads = 1;
   options.poll_interval = 1e-3;
-  int polls = 0;
+  int cancels = 0;
   options.cancel = [&] {
-    ++polls;
+    if (!reached.load()) return false;
+    ++cancels;
     polled = true;
     return true;
   };
   BatchResult r = run_batch(worlds, 10.0, options);
   CHECK(r.cancelled);
-  CHECK(polls == 1);
+  CHECK(cancels == 1);
   CHECK(r.failures.empty());
   CHECK(r.completed[0] == 0);
   CHECK(worlds[0]->step_count() % 1000 == 0);
