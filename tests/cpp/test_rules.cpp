@@ -328,7 +328,7 @@ TEST_CASE("rule P, antiphase: a leg at its rear limit waits until its partner is
   }
 }
 
-TEST_CASE("retrograde: the posterior swinging leg yields by touching down; the head paces", "[rules]") {
+TEST_CASE("retrograde: the posterior swinging leg yields by touching down, the head paces", "[rules]") {
   for (int s = 0; s < 2; ++s) {
     INFO("side " << s);
     // section 1 planted at 0, its posterior neighbour swinging toward it: direct, the
