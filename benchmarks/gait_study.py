@@ -70,6 +70,10 @@ GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55, "leg_swing_limit": math
 # nominal duties whose measured duty is 0.3, 0.4, ..., 0.8 with the gear legs (the legs wait
 # at their rear limits a little, so the measured duty runs 0.03-0.05 above the nominal one)
 GEAR_DUTIES = (0.26, 0.37, 0.47, 0.575, 0.675, 0.77)
+# the default legs with the gear rules: E from the side-by-side gap (0.4) and the damped
+# swinging headings; the nominal duties whose measured duty is 0.3, ..., 0.8 with them
+GEAR_RULES = {"sense_fraction": 0.4, "swing_heading_link": 0.3}
+GEAR_RULES_DUTIES = (0.27, 0.38, 0.48, 0.585, 0.685, 0.785)
 GEAR_SUM = 4.0  # push_speed + swing_speed of the default params, which set_gear holds
 
 
@@ -214,9 +218,11 @@ def main(argv=None):
         if "gears" in only:
             rows, out["gears"] = [], []
             for legs_name, legs, duties in (("gear legs", GEAR_LEGS, GEAR_DUTIES),
+                                            ("default legs, gear rules", GEAR_RULES, GEAR_RULES_DUTIES),
                                             ("default legs", {}, (0.3, 0.4, 0.5, 0.6, 0.7, 0.8))):
                 for duty in duties:
-                    d = describe(study.many(f"gears-{'g' if legs else 'd'}-{duty:g}", {**legs, **gear_speeds(duty)},
+                    tag = {"gear legs": "g", "default legs, gear rules": "r"}.get(legs_name, "d")
+                    d = describe(study.many(f"gears-{tag}-{duty:g}", {**legs, **gear_speeds(duty)},
                                             a.ablation_starts, a.seconds))
                     d.update(legs=legs_name, duty_set=duty)
                     out["gears"].append(d)
@@ -237,7 +243,8 @@ def main(argv=None):
                     import matplotlib.pyplot as plt
 
                     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-                    for legs_name, marker in (("gear legs", "o-"), ("default legs", "s--")):
+                    for legs_name, marker in (("gear legs", "o-"), ("default legs, gear rules", "^-"),
+                                              ("default legs", "s--")):
                         g = [d for d in out["gears"] if d["legs"] == legs_name]
                         x = [d["duty_median"] for d in g]
                         ok = [d["success_pct"] >= 95 for d in g]
@@ -281,6 +288,10 @@ def main(argv=None):
         if "gearchange" in only:
             cases = [("gear legs: 0.77 -> 0.37 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.37, 10.0], [0.77, 10.0]]),
                      ("gear legs: 0.77 -> 0.26 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.26, 10.0], [0.77, 10.0]]),
+                     ("default legs, gear rules: 0.785 -> 0.38 -> 0.785", GEAR_RULES,
+                      [[0.785, 10.0], [0.38, 10.0], [0.785, 10.0]]),
+                     ("default legs, gear rules: 0.785 -> 0.27 -> 0.785", GEAR_RULES,
+                      [[0.785, 10.0], [0.27, 10.0], [0.785, 10.0]]),
                      ("default legs: 0.75 -> 0.6 -> 0.75", {}, [[0.75, 10.0], [0.6, 10.0], [0.75, 10.0]])]
             rows, out["gearchange"] = [], {}
             starts = min(a.ablation_starts, 20)
@@ -315,6 +326,13 @@ def main(argv=None):
                 ("  without the wider sweep (20 degrees)", {**GEAR_LEGS, **fast, "leg_swing_limit": math.radians(20)}),
                 ("  with rule S (swing stall)", {**GEAR_LEGS, **fast, "rule_swing_stall": True}),
                 ("  P window 0.05 (just lifted)", {**GEAR_LEGS, **fast, "pair_window": 0.05}),
+                (f"default legs, gear rules, set_gear({GEAR_RULES_DUTIES[0]}): all (sense_fraction 0.4, "
+                 "swing_heading_link 0.3)", {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0])}),
+                ("  without the E fraction (sense_fraction 0)",
+                 {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0]), "sense_fraction": 0.0}),
+                ("  without the heading's damping (swing_heading_link 1)",
+                 {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0]), "swing_heading_link": 1.0}),
+                ("default legs, gear rules, at the default gear (push 1, swing 3)", dict(GEAR_RULES)),
                 ("centipede: all", {"wave": "retrograde", "pairing": "antiphase"}),
                 ("  without E (no early touch-down)", {"wave": "retrograde", "pairing": "antiphase",
                                                        "rule_early_liftoff": False}),
@@ -340,11 +358,12 @@ def main(argv=None):
                    "collisions/leg/cycle (last 8)", "speed [BL/cycle]"], rows)
         if "turning" in only:
             rows, out["turning"] = [], []
-            for legs_name, legs in (("default", {}), ("gear legs", GEAR_LEGS)):
+            for legs_name, legs in (("default", {}), ("gear legs", GEAR_LEGS), ("gear rules", GEAR_RULES)):
                 grid = {"angle": [math.pi / 2]}
                 if legs:
                     grid["legs"] = [json.dumps(legs, sort_keys=True)]
-                for seed, t in enumerate(study.sweep(f"turning{'-g' if legs else ''}", _turn_run, grid, list(range(5)))):
+                tag = {"gear legs": "-g", "gear rules": "-r"}.get(legs_name, "")
+                for seed, t in enumerate(study.sweep(f"turning{tag}", _turn_run, grid, list(range(5)))):
                     t = {k: v for k, v in t.items() if k not in ("angle", "seed", "wall_s", "error", "legs")}
                     t["legs"] = legs_name
                     out["turning"].append(t)

@@ -268,3 +268,19 @@ def test_swing_heading_link_is_checked_and_one_is_the_front_link_bitwise():
         return np.array(w.millipedes[0].headings)
     assert np.array_equal(blob(), blob(swing_heading_link=1.0))
     assert not np.array_equal(blob(), blob(swing_heading_link=0.3))
+
+
+GEAR_RULES = {"sense_fraction": 0.4, "swing_heading_link": 0.3}
+
+
+@pytest.mark.slow
+def test_the_default_legs_hold_the_fastest_gear_with_the_gear_rules():
+    # measured (12 seeds, 28 s, set_gear(0.27)): 11-12 of 12 coherent, measured duty 0.29-0.31,
+    # 0.33-0.35 BL/cycle; with the front link's heading (swing_heading_link 1) none
+    def runs(**over):
+        p = {**GEAR_RULES, **over, "push_speed": 4.0 * 0.73, "swing_speed": 4.0 * 0.27, "seconds": 24.0}
+        return [gait.sweep_run(p, seed) for seed in range(4)]
+    good = [r for r in runs() if r["coherent"]]
+    assert len(good) >= 3
+    assert all(r["duty"] < 0.33 and r["speed_bl_cycle"] >= 0.3 and r["coll_last"] <= 0.05 for r in good), good
+    assert not any(r["coherent"] for r in runs(swing_heading_link=1.0))
