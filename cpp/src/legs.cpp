@@ -349,10 +349,9 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   // (the left one if equal) goes
   auto partner_ready = [&](std::size_t j, std::size_t partner) {
     if (!legs.pair) return true;
-    const double f = progress(partner);
-    if (!legs.antiphase) return at_rear(partner) || (!st.stance[partner] && f <= legs.pair_window);
+    if (!legs.antiphase) return at_rear(partner) || (!st.stance[partner] && progress(partner) <= legs.pair_window);
     if (at_rear(partner)) return st.wait[j] > st.wait[partner] || (st.wait[j] == st.wait[partner] && j % 2 == 0);
-    return f >= 0.5 + legs.antiphase_window;
+    return progress(partner) >= 0.5 + legs.antiphase_window;
   };
   // retrograde: the leg ahead (a, swinging) has swung clear of leg j (at its rear limit): their
   // feet are farther apart than their hips by sense_margin

@@ -2,67 +2,55 @@
 
 #include "validate.hpp"
 
+#include <array>
+#include <string>
+#include <utility>
+
 namespace millipede {
 
-const char* to_string(Integrator integrator) {
-  switch (integrator) {
-    case Integrator::implicit: return "implicit";
-    case Integrator::implicit_scalar: return "implicit_scalar";
-    case Integrator::explicit_euler: return "explicit";
-    case Integrator::bdf2: return "bdf2";
-  }
+namespace {
+
+// The names of an enumeration's values, as Python and the messages spell them.
+template <class E, std::size_t N>
+using Names = std::array<std::pair<E, const char*>, N>;
+
+constexpr Names<Integrator, 4> kIntegrators{{{Integrator::implicit, "implicit"},
+                                             {Integrator::implicit_scalar, "implicit_scalar"},
+                                             {Integrator::explicit_euler, "explicit"},
+                                             {Integrator::bdf2, "bdf2"}}};
+constexpr Names<Backend, 2> kBackends{{{Backend::native, "native"}, {Backend::bullet, "bullet"}}};
+constexpr Names<Wave, 2> kWaves{{{Wave::direct, "direct"}, {Wave::retrograde, "retrograde"}}};
+constexpr Names<Pairing, 2> kPairings{{{Pairing::in_phase, "in_phase"}, {Pairing::antiphase, "antiphase"}}};
+
+template <class E, std::size_t N>
+const char* name_of(const Names<E, N>& names, E value) {
+  for (const auto& [v, name] : names)
+    if (v == value) return name;
   return "unknown";
 }
 
-const char* to_string(Backend backend) {
-  switch (backend) {
-    case Backend::native: return "native";
-    case Backend::bullet: return "bullet";
+// The value named `name`; else std::invalid_argument naming `field`, the names and the value.
+template <class E, std::size_t N>
+E parse_name(const Names<E, N>& names, const std::string& name, const char* field) {
+  std::string known;
+  for (const auto& [v, n] : names) {
+    if (name == n) return v;
+    known += (known.empty() ? "'" : ", '") + std::string(n) + "'";
   }
-  return "unknown";
+  check::fail(field, "must be one of " + known, "'" + name + "'");
 }
 
-const char* to_string(Wave wave) {
-  switch (wave) {
-    case Wave::direct: return "direct";
-    case Wave::retrograde: return "retrograde";
-  }
-  return "unknown";
-}
+}  // namespace
 
-const char* to_string(Pairing pairing) {
-  switch (pairing) {
-    case Pairing::in_phase: return "in_phase";
-    case Pairing::antiphase: return "antiphase";
-  }
-  return "unknown";
-}
+const char* to_string(Integrator integrator) { return name_of(kIntegrators, integrator); }
+const char* to_string(Backend backend) { return name_of(kBackends, backend); }
+const char* to_string(Wave wave) { return name_of(kWaves, wave); }
+const char* to_string(Pairing pairing) { return name_of(kPairings, pairing); }
 
-Wave parse_wave(const std::string& name, const char* field) {
-  if (name == "direct") return Wave::direct;
-  if (name == "retrograde") return Wave::retrograde;
-  check::fail(field, "must be one of 'direct', 'retrograde'", "'" + name + "'");
-}
-
-Pairing parse_pairing(const std::string& name, const char* field) {
-  if (name == "in_phase") return Pairing::in_phase;
-  if (name == "antiphase") return Pairing::antiphase;
-  check::fail(field, "must be one of 'in_phase', 'antiphase'", "'" + name + "'");
-}
-
-Integrator parse_integrator(const std::string& name, const char* field) {
-  if (name == "implicit") return Integrator::implicit;
-  if (name == "implicit_scalar") return Integrator::implicit_scalar;
-  if (name == "explicit") return Integrator::explicit_euler;
-  if (name == "bdf2") return Integrator::bdf2;
-  check::fail(field, "must be one of 'implicit', 'implicit_scalar', 'explicit', 'bdf2'", "'" + name + "'");
-}
-
-Backend parse_backend(const std::string& name, const char* field) {
-  if (name == "native") return Backend::native;
-  if (name == "bullet") return Backend::bullet;
-  check::fail(field, "must be one of 'native', 'bullet'", "'" + name + "'");
-}
+Integrator parse_integrator(const std::string& name, const char* field) { return parse_name(kIntegrators, name, field); }
+Backend parse_backend(const std::string& name, const char* field) { return parse_name(kBackends, name, field); }
+Wave parse_wave(const std::string& name, const char* field) { return parse_name(kWaves, name, field); }
+Pairing parse_pairing(const std::string& name, const char* field) { return parse_name(kPairings, name, field); }
 
 void MillipedeParams::validate() const {
   check::in_range("MillipedeParams.segments", segments, 2, kMaxSegments);
