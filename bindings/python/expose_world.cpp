@@ -299,6 +299,15 @@ void expose_world(py::module_& m) {
           },
           "Leg states, (N, 2) bool: True = foot on the ground (stance); a read-only view.")
       .def_property_readonly(
+          "leg_slipping",
+          [](const py::object& self) {
+            const auto& b = self.cast<const Millipede&>();
+            return bool_view(b.leg_slipping_data(), b.segments(), 2, self);
+          },
+          "Feet that slipped in the last step, (N, 2) bool: True = the planted foot's horizontal force "
+          "reached foot_friction times its normal load and the foot slid (MODEL.md 3); False for a "
+          "swinging leg; a read-only view.")
+      .def_property_readonly(
           "leg_collisions",
           [](const py::object& self) {
             const auto& b = self.cast<const Millipede&>();

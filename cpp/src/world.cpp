@@ -126,6 +126,7 @@ Energy Millipede::energy() const {
 bool Millipede::has_legs() const { return impl_->legs.enabled; }
 const double* Millipede::leg_angles_data() const { return impl_->leg_state.theta.data(); }
 const std::uint8_t* Millipede::leg_stance_data() const { return impl_->leg_state.stance.data(); }
+const std::uint8_t* Millipede::leg_slipping_data() const { return impl_->leg_state.slipping.data(); }
 const std::int64_t* Millipede::leg_collisions_data() const { return impl_->leg_state.collisions.data(); }
 
 void Millipede::leg_geometry(double* hips, double* feet) const {

@@ -518,6 +518,9 @@ class Millipede:
     def leg_stance(self) -> npt.NDArray[np.bool_]:
         """Leg states, (N, 2) bool: True = foot on the ground (stance); a read-only view."""
     @property
+    def leg_slipping(self) -> npt.NDArray[np.bool_]:
+        """Feet that slipped in the last step, (N, 2) bool: True = the planted foot's horizontal force reached foot_friction times its normal load and the foot slid (MODEL.md 3); False for a swinging leg; a read-only view."""
+    @property
     def leg_collisions(self) -> npt.NDArray[np.int64]:
         """Cumulative counts of leg-leg contact onsets of each leg, (N, 2) int64; a read-only view."""
     def leg_geometry(self) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:

@@ -76,6 +76,29 @@ def test_leg_arrays_are_views_that_follow_step():
     assert np.all(np.abs(angles) <= mp.MillipedeParams().leg_swing_limit + 1e-12)
 
 
+def test_leg_slipping_is_a_view_of_planted_feet_that_slid():
+    # MODEL.md 3: a planted foot whose horizontal force reaches foot_friction times its normal
+    # load slips; a swinging leg never does. The default walk slips some feet (the two legs of
+    # a section, planted at fixed heading, cannot both keep their reach: the feet give); with
+    # a friction no force reaches, none slips
+    w = mp.World(mp.WorldParams(seed=3))
+    m = w.add_millipede(random_legs=True, brain=False)
+    slip = m.leg_slipping
+    assert slip.shape == (20, 2) and slip.dtype == np.bool_ and slip.base is m and not slip.flags.writeable
+    slipped = planted = 0
+    for _ in range(400):
+        w.step(5)
+        assert not np.any(slip & ~m.leg_stance)
+        slipped += int(slip.sum())
+        planted += int(m.leg_stance.sum())
+    assert 0 < slipped < planted
+    w2 = mp.World(mp.WorldParams(seed=3))
+    m2 = w2.add_millipede(mp.MillipedeParams(foot_friction=100.0), random_legs=True, brain=False)
+    for _ in range(100):
+        w2.step(5)
+        assert not m2.leg_slipping.any()
+
+
 def test_recorder_samples_every_k_steps():
     w = mp.World()
     w.add_millipede()

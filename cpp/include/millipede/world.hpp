@@ -141,6 +141,9 @@ class Millipede {
   const double* leg_angles_data() const;
   /// Leg states, (N x 2): 1 = foot planted (stance), 0 = swing. 2N bytes.
   const std::uint8_t* leg_stance_data() const;
+  /// Whether each planted foot slipped in the last step (its horizontal force reached
+  /// foot_friction times its normal load), (N x 2): 1 = slipped. 2N bytes.
+  const std::uint8_t* leg_slipping_data() const;
   /// Cumulative counts of leg-leg contact onsets of each leg, (N x 2). 2N values.
   const std::int64_t* leg_collisions_data() const;
   /// Hips and feet of the legs now [m]: two (N x 2 x 3) row-major arrays (6N doubles each).
