@@ -56,6 +56,10 @@ def planted(args):
     return float((x1 - x0)[0] / 0.1), slipped / max(total, 1)
 
 
+def _err(v: float, ref: float) -> str:
+    return f"{100 * (v / ref - 1):+.1f}%" if abs(ref) > 1e-6 else "-"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--dts", default="0.25,1,2,4", help="time steps [ms]; the first is the reference")
@@ -86,14 +90,14 @@ def main(argv=None):
         for dt in dts:
             rs = wres[(name, dt)]
             v = float(np.median([r[0] for r in rs]))
-            cells.append(f"{1e3 * v:.2f} ({100 * (v / ref - 1):+.1f}%), {np.mean([r[1] for r in rs]):.2f}")
+            cells.append(f"{1e3 * v:.2f} ({_err(v, ref)}), {np.mean([r[1] for r in rs]):.2f}")
         print(f"| {name} | " + " | ".join(cells) + " |")
     print("\n### Mechanics alone: every leg planted at theta = 0, speed over 0.1-0.2 s [mm/s] (error), "
           "slipping fraction\n")
     print(f"| legs | {head} |\n|---|" + "---|" * len(dts))
     for name, _ in probes:
         ref = pres[(name, dts[0])][0]
-        cells = [f"{1e3 * pres[(name, dt)][0]:.2f} ({100 * (pres[(name, dt)][0] / ref - 1):+.1f}%), "
+        cells = [f"{1e3 * pres[(name, dt)][0]:.2f} ({_err(pres[(name, dt)][0], ref)}), "
                  f"{pres[(name, dt)][1]:.2f}" for dt in dts]
         print(f"| {name} | " + " | ".join(cells) + " |")
 
