@@ -150,6 +150,7 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.sense_distance_max = 2.0 * p.leg_radius + p.sense_fraction * 2.0 * p.leg_length;
   m.turn_speed = p.turn_speed;
   m.head_limit = p.head_turn_limit;
+  m.coulomb = p.foot_slip == FootSlip::coulomb;
   return m;
 }
 
@@ -189,8 +190,103 @@ void LegScratch::resize(int n) {
   next_stance.assign(m, 0);
   next_theta.assign(m, 0.0);
   next_lift.assign(m, 1.0);
+  if (!slip_v0.empty()) resize_slip(n);
   near_ids.clear();
   near_start.assign(static_cast<std::size_t>(n) + 1, 0);
+}
+
+void LegScratch::resize_slip(int n) {
+  const auto m = static_cast<std::size_t>(2 * n);
+  slip_a.assign(m, Eigen::Vector2d::Zero());
+  slip_B.assign(m, Eigen::Matrix2d::Zero());
+  slip_cap.assign(m, 0.0);
+  slip_v0.assign(static_cast<std::size_t>(n), Eigen::Vector2d::Zero());
+  slip_F.assign(m, Eigen::Vector2d::Zero());
+  slip_S.assign(m, Eigen::Matrix2d::Zero());
+  slip_lin.assign(m, 0);
+}
+
+namespace {
+
+// friction_return with the slide rate too: B^+ (F - T) [m/s] (B^+ the pseudo-inverse: a
+// direction B does not resist is not slid along).
+Eigen::Vector2d friction_return_impl(const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
+                                     Eigen::Matrix2d* tangent, Eigen::Vector2d* slide, bool* interior = nullptr) {
+  if (tangent) tangent->setZero();
+  if (slide) slide->setZero();
+  if (interior) *interior = false;
+  if (!(T.squaredNorm() > cap * cap)) return T;
+  // B = b0 e0 e0^T + b1 e1 e1^T (closed form for a symmetric 2x2)
+  const double p = 0.5 * (B(0, 0) + B(1, 1)), q = 0.5 * (B(0, 0) - B(1, 1)), r = 0.5 * (B(0, 1) + B(1, 0));
+  const double rad = std::sqrt(q * q + r * r);
+  const double b0 = std::max(p + rad, 0.0), b1 = std::max(p - rad, 0.0);
+  // the eigenvector of b0: (q + rad, r) or (r, rad - q), whichever is the longer (the same line)
+  Eigen::Vector2d e0(1.0, 0.0);
+  if (rad > 0.0) {
+    e0 = q >= 0.0 ? Eigen::Vector2d(q + rad, r) : Eigen::Vector2d(r, rad - q);
+    e0 /= e0.norm();
+  }
+  const Eigen::Vector2d e1(-e0.y(), e0.x());
+  const double t0 = e0.dot(T), t1 = e1.dot(T);
+  const double bmax = std::max(b0, b1);
+  // a direction B resists less than 1% as much as the other (a motor at its torque limit and a
+  // leg at its reach: nothing holds the foot across the leg) is free: T keeps its part there,
+  // and the foot is not slid along it (the linearisation would slide it without bound)
+  const double tiny = 1e-2 * bmax;
+  const bool free0 = !(b0 > tiny), free1 = !(b1 > tiny);
+  // what B does not resist keeps its part of T whatever lambda: if that alone exceeds the
+  // cap, the force is that part on the cone (and the rest of T is slid off)
+  const double n0 = free0 ? t0 : 0.0, n1 = free1 ? t1 : 0.0;
+  const double nn2 = n0 * n0 + n1 * n1;
+  if (!(cap > 0.0) || nn2 >= cap * cap) {
+    const double k = nn2 > 0.0 ? cap / std::sqrt(nn2) : 0.0;
+    const Eigen::Vector2d F = (k * n0) * e0 + (k * n1) * e1;
+    if (slide) *slide = (free0 ? 0.0 : -t0 / b0) * e0 + (free1 ? 0.0 : -t1 / b1) * e1;
+    return F;
+  }
+  // lambda: 1/|F(lambda)| = 1/cap, F_i = t_i / (1 + lambda b_i); Newton on 1/|F| (nearly
+  // linear in lambda) inside a bracket, bisection where a step leaves it
+  const double bmin = std::min(free0 ? bmax : b0, free1 ? bmax : b1);
+  double lo = 0.0, hi = (T.norm() / std::sqrt(cap * cap - nn2)) / bmin;
+  // first guess: exact where B is isotropic (b weighted by T's parts)
+  const double beff = (t0 * t0 * b0 + t1 * t1 * b1) / (t0 * t0 + t1 * t1);
+  double l = std::clamp((T.norm() / cap - 1.0) / std::max(beff, 1e-300), lo, hi);
+  double f0 = t0, f1 = t1, d0 = 1.0, d1 = 1.0;
+  for (int it = 0; it < 60; ++it) {
+    d0 = 1.0 / (1.0 + l * b0);
+    d1 = 1.0 / (1.0 + l * b1);
+    f0 = t0 * d0;
+    f1 = t1 * d1;
+    const double f2 = f0 * f0 + f1 * f1, fn = std::sqrt(f2);
+    const double psi = 1.0 / fn - 1.0 / cap;
+    (psi < 0.0 ? lo : hi) = l;
+    if (std::abs(psi) * cap < 1e-12 || hi - lo <= 1e-15 * hi) break;
+    const double dpsi = (f0 * f0 * b0 * d0 + f1 * f1 * b1 * d1) / (f2 * fn);
+    double next = dpsi > 0.0 ? l - psi / dpsi : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    l = next;
+  }
+  Eigen::Vector2d F = f0 * e0 + f1 * e1;
+  F *= cap / F.norm();  // on the cone, to rounding
+  if (interior) *interior = !free0 && !free1;  // (B invertible)
+  // B^+ (F - T) = -lambda F along the directions B resists, nothing along a free one
+  if (slide) *slide = (-l) * ((free0 ? 0.0 : e0.dot(F)) * e0 + (free1 ? 0.0 : e1.dot(F)) * e1);
+  if (tangent) {
+    // dF/dT = A - (A B F)(F^T A) / (F^T A B F), A = (I + lambda B)^-1; dF/d(dv) = -(dF/dT) B = -S,
+    // S = A B - u u^T / (F . u), u = A B F: symmetric, positive semi-definite
+    const Eigen::Matrix2d AB = (b0 * d0) * (e0 * e0.transpose()) + (b1 * d1) * (e1 * e1.transpose());
+    const Eigen::Vector2d u = AB * F;
+    const double fu = F.dot(u);
+    *tangent = fu > 0.0 ? Eigen::Matrix2d(AB - (u * u.transpose()) / fu) : AB;
+  }
+  return F;
+}
+
+}  // namespace
+
+Eigen::Vector2d friction_return(const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
+                                Eigen::Matrix2d* tangent) {
+  return friction_return_impl(T, B, cap, tangent, nullptr);
 }
 
 namespace {
@@ -613,8 +709,9 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
 }
 
 void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt,
-                   bool is_explicit, const LegScratch& sc, LegState& st, Loads& loads) {
+                   bool is_explicit, LegScratch& sc, LegState& st, Loads& loads) {
   if (!legs.enabled) return;
+  sc.slip_loads = legs.coulomb;
   // The support acts along z alone, the rigidity and the motor in the horizontal plane: the
   // section's Jacobian is a 2x2 horizontal block and a zz entry, summed over its legs.
   for (int k = 0; k < legs.n; ++k) {
@@ -627,9 +724,16 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
     // the node's vertical speed at the end of the step under the loads so far (implicit
     // support: a planted foot pushes only if the leg is still compressed then)
     const double vz_free = v.z() + dt * loads.f[i].z() / model.mass[i];
+    if (legs.coulomb) sc.slip_v0[i] = vh;
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
+      const bool slid = st.slipping[j] != 0;  // (coulomb: the foot ended the last step sliding)
       st.slipping[j] = 0;
+      if (legs.coulomb) {  // (a foot with no horizontal force below holds)
+        sc.slip_a[j].setZero();
+        sc.slip_B[j].setZero();
+        sc.slip_cap[j] = 0.0;
+      }
       if (!st.stance[j]) continue;
       any = true;
       const Eigen::Vector3d& hip = sc.hip[j];
@@ -678,7 +782,31 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
       // friction at the foot: the massless leg passes on H; past mu N the foot slips
       const double cap = legs.mu * normal;
       const double h2 = H.squaredNorm();
-      if (h2 > cap * cap) {
+      if (legs.coulomb) {
+        // foot_slip "coulomb": the stuck force at the end of the step, as linearised, is
+        // F(dv) = a - B dv (dv: the node's horizontal change of velocity); update_planted_legs
+        // takes the foot's stick or slip from it. A foot that ended the last step sliding
+        // slides on: its force is the return of F onto the cone, with its consistent tangent
+        const Eigen::Vector2d a = H - dt * (Kh * vh);
+        const Eigen::Matrix2d B = dt * Kh + Ch;
+        sc.slip_a[j] = a;
+        sc.slip_B[j] = B;
+        sc.slip_cap[j] = cap;
+        sc.slip_lin[j] = 0;
+        if (slid && a.squaredNorm() > cap * cap) {
+          Eigen::Matrix2d S;
+          bool interior = false;
+          H = friction_return_impl(a, B, cap, &S, nullptr, &interior);
+          Kh.setZero();
+          Ch = S;
+          st.slipping[j] = 1;
+          if (interior) {
+            sc.slip_F[j] = H;
+            sc.slip_S[j] = S;
+            sc.slip_lin[j] = 1;
+          }
+        }
+      } else if (h2 > cap * cap) {
         // slipping: the stuck force scaled by the frozen factor cap / |H| < 1, and so its
         // Jacobian (symmetric, positive semi-definite: the slip stays implicit)
         const double scale = cap / std::sqrt(h2);
@@ -702,7 +830,7 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
 }
 
 void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const GroundModel& ground,
-                            const ObstacleSet& obstacles, const LegScratch& sc,
+                            const ObstacleSet& obstacles, LegScratch& sc,
                             BodyState& body, LegState& st) {
   update_planted_legs(legs, dt, ground, obstacles, sc, body, st);
   turn_sections(legs, dt, ground, obstacles, sc, body, st);
@@ -710,9 +838,13 @@ void update_legs_after_step(const LegModel& legs, const BodyModel& model, double
 }
 
 void update_planted_legs(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
-                         const LegScratch& sc, const BodyState& body, LegState& st) {
+                         LegScratch& sc, const BodyState& body, LegState& st) {
   if (!legs.enabled) return;
   const int n = legs.n;
+  struct ClearSlipLoads {
+    LegScratch& sc;
+    ~ClearSlipLoads() { sc.slip_loads = false; }
+  } clear_slip_loads{sc};
   // planted legs: the angle follows the body over the foot; a slipping foot slides so that
   // the leg turns at its motor's speed (or stays at the joint limit). Headings have not
   // changed yet in this step: the frames of the scratch still hold.
@@ -722,13 +854,47 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
       const std::size_t j = leg(k, s);
       if (!st.stance[j]) continue;
       const Eigen::Vector3d hip = body.x[i] + (kSigma[s] * legs.half_width) * sc.lft[i];
-      if (st.slipping[j]) {
+      bool slips = st.slipping[j] != 0;
+      Eigen::Vector3d slid;
+      double theta = 0.0;
+      if (legs.coulomb && !sc.slip_loads) {
+        slips = false;  // no loads in this step (no ground): the foot has held
+        st.slipping[j] = 0;
+      } else if (legs.coulomb) {
+        // the foot's force at the end of the step: inside the cone it has held; outside, it
+        // slides by dt B^+ (F - T) so that its force is F, T's return onto the cone
+        const Eigen::Vector2d dv = body.v[i].head<2>() - sc.slip_v0[i];
+        const Eigen::Vector2d T = sc.slip_a[j] - sc.slip_B[j] * dv;
+        slips = T.squaredNorm() > sc.slip_cap[j] * sc.slip_cap[j];
+        st.slipping[j] = slips ? 1 : 0;
+        if (slips) {
+          Eigen::Vector2d rate;
+          if (sc.slip_lin[j]) {
+            // sliding on: the force the solve took, F - S dv, on the cone; the slide B^-1 (F - T)
+            Eigen::Vector2d F = sc.slip_F[j] - sc.slip_S[j] * dv;
+            const double fn = F.norm();
+            if (fn > 0.0) F *= sc.slip_cap[j] / fn;
+            rate = sc.slip_B[j].inverse() * (F - T);
+          } else {
+            friction_return_impl(T, sc.slip_B[j], sc.slip_cap[j], nullptr, &rate);
+          }
+          slid = st.anchor[j];
+          const double far = dt * rate.norm();  // (a foot slides at most the leg's reach in a step)
+          if (far > legs.reach) rate *= legs.reach / far;
+          slid.x() += dt * rate.x();
+          slid.y() += dt * rate.y();
+          slid.z() = ground.height_at(slid.x(), slid.y());
+          theta = held_angle(legs, sc.fwd[i], sc.lft[i], s, hip, slid);
+        }
+      } else if (slips) {
         const double dir = st.backward ? -1.0 : 1.0;
-        const double theta = dir * std::max(dir * st.theta[j] - legs.push_speed * dt, -legs.theta_max);
+        theta = dir * std::max(dir * st.theta[j] - legs.push_speed * dt, -legs.theta_max);
         double sin_t, cos_t;
         fastmath::sincos(theta, sin_t, cos_t);
-        Eigen::Vector3d slid = hip + legs.reach * (cos_t * kSigma[s] * sc.lft[i] + sin_t * sc.fwd[i]);
+        slid = hip + legs.reach * (cos_t * kSigma[s] * sc.lft[i] + sin_t * sc.fwd[i]);
         slid.z() = ground.height_at(slid.x(), slid.y());  // it slides on the ground
+      }
+      if (slips) {
         // a foot does not slide its leg into an obstacle (or deeper into one): it slides
         // as far as it can (bisection on the slide; lifting it instead could raise the foot
         // into an overhang), and the leg's angle follows the foot as for a held one

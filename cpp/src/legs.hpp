@@ -73,6 +73,7 @@ struct LegModel {
   double turn_speed = 0.0;
   double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
   double heading_link = 1.0;  // a swinging section's heading: from the anterior's (0) to its front link's (1)
+  bool coulomb = false;       // MillipedeParams::foot_slip == coulomb: the return mapping of a slipping foot
 
   static LegModel from_params(const MillipedeParams& p);
 };
@@ -114,6 +115,20 @@ struct LegScratch {
   std::vector<std::uint8_t> next_stance;   // (N x 2)
   std::vector<double> next_theta;          // (N x 2)
   std::vector<double> next_lift;           // (N x 2)
+  // foot_slip = "coulomb" only (empty otherwise: resize_slip): each planted foot's stuck force at
+  // the end of the step as the loads linearise it, F(dv) = slip_a - slip_B dv for the change dv
+  // of its node's horizontal velocity in the step, its friction limit mu N, and each node's
+  // horizontal velocity at the start of the step
+  std::vector<Eigen::Vector2d> slip_a;     // (N x 2) [N]
+  std::vector<Eigen::Matrix2d> slip_B;     // (N x 2) [N s/m], symmetric positive semi-definite
+  std::vector<double> slip_cap;            // (N x 2) [N]
+  std::vector<Eigen::Vector2d> slip_v0;    // (N) [m/s]
+  // a foot that slides on: its force in the loads, F = slip_F - slip_S dv, on the cone with
+  // both of B's directions holding (slip_lin = 1; else update_planted_legs returns T afresh)
+  std::vector<Eigen::Vector2d> slip_F;     // (N x 2) [N]
+  std::vector<Eigen::Matrix2d> slip_S;     // (N x 2) [N s/m]
+  std::vector<std::uint8_t> slip_lin;      // (N x 2)
+  bool slip_loads = false;                 // add_leg_loads filled them in this step (update_planted_legs clears)
   // Obstacles near each section's legs (a subset of the body's broadphase list `near`), the
   // sections' lists one after the other: section k's ids are near_ids[near_start[k] ..
   // near_start[k + 1]). Sized to what is used: near_ids grows (and never shrinks) to the
@@ -123,6 +138,8 @@ struct LegScratch {
   std::vector<int> near_start;  // (N + 1)
 
   void resize(int n);
+  // Sizes the arrays of foot_slip = "coulomb" for n sections (kept through later resizes).
+  void resize_slip(int n);
   // No obstacles near any section.
   void clear_near() {
     near_ids.clear();
@@ -135,6 +152,14 @@ struct LegScratch {
     return near_ids.data() + near_start[i];
   }
 };
+
+// The force F on the friction disc |F| <= cap nearest T in the metric B^-1 (B symmetric positive
+// semi-definite): T itself inside the disc, else F = (I + lambda B)^-1 T with lambda > 0 such that
+// |F| = cap (an associated return mapping: the foot slides by dt B^-1 (F - T) = -dt lambda F,
+// along the force). `tangent` (optional): dF/d(dv) = -S with F = T(dv) = a - B dv, S symmetric
+// positive semi-definite (zero if T is inside: the caller's stuck Jacobian applies).
+Eigen::Vector2d friction_return(const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
+                                Eigen::Matrix2d* tangent = nullptr);
 
 // The gear's bounds (Millipede::set_gear): nominal duty factors.
 inline constexpr double kMinGear = 0.2, kMaxGear = 0.85;
@@ -167,20 +192,20 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
 // Stage "loads": the forces of the planted legs on their nodes, with their Jacobians.
 // Uses the frames and hips that coordinate_legs left in `scratch` (same state).
 // The planted foot's height is its anchor's.
-void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt, bool is_explicit, const LegScratch& scratch, LegState& state, Loads& loads);
+void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt, bool is_explicit, LegScratch& scratch, LegState& state, Loads& loads);
 
 // After the integration: planted legs' angles from their anchors, slipping feet slid,
 // headings turned (swinging sections) and the head turned toward its objective.
 // Obstacles: those coordinate_legs sorted by section (LegScratch::section_near).
 void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const GroundModel& ground,
-                            const ObstacleSet& obstacles, const LegScratch& scratch,
+                            const ObstacleSet& obstacles, LegScratch& scratch,
                             BodyState& body, LegState& state);
 
 // The two halves of update_legs_after_step, in this order. The first is mechanics (the
 // native backend's planted legs); the second is the rules' (the headings, MODEL.md 4), run
 // after any backend's step.
 void update_planted_legs(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
-                         const LegScratch& scratch, const BodyState& body, LegState& state);
+                         LegScratch& scratch, const BodyState& body, LegState& state);
 void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
                    const LegScratch& scratch, BodyState& body, const LegState& state);
 

@@ -20,6 +20,7 @@ constexpr Names<Integrator, 4> kIntegrators{{{Integrator::implicit, "implicit"},
                                              {Integrator::bdf2, "bdf2"}}};
 constexpr Names<Backend, 2> kBackends{{{Backend::native, "native"}, {Backend::bullet, "bullet"}}};
 constexpr Names<Wave, 2> kWaves{{{Wave::direct, "direct"}, {Wave::retrograde, "retrograde"}}};
+constexpr Names<FootSlip, 2> kFootSlips{{{FootSlip::motor, "motor"}, {FootSlip::coulomb, "coulomb"}}};
 constexpr Names<Pairing, 2> kPairings{{{Pairing::in_phase, "in_phase"}, {Pairing::antiphase, "antiphase"}}};
 
 template <class E, std::size_t N>
@@ -46,11 +47,13 @@ const char* to_string(Integrator integrator) { return name_of(kIntegrators, inte
 const char* to_string(Backend backend) { return name_of(kBackends, backend); }
 const char* to_string(Wave wave) { return name_of(kWaves, wave); }
 const char* to_string(Pairing pairing) { return name_of(kPairings, pairing); }
+const char* to_string(FootSlip slip) { return name_of(kFootSlips, slip); }
 
 Integrator parse_integrator(const std::string& name, const char* field) { return parse_name(kIntegrators, name, field); }
 Backend parse_backend(const std::string& name, const char* field) { return parse_name(kBackends, name, field); }
 Wave parse_wave(const std::string& name, const char* field) { return parse_name(kWaves, name, field); }
 Pairing parse_pairing(const std::string& name, const char* field) { return parse_name(kPairings, name, field); }
+FootSlip parse_foot_slip(const std::string& name, const char* field) { return parse_name(kFootSlips, name, field); }
 
 void MillipedeParams::validate() const {
   check::in_range("MillipedeParams.segments", segments, 2, kMaxSegments);
@@ -99,6 +102,8 @@ void MillipedeParams::validate() const {
     if (w < 0 || w > 1) check::fail("MillipedeParams.wave", "is not a known wave", check::show(w));
     const auto q = static_cast<std::int32_t>(pairing);
     if (q < 0 || q > 1) check::fail("MillipedeParams.pairing", "is not a known pairing", check::show(q));
+    const auto f = static_cast<std::int32_t>(foot_slip);
+    if (f < 0 || f > 1) check::fail("MillipedeParams.foot_slip", "is not a known foot slip", check::show(f));
   }
   check::non_negative_at_most("MillipedeParams.turn_speed", turn_speed, 1000.0);
   if (!(head_turn_limit >= 0.0 && head_turn_limit <= 3.141592653589793)) {

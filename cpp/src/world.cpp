@@ -278,6 +278,12 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   check::in_range("position[1]", placement.y, -kMaxCoordinate, kMaxCoordinate);
   check::in_range("heading", placement.heading, -kMaxCoordinate, kMaxCoordinate);
   if (placement.height) check::in_range("height", *placement.height, -kMaxCoordinate, kMaxCoordinate);
+  if (params.foot_slip == FootSlip::coulomb && impl_->params.backend != Backend::native) {
+    check::fail("MillipedeParams.foot_slip",
+                "'coulomb' is a law of the native mechanics (under WorldParams.backend 'bullet' the feet are "
+                "Bullet's contacts)",
+                "'coulomb'");
+  }
 
   auto c = std::make_unique<Millipede::Impl>();
   c->index = millipede_count();
@@ -346,6 +352,10 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
     impl_->ws.resize(n, impl_->params.integrator, impl_->params.implicit_bending);
     impl_->scratch_n = n;
   }
+  if (impl_->mechanics->steps_each_body() && params.foot_slip == FootSlip::coulomb &&
+      impl_->leg_scratch.slip_v0.size() < static_cast<std::size_t>(impl_->scratch_n)) {
+    impl_->leg_scratch.resize_slip(impl_->scratch_n);  // (kept when the scratch grows)
+  }
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
 }
@@ -371,6 +381,15 @@ std::int64_t World::step_count() const { return impl_->steps; }
 namespace {
 
 // The first node that is non-finite or faster than max_speed, or -1.
+// The first section whose legs' angles or planted feet are not finite, or -1 (a non-finite
+// foot holds no force: the nodes alone would not show it).
+int diverged_legs(const LegState& l) {
+  for (std::size_t j = 0; j < l.theta.size(); ++j) {
+    if (!std::isfinite(l.theta[j]) || (l.stance[j] && !l.anchor[j].allFinite())) return static_cast<int>(j / 2);
+  }
+  return -1;
+}
+
 int diverged_node(const BodyState& s, double max_speed, double& speed) {
   const double max2 = max_speed * max_speed;
   for (std::size_t i = 0; i < s.x.size(); ++i) {
@@ -437,6 +456,8 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
         << " s): millipede " << k << ", ";
     if (!solved) {
       msg << "the " << to_string(p.integrator) << " system became singular";
+    } else if (speed == -1.0) {
+      msg << "the legs of section " << bad << " became non-finite";
     } else {
       msg << "node " << bad << " reached speed " << speed << " m/s (max_speed " << p.max_speed << ")";
     }
@@ -535,7 +556,11 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       sw.lap(prof.headings);
       // 5. check; on failure roll back every millipede (to its state before this step)
       double speed = 0.0;
-      const int bad = c.step_solved ? diverged_node(c.state, p.max_speed, speed) : 0;
+      int bad = c.step_solved ? diverged_node(c.state, p.max_speed, speed) : 0;
+      if (c.step_solved && bad < 0 && c.legs.enabled) {
+        bad = diverged_legs(c.leg_state);
+        speed = -1.0;  // (the legs, not the node's speed)
+      }
       if (!c.step_solved || bad >= 0) fail(k, c.step_solved, bad, speed);
       sw.lap(prof.check);
     };

@@ -36,113 +36,115 @@ class MillipedeParams:
     """Parameters of one millipede: body, legs, gait. Units SI; index 0 is the head."""
 
     segments: int
-    """Number of sections (mass nodes) N, >= 2. Default 20."""
+    """Number of sections (mass nodes) N, in [2, 1000000]. Default 20."""
     segment_length: float
-    """Rest length L of every link between neighbouring nodes [m], > 0. Default 0.01."""
+    """Rest length L of every link between neighbouring nodes [m], in (0, 10]. Default 0.01."""
     segment_mass: float
-    """Mass m_i of every node [kg], > 0. Default 0.002."""
+    """Mass m_i of every node [kg], in (0, 1000]. Default 0.002."""
     spring_stiffness: float
-    """Spring stiffness k_s of every link [N/m], >= 0. Default 40."""
+    """Spring stiffness k_s of every link [N/m], in [0, 1e9]. Default 40."""
     spring_damping: float
-    """Damping k_d of every link, along the link [N s/m], >= 0. Default 0.1."""
+    """Damping k_d of every link, along the link [N s/m], in [0, 1e9]. Default 0.1."""
     body_width: float
-    """Body width [m], > 0; each node touches the ground as a sphere of radius body_width/2, and the hips sit body_width/2 to each side. Default 0.008."""
+    """Body width [m], in (0, 10]; each node touches the ground as a sphere of radius body_width/2, and the hips sit body_width/2 to each side. Default 0.008."""
     bending_stiffness: float
-    """Stiffness of the body against bending at each interior node [N m], >= 0: the energy bending_stiffness (1 - cos a) for an angle a between consecutive links, in every direction. The paper's chain has none (0); a real millipede's rings are stiff, and without it a body pushed by its legs buckles sideways. Taken explicitly: keep bending_stiffness / segment_length^2 well below spring_stiffness. Default 2e-3."""
+    """Stiffness of the body against bending at each interior node [N m], in [0, 1e6]: the energy bending_stiffness (1 - cos a) for an angle a between consecutive links, in every direction. The paper's chain has none (0); a real millipede's rings are stiff, and without it a body pushed by its legs buckles sideways. Taken explicitly: keep bending_stiffness / segment_length^2 well below spring_stiffness. Default 2e-3."""
     legs: bool
     """Whether every section carries a left and a right leg. Default True."""
     leg_length: float
-    """Length of a rigid leg, hip to foot [m], > standing_height; legs of neighbouring sections can touch when 2 leg_length sin(leg_swing_limit) > segment_length. Default 0.03."""
+    """Length of a rigid leg, hip to foot [m], > standing_height; legs of neighbouring sections can touch when 2 leg_length sin(leg_swing_limit) > segment_length. In (0, 10]. Default 0.03."""
     standing_height: float
     """Height of a node above the ground when its legs are planted [m], > 0 and < leg_length; it sets the leg's fixed elevation asin(standing_height / leg_length). Default 0.01."""
     leg_swing_limit: float
     """Leg angle limit theta_max [rad], in (0, pi/2): a leg swings between -theta_max (rear) and +theta_max (front). Default radians(20)."""
     push_speed: float
-    """Angular speed of a leg in stance, backward [rad/s], > 0: the motor's target. With swing_speed it sets the duty factor ~ swing_speed / (push_speed + swing_speed). Default 1.0."""
+    """Angular speed of a leg in stance, backward [rad/s], in (0, 1000]: the motor's target. With swing_speed it sets the duty factor ~ swing_speed / (push_speed + swing_speed). Default 1.0."""
     swing_speed: float
-    """Angular speed of a leg in swing, forward [rad/s], > 0. Default 3.0."""
+    """Angular speed of a leg in swing, forward [rad/s], in (0, 1000]. Default 3.0."""
     swing_lift: float
-    """Height above the ground of a swinging foot [m], >= 0: enough to clear the ground, not to pass over a neighbouring leg. Default 0.004."""
+    """Height above the ground of a swinging foot [m], in [0, 10]: enough to clear the ground, not to pass over a neighbouring leg. Default 0.004."""
     leg_radius: float
-    """Radius of the capsule of a leg for leg-leg contacts [m], > 0. Default 0.0005."""
+    """Radius of the capsule of a leg for leg-leg contacts [m], in (0, 1]. Default 0.0005."""
     foot_stiffness: float
-    """Vertical stiffness of a planted leg, foot contact and leg compliance together [N/m], > 0: a leg carrying one node's weight m g is compressed by m g / foot_stiffness, and a leg that touches down under a sagging section pushes it back up. Default 20."""
+    """Vertical stiffness of a planted leg, foot contact and leg compliance together [N/m], in (0, 1e9]: a leg carrying one node's weight m g is compressed by m g / foot_stiffness, and a leg that touches down under a sagging section pushes it back up. Default 20."""
     foot_damping: float
-    """Vertical damping of a planted leg [N s/m], >= 0. Default 0.3."""
+    """Vertical damping of a planted leg [N s/m], in [0, 1e9]. Default 0.3."""
     leg_rigidity: float
-    """Stiffness that holds a planted leg's hip at its horizontal reach from the foot (the rigid leg, as a stiff penalty) [N/m], > 0. Default 500."""
+    """Stiffness that holds a planted leg's hip at its horizontal reach from the foot (the rigid leg, as a stiff penalty) [N/m], in (0, 1e9]. Default 500."""
     leg_rigidity_damping: float
-    """Damping of that hold, along the reach [N s/m], >= 0. Default 0.5."""
+    """Damping of that hold, along the reach [N s/m], in [0, 1e9]. Default 0.5."""
     foot_friction: float
-    """Coulomb friction coefficient of a planted foot, >= 0: the foot slips when the horizontal force it transmits exceeds foot_friction times its normal load. Default 1.0."""
+    """Coulomb friction coefficient of a planted foot, in [0, 100]: the foot slips when the horizontal force it transmits exceeds foot_friction times its normal load. Default 1.0."""
+    foot_slip: str
+    """How a planted foot whose horizontal force leaves the friction cone (foot_friction times its normal load) slides (MODEL.md 3): 'motor' (default: the force is capped for the step and the foot then slides to where its leg has turned at push_speed, at reach r0) or 'coulomb' (the foot's force at the end of the step is held on the cone, found within the implicit step, and the foot slides along it as far as the force balance gives: an associated return mapping on the leg's compliance; its walking speed converges in dt, docs/gait.md). 'coulomb' is a law of the native mechanics: WorldParams.backend 'bullet' refuses it. Default 'motor'."""
     motor_gain: float
-    """Velocity gain of a leg motor, expressed at the hip [N s/m], > 0: the motor force is motor_gain (push_speed r - v_t), r the reach, v_t the hip's speed along the leg's sweep. Default 1.0."""
+    """Velocity gain of a leg motor, expressed at the hip [N s/m], in (0, 1e9]: the motor force is motor_gain (push_speed r - v_t), r the reach, v_t the hip's speed along the leg's sweep. Default 1.0."""
     motor_torque_limit: float
-    """Torque limit of a leg motor [N m], > 0 (a force limit motor_torque_limit / r at the hip). Default 1e-3."""
+    """Torque limit of a leg motor [N m], in (0, 1e6] (a force limit motor_torque_limit / r at the hip). Default 1e-3."""
     leg_coordination: bool
     """Master switch of the coordination rules (yield, early lift-off, wait, pair): False makes every leg cycle on its own and pass through its neighbours (contacts are still counted), for ablations. Default True."""
     rule_yield: bool
-    """Rule Y: legs may not collide; the anterior leg of a touching pair lifts off if in stance, else the posterior one stalls. Default True."""
+    """Rule Y: legs may not collide; the anterior leg of a touching pair lifts off if in stance, else the posterior one stalls (wave='retrograde': the posterior leg touches down if it swings, else the anterior one lifts off). Default True."""
     rule_early_liftoff: bool
-    """Rule E: a stance leg lifts off when its posterior neighbour, swinging, comes within 2 leg_radius + sense_margin. Default True."""
+    """Rule E: a stance leg lifts off when its posterior neighbour, swinging, comes within 2 leg_radius + sense_margin (or as sense_fraction says); wave='retrograde': a swinging leg touches down where it is when the planted leg ahead comes that near. Default True."""
     rule_wait: bool
-    """Rule W: a stance leg that reaches its rear limit waits there for rule E (at most wait_timeout); the tail's legs, with no posterior neighbour, do not wait. Default True."""
+    """Rule W: a stance leg that reaches its rear limit waits there for rule E (at most wait_timeout); the tail's legs, with no posterior neighbour, do not wait (wave='retrograde': it waits until the leg ahead swings and has swung clear, and the head's legs do not wait). Default True."""
     rule_pair: bool
     """Rule P: a leg at its rear limit lifts off only when the other leg of its section is at its rear limit or in swing. Default True."""
     rule_swing_stall: bool
     """Rule S: a swinging leg does not close in on the swinging leg ahead of it nearer than 2 leg_radius + sense_margin: it holds its angle in the air. Default False."""
     sense_margin: float
-    """Margin of rule E beyond contact [m], >= 0: it sets the phase lag between neighbours (a wider margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets them touch); also the distance of rule S and of the retrograde release. Default 0.006."""
+    """Margin of rule E beyond contact [m], in [0, 10]: it sets the phase lag between neighbours (a wider margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets them touch); also rule S's distance and, retrograde, how far the leg ahead must have swung clear (its foot sense_margin farther than the hips are apart). Default 0.006."""
     sense_fraction: float
-    """Rule E's trigger, in [0, 1): 0 (default) fires E within the fixed 2 leg_radius + sense_margin; a fraction f > 0 fires it when the swinging posterior neighbour has closed f of the gap the pair would have side by side (the posterior leg at this leg's angle, with the hips where they are now) down to contact. Default 0."""
+    """Rule E's trigger, in [0, 1): 0 (default) fires E within the fixed 2 leg_radius + sense_margin; a fraction f > 0 fires it when the swinging posterior neighbour has closed f of the gap the pair would have side by side (the posterior leg at this leg's angle, with the hips where they are now: it follows the body's sag and bending) down to contact. Default 0."""
     wait_timeout: float
-    """Longest wait of rule W [s], > 0. Default 1.0."""
+    """Longest wait of rule W [s], in (0, 1e6]. Default 1.0."""
     pair_window: float
-    """Rule P, in_phase, in (0, 1] [cycle]: a leg at its rear limit lifts off only if its partner is at its rear limit too or swinging and at most pair_window through its cycle (read from its state and angle at the gear's speeds). 0.5 (default) takes any swing of a gear whose duty is 0.5 or more. Default 0.5."""
+    """Rule P, in_phase, in (0, 1] [cycle]: a leg at its rear limit lifts off only if its partner is at its rear limit too or swinging and at most pair_window through its cycle (its progress read from its state and angle at the gear's speeds). 0.6 (default) takes any swing of a gear whose duty is 0.4 or more, as the rule always did. Default 0.6."""
     antiphase_window: float
-    """Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is at least 1/2 + antiphase_window through its cycle; of two legs both waiting, the one that waited longer goes (the left one if equal). Default 0.05."""
+    """Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is at least 1/2 + antiphase_window through its cycle (its progress read as for pair_window), so that each leg waits for the other and their offset settles at half a cycle; of two legs both waiting at their rear limits the one that has waited longer goes, the left one if equal. Default 0.05."""
     wave: str
-    """Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a touching pair yields by lifting, the tail paces) or 'retrograde' (head to tail, centipedes: the posterior leg yields by touching down, the head paces). Default 'direct'."""
+    """Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a touching pair yields by lifting, the tail's legs pace) or 'retrograde' (head to tail, centipedes: the posterior leg yields by touching down, the head's legs pace). Default 'direct'."""
     pairing: str
     """How the two legs of a section step (rule P): 'in_phase' (together, millipedes) or 'antiphase' (half a cycle apart, centipedes). Default 'in_phase'."""
     turn_speed: float
-    """Angular speed at which the head turns toward its objective while its legs swing [rad/s], >= 0. Default 3.0."""
+    """Angular speed at which the head turns toward its objective while its legs swing [rad/s], in [0, 1000]. Default 3.0."""
     swing_heading_link: float
     """How a section whose two legs both swing turns (MODEL.md 4), in [0, 1]: it takes the heading this fraction of the way from the heading the section ahead has at the start of the stage (0) to the direction of its front link, toward the section ahead (1: aligned with the link). Below 1 a swinging section turns less with the body's lateral sway, which is what holds the fast gears (docs/gait.md, the gear legs: 0.3). Default 1.0."""
     head_turn_limit: float
     """Largest angle between the head's heading and its neck (the link from section 1 to the head) [rad], in [0, pi] (0: no limit): the head does not turn farther off its body. Default radians(45)."""
     antenna_length: float
-    """Length of each antenna, from the head forward-left and forward-right [m], > 0. Default 0.04."""
+    """Length of each antenna, from the head forward-left and forward-right [m], in (0, 10]. Default 0.04."""
     antenna_angle: float
     """Angle of each antenna off the head's heading [rad], in [0, pi/2]. Default radians(30)."""
     antenna_radius: float
-    """Radius of the thin antenna capsules [m], > 0. Default 0.0003."""
+    """Radius of the thin antenna capsules [m], in (0, 1]. Default 0.0003."""
     smell_range: float
-    """Distance within which food is smelled [m], >= 0. Default 0.3."""
+    """Distance within which food is smelled [m], in [0, 10000]. Default 0.3."""
     eating_radius: float
-    """Food within this distance of the head (in the ground plane) is eaten [m], > 0. Default 0.012."""
+    """Food within this distance of the head (in the ground plane) is eaten [m], in (0, 100]. Default 0.012."""
     random_turn_max: float
-    """Largest objective turn of the random walk [rad], >= 0 (turns uniform in +-this). Default radians(60)."""
+    """Largest objective turn of the random walk [rad], in [0, pi] (turns uniform in +-this). Default radians(60)."""
     random_turn_interval: float
-    """Mean time between random-walk turns [s], > 0 (exponentially distributed). Default 3.0."""
+    """Mean time between random-walk turns [s], in (0, 1e6] (exponentially distributed). Default 3.0."""
     home_range: float
-    """The random walk's home range [m], >= 0: at a random-walk turn farther than this from home (where the millipede was placed, then where it last ate; the path integrator's vector, Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, so that a millipede that smells nothing keeps searching around home instead of drifting off. 0: a plain random walk. Default 0.5."""
+    """The random walk's home range [m], in [0, 10000]: at a random-walk turn farther than this from home (where the millipede was placed, then where it last ate; the path integrator's vector, Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, so that a millipede that smells nothing keeps searching around home instead of drifting off. 0: a plain random walk. Default 0.5."""
     avoid_turn: float
-    """Objective turn away from the side whose antenna touches [rad], > 0. Default radians(60)."""
+    """Objective turn away from the side whose antenna touches [rad], in (0, pi]. Default radians(60)."""
     avoid_hold: float
-    """How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas last touched [s], >= 0; it ends sooner when the food is smelled on the side away from the obstacle. Default 1.0."""
+    """How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas last touched [s], in [0, 1e6]; it ends sooner when the food is smelled on the side away from the obstacle. Default 1.0."""
     follow_walls: bool
     """avoid_obstacle follows the obstacle (thigmotaxis, below) when True; when False it keeps the paper's rule alone: while an antenna touches, the objective is avoid_turn away from its side, and straight on once both are free (for the antenna-length study, docs/benchmarks.md). Default True."""
     follow_fraction: float
     """Wall following (avoid_obstacle): the millipede steers to keep the contact of the antenna on the obstacle's side at this fraction of the antenna's length, turning away when it is nearer and toward the obstacle when it is farther or lost, in (0, 1]. Default 0.75."""
     back_off_distance: float
-    """avoid_obstacle backs up (walks backward, turning away) when an antenna touches within this distance along it [m], >= 0 (0: never). Default 0.02."""
+    """avoid_obstacle backs up (walks backward, turning away) when an antenna touches within this distance along it [m], in [0, 10] (0: never). Default 0.02."""
     back_off_time: float
-    """How long backing up goes on after the last contact within back_off_distance [s], >= 0. Default 1.5."""
+    """How long backing up goes on after the last contact within back_off_distance [s], in [0, 1e6]. Default 1.5."""
     stuck_time: float
-    """The brain compares where the head is with where it was stuck_time ago [s], > 0. Default 5.0."""
+    """The brain compares where the head is with where it was stuck_time ago [s], in (0, 1e6]. Default 5.0."""
     stuck_distance: float
-    """If the head has moved less than this in stuck_time [m], >= 0, the millipede is stuck (legs pressed together, the body wedged or wrapped round an obstacle): avoid_obstacle takes control and backs up for back_off_time, turning to a side drawn from the world's stream. 0: never. Default 0.01."""
+    """If the head has moved less than this in stuck_time [m], in [0, 100], the millipede is stuck (legs pressed together, the body wedged or wrapped round an obstacle): avoid_obstacle takes control and backs up for back_off_time, turning to a side drawn from the world's stream. 0: never. Default 0.01."""
 
     def __init__(
         self,
@@ -167,6 +169,7 @@ class MillipedeParams:
         leg_rigidity: float = 500.0,
         leg_rigidity_damping: float = 0.5,
         foot_friction: float = 1.0,
+        foot_slip: str = "motor",
         motor_gain: float = 1.0,
         motor_torque_limit: float = 0.001,
         leg_coordination: bool = True,
@@ -212,7 +215,7 @@ class WorldParams:
     """Parameters of a world: time step, integrator, gravity and ground. Units SI, z up."""
 
     dt: float
-    """Physics time step [s], > 0. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to 4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k))."""
+    """Physics time step [s], in [1e-9, 10]. Default 2e-3 (the gait's figures are unchanged from 0.25 ms to 4 ms, docs/gait.md; the explicit integrator needs dt below ~0.86 sqrt(m/k))."""
     integrator: IntegratorName
     """Body integrator: 'implicit' (linearised backward Euler, full spring Jacobian, O(N) block solve; the bending's Jacobian too with implicit_bending), 'bdf2' (linearised second-order BDF, spring and bending Jacobians, O(N) block solve; it keeps the last step's increments, part of the state), 'implicit_scalar' (the paper's scheme, O(N) Thomas solve) or 'explicit' (symplectic Euler, the paper's eqs. 6-7). Default 'implicit'."""
     implicit_bending: bool
@@ -220,33 +223,33 @@ class WorldParams:
     backend: BackendName
     """Mechanics backend: 'native' (the library's own dynamics, with `integrator`) or 'bullet' (Bullet Physics, in builds that have it: millipede.backends(); the integrator is then Bullet's). Default 'native'."""
     gravity: float
-    """Gravitational acceleration along -z [m/s^2], >= 0. Default 9.81."""
+    """Gravitational acceleration along -z [m/s^2], in [0, 1000]. Default 9.81."""
     seed: int
     """Seed of the world's random stream. Default 0."""
     ground: bool
     """Whether the ground plane z = ground_height exists. Default True."""
     ground_height: float
-    """Height of the ground plane [m]. Default 0."""
+    """Height of the ground plane [m]. In [-1e6, 1e6]. Default 0."""
     ground_stiffness: float
-    """Penalty stiffness of a node's ground contact [N/m], > 0. Default 2000."""
+    """Penalty stiffness of a node's ground contact [N/m], in (0, 1e12]. Default 2000."""
     ground_damping: float
-    """Damping of a node's ground contact along the normal [N s/m], >= 0. Default 1.0."""
+    """Damping of a node's ground contact along the normal [N s/m], in [0, 1e9]. Default 1.0."""
     ground_friction: float
-    """Coulomb friction coefficient mu between nodes and ground, >= 0. Default 0.8."""
+    """Coulomb friction coefficient mu between nodes and ground, in [0, 100]. Default 0.8."""
     friction_slip_speed: float
-    """Slip speed below which Coulomb friction is regularised to viscous [m/s], > 0; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5."""
+    """Slip speed below which Coulomb friction is regularised to viscous [m/s], in (0, 1000]; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5."""
     max_speed: float
-    """A node faster than this is taken as a diverging run [m/s], > 0. Default 1000."""
+    """A node faster than this is taken as a diverging run [m/s], in (0, 1e8]. Default 1000."""
     control_period: float
-    """Period of perception and the brain [s], > 0, rounded to whole steps (at least one): they tick slower than the physics. Default 0.02."""
+    """Period of perception and the brain [s], in (0, 1e6], rounded to whole steps (at least one): they tick slower than the physics. Default 0.02."""
 
     def __init__(
         self,
         *,
         dt: float = 0.002,
-        integrator: IntegratorName = 'implicit',
+        integrator: IntegratorName = "implicit",
         implicit_bending: bool = False,
-        backend: BackendName = 'native',
+        backend: BackendName = "native",
         gravity: float = 9.81,
         seed: int = 0,
         ground: bool = True,

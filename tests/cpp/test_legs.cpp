@@ -6,6 +6,8 @@
 #include <catch2/catch.hpp>
 
 #include "legs.hpp"
+#include "rng.hpp"
+#include <Eigen/Eigenvalues>
 #include "scenes.hpp"
 
 using namespace millipede;
@@ -193,4 +195,101 @@ TEST_CASE("segment distance is exact, in 3D and in the plane", "[legs][geometry]
     CHECK(brute2 - exact2 <= resolution);
     CHECK(leg_gap(p0, p1, q0, q1) == exact2);
   }
+}
+
+// foot_slip = "coulomb" (MODEL.md 3): the force on the friction disc nearest the stuck trial T
+// in the metric B^-1, checked against a search over the disc's rim, with its tangent against
+// finite differences of F(a - B dv).
+TEST_CASE("friction_return: the nearest point of the cone in B^-1, and its consistent tangent", "[legs][slip]") {
+  Rng rng(7);
+  auto normal = [&] { return rng.uniform(-1.5, 1.5); };
+  int outside = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Eigen::Matrix2d M;
+    M << normal(), normal(), normal(), normal();
+    Eigen::Matrix2d B = M * M.transpose() + 0.05 * Eigen::Matrix2d::Identity();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(B);
+    if (es.eigenvalues()(0) < 0.02 * es.eigenvalues()(1)) continue;  // (a free direction: below)
+    const Eigen::Vector2d T(normal(), normal());
+    const double cap = 0.2 + 0.5 * std::abs(normal());
+    Eigen::Matrix2d S;
+    const Eigen::Vector2d F = friction_return(T, B, cap, &S);
+    if (T.norm() <= cap) {
+      CHECK(F == T);
+      CHECK(S.isZero());
+      continue;
+    }
+    ++outside;
+    CHECK(F.norm() == Approx(cap).epsilon(1e-12));
+    // the rim's nearest point in the metric B^-1 (a fine search)
+    const Eigen::Matrix2d Bi = B.inverse();
+    double best = 1e300, best_angle = 0.0;
+    for (int k = 0; k < 20000; ++k) {
+      const double angle = 2.0 * M_PI * k / 20000.0;
+      const Eigen::Vector2d f(cap * std::cos(angle), cap * std::sin(angle));
+      const double d = (T - f).dot(Bi * (T - f));
+      if (d < best) best = d, best_angle = angle;
+    }
+    CHECK((F - cap * Eigen::Vector2d(std::cos(best_angle), std::sin(best_angle))).norm() < 1e-3 * cap);
+    // the tangent: F(T(dv)) with T(dv) = T - B dv has dF/d(dv) = -S, S symmetric PSD
+    CHECK((S - S.transpose()).norm() <= 1e-12 * (1.0 + S.norm()));
+    CHECK(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(S).eigenvalues().minCoeff() >= -1e-12 * (1.0 + S.norm()));
+    for (int c = 0; c < 2; ++c) {
+      Eigen::Vector2d dv = Eigen::Vector2d::Zero();
+      dv[c] = 1e-6;
+      // dF/d(dv) by central differences: F at T - B dv and at T + B dv
+      const Eigen::Vector2d fd = (friction_return(T - B * dv, B, cap) - friction_return(T + B * dv, B, cap)) / 2e-6;
+      CHECK((fd + S.col(c)).norm() < 1e-5 * (1.0 + S.norm()));
+    }
+  }
+  CHECK(outside > 100);
+  // a direction B does not resist keeps its part of T: past the cap, the force is that part on the cone
+  const Eigen::Matrix2d B1 = (Eigen::Matrix2d() << 2.0, 0.0, 0.0, 1e-9).finished();
+  const Eigen::Vector2d F1 = friction_return(Eigen::Vector2d(3.0, 0.5), B1, 0.4);
+  CHECK(F1.x() == Approx(0.0).margin(1e-12));
+  CHECK(F1.y() == Approx(0.4));
+}
+
+TEST_CASE("foot_slip coulomb: the pushing stance converges in dt, and its sliding feet are state", "[legs][slip]") {
+  // every leg planted from rest, no touch-down or lift-off in the window: the body's speed over
+  // 0.1-0.2 s at dt = 4 ms within 1% of dt = 0.5 ms (foot_slip "motor": -4.6% at 4 ms,
+  // docs/benchmarks.md), with most feet sliding
+  auto speed = [](double dt, int& sliding) {
+    WorldParams wp;
+    wp.dt = dt;
+    World w(wp);
+    MillipedeParams p;
+    p.foot_slip = FootSlip::coulomb;
+    Millipede& m = w.add_millipede(p);
+    w.step(static_cast<std::int64_t>(std::llround(0.1 / dt)));
+    double x0 = 0.0, x1 = 0.0;
+    for (int i = 0; i < m.segments(); ++i) x0 += m.positions_data()[3 * i];
+    w.step(static_cast<std::int64_t>(std::llround(0.1 / dt)));
+    for (int i = 0; i < m.segments(); ++i) x1 += m.positions_data()[3 * i];
+    sliding = 0;
+    for (int j = 0; j < 2 * m.segments(); ++j) sliding += m.leg_slipping_data()[j];
+    return (x1 - x0) / m.segments() / 0.1;
+  };
+  int sliding_fine = 0, sliding_coarse = 0;
+  const double fine = speed(0.0005, sliding_fine), coarse = speed(0.004, sliding_coarse);
+  CHECK(fine > 0.02);
+  CHECK(std::abs(coarse / fine - 1.0) < 0.01);
+  CHECK(sliding_fine > 20);
+  CHECK(sliding_coarse > 20);
+  // the state blob carries which feet slide: a world restored mid-walk steps as the original
+  WorldParams wp;
+  wp.dt = 0.004;
+  wp.seed = 3;
+  MillipedeParams p;
+  p.foot_slip = FootSlip::coulomb;
+  World a(wp), b(wp);
+  Placement start;
+  start.random_legs = true;
+  a.add_millipede(p, start);
+  b.add_millipede(p, start);
+  a.step(300);
+  b.set_state(a.get_state());
+  a.step(200);
+  b.step(200);
+  CHECK(a.get_state() == b.get_state());
 }

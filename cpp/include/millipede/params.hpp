@@ -39,12 +39,23 @@ enum class Pairing : std::int32_t {
   antiphase = 1,  ///< half a cycle apart (centipedes)
 };
 
+/// How a planted foot whose force leaves the friction cone slides (MillipedeParams::foot_slip,
+/// MODEL.md 3).
+enum class FootSlip : std::int32_t {
+  motor = 0,    ///< after the step, to where its leg has turned at push_speed, at reach r0
+  coulomb = 1,  ///< its force held on the friction cone, the foot sliding along it as the force balance gives
+};
+
 /// "direct" or "retrograde".
 const char* to_string(Wave wave);
 /// "in_phase" or "antiphase".
 const char* to_string(Pairing pairing);
 /// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
 Wave parse_wave(const std::string& name, const char* field = "MillipedeParams.wave");
+/// "motor" or "coulomb".
+const char* to_string(FootSlip slip);
+/// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
+FootSlip parse_foot_slip(const std::string& name, const char* field = "MillipedeParams.foot_slip");
 /// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
 Pairing parse_pairing(const std::string& name, const char* field = "MillipedeParams.pairing");
 
@@ -93,6 +104,7 @@ struct MillipedeParams {
   double leg_rigidity = 500.0;               ///< stiffness holding a planted hip at its reach [N/m]
   double leg_rigidity_damping = 0.5;         ///< damping of that hold [N s/m]
   double foot_friction = 1.0;                ///< Coulomb mu of a planted foot
+  FootSlip foot_slip = FootSlip::motor;      ///< how a slipping foot slides: motor (default) or coulomb
   double motor_gain = 1.0;                   ///< leg motor velocity gain, at the hip [N s/m]
   double motor_torque_limit = 1.0e-3;        ///< leg motor torque limit [N m]
   // coordination (MODEL.md 3, docs/gait.md)
@@ -186,6 +198,14 @@ struct MillipedeParams {
     f("foot_friction", &P::foot_friction,
       "Coulomb friction coefficient of a planted foot, in [0, 100]: the foot slips when the horizontal force "
       "it transmits exceeds foot_friction times its normal load. Default 1.0.");
+    f("foot_slip", &P::foot_slip,
+      "How a planted foot whose horizontal force leaves the friction cone (foot_friction times its "
+      "normal load) slides (MODEL.md 3): 'motor' (default: the force is capped for the step and the "
+      "foot then slides to where its leg has turned at push_speed, at reach r0) or 'coulomb' (the "
+      "foot's force at the end of the step is held on the cone, found within the implicit step, and "
+      "the foot slides along it as far as the force balance gives: an associated return mapping on "
+      "the leg's compliance; its walking speed converges in dt, docs/gait.md). 'coulomb' is a law of "
+      "the native mechanics: WorldParams.backend 'bullet' refuses it. Default 'motor'.");
     f("motor_gain", &P::motor_gain,
       "Velocity gain of a leg motor, expressed at the hip [N s/m], in (0, 1e9]: the motor force is "
       "motor_gain (push_speed r - v_t), r the reach, v_t the hip's speed along the leg's sweep. "
