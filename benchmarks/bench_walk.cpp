@@ -2,8 +2,9 @@
 // leg start, in steps per wall second and simulated seconds per wall second, for the
 // integrators and a few time steps. Measured within one run; nothing passes or fails.
 //
-//   bench_walk [--quick] [--only INTEGRATOR DT] [--crowd] [--crowd-of N]
-//     --only: one run, e.g. for a profiler; --crowd: only the many-creatures table;
+//   bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT] [--crowd] [--crowd-of N]
+//     --only: one run, e.g. for a profiler; --lever-only: one run with implicit_bending and
+//     foot_slip "coulomb", and its profile; --crowd: only the many-creatures table;
 //     --crowd-of N: one crowd of N creatures (4 creature-seconds), e.g. for a profiler
 #include <algorithm>
 #include <chrono>
@@ -34,10 +35,18 @@ struct Result {
   Profile profile{};
 };
 
+// The accuracy lever (docs/gait.md, "Time step with foot_slip"): the bending in the solve
+// and the feet's Coulomb slide, with which the walking speed holds within 2% to dt = 8 ms.
+struct Lever {
+  bool bending = false;  // WorldParams::implicit_bending
+  bool coulomb = false;  // MillipedeParams::foot_slip = coulomb
+};
+
 Result run(Integrator integrator, double dt, double seconds, bool legs = true, bool coordination = true,
-           bool profiling = false) {
+           bool profiling = false, Lever lever = {}) {
   WorldParams wp;
   wp.integrator = integrator;
+  wp.implicit_bending = lever.bending;
   wp.dt = dt;
   wp.seed = 1;
   World w(wp);
@@ -47,6 +56,7 @@ Result run(Integrator integrator, double dt, double seconds, bool legs = true, b
   MillipedeParams p;
   p.legs = legs;
   p.leg_coordination = coordination;
+  if (lever.coulomb) p.foot_slip = FootSlip::coulomb;
   Millipede& m = w.add_millipede(p, pl);
   const auto steps = static_cast<std::int64_t>(seconds / dt);
   w.step(steps / 10);  // warm up
@@ -151,8 +161,21 @@ int main(int argc, char** argv) {
       only = argv[a + 1];
       only_dt = std::atof(argv[a + 2]);
       a += 2;
+    } else if (std::strcmp(argv[a], "--lever-only") == 0 && a + 2 < argc) {
+      // one run with the accuracy lever, e.g. for a profiler: INTEGRATOR DT, implicit_bending
+      // and foot_slip coulomb; its World::profile
+      const Integrator integrator = parse_integrator(argv[a + 1]);
+      const double dt = std::atof(argv[a + 2]);
+      a += 2;
+      const Result r = run(integrator, dt, quick ? 5.0 : 30.0, true, true, true, Lever{true, true});
+      std::printf("%s, implicit_bending, foot_slip coulomb, dt %g: %.0fx real time (CPU), %.3f us/step, "
+                  "head x %.17g m\n",
+                  to_string(integrator), dt, r.cpu_real_time_factor, 1e6 / r.cpu_steps_per_s, r.head_x);
+      print_profile(r.profile);
+      return 0;
     } else {
-      std::fprintf(stderr, "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--crowd] [--crowd-of N]\n");
+      std::fprintf(stderr,
+                   "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT] [--crowd] [--crowd-of N]\n");
       return 2;
     }
   }
@@ -182,6 +205,42 @@ int main(int argc, char** argv) {
     }
   }
   if (only) return 0;
+  // The accuracy lever (docs/gait.md, "Time step with foot_slip"): with the bending in the
+  // solve and the feet's Coulomb slide the walking speed holds within 2% of its dt -> 0 value
+  // to dt = 8 ms (50 starts). Each row the best of 5 runs, thread CPU time, in this run.
+  std::printf("\nthe accuracy lever: implicit_bending and foot_slip \"coulomb\" (speed within 2%% to 8 ms, "
+              "docs/gait.md); best of 5, thread CPU:\n");
+  auto best = [&](Integrator integrator, double dt, Lever lever) {
+    Result b{};
+    for (int rep = 0; rep < 5; ++rep) {
+      const Result r = run(integrator, dt, seconds, true, true, false, lever);
+      if (r.cpu_steps_per_s > b.cpu_steps_per_s) b = r;
+    }
+    return b;
+  };
+  const Result base = best(Integrator::implicit, WorldParams{}.dt, Lever{});
+  std::printf("  %-44s %8.3f us/step %8.0fx real time\n", "default (implicit, foot_slip motor), 2 ms",
+              1e6 / base.cpu_steps_per_s, base.cpu_real_time_factor);
+  const struct {
+    Integrator integrator;
+    double dt;
+    Lever lever;
+    const char* name;
+  } rows[] = {{Integrator::implicit, 4e-3, {true, true}, "implicit, bending, coulomb, 4 ms"},
+              {Integrator::implicit, 6e-3, {true, true}, "implicit, bending, coulomb, 6 ms"},
+              {Integrator::implicit, 8e-3, {true, true}, "implicit, bending, coulomb, 8 ms"},
+              {Integrator::bdf2, 8e-3, {true, true}, "bdf2, coulomb, 8 ms"},
+              {Integrator::implicit, 8e-3, {true, false}, "implicit, bending, motor, 8 ms (speed -13%)"}};
+  for (const auto& row : rows) {
+    try {
+      const Result r = best(row.integrator, row.dt, row.lever);
+      std::printf("  %-44s %8.3f us/step %8.0fx real time, %.2fx the default\n", row.name, 1e6 / r.cpu_steps_per_s,
+                  r.cpu_real_time_factor, r.cpu_real_time_factor / base.cpu_real_time_factor);
+    } catch (const SimulationError&) {
+      std::printf("  %-44s diverged\n", row.name);
+    }
+    std::fflush(stdout);
+  }
   // Where a step's time goes, at the default dt, in this run: the same 20-node body with
   // no legs (the implicit solve, ground contacts and friction, bending: a floor under any
   // work on the legs), and with legs that cycle without the coordination rules.

@@ -204,26 +204,38 @@ void LegScratch::resize_slip(int n) {
   slip_F.assign(m, Eigen::Vector2d::Zero());
   slip_S.assign(m, Eigen::Matrix2d::Zero());
   slip_lin.assign(m, 0);
+  slip_terms.assign(m, LegTerms{});
+  slip_lanes.assign(m, ReturnLane{});
+  slip_lane_leg.assign(m, 0);
 }
 
 namespace {
 
-// friction_return with the slide rate too: B^+ (F - T) [m/s] (B^+ the pseudo-inverse: a
-// direction B does not resist is not slid along).
-Eigen::Vector2d friction_return_impl(const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
-                                     Eigen::Matrix2d* tangent, Eigen::Vector2d* slide, bool* interior = nullptr) {
-  if (tangent) tangent->setZero();
-  if (slide) slide->setZero();
-  if (interior) *interior = false;
-  if (!(T.squaredNorm() > cap * cap)) return T;
+// The return of one foot's force onto the friction cone, in three phases so that many feet's
+// Newton solves can run interleaved (friction_return_batch): their divisions and roots are
+// long chains, each foot's independent of the others'. One foot alone and a batch give the
+// same numbers, bit for bit (the same operations in the same order, lane by lane).
+
+// Phase 1: B's eigen-decomposition, the free directions, the first guess. Returns true when the
+// force is known already (inside the cone, or T's free part alone past it): lane.F, slide.
+inline bool return_start(ReturnLane& q, const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
+                         Eigen::Vector2d* slide) {
+  q.T = T;
+  q.cap = cap;
+  q.done = true;
+  q.known = true;
+  if (!(T.squaredNorm() > cap * cap)) {
+    q.F = T;
+    return true;
+  }
   // B = b0 e0 e0^T + b1 e1 e1^T (closed form for a symmetric 2x2)
-  const double p = 0.5 * (B(0, 0) + B(1, 1)), q = 0.5 * (B(0, 0) - B(1, 1)), r = 0.5 * (B(0, 1) + B(1, 0));
-  const double rad = std::sqrt(q * q + r * r);
+  const double p = 0.5 * (B(0, 0) + B(1, 1)), qq = 0.5 * (B(0, 0) - B(1, 1)), r = 0.5 * (B(0, 1) + B(1, 0));
+  const double rad = std::sqrt(qq * qq + r * r);
   const double b0 = std::max(p + rad, 0.0), b1 = std::max(p - rad, 0.0);
   // the eigenvector of b0: (q + rad, r) or (r, rad - q), whichever is the longer (the same line)
   Eigen::Vector2d e0(1.0, 0.0);
   if (rad > 0.0) {
-    e0 = q >= 0.0 ? Eigen::Vector2d(q + rad, r) : Eigen::Vector2d(r, rad - q);
+    e0 = qq >= 0.0 ? Eigen::Vector2d(qq + rad, r) : Eigen::Vector2d(r, rad - qq);
     e0 /= e0.norm();
   }
   const Eigen::Vector2d e1(-e0.y(), e0.x());
@@ -240,46 +252,88 @@ Eigen::Vector2d friction_return_impl(const Eigen::Vector2d& T, const Eigen::Matr
   const double nn2 = n0 * n0 + n1 * n1;
   if (!(cap > 0.0) || nn2 >= cap * cap) {
     const double k = nn2 > 0.0 ? cap / std::sqrt(nn2) : 0.0;
-    const Eigen::Vector2d F = (k * n0) * e0 + (k * n1) * e1;
+    q.F = (k * n0) * e0 + (k * n1) * e1;
     if (slide) *slide = (free0 ? 0.0 : -t0 / b0) * e0 + (free1 ? 0.0 : -t1 / b1) * e1;
-    return F;
+    return true;
   }
   // lambda: 1/|F(lambda)| = 1/cap, F_i = t_i / (1 + lambda b_i); Newton on 1/|F| (nearly
   // linear in lambda) inside a bracket, bisection where a step leaves it
   const double bmin = std::min(free0 ? bmax : b0, free1 ? bmax : b1);
-  double lo = 0.0, hi = (T.norm() / std::sqrt(cap * cap - nn2)) / bmin;
+  q.lo = 0.0;
+  q.hi = (T.norm() / std::sqrt(cap * cap - nn2)) / bmin;
   // first guess: exact where B is isotropic (b weighted by T's parts)
   const double beff = (t0 * t0 * b0 + t1 * t1 * b1) / (t0 * t0 + t1 * t1);
-  double l = std::clamp((T.norm() / cap - 1.0) / std::max(beff, 1e-300), lo, hi);
-  double f0 = t0, f1 = t1, d0 = 1.0, d1 = 1.0;
-  for (int it = 0; it < 60; ++it) {
-    d0 = 1.0 / (1.0 + l * b0);
-    d1 = 1.0 / (1.0 + l * b1);
-    f0 = t0 * d0;
-    f1 = t1 * d1;
-    const double f2 = f0 * f0 + f1 * f1, fn = std::sqrt(f2);
-    const double psi = 1.0 / fn - 1.0 / cap;
-    (psi < 0.0 ? lo : hi) = l;
-    if (std::abs(psi) * cap < 1e-12 || hi - lo <= 1e-15 * hi) break;
-    const double dpsi = (f0 * f0 * b0 * d0 + f1 * f1 * b1 * d1) / (f2 * fn);
-    double next = dpsi > 0.0 ? l - psi / dpsi : 0.5 * (lo + hi);
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    l = next;
+  q.l = std::clamp((T.norm() / cap - 1.0) / std::max(beff, 1e-300), q.lo, q.hi);
+  q.e0 = e0;
+  q.e1 = e1;
+  q.b0 = b0;
+  q.b1 = b1;
+  q.t0 = t0;
+  q.t1 = t1;
+  q.f0 = t0;
+  q.f1 = t1;
+  q.d0 = 1.0;
+  q.d1 = 1.0;
+  q.free0 = free0;
+  q.free1 = free1;
+  q.done = false;
+  q.known = false;
+  return false;
+}
+
+// Phase 2, one Newton step of a lane not done; returns true when it has converged.
+inline bool return_iterate(ReturnLane& q) {
+  q.d0 = 1.0 / (1.0 + q.l * q.b0);
+  q.d1 = 1.0 / (1.0 + q.l * q.b1);
+  q.f0 = q.t0 * q.d0;
+  q.f1 = q.t1 * q.d1;
+  const double f2 = q.f0 * q.f0 + q.f1 * q.f1, fn = std::sqrt(f2);
+  const double psi = 1.0 / fn - 1.0 / q.cap;
+  if (psi < 0.0) {
+    q.lo = q.l;
+  } else {
+    q.hi = q.l;
   }
-  Eigen::Vector2d F = f0 * e0 + f1 * e1;
-  F *= cap / F.norm();  // on the cone, to rounding
-  if (interior) *interior = !free0 && !free1;  // (B invertible)
+  if (std::abs(psi) * q.cap < 1e-12 || q.hi - q.lo <= 1e-15 * q.hi) return true;
+  const double dpsi = (q.f0 * q.f0 * q.b0 * q.d0 + q.f1 * q.f1 * q.b1 * q.d1) / (f2 * fn);
+  double next = dpsi > 0.0 ? q.l - psi / dpsi : 0.5 * (q.lo + q.hi);
+  if (!(next > q.lo && next < q.hi)) next = 0.5 * (q.lo + q.hi);
+  q.l = next;
+  return false;
+}
+
+// Phase 3: the force on the cone, and what was asked of it (interior, slide, tangent).
+inline Eigen::Vector2d return_finish(const ReturnLane& q, Eigen::Matrix2d* tangent, Eigen::Vector2d* slide,
+                                     bool* interior) {
+  Eigen::Vector2d F = q.f0 * q.e0 + q.f1 * q.e1;
+  F *= q.cap / F.norm();  // on the cone, to rounding
+  if (interior) *interior = !q.free0 && !q.free1;  // (B invertible)
   // B^+ (F - T) = -lambda F along the directions B resists, nothing along a free one
-  if (slide) *slide = (-l) * ((free0 ? 0.0 : e0.dot(F)) * e0 + (free1 ? 0.0 : e1.dot(F)) * e1);
+  if (slide) *slide = (-q.l) * ((q.free0 ? 0.0 : q.e0.dot(F)) * q.e0 + (q.free1 ? 0.0 : q.e1.dot(F)) * q.e1);
   if (tangent) {
     // dF/dT = A - (A B F)(F^T A) / (F^T A B F), A = (I + lambda B)^-1; dF/d(dv) = -(dF/dT) B = -S,
     // S = A B - u u^T / (F . u), u = A B F: symmetric, positive semi-definite
-    const Eigen::Matrix2d AB = (b0 * d0) * (e0 * e0.transpose()) + (b1 * d1) * (e1 * e1.transpose());
+    const Eigen::Matrix2d AB = (q.b0 * q.d0) * (q.e0 * q.e0.transpose()) + (q.b1 * q.d1) * (q.e1 * q.e1.transpose());
     const Eigen::Vector2d u = AB * F;
     const double fu = F.dot(u);
     *tangent = fu > 0.0 ? Eigen::Matrix2d(AB - (u * u.transpose()) / fu) : AB;
   }
   return F;
+}
+
+// friction_return with the slide rate too: B^+ (F - T) [m/s] (B^+ the pseudo-inverse: a
+// direction B does not resist is not slid along).
+Eigen::Vector2d friction_return_impl(const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
+                                     Eigen::Matrix2d* tangent, Eigen::Vector2d* slide, bool* interior = nullptr) {
+  if (tangent) tangent->setZero();
+  if (slide) slide->setZero();
+  if (interior) *interior = false;
+  ReturnLane q;
+  if (return_start(q, T, B, cap, slide)) return q.F;
+  for (int it = 0; it < 60; ++it) {
+    if (return_iterate(q)) break;
+  }
+  return return_finish(q, tangent, slide, interior);
 }
 
 }  // namespace
@@ -708,10 +762,176 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   }
 }
 
+#if defined(__GNUC__)
+#define LEGS_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define LEGS_ALWAYS_INLINE inline
+#endif
+
+namespace {
+
+// One planted leg's support, rigidity and motor (add_leg_loads): the loads before friction.
+LEGS_ALWAYS_INLINE void leg_terms(const LegModel& legs, double dt, bool is_explicit, const LegScratch& sc,
+                                     const LegState& st, std::size_t i, std::size_t j, const Eigen::Vector3d& v,
+                                     const Eigen::Vector2d& vh, double vz_free, LegTerms& t) {
+  const Eigen::Vector3d& hip = sc.hip[j];
+  // support: the rigid leg's foot is `drop` below the hip
+  const double depth = st.anchor[j].z() + legs.drop - hip.z();
+  const double fz = legs.k_foot * depth - legs.c_foot * v.z();
+  t.support = is_explicit ? depth > 0.0 && fz > 0.0 : depth - dt * vz_free > 0.0;
+  t.Fz = 0.0;
+  t.normal = 0.0;
+  if (t.support) {
+    t.Fz = fz;
+    t.normal = std::max(fz, 0.0);
+  }
+  // rigidity: hip held at reach r0 from the foot, horizontally
+  const Eigen::Vector2d rho = hip.head<2>() - st.anchor[j].head<2>();
+  const double r2 = rho.squaredNorm();
+  t.planar = r2 > 1e-24;
+  if (!t.planar) return;
+  const double r = std::sqrt(r2), inv_r = 1.0 / r;
+  const Eigen::Vector2d rhat = rho * inv_r;
+  const Eigen::Matrix2d RR = rhat * rhat.transpose();
+  t.H = -(legs.k_rig * (r - legs.reach) + legs.c_rig * vh.dot(rhat)) * rhat;
+  // the rigidity's stiffness: k_rig along rho, k_rig (1 - r0 / r) across it (clamped)
+  const double transverse = std::max(0.0, 1.0 - legs.reach * inv_r);
+  t.Kh = (legs.k_rig * (1.0 - transverse)) * RR;
+  t.Kh.diagonal().array() += legs.k_rig * transverse;
+  t.Ch = legs.c_rig * RR;
+  // motor: along the sweep e_t (horizontal, perpendicular to rho, forward-pointing)
+  Eigen::Vector2d et(-rhat.y(), rhat.x());
+  if (et.x() * sc.fwd[i].x() + et.y() * sc.fwd[i].y() < 0.0) et = -et;
+  // at the joint limit: hold (walking backward, the motor pushes the other way)
+  const double dir = st.backward ? -1.0 : 1.0;
+  const bool holding = dir * st.theta[j] <= -legs.theta_max + 1e-9;
+  const double target = holding ? 0.0 : dir * legs.push_speed * r;
+  const double limit = legs.torque_limit * inv_r;
+  const double ft = legs.motor_gain * (target - vh.dot(et));
+  if (std::abs(ft) <= limit) {
+    t.H += ft * et;
+    t.Ch += legs.motor_gain * (et * et.transpose());
+  } else {
+    t.H += std::copysign(limit, ft) * et;
+  }
+}
+
+// The node's vertical speed at the end of the step under the loads so far (implicit support:
+// a planted foot pushes only if the leg is still compressed then).
+inline double free_vz(const BodyModel& model, const Loads& loads, const Eigen::Vector3d& v, double dt, std::size_t i) {
+  return v.z() + dt * loads.f[i].z() / model.mass[i];
+}
+
+// foot_slip "coulomb": the stuck force at the end of the step, as linearised, is
+// F(dv) = a - B dv (dv: the node's horizontal change of velocity); update_planted_legs takes
+// the foot's stick or slip from it. A foot that ended the last step sliding slides on: its
+// force is the return of F onto the cone, with its consistent tangent. In three passes: the
+// legs' terms; the sliding feet's returns, interleaved (each a chain of divisions and roots,
+// independent of the others'); the sums, leg by leg in the order of the one-pass law.
+void add_leg_loads_coulomb(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt,
+                           bool is_explicit, LegScratch& sc, LegState& st, Loads& loads) {
+  int lanes = 0;
+  for (int k = 0; k < legs.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const Eigen::Vector3d& v = body.v[i];
+    const Eigen::Vector2d vh = v.head<2>();
+    const double vz_free = free_vz(model, loads, v, dt, i);
+    sc.slip_v0[i] = vh;
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t j = leg(k, s);
+      const bool slid = st.slipping[j] != 0;  // the foot ended the last step sliding
+      st.slipping[j] = 0;
+      sc.slip_a[j].setZero();  // (a foot with no horizontal force below holds)
+      sc.slip_B[j].setZero();
+      sc.slip_cap[j] = 0.0;
+      if (!st.stance[j]) continue;
+      LegTerms& t = sc.slip_terms[j];
+      leg_terms(legs, dt, is_explicit, sc, st, i, j, v, vh, vz_free, t);
+      if (!t.planar) continue;
+      const double cap = legs.mu * t.normal;
+      const Eigen::Vector2d a = t.H - dt * (t.Kh * vh);
+      const Eigen::Matrix2d B = dt * t.Kh + t.Ch;
+      sc.slip_a[j] = a;
+      sc.slip_B[j] = B;
+      sc.slip_cap[j] = cap;
+      sc.slip_lin[j] = 0;
+      if (slid && a.squaredNorm() > cap * cap) {
+        ReturnLane& q = sc.slip_lanes[static_cast<std::size_t>(lanes)];
+        sc.slip_lane_leg[static_cast<std::size_t>(lanes)] = static_cast<int>(j);
+        ++lanes;
+        return_start(q, a, B, cap, nullptr);
+      }
+    }
+  }
+  // the returns, lane by lane within each Newton step (friction_return_impl's arithmetic)
+  for (int it = 0; it < 60; ++it) {
+    bool open = false;
+    for (int q = 0; q < lanes; ++q) {
+      ReturnLane& lane = sc.slip_lanes[static_cast<std::size_t>(q)];
+      if (lane.done) continue;
+      lane.done = return_iterate(lane);
+      open = open || !lane.done;
+    }
+    if (!open) break;
+  }
+  for (int q = 0; q < lanes; ++q) {
+    const ReturnLane& lane = sc.slip_lanes[static_cast<std::size_t>(q)];
+    const auto j = static_cast<std::size_t>(sc.slip_lane_leg[static_cast<std::size_t>(q)]);
+    LegTerms& t = sc.slip_terms[j];
+    Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+    bool interior = false;
+    t.H = lane.known ? lane.F : return_finish(lane, &S, nullptr, &interior);  // (known: S = 0, not interior)
+    t.Kh.setZero();
+    t.Ch = S;
+    st.slipping[j] = 1;
+    if (interior) {
+      sc.slip_F[j] = t.H;
+      sc.slip_S[j] = S;
+      sc.slip_lin[j] = 1;
+    }
+  }
+  for (int k = 0; k < legs.n; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    Eigen::Matrix2d Kxy = Eigen::Matrix2d::Zero(), Cxy = Eigen::Matrix2d::Zero();
+    double kzz = 0.0, czz = 0.0;
+    bool any = false;
+    for (int s = 0; s < 2; ++s) {
+      const std::size_t j = leg(k, s);
+      if (!st.stance[j]) continue;
+      any = true;
+      const LegTerms& t = sc.slip_terms[j];
+      if (t.support) {
+        kzz += legs.k_foot;
+        czz += legs.c_foot;
+      }
+      if (!t.planar) {
+        loads.f[i].z() += t.Fz;
+        continue;
+      }
+      loads.f[i] += Eigen::Vector3d(t.H.x(), t.H.y(), t.Fz);
+      Kxy += t.Kh;
+      Cxy += t.Ch;
+    }
+    if (!any) continue;
+    Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
+    K.topLeftCorner<2, 2>() = Kxy;
+    C.topLeftCorner<2, 2>() = Cxy;
+    K(2, 2) = kzz;
+    C(2, 2) = czz;
+    loads.add_jacobian(k, K, C);
+  }
+}
+
+}  // namespace
+
 void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt,
                    bool is_explicit, LegScratch& sc, LegState& st, Loads& loads) {
   if (!legs.enabled) return;
   sc.slip_loads = legs.coulomb;
+  if (legs.coulomb) {
+    add_leg_loads_coulomb(legs, model, body, dt, is_explicit, sc, st, loads);
+    return;
+  }
   // The support acts along z alone, the rigidity and the motor in the horizontal plane: the
   // section's Jacobian is a 2x2 horizontal block and a zz entry, summed over its legs.
   for (int k = 0; k < legs.n; ++k) {
@@ -721,103 +941,37 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
     Eigen::Matrix2d Kxy = Eigen::Matrix2d::Zero(), Cxy = Eigen::Matrix2d::Zero();
     double kzz = 0.0, czz = 0.0;
     bool any = false;
-    // the node's vertical speed at the end of the step under the loads so far (implicit
-    // support: a planted foot pushes only if the leg is still compressed then)
-    const double vz_free = v.z() + dt * loads.f[i].z() / model.mass[i];
-    if (legs.coulomb) sc.slip_v0[i] = vh;
+    const double vz_free = free_vz(model, loads, v, dt, i);
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
-      const bool slid = st.slipping[j] != 0;  // (coulomb: the foot ended the last step sliding)
       st.slipping[j] = 0;
-      if (legs.coulomb) {  // (a foot with no horizontal force below holds)
-        sc.slip_a[j].setZero();
-        sc.slip_B[j].setZero();
-        sc.slip_cap[j] = 0.0;
-      }
       if (!st.stance[j]) continue;
       any = true;
-      const Eigen::Vector3d& hip = sc.hip[j];
-      // support: the rigid leg's foot is `drop` below the hip
-      const double depth = st.anchor[j].z() + legs.drop - hip.z();
-      const double fz = legs.k_foot * depth - legs.c_foot * v.z();
-      const bool support = is_explicit ? depth > 0.0 && fz > 0.0 : depth - dt * vz_free > 0.0;
-      double Fz = 0.0, normal = 0.0;
-      if (support) {
-        Fz = fz;
+      LegTerms t;
+      leg_terms(legs, dt, is_explicit, sc, st, i, j, v, vh, vz_free, t);
+      if (t.support) {
         kzz += legs.k_foot;
         czz += legs.c_foot;
-        normal = std::max(fz, 0.0);
       }
-      // rigidity: hip held at reach r0 from the foot, horizontally
-      const Eigen::Vector2d rho = hip.head<2>() - st.anchor[j].head<2>();
-      const double r2 = rho.squaredNorm();
-      if (!(r2 > 1e-24)) {
-        loads.f[i].z() += Fz;
+      if (!t.planar) {
+        loads.f[i].z() += t.Fz;
         continue;
       }
-      const double r = std::sqrt(r2), inv_r = 1.0 / r;
-      const Eigen::Vector2d rhat = rho * inv_r;
-      const Eigen::Matrix2d RR = rhat * rhat.transpose();
-      Eigen::Vector2d H = -(legs.k_rig * (r - legs.reach) + legs.c_rig * vh.dot(rhat)) * rhat;
-      // the rigidity's stiffness: k_rig along rho, k_rig (1 - r0 / r) across it (clamped)
-      const double transverse = std::max(0.0, 1.0 - legs.reach * inv_r);
-      Eigen::Matrix2d Kh = (legs.k_rig * (1.0 - transverse)) * RR;
-      Kh.diagonal().array() += legs.k_rig * transverse;
-      Eigen::Matrix2d Ch = legs.c_rig * RR;
-      // motor: along the sweep e_t (horizontal, perpendicular to rho, forward-pointing)
-      Eigen::Vector2d et(-rhat.y(), rhat.x());
-      if (et.x() * sc.fwd[i].x() + et.y() * sc.fwd[i].y() < 0.0) et = -et;
-      // at the joint limit: hold (walking backward, the motor pushes the other way)
-      const double dir = st.backward ? -1.0 : 1.0;
-      const bool holding = dir * st.theta[j] <= -legs.theta_max + 1e-9;
-      const double target = holding ? 0.0 : dir * legs.push_speed * r;
-      const double limit = legs.torque_limit * inv_r;
-      const double ft = legs.motor_gain * (target - vh.dot(et));
-      if (std::abs(ft) <= limit) {
-        H += ft * et;
-        Ch += legs.motor_gain * (et * et.transpose());
-      } else {
-        H += std::copysign(limit, ft) * et;
-      }
-      // friction at the foot: the massless leg passes on H; past mu N the foot slips
-      const double cap = legs.mu * normal;
-      const double h2 = H.squaredNorm();
-      if (legs.coulomb) {
-        // foot_slip "coulomb": the stuck force at the end of the step, as linearised, is
-        // F(dv) = a - B dv (dv: the node's horizontal change of velocity); update_planted_legs
-        // takes the foot's stick or slip from it. A foot that ended the last step sliding
-        // slides on: its force is the return of F onto the cone, with its consistent tangent
-        const Eigen::Vector2d a = H - dt * (Kh * vh);
-        const Eigen::Matrix2d B = dt * Kh + Ch;
-        sc.slip_a[j] = a;
-        sc.slip_B[j] = B;
-        sc.slip_cap[j] = cap;
-        sc.slip_lin[j] = 0;
-        if (slid && a.squaredNorm() > cap * cap) {
-          Eigen::Matrix2d S;
-          bool interior = false;
-          H = friction_return_impl(a, B, cap, &S, nullptr, &interior);
-          Kh.setZero();
-          Ch = S;
-          st.slipping[j] = 1;
-          if (interior) {
-            sc.slip_F[j] = H;
-            sc.slip_S[j] = S;
-            sc.slip_lin[j] = 1;
-          }
-        }
-      } else if (h2 > cap * cap) {
-        // slipping: the stuck force scaled by the frozen factor cap / |H| < 1, and so its
-        // Jacobian (symmetric, positive semi-definite: the slip stays implicit)
+      // friction at the foot: the massless leg passes on H; past mu N the foot slips: the
+      // stuck force scaled by the frozen factor cap / |H| < 1, and so its Jacobian
+      // (symmetric, positive semi-definite: the slip stays implicit)
+      const double cap = legs.mu * t.normal;
+      const double h2 = t.H.squaredNorm();
+      if (h2 > cap * cap) {
         const double scale = cap / std::sqrt(h2);
-        H *= scale;
-        Kh *= scale;
-        Ch *= scale;
+        t.H *= scale;
+        t.Kh *= scale;
+        t.Ch *= scale;
         st.slipping[j] = 1;
       }
-      loads.f[i] += Eigen::Vector3d(H.x(), H.y(), Fz);
-      Kxy += Kh;
-      Cxy += Ch;
+      loads.f[i] += Eigen::Vector3d(t.H.x(), t.H.y(), t.Fz);
+      Kxy += t.Kh;
+      Cxy += t.Ch;
     }
     if (!any) continue;
     Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();

@@ -104,6 +104,25 @@ struct LegState {
   }
 };
 
+// One planted leg's loads before its friction law: support along z, rigidity and motor in
+// the horizontal plane (add_leg_loads).
+struct LegTerms {
+  Eigen::Vector2d H = Eigen::Vector2d::Zero();   // horizontal force on the node [N]
+  Eigen::Matrix2d Kh = Eigen::Matrix2d::Zero();  // its stiffness Jacobian (of -H) [N/m]
+  Eigen::Matrix2d Ch = Eigen::Matrix2d::Zero();  // its damping Jacobian (of -H) [N s/m]
+  double Fz = 0.0;              // support force [N]
+  double normal = 0.0;          // the normal force that caps friction [N]
+  bool support = false;         // the foot carries its node
+  bool planar = false;          // the hip is off the foot horizontally (H, Kh, Ch defined)
+};
+
+// One foot's return onto the friction cone, as a lane of an interleaved batch (legs.cpp).
+struct ReturnLane {
+  Eigen::Vector2d T, e0, e1, F;
+  double cap, b0, b1, t0, t1, lo, hi, l, f0, f1, d0, d1;
+  bool free0, free1, done, known;  // known: the force was found without Newton steps
+};
+
 // Per-step scratch of the legs.
 struct LegScratch {
   std::vector<Eigen::Vector3d> fwd, lft;   // section frames: forward, left (N)
@@ -129,6 +148,11 @@ struct LegScratch {
   std::vector<Eigen::Matrix2d> slip_S;     // (N x 2) [N s/m]
   std::vector<std::uint8_t> slip_lin;      // (N x 2)
   bool slip_loads = false;                 // add_leg_loads filled them in this step (update_planted_legs clears)
+  // the loads of the planted legs before their sum (N x 2), and the returns of the feet that
+  // slide on, solved together (their count: slip_returns)
+  std::vector<LegTerms> slip_terms;
+  std::vector<ReturnLane> slip_lanes;      // (N x 2)
+  std::vector<int> slip_lane_leg;          // (N x 2) the leg of each lane
   // Obstacles near each section's legs (a subset of the body's broadphase list `near`), the
   // sections' lists one after the other: section k's ids are near_ids[near_start[k] ..
   // near_start[k + 1]). Sized to what is used: near_ids grows (and never shrinks) to the
