@@ -260,11 +260,10 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
   const double hkb = h * model.k_b;
   Sym3 D[3];            // the diagonal blocks of nodes k, k+1, k+2 being built (a ring)
   Eigen::Matrix3d F[2];  // A(k, k+2) and A(k+1, k+3) as the bending at k+1, k+2 made them (a ring)
-  auto slot = [](int i) { return static_cast<std::size_t>(i % 3); };
+  // (the ring's slots are passed in: D[k % 3] with the modulo out of the inner code)
   // node i's own block and right-hand side: mass and external loads
-  auto add_node = [&](int k) {
+  auto add_node = [&](int k, Sym3& d) {
     const auto i = static_cast<std::size_t>(k);
-    Sym3& d = D[slot(k)];
     const double m = model.mass[i];
     Eigen::Vector3d r = h * loads.f[i];
     if (loads.has[i]) {
@@ -280,7 +279,7 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
     ws.rhs[i] = r;
   };
   // link l (integrators.hpp): B = alpha d^d^T + beta I into both diagonal blocks, -B their coupling
-  auto add_link = [&](int l) {
+  auto add_link = [&](int l, Sym3& dl, Sym3& dl1) {
     const auto u = static_cast<std::size_t>(l);
     const LinkGeometry g = link_geometry(state.x[u], state.x[u + 1]);
     const Eigen::Vector3d dv = state.v[u + 1] - state.v[u];
@@ -290,8 +289,8 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
     const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
     const double alpha = h * model.k_d + h2 * model.k_s * (1.0 - t), beta = h2 * model.k_s * t;
     const Eigen::Vector3d r = (h * f + h * model.k_s * (1.0 - t) * g.dir.dot(dq)) * g.dir + (h * model.k_s * t) * dq;
-    add_rank_one(D[slot(l)], g.dir, alpha, beta);
-    add_rank_one(D[slot(l + 1)], g.dir, alpha, beta);
+    add_rank_one(dl, g.dir, alpha, beta);
+    add_rank_one(dl1, g.dir, alpha, beta);
     Eigen::Matrix3d& U = ws.upper[u];
     U = (-alpha) * (g.dir * g.dir.transpose());
     U.diagonal().array() -= beta;
@@ -303,7 +302,7 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
   // bending at interior node i (links a = i-1, b = i): with Qa = P_a P_a = (I - a^a^T)/|a|^2,
   // X = P_a P_b: (i-1,i-1) += c Qa, (i+1,i+1) += c Qb, (i,i) += c (Qa + Qb + X + X^T),
   // (i-1,i) -= c (Qa + X), (i,i+1) -= c (X + Qb), (i-1,i+1) = c X
-  auto add_bend = [&](int i) {
+  auto add_bend = [&](int i, Sym3& dprev, Sym3& di, Sym3& dnext) {
     const auto u = static_cast<std::size_t>(i);
     const Eigen::Vector3d& da = ws.ldir[u - 1];
     const Eigen::Vector3d& db = ws.ldir[u];
@@ -313,9 +312,8 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
     Eigen::Matrix3d& X = F[static_cast<std::size_t>((i - 1) & 1)];
     X = (cab * da.dot(db)) * (da * db.transpose()) - cab * (da * da.transpose() + db * db.transpose());
     X.diagonal().array() += cab;
-    add_rank_one(D[slot(i - 1)], da, -caa, caa);
-    add_rank_one(D[slot(i + 1)], db, -cbb, cbb);
-    Sym3& di = D[slot(i)];
+    add_rank_one(dprev, da, -caa, caa);
+    add_rank_one(dnext, db, -cbb, cbb);
     add_rank_one(di, da, -caa, caa);
     add_rank_one(di, db, -cbb, cbb);
     for (int e = 0; e < 6; ++e) di[e] += X(kRow[e], kCol[e]) + X(kCol[e], kRow[e]);
@@ -334,18 +332,25 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
     ws.rhs[u] += hkb * (sa + sb);
     ws.rhs[u + 1] -= hkb * sb;
   };
-  add_node(0);
+  add_node(0, D[0]);
   if (n > 1) {
-    add_node(1);
-    add_link(0);
+    add_node(1, D[1]);
+    add_link(0, D[0], D[1]);
   }
-  for (int k = 0; k < n; ++k) {
+  std::size_t s0 = 0, s1 = 1, s2 = 2;  // the slots of nodes k, k+1, k+2
+  auto rotate = [&] {
+    const std::size_t t = s0;
+    s0 = s1;
+    s1 = s2;
+    s2 = t;
+  };
+  for (int k = 0; k < n; ++k, rotate()) {
     const auto i = static_cast<std::size_t>(k);
     const bool band = cb > 0.0 && k + 2 < n;  // node k couples node k+2
     if (k + 2 < n) {
-      add_node(k + 2);
-      add_link(k + 1);
-      if (cb > 0.0) add_bend(k + 1);
+      add_node(k + 2, D[s2]);
+      add_link(k + 1, D[s1], D[s2]);
+      if (cb > 0.0) add_bend(k + 1, D[s0], D[s1], D[s2]);
     }
     // node k is complete
     if (model.pinned[i]) {
@@ -357,19 +362,19 @@ bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState&
       continue;
     }
     Sym3& w = ws.winv[i];
-    if (!invert_sym3(D[slot(k)], w)) return false;
+    if (!invert_sym3(D[s0], w)) return false;
     if (k + 1 == n) break;
     const Eigen::Matrix3d W = sym_matrix(w);
     const Eigen::Matrix3d& U = ws.upper[i];
     const Eigen::Matrix3d UW = U.transpose() * W;  // U_k^T W_k
     const Eigen::Vector3d& y = ws.rhs[i];
-    sub_product_sym(D[slot(k + 1)], UW, U);
+    sub_product_sym(D[s1], UW, U);
     ws.rhs[i + 1] -= UW * y;
     if (band) {
       const Eigen::Matrix3d& Fk = F[i & 1];
       const Eigen::Matrix3d FW = Fk.transpose() * W;  // F_k^T W_k
       ws.upper[i + 1] -= UW * Fk;
-      sub_product_sym(D[slot(k + 2)], FW, Fk);
+      sub_product_sym(D[s2], FW, Fk);
       ws.rhs[i + 2] -= FW * y;
     }
   }
