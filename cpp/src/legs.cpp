@@ -8,6 +8,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace millipede {
 
 namespace {
@@ -302,6 +306,87 @@ inline bool return_iterate(ReturnLane& q) {
   return false;
 }
 
+#if defined(__SSE2__)
+// Phase 2 for two lanes at once (SSE2: the two lanes' divisions and roots in one instruction),
+// to convergence: return_iterate's arithmetic lane by lane, a lane that has converged frozen
+// (its numbers are those of return_iterate run alone, bit for bit).
+void return_iterate_pair(ReturnLane& a, ReturnLane& b) {
+  const __m128d one = _mm_set1_pd(1.0), half = _mm_set1_pd(0.5), zero = _mm_setzero_pd();
+  const __m128d tol = _mm_set1_pd(1e-12), rel = _mm_set1_pd(1e-15);
+  const __m128d sign = _mm_set1_pd(-0.0);
+  auto pack = [](double x, double y) { return _mm_set_pd(y, x); };
+  auto select = [](__m128d mask, __m128d yes, __m128d no) {
+    return _mm_or_pd(_mm_and_pd(mask, yes), _mm_andnot_pd(mask, no));
+  };
+  const __m128d b0 = pack(a.b0, b.b0), b1 = pack(a.b1, b.b1), t0 = pack(a.t0, b.t0), t1 = pack(a.t1, b.t1);
+  const __m128d cap = pack(a.cap, b.cap);
+  __m128d l = pack(a.l, b.l), lo = pack(a.lo, b.lo), hi = pack(a.hi, b.hi);
+  __m128d f0 = pack(a.f0, b.f0), f1 = pack(a.f1, b.f1), d0 = pack(a.d0, b.d0), d1 = pack(a.d1, b.d1);
+  __m128d open = _mm_castsi128_pd(_mm_set_epi64x(b.done ? 0 : -1, a.done ? 0 : -1));
+  for (int it = 0; it < 60 && _mm_movemask_pd(open) != 0; ++it) {
+    const __m128d nd0 = _mm_div_pd(one, _mm_add_pd(one, _mm_mul_pd(l, b0)));
+    const __m128d nd1 = _mm_div_pd(one, _mm_add_pd(one, _mm_mul_pd(l, b1)));
+    const __m128d nf0 = _mm_mul_pd(t0, nd0), nf1 = _mm_mul_pd(t1, nd1);
+    const __m128d f2 = _mm_add_pd(_mm_mul_pd(nf0, nf0), _mm_mul_pd(nf1, nf1));
+    const __m128d fn = _mm_sqrt_pd(f2);
+    const __m128d psi = _mm_sub_pd(_mm_div_pd(one, fn), _mm_div_pd(one, cap));
+    const __m128d below = _mm_cmplt_pd(psi, zero);
+    lo = select(_mm_and_pd(open, below), l, lo);
+    hi = select(_mm_andnot_pd(below, open), l, hi);
+    d0 = select(open, nd0, d0);
+    d1 = select(open, nd1, d1);
+    f0 = select(open, nf0, f0);
+    f1 = select(open, nf1, f1);
+    const __m128d abs_psi = _mm_andnot_pd(sign, psi);
+    const __m128d done = _mm_or_pd(_mm_cmplt_pd(_mm_mul_pd(abs_psi, cap), tol),
+                                   _mm_cmple_pd(_mm_sub_pd(hi, lo), _mm_mul_pd(rel, hi)));
+    const __m128d num = _mm_add_pd(_mm_mul_pd(_mm_mul_pd(_mm_mul_pd(nf0, nf0), b0), nd0),
+                                   _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(nf1, nf1), b1), nd1));
+    const __m128d dpsi = _mm_div_pd(num, _mm_mul_pd(f2, fn));
+    const __m128d mid = _mm_mul_pd(half, _mm_add_pd(lo, hi));
+    __m128d next = select(_mm_cmpgt_pd(dpsi, zero), _mm_sub_pd(l, _mm_div_pd(psi, dpsi)), mid);
+    const __m128d inside = _mm_and_pd(_mm_cmpgt_pd(next, lo), _mm_cmplt_pd(next, hi));
+    next = select(inside, next, mid);
+    const __m128d step = _mm_andnot_pd(done, open);
+    l = select(step, next, l);
+    open = step;
+  }
+  double out[2];
+  auto unpack = [&](__m128d v, double& x, double& y) {
+    _mm_storeu_pd(out, v);
+    x = out[0];
+    y = out[1];
+  };
+  unpack(l, a.l, b.l);
+  unpack(lo, a.lo, b.lo);
+  unpack(hi, a.hi, b.hi);
+  unpack(f0, a.f0, b.f0);
+  unpack(f1, a.f1, b.f1);
+  unpack(d0, a.d0, b.d0);
+  unpack(d1, a.d1, b.d1);
+  a.done = b.done = true;
+}
+#endif
+
+// Phase 2 for many lanes (friction_return_impl's arithmetic, lane by lane): two lanes at a
+// time where the machine has SSE2, the rest interleaved within each Newton step.
+void solve_lanes(ReturnLane* lanes, int count) {
+  int first = 0;
+#if defined(__SSE2__)
+  for (; first + 1 < count; first += 2) return_iterate_pair(lanes[first], lanes[first + 1]);
+#endif
+  for (int it = 0; it < 60; ++it) {
+    bool open = false;
+    for (int q = first; q < count; ++q) {
+      ReturnLane& lane = lanes[q];
+      if (lane.done) continue;
+      lane.done = return_iterate(lane);
+      open = open || !lane.done;
+    }
+    if (!open) break;
+  }
+}
+
 // Phase 3: the force on the cone, and what was asked of it (interior, slide, tangent).
 inline Eigen::Vector2d return_finish(const ReturnLane& q, Eigen::Matrix2d* tangent, Eigen::Vector2d* slide,
                                      bool* interior) {
@@ -341,6 +426,16 @@ Eigen::Vector2d friction_return_impl(const Eigen::Vector2d& T, const Eigen::Matr
 Eigen::Vector2d friction_return(const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
                                 Eigen::Matrix2d* tangent) {
   return friction_return_impl(T, B, cap, tangent, nullptr);
+}
+
+void friction_return_batch(int count, const Eigen::Vector2d* T, const Eigen::Matrix2d* B, const double* cap,
+                           Eigen::Vector2d* F, Eigen::Matrix2d* tangent, ReturnLane* lanes) {
+  for (int q = 0; q < count; ++q) return_start(lanes[q], T[q], B[q], cap[q], nullptr);
+  solve_lanes(lanes, count);
+  for (int q = 0; q < count; ++q) {
+    tangent[q].setZero();
+    F[q] = lanes[q].known ? lanes[q].F : return_finish(lanes[q], &tangent[q], nullptr, nullptr);
+  }
 }
 
 namespace {
@@ -863,17 +958,7 @@ void add_leg_loads_coulomb(const LegModel& legs, const BodyModel& model, const B
       }
     }
   }
-  // the returns, lane by lane within each Newton step (friction_return_impl's arithmetic)
-  for (int it = 0; it < 60; ++it) {
-    bool open = false;
-    for (int q = 0; q < lanes; ++q) {
-      ReturnLane& lane = sc.slip_lanes[static_cast<std::size_t>(q)];
-      if (lane.done) continue;
-      lane.done = return_iterate(lane);
-      open = open || !lane.done;
-    }
-    if (!open) break;
-  }
+  solve_lanes(sc.slip_lanes.data(), lanes);
   for (int q = 0; q < lanes; ++q) {
     const ReturnLane& lane = sc.slip_lanes[static_cast<std::size_t>(q)];
     const auto j = static_cast<std::size_t>(sc.slip_lane_leg[static_cast<std::size_t>(q)]);

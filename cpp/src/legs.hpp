@@ -184,6 +184,11 @@ struct LegScratch {
 // positive semi-definite (zero if T is inside: the caller's stuck Jacobian applies).
 Eigen::Vector2d friction_return(const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
                                 Eigen::Matrix2d* tangent = nullptr);
+// The returns of many feet at once, as the loads solve them (interleaved, two lanes at a time
+// where the machine has SSE2): F[q] = friction_return(T[q], B[q], cap[q], &tangent[q]), bit
+// for bit. `lanes`: count lanes of scratch.
+void friction_return_batch(int count, const Eigen::Vector2d* T, const Eigen::Matrix2d* B, const double* cap,
+                           Eigen::Vector2d* F, Eigen::Matrix2d* tangent, ReturnLane* lanes);
 
 // The gear's bounds (Millipede::set_gear): nominal duty factors.
 inline constexpr double kMinGear = 0.2, kMaxGear = 0.85;

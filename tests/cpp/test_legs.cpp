@@ -250,6 +250,43 @@ TEST_CASE("friction_return: the nearest point of the cone in B^-1, and its consi
   CHECK(F1.y() == Approx(0.4));
 }
 
+// The loads solve many feet's returns at once (interleaved, two at a time with SSE2): the same
+// numbers as one foot alone, bit for bit, whatever mix of inside, free-direction, isotropic and
+// far-outside trials, and for every count (an odd one leaves a lane alone).
+TEST_CASE("friction_return_batch: bit for bit the returns of friction_return", "[legs][slip]") {
+  Rng rng(11);
+  auto normal = [&] { return rng.uniform(-2.0, 2.0); };
+  for (int count : {1, 2, 3, 7, 40}) {
+    std::vector<Eigen::Vector2d> T(count), F(count);
+    std::vector<Eigen::Matrix2d> B(count), S(count);
+    std::vector<double> cap(count);
+    std::vector<ReturnLane> lanes(count);
+    for (int trial = 0; trial < 200; ++trial) {
+      for (int q = 0; q < count; ++q) {
+        Eigen::Matrix2d M;
+        M << normal(), normal(), normal(), normal();
+        const int kind = static_cast<int>(rng.uniform(0.0, 4.0));
+        B[q] = kind == 0 ? Eigen::Matrix2d(M * M.transpose())                                // any
+               : kind == 1 ? Eigen::Matrix2d(std::abs(normal()) * Eigen::Matrix2d::Identity())  // isotropic
+               : kind == 2 ? Eigen::Matrix2d((Eigen::Matrix2d() << 1.0 + std::abs(normal()), 0.0, 0.0,
+                                              1e-6).finished())                            // a free direction
+                           : Eigen::Matrix2d(M * M.transpose() + 1e-3 * Eigen::Matrix2d::Identity());
+        T[q] = Eigen::Vector2d(normal(), normal()) * (kind == 3 ? 100.0 : 1.0);
+        cap[q] = trial % 17 == 0 ? 0.0 : 0.05 + std::abs(normal());
+      }
+      friction_return_batch(count, T.data(), B.data(), cap.data(), F.data(), S.data(), lanes.data());
+      for (int q = 0; q < count; ++q) {
+        Eigen::Matrix2d S1;
+        const Eigen::Vector2d F1 = friction_return(T[q], B[q], cap[q], &S1);
+        INFO("count " << count << " trial " << trial << " lane " << q);
+        CHECK(F[q].x() == F1.x());
+        CHECK(F[q].y() == F1.y());
+        CHECK((S[q].array() == S1.array()).all());
+      }
+    }
+  }
+}
+
 TEST_CASE("foot_slip coulomb: the pushing stance converges in dt, and its sliding feet are state", "[legs][slip]") {
   // every leg planted from rest, no touch-down or lift-off in the window: the body's speed over
   // 0.1-0.2 s at dt = 4 ms within 1% of dt = 0.5 ms (foot_slip "motor": -4.6% at 4 ms,
