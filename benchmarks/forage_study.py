@@ -2,7 +2,8 @@
 obstacle hits.
 
     python benchmarks/forage_study.py [--fields 50] [--seconds 1800] [--jobs 2] [--dt 0.002]
-                                      [--out DIR] [--no-progress]
+                                      [--out DIR] [--no-progress] [--params JSON] [--world JSON]
+                                      [--wall-seeds N [--wall-dt DT]]
 
 1. `--fields` random fields (scenes.forage: 30 obstacles in a 1.2 m square, none within
    0.25 m of the start; one food source 0.3-0.45 m from the start, in the open): the time to
@@ -16,7 +17,10 @@ obstacle hits.
 `--rocks`: the fields' obstacles are random rock meshes (triangle meshes, scenes.forage);
 the depths are then measured against each rock's solid (its winding number says inside).
 3. `--wall-seeds N` (instead of 1-2): the wall case (scenes.wall: a 16 cm wall across the
-   path, the food 20 cm behind it) over N seeds, at dt 1 and 2 ms and with 4, 6, 8 cm antennas.
+   path, the food 20 cm behind it) over N seeds, at dt 1 and 2 ms and with 4, 6, 8 cm antennas
+   (`--wall-dt`: at that dt only).
+`--params`, `--world`: MillipedeParams and WorldParams fields of every run (JSON objects),
+e.g. `--params '{"foot_slip": "coulomb"}' --world '{"implicit_bending": true}' --dt 0.008`.
 Every table is one millipede.sweep (a progress bar per table) on --jobs worker processes;
 --out DIR streams its rows to DIR/<table>.csv, and a study run again with the same --out
 resumes (runs only what is missing). Prints markdown tables; nothing here passes or fails.
@@ -26,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures as cf
+import json
 import math
 import os
 import sys
@@ -41,11 +46,17 @@ from millipede import meshes, scenes
 PAPER_BRAIN = {"follow_walls": False, "back_off_distance": 0.0, "stuck_distance": 0.0}
 
 
-def _field(seed, with_food=True, antenna=None, dt=None, brain=None, rocks=False):
-    kw = dict(brain or {})
+def _base(params):
+    """The --params and --world of the study (JSON objects in the sweep's grid)."""
+    return json.loads(params.get("params", "{}")), mp.WorldParams(**json.loads(params.get("world", "{}")))
+
+
+def _field(seed, with_food=True, antenna=None, dt=None, brain=None, rocks=False, base=None, world=None):
+    kw = {**(base or {}), **(brain or {})}
     if antenna is not None:
         kw["antenna_length"] = antenna
-    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt, params=mp.MillipedeParams(**kw), rocks=rocks)
+    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt, params=mp.MillipedeParams(**kw), rocks=rocks,
+                      world=world)
     rng = np.random.default_rng(1000 + seed)
     if with_food:
         for _ in range(100):  # food in the open, 0.3-0.45 m away
@@ -102,7 +113,8 @@ def _depth(obstacles, m):
 
 def _food_run(params, seed):
     seconds, dt, rocks = params["seconds"], params["dt"], params["rocks"]
-    w = _field(seed, dt=dt, rocks=rocks)
+    base, world = _base(params)
+    w = _field(seed, dt=dt, rocks=rocks, base=base, world=world)
     m = w.millipedes[0]
     obs = _obstacles(w)
     node = leg = -np.inf
@@ -121,7 +133,8 @@ def _food_run(params, seed):
 
 def _wall_run(params, seed):
     dt, length = params["dt"], params["length"]
-    w = scenes.wall(seed, dt, mp.MillipedeParams(antenna_length=length))
+    base, world = _base(params)
+    w = scenes.wall(seed, dt, mp.MillipedeParams(**{**base, "antenna_length": length}), world=world)
     m = w.millipedes[0]
     obs = _obstacles(w)
     node = leg = -np.inf
@@ -148,7 +161,9 @@ def _body_touches(obstacles, m):
 
 def _antenna_run(params, seed):
     length, seconds, brain = params["length"], params["seconds"], params["brain"]
-    w = _field(seed, with_food=False, antenna=length, brain=PAPER_BRAIN if brain == "paper" else None)
+    base, world = _base(params)
+    w = _field(seed, with_food=False, antenna=length, brain=PAPER_BRAIN if brain == "paper" else None, base=base,
+               world=world)
     m = w.millipedes[0]
     obs = _obstacles(w)
     path, last = 0.0, np.array(m.positions[0, :2])
@@ -189,26 +204,41 @@ def main(argv=None):
     ap.add_argument("--antenna-fields", type=int, default=40, help="fields of the antenna-length table")
     ap.add_argument("--wall-seeds", type=int, default=0,
                     help="instead: the wall case (scenes.wall) over this many seeds, at dt 1 and 2 ms")
+    ap.add_argument("--wall-dt", type=float, default=0.0,
+                    help="the wall case at this dt [s] only (antennas 4, 6, 8 cm)")
     ap.add_argument("--out", default=None, help="stream each table's rows to DIR/<table>.csv (and resume)")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--params", default="{}", help="MillipedeParams fields of every run, a JSON object, e.g. "
+                    "'{\"foot_slip\": \"coulomb\"}'")
+    ap.add_argument("--world", default="{}", help="WorldParams fields of every run, a JSON object, e.g. "
+                    "'{\"implicit_bending\": true}' (--dt, and the wall case's dt, win over a dt there)")
     a = ap.parse_args(argv)
-    print(f"millipede {mp.__version__} foraging study")
+    mp.MillipedeParams(**json.loads(a.params)), mp.WorldParams(**json.loads(a.world))  # (bad fields: an error now)
+    common = {"params": [json.dumps(json.loads(a.params), sort_keys=True)],
+              "world": [json.dumps(json.loads(a.world), sort_keys=True)]}
+    print(f"millipede {mp.__version__} foraging study"
+          + (f"; every run: MillipedeParams {a.params}" if a.params != "{}" else "")
+          + (f"; WorldParams {a.world}" if a.world != "{}" else ""))
     if a.wall_seeds:
         with cf.ProcessPoolExecutor(a.jobs) as pool:
             print(f"\n### wall case: 16 cm wall, food 20 cm behind it, {a.wall_seeds} seeds, 120 s\n")
             print("| dt [ms] | antenna [cm] | eaten | time to food median / max [s] | deepest node sphere [mm] "
                   "| deepest leg axis [mm] |")
             print("|---|---|---|---|---|---|")
-            for dt, length in [(1e-3, 0.04), (2e-3, 0.04), (1e-3, 0.06), (1e-3, 0.08)]:
+            cases = [(1e-3, 0.04), (2e-3, 0.04), (1e-3, 0.06), (1e-3, 0.08)]
+            if a.wall_dt:
+                cases = [(a.wall_dt, 0.04), (a.wall_dt, 0.06), (a.wall_dt, 0.08)]
+            for dt, length in cases:
                 rows = _sweep(pool, a, f"wall-{1000 * dt:g}ms-{100 * length:g}cm", _wall_run,
-                              {"dt": [dt], "length": [length]}, list(range(a.wall_seeds)))
+                              {"dt": [dt], "length": [length], **common}, list(range(a.wall_seeds)))
                 t = [r["time"] for r in rows if r["time"] is not None]
                 q = f"{np.median(t):.1f} / {max(t):.1f}" if t else "-"
                 print(f"| {1000 * dt:g} | {100 * length:g} | {len(t)}/{len(rows)} | {q} "
                       f"| {1000 * max(r['node'] for r in rows):.3f} | {1000 * max(r['leg'] for r in rows):.3f} |")
         return
     with cf.ProcessPoolExecutor(a.jobs) as pool:
-        rows = _sweep(pool, a, "fields", _food_run, {"seconds": [a.seconds], "dt": [a.dt], "rocks": [a.rocks]},
+        rows = _sweep(pool, a, "fields", _food_run,
+                      {"seconds": [a.seconds], "dt": [a.dt], "rocks": [a.rocks], **common},
                       list(range(a.first, a.first + a.fields)))
         times = [r["time"] for r in rows if r["time"] is not None]
         smelled = sum(r["smelled"] for r in rows)
@@ -236,7 +266,8 @@ def main(argv=None):
         brains = [("paper", "the paper's rule alone (turn away while touching)"),
                   ("default", "the default brain (wall following, backing up, stuck detector)")]
         runs = _sweep(pool, a, "antenna", _antenna_run, {"brain": [b for b, _ in brains], "length": lengths,
-                                                         "seconds": [60.0]}, list(range(a.antenna_fields)))
+                                                         "seconds": [60.0], **common},
+                      list(range(a.antenna_fields)))
         print(f"\n### antenna length vs obstacle hits, {a.antenna_fields} fields x 60 s each, random walk, no food\n")
         print("| brain | antenna length [cm] | metres walked | obstacle hits (node or leg) | per metre "
               "| body bumps (a node's sphere, sampled every 50 ms) | per metre |")

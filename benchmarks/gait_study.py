@@ -4,7 +4,7 @@
                                     [--jobs 2] [--only starts,ablation,gears,centipede,gearchange,
                                                        newablation,turning,timestep]
                                     [--json results/gait_study.json] [--out DIR] [--executor ADDR]
-                                    [--no-progress]
+                                    [--no-progress] [--params JSON] [--world JSON]
 
 "gears": nominal duty 0.3-0.8 set as Millipede.set_gear does (push = S (1 - duty), swing =
 S duty, S = 4 rad/s), with the gear legs (leg_length 0.02, sense_fraction 0.5) and with the
@@ -89,8 +89,10 @@ def _turn_run(params, seed):
 class Study:
     """Where the study's sweeps run and stream."""
 
-    def __init__(self, executor, out, progress):
+    def __init__(self, executor, out, progress, base=None, world=None):
         self.executor, self.out, self.progress = executor, out, progress
+        # --params, --world: MillipedeParams and WorldParams fields of every run of `many`
+        self.base, self.world = dict(base or {}), dict(world or {})
 
     def sweep(self, name, run, grid, seeds):
         out = os.path.join(self.out, f"{name}.csv") if self.out else None
@@ -103,7 +105,9 @@ class Study:
         return rows
 
     def many(self, name, overrides, starts, seconds, dt=None):
-        grid = {"variant": [json.dumps(overrides, sort_keys=True)], "seconds": [seconds]}
+        grid = {"variant": [json.dumps({**self.base, **overrides}, sort_keys=True)], "seconds": [seconds]}
+        if self.world:
+            grid["world"] = [json.dumps(self.world, sort_keys=True)]
         if dt is not None:
             grid["dt"] = [dt]
         return self.sweep(name, _variant_run, grid, list(range(starts)))
@@ -166,12 +170,20 @@ def main(argv=None):
     ap.add_argument("--out", default=None, help="stream each table's rows to DIR/<table>.csv (and resume)")
     ap.add_argument("--executor", default=None, help="dask://HOST:PORT: run on that Dask scheduler")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--params", default="{}", help="MillipedeParams fields of every run (of the tables of random "
+                    "starts: starts, ablation, gears, centipede, newablation, timestep), a JSON object, e.g. "
+                    "'{\"foot_slip\": \"coulomb\"}'")
+    ap.add_argument("--world", default="{}", help="WorldParams fields of the same runs, a JSON object, e.g. "
+                    "'{\"dt\": 0.008, \"implicit_bending\": true}' (the timestep table sets its own dt)")
     a = ap.parse_args(argv)
+    base, world = json.loads(a.params), json.loads(a.world)
     only = set(a.only.split(","))
     out = {"version": mp.__version__, "machine": platform.processor() or platform.machine(), "seconds": a.seconds}
     t0 = time.perf_counter()
     print(f"millipede {mp.__version__} gait study: {a.seconds:g} s per run, "
-          f"{a.executor or f'{a.jobs} processes'}")
+          f"{a.executor or f'{a.jobs} processes'}"
+          + (f"; every run: MillipedeParams {base}" if base else "") + (f"; WorldParams {world}" if world else ""))
+    out.update(params=base, world=world)
     client = None
     if a.executor:
         from dask.distributed import Client
@@ -181,7 +193,7 @@ def main(argv=None):
     else:
         executor = cf.ProcessPoolExecutor(a.jobs)
     with executor:
-        study = Study(executor, a.out, not a.no_progress)
+        study = Study(executor, a.out, not a.no_progress, base, world)
         if "starts" in only:
             d = describe(study.many("starts", {}, a.starts, a.seconds))
             out["starts"] = d

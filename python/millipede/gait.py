@@ -7,6 +7,7 @@ one run is one world, one millipede, brain off, recorded in C++ and measured by
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass, field
 
@@ -134,19 +135,28 @@ def turn_test(
 def sweep_run(params: dict, seed: int) -> dict:
     """One run of the gait study for :func:`millipede.sweep`: ``params`` are
     MillipedeParams fields (their defaults otherwise) and optionally ``seconds`` (default
-    28) and ``dt`` [s] (default WorldParams' dt, recorded every 5 steps; with a dt, every
-    10 ms). Returns the run's figures: coherent, converged_cycles (inf if never), R (the
+    28), ``dt`` [s] (default WorldParams' dt, recorded every 5 steps; with a dt, every
+    10 ms) and ``world``, WorldParams fields for the run (a dict or its JSON text; a dt
+    there counts as ``dt``, which wins over it). Returns the run's figures: coherent, converged_cycles (inf if never), R (the
     lower side's), lag [cycle/leg, mean of the sides], direct (both sides), lr (median
     |dphi_LR| [cycle]), duty, freq [Hz], speed_bl_cycle, speed_bl_s, coll_last and
     coll_all (collisions per leg per cycle over the last 8 cycles, and the whole run)."""
     params = dict(params)
     seconds = float(params.pop("seconds", 28.0))
     dt = params.pop("dt", None)
+    world = params.pop("world", None)
+    if isinstance(world, str):
+        world = json.loads(world)
+    world = dict(world or {})
+    if dt is None:
+        dt = world.pop("dt", None)
+    else:
+        world.pop("dt", None)
     p = MillipedeParams(**params)
     if dt is None:
-        r = run_gait(p, seed=seed, seconds=seconds)
+        r = run_gait(p, seed=seed, seconds=seconds, world=WorldParams(**world))
     else:
-        r = run_gait(p, seed=seed, seconds=seconds, world=WorldParams(dt=dt), every=max(1, round(0.01 / dt)))
+        r = run_gait(p, seed=seed, seconds=seconds, world=WorldParams(dt=dt, **world), every=max(1, round(0.01 / dt)))
     s = r.summary
     sides = [s["lag_left"] or math.nan, s["lag_right"] or math.nan]
     return {

@@ -44,18 +44,20 @@ def drop_on_ground(
 
 def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,
            params: MillipedeParams | None = None, dt: float | None = None, rocks: bool = False,
-           integrator: str | None = None, backend: str | None = None) -> World:
+           integrator: str | None = None, backend: str | None = None,
+           world: WorldParams | None = None) -> World:
     """A millipede with a brain, from a random leg start at the origin, in a square field of
     side 2 ``half_size`` [m] with ``obstacles`` random boxes, spheres and cylinders (none
     within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``; time step
-    ``dt`` [s], ``integrator`` and ``backend`` (default: WorldParams' defaults). ``rocks``: the obstacles
+    ``dt`` [s], ``integrator`` and ``backend`` (default: those of ``world``, the base WorldParams,
+    itself WorldParams() by default; its seed is replaced by ``seed``). ``rocks``: the obstacles
     are random rock meshes instead (meshes.rock, 80 triangles each, 1.3-5.2 cm in their
     widest radius, a third sunk in the ground)."""
     from millipede import meshes
     from millipede._core import Box, Cylinder, Sphere
 
     rng = np.random.default_rng(seed)
-    wp = WorldParams(seed=seed)
+    wp = (world or WorldParams()).replace(seed=seed)
     if dt is not None:
         wp.dt = dt
     if integrator is not None:
@@ -106,13 +108,19 @@ def crowd(count: int = 16, spacing: float = 0.4, seed: int = 0, brain: bool = Tr
     return world
 
 
-def wall(seed: int = 0, dt: float | None = None, params: MillipedeParams | None = None) -> World:
+def wall(seed: int = 0, dt: float | None = None, params: MillipedeParams | None = None,
+         world: WorldParams | None = None) -> World:
     """A millipede with a brain, from a random leg start at the origin heading +x, a 16 cm
     wall (2 cm thick, 4 cm high) across its path 9 cm ahead, and one food source 20 cm
-    behind the wall, at (0.31, 0). Obstacle 0 is the wall."""
+    behind the wall, at (0.31, 0). Obstacle 0 is the wall. ``dt`` [s] (default: that of
+    ``world``, the base WorldParams, WorldParams() by default; its seed is replaced by
+    ``seed``)."""
     from millipede._core import Box
 
-    world = World(WorldParams(seed=seed) if dt is None else WorldParams(seed=seed, dt=dt))
+    wp = (world or WorldParams()).replace(seed=seed)
+    if dt is not None:
+        wp.dt = dt
+    world = World(wp)
     world.add_obstacle(Box(center=(0.10, 0.0, 0.02), half_extents=(0.01, 0.08, 0.02)))
     world.add_food((0.31, 0.0))
     world.add_millipede(params or MillipedeParams(), random_legs=True)

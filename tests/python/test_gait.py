@@ -2,6 +2,7 @@
 
 These are 16 fixed seeds; benchmarks/gait_study.py runs the 200-start study."""
 
+import json
 import math
 
 import numpy as np
@@ -143,3 +144,17 @@ def test_walking_backward_mirrors_the_gait_and_is_in_the_state():
     assert tm.walking_backward
     twin.step(5000)
     np.testing.assert_array_equal(tm.positions, after)
+
+
+def test_sweep_run_takes_world_params_as_a_dict_or_json():
+    # gait.sweep_run's "world": WorldParams fields of the run; a dt there counts as "dt"
+    world = {"dt": 0.004, "implicit_bending": True}
+    a = gait.sweep_run({"foot_slip": "coulomb", "seconds": 3.0, "world": world}, 1)
+    b = gait.sweep_run({"foot_slip": "coulomb", "seconds": 3.0, "world": json.dumps(world)}, 1)
+    direct = gait.run_gait(mp.MillipedeParams(foot_slip="coulomb"), seed=1, seconds=3.0,
+                           world=mp.WorldParams(dt=0.004, implicit_bending=True), every=round(0.01 / 0.004))
+    assert a == b
+    assert a["speed_bl_s"] == direct.summary["speed_body_lengths_per_s"]
+    assert a != gait.sweep_run({"foot_slip": "coulomb", "seconds": 3.0, "dt": 0.004}, 1)  # the bending counted
+    with pytest.raises((TypeError, ValueError), match="bendingg"):
+        gait.sweep_run({"seconds": 1.0, "world": {"implicit_bendingg": True}}, 0)

@@ -49,3 +49,21 @@ def test_the_foraging_study_runs_on_sweeps():
 def test_the_batch_benchmark_runs_quick():
     r = run("batch_throughput.py", "--quick")
     assert "| 2 |" in r.stdout and "every world's state bitwise the same on 1, 2 thread(s)" in r.stdout
+
+
+def test_the_studies_take_params_and_world_for_every_run(tmp_path):
+    # --params / --world: MillipedeParams and WorldParams fields of every run, echoed in the header
+    args = ["--starts", "2", "--seconds", "3", "--only", "starts", "--jobs", "1", "--no-progress"]
+    lever = run("gait_study.py", *args, "--params", '{"foot_slip": "coulomb"}',
+                "--world", '{"dt": 0.004, "implicit_bending": true}')
+    assert "MillipedeParams {'foot_slip': 'coulomb'}" in lever.stdout
+    assert "WorldParams {'dt': 0.004, 'implicit_bending': True}" in lever.stdout
+    plain = run("gait_study.py", *args)
+    rows = lambda r: [l for l in r.stdout.splitlines() if l.startswith("| ")]  # noqa: E731
+    assert rows(lever) != rows(plain)  # the runs changed with them
+    r = run("forage_study.py", "--fields", "1", "--seconds", "2", "--no-antenna", "--no-progress", "--dt", "0.004",
+            "--params", '{"foot_slip": "coulomb"}', "--world", '{"implicit_bending": true}')
+    assert "### 1 random cluttered fields" in r.stdout and "dt 4 ms" in r.stdout
+    bad = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "forage_study.py"), "--fields", "1",
+                          "--params", '{"foot_slipp": "coulomb"}'], capture_output=True, text=True, timeout=600)
+    assert bad.returncode != 0 and "foot_slipp" in bad.stderr
