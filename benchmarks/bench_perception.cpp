@@ -72,12 +72,17 @@ struct Scene {
 
 // The default scene: 50 obstacles, 10 food, default control period, a brain; over several
 // fields (one trajectory's cost depends on how long it spends against obstacles).
-Scene default_scene(int fields, double seconds, bool meshes) {
+// lever: the accuracy lever (dt 8 ms, implicit_bending, foot_slip coulomb: docs/gait.md).
+Scene default_scene(int fields, double seconds, bool meshes, bool lever = false) {
   double total_wall = 0.0;
   Scene r{0.0, 1e300, 0.0, 0, 0};
   for (int f = 0; f < fields; ++f) {
     WorldParams wp;
     wp.seed = static_cast<std::uint64_t>(3 + f);
+    if (lever) {
+      wp.dt = 8e-3;
+      wp.implicit_bending = true;
+    }
     World w(wp);
     r.triangles += add_field(w, 50, 11 + f, meshes);
     std::mt19937_64 gen(static_cast<std::uint64_t>(5 + f));
@@ -85,8 +90,10 @@ Scene default_scene(int fields, double seconds, bool meshes) {
     for (int i = 0; i < 10; ++i) w.add_food(pos(gen), pos(gen));
     Placement pl;
     pl.random_legs = true;
-    w.add_millipede(MillipedeParams{}, pl);
-    const double wall = seconds_of(w, static_cast<std::int64_t>(seconds / wp.dt));
+    MillipedeParams p;
+    if (lever) p.foot_slip = FootSlip::coulomb;
+    w.add_millipede(p, pl);
+    const double wall = seconds_of(w, static_cast<std::int64_t>(std::llround(seconds / wp.dt)));
     total_wall += wall;
     r.slowest = std::min(r.slowest, seconds / wall);
     r.fastest = std::max(r.fastest, seconds / wall);
@@ -145,6 +152,10 @@ int main(int argc, char** argv) {
   std::printf("\ndefault scene (50 obstacles, 10 food, control period %g s), %d fields x %g s: %.0fx real time "
               "(fields %.0fx-%.0fx), %zu food eaten\n",
               WorldParams{}.control_period, fields, seconds, scene.real_time, scene.slowest, scene.fastest, scene.eaten);
+  const Scene lever = default_scene(fields, seconds, false, true);
+  std::printf("the same scene with the accuracy lever (dt 8 ms, implicit_bending, foot_slip coulomb): %.0fx real "
+              "time (fields %.0fx-%.0fx), %zu food eaten; %.2fx the default, this run\n",
+              lever.real_time, lever.slowest, lever.fastest, lever.eaten, lever.real_time / scene.real_time);
   // the same millipedes walking in the open, no brain: what the scene costs beyond the walk
   double open_wall = 0.0;
   for (int f = 0; f < fields; ++f) {
