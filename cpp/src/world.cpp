@@ -429,72 +429,60 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   Impl& w = *impl_;
   const WorldParams& p = w.params;
   const bool is_explicit = p.backend == Backend::native && p.integrator == Integrator::explicit_euler;
-  // the bodies backed up in this step (0 .. backed - 1); the others have not changed in it
+  // Rollback without a copy a step (design.md, "Rollback"): the backups are a checkpoint, the
+  // state before step ckpt_step (every body's once that step is done; bodies 0 .. backed - 1
+  // while it runs, the others not yet changed in it). A failing step restores it and replays
+  // the good steps since, which gives their states bit for bit (the step is deterministic
+  // and reads nothing else that changes). A checkpoint is taken at the first step of a call
+  // and after each poll of stop() (the caller may have changed the world), at every step
+  // under a backend that steps all bodies at once (Bullet's world is not replayed), after
+  // every control tick that acts (a brain, or food to eat: a tick is never replayed, so no
+  // user mode is called twice and no food eaten twice), and at most kMaxReplay steps apart.
+  constexpr std::int64_t kMaxReplay = 32;
   std::size_t backed = 0;
+  bool checkpoint = false;       // the backups hold a checkpoint of this call
+  std::int64_t ckpt_step = 0;    // the step before which it was taken
+  bool replaying = false;
   auto backup = [](Millipede::Impl& c) {
     // vectors of equal sizes: copies, no allocation
     Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& saved) { saved = part; });
   };
-  auto restore_all = [&] {
-    for (std::size_t j = 0; j < backed; ++j) {
-      Millipede::Impl& r = w.body(j);
-      Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& saved) { part = saved; });
-    }
-    w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
-  };
-  // a diverged step: every millipede back to its state before the step, and the error
-  auto fail = [&](std::size_t k, bool solved, int bad, double speed) {
-    Millipede::Impl& c = w.body(k);
-    restore_all();
-    for (std::size_t j = 0; j < w.creatures.size(); ++j) {
-      if (!w.body(j).legs.enabled) update_headings(w.body(j).model, w.body(j).state);
-    }
-    std::ostringstream msg;
-    msg.precision(6);
-    const double t0 = time();
-    msg << "simulation diverged in step " << w.steps << " (t = " << t0 << " s -> " << t0 + p.dt
-        << " s): millipede " << k << ", ";
-    if (!solved) {
-      msg << "the " << to_string(p.integrator) << " system became singular";
-    } else if (speed == -1.0) {
-      msg << "the legs of section " << bad << " became non-finite";
-    } else {
-      msg << "node " << bad << " reached speed " << speed << " m/s (max_speed " << p.max_speed << ")";
-    }
-    if (p.backend == Backend::bullet) {
-      const double limit = std::sqrt(c.params.segment_mass / std::max(c.params.spring_stiffness, 1e-300));
-      msg << "; under Bullet the links are explicit forces, stable only for dt below about sqrt(m/k) = "
-          << limit << " s (dt = " << p.dt << " s)";
-    } else if (is_explicit) {
-      const double limit = std::sqrt(c.params.segment_mass / std::max(c.params.spring_stiffness, 1e-300));
-      msg << "; the explicit integrator is stable only for dt below about sqrt(m/k) = " << limit
-          << " s (dt = " << p.dt << " s)";
-    }
-    msg << ". The world keeps its last finite state, at t = " << t0 << " s.";
-    throw SimulationError(msg.str(), t0, static_cast<int>(k), solved ? bad : -1);
+  bool ticks_act = !w.food.empty();  // a control tick changes the world: a brain on, or food
+  for (std::size_t k = 0; k < w.creatures.size(); ++k) ticks_act = ticks_act || w.body(k).brain.enabled;
+  // (the diverged step's failure, thrown inside a step and raised after the rollback)
+  struct Diverged {
+    std::size_t k;
+    bool solved;
+    int bad;
+    double speed;
   };
   // the stages' timers (World::profile): each lap ends one stage
   const auto call_start = std::chrono::steady_clock::now();  // (before the first lap starts)
   Stopwatch sw(w.profiling);
   Profile& prof = w.profile;
-  std::int64_t done = 0;
-  for (; done < n; ++done) {
-    if (stop && done > 0 && done % poll_every == 0) {
-      if (stop()) break;
-      sw.lap(prof.other);
-    }
-    w.rng_backup = w.rng;
-    // the backups a rollback needs: every body's now, before stage 0 changes a brain's state;
-    // or, in a step without a control tick under a backend that steps body by body, each
-    // body's just before its own stage 1, while its data is coming into the cache anyway
-    // (until then a body has not changed in the step: a failure restores those backed up)
+  // One step, t -> t + dt (stages 0-5, design.md). Throws Diverged, or what a user mode
+  // raised, with the world part way through the step: the caller rolls back.
+  auto one_step = [&] {
     const bool tick = w.steps % w.control_every == 0;
     const bool each_body = w.mechanics && w.mechanics->steps_each_body();
-    const bool lazy = each_body && !tick;
-    backed = 0;
-    if (!lazy) {
-      for (std::size_t k = 0; k < w.creatures.size(); ++k) backup(w.body(k));
-      backed = w.creatures.size();
+    bool take = false;  // this step takes a checkpoint
+    if (!replaying) {
+      take = !checkpoint || !each_body || w.steps - ckpt_step >= kMaxReplay ||
+             (ticks_act && (w.steps - 1) % w.control_every == 0);
+    }
+    // the backups: every body's now, before stage 0 changes a brain's state; or, in a step
+    // without a control tick under a backend that steps body by body, each body's just before
+    // its own stage 1, while its data is coming into the cache anyway
+    const bool lazy = take && each_body && !tick;
+    if (take) {
+      checkpoint = false;  // (until this step is done)
+      ckpt_step = w.steps;
+      w.rng_backup = w.rng;
+      backed = 0;
+      if (!lazy) {
+        for (std::size_t k = 0; k < w.creatures.size(); ++k) backup(w.body(k));
+        backed = w.creatures.size();
+      }
     }
     sw.lap(prof.check);
     // (1.) the bodies' boxes and the grid over them, for perception and the contacts between
@@ -506,32 +494,27 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     // 0. control tick (every control_period): perception, then the brain, for every
     // millipede on the state at the start of the step
     if (tick) {
-      try {
-        for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-          Millipede::Impl& c = w.body(k);
-          if (!c.brain.enabled) continue;
-          w.others.clear();  // capacity reserved: no allocation
-          if (w.creatures.size() > 1) {
-            // the other bodies an antenna can reach (the grid's candidates: a superset; the
-            // nearest contact over them is the same whatever their order)
-            const double reach = c.brain.antenna_length + c.brain.antenna_radius + kGridMargin;
-            const Eigen::Vector3d& head = c.state.x[0];
-            w.grid.query(head.array() - reach, head.array() + reach, w.neighbours);
-            for (int o : w.neighbours) {
-              const auto uo = static_cast<std::size_t>(o);
-              if (uo != k) w.others.push_back({&w.body(uo).state.x, w.body(uo).model.radius});
-            }
+      for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+        Millipede::Impl& c = w.body(k);
+        if (!c.brain.enabled) continue;
+        w.others.clear();  // capacity reserved: no allocation
+        if (w.creatures.size() > 1) {
+          // the other bodies an antenna can reach (the grid's candidates: a superset; the
+          // nearest contact over them is the same whatever their order)
+          const double reach = c.brain.antenna_length + c.brain.antenna_radius + kGridMargin;
+          const Eigen::Vector3d& head = c.state.x[0];
+          w.grid.query(head.array() - reach, head.array() + reach, w.neighbours);
+          for (int o : w.neighbours) {
+            const auto uo = static_cast<std::size_t>(o);
+            if (uo != k) w.others.push_back({&w.body(uo).state.x, w.body(uo).model.radius});
           }
-          const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
-          c.perception = sense(c.brain, c.state, time(), w.obstacles, c.antenna_near, w.others.data(),
-                               static_cast<int>(w.others.size()), w.food, remaining, c.brain_state.home);
-          BrainTick control(w.rng, &c.leg_state.objective, &c.leg_state.backward, c.state.heading[0], &c.legs,
-                            &c.leg_state);
-          think(c.brain, c.perception, c.brain_state, c.user_modes, control);
         }
-      } catch (...) {
-        restore_all();  // a user mode raised: the world stays as it was
-        throw;
+        const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
+        c.perception = sense(c.brain, c.state, time(), w.obstacles, c.antenna_near, w.others.data(),
+                             static_cast<int>(w.others.size()), w.food, remaining, c.brain_state.home);
+        BrainTick control(w.rng, &c.leg_state.objective, &c.leg_state.backward, c.state.heading[0], &c.legs,
+                          &c.leg_state);
+        think(c.brain, c.perception, c.brain_state, c.user_modes, control);
       }
       sw.lap(prof.control);
     }
@@ -561,7 +544,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
         bad = diverged_legs(c.leg_state);
         speed = -1.0;  // (the legs, not the node's speed)
       }
-      if (!c.step_solved || bad >= 0) fail(k, c.step_solved, bad, speed);
+      if (!c.step_solved || bad >= 0) throw Diverged{k, c.step_solved, bad, speed};
       sw.lap(prof.check);
     };
     if (each_body) {
@@ -591,6 +574,8 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       for (std::size_t k = 0; k < w.creatures.size(); ++k) headings_and_check(k);
     }
     ++w.steps;
+    if (take) checkpoint = true;
+    if (replaying) return;
     if (sw.on()) ++prof.steps;
     // eating, once the step is known good: a head within its eating radius of food
     if (tick && !w.food.empty()) {
@@ -613,6 +598,82 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       if (w.steps % r->every() == 0) r->sample(*w.creatures[static_cast<std::size_t>(r->millipede())], time());
     }
     sw.lap(prof.other);
+  };
+  // Back to the state before the failing step: the checkpoint, then the good steps since
+  // (none fails: they did not). Returns false if one did (it cannot; the world is then left
+  // at the checkpoint, a good state too).
+  auto roll_back = [&]() -> bool {
+    const std::int64_t failed = w.steps;
+    for (std::size_t j = 0; j < backed; ++j) {
+      Millipede::Impl& r = w.body(j);
+      Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& saved) { part = saved; });
+    }
+    w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
+    w.steps = ckpt_step;
+    bool replayed = true;
+    replaying = true;
+    try {
+      while (w.steps < failed) one_step();
+    } catch (...) {
+      for (std::size_t j = 0; j < backed; ++j) {
+        Millipede::Impl& r = w.body(j);
+        Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& saved) { part = saved; });
+      }
+      w.rng = w.rng_backup;
+      w.steps = ckpt_step;
+      replayed = false;
+    }
+    replaying = false;
+    checkpoint = false;
+    for (std::size_t j = 0; j < w.creatures.size(); ++j) {
+      if (!w.body(j).legs.enabled) update_headings(w.body(j).model, w.body(j).state);
+    }
+    return replayed;
+  };
+  // a diverged step: every millipede back to its state before the step, and the error
+  auto fail = [&](const Diverged& d) {
+    const Millipede::Impl& c = w.body(d.k);
+    const std::int64_t step = w.steps;
+    const double t0 = time();
+    roll_back();
+    std::ostringstream msg;
+    msg.precision(6);
+    msg << "simulation diverged in step " << step << " (t = " << t0 << " s -> " << t0 + p.dt
+        << " s): millipede " << d.k << ", ";
+    if (!d.solved) {
+      msg << "the " << to_string(p.integrator) << " system became singular";
+    } else if (d.speed == -1.0) {
+      msg << "the legs of section " << d.bad << " became non-finite";
+    } else {
+      msg << "node " << d.bad << " reached speed " << d.speed << " m/s (max_speed " << p.max_speed << ")";
+    }
+    if (p.backend == Backend::bullet) {
+      const double limit = std::sqrt(c.params.segment_mass / std::max(c.params.spring_stiffness, 1e-300));
+      msg << "; under Bullet the links are explicit forces, stable only for dt below about sqrt(m/k) = "
+          << limit << " s (dt = " << p.dt << " s)";
+    } else if (is_explicit) {
+      const double limit = std::sqrt(c.params.segment_mass / std::max(c.params.spring_stiffness, 1e-300));
+      msg << "; the explicit integrator is stable only for dt below about sqrt(m/k) = " << limit
+          << " s (dt = " << p.dt << " s)";
+    }
+    msg << ". The world keeps its last finite state, at t = " << time() << " s.";
+    throw SimulationError(msg.str(), time(), static_cast<int>(d.k), d.solved ? d.bad : -1);
+  };
+  std::int64_t done = 0;
+  for (; done < n; ++done) {
+    if (stop && done > 0 && done % poll_every == 0) {
+      if (stop()) break;
+      checkpoint = false;  // (the caller may have changed the world)
+      sw.lap(prof.other);
+    }
+    try {
+      one_step();
+    } catch (const Diverged& d) {
+      fail(d);
+    } catch (...) {
+      roll_back();  // a user mode raised: the world stays as it was before the step
+      throw;
+    }
   }
   // 6. headings of legless bodies follow their positions alone (every section aligns
   // with its front link, the head keeps its own): brought up to date once per call

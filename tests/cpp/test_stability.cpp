@@ -125,3 +125,92 @@ TEST_CASE("bdf2 and implicit with the bending in the solve stay bounded at 100x 
     }
   }
 }
+
+namespace {
+
+// The largest node speed of the world's bodies [m/s] (what the step's check compares with
+// max_speed).
+double fastest_node(const World& w) {
+  double v = 0.0;
+  for (int k = 0; k < w.millipede_count(); ++k) v = std::max(v, w.millipede(k).velocities().rowwise().norm().maxCoeff());
+  return v;
+}
+
+// Two walking millipedes with brains, random leg starts (every step of the native backend
+// body by body, its checkpoints lazy) and an option: the bending in the solve.
+World walkers(double max_speed, bool bending) {
+  WorldParams wp;
+  wp.seed = 17;
+  wp.max_speed = max_speed;
+  wp.implicit_bending = bending;
+  World w(wp);
+  Placement pl;
+  pl.random_legs = true;
+  w.add_millipede(MillipedeParams{}, pl);
+  pl.y = 0.3;
+  pl.heading = 0.4;
+  w.add_millipede(MillipedeParams{}, pl);
+  return w;
+}
+
+}  // namespace
+
+TEST_CASE("a step failing many steps into one call keeps the state before it, bit for bit",
+          "[stability]") {
+  // The rollback restores a checkpoint and replays the good steps since (design.md,
+  // "Rollback"): a failure far from any checkpoint must leave exactly the state that a world
+  // stepped one step a call (a checkpoint every step) had before the same step.
+  for (const bool bending : {false, true}) {
+    DYNAMIC_SECTION("implicit_bending " << bending) {
+      // the node speeds of a run that does not fail; a threshold between two records of the
+      // running maximum makes the later record's step the first that fails
+      World probe = walkers(1e8, bending);
+      const std::int64_t every = std::llround(WorldParams{}.control_period / WorldParams{}.dt);
+      double record = 0.0, threshold = 0.0;
+      std::int64_t target = -1;
+      for (std::int64_t s = 0; s < 1500; ++s) {
+        probe.step();
+        const double v = fastest_node(probe);
+        // the step taken is s: it fails, in the run below, if v > threshold; wanted far from
+        // a checkpoint (after a control tick, and 32 steps apart at most)
+        if (v > record) {
+          if (s > 200 && s % every >= 3 && v > record * (1 + 1e-9)) {
+            target = s;
+            threshold = 0.5 * (record + v);
+          }
+          record = v;
+        }
+      }
+      REQUIRE(target > 0);
+      // the state before step `target`, one step a call
+      World one = walkers(threshold, bending);
+      std::string before;
+      std::int64_t failed_one = -1;
+      for (std::int64_t s = 0; s <= target && failed_one < 0; ++s) {
+        before = one.get_state();
+        try {
+          one.step();
+        } catch (const SimulationError&) {
+          failed_one = s;
+        }
+      }
+      REQUIRE(failed_one == target);
+      // the same run in one call
+      World bulk = walkers(threshold, bending);
+      bool raised = false;
+      try {
+        bulk.step(10'000);
+      } catch (const SimulationError& e) {
+        raised = true;
+        CHECK(e.time() == Approx(target * WorldParams{}.dt));
+      }
+      REQUIRE(raised);
+      CHECK(bulk.step_count() == target);
+      CHECK(bulk.get_state() == before);
+      CHECK(bulk.millipede(1).positions() == one.millipede(1).positions());
+      // and it goes on from there as the other does
+      CHECK_THROWS_AS(bulk.step(), SimulationError);
+      CHECK(bulk.get_state() == before);
+    }
+  }
+}

@@ -115,6 +115,64 @@ def test_divergence_raises_simulation_error_and_keeps_the_last_finite_state():
     assert np.isfinite(m.positions).all() and np.isfinite(m.velocities).all()
 
 
+class _Counting(mp.BrainMode):
+    """A user mode that never takes control and counts how often it is asked."""
+
+    name, priority = "counting", 5
+
+    def __init__(self):
+        super().__init__()
+        self.asked = 0
+
+    def wants_control(self, p):
+        self.asked += 1
+        return False
+
+    def control(self, p, brain):
+        pass
+
+
+def _counted_walker(max_speed):
+    w = mp.World(mp.WorldParams(seed=23, max_speed=max_speed))
+    m = w.add_millipede(random_legs=True)
+    mode = _Counting()
+    m.add_brain_mode(mode)
+    return w, m, mode
+
+
+def test_a_failure_deep_in_one_call_keeps_the_state_before_it_and_asks_no_mode_twice():
+    # the rollback replays the good steps since its last checkpoint (design.md, "Rollback"):
+    # a step failing far from one leaves the state a step-by-step run had before it, and the
+    # replay asks no brain mode again
+    probe, pm, _ = _counted_walker(1e8)
+    every = round(probe.params.control_period / probe.params.dt)
+    record, target, threshold = 0.0, -1, 0.0
+    for s in range(800):
+        probe.step()
+        v = float(np.linalg.norm(pm.velocities, axis=1).max())
+        if v > record:
+            if s > 100 and s % every >= 3 and v > record * (1 + 1e-9):
+                target, threshold = s, 0.5 * (record + v)
+            record = v
+    assert target > 0
+    one, om, omode = _counted_walker(threshold)
+    before = None
+    for s in range(target + 1):
+        before = one.get_state()
+        try:
+            one.step()
+        except mp.SimulationError:
+            break
+    assert one.step_count == target
+    bulk, bm, bmode = _counted_walker(threshold)
+    with pytest.raises(mp.SimulationError) as e:
+        bulk.step(10_000)
+    assert bulk.step_count == target and e.value.time == pytest.approx(target * bulk.params.dt)
+    assert bulk.get_state() == before
+    np.testing.assert_array_equal(bm.positions, om.positions)
+    assert bmode.asked == omode.asked == (target - 1) // every + 1
+
+
 def test_millipedes_are_listed_in_insertion_order():
     w = mp.World()
     a = w.add_millipede(mp.MillipedeParams(segments=3))
