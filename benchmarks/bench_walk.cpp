@@ -2,10 +2,11 @@
 // leg start, in steps per wall second and simulated seconds per wall second, for the
 // integrators and a few time steps. Measured within one run; nothing passes or fails.
 //
-//   bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT] [--crowd] [--crowd-of N]
+//   bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT] [--crowd] [--crowd-of N [TOTAL]]
 //     --only: one run, e.g. for a profiler; --lever-only: one run with implicit_bending and
 //     foot_slip "coulomb", and its profile; --crowd: only the many-creatures table;
-//     --crowd-of N: one crowd of N creatures (4 creature-seconds), e.g. for a profiler
+//     --crowd-of N [TOTAL]: N creatures a world, ~TOTAL (1000) in all, steps 250-350 (crowd_cost), e.g. for a
+//     profiler
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -75,71 +76,110 @@ Result run(Integrator integrator, double dt, double seconds, bool legs = true, b
 
 // Many creatures in one world: `count` default millipedes with brains, their heads on a
 // square lattice 0.4 m apart (the 20 cm bodies do not reach each other), random headings
-// and leg starts; CPU time of the stepping thread per creature-step [us], and its profile.
-double crowd_cost(int count, double seconds, Profile* profile = nullptr) {
-  WorldParams wp;
-  wp.seed = 1;
-  World w(wp);
+// and leg starts; CPU time of the stepping thread per creature-step [us], and its profile
+// (summed). Every count is timed over the same part of the walk, steps `warm` to
+// `warm + steps` after the random start (the first steps, out of random leg states, cost
+// more than the walk that follows), in as many worlds, one after the other, as make about
+// 1000 creatures in all: so one creature alone and 1000 together are measured over the same
+// creature-steps, differing only in how many share the world.
+double crowd_cost(int count, std::int64_t warm, std::int64_t steps, Profile* profile = nullptr, int total = 1000) {
+  const int worlds = std::max(1, (total + count - 1) / count);
   std::mt19937_64 gen(1);
   std::uniform_real_distribution<double> heading(-M_PI, M_PI);
-  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
-  for (int k = 0; k < count; ++k) {
-    Placement pl;
-    pl.x = 0.4 * (k % side);
-    pl.y = 0.4 * (k / side);
-    pl.heading = heading(gen);
-    pl.random_legs = true;
-    w.add_millipede(MillipedeParams{}, pl);
+  double cpu = 0.0;
+  if (profile) *profile = Profile{};
+  for (int r = 0; r < worlds; ++r) {
+    WorldParams wp;
+    wp.seed = static_cast<std::uint64_t>(1 + r);
+    World w(wp);
+    const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
+    for (int k = 0; k < count; ++k) {
+      Placement pl;
+      pl.x = 0.4 * (k % side);
+      pl.y = 0.4 * (k / side);
+      pl.heading = heading(gen);
+      pl.random_legs = true;
+      w.add_millipede(MillipedeParams{}, pl);
+    }
+    w.step(warm);
+    w.set_profiling(profile != nullptr);
+    const double c0 = thread_seconds();
+    w.step(steps);
+    cpu += thread_seconds() - c0;
+    if (profile) {
+      const Profile& q = w.profile();
+      Profile& t = *profile;
+      t.control += q.control, t.near += q.near, t.legs += q.legs, t.mechanics += q.mechanics;
+      t.loads += q.loads, t.solve += q.solve, t.update += q.update, t.headings += q.headings;
+      t.check += q.check, t.legless += q.legless, t.other += q.other, t.step += q.step, t.steps += q.steps;
+    }
   }
-  w.step(50);  // warm up
-  const auto steps = std::max<std::int64_t>(50, static_cast<std::int64_t>(seconds / wp.dt / count));
-  w.set_profiling(profile != nullptr);
-  const double c0 = thread_seconds();
-  w.step(steps);
-  const double cpu = thread_seconds() - c0;
-  if (profile) *profile = w.profile();
-  return 1e6 * cpu / static_cast<double>(steps * count);
+  return 1e6 * cpu / static_cast<double>(steps * count * worlds);
 }
 
-// The profile of a run, stage by stage: us per step and share of the step.
-void print_profile(const Profile& p) {
-  const double per = 1e6 / static_cast<double>(std::max<std::int64_t>(p.steps, 1));
-  const struct {
+// The profile of a run, stage by stage: us per step and share of the step; with `vs`, a
+// second run's beside it (us per step) and the ratio of the first to it.
+void print_profile(const Profile& p, const Profile* vs = nullptr, const char* vs_name = nullptr) {
+  struct Row {
     const char* name;
     double s;
-  } rows[] = {{"0 control", p.control},          {"1 near", p.near},
-              {"2 legs", p.legs},                {"3 mechanics", p.mechanics},
-              {"  3a loads", p.loads},           {"  3b solve", p.solve},
-              {"  3c update", p.update},         {"  (3 between bodies, rest)", p.mechanics - p.loads - p.solve - p.update},
-              {"4 headings", p.headings},        {"5 check and backups", p.check},
-              {"6 legless headings", p.legless}, {"eating, recorders", p.other},
-              {"(loop, not in a stage)", p.step - p.control - p.near - p.legs - p.mechanics - p.headings - p.check -
-                                                     p.legless - p.other}};
-  for (const auto& r : rows) {
-    std::printf("    %-30s %8.3f us/step %6.1f%%\n", r.name, r.s * per, 100.0 * r.s / p.step);
+  };
+  auto rows_of = [](const Profile& q) {
+    return std::vector<Row>{{"0 control", q.control},          {"1 near", q.near},
+                            {"2 legs", q.legs},                {"3 mechanics", q.mechanics},
+                            {"  3a loads", q.loads},           {"  3b solve", q.solve},
+                            {"  3c update", q.update},         {"  (3 between bodies, rest)", q.mechanics - q.loads - q.solve - q.update},
+                            {"4 headings", q.headings},        {"5 check and backups", q.check},
+                            {"6 legless headings", q.legless}, {"eating, recorders", q.other},
+                            {"(loop, not in a stage)", q.step - q.control - q.near - q.legs - q.mechanics - q.headings -
+                                                           q.check - q.legless - q.other},
+                            {"step", q.step}};
+  };
+  const double per = 1e6 / static_cast<double>(std::max<std::int64_t>(p.steps, 1));
+  const auto rows = rows_of(p);
+  std::vector<Row> other;
+  double vper = 0.0;
+  if (vs) {
+    other = rows_of(*vs);
+    vper = 1e6 / static_cast<double>(std::max<std::int64_t>(vs->steps, 1));
+    std::printf("    %-30s %8s %8s %10s %8s\n", "", "us/step", "share", vs_name, "ratio");
   }
-  std::printf("    %-30s %8.3f us/step (wall, %lld steps)\n", "step", p.step * per, static_cast<long long>(p.steps));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const bool last = i + 1 == rows.size();
+    if (last && !vs) {
+      std::printf("    %-30s %8.3f us/step (wall, %lld steps)\n", "step", p.step * per, static_cast<long long>(p.steps));
+    } else if (!vs) {
+      std::printf("    %-30s %8.3f us/step %6.1f%%\n", rows[i].name, rows[i].s * per, 100.0 * rows[i].s / p.step);
+    } else {
+      const double a = rows[i].s * per, b = other[i].s * vper;
+      std::printf("    %-30s %8.3f %7.1f%% %10.3f %8.2f\n", rows[i].name, a, 100.0 * rows[i].s / p.step, b,
+                  b > 0.0 ? a / b : 0.0);
+    }
+  }
 }
 
 }  // namespace
 
 void print_crowd(bool quick) {
-  // creature-steps per count: ~the same total for each count
-  const double budget = quick ? 4.0 : 20.0;  // simulated creature-seconds per count
-  std::printf("\nmany creatures in one world (brains on, 0.4 m apart; thread CPU time, this run):\n");
+  // every count over the same steps of the walk, ~1000 creatures in all (crowd_cost)
+  const std::int64_t warm = quick ? 100 : 250, steps = quick ? 50 : 100;
+  std::printf("\nmany creatures in one world (brains on, 0.4 m apart; steps %lld-%lld of the walk, ~1000 "
+              "creatures a count; thread CPU time, this run):\n",
+              static_cast<long long>(warm), static_cast<long long>(warm + steps));
   std::printf("%10s %22s %14s\n", "creatures", "us per creature-step", "vs one alone");
   double one = 0.0;
   for (int count : {1, 16, 256, 1000}) {
-    const double us = crowd_cost(count, budget);
+    const double us = crowd_cost(count, warm, steps);
     if (count == 1) one = us;
     std::printf("%10d %22.3f %14.2f\n", count, us, us / one);
     std::fflush(stdout);
   }
-  Profile p;
-  crowd_cost(1000, budget, &p);
-  std::printf("  World::profile at 1000 creatures (per creature-step):\n");
+  Profile p, alone;
+  crowd_cost(1000, warm, steps, &p);
+  crowd_cost(1, warm, steps, &alone);
+  std::printf("  World::profile at 1000 creatures (per creature-step, wall clock), beside one alone:\n");
   p.steps *= 1000;
-  print_profile(p);
+  print_profile(p, &alone, "one alone");
 }
 
 int main(int argc, char** argv) {
@@ -155,7 +195,9 @@ int main(int argc, char** argv) {
     } else if (std::strcmp(argv[a], "--crowd-of") == 0 && a + 1 < argc) {
       // one crowd of that many creatures, e.g. for a profiler
       const int count = std::atoi(argv[++a]);
-      std::printf("%d creatures: %.3f us per creature-step\n", count, crowd_cost(count, 4.0));
+      const int total = a + 1 < argc && argv[a + 1][0] != '-' ? std::atoi(argv[++a]) : 1000;
+      std::printf("%d creatures a world, %d in all: %.3f us per creature-step\n", count, total,
+                  crowd_cost(count, 250, 100, nullptr, total));
       return 0;
     } else if (std::strcmp(argv[a], "--only") == 0 && a + 2 < argc) {
       only = argv[a + 1];
@@ -175,7 +217,7 @@ int main(int argc, char** argv) {
       return 0;
     } else {
       std::fprintf(stderr,
-                   "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT] [--crowd] [--crowd-of N]\n");
+                   "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT] [--crowd] [--crowd-of N [TOTAL]]\n");
       return 2;
     }
   }

@@ -84,7 +84,8 @@ struct Millipede::Impl {
   // backup: f(name, part, backup). The step's backup and rollback, get_state and set_state
   // walk this list, and a state blob holds the parts in its order (set_state reads a blob
   // into the backups, checks it whole, then copies them in: a refused blob changes no
-  // state, only backups that every step rewrites before it reads them).
+  // state, only backups, which the first step of every step(n) call rewrites before a
+  // rollback can read them).
   template <class Self, class F>
   static void each_state(Self& c, F&& f) {
     f("", c.state, c.backup);
