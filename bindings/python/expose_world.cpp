@@ -486,7 +486,7 @@ void expose_world(py::module_& m) {
       .def_readonly("update", &Profile::update,
                     "3c. planted legs after the integration (native backend; 0 under Bullet) [s].")
       .def_readonly("headings", &Profile::headings, "4. headings and obstacle hits [s].")
-      .def_readonly("check", &Profile::check, "5. the divergence check, and the backups a rollback needs [s].")
+      .def_readonly("check", &Profile::check, "5. the divergence check, and the checkpoints a rollback needs [s].")
       .def_readonly("legless", &Profile::legless, "6. the headings of legless bodies, once per step(n) call [s].")
       .def_readonly("other", &Profile::other, "Eating and the recorders [s].")
       .def_readonly("step", &Profile::step, "All of World.step (the stages above and the rest) [s].")

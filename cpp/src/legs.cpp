@@ -917,6 +917,38 @@ inline double free_vz(const BodyModel& model, const Loads& loads, const Eigen::V
   return v.z() + dt * loads.f[i].z() / model.mass[i];
 }
 
+// The sums of a section's planted legs: their forces on the node, their Jacobians as one
+// block (a 2x2 horizontal part and a zz entry), in the legs' order.
+struct SectionSum {
+  Eigen::Matrix2d Kxy = Eigen::Matrix2d::Zero(), Cxy = Eigen::Matrix2d::Zero();
+  double kzz = 0.0, czz = 0.0;
+  bool any = false;
+
+  LEGS_ALWAYS_INLINE void add(const LegModel& legs, const LegTerms& t, Eigen::Vector3d& f) {
+    any = true;
+    if (t.support) {
+      kzz += legs.k_foot;
+      czz += legs.c_foot;
+    }
+    if (!t.planar) {
+      f.z() += t.Fz;
+      return;
+    }
+    f += Eigen::Vector3d(t.H.x(), t.H.y(), t.Fz);
+    Kxy += t.Kh;
+    Cxy += t.Ch;
+  }
+  LEGS_ALWAYS_INLINE void into(Loads& loads, int k) const {
+    if (!any) return;
+    Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
+    K.topLeftCorner<2, 2>() = Kxy;
+    C.topLeftCorner<2, 2>() = Cxy;
+    K(2, 2) = kzz;
+    C(2, 2) = czz;
+    loads.add_jacobian(k, K, C);
+  }
+};
+
 // foot_slip "coulomb": the stuck force at the end of the step, as linearised, is
 // F(dv) = a - B dv (dv: the node's horizontal change of velocity); update_planted_legs takes
 // the foot's stick or slip from it. A foot that ended the last step sliding slides on: its
@@ -977,33 +1009,12 @@ void add_leg_loads_coulomb(const LegModel& legs, const BodyModel& model, const B
   }
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
-    Eigen::Matrix2d Kxy = Eigen::Matrix2d::Zero(), Cxy = Eigen::Matrix2d::Zero();
-    double kzz = 0.0, czz = 0.0;
-    bool any = false;
+    SectionSum sum;
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
-      if (!st.stance[j]) continue;
-      any = true;
-      const LegTerms& t = sc.slip_terms[j];
-      if (t.support) {
-        kzz += legs.k_foot;
-        czz += legs.c_foot;
-      }
-      if (!t.planar) {
-        loads.f[i].z() += t.Fz;
-        continue;
-      }
-      loads.f[i] += Eigen::Vector3d(t.H.x(), t.H.y(), t.Fz);
-      Kxy += t.Kh;
-      Cxy += t.Ch;
+      if (st.stance[j]) sum.add(legs, sc.slip_terms[j], loads.f[i]);
     }
-    if (!any) continue;
-    Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
-    K.topLeftCorner<2, 2>() = Kxy;
-    C.topLeftCorner<2, 2>() = Cxy;
-    K(2, 2) = kzz;
-    C(2, 2) = czz;
-    loads.add_jacobian(k, K, C);
+    sum.into(loads, k);
   }
 }
 
@@ -1023,48 +1034,31 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& v = body.v[i];
     const Eigen::Vector2d vh = v.head<2>();
-    Eigen::Matrix2d Kxy = Eigen::Matrix2d::Zero(), Cxy = Eigen::Matrix2d::Zero();
-    double kzz = 0.0, czz = 0.0;
-    bool any = false;
+    SectionSum sum;
     const double vz_free = free_vz(model, loads, v, dt, i);
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
       st.slipping[j] = 0;
       if (!st.stance[j]) continue;
-      any = true;
       LegTerms t;
       leg_terms(legs, dt, is_explicit, sc, st, i, j, v, vh, vz_free, t);
-      if (t.support) {
-        kzz += legs.k_foot;
-        czz += legs.c_foot;
+      if (t.planar) {
+        // friction at the foot: the massless leg passes on H; past mu N the foot slips: the
+        // stuck force scaled by the frozen factor cap / |H| < 1, and so its Jacobian
+        // (symmetric, positive semi-definite: the slip stays implicit)
+        const double cap = legs.mu * t.normal;
+        const double h2 = t.H.squaredNorm();
+        if (h2 > cap * cap) {
+          const double scale = cap / std::sqrt(h2);
+          t.H *= scale;
+          t.Kh *= scale;
+          t.Ch *= scale;
+          st.slipping[j] = 1;
+        }
       }
-      if (!t.planar) {
-        loads.f[i].z() += t.Fz;
-        continue;
-      }
-      // friction at the foot: the massless leg passes on H; past mu N the foot slips: the
-      // stuck force scaled by the frozen factor cap / |H| < 1, and so its Jacobian
-      // (symmetric, positive semi-definite: the slip stays implicit)
-      const double cap = legs.mu * t.normal;
-      const double h2 = t.H.squaredNorm();
-      if (h2 > cap * cap) {
-        const double scale = cap / std::sqrt(h2);
-        t.H *= scale;
-        t.Kh *= scale;
-        t.Ch *= scale;
-        st.slipping[j] = 1;
-      }
-      loads.f[i] += Eigen::Vector3d(t.H.x(), t.H.y(), t.Fz);
-      Kxy += t.Kh;
-      Cxy += t.Ch;
+      sum.add(legs, t, loads.f[i]);
     }
-    if (!any) continue;
-    Eigen::Matrix3d K = Eigen::Matrix3d::Zero(), C = Eigen::Matrix3d::Zero();
-    K.topLeftCorner<2, 2>() = Kxy;
-    C.topLeftCorner<2, 2>() = Cxy;
-    K(2, 2) = kzz;
-    C(2, 2) = czz;
-    loads.add_jacobian(k, K, C);
+    sum.into(loads, k);
   }
 }
 

@@ -464,7 +464,7 @@ class Profile:
         """4. headings and obstacle hits [s]."""
     @property
     def check(self) -> float:
-        """5. the divergence check, and the backups a rollback needs [s]."""
+        """5. the divergence check, and the checkpoints a rollback needs [s]."""
     @property
     def legless(self) -> float:
         """6. the headings of legless bodies, once per step(n) call [s]."""

@@ -14,7 +14,9 @@
 ///   4. headings   swinging sections follow their front links, the head its objective;
 ///                 obstacle hits counted
 ///   5. check      every node finite and slower than max_speed, or the whole step is
-///                 rolled back and SimulationError is thrown
+///                 rolled back and SimulationError is thrown (the rollback restores a
+///                 checkpoint, taken at most 32 steps before, and replays the good steps
+///                 since, bit for bit: design.md, "Rollback")
 /// then eating and the recorders; once at the end of each step(n) call: 6. the headings
 /// of legless bodies. Under the native backend stages 1-5 run body by body (the contacts
 /// between bodies found first, at t), with the same numbers as stage by stage.
@@ -263,7 +265,7 @@ struct Profile {
   double solve = 0.0;      ///< 3b. the integrator (native backend; 0 under Bullet) [s]
   double update = 0.0;     ///< 3c. planted legs after the integration (native backend; 0 under Bullet) [s]
   double headings = 0.0;   ///< 4. headings and obstacle hits [s]
-  double check = 0.0;      ///< 5. the divergence check, and the backups a rollback needs [s]
+  double check = 0.0;      ///< 5. the divergence check, and the checkpoints a rollback needs [s]
   double legless = 0.0;    ///< 6. the headings of legless bodies, once per step(n) call [s]
   double other = 0.0;      ///< eating and the recorders [s]
   double step = 0.0;       ///< all of World::step (the stages above and the rest) [s]
