@@ -162,14 +162,16 @@ void print_profile(const Profile& p, const Profile* vs = nullptr, const char* vs
 
 void print_crowd(bool quick) {
   // every count over the same steps of the walk, ~1000 creatures in all (crowd_cost)
-  const std::int64_t warm = quick ? 100 : 250, steps = quick ? 50 : 100;
+  const std::int64_t warm = quick ? 60 : 250, steps = quick ? 30 : 100;
   std::printf("\nmany creatures in one world (brains on, 0.4 m apart; steps %lld-%lld of the walk, ~1000 "
-              "creatures a count; thread CPU time, this run):\n",
-              static_cast<long long>(warm), static_cast<long long>(warm + steps));
+              "creatures a count; thread CPU time, best of %d, this run):\n",
+              static_cast<long long>(warm), static_cast<long long>(warm + steps), quick ? 1 : 3);
   std::printf("%10s %22s %14s\n", "creatures", "us per creature-step", "vs one alone");
   double one = 0.0;
+  const int repeats = quick ? 1 : 3;  // the best of: the same work each time, slowed only by what else runs
   for (int count : {1, 16, 256, 1000}) {
-    const double us = crowd_cost(count, warm, steps);
+    double us = 1e300;
+    for (int r = 0; r < repeats; ++r) us = std::min(us, crowd_cost(count, warm, steps));
     if (count == 1) one = us;
     std::printf("%10d %22.3f %14.2f\n", count, us, us / one);
     std::fflush(stdout);

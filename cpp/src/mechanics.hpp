@@ -61,8 +61,12 @@ std::unique_ptr<Mechanics> make_bullet_mechanics(const WorldParams& params, cons
 // Stage 1: the obstacles near the body (near.cpp).
 void find_near(const ObstacleSet& obstacles, double dt, Millipede::Impl& body);
 // Stage 1: the bodies' bounding boxes at t and the grid over them (World::Impl::grid;
-// near.cpp), for perception (stage 0) and the contacts between bodies (stage 3).
-void index_bodies(World::Impl& world);
+// near.cpp), for perception (stage 0) and the contacts between bodies (stage 3). With
+// `boxes_known` the boxes are those that box_body put in world.body_lo/hi at the end of
+// each body's last step (the same numbers: its state has not changed since).
+void index_bodies(World::Impl& world, bool boxes_known = false);
+// Body k's bounding box now into world.body_lo/hi[k] (its nodes' positions).
+void box_body(World::Impl& world, std::size_t k);
 // The bodies whose boxes may come within `grow` [m] of body k's (a superset, in increasing
 // order, k among them) into world.neighbours: the candidates of the contacts between bodies.
 void bodies_near(World::Impl& world, std::size_t k);

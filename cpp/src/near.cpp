@@ -39,18 +39,23 @@ void find_near(const ObstacleSet& obstacles, double dt, Millipede::Impl& c) {
   }
 }
 
-void index_bodies(World::Impl& w) {
+void box_body(World::Impl& w, std::size_t b) {
+  const BodyState& s = w.body(b).state;
+  Eigen::Vector3d lo = s.x[0], hi = lo;
+  for (const auto& x : s.x) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  w.body_lo[b] = lo, w.body_hi[b] = hi;
+}
+
+void index_bodies(World::Impl& w, bool boxes_known) {
   const std::size_t count = w.creatures.size();
   w.body_lo.resize(count), w.body_hi.resize(count);  // within the capacity reserved
   w.grid_lo.resize(count), w.grid_hi.resize(count);
   for (std::size_t b = 0; b < count; ++b) {
-    const BodyState& s = w.body(b).state;
-    Eigen::Vector3d lo = s.x[0], hi = lo;
-    for (const auto& x : s.x) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
-    w.body_lo[b] = lo, w.body_hi[b] = hi;
+    // (known: the box of the body's state, found while its data were in the cache)
+    if (!boxes_known) box_body(w, b);
     const double grow = w.body(b).model.radius + kGridMargin;
-    w.grid_lo[b] = lo.array() - grow;
-    w.grid_hi[b] = hi.array() + grow;
+    w.grid_lo[b] = w.body_lo[b].array() - grow;
+    w.grid_hi[b] = w.body_hi[b].array() + grow;
   }
   w.grid.build(w.grid_lo.data(), w.grid_hi.data(), static_cast<int>(count));
 }

@@ -443,6 +443,9 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   bool checkpoint = false;       // the backups hold a checkpoint of this call
   std::int64_t ckpt_step = 0;    // the step before which it was taken
   bool replaying = false;
+  // World::Impl::body_lo/hi hold every body's box of its state now (the step before put
+  // them there; not at the start of a call: the caller may have moved the bodies)
+  bool boxes = false;
   auto backup = [](Millipede::Impl& c) {
     // vectors of equal sizes: copies, no allocation
     Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& saved) { saved = part; });
@@ -487,8 +490,10 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     sw.lap(prof.check);
     // (1.) the bodies' boxes and the grid over them, for perception and the contacts between
     // bodies: on the state at t, which stages 0-2 do not change
+    const bool boxes_known = boxes;
+    boxes = false;  // (until every body has put its box at t + dt)
     if (w.creatures.size() > 1) {
-      index_bodies(w);
+      index_bodies(w, boxes_known);
       sw.lap(prof.near);
     }
     // 0. control tick (every control_period): perception, then the brain, for every
@@ -564,7 +569,11 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
         w.mechanics->step_body(w, k);
         sw.lap(prof.mechanics);
         headings_and_check(k);
+        // its box at t + dt for the next step's grid, while its positions are in the cache
+        // (the contacts between bodies, which read the boxes at t, were found in prepare)
+        if (w.creatures.size() > 1) box_body(w, k);
       }
+      boxes = w.creatures.size() > 1;
     } else {
       for (std::size_t k = 0; k < w.creatures.size(); ++k) near_and_legs(w.body(k));
       // 3. the mechanics (Bullet: every body in one world): loads and contacts at t, the
@@ -604,6 +613,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   // at the checkpoint, a good state too).
   auto roll_back = [&]() -> bool {
     const std::int64_t failed = w.steps;
+    boxes = false;
     for (std::size_t j = 0; j < backed; ++j) {
       Millipede::Impl& r = w.body(j);
       Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& saved) { part = saved; });
@@ -625,6 +635,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     }
     replaying = false;
     checkpoint = false;
+    boxes = false;
     for (std::size_t j = 0; j < w.creatures.size(); ++j) {
       if (!w.body(j).legs.enabled) update_headings(w.body(j).model, w.body(j).state);
     }
@@ -663,7 +674,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   for (; done < n; ++done) {
     if (stop && done > 0 && done % poll_every == 0) {
       if (stop()) break;
-      checkpoint = false;  // (the caller may have changed the world)
+      checkpoint = boxes = false;  // (the caller may have changed the world)
       sw.lap(prof.other);
     }
     try {
