@@ -132,41 +132,55 @@ class _Counting(mp.BrainMode):
         pass
 
 
-def _counted_walker(max_speed):
-    w = mp.World(mp.WorldParams(seed=23, max_speed=max_speed))
+def _walker_and_faller(max_speed, seed):
+    # a walking millipede with a brain (and a user mode that counts its calls) and, 1 m
+    # away, a legless body dropped from 1 m: its speed grows step by step, g t, so
+    # max_speed sets the step that fails
+    w = mp.World(mp.WorldParams(seed=seed, max_speed=max_speed))
     m = w.add_millipede(random_legs=True)
     mode = _Counting()
     m.add_brain_mode(mode)
+    w.add_millipede(mp.MillipedeParams(legs=False), position=(0.0, 1.0, 1.0), brain=False)
     return w, m, mode
 
 
-def test_a_failure_deep_in_one_call_keeps_the_state_before_it_and_asks_no_mode_twice():
+@pytest.mark.parametrize("seed", [23, 5, 41])
+def test_a_failure_deep_in_one_call_keeps_the_state_before_it_and_asks_no_mode_twice(seed):
     # the rollback replays the good steps since its last checkpoint (design.md, "Rollback"):
     # a step failing far from one leaves the state a step-by-step run had before it, and the
-    # replay asks no brain mode again
-    probe, pm, _ = _counted_walker(1e8)
+    # replay asks no brain mode again. The threshold: between the falling body's speeds at
+    # two steps, above every speed the walker reaches, at a step far from a checkpoint.
+    probe, walker, _ = _walker_and_faller(1e8, seed)
     every = round(probe.params.control_period / probe.params.dt)
-    record, target, threshold = 0.0, -1, 0.0
-    for s in range(800):
+    faller = probe.millipedes[1]
+    fastest_walker, falling = 0.0, []
+    for s in range(200):
         probe.step()
-        v = float(np.linalg.norm(pm.velocities, axis=1).max())
-        if v > record:
-            if s > 100 and s % every >= 3 and v > record * (1 + 1e-9):
-                target, threshold = s, 0.5 * (record + v)
-            record = v
-    assert target > 0
-    one, om, omode = _counted_walker(threshold)
+        fastest_walker = max(fastest_walker, float(np.linalg.norm(walker.velocities, axis=1).max()))
+        falling.append(float(np.linalg.norm(faller.velocities, axis=1).max()))
+    assert every >= 4
+    # the step before a control tick (every - 2 steps replayed from the checkpoint after the
+    # last tick) that a replay from the checkpoints taken every 32 steps alone would reach
+    # across a control tick (asking the user mode again)
+    target = next(s for s in range(120, 200)
+                  if s % every == every - 1 and any(t % every == 0 for t in range(32 * (s // 32) + 1, s)))
+    assert falling[target - 1] < falling[target] and falling[target - 1] > 1.2 * fastest_walker
+    assert all(falling[s] < falling[target - 1] for s in range(target - 1))  # (still falling)
+    threshold = 0.5 * (falling[target - 1] + falling[target])
+    one, om, omode = _walker_and_faller(threshold, seed)
     before = None
     for s in range(target + 1):
         before = one.get_state()
         try:
             one.step()
-        except mp.SimulationError:
+        except mp.SimulationError as e:
+            assert e.millipede == 1
             break
     assert one.step_count == target
-    bulk, bm, bmode = _counted_walker(threshold)
+    bulk, bm, bmode = _walker_and_faller(threshold, seed)
     with pytest.raises(mp.SimulationError) as e:
         bulk.step(10_000)
+    assert e.value.millipede == 1
     assert bulk.step_count == target and e.value.time == pytest.approx(target * bulk.params.dt)
     assert bulk.get_state() == before
     np.testing.assert_array_equal(bm.positions, om.positions)
