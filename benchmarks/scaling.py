@@ -1,6 +1,6 @@
 """Cost and memory per segment of one long walking millipede, from 10^3 to 10^5 segments.
 
-    PYTHONPATH=python python benchmarks/scaling.py [--segments 1000 10000 100000] [--warm 100] [--steps 50]
+    .venv/bin/python benchmarks/scaling.py [--segments 1000 10000 100000] [--warm 100] [--steps 50]
 
 Each size runs in a fresh process: the default creature's parameters with `segments`
 sections (legs, random start, no brain), warmed up (the same steps for every size), then stepped; it prints the cost per

@@ -3,7 +3,7 @@ reached (simulated seconds per wall-clock second, over a few seconds of running)
 speeds, against the fastest the world steps on its own. No browser is needed (the viewer
 steps and sends frames whether or not one is connected).
 
-    PYTHONPATH=python python benchmarks/viewer_pacing.py [--seconds 3]
+    .venv/bin/python benchmarks/viewer_pacing.py [--seconds 3]
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Soak: memory and state over a long run, measured in one process.
 
-    PYTHONPATH=python python scripts/soak.py [--hours 2] [--round-trips 10000]
+    .venv/bin/python scripts/soak.py [--hours 2] [--round-trips 10000]
 
 1. A foraging millipede (brain on, food, obstacles, a recorder kept cleared) walks for
    `--hours` simulated hours; the resident set size (RSS) is printed every simulated 10 min.

@@ -3,8 +3,8 @@ those of the other classes' members that have one) into python/millipede/_core.p
 IDE hovers say what help() says. The signatures stay as written in the stub; a member
 missing from the stub is reported. tests/python/test_stubs.py checks that the two agree.
 
-    PYTHONPATH=python python scripts/stub_docs.py          # rewrite the stub
-    PYTHONPATH=python python scripts/stub_docs.py --check  # exit 1 if it would change
+    .venv/bin/python scripts/stub_docs.py          # rewrite the stub
+    .venv/bin/python scripts/stub_docs.py --check  # exit 1 if it would change
 """
 
 from __future__ import annotations

@@ -10,7 +10,7 @@ framing (version, checksum) may change without a number changing.
 
 Regenerate (print the current hashes):
 
-    PYTHONPATH=python .venv/bin/python tests/python/test_state_hashes.py
+    .venv/bin/python tests/python/test_state_hashes.py
 
 and paste them into PINNED below ONLY when a change is meant to change the numbers (a
 model change, a new contact term, a fix whose figures are re-measured); the commit that
