@@ -609,37 +609,30 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     sw.lap(prof.other);
   };
   // Back to the state before the failing step: the checkpoint, then the good steps since
-  // (none fails: they did not). Returns false if one did (it cannot; the world is then left
-  // at the checkpoint, a good state too).
-  auto roll_back = [&]() -> bool {
+  // (none fails: they did not; were one to, the world stays at the checkpoint, a good state
+  // too). The call then ends with the error.
+  auto roll_back = [&] {
     const std::int64_t failed = w.steps;
-    boxes = false;
-    for (std::size_t j = 0; j < backed; ++j) {
-      Millipede::Impl& r = w.body(j);
-      Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& saved) { part = saved; });
-    }
-    w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
-    w.steps = ckpt_step;
-    bool replayed = true;
-    replaying = true;
-    try {
-      while (w.steps < failed) one_step();
-    } catch (...) {
+    auto restore = [&] {
       for (std::size_t j = 0; j < backed; ++j) {
         Millipede::Impl& r = w.body(j);
         Millipede::Impl::each_state(r, [](const char*, auto& part, const auto& saved) { part = saved; });
       }
-      w.rng = w.rng_backup;
+      w.rng = w.rng_backup;  // the random stream too: a retry draws what the failed step drew
       w.steps = ckpt_step;
-      replayed = false;
+      boxes = false;  // (the failed step put some bodies' boxes at t + dt)
+    };
+    restore();
+    replaying = true;
+    try {
+      while (w.steps < failed) one_step();
+    } catch (...) {
+      restore();
     }
     replaying = false;
-    checkpoint = false;
-    boxes = false;
     for (std::size_t j = 0; j < w.creatures.size(); ++j) {
       if (!w.body(j).legs.enabled) update_headings(w.body(j).model, w.body(j).state);
     }
-    return replayed;
   };
   // a diverged step: every millipede back to its state before the step, and the error
   auto fail = [&](const Diverged& d) {
