@@ -42,6 +42,8 @@ T from_python(const char* struct_name, const char* field, const py::handle& valu
     return parse_pairing(convert::to_str(value, full), full.c_str());
   } else if constexpr (std::is_same_v<T, FootSlip>) {
     return parse_foot_slip(convert::to_str(value, full), full.c_str());
+  } else if constexpr (std::is_same_v<T, RuleTiming>) {
+    return parse_rule_timing(convert::to_str(value, full), full.c_str());
   } else if constexpr (std::is_same_v<T, bool>) {
     return convert::to_bool(value, full);
   } else if constexpr (std::is_integral_v<T>) {

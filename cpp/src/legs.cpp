@@ -155,6 +155,7 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.turn_speed = p.turn_speed;
   m.head_limit = p.head_turn_limit;
   m.coulomb = p.foot_slip == FootSlip::coulomb;
+  m.midstep = p.rule_timing == RuleTiming::midstep;
   return m;
 }
 
@@ -598,6 +599,26 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
     if (at_rear(partner)) return st.wait[j] > st.wait[partner] || (st.wait[j] == st.wait[partner] && j % 2 == 0);
     return progress(partner) >= 0.5 + legs.antiphase_window;
   };
+  // rule_timing midstep: the touch-down at the front limit and rule E judged half a step on,
+  // the swinging leg turned on by half_swing (0 with "start": the state at the start of the step)
+  const double half_swing = legs.midstep ? 0.5 * legs.swing_speed * dt : 0.0;
+  // the gap of the pair of legs (k_swing, s) and (k_other, s) with the first turned on by
+  // half_swing (its foot as lifted as it is)
+  auto gap_half_on = [&](int k_swing, int k_other, int s) {
+    const std::size_t m = leg(k_swing, s), o = leg(k_other, s);
+    const double angle = dir * std::min(dir * st.theta[m] + half_swing, legs.theta_max);
+    const Eigen::Vector3d foot = foot_at(legs, sc, k_swing, s, angle, false, st.lift[m], ground);
+    return k_swing < k_other ? leg_gap(sc.hip[m], foot, sc.hip[o], sc.foot[o])
+                             : leg_gap(sc.hip[o], sc.foot[o], sc.hip[m], foot);
+  };
+  // the swinging leg (k_swing, s) within `distance` of (k_other, s): now or, midstep, half a
+  // step on (looked at only for a pair whose gap its foot can close in half a step: a foot
+  // moves at most reach half_swing then)
+  auto senses = [&](int k_swing, int k_other, int s, double distance) {
+    const double gap = sc.gap[leg(std::min(k_swing, k_other), s)];
+    if (gap < distance) return true;
+    return legs.midstep && gap < distance + legs.reach * half_swing && gap_half_on(k_swing, k_other, s) < distance;
+  };
   // retrograde: the leg ahead (a, swinging) has swung clear of leg j (at its rear limit): their
   // feet are farther apart than their hips by sense_margin
   const double margin = legs.sense_distance - 2.0 * legs.radius;
@@ -617,11 +638,13 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       if (!st.stance[j]) {
         // swing: forward at swing_speed; touch down at the front limit. Retrograde, rule E
         // anticipates Y: a swinging leg touches down where it is when the planted leg ahead
-        // of it comes within the sense distance
-        if (dir * st.theta[j] >= legs.theta_max) {
+        // of it comes within the sense distance. Midstep: a leg that reaches its front limit
+        // within the first half of the step touches down now, put at the limit
+        if (dir * st.theta[j] >= legs.theta_max - half_swing) {
           sc.next_stance[j] = 1;
+          if (legs.midstep) sc.next_theta[j] = dir * legs.theta_max;
         } else if (legs.retrograde && legs.early && has_anterior && st.stance[leg(ant, s)] &&
-                   sc.gap[leg(std::min(k, ant), s)] < legs.sense_distance) {
+                   senses(k, ant, s, legs.sense_distance)) {
           sc.next_stance[j] = 1;
         } else {
           sc.next_theta[j] = dir * std::min(dir * st.theta[j] + legs.swing_speed * dt, legs.theta_max);
@@ -645,11 +668,11 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       if (legs.early && has_posterior && !st.stance[leg(post, s)]) {
         const double gap = sc.gap[leg(std::min(k, post), s)];
         if (legs.sense_fraction == 0.0) {
-          early = gap < legs.sense_distance;
-        } else if (gap < legs.sense_distance_max) {
+          early = senses(post, k, s, legs.sense_distance);
+        } else if (gap < legs.sense_distance_max + legs.reach * half_swing) {
           const Eigen::Vector3d beside = foot_at(legs, sc, post, s, st.theta[j], false, 1.0, ground);
           const double parallel = leg_gap(sc.hip[j], sc.foot[j], sc.hip[leg(post, s)], beside);
-          early = gap < 2.0 * legs.radius + legs.sense_fraction * std::max(parallel - 2.0 * legs.radius, 0.0);
+          early = senses(post, k, s, 2.0 * legs.radius + legs.sense_fraction * std::max(parallel - 2.0 * legs.radius, 0.0));
         }
       }
       if (at_rear(j)) {
@@ -788,8 +811,9 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
             }
           }
         } else if (sc.next_stance[j]) {
-          sc.next_stance[j] = 0;  // its foot would come down inside: it stays up, as low as it was
+          sc.next_stance[j] = 0;  // its foot would come down inside: it stays up, as low as it was, where it was
           sc.next_lift[j] = st.lift[j];
+          sc.next_theta[j] = st.theta[j];
         } else {
           // a lowered foot rising into it stays as low as it was
           if (sc.next_lift[j] != st.lift[j]) {

@@ -74,6 +74,7 @@ struct LegModel {
   double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
   double heading_link = 1.0;  // a swinging section's heading: from the anterior's (0) to its front link's (1)
   bool coulomb = false;       // MillipedeParams::foot_slip == coulomb: the return mapping of a slipping foot
+  bool midstep = false;       // MillipedeParams::rule_timing == midstep: touch-down and rule E half a step on
 
   static LegModel from_params(const MillipedeParams& p);
 };

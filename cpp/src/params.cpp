@@ -22,6 +22,7 @@ constexpr Names<Backend, 2> kBackends{{{Backend::native, "native"}, {Backend::bu
 constexpr Names<Wave, 2> kWaves{{{Wave::direct, "direct"}, {Wave::retrograde, "retrograde"}}};
 constexpr Names<FootSlip, 2> kFootSlips{{{FootSlip::motor, "motor"}, {FootSlip::coulomb, "coulomb"}}};
 constexpr Names<Pairing, 2> kPairings{{{Pairing::in_phase, "in_phase"}, {Pairing::antiphase, "antiphase"}}};
+constexpr Names<RuleTiming, 2> kRuleTimings{{{RuleTiming::start, "start"}, {RuleTiming::midstep, "midstep"}}};
 
 template <class E, std::size_t N>
 const char* name_of(const Names<E, N>& names, E value) {
@@ -48,12 +49,16 @@ const char* to_string(Backend backend) { return name_of(kBackends, backend); }
 const char* to_string(Wave wave) { return name_of(kWaves, wave); }
 const char* to_string(Pairing pairing) { return name_of(kPairings, pairing); }
 const char* to_string(FootSlip slip) { return name_of(kFootSlips, slip); }
+const char* to_string(RuleTiming timing) { return name_of(kRuleTimings, timing); }
 
 Integrator parse_integrator(const std::string& name, const char* field) { return parse_name(kIntegrators, name, field); }
 Backend parse_backend(const std::string& name, const char* field) { return parse_name(kBackends, name, field); }
 Wave parse_wave(const std::string& name, const char* field) { return parse_name(kWaves, name, field); }
 Pairing parse_pairing(const std::string& name, const char* field) { return parse_name(kPairings, name, field); }
 FootSlip parse_foot_slip(const std::string& name, const char* field) { return parse_name(kFootSlips, name, field); }
+RuleTiming parse_rule_timing(const std::string& name, const char* field) {
+  return parse_name(kRuleTimings, name, field);
+}
 
 void MillipedeParams::validate() const {
   check::in_range("MillipedeParams.segments", segments, 2, kMaxSegments);
@@ -104,6 +109,8 @@ void MillipedeParams::validate() const {
     if (q < 0 || q > 1) check::fail("MillipedeParams.pairing", "is not a known pairing", check::show(q));
     const auto f = static_cast<std::int32_t>(foot_slip);
     if (f < 0 || f > 1) check::fail("MillipedeParams.foot_slip", "is not a known foot slip", check::show(f));
+    const auto r = static_cast<std::int32_t>(rule_timing);
+    if (r < 0 || r > 1) check::fail("MillipedeParams.rule_timing", "is not a known rule timing", check::show(r));
   }
   check::non_negative_at_most("MillipedeParams.turn_speed", turn_speed, 1000.0);
   if (!(head_turn_limit >= 0.0 && head_turn_limit <= 3.141592653589793)) {

@@ -107,6 +107,8 @@ class MillipedeParams:
     """Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a touching pair yields by lifting, the tail's legs pace) or 'retrograde' (head to tail, centipedes: the posterior leg yields by touching down, the head's legs pace). Default 'direct'."""
     pairing: str
     """How the two legs of a section step (rule P): 'in_phase' (together, millipedes) or 'antiphase' (half a cycle apart, centipedes). Default 'in_phase'."""
+    rule_timing: str
+    """When the coordination rules' events fall within the time step (MODEL.md 3): 'start' (default: every rule reads the state at the start of the step, so an event that falls between two steps waits for the next) or 'midstep' (a swinging leg that reaches its front limit within the first half of the step touches down in it, put at the limit; rule E also fires when the swinging leg, turned on by half a step at swing_speed, comes within the sense distance). The rules are the same as dt -> 0. With foot_slip 'coulomb' and implicit_bending, 'midstep' keeps the stride (body lengths a cycle) and the speed within 2% of their dt -> 0 values to dt = 10 ms, 'start' to 8 ms (docs/gait.md). Default 'start'."""
     turn_speed: float
     """Angular speed at which the head turns toward its objective while its legs swing [rad/s], in [0, 1000]. Default 3.0."""
     swing_heading_link: float
@@ -185,6 +187,7 @@ class MillipedeParams:
         antiphase_window: float = 0.05,
         wave: str = "direct",
         pairing: str = "in_phase",
+        rule_timing: str = "start",
         turn_speed: float = 3.0,
         swing_heading_link: float = 1.0,
         head_turn_limit: float = 0.7853981633974483,

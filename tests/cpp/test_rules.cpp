@@ -374,3 +374,60 @@ TEST_CASE("rule E with sense_fraction: the fraction of the side-by-side gap, not
     }
   }
 }
+
+TEST_CASE("rule_timing midstep: the touch-down and rule E judged half a step on", "[rules]") {
+  // at dt = 8 ms a swing turns 0.024 rad a step; "start" reads the state at the start of the
+  // step, "midstep" the swinging leg half a step on
+  const double dt = 8e-3;
+  for (bool midstep : {false, true}) {
+    INFO("midstep " << midstep);
+    // touch-down: a leg 0.4 of a step's swing short of its front limit touches down now with
+    // midstep, put at the limit; "start" turns it to the limit, where it touches down next step
+    // (the head's leg: no leg ahead that it could touch)
+    for (double short_of : {0.4, 0.6}) {
+      INFO("short of the front limit by " << short_of << " of a step's swing");
+      Rig r;
+      r.dt = dt;
+      r.legs.midstep = midstep;
+      const double th = r.legs.theta_max - short_of * r.legs.swing_speed * dt;
+      r.set(0, kLeft, th, false);
+      r.decide();
+      CHECK(r.planted(0, kLeft) == (midstep && short_of < 0.5));
+      CHECK(r.theta(0, kLeft) == r.legs.theta_max);
+      // mirrored, walking backward (the tail's leg: none behind it)
+      Rig b;
+      b.dt = dt;
+      b.legs.midstep = midstep;
+      b.st.backward = 1;
+      b.set(2, kLeft, -th, false);
+      b.decide();
+      CHECK(b.planted(2, kLeft) == (midstep && short_of < 0.5));
+      CHECK(b.theta(2, kLeft) == -b.legs.theta_max);
+    }
+    // rule E: the posterior swinging leg (2, s) 0.3 of a step's swing before the angle at
+    // which it comes within the sense distance of the planted (1, s): within it half a step
+    // on (midstep lifts (1, s)), not now ("start" does not); 0.7 of a step before: neither
+    for (int s = 0; s < 2; ++s) {
+      for (double before : {0.3, 0.7}) {
+        INFO("side " << s << ", " << before << " of a step's swing before the sense distance");
+        for (bool retro : {false, true}) {
+          Rig r;
+          r.dt = dt;
+          r.legs.midstep = midstep;
+          r.legs.retrograde = retro;
+          const double at = angle_for_gap(r, 1, 2, s, false, 0.0, r.legs.theta_max, r.legs.sense_distance);
+          const double th = at - before * r.legs.swing_speed * dt;
+          r.set(2, s, th, false);
+          REQUIRE(r.gap(1, s) > r.legs.sense_distance);
+          r.decide();
+          const bool fires = midstep && before < 0.5;
+          // direct: the anterior planted leg lifts off (E); retrograde: the posterior swinging
+          // one touches down where it is
+          CHECK(r.planted(1, s) == (retro || !fires));
+          CHECK(r.planted(2, s) == (retro && fires));
+          if (retro && fires) CHECK(r.theta(2, s) == th);
+        }
+      }
+    }
+  }
+}

@@ -46,6 +46,12 @@ enum class FootSlip : std::int32_t {
   coulomb = 1,  ///< its force held on the friction cone, the foot sliding along it as the force balance gives
 };
 
+/// When the coordination rules' events fall in a step (MillipedeParams::rule_timing, MODEL.md 3).
+enum class RuleTiming : std::int32_t {
+  start = 0,    ///< as the state at the start of the step says: an event between two steps waits for the next
+  midstep = 1,  ///< as the state half a step on would say: an event falls at the step nearest to it
+};
+
 /// "direct" or "retrograde".
 const char* to_string(Wave wave);
 /// "in_phase" or "antiphase".
@@ -56,6 +62,10 @@ Wave parse_wave(const std::string& name, const char* field = "MillipedeParams.wa
 const char* to_string(FootSlip slip);
 /// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
 FootSlip parse_foot_slip(const std::string& name, const char* field = "MillipedeParams.foot_slip");
+/// "start" or "midstep".
+const char* to_string(RuleTiming timing);
+/// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
+RuleTiming parse_rule_timing(const std::string& name, const char* field = "MillipedeParams.rule_timing");
 /// Parses a name; throws std::invalid_argument naming `field` and the value if unknown.
 Pairing parse_pairing(const std::string& name, const char* field = "MillipedeParams.pairing");
 
@@ -121,6 +131,7 @@ struct MillipedeParams {
   double antiphase_window = 0.05;   ///< P, antiphase: the partner at least 1/2 + this through its cycle [cycle]
   Wave wave = Wave::direct;         ///< direction of the wave: direct (millipede) or retrograde (centipede)
   Pairing pairing = Pairing::in_phase;  ///< the two legs of a section: in_phase (millipede) or antiphase (centipede)
+  RuleTiming rule_timing = RuleTiming::start;  ///< when the rules' events fall in a step: start (default) or midstep
   // turning (MODEL.md 4)
   double turn_speed = 3.0;          ///< the head's turning rate in swing [rad/s]
   double swing_heading_link = 1.0;  ///< a swinging section's heading: this far from the anterior's heading (0) to its front link's (1)
@@ -263,6 +274,15 @@ struct MillipedeParams {
     f("pairing", &P::pairing,
       "How the two legs of a section step (rule P): 'in_phase' (together, millipedes) or "
       "'antiphase' (half a cycle apart, centipedes). Default 'in_phase'.");
+    f("rule_timing", &P::rule_timing,
+      "When the coordination rules' events fall within the time step (MODEL.md 3): 'start' (default: "
+      "every rule reads the state at the start of the step, so an event that falls between two steps "
+      "waits for the next) or 'midstep' (a swinging leg that reaches its front limit within the first "
+      "half of the step touches down in it, put at the limit; rule E also fires when the swinging leg, "
+      "turned on by half a step at swing_speed, comes within the sense distance). The rules are the "
+      "same as dt -> 0. With foot_slip 'coulomb' and implicit_bending, 'midstep' keeps the stride (body "
+      "lengths a cycle) and the speed within 2% of their dt -> 0 values to dt = 10 ms, 'start' to 8 ms "
+      "(docs/gait.md). Default 'start'.");
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
       "in [0, 1000]. Default 3.0.");

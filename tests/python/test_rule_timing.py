@@ -1,0 +1,48 @@
+"""MillipedeParams.rule_timing: when the coordination rules' events fall within the step
+(issue 16; MODEL.md 3, docs/gait.md "Time step with foot_slip = coulomb"). The rules
+themselves, one by one: tests/cpp/test_rules.cpp ("rule_timing midstep")."""
+
+import numpy as np
+import pytest
+
+import millipede as mp
+from millipede import analysis, gait
+
+
+def test_rule_timing_defaults_to_start_and_names_are_checked():
+    assert mp.MillipedeParams().rule_timing == "start"
+    assert mp.MillipedeParams(rule_timing="midstep").rule_timing == "midstep"
+    for bad in ["Midstep", "", "end"]:
+        with pytest.raises(ValueError, match=r"MillipedeParams\.rule_timing.*'start', 'midstep'") as e:
+            mp.MillipedeParams(rule_timing=bad)
+        assert f"'{bad}'" in str(e.value)
+    for bad in [1, None, 0.5, b"midstep"]:
+        with pytest.raises((TypeError, ValueError), match="rule_timing"):
+            mp.MillipedeParams(rule_timing=bad)
+    p = mp.MillipedeParams(rule_timing="midstep")
+    assert p.to_dict()["rule_timing"] == "midstep"
+    assert mp.MillipedeParams(**p.to_dict()) == p
+    assert p.replace(rule_timing="start") == mp.MillipedeParams()
+
+
+def _stride(dt, seed, timing, seconds=20.0):
+    """Body lengths a cycle of a walk under the accuracy lever (implicit_bending, coulomb)."""
+    w = mp.World(mp.WorldParams(seed=seed, dt=dt, implicit_bending=True))
+    p = mp.MillipedeParams(foot_slip="coulomb", rule_timing=timing)
+    w.add_millipede(p, random_legs=True, brain=False)
+    rec = w.add_recorder(0, every=max(1, round(0.01 / dt)), seconds=seconds)
+    w.step(int(round(seconds / dt)))
+    s = analysis.summary(gait.history_of(rec, p.segment_length), last_cycles=8.0)
+    assert s["coherent"], (dt, seed, timing)
+    return s["speed_body_lengths_per_cycle"]
+
+
+def test_midstep_makes_the_stride_converge_in_dt():
+    # the gait's body lengths a cycle at dt = 8 ms against 1 ms, four random starts: with the
+    # rules reading the start of each step the stride grows with dt (+1.2 to +2.8% here; 50
+    # starts: +1.8% at the median), with midstep it stays nearer (-0.3 to +1.7%; +0.3%)
+    err = {}
+    for timing in ["start", "midstep"]:
+        err[timing] = np.array([_stride(0.008, s, timing) / _stride(0.001, s, timing) - 1.0 for s in range(4)])
+    assert np.all(err["start"] > 0.005), err
+    assert np.mean(np.abs(err["midstep"])) < 0.6 * np.mean(np.abs(err["start"])), err
