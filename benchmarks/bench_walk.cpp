@@ -2,9 +2,10 @@
 // leg start, in steps per wall second and simulated seconds per wall second, for the
 // integrators and a few time steps. Measured within one run; nothing passes or fails.
 //
-//   bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT] [--crowd] [--crowd-of N [TOTAL]]
+//   bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT [midstep]] [--crowd]
+//              [--crowd-of N [TOTAL]]
 //     --only: one run, e.g. for a profiler; --lever-only: one run with implicit_bending and
-//     foot_slip "coulomb", and its profile; --crowd: only the many-creatures table;
+//     foot_slip "coulomb" (and rule_timing "midstep"), and its profile; --crowd: only the many-creatures table;
 //     --crowd-of N [TOTAL]: N creatures a world, ~TOTAL (1000) in all, steps 250-350 (crowd_cost), e.g. for a
 //     profiler
 #include <algorithm>
@@ -37,10 +38,12 @@ struct Result {
 };
 
 // The accuracy lever (docs/gait.md, "Time step with foot_slip"): the bending in the solve
-// and the feet's Coulomb slide, with which the walking speed holds within 2% to dt = 8 ms.
+// and the feet's Coulomb slide, with which the walking speed holds within 2% to dt = 8 ms,
+// and with the rules' events at midstep, to 10 ms.
 struct Lever {
   bool bending = false;  // WorldParams::implicit_bending
   bool coulomb = false;  // MillipedeParams::foot_slip = coulomb
+  bool midstep = false;  // MillipedeParams::rule_timing = midstep
 };
 
 Result run(Integrator integrator, double dt, double seconds, bool legs = true, bool coordination = true,
@@ -58,6 +61,7 @@ Result run(Integrator integrator, double dt, double seconds, bool legs = true, b
   p.legs = legs;
   p.leg_coordination = coordination;
   if (lever.coulomb) p.foot_slip = FootSlip::coulomb;
+  if (lever.midstep) p.rule_timing = RuleTiming::midstep;
   Millipede& m = w.add_millipede(p, pl);
   const auto steps = static_cast<std::int64_t>(seconds / dt);
   w.step(steps / 10);  // warm up
@@ -211,15 +215,19 @@ int main(int argc, char** argv) {
       const Integrator integrator = parse_integrator(argv[a + 1]);
       const double dt = std::atof(argv[a + 2]);
       a += 2;
-      const Result r = run(integrator, dt, quick ? 5.0 : 30.0, true, true, true, Lever{true, true});
-      std::printf("%s, implicit_bending, foot_slip coulomb, dt %g: %.0fx real time (CPU), %.3f us/step, "
+      const bool midstep = a + 1 < argc && std::strcmp(argv[a + 1], "midstep") == 0;
+      if (midstep) ++a;
+      const Result r = run(integrator, dt, quick ? 5.0 : 30.0, true, true, true, Lever{true, true, midstep});
+      std::printf("%s, implicit_bending, foot_slip coulomb%s, dt %g: %.0fx real time (CPU), %.3f us/step, "
                   "head x %.17g m\n",
-                  to_string(integrator), dt, r.cpu_real_time_factor, 1e6 / r.cpu_steps_per_s, r.head_x);
+                  to_string(integrator), midstep ? ", rule_timing midstep" : "", dt, r.cpu_real_time_factor,
+                  1e6 / r.cpu_steps_per_s, r.head_x);
       print_profile(r.profile);
       return 0;
     } else {
       std::fprintf(stderr,
-                   "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT] [--crowd] [--crowd-of N [TOTAL]]\n");
+                   "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT [midstep]] [--crowd] "
+                   "[--crowd-of N [TOTAL]]\n");
       return 2;
     }
   }
@@ -251,9 +259,10 @@ int main(int argc, char** argv) {
   if (only) return 0;
   // The accuracy lever (docs/gait.md, "Time step with foot_slip"): with the bending in the
   // solve and the feet's Coulomb slide the walking speed holds within 2% of its dt -> 0 value
-  // to dt = 8 ms (50 starts). Each row the best of 5 runs, thread CPU time, in this run.
-  std::printf("\nthe accuracy lever: implicit_bending and foot_slip \"coulomb\" (speed within 2%% to 8 ms, "
-              "docs/gait.md); best of 5, thread CPU:\n");
+  // to dt = 8 ms (50 starts), and with the rules' events at midstep to 10 ms. Each row the
+  // best of 5 runs, thread CPU time, in this run.
+  std::printf("\nthe accuracy lever: implicit_bending and foot_slip \"coulomb\" (speed within 2%% to 8 ms), and "
+              "rule_timing \"midstep\" (to 10 ms; docs/gait.md); best of 5, thread CPU:\n");
   auto best = [&](Integrator integrator, double dt, Lever lever) {
     Result b{};
     for (int rep = 0; rep < 5; ++rep) {
@@ -274,6 +283,7 @@ int main(int argc, char** argv) {
               {Integrator::implicit, 6e-3, {true, true}, "implicit, bending, coulomb, 6 ms"},
               {Integrator::implicit, 8e-3, {true, true}, "implicit, bending, coulomb, 8 ms"},
               {Integrator::bdf2, 8e-3, {true, true}, "bdf2, coulomb, 8 ms"},
+              {Integrator::implicit, 10e-3, {true, true, true}, "implicit, bending, coulomb, midstep, 10 ms"},
               {Integrator::implicit, 8e-3, {true, false}, "implicit, bending, motor, 8 ms (speed -13%)"}};
   for (const auto& row : rows) {
     try {

@@ -4,14 +4,14 @@
                                           [--dts 0.25,0.5,1,2,3,4,5,6,8] [--starts 20]
                                           [--seconds 28] [--reference-dt 0.25] [--jobs 2]
                                           [--timing-repeats 3] [--json FILE]
-                                          [--foot-slip motor|coulomb]
+                                          [--foot-slip motor|coulomb] [--rule-timing start|midstep]
 
 Every run: the default millipede (brain off, walking straight on) from a random leg start
 (seed = run number), recorded every 10 ms, measured by millipede.analysis as the gait study's
 "Time step" table is (docs/gait.md). For each integrator and dt: success (coherent and
 converged within 20 cycles), the median speed in body lengths per cycle and per second, its
 error against the reference (`implicit` at --reference-dt, the same starts), and the real-time
-factor (--foot-slip: MillipedeParams.foot_slip of every run, the reference's too): simulated seconds per second of CPU time of the stepping thread
+factor (--foot-slip, --rule-timing: MillipedeParams.foot_slip and rule_timing of every run, the reference's too): simulated seconds per second of CPU time of the stepping thread
 (time.thread_time(), so that the other processes of a shared machine do not count), from a
 run of its own without a recorder. "diverged": SimulationError in some start.
 
@@ -41,12 +41,13 @@ def world_params(integrator: str, dt: float, seed: int) -> mp.WorldParams:
 
 
 FOOT_SLIP = "motor"
+RULE_TIMING = "start"
 
 
 def walk_run(integrator: str, dt: float, seed: int, seconds: float) -> dict:
     wp = world_params(integrator, dt, seed)
     w = mp.World(wp)
-    p = mp.MillipedeParams(foot_slip=FOOT_SLIP)
+    p = mp.MillipedeParams(foot_slip=FOOT_SLIP, rule_timing=RULE_TIMING)
     w.add_millipede(p, random_legs=True, brain=False)
     rec = w.add_recorder(0, every=max(1, round(0.01 / dt)), seconds=seconds)
     try:
@@ -70,7 +71,8 @@ def timing_run(integrator: str, dt: float, seconds: float = 10.0, repeats: int =
     best = math.nan
     for _ in range(repeats):
         w = mp.World(world_params(integrator, dt, 0))
-        w.add_millipede(mp.MillipedeParams(foot_slip=FOOT_SLIP), random_legs=True, brain=False)
+        w.add_millipede(mp.MillipedeParams(foot_slip=FOOT_SLIP, rule_timing=RULE_TIMING), random_legs=True,
+                        brain=False)
         steps = int(round(seconds / dt))
         try:
             w.step(max(1, steps // 10))
@@ -84,8 +86,8 @@ def timing_run(integrator: str, dt: float, seconds: float = 10.0, repeats: int =
 
 
 def _job(args):
-    global FOOT_SLIP
-    kind, integrator, dt, seed, seconds, FOOT_SLIP = args
+    global FOOT_SLIP, RULE_TIMING
+    kind, integrator, dt, seed, seconds, FOOT_SLIP, RULE_TIMING = args
     if kind == "walk":
         return walk_run(integrator, dt, seed, seconds)
     return timing_run(integrator, dt, repeats=seconds)
@@ -104,6 +106,8 @@ def main(argv=None):
     ap.add_argument("--json", default=None)
     ap.add_argument("--foot-slip", default="motor", choices=["motor", "coulomb"],
                     help="MillipedeParams.foot_slip of every run (the reference's too)")
+    ap.add_argument("--rule-timing", default="start", choices=["start", "midstep"],
+                    help="MillipedeParams.rule_timing of every run (the reference's too)")
     a = ap.parse_args(argv)
     integrators = a.integrators.split(",")
     dts = [float(x) * 1e-3 for x in a.dts.split(",")]
@@ -114,10 +118,10 @@ def main(argv=None):
         for dt in dts:
             if integ == "explicit" and dt > 1e-3 + 1e-12:
                 continue  # beyond its limit on the ground (MODEL.md 2)
-            jobs += [(kind, integ, dt, s, a.seconds, a.foot_slip) for s in range(a.starts)]
-            jobs.append(("time", integ, dt, 0, a.timing_repeats, a.foot_slip))
+            jobs += [(kind, integ, dt, s, a.seconds, a.foot_slip, a.rule_timing) for s in range(a.starts)]
+            jobs.append(("time", integ, dt, 0, a.timing_repeats, a.foot_slip, a.rule_timing))
     if ("implicit", ref_dt) not in {(j[1], j[2]) for j in jobs if j[0] == kind}:
-        jobs += [(kind, "implicit", ref_dt, s, a.seconds, a.foot_slip) for s in range(a.starts)]
+        jobs += [(kind, "implicit", ref_dt, s, a.seconds, a.foot_slip, a.rule_timing) for s in range(a.starts)]
     t0 = time.time()
     with cf.ProcessPoolExecutor(a.jobs) as ex:
         results = list(ex.map(_job, jobs, chunksize=1))
@@ -130,7 +134,7 @@ def main(argv=None):
     ref_rows = by[(kind, "implicit", ref_dt)]
     ref = float(np.median([r["speed_bl_cycle"] for r in ref_rows]))
     ref_s = float(np.median([r["speed_bl_s"] for r in ref_rows]))
-    print(f"\n### Speed vs time step, foot_slip={a.foot_slip}, {a.starts} random starts each, {a.seconds:g} s; reference: implicit at "
+    print(f"\n### Speed vs time step, foot_slip={a.foot_slip}, rule_timing={a.rule_timing}, {a.starts} random starts each, {a.seconds:g} s; reference: implicit at "
           f"dt = {a.reference_dt:g} ms ({ref:.4f} BL/cycle, {ref_s:.4f} BL/s)\n")
     print("| integrator | dt [ms] | success | speed [BL/cycle] | error | speed [BL/s] | error | "
           "real-time factor (CPU) |")
