@@ -281,7 +281,7 @@ struct MillipedeParams {
       "half of the step touches down in it, put at the limit; rule E also fires when the swinging leg, "
       "turned on by half a step at swing_speed, comes within the sense distance). The rules are the "
       "same as dt -> 0. With foot_slip 'coulomb' and implicit_bending, 'midstep' keeps the stride (body "
-      "lengths a cycle) and the speed within 2% of their dt -> 0 values to dt = 10 ms, 'start' to 8 ms "
+      "lengths a cycle) and the speed within 2% of their dt -> 0 values at dt = 10 ms, 'start' to 8 ms "
       "(docs/gait.md). Default 'start'.");
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
