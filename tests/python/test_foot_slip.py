@@ -8,19 +8,7 @@ import millipede as mp
 from millipede import analysis, gait
 
 
-def test_foot_slip_defaults_to_motor_and_names_are_checked():
-    assert mp.MillipedeParams().foot_slip == "motor"
-    assert mp.MillipedeParams(foot_slip="coulomb").foot_slip == "coulomb"
-    for bad in ["Coulomb", "", "stick"]:
-        with pytest.raises(ValueError, match=r"MillipedeParams\.foot_slip.*'motor', 'coulomb'") as e:
-            mp.MillipedeParams(foot_slip=bad)
-        assert repr(bad) in str(e.value) or f"'{bad}'" in str(e.value)
-    for bad in [1, None, 1.0]:
-        with pytest.raises((TypeError, ValueError), match="foot_slip"):
-            mp.MillipedeParams(foot_slip=bad)
-    p = mp.MillipedeParams(foot_slip="coulomb")
-    assert p.to_dict()["foot_slip"] == "coulomb"
-    assert p.replace(foot_slip="motor").foot_slip == "motor"
+# its name checked, its default: test_rule_timing.py (the named choices of MillipedeParams)
 
 
 @pytest.mark.skipif("bullet" not in mp.backends(), reason="a build without Bullet")

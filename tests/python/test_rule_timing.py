@@ -9,20 +9,24 @@ import millipede as mp
 from millipede import analysis, gait
 
 
-def test_rule_timing_defaults_to_start_and_names_are_checked():
-    assert mp.MillipedeParams().rule_timing == "start"
-    assert mp.MillipedeParams(rule_timing="midstep").rule_timing == "midstep"
-    for bad in ["Midstep", "", "end"]:
-        with pytest.raises(ValueError, match=r"MillipedeParams\.rule_timing.*'start', 'midstep'") as e:
-            mp.MillipedeParams(rule_timing=bad)
+@pytest.mark.parametrize("field, default, other", [("rule_timing", "start", "midstep"),
+                                                   ("foot_slip", "motor", "coulomb")])
+def test_named_choices_default_and_are_checked_by_name(field, default, other):
+    # the law-like options of MillipedeParams taken by name (foot_slip: test_foot_slip.py)
+    assert getattr(mp.MillipedeParams(), field) == default
+    assert getattr(mp.MillipedeParams(**{field: other}), field) == other
+    names = rf"MillipedeParams\.{field}.*'{default}', '{other}'"
+    for bad in [other.capitalize(), "", "end"]:
+        with pytest.raises(ValueError, match=names) as e:
+            mp.MillipedeParams(**{field: bad})
         assert f"'{bad}'" in str(e.value)
-    for bad in [1, None, 0.5, b"midstep"]:
-        with pytest.raises((TypeError, ValueError), match="rule_timing"):
-            mp.MillipedeParams(rule_timing=bad)
-    p = mp.MillipedeParams(rule_timing="midstep")
-    assert p.to_dict()["rule_timing"] == "midstep"
+    for bad in [1, None, 0.5, other.encode()]:
+        with pytest.raises((TypeError, ValueError), match=field):
+            mp.MillipedeParams(**{field: bad})
+    p = mp.MillipedeParams(**{field: other})
+    assert p.to_dict()[field] == other
     assert mp.MillipedeParams(**p.to_dict()) == p
-    assert p.replace(rule_timing="start") == mp.MillipedeParams()
+    assert p.replace(**{field: default}) == mp.MillipedeParams()
 
 
 def _stride(dt, seed, timing, seconds=20.0):
