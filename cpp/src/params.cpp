@@ -42,6 +42,18 @@ E parse_name(const Names<E, N>& names, const std::string& name, const char* fiel
   check::fail(field, "must be one of " + known, "'" + name + "'");
 }
 
+// A value of the enumeration that none of its names names (an integer cast to it): refused,
+// naming `field`, the names and the value.
+template <class E, std::size_t N>
+void check_named(const Names<E, N>& names, E value, const char* field) {
+  std::string known;
+  for (const auto& [v, n] : names) {
+    if (v == value) return;
+    known += (known.empty() ? "'" : ", '") + std::string(n) + "'";
+  }
+  check::fail(field, "must be one of " + known, check::show(static_cast<std::int32_t>(value)));
+}
+
 }  // namespace
 
 const char* to_string(Integrator integrator) { return name_of(kIntegrators, integrator); }
@@ -102,16 +114,10 @@ void MillipedeParams::validate() const {
   if (!(antiphase_window > 0.0 && antiphase_window < 0.5)) {
     check::fail("MillipedeParams.antiphase_window", "must be in (0, 0.5) cycle", check::show(antiphase_window));
   }
-  {
-    const auto w = static_cast<std::int32_t>(wave);
-    if (w < 0 || w > 1) check::fail("MillipedeParams.wave", "is not a known wave", check::show(w));
-    const auto q = static_cast<std::int32_t>(pairing);
-    if (q < 0 || q > 1) check::fail("MillipedeParams.pairing", "is not a known pairing", check::show(q));
-    const auto f = static_cast<std::int32_t>(foot_slip);
-    if (f < 0 || f > 1) check::fail("MillipedeParams.foot_slip", "is not a known foot slip", check::show(f));
-    const auto r = static_cast<std::int32_t>(rule_timing);
-    if (r < 0 || r > 1) check::fail("MillipedeParams.rule_timing", "is not a known rule timing", check::show(r));
-  }
+  check_named(kWaves, wave, "MillipedeParams.wave");
+  check_named(kPairings, pairing, "MillipedeParams.pairing");
+  check_named(kFootSlips, foot_slip, "MillipedeParams.foot_slip");
+  check_named(kRuleTimings, rule_timing, "MillipedeParams.rule_timing");
   check::non_negative_at_most("MillipedeParams.turn_speed", turn_speed, 1000.0);
   if (!(head_turn_limit >= 0.0 && head_turn_limit <= 3.141592653589793)) {
     check::fail("MillipedeParams.head_turn_limit", "must be in [0, pi] rad", check::show(head_turn_limit));
@@ -155,10 +161,8 @@ std::vector<std::string> available_backends() {
 
 void WorldParams::validate() const {
   check::in_range("WorldParams.dt", dt, 1e-9, 10.0);
-  const auto i = static_cast<std::int32_t>(integrator);
-  if (i < 0 || i > 3) check::fail("WorldParams.integrator", "is not a known integrator", check::show(i));
-  const auto b = static_cast<std::int32_t>(backend);
-  if (b < 0 || b > 1) check::fail("WorldParams.backend", "is not a known backend", check::show(b));
+  check_named(kIntegrators, integrator, "WorldParams.integrator");
+  check_named(kBackends, backend, "WorldParams.backend");
   if (backend == Backend::bullet && !backend_available(Backend::bullet)) {
     check::fail("WorldParams.backend",
                 "'bullet' is not built into this copy of millipede (use 'native'; to get it, install Bullet "

@@ -80,6 +80,12 @@ TEST_CASE("wave, pairing, the new rule numbers and the gear are checked", "[vali
   CHECK(std::string(to_string(Pairing::in_phase)) == "in_phase");
   check_bad_millipede([](auto& p) { p.wave = static_cast<Wave>(3); }, "MillipedeParams.wave", "3");
   check_bad_millipede([](auto& p) { p.pairing = static_cast<Pairing>(-1); }, "MillipedeParams.pairing", "-1");
+  check_bad_millipede([](auto& p) { p.foot_slip = static_cast<FootSlip>(2); }, "MillipedeParams.foot_slip", "2");
+  check_bad_millipede([](auto& p) { p.rule_timing = static_cast<RuleTiming>(2); }, "MillipedeParams.rule_timing",
+                      "2");
+  CHECK_THROWS_WITH(parse_rule_timing("mid"), Contains("MillipedeParams.rule_timing") && Contains("'mid'"));
+  CHECK(parse_rule_timing("midstep") == RuleTiming::midstep);
+  CHECK(std::string(to_string(RuleTiming::start)) == "start");
   check_bad_millipede([](auto& p) { p.sense_fraction = 1.0; }, "MillipedeParams.sense_fraction", "1");
   check_bad_millipede([](auto& p) { p.pair_window = 0.0; }, "MillipedeParams.pair_window", "0");
   check_bad_millipede([](auto& p) { p.antiphase_window = 0.5; }, "MillipedeParams.antiphase_window", "0.5");
