@@ -8,7 +8,10 @@ Each line is a run (walking from random starts in the open, cluttered foraging f
 forage_study.py, the wall scene, the paper's brain, 24 creatures in contact) and the SHA-256 of `World.get_state()`
 after it. A refactor or an optimisation that keeps every number the same keeps every line;
 one that changes the arithmetic (even in the last bit) changes them, and then the studies
-of docs/gait.md and docs/benchmarks.md must be run again.
+of docs/gait.md and docs/benchmarks.md must be run again. The blob holds the configuration
+too: a new parameter field changes every line (and the blob's format) with every number the
+same; then compare the runs' trajectories instead (tests/python/test_state_hashes.py's
+state_hash over the same runs).
 """
 
 from __future__ import annotations

@@ -786,7 +786,9 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-constexpr std::uint32_t kFormat = 8;  // 8: WorldParams.implicit_bending; bdf2's history; the gear, wave, pairing
+// 9: MillipedeParams.foot_slip and rule_timing; 8: WorldParams.implicit_bending; bdf2's history; the gear,
+// wave, pairing
+constexpr std::uint32_t kFormat = 9;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {
