@@ -200,6 +200,11 @@ void LegScratch::resize(int n) {
   near_start.assign(static_cast<std::size_t>(n) + 1, 0);
 }
 
+void FrameCache::resize(int n) {
+  heading.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::quiet_NaN());
+  cos_sin.assign(static_cast<std::size_t>(n), Eigen::Vector2d(1.0, 0.0));
+}
+
 void LegScratch::resize_slip(int n) {
   const auto m = static_cast<std::size_t>(2 * n);
   slip_a.assign(m, Eigen::Vector2d::Zero());
@@ -504,14 +509,24 @@ void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& g
 namespace {
 
 // Section frames and hips of the state at the start of the step, into the scratch.
-void frames_and_hips(const LegModel& legs, const BodyState& body, LegScratch& sc) {
+void frames_and_hips(const LegModel& legs, const BodyState& body, LegScratch& sc, FrameCache* frames) {
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     // a section's frame is kept while its heading does not change (most sections have a
-    // foot planted): the same heading gives the same numbers
+    // foot planted): the same heading gives the same numbers, whichever body's scratch or
+    // cache they are read from
     if (!(body.heading[i] == sc.frame_heading[i])) {
       double sn, c;
-      fastmath::sincos(body.heading[i], sn, c);
+      if (frames && body.heading[i] == frames->heading[i]) {
+        c = frames->cos_sin[i].x();
+        sn = frames->cos_sin[i].y();
+      } else {
+        fastmath::sincos(body.heading[i], sn, c);
+        if (frames) {
+          frames->heading[i] = body.heading[i];
+          frames->cos_sin[i] = Eigen::Vector2d(c, sn);
+        }
+      }
       sc.fwd[i] = Eigen::Vector3d(c, sn, 0.0);
       sc.lft[i] = Eigen::Vector3d(-sn, c, 0.0);
       sc.frame_heading[i] = body.heading[i];
@@ -555,11 +570,12 @@ void sort_obstacles_by_section(const LegModel& legs, const BodyState& body, doub
 }  // namespace
 
 void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, double dt,
-                     const ObstacleSet& obstacles, const std::vector<int>& near, LegState& st, LegScratch& sc) {
+                     const ObstacleSet& obstacles, const std::vector<int>& near, LegState& st, LegScratch& sc,
+                     FrameCache* frames) {
   if (!legs.enabled) return;
   const int n = legs.n;
   // geometry at the start of the step
-  frames_and_hips(legs, body, sc);
+  frames_and_hips(legs, body, sc, frames);
   for (int k = 0; k < n; ++k)
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);

@@ -105,6 +105,18 @@ struct LegState {
   }
 };
 
+// A body's section frames, kept with the body by the heading they were computed for: a cache
+// of a pure function of the headings (not state: no blob or backup holds it). Bodies that
+// share one LegScratch (the native backend's, stepped one after the other) find their own
+// frames here when the scratch last held another body's, instead of recomputing them.
+struct FrameCache {
+  std::vector<double> heading;           // the heading each section's frame is for (N; NaN: none) [rad]
+  std::vector<Eigen::Vector2d> cos_sin;  // its cosine and sine (N)
+
+  void resize(int n);
+  bool empty() const { return heading.empty(); }
+};
+
 // One planted leg's loads before its friction law: support along z, rigidity and motor in
 // the horizontal plane (add_leg_loads).
 struct LegTerms {
@@ -214,10 +226,12 @@ void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& g
 // Obstacles: a leg may not enter one either. A swinging leg that would stalls (and turns
 // back if the body carries it in even so); a foot that
 // would come down inside one stays up; a planted leg that the body has pushed into one
-// lifts off. `near` lists the obstacles near the body (ObstacleSet::query_box).
+// lifts off. `near` lists the obstacles near the body (ObstacleSet::query_box). `frames`
+// (optional): the body's own FrameCache, read and kept when the scratch's frames are another
+// body's (the same numbers either way).
 void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, double dt,
                      const ObstacleSet& obstacles, const std::vector<int>& near, LegState& state,
-                     LegScratch& scratch);
+                     LegScratch& scratch, FrameCache* frames = nullptr);
 
 // Stage "loads": the forces of the planted legs on their nodes, with their Jacobians.
 // Uses the frames and hips that coordinate_legs left in `scratch` (same state).

@@ -27,23 +27,31 @@ void NativeMechanics::prepare(World::Impl& w) {
   // but only those the grid of stage 1 proposes (near.cpp): a pair of bodies whose
   // bounding boxes do not meet is skipped, as before, by the same test
   if (w.creatures.size() > 1) {
-    for (std::size_t a = 0; a < w.creatures.size(); ++a) w.body(a).touches.clear();
+    // (only the bodies given contacts in the last step have any to clear, and the box tests
+    // read the world's arrays: a body far from all others is not touched here)
+    for (int a : w.touched) w.body(static_cast<std::size_t>(a)).touches.clear();
+    w.touched.clear();
+    auto touch = [&](std::size_t k, Millipede::Impl& c, const Millipede::Impl::Touch& t) {
+      if (c.touches.size() >= c.touches.capacity()) return;
+      if (c.touches.empty()) w.touched.push_back(static_cast<int>(k));
+      c.touches.push_back(t);
+    };
     for (std::size_t a = 0; a < w.creatures.size(); ++a) {
       bodies_near(w, a);
       for (int near_b : w.neighbours) {
         const auto b = static_cast<std::size_t>(near_b);
         if (b <= a) continue;
-        Millipede::Impl& A = w.body(a);
-        Millipede::Impl& B = w.body(b);
-        const double reach = A.model.radius + B.model.radius;
+        const double reach = w.body_radius[a] + w.body_radius[b];
         const Eigen::Vector3d &alo = w.body_lo[a], &ahi = w.body_hi[a], &blo = w.body_lo[b], &bhi = w.body_hi[b];
         if ((alo.array() > bhi.array() + reach).any() || (blo.array() > ahi.array() + reach).any()) continue;
+        Millipede::Impl& A = w.body(a);
+        Millipede::Impl& B = w.body(b);
         for (int i = 0; i < A.model.n; ++i) {
           for (int j = 0; j < B.model.n; ++j) {
             const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
             if ((A.state.x[ui] - B.state.x[uj]).squaredNorm() >= reach * reach) continue;
-            if (A.touches.size() < A.touches.capacity()) A.touches.push_back({i, B.state.x[uj], B.state.v[uj], reach});
-            if (B.touches.size() < B.touches.capacity()) B.touches.push_back({j, A.state.x[ui], A.state.v[ui], reach});
+            touch(a, A, {i, B.state.x[uj], B.state.v[uj], reach});
+            touch(b, B, {j, A.state.x[ui], A.state.v[ui], reach});
           }
         }
       }

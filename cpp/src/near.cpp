@@ -53,7 +53,7 @@ void index_bodies(World::Impl& w, bool boxes_known) {
   for (std::size_t b = 0; b < count; ++b) {
     // (known: the box of the body's state, found while its data were in the cache)
     if (!boxes_known) box_body(w, b);
-    const double grow = w.body(b).model.radius + kGridMargin;
+    const double grow = w.body_radius[b] + kGridMargin;
     w.grid_lo[b] = w.body_lo[b].array() - grow;
     w.grid_hi[b] = w.body_hi[b].array() + grow;
   }

@@ -339,6 +339,8 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   for (auto* v : {&impl_->body_lo, &impl_->body_hi, &impl_->grid_lo, &impl_->grid_hi}) v->reserve(bodies);
   impl_->grid.reserve(bodies);
   impl_->neighbours.reserve(bodies);
+  impl_->touched.reserve(bodies);
+  impl_->body_radius.push_back(c->model.radius);
   if (!impl_->mechanics) {  // the terrain is fixed from now on
     impl_->mechanics = make_mechanics(impl_->params, impl_->ground);
     for (int id = 0; id < impl_->obstacles.size(); ++id) impl_->mechanics->add_obstacle(impl_->obstacles.shape(id));
@@ -351,6 +353,15 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
     impl_->loads.resize(n);
     impl_->ws.resize(n, impl_->params.integrator, impl_->params.implicit_bending);
     impl_->scratch_n = n;
+  }
+  if (impl_->mechanics->steps_each_body() && !impl_->creatures.empty()) {
+    // bodies that share the scratch keep their frames by heading (FrameCache): sized once a
+    // world has two, for every body with legs
+    for (std::size_t k = 0; k < impl_->creatures.size(); ++k) {
+      Millipede::Impl& o = impl_->body(k);
+      if (o.legs.enabled && o.frames.empty()) o.frames.resize(o.legs.n);
+    }
+    if (c->legs.enabled) c->frames.resize(n);
   }
   if (impl_->mechanics->steps_each_body() && params.foot_slip == FootSlip::coulomb &&
       impl_->leg_scratch.slip_v0.size() < static_cast<std::size_t>(impl_->scratch_n)) {
@@ -530,7 +541,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
       sw.lap(prof.near);
       follow_gear(c.legs, c.leg_state);  // the gear now (Millipede::set_gear, a brain's, a blob's)
       coordinate_legs(c.legs, c.state, w.ground, p.dt, w.obstacles, c.near_obstacles, c.leg_state,
-                      w.scratch_of(c));
+                      w.scratch_of(c), c.frames.empty() ? nullptr : &c.frames);
       sw.lap(prof.legs);
     };
     // 4-5. after its mechanics

@@ -52,6 +52,9 @@ struct Millipede::Impl {
   BodyHistory history;  // bdf2's memory of the last step (empty under the other integrators)
   BodyHistory history_backup;
   LegScratch leg_scratch;
+  // its section frames by heading, under the native backend in a world of two or more bodies
+  // (the shared scratch then holds the last body's; empty otherwise: the scratch keeps them)
+  FrameCache frames;
   std::vector<int> near_obstacles;  // obstacles near the body this step (capacity reserved)
   // the broadphase's answer for a box grown by kNearMargin around the body's (a Verlet
   // list): reused, filtered, while the box a step needs stays inside it (capacity reserved)
@@ -116,6 +119,12 @@ struct World::Impl {
   std::vector<Eigen::Vector3d> body_lo, body_hi, grid_lo, grid_hi;
   BodyGrid grid;
   std::vector<int> neighbours;
+  // each body's node radius (K; fixed once added), beside the boxes: the grid and the
+  // contacts' box tests read it without touching every body's own data [m]
+  std::vector<double> body_radius;
+  // the bodies given contacts with others in this step (their Millipede::Impl::touches
+  // non-empty; capacity reserved: K): the next step clears only theirs
+  std::vector<int> touched;
   std::int64_t control_every = 1;  // steps per control tick
   Rng rng_backup;                  // the random stream before the current step, for rollback
   mutable UseFlag user{};          // the thread stepping or changing the world now (in_use.hpp)
