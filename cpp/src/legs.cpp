@@ -635,6 +635,11 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
     if (gap < distance) return true;
     return legs.midstep && gap < distance + legs.reach * half_swing && gap_half_on(k_swing, k_other, s) < distance;
   };
+  // midstep: a planted leg within half a step's swing of its front limit (at angle theta)
+  // cannot make way by lifting off: lifted, it would touch down again at once where it is (the
+  // touch-down below), over and over while its neighbour closes in. Rule E leaves it planted,
+  // and rule Y stops the posterior leg that would touch down beside it instead
+  auto at_front = [&](double theta) { return legs.midstep && dir * theta >= legs.theta_max - half_swing; };
   // retrograde: the leg ahead (a, swinging) has swung clear of leg j (at its rear limit): their
   // feet are farther apart than their hips by sense_margin
   const double margin = legs.sense_distance - 2.0 * legs.radius;
@@ -694,7 +699,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
       if (at_rear(j)) {
         const bool released = legs.wait && has_posterior ? early : true;
         if ((released && partner_ready(j, partner)) || timed_out) sc.next_stance[j] = 0;
-      } else if (early) {
+      } else if (early && !at_front(st.theta[j])) {
         sc.next_stance[j] = 0;
       }
     }
@@ -735,9 +740,10 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
     }
   }
   // rule Y: no leg moves into its neighbour. Direct: the anterior leg of a pair that would
-  // touch lifts off if planted (its lift clears the way); else the posterior one stalls.
-  // Retrograde: the posterior leg touches down where it is if swinging; else the anterior
-  // planted one lifts off.
+  // touch lifts off if planted (its lift clears the way), but for one at its front limit
+  // under midstep (at_front), beside which a posterior leg touching down stays up; else the
+  // posterior one stalls. Retrograde: the posterior leg touches down where it is if swinging;
+  // else the anterior planted one lifts off.
   if (legs.yield) {
     for (int pass = 0; pass < 4; ++pass) {
       bool changed = false;
@@ -755,6 +761,13 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
           const std::size_t a = leg(ka, s), b = leg(kb, s);
           if (legs.retrograde && !sc.next_stance[b] && !st.stance[b]) {
             sc.next_stance[b] = 1;  // the posterior swinging leg yields: touch-down
+            sc.next_theta[b] = st.theta[b];
+            sc.next_foot[b] = tentative(kb, s);
+            if (kb > 0) next_gap(kb - 1, s);
+            if (kb + 1 < n) next_gap(kb, s);
+            changed = true;
+          } else if (sc.next_stance[a] && at_front(sc.next_theta[a]) && sc.next_stance[b] && !st.stance[b]) {
+            sc.next_stance[b] = 0;  // midstep: the anterior leg at its front limit stays; the posterior stays up
             sc.next_theta[b] = st.theta[b];
             sc.next_foot[b] = tentative(kb, s);
             if (kb > 0) next_gap(kb - 1, s);

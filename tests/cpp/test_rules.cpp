@@ -431,3 +431,64 @@ TEST_CASE("rule_timing midstep: the touch-down and rule E judged half a step on"
     }
   }
 }
+
+TEST_CASE("rule_timing midstep: a planted leg at its front limit does not lift to make way", "[rules]") {
+  // Lifted within half a step's swing of its front limit, a leg touches down again at once
+  // (the midstep touch-down): so under midstep rules E and Y leave it planted, and Y stops the
+  // posterior leg that would touch down beside it instead; "start" is as before.
+  const double dt = 8e-3;
+  for (int s = 0; s < 2; ++s) {
+    for (bool midstep : {false, true}) {
+      // rule E: (1, s) planted short of its front limit by `short_of` of a step's swing, the
+      // posterior (2, s) swinging at angle 0, within the sense distance of it (section 2 5 mm
+      // behind section 1, as in a compressed body: the gap is below the hips' distance)
+      for (double short_of : {0.3, 0.7}) {
+        INFO("side " << s << ", midstep " << midstep << ", E, short of the limit by " << short_of);
+        Rig r;
+        r.dt = dt;
+        r.legs.midstep = midstep;
+        r.body.x[2] = r.body.x[1] - Eigen::Vector3d(0.005, 0.0, 0.0);
+        const double th = r.legs.theta_max - short_of * r.legs.swing_speed * dt;
+        r.set(0, s, th, true);  // (parallel to (1, s): 9.4 mm apart)
+        r.set(1, s, th, true);
+        r.set(2, s, 0.0, false);
+        REQUIRE(r.gap(1, s) < r.legs.sense_distance);
+        REQUIRE(r.gap(1, s) > 2 * r.p.leg_radius + r.legs.reach * r.legs.swing_speed * dt);  // no contact in the step
+        REQUIRE(r.gap(0, s) > r.legs.sense_distance);
+        r.decide();
+        CHECK(r.planted(1, s) == (midstep && short_of < 0.5));
+      }
+      // rule Y: (1, s) planted at its front limit, (2, s) swinging 0.3 of a step's swing short
+      // of it, section 2 3 mm behind section 1 and turned (its heading found by a search) so
+      // that the two legs do not touch now but would with (2, s) at the limit, where midstep
+      // touches it down
+      INFO("side " << s << ", midstep " << midstep << ", Y");
+      Rig r;
+      r.dt = dt;
+      r.legs.midstep = midstep;
+      r.legs.early = false;  // (the decision is Y's)
+      r.body.x[2] = r.body.x[1] - Eigen::Vector3d(0.003, 0.0, 0.0);
+      r.set(0, s, r.legs.theta_max, true);  // (parallel to (1, s): 9.4 mm apart)
+      r.set(1, s, r.legs.theta_max, true);
+      const double th = r.legs.theta_max - 0.3 * r.legs.swing_speed * dt;
+      bool found = false;
+      for (int i = 0; i <= 600 && !found; ++i) {
+        r.body.heading[2] = -0.3 + 0.001 * i;
+        r.set(2, s, r.legs.theta_max, false);
+        const double at_limit = r.gap(1, s);
+        r.set(2, s, th, false);
+        found = at_limit < 2 * r.p.leg_radius && r.gap(1, s) > 2 * r.p.leg_radius;
+      }
+      REQUIRE(found);
+      r.decide();
+      if (midstep) {
+        CHECK(r.planted(1, s));   // the anterior stays planted
+        CHECK(!r.planted(2, s));  // the posterior stays up, where it was
+        CHECK(r.theta(2, s) == th);
+        CHECK(r.st.contact[Rig::j(1, s)] == 0);  // and the pair (1, s)-(2, s) does not touch
+      } else {
+        CHECK(!r.planted(1, s));  // "start": the anterior lifts off to make way
+      }
+    }
+  }
+}
