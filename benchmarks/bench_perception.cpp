@@ -73,15 +73,15 @@ struct Scene {
 // The default scene: 50 obstacles, 10 food, default control period, a brain; over several
 // fields (one trajectory's cost depends on how long it spends against obstacles).
 // lever: the accuracy lever (dt 8 ms, implicit_bending, foot_slip coulomb: docs/gait.md);
-// midstep: with rule_timing midstep, at dt 10 ms.
-Scene default_scene(int fields, double seconds, bool meshes, bool lever = false, bool midstep = false) {
+// midstep_dt > 0: with rule_timing midstep, at that dt [s].
+Scene default_scene(int fields, double seconds, bool meshes, bool lever = false, double midstep_dt = 0.0) {
   double total_wall = 0.0;
   Scene r{0.0, 1e300, 0.0, 0, 0};
   for (int f = 0; f < fields; ++f) {
     WorldParams wp;
     wp.seed = static_cast<std::uint64_t>(3 + f);
     if (lever) {
-      wp.dt = midstep ? 10e-3 : 8e-3;
+      wp.dt = midstep_dt > 0.0 ? midstep_dt : 8e-3;
       wp.implicit_bending = true;
     }
     World w(wp);
@@ -93,7 +93,7 @@ Scene default_scene(int fields, double seconds, bool meshes, bool lever = false,
     pl.random_legs = true;
     MillipedeParams p;
     if (lever) p.foot_slip = FootSlip::coulomb;
-    if (midstep) p.rule_timing = RuleTiming::midstep;
+    if (midstep_dt > 0.0) p.rule_timing = RuleTiming::midstep;
     w.add_millipede(p, pl);
     const double wall = seconds_of(w, static_cast<std::int64_t>(std::llround(seconds / wp.dt)));
     total_wall += wall;
@@ -158,10 +158,12 @@ int main(int argc, char** argv) {
   std::printf("the same scene with the accuracy lever (dt 8 ms, implicit_bending, foot_slip coulomb): %.0fx real "
               "time (fields %.0fx-%.0fx), %zu food eaten; %.2fx the default, this run\n",
               lever.real_time, lever.slowest, lever.fastest, lever.eaten, lever.real_time / scene.real_time);
-  const Scene mid = default_scene(fields, seconds, false, true, true);
-  std::printf("and with rule_timing midstep at dt 10 ms: %.0fx real time (fields %.0fx-%.0fx), %zu food eaten; "
-              "%.2fx the default, this run\n",
-              mid.real_time, mid.slowest, mid.fastest, mid.eaten, mid.real_time / scene.real_time);
+  for (double mid_dt : {10e-3, 12e-3}) {
+    const Scene mid = default_scene(fields, seconds, false, true, mid_dt);
+    std::printf("and with rule_timing midstep at dt %g ms: %.0fx real time (fields %.0fx-%.0fx), %zu food eaten; "
+                "%.2fx the default, this run\n",
+                1e3 * mid_dt, mid.real_time, mid.slowest, mid.fastest, mid.eaten, mid.real_time / scene.real_time);
+  }
   // the same millipedes walking in the open, no brain: what the scene costs beyond the walk
   double open_wall = 0.0;
   for (int f = 0; f < fields; ++f) {

@@ -279,9 +279,10 @@ struct MillipedeParams {
       "every rule reads the state at the start of the step, so an event that falls between two steps "
       "waits for the next) or 'midstep' (a swinging leg that reaches its front limit within the first "
       "half of the step touches down in it, put at the limit; rule E also fires when the swinging leg, "
-      "turned on by half a step at swing_speed, comes within the sense distance). The rules are the "
+      "turned on by half a step at swing_speed, comes within the sense distance; a planted leg within "
+      "half a step's swing of its front limit is not lifted to make way). The rules are the "
       "same as dt -> 0. With foot_slip 'coulomb' and implicit_bending, 'midstep' keeps the stride (body "
-      "lengths a cycle) and the speed within 2% of their dt -> 0 values at dt = 10 ms, 'start' to 8 ms "
+      "lengths a cycle) and the speed within 2% of their dt -> 0 values to dt = 12 ms, 'start' to 8 ms "
       "(docs/gait.md). Default 'start'.");
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
