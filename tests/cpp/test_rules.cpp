@@ -457,6 +457,21 @@ TEST_CASE("rule_timing midstep: a planted leg at its front limit does not lift t
         REQUIRE(r.gap(0, s) > r.legs.sense_distance);
         r.decide();
         CHECK(r.planted(1, s) == (midstep && short_of < 0.5));
+        // mirrored, walking backward: the front limit is -theta_max and the neighbour that E
+        // reads is the one ahead, (0, s), 5 mm ahead of section 1
+        Rig b;
+        b.dt = dt;
+        b.legs.midstep = midstep;
+        b.st.backward = 1;
+        b.body.x[0] = b.body.x[1] + Eigen::Vector3d(0.005, 0.0, 0.0);
+        b.set(2, s, -th, true);  // (parallel to (1, s))
+        b.set(1, s, -th, true);
+        b.set(0, s, 0.0, false);
+        REQUIRE(b.gap(0, s) < b.legs.sense_distance);
+        REQUIRE(b.gap(0, s) > 2 * b.p.leg_radius + b.legs.reach * b.legs.swing_speed * dt);
+        REQUIRE(b.gap(1, s) > b.legs.sense_distance);
+        b.decide();
+        CHECK(b.planted(1, s) == (midstep && short_of < 0.5));
       }
       // rule Y: (1, s) planted at its front limit, (2, s) swinging 0.3 of a step's swing short
       // of it, section 2 3 mm behind section 1 and turned (its heading found by a search) so
