@@ -2,7 +2,7 @@
 the rules, the contacts, the brain or the random stream changes at least one of them.
 
 The fast sibling of ``benchmarks/state_hashes.py`` (15 runs of 60 s, compared by hand
-before and after a change): here nine runs of 10-20 s (about 2 s in all), pinned. What is hashed is the
+before and after a change): here twelve runs of 5-28 s (about 3 s in all), pinned. What is hashed is the
 physical state read through the public views (time, step count, and per millipede its
 positions, velocities, headings, leg angles, leg states, leg collision counts, obstacle
 hits and brain mode; the food left and the event log), not the ``get_state()`` blob, whose
@@ -31,9 +31,9 @@ import millipede as mp
 from millipede import scenes
 
 
-def _walk(integrator, seconds=10.0, **world):
+def _walk(integrator, seconds=10.0, params=None, **world):
     w = mp.World(mp.WorldParams(seed=3, integrator=integrator, **world))
-    w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+    w.add_millipede(mp.MillipedeParams(**(params or {})), random_legs=True, brain=False)
     return w, seconds
 
 
@@ -83,6 +83,14 @@ def _mixed():
     return w, 5.0
 
 
+def _lever():
+    # the accuracy lever at its largest dt (docs/gait.md): the coulomb feet's returns and the
+    # rules at midstep; a start (seed 34) in which the front-limit rule acts (about 22 s in)
+    w = mp.World(mp.WorldParams(seed=34, integrator="implicit", implicit_bending=True, dt=0.012))
+    w.add_millipede(mp.MillipedeParams(foot_slip="coulomb", rule_timing="midstep"), random_legs=True, brain=False)
+    return w, 28.0
+
+
 RUNS = {
     "mixed": _mixed,
     "crowd": _crowd,
@@ -91,6 +99,7 @@ RUNS = {
     "walk_explicit": lambda: _walk("explicit"),
     "walk_bdf2": lambda: _walk("bdf2"),
     "walk_implicit_bending": lambda: _walk("implicit", implicit_bending=True),
+    "walk_lever_midstep": _lever,
     "forage": _forage,
     "wall": _wall,
     "two_millipedes": _two,
@@ -110,6 +119,7 @@ PINNED = {
     "walk_implicit": "73e9a2434f5bf017b61baaaf",
     "walk_implicit_bending": "b2c1f5bf369326f1a2fa8c12",
     "walk_implicit_scalar": "babcca1485171797c7155c11",
+    "walk_lever_midstep": "695f139a2c89bc8311a8aaa4",
     "wall": "cf3ffca5bb26b5bf4dac962e",
 }
 
