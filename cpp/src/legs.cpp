@@ -1186,7 +1186,7 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
         // into an overhang), and the leg's angle follows the foot as for a held one
         int count = 0;
         const int* ids = sc.section_near(k, count);
-        const double slid_depth = deepest_intrusion(obstacles, ids, count, hip, slid, legs.radius);
+        const double slid_depth = count > 0 ? deepest_intrusion(obstacles, ids, count, hip, slid, legs.radius) : 0.0;
         if (slid_depth > 0.0) {
           const double allowed = deepest_intrusion(obstacles, ids, count, hip, st.anchor[j], legs.radius);
           if (slid_depth > allowed) {
