@@ -340,7 +340,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   impl_->grid.reserve(bodies);
   impl_->neighbours.reserve(bodies);
   impl_->touched.reserve(bodies);
-  impl_->body_radius.push_back(c->model.radius);
+  impl_->body_radius.reserve(bodies);
   if (!impl_->mechanics) {  // the terrain is fixed from now on
     impl_->mechanics = make_mechanics(impl_->params, impl_->ground);
     for (int id = 0; id < impl_->obstacles.size(); ++id) impl_->mechanics->add_obstacle(impl_->obstacles.shape(id));
@@ -367,6 +367,9 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
       impl_->leg_scratch.slip_v0.size() < static_cast<std::size_t>(impl_->scratch_n)) {
     impl_->leg_scratch.resize_slip(impl_->scratch_n);  // (kept when the scratch grows)
   }
+  // body k's radius at index k (an entry left by an add that failed after it is dropped)
+  impl_->body_radius.resize(impl_->creatures.size());
+  impl_->body_radius.push_back(c->model.radius);
   impl_->creatures.push_back(std::unique_ptr<Millipede>(new Millipede(std::move(c))));
   return *impl_->creatures.back();
 }
