@@ -720,6 +720,11 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
   };
   for (int k = 0; k + 1 < n; ++k)
     for (int s = 0; s < 2; ++s) next_gap(k, s);
+  // the gaps of the two pairs leg (k, s) is in, after its decision changed
+  auto regap = [&](int k, int s) {
+    if (k > 0) next_gap(k - 1, s);
+    if (k + 1 < n) next_gap(k, s);
+  };
   // rule S: a swinging leg does not close in on the swinging leg ahead of it nearer than the
   // sense distance: it holds its angle (pairs taken from the front back, so that a stall
   // passes on to the legs behind in the same step)
@@ -734,8 +739,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
         if (!(sc.next_gap[pair] < legs.sense_distance && sc.next_gap[pair] < sc.gap[pair])) continue;
         sc.next_theta[b] = st.theta[b];
         sc.next_foot[b] = tentative(kb, s);
-        if (kb > 0) next_gap(kb - 1, s);
-        if (kb + 1 < n) next_gap(kb, s);
+        regap(kb, s);
       }
     }
   }
@@ -763,27 +767,23 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
             sc.next_stance[b] = 1;  // the posterior swinging leg yields: touch-down
             sc.next_theta[b] = st.theta[b];
             sc.next_foot[b] = tentative(kb, s);
-            if (kb > 0) next_gap(kb - 1, s);
-            if (kb + 1 < n) next_gap(kb, s);
+            regap(kb, s);
             changed = true;
           } else if (sc.next_stance[a] && at_front(sc.next_theta[a]) && sc.next_stance[b] && !st.stance[b]) {
             sc.next_stance[b] = 0;  // midstep: the anterior leg at its front limit stays; the posterior stays up
             sc.next_theta[b] = st.theta[b];
             sc.next_foot[b] = tentative(kb, s);
-            if (kb > 0) next_gap(kb - 1, s);
-            if (kb + 1 < n) next_gap(kb, s);
+            regap(kb, s);
             changed = true;
           } else if (sc.next_stance[a]) {
             sc.next_stance[a] = 0;  // the anterior planted leg yields: lift-off
             sc.next_foot[a] = tentative(ka, s);
-            if (ka > 0) next_gap(ka - 1, s);
-            if (ka + 1 < n) next_gap(ka, s);
+            regap(ka, s);
             changed = true;
           } else if (!sc.next_stance[b] && sc.next_theta[b] != st.theta[b]) {
             sc.next_theta[b] = st.theta[b];  // the posterior swinging leg stalls
             sc.next_foot[b] = tentative(kb, s);
-            if (kb > 0) next_gap(kb - 1, s);
-            if (kb + 1 < n) next_gap(kb, s);
+            regap(kb, s);
             changed = true;
           }
         }
@@ -849,8 +849,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
             sc.next_lift[j] = st.lift[j];
             sc.next_foot[j] = tentative(k, s);
             if (!blocked(j)) {
-              if (k > 0) next_gap(k - 1, s);
-              if (k + 1 < n) next_gap(k, s);
+              regap(k, s);
               continue;
             }
           }
@@ -872,8 +871,7 @@ void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundMo
           }
         }
         sc.next_foot[j] = tentative(k, s);
-        if (k > 0) next_gap(k - 1, s);
-        if (k + 1 < n) next_gap(k, s);
+        regap(k, s);
       }
     }
   }
