@@ -213,7 +213,7 @@ void LegScratch::resize_slip(int n) {
   slip_v0.assign(static_cast<std::size_t>(n), Eigen::Vector2d::Zero());
   slip_F.assign(m, Eigen::Vector2d::Zero());
   slip_S.assign(m, Eigen::Matrix2d::Zero());
-  slip_lin.assign(m, 0);
+  slip_law.assign(m, 0);
   slip_terms.assign(m, LegTerms{});
   slip_lanes.assign(m, ReturnLane{});
   slip_lane_leg.assign(m, 0);
@@ -1032,7 +1032,7 @@ void add_leg_loads_coulomb(const LegModel& legs, const BodyModel& model, const B
       sc.slip_a[j] = a;
       sc.slip_B[j] = B;
       sc.slip_cap[j] = cap;
-      sc.slip_lin[j] = 0;
+      sc.slip_law[j] = 0;
       if (slid && a.squaredNorm() > cap * cap) {
         ReturnLane& q = sc.slip_lanes[static_cast<std::size_t>(lanes)];
         sc.slip_lane_leg[static_cast<std::size_t>(lanes)] = static_cast<int>(j);
@@ -1052,11 +1052,9 @@ void add_leg_loads_coulomb(const LegModel& legs, const BodyModel& model, const B
     t.Kh.setZero();
     t.Ch = S;
     st.slipping[j] = 1;
-    if (interior) {
-      sc.slip_F[j] = t.H;
-      sc.slip_S[j] = S;
-      sc.slip_lin[j] = 1;
-    }
+    sc.slip_F[j] = t.H;
+    sc.slip_S[j] = S;
+    sc.slip_law[j] = interior ? 1 : 2;
   }
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
@@ -1150,10 +1148,16 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
         const Eigen::Vector2d dv = body.v[i].head<2>() - sc.slip_v0[i];
         const Eigen::Vector2d T = sc.slip_a[j] - sc.slip_B[j] * dv;
         slips = T.squaredNorm() > sc.slip_cap[j] * sc.slip_cap[j];
+        // a foot that slid on in the step (its force the return, F - S dv) whose stuck trial
+        // at the end points against that force: its slide reversed, so it came to rest within
+        // the step; it ends the step held, and takes the stuck law in the next (the return,
+        // linearised at the step's start, cannot stop a slide: feet whose friction impulse
+        // in a step outgrows their node's speed, mu N dt / m, would flip it every step)
+        if (slips && sc.slip_law[j] != 0 && T.dot(sc.slip_F[j] - sc.slip_S[j] * dv) < 0.0) slips = false;
         st.slipping[j] = slips ? 1 : 0;
         if (slips) {
           Eigen::Vector2d rate;
-          if (sc.slip_lin[j]) {
+          if (sc.slip_law[j] == 1) {
             // sliding on: the force the solve took, F - S dv, on the cone; the slide B^-1 (F - T)
             Eigen::Vector2d F = sc.slip_F[j] - sc.slip_S[j] * dv;
             const double fn = F.norm();

@@ -155,11 +155,12 @@ struct LegScratch {
   std::vector<Eigen::Matrix2d> slip_B;     // (N x 2) [N s/m], symmetric positive semi-definite
   std::vector<double> slip_cap;            // (N x 2) [N]
   std::vector<Eigen::Vector2d> slip_v0;    // (N) [m/s]
-  // a foot that slides on: its force in the loads, F = slip_F - slip_S dv, on the cone with
-  // both of B's directions holding (slip_lin = 1; else update_planted_legs returns T afresh)
+  // which law the loads took for each planted foot: 0 the stuck one, F(dv) above; a foot that
+  // slides on, its return onto the cone, F = slip_F - slip_S dv: 1 with both of B's directions
+  // holding (update_planted_legs slides it by B^-1 (F - T)), 2 with one free (it returns T afresh)
   std::vector<Eigen::Vector2d> slip_F;     // (N x 2) [N]
   std::vector<Eigen::Matrix2d> slip_S;     // (N x 2) [N s/m]
-  std::vector<std::uint8_t> slip_lin;      // (N x 2)
+  std::vector<std::uint8_t> slip_law;      // (N x 2)
   bool slip_loads = false;                 // add_leg_loads filled them in this step (update_planted_legs clears)
   // the loads of the planted legs before their sum (N x 2), and the returns of the feet that
   // slide on, solved together (their count: slip_returns)

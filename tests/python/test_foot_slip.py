@@ -55,3 +55,28 @@ def test_coulomb_feet_slide_only_when_planted_and_runs_are_deterministic():
         return w.get_state(), sliding
     (a, slid_a), (b, slid_b) = run(), run()
     assert a == b and slid_a == slid_b and slid_a > 0
+
+
+def _median_acceleration(dt, seed, warm=4.0, window=1.0):
+    """The median over the nodes and the steps of a window of |v(t + dt) - v(t)| / dt [m/s^2],
+    walking under the accuracy lever (implicit_bending, coulomb, midstep)."""
+    w = mp.World(mp.WorldParams(seed=seed, dt=dt, implicit_bending=True))
+    m = w.add_millipede(mp.MillipedeParams(foot_slip="coulomb", rule_timing="midstep"), random_legs=True,
+                        brain=False)
+    w.run(warm)
+    v = [m.velocities.copy()]
+    for _ in range(int(round(window / dt))):
+        w.step(1)
+        v.append(m.velocities.copy())
+    return float(np.median(np.linalg.norm(np.diff(np.array(v), axis=0), axis=2))) / dt
+
+
+def test_coulomb_feet_do_not_flip_their_nodes_every_step():
+    # A foot's return is linearised at the start of the step and cannot stop its slide: where
+    # the friction impulse of a step, mu N dt / m, outgrows the node's speed (~0.06 m/s at 12
+    # ms) it flipped the node's velocity every step, the walk's mean speed intact. A slide that
+    # reverses within the step ends it held (MODEL.md 3): the nodes' median acceleration at
+    # 12 ms stays that of 2 ms (~0.2 m/s^2 both; 8.6 m/s^2 at 12 ms without the rule)
+    for seed in (1, 2):
+        fine, coarse = _median_acceleration(0.002, seed), _median_acceleration(0.012, seed)
+        assert 0.0 < coarse < 2.0 * fine, (seed, fine, coarse)

@@ -84,9 +84,10 @@ def _mixed():
 
 
 def _lever():
-    # the accuracy lever at its largest dt (docs/gait.md): the coulomb feet's returns and the
-    # rules at midstep; a start (seed 34) in which the front-limit rule acts (about 22 s in)
-    w = mp.World(mp.WorldParams(seed=34, integrator="implicit", implicit_bending=True, dt=0.012))
+    # the accuracy lever at its largest dt (docs/gait.md): the coulomb feet's returns, their
+    # slides that reverse in a step, and the rules at midstep; a start (seed 39) in which the
+    # front-limit rule acts (about 8 s in)
+    w = mp.World(mp.WorldParams(seed=39, integrator="implicit", implicit_bending=True, dt=0.012))
     w.add_millipede(mp.MillipedeParams(foot_slip="coulomb", rule_timing="midstep"), random_legs=True, brain=False)
     return w, 28.0
 
@@ -119,7 +120,7 @@ PINNED = {
     "walk_implicit": "73e9a2434f5bf017b61baaaf",
     "walk_implicit_bending": "b2c1f5bf369326f1a2fa8c12",
     "walk_implicit_scalar": "babcca1485171797c7155c11",
-    "walk_lever_midstep": "695f139a2c89bc8311a8aaa4",
+    "walk_lever_midstep": "8cfbe428edeaf6dd379fd93b",
     "wall": "cf3ffca5bb26b5bf4dac962e",
 }
 
