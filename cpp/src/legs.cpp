@@ -1153,7 +1153,10 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
         // the step; it ends the step held, and takes the stuck law in the next (the return,
         // linearised at the step's start, cannot stop a slide: feet whose friction impulse
         // in a step outgrows their node's speed, mu N dt / m, would flip it every step)
-        if (slips && sc.slip_law[j] != 0 && T.dot(sc.slip_F[j] - sc.slip_S[j] * dv) < 0.0) slips = false;
+        // (under bdf2 T is not the solve's end-of-step force, and the rule is not applied)
+        if (slips && sc.slip_euler && sc.slip_law[j] != 0 && T.dot(sc.slip_F[j] - sc.slip_S[j] * dv) < 0.0) {
+          slips = false;
+        }
         st.slipping[j] = slips ? 1 : 0;
         if (slips) {
           Eigen::Vector2d rate;

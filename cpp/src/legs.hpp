@@ -162,6 +162,9 @@ struct LegScratch {
   std::vector<Eigen::Matrix2d> slip_S;     // (N x 2) [N s/m]
   std::vector<std::uint8_t> slip_law;      // (N x 2)
   bool slip_loads = false;                 // add_leg_loads filled them in this step (update_planted_legs clears)
+  // the solve's step is backward Euler's, whose linearisation F(dv) is (the mechanics sets it:
+  // not under bdf2, whose step the legs' a and B do not follow): a slide that reverses ends held
+  bool slip_euler = true;
   // the loads of the planted legs before their sum (N x 2), and the returns of the feet that
   // slide on, solved together (their count: slip_returns)
   std::vector<LegTerms> slip_terms;

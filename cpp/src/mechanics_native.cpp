@@ -70,6 +70,7 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
     start_loads(c.model, p.gravity, w.loads);
     add_bending_forces(c.model, c.state, w.loads);
     if (w.ground.enabled) {  // with no ground a foot has nothing to push on
+      w.leg_scratch.slip_euler = p.integrator != Integrator::bdf2;
       add_leg_loads(c.legs, c.model, c.state, p.dt, is_explicit, w.leg_scratch, c.leg_state,
                     w.loads);
     }
