@@ -10,7 +10,10 @@ Every run: the default millipede (brain off, walking straight on) from a random 
 (seed = run number), recorded every 10 ms, measured by millipede.analysis as the gait study's
 "Time step" table is (docs/gait.md). For each integrator and dt: success (coherent and
 converged within 20 cycles), the median speed in body lengths per cycle and per second, its
-error against the reference (`implicit` at --reference-dt, the same starts), and the real-time
+error against the reference (`implicit` at --reference-dt, the same starts), the nodes' median
+acceleration over one more second stepped step by step (|v(t + dt) - v(t)| / dt over the nodes
+and steps: a velocity flipped every step, a limit cycle of the step, shows here and not in the
+speed; "largest dt" asks it within 2x the reference's), and the real-time
 factor (--foot-slip, --rule-timing: MillipedeParams.foot_slip and rule_timing of every run, the reference's too): simulated seconds per second of CPU time of the stepping thread
 (time.thread_time(), so that the other processes of a shared machine do not count), from a
 run of its own without a recorder. "diverged": SimulationError in some start.
@@ -56,8 +59,20 @@ def walk_run(integrator: str, dt: float, seed: int, seconds: float) -> dict:
         return {"diverged": True, "error": str(e)}
     s = analysis.summary(gait.history_of(rec, p.segment_length), last_cycles=8.0)
     conv = s["convergence_cycles"]
+    # then 1 s more, step by step: the nodes' median acceleration |v(t + dt) - v(t)| / dt
+    # (a velocity flipped every step, a limit cycle of the step, shows here and not in the speed)
+    m = w.millipedes[0]
+    v = [m.velocities.copy()]
+    try:
+        for _ in range(int(round(1.0 / dt))):
+            w.step(1)
+            v.append(m.velocities.copy())
+    except mp.SimulationError as e:
+        return {"diverged": True, "error": str(e)}
+    accel = float(np.median(np.linalg.norm(np.diff(np.array(v), axis=0), axis=2))) / dt
     return {
         "diverged": False,
+        "accel": accel,
         "success": bool(s["coherent"]) and conv is not None and conv <= 20,
         "speed_bl_cycle": s["speed_body_lengths_per_cycle"],
         "speed_bl_s": s["speed_body_lengths_per_s"],
@@ -134,11 +149,12 @@ def main(argv=None):
     ref_rows = by[(kind, "implicit", ref_dt)]
     ref = float(np.median([r["speed_bl_cycle"] for r in ref_rows]))
     ref_s = float(np.median([r["speed_bl_s"] for r in ref_rows]))
+    ref_a = float(np.median([r["accel"] for r in ref_rows]))
     print(f"\n### Speed vs time step, foot_slip={a.foot_slip}, rule_timing={a.rule_timing}, {a.starts} random starts each, {a.seconds:g} s; reference: implicit at "
-          f"dt = {a.reference_dt:g} ms ({ref:.4f} BL/cycle, {ref_s:.4f} BL/s)\n")
+          f"dt = {a.reference_dt:g} ms ({ref:.4f} BL/cycle, {ref_s:.4f} BL/s, nodes' median acceleration {ref_a:.2f} m/s^2)\n")
     print("| integrator | dt [ms] | success | speed [BL/cycle] | error | speed [BL/s] | error | "
-          "real-time factor (CPU) |")
-    print("|---|---|---|---|---|---|---|---|")
+          "node acceleration, median [m/s^2] | real-time factor (CPU) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for integ in integrators:
         largest = None
         for dt in dts:
@@ -148,22 +164,23 @@ def main(argv=None):
             rtf = by[("time", integ, dt)][0]
             if any(r["diverged"] for r in rs):
                 n = sum(r["diverged"] for r in rs)
-                print(f"| {integ} | {dt * 1e3:g} | diverged ({n}/{len(rs)}) | - | - | - | - | - |")
+                print(f"| {integ} | {dt * 1e3:g} | diverged ({n}/{len(rs)}) | - | - | - | - | - | - |")
                 out.append({"integrator": integ, "dt": dt, "diverged": n})
                 continue
             sc = float(np.median([r["speed_bl_cycle"] for r in rs]))
             ss = float(np.median([r["speed_bl_s"] for r in rs]))
             succ = 100.0 * np.mean([r["success"] for r in rs])
+            acc = float(np.median([r["accel"] for r in rs]))
             e1, e2 = sc / ref - 1.0, ss / ref_s - 1.0
-            if abs(e1) <= 0.02 and abs(e2) <= 0.02 and succ == 100.0:
+            if abs(e1) <= 0.02 and abs(e2) <= 0.02 and succ == 100.0 and acc <= 2.0 * ref_a:
                 largest = (dt, rtf)
             out.append({"integrator": integ, "dt": dt, "success_pct": succ, "speed_bl_cycle": sc,
-                        "speed_bl_s": ss, "error_cycle": e1, "error_s": e2, "rtf": rtf})
+                        "speed_bl_s": ss, "error_cycle": e1, "error_s": e2, "accel": acc, "rtf": rtf})
             print(f"| {integ} | {dt * 1e3:g} | {succ:.0f}% | {sc:.4f} | {100 * e1:+.1f}% | {ss:.4f} | "
-                  f"{100 * e2:+.1f}% | {rtf:.0f}x |")
+                  f"{100 * e2:+.1f}% | {acc:.2f} | {rtf:.0f}x |")
         if largest:
-            print(f"| {integ}: largest dt within 2% (both speeds, every start a success) | "
-                  f"{largest[0] * 1e3:g} | | | | | | {largest[1]:.0f}x |")
+            print(f"| {integ}: largest dt within 2% (both speeds, every start a success, the nodes' "
+                  f"median acceleration within 2x the reference's) | {largest[0] * 1e3:g} | | | | | | | {largest[1]:.0f}x |")
     if a.json:
         with open(a.json, "w") as f:
             json.dump(out, f, indent=1)

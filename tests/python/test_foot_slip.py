@@ -76,7 +76,7 @@ def test_coulomb_feet_do_not_flip_their_nodes_every_step():
     # the friction impulse of a step, mu N dt / m, outgrows the node's speed (~0.06 m/s at 12
     # ms) it flipped the node's velocity every step, the walk's mean speed intact. A slide that
     # reverses within the step ends it held (MODEL.md 3): the nodes' median acceleration at
-    # 12 ms stays that of 2 ms (~0.2 m/s^2 both; 8.6 m/s^2 at 12 ms without the rule)
+    # 12 ms stays that of 2 ms (0.15 and 0.17 m/s^2, seed 1; without the rule 8.2 at 12 ms)
     for seed in (1, 2):
         fine, coarse = _median_acceleration(0.002, seed), _median_acceleration(0.012, seed)
         assert 0.0 < coarse < 2.0 * fine, (seed, fine, coarse)
