@@ -74,14 +74,17 @@ struct Scene {
 // fields (one trajectory's cost depends on how long it spends against obstacles).
 // lever: the accuracy lever (dt 8 ms, implicit_bending, foot_slip coulomb: docs/gait.md);
 // midstep_dt > 0: with rule_timing midstep, at that dt [s].
-Scene default_scene(int fields, double seconds, bool meshes, bool lever = false, double midstep_dt = 0.0) {
+// lever_dt > 0: the accuracy lever (implicit_bending, foot_slip coulomb) at that dt, with
+// rule_timing midstep if `midstep`
+Scene default_scene(int fields, double seconds, bool meshes, double lever_dt = 0.0, bool midstep = false) {
+  const bool lever = lever_dt > 0.0;
   double total_wall = 0.0;
   Scene r{0.0, 1e300, 0.0, 0, 0};
   for (int f = 0; f < fields; ++f) {
     WorldParams wp;
     wp.seed = static_cast<std::uint64_t>(3 + f);
     if (lever) {
-      wp.dt = midstep_dt > 0.0 ? midstep_dt : 8e-3;
+      wp.dt = lever_dt;
       wp.implicit_bending = true;
     }
     World w(wp);
@@ -93,7 +96,7 @@ Scene default_scene(int fields, double seconds, bool meshes, bool lever = false,
     pl.random_legs = true;
     MillipedeParams p;
     if (lever) p.foot_slip = FootSlip::coulomb;
-    if (midstep_dt > 0.0) p.rule_timing = RuleTiming::midstep;
+    if (midstep) p.rule_timing = RuleTiming::midstep;
     w.add_millipede(p, pl);
     const double wall = seconds_of(w, static_cast<std::int64_t>(std::llround(seconds / wp.dt)));
     total_wall += wall;
@@ -154,15 +157,18 @@ int main(int argc, char** argv) {
   std::printf("\ndefault scene (50 obstacles, 10 food, control period %g s), %d fields x %g s: %.0fx real time "
               "(fields %.0fx-%.0fx), %zu food eaten\n",
               WorldParams{}.control_period, fields, seconds, scene.real_time, scene.slowest, scene.fastest, scene.eaten);
-  const Scene lever = default_scene(fields, seconds, false, true);
-  std::printf("the same scene with the accuracy lever (dt 8 ms, implicit_bending, foot_slip coulomb): %.0fx real "
-              "time (fields %.0fx-%.0fx), %zu food eaten; %.2fx the default, this run\n",
-              lever.real_time, lever.slowest, lever.fastest, lever.eaten, lever.real_time / scene.real_time);
-  for (double mid_dt : {10e-3, 12e-3}) {
-    const Scene mid = default_scene(fields, seconds, false, true, mid_dt);
-    std::printf("and with rule_timing midstep at dt %g ms: %.0fx real time (fields %.0fx-%.0fx), %zu food eaten; "
-                "%.2fx the default, this run\n",
-                1e3 * mid_dt, mid.real_time, mid.slowest, mid.fastest, mid.eaten, mid.real_time / scene.real_time);
+  // the accuracy lever (implicit_bending, foot_slip coulomb; docs/gait.md)
+  const struct {
+    double dt;
+    bool midstep;
+  } levers[] = {{8e-3, false}, {10e-3, false}, {12e-3, false}, {12e-3, true}};
+  for (const auto& l : levers) {
+    const Scene lever = default_scene(fields, seconds, false, l.dt, l.midstep);
+    std::printf("the same scene with the accuracy lever (implicit_bending, foot_slip coulomb%s) at dt %g ms: %.0fx "
+                "real time (fields %.0fx-%.0fx), %zu food eaten; %.2fx the default, this run\n",
+                l.midstep ? ", rule_timing midstep" : "", 1e3 * l.dt, lever.real_time, lever.slowest, lever.fastest,
+                lever.eaten, lever.real_time / scene.real_time);
+    std::fflush(stdout);
   }
   // the same millipedes walking in the open, no brain: what the scene costs beyond the walk
   double open_wall = 0.0;

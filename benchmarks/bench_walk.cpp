@@ -38,8 +38,8 @@ struct Result {
 };
 
 // The accuracy lever (docs/gait.md, "Time step with foot_slip"): the bending in the solve
-// and the feet's Coulomb slide, with which the walking speed holds within 2% to dt = 8 ms,
-// and with the rules' events at midstep, at 10 and 12 ms.
+// and the feet's Coulomb slide, with which the walking speed holds within 2% to dt = 10 ms
+// (12 ms: +2.1% in body lengths a cycle); rule_timing "midstep" as an option.
 struct Lever {
   bool bending = false;  // WorldParams::implicit_bending
   bool coulomb = false;  // MillipedeParams::foot_slip = coulomb
@@ -259,10 +259,10 @@ int main(int argc, char** argv) {
   if (only) return 0;
   // The accuracy lever (docs/gait.md, "Time step with foot_slip"): with the bending in the
   // solve and the feet's Coulomb slide the walking speed holds within 2% of its dt -> 0 value
-  // to dt = 8 ms (50 starts), and with the rules' events at midstep to 12 ms. Each row the
-  // best of 5 runs, thread CPU time, in this run.
-  std::printf("\nthe accuracy lever: implicit_bending and foot_slip \"coulomb\" (speed within 2%% to 8 ms), and "
-              "rule_timing \"midstep\" (to 12 ms; docs/gait.md); best of 5, thread CPU:\n");
+  // to dt = 10 ms (50 starts; 12 ms +2.1% in body lengths a cycle). Each row the best of 5
+  // runs, thread CPU time, in this run.
+  std::printf("\nthe accuracy lever: implicit_bending and foot_slip \"coulomb\" (speed within 2%% to 10 ms; "
+              "docs/gait.md); best of 5, thread CPU:\n");
   auto best = [&](Integrator integrator, double dt, Lever lever) {
     Result b{};
     for (int rep = 0; rep < 5; ++rep) {
@@ -283,7 +283,8 @@ int main(int argc, char** argv) {
               {Integrator::implicit, 6e-3, {true, true}, "implicit, bending, coulomb, 6 ms"},
               {Integrator::implicit, 8e-3, {true, true}, "implicit, bending, coulomb, 8 ms"},
               {Integrator::bdf2, 8e-3, {true, true}, "bdf2, coulomb, 8 ms"},
-              {Integrator::implicit, 10e-3, {true, true, true}, "implicit, bending, coulomb, midstep, 10 ms"},
+              {Integrator::implicit, 10e-3, {true, true}, "implicit, bending, coulomb, 10 ms"},
+              {Integrator::implicit, 12e-3, {true, true}, "implicit, bending, coulomb, 12 ms"},
               {Integrator::implicit, 12e-3, {true, true, true}, "implicit, bending, coulomb, midstep, 12 ms"},
               {Integrator::implicit, 8e-3, {true, false}, "implicit, bending, motor, 8 ms (speed -13%)"}};
   for (const auto& row : rows) {
