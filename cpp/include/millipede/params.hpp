@@ -215,7 +215,8 @@ struct MillipedeParams {
       "foot then slides to where its leg has turned at push_speed, at reach r0) or 'coulomb' (the "
       "foot's force at the end of the step is held on the cone, found within the implicit step, and "
       "the foot slides along it as far as the force balance gives: an associated return mapping on "
-      "the leg's compliance; its walking speed converges in dt, docs/gait.md). 'coulomb' is a law of "
+      "the leg's compliance; a slide that reverses within the step ends it held; its walking speed "
+      "converges in dt, docs/gait.md). 'coulomb' is a law of "
       "the native mechanics: WorldParams.backend 'bullet' refuses it. Default 'motor'.");
     f("motor_gain", &P::motor_gain,
       "Velocity gain of a leg motor, expressed at the hip [N s/m], in (0, 1e9]: the motor force is "
@@ -282,8 +283,8 @@ struct MillipedeParams {
       "turned on by half a step at swing_speed, comes within the sense distance; a planted leg within "
       "half a step's swing of its front limit is not lifted to make way). The rules are the "
       "same as dt -> 0. With foot_slip 'coulomb' and implicit_bending, 'midstep' keeps the stride (body "
-      "lengths a cycle) and the speed within 2% of their dt -> 0 values to dt = 12 ms, 'start' to 8 ms "
-      "(docs/gait.md). Default 'start'.");
+      "lengths a cycle) within 1% of its dt -> 0 value to dt = 13 ms but the speed within 2% only to "
+      "4 ms; 'start' keeps both within 2% to 10 ms (docs/gait.md). Default 'start'.");
     f("turn_speed", &P::turn_speed,
       "Angular speed at which the head turns toward its objective while its legs swing [rad/s], "
       "in [0, 1000]. Default 3.0.");
