@@ -2,7 +2,7 @@
 the rules, the contacts, the brain or the random stream changes at least one of them.
 
 The fast sibling of ``benchmarks/state_hashes.py`` (15 runs of 60 s, compared by hand
-before and after a change): here twelve runs of 5-28 s (about 3 s in all), pinned. What is hashed is the
+before and after a change): here thirteen runs of 5-28 s (about 3 s in all), pinned. What is hashed is the
 physical state read through the public views (time, step count, and per millipede its
 positions, velocities, headings, leg angles, leg states, leg collision counts, obstacle
 hits and brain mode; the food left and the event log), not the ``get_state()`` blob, whose
@@ -92,6 +92,14 @@ def _lever():
     return w, 28.0
 
 
+def _lever_start():
+    # the accuracy lever with the rules at the step's start, at 10 ms (docs/gait.md, "The
+    # coulomb feet's limit cycle"): the feet's slides that reverse in a step end held
+    w = mp.World(mp.WorldParams(seed=7, integrator="implicit", implicit_bending=True, dt=0.010))
+    w.add_millipede(mp.MillipedeParams(foot_slip="coulomb"), random_legs=True, brain=False)
+    return w, 20.0
+
+
 RUNS = {
     "mixed": _mixed,
     "crowd": _crowd,
@@ -101,6 +109,7 @@ RUNS = {
     "walk_bdf2": lambda: _walk("bdf2"),
     "walk_implicit_bending": lambda: _walk("implicit", implicit_bending=True),
     "walk_lever_midstep": _lever,
+    "walk_lever": _lever_start,
     "forage": _forage,
     "wall": _wall,
     "two_millipedes": _two,
@@ -121,6 +130,7 @@ PINNED = {
     "walk_implicit_bending": "b2c1f5bf369326f1a2fa8c12",
     "walk_implicit_scalar": "babcca1485171797c7155c11",
     "walk_lever_midstep": "8cfbe428edeaf6dd379fd93b",
+    "walk_lever": "0cc46ab044a5ef3380581c9c",
     "wall": "cf3ffca5bb26b5bf4dac962e",
 }
 
