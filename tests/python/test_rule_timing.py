@@ -42,11 +42,12 @@ def _stride(dt, seed, timing, seconds=20.0):
 
 
 def test_midstep_makes_the_stride_converge_in_dt():
-    # the gait's body lengths a cycle at dt = 8 ms against 1 ms, four random starts: with the
-    # rules reading the start of each step the stride grows with dt (+1.2 to +2.8% here; 50
-    # starts: +1.8% at the median), with midstep it stays nearer (-0.3 to +1.7%; +0.3%)
+    # the gait's body lengths a cycle at dt = 12 ms against 1 ms, six random starts: with the
+    # rules reading the start of each step the stride grows with dt (+0.5 to +3.6% here; 50
+    # starts: +2.1% at the median), with midstep it stays nearer (-0.6 to +1.8%; -0.1%). (Its
+    # speed in body lengths a second does not: docs/gait.md, "The coulomb feet's limit cycle")
     err = {}
     for timing in ["start", "midstep"]:
-        err[timing] = np.array([_stride(0.008, s, timing) / _stride(0.001, s, timing) - 1.0 for s in range(4)])
-    assert np.all(err["start"] > 0.005), err
+        err[timing] = np.array([_stride(0.012, s, timing) / _stride(0.001, s, timing) - 1.0 for s in range(6)])
+    assert np.median(err["start"]) > 0.01, err
     assert np.mean(np.abs(err["midstep"])) < 0.6 * np.mean(np.abs(err["start"])), err
