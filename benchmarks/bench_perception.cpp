@@ -72,10 +72,8 @@ struct Scene {
 
 // The default scene: 50 obstacles, 10 food, default control period, a brain; over several
 // fields (one trajectory's cost depends on how long it spends against obstacles).
-// lever: the accuracy lever (dt 8 ms, implicit_bending, foot_slip coulomb: docs/gait.md);
-// midstep_dt > 0: with rule_timing midstep, at that dt [s].
-// lever_dt > 0: the accuracy lever (implicit_bending, foot_slip coulomb) at that dt, with
-// rule_timing midstep if `midstep`
+// lever_dt > 0: the accuracy lever (implicit_bending, foot_slip coulomb: docs/gait.md) at that
+// dt [s], with rule_timing midstep if `midstep`.
 Scene default_scene(int fields, double seconds, bool meshes, double lever_dt = 0.0, bool midstep = false) {
   const bool lever = lever_dt > 0.0;
   double total_wall = 0.0;

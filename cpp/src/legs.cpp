@@ -1148,21 +1148,21 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
         const Eigen::Vector2d dv = body.v[i].head<2>() - sc.slip_v0[i];
         const Eigen::Vector2d T = sc.slip_a[j] - sc.slip_B[j] * dv;
         slips = T.squaredNorm() > sc.slip_cap[j] * sc.slip_cap[j];
-        // a foot that slid on in the step (its force the return, F - S dv) whose stuck trial
-        // at the end points against that force: its slide reversed, so it came to rest within
-        // the step; it ends the step held, and takes the stuck law in the next (the return,
-        // linearised at the step's start, cannot stop a slide: feet whose friction impulse
-        // in a step outgrows their node's speed, mu N dt / m, would flip it every step)
-        // (under bdf2 T is not the solve's end-of-step force, and the rule is not applied)
-        if (slips && sc.slip_euler && sc.slip_law[j] != 0 && T.dot(sc.slip_F[j] - sc.slip_S[j] * dv) < 0.0) {
-          slips = false;
-        }
+        // the force the solve took for a foot that slid on (slip_law 1, 2: the return, F - S dv)
+        const bool returned = sc.slip_law[j] != 0;
+        Eigen::Vector2d F = returned ? Eigen::Vector2d(sc.slip_F[j] - sc.slip_S[j] * dv) : T;
+        // a foot that slid on in the step whose stuck trial at the end points against that
+        // force: its slide reversed, so it came to rest within the step; it ends the step
+        // held, and takes the stuck law in the next (the return, linearised at the step's
+        // start, cannot stop a slide: feet whose friction impulse in a step outgrows their
+        // node's speed, mu N dt / m, would flip it every step). Under bdf2 T is not the
+        // solve's end-of-step force, and the rule is not applied
+        if (slips && sc.slip_euler && returned && T.dot(F) < 0.0) slips = false;
         st.slipping[j] = slips ? 1 : 0;
         if (slips) {
           Eigen::Vector2d rate;
           if (sc.slip_law[j] == 1) {
-            // sliding on: the force the solve took, F - S dv, on the cone; the slide B^-1 (F - T)
-            Eigen::Vector2d F = sc.slip_F[j] - sc.slip_S[j] * dv;
+            // sliding on: the force the solve took, on the cone; the slide B^-1 (F - T)
             const double fn = F.norm();
             if (fn > 0.0) F *= sc.slip_cap[j] / fn;
             rate = sc.slip_B[j].inverse() * (F - T);
