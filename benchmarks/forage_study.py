@@ -79,13 +79,13 @@ def _solid_distance(shape, points, margin=0.01):
     than that from it: what is measured here is how deep anything went, near zero)."""
     points = np.atleast_2d(points)
     if not isinstance(shape, mp.Mesh):
-        return np.array([mp.signed_distance(shape, p)[0] for p in points])
+        return mp.signed_distances(shape, points)[0]
     v = shape.vertices
     near = np.all((points >= v.min(axis=0) - margin) & (points <= v.max(axis=0) + margin), axis=1)
     d = np.full(len(points), np.inf)
     if near.any():
         p = points[near]
-        dn = np.array([mp.signed_distance(shape, q)[0] for q in p])
+        dn = mp.signed_distances(shape, p)[0]
         d[near] = np.where(meshes.inside(shape, p), -dn, dn)
     return d
 
@@ -98,15 +98,22 @@ def _obstacles(w):
 def _depth(obstacles, m):
     """Deepest intrusion into any obstacle [m] of a node's sphere (its contact's penalty
     depth) and of a leg's axis (<= 0: none), as a pair."""
+    node = leg = -np.inf
+    if not obstacles:
+        return node, leg
     r = m.params.body_width / 2
+    x = m.positions
+    centres = np.array([c for _, c in obstacles])
+    # the obstacles whose centre is within 12 cm of a node
+    near = np.flatnonzero(np.min(np.linalg.norm(x[:, None, :2] - centres[None], axis=2), axis=0) <= 0.12)
+    if near.size == 0:
+        return node, leg
     hips, feet = m.leg_geometry()
     s = np.linspace(0.0, 1.0, 7)
     legs = (hips[..., None, :] + s[:, None] * (feet - hips)[..., None, :]).reshape(-1, 3)
-    node = leg = -np.inf
-    for shape, c in obstacles:
-        if np.min(np.linalg.norm(m.positions[:, :2] - c, axis=1)) > 0.12:
-            continue
-        node = max(node, float(np.max(r - _solid_distance(shape, m.positions))))
+    for k in near:
+        shape = obstacles[k][0]
+        node = max(node, float(np.max(r - _solid_distance(shape, x))))
         leg = max(leg, float(np.max(-_solid_distance(shape, legs))))
     return node, leg
 

@@ -215,15 +215,45 @@ void expose_shapes(py::module_& m) {
         return "Mesh(" + std::to_string(m.vertices.rows()) + " vertices, " + std::to_string(m.triangles.rows()) +
                " triangles)";
       });
+  auto shape_of = [](const py::object& shape_object) {
+    Shape shape;
+    if (py::isinstance<Box>(shape_object)) shape = shape_object.cast<Box>();
+    else if (py::isinstance<Sphere>(shape_object)) shape = shape_object.cast<Sphere>();
+    else if (py::isinstance<Cylinder>(shape_object)) shape = shape_object.cast<Cylinder>();
+    else if (py::isinstance<Mesh>(shape_object)) shape = shape_object.cast<Mesh>();
+    else throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + describe(shape_object) + ")");
+    return shape;
+  };
+  m.def(
+      "signed_distances",
+      [shape_of](const py::object& shape_object, const py::object& points) {
+        const Shape shape = shape_of(shape_object);
+        const Vertices p = vertices_from(points, "points");
+        for (Eigen::Index r = 0; r < p.rows(); ++r)
+          for (int c = 0; c < 3; ++c)
+            if (!std::isfinite(p(r, c))) {
+              throw py::value_error(at("points", r, c) + " must be finite (got " + describe(py::float_(p(r, c))) +
+                                    ")");
+            }
+        py::array_t<double> d(p.rows());
+        py::array_t<double> normals({static_cast<py::ssize_t>(p.rows()), static_cast<py::ssize_t>(3)});
+        auto dd = d.mutable_unchecked<1>();
+        auto nn = normals.mutable_unchecked<2>();
+        for (Eigen::Index r = 0; r < p.rows(); ++r) {
+          Eigen::Vector3d n;
+          dd(r) = signed_distance(shape, p.row(r).transpose(), n);
+          for (int c = 0; c < 3; ++c) nn(r, c) = n[c];
+        }
+        return py::make_tuple(d, normals);
+      },
+      py::arg("shape"), py::arg("points"),
+      "signed_distance of many points at once: points [m], an (n, 3) array of finite real numbers (else\n"
+      "ValueError naming the entry); returns (distances [m], (n,), < 0 inside; outward unit normals, (n, 3)),\n"
+      "each row the same numbers as signed_distance(shape, points[i]).");
   m.def(
       "signed_distance",
-      [](const py::object& shape_object, const py::object& point) {
-        Shape shape;
-        if (py::isinstance<Box>(shape_object)) shape = shape_object.cast<Box>();
-        else if (py::isinstance<Sphere>(shape_object)) shape = shape_object.cast<Sphere>();
-        else if (py::isinstance<Cylinder>(shape_object)) shape = shape_object.cast<Cylinder>();
-        else if (py::isinstance<Mesh>(shape_object)) shape = shape_object.cast<Mesh>();
-        else throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + describe(shape_object) + ")");
+      [shape_of](const py::object& shape_object, const py::object& point) {
+        const Shape shape = shape_of(shape_object);
         const Eigen::Vector3d p = to_vec3(point, "point");
         for (int i = 0; i < 3; ++i) {
           if (!std::isfinite(p[i])) {

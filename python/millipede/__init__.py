@@ -42,6 +42,7 @@ from millipede._core import (
     __version__,
     backends,
     signed_distance,
+    signed_distances,
     step_all,
 )
 from millipede import _core, _pickle
@@ -101,6 +102,7 @@ __all__ = [
     "__version__",
     "backends",
     "signed_distance",
+    "signed_distances",
     "step_all",
     "sweep",
 ]

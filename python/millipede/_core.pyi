@@ -337,6 +337,11 @@ def signed_distance(shape: Shape, point: Sequence[float]) -> tuple[float, npt.ND
     """Signed distance [m] from a point (finite, else ValueError) to the shape's surface (< 0 inside) and the outward unit normal.
     A Mesh is a surface: its distance is unsigned (>= 0), the normal points from its nearest point to the point."""
 
+def signed_distances(shape: Shape, points: npt.ArrayLike) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """signed_distance of many points at once: points [m], an (n, 3) array of finite real numbers (else
+    ValueError naming the entry); returns (distances [m], (n,), < 0 inside; outward unit normals, (n, 3)),
+    each row the same numbers as signed_distance(shape, points[i])."""
+
 class Perception:
     """What a millipede sensed at a control tick. Angles rad (+ = left), distances m."""
 

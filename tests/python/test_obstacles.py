@@ -31,6 +31,31 @@ def test_signed_distance():
     assert d == pytest.approx(0.05) and n == pytest.approx([0, 1, 0], abs=1e-12)
 
 
+def test_signed_distances_are_signed_distance_row_by_row():
+    rng = np.random.default_rng(5)
+    points = rng.uniform(-0.2, 0.2, (400, 3))
+    shapes = [mp.Box(center=(0.0, 0.01, 0.02), half_extents=(0.05, 0.03, 0.02), yaw=0.3),
+              mp.Sphere(center=(0.01, 0.0, 0.0), radius=0.05),
+              mp.Cylinder(center=(0.0, 0.0, 0.02), radius=0.04, height=0.05),
+              mp.Mesh(vertices=[[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]],
+                      triangles=[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])]
+    for shape in shapes:
+        d, n = mp.signed_distances(shape, points)
+        assert d.shape == (400,) and n.shape == (400, 3)
+        for k in (0, 17, 399):
+            dk, nk = mp.signed_distance(shape, points[k])
+            assert d[k] == dk and np.array_equal(n[k], nk)
+        assert (d > 0).any() and ((d < 0).any() or isinstance(shape, mp.Mesh))  # a mesh's is unsigned
+    d, n = mp.signed_distances(shapes[1], np.zeros((0, 3)))
+    assert d.shape == (0,) and n.shape == (0, 3)
+    with pytest.raises(ValueError, match=r"points\[1\]\[2\] must be finite"):
+        mp.signed_distances(shapes[0], [[0, 0, 0], [0, 0, math.inf]])
+    with pytest.raises(ValueError, match=r"points must have shape \(n, 3\)"):
+        mp.signed_distances(shapes[0], [0.0, 0.0, 0.0])
+    with pytest.raises(TypeError, match="shape must be"):
+        mp.signed_distances("box", points)
+
+
 def test_a_walking_millipede_does_not_enter_a_wall():
     w = mp.World()
     # no brain: it walks straight on into the wall and goes on pushing against it (with
