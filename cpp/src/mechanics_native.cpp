@@ -1,6 +1,7 @@
 // The native mechanics backend (mechanics.hpp): stage 3 of a step with the library's own
 // dynamics (MODEL.md 1-5): the loads of every body at t, each with its Jacobian, then the
 // chosen integrator, then the planted legs.
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -75,8 +76,10 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
                     w.loads);
     }
     add_ground_contacts(w.ground, c.model, c.state, p.dt, is_explicit, w.loads);
+    w.speculative.clear();
+    SpeculativeContacts* speculative = is_explicit ? nullptr : &w.speculative;
     bool hit = add_obstacle_contacts(w.obstacles, c.near_obstacles, w.ground, c.model, c.state, p.dt, is_explicit,
-                                     w.loads);
+                                     w.loads, speculative);
     // the other millipedes: a penalty between node spheres (the ground's contact
     // parameters), the other node held where it was at the start of the step
     for (const auto& t : c.touches) {
@@ -102,7 +105,8 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
           const auto j = static_cast<std::size_t>(2 * node + side);
           hit = add_leg_obstacle_contact(w.obstacles, ids, count, w.ground, c.model, node, w.leg_scratch.hip[j],
                                          w.leg_scratch.next_foot[j], c.legs.radius,
-                                         c.state.v[static_cast<std::size_t>(node)], p.dt, is_explicit, w.loads) ||
+                                         c.state.v[static_cast<std::size_t>(node)], p.dt, is_explicit, w.loads,
+                                         speculative) ||
                 hit;
         }
       }
@@ -111,16 +115,77 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
     sw.lap(w.profile.loads);
 
     // 3b. integrate
-    bool solved = true;
-    switch (p.integrator) {
-      case Integrator::implicit:
-        solved = step_implicit(c.model, w.loads, p.dt, c.state, w.ws, p.implicit_bending);
-        break;
-      case Integrator::implicit_scalar:
-        solved = step_implicit_scalar(c.model, w.loads, p.dt, c.state, w.ws);
-        break;
-      case Integrator::explicit_euler: solved = step_explicit(c.model, w.loads, p.dt, c.state, w.ws); break;
-      case Integrator::bdf2: solved = step_bdf2(c.model, w.loads, p.dt, c.state, c.history, w.ws); break;
+    const auto n = static_cast<std::size_t>(c.model.n);
+    const bool bdf2 = p.integrator == Integrator::bdf2;
+    const bool speculating = !w.speculative.empty();
+    if (speculating) {  // the state before the solve, to solve again from it
+      std::copy_n(c.state.x.begin(), n, w.presolve.x.begin());
+      std::copy_n(c.state.v.begin(), n, w.presolve.v.begin());
+      if (bdf2) {
+        std::copy_n(c.history.dx.begin(), n, w.presolve_history.dx.begin());
+        std::copy_n(c.history.dv.begin(), n, w.presolve_history.dv.begin());
+        w.presolve_history.valid = c.history.valid;
+      }
+    }
+    auto solve = [&]() {
+      switch (p.integrator) {
+        case Integrator::implicit: return step_implicit(c.model, w.loads, p.dt, c.state, w.ws, p.implicit_bending);
+        case Integrator::implicit_scalar: return step_implicit_scalar(c.model, w.loads, p.dt, c.state, w.ws);
+        case Integrator::explicit_euler: return step_explicit(c.model, w.loads, p.dt, c.state, w.ws);
+        case Integrator::bdf2: return step_bdf2(c.model, w.loads, p.dt, c.state, c.history, w.ws);
+      }
+      return true;
+    };
+    bool solved = solve();
+    // The speculative contacts after the solve: one whose node ends the step outside the
+    // obstacle, or whose force there would pull (the penalty, linearised, drew the node on
+    // to an obstacle it did not reach), is taken out and the step solved again from the same
+    // state (a few rounds at most, each only dropping); then one whose node, without it,
+    // ends inside acts after all (solved once more: no contact missed, none that pulls).
+    auto restart = [&]() {
+      std::copy_n(w.presolve.x.begin(), n, c.state.x.begin());
+      std::copy_n(w.presolve.v.begin(), n, c.state.v.begin());
+      if (bdf2) {
+        std::copy_n(w.presolve_history.dx.begin(), n, c.history.dx.begin());
+        std::copy_n(w.presolve_history.dv.begin(), n, c.history.dv.begin());
+        c.history.valid = w.presolve_history.valid;
+      }
+      return solve();
+    };
+    auto end_depth = [&](const SpeculativeContact& s) {
+      const auto i = static_cast<std::size_t>(s.node);
+      return s.depth - s.n.dot(c.state.x[i] - w.presolve.x[i]);
+    };
+    bool dropped_any = false;
+    for (int round = 0; speculating && solved && round < 4; ++round) {
+      bool dropped = false;
+      for (SpeculativeContact& s : w.speculative) {
+        if (!s.active) continue;
+        const auto i = static_cast<std::size_t>(s.node);
+        const double depth = end_depth(s);
+        if (depth > 0.0 && w.ground.stiffness * depth - w.ground.damping * s.n.dot(c.state.v[i]) >= 0.0) continue;
+        s.active = false;
+        w.loads.f[i] -= s.f;
+        w.loads.K[i] -= s.K;
+        w.loads.C[i] -= s.C;
+        dropped = true;
+      }
+      if (!dropped) break;
+      dropped_any = true;
+      solved = restart();
+    }
+    if (dropped_any && solved) {
+      bool restored = false;
+      for (SpeculativeContact& s : w.speculative) {
+        if (s.active || !(end_depth(s) > 0.0)) continue;
+        const auto i = static_cast<std::size_t>(s.node);
+        s.active = true;
+        w.loads.f[i] += s.f;
+        w.loads.K[i] += s.K;
+        w.loads.C[i] += s.C;
+        restored = true;
+      }
+      if (restored) solved = restart();
     }
 
     sw.lap(w.profile.solve);

@@ -319,7 +319,8 @@ bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen:
 }
 
 bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
-                           const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads) {
+                           const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads,
+                           SpeculativeContacts* speculative) {
   if (candidates.empty()) return false;
   bool touched = false;
   const auto count = candidates.size();
@@ -348,14 +349,18 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
       Eigen::Matrix3d K = contact.stiffness * P;
       Eigen::Matrix3d C = contact.damping * P;
       loads.f[i] += fn * n;
+      Eigen::Vector3d f = fn * n;  // (what it adds, for a speculative contact's record)
       if (contact.friction > 0.0) {
         const Eigen::Vector3d vt = v - vn * n;
         double ct = contact.friction * normal / std::max(vt.norm(), contact.slip_speed);
         if (is_explicit) ct = std::min(ct, model.mass[i] / dt);
         loads.f[i] -= ct * vt;
+        f -= ct * vt;
         C += ct * (Eigen::Matrix3d::Identity() - P);
       }
       loads.add_jacobian(k, K, C);
+      if (speculative && depth < 0.0 && speculative->size() < speculative->capacity())
+        speculative->push_back({k, depth, n, f, K, C, true});
       touched = touched || depth > 0.0;
     };
     for (std::size_t c = 0; c < count;) {
@@ -458,7 +463,8 @@ double ObstacleSet::nearest_along(int id, const Eigen::Vector3d& a, const Eigen:
 
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
-                              double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads) {
+                              double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads,
+                              SpeculativeContacts* speculative) {
   bool touched = false;
   const auto i = static_cast<std::size_t>(node);
   // what the leg, carried by its node, can travel in the step (implicit: a contact that
@@ -504,6 +510,9 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
     }
     loads.f[i] += fn * n;
     loads.add_jacobian(node, contact.stiffness * (n * n.transpose()), contact.damping * (n * n.transpose()));
+    if (speculative && depth < 0.0 && speculative->size() < speculative->capacity())
+      speculative->push_back({node, depth, n, fn * n, contact.stiffness * (n * n.transpose()),
+                              contact.damping * (n * n.transpose()), true});
     touched = touched || depth > 0.0;
   }
   return touched;

@@ -216,13 +216,35 @@ class ObstacleSet {
   mutable int memo_next_ = 0;
 };
 
+// The speculative contacts of a step: those that act (predictive activation, implicit
+// integrators) on a node, or a leg and its node, that is outside the obstacle at the start
+// of the step, because it is predicted to be in contact at its end. The prediction (the
+// node's velocity and its loads so far, as in free flight) ignores what the solve will
+// hold the node with (its links, its planted legs), so at a large dt it can activate a
+// contact that the node does not reach: linearised, its penalty then pulls the node onto
+// the obstacle. Each such contact is kept here, with what it added to the loads, so that
+// after the solve a contact whose end-of-step force would pull is taken out of the loads
+// and the step solved again (mechanics_native.cpp). Sized once (reserve): an entry past
+// the capacity is not kept (its contact stays, as before).
+struct SpeculativeContact {
+  int node;
+  double depth;       // at the start of the step [m] (< 0: outside)
+  Eigen::Vector3d n;  // outward normal
+  Eigen::Vector3d f;  // what it added to loads.f[node] [N]
+  Eigen::Matrix3d K;  // and to the node's Jacobian blocks
+  Eigen::Matrix3d C;
+  bool active;
+};
+using SpeculativeContacts = std::vector<SpeculativeContact>;
+
 // Adds the contacts of the nodes with the pieces in `candidates` (see ObstacleSet::
 // query_box) to loads, with the ground's contact parameters. Returns whether any node
 // touched one. A mesh touches a node once per face it presses on (a node in a concave
 // corner feels both walls) or, if it presses on no face, once at its nearest edge or
 // vertex: not once per triangle, which would double the push along every shared edge.
 bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
-                           const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads);
+                           const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads,
+                           SpeculativeContacts* speculative = nullptr);
 
 // The smallest signed distance from the segment a-b to the shape [m], and the outward normal
 // there. The shapes are convex, so the signed distance is convex along the segment: its
@@ -240,6 +262,7 @@ double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::
 // touched.
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
-                              double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads);
+                              double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads,
+                              SpeculativeContacts* speculative = nullptr);
 
 }  // namespace millipede

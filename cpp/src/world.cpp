@@ -352,6 +352,9 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
     impl_->leg_scratch.resize(n);
     impl_->loads.resize(n);
     impl_->ws.resize(n, impl_->params.integrator, impl_->params.implicit_bending);
+    impl_->presolve.resize(n);
+    if (impl_->params.integrator == Integrator::bdf2) impl_->presolve_history.resize(n);
+    impl_->speculative.reserve(static_cast<std::size_t>(8 * n + 64));
     impl_->scratch_n = n;
   }
   if (impl_->mechanics->steps_each_body() && !impl_->creatures.empty()) {

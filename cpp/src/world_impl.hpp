@@ -140,6 +140,11 @@ struct World::Impl {
   LegScratch leg_scratch;
   Loads loads;
   Workspace ws;
+  // the step's speculative contacts (obstacles.hpp), and the body's state before its solve,
+  // to solve again without those that would pull (native backend, implicit integrators)
+  SpeculativeContacts speculative;
+  BodyState presolve;
+  BodyHistory presolve_history;
   int scratch_n = 0;  // sections the shared scratch is sized for
 
   // The legs' scratch of body c in this world's backend.

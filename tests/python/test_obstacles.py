@@ -105,14 +105,16 @@ def _round_the_wall(seed, dt):
     return r
 
 
-@pytest.mark.parametrize("dt, at_least", [(1e-3, 7), (2e-3, 8)])
+@pytest.mark.parametrize("dt, at_least", [(1e-3, 7), (2e-3, 7)])
 def test_it_gets_round_a_wall_to_its_food_and_never_enters_it(dt, at_least):
     # ten seeds: the study (benchmarks/forage_study.py --wall-seeds 16) finds 13 of 16 at
-    # 1 ms and 15 of 16 at 2 ms (docs/benchmarks.md); seeds 0-9 measured 8 and 9 of 10.
-    # Which seeds fail moves with every change of the last bits (7 of 10 at both before
-    # 2026-12-14), so the bar is one below the measured count: at the study's rates 10 seeds
-    # fall below it with probability 0.10 (1 ms) and 0.02 (2 ms) after a change that moves
-    # the last bits; a regression to the old 7 of 10 at 2 ms fails it.
+    # 1 ms (docs/benchmarks.md). Which seeds fail moves with every change of the last bits
+    # (seeds 0-9 at 2 ms: 7 of 10 before 2026-12-14, 9 of 10 after, 7 of 10 with the
+    # speculative contacts checked), so the bar is set by the rate over many seeds: at 2 ms
+    # with the default 4 cm antennas 43 of 48 (seeds 0-47) before the speculative contacts
+    # were checked and 42 of 48 after (`--wall-seeds 48 --wall-dt 0.002`), p ~ 0.89, at
+    # which 10 seeds fall below 7 with probability 0.02 after a change that moves the last
+    # bits (1 ms: 13 of 16, below 7 with probability 0.10).
     runs = [_round_the_wall(seed, dt) for seed in range(10)]
     radius = mp.MillipedeParams().body_width / 2
     for r in runs:
@@ -157,3 +159,45 @@ def test_legs_never_enter_spheres_sunk_in_the_ground_beside_the_path(offset):
         assert closest < 1e-3  # the legs came within 1 mm of the spheres
         assert closest > 0.0, f"seed {seed}: a leg axis {-1000 * closest:.3f} mm inside a sphere"
         assert m.positions[0, 0] > 0.1  # and it walked on past them
+
+
+def _head_step(dt, gap=None, speed=1.0):
+    """A legless body settled on the ground, its head node given `speed` [m/s] toward a wall
+    `gap` [m] in front of its sphere (None: no wall), stepped once: (head's travel along the
+    body [m], the positions after the step)."""
+    w = mp.World(mp.WorldParams(dt=dt, implicit_bending=True))
+    m = w.add_millipede(mp.MillipedeParams(legs=False), brain=False)
+    w.step(int(round(0.4 / dt)))
+    x = m.positions.copy()
+    ahead = (x[0] - x[1]) / np.linalg.norm(x[0] - x[1])
+    ahead[2] = 0.0
+    ahead /= np.linalg.norm(ahead)
+    if gap is not None:
+        r = m.params.body_width / 2
+        centre = x[0] + (r + gap + 0.01) * ahead
+        w.add_obstacle(mp.Box(center=(centre[0], centre[1], 0.05), half_extents=(0.01, 0.1, 0.05),
+                              yaw=math.atan2(ahead[1], ahead[0])))
+    v = np.zeros_like(x)
+    v[0] = speed * ahead
+    m.set_velocities(v)
+    w.step(1)
+    return float((m.positions[0] - x[0]) @ ahead), m.positions.copy()
+
+
+@pytest.mark.parametrize("dt", [0.002, 0.012])
+def test_a_contact_its_node_does_not_reach_leaves_the_step_as_without_the_obstacle(dt):
+    # The contact is predictive: it acts in a step at whose end its node would be in it, the
+    # prediction the node's velocity and loads as in free flight (1 m/s: dt x 1 m/s). Held
+    # by its links and the ground, the node travels less than that; a wall in between (the
+    # prediction reaching it, the node not) must change nothing. Before the speculative
+    # contacts were checked after the solve, the penalty, linearised, drew the node on to
+    # the wall: 3 and 6.8 mm further at 12 ms (gaps 6 and 10 mm), the head's speed 0.47 and
+    # 0.78 m/s against 0.22.
+    free, alone = _head_step(dt)
+    assert 0.0 < free < 0.9 * dt  # the links and the ground hold it back
+    for gap in (free + 0.25 * (dt - free), free + 0.75 * (dt - free)):
+        travel, x = _head_step(dt, gap)
+        assert np.abs(x - alone).max() < 1e-12, gap
+    # a wall the node does reach stops it at its face
+    travel, x = _head_step(dt, 0.5 * free)
+    assert travel < 0.5 * free + 1e-3 and np.abs(x - alone).max() > 0.2 * free

@@ -2,7 +2,7 @@
 the rules, the contacts, the brain or the random stream changes at least one of them.
 
 The fast sibling of ``benchmarks/state_hashes.py`` (15 runs of 60 s, compared by hand
-before and after a change): here thirteen runs of 5-28 s (about 3 s in all), pinned. What is hashed is the
+before and after a change): here fourteen runs of 5-28 s (about 4 s in all), pinned. What is hashed is the
 physical state read through the public views (time, step count, and per millipede its
 positions, velocities, headings, leg angles, leg states, leg collision counts, obstacle
 hits and brain mode; the food left and the event log), not the ``get_state()`` blob, whose
@@ -40,6 +40,15 @@ def _walk(integrator, seconds=10.0, params=None, **world):
 def _forage():
     # obstacles met in the run (27 hits), food found (one eaten) and the brain's modes
     w = scenes.forage(obstacles=16, food=8, half_size=0.3, seed=4)
+    return w, 20.0
+
+
+def _forage_lever():
+    # the forage scene under the accuracy lever at 12 ms: speculative obstacle contacts
+    # (predicted from up to dt^2 |f| / m away) dropped after the solve and the step solved
+    # again (MODEL.md 5)
+    w = scenes.forage(obstacles=16, food=8, half_size=0.3, seed=4, dt=0.012,
+                      params=mp.MillipedeParams(foot_slip="coulomb"), world=mp.WorldParams(implicit_bending=True))
     return w, 20.0
 
 
@@ -111,6 +120,7 @@ RUNS = {
     "walk_lever_midstep": _lever,
     "walk_lever": _lever_start,
     "forage": _forage,
+    "forage_lever": _forage_lever,
     "wall": _wall,
     "two_millipedes": _two,
     "terrain": _terrain,
@@ -119,9 +129,10 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "mixed": "f6253e1c84c42a7526017ebe",
+    "mixed": "6af78c34d326b3bd9d2e5592",
     "crowd": "3e854c4501e7273ed6c5af32",
-    "forage": "52bde8038549730a68b5abfe",
+    "forage": "884497419a579e42c64fb547",
+    "forage_lever": "7f3fd66ffb19b97b28fe02bf",
     "terrain": "3f5c3180eef8ee19fd110d2d",
     "two_millipedes": "6ac224bf8f8e357c3fc44839",
     "walk_bdf2": "8f59c2a7cd269ccbdd9357fc",
@@ -131,7 +142,7 @@ PINNED = {
     "walk_implicit_scalar": "babcca1485171797c7155c11",
     "walk_lever_midstep": "8cfbe428edeaf6dd379fd93b",
     "walk_lever": "0cc46ab044a5ef3380581c9c",
-    "wall": "cf3ffca5bb26b5bf4dac962e",
+    "wall": "3626958c0b86a8356be01088",
 }
 
 
