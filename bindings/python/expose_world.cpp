@@ -491,6 +491,10 @@ void expose_world(py::module_& m) {
       .def_readonly("other", &Profile::other, "Eating and the recorders [s].")
       .def_readonly("step", &Profile::step, "All of World.step (the stages above and the rest) [s].")
       .def_readonly("steps", &Profile::steps, "Steps taken while profiling.")
+      .def_readonly("resolves", &Profile::resolves,
+                    "3b. solves of a body's step repeated while profiling (native backend): a speculative obstacle\n"
+                    "contact (predicted, its node outside at the start of the step) that the node did not reach, or\n"
+                    "whose force would pull, taken out and the step solved again (MODEL.md 5).")
       .def(
           "as_dict",
           [](const Profile& p) {
@@ -498,13 +502,13 @@ void expose_world(py::module_& m) {
             d["control"] = p.control, d["near"] = p.near, d["legs"] = p.legs, d["mechanics"] = p.mechanics;
             d["loads"] = p.loads, d["solve"] = p.solve, d["update"] = p.update, d["headings"] = p.headings;
             d["check"] = p.check, d["legless"] = p.legless, d["other"] = p.other, d["step"] = p.step;
-            d["steps"] = p.steps;
+            d["steps"] = p.steps, d["resolves"] = p.resolves;
             return d;
           },
-          "The timers as a dict {name: seconds} (and 'steps': the count).")
+          "The timers as a dict {name: seconds} (and the counts 'steps' and 'resolves').")
       .def("__repr__", [](const Profile& p) {
         auto f = [](double v) { return std::to_string(v); };
-        return "Profile(steps=" + std::to_string(p.steps) + ", step=" + f(p.step) + ", control=" + f(p.control) +
+        return "Profile(steps=" + std::to_string(p.steps) + ", resolves=" + std::to_string(p.resolves) + ", step=" + f(p.step) + ", control=" + f(p.control) +
                ", near=" + f(p.near) + ", legs=" + f(p.legs) + ", mechanics=" + f(p.mechanics) +
                " (loads=" + f(p.loads) + ", solve=" + f(p.solve) + ", update=" + f(p.update) +
                "), headings=" + f(p.headings) + ", check=" + f(p.check) + ", legless=" + f(p.legless) +

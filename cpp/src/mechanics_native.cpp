@@ -106,7 +106,7 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
           hit = add_leg_obstacle_contact(w.obstacles, ids, count, w.ground, c.model, node, w.leg_scratch.hip[j],
                                          w.leg_scratch.next_foot[j], c.legs.radius,
                                          c.state.v[static_cast<std::size_t>(node)], p.dt, is_explicit, w.loads,
-                                         speculative) ||
+                                         speculative, !c.leg_state.stance[j]) ||
                 hit;
         }
       }
@@ -154,7 +154,7 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
     };
     auto end_depth = [&](const SpeculativeContact& s) {
       const auto i = static_cast<std::size_t>(s.node);
-      return s.depth - s.n.dot(c.state.x[i] - w.presolve.x[i]);
+      return speculative_depth(w.obstacles, s, c.state.x[i] - w.presolve.x[i]);
     };
     bool dropped_any = false;
     for (int round = 0; speculating && solved && round < 4; ++round) {
@@ -172,6 +172,7 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
       }
       if (!dropped) break;
       dropped_any = true;
+      if (w.profiling) ++w.profile.resolves;
       solved = restart();
     }
     if (dropped_any && solved) {
@@ -185,7 +186,10 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
         w.loads.C[i] += s.C;
         restored = true;
       }
-      if (restored) solved = restart();
+      if (restored) {
+        if (w.profiling) ++w.profile.resolves;
+        solved = restart();
+      }
     }
 
     sw.lap(w.profile.solve);

@@ -329,8 +329,8 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
     const Eigen::Vector3d& x = state.x[i];
     const Eigen::Vector3d& v = state.v[i];
     const double reach = model.radius + dt * v.norm();
-    // the contact of node k at signed distance sd along the surface's normal n
-    auto press = [&](double sd, const Eigen::Vector3d& n) {
+    // the contact of node k at signed distance sd along the surface's normal n (piece id)
+    auto press = [&](double sd, const Eigen::Vector3d& n, int id) {
       const double depth = model.radius - sd;
       const double vn = v.dot(n);
       const double fn = contact.stiffness * depth - contact.damping * vn;
@@ -360,7 +360,7 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
       }
       loads.add_jacobian(k, K, C);
       if (speculative && depth < 0.0 && speculative->size() < speculative->capacity())
-        speculative->push_back({k, depth, n, f, K, C, true});
+        speculative->push_back({k, id, depth, n, f, K, C, model.radius, x, x, false, false, true});
       touched = touched || depth > 0.0;
     };
     for (std::size_t c = 0; c < count;) {
@@ -370,7 +370,7 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
         if (!obstacles.near_capsule(id, x, x, reach)) continue;
         Eigen::Vector3d n;
         const double sd = obstacles.distance(id, x, n);
-        press(sd, n);
+        press(sd, n, id);
         continue;
       }
       // a mesh: its triangles among the candidates come together (consecutive ids). Every
@@ -380,6 +380,7 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
       while (end < count && obstacles.owner(candidates[end]) == mesh) ++end;
       bool face = false;
       double nearest = HUGE_VAL;
+      int nearest_id = -1;
       Eigen::Vector3d nearest_n = Eigen::Vector3d::UnitZ();
       for (; c < end; ++c) {
         const int t = candidates[c];
@@ -392,15 +393,21 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
         if (d > reach) continue;
         if (feature == 0) {
           face = true;
-          press(d, n);
+          press(d, n, t);
         } else if (d < nearest) {
-          nearest = d, nearest_n = n;
+          nearest = d, nearest_n = n, nearest_id = t;
         }
       }
-      if (!face && nearest < HUGE_VAL) press(nearest, nearest_n);
+      if (!face && nearest < HUGE_VAL) press(nearest, nearest_n, nearest_id);
     }
   }
   return touched;
+}
+
+double speculative_depth(const ObstacleSet& obstacles, const SpeculativeContact& s, const Eigen::Vector3d& dx) {
+  Eigen::Vector3d n;
+  if (!s.leg) return s.radius - obstacles.distance(s.obstacle, s.a + dx, n);
+  return s.radius - obstacles.nearest_along(s.obstacle, s.a + dx, s.foot_moves ? Eigen::Vector3d(s.b + dx) : s.b, n);
 }
 
 namespace {
@@ -464,7 +471,7 @@ double ObstacleSet::nearest_along(int id, const Eigen::Vector3d& a, const Eigen:
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
                               double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads,
-                              SpeculativeContacts* speculative) {
+                              SpeculativeContacts* speculative, bool foot_moves) {
   bool touched = false;
   const auto i = static_cast<std::size_t>(node);
   // what the leg, carried by its node, can travel in the step (implicit: a contact that
@@ -475,6 +482,7 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
     double mid;
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     double depth;
+    int piece = id;
     if (!obstacles.is_triangle(id)) {
       ++c;
       if (obstacles.apart(id, hip, foot, reach, mid)) continue;
@@ -489,7 +497,7 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
         if (obstacles.apart(candidates[c], hip, foot, reach, mid)) continue;
         Eigen::Vector3d nt;
         const double d = obstacles.nearest_along(candidates[c], hip, foot, nt);
-        if (d <= reach && d < nearest) nearest = d, n = nt;
+        if (d <= reach && d < nearest) nearest = d, n = nt, piece = candidates[c];
       }
       if (nearest == HUGE_VAL) continue;
       depth = r - nearest;
@@ -511,8 +519,8 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
     loads.f[i] += fn * n;
     loads.add_jacobian(node, contact.stiffness * (n * n.transpose()), contact.damping * (n * n.transpose()));
     if (speculative && depth < 0.0 && speculative->size() < speculative->capacity())
-      speculative->push_back({node, depth, n, fn * n, contact.stiffness * (n * n.transpose()),
-                              contact.damping * (n * n.transpose()), true});
+      speculative->push_back({node, piece, depth, n, fn * n, contact.stiffness * (n * n.transpose()),
+                              contact.damping * (n * n.transpose()), r, hip, foot, true, foot_moves, true});
     touched = touched || depth > 0.0;
   }
   return touched;

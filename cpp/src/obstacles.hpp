@@ -228,14 +228,24 @@ class ObstacleSet {
 // the capacity is not kept (its contact stays, as before).
 struct SpeculativeContact {
   int node;
+  int obstacle;       // the piece (a mesh: the triangle) it was found with
   double depth;       // at the start of the step [m] (< 0: outside)
   Eigen::Vector3d n;  // outward normal
   Eigen::Vector3d f;  // what it added to loads.f[node] [N]
   Eigen::Matrix3d K;  // and to the node's Jacobian blocks
   Eigen::Matrix3d C;
+  double radius;      // of the node's sphere or the leg's capsule [m]
+  Eigen::Vector3d a;  // the node at the start of the step, or the leg's hip [m]
+  Eigen::Vector3d b;  // the leg's foot at the end of the step (as the contact saw it) [m]
+  bool leg;
+  bool foot_moves;    // a swinging leg: the foot moves with its node (a planted one stays)
   bool active;
 };
 using SpeculativeContacts = std::vector<SpeculativeContact>;
+
+// The depth [m] of a speculative contact at the end of the step, its node moved by dx: the
+// node's sphere, or the leg from its hip moved by dx to its foot (moved too if it swings).
+double speculative_depth(const ObstacleSet& obstacles, const SpeculativeContact& s, const Eigen::Vector3d& dx);
 
 // Adds the contacts of the nodes with the pieces in `candidates` (see ObstacleSet::
 // query_box) to loads, with the ground's contact parameters. Returns whether any node
@@ -263,6 +273,6 @@ double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::
 bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
                               const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
                               double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads,
-                              SpeculativeContacts* speculative = nullptr);
+                              SpeculativeContacts* speculative = nullptr, bool foot_moves = false);
 
 }  // namespace millipede

@@ -485,8 +485,14 @@ class Profile:
     @property
     def steps(self) -> int:
         """Steps taken while profiling."""
+    @property
+    def resolves(self) -> int:
+        """3b. solves of a body's step repeated while profiling (native backend): a speculative obstacle
+        contact (predicted, its node outside at the start of the step) that the node did not reach, or
+        whose force would pull, taken out and the step solved again (MODEL.md 5).
+        """
     def as_dict(self) -> dict[str, float]:
-        """The timers as a dict {name: seconds} (and 'steps': the count)."""
+        """The timers as a dict {name: seconds} (and the counts 'steps' and 'resolves')."""
 
 class Millipede:
     """A handle to one millipede of a World."""

@@ -64,3 +64,23 @@ def test_profiling_takes_a_bool():
     w = walking_world(False)
     with pytest.raises(TypeError, match="profiling"):
         w.profiling = "yes"
+
+
+def test_profile_counts_the_steps_solved_again_for_speculative_contacts():
+    # in the open nothing is solved twice; among obstacles at 12 ms some speculative contacts
+    # (predicted from dt^2 |f| / m away) are not reached and their steps solved again
+    from millipede import scenes
+
+    w = walking_world(True)
+    open_field = mp.World(mp.WorldParams(dt=0.012, implicit_bending=True))
+    open_field.add_millipede(random_legs=True, brain=False)
+    open_field.profiling = True
+    open_field.step(500)
+    assert open_field.profile.resolves == 0
+    w = scenes.forage(obstacles=16, food=8, half_size=0.3, seed=4, dt=0.012,
+                      world=mp.WorldParams(implicit_bending=True))
+    w.profiling = True
+    w.step(1500)
+    p = w.profile
+    assert 0 < p.resolves < p.steps * len(w.millipedes)
+    assert p.as_dict()["resolves"] == p.resolves and f"resolves={p.resolves}" in repr(p)

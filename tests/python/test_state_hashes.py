@@ -129,10 +129,10 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "mixed": "6af78c34d326b3bd9d2e5592",
+    "mixed": "a40c300160a39a334e4b151e",
     "crowd": "3e854c4501e7273ed6c5af32",
-    "forage": "884497419a579e42c64fb547",
-    "forage_lever": "7f3fd66ffb19b97b28fe02bf",
+    "forage": "fd728d74b4771c2a3f6d84fd",
+    "forage_lever": "edcd54b6486b75efec05d52f",
     "terrain": "3f5c3180eef8ee19fd110d2d",
     "two_millipedes": "6ac224bf8f8e357c3fc44839",
     "walk_bdf2": "8f59c2a7cd269ccbdd9357fc",

@@ -270,6 +270,9 @@ struct Profile {
   double other = 0.0;      ///< eating and the recorders [s]
   double step = 0.0;       ///< all of World::step (the stages above and the rest) [s]
   std::int64_t steps = 0;  ///< steps taken while profiling
+  /// 3b. bodies' steps solved again while profiling (native backend): a speculative obstacle
+  /// contact that its node did not reach, or whose force would pull, taken out (MODEL.md 5)
+  std::int64_t resolves = 0;
 };
 
 /// A height-field terrain as set by World::set_height_field (nx = 0: none).
