@@ -493,8 +493,8 @@ void expose_world(py::module_& m) {
       .def_readonly("steps", &Profile::steps, "Steps taken while profiling.")
       .def_readonly("resolves", &Profile::resolves,
                     "3b. solves of a body's step repeated while profiling (native backend): a speculative obstacle\n"
-                    "contact (predicted, its node outside at the start of the step) that the node did not reach, or\n"
-                    "whose force would pull, taken out and the step solved again (MODEL.md 5).")
+                    "contact that the node did not reach, or whose force would pull, taken out, or one the prediction\n"
+                    "withheld that the node did not leave put in, and the step solved again (MODEL.md 5).")
       .def(
           "as_dict",
           [](const Profile& p) {

@@ -137,11 +137,13 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
       return true;
     };
     bool solved = solve();
-    // The speculative contacts after the solve: one whose node ends the step outside the
-    // obstacle, or whose force there would pull (the penalty, linearised, drew the node on
-    // to an obstacle it did not reach), is taken out and the step solved again from the same
-    // state (a few rounds at most, each only dropping); then one whose node, without it,
-    // ends inside acts after all (solved once more: no contact missed, none that pulls).
+    // The speculative contacts after the solve (obstacles.hpp): one that acts but ends the
+    // step outside the obstacle, or whose force there would pull (the penalty, linearised,
+    // drew the node on to an obstacle it did not reach), is taken out; one withheld that
+    // ends in contact with a force that pushes (the node did not leave as predicted) is put
+    // in; and the step solved again from the same state (a few rounds at most). If the
+    // rounds run out with the last solve unchecked, every one that ends in contact acts
+    // (solved once more): no contact missed.
     auto restart = [&]() {
       std::copy_n(w.presolve.x.begin(), n, c.state.x.begin());
       std::copy_n(w.presolve.v.begin(), n, c.state.v.begin());
@@ -156,37 +158,42 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
       const auto i = static_cast<std::size_t>(s.node);
       return speculative_depth(w.obstacles, s, c.state.x[i] - w.presolve.x[i]);
     };
-    bool dropped_any = false;
-    for (int round = 0; speculating && solved && round < 4; ++round) {
-      bool dropped = false;
+    auto set_active = [&](SpeculativeContact& s, bool on) {
+      const auto i = static_cast<std::size_t>(s.node);
+      const double sign = on ? 1.0 : -1.0;
+      s.active = on;
+      w.loads.f[i] += sign * s.f;
+      w.loads.K[i] += sign * s.K;
+      w.loads.C[i] += sign * s.C;
+      if (on) w.loads.has[i] = 1;  // (a withheld contact may be the node's first Jacobian)
+    };
+    bool unchecked = speculating && solved;
+    for (int round = 0; unchecked && round < 4; ++round) {
+      bool changed = false;
       for (SpeculativeContact& s : w.speculative) {
-        if (!s.active) continue;
         const auto i = static_cast<std::size_t>(s.node);
         const double depth = end_depth(s);
-        if (depth > 0.0 && w.ground.stiffness * depth - w.ground.damping * s.n.dot(c.state.v[i]) >= 0.0) continue;
-        s.active = false;
-        w.loads.f[i] -= s.f;
-        w.loads.K[i] -= s.K;
-        w.loads.C[i] -= s.C;
-        dropped = true;
+        const bool acts = depth > 0.0 && w.ground.stiffness * depth - w.ground.damping * s.n.dot(c.state.v[i]) >= 0.0;
+        if (acts == s.active) continue;
+        set_active(s, acts);
+        changed = true;
       }
-      if (!dropped) break;
-      dropped_any = true;
+      if (!changed) {
+        unchecked = false;
+        break;
+      }
       if (w.profiling) ++w.profile.resolves;
       solved = restart();
+      unchecked = solved;
     }
-    if (dropped_any && solved) {
-      bool restored = false;
+    if (unchecked) {
+      bool added = false;
       for (SpeculativeContact& s : w.speculative) {
         if (s.active || !(end_depth(s) > 0.0)) continue;
-        const auto i = static_cast<std::size_t>(s.node);
-        s.active = true;
-        w.loads.f[i] += s.f;
-        w.loads.K[i] += s.K;
-        w.loads.C[i] += s.C;
-        restored = true;
+        set_active(s, true);
+        added = true;
       }
-      if (restored) {
+      if (added) {
         if (w.profiling) ++w.profile.resolves;
         solved = restart();
       }

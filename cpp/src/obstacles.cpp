@@ -342,7 +342,15 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
         // predictive, as for the ground (contacts.cpp): acts in a step at whose end the
         // node would be in contact
         const double vn_free = vn + dt * loads.f[i].dot(n) / model.mass[i];
-        if (depth - dt * vn_free <= 0.0) return;
+        if (depth - dt * vn_free <= 0.0) {
+          // withheld on the prediction: kept, to act after all if the node ends in contact
+          if (speculative && depth >= model.radius - reach && speculative->size() < speculative->capacity()) {
+            const Eigen::Matrix3d P = n * n.transpose();
+            speculative->push_back({k, id, depth, n, fn * n, contact.stiffness * P, contact.damping * P, model.radius,
+                                    x, x, false, false, false});
+          }
+          return;
+        }
         normal = std::max(0.0, contact.stiffness * (depth - dt * vn_free));
       }
       const Eigen::Matrix3d P = n * n.transpose();
@@ -514,7 +522,14 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
       // only once the leg was in, a node flung at the obstacle (0.4 m/s, a section whose
       // legs had all lifted) carried its leg 0.16 mm in before the push began.
       const double vn_free = vn + dt * loads.f[i].dot(n) / model.mass[i];
-      if (depth - dt * vn_free <= 0.0) continue;
+      if (depth - dt * vn_free <= 0.0) {
+        // withheld on the prediction (the node's free flight would take the leg out): kept,
+        // to act after all if the leg ends the step in contact
+        if (speculative && depth >= r - reach && speculative->size() < speculative->capacity())
+          speculative->push_back({node, piece, depth, n, fn * n, contact.stiffness * (n * n.transpose()),
+                                  contact.damping * (n * n.transpose()), r, hip, foot, true, foot_moves, false});
+        continue;
+      }
     }
     loads.f[i] += fn * n;
     loads.add_jacobian(node, contact.stiffness * (n * n.transpose()), contact.damping * (n * n.transpose()));

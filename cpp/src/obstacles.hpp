@@ -216,16 +216,20 @@ class ObstacleSet {
   mutable int memo_next_ = 0;
 };
 
-// The speculative contacts of a step: those that act (predictive activation, implicit
-// integrators) on a node, or a leg and its node, that is outside the obstacle at the start
-// of the step, because it is predicted to be in contact at its end. The prediction (the
+// The speculative contacts of a step: those decided on the prediction (predictive
+// activation, implicit integrators). Active: a contact that acts on a node, or a leg and
+// its node, that is outside the obstacle at the start of the step, because it is predicted
+// to be in contact at its end. Withheld (not active): a contact within the node's reach
+// that does not act because the prediction says it ends the step out. The prediction (the
 // node's velocity and its loads so far, as in free flight) ignores what the solve will
 // hold the node with (its links, its planted legs), so at a large dt it can activate a
-// contact that the node does not reach: linearised, its penalty then pulls the node onto
-// the obstacle. Each such contact is kept here, with what it added to the loads, so that
-// after the solve a contact whose end-of-step force would pull is taken out of the loads
-// and the step solved again (mechanics_native.cpp). Sized once (reserve): an entry past
-// the capacity is not kept (its contact stays, as before).
+// contact that the node does not reach (linearised, its penalty then pulls the node onto
+// the obstacle), or withhold one that the node does not leave (a leg then goes into the
+// obstacle, step after step). Each is kept here with what it adds to the loads, so that
+// after the solve one whose end-of-step force would pull is taken out of the loads, one
+// that ends in contact is put in, and the step solved again (mechanics_native.cpp). Sized
+// once (reserve): an entry past the capacity is not kept (its contact stays as the
+// prediction decided).
 struct SpeculativeContact {
   int node;
   int obstacle;       // the piece (a mesh: the triangle) it was found with
@@ -239,7 +243,7 @@ struct SpeculativeContact {
   Eigen::Vector3d b;  // the leg's foot at the end of the step (as the contact saw it) [m]
   bool leg;
   bool foot_moves;    // a swinging leg: the foot moves with its node (a planted one stays)
-  bool active;
+  bool active;        // in the loads (the prediction's choice at first)
 };
 using SpeculativeContacts = std::vector<SpeculativeContact>;
 

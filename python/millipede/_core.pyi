@@ -488,8 +488,8 @@ class Profile:
     @property
     def resolves(self) -> int:
         """3b. solves of a body's step repeated while profiling (native backend): a speculative obstacle
-        contact (predicted, its node outside at the start of the step) that the node did not reach, or
-        whose force would pull, taken out and the step solved again (MODEL.md 5).
+        contact that the node did not reach, or whose force would pull, taken out, or one the prediction
+        withheld that the node did not leave put in, and the step solved again (MODEL.md 5).
         """
     def as_dict(self) -> dict[str, float]:
         """The timers as a dict {name: seconds} (and the counts 'steps' and 'resolves')."""

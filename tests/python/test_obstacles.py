@@ -184,6 +184,52 @@ def _head_step(dt, gap=None, speed=1.0):
     return float((m.positions[0] - x[0]) @ ahead), m.positions.copy()
 
 
+def _held_step(dt, depth=None, speed=1.0):
+    """A legless body settled on the ground, its head's sphere `depth` [m] into a wall in
+    front of it (None: no wall), the head given `speed` [m/s] away from the wall, stepped
+    once: (head's travel away from the wall [m], its speed [m/s], the positions after)."""
+    w = mp.World(mp.WorldParams(dt=dt, implicit_bending=True))
+    m = w.add_millipede(mp.MillipedeParams(legs=False), brain=False)
+    w.step(int(round(0.4 / dt)))
+    x = m.positions.copy()
+    ahead = (x[0] - x[1]) / np.linalg.norm(x[0] - x[1])
+    ahead[2] = 0.0
+    ahead /= np.linalg.norm(ahead)
+    if depth is not None:
+        centre = x[0] + (m.params.body_width / 2 - depth + 0.01) * ahead
+        w.add_obstacle(mp.Box(center=(centre[0], centre[1], 0.05), half_extents=(0.01, 0.1, 0.05),
+                              yaw=math.atan2(ahead[1], ahead[0])))
+    v = np.zeros_like(x)
+    v[0] = -speed * ahead
+    m.set_velocities(v)
+    w.step(1)
+    return float((x[0] - m.positions[0]) @ ahead), float(m.velocities[0] @ -ahead), m.positions.copy()
+
+
+def test_a_contact_whose_node_does_not_leave_acts_though_the_prediction_withheld_it():
+    # The mirror of the test below: a head in a wall, moving out of it at 1 m/s, is
+    # predicted (free flight: dt x 1 m/s) to leave it in the step, so the prediction
+    # withholds its contact; held back by its links it travels less and ends the step still
+    # in. The contact must then act: before withheld contacts were checked after the solve,
+    # the head left exactly as without the wall, its sphere in it (at 12 ms in a cluttered
+    # field, legs 12 mm into obstacles, step after step).
+    dt = 0.012
+    p = mp.WorldParams()
+    free, _, alone = _held_step(dt)
+    assert 0.0 < free < 0.9 * dt
+    for depth in np.linspace(free, 0.0039, 4)[1:]:  # in at the end without the contact
+        travel, speed, x = _held_step(dt, depth)
+        assert travel > free + 1e-5, depth  # pushed out further than without the wall
+        end = depth - travel
+        assert 0.0 < end < depth - free  # less deep than without the contact
+        assert p.ground_stiffness * end - p.ground_damping * speed >= 0.0  # and it pushes there
+    # one whose node ends in but leaving so fast that its force would pull stays out (2 ms)
+    free, _, alone = _held_step(0.002)
+    depth = free + 0.2 * (0.002 - free)
+    travel, speed, x = _held_step(0.002, depth)
+    assert depth - travel > 0.0 and p.ground_stiffness * (depth - travel) - p.ground_damping * speed < 0.0
+    assert np.abs(x - alone).max() == 0.0
+
 @pytest.mark.parametrize("dt", [0.002, 0.012])
 def test_a_contact_its_node_does_not_reach_leaves_the_step_as_without_the_obstacle(dt):
     # The contact is predictive: it acts in a step at whose end its node would be in it, the

@@ -129,10 +129,10 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "mixed": "a40c300160a39a334e4b151e",
+    "mixed": "d326838cca196eec878e4d57",
     "crowd": "3e854c4501e7273ed6c5af32",
-    "forage": "fd728d74b4771c2a3f6d84fd",
-    "forage_lever": "edcd54b6486b75efec05d52f",
+    "forage": "de5b8b05bcd404225784a65e",
+    "forage_lever": "615f9b1e030d9056462e962a",
     "terrain": "3f5c3180eef8ee19fd110d2d",
     "two_millipedes": "6ac224bf8f8e357c3fc44839",
     "walk_bdf2": "8f59c2a7cd269ccbdd9357fc",
@@ -142,7 +142,7 @@ PINNED = {
     "walk_implicit_scalar": "babcca1485171797c7155c11",
     "walk_lever_midstep": "8cfbe428edeaf6dd379fd93b",
     "walk_lever": "0cc46ab044a5ef3380581c9c",
-    "wall": "3626958c0b86a8356be01088",
+    "wall": "0fe35401e380be3050b25da3",
 }
 
 

@@ -270,8 +270,9 @@ struct Profile {
   double other = 0.0;      ///< eating and the recorders [s]
   double step = 0.0;       ///< all of World::step (the stages above and the rest) [s]
   std::int64_t steps = 0;  ///< steps taken while profiling
-  /// 3b. bodies' steps solved again while profiling (native backend): a speculative obstacle
-  /// contact that its node did not reach, or whose force would pull, taken out (MODEL.md 5)
+  /// 3b. solves of a body's step repeated while profiling (native backend): a speculative
+  /// obstacle contact that its node did not reach, or whose force would pull, taken out, or
+  /// one the prediction withheld that its node did not leave put in (MODEL.md 5)
   std::int64_t resolves = 0;
 };
 
