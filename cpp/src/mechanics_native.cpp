@@ -11,6 +11,18 @@ namespace millipede {
 
 namespace {
 
+// The first n nodes' positions and velocities, and under bdf2 its history, from one body
+// state to another (the state before the solve, kept and put back).
+void copy_body(const BodyState& from, const BodyHistory& from_history, BodyState& to, BodyHistory& to_history,
+               std::size_t n, bool history) {
+  std::copy_n(from.x.begin(), n, to.x.begin());
+  std::copy_n(from.v.begin(), n, to.v.begin());
+  if (!history) return;
+  std::copy_n(from_history.dx.begin(), n, to_history.dx.begin());
+  std::copy_n(from_history.dv.begin(), n, to_history.dv.begin());
+  to_history.valid = from_history.valid;
+}
+
 class NativeMechanics final : public Mechanics {
  public:
   void add_obstacle(const Shape&) override {}  // World's ObstacleSet is what the loads read
@@ -118,15 +130,8 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
     const auto n = static_cast<std::size_t>(c.model.n);
     const bool bdf2 = p.integrator == Integrator::bdf2;
     const bool speculating = !w.speculative.empty();
-    if (speculating) {  // the state before the solve, to solve again from it
-      std::copy_n(c.state.x.begin(), n, w.presolve.x.begin());
-      std::copy_n(c.state.v.begin(), n, w.presolve.v.begin());
-      if (bdf2) {
-        std::copy_n(c.history.dx.begin(), n, w.presolve_history.dx.begin());
-        std::copy_n(c.history.dv.begin(), n, w.presolve_history.dv.begin());
-        w.presolve_history.valid = c.history.valid;
-      }
-    }
+    // the state before the solve, to solve again from it
+    if (speculating) copy_body(c.state, c.history, w.presolve, w.presolve_history, n, bdf2);
     auto solve = [&]() {
       switch (p.integrator) {
         case Integrator::implicit: return step_implicit(c.model, w.loads, p.dt, c.state, w.ws, p.implicit_bending);
@@ -145,13 +150,7 @@ void NativeMechanics::step_body(World::Impl& w, std::size_t k) {
     // rounds run out with the last solve unchecked, every one that ends in contact acts
     // (solved once more): no contact missed.
     auto restart = [&]() {
-      std::copy_n(w.presolve.x.begin(), n, c.state.x.begin());
-      std::copy_n(w.presolve.v.begin(), n, c.state.v.begin());
-      if (bdf2) {
-        std::copy_n(w.presolve_history.dx.begin(), n, c.history.dx.begin());
-        std::copy_n(w.presolve_history.dv.begin(), n, c.history.dv.begin());
-        c.history.valid = w.presolve_history.valid;
-      }
+      copy_body(w.presolve, w.presolve_history, c.state, c.history, n, bdf2);
       return solve();
     };
     auto end_depth = [&](const SpeculativeContact& s) {

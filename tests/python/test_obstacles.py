@@ -162,9 +162,10 @@ def test_legs_never_enter_spheres_sunk_in_the_ground_beside_the_path(offset):
 
 
 def _head_step(dt, gap=None, speed=1.0):
-    """A legless body settled on the ground, its head node given `speed` [m/s] toward a wall
-    `gap` [m] in front of its sphere (None: no wall), stepped once: (head's travel along the
-    body [m], the positions after the step)."""
+    """A legless body settled on the ground, its head node given `speed` [m/s] along the
+    body toward a wall `gap` [m] in front of its sphere (None: no wall; gap < 0: the sphere
+    that far into it; speed < 0: away from it), stepped once: (head's travel along the body
+    [m], its speed along the body [m/s], the positions after the step)."""
     w = mp.World(mp.WorldParams(dt=dt, implicit_bending=True))
     m = w.add_millipede(mp.MillipedeParams(legs=False), brain=False)
     w.step(int(round(0.4 / dt)))
@@ -181,29 +182,14 @@ def _head_step(dt, gap=None, speed=1.0):
     v[0] = speed * ahead
     m.set_velocities(v)
     w.step(1)
-    return float((m.positions[0] - x[0]) @ ahead), m.positions.copy()
+    return float((m.positions[0] - x[0]) @ ahead), float(m.velocities[0] @ ahead), m.positions.copy()
 
 
 def _held_step(dt, depth=None, speed=1.0):
-    """A legless body settled on the ground, its head's sphere `depth` [m] into a wall in
-    front of it (None: no wall), the head given `speed` [m/s] away from the wall, stepped
-    once: (head's travel away from the wall [m], its speed [m/s], the positions after)."""
-    w = mp.World(mp.WorldParams(dt=dt, implicit_bending=True))
-    m = w.add_millipede(mp.MillipedeParams(legs=False), brain=False)
-    w.step(int(round(0.4 / dt)))
-    x = m.positions.copy()
-    ahead = (x[0] - x[1]) / np.linalg.norm(x[0] - x[1])
-    ahead[2] = 0.0
-    ahead /= np.linalg.norm(ahead)
-    if depth is not None:
-        centre = x[0] + (m.params.body_width / 2 - depth + 0.01) * ahead
-        w.add_obstacle(mp.Box(center=(centre[0], centre[1], 0.05), half_extents=(0.01, 0.1, 0.05),
-                              yaw=math.atan2(ahead[1], ahead[0])))
-    v = np.zeros_like(x)
-    v[0] = -speed * ahead
-    m.set_velocities(v)
-    w.step(1)
-    return float((x[0] - m.positions[0]) @ ahead), float(m.velocities[0] @ -ahead), m.positions.copy()
+    """_head_step with the head's sphere `depth` [m] into the wall (None: no wall), moving
+    away from it at `speed` [m/s]: (travel away [m], speed away [m/s], the positions)."""
+    travel, v, x = _head_step(dt, None if depth is None else -depth, -speed)
+    return -travel, -v, x
 
 
 def test_a_contact_whose_node_does_not_leave_acts_though_the_prediction_withheld_it():
@@ -230,6 +216,7 @@ def test_a_contact_whose_node_does_not_leave_acts_though_the_prediction_withheld
     assert depth - travel > 0.0 and p.ground_stiffness * (depth - travel) - p.ground_damping * speed < 0.0
     assert np.abs(x - alone).max() == 0.0
 
+
 @pytest.mark.parametrize("dt", [0.002, 0.012])
 def test_a_contact_its_node_does_not_reach_leaves_the_step_as_without_the_obstacle(dt):
     # The contact is predictive: it acts in a step at whose end its node would be in it, the
@@ -239,11 +226,11 @@ def test_a_contact_its_node_does_not_reach_leaves_the_step_as_without_the_obstac
     # contacts were checked after the solve, the penalty, linearised, drew the node on to
     # the wall: 3 and 6.8 mm further at 12 ms (gaps 6 and 10 mm), the head's speed 0.47 and
     # 0.78 m/s against 0.22.
-    free, alone = _head_step(dt)
+    free, _, alone = _head_step(dt)
     assert 0.0 < free < 0.9 * dt  # the links and the ground hold it back
     for gap in (free + 0.25 * (dt - free), free + 0.75 * (dt - free)):
-        travel, x = _head_step(dt, gap)
+        travel, _, x = _head_step(dt, gap)
         assert np.abs(x - alone).max() < 1e-12, gap
     # a wall the node does reach stops it at its face
-    travel, x = _head_step(dt, 0.5 * free)
+    travel, _, x = _head_step(dt, 0.5 * free)
     assert travel < 0.5 * free + 1e-3 and np.abs(x - alone).max() > 0.2 * free
