@@ -508,7 +508,8 @@ void expose_world(py::module_& m) {
           "The timers as a dict {name: seconds} (and the counts 'steps' and 'resolves').")
       .def("__repr__", [](const Profile& p) {
         auto f = [](double v) { return std::to_string(v); };
-        return "Profile(steps=" + std::to_string(p.steps) + ", resolves=" + std::to_string(p.resolves) + ", step=" + f(p.step) + ", control=" + f(p.control) +
+        return "Profile(steps=" + std::to_string(p.steps) + ", resolves=" + std::to_string(p.resolves) +
+               ", step=" + f(p.step) + ", control=" + f(p.control) +
                ", near=" + f(p.near) + ", legs=" + f(p.legs) + ", mechanics=" + f(p.mechanics) +
                " (loads=" + f(p.loads) + ", solve=" + f(p.solve) + ", update=" + f(p.update) +
                "), headings=" + f(p.headings) + ", check=" + f(p.check) + ", legless=" + f(p.legless) +

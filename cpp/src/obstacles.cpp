@@ -318,6 +318,16 @@ bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen:
   return result.isCollision();
 }
 
+namespace {
+
+// Whether a speculative contact can be kept (within the capacity reserved; past it, its
+// contact stays as the prediction decided).
+bool room(const SpeculativeContacts* speculative) {
+  return speculative != nullptr && speculative->size() < speculative->capacity();
+}
+
+}  // namespace
+
 bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>& candidates, const GroundModel& contact,
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads,
                            SpeculativeContacts* speculative) {
@@ -344,7 +354,7 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
         const double vn_free = vn + dt * loads.f[i].dot(n) / model.mass[i];
         if (depth - dt * vn_free <= 0.0) {
           // withheld on the prediction: kept, to act after all if the node ends in contact
-          if (speculative && depth >= model.radius - reach && speculative->size() < speculative->capacity()) {
+          if (room(speculative) && depth >= model.radius - reach) {
             const Eigen::Matrix3d P = n * n.transpose();
             speculative->push_back({k, id, depth, n, fn * n, contact.stiffness * P, contact.damping * P, model.radius,
                                     x, x, false, false, false});
@@ -367,7 +377,7 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
         C += ct * (Eigen::Matrix3d::Identity() - P);
       }
       loads.add_jacobian(k, K, C);
-      if (speculative && depth < 0.0 && speculative->size() < speculative->capacity())
+      if (room(speculative) && depth < 0.0)
         speculative->push_back({k, id, depth, n, f, K, C, model.radius, x, x, false, false, true});
       touched = touched || depth > 0.0;
     };
@@ -512,6 +522,7 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
     }
     const double vn = v.dot(n);
     const double fn = contact.stiffness * depth - contact.damping * vn;
+    bool acts = true;
     if (is_explicit) {
       // explicit: the contact acts while the leg is in it and is pushed out
       if (depth <= 0.0 || fn <= 0.0) continue;
@@ -522,20 +533,18 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
       // only once the leg was in, a node flung at the obstacle (0.4 m/s, a section whose
       // legs had all lifted) carried its leg 0.16 mm in before the push began.
       const double vn_free = vn + dt * loads.f[i].dot(n) / model.mass[i];
-      if (depth - dt * vn_free <= 0.0) {
-        // withheld on the prediction (the node's free flight would take the leg out): kept,
-        // to act after all if the leg ends the step in contact
-        if (speculative && depth >= r - reach && speculative->size() < speculative->capacity())
-          speculative->push_back({node, piece, depth, n, fn * n, contact.stiffness * (n * n.transpose()),
-                                  contact.damping * (n * n.transpose()), r, hip, foot, true, foot_moves, false});
-        continue;
-      }
+      acts = depth - dt * vn_free > 0.0;
     }
+    // (the product written out: a projector formed first rounds differently)
+    const Eigen::Matrix3d K = contact.stiffness * (n * n.transpose());
+    const Eigen::Matrix3d C = contact.damping * (n * n.transpose());
+    // kept for the check after the solve: one that acts from outside the obstacle, or one
+    // within reach that the prediction withholds (the node's free flight taking the leg out)
+    if (room(speculative) && (acts ? depth < 0.0 : depth >= r - reach))
+      speculative->push_back({node, piece, depth, n, fn * n, K, C, r, hip, foot, true, foot_moves, acts});
+    if (!acts) continue;
     loads.f[i] += fn * n;
-    loads.add_jacobian(node, contact.stiffness * (n * n.transpose()), contact.damping * (n * n.transpose()));
-    if (speculative && depth < 0.0 && speculative->size() < speculative->capacity())
-      speculative->push_back({node, piece, depth, n, fn * n, contact.stiffness * (n * n.transpose()),
-                              contact.damping * (n * n.transpose()), r, hip, foot, true, foot_moves, true});
+    loads.add_jacobian(node, K, C);
     touched = touched || depth > 0.0;
   }
   return touched;
