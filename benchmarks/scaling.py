@@ -6,7 +6,9 @@ Each size runs in a fresh process: the default creature's parameters with `segme
 sections (legs, random start, no brain), warmed up (the same steps for every size), then stepped; it prints the cost per
 segment-step by the stepping thread's CPU time, the World.profile per segment-step of the
 stages, and the resident memory the world added (RSS after warm-up minus RSS before the
-world was made) per segment. Ratios are to the first size, measured in this run.
+world was made) per segment, beside World.memory's parts per segment (what the library's
+arrays reserve: the scratch's records of contacts, reserved for the worst case, are not
+resident until a step needs them). Ratios are to the first size, measured in this run.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import sys
 import time
 
 STAGES = ["near", "legs", "loads", "solve", "update", "headings", "check"]
+PARTS = ["state", "backups", "models", "lists", "scratch", "world", "total"]
 
 
 def rss_bytes() -> int:
@@ -44,8 +47,9 @@ def one(n: int, warm: int, steps: int, legs: bool) -> dict:
     w.step(steps)
     p = w.profile.as_dict()
     per = 1e9 / (steps * n)
+    parts = w.memory.as_dict()
     return {"n": n, "ns": 1e9 * cpu / (steps * n), "bytes": memory / n,
-            "stages": {k: p[k] * per for k in STAGES}}
+            "stages": {k: p[k] * per for k in STAGES}, "parts": {k: parts[k] / n for k in PARTS}}
 
 
 def main(argv=None):
@@ -68,6 +72,10 @@ def main(argv=None):
     for r in rows:
         print(f"{r['n']:9d} {r['ns']:12.1f} {r['ns'] / rows[0]['ns']:9.2f} {r['bytes']:10.0f}  "
               + " ".join(f"{r['stages'][s]:8.1f}" for s in STAGES))
+    print("World.memory per segment [bytes] (reserved), beside the resident bytes per segment (RSS)")
+    print(f"{'segments':>9} {'RSS':>8}  " + " ".join(f"{s:>8}" for s in PARTS))
+    for r in rows:
+        print(f"{r['n']:9d} {r['bytes']:8.0f}  " + " ".join(f"{r['parts'][s]:8.0f}" for s in PARTS))
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ import millipede as mp  # noqa: F401  (installs the Python-side methods: to_spec
 from millipede import _core
 
 STUB = Path(_core.__file__).with_name("_core.pyi")
-CLASSES = ["World", "Millipede", "Recorder", "Perception", "BrainControl", "Food", "Event", "Energy", "Profile",
+CLASSES = ["World", "Millipede", "Recorder", "Perception", "BrainControl", "Food", "Event", "Energy", "Profile", "Memory",
            "Box", "Sphere", "Cylinder", "Mesh"]
 
 

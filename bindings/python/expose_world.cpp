@@ -516,6 +516,50 @@ void expose_world(py::module_& m) {
                ", other=" + f(p.other) + ")";
       });
 
+  py::class_<Memory>(m, "Memory",
+                     "What a world holds in memory, part by part (World.memory): the bytes of the library's own\n"
+                     "arrays at their capacity, i.e. what they reserve. Capacity a step has not yet touched (the\n"
+                     "contacts' records, reserved for the worst case) is reserved but not resident: measured RSS can\n"
+                     "be lower. FCL's structures (the obstacles' tree and shapes) and the Bullet backend's are not\n"
+                     "counted.")
+      .def_readonly("state", &Memory::state,
+                    "What a step changes, of every millipede: node positions, velocities and headings, the legs'\n"
+                    "state, the brain's, bdf2's history; what World.get_state serialises [bytes].")
+      .def_readonly("backups", &Memory::backups,
+                    "The rollback's checkpoint of that state, a copy (a failing step restores it) [bytes].")
+      .def_readonly("models", &Memory::models,
+                    "What is fixed once a millipede is added: masses, rest lengths, pinned flags, and each\n"
+                    "millipede's block of fixed size (its parameters, models and perception) [bytes].")
+      .def_readonly("lists", &Memory::lists,
+                    "Each millipede's own lists and caches: the obstacles near it, its contacts with other bodies,\n"
+                    "the antennas' broadphase buffer, its section frames by heading [bytes].")
+      .def_readonly("scratch", &Memory::scratch,
+                    "The step's working arrays: the legs' scratch, the loads and their Jacobians, the integrator's\n"
+                    "workspace, the records of the contacts decided after the solve and the state before the solve\n"
+                    "(under the native backend one set, shared by the bodies and sized to the longest; under\n"
+                    "Bullet the legs' scratch is each body's) [bytes].")
+      .def_readonly("world", &Memory::world,
+                    "The world's own arrays: the obstacles' boxes and meshes, the bodies' grid, food and events\n"
+                    "[bytes].")
+      .def_readonly("recorders", &Memory::recorders,
+                    "The recorders' samples, at the capacity reserved when each was made [bytes].")
+      .def_property_readonly("total", &Memory::total, "The sum of the parts [bytes].")
+      .def(
+          "as_dict",
+          [](const Memory& r) {
+            py::dict d;
+            d["state"] = r.state, d["backups"] = r.backups, d["models"] = r.models, d["lists"] = r.lists;
+            d["scratch"] = r.scratch, d["world"] = r.world, d["recorders"] = r.recorders, d["total"] = r.total();
+            return d;
+          },
+          "The parts as a dict {name: bytes}, and their 'total'.")
+      .def("__repr__", [](const Memory& r) {
+        auto f = [](std::int64_t v) { return std::to_string(v); };
+        return "Memory(total=" + f(r.total()) + ", state=" + f(r.state) + ", backups=" + f(r.backups) +
+               ", models=" + f(r.models) + ", lists=" + f(r.lists) + ", scratch=" + f(r.scratch) +
+               ", world=" + f(r.world) + ", recorders=" + f(r.recorders) + ")";
+      });
+
   py::class_<World>(m, "World",
                     "The simulated world: parameters, millipedes, time and the seeded random stream.")
       .def(py::init([](const py::object& params) { return World(params_or_default<WorldParams>(params, "params")); }),
@@ -694,6 +738,9 @@ void expose_world(py::module_& m) {
           "Where the time of the steps went since profiling was turned on or reset: a Profile\n"
           "(seconds per stage; all zero while profiling is off).")
       .def("reset_profile", &World::reset_profile, "Sets every timer of World.profile back to zero.")
+      .def_property_readonly("memory", &World::memory,
+                             "The bytes the world's arrays reserve, part by part: a Memory (state, backups, models,\n"
+                             "lists, scratch, world, recorders, and their total).")
       .def(
           "get_state", [](const World& w) { return py::bytes(w.get_state()); },
           "Everything needed to continue, as bytes: set_state(get_state()) in a world of the same "

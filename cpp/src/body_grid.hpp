@@ -34,6 +34,10 @@ class BodyGrid {
   // `out` (cleared first; capacity reserved by reserve()). A superset: the caller tests.
   void query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi, std::vector<int>& out) const;
   int size() const { return count_; }
+  // The bytes its arrays reserve (World::memory).
+  std::size_t bytes() const {
+    return entries_.capacity() * sizeof(Entry) + (lo_.capacity() + hi_.capacity()) * sizeof(Eigen::Vector2d);
+  }
 
  private:
   struct Entry {

@@ -270,6 +270,14 @@ double ObstacleSet::inside_depth(int obstacle, const Eigen::Vector3d& p, Eigen::
 }
 
 int ObstacleSet::size() const { return static_cast<int>(impl_->shapes.size()); }
+
+std::size_t ObstacleSet::bytes() const {
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  std::size_t total = b(lo_) + b(hi_) + b(yaw_cos_) + b(yaw_sin_) + b(owner_) + b(triangle_of_) + b(triangles_) +
+                      b(meshes_);
+  for (const MeshInfo& m : meshes_) total += b(m.start) + b(m.cells);
+  return total;
+}
 const Shape& ObstacleSet::shape(int id) const { return impl_->shapes[static_cast<std::size_t>(id)]; }
 
 void ObstacleSet::query_box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, std::vector<int>& out) const {

@@ -181,6 +181,10 @@ class ObstacleSet {
   // triangle is settled by segment_within (FCL 0.7 has no capsule-triangle narrowphase).
   bool capsule_touches(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r) const;
 
+  // The bytes its own arrays reserve (boxes, triangles, the meshes' grids; FCL's tree and
+  // shapes not counted) (World::memory).
+  std::size_t bytes() const;
+
   struct Impl;
 
  private:

@@ -392,6 +392,60 @@ void World::reset_profile() {
   impl_->profile = Profile{};
 }
 
+namespace {
+
+// The bytes a vector reserves.
+template <class T>
+std::int64_t held(const std::vector<T>& v) {
+  return static_cast<std::int64_t>(v.capacity() * sizeof(T));
+}
+std::int64_t held(const BodyState& s) { return held(s.x) + held(s.v) + held(s.heading); }
+std::int64_t held(const LegState& s) {
+  std::int64_t total = 0;
+  s.arrays([&](const auto& v) { total += held(v); });
+  return total;
+}
+std::int64_t held(const BodyHistory& h) { return held(h.dx) + held(h.dv); }
+std::int64_t held(const Loads& l) { return held(l.f) + held(l.K) + held(l.C) + held(l.has); }
+std::int64_t held(const LegScratch& c) {
+  return held(c.fwd) + held(c.lft) + held(c.frame_heading) + held(c.hip) + held(c.foot) + held(c.next_foot) +
+         held(c.gap) + held(c.next_gap) + held(c.next_stance) + held(c.next_theta) + held(c.next_lift) +
+         held(c.slip_a) + held(c.slip_B) + held(c.slip_cap) + held(c.slip_v0) + held(c.slip_F) + held(c.slip_S) +
+         held(c.slip_law) + held(c.slip_terms) + held(c.slip_lanes) + held(c.slip_lane_leg) + held(c.near_ids) +
+         held(c.near_start);
+}
+
+}  // namespace
+
+Memory World::memory() const {
+  UseGuard guard(impl_->user, "World.memory", UseGuard::read);
+  const Impl& w = *impl_;
+  Memory m;
+  for (const auto& creature : w.creatures) {
+    const Millipede::Impl& c = creature->internal();
+    // (the brain's state and the flags beside it live in the creature's own block)
+    m.state += held(c.state) + held(c.leg_state) + held(c.history) + static_cast<std::int64_t>(sizeof(BrainState));
+    m.backups += held(c.backup) + held(c.leg_backup) + held(c.history_backup) +
+                 static_cast<std::int64_t>(sizeof(BrainState));
+    m.models += held(c.model.mass) + held(c.model.rest_length) + held(c.model.pinned) +
+                static_cast<std::int64_t>(sizeof(Millipede) + sizeof(Millipede::Impl) - 2 * sizeof(BrainState));
+    m.lists += held(c.near_obstacles) + held(c.near_cache) + held(c.touches) + held(c.antenna_near) +
+               held(c.frames.heading) + held(c.frames.cos_sin);
+    m.scratch += held(c.leg_scratch);  // (a backend that steps every body at once: each body's own)
+  }
+  m.scratch += held(w.leg_scratch) + held(w.loads) + static_cast<std::int64_t>(w.ws.bytes()) + held(w.speculative) +
+               held(w.presolve) + held(w.presolve_history);
+  m.world = static_cast<std::int64_t>(w.obstacles.bytes() + w.grid.bytes()) + held(w.food) + held(w.food_added) +
+            held(w.events) + held(w.others) + held(w.body_lo) + held(w.body_hi) + held(w.grid_lo) + held(w.grid_hi) +
+            held(w.neighbours) + held(w.body_radius) + held(w.touched) + held(w.creatures) + held(w.recorders);
+  for (const auto& r : w.recorders) {
+    m.recorders += held(r->times()) + held(r->positions()) + held(r->velocities()) + held(r->headings()) +
+                   held(r->leg_angles()) + held(r->leg_stance()) + held(r->leg_collisions()) + held(r->brain_modes()) +
+                   held(r->antenna_touch()) + held(r->energies());
+  }
+  return m;
+}
+
 double World::time() const { return static_cast<double>(impl_->steps) * impl_->params.dt; }
 std::int64_t World::step_count() const { return impl_->steps; }
 

@@ -444,7 +444,10 @@ class Energy:
         """kinetic + spring + gravity + ground [J]."""
 
 class Profile:
-    """x"""
+    """Where World.step's time went (like Box2D's b2Profile): seconds of the steady clock
+    (wall time of the stepping thread) in each stage of a step, summed over the steps taken
+    while World.profiling is on, since it was turned on or World.reset_profile() was called.
+    """
 
     @property
     def control(self) -> float:
@@ -493,6 +496,53 @@ class Profile:
         """
     def as_dict(self) -> dict[str, float]:
         """The timers as a dict {name: seconds} (and the counts 'steps' and 'resolves')."""
+
+class Memory:
+    """What a world holds in memory, part by part (World.memory): the bytes of the library's own
+    arrays at their capacity, i.e. what they reserve. Capacity a step has not yet touched (the
+    contacts' records, reserved for the worst case) is reserved but not resident: measured RSS can
+    be lower. FCL's structures (the obstacles' tree and shapes) and the Bullet backend's are not
+    counted.
+    """
+
+    @property
+    def state(self) -> int:
+        """What a step changes, of every millipede: node positions, velocities and headings, the legs'
+        state, the brain's, bdf2's history; what World.get_state serialises [bytes].
+        """
+    @property
+    def backups(self) -> int:
+        """The rollback's checkpoint of that state, a copy (a failing step restores it) [bytes]."""
+    @property
+    def models(self) -> int:
+        """What is fixed once a millipede is added: masses, rest lengths, pinned flags, and each
+        millipede's block of fixed size (its parameters, models and perception) [bytes].
+        """
+    @property
+    def lists(self) -> int:
+        """Each millipede's own lists and caches: the obstacles near it, its contacts with other bodies,
+        the antennas' broadphase buffer, its section frames by heading [bytes].
+        """
+    @property
+    def scratch(self) -> int:
+        """The step's working arrays: the legs' scratch, the loads and their Jacobians, the integrator's
+        workspace, the records of the contacts decided after the solve and the state before the solve
+        (under the native backend one set, shared by the bodies and sized to the longest; under
+        Bullet the legs' scratch is each body's) [bytes].
+        """
+    @property
+    def world(self) -> int:
+        """The world's own arrays: the obstacles' boxes and meshes, the bodies' grid, food and events
+        [bytes].
+        """
+    @property
+    def recorders(self) -> int:
+        """The recorders' samples, at the capacity reserved when each was made [bytes]."""
+    @property
+    def total(self) -> int:
+        """The sum of the parts [bytes]."""
+    def as_dict(self) -> dict[str, int]:
+        """The parts as a dict {name: bytes}, and their 'total'."""
 
 class Millipede:
     """A handle to one millipede of a World."""
@@ -735,6 +785,11 @@ class World:
         """
     def reset_profile(self) -> None:
         """Sets every timer of World.profile back to zero."""
+    @property
+    def memory(self) -> Memory:
+        """The bytes the world's arrays reserve, part by part: a Memory (state, backups, models,
+        lists, scratch, world, recorders, and their total).
+        """
     def get_state(self) -> bytes:
         """Everything needed to continue, as bytes: set_state(get_state()) in a world of the same configuration, then stepping, is bitwise identical to never stopping."""
     def set_state(self, state: bytes) -> None:

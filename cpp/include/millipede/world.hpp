@@ -276,6 +276,37 @@ struct Profile {
   std::int64_t resolves = 0;
 };
 
+/// What a world holds in memory, part by part (World::memory; like MuJoCo's report of its
+/// arena): the bytes of the library's own arrays at their capacity, i.e. what they reserve.
+/// Capacity a step has not yet touched (the contacts' records, reserved for the worst
+/// case) is reserved but not resident: measured RSS can be lower. The structures of FCL
+/// (the obstacles' broadphase tree and shapes) and of the Bullet backend are not counted.
+struct Memory {
+  /// What a step changes, of every millipede: node positions, velocities and headings,
+  /// the legs' state, the brain's, bdf2's history; what World::get_state serialises [bytes]
+  std::int64_t state = 0;
+  /// The rollback's checkpoint of that state, a copy (a failing step restores it) [bytes]
+  std::int64_t backups = 0;
+  /// What is fixed once a millipede is added: masses, rest lengths, pinned flags, and each
+  /// millipede's block of fixed size (its parameters, models and perception) [bytes]
+  std::int64_t models = 0;
+  /// Each millipede's own lists and caches: the obstacles near it, its contacts with other
+  /// bodies, the antennas' broadphase buffer, its section frames by heading [bytes]
+  std::int64_t lists = 0;
+  /// The step's working arrays: the legs' scratch, the loads and their Jacobians, the
+  /// integrator's workspace, the records of the contacts decided after the solve and the
+  /// state before the solve (under the native backend one set, shared by the bodies and
+  /// sized to the longest; under Bullet, the legs' scratch is each body's) [bytes]
+  std::int64_t scratch = 0;
+  /// The world's own arrays: the obstacles' boxes and meshes, the bodies' grid, food and
+  /// events [bytes]
+  std::int64_t world = 0;
+  /// The recorders' samples, at the capacity reserved when each was made [bytes]
+  std::int64_t recorders = 0;
+  /// The sum of the parts above [bytes].
+  std::int64_t total() const { return state + backups + models + lists + scratch + world + recorders; }
+};
+
 /// A height-field terrain as set by World::set_height_field (nx = 0: none).
 struct HeightField {
   std::vector<double> heights;  ///< (ny x nx) row-major [m] above WorldParams::ground_height
@@ -341,6 +372,9 @@ class World {
   Profile profile() const;
   /// Sets every timer of profile() back to zero.
   void reset_profile();
+  /// The bytes the world's arrays reserve, part by part (Memory). Throws WorldInUseError
+  /// while another thread steps or changes the world (a brain mode of its own step may read it).
+  Memory memory() const;
 
   /// Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ... in
   /// insertion order). Throws std::invalid_argument naming the field of a bad shape (a size
