@@ -507,8 +507,11 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   // and reads nothing else that changes). A checkpoint is taken at the first step of a call
   // and after each poll of stop() (the caller may have changed the world), at every step
   // under a backend that steps all bodies at once (Bullet's world is not replayed), after
-  // every control tick that acts (a brain, or food to eat: a tick is never replayed, so no
-  // user mode is called twice and no food eaten twice), and at most kMaxReplay steps apart.
+  // every control tick that a replay could not repeat (one that calls a user mode, or with
+  // food to eat: so no user mode is called twice and no food eaten twice; the built-in
+  // modes' tick is a function of the state and the random stream, restored with the
+  // checkpoint, and is replayed like the rest of a step), and at most kMaxReplay steps apart
+  // (preferably in a step without a tick, whose backups are copied body by body).
   constexpr std::int64_t kMaxReplay = 32;
   std::size_t backed = 0;
   bool checkpoint = false;       // the backups hold a checkpoint of this call
@@ -521,8 +524,11 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     // vectors of equal sizes: copies, no allocation
     Millipede::Impl::each_state(c, [](const char*, const auto& part, auto& saved) { saved = part; });
   };
-  bool ticks_act = !w.food.empty();  // a control tick changes the world: a brain on, or food
-  for (std::size_t k = 0; k < w.creatures.size(); ++k) ticks_act = ticks_act || w.body(k).brain.enabled;
+  // a control tick that a replay cannot repeat: food to eat, or a brain with a user mode
+  bool ticks_act = !w.food.empty();
+  for (std::size_t k = 0; k < w.creatures.size(); ++k) {
+    ticks_act = ticks_act || (w.body(k).brain.enabled && !w.body(k).user_modes.empty());
+  }
   // (the diverged step's failure, thrown inside a step and raised after the rollback)
   struct Diverged {
     std::size_t k;
@@ -542,7 +548,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
     bool take = false;  // this step takes a checkpoint
     if (!replaying) {
       take = !checkpoint || !each_body || w.steps - ckpt_step >= kMaxReplay ||
-             (ticks_act && (w.steps - 1) % w.control_every == 0);
+             (w.steps - ckpt_step >= kMaxReplay - 1 && !tick) || (ticks_act && (w.steps - 1) % w.control_every == 0);
     }
     // the backups: every body's now, before stage 0 changes a brain's state; or, in a step
     // without a control tick under a backend that steps body by body, each body's just before

@@ -146,10 +146,14 @@ World walkers(double max_speed, bool bending) {
   World w(wp);
   Placement pl;
   pl.random_legs = true;
-  w.add_millipede(MillipedeParams{}, pl);
+  // brains that turn at random about every control tick (each draws from the world's
+  // random stream and sets a new objective): a tick replayed wrongly shows in the state
+  MillipedeParams mp;
+  mp.random_turn_interval = 0.02;
+  w.add_millipede(mp, pl);
   pl.y = 0.3;
   pl.heading = 0.4;
-  w.add_millipede(MillipedeParams{}, pl);
+  w.add_millipede(mp, pl);
   return w;
 }
 
@@ -211,6 +215,15 @@ TEST_CASE("a step failing many steps into one call keeps the state before it, bi
       // and it goes on from there as the other does
       CHECK_THROWS_AS(bulk.step(), SimulationError);
       CHECK(bulk.get_state() == before);
+      // a call that starts 15 steps before the failing one: its checkpoint is its first step,
+      // so the replay holds a control tick (every 10 steps) of the brains (built-in modes, no
+      // food: their tick is replayed, not checkpointed)
+      REQUIRE(every <= 15);
+      World late = walkers(threshold, bending);
+      late.step(target - 15);
+      CHECK_THROWS_AS(late.step(10'000), SimulationError);
+      CHECK(late.step_count() == target);
+      CHECK(late.get_state() == before);
     }
   }
 }
