@@ -61,6 +61,15 @@ def test_the_scaling_benchmark_runs_at_small_sizes():
     r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "scaling.py"), "--segments", "30", "60",
                         "--warm", "5", "--steps", "5"], capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
-    rows = [line.split() for line in r.stdout.splitlines()[2:]]
+    lines = r.stdout.splitlines()
+    rows = [line.split() for line in lines[2:4]]
     assert [row[0] for row in rows] == ["30", "60"]
     assert all(float(row[1]) > 0.0 for row in rows)  # (the RSS of so small a body may not move)
+    # then World.memory per segment: the checkpoint a copy of the state, the total their sum at least
+    assert lines[4].startswith("World.memory")
+    header = lines[5].split()
+    parts = [dict(zip(header, line.split())) for line in lines[6:8]]
+    assert [p["segments"] for p in parts] == ["30", "60"]
+    for p in parts:
+        assert float(p["state"]) == float(p["backups"]) > 0.0
+        assert float(p["total"]) >= float(p["state"]) + float(p["backups"])

@@ -1,5 +1,7 @@
 """World.memory: the bytes the world's arrays reserve, part by part."""
 
+import json
+import subprocess
 import sys
 
 import pytest
@@ -94,19 +96,26 @@ def test_a_brain_mode_reads_it_inside_the_step_unchanged():
     assert len(seen) > 1 and all(d == before for d in seen)
 
 
+_RESIDENT = """
+import json, millipede as mp
+def rss():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096
+before = rss()
+w = mp.World(mp.WorldParams(seed=2))
+w.add_millipede(mp.MillipedeParams(segments=50_000), random_legs=True, brain=False)
+w.step(20)
+print(json.dumps({"grown": rss() - before, **w.memory.as_dict()}))
+"""
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc/self/statm")
 def test_what_is_resident_lies_between_the_state_and_the_total():
-    def rss():
-        with open("/proc/self/statm") as f:
-            return int(f.read().split()[1]) * 4096
-
-    n = 50_000
-    before = rss()
-    w = world(n)
-    w.step(20)
-    grown = rss() - before
-    m = w.memory
-    # the state, its backup and the scratch a walking step touches are resident; what is
-    # reserved for the worst case (contacts' records) need not be
-    assert grown >= m.state + m.backups
-    assert grown <= m.total + (4 << 20)
+    # in a fresh process: a heap that earlier tests freed would hand back resident pages
+    r = subprocess.run([sys.executable, "-c", _RESIDENT], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-2000:]
+    m = json.loads(r.stdout)
+    # the state, its checkpoint and the scratch a walking step touches are resident; what is
+    # reserved for the worst case (the contacts' records) need not be
+    assert m["grown"] >= m["state"] + m["backups"]
+    assert m["grown"] <= m["total"] + (4 << 20)
