@@ -19,6 +19,7 @@ add_executable(millipede_tests
   test_flat_field.cpp
   test_batch.cpp
   test_body_grid.cpp
+  test_memory.cpp
 )
 if(MILLIPEDE_WITH_BULLET)
   target_sources(millipede_tests PRIVATE test_bullet.cpp test_bullet_spring2.cpp)
