@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 
+#include "reserved.hpp"
 namespace millipede {
 
 class BodyGrid {
@@ -36,7 +37,7 @@ class BodyGrid {
   int size() const { return count_; }
   // The bytes its arrays reserve (World::memory).
   std::size_t bytes() const {
-    return entries_.capacity() * sizeof(Entry) + (lo_.capacity() + hi_.capacity()) * sizeof(Eigen::Vector2d);
+    return reserved_bytes(entries_) + reserved_bytes(lo_) + reserved_bytes(hi_);
   }
 
  private:

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "block_tridiagonal.hpp"
+#include "reserved.hpp"
 
 // the hot kernels below are small and called once per node: inline them always
 #if defined(__GNUC__) || defined(__clang__)
@@ -39,7 +40,7 @@ void Workspace::resize(int n, Integrator integrator, bool bending_in_solve) {
 }
 
 std::size_t Workspace::bytes() const {
-  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  auto b = [](const auto& v) { return reserved_bytes(v); };
   return b(force) + b(rhs) + b(winv) + b(upper) + b(ldir) + b(linv) + b(lalpha) + b(lbeta) + b(sdiag) + b(soff);
 }
 

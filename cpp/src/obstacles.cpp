@@ -14,6 +14,7 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 
+#include "reserved.hpp"
 #include "validate.hpp"
 
 namespace millipede {
@@ -272,7 +273,7 @@ double ObstacleSet::inside_depth(int obstacle, const Eigen::Vector3d& p, Eigen::
 int ObstacleSet::size() const { return static_cast<int>(impl_->shapes.size()); }
 
 std::size_t ObstacleSet::bytes() const {
-  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  auto b = [](const auto& v) { return reserved_bytes(v); };
   std::size_t total = b(lo_) + b(hi_) + b(yaw_cos_) + b(yaw_sin_) + b(owner_) + b(triangle_of_) + b(triangles_) +
                       b(meshes_);
   for (const MeshInfo& m : meshes_) total += b(m.start) + b(m.cells);

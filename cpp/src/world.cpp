@@ -13,6 +13,7 @@
 #include "integrators.hpp"
 #include "legs.hpp"
 #include "obstacles.hpp"
+#include "reserved.hpp"
 #include "millipede/errors.hpp"
 #include "rng.hpp"
 #include "state_io.hpp"
@@ -394,10 +395,9 @@ void World::reset_profile() {
 
 namespace {
 
-// The bytes a vector reserves.
 template <class T>
 std::int64_t held(const std::vector<T>& v) {
-  return static_cast<std::int64_t>(v.capacity() * sizeof(T));
+  return static_cast<std::int64_t>(reserved_bytes(v));
 }
 std::int64_t held(const BodyState& s) { return held(s.x) + held(s.v) + held(s.heading); }
 std::int64_t held(const LegState& s) {
