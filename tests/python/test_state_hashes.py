@@ -109,6 +109,22 @@ def _lever_start():
     return w, 20.0
 
 
+def _bullet_walk():
+    # the Bullet backend (its legs, feet and links in one Bullet world), a walk from a random
+    # leg start; 2 ms
+    w = mp.World(mp.WorldParams(seed=3, backend="bullet"))
+    w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+    return w, 6.0
+
+
+def _bullet_forage():
+    # the forage scene under Bullet: obstacles, food, the brain
+    w = scenes.forage(obstacles=16, food=8, half_size=0.3, seed=4, backend="bullet")
+    return w, 8.0
+
+
+BULLET_RUNS = {"bullet_walk": _bullet_walk, "bullet_forage": _bullet_forage}
+
 RUNS = {
     "mixed": _mixed,
     "crowd": _crowd,
@@ -124,11 +140,14 @@ RUNS = {
     "wall": _wall,
     "two_millipedes": _two,
     "terrain": _terrain,
+    **(BULLET_RUNS if "bullet" in mp.backends() else {}),
 }
 
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
+    "bullet_forage": "cc845c2e14662a982514255e",
+    "bullet_walk": "23e083827cfc775c1867848e",
     "mixed": "d326838cca196eec878e4d57",
     "crowd": "3e854c4501e7273ed6c5af32",
     "forage": "de5b8b05bcd404225784a65e",
