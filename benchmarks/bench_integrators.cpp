@@ -16,9 +16,9 @@
 
 #include <Eigen/Dense>
 
-#include "body.hpp"
-#include "contacts.hpp"
-#include "integrators.hpp"
+#include "state/body.hpp"
+#include "mechanics/native/contacts.hpp"
+#include "mechanics/native/integrators.hpp"
 #include "scenes.hpp"
 
 using namespace millipede;

@@ -2,21 +2,27 @@ configure_file(include/millipede/version.hpp.in
                ${PROJECT_BINARY_DIR}/generated/millipede/version.hpp @ONLY)
 
 add_library(millipede
+  # the public API (world.cpp, params.cpp, batch.cpp) over the layers (design.md, "Layers")
   src/batch.cpp
   src/params.cpp
-  src/rng.cpp
-  src/block_tridiagonal.cpp
-  src/body.cpp
-  src/brain.cpp
-  src/contacts.cpp
-  src/integrators.cpp
-  src/legs.cpp
-  src/mechanics_native.cpp
-  src/body_grid.cpp
-  src/near.cpp
-  src/obstacles.cpp
-  src/shapes.cpp
   src/world.cpp
+  src/util/rng.cpp
+  src/geometry/body_grid.cpp
+  src/geometry/ground.cpp
+  src/geometry/legs.cpp
+  src/geometry/obstacles.cpp
+  src/geometry/shapes.cpp
+  src/state/body.cpp
+  src/state/legs.cpp
+  src/rules/brain.cpp
+  src/rules/legs.cpp
+  src/rules/near.cpp
+  src/mechanics/native/block_tridiagonal.cpp
+  src/mechanics/native/contacts.cpp
+  src/mechanics/native/integrators.cpp
+  src/mechanics/native/leg_loads.cpp
+  src/mechanics/native/native.cpp
+  src/mechanics/native/obstacle_contacts.cpp
 )
 add_library(millipede::millipede ALIAS millipede)
 target_include_directories(millipede
@@ -31,10 +37,10 @@ target_link_libraries(millipede PUBLIC Eigen3::Eigen PRIVATE fcl)
 # Bullet, the second mechanics backend (WorldParams.backend = "bullet"), in double
 # precision: pkg-config's bullet-float64 (its cflags carry -DBT_USE_DOUBLE_PRECISION, so
 # every file that includes a Bullet header agrees on btScalar). Debian's BulletConfig.cmake
-# names libraries it does not ship, so it is not used. Only bullet_backend.cpp includes
+# names libraries it does not ship, so it is not used. Only mechanics/bullet/ includes
 # Bullet, and the library links it privately.
 if(MILLIPEDE_WITH_BULLET)
-  target_sources(millipede PRIVATE src/bullet_backend.cpp src/mechanics_bullet.cpp)
+  target_sources(millipede PRIVATE src/mechanics/bullet/bullet_world.cpp src/mechanics/bullet/bullet.cpp)
   target_link_libraries(millipede PRIVATE PkgConfig::MILLIPEDE_BULLET)
   target_compile_definitions(millipede PUBLIC MILLIPEDE_HAS_BULLET=1)
 endif()

@@ -13,7 +13,7 @@
 #include <thread>
 #include <unordered_map>
 
-#include "validate.hpp"
+#include "util/validate.hpp"
 
 namespace millipede {
 

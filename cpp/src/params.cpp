@@ -1,6 +1,6 @@
 #include "millipede/params.hpp"
 
-#include "validate.hpp"
+#include "util/validate.hpp"
 
 #include <array>
 #include <string>

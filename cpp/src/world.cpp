@@ -5,19 +5,20 @@
 #include <sstream>
 #include <type_traits>
 
-#include "body.hpp"
-#include "brain.hpp"
-#include "contacts.hpp"
-#include "crc32c.hpp"
-#include "in_use.hpp"
-#include "integrators.hpp"
-#include "legs.hpp"
-#include "obstacles.hpp"
-#include "reserved.hpp"
+#include "state/body.hpp"
+#include "rules/brain.hpp"
+#include "mechanics/native/contacts.hpp"
+#include "util/crc32c.hpp"
+#include "util/in_use.hpp"
+#include "mechanics/native/integrators.hpp"
+#include "mechanics/native/leg_loads.hpp"
+#include "rules/legs.hpp"
+#include "geometry/obstacles.hpp"
+#include "util/reserved.hpp"
 #include "millipede/errors.hpp"
-#include "rng.hpp"
-#include "state_io.hpp"
-#include "validate.hpp"
+#include "util/rng.hpp"
+#include "util/state_io.hpp"
+#include "util/validate.hpp"
 #include "world_impl.hpp"
 
 namespace millipede {

@@ -11,17 +11,19 @@
 
 #include <Eigen/Core>
 
-#include "body.hpp"
-#include "body_grid.hpp"
-#include "brain.hpp"
-#include "contacts.hpp"
-#include "in_use.hpp"
-#include "integrators.hpp"
-#include "legs.hpp"
-#include "mechanics.hpp"
-#include "obstacles.hpp"
+#include "state/body.hpp"
+#include "geometry/body_grid.hpp"
+#include "rules/brain.hpp"
+#include "mechanics/native/contacts.hpp"
+#include "util/in_use.hpp"
+#include "mechanics/native/integrators.hpp"
+#include "mechanics/native/leg_loads.hpp"
+#include "rules/legs.hpp"
+#include "mechanics/mechanics.hpp"
+#include "mechanics/native/obstacle_contacts.hpp"
+#include "geometry/obstacles.hpp"
 #include "millipede/world.hpp"
-#include "rng.hpp"
+#include "util/rng.hpp"
 
 namespace millipede {
 

@@ -6,7 +6,7 @@
 #include <Eigen/SparseLU>
 #include <catch2/catch.hpp>
 
-#include "block_tridiagonal.hpp"
+#include "mechanics/native/block_tridiagonal.hpp"
 
 using millipede::solve_block_tridiagonal;
 using millipede::solve_tridiagonal3;

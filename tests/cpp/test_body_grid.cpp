@@ -9,7 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include "../common/alloc_count.hpp"
-#include "body_grid.hpp"
+#include "geometry/body_grid.hpp"
 #include "millipede/millipede.hpp"
 
 using namespace millipede;

@@ -5,7 +5,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "fastmath.hpp"
+#include "util/fastmath.hpp"
 
 namespace {
 

@@ -2,10 +2,10 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
-#include "block_tridiagonal.hpp"
-#include "body.hpp"
-#include "contacts.hpp"
-#include "integrators.hpp"
+#include "mechanics/native/block_tridiagonal.hpp"
+#include "state/body.hpp"
+#include "mechanics/native/contacts.hpp"
+#include "mechanics/native/integrators.hpp"
 #include "alloc_count.hpp"
 #include "millipede/millipede.hpp"
 #include "scenes.hpp"

@@ -19,11 +19,13 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
-#include "body.hpp"
-#include "contacts.hpp"
-#include "integrators.hpp"
-#include "legs.hpp"
-#include "obstacles.hpp"
+#include "state/body.hpp"
+#include "mechanics/native/contacts.hpp"
+#include "mechanics/native/integrators.hpp"
+#include "mechanics/native/leg_loads.hpp"
+#include "rules/legs.hpp"
+#include "geometry/obstacles.hpp"
+#include "mechanics/native/obstacle_contacts.hpp"
 
 using namespace millipede;
 

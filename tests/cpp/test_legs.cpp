@@ -5,8 +5,9 @@
 
 #include <catch2/catch.hpp>
 
-#include "legs.hpp"
-#include "rng.hpp"
+#include "mechanics/native/leg_loads.hpp"
+#include "rules/legs.hpp"
+#include "util/rng.hpp"
 #include <Eigen/Eigenvalues>
 #include "scenes.hpp"
 

@@ -8,7 +8,7 @@
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/narrowphase/collision.h>
 
-#include "obstacles.hpp"
+#include "geometry/obstacles.hpp"
 #include "scenes.hpp"
 
 using namespace millipede;

@@ -8,7 +8,7 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/distance.h>
 
-#include "obstacles.hpp"
+#include "geometry/obstacles.hpp"
 #include "scenes.hpp"
 
 using namespace millipede;

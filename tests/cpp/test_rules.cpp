@@ -8,9 +8,10 @@
 
 #include <catch2/catch.hpp>
 
-#include "contacts.hpp"
-#include "legs.hpp"
-#include "obstacles.hpp"
+#include "mechanics/native/contacts.hpp"
+#include "mechanics/native/leg_loads.hpp"
+#include "rules/legs.hpp"
+#include "geometry/obstacles.hpp"
 
 using namespace millipede;
 

@@ -18,15 +18,15 @@
 
 #include <Eigen/Core>
 
-#include "body.hpp"
-#include "legs.hpp"
+#include "state/body.hpp"
+#include "rules/legs.hpp"
 #include "millipede/brain.hpp"
 #include "millipede/params.hpp"
 #include "millipede/world.hpp"
-#include "obstacles.hpp"
-#include "validate.hpp"
-#include "rng.hpp"
-#include "validate.hpp"
+#include "geometry/obstacles.hpp"
+#include "util/validate.hpp"
+#include "util/rng.hpp"
+#include "util/validate.hpp"
 
 namespace millipede {
 

@@ -20,7 +20,7 @@
 
 #include <memory>
 
-#include "contacts.hpp"
+#include "mechanics/native/contacts.hpp"
 #include "millipede/params.hpp"
 #include "millipede/shapes.hpp"
 #include "millipede/world.hpp"

@@ -21,7 +21,7 @@
 
 #include <Eigen/Core>
 
-#include "reserved.hpp"
+#include "util/reserved.hpp"
 namespace millipede {
 
 class BodyGrid {

@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "millipede/shapes.hpp"
-#include "segments.hpp"
+#include "geometry/segments.hpp"
 
 namespace millipede {
 

@@ -1,4 +1,6 @@
 #pragma once
+// The legs' model, state and per-step scratch (the data; MODEL.md 3-4): what the rules
+// (rules/legs.hpp) decide on and the mechanics (mechanics/native/leg_loads.hpp, Bullet) move.
 // Legs: a left and a right rigid one-DOF leg per section, their stance/swing cycle, the
 // forces of planted legs on the body, and the local coordination rules (MODEL.md 3-4;
 // docs/gait.md has the rules, their reasons and the measurements).
@@ -42,11 +44,13 @@
 
 #include <Eigen/Core>
 
-#include "body.hpp"
-#include "contacts.hpp"
-#include "obstacles.hpp"
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
 #include "millipede/params.hpp"
-#include "rng.hpp"
 
 namespace millipede {
 
@@ -194,19 +198,6 @@ struct LegScratch {
   }
 };
 
-// The force F on the friction disc |F| <= cap nearest T in the metric B^-1 (B symmetric positive
-// semi-definite): T itself inside the disc, else F = (I + lambda B)^-1 T with lambda > 0 such that
-// |F| = cap (an associated return mapping: the foot slides by dt B^-1 (F - T) = -dt lambda F,
-// along the force). `tangent` (optional): dF/d(dv) = -S with F = T(dv) = a - B dv, S symmetric
-// positive semi-definite (zero if T is inside: the caller's stuck Jacobian applies).
-Eigen::Vector2d friction_return(const Eigen::Vector2d& T, const Eigen::Matrix2d& B, double cap,
-                                Eigen::Matrix2d* tangent = nullptr);
-// The returns of many feet at once, as the loads solve them (interleaved, two lanes at a time
-// where the machine has SSE2): F[q] = friction_return(T[q], B[q], cap[q], &tangent[q]), bit
-// for bit. `lanes`: count lanes of scratch.
-void friction_return_batch(int count, const Eigen::Vector2d* T, const Eigen::Matrix2d* B, const double* cap,
-                           Eigen::Vector2d* F, Eigen::Matrix2d* tangent, ReturnLane* lanes);
-
 // The gear's bounds (Millipede::set_gear): nominal duty factors.
 inline constexpr double kMinGear = 0.2, kMaxGear = 0.85;
 
@@ -219,61 +210,5 @@ inline void follow_gear(LegModel& legs, const LegState& state) {
   legs.push_speed = state.push_speed;
   legs.swing_speed = state.swing_speed;
 }
-
-// Puts the legs in their initial state: all planted at theta = 0, or, with rng, each
-// leg's angle uniform in [-theta_max, theta_max] and its state stance/swing with
-// probability 1/2, independently.
-void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, Rng* rng, LegState& state);
-
-// Stage "legs": the coordination rules and the swing motion, evaluated synchronously on
-// the state at the start of the step; touch-downs place feet, lift-offs release them.
-// Obstacles: a leg may not enter one either. A swinging leg that would stalls (and turns
-// back if the body carries it in even so); a foot that
-// would come down inside one stays up; a planted leg that the body has pushed into one
-// lifts off. `near` lists the obstacles near the body (ObstacleSet::query_box). `frames`
-// (optional): the body's own FrameCache, read and kept when the scratch's frames are another
-// body's (the same numbers either way).
-void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, double dt,
-                     const ObstacleSet& obstacles, const std::vector<int>& near, LegState& state,
-                     LegScratch& scratch, FrameCache* frames = nullptr);
-
-// Stage "loads": the forces of the planted legs on their nodes, with their Jacobians.
-// Uses the frames and hips that coordinate_legs left in `scratch` (same state).
-// The planted foot's height is its anchor's.
-void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt, bool is_explicit, LegScratch& scratch, LegState& state, Loads& loads);
-
-// After the integration: planted legs' angles from their anchors, slipping feet slid,
-// headings turned (swinging sections) and the head turned toward its objective.
-// Obstacles: those coordinate_legs sorted by section (LegScratch::section_near).
-void update_legs_after_step(const LegModel& legs, const BodyModel& model, double dt, const GroundModel& ground,
-                            const ObstacleSet& obstacles, LegScratch& scratch,
-                            BodyState& body, LegState& state);
-
-// The two halves of update_legs_after_step, in this order. The first is mechanics (the
-// native backend's planted legs); the second is the rules' (the headings, MODEL.md 4), run
-// after any backend's step.
-void update_planted_legs(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
-                         LegScratch& scratch, const BodyState& body, LegState& state);
-void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
-                   const LegScratch& scratch, BodyState& body, const LegState& state);
-
-// Hip and foot of leg (k, s) in the current state [m].
-// A swinging foot is held swing_lift above the ground (the lift is the swing's second,
-// kinematic, degree of freedom: under a sagging section the leg lifts higher).
-void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, const GroundModel& ground,
-                 int k, int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot);
-
-// Distance between two legs, hip to foot, as the legs move: in the horizontal plane. A
-// swinging foot is lifted only enough to clear the ground, not to pass over its
-// neighbour's leg, so two legs whose horizontal projections come within 2 leg_radius
-// touch: the legs are capsules extruded vertically [m].
-double leg_gap(const Eigen::Vector3d& hip_a, const Eigen::Vector3d& foot_a, const Eigen::Vector3d& hip_b,
-               const Eigen::Vector3d& foot_b);
-
-// Distance between segments [p0, p1] and [q0, q1] (exact), in 3D and in the plane [m].
-double segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
-                        const Eigen::Vector3d& q1);
-double segment_distance(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& q0,
-                        const Eigen::Vector2d& q1);
 
 }  // namespace millipede

@@ -1,6 +1,6 @@
 // The Bullet mechanics backend (mechanics.hpp) over BulletMechanics (bullet_backend.hpp):
 // stage 3 of a step for every millipede in one Bullet step.
-#include "bullet_backend.hpp"
+#include "mechanics/bullet/bullet_world.hpp"
 #include "world_impl.hpp"
 
 namespace millipede {

@@ -42,9 +42,10 @@
 
 #include <memory>
 
-#include "body.hpp"
-#include "contacts.hpp"
-#include "legs.hpp"
+#include "state/body.hpp"
+#include "mechanics/native/contacts.hpp"
+#include "state/legs.hpp"
+#include "mechanics/native/leg_loads.hpp"
 #include "millipede/params.hpp"
 #include "millipede/shapes.hpp"
 

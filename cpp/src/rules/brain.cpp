@@ -1,4 +1,4 @@
-#include "brain.hpp"
+#include "rules/brain.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -54,7 +54,7 @@
 
 #include <Eigen/Core>
 
-#include "body.hpp"
+#include "state/body.hpp"
 
 namespace millipede {
 

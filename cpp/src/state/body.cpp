@@ -1,4 +1,4 @@
-#include "body.hpp"
+#include "state/body.hpp"
 
 #include <cmath>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "block_tridiagonal.hpp"
+#include "mechanics/native/block_tridiagonal.hpp"
 
 #include <cmath>
 

@@ -1,10 +1,10 @@
-#include "integrators.hpp"
+#include "mechanics/native/integrators.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "block_tridiagonal.hpp"
-#include "reserved.hpp"
+#include "mechanics/native/block_tridiagonal.hpp"
+#include "util/reserved.hpp"
 
 // the hot kernels below are small and called once per node: inline them always
 #if defined(__GNUC__) || defined(__clang__)

@@ -1,4 +1,4 @@
-#include "bullet_backend.hpp"
+#include "mechanics/bullet/bullet_world.hpp"
 
 #include <algorithm>
 #include <cmath>

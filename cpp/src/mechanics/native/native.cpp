@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mechanics/native/obstacle_contacts.hpp"
 #include "world_impl.hpp"
 
 namespace millipede {

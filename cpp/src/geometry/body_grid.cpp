@@ -1,4 +1,4 @@
-#include "body_grid.hpp"
+#include "geometry/body_grid.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -15,7 +15,7 @@
 #include <string>
 #include <type_traits>
 
-#include "validate.hpp"
+#include "util/validate.hpp"
 
 namespace millipede {
 
