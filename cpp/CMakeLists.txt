@@ -6,6 +6,11 @@ add_library(millipede
   src/batch.cpp
   src/params.cpp
   src/world.cpp
+  src/millipede.cpp
+  src/recorder.cpp
+  src/step/checkpoint.cpp
+  src/step/stepper.cpp
+  src/state/blob.cpp
   src/util/rng.cpp
   src/geometry/body_grid.cpp
   src/geometry/ground.cpp
@@ -15,7 +20,9 @@ add_library(millipede
   src/state/body.cpp
   src/state/legs.cpp
   src/rules/brain.cpp
+  src/rules/control.cpp
   src/rules/legs.cpp
+  src/rules/leg_rules.cpp
   src/rules/near.cpp
   src/mechanics/native/block_tridiagonal.cpp
   src/mechanics/native/contacts.cpp

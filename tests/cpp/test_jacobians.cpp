@@ -530,6 +530,7 @@ struct Stand {
   GroundModel ground;
   mutable LegState st;
   mutable LegScratch sc;
+  mutable SlipScratch slip;
   BodyState body;
   double dt = 2e-3;
   Stand() {
@@ -566,7 +567,7 @@ struct Stand {
     Loads l;
     l.resize(2);
     start_loads(model, 9.81, l);
-    add_leg_loads(legs, model, b, dt, false, sc, st, l);
+    add_leg_loads(legs, model, b, dt, false, sc, slip, st, l);
     if (out) *out = l;
     return l.f;
   }

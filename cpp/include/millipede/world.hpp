@@ -2,25 +2,29 @@
 /// \file world.hpp
 /// The World owns millipedes and steps them; a Millipede is a handle to one creature.
 ///
-/// A step is a fixed sequence of named stages (design.md, "The step"), each over every
-/// millipede in insertion order:
-///   0. control    every control_period: perception, then the brain
-///   1. near       one broadphase query: the obstacles near the body (near.cpp)
-///   2. legs       coordination rules, swing motion, touch-downs and lift-offs
-///   3. mechanics  the backend (WorldParams.backend; mechanics.hpp) moves the bodies from t
-///                 to t + dt: native: 3a loads (gravity, bending, planted legs, ground,
-///                 obstacles, other millipedes, with their Jacobians), 3b the integrator,
-///                 3c planted legs' angles and slipping feet; bullet: one Bullet step
-///   4. headings   swinging sections follow their front links, the head its objective;
-///                 obstacle hits counted
-///   5. check      every node finite and slower than max_speed, or the whole step is
-///                 rolled back and SimulationError is thrown (the rollback restores a
-///                 checkpoint, taken at most 32 steps before, and replays the good steps
-///                 since, bit for bit: design.md, "Rollback")
-/// then eating and the recorders; once at the end of each step(n) call: 6. the headings
-/// of legless bodies. Under the native backend stages 1-5 run body by body (the contacts
-/// between bodies found first, at t), with the same numbers as stage by stage.
-/// World::profile says where the time went, stage by stage.
+/// A step is a fixed sequence of named stages (design.md, "The step"; the Stage enum below,
+/// in the order they run; World::profile times each):
+///   checkpoint  the rollback's checkpoint, when one is due (design.md, "Rollback")
+///   index       the bodies' bounding boxes at t and the grid over them (two or more bodies)
+///   control     every control_period: perception, then the brain, of every millipede
+///   then for each group of bodies the backend steps together (native: one body each, in
+///   insertion order; bullet: all of them):
+///     near      one broadphase query per body: the obstacles near it
+///     legs      the coordination rules: stance or swing, the swing's angles, touch-downs
+///               and lift-offs (the legs' commands to the backend)
+///     mechanics the backend (WorldParams.backend; src/mechanics/mechanics.hpp) moves the
+///               bodies from t to t + dt: native: loads (gravity, bending, planted legs,
+///               ground, obstacles, other millipedes, with their Jacobians), solve (the
+///               integrator), update (planted legs' angles and slipping feet); bullet: one
+///               Bullet step
+///     headings  swinging sections follow their front links, the head its objective;
+///               obstacle hits counted
+///     check     every node finite and slower than max_speed, or the whole step is
+///               rolled back and SimulationError is thrown (the rollback restores the
+///               checkpoint, taken at most 32 steps before, and replays the good steps
+///               since, bit for bit)
+///   other       eating and the recorders
+/// and once at the end of each step(n) call: legless, the headings of legless bodies.
 /// Nothing on this path allocates: every buffer is sized when a millipede is added.
 ///
 /// A world is stepped by one thread at a time. While it steps, every other use of it that
@@ -256,24 +260,46 @@ class Recorder {
 /// over the steps taken while World::profiling is on, since it was turned on or
 /// World::reset_profile was called. All zero while profiling is off (the default: the
 /// clock reads cost ~7% of a step of one 20-segment creature: bench_walk).
+/// The stages of a step, in the order they run (world.hpp's list; World::profile).
+enum class Stage : int {
+  checkpoint,  ///< the rollback's checkpoint
+  index,       ///< the bodies' boxes and their grid
+  control,     ///< perception and the brains, on control ticks
+  near,        ///< the obstacles near each body
+  legs,        ///< the coordination rules
+  mechanics,   ///< the backend's step (native: loads, solve, update)
+  headings,    ///< headings and obstacle hits
+  check,       ///< the divergence check
+  other,       ///< eating and the recorders
+  legless,     ///< the headings of legless bodies, once per step(n) call
+};
+
 struct Profile {
-  double control = 0.0;    ///< 0. perception and the brains, on control ticks [s]
-  double near = 0.0;       ///< 1. the obstacles near each body [s]
-  double legs = 0.0;       ///< 2. the coordination rules, swing motion, touch-downs and lift-offs [s]
-  double mechanics = 0.0;  ///< 3. the backend's step, whole (loads + solve + update, and the contacts between bodies) [s]
-  double loads = 0.0;      ///< 3a. loads and their Jacobians (native backend; 0 under Bullet) [s]
-  double solve = 0.0;      ///< 3b. the integrator (native backend; 0 under Bullet) [s]
-  double update = 0.0;     ///< 3c. planted legs after the integration (native backend; 0 under Bullet) [s]
-  double headings = 0.0;   ///< 4. headings and obstacle hits [s]
-  double check = 0.0;      ///< 5. the divergence check, and the checkpoints a rollback needs [s]
-  double legless = 0.0;    ///< 6. the headings of legless bodies, once per step(n) call [s]
-  double other = 0.0;      ///< eating and the recorders [s]
-  double step = 0.0;       ///< all of World::step (the stages above and the rest) [s]
-  std::int64_t steps = 0;  ///< steps taken while profiling
-  /// 3b. solves of a body's step repeated while profiling (native backend): a speculative
+  double checkpoint = 0.0;  ///< the rollback's checkpoint: the copies of the state it keeps [s]
+  double index = 0.0;       ///< the bodies' bounding boxes and the grid over them (two or more bodies) [s]
+  double control = 0.0;     ///< perception and the brains, on control ticks [s]
+  double near = 0.0;        ///< the obstacles near each body [s]
+  double legs = 0.0;        ///< the coordination rules, swing motion, touch-downs and lift-offs [s]
+  double mechanics = 0.0;   ///< the backend's step, whole (loads + solve + update, and the contacts between bodies) [s]
+  double loads = 0.0;       ///< mechanics: loads and their Jacobians (native backend; 0 under Bullet) [s]
+  double solve = 0.0;       ///< mechanics: the integrator (native backend; 0 under Bullet) [s]
+  double update = 0.0;      ///< mechanics: planted legs after the integration (native backend; 0 under Bullet) [s]
+  double headings = 0.0;    ///< headings and obstacle hits [s]
+  double check = 0.0;       ///< the divergence check [s]
+  double other = 0.0;       ///< eating and the recorders [s]
+  double legless = 0.0;     ///< the headings of legless bodies, once per step(n) call [s]
+  double step = 0.0;        ///< all of World::step (the stages above and the rest) [s]
+  std::int64_t steps = 0;   ///< steps taken while profiling
+  /// mechanics: solves of a body's step repeated while profiling (native backend): a speculative
   /// obstacle contact that its node did not reach, or whose force would pull, taken out, or
   /// one the prediction withheld that its node did not leave put in (MODEL.md 5)
   std::int64_t resolves = 0;
+
+  /// The seconds of stage `s`.
+  double& operator[](Stage s) {
+    double* const field[] = {&checkpoint, &index, &control, &near, &legs, &mechanics, &headings, &check, &other, &legless};
+    return *field[static_cast<int>(s)];
+  }
 };
 
 /// What a world holds in memory, part by part (World::memory; like MuJoCo's report of its

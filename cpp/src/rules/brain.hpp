@@ -19,6 +19,7 @@
 #include <Eigen/Core>
 
 #include "state/body.hpp"
+#include "state/creature.hpp"
 #include "rules/legs.hpp"
 #include "millipede/brain.hpp"
 #include "millipede/params.hpp"
@@ -40,27 +41,6 @@ struct BrainModel {
   bool follow_walls = true;
   double follow_fraction = 0.0, back_off_distance = 0.0, back_off_time = 0.0;
   static BrainModel from_params(const MillipedeParams& p, bool enabled);
-};
-
-// The brain's own state (serialised with the world's).
-struct BrainState {
-  std::int32_t mode = -1;     // index of the mode in control (built-ins 0..2, then user modes)
-  double next_random = 0.0;   // time of the random walk's next turn [s]
-  std::int32_t avoiding = 0;  // +1 turning left away from a right contact, -1 right, 0 none
-  double last_touch = -1e300; // time an antenna last touched [s]
-  double back_until = -1e300; // backing up until then [s]
-  std::int32_t backing = 0;   // 1 while the brain has the millipede walking backward
-  std::int32_t last_side = 0; // side (avoiding) of the last encounter
-  double home[2] = {0.0, 0.0}; // home in the ground plane: where placed, then where it last ate [m]
-  double check_time = 0.0;     // time of the last progress check [s]
-  double check_at[2] = {0.0, 0.0};  // where the head was then [m]
-
-  // Calls f(field) for every field above, in a fixed order (the state blob).
-  template <class Self, class F>
-  static void each(Self& b, F&& f) {
-    f(b.mode), f(b.next_random), f(b.avoiding), f(b.last_touch), f(b.back_until), f(b.backing), f(b.last_side);
-    f(b.home[0]), f(b.home[1]), f(b.check_time), f(b.check_at[0]), f(b.check_at[1]);
-  }
 };
 
 // Another body, as antennas see it.

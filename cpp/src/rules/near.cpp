@@ -1,7 +1,8 @@
-// Stage 1 of a step (design.md): the obstacles near each body.
+// Stage "near" of a step (design.md): the obstacles near each body.
 #include <algorithm>
 #include <cmath>
 
+#include "rules/control.hpp"
 #include "world_impl.hpp"
 
 namespace millipede {
@@ -37,31 +38,6 @@ void find_near(const ObstacleSet& obstacles, double dt, Millipede::Impl& c) {
       if (obstacles.overlaps_box(id, qlo, qhi)) c.near_obstacles.push_back(id);
     }
   }
-}
-
-void box_body(World::Impl& w, std::size_t b) {
-  const BodyState& s = w.body(b).state;
-  Eigen::Vector3d lo = s.x[0], hi = lo;
-  for (const auto& x : s.x) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
-  w.body_lo[b] = lo, w.body_hi[b] = hi;
-}
-
-void index_bodies(World::Impl& w, bool boxes_known) {
-  const std::size_t count = w.creatures.size();
-  w.body_lo.resize(count), w.body_hi.resize(count);  // within the capacity reserved
-  w.grid_lo.resize(count), w.grid_hi.resize(count);
-  for (std::size_t b = 0; b < count; ++b) {
-    // (known: the box of the body's state, found while its data were in the cache)
-    if (!boxes_known) box_body(w, b);
-    const double grow = w.body_radius[b] + kGridMargin;
-    w.grid_lo[b] = w.body_lo[b].array() - grow;
-    w.grid_hi[b] = w.body_hi[b].array() + grow;
-  }
-  w.grid.build(w.grid_lo.data(), w.grid_hi.data(), static_cast<int>(count));
-}
-
-void bodies_near(World::Impl& w, std::size_t k) {
-  w.grid.query(w.grid_lo[k], w.grid_hi[k], w.neighbours);
 }
 
 }  // namespace millipede

@@ -132,4 +132,10 @@ void update_headings(const BodyModel& model, BodyState& state) {
   }
 }
 
+void BodyHistory::resize(int n) {
+  dx.assign(static_cast<std::size_t>(std::max(n, 0)), Eigen::Vector3d::Zero());
+  dv.assign(dx.size(), Eigen::Vector3d::Zero());
+  valid = 0;
+}
+
 }  // namespace millipede

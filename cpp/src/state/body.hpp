@@ -40,6 +40,17 @@ struct BodyState {
   void resize(int n);
 };
 
+// What bdf2 remembers of the last step (empty under the other integrators): the
+// increments x(t) - x(t - dt) and v(t) - v(t - dt) of every node, and whether they are
+// there (0 after placement or after positions, velocities or pins were set).
+struct BodyHistory {
+  std::vector<Eigen::Vector3d> dx;  // [m] (N, or 0)
+  std::vector<Eigen::Vector3d> dv;  // [m/s] (N, or 0)
+  std::uint8_t valid = 0;
+
+  void resize(int n);
+};
+
 // External loads on the nodes at time t and their linearisation around the state at t:
 //   f_i(x + dx, v + dv) ~= f_i - K_i dx_i - C_i dv_i
 // K_i and C_i are symmetric positive semi-definite 3x3 blocks of node i alone (a load that

@@ -75,7 +75,6 @@ void LegScratch::resize(int n) {
   next_stance.assign(m, 0);
   next_theta.assign(m, 0.0);
   next_lift.assign(m, 1.0);
-  if (!slip_v0.empty()) resize_slip(n);
   near_ids.clear();
   near_start.assign(static_cast<std::size_t>(n) + 1, 0);
 }
@@ -85,18 +84,5 @@ void FrameCache::resize(int n) {
   cos_sin.assign(static_cast<std::size_t>(n), Eigen::Vector2d(1.0, 0.0));
 }
 
-void LegScratch::resize_slip(int n) {
-  const auto m = static_cast<std::size_t>(2 * n);
-  slip_a.assign(m, Eigen::Vector2d::Zero());
-  slip_B.assign(m, Eigen::Matrix2d::Zero());
-  slip_cap.assign(m, 0.0);
-  slip_v0.assign(static_cast<std::size_t>(n), Eigen::Vector2d::Zero());
-  slip_F.assign(m, Eigen::Vector2d::Zero());
-  slip_S.assign(m, Eigen::Matrix2d::Zero());
-  slip_law.assign(m, 0);
-  slip_terms.assign(m, LegTerms{});
-  slip_lanes.assign(m, ReturnLane{});
-  slip_lane_leg.assign(m, 0);
-}
 
 }  // namespace millipede

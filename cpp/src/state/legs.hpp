@@ -98,14 +98,11 @@ struct LegState {
   double push_speed = 0.0, swing_speed = 0.0;  // the gear now [rad/s] (set_gear; the LegModel follows)
 
   void resize(int n);
-  // Calls f(vector) for every per-leg array above, in a fixed order (serialisation, copies).
-  template <class F>
-  void arrays(F&& f) {
-    f(theta), f(stance), f(anchor), f(wait), f(slipping), f(contact), f(collisions), f(lift);
-  }
-  template <class F>
-  void arrays(F&& f) const {
-    f(theta), f(stance), f(anchor), f(wait), f(slipping), f(contact), f(collisions), f(lift);
+  // Calls f(vector) for every per-leg array above, in a fixed order (the blob, copies,
+  // memory). Self: LegState or const LegState.
+  template <class Self, class F>
+  static void visit(Self& s, F&& f) {
+    f(s.theta), f(s.stance), f(s.anchor), f(s.wait), f(s.slipping), f(s.contact), f(s.collisions), f(s.lift);
   }
 };
 
@@ -121,26 +118,8 @@ struct FrameCache {
   bool empty() const { return heading.empty(); }
 };
 
-// One planted leg's loads before its friction law: support along z, rigidity and motor in
-// the horizontal plane (add_leg_loads).
-struct LegTerms {
-  Eigen::Vector2d H = Eigen::Vector2d::Zero();   // horizontal force on the node [N]
-  Eigen::Matrix2d Kh = Eigen::Matrix2d::Zero();  // its stiffness Jacobian (of -H) [N/m]
-  Eigen::Matrix2d Ch = Eigen::Matrix2d::Zero();  // its damping Jacobian (of -H) [N s/m]
-  double Fz = 0.0;              // support force [N]
-  double normal = 0.0;          // the normal force that caps friction [N]
-  bool support = false;         // the foot carries its node
-  bool planar = false;          // the hip is off the foot horizontally (H, Kh, Ch defined)
-};
-
-// One foot's return onto the friction cone, as a lane of an interleaved batch (legs.cpp).
-struct ReturnLane {
-  Eigen::Vector2d T, e0, e1, F;
-  double cap, b0, b1, t0, t1, lo, hi, l, f0, f1, d0, d1;
-  bool free0, free1, done, known;  // known: the force was found without Newton steps
-};
-
-// Per-step scratch of the legs.
+// Per-step scratch of the legs' rules: the frames, hips and feet they worked from and what
+// they decided (the mechanics read it: mechanics.hpp, BodyIn::commands).
 struct LegScratch {
   std::vector<Eigen::Vector3d> fwd, lft;   // section frames: forward, left (N)
   std::vector<double> frame_heading;       // the heading fwd, lft were computed for (N; NaN: none)
@@ -151,29 +130,6 @@ struct LegScratch {
   std::vector<std::uint8_t> next_stance;   // (N x 2)
   std::vector<double> next_theta;          // (N x 2)
   std::vector<double> next_lift;           // (N x 2)
-  // foot_slip = "coulomb" only (empty otherwise: resize_slip): each planted foot's stuck force at
-  // the end of the step as the loads linearise it, F(dv) = slip_a - slip_B dv for the change dv
-  // of its node's horizontal velocity in the step, its friction limit mu N, and each node's
-  // horizontal velocity at the start of the step
-  std::vector<Eigen::Vector2d> slip_a;     // (N x 2) [N]
-  std::vector<Eigen::Matrix2d> slip_B;     // (N x 2) [N s/m], symmetric positive semi-definite
-  std::vector<double> slip_cap;            // (N x 2) [N]
-  std::vector<Eigen::Vector2d> slip_v0;    // (N) [m/s]
-  // which law the loads took for each planted foot: 0 the stuck one, F(dv) above; a foot that
-  // slides on, its return onto the cone, F = slip_F - slip_S dv: 1 with both of B's directions
-  // holding (update_planted_legs slides it by B^-1 (F - T)), 2 with one free (it returns T afresh)
-  std::vector<Eigen::Vector2d> slip_F;     // (N x 2) [N]
-  std::vector<Eigen::Matrix2d> slip_S;     // (N x 2) [N s/m]
-  std::vector<std::uint8_t> slip_law;      // (N x 2)
-  bool slip_loads = false;                 // add_leg_loads filled them in this step (update_planted_legs clears)
-  // the solve's step is backward Euler's, whose linearisation F(dv) is (the mechanics sets it:
-  // not under bdf2, whose step the legs' a and B do not follow): a slide that reverses ends held
-  bool slip_euler = true;
-  // the loads of the planted legs before their sum (N x 2), and the returns of the feet that
-  // slide on, solved together (their count: slip_returns)
-  std::vector<LegTerms> slip_terms;
-  std::vector<ReturnLane> slip_lanes;      // (N x 2)
-  std::vector<int> slip_lane_leg;          // (N x 2) the leg of each lane
   // Obstacles near each section's legs (a subset of the body's broadphase list `near`), the
   // sections' lists one after the other: section k's ids are near_ids[near_start[k] ..
   // near_start[k + 1]). Sized to what is used: near_ids grows (and never shrinks) to the
@@ -183,8 +139,6 @@ struct LegScratch {
   std::vector<int> near_start;  // (N + 1)
 
   void resize(int n);
-  // Sizes the arrays of foot_slip = "coulomb" for n sections (kept through later resizes).
-  void resize_slip(int n);
   // No obstacles near any section.
   void clear_near() {
     near_ids.clear();

@@ -1,7 +1,7 @@
-// The Bullet mechanics backend (mechanics.hpp) over BulletMechanics (bullet_backend.hpp):
-// stage 3 of a step for every millipede in one Bullet step.
+// The Bullet mechanics backend (mechanics.hpp) over BulletMechanics (bullet_world.hpp): the
+// step of every millipede in one Bullet step.
 #include "mechanics/bullet/bullet_world.hpp"
-#include "world_impl.hpp"
+#include "mechanics/mechanics.hpp"
 
 namespace millipede {
 
@@ -9,40 +9,38 @@ namespace {
 
 class BulletBackend final : public Mechanics {
  public:
-  BulletBackend(const WorldParams& params, const GroundModel& ground) : bullet_(params, ground) {}
+  explicit BulletBackend(const Scene& scene) : bullet_(*scene.params, *scene.ground), dt_(scene.params->dt) {}
   void add_obstacle(const Shape& shape) override { bullet_.add_obstacle(shape); }
-  void add_body(Millipede::Impl& body) override {
-    bullet_.add_body(body.model, body.legs);
+  void add_body(const BodyIn& in, const BodyOut&) override {
+    bullet_.add_body(*in.model, *in.legs);
     steps_.emplace_back();
   }
-  void step(World::Impl& w) override;
+  void step(int first, int count, const BodyIn* in, BodyOut* out) override;
 
  private:
   BulletMechanics bullet_;
+  double dt_;
   std::vector<BulletBodyStep> steps_;  // (millipedes)
 };
 
-void BulletBackend::step(World::Impl& w) {
-  for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-    Millipede::Impl& c = w.body(k);
-    BulletBodyStep& b = steps_[k];
-    b.model = &c.model;
-    b.legs = &c.legs;
-    b.state = &c.state;
-    b.before = &c.leg_backup;  // the legs at t (the rules have moved the swinging ones on)
-    b.legs_state = &c.leg_state;
+void BulletBackend::step(int first, int count, const BodyIn* in, BodyOut* out) {
+  for (int k = first; k < first + count; ++k) {
+    BulletBodyStep& b = steps_[static_cast<std::size_t>(k)];
+    b.model = in[k].model;
+    b.legs = in[k].legs;
+    b.state = out[k].state;
+    b.theta_at_t = in[k].theta_at_t;  // the legs at t (the rules have moved the swinging ones on)
+    b.legs_state = out[k].legs;
   }
-  bullet_.step(w.params.dt, steps_.data(), static_cast<int>(steps_.size()));
-  for (std::size_t k = 0; k < w.creatures.size(); ++k) {
-    w.body(k).step_hit = steps_[k].hit;
-    w.body(k).step_solved = true;  // no linear system of ours to fail
+  bullet_.step(dt_, steps_.data() + first, count);  // (first is 0: one step of every body)
+  for (int k = first; k < first + count; ++k) {
+    out[k].hit = steps_[static_cast<std::size_t>(k)].hit;
+    out[k].solved = true;  // no linear system of ours to fail
   }
 }
 
 }  // namespace
 
-std::unique_ptr<Mechanics> make_bullet_mechanics(const WorldParams& params, const GroundModel& ground) {
-  return std::make_unique<BulletBackend>(params, ground);
-}
+std::unique_ptr<Mechanics> make_bullet_mechanics(const Scene& scene) { return std::make_unique<BulletBackend>(scene); }
 
 }  // namespace millipede

@@ -1,5 +1,7 @@
 #include "mechanics/bullet/bullet_world.hpp"
 
+#include "mechanics/native/contacts.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <variant>
@@ -368,68 +370,67 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
 
 int BulletMechanics::contact_count() const { return impl_->contacts; }
 
-void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
-  Impl& m = *impl_;
-  // 1. the state at t into the Bullet bodies; the forces of the links and of bending
-  for (int b = 0; b < count; ++b) {
-    Creature& c = *m.creatures[static_cast<std::size_t>(b)];
-    BulletBodyStep& in = bodies[b];
-    const BodyState& st = *in.state;
-    c.stance = in.legs_state;
-    c.hit = false;
-    const int n = c.model.n;
-    // the forces at t: links (the native functions), bending
-    std::fill(c.force.begin(), c.force.end(), Eigen::Vector3d::Zero());
-    add_link_forces(*in.model, st, c.force.data());
-    start_loads(*in.model, 0.0, c.loads);
-    add_bending_forces(*in.model, st, c.loads);
-    for (int i = 0; i < n; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      btRigidBody& node = *c.nodes[ui];
-      const bool pinned = in.model->pinned[ui] != 0;
-      if (pinned != (c.pinned[ui] != 0)) {
-        node.setMassProps(pinned ? 0.0 : c.node_mass,
-                          pinned ? btVector3(0, 0, 0) : btVector3(kNodeInertia, kNodeInertia, kNodeInertia));
-        node.setGravity(btVector3(0, 0, -m.params.gravity));
-        c.pinned[ui] = pinned ? 1 : 0;
+namespace {
+
+// The state at t of one millipede into its Bullet bodies (poses, velocities, the forces of its
+// links and bending), and its legs' motors set for the step.
+void put_body(BulletMechanics::Impl& m, Creature& c, BulletBodyStep& in, double dt) {
+  const BodyState& st = *in.state;
+  c.stance = in.legs_state;
+  c.hit = false;
+  const int n = c.model.n;
+  // the forces at t: links (the native functions), bending
+  std::fill(c.force.begin(), c.force.end(), Eigen::Vector3d::Zero());
+  add_link_forces(*in.model, st, c.force.data());
+  start_loads(*in.model, 0.0, c.loads);
+  add_bending_forces(*in.model, st, c.loads);
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    btRigidBody& node = *c.nodes[ui];
+    const bool pinned = in.model->pinned[ui] != 0;
+    if (pinned != (c.pinned[ui] != 0)) {
+      node.setMassProps(pinned ? 0.0 : c.node_mass,
+                        pinned ? btVector3(0, 0, 0) : btVector3(kNodeInertia, kNodeInertia, kNodeInertia));
+      node.setGravity(btVector3(0, 0, -m.params.gravity));
+      c.pinned[ui] = pinned ? 1 : 0;
+    }
+    const btTransform pose(yaw(st.heading[ui]), bt(st.x[ui]));
+    node.setWorldTransform(pose);
+    node.setInterpolationWorldTransform(pose);
+    node.updateInertiaTensor();  // of this pose, not of the last step's (hidden state)
+    node.setLinearVelocity(pinned ? btVector3(0, 0, 0) : bt(st.v[ui]));
+    node.setAngularVelocity(btVector3(0, 0, 0));
+    node.clearForces();
+    if (!pinned) node.applyCentralForce(bt(c.force[ui] + c.loads.f[ui]));
+    if (!c.legs.enabled) continue;
+    const double dir = in.legs_state->backward ? -1.0 : 1.0;
+    for (int s = 0; s < 2; ++s) {
+      const auto j = static_cast<std::size_t>(2 * i + s);
+      btRigidBody& leg = *c.leg_bodies[j];
+      const double theta = (*in.theta_at_t)[j];
+      const btTransform lp = pose * leg_at(c, s, theta);
+      leg.setWorldTransform(lp);
+      leg.setInterpolationWorldTransform(lp);
+      leg.updateInertiaTensor();
+      leg.setLinearVelocity(node.getLinearVelocity());
+      leg.setAngularVelocity(btVector3(0, 0, 0));
+      leg.clearForces();
+      // the motor's speed: in stance, push (held at the rear limit); in swing, reach the
+      // angle the rules chose
+      double target;
+      if (in.legs_state->stance[j]) {
+        target = dir * std::max(dir * theta - c.legs.push_speed * dt, -c.legs.theta_max);
+      } else {
+        target = in.legs_state->theta[j];
       }
-      const btTransform pose(yaw(st.heading[ui]), bt(st.x[ui]));
-      node.setWorldTransform(pose);
-      node.setInterpolationWorldTransform(pose);
-      node.updateInertiaTensor();  // of this pose, not of the last step's (hidden state)
-      node.setLinearVelocity(pinned ? btVector3(0, 0, 0) : bt(st.v[ui]));
-      node.setAngularVelocity(btVector3(0, 0, 0));
-      node.clearForces();
-      if (!pinned) node.applyCentralForce(bt(c.force[ui] + c.loads.f[ui]));
-      if (!c.legs.enabled) continue;
-      const double dir = in.before->backward ? -1.0 : 1.0;
-      for (int s = 0; s < 2; ++s) {
-        const auto j = static_cast<std::size_t>(2 * i + s);
-        btRigidBody& leg = *c.leg_bodies[j];
-        const double theta = in.before->theta[j];
-        const btTransform lp = pose * leg_at(c, s, theta);
-        leg.setWorldTransform(lp);
-        leg.setInterpolationWorldTransform(lp);
-        leg.updateInertiaTensor();
-        leg.setLinearVelocity(node.getLinearVelocity());
-        leg.setAngularVelocity(btVector3(0, 0, 0));
-        leg.clearForces();
-        // the motor's speed: in stance, push (held at the rear limit); in swing, reach the
-        // angle the rules chose
-        double target;
-        if (in.legs_state->stance[j]) {
-          target = dir * std::max(dir * theta - c.legs.push_speed * dt, -c.legs.theta_max);
-        } else {
-          target = in.legs_state->theta[j];
-        }
-        const double omega = (target - theta) / dt;
-        c.hinges[j]->enableAngularMotor(true, c.hinge_sign[j] * omega, c.legs.torque_limit * dt);
-      }
+      const double omega = (target - theta) / dt;
+      c.hinges[j]->enableAngularMotor(true, c.hinge_sign[j] * omega, c.legs.torque_limit * dt);
     }
   }
-  // 2. one Bullet step
-  m.world->stepSimulation(dt, 0, dt);
-  // 3. the state at t + dt out of the Bullet bodies
+}
+
+// Which millipedes touched an obstacle in the step (a contact point at or below zero distance).
+void find_hits(BulletMechanics::Impl& m) {
   m.contacts = 0;
   for (int i = 0; i < m.world->sorted.size(); ++i) {
     const btPersistentManifold* man = m.world->sorted[i];
@@ -444,52 +445,66 @@ void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
       }
     }
   }
-  for (int b = 0; b < count; ++b) {
-    Creature& c = *m.creatures[static_cast<std::size_t>(b)];
-    BulletBodyStep& out = bodies[b];
-    BodyState& st = *out.state;
-    out.hit = c.hit;
-    c.stance = nullptr;
-    const int n = c.model.n;
-    for (int i = 0; i < n; ++i) {
-      const auto ui = static_cast<std::size_t>(i);
-      const btRigidBody& node = *c.nodes[ui];
-      if (!c.pinned[ui]) {
-        st.x[ui] = eig(node.getWorldTransform().getOrigin());
-        st.v[ui] = eig(node.getLinearVelocity());
-      }
-      if (!c.legs.enabled) continue;
-      LegState& ls = *out.legs_state;
-      const double dir = ls.backward ? -1.0 : 1.0;
-      const double psi = st.heading[ui];
-      const Eigen::Vector3d fwd(std::cos(psi), std::sin(psi), 0.0), lft(-std::sin(psi), std::cos(psi), 0.0);
-      for (int s = 0; s < 2; ++s) {
-        const auto j = static_cast<std::size_t>(2 * i + s);
-        const btRigidBody& leg = *c.leg_bodies[j];
-        const btTransform& lp = leg.getWorldTransform();
-        const Eigen::Vector3d axis = eig(lp.getBasis().getColumn(0));  // hip -> foot
-        // the physical angle, not clamped (the next step starts the leg from it: a clamped
-        // angle would carry a planted foot forward); the hinge's limits hold it near
-        // +-theta_max. The rules test the limits exactly: an angle short of one by less than
-        // kSnap is taken at it
-        double theta = std::atan2(axis.dot(fwd), kSigma[s] * axis.dot(lft));
-        const double rear = -dir * theta - c.legs.theta_max;  // > 0: short of the rear limit
-        if (ls.stance[j] && rear > -kSnap && rear < kSnap && rear > 0.0) theta = -dir * c.legs.theta_max;
-        const double front = c.legs.theta_max - dir * theta;  // > 0: short of the front limit
-        if (!ls.stance[j] && front > 0.0 && front < kSnap) theta = dir * c.legs.theta_max;
-        ls.theta[j] = theta;
-        if (ls.stance[j]) {
-          const btVector3 foot = lp * foot_local(c);
-          ls.anchor[j] = eig(foot) - Eigen::Vector3d(0.0, 0.0, c.legs.radius);
-          const btVector3 vf = leg.getVelocityInLocalPoint(foot - lp.getOrigin());
-          const double slide = std::hypot(vf.x(), vf.y());
-          ls.slipping[j] = slide > 0.05 * c.legs.push_speed * c.legs.reach ? 1 : 0;
-        } else {
-          ls.slipping[j] = 0;
-        }
+}
+
+// The state at t + dt of one millipede out of its Bullet bodies: node positions and
+// velocities, the legs' angles, planted feet and slipping.
+void take_body(Creature& c, BulletBodyStep& out) {
+  BodyState& st = *out.state;
+  out.hit = c.hit;
+  c.stance = nullptr;
+  const int n = c.model.n;
+  for (int i = 0; i < n; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    const btRigidBody& node = *c.nodes[ui];
+    if (!c.pinned[ui]) {
+      st.x[ui] = eig(node.getWorldTransform().getOrigin());
+      st.v[ui] = eig(node.getLinearVelocity());
+    }
+    if (!c.legs.enabled) continue;
+    LegState& ls = *out.legs_state;
+    const double dir = ls.backward ? -1.0 : 1.0;
+    const double psi = st.heading[ui];
+    const Eigen::Vector3d fwd(std::cos(psi), std::sin(psi), 0.0), lft(-std::sin(psi), std::cos(psi), 0.0);
+    for (int s = 0; s < 2; ++s) {
+      const auto j = static_cast<std::size_t>(2 * i + s);
+      const btRigidBody& leg = *c.leg_bodies[j];
+      const btTransform& lp = leg.getWorldTransform();
+      const Eigen::Vector3d axis = eig(lp.getBasis().getColumn(0));  // hip -> foot
+      // the physical angle, not clamped (the next step starts the leg from it: a clamped
+      // angle would carry a planted foot forward); the hinge's limits hold it near
+      // +-theta_max. The rules test the limits exactly: an angle short of one by less than
+      // kSnap is taken at it
+      double theta = std::atan2(axis.dot(fwd), kSigma[s] * axis.dot(lft));
+      const double rear = -dir * theta - c.legs.theta_max;  // > 0: short of the rear limit
+      if (ls.stance[j] && rear > -kSnap && rear < kSnap && rear > 0.0) theta = -dir * c.legs.theta_max;
+      const double front = c.legs.theta_max - dir * theta;  // > 0: short of the front limit
+      if (!ls.stance[j] && front > 0.0 && front < kSnap) theta = dir * c.legs.theta_max;
+      ls.theta[j] = theta;
+      if (ls.stance[j]) {
+        const btVector3 foot = lp * foot_local(c);
+        ls.anchor[j] = eig(foot) - Eigen::Vector3d(0.0, 0.0, c.legs.radius);
+        const btVector3 vf = leg.getVelocityInLocalPoint(foot - lp.getOrigin());
+        const double slide = std::hypot(vf.x(), vf.y());
+        ls.slipping[j] = slide > 0.05 * c.legs.push_speed * c.legs.reach ? 1 : 0;
+      } else {
+        ls.slipping[j] = 0;
       }
     }
   }
+}
+
+}  // namespace
+
+void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
+  Impl& m = *impl_;
+  // 1. the state at t into the Bullet bodies; the forces of the links and of bending
+  for (int b = 0; b < count; ++b) put_body(m, *m.creatures[static_cast<std::size_t>(b)], bodies[b], dt);
+  // 2. one Bullet step
+  m.world->stepSimulation(dt, 0, dt);
+  // 3. the state at t + dt out of the Bullet bodies
+  find_hits(m);
+  for (int b = 0; b < count; ++b) take_body(*m.creatures[static_cast<std::size_t>(b)], bodies[b]);
 }
 
 }  // namespace millipede

@@ -56,7 +56,7 @@ struct BulletBodyStep {
   const BodyModel* model = nullptr;
   const LegModel* legs = nullptr;
   BodyState* state = nullptr;        // in: x, v, headings at t; out: x, v at t + dt
-  const LegState* before = nullptr;  // the legs at the start of the step: their angles now
+  const std::vector<double>* theta_at_t = nullptr;  // the legs' angles at the start of the step
   LegState* legs_state = nullptr;    // in: the rules' decisions (stance, swing angles);
                                      // out: angles, planted feet, slipping at t + dt
   bool hit = false;                  // out: a node or leg touched an obstacle in the step

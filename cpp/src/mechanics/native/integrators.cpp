@@ -44,11 +44,6 @@ std::size_t Workspace::bytes() const {
   return b(force) + b(rhs) + b(winv) + b(upper) + b(ldir) + b(linv) + b(lalpha) + b(lbeta) + b(sdiag) + b(soff);
 }
 
-void BodyHistory::resize(int n) {
-  dx.assign(static_cast<std::size_t>(std::max(n, 0)), Eigen::Vector3d::Zero());
-  dv.assign(dx.size(), Eigen::Vector3d::Zero());
-  valid = 0;
-}
 
 namespace {
 
@@ -251,151 +246,181 @@ MILLIPEDE_ALWAYS_INLINE bool invert_sym3(const Sym3& a, Sym3& w) {
   return true;
 }
 
+#if defined(__GNUC__)
+#define SOLVE_INLINE __attribute__((always_inline)) inline
+#else
+#define SOLVE_INLINE inline
+#endif
+
+// The banded system of one implicit step (the nodes' blocks, the links' couplings, the
+// bending's second band), assembled node by node into a ring of three diagonal blocks and
+// eliminated as it goes (eliminate), then solved back with the update of each node
+// (back_substitute): O(N) (integrators.hpp).
 template <class Scheme>
-bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState& state, const Scheme& scheme,
-                Workspace& ws) {
+struct BandedStep {
+  const BodyModel& model;
+  const Loads& loads;
+  const double h;
+  BodyState& state;
+  const Scheme& scheme;
+  Workspace& ws;
   const int n = model.n;
-  if (n <= 0) return true;
   const double h2 = h * h;
   const double cb = (model.k_b > 0.0 && n >= 3) ? h2 * model.k_b : 0.0;
   const double hkb = h * model.k_b;
-  Sym3 D[3];            // the diagonal blocks of nodes k, k+1, k+2 being built (a ring)
-  Eigen::Matrix3d F[2];  // A(k, k+2) and A(k+1, k+3) as the bending at k+1, k+2 made them (a ring)
+  Sym3 D[3]{};          // the diagonal blocks of nodes k, k+1, k+2 being built (a ring)
+  Eigen::Matrix3d F[2]{};  // A(k, k+2) and A(k+1, k+3) as the bending at k+1, k+2 made them (a ring)
   // (the ring's slots are passed in: D[k % 3] with the modulo out of the inner code)
+
   // node i's own block and right-hand side: mass and external loads
-  auto add_node = [&](int k, Sym3& d) {
-    const auto i = static_cast<std::size_t>(k);
-    const double m = model.mass[i];
-    Eigen::Vector3d r = h * loads.f[i];
-    if (loads.has[i]) {
-      const Eigen::Matrix3d& K = loads.K[i];
-      const Eigen::Matrix3d& C = loads.C[i];
-      for (int e = 0; e < 6; ++e) d[e] = h * C(kRow[e], kCol[e]) + h2 * K(kRow[e], kCol[e]);
-      d[0] += m, d[3] += m, d[5] += m;
-      r -= h * (K * scheme.q(state, i));
-    } else {
-      d = {m, 0.0, 0.0, m, 0.0, m};
-    }
-    if constexpr (Scheme::has_momentum) r += m * scheme.m(i);
-    ws.rhs[i] = r;
-  };
-  // link l (integrators.hpp): B = alpha d^d^T + beta I into both diagonal blocks, -B their coupling
-  auto add_link = [&](int l, Sym3& dl, Sym3& dl1) {
-    const auto u = static_cast<std::size_t>(l);
-    const LinkGeometry g = link_geometry(state.x[u], state.x[u + 1]);
-    const Eigen::Vector3d dv = state.v[u + 1] - state.v[u];
-    const Eigen::Vector3d dq = scheme.q(state, u + 1) - scheme.q(state, u);
-    const double rest = model.rest_length[u];
-    const double f = model.k_s * (g.length - rest) + model.k_d * g.dir.dot(dv);  // along d^, on node l
-    const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
-    const double alpha = h * model.k_d + h2 * model.k_s * (1.0 - t), beta = h2 * model.k_s * t;
-    const Eigen::Vector3d r = (h * f + h * model.k_s * (1.0 - t) * g.dir.dot(dq)) * g.dir + (h * model.k_s * t) * dq;
-    add_rank_one(dl, g.dir, alpha, beta);
-    add_rank_one(dl1, g.dir, alpha, beta);
-    Eigen::Matrix3d& U = ws.upper[u];
-    U = (-alpha) * (g.dir * g.dir.transpose());
-    U.diagonal().array() -= beta;
-    ws.rhs[u] += r;
-    ws.rhs[u + 1] -= r;
-    ws.ldir[u] = g.dir;
-    ws.linv[u] = g.length > 0.0 ? 1.0 / g.length : 0.0;
-  };
-  // bending at interior node i (links a = i-1, b = i): with Qa = P_a P_a = (I - a^a^T)/|a|^2,
-  // X = P_a P_b: (i-1,i-1) += c Qa, (i+1,i+1) += c Qb, (i,i) += c (Qa + Qb + X + X^T),
-  // (i-1,i) -= c (Qa + X), (i,i+1) -= c (X + Qb), (i-1,i+1) = c X
-  auto add_bend = [&](int i, Sym3& dprev, Sym3& di, Sym3& dnext) {
-    const auto u = static_cast<std::size_t>(i);
-    const Eigen::Vector3d& da = ws.ldir[u - 1];
-    const Eigen::Vector3d& db = ws.ldir[u];
-    const double ia = ws.linv[u - 1], ib = ws.linv[u];
-    const double caa = cb * ia * ia, cbb = cb * ib * ib, cab = cb * ia * ib;
-    // c X = cab (I - a a^T - b b^T + (a.b) a b^T)
-    Eigen::Matrix3d& X = F[static_cast<std::size_t>((i - 1) & 1)];
-    X = (cab * da.dot(db)) * (da * db.transpose()) - cab * (da * da.transpose() + db * db.transpose());
-    X.diagonal().array() += cab;
-    add_rank_one(dprev, da, -caa, caa);
-    add_rank_one(dnext, db, -cbb, cbb);
-    add_rank_one(di, da, -caa, caa);
-    add_rank_one(di, db, -cbb, cbb);
-    for (int e = 0; e < 6; ++e) di[e] += X(kRow[e], kCol[e]) + X(kCol[e], kRow[e]);
-    Eigen::Matrix3d& U0 = ws.upper[u - 1];
-    Eigen::Matrix3d& U1 = ws.upper[u];
-    U0 -= X;
-    U0 += caa * (da * da.transpose());
-    U0.diagonal().array() -= caa;
-    U1 -= X;
-    U1 += cbb * (db * db.transpose());
-    U1.diagonal().array() -= cbb;
-    const Eigen::Vector3d qi = scheme.q(state, u);
-    const Eigen::Vector3d s = project(da, ia, scheme.q(state, u - 1) - qi) + project(db, ib, scheme.q(state, u + 1) - qi);
-    const Eigen::Vector3d sa = project(da, ia, s), sb = project(db, ib, s);
-    ws.rhs[u - 1] -= hkb * sa;
-    ws.rhs[u] += hkb * (sa + sb);
-    ws.rhs[u + 1] -= hkb * sb;
-  };
-  add_node(0, D[0]);
-  if (n > 1) {
-    add_node(1, D[1]);
-    add_link(0, D[0], D[1]);
+  SOLVE_INLINE void add_node(int k, Sym3& d) {
+      const auto i = static_cast<std::size_t>(k);
+      const double m = model.mass[i];
+      Eigen::Vector3d r = h * loads.f[i];
+      if (loads.has[i]) {
+        const Eigen::Matrix3d& K = loads.K[i];
+        const Eigen::Matrix3d& C = loads.C[i];
+        for (int e = 0; e < 6; ++e) d[e] = h * C(kRow[e], kCol[e]) + h2 * K(kRow[e], kCol[e]);
+        d[0] += m, d[3] += m, d[5] += m;
+        r -= h * (K * scheme.q(state, i));
+      } else {
+        d = {m, 0.0, 0.0, m, 0.0, m};
+      }
+      if constexpr (Scheme::has_momentum) r += m * scheme.m(i);
+      ws.rhs[i] = r;
   }
-  std::size_t s0 = 0, s1 = 1, s2 = 2;  // the slots of nodes k, k+1, k+2
-  auto rotate = [&] {
-    const std::size_t t = s0;
-    s0 = s1;
-    s1 = s2;
-    s2 = t;
-  };
-  for (int k = 0; k < n; ++k, rotate()) {
-    const auto i = static_cast<std::size_t>(k);
-    const bool band = cb > 0.0 && k + 2 < n;  // node k couples node k+2
-    if (k + 2 < n) {
-      add_node(k + 2, D[s2]);
-      add_link(k + 1, D[s1], D[s2]);
-      if (cb > 0.0) add_bend(k + 1, D[s0], D[s1], D[s2]);
+  // link l (integrators.hpp): B = alpha d^d^T + beta I into both diagonal blocks, -B their coupling
+  SOLVE_INLINE void add_link(int l, Sym3& dl, Sym3& dl1) {
+      const auto u = static_cast<std::size_t>(l);
+      const LinkGeometry g = link_geometry(state.x[u], state.x[u + 1]);
+      const Eigen::Vector3d dv = state.v[u + 1] - state.v[u];
+      const Eigen::Vector3d dq = scheme.q(state, u + 1) - scheme.q(state, u);
+      const double rest = model.rest_length[u];
+      const double f = model.k_s * (g.length - rest) + model.k_d * g.dir.dot(dv);  // along d^, on node l
+      const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
+      const double alpha = h * model.k_d + h2 * model.k_s * (1.0 - t), beta = h2 * model.k_s * t;
+      const Eigen::Vector3d r = (h * f + h * model.k_s * (1.0 - t) * g.dir.dot(dq)) * g.dir + (h * model.k_s * t) * dq;
+      add_rank_one(dl, g.dir, alpha, beta);
+      add_rank_one(dl1, g.dir, alpha, beta);
+      Eigen::Matrix3d& U = ws.upper[u];
+      U = (-alpha) * (g.dir * g.dir.transpose());
+      U.diagonal().array() -= beta;
+      ws.rhs[u] += r;
+      ws.rhs[u + 1] -= r;
+      ws.ldir[u] = g.dir;
+      ws.linv[u] = g.length > 0.0 ? 1.0 / g.length : 0.0;
+  }
+    // bending at interior node i (links a = i-1, b = i): with Qa = P_a P_a = (I - a^a^T)/|a|^2,
+    // X = P_a P_b: (i-1,i-1) += c Qa, (i+1,i+1) += c Qb, (i,i) += c (Qa + Qb + X + X^T),
+    // (i-1,i) -= c (Qa + X), (i,i+1) -= c (X + Qb), (i-1,i+1) = c X
+  SOLVE_INLINE void add_bend(int i, Sym3& dprev, Sym3& di, Sym3& dnext) {
+      const auto u = static_cast<std::size_t>(i);
+      const Eigen::Vector3d& da = ws.ldir[u - 1];
+      const Eigen::Vector3d& db = ws.ldir[u];
+      const double ia = ws.linv[u - 1], ib = ws.linv[u];
+      const double caa = cb * ia * ia, cbb = cb * ib * ib, cab = cb * ia * ib;
+      // c X = cab (I - a a^T - b b^T + (a.b) a b^T)
+      Eigen::Matrix3d& X = F[static_cast<std::size_t>((i - 1) & 1)];
+      X = (cab * da.dot(db)) * (da * db.transpose()) - cab * (da * da.transpose() + db * db.transpose());
+      X.diagonal().array() += cab;
+      add_rank_one(dprev, da, -caa, caa);
+      add_rank_one(dnext, db, -cbb, cbb);
+      add_rank_one(di, da, -caa, caa);
+      add_rank_one(di, db, -cbb, cbb);
+      for (int e = 0; e < 6; ++e) di[e] += X(kRow[e], kCol[e]) + X(kCol[e], kRow[e]);
+      Eigen::Matrix3d& U0 = ws.upper[u - 1];
+      Eigen::Matrix3d& U1 = ws.upper[u];
+      U0 -= X;
+      U0 += caa * (da * da.transpose());
+      U0.diagonal().array() -= caa;
+      U1 -= X;
+      U1 += cbb * (db * db.transpose());
+      U1.diagonal().array() -= cbb;
+      const Eigen::Vector3d qi = scheme.q(state, u);
+      const Eigen::Vector3d s = project(da, ia, scheme.q(state, u - 1) - qi) + project(db, ib, scheme.q(state, u + 1) - qi);
+      const Eigen::Vector3d sa = project(da, ia, s), sb = project(db, ib, s);
+      ws.rhs[u - 1] -= hkb * sa;
+      ws.rhs[u] += hkb * (sa + sb);
+      ws.rhs[u + 1] -= hkb * sb;
+  }
+  // assembly and forward elimination; false: a singular pivot
+  bool eliminate() {
+    add_node(0, D[0]);
+    if (n > 1) {
+      add_node(1, D[1]);
+      add_link(0, D[0], D[1]);
     }
-    // node k is complete
-    if (model.pinned[i]) {
-      // dv = 0 there: the node no longer couples its neighbours
-      ws.winv[i] = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
-      ws.rhs[i].setZero();
-      if (k + 1 < n) ws.upper[i].setZero();
-      if (band) F[i & 1].setZero();
-      continue;
+    std::size_t s0 = 0, s1 = 1, s2 = 2;  // the slots of nodes k, k+1, k+2
+    auto rotate = [&] {
+      const std::size_t t = s0;
+      s0 = s1;
+      s1 = s2;
+      s2 = t;
+    };
+    for (int k = 0; k < n; ++k, rotate()) {
+      const auto i = static_cast<std::size_t>(k);
+      const bool band = cb > 0.0 && k + 2 < n;  // node k couples node k+2
+      if (k + 2 < n) {
+        add_node(k + 2, D[s2]);
+        add_link(k + 1, D[s1], D[s2]);
+        if (cb > 0.0) add_bend(k + 1, D[s0], D[s1], D[s2]);
+      }
+      // node k is complete
+      if (model.pinned[i]) {
+        // dv = 0 there: the node no longer couples its neighbours
+        ws.winv[i] = {1.0, 0.0, 0.0, 1.0, 0.0, 1.0};
+        ws.rhs[i].setZero();
+        if (k + 1 < n) ws.upper[i].setZero();
+        if (band) F[i & 1].setZero();
+        continue;
+      }
+      Sym3& w = ws.winv[i];
+      if (!invert_sym3(D[s0], w)) return false;
+      if (k + 1 == n) break;
+      const Eigen::Matrix3d W = sym_matrix(w);
+      const Eigen::Matrix3d& U = ws.upper[i];
+      const Eigen::Matrix3d UW = U.transpose() * W;  // U_k^T W_k
+      const Eigen::Vector3d& y = ws.rhs[i];
+      sub_product_sym(D[s1], UW, U);
+      ws.rhs[i + 1] -= UW * y;
+      if (band) {
+        const Eigen::Matrix3d& Fk = F[i & 1];
+        const Eigen::Matrix3d FW = Fk.transpose() * W;  // F_k^T W_k
+        ws.upper[i + 1] -= UW * Fk;
+        sub_product_sym(D[s2], FW, Fk);
+        ws.rhs[i + 2] -= FW * y;
+      }
     }
-    Sym3& w = ws.winv[i];
-    if (!invert_sym3(D[s0], w)) return false;
-    if (k + 1 == n) break;
-    const Eigen::Matrix3d W = sym_matrix(w);
-    const Eigen::Matrix3d& U = ws.upper[i];
-    const Eigen::Matrix3d UW = U.transpose() * W;  // U_k^T W_k
-    const Eigen::Vector3d& y = ws.rhs[i];
-    sub_product_sym(D[s1], UW, U);
-    ws.rhs[i + 1] -= UW * y;
-    if (band) {
-      const Eigen::Matrix3d& Fk = F[i & 1];
-      const Eigen::Matrix3d FW = Fk.transpose() * W;  // F_k^T W_k
-      ws.upper[i + 1] -= UW * Fk;
-      sub_product_sym(D[s2], FW, Fk);
-      ws.rhs[i + 2] -= FW * y;
-    }
+    return true;
   }
   // back substitution, and the update in the same pass (dv_k needs only dv_{k+1}, dv_{k+2});
   // F_k x_{k+2} = c P_k P_{k+1} x_{k+2} from the link directions
-  for (int k = n - 1; k >= 0; --k) {
-    const auto i = static_cast<std::size_t>(k);
-    if (model.pinned[i]) {
-      ws.rhs[i].setZero();
-      scheme.hold(i);
-      continue;
+  void back_substitute() {
+    for (int k = n - 1; k >= 0; --k) {
+      const auto i = static_cast<std::size_t>(k);
+      if (model.pinned[i]) {
+        ws.rhs[i].setZero();
+        scheme.hold(i);
+        continue;
+      }
+      Eigen::Vector3d y = ws.rhs[i];
+      if (k + 1 < n) y -= ws.upper[i] * ws.rhs[i + 1];
+      if (cb > 0.0 && k + 2 < n) {
+        y -= cb * project(ws.ldir[i], ws.linv[i], project(ws.ldir[i + 1], ws.linv[i + 1], ws.rhs[i + 2]));
+      }
+      ws.rhs[i] = mul_sym(ws.winv[i], y);
+      scheme.update(state, i, ws.rhs[i]);
     }
-    Eigen::Vector3d y = ws.rhs[i];
-    if (k + 1 < n) y -= ws.upper[i] * ws.rhs[i + 1];
-    if (cb > 0.0 && k + 2 < n) {
-      y -= cb * project(ws.ldir[i], ws.linv[i], project(ws.ldir[i + 1], ws.linv[i + 1], ws.rhs[i + 2]));
-    }
-    ws.rhs[i] = mul_sym(ws.winv[i], y);
-    scheme.update(state, i, ws.rhs[i]);
   }
+};
+
+template <class Scheme>
+bool solve_step(const BodyModel& model, const Loads& loads, double h, BodyState& state, const Scheme& scheme,
+                Workspace& ws) {
+  if (model.n <= 0) return true;
+  BandedStep<Scheme> step{model, loads, h, state, scheme, ws};
+  if (!step.eliminate()) return false;
+  step.back_substitute();
   return true;
 }
 

@@ -79,16 +79,6 @@ struct Workspace {
   std::size_t bytes() const;
 };
 
-// What bdf2 remembers of the last step (empty under the other integrators): the
-// increments x(t) - x(t - dt) and v(t) - v(t - dt) of every node, and whether they are
-// there (0 after placement or after positions, velocities or pins were set).
-struct BodyHistory {
-  std::vector<Eigen::Vector3d> dx;  // [m] (N, or 0)
-  std::vector<Eigen::Vector3d> dv;  // [m/s] (N, or 0)
-  std::uint8_t valid = 0;
-
-  void resize(int n);
-};
 
 // Each returns false if its linear solve met a singular pivot (the state is then left
 // unchanged); true otherwise. They do not check the result for divergence: World does.

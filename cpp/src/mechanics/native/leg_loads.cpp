@@ -336,61 +336,61 @@ struct SectionSum {
 // legs' terms; the sliding feet's returns, interleaved (each a chain of divisions and roots,
 // independent of the others'); the sums, leg by leg in the order of the one-pass law.
 void add_leg_loads_coulomb(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt,
-                           bool is_explicit, LegScratch& sc, LegState& st, Loads& loads) {
+                           bool is_explicit, const LegScratch& sc, SlipScratch& sl, LegState& st, Loads& loads) {
   int lanes = 0;
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     const Eigen::Vector3d& v = body.v[i];
     const Eigen::Vector2d vh = v.head<2>();
     const double vz_free = free_vz(model, loads, v, dt, i);
-    sc.slip_v0[i] = vh;
+    sl.slip_v0[i] = vh;
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
       const bool slid = st.slipping[j] != 0;  // the foot ended the last step sliding
       st.slipping[j] = 0;
-      sc.slip_a[j].setZero();  // (a foot with no horizontal force below holds)
-      sc.slip_B[j].setZero();
-      sc.slip_cap[j] = 0.0;
+      sl.slip_a[j].setZero();  // (a foot with no horizontal force below holds)
+      sl.slip_B[j].setZero();
+      sl.slip_cap[j] = 0.0;
       if (!st.stance[j]) continue;
-      LegTerms& t = sc.slip_terms[j];
+      LegTerms& t = sl.slip_terms[j];
       leg_terms(legs, dt, is_explicit, sc, st, i, j, v, vh, vz_free, t);
       if (!t.planar) continue;
       const double cap = legs.mu * t.normal;
       const Eigen::Vector2d a = t.H - dt * (t.Kh * vh);
       const Eigen::Matrix2d B = dt * t.Kh + t.Ch;
-      sc.slip_a[j] = a;
-      sc.slip_B[j] = B;
-      sc.slip_cap[j] = cap;
-      sc.slip_law[j] = 0;
+      sl.slip_a[j] = a;
+      sl.slip_B[j] = B;
+      sl.slip_cap[j] = cap;
+      sl.slip_law[j] = 0;
       if (slid && a.squaredNorm() > cap * cap) {
-        ReturnLane& q = sc.slip_lanes[static_cast<std::size_t>(lanes)];
-        sc.slip_lane_leg[static_cast<std::size_t>(lanes)] = static_cast<int>(j);
+        ReturnLane& q = sl.slip_lanes[static_cast<std::size_t>(lanes)];
+        sl.slip_lane_leg[static_cast<std::size_t>(lanes)] = static_cast<int>(j);
         ++lanes;
         return_start(q, a, B, cap, nullptr);
       }
     }
   }
-  solve_lanes(sc.slip_lanes.data(), lanes);
+  solve_lanes(sl.slip_lanes.data(), lanes);
   for (int q = 0; q < lanes; ++q) {
-    const ReturnLane& lane = sc.slip_lanes[static_cast<std::size_t>(q)];
-    const auto j = static_cast<std::size_t>(sc.slip_lane_leg[static_cast<std::size_t>(q)]);
-    LegTerms& t = sc.slip_terms[j];
+    const ReturnLane& lane = sl.slip_lanes[static_cast<std::size_t>(q)];
+    const auto j = static_cast<std::size_t>(sl.slip_lane_leg[static_cast<std::size_t>(q)]);
+    LegTerms& t = sl.slip_terms[j];
     Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
     bool interior = false;
     t.H = lane.known ? lane.F : return_finish(lane, &S, nullptr, &interior);  // (known: S = 0, not interior)
     t.Kh.setZero();
     t.Ch = S;
     st.slipping[j] = 1;
-    sc.slip_F[j] = t.H;
-    sc.slip_S[j] = S;
-    sc.slip_law[j] = interior ? 1 : 2;
+    sl.slip_F[j] = t.H;
+    sl.slip_S[j] = S;
+    sl.slip_law[j] = interior ? 1 : 2;
   }
   for (int k = 0; k < legs.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
     SectionSum sum;
     for (int s = 0; s < 2; ++s) {
       const std::size_t j = leg(k, s);
-      if (st.stance[j]) sum.add(legs, sc.slip_terms[j], loads.f[i]);
+      if (st.stance[j]) sum.add(legs, sl.slip_terms[j], loads.f[i]);
     }
     sum.into(loads, k);
   }
@@ -399,11 +399,11 @@ void add_leg_loads_coulomb(const LegModel& legs, const BodyModel& model, const B
 }  // namespace
 
 void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt,
-                   bool is_explicit, LegScratch& sc, LegState& st, Loads& loads) {
+                   bool is_explicit, const LegScratch& sc, SlipScratch& sl, LegState& st, Loads& loads) {
   if (!legs.enabled) return;
-  sc.slip_loads = legs.coulomb;
+  sl.slip_loads = legs.coulomb;
   if (legs.coulomb) {
-    add_leg_loads_coulomb(legs, model, body, dt, is_explicit, sc, st, loads);
+    add_leg_loads_coulomb(legs, model, body, dt, is_explicit, sc, sl, st, loads);
     return;
   }
   // The support acts along z alone, the rigidity and the motor in the horizontal plane: the
@@ -441,13 +441,13 @@ void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState
 }
 
 void update_planted_legs(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
-                         LegScratch& sc, const BodyState& body, LegState& st) {
+                         const LegScratch& sc, SlipScratch& sl, const BodyState& body, LegState& st) {
   if (!legs.enabled) return;
   const int n = legs.n;
   struct ClearSlipLoads {
-    LegScratch& sc;
-    ~ClearSlipLoads() { sc.slip_loads = false; }
-  } clear_slip_loads{sc};
+    SlipScratch& sl;
+    ~ClearSlipLoads() { sl.slip_loads = false; }
+  } clear_slip_loads{sl};
   // planted legs: the angle follows the body over the foot; a slipping foot slides so that
   // the leg turns at its motor's speed (or stays at the joint limit). Headings have not
   // changed yet in this step: the frames of the scratch still hold.
@@ -460,35 +460,35 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
       bool slips = st.slipping[j] != 0;
       Eigen::Vector3d slid;
       double theta = 0.0;
-      if (legs.coulomb && !sc.slip_loads) {
+      if (legs.coulomb && !sl.slip_loads) {
         slips = false;  // no loads in this step (no ground): the foot has held
         st.slipping[j] = 0;
       } else if (legs.coulomb) {
         // the foot's force at the end of the step: inside the cone it has held; outside, it
         // slides by dt B^+ (F - T) so that its force is F, T's return onto the cone
-        const Eigen::Vector2d dv = body.v[i].head<2>() - sc.slip_v0[i];
-        const Eigen::Vector2d T = sc.slip_a[j] - sc.slip_B[j] * dv;
-        slips = T.squaredNorm() > sc.slip_cap[j] * sc.slip_cap[j];
+        const Eigen::Vector2d dv = body.v[i].head<2>() - sl.slip_v0[i];
+        const Eigen::Vector2d T = sl.slip_a[j] - sl.slip_B[j] * dv;
+        slips = T.squaredNorm() > sl.slip_cap[j] * sl.slip_cap[j];
         // the force the solve took for a foot that slid on (slip_law 1, 2: the return, F - S dv)
-        const bool returned = sc.slip_law[j] != 0;
-        Eigen::Vector2d F = returned ? Eigen::Vector2d(sc.slip_F[j] - sc.slip_S[j] * dv) : T;
+        const bool returned = sl.slip_law[j] != 0;
+        Eigen::Vector2d F = returned ? Eigen::Vector2d(sl.slip_F[j] - sl.slip_S[j] * dv) : T;
         // a foot that slid on in the step whose stuck trial at the end points against that
         // force: its slide reversed, so it came to rest within the step; it ends the step
         // held, and takes the stuck law in the next (the return, linearised at the step's
         // start, cannot stop a slide: feet whose friction impulse in a step outgrows their
         // node's speed, mu N dt / m, would flip it every step). Under bdf2 T is not the
         // solve's end-of-step force, and the rule is not applied
-        if (slips && sc.slip_euler && returned && T.dot(F) < 0.0) slips = false;
+        if (slips && sl.slip_euler && returned && T.dot(F) < 0.0) slips = false;
         st.slipping[j] = slips ? 1 : 0;
         if (slips) {
           Eigen::Vector2d rate;
-          if (sc.slip_law[j] == 1) {
+          if (sl.slip_law[j] == 1) {
             // sliding on: the force the solve took, on the cone; the slide B^-1 (F - T)
             const double fn = F.norm();
-            if (fn > 0.0) F *= sc.slip_cap[j] / fn;
-            rate = sc.slip_B[j].inverse() * (F - T);
+            if (fn > 0.0) F *= sl.slip_cap[j] / fn;
+            rate = sl.slip_B[j].inverse() * (F - T);
           } else {
-            friction_return_impl(T, sc.slip_B[j], sc.slip_cap[j], nullptr, &rate);
+            friction_return_impl(T, sl.slip_B[j], sl.slip_cap[j], nullptr, &rate);
           }
           slid = st.anchor[j];
           const double far = dt * rate.norm();  // (a foot slides at most the leg's reach in a step)
@@ -537,6 +537,21 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
       }
     }
   }
+}
+
+
+void SlipScratch::resize(int n) {
+  const auto m = static_cast<std::size_t>(2 * n);
+  slip_a.assign(m, Eigen::Vector2d::Zero());
+  slip_B.assign(m, Eigen::Matrix2d::Zero());
+  slip_cap.assign(m, 0.0);
+  slip_v0.assign(static_cast<std::size_t>(n), Eigen::Vector2d::Zero());
+  slip_F.assign(m, Eigen::Vector2d::Zero());
+  slip_S.assign(m, Eigen::Matrix2d::Zero());
+  slip_law.assign(m, 0);
+  slip_terms.assign(m, LegTerms{});
+  slip_lanes.assign(m, ReturnLane{});
+  slip_lane_leg.assign(m, 0);
 }
 
 }  // namespace millipede
