@@ -13,6 +13,10 @@ pybind11_add_module(_core MODULE
   module.cpp
   expose_params.cpp
   expose_shapes.cpp
+  expose_brain.cpp
+  expose_millipede.cpp
+  expose_recorder.cpp
+  expose_profile.cpp
   expose_world.cpp
   expose_batch.cpp
 )

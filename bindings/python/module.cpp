@@ -52,6 +52,11 @@ PYBIND11_MODULE(_core, m) {
         "'bullet' only where Bullet was found at build time.");
   millipede::python::expose_params(m);
   millipede::python::expose_shapes(m);
+  millipede::python::expose_brain(m);
+  millipede::python::expose_food(m);
+  millipede::python::expose_millipede(m);
+  millipede::python::expose_recorder(m);
+  millipede::python::expose_profile(m);
   millipede::python::expose_world(m);
   millipede::python::expose_batch(m);
 }
