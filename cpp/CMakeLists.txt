@@ -15,6 +15,7 @@ add_library(millipede
   src/body_grid.cpp
   src/near.cpp
   src/obstacles.cpp
+  src/pose.cpp
   src/shapes.cpp
   src/world.cpp
 )
