@@ -20,6 +20,7 @@ void expose_recorder(pybind11::module_& m);   // expose_recorder.cpp: Recorder
 void expose_profile(pybind11::module_& m);    // expose_profile.cpp: Profile, Memory
 void expose_world(pybind11::module_& m);      // expose_world.cpp: World
 void expose_batch(pybind11::module_& m);      // expose_batch.cpp: step_all, BatchError
+void expose_geometry(pybind11::module_& m);   // expose_geometry.cpp: leg_geometry, headings_from_positions
 
 // A brain mode written in Python (any object with name, priority, wants_control(p) and
 // control(p, brain)) as the C++ BrainMode Millipede::add_brain_mode takes; TypeError naming

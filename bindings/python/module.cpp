@@ -59,4 +59,5 @@ PYBIND11_MODULE(_core, m) {
   millipede::python::expose_profile(m);
   millipede::python::expose_world(m);
   millipede::python::expose_batch(m);
+  millipede::python::expose_geometry(m);
 }

@@ -822,3 +822,39 @@ def step_all(worlds: Sequence[World], seconds: float, threads: int | None = None
     started, the ones being stepped stop within 1000 steps at a step boundary, then
     KeyboardInterrupt. ValueError if seconds < 0 or not finite, threads < 0, or a world
     appears twice."""
+
+def leg_geometry(params: MillipedeParams, positions: npt.ArrayLike, headings: npt.ArrayLike,
+                 angles: npt.ArrayLike, stance: npt.ArrayLike, world: World | None = None
+                 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The hips and feet of the legs [m] in a pose given by its arrays (a recorded frame), as
+    Millipede.leg_geometry() places them, by the library's own leg model.
+
+    params: the MillipedeParams the millipede was made with (legs=True).
+    positions: node positions [m], (N, 3) with N = params.segments, or (T, N, 3) for T frames.
+    headings: section headings [rad], (N,) or (T, N) (Recorder.headings).
+    angles: leg angles [rad], (N, 2) or (T, N, 2): column 0 = left, 1 = right, + = forward.
+    stance: leg states, (N, 2) or (T, N, 2) bool (or 0/1 integers): True = planted.
+    world: the World whose ground the feet stand on (ground_height and height field);
+        None (default): the plane z = 0.
+    Returns (hips, feet), two new arrays (N, 2, 3) or (T, N, 2, 3) [m].
+
+    A swinging foot is where the live one is, bit for bit (at the full swing_lift: under an
+    overhanging obstacle a live foot may be lifted less). A planted foot stands at its anchor,
+    which the arrays do not hold: it is put where the leg would plant it now (at its reach along
+    its angle, on the ground), on the same ray from the hip as the live anchor, within the leg's
+    rigidity compliance of it. ValueError naming the argument on a bad shape, a mismatched N or
+    a NaN; TypeError on a wrong type."""
+
+def headings_from_positions(positions: npt.ArrayLike, previous: npt.ArrayLike | None = None
+                            ) -> npt.NDArray[np.float64]:
+    """The section headings [rad] that node positions alone give, as the library turns a legless
+    body's sections (and Millipede.set_positions sets them): section k >= 1 along its front link,
+    atan2 of x[k-1] - x[k] in the ground plane. (A legged body's sections with a planted foot keep
+    their heading: use the recorded headings where there are some.)
+
+    positions: node positions [m], (N, 3) or (T, N, 3) for T frames.
+    previous: headings [rad], (N,) or (T, N), kept where the positions give none (the head, which
+        turns by itself, and any section whose front link is vertical): then bit for bit what the
+        library computes. None (default): the head takes the heading of the first section behind
+        it that has one, such a section its front neighbour's (a lone node: 0).
+    Returns a new array (N,) or (T, N) [rad]. ValueError naming the argument on a bad shape or a NaN."""
