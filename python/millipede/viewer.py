@@ -29,7 +29,7 @@ import sys
 import threading
 import time as _time
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -42,6 +42,8 @@ from millipede._core import (
     Sphere,
     World,
     WorldParams,
+    headings_from_positions,
+    leg_geometry,
 )
 
 __all__ = [
@@ -125,38 +127,6 @@ def _antennas(head: np.ndarray, heading: float, params: MillipedeParams) -> np.n
         out[s, 0] = head
         out[s, 1] = head + params.antenna_length * np.array([math.cos(a), math.sin(a), 0.0])
     return out
-
-
-def _legs_from_angles(positions: np.ndarray, headings: np.ndarray, angles: np.ndarray, stance: np.ndarray,
-                      params: MillipedeParams, ground: Callable[[float, float], float]
-                      ) -> tuple[np.ndarray, np.ndarray]:
-    """Hips and feet (N, 2, 3) rebuilt from node positions, headings and leg angles (as the
-    leg model places them: hips body_width/2 to each side, feet at the horizontal reach on
-    the ground, a swinging foot swing_lift above it). A planted foot's real anchor is not
-    in a recording; this one is within the leg's rigidity compliance of it."""
-    n = positions.shape[0]
-    reach = params.leg_length * math.cos(math.asin(params.standing_height / params.leg_length))
-    hips = np.empty((n, 2, 3))
-    feet = np.empty((n, 2, 3))
-    fwd = np.stack([np.cos(headings), np.sin(headings), np.zeros(n)], axis=1)
-    left = np.stack([-np.sin(headings), np.cos(headings), np.zeros(n)], axis=1)
-    for s, sigma in enumerate((1.0, -1.0)):
-        hips[:, s] = positions + sigma * 0.5 * params.body_width * left
-        th = angles[:, s]
-        d = np.cos(th)[:, None] * sigma * left + np.sin(th)[:, None] * fwd
-        feet[:, s] = hips[:, s] + reach * d
-        for k in range(n):
-            g = ground(float(feet[k, s, 0]), float(feet[k, s, 1]))
-            feet[k, s, 2] = g if stance[k, s] else max(hips[k, s, 2] - params.standing_height, g) + params.swing_lift
-    return hips, feet
-
-
-def _headings_from_positions(positions: np.ndarray) -> np.ndarray:
-    """Each section's heading from its front link (the head's from its neck)."""
-    d = np.empty_like(positions[:, :2])
-    d[1:] = positions[:-1, :2] - positions[1:, :2]
-    d[0] = d[1] if len(positions) > 1 else (1.0, 0.0)
-    return np.arctan2(d[:, 1], d[:, 0])
 
 
 def _creature_of(m: Millipede) -> CreatureFrame:
@@ -259,7 +229,7 @@ class Playback:
         if not sources:
             raise ValueError("recording: an empty list")
         self.source = source
-        self._ground = world.ground_height_at if world is not None else (lambda x, y: 0.0)
+        self._world = world  # its ground carries the legs of the frames rebuilt from angles
         times = _field(sources[0], "times")
         if times is None:
             raise ValueError(f"recording: {type(sources[0]).__name__} has no 'times' array")
@@ -284,6 +254,11 @@ class Playback:
                 tr["params"] = world_params[k]
             else:
                 tr["params"] = MillipedeParams(segments=tr["positions"].shape[1])
+            n = tr["positions"].shape[1]
+            if (tr["params"].legs and tr["leg_angles"] is not None and tr["hips"] is None
+                    and tr["params"].segments != n):
+                raise ValueError(f"params: millipede {i}'s MillipedeParams has segments = {tr['params'].segments}, "
+                                 f"its recording {n} sections (leg_geometry needs them equal)")
 
     def _add_tracks(self, src: Any) -> None:
         pos = _field(src, "positions")
@@ -348,14 +323,14 @@ class Playback:
         creatures = []
         for tr in self._tracks:
             pos = tr["positions"][k]
-            heads = tr["headings"][k] if tr["headings"] is not None else _headings_from_positions(pos)
+            heads = tr["headings"][k] if tr["headings"] is not None else headings_from_positions(pos)
             if tr["hips"] is not None and tr["feet"] is not None:
                 hips, feet = tr["hips"][k], tr["feet"][k]
                 stance = tr["leg_stance"][k] if tr["leg_stance"] is not None else None
             elif tr["leg_angles"] is not None and tr["params"].legs:
                 stance = (tr["leg_stance"][k] if tr["leg_stance"] is not None
                           else np.ones(tr["leg_angles"][k].shape, dtype=bool))
-                hips, feet = _legs_from_angles(pos, heads, tr["leg_angles"][k], stance, tr["params"], self._ground)
+                hips, feet = leg_geometry(tr["params"], pos, heads, tr["leg_angles"][k], stance, world=self._world)
             else:
                 hips = feet = stance = None
             mode = str(tr["modes"][k]) if tr["modes"] is not None else ""
@@ -416,7 +391,7 @@ def default_camera(world: World | None, positions: Sequence[np.ndarray] | None =
         allp = np.concatenate(pts)
         c = 0.5 * (allp.min(axis=0) + allp.max(axis=0))
         length = float(np.linalg.norm(allp.max(axis=0) - allp.min(axis=0)))
-        heading = float(_headings_from_positions(pts[0])[0])
+        heading = float(headings_from_positions(pts[0])[0])
     else:
         c, length, heading = np.zeros(3), 0.2, 0.0
         centres = [np.asarray(getattr(o, "center", np.zeros(3))) for o in (world.obstacles if world else [])]

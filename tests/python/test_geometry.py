@@ -1,6 +1,6 @@
 """millipede.leg_geometry and millipede.headings_from_positions: a pose's geometry from its
 arrays (a recorded frame), by the library's own leg and heading model, compared with the live
-millipede's at the same step; batches; bad input refused by name."""
+millipede's at the same step; batches; the viewer uses them; bad input refused by name."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import millipede as mp
-from millipede import _core
+from millipede import _core, viewer
 
 
 def _walk(world: mp.World, params: mp.MillipedeParams, chunks: int = 40, every: int = 10):
@@ -128,6 +128,26 @@ def test_headings_from_positions_are_the_librarys():
     assert mp.headings_from_positions(np.zeros((1, 3))).tolist() == [0.0]
 
 
+def test_playback_rebuilds_the_legs_with_the_library():
+    """The viewer's Playback takes its legs and (when none are recorded) headings from the
+    library, not from a copy of the model of its own."""
+    assert not hasattr(viewer, "_legs_from_angles") and not hasattr(viewer, "_headings_from_positions")
+    world = mp.World()
+    params = mp.MillipedeParams(segments=8)
+    _, rec, _, _ = _walk(world, params, chunks=5)
+    pb = viewer.Playback(rec, world=world)
+    stance = np.asarray(rec.leg_stance)
+    hips, feet = mp.leg_geometry(params, rec.positions, rec.headings, rec.leg_angles, stance, world=world)
+    for k in range(len(pb)):
+        c = pb.frame(k).creatures[0]
+        assert np.array_equal(c.hips, hips[k]) and np.array_equal(c.feet, feet[k])
+    no_headings = {"times": rec.times, "positions": rec.positions, "leg_angles": rec.leg_angles, "leg_stance": stance}
+    c = viewer.Playback(no_headings, params=params).frame(2).creatures[0]
+    heads = mp.headings_from_positions(rec.positions[2])
+    expected = mp.leg_geometry(params, rec.positions[2], heads, rec.leg_angles[2], stance[2])
+    assert np.array_equal(c.hips, expected[0]) and np.array_equal(c.feet, expected[1])
+
+
 def test_bad_input_is_refused_naming_the_argument():
     p = mp.MillipedeParams(segments=6)
     pos = np.zeros((6, 3))
@@ -187,3 +207,9 @@ def test_the_stub_documents_them_as_the_module_does():
         assert runtime == [(a.arg, d) for a, d in zip(node.args.args, defaults)]
     assert "leg_geometry" in mp.__all__ and "headings_from_positions" in mp.__all__
 
+
+def test_playback_refuses_params_of_another_length():
+    world = mp.World()
+    _, rec, _, _ = _walk(world, mp.MillipedeParams(segments=8), chunks=2)
+    with pytest.raises(ValueError, match=r"params: millipede 0's MillipedeParams has segments = 9, its recording 8"):
+        viewer.Playback(rec, params=mp.MillipedeParams(segments=9))
