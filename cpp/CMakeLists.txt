@@ -16,6 +16,7 @@ add_library(millipede
   src/geometry/ground.cpp
   src/geometry/legs.cpp
   src/geometry/obstacles.cpp
+  src/geometry/pose.cpp
   src/geometry/shapes.cpp
   src/state/body.cpp
   src/state/legs.cpp

@@ -13,8 +13,13 @@ pybind11_add_module(_core MODULE
   module.cpp
   expose_params.cpp
   expose_shapes.cpp
+  expose_brain.cpp
+  expose_millipede.cpp
+  expose_recorder.cpp
+  expose_profile.cpp
   expose_world.cpp
   expose_batch.cpp
+  expose_geometry.cpp
 )
 target_link_libraries(_core PRIVATE millipede)
 target_compile_definitions(_core PRIVATE MILLIPEDE_VERSION_INFO="${PROJECT_VERSION}")

@@ -4,7 +4,8 @@ import pytest
 
 import millipede as mp
 
-STAGES = ["control", "near", "legs", "mechanics", "headings", "check", "legless", "other"]
+# the stages in the order a step runs them (millipede/world.hpp, Stage)
+STAGES = ["checkpoint", "index", "control", "near", "legs", "mechanics", "headings", "check", "other", "legless"]
 
 
 def walking_world(profiling):
@@ -32,7 +33,7 @@ def test_profile_counts_the_steps_and_its_stages_add_up_to_at_most_the_step():
     d = p.as_dict()
     assert all(d[k] >= 0.0 for k in d)
     # a walking creature with a brain and an obstacle goes through every stage but 6
-    for name in ["control", "near", "legs", "mechanics", "loads", "solve", "update", "headings", "check"]:
+    for name in ["checkpoint", "control", "near", "legs", "mechanics", "loads", "solve", "update", "headings", "check"]:
         assert d[name] > 0.0, name
     # (the stages are laps of one clock: their sums differ from the whole by rounding alone)
     assert d["loads"] + d["solve"] + d["update"] <= d["mechanics"] * (1 + 1e-9)
@@ -84,3 +85,19 @@ def test_profile_counts_the_steps_solved_again_for_speculative_contacts():
     p = w.profile
     assert 0 < p.resolves < p.steps * len(w.millipedes)
     assert p.as_dict()["resolves"] == p.resolves and f"resolves={p.resolves}" in repr(p)
+
+
+def test_the_stages_are_the_profile_fields_in_run_order():
+    # the dict lists the stages in the order a step runs them, then the mechanics' parts
+    d = walking_world(True).profile.as_dict()
+    names = [k for k in d if k in STAGES]
+    assert names == STAGES
+
+
+def test_two_bodies_time_their_index():
+    w = mp.World(mp.WorldParams(seed=3))
+    w.add_millipede(random_legs=True, brain=False)
+    w.add_millipede(position=(0.0, 0.2), random_legs=True, brain=False)
+    w.profiling = True
+    w.step(100)
+    assert w.profile.index > 0.0

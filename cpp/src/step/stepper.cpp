@@ -36,7 +36,7 @@ int diverged_node(const BodyState& s, double max_speed, double& speed) {
 
 }  // namespace
 
-Stepper::Stepper(World::Impl& w) : w_(w), sw_(w.profiling), start_(std::chrono::steady_clock::now()) {
+Stepper::Stepper(World::Impl& w) : w_(w), start_(std::chrono::steady_clock::now()), sw_(w.profiling) {
   // a control tick that a replay cannot repeat: food to eat, or a brain with a user mode
   bool ticks_act = !w.food.empty();
   for (std::size_t k = 0; k < w.creatures.size(); ++k) {

@@ -54,8 +54,8 @@ class Stepper {
   void lap(Stage s);  // the time since the last lap into stage s (while profiling)
 
   World::Impl& w_;
+  std::chrono::steady_clock::time_point start_;  // (before the first lap starts)
   Stopwatch sw_;
-  std::chrono::steady_clock::time_point start_;
   // the bodies' boxes in the index are those of their states now (the step before put them
   // there; not at the start of a call: the caller may have moved the bodies)
   bool boxes_ = false;
