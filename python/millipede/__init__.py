@@ -16,7 +16,8 @@ node 0 is the head.
     (20, 3)
 
 Scenario files (``mp.load_scenario``, ``mp.save_scenario``, :mod:`millipede.spec`),
-recordings (``Recorder.save``, ``mp.Recording.load``, :mod:`millipede.recording`), figures
+recordings (``Recorder.save``, ``mp.Recording.load``, :mod:`millipede.recording`; a file
+that cannot be read is a ``mp.FileFormatError``, a ValueError naming the file), figures
 and videos (:mod:`millipede.plots`) and the command line ``millipede run | view | info``.
 """
 
@@ -47,6 +48,7 @@ from millipede._core import (
     step_all,
 )
 from millipede import _core, _pickle
+from millipede._checks import FileFormatError
 from millipede.brain import BrainMode
 from millipede import spec as _spec
 from millipede.recording import Recording, Track, record
@@ -79,6 +81,7 @@ __all__ = [
     "Cylinder",
     "Energy",
     "Event",
+    "FileFormatError",
     "Food",
     "Memory",
     "Mesh",

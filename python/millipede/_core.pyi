@@ -804,13 +804,14 @@ class World:
         """The world as a plain dict (see the module docstring). ``state``: None (default) adds
         the node positions, or the state blob, only if the world differs from what building the
         spec gives (so the spec continues bitwise); True always adds the state blob; False never
-        (the spec of the world as built).
+        (the spec of the world as built). TypeError for a ``state`` that is not None or a bool.
         """
     @staticmethod
     def from_spec(spec: dict[str, Any], source: str | None = None) -> World:
         """Builds the world a spec describes (:func:`to_spec`); with a ``state`` the world is
         restored to it. ``source`` (a file name) goes into error messages. Raises
-        :class:`ScenarioError` naming the key of a bad value.
+        :class:`ScenarioError` naming the key of a bad value (nesting deeper than 32 levels
+        too).
         """
 
 def step_all(worlds: Sequence[World], seconds: float, threads: int | None = None) -> None:

@@ -12,9 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
+from millipede._checks import MAX_TEXT_BYTES, FileFormatError, clip, decode_text, path_argument, read_limited, real_argument
 from millipede._core import Mesh
 
 __all__ = ["box", "icosphere", "rock", "load_obj", "winding_number", "inside"]
+
+ROCK_SIZE = (1e-4, 100.0)       # [m]: the radius a rock may have
+ROCK_FLATNESS = (1e-3, 10.0)    # its squash in z
 
 
 def box(center, half_extents, yaw: float = 0.0) -> Mesh:
@@ -73,13 +77,12 @@ def rock(center, size: float, rng: np.random.Generator, roughness: float = 0.3, 
     """A random rock: an icosphere of radius ``size`` [m] (80 triangles at the default
     subdivisions = 1) whose vertices are moved in or out by up to ``roughness`` of it, and
     squashed in z by ``flatness``; star-shaped about ``center`` [m], so closed and without
-    self-intersection, but not convex. Drawn from ``rng``."""
-    if not size > 0:
-        raise ValueError(f"rock size must be > 0 (got {size})")
-    if not 0 <= roughness < 1:
-        raise ValueError(f"rock roughness must be in [0, 1) (got {roughness})")
-    if not flatness > 0:
-        raise ValueError(f"rock flatness must be > 0 (got {flatness})")
+    self-intersection, but not convex. Drawn from ``rng``. ``size`` in [1e-4, 100] m,
+    ``roughness`` in [0, 0.95], ``flatness`` in [1e-3, 10] (ValueError naming the argument
+    outside; TypeError for one that is not a real number)."""
+    size = real_argument(size, "rock size", minimum=ROCK_SIZE[0], maximum=ROCK_SIZE[1])
+    roughness = real_argument(roughness, "rock roughness", minimum=0.0, maximum=0.95)
+    flatness = real_argument(flatness, "rock flatness", minimum=ROCK_FLATNESS[0], maximum=ROCK_FLATNESS[1])
     v, t = _icosphere(int(subdivisions))
     v = v * (size * (1.0 + roughness * rng.uniform(-1.0, 1.0, len(v))))[:, None]
     v[:, 2] *= flatness
@@ -88,26 +91,57 @@ def rock(center, size: float, rng: np.random.Generator, roughness: float = 0.3, 
 
 def load_obj(path, scale: float = 1.0, offset=(0.0, 0.0, 0.0)) -> Mesh:
     """A Wavefront OBJ file's surface (its ``v`` and ``f`` lines; polygons split into fans;
-    texture and normal indices ignored), times ``scale`` plus ``offset`` [m]. Raises
-    ValueError naming the line of a face with a bad index."""
+    texture and normal indices ignored), times ``scale`` (default 1) plus ``offset`` [m]
+    (default 0). The file must be a regular file of at most 256 MiB of UTF-8 text (a folder,
+    /dev/zero or a larger file is refused before it is read). Raises FileNotFoundError, or
+    :class:`millipede.FileFormatError` naming the file and the line of a bad vertex or face
+    (a face index not among the vertices so far, a vertex without 3 finite numbers), or of
+    a mesh that is not valid."""
+    path = path_argument(path, "load_obj: path")
+    scale = real_argument(scale, "load_obj: scale", positive=True)
+    try:
+        offset = np.asarray(offset, dtype=float).reshape(3)
+    except (TypeError, ValueError):
+        raise TypeError(f"load_obj: offset must be 3 real numbers, got {offset!r}"[:300]) from None
+    if not np.all(np.isfinite(offset)):
+        raise ValueError(f"load_obj: offset must be finite, got {offset.tolist()}")
+    text = decode_text(read_limited(path, MAX_TEXT_BYTES, "OBJ file"), path, "OBJ file")
     verts, tris = [], []
-    for number, line in enumerate(Path(path).read_text().splitlines(), start=1):
+    for number, line in enumerate(text.splitlines(), start=1):
         parts = line.split()
         if not parts:
             continue
         if parts[0] == "v":
-            verts.append([float(x) for x in parts[1:4]])
+            try:
+                v = [float(x) for x in parts[1:4]]
+            except ValueError:
+                v = []
+            if len(v) != 3 or not all(math.isfinite(x) for x in v):
+                raise FileFormatError(f"{path}: line {number}: a vertex must have 3 finite numbers, got "
+                                      f"{clip(line, 120)!r}")
+            verts.append(v)
         elif parts[0] == "f":
             idx = []
             for p in parts[1:]:
-                i = int(p.split("/")[0])
+                try:
+                    i = int(p.split("/")[0])
+                except ValueError:
+                    raise FileFormatError(f"{path}: line {number}: face index {clip(p, 60)!r} is not an integer") from None
                 i = i - 1 if i > 0 else len(verts) + i  # 1-based, or negative: from the end
                 if not 0 <= i < len(verts):
-                    raise ValueError(f"{path}: line {number}: face index {p} is not among the {len(verts)} vertices so far")
+                    raise FileFormatError(f"{path}: line {number}: face index {clip(p, 60)} is not among the "
+                                          f"{len(verts)} vertices so far")
                 idx.append(i)
+            if len(idx) < 3:
+                raise FileFormatError(f"{path}: line {number}: a face needs at least 3 vertices, got {len(idx)}")
             tris += [[idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1)]
-    return Mesh(vertices=np.asarray(verts, dtype=float).reshape(-1, 3) * scale + np.asarray(offset, dtype=float),
-                triangles=np.asarray(tris, dtype=np.int64).reshape(-1, 3))
+    vertices = np.asarray(verts, dtype=float).reshape(-1, 3) * scale + offset
+    if not np.all(np.isfinite(vertices)):
+        raise FileFormatError(f"{path}: a vertex times scale {scale:g} is not finite")
+    try:
+        return Mesh(vertices=vertices, triangles=np.asarray(tris, dtype=np.int64).reshape(-1, 3))
+    except (ValueError, TypeError) as e:
+        raise FileFormatError(f"{path}: not a valid mesh: {clip(str(e))}") from None
 
 
 def winding_number(mesh: Mesh, points) -> np.ndarray:

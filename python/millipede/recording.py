@@ -21,11 +21,15 @@ to_spec`, with the state blob if the world had stepped), so ``from_spec(r.spec)`
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from millipede._checks import (MAX_DEPTH, MAX_RECORDING_BYTES, MAX_TEXT_BYTES, FileFormatError, clip, cut, described,
+                               int_argument, is_integer, is_real, nesting_depth_over, path_argument)
 
 ENERGY_NAMES = ("kinetic", "spring", "gravity", "ground", "legs")
 
@@ -193,33 +197,314 @@ class Recording:
         return path
 
     @classmethod
-    def load(cls, path) -> Recording:
-        """Reads a recording written by :meth:`save` (.npz or .h5)."""
-        path = Path(path)
-        if not path.is_file():
+    def load(cls, path, max_bytes: int = MAX_RECORDING_BYTES) -> Recording:
+        """Reads a recording written by :meth:`save` (.h5 / .hdf5 with h5py; any other name
+        is read as .npz), checked against the format before it is believed: the header
+        (format 1; tracks, events and meta with their types and ranges), every array (its
+        dtype kind, its shape (T, N, ...) against the track's times and positions, finite
+        values, brain modes among the names, counts >= 0, times non-decreasing) and the
+        spec inside (:func:`millipede.from_spec`, which the tracks must fit). The arrays may
+        hold at most ``max_bytes`` bytes uncompressed (default 16 GiB), checked before they
+        are read. Raises FileNotFoundError for a missing file, else
+        :class:`millipede.FileFormatError` (a ValueError) naming the file and the field."""
+        path = path_argument(path, "Recording.load: path")
+        max_bytes = int_argument(max_bytes, "Recording.load: max_bytes", minimum=0)
+        if not path.exists():
             raise FileNotFoundError(f"{path}: no such recording")
-        suffix = path.suffix.lower()
-        if suffix in (".h5", ".hdf5"):
-            import h5py
+        if not path.is_file():
+            raise FileFormatError(f"{path}: not a regular file (a recording must be one)")
+        reader = _H5Reader if path.suffix.lower() in (".h5", ".hdf5") else _NpzReader
+        try:
+            with reader(path, max_bytes) as f:
+                header = _check_header(path, f.text("header"))
+                spec_text = f.text("spec")
+                tracks = [_read_track(path, f, i, t) for i, t in enumerate(header["tracks"])]
+                f.no_others(len(tracks))
+        except (FileFormatError, FileNotFoundError):
+            raise
+        except MemoryError:
+            raise FileFormatError(f"{path}: too large to read into memory") from None
+        except Exception as e:  # noqa: BLE001 - numpy, zipfile, zlib, h5py: one error type, the file named
+            raise FileFormatError(f"{path}: not a readable millipede recording ({type(e).__name__}: "
+                                  f"{clip(str(e))})") from None
+        spec = _check_spec(path, spec_text, tracks)
+        return cls(tracks, header["events"], spec, header["meta"])
 
-            with h5py.File(path, "r") as f:
-                header = json.loads(f.attrs["header"])
-                spec_text = f.attrs["spec"]
-                data = {k: f[f"m{i}/{name}"][()] for i in range(len(header["tracks"])) for name in _CHANNELS
-                        for k in [f"m{i}/{name}"]}
-        else:
-            try:
-                with np.load(path, allow_pickle=False) as z:
-                    header = json.loads(str(z["header"]))
-                    spec_text = str(z["spec"])
-                    data = {k: z[k] for k in z.files if "/" in k}
-            except (ValueError, KeyError, OSError) as e:
-                raise ValueError(f"{path}: not a millipede recording ({e})") from None
-        tracks = []
-        for i, t in enumerate(header["tracks"]):
-            tracks.append(Track(**t, **{name: np.asarray(data[f"m{i}/{name}"], dtype=dtype)
-                                        for name, (dtype, _) in _CHANNELS.items()}))
-        return cls(tracks, header["events"], json.loads(spec_text) if spec_text else None, header["meta"])
+
+# -- the recording's format, checked -------------------------------------------------------
+
+_HEADER_KEYS = {"format", "tracks", "events", "meta"}
+_TRACK_KEYS = {"millipede", "every", "segment_length", "brain_mode_names"}
+_EVENT_KEYS = {"time", "kind", "millipede", "food", "position"}
+_MAX_TRACKS = 1 << 20
+
+
+def _bad(path, key: str, message: str) -> FileFormatError:
+    return FileFormatError(f"{path}: {key}: {message}")
+
+
+def _check_header(path, text: str) -> dict:
+    """The header's JSON, checked: format 1, tracks, events, meta."""
+    try:
+        header = json.loads(text)
+    except RecursionError:
+        raise _bad(path, "header", f"nested deeper than {MAX_DEPTH} levels") from None
+    except ValueError as e:
+        raise _bad(path, "header", f"not valid JSON ({clip(str(e))})") from None
+    deep = nesting_depth_over(header, MAX_DEPTH)
+    if deep is not None:
+        raise _bad(path, f"header.{deep}", f"nested deeper than {MAX_DEPTH} levels")
+    if not isinstance(header, dict):
+        raise _bad(path, "header", f"expected a JSON object, got {described(header)}")
+    for k in header:
+        if k not in _HEADER_KEYS:
+            raise _bad(path, f"header.{cut(k, 60)}", f"unknown key (expected {', '.join(sorted(_HEADER_KEYS))})")
+    for k in _HEADER_KEYS:
+        if k not in header:
+            raise _bad(path, f"header.{k}", "missing")
+    if not is_integer(header["format"]) or header["format"] != 1:
+        raise _bad(path, "header.format", f"expected 1 (the format this version reads), got {cut(header['format'])}")
+    tracks = header["tracks"]
+    if not isinstance(tracks, list) or not 1 <= len(tracks) <= _MAX_TRACKS:
+        raise _bad(path, "header.tracks", f"expected a list of 1 to {_MAX_TRACKS} tracks, got {described(tracks)}")
+    for i, t in enumerate(tracks):
+        key = f"header.tracks[{i}]"
+        if not isinstance(t, dict) or set(t) != _TRACK_KEYS:
+            raise _bad(path, key, f"expected an object with exactly {', '.join(sorted(_TRACK_KEYS))}, got {described(t)}")
+        _int(path, f"{key}.millipede", t["millipede"], 0)
+        _int(path, f"{key}.every", t["every"], 1)
+        length = t["segment_length"]
+        if not is_real(length) or not (math.isnan(length) or 0 < length < 1e6):
+            raise _bad(path, f"{key}.segment_length", f"expected a length > 0 [m] (or NaN: unknown), got {cut(length)}")
+        t["segment_length"] = float(length)
+        names = t["brain_mode_names"]
+        if not isinstance(names, list) or not all(isinstance(n, str) for n in names) or len(names) > 1 << 16:
+            raise _bad(path, f"{key}.brain_mode_names", f"expected a list of names (strings), got {described(names)}")
+    events = header["events"]
+    if not isinstance(events, list):
+        raise _bad(path, "header.events", f"expected a list of events, got {described(events)}")
+    for i, e in enumerate(events):
+        key = f"header.events[{i}]"
+        if not isinstance(e, dict) or set(e) != _EVENT_KEYS:
+            raise _bad(path, key, f"expected an object with exactly {', '.join(sorted(_EVENT_KEYS))}, got {described(e)}")
+        _real(path, f"{key}.time", e["time"], 0.0)
+        if not isinstance(e["kind"], str) or e["kind"] != "ate":
+            raise _bad(path, f"{key}.kind", f"expected 'ate', got {cut(e['kind'])}")
+        _int(path, f"{key}.millipede", e["millipede"], 0)
+        _int(path, f"{key}.food", e["food"], 0)
+        p = e["position"]
+        if p is not None:
+            if not isinstance(p, list) or len(p) != 2:
+                raise _bad(path, f"{key}.position", f"expected [x, y] [m] or null, got {described(p)}")
+            for j, v in enumerate(p):
+                _real(path, f"{key}.position[{j}]", v)
+    meta = header["meta"]
+    if not isinstance(meta, dict):
+        raise _bad(path, "header.meta", f"expected an object, got {described(meta)}")
+    if "version" in meta and meta["version"] is not None and not isinstance(meta["version"], str):
+        raise _bad(path, "header.meta.version", f"expected a string, got {described(meta['version'])}")
+    if "dt" in meta and meta["dt"] is not None:
+        _real(path, "header.meta.dt", meta["dt"], 0.0)
+    if "food_eaten_before" in meta:
+        _int(path, "header.meta.food_eaten_before", meta["food_eaten_before"], 0)
+    return header
+
+
+def _int(path, key: str, value, minimum: int) -> int:
+    if not is_integer(value) or value < minimum or value >= 2**63:
+        raise _bad(path, key, f"expected an integer >= {minimum}, got {described(value)}")
+    return int(value)
+
+
+def _real(path, key: str, value, minimum: float | None = None) -> float:
+    if not is_real(value) or not math.isfinite(float(value) if abs(value) < 1e308 else math.inf) \
+            or (minimum is not None and value < minimum):
+        more = f" >= {minimum:g}" if minimum is not None else ""
+        raise _bad(path, key, f"expected a finite number{more}, got {described(value)}")
+    return float(value)
+
+
+_KINDS = {np.float64: "f", np.bool_: "b", np.int64: "iu", np.int32: "iu"}
+
+
+def _read_track(path, f, i: int, t: dict) -> Track:
+    """Track ``i`` of the file: each channel's dtype and shape checked (from the array's own
+    header, before its data is read), then its values."""
+    arrays = {}
+    infos = {name: f.info(f"m{i}/{name}") for name in _CHANNELS}
+    T = infos["times"][0][:1]
+    if len(infos["times"][0]) != 1:
+        raise _bad(path, f"m{i}/times", f"expected shape (T,), got {infos['times'][0]}")
+    pos = infos["positions"][0]
+    if len(pos) != 3 or pos[1] < 1 or pos[2] != 3:
+        raise _bad(path, f"m{i}/positions", f"expected shape (T, N, 3) with N >= 1, got {pos}")
+    n = pos[1]
+    for name, (dtype, trailing) in _CHANNELS.items():
+        key = f"m{i}/{name}"
+        shape, dt = infos[name]
+        want = (*T, *trailing(n))
+        if tuple(shape) != want:
+            raise _bad(path, key, f"expected shape {want} (T = {T[0]} samples, N = {n} sections), got {tuple(shape)}")
+        if dt.kind not in _KINDS[dtype] or dt.hasobject:
+            raise _bad(path, key, f"expected dtype {np.dtype(dtype).name}, got {dt}")
+    for name, (dtype, _) in _CHANNELS.items():
+        key = f"m{i}/{name}"
+        a = f.array(key)
+        if a.dtype.kind in "iu" and a.size and (a.min() < np.iinfo(dtype).min or a.max() > np.iinfo(dtype).max):
+            raise _bad(path, key, f"values out of the range of {np.dtype(dtype).name}")
+        a = np.asarray(a, dtype=dtype)
+        if a.dtype.kind == "f" and not np.all(np.isfinite(a)):
+            where = tuple(int(x) for x in np.argwhere(~np.isfinite(a))[0])
+            raise _bad(path, f"{key}{list(where)}", f"expected a finite number, got {a[where]!r}")
+        arrays[name] = a
+    times = arrays["times"]
+    if times.size and (times[0] < 0 or np.any(np.diff(times) < 0)):
+        raise _bad(path, f"m{i}/times", "expected times >= 0 that never decrease")
+    modes = arrays["brain_modes"]
+    if modes.size and (modes.min() < -1 or modes.max() >= len(t["brain_mode_names"])):
+        bad = int(modes[(modes < -1) | (modes >= len(t["brain_mode_names"]))][0])
+        raise _bad(path, f"m{i}/brain_modes", f"expected -1 (none) .. {len(t['brain_mode_names']) - 1} "
+                   f"(an index into brain_mode_names), got {bad}")
+    if arrays["collisions"].size and arrays["collisions"].min() < 0:
+        raise _bad(path, f"m{i}/collisions", "expected counts >= 0")
+    return Track(**t, **arrays)
+
+
+def _check_spec(path, text: str, tracks: list) -> dict | None:
+    """The spec inside (JSON text, or "" for none), built by from_spec; the tracks must be of
+    its millipedes."""
+    if text == "":
+        return None
+    from millipede.spec import ScenarioError, from_spec
+
+    try:
+        spec = json.loads(text)
+    except RecursionError:
+        raise _bad(path, "spec", f"nested deeper than {MAX_DEPTH} levels") from None
+    except ValueError as e:
+        raise _bad(path, "spec", f"not valid JSON ({clip(str(e))})") from None
+    try:
+        world = from_spec(spec)
+    except (ScenarioError, ValueError, TypeError) as e:
+        raise _bad(path, "spec", clip(str(e))) from None
+    except MemoryError:
+        raise _bad(path, "spec", "its world is too large to build") from None
+    for i, t in enumerate(tracks):
+        if t.millipede >= len(world.millipedes):
+            raise _bad(path, f"header.tracks[{i}].millipede", f"{t.millipede}: the spec has "
+                       f"{len(world.millipedes)} millipede(s)")
+        if t.segments != world.millipedes[t.millipede].segments:
+            raise _bad(path, f"m{i}/positions", f"{t.segments} sections, but millipede {t.millipede} of the "
+                       f"spec has {world.millipedes[t.millipede].segments}")
+    return spec
+
+
+class _NpzReader:
+    """A .npz file read member by member: each array's header (dtype, shape) is read before
+    its data, its size bounded; the zip's own checks (CRC) apply."""
+
+    def __init__(self, path, max_bytes: int):
+        self.path, self.max_bytes, self.total = path, max_bytes, 0
+
+    def __enter__(self):
+        import zipfile
+
+        self.zip = zipfile.ZipFile(self.path)
+        self.members = {n[:-4] if n.endswith(".npy") else n: self.zip.getinfo(n) for n in self.zip.namelist()}
+        return self
+
+    def __exit__(self, *exc):
+        self.zip.close()
+
+    def _open(self, key: str):
+        if key not in self.members:
+            raise _bad(self.path, key, "missing")
+        return self.zip.open(self.members[key])
+
+    def info(self, key: str):
+        from numpy.lib import format as npf
+
+        with self._open(key) as fp:
+            version = npf.read_magic(fp)
+            shape, fortran, dtype = (npf.read_array_header_1_0(fp) if version == (1, 0)
+                                     else npf.read_array_header_2_0(fp))
+        size = int(np.prod(shape, dtype=object)) * dtype.itemsize
+        self.total += size
+        if self.total > self.max_bytes:
+            raise _bad(self.path, key, f"the arrays hold more than max_bytes = {self.max_bytes} bytes")
+        if self.members[key].file_size > size + 65536:
+            raise _bad(self.path, key, f"{self.members[key].file_size} bytes for an array of {size}")
+        return tuple(shape), dtype
+
+    def array(self, key: str) -> np.ndarray:
+        from numpy.lib import format as npf
+
+        with self._open(key) as fp:
+            return npf.read_array(fp, allow_pickle=False)
+
+    def text(self, key: str) -> str:
+        shape, dtype = self.info(key)
+        if shape != () or dtype.kind != "U" or dtype.itemsize > 4 * MAX_TEXT_BYTES:
+            raise _bad(self.path, key, f"expected text (a 0-d unicode array), got shape {shape} dtype {dtype}")
+        return str(self.array(key))
+
+    def no_others(self, tracks: int) -> None:
+        known = {"header", "spec"} | {f"m{i}/{name}" for i in range(tracks) for name in _CHANNELS}
+        for k in self.members:
+            if k not in known:
+                raise _bad(self.path, cut(k, 80), f"an array this format does not have (tracks: {tracks})")
+
+
+class _H5Reader(_NpzReader):
+    """A .h5 file read the same way (h5py): shapes and dtypes of the datasets first."""
+
+    def __enter__(self):
+        try:
+            import h5py
+        except ModuleNotFoundError:
+            raise FileFormatError(f"{self.path}: reading HDF5 needs h5py (pip install h5py)") from None
+        self.h5 = h5py.File(self.path, "r")
+        self.h5py = h5py
+        return self
+
+    def __exit__(self, *exc):
+        self.h5.close()
+
+    def _dataset(self, key: str):
+        d = self.h5.get(key)
+        if not isinstance(d, self.h5py.Dataset):
+            raise _bad(self.path, key, "missing (no such dataset)")
+        return d
+
+    def info(self, key: str):
+        d = self._dataset(key)
+        size = int(np.prod(d.shape, dtype=object)) * d.dtype.itemsize
+        self.total += size
+        if self.total > self.max_bytes:
+            raise _bad(self.path, key, f"the arrays hold more than max_bytes = {self.max_bytes} bytes")
+        return tuple(d.shape), d.dtype
+
+    def array(self, key: str) -> np.ndarray:
+        return np.asarray(self._dataset(key)[()])
+
+    def text(self, key: str) -> str:
+        if key not in self.h5.attrs:
+            raise _bad(self.path, key, "missing (no such attribute)")
+        v = self.h5.attrs[key]
+        if isinstance(v, bytes):
+            v = v.decode("utf-8")
+        if not isinstance(v, str) or len(v) > MAX_TEXT_BYTES:
+            raise _bad(self.path, key, f"expected text, got {type(v).__name__}")
+        return v
+
+    def no_others(self, tracks: int) -> None:
+        groups = {f"m{i}" for i in range(tracks)}
+        for k in self.h5.keys():
+            if k not in groups:
+                raise _bad(self.path, cut(k, 80), f"a group this format does not have (tracks: {tracks})")
+            for name in self.h5[k].keys():
+                if name not in _CHANNELS:
+                    raise _bad(self.path, f"{k}/{cut(name, 60)}", "a dataset this format does not have")
 
 
 def _save_recorder(self, path) -> Path:

@@ -31,8 +31,12 @@ steps on bitwise as ``w`` does. ``to_spec(w, state=False)`` leaves the state out
 the initial world. A world with Python brain modes (Millipede.add_brain_mode) has no spec
 (the modes are code): to_spec raises ValueError.
 
-Errors (:class:`ScenarioError`, a ValueError) name the file, the key (``millipedes[0].params.
-segments``) and what was expected.
+Errors (:class:`ScenarioError`, a :class:`millipede.FileFormatError`, itself a ValueError)
+name the file, the key (``millipedes[0].params.segments``), the value (cut to ~200
+characters) and what was expected. Types are exact: a number is an int or a float (not a
+bool, not a numeric string), an index an int (not 1.0). Limits: a scenario file is a regular
+file of at most 256 MiB, nested at most 32 levels (``millipede._checks``); an OBJ file the
+same size.
 """
 
 from __future__ import annotations
@@ -46,6 +50,8 @@ from typing import Any
 
 import numpy as np
 
+from millipede._checks import (MAX_DEPTH, MAX_TEXT_BYTES, FileFormatError, clip, cut, decode_text,
+                               described, is_integer, is_real, nesting_depth_over, path_argument, read_limited)
 from millipede._core import Box, Cylinder, Mesh, MillipedeParams, Sphere, World, WorldParams
 
 FORMAT = 1
@@ -53,9 +59,9 @@ FORMAT = 1
 __all__ = ["ScenarioError", "to_spec", "from_spec", "load_scenario", "save_scenario", "read_spec", "write_spec"]
 
 
-class ScenarioError(ValueError):
-    """A scenario or spec that cannot be read: names the file (if any), the key and what was
-    expected."""
+class ScenarioError(FileFormatError):
+    """A scenario or spec that cannot be read (or written so that it reads back): names the
+    file (if any), the key and what was expected. A :class:`millipede.FileFormatError`."""
 
 
 # ---------------------------------------------------------------------------------------
@@ -111,7 +117,12 @@ def to_spec(world: World, state: bool | None = None) -> dict:
     """The world as a plain dict (see the module docstring). ``state``: None (default) adds
     the node positions, or the state blob, only if the world differs from what building the
     spec gives (so the spec continues bitwise); True always adds the state blob; False never
-    (the spec of the world as built)."""
+    (the spec of the world as built). TypeError for a ``state`` that is not None or a bool."""
+    if not isinstance(world, World):
+        raise TypeError(f"to_spec: world must be a millipede.World, got {described(world)}")
+    if state is not None and not isinstance(state, (bool, np.bool_)):
+        raise TypeError(f"to_spec: state must be None, True or False, got {described(state)}")
+    state = None if state is None else bool(state)
     spec = _config(world)
     if state is False:
         return spec
@@ -144,58 +155,100 @@ class _Reader:
 
     def table(self, value, key: str, allowed: set[str], required: tuple[str, ...] = ()) -> dict:
         if not isinstance(value, dict):
-            raise self.fail(key, f"expected a table (dict), got {type(value).__name__} {value!r}")
+            raise self.fail(key or "(top)", f"expected a table (dict), got {described(value)}")
         for k in value:
             if k not in allowed:
-                raise self.fail(f"{key}.{k}" if key else k, f"unknown key (expected one of: {', '.join(sorted(allowed))})")
+                name = cut(k, 60) if not isinstance(k, str) or len(k) > 60 else k
+                raise self.fail(f"{key}.{name}" if key else name,
+                                f"unknown key (expected one of: {', '.join(sorted(allowed))})")
         for k in required:
             if k not in value:
                 raise self.fail(f"{key}.{k}" if key else k, "missing (required)")
         return value
 
-    def number(self, value, key: str, minimum: float | None = None, positive: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(key, f"expected a number, got {type(value).__name__} {value!r}")
-        v = float(value)
+    def number(self, value, key: str, minimum: float | None = None, positive: bool = False,
+               maximum: float | None = None) -> float:
+        if not is_real(value):
+            raise self.fail(key, f"expected a number, got {described(value)}")
+        try:
+            v = float(value)
+        except OverflowError:
+            raise self.fail(key, f"expected a finite number, got {cut(value)}") from None
         if not math.isfinite(v):
-            raise self.fail(key, f"expected a finite number, got {value!r}")
+            raise self.fail(key, f"expected a finite number, got {cut(value)}")
         if positive and v <= 0:
-            raise self.fail(key, f"expected a number > 0, got {value!r}")
+            raise self.fail(key, f"expected a number > 0, got {cut(value)}")
         if minimum is not None and v < minimum:
-            raise self.fail(key, f"expected a number >= {minimum:g}, got {value!r}")
+            raise self.fail(key, f"expected a number >= {minimum:g}, got {cut(value)}")
+        if maximum is not None and v > maximum:
+            raise self.fail(key, f"expected a number <= {maximum:g}, got {cut(value)}")
         return v
 
-    def integer(self, value, key: str, minimum: int | None = None) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(key, f"expected an integer, got {type(value).__name__} {value!r}")
+    def integer(self, value, key: str, minimum: int | None = None, maximum: int | None = None) -> int:
+        if not is_integer(value):
+            raise self.fail(key, f"expected an integer, got {described(value)}")
         if minimum is not None and value < minimum:
-            raise self.fail(key, f"expected an integer >= {minimum}, got {value!r}")
+            raise self.fail(key, f"expected an integer >= {minimum}, got {cut(value)}")
+        if maximum is not None and value > maximum:
+            raise self.fail(key, f"expected an integer <= {maximum}, got {cut(value)}")
         return int(value)
 
     def boolean(self, value, key: str) -> bool:
-        if not isinstance(value, bool):
-            raise self.fail(key, f"expected true or false, got {type(value).__name__} {value!r}")
-        return value
+        if not isinstance(value, (bool, np.bool_)):
+            raise self.fail(key, f"expected true or false, got {described(value)}")
+        return bool(value)
 
     def string(self, value, key: str) -> str:
         if not isinstance(value, str):
-            raise self.fail(key, f"expected a string, got {type(value).__name__} {value!r}")
+            raise self.fail(key, f"expected a string, got {described(value)}")
         return value
 
     def vector(self, value, key: str, length: int) -> list[float]:
-        if not isinstance(value, (list, tuple)) or len(value) != length:
-            raise self.fail(key, f"expected a list of {length} numbers, got {value!r}")
+        if not isinstance(value, (list, tuple, np.ndarray)) or len(value) != length:
+            raise self.fail(key, f"expected a list of {length} numbers, got {described(value)}")
         return [self.number(v, f"{key}[{i}]") for i, v in enumerate(value)]
 
     def array(self, value, key: str, columns: int, dtype=float) -> np.ndarray:
+        """A list of rows of ``columns`` (0: any, the same in every row) numbers, or of
+        integers (dtype int64), as a 2-D array; each element of exactly that type (no bool,
+        no string, no 1.0 for an integer) and finite."""
+        integer = dtype is not float
+        what, one = ("integers", "an integer") if integer else ("numbers", "a number")
+        ok, fast = (is_integer, {int}) if integer else (is_real, {int, float})
+        if isinstance(value, np.ndarray):
+            if value.dtype.kind not in ("iu" if integer else "iuf"):
+                raise self.fail(key, f"expected {what}, got an array of dtype {value.dtype}")
+        else:
+            if not isinstance(value, (list, tuple)):
+                raise self.fail(key, f"expected a list of rows of {columns or 'n'} {what}, got {described(value)}")
+            width = columns or None
+            for i, row in enumerate(value):
+                if not isinstance(row, (list, tuple)):
+                    raise self.fail(f"{key}[{i}]", f"expected a list of {width or 'n'} {what}, got {described(row)}")
+                if width is None:
+                    width = len(row)
+                if len(row) != width:
+                    raise self.fail(f"{key}[{i}]", f"expected {width} {what}"
+                                    f"{'' if columns else ' (as in the first row)'}, got {len(row)}")
+                if not set(map(type, row)) <= fast:
+                    for j, x in enumerate(row):
+                        if not ok(x):
+                            raise self.fail(f"{key}[{i}][{j}]", f"expected {one}, got {described(x)}")
         try:
-            a = np.asarray(value, dtype=dtype)
-        except (TypeError, ValueError):
-            raise self.fail(key, f"expected a list of rows of {columns} numbers") from None
+            a = np.array(value, dtype=np.int64 if integer else float)
+        except OverflowError:
+            limit = 2**63 if integer else 1.7976931348623157e308
+            for i, row in enumerate(value):
+                for j, x in enumerate(row):
+                    if abs(int(x) if is_integer(x) else 0) >= limit:
+                        raise self.fail(f"{key}[{i}][{j}]", f"expected {one} of at most 64 bits" if integer
+                                        else f"expected a finite number, got {cut(x)}") from None
+            raise self.fail(key, f"expected {what} within range") from None
         if a.ndim != 2 or (columns and a.shape[1] != columns):
-            raise self.fail(key, f"expected a list of rows of {columns} numbers, got shape {a.shape}")
-        if dtype is float and not np.all(np.isfinite(a)):
-            raise self.fail(key, "expected finite numbers")
+            raise self.fail(key, f"expected a list of rows of {columns or 'n'} {what}, got shape {a.shape}")
+        if not integer and not np.all(np.isfinite(a)):
+            i, j = np.argwhere(~np.isfinite(a))[0]
+            raise self.fail(f"{key}[{i}][{j}]", f"expected a finite number, got {a[i, j]!r}")
         return a
 
     def params(self, value, key: str, cls):
@@ -216,7 +269,17 @@ class _Reader:
         try:
             return cls(**kwargs)
         except (ValueError, TypeError) as e:
-            raise self.fail(key, str(e)) from None
+            raise self.fail(key, clip(str(e))) from None
+
+    def run(self, value) -> dict:
+        """The ``run`` table: seconds (a finite number >= 0), description, name (strings)."""
+        run = self.table(value, "run", {"seconds", "description", "name"})
+        if "seconds" in run:
+            self.number(run["seconds"], "run.seconds", minimum=0.0)
+        for k in ("description", "name"):
+            if k in run:
+                self.string(run[k], f"run.{k}")
+        return run
 
 
 _TOP = {"format", "version", "world", "height_field", "obstacles", "food", "millipedes", "state", "run"}
@@ -233,10 +296,10 @@ _CREATURE = {"params", "position", "height", "heading", "random_legs", "brain", 
 
 def _shape(r: _Reader, o, key: str, base: Path | None):
     if not isinstance(o, dict) or "kind" not in o:
-        raise r.fail(key, f"expected a table with a kind ({', '.join(_SHAPES)}), got {o!r}")
+        raise r.fail(key, f"expected a table with a kind ({', '.join(_SHAPES)}), got {described(o)}")
     kind = r.string(o["kind"], f"{key}.kind")
     if kind not in _SHAPES:
-        raise r.fail(f"{key}.kind", f"expected one of {', '.join(_SHAPES)}, got {kind!r}")
+        raise r.fail(f"{key}.kind", f"expected one of {', '.join(_SHAPES)}, got {cut(kind)}")
     allowed, required = _SHAPES[kind]
     r.table(o, key, allowed, required)
     try:
@@ -256,31 +319,50 @@ def _shape(r: _Reader, o, key: str, base: Path | None):
 
         if kind == "rock":
             rng = np.random.default_rng(r.integer(o.get("seed", 0), f"{key}.seed", 0))
-            extra = {k: r.number(o[k], f"{key}.{k}") for k in ("roughness", "flatness") if k in o}
-            return meshes.rock(r.vector(o["center"], f"{key}.center", 3), r.number(o["size"], f"{key}.size", positive=True),
-                               rng, **extra)
-        path = Path(r.string(o["path"], f"{key}.path"))
+            extra = {}
+            if "roughness" in o:
+                extra["roughness"] = r.number(o["roughness"], f"{key}.roughness", minimum=0.0, maximum=0.95)
+            if "flatness" in o:
+                extra["flatness"] = r.number(o["flatness"], f"{key}.flatness", minimum=meshes.ROCK_FLATNESS[0],
+                                             maximum=meshes.ROCK_FLATNESS[1])
+            size = r.number(o["size"], f"{key}.size", minimum=meshes.ROCK_SIZE[0], maximum=meshes.ROCK_SIZE[1])
+            return meshes.rock(r.vector(o["center"], f"{key}.center", 3), size, rng, **extra)
+        text = r.string(o["path"], f"{key}.path")
+        try:
+            path = path_argument(text, f"{key}.path")
+        except (TypeError, ValueError) as e:
+            raise r.fail(f"{key}.path", str(e)) from None
         if base is not None and not path.is_absolute():
             path = base / path
-        if not path.exists():
-            raise r.fail(f"{key}.path", f"no such file {str(path)!r}")
-        return meshes.load_obj(path, scale=r.number(o.get("scale", 1.0), f"{key}.scale", positive=True),
-                               offset=r.vector(o.get("offset", [0.0, 0.0, 0.0]), f"{key}.offset", 3))
+        scale = r.number(o.get("scale", 1.0), f"{key}.scale", positive=True, maximum=1e6)
+        offset = r.vector(o.get("offset", [0.0, 0.0, 0.0]), f"{key}.offset", 3)
+        try:
+            return meshes.load_obj(path, scale=scale, offset=offset)
+        except FileNotFoundError:
+            raise r.fail(f"{key}.path", f"no such file {cut(str(path))}") from None
+        except (FileFormatError, OSError) as e:
+            raise r.fail(f"{key}.path", str(e)) from None
     except ScenarioError:
         raise
     except (ValueError, TypeError) as e:
-        raise r.fail(key, str(e)) from None
+        raise r.fail(key, clip(str(e))) from None
 
 
 def from_spec(spec: dict, source: str | None = None) -> World:
     """Builds the world a spec describes (:func:`to_spec`); with a ``state`` the world is
     restored to it. ``source`` (a file name) goes into error messages. Raises
-    :class:`ScenarioError` naming the key of a bad value."""
+    :class:`ScenarioError` naming the key of a bad value (nesting deeper than 32 levels
+    too)."""
     r = _Reader(source)
     base = Path(source).parent if source else None
     r.table(spec, "", _TOP)
+    deep = nesting_depth_over(spec, MAX_DEPTH)
+    if deep is not None:
+        raise r.fail(deep, f"nested deeper than {MAX_DEPTH} levels (a spec needs 4)")
     if "format" in spec and r.integer(spec["format"], "format") != FORMAT:
-        raise r.fail("format", f"expected {FORMAT}, got {spec['format']!r}")
+        raise r.fail("format", f"expected {FORMAT}, got {cut(spec['format'])}")
+    if "run" in spec:  # first: a bad run table is named even if the world cannot be built
+        r.run(spec["run"])
     wp = r.params(spec.get("world", {}), "world", WorldParams)
     world = World(wp)
     if "height_field" in spec:
@@ -289,16 +371,20 @@ def from_spec(spec: dict, source: str | None = None) -> World:
         try:
             world.set_height_field(heights, r.number(hf["spacing"], "height_field.spacing", positive=True),
                                    r.vector(hf.get("origin", [0.0, 0.0]), "height_field.origin", 2))
-        except ValueError as e:
-            raise r.fail("height_field", str(e)) from None
+        except (ValueError, TypeError) as e:
+            raise r.fail("height_field", clip(str(e))) from None
     obstacles = spec.get("obstacles", [])
     if not isinstance(obstacles, list):
-        raise r.fail("obstacles", f"expected a list of tables, got {obstacles!r}")
+        raise r.fail("obstacles", f"expected a list of tables, got {described(obstacles)}")
     for i, o in enumerate(obstacles):
-        world.add_obstacle(_shape(r, o, f"obstacles[{i}]", base))
+        shape = _shape(r, o, f"obstacles[{i}]", base)
+        try:
+            world.add_obstacle(shape)
+        except (ValueError, TypeError) as e:
+            raise r.fail(f"obstacles[{i}]", clip(str(e))) from None
     food = spec.get("food", [])
     if not isinstance(food, list):
-        raise r.fail("food", f"expected a list of tables, got {food!r}")
+        raise r.fail("food", f"expected a list of tables, got {described(food)}")
     for i, f in enumerate(food):
         key = f"food[{i}]"
         r.table(f, key, {"position", "amount"}, ("position",))
@@ -307,11 +393,11 @@ def from_spec(spec: dict, source: str | None = None) -> World:
                            r.number(f.get("amount", 1.0), f"{key}.amount", positive=True))
         except ScenarioError:
             raise
-        except ValueError as e:
-            raise r.fail(key, str(e)) from None
+        except (ValueError, TypeError) as e:
+            raise r.fail(key, clip(str(e))) from None
     creatures = spec.get("millipedes", [])
     if not isinstance(creatures, list):
-        raise r.fail("millipedes", f"expected a list of tables, got {creatures!r}")
+        raise r.fail("millipedes", f"expected a list of tables, got {described(creatures)}")
     for i, c in enumerate(creatures):
         key = f"millipedes[{i}]"
         r.table(c, key, _CREATURE)
@@ -325,7 +411,7 @@ def from_spec(spec: dict, source: str | None = None) -> World:
                                     brain=r.boolean(c.get("brain", True), f"{key}.brain"))
             pins = c.get("pinned", [])
             if not isinstance(pins, list):
-                raise r.fail(f"{key}.pinned", f"expected a list of node indices, got {pins!r}")
+                raise r.fail(f"{key}.pinned", f"expected a list of node indices, got {described(pins)}")
             for j, node in enumerate(pins):
                 node = r.integer(node, f"{key}.pinned[{j}]", 0)
                 if node >= m.segments:
@@ -337,8 +423,8 @@ def from_spec(spec: dict, source: str | None = None) -> World:
                 m.set_velocities(r.array(c["velocities"], f"{key}.velocities", 3))
         except ScenarioError:
             raise
-        except ValueError as e:
-            raise r.fail(key, str(e)) from None
+        except (ValueError, TypeError) as e:
+            raise r.fail(key, clip(str(e))) from None
     if "state" in spec:
         try:
             blob = base64.b64decode(r.string(spec["state"], "state"), validate=True)
@@ -346,15 +432,8 @@ def from_spec(spec: dict, source: str | None = None) -> World:
             raise r.fail("state", "expected the base64 text of World.get_state()") from None
         try:
             world.set_state(blob)
-        except ValueError as e:
-            raise r.fail("state", str(e)) from None
-    if "run" in spec:
-        run = r.table(spec["run"], "run", {"seconds", "description", "name"})
-        if "seconds" in run:
-            r.number(run["seconds"], "run.seconds", minimum=0.0)
-        for k in ("description", "name"):
-            if k in run:
-                r.string(run[k], f"run.{k}")
+        except (ValueError, TypeError) as e:
+            raise r.fail("state", clip(str(e))) from None
     return world
 
 
@@ -384,6 +463,8 @@ def _toml_value(v) -> str:
 
 
 def _toml_key(k: str) -> str:
+    if not isinstance(k, str):
+        raise TypeError(f"cannot write the key {cut(k)} to TOML: keys are strings")
     return k if k.replace("_", "").replace("-", "").isalnum() else json.dumps(k)
 
 
@@ -438,54 +519,99 @@ def _kind(path: Path) -> str:
     raise ScenarioError(f"{path}: expected a .toml or .json file (got the suffix {suffix or 'none'!r})")
 
 
-def read_spec(path) -> dict:
-    """Reads a spec from a .toml or .json file, unchecked (from_spec checks it). Raises
-    FileNotFoundError or ScenarioError naming the file."""
-    path = Path(path)
-    kind = _kind(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such scenario file")
-    text = path.read_text(encoding="utf-8")
-    if kind == "json":
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as e:
-            raise ScenarioError(f"{path}: not valid JSON: {e}") from None
+def _parse(text: str, kind: str, path) -> Any:
+    """The value of a scenario's text, or ScenarioError naming the file (deep nesting too)."""
     try:
-        return _loads_toml(text)
-    except ValueError as e:  # tomllib.TOMLDecodeError is a ValueError
-        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+        value = json.loads(text) if kind == "json" else _loads_toml(text)
+    except RecursionError:
+        raise ScenarioError(f"{path}: nested deeper than Python can parse (a spec is nested at most "
+                            f"{MAX_DEPTH} levels)") from None
+    except ValueError as e:  # JSONDecodeError and tomllib.TOMLDecodeError are ValueErrors; so are 5000-digit ints
+        raise ScenarioError(f"{path}: not valid {kind.upper()}: {clip(str(e))}") from None
+    deep = nesting_depth_over(value, MAX_DEPTH)
+    if deep is not None:
+        raise ScenarioError(f"{path}: {deep}: nested deeper than {MAX_DEPTH} levels (a spec needs 4)")
+    return value
 
 
-def write_spec(spec: dict, path) -> Path:
-    """Writes a spec to a .toml or .json file (by its suffix); returns the path."""
-    path = Path(path)
+def read_spec(path) -> dict:
+    """Reads a spec from a .toml or .json file, checked only as text (from_spec checks the
+    values): a regular file of at most 256 MiB, UTF-8, nested at most 32 levels. Raises
+    FileNotFoundError, or ScenarioError naming the file; TypeError or ValueError naming
+    ``path`` for a path that is not one."""
+    path = path_argument(path, "read_spec: path")
     kind = _kind(path)
-    text = dumps_toml(spec) if kind == "toml" else json.dumps(spec, indent=1) + "\n"
+    data = read_limited(path, MAX_TEXT_BYTES, "scenario file", error=ScenarioError)
+    return _parse(decode_text(data, path, "scenario file", error=ScenarioError), kind, path)
+
+
+def _dumps(spec: dict, kind: str, path) -> str:
+    deep = nesting_depth_over(spec, MAX_DEPTH)
+    if deep is not None:
+        raise ScenarioError(f"{path}: {deep}: nested deeper than {MAX_DEPTH} levels: not written")
+    try:
+        return dumps_toml(spec) if kind == "toml" else json.dumps(spec, indent=1) + "\n"
+    except (TypeError, ValueError, AttributeError) as e:
+        raise ScenarioError(f"{path}: cannot write this spec as {kind.upper()}: {clip(str(e))}") from None
+
+
+def write_spec(spec: dict, path, check: bool = True) -> Path:
+    """Writes a spec to a .toml or .json file (by its suffix); returns the path. With
+    ``check`` (default True) the text is first read back and built (:func:`from_spec`) by the
+    rules of :func:`load_scenario`: a spec that would not load is refused (ScenarioError
+    naming the key) and nothing is written."""
+    path = path_argument(path, "write_spec: path")
+    kind = _kind(path)
+    if not isinstance(spec, dict):
+        raise ScenarioError(f"{path}: a spec is a dict, got {described(spec)}: not written")
+    text = _dumps(spec, kind, path)
+    if check:
+        try:
+            from_spec(_parse(text, kind, path), source=str(path))
+        except ScenarioError as e:
+            raise ScenarioError(f"{e} (not written: load_scenario would refuse it)") from None
     try:
         path.write_text(text, encoding="utf-8")
     except OSError as e:
         raise OSError(f"{path}: cannot write the scenario ({e.strerror or e})") from None
+    except UnicodeEncodeError as e:  # a lone surrogate in a JSON string
+        raise ScenarioError(f"{path}: cannot write this spec as UTF-8 ({clip(str(e))}): not written") from None
     return path
 
 
 def load_scenario(path) -> World:
     """The world of a scenario file (.toml or .json; see :mod:`millipede.spec`). Errors name
-    the file, the key and what was expected."""
+    the file, the key and what was expected (ScenarioError); FileNotFoundError for a missing
+    file; TypeError or ValueError naming ``path`` for a path that is not one."""
+    path = path_argument(path, "load_scenario: path")
     return from_spec(read_spec(path), source=str(path))
 
 
 def scenario_run(path_or_spec) -> dict:
-    """The ``run`` table of a scenario (seconds, description), or {}."""
-    spec = read_spec(path_or_spec) if isinstance(path_or_spec, (str, os.PathLike)) else path_or_spec
-    return dict(spec.get("run", {}))
+    """The ``run`` table of a scenario (a file or a spec dict): seconds, description; or {}.
+    ScenarioError naming the key of a bad one."""
+    if isinstance(path_or_spec, (str, os.PathLike)):
+        source, spec = str(path_or_spec), read_spec(path_or_spec)
+    else:
+        source, spec = None, path_or_spec
+    r = _Reader(source)
+    r.table(spec, "", _TOP)
+    return dict(r.run(spec["run"])) if "run" in spec else {}
 
 
 def save_scenario(world: World, path, state: bool | None = None, run: dict | None = None) -> Path:
-    """Writes ``world`` to a scenario file (.toml or .json): ``to_spec(world, state)``, with
-    an optional ``run`` table (e.g. {"seconds": 20.0}). Returns the path."""
+    """Writes ``world`` to a scenario file (.toml or .json): ``to_spec(world, state)`` (state:
+    None, True or False, as to_spec), with an optional ``run`` table (a dict: ``seconds``, a
+    finite number >= 0 [s]; ``description``, ``name``: strings). What it writes is checked as
+    :func:`load_scenario` reads it: a run table or a value that would not load is refused
+    (ScenarioError naming the key; TypeError for a run that is not a dict) and nothing is
+    written. Returns the path."""
+    path = path_argument(path, "save_scenario: path")
+    if run is not None and not isinstance(run, dict):
+        raise TypeError(f"save_scenario: run must be a dict (seconds, description, name) or None, got {described(run)}")
     spec = to_spec(world, state=state)
     if run:
+        _Reader(str(path)).run(run)
         spec["run"] = dict(run)
     return write_spec(spec, path)
 
