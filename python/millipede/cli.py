@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import argparse
+import copy
 import difflib
 import json
 import math
@@ -20,12 +21,21 @@ import numpy as np
 
 import millipede as mp
 from millipede import spec as specs
+from millipede._checks import FileFormatError, clip, cut
 
 DESCRIPTION = "An artificial millipede: run scenarios, view them in a browser, describe the install."
 
 
 class UserError(Exception):
     """A mistake in the command line or its inputs: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a bad argument is a UserError (one line, exit status 2, from main)
+    rather than the usage text and SystemExit."""
+
+    def error(self, message: str):
+        raise UserError(f"{message} (see {self.prog} --help)")
 
 
 # ---------------------------------------------------------------------------------------
@@ -82,13 +92,27 @@ def _parse_value(text: str, default, key: str):
     return text
 
 
-def apply_settings(spec: dict, settings: list[str]) -> dict:
+def apply_settings(spec: dict, settings: list[str], source: str | None = None) -> dict:
     """Applies ``NAME=VALUE`` settings to a spec: NAME is a WorldParams field (``dt``, or
     ``world.dt``) or a MillipedeParams field (``segments``, or ``millipede.segments`` for every
-    millipede, ``millipede[1].segments`` for one)."""
+    millipede, ``millipede[1].segments`` for one). ``source`` (the file) names where a table
+    the settings go into is not one (ScenarioError)."""
     world_fields = mp.WorldParams().to_dict()
     creature_fields = mp.MillipedeParams().to_dict()
-    spec = json.loads(json.dumps(spec))  # a copy
+    if not settings:
+        return spec
+    where = f"{source}: " if source else ""
+    if not isinstance(spec, dict):
+        raise specs.ScenarioError(f"{where}expected a table (dict) at the top, got {type(spec).__name__}")
+    if not isinstance(spec.get("world", {}), dict):
+        raise specs.ScenarioError(f"{where}world: expected a table, got {type(spec['world']).__name__}")
+    creatures = spec.get("millipedes", [])
+    if not isinstance(creatures, list):
+        raise specs.ScenarioError(f"{where}millipedes: expected a list of tables, got {type(creatures).__name__}")
+    for i, c in enumerate(creatures):
+        if not isinstance(c, dict) or not isinstance(c.get("params", {}), dict):
+            raise specs.ScenarioError(f"{where}millipedes[{i}]: expected a table with a params table")
+    spec = copy.deepcopy(spec)
     if settings and "state" in spec:
         raise UserError("--set: this scenario carries a saved state; its parameters cannot be changed")
     for item in settings:
@@ -229,6 +253,8 @@ def _write_summary(out: Path, summary: dict) -> list[str]:
 
 
 def _check_out(out: Path) -> None:
+    if "\0" in str(out):
+        raise UserError(f"--out {cut(str(out))}: a path without NUL bytes expected")
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".millipede-write-test"
@@ -283,11 +309,19 @@ def _run(args: argparse.Namespace) -> int:
         value = getattr(args, flag)
         if value is not None:
             settings.append(f"world.{field}={value}")
-    spec = apply_settings(raw, settings)
-    run_table = dict(spec.get("run", {})) if isinstance(spec.get("run", {}), dict) else {}
-    seconds = args.seconds if args.seconds is not None else float(run_table.get("seconds", 20.0))
-    if not math.isfinite(seconds) or seconds < 0:
-        raise UserError(f"--seconds {seconds:g}: expected a finite number of simulated seconds >= 0")
+    spec = apply_settings(raw, settings, source=str(path))
+    # the file's own run table first: a bad run.seconds is the file's key, not --seconds
+    reader = specs._Reader(str(path))
+    reader.table(spec, "", specs._TOP)
+    run_table = dict(reader.run(spec["run"])) if "run" in spec else {}
+    if args.seconds is not None:
+        seconds = args.seconds
+        if not math.isfinite(seconds) or seconds < 0:
+            raise UserError(f"--seconds {seconds:g}: expected a finite number of simulated seconds >= 0")
+    else:
+        seconds = float(run_table.get("seconds", 20.0))
+    if args.video is not None and "\0" in args.video:
+        raise UserError(f"--video {cut(args.video)}: a path without NUL bytes expected")
     out = Path(args.out)
     _check_out(out)
     if not args.no_plots or args.video:
@@ -339,10 +373,16 @@ def _view(args: argparse.Namespace) -> int:
     world = None
     if args.scenario is not None or args.recording is None:
         path = resolve_scenario(args.scenario or "walk")
-        world = specs.from_spec(apply_settings(specs.read_spec(path), list(args.set or [])), source=str(path))
+        world = specs.from_spec(apply_settings(specs.read_spec(path), list(args.set or []), source=str(path)),
+                                source=str(path))
     recording = None
     if args.recording:
-        recording = mp.Recording.load(args.recording)
+        try:
+            recording = mp.Recording.load(args.recording)
+        except FileFormatError:
+            raise  # it names the file
+        except (FileNotFoundError, TypeError, ValueError) as e:
+            raise UserError(f"--recording {cut(args.recording)}: {e}") from None
     if not 0 <= args.port < 65536:
         raise UserError(f"--port {args.port}: expected 0 (any free port) .. 65535")
     if not (math.isfinite(args.speed) and args.speed > 0):
@@ -381,7 +421,7 @@ def _info(args: argparse.Namespace) -> int:
         print(f"scenario      {path}")
         if run.get("description"):
             print(f"description   {run['description']}")
-        print(f"seconds       {run.get('seconds', 20.0)} (default of `millipede run`)")
+        print(f"seconds       {run.get('seconds', 20.0) if isinstance(run, dict) else 20.0} (default of `millipede run`)")
         wp = world.params
         print(f"world         dt {wp.dt:g} s, {wp.integrator}, {wp.backend}, seed {wp.seed}")
         print(f"terrain       {'height field' if world.height_field is not None else 'flat'}")
@@ -416,7 +456,7 @@ def _positive_int(text: str) -> int:
     try:
         v = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected an integer, got {cut(text)}") from None
     return v
 
 
@@ -424,11 +464,11 @@ def _number(text: str) -> float:
     try:
         return float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected a number, got {cut(text)}") from None
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="millipede", description=DESCRIPTION,
         epilog="Shipped scenarios: " + ", ".join(shipped_scenarios()) + ". `millipede COMMAND --help` for more.")
     parser.add_argument("--version", action="version", version=f"millipede {mp.__version__}")
@@ -503,23 +543,36 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _fail(message: str, status: int = 2) -> int:
+    print(f"millipede: error: {clip(message, 600)}", file=sys.stderr)
+    return status
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """The ``millipede`` command: returns the exit status. Bad input (an argument, a file or
+    one of its keys) is one line on stderr naming it and status 2, never a traceback; an
+    unexpected failure is one line and status 1 (``MILLIPEDE_TRACEBACK=1`` shows it)."""
     try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
         return args.func(args)
     except UserError as e:
-        print(f"millipede: error: {e}", file=sys.stderr)
-        return 2
-    except (ValueError, mp.SimulationError, FileNotFoundError, ModuleNotFoundError) as e:
-        print(f"millipede: error: {e}", file=sys.stderr)
-        return 2
+        return _fail(str(e))
+    except (ValueError, TypeError, mp.SimulationError, FileNotFoundError, ModuleNotFoundError) as e:
+        return _fail(str(e))  # the library's refusals name the field or the file
     except OSError as e:
-        print(f"millipede: error: {e}", file=sys.stderr)
-        return 2
+        return _fail(str(e) if e.filename is None or str(e.filename) in str(e) else f"{e.filename}: {e.strerror or e}")
+    except RecursionError:
+        return _fail("an input nested too deeply to read")
+    except MemoryError:
+        return _fail("not enough memory for this (fewer segments, seconds or a larger --every?)")
     except KeyboardInterrupt:
         print("millipede: interrupted", file=sys.stderr)
         return 130
+    except Exception as e:  # noqa: BLE001 - a bug, not bad input: still one line
+        if os.environ.get("MILLIPEDE_TRACEBACK") == "1":
+            raise
+        return _fail(f"internal error: {type(e).__name__}: {e} (MILLIPEDE_TRACEBACK=1 shows where)", status=1)
 
 
 if __name__ == "__main__":

@@ -58,6 +58,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 import millipede as mp
 from millipede import scenes
+from millipede._checks import bool_argument, cut, described, int_argument, is_real, real_argument
 
 __all__ = ["Forage", "ForageVector", "OBSERVATION_SIZE"]
 
@@ -146,6 +147,32 @@ def _raster(world, half_size: float, size: int) -> np.ndarray:
     return img
 
 
+def _action(action, name: str) -> np.ndarray:
+    """``action`` as 2 floats clipped to [-1, 1]: a list, tuple or 1-D array of shape (2,)
+    of real numbers (not bool, str or complex), finite; else TypeError or ValueError naming
+    ``name``."""
+    if isinstance(action, np.ndarray):
+        if action.dtype.kind not in "iuf":
+            raise TypeError(f"{name} must be 2 real numbers (turn, forward), got an array of dtype {action.dtype}")
+        a = action
+    elif isinstance(action, (list, tuple)):
+        for i, x in enumerate(action):
+            if not is_real(x):
+                raise TypeError(f"{name}[{i}] must be a real number (turn, forward), got {described(x)}")
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except OverflowError:
+            raise ValueError(f"{name} must be 2 finite numbers (turn, forward), got {cut(action)}") from None
+    else:
+        raise TypeError(f"{name} must be 2 real numbers (turn, forward) as a list, tuple or array, got {described(action)}")
+    if a.shape != (2,):
+        raise ValueError(f"{name} must have shape (2,) (turn, forward), got shape {a.shape}")
+    a = a.astype(np.float64)
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be 2 finite numbers (turn, forward), got {cut(action)}")
+    return np.clip(a, -1.0, 1.0)
+
+
 class Forage(gym.Env):
     """A millipede foraging among obstacles, steered by the agent (module docstring).
 
@@ -154,7 +181,13 @@ class Forage(gym.Env):
     time of one env step [s] (0.25); max_turn: the objective turn of action[0] = 1 [rad]
     (pi/2); params: MillipedeParams (the defaults); dt: the physics step [s] (WorldParams'
     default); rocks: rock meshes instead of boxes, spheres and cylinders; render_mode: None
-    or "rgb_array"; render_size: pixels of the rendered square (256)."""
+    or "rgb_array"; render_size: pixels of the rendered square (256).
+
+    Each argument is checked when the env is made (TypeError or ValueError naming it):
+    half_size in (0, 1000] m (>= 0.3 m with obstacles: room beyond the 0.25 m kept free
+    around the start), episode_seconds in (0, 1e6] s, step_seconds in [dt, episode_seconds]
+    (a step shorter than the physics step would never advance time), max_turn in (0, 2 pi],
+    obstacles and food ints in [0, 10^4], render_size an int in [16, 4096]."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
@@ -162,17 +195,27 @@ class Forage(gym.Env):
                  step_seconds: float = 0.25, max_turn: float = math.pi / 2, params: mp.MillipedeParams | None = None,
                  dt: float | None = None, rocks: bool = False, render_mode: str | None = None,
                  render_size: int = 256):
-        for name, value in (("half_size", half_size), ("episode_seconds", episode_seconds),
-                            ("step_seconds", step_seconds), ("max_turn", max_turn)):
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"Forage.{name} must be finite and > 0 (got {value!r})")
-        for name, value in (("obstacles", obstacles), ("food", food)):
-            if not isinstance(value, int) or isinstance(value, bool) or value < 0:
-                raise ValueError(f"Forage.{name} must be an int >= 0 (got {value!r})")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"Forage.render_mode must be None or 'rgb_array' (got {render_mode!r})")
-        if not isinstance(render_size, int) or render_size < 16:
-            raise ValueError(f"Forage.render_size must be an int >= 16 (got {render_size!r})")
+        half_size = real_argument(half_size, "Forage.half_size [m]", positive=True, maximum=1000.0)
+        episode_seconds = real_argument(episode_seconds, "Forage.episode_seconds [s]", positive=True, maximum=1e6)
+        step_seconds = real_argument(step_seconds, "Forage.step_seconds [s]", positive=True, maximum=episode_seconds)
+        max_turn = real_argument(max_turn, "Forage.max_turn [rad]", positive=True, maximum=2 * math.pi)
+        obstacles = int_argument(obstacles, "Forage.obstacles", minimum=0, maximum=10_000)
+        food = int_argument(food, "Forage.food", minimum=0, maximum=10_000)
+        if obstacles and half_size < 0.3:
+            raise ValueError(f"Forage.half_size must be >= 0.3 m with obstacles (they are placed beyond 0.25 m "
+                             f"of the start), got {half_size:g}")
+        if params is not None and not isinstance(params, mp.MillipedeParams):
+            raise TypeError(f"Forage.params must be a MillipedeParams or None, got {described(params)}")
+        if dt is not None:
+            dt = real_argument(dt, "Forage.dt [s]", positive=True)
+        physics_dt = dt if dt is not None else mp.WorldParams().dt
+        if step_seconds < physics_dt:
+            raise ValueError(f"Forage.step_seconds must be >= dt = {physics_dt:g} s (an env step advances time by "
+                             f"whole physics steps), got {step_seconds:g}")
+        rocks = bool_argument(rocks, "Forage.rocks")
+        if render_mode is not None and (not isinstance(render_mode, str) or render_mode != "rgb_array"):
+            raise ValueError(f"Forage.render_mode must be None or 'rgb_array' (got {cut(render_mode)})")
+        render_size = int_argument(render_size, "Forage.render_size [pixels]", minimum=16, maximum=4096)
         self.obstacles, self.food, self.half_size = obstacles, food, float(half_size)
         self.episode_seconds, self.step_seconds, self.max_turn = float(episode_seconds), float(step_seconds), max_turn
         self.params, self.dt, self.rocks = params or mp.MillipedeParams(), dt, rocks
@@ -189,16 +232,13 @@ class Forage(gym.Env):
         self._agent = _Agent()
         self.world.millipedes[0].add_brain_mode(self._agent)
         self._eaten = 0
-        self._steps = int(round(self.step_seconds / self.world.params.dt))
+        self._steps = max(1, int(round(self.step_seconds / self.world.params.dt)))
         self._end = int(round(self.episode_seconds / self.world.params.dt))
         self.world.step(1)  # the first control tick: the first perception
         return _observe(self.world.millipedes[0])
 
-    def _act(self, action) -> None:
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (2,) or not np.all(np.isfinite(a)):
-            raise ValueError(f"Forage action must be 2 finite numbers (turn, forward) (got {action!r})")
-        a = np.clip(a, -1.0, 1.0)
+    def _act(self, action, name: str = "Forage action") -> None:
+        a = _action(action, name)
         self._agent.turn = float(a[0]) * self.max_turn
         self._agent.backward = bool(a[1] < 0.0)
 
@@ -217,11 +257,18 @@ class Forage(gym.Env):
 
     # gymnasium ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Starts an episode: a new field drawn from ``seed`` (None: from the env's random
+        stream; else an int in [0, 2^63)). Returns (observation, info)."""
+        if seed is not None:
+            seed = int_argument(seed, "Forage.reset: seed", minimum=0, maximum=2**63 - 1)
         super().reset(seed=seed)
         obs = self._build(self._seed_of(seed))
         return obs, {"time": self.world.time, "eaten": 0, "seed": self.world.params.seed}
 
     def step(self, action):
+        """Applies ``action`` (2 finite real numbers in [-1, 1]: turn, forward; a list, tuple or
+        1-D array of shape (2,); TypeError or ValueError naming it otherwise) and steps
+        ``step_seconds``. Returns (observation, reward, terminated, truncated, info)."""
         if self.world is None:
             raise RuntimeError("Forage.step before reset")
         self._act(action)
@@ -241,8 +288,9 @@ class ForageVector(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 4, threads: int | None = None, render_mode: str | None = None, **kwargs):
-        if not isinstance(num_envs, int) or num_envs < 1:
-            raise ValueError(f"ForageVector.num_envs must be an int >= 1 (got {num_envs!r})")
+        num_envs = int_argument(num_envs, "ForageVector.num_envs", minimum=1, maximum=4096)
+        if threads is not None:
+            threads = int_argument(threads, "ForageVector.threads", minimum=1, maximum=1024)
         self.envs = [Forage(render_mode=render_mode, **kwargs) for _ in range(num_envs)]
         self.num_envs, self.threads, self.render_mode = num_envs, threads, render_mode
         self.single_observation_space = self.envs[0].observation_space
@@ -270,15 +318,23 @@ class ForageVector(VectorEnv):
         return np.stack(obs), infos
 
     def step(self, actions):
-        actions = np.asarray(actions)
-        if actions.shape != (self.num_envs, 2):
-            raise ValueError(f"ForageVector.step: actions must have shape ({self.num_envs}, 2) (got {actions.shape})")
+        if isinstance(actions, (str, bytes, dict)) or actions is None:
+            raise TypeError(f"ForageVector.step: actions must be an array of shape ({self.num_envs}, 2), "
+                            f"got {described(actions)}")
+        try:
+            shape = np.shape(actions)
+        except (ValueError, TypeError):
+            shape = None
+        if shape != (self.num_envs, 2):
+            raise ValueError(f"ForageVector.step: actions must have shape ({self.num_envs}, 2) (got {shape})")
+        for i in range(self.num_envs):  # each checked before any world steps
+            _action(actions[i], f"ForageVector.step: actions[{i}]")
         running, first = [], {}
         for i, env in enumerate(self.envs):
             if self._done[i]:  # next-step auto-reset
                 first[i] = env.reset(seed=int(self.np_random.integers(0, 2**31 - 1)))
             else:
-                env._act(actions[i])
+                env._act(actions[i], f"ForageVector.step: actions[{i}]")
                 running.append(i)
         # the worlds due the same number of steps go together (all but an episode's last step)
         by_steps: dict[int, list[int]] = {}

@@ -52,8 +52,19 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
     ``dt`` [s], ``integrator`` and ``backend`` (default: those of ``world``, the base WorldParams,
     itself WorldParams() by default; its seed is replaced by ``seed``). ``rocks``: the obstacles
     are random rock meshes instead (meshes.rock, 80 triangles each, 1.3-5.2 cm in their
-    widest radius, a third sunk in the ground)."""
+    widest radius, a third sunk in the ground). ValueError or TypeError naming an argument
+    out of range: obstacles and food ints in [0, 10^4], half_size in (0, 1000] m and, with
+    obstacles, >= 0.3 m (they go beyond 0.25 m of the start; a smaller field never fits
+    them)."""
     from millipede import meshes
+    from millipede._checks import int_argument, real_argument
+
+    obstacles = int_argument(obstacles, "forage: obstacles", minimum=0, maximum=10_000)
+    food = int_argument(food, "forage: food", minimum=0, maximum=10_000)
+    half_size = real_argument(half_size, "forage: half_size [m]", positive=True, maximum=1000.0)
+    if obstacles and half_size < 0.3:
+        raise ValueError(f"forage: half_size must be >= 0.3 m with obstacles (they are placed beyond 0.25 m of "
+                         f"the start), got {half_size:g}")
     from millipede._core import Box, Cylinder, Sphere
 
     rng = np.random.default_rng(seed)

@@ -66,9 +66,13 @@ import sys
 import time
 from typing import Any, Callable, Iterable, Mapping
 
-__all__ = ["sweep", "load_spec", "add_sweep_command", "main"]
+from millipede._checks import (MAX_DEPTH, MAX_TEXT_BYTES, FileFormatError, clip, cut, decode_text, described,
+                               nesting_depth_over, path_argument, read_limited)
+
+__all__ = ["sweep", "load_spec", "add_sweep_command", "main", "MAX_RUNS"]
 
 _RESERVED = ("seed", "wall_s", "error")
+MAX_RUNS = 10_000_000  # runs in one sweep (grid combinations x seeds)
 
 
 def _call(run: Callable[[dict, int], dict], params: dict, seed: int) -> dict:
@@ -94,8 +98,10 @@ def _call(run: Callable[[dict, int], dict], params: dict, seed: int) -> dict:
                                  f"(got {type(value).__name__})")
             if error:
                 figures = {}
-    except Exception as e:  # a failing run is a row, not the end of the sweep
-        figures, error = {}, f"{type(e).__name__}: {e}"
+    except KeyboardInterrupt:
+        raise
+    except BaseException as e:  # a failing run is a row, not the end of the sweep (SystemExit too)
+        figures, error = {}, f"{type(e).__name__}: {clip(str(e), 1000)}"
     return {"figures": figures, "wall_s": time.perf_counter() - start, "error": error}
 
 
@@ -143,21 +149,32 @@ class _Journal:
         self.columns: list[str] = []
         self.rows: list[dict[str, str]] = []  # as text, as in the file
         if os.path.exists(path):
-            with open(path, "rb+") as f:  # drop a line cut short by a stopped sweep
-                data = f.read()
-                if data and not data.endswith(b"\n"):
-                    f.truncate(data.rfind(b"\n") + 1)
-            with open(path, newline="") as f:
-                reader = csv.DictReader(f)
-                self.columns = list(reader.fieldnames or [])
-                missing = [c for c in [*names, *_RESERVED] if c not in self.columns]
-                if self.columns and missing:
-                    raise ValueError(f"sweep out={path!r} holds another sweep: it has no column {missing[0]!r} "
-                                     f"(its columns: {', '.join(self.columns)})")
-                for row in reader:
-                    if None in row or any(v is None for v in row.values()):
-                        continue  # a damaged row
-                    self.rows.append(row)
+            try:
+                self._read(path, names)
+            except (FileFormatError, OSError):
+                raise
+            except (csv.Error, ValueError) as e:  # UnicodeDecodeError is a ValueError
+                raise FileFormatError(f"{path}: a damaged results file ({type(e).__name__}: {clip(str(e))}); "
+                                      "move it away to start the sweep again") from None
+
+    def _read(self, path: str, names: list[str]) -> None:
+        if not os.path.isfile(path):
+            raise FileFormatError(f"{path}: not a regular file (the sweep's out must be a .csv file)")
+        with open(path, "rb+") as f:  # drop a line cut short by a stopped sweep
+            data = f.read()
+            if data and not data.endswith(b"\n"):
+                f.truncate(data.rfind(b"\n") + 1)
+        with open(path, newline="", encoding="utf-8") as f:
+            reader = csv.DictReader(f)
+            self.columns = list(reader.fieldnames or [])
+            missing = [c for c in [*names, *_RESERVED] if c not in self.columns]
+            if self.columns and missing:
+                raise FileFormatError(f"sweep out={path!r} holds another sweep: it has no column "
+                                      f"{cut(missing[0])} (its columns: {clip(', '.join(self.columns))})")
+            for row in reader:
+                if None in row or any(v is None for v in row.values()):
+                    continue  # a damaged row
+                self.rows.append(row)
 
     def done(self) -> dict[tuple, dict[str, str]]:
         """The rows without error, by run key (the last one of a run wins)."""
@@ -246,25 +263,36 @@ def _tasks(grid: Mapping[str, Iterable], seeds) -> tuple[list[str], list[tuple[d
             raise ValueError(f"grid[{name!r}]: {name!r} is a column of the table; name the parameter otherwise")
         if isinstance(vals, (str, bytes)) or not isinstance(vals, Iterable):
             raise TypeError(f"grid[{name!r}] must be a list of values (got {type(vals).__name__})")
-        vals = [_check_value(f"grid[{name!r}][{i}]", v) for i, v in enumerate(vals)]
+        vals = [_check_value(f"grid[{name!r}][{i}]", v) for i, v in enumerate(itertools.islice(vals, MAX_RUNS + 1))]
+        if len(vals) > MAX_RUNS:
+            raise ValueError(f"grid[{name!r}] holds more than the {MAX_RUNS} runs a sweep may have")
         if not vals:
             raise ValueError(f"grid[{name!r}] must hold at least one value (got [])")
         names.append(name)
         values.append(vals)
     if isinstance(seeds, bool) or not isinstance(seeds, (numbers.Integral, Iterable)):
         raise TypeError(f"seeds must be an int n (seeds 0 .. n-1) or a list of ints (got {type(seeds).__name__})")
+    combos = math.prod(len(v) for v in values)
     if isinstance(seeds, numbers.Integral):
         if seeds < 1:
-            raise ValueError(f"seeds must be >= 1 (got {seeds})")
+            raise ValueError(f"seeds must be >= 1 (got {cut(seeds)})")
+        if combos * seeds > MAX_RUNS:
+            raise ValueError(f"seeds = {cut(seeds)} with {combos} grid combination(s) makes {cut(combos * seeds)} runs: "
+                             f"more than the {MAX_RUNS} a sweep may have")
         seeds = range(int(seeds))
-    seeds = list(seeds)
+    elif isinstance(seeds, (str, bytes, Mapping)):
+        raise TypeError(f"seeds must be an int n (seeds 0 .. n-1) or a list of ints (got {type(seeds).__name__})")
+    seeds = list(itertools.islice(seeds, MAX_RUNS + 1))
     for i, s in enumerate(seeds):
         if isinstance(s, bool) or not isinstance(s, numbers.Integral):
             raise TypeError(f"seeds[{i}] must be an int (got {type(s).__name__})")
     if not seeds:
         raise ValueError("seeds must hold at least one seed (got [])")
     if len(set(seeds)) != len(seeds):
-        raise ValueError(f"seeds must not repeat (got {seeds})")
+        raise ValueError(f"seeds must not repeat (got {cut(seeds)})")
+    if combos * len(seeds) > MAX_RUNS:
+        raise ValueError(f"the grid's {cut(combos)} combination(s) x {len(seeds)} seed(s) make "
+                         f"{cut(combos * len(seeds))} runs: more than the {MAX_RUNS} a sweep may have")
     tasks = [(dict(zip(names, combo)), int(s)) for combo in itertools.product(*values) for s in seeds]
     return names, tasks
 
@@ -297,20 +325,29 @@ def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds,
     ``out`` skips the runs whose rows are there without error (resume). A ``.parquet`` path
     (pyarrow needed) streams to the .csv beside it and writes the Parquet file at the end.
     The module's docstring says more (executors, the command line). Raises TypeError or
-    ValueError naming the argument on a bad grid or seeds.
+    ValueError naming the argument on a bad grid or seeds (at most ``MAX_RUNS`` = 10^7 runs),
+    run, executor, progress or out (a path without NUL bytes); FileFormatError naming the
+    file for an ``out`` that is not a results file this sweep can resume.
     """
     if not callable(run):
         raise TypeError(f"run must be callable (got {type(run).__name__})")
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(f"executor must be a concurrent.futures.Executor (with submit) or None, got {described(executor)}")
+    if not isinstance(progress, (bool, str)):
+        raise TypeError(f"progress must be True, False or a label (str), got {described(progress)}")
     names, tasks = _tasks(grid, seeds)
     parquet = None
     journal = None
     if out is not None:
-        path = os.fspath(out)
+        path = os.fspath(path_argument(out, "sweep: out"))
         if path.endswith(".parquet"):
             import pyarrow  # noqa: F401  (ImportError now, not after the sweep)
 
             parquet, path = path, path[: -len(".parquet")] + ".csv"
-        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        try:
+            os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        except OSError as e:
+            raise OSError(f"sweep: out {cut(path)}: cannot make its folder ({e.strerror or e})") from None
         journal = _Journal(path, names)
     results: list[dict | None] = [None] * len(tasks)
     if journal is not None:
@@ -335,8 +372,10 @@ def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds,
             params, seed = tasks[i]
             try:
                 r = fut.result()
-            except Exception as e:  # the executor lost the run (a worker died, ...)
-                r = {"figures": {}, "wall_s": math.nan, "error": f"{type(e).__name__}: {e}"}
+            except KeyboardInterrupt:
+                raise
+            except BaseException as e:  # the executor lost the run (a worker died, SystemExit, ...)
+                r = {"figures": {}, "wall_s": math.nan, "error": f"{type(e).__name__}: {clip(str(e), 1000)}"}
             row = {**params, "seed": seed, **r["figures"], "wall_s": r["wall_s"], "error": r["error"]}
             results[i] = row
             if journal is not None:
@@ -364,34 +403,52 @@ def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds,
 def load_spec(path: str | os.PathLike) -> dict:
     """Reads a sweep SPEC (TOML): ``run = "module:function"``, ``seeds`` (an int n or a
     list of ints) and a ``[grid]`` table of lists. Returns {"run": the function, "run_name",
-    "grid", "seeds"}; ValueError naming the field on a bad spec."""
+    "grid", "seeds"}; FileNotFoundError, or ValueError (FileFormatError) naming the file and
+    the field on a bad spec: not a regular file of at most 256 MiB, not TOML, nested deeper
+    than 32 levels, a run that cannot be imported (whatever its module raises)."""
     try:
         import tomllib
     except ImportError:  # Python < 3.11
         import tomli as tomllib
-    with open(path, "rb") as f:
-        spec = tomllib.load(f)
+    path = path_argument(path, "load_spec: path")
+    text = decode_text(read_limited(path, MAX_TEXT_BYTES, "sweep SPEC"), path, "sweep SPEC")
+    try:
+        spec = tomllib.loads(text)
+    except RecursionError:
+        raise FileFormatError(f"{path}: nested deeper than Python can parse") from None
+    except ValueError as e:
+        raise FileFormatError(f"{path}: not valid TOML: {clip(str(e))}") from None
+    deep = nesting_depth_over(spec, MAX_DEPTH)
+    if deep is not None:
+        raise FileFormatError(f"{path}: {deep}: nested deeper than {MAX_DEPTH} levels")
     unknown = sorted(set(spec) - {"run", "grid", "seeds"})
     if unknown:
-        raise ValueError(f"{path}: unknown field {unknown[0]!r} (a spec has run, seeds and [grid])")
+        raise FileFormatError(f"{path}: unknown field {cut(unknown[0])} (a spec has run, seeds and [grid])")
     name = spec.get("run")
     if not isinstance(name, str) or name.count(":") != 1:
-        raise ValueError(f"{path}: run must be 'module:function' (got {name!r})")
+        raise FileFormatError(f"{path}: run must be 'module:function' (got {cut(name)})")
     module, function = name.split(":")
     try:
         fn = getattr(importlib.import_module(module), function)
-    except (ImportError, AttributeError) as e:
-        raise ValueError(f"{path}: run = {name!r} cannot be imported ({e})") from None
+    except KeyboardInterrupt:
+        raise
+    except BaseException as e:  # ImportError, AttributeError, and whatever the module raises on import
+        raise FileFormatError(f"{path}: run = {cut(name)} cannot be imported ({type(e).__name__}: {clip(str(e))})") from None
+    if not callable(fn):
+        raise FileFormatError(f"{path}: run = {cut(name)} is not a function (a {type(fn).__name__})")
     grid = spec.get("grid", {})
     if not isinstance(grid, dict):
-        raise ValueError(f"{path}: grid must be a table of lists (got {type(grid).__name__})")
+        raise FileFormatError(f"{path}: grid must be a table of lists (got {type(grid).__name__})")
     grid = {k: v if isinstance(v, list) else [v] for k, v in grid.items()}
     if "seeds" not in spec:
-        raise ValueError(f"{path}: seeds is missing (an int n, seeds 0 .. n-1, or a list of ints)")
+        raise FileFormatError(f"{path}: seeds is missing (an int n, seeds 0 .. n-1, or a list of ints)")
     return {"run": fn, "run_name": name, "grid": grid, "seeds": spec["seeds"]}
 
 
 def _executor(spec: str, jobs: int | None):
+    """The executor of ``--executor`` with ``--jobs`` workers; ValueError naming the option."""
+    if jobs is not None and jobs < 1:
+        raise ValueError(f"--jobs {jobs}: expected an integer >= 1 (workers; default: one per core)")
     if spec == "local":
         return cf.ThreadPoolExecutor(max_workers=jobs or os.cpu_count() or 1), None
     if spec == "processes":
@@ -400,11 +457,13 @@ def _executor(spec: str, jobs: int | None):
         try:
             from dask.distributed import Client
         except ImportError:
-            raise SystemExit("millipede sweep: --executor dask://... needs dask.distributed "
-                             "(pip install 'millipede[dask]')") from None
-        client = Client("tcp://" + spec[len("dask://"):])
+            raise ValueError("--executor dask://... needs dask.distributed (pip install 'millipede[dask]')") from None
+        try:
+            client = Client("tcp://" + spec[len("dask://"):], timeout=10)
+        except (OSError, ValueError, TypeError) as e:
+            raise ValueError(f"--executor {cut(spec)}: cannot connect ({type(e).__name__}: {clip(str(e))})") from None
         return client.get_executor(), client
-    raise SystemExit(f"millipede sweep: --executor must be local, processes or dask://HOST:PORT (got {spec!r})")
+    raise ValueError(f"--executor must be local, processes or dask://HOST:PORT (got {cut(spec)})")
 
 
 def _summary(table, names: list[str]) -> str:
@@ -430,13 +489,25 @@ def _summary(table, names: list[str]) -> str:
 
 def run_sweep_command(args: argparse.Namespace) -> int:
     """``millipede sweep``: runs a SPEC's sweep, streams DIR/results.csv, prints a summary."""
+    def fail(message: str) -> int:
+        print(f"millipede sweep: {clip(message, 600)}", file=sys.stderr)
+        return 2
+
     try:
         spec = load_spec(args.spec)
-    except (OSError, ValueError) as e:
-        print(f"millipede sweep: {e}", file=sys.stderr)
-        return 2
-    os.makedirs(args.out, exist_ok=True)
-    executor, client = _executor(args.executor, args.jobs)
+    except (OSError, ValueError, TypeError) as e:
+        return fail(str(e) if str(args.spec) in str(e) else f"{args.spec}: {e}")
+    try:
+        path_argument(args.out, "--out")
+        os.makedirs(args.out, exist_ok=True)
+    except (TypeError, ValueError) as e:
+        return fail(str(e))
+    except OSError as e:
+        return fail(f"--out {cut(args.out)}: cannot write there ({e.strerror or e})")
+    try:
+        executor, client = _executor(args.executor, args.jobs)
+    except ValueError as e:
+        return fail(str(e))
     out = os.path.join(args.out, "results.csv")
     try:
         import pyarrow  # noqa: F401
@@ -448,9 +519,12 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         with executor:
             table = sweep(spec["run"], spec["grid"], spec["seeds"], executor=executor,
                           progress=not args.no_progress, out=out)
+    except FileFormatError as e:  # results.csv: it names itself, not the SPEC
+        return fail(str(e))
+    except OSError as e:
+        return fail(f"--out {cut(args.out)}: {e}")
     except (TypeError, ValueError) as e:
-        print(f"millipede sweep: {args.spec}: {e}", file=sys.stderr)
-        return 2
+        return fail(f"{args.spec}: {e}")
     finally:
         if client is not None:
             client.close()
@@ -471,7 +545,7 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
                                           "stream to DIR/results.csv, and a sweep run again resumes.")
     p.add_argument("spec", metavar="SPEC.toml", help="run = 'module:function', seeds = n or [..], [grid] of lists")
     p.add_argument("--executor", default="local", help="local (threads, the default), processes, or dask://HOST:PORT")
-    p.add_argument("--jobs", type=int, default=None, help="workers of local or processes (default: one per core)")
+    p.add_argument("--jobs", type=int, default=None, help="workers of local or processes, >= 1 (default: one per core)")
     p.add_argument("--out", default="sweep-out", help="output folder (default sweep-out)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_sweep_command)
@@ -480,13 +554,19 @@ def add_sweep_command(subparsers) -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """``millipede sweep ...`` on its own: ``main(["SPEC.toml", "--out", "DIR"])``."""
-    ap = argparse.ArgumentParser(prog="millipede")
+    from millipede.cli import UserError, _Parser
+
+    ap = _Parser(prog="millipede")
     sub = ap.add_subparsers(dest="command", required=True)
     add_sweep_command(sub)
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] != "sweep":
         argv = ["sweep", *argv]
-    args = ap.parse_args(argv)
+    try:
+        args = ap.parse_args(argv)
+    except UserError as e:
+        print(f"millipede: error: {e}", file=sys.stderr)
+        return 2
     return args.func(args)
 
 
