@@ -258,7 +258,8 @@ def _check_header(path, text: str) -> dict:
         raise _bad(path, "header", f"expected a JSON object, got {described(header)}")
     for k in header:
         if k not in _HEADER_KEYS:
-            raise _bad(path, f"header.{cut(k, 60)}", f"unknown key (expected {', '.join(sorted(_HEADER_KEYS))})")
+            name = k if isinstance(k, str) and len(k) <= 60 else cut(k, 60)
+            raise _bad(path, f"header.{name}", f"unknown key (expected {', '.join(sorted(_HEADER_KEYS))})")
     for k in _HEADER_KEYS:
         if k not in header:
             raise _bad(path, f"header.{k}", "missing")
