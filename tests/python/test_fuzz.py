@@ -1015,6 +1015,317 @@ def fuzz_huge_sizes(segments):
         outcome(lambda b=b: w.set_state(bytes(b)), f"set_state(word {i} = 2**40)", ["state", "blob"])
 
 
+# --- issue 30: the files, the CLI, the env and sweeps ----------------------------------
+# Each property mutates one valid input (a recording, a scenario, a save, a command line)
+# and classifies the outcome as above: a refusal must be a ValueError or TypeError naming
+# the file or the argument (mp.FileFormatError is a ValueError); what is accepted must be
+# valid (a recording of consistent finite arrays, a world that steps, a saved file that
+# loads back to the same state); the CLI must answer 0 or 2 with one line, no traceback.
+
+_SURFACE: dict = {}
+
+
+def surface_files():
+    """A small recording (.npz, .h5) and a scenario spec, made once per process."""
+    if not _SURFACE:
+        import tempfile
+
+        from millipede import scenes
+
+        d = Path(tempfile.mkdtemp(prefix="fuzz-surface-"))
+        w = scenes.wall()
+        rec = mp.record(w, 0.05, every=10)
+        rec.save(d / "r.npz")
+        rec.save(d / "r.h5")
+        spec = mp.to_spec(scenes.wall(), state=False)
+        spec["run"] = {"seconds": 1.0, "description": "fuzz"}
+        spec["height_field"] = {"heights": [[0.0, 0.001], [0.002, 0.0]], "spacing": 0.5, "origin": [-0.5, -0.5]}
+        spec["obstacles"].append({"kind": "mesh", "vertices": [[1, 1, 0], [1.1, 1, 0], [1, 1.1, 0], [1, 1, 0.1]],
+                                  "triangles": [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]})
+        _SURFACE.update(dir=d, spec=spec, npz=(d / "r.npz").read_bytes(), h5=(d / "r.h5").read_bytes())
+    return _SURFACE
+
+
+WEIRD_VALUES = st.sampled_from([
+    None, True, False, 0, -1, 1, 2, 2**31, 2**63, -(2**63) - 1, 10**400, 0.5, -0.0, 1e308, -1e308, 5e-324,
+    math.nan, math.inf, -math.inf, "", "1", "0.001", "nan", "x" * 300, "\u0000", [], [1], [[1, 2, 3]], [True, 1.0],
+    ["1", "2"], {}, {"a": 1}, [[[[[[[[[[]]]]]]]]]], 1.5, 3, 0.002, 20, "ate", "random_walk",
+])
+
+
+def key_paths(value, prefix=()):
+    """Every path (tuple of keys and indices) into a JSON-like value."""
+    yield prefix
+    if isinstance(value, dict):
+        for k, v in value.items():
+            yield from key_paths(v, prefix + (k,))
+    elif isinstance(value, list):
+        for i, v in enumerate(value[:6]):
+            yield from key_paths(v, prefix + (i,))
+
+
+def mutated(value, data, extra_key=True):
+    """A deep copy of ``value`` with one place replaced by a weird value (or a key added or
+    removed, or a nesting 40 levels deep); returns (copy, description)."""
+    import copy
+
+    v = copy.deepcopy(value)
+    paths = [p for p in key_paths(v) if p]
+    path = data.draw(st.sampled_from(paths), label="path")
+    how = data.draw(st.sampled_from(["replace", "replace", "replace", "delete", "add", "deep"]), label="how")
+    parent = v
+    for k in path[:-1]:
+        parent = parent[k]
+    last = path[-1]
+    if how == "delete":
+        del parent[last]
+    elif how == "add" and extra_key and isinstance(parent, dict):
+        parent["unknown_key"] = data.draw(WEIRD_VALUES)
+    elif how == "deep":
+        deep = 0.0
+        for _ in range(data.draw(st.sampled_from([40, 900]))):
+            deep = [deep]
+        parent[last] = deep
+    else:
+        parent[last] = data.draw(WEIRD_VALUES, label="value")
+    return v, f"{how} {'.'.join(map(str, path))}"
+
+
+def valid_recording(rec):
+    for t in rec.tracks:
+        T, N = t.times.shape[0], t.positions.shape[1]
+        if t.positions.shape != (T, N, 3) or t.leg_stance.dtype != np.bool_ or t.brain_modes.shape != (T,):
+            raise Invalid("inconsistent shapes accepted")
+        if not (np.isfinite(t.positions).all() and np.isfinite(t.times).all()):
+            raise Invalid("non-finite samples accepted")
+        if t.brain_modes.size and not (-1 <= t.brain_modes.min() and t.brain_modes.max() < len(t.brain_mode_names)):
+            raise Invalid("brain modes out of range accepted")
+        if t.every < 1 or not isinstance(t.every, int):
+            raise Invalid(f"every = {t.every!r} accepted")
+    if rec.spec is not None:
+        mp.from_spec(rec.spec)
+
+
+@SETTINGS
+@given(st.data())
+def fuzz_recording_load(data):
+    import io
+    import zipfile
+
+    f = surface_files()
+    d = f["dir"]
+    kind = data.draw(st.sampled_from(["header", "array", "spec", "bytes", "bytes", "h5"]), label="kind")
+    target = d / ("m.h5" if kind == "h5" else "m.npz")
+    if kind in ("bytes", "h5"):
+        blob = bytearray(f["h5" if kind == "h5" else "npz"])
+        op = data.draw(st.sampled_from(["truncate", "flip", "zero"]))
+        at = data.draw(st.integers(0, len(blob) - 1))
+        if op == "truncate":
+            blob = blob[:at]
+        elif op == "flip":
+            blob[at] ^= 1 << data.draw(st.integers(0, 7))
+        else:
+            blob[at:at + 64] = bytes(len(blob[at:at + 64]))
+        target.write_bytes(bytes(blob))
+        label = f"{kind} {op} at {at}"
+    else:
+        with np.load(io.BytesIO(f["npz"])) as z:
+            arrays = {k: z[k] for k in z.files}
+        header = json.loads(str(arrays["header"]))
+        if kind == "header":
+            header, label = mutated(header, data)
+        elif kind == "spec":
+            spec, label = mutated(json.loads(str(arrays["spec"])), data)
+            arrays["spec"] = np.array(json.dumps(spec))
+        else:
+            name = data.draw(st.sampled_from([k for k in arrays if "/" in k]), label="array")
+            a = arrays[name]
+            op = data.draw(st.sampled_from(["float", "bool", "int8", "object-less str", "cut", "extra axis",
+                                            "nan", "huge", "negative", "drop", "empty"]))
+            if op == "float":
+                a = a.astype(np.float32)
+            elif op == "bool":
+                a = a.astype(bool)
+            elif op == "int8":
+                a = a.astype(np.int8)
+            elif op == "object-less str":
+                a = a.astype(str)
+            elif op == "cut":
+                a = a[:-1]
+            elif op == "extra axis":
+                a = a[..., None]
+            elif op == "nan":
+                a = a.astype(float) * np.nan
+            elif op == "huge":
+                a = np.full(a.shape, np.iinfo(np.int64).max) if a.dtype.kind in "iub" else np.full_like(a, 1e308)
+            elif op == "negative":
+                a = -np.abs(a.astype(np.int64)) - 2 if a.dtype.kind in "iub" else -np.abs(a) - 1
+            elif op == "empty":
+                a = a[:0]
+            arrays[name] = a
+            if op == "drop":
+                del arrays[name]
+            label = f"array {name} {op}"
+        arrays["header"] = np.array(json.dumps(header))
+        buf = io.BytesIO()
+        np.savez(buf, **arrays)
+        target.write_bytes(buf.getvalue())
+    outcome(lambda: mp.Recording.load(target), f"Recording.load({label})", [target.name], valid=valid_recording)
+
+
+@SETTINGS
+@given(st.data())
+def fuzz_scenario_load(data):
+    f = surface_files()
+    spec, label = mutated(f["spec"], data)
+    suffix = data.draw(st.sampled_from([".toml", ".json"]))
+    path = f["dir"] / f"s{suffix}"
+    try:
+        text = mp.spec.dumps_toml(spec) if suffix == ".toml" else json.dumps(spec)
+    except (TypeError, ValueError, RecursionError):
+        return  # the fuzzer's own value cannot be written as this format
+    path.write_text(text, encoding="utf-8", errors="surrogatepass")
+
+    def valid(world):
+        steps_cleanly(world, 2)
+
+    outcome(lambda: mp.load_scenario(path), f"load_scenario({suffix}: {label})", [path.name], valid=valid)
+
+
+@SETTINGS
+@given(st.data())
+def fuzz_save_load_round_trip(data):
+    from millipede import scenes
+
+    f = surface_files()
+    w = scenes.wall(seed=data.draw(st.integers(0, 3)))
+    w.step(data.draw(st.sampled_from([0, 1, 5])))
+    state = data.draw(st.sampled_from([None, True, False, 0, 1, "yes", b"x", np.bool_(True)]), label="state")
+    run = data.draw(st.one_of(st.none(), st.fixed_dictionaries({}, optional={
+        "seconds": WEIRD_VALUES, "description": st.one_of(st.text(max_size=20), WEIRD_VALUES),
+        "name": st.text(max_size=5), "extra": WEIRD_VALUES})), label="run")
+    path = f["dir"] / data.draw(st.sampled_from(["rt.toml", "rt.json"]))
+    path.unlink(missing_ok=True)
+
+    def valid(written):
+        back = mp.load_scenario(path)  # what save writes, load reads
+        if state is True and back.get_state() != w.get_state():
+            raise Invalid("the saved state does not load back bitwise")
+
+    def call():
+        return mp.save_scenario(w, path, state=state, run=run)
+
+    def checked(_):
+        try:
+            valid(_)
+        except mp.ScenarioError as e:
+            raise Invalid(f"save_scenario wrote a file load_scenario refuses: {e}") from None
+
+    outcome(call, f"save_scenario(state={state!r}, run={short(run)})", ["state", "run", path.name], valid=checked)
+
+
+CLI_CASES = [
+    ["run", "{f}", "--out", "{o}", "--quiet", "--no-plots", "--seconds", "0"],
+    ["info", "{f}"],
+    ["view", "--recording", "{r}"],
+]
+
+
+@SETTINGS
+@given(st.data())
+def fuzz_cli_bad_args(data):
+    import contextlib
+    import io
+
+    from millipede.cli import main as cli_main
+
+    f = surface_files()
+    d = f["dir"]
+    kind = data.draw(st.sampled_from(["file", "recording", "argument", "sweep"]), label="kind")
+    if kind == "file":
+        spec, label = mutated(f["spec"], data)
+        try:
+            (d / "c.toml").write_text(mp.spec.dumps_toml(spec), encoding="utf-8", errors="surrogatepass")
+        except (TypeError, ValueError, RecursionError):
+            return
+        argv = [a.format(f=d / "c.toml", o=d / "o", r="") for a in data.draw(st.sampled_from(CLI_CASES[:2]))]
+    elif kind == "recording":
+        blob = bytearray(f["npz"])
+        at = data.draw(st.integers(0, len(blob) - 1))
+        (d / "c.npz").write_bytes(bytes(blob[:at]))
+        argv, label = ["view", "--recording", str(d / "c.npz"), "--port", "-1"], f"recording cut at {at}"
+    elif kind == "argument":
+        flag = data.draw(st.sampled_from(["--seconds", "--dt", "--seed", "--every", "--set", "--integrator", "--out",
+                                          "--video"]))
+        value = data.draw(st.sampled_from(["nan", "-1", "1e400", "abc", "", "0x10", "10" * 300, "a\0b",
+                                           "segments=1e20", "dt=true", "nothing=1", "segments=" + "9" * 5000,
+                                           "millipede[9].segments=3", "x.avi"]))
+        argv, label = ["run", "walk", "--quiet", "--no-plots", "--out", str(d / "o"), "--seconds", "0", flag, value], \
+            f"{flag} {value[:20]!r}"
+    else:
+        field = data.draw(st.sampled_from(["seeds", "run", "grid"]))
+        value = data.draw(st.sampled_from(["1e20", "100000000000000000000", "-1", "[1, 1]", "'x'", "true",
+                                           "'nomodule:run'", "'json:nothing'", "'os:sep'", "[[1]]", "{a = [1]}"]))
+        base = {"run": "'millipede.scenes:wall'", "seeds": "1", "grid": "{}"}
+        base[field] = value
+        (d / "sweep.toml").write_text(f"run = {base['run']}\nseeds = {base['seeds']}\ngrid = {base['grid']}\n")
+        jobs = data.draw(st.sampled_from(["-1", "0", "x", "1"]))
+        argv, label = ["sweep", str(d / "sweep.toml"), "--out", str(d / "so"), "--no-progress", "--jobs", jobs], \
+            f"sweep {field} = {value} --jobs {jobs}"
+    out, err = io.StringIO(), io.StringIO()
+    emit({"begin": f"cli {label}"})
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = cli_main([str(a) for a in argv])
+        except SystemExit as e:
+            code = f"SystemExit({e.code})"
+        except BaseException as e:  # noqa: BLE001 - a traceback is the finding
+            code = f"raised {type(e).__name__}: {str(e)[:200]}"
+    text = err.getvalue()
+    if code == 0 or (code == 1 and kind == "sweep" and "Traceback" not in text):
+        record("accepted", f"cli {label}")
+    elif code == 2 and "Traceback" not in text and text.count("\n") == 1:
+        record("refused", f"cli {label}")
+    else:
+        record("wrong_error", f"cli {label}", f"exit {code}: {text[-300:]}")
+
+
+@SETTINGS
+@given(st.data())
+def fuzz_env_and_sweep_arguments(data):
+    gym = pytest.importorskip("gymnasium")  # noqa: F841
+    from millipede.envs import Forage
+
+    which = data.draw(st.sampled_from(["Forage", "action", "sweep"]))
+    if which == "Forage":
+        name = data.draw(st.sampled_from(["obstacles", "food", "half_size", "episode_seconds", "step_seconds",
+                                          "max_turn", "dt", "rocks", "render_size", "params", "render_mode"]))
+        value = data.draw(WEIRD_VALUES, label="value")
+
+        def valid(env):
+            env.reset(seed=0)
+            t = env.world.time
+            env.step([0.0, 1.0])
+            if not env.world.time > t:
+                raise Invalid("an env step did not advance time")
+
+        outcome(lambda: Forage(**{"obstacles": 1, "food": 1, name: value}), f"Forage({name}={short(value)})", [name],
+                valid=valid)
+    elif which == "action":
+        env = Forage(obstacles=0, food=1)
+        env.reset(seed=0)
+        action = data.draw(st.one_of(WEIRD_VALUES, st.lists(WEIRD_VALUES, min_size=2, max_size=2),
+                                     st.sampled_from([np.zeros(2, np.float32), np.zeros((1, 2)), np.array([1, 2j]),
+                                                      np.array(["1", "2"]), np.array([True, False])])))
+        outcome(lambda: env.step(action), f"Forage.step({short(action)})", ["action"])
+    else:
+        name = data.draw(st.sampled_from(["grid", "seeds", "out", "executor", "progress"]))
+        value = data.draw(st.one_of(WEIRD_VALUES, st.sampled_from(["a\0b.csv", "/dev/null/x.csv", 10**20,
+                                                                   {"a": list(range(10**4)), "b": list(range(10**4))}])))
+        kw = {"grid": {"a": [1]}, "seeds": 1, "progress": False, name: value}
+        outcome(lambda: mp.sweep(lambda p, s: {"y": 1.0}, **kw), f"sweep({name}={short(value)})", [name])
+
+
 PROPERTIES = {name: f for name, f in sorted(globals().items()) if name.startswith("fuzz_") and callable(f)}
 
 
