@@ -197,7 +197,10 @@ class Forage(gym.Env):
                  render_size: int = 256):
         half_size = real_argument(half_size, "Forage.half_size [m]", positive=True, maximum=1000.0)
         episode_seconds = real_argument(episode_seconds, "Forage.episode_seconds [s]", positive=True, maximum=1e6)
-        step_seconds = real_argument(step_seconds, "Forage.step_seconds [s]", positive=True, maximum=episode_seconds)
+        step_seconds = real_argument(step_seconds, "Forage.step_seconds [s]", positive=True)
+        if step_seconds > episode_seconds:
+            raise ValueError(f"Forage.step_seconds must be <= episode_seconds = {episode_seconds:g} s, "
+                             f"got {step_seconds:g}")
         max_turn = real_argument(max_turn, "Forage.max_turn [rad]", positive=True, maximum=2 * math.pi)
         obstacles = int_argument(obstacles, "Forage.obstacles", minimum=0, maximum=10_000)
         food = int_argument(food, "Forage.food", minimum=0, maximum=10_000)

@@ -348,7 +348,10 @@ def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds,
             os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
         except OSError as e:
             raise OSError(f"sweep: out {cut(path)}: cannot make its folder ({e.strerror or e})") from None
-        journal = _Journal(path, names)
+        try:
+            journal = _Journal(path, names)
+        except OSError as e:
+            raise OSError(f"sweep: out {cut(path)}: cannot read or write it ({e.strerror or e})") from None
     results: list[dict | None] = [None] * len(tasks)
     if journal is not None:
         done = journal.done()
