@@ -1274,6 +1274,8 @@ def fuzz_cli_bad_args(data):
             f"sweep {field} = {value} --jobs {jobs}"
     out, err = io.StringIO(), io.StringIO()
     emit({"begin": f"cli {label}"})
+    here = os.getcwd()
+    os.chdir(d)  # a relative --out or --video lands in the fuzzer's folder
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
             code = cli_main([str(a) for a in argv])
@@ -1281,6 +1283,8 @@ def fuzz_cli_bad_args(data):
             code = f"SystemExit({e.code})"
         except BaseException as e:  # noqa: BLE001 - a traceback is the finding
             code = f"raised {type(e).__name__}: {str(e)[:200]}"
+        finally:
+            os.chdir(here)
     text = err.getvalue()
     if code == 0 or (code == 1 and kind == "sweep" and "Traceback" not in text):
         record("accepted", f"cli {label}")
