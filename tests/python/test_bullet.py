@@ -141,3 +141,35 @@ def test_a_forager_under_bullet_meets_obstacles_and_keeps_out_of_them():
     assert w.millipedes[0].obstacle_hits > 5
     assert node < 1.5e-3
     assert leg < 0.0
+
+
+def _planted_push_rate(backend, duty=None, seed=5):
+    """The median rate at which planted legs turn back [rad/s] (legs planted at both ends of a
+    step and off their rear limit), over 0.6 s, after set_gear(duty) if given."""
+    w = mp.World(mp.WorldParams(seed=seed, backend=backend, dt=0.002))
+    m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+    w.run(2.0)
+    if duty is not None:
+        m.set_gear(duty)
+        w.run(1.0)
+    limit = m.params.leg_swing_limit
+    rates = []
+    for _ in range(300):
+        a0, s0 = np.array(m.leg_angles), np.array(m.leg_stance)
+        w.step(1)
+        a1, s1 = np.array(m.leg_angles), np.array(m.leg_stance)
+        keep = s0 & s1 & (a0 > -limit + 0.05) & (a1 > -limit + 0.05)
+        rates.extend(((a0 - a1) / w.params.dt)[keep])
+    return float(np.median(rates))
+
+
+@needs_bullet
+def test_set_gear_changes_the_planted_push_rate_alike_on_both_backends():
+    # set_gear reaches the backend through the seam (BodyIn: the leg model now): a slower gear
+    # (a longer stance) turns the planted legs back more slowly, by the same factor on both
+    # (Bullet used the push rate of the body as it was added: ratio 1.0)
+    ratios = {}
+    for backend in ("native", "bullet"):
+        ratios[backend] = _planted_push_rate(backend, 0.8) / _planted_push_rate(backend)
+    assert ratios["native"] < 0.9
+    assert ratios["bullet"] == pytest.approx(ratios["native"], rel=0.05), ratios

@@ -419,12 +419,12 @@ void put_body(BulletMechanics::Impl& m, Creature& c, BulletBodyStep& in, double 
       // angle the rules chose
       double target;
       if (in.legs_state->stance[j]) {
-        target = dir * std::max(dir * theta - c.legs.push_speed * dt, -c.legs.theta_max);
+        target = dir * std::max(dir * theta - in.legs->push_speed * dt, -c.legs.theta_max);
       } else {
         target = in.legs_state->theta[j];
       }
       const double omega = (target - theta) / dt;
-      c.hinges[j]->enableAngularMotor(true, c.hinge_sign[j] * omega, c.legs.torque_limit * dt);
+      c.hinges[j]->enableAngularMotor(true, c.hinge_sign[j] * omega, in.legs->torque_limit * dt);
     }
   }
 }
@@ -486,7 +486,7 @@ void take_body(Creature& c, BulletBodyStep& out) {
         ls.anchor[j] = eig(foot) - Eigen::Vector3d(0.0, 0.0, c.legs.radius);
         const btVector3 vf = leg.getVelocityInLocalPoint(foot - lp.getOrigin());
         const double slide = std::hypot(vf.x(), vf.y());
-        ls.slipping[j] = slide > 0.05 * c.legs.push_speed * c.legs.reach ? 1 : 0;
+        ls.slipping[j] = slide > 0.05 * out.legs->push_speed * c.legs.reach ? 1 : 0;
       } else {
         ls.slipping[j] = 0;
       }

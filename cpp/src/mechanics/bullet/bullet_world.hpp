@@ -18,7 +18,9 @@
 //           btHingeConstraint about the vertical through the hip, limits +-theta_max,
 //           driven by the hinge's velocity motor with an impulse limit motor_torque_limit dt:
 //           in stance at -push_speed (held at the rear limit), in swing toward the angle the
-//           rules chose for this step (the swing's speed, stalls)
+//           rules chose for this step (the swing's speed, stalls); the push rate and the
+//           torque limit are the body's leg model's at each step (BulletBodyStep::legs), so
+//           that they follow the gear (Millipede::set_gear, a brain's, a blob's)
 //   feet    the capsule's end on the ground: a soft contact of stiffness foot_stiffness and
 //           damping foot_damping (Bullet's per-contact stiffness and damping, an implicit
 //           spring-damper through the solver's ERP/CFM), Coulomb friction foot_friction (two
@@ -54,7 +56,7 @@ namespace millipede {
 // One millipede, as a Bullet step reads and writes it.
 struct BulletBodyStep {
   const BodyModel* model = nullptr;
-  const LegModel* legs = nullptr;
+  const LegModel* legs = nullptr;   // the body's leg model now: the gear's push rate, the torque limit
   BodyState* state = nullptr;        // in: x, v, headings at t; out: x, v at t + dt
   const std::vector<double>* theta_at_t = nullptr;  // the legs' angles at the start of the step
   LegState* legs_state = nullptr;    // in: the rules' decisions (stance, swing angles);
