@@ -236,9 +236,17 @@ void World::run(double seconds) { step(steps_for(seconds)); }
 void World::check_idle(const char* what) const { UseGuard guard(impl_->user, what, UseGuard::read); }
 
 bool World::stepping() const { return impl_->user.load(std::memory_order_acquire) != std::thread::id{}; }
-std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop, std::int64_t poll_every) {
+namespace {
+
+void check_step_arguments(std::int64_t n, std::int64_t poll_every) {
   if (n < 0) check::fail("World.step: n", "must be >= 0", std::to_string(n));
   if (poll_every < 1) check::fail("World.step: poll_every", "must be >= 1", std::to_string(poll_every));
+}
+
+}  // namespace
+
+std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop, std::int64_t poll_every) {
+  check_step_arguments(n, poll_every);
   UseGuard guard(impl_->user, "World.step");
   Stepper stepper(*impl_);  // (the stages: step/stepper.cpp)
   std::int64_t done = 0;
