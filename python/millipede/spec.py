@@ -229,6 +229,70 @@ _SHAPES = {
     "obj": ({"kind", "path", "scale", "offset"}, ("path",)),
 }
 _CREATURE = {"params", "position", "height", "heading", "random_legs", "brain", "pinned", "positions", "velocities"}
+_HEIGHT_FIELD = ({"heights", "spacing", "origin"}, ("heights", "spacing"))
+_FOOD = ({"position", "amount"}, ("position",))
+_RUN = {"seconds", "description", "name"}
+
+# What every key above means, for the scenario format reference (docs/reference/scenario_format,
+# generated from these tables and the params' fields(): a key without an entry here fails the
+# docs build and tests/python/test_docs.py). "where.key" -> (type, unit, default, range, meaning);
+# a default of "" means required, "-" means absent unless given.
+KEY_DOCS: dict[str, tuple[str, str, str, str, str]] = {
+    "format": ("int", "", "1", "1", "the format version; a file of another version is refused"),
+    "version": ("str", "", "-", "", "the millipede version that wrote the file (informational, not read)"),
+    "world": ("table", "", "{}", "", "WorldParams fields (the table below); missing fields take their defaults"),
+    "height_field": ("table", "", "-", "", "a height-field ground instead of the plane"),
+    "obstacles": ("list of tables", "", "[]", "", "obstacles, each with a kind (the tables below)"),
+    "food": ("list of tables", "", "[]", "", "food sources, eaten or not"),
+    "millipedes": ("list of tables", "", "[]", "", "the creatures, in order (index 0 first)"),
+    "state": ("str", "", "-", "base64", "World.get_state() of a world that has stepped: the loaded world continues "
+              "bitwise"),
+    "run": ("table", "", "-", "", "how `millipede run` runs the scenario"),
+    "height_field.heights": ("list of rows of numbers", "m", "", "(ny, nx), finite",
+                             "heights[j][i] above ground_height at origin + (i, j) spacing; bilinear between, "
+                             "flat beyond the edges"),
+    "height_field.spacing": ("number", "m", "", "> 0", "grid spacing in x and y"),
+    "height_field.origin": ("[x, y]", "m", "[0, 0]", "", "position of heights[0][0]"),
+    "box.kind": ("str", "", "", "\"box\"", "a box, yawed about z"),
+    "box.center": ("[x, y, z]", "m", "", "", "centre of the box"),
+    "box.half_extents": ("[hx, hy, hz]", "m", "", "> 0 each", "half its size along its own axes"),
+    "box.yaw": ("number", "rad", "0", "", "rotation about z (+ = counterclockwise)"),
+    "sphere.kind": ("str", "", "", "\"sphere\"", "a sphere"),
+    "sphere.center": ("[x, y, z]", "m", "", "", "centre"),
+    "sphere.radius": ("number", "m", "", "> 0", "radius"),
+    "cylinder.kind": ("str", "", "", "\"cylinder\"", "an upright cylinder (axis along z)"),
+    "cylinder.center": ("[x, y, z]", "m", "", "", "centre (half way up)"),
+    "cylinder.radius": ("number", "m", "", "> 0", "radius"),
+    "cylinder.height": ("number", "m", "", "> 0", "height along z"),
+    "mesh.kind": ("str", "", "", "\"mesh\"", "a closed triangle mesh"),
+    "mesh.vertices": ("list of [x, y, z]", "m", "", "finite", "vertex positions"),
+    "mesh.triangles": ("list of [i, j, k]", "", "", "vertex indices", "triangles, counterclockwise seen from outside"),
+    "rock.kind": ("str", "", "", "\"rock\"", "a random rock mesh (meshes.rock; read only: saved as a mesh)"),
+    "rock.center": ("[x, y, z]", "m", "", "", "centre"),
+    "rock.size": ("number", "m", "", "> 0", "radius of the icosphere it is made from"),
+    "rock.seed": ("int", "", "0", ">= 0", "seed of its random shape"),
+    "rock.roughness": ("number", "", "0.3", "[0, 1)", "how far vertices move in or out, a fraction of size"),
+    "rock.flatness": ("number", "", "0.6", "> 0", "squash in z"),
+    "obj.kind": ("str", "", "", "\"obj\"", "a Wavefront .obj file (meshes.load_obj; read only: saved as a mesh)"),
+    "obj.path": ("str", "", "", "an existing file", "the file, relative to the scenario's folder"),
+    "obj.scale": ("number", "", "1", "> 0", "scale applied to its vertices"),
+    "obj.offset": ("[x, y, z]", "m", "[0, 0, 0]", "", "added to its vertices after scaling"),
+    "food.position": ("[x, y]", "m", "", "", "where the food lies on the ground"),
+    "food.amount": ("number", "", "1", "> 0", "how much there is to eat"),
+    "millipedes.params": ("table", "", "{}", "", "MillipedeParams fields (the table below); the rest are defaults"),
+    "millipedes.position": ("[x, y]", "m", "[0, 0]", "", "where its head is placed"),
+    "millipedes.height": ("number", "m", "-", ">= 0", "height of its nodes (default: standing on its legs, or "
+                          "resting on the ground without legs)"),
+    "millipedes.heading": ("number", "rad", "0", "", "direction it faces (0: +x, + = counterclockwise)"),
+    "millipedes.random_legs": ("bool", "", "false", "", "draw every leg's angle and state from the world's seed"),
+    "millipedes.brain": ("bool", "", "true", "", "whether its brain senses and steers"),
+    "millipedes.pinned": ("list of int", "", "[]", "node indices < segments", "nodes held fixed in space"),
+    "millipedes.positions": ("list of [x, y, z]", "m", "-", "segments rows", "node positions set after placing"),
+    "millipedes.velocities": ("list of [x, y, z]", "m/s", "-", "segments rows", "node velocities set after placing"),
+    "run.seconds": ("number", "s", "20", ">= 0", "simulated seconds `millipede run` runs (--seconds overrides)"),
+    "run.description": ("str", "", "-", "", "a line shown by `millipede info` and in the summary"),
+    "run.name": ("str", "", "-", "", "a name for the summary (default: the file's stem)"),
+}
 
 
 def _shape(r: _Reader, o, key: str, base: Path | None):
@@ -284,7 +348,7 @@ def from_spec(spec: dict, source: str | None = None) -> World:
     wp = r.params(spec.get("world", {}), "world", WorldParams)
     world = World(wp)
     if "height_field" in spec:
-        hf = r.table(spec["height_field"], "height_field", {"heights", "spacing", "origin"}, ("heights", "spacing"))
+        hf = r.table(spec["height_field"], "height_field", *_HEIGHT_FIELD)
         heights = r.array(hf["heights"], "height_field.heights", 0)
         try:
             world.set_height_field(heights, r.number(hf["spacing"], "height_field.spacing", positive=True),
@@ -301,7 +365,7 @@ def from_spec(spec: dict, source: str | None = None) -> World:
         raise r.fail("food", f"expected a list of tables, got {food!r}")
     for i, f in enumerate(food):
         key = f"food[{i}]"
-        r.table(f, key, {"position", "amount"}, ("position",))
+        r.table(f, key, *_FOOD)
         try:
             world.add_food(r.vector(f["position"], f"{key}.position", 2),
                            r.number(f.get("amount", 1.0), f"{key}.amount", positive=True))
@@ -349,7 +413,7 @@ def from_spec(spec: dict, source: str | None = None) -> World:
         except ValueError as e:
             raise r.fail("state", str(e)) from None
     if "run" in spec:
-        run = r.table(spec["run"], "run", {"seconds", "description", "name"})
+        run = r.table(spec["run"], "run", _RUN)
         if "seconds" in run:
             r.number(run["seconds"], "run.seconds", minimum=0.0)
         for k in ("description", "name"):
