@@ -1,4 +1,9 @@
-"""A 20-node body dropped from 5 cm comes to rest on the ground (examples/cpp/drop_on_ground.cpp)."""
+"""
+A body dropped on the ground
+============================
+
+A 20-node body dropped from 5 cm comes to rest on the ground (examples/cpp/drop_on_ground.cpp).
+"""
 
 import millipede as mp
 

@@ -28,14 +28,24 @@ def test_readme_python_snippets_run(tmp_path, monkeypatch):
     assert namespace["w"].time == pytest.approx(20.0)
 
 
-@pytest.mark.parametrize("name", ["walk.py", "drop_on_ground.py", "forage.py"])
+EXAMPLES = sorted(p.name for p in (ROOT / "examples" / "python").glob("*.py"))
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
 def test_python_examples_run(tmp_path, name):
     # the same millipede as this process imports (installed, or on PYTHONPATH): the child
-    # inherits the environment
+    # inherits the environment; the gallery's examples draw figures (headless)
+    if name in ("gears.py", "sweep.py", "walk.py", "centipede.py", "rough_terrain.py", "brain_mode.py",
+                "integrators.py", "bullet_vs_native.py", "forage.py"):
+        pytest.importorskip("matplotlib")
+    if name == "sweep.py":
+        pytest.importorskip("pandas")
     out = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / name)], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=600)
+                         capture_output=True, text=True, timeout=600, env={**os.environ, "MPLBACKEND": "Agg"})
     assert out.returncode == 0, out.stderr
-    assert "t = " in out.stdout
+    assert out.stdout.strip()
+    if name in ("walk.py", "drop_on_ground.py", "forage.py"):
+        assert "t = " in out.stdout
     if name == "walk.py":
         assert "t = 10.0 s" in out.stdout  # 10 simulated seconds, whatever dt is
     if name == "drop_on_ground.py":
