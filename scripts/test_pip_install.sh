@@ -46,4 +46,5 @@ cmake -S "$ROOT/examples/cpp" -B "$WORK/app" -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build "$WORK/app" -j "$(nproc)" >/dev/null
 "$WORK/app/drop_on_ground"
 "$WORK/app/walk"
+"$WORK/app/readme_snippet"   # the README's C++ block (examples/cpp extracts it)
 log "done in $(( $(date +%s) - start )) s (wheel + fresh venv with [all]: ${t_install} s)"
