@@ -32,8 +32,16 @@ extensions = [
 
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
-exclude_patterns = ["_build", "**/GALLERY_HEADER.rst", "gallery/*.ipynb", "gallery/*.py", "gallery/*.zip",
-                    "gallery/*.json", "gallery/*.md5", "sg_execution_times.rst"]
+exclude_patterns = [
+    "_build",
+    "**/GALLERY_HEADER.rst",
+    "gallery/*.ipynb",
+    "gallery/*.py",
+    "gallery/*.zip",
+    "gallery/*.json",
+    "gallery/*.md5",
+    "sg_execution_times.rst",
+]
 templates_path: list[str] = []
 
 # --- MyST ---------------------------------------------------------------------------
@@ -53,8 +61,9 @@ autodoc_class_signature = "mixed"
 EXAMPLES = ROOT / "build" / "docs" / "examples"
 EXAMPLES.mkdir(parents=True, exist_ok=True)
 for _f in sorted((ROOT / "examples" / "python").iterdir()):
-    if _f.suffix in (".py", ".rst") and (not (EXAMPLES / _f.name).exists()
-                                         or (EXAMPLES / _f.name).read_bytes() != _f.read_bytes()):
+    if _f.suffix in (".py", ".rst") and (
+        not (EXAMPLES / _f.name).exists() or (EXAMPLES / _f.name).read_bytes() != _f.read_bytes()
+    ):
         shutil.copyfile(_f, EXAMPLES / _f.name)
 for _f in EXAMPLES.glob("*.py"):
     if not (ROOT / "examples" / "python" / _f.name).exists():

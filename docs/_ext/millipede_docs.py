@@ -45,8 +45,13 @@ def plain_to_rest(lines: list[str]) -> list[str]:
             out.append(line)
             continue
         prev = out[-1] if out else ""
-        if (line.strip() and prev.strip() and _indent(line) > _indent(prev) and not prev.rstrip().endswith(":")
-                and not prev.strip().startswith((">>>", "..", "- ", "* "))):
+        if (
+            line.strip()
+            and prev.strip()
+            and _indent(line) > _indent(prev)
+            and not prev.rstrip().endswith(":")
+            and not prev.strip().startswith((">>>", "..", "- ", "* "))
+        ):
             out[-1] = prev.rstrip() + " " + _escape_bars(line.strip())  # a continued line
             continue
         line = _escape_bars(line)
@@ -60,8 +65,13 @@ def plain_to_rest(lines: list[str]) -> list[str]:
         line = out[i]
         result.append(line)
         nxt = out[i + 1] if i + 1 < len(out) else ""
-        if (line.rstrip().endswith(":") and not line.rstrip().endswith("::") and nxt.strip()
-                and _indent(nxt) > _indent(line) and not nxt.strip().startswith(">>>")):
+        if (
+            line.rstrip().endswith(":")
+            and not line.rstrip().endswith("::")
+            and nxt.strip()
+            and _indent(nxt) > _indent(line)
+            and not nxt.strip().startswith(">>>")
+        ):
             base = _indent(line)
             result.append("")
             i += 1

@@ -15,25 +15,27 @@ import millipede as mp
 
 
 class Leash(mp.BrainMode):
-    name, priority = "leash", 15            # above track_food, below avoid_obstacle
+    name, priority = "leash", 15  # above track_food, below avoid_obstacle
 
-    def wants_control(self, p):             # p: a millipede.Perception
+    def wants_control(self, p):  # p: a millipede.Perception
         return p.home_distance > 0.12
 
-    def control(self, p, brain):            # brain: a millipede.BrainControl
-        brain.set_objective_turn(p.home_bearing)   # turn toward home [rad, + = left]
+    def control(self, p, brain):  # brain: a millipede.BrainControl
+        brain.set_objective_turn(p.home_bearing)  # turn toward home [rad, + = left]
 
 
 world = mp.World(mp.WorldParams(seed=4))
-m = world.add_millipede(random_legs=True)   # brain=True
+m = world.add_millipede(random_legs=True)  # brain=True
 m.add_brain_mode(Leash())
 rec = world.add_recorder(0, every=10, seconds=90.0)
 world.run(90.0)
 r = np.hypot(rec.positions[:, 0, 0], rec.positions[:, 0, 1])
 names = rec.brain_mode_names
 share = {n: float(np.mean(rec.brain_modes == i)) for i, n in enumerate(names)}
-print(f"farthest from home {r.max():.3f} m; time in each mode: "
-      + ", ".join(f"{n} {100 * v:.0f}%" for n, v in share.items() if v))
+print(
+    f"farthest from home {r.max():.3f} m; time in each mode: "
+    + ", ".join(f"{n} {100 * v:.0f}%" for n, v in share.items() if v)
+)
 
 # %%
 # The head's path, coloured by the mode in control; the circle is the leash.

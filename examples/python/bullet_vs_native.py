@@ -26,10 +26,17 @@ for ax, backend in zip(axes[:, 0], backends):
     wall = time.perf_counter() - start
     h = gait.history_of(rec)
     s = analysis.summary(h)
-    print(f"{backend:7s} speed {s['speed_body_lengths_per_s']:.3f} body lengths/s, R {s['R_left']:.2f} (left), "
-          f"duty {s['duty_factor']:.2f}, {8.0 / wall:.0f}x real time")
-    ax.imshow(h.leg_stance[:, :, 0].T, aspect="auto", cmap="Greys", interpolation="nearest",
-              extent=(h.times[0], h.times[-1], h.sections - 0.5, -0.5))
+    print(
+        f"{backend:7s} speed {s['speed_body_lengths_per_s']:.3f} body lengths/s, R {s['R_left']:.2f} (left), "
+        f"duty {s['duty_factor']:.2f}, {8.0 / wall:.0f}x real time"
+    )
+    ax.imshow(
+        h.leg_stance[:, :, 0].T,
+        aspect="auto",
+        cmap="Greys",
+        interpolation="nearest",
+        extent=(h.times[0], h.times[-1], h.sections - 0.5, -0.5),
+    )
     ax.set_ylabel(f"{backend}\nleft leg")
 
 # %%

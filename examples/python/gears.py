@@ -27,16 +27,29 @@ h = gait.history_of(rec)
 for (duty, _), (t0, t1) in zip(gears, bounds):
     x0 = m.params.segment_length  # speeds below in body lengths (of this body's links)
     sel = (h.times >= 0.5 * (t0 + t1)) & (h.times <= t1)
-    part = analysis.GaitHistory(times=h.times[sel], leg_stance=h.leg_stance[sel], leg_angles=h.leg_angles[sel],
-                                positions=h.positions[sel], collisions=h.collisions[sel], segment_length=x0)
-    print(f"duty set {duty:.2f}: measured {analysis.duty_factor(part).mean:.2f}, "
-          f"R {analysis.coherence(part, 0).R:.2f}, speed {analysis.speed(part).body_lengths_per_s:.2f} body lengths/s")
+    part = analysis.GaitHistory(
+        times=h.times[sel],
+        leg_stance=h.leg_stance[sel],
+        leg_angles=h.leg_angles[sel],
+        positions=h.positions[sel],
+        collisions=h.collisions[sel],
+        segment_length=x0,
+    )
+    print(
+        f"duty set {duty:.2f}: measured {analysis.duty_factor(part).mean:.2f}, "
+        f"R {analysis.coherence(part, 0).R:.2f}, speed {analysis.speed(part).body_lengths_per_s:.2f} body lengths/s"
+    )
 
 # %%
 # The gait diagram of the left legs through the three gears (the dashed lines: the shifts).
 fig, ax = plt.subplots(figsize=(10, 3.2))
-ax.imshow(h.leg_stance[:, :, 0].T, aspect="auto", cmap="Greys", interpolation="nearest",
-          extent=(h.times[0], h.times[-1], h.sections - 0.5, -0.5))
+ax.imshow(
+    h.leg_stance[:, :, 0].T,
+    aspect="auto",
+    cmap="Greys",
+    interpolation="nearest",
+    extent=(h.times[0], h.times[-1], h.sections - 0.5, -0.5),
+)
 for t0, _ in bounds[1:]:
     ax.axvline(t0, color="tab:red", linestyle="--")
 ax.set_xlabel("time [s]")

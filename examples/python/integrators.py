@@ -24,8 +24,10 @@ for integrator in ["implicit", "bdf2", "implicit_scalar", "explicit"]:
     world.run(15.0)
     wall = time.perf_counter() - start
     s = analysis.summary(gait.history_of(rec))
-    print(f"{integrator:16s} speed {s['speed_body_lengths_per_s']:.3f} body lengths/s, "
-          f"R {min(s['R_left'], s['R_right']):.2f}, {15.0 / wall:.0f}x real time")
+    print(
+        f"{integrator:16s} speed {s['speed_body_lengths_per_s']:.3f} body lengths/s, "
+        f"R {min(s['R_left'], s['R_right']):.2f}, {15.0 / wall:.0f}x real time"
+    )
     ax.plot(rec.times, rec.positions[:, 0, 0], label=integrator)
 
 # %%

@@ -21,8 +21,9 @@ print(table[["push_speed", "seed", "duty", "R", "speed_bl_s"]].round(3).to_strin
 # Mean and spread over the seeds.
 stats = table.groupby("push_speed")["speed_bl_s"].agg(["mean", "min", "max"])
 fig, ax = plt.subplots(figsize=(6, 4))
-ax.errorbar(stats.index, stats["mean"], yerr=[stats["mean"] - stats["min"], stats["max"] - stats["mean"]],
-            marker="o", capsize=3)
+ax.errorbar(
+    stats.index, stats["mean"], yerr=[stats["mean"] - stats["min"], stats["max"] - stats["mean"]], marker="o", capsize=3
+)
 ax.set_xlabel("push_speed [rad/s]")
 ax.set_ylabel("speed [body lengths/s]")
 ax.set_title("walking speed, 3 random starts each")

@@ -22,11 +22,15 @@ import shlex
 import shutil
 import subprocess
 import sys
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+
+try:
+    import tomllib
+except ImportError:  # Python < 3.11
+    import tomli as tomllib
 
 ROOT = Path(__file__).resolve().parents[2]
 FENCE = re.compile(r"^(?P<indent> *)```(?P<info>[^\n`]*)\n(?P<body>.*?)^(?P=indent)```[ \t]*$", re.M | re.S)
@@ -51,8 +55,11 @@ class Block:
 
 
 def documents() -> list[Path]:
-    docs = [p for p in sorted((ROOT / "docs").rglob("*.md"))
-            if not {"generated", "_ext", "gallery", "_build"} & set(p.relative_to(ROOT / "docs").parts)]
+    docs = [
+        p
+        for p in sorted((ROOT / "docs").rglob("*.md"))
+        if not {"generated", "_ext", "gallery", "_build"} & set(p.relative_to(ROOT / "docs").parts)
+    ]
     return [ROOT / "README.md"] + docs
 
 
@@ -64,7 +71,7 @@ def blocks(path: Path) -> list[Block]:
         if info.startswith("{"):
             continue  # a MyST directive
         words = info.split()
-        body = "\n".join(line[len(m.group("indent")):] for line in m.group("body").splitlines())
+        body = "\n".join(line[len(m.group("indent")) :] for line in m.group("body").splitlines())
         out.append(Block(path, text.count("\n", 0, m.start()) + 1, words[0] if words else "", words[1:], body))
     return out
 
@@ -85,8 +92,14 @@ def _millipede(argv: list[str], cwd: Path, block: Block) -> None:
         argv.append("--quiet")
     elif command not in ("info", "version", "sweep"):
         pytest.fail(f"{block}: millipede {command}: not a command this test runs (mark the block no-test)")
-    out = subprocess.run([sys.executable, "-m", "millipede", *argv], cwd=cwd, capture_output=True, text=True,
-                         timeout=300, env={**os.environ, "MPLBACKEND": "Agg"})
+    out = subprocess.run(
+        [sys.executable, "-m", "millipede", *argv],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     assert out.returncode == 0, f"{block}: millipede {shlex.join(argv)}\n{out.stdout}\n{out.stderr}"
 
 
@@ -102,6 +115,7 @@ def _run_sh(block: Block, cwd: Path) -> None:
 
 def _run_toml(block: Block, cwd: Path) -> None:
     import millipede as mp
+
     sweep = importlib.import_module("millipede.sweep")  # mp.sweep, the function, shadows the module
 
     data = tomllib.loads(block.body)
@@ -172,10 +186,13 @@ def test_readme_cpp_block_compiles_and_runs(tmp_path):
     (tmp_path / "CMakeLists.txt").write_text(
         "cmake_minimum_required(VERSION 3.18)\nproject(readme LANGUAGES CXX)\n"
         "find_package(millipede CONFIG REQUIRED)\nadd_executable(readme readme.cpp)\n"
-        "target_link_libraries(readme PRIVATE millipede::millipede)\n")
+        "target_link_libraries(readme PRIVATE millipede::millipede)\n"
+    )
     build = tmp_path / "build"
-    for argv in ([cmake, "-S", str(tmp_path), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release",
-                  f"-Dmillipede_DIR={cmake_dir}"], [cmake, "--build", str(build)]):
+    for argv in (
+        [cmake, "-S", str(tmp_path), "-B", str(build), "-DCMAKE_BUILD_TYPE=Release", f"-Dmillipede_DIR={cmake_dir}"],
+        [cmake, "--build", str(build)],
+    ):
         out = subprocess.run(argv, capture_output=True, text=True, timeout=600)
         assert out.returncode == 0, out.stdout + out.stderr
     out = subprocess.run([str(build / "readme")], capture_output=True, text=True, timeout=60)

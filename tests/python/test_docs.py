@@ -28,8 +28,11 @@ def _public(module) -> set[str]:
         return {n for n in dir(mp) if not n.startswith("_") and not inspect.ismodule(getattr(mp, n))}
     if hasattr(module, "__all__"):
         return set(module.__all__)
-    return {n for n, o in vars(module).items() if not n.startswith("_") and (inspect.isclass(o) or inspect.isfunction(o))
-            and o.__module__ == module.__name__}
+    return {
+        n
+        for n, o in vars(module).items()
+        if not n.startswith("_") and (inspect.isclass(o) or inspect.isfunction(o)) and o.__module__ == module.__name__
+    }
 
 
 def _documented(page: str) -> set[str]:
@@ -43,7 +46,8 @@ def test_every_public_name_of_millipede_is_in_the_reference():
     assert not missing, f"not in the reference: {sorted(missing)}"
     # the compiled classes are among them
     assert {"World", "Millipede", "WorldParams", "MillipedeParams", "Recorder", "step_all"} <= _documented(
-        pages["millipede"])
+        pages["millipede"]
+    )
 
 
 def test_every_submodule_and_its_names_are_in_the_reference():
@@ -91,8 +95,11 @@ def test_every_scenario_key_is_in_the_format_table():
 
 
 def test_the_format_table_gives_each_field_its_default_and_range():
-    rows = {line.split("`")[1]: [c.strip() for c in line.strip("|").split("|")]
-            for line in docgen.scenario_format().splitlines() if line.startswith("| `")}
+    rows = {
+        line.split("`")[1]: [c.strip() for c in line.strip("|").split("|")]
+        for line in docgen.scenario_format().splitlines()
+        if line.startswith("| `")
+    }
     assert rows["segments"][1:5] == ["int", "", "20", "[2, 1000000]"]
     assert rows["segment_length"][1:5] == ["number", "m", "0.01", "(0, 10]"]
     assert rows["integrator"][3] == '"implicit"'
@@ -117,7 +124,6 @@ def test_the_built_index_has_every_name():
 
     with open(ROOT / "build" / "docs" / "html" / "objects.inv", "rb") as f:
         inv = InventoryFile.load(f, "", lambda base, uri: uri)
-    names = {n for entries in inv.values() for n in entries} if isinstance(inv, dict) else \
-        {item.name for item in inv}
+    names = {n for entries in inv.values() for n in entries} if isinstance(inv, dict) else {item.name for item in inv}
     missing = {f"millipede.{n}" for n in _public(mp)} - names - {"millipede.sweep"}  # mp.sweep: the module's id
     assert not missing, sorted(missing)
