@@ -167,9 +167,20 @@ def _param_rows(cls) -> list[tuple[str, str, str, str, str, str]]:
         if m and not re.search(r"\d", m.group(1)):
             unit = m.group(1)
         rng = ""
-        m = re.search(r"\bin ([\[(][^\])]*[\])])", doc)
+        m = re.search(r"\b[Ii]n ([\[(][^\])]*[\])])", doc)
         if m:
             rng = m.group(1)
+        elif re.search(r"(?:^|[\s,(])(>=?|<=?) [\w.]+(?: and (?:>=?|<=?) [\w.]+)?", doc):
+            rng = re.search(r"(>=?|<=?) [\w.]+(?: and (?:>=?|<=?) [\w.]+)?", doc).group(0)
+        if isinstance(value, str):  # the names the validator accepts, of those the doc quotes
+            accepted = []
+            for c in dict.fromkeys(re.findall(r"'(\w+)'", doc)):
+                try:
+                    cls(**{name: c})
+                except (ValueError, TypeError):
+                    continue
+                accepted.append(f'"{c}"')
+            rng = ", ".join(accepted)
         if isinstance(value, float) and math.isinf(value):
             default = "inf"
         elif isinstance(value, bool):
@@ -178,9 +189,20 @@ def _param_rows(cls) -> list[tuple[str, str, str, str, str, str]]:
             default = f'"{value}"'
         else:
             default = repr(value)
-        meaning = re.sub(r"\s*Default [^.]*(\.\d+)*[^.]*\.\s*$", "", doc).strip()
+        meaning = _without_default(doc)
         rows.append((name, typ, unit, default, rng, meaning))
     return rows
+
+
+def _without_default(doc: str) -> str:
+    """A field's docstring without its closing "Default X." (the table has a column for
+    it); a remark in parentheses after the value is kept."""
+    starts = [m.start() for m in re.finditer(r"\bDefault\b", doc)]
+    if not starts:
+        return doc.strip()
+    head, tail = doc[: starts[-1]].strip(), doc[starts[-1] :]
+    remark = re.search(r"\((.*)\)", tail, re.S)
+    return f"{head} ({remark.group(1).strip()})" if remark else head
 
 
 def _cell(text: str) -> str:
