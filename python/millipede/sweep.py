@@ -1,8 +1,8 @@
 """Sweeps: one run function mapped over a grid of parameters and seeds, on any executor.
 
     >>> import millipede as mp
-    >>> from millipede import studies
-    >>> table = mp.sweep(studies.walk_run, {"push_speed": [1.0, 1.5], "seconds": [2.0]},
+    >>> from millipede import gait
+    >>> table = mp.sweep(gait.sweep_run, {"push_speed": [1.0, 1.5], "seconds": [2.0]},
     ...                  seeds=3, out="walk.csv")
 
 ``run(params: dict, seed: int) -> dict`` is called once per combination of the grid (a
@@ -40,7 +40,7 @@ Command line (``millipede sweep``, or ``python -c "from millipede.sweep import m
 
 SPEC.toml::
 
-    run = "millipede.studies:walk_run"   # module:function, importable by the workers
+    run = "millipede.gait:sweep_run"     # module:function, importable by the workers
     seeds = 4                            # an int n (seeds 0 .. n-1) or a list of ints
     [grid]                               # every combination of these lists
     push_speed = [1.0, 1.5]
