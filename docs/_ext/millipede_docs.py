@@ -10,10 +10,64 @@
 
 from __future__ import annotations
 
+import ast
 import re
 from pathlib import Path
 
 import docgen
+
+_STUB = Path(__file__).resolve().parents[2] / "python" / "millipede" / "_core.pyi"
+_SIGNATURES: dict[str, tuple[str, str | None]] | None = None
+
+
+def _stub_signatures() -> dict[str, tuple[str, str | None]]:
+    """{"World.add_millipede": ("(self, params: ... = None, ...)", "Millipede"), ...} from the
+    compiled module's stubs (python/millipede/_core.pyi), whose types are the ones users
+    write (pybind11's own signatures say ``object``)."""
+    global _SIGNATURES
+    if _SIGNATURES is None:
+        _SIGNATURES = {}
+        tree = ast.parse(_STUB.read_text())
+
+        def visit(body, prefix):
+            for node in body:
+                if isinstance(node, ast.ClassDef):
+                    visit(node.body, f"{prefix}{node.name}.")
+                elif isinstance(node, ast.FunctionDef):
+                    if any(isinstance(d, ast.Name) and d.id in ("property", "overload") for d in node.decorator_list):
+                        continue
+                    args = ast.unparse(node.args)
+                    ret = ast.unparse(node.returns) if node.returns is not None else None
+                    key = f"{prefix}{node.name}"
+                    if node.name == "__init__":
+                        key = prefix.rstrip(".")
+                        args = re.sub(r"^self,?\s*", "", args)
+                        ret = None
+                    _SIGNATURES[key] = (f"({args})", ret)
+
+        visit(tree.body, "")
+    return _SIGNATURES
+
+
+def _signature(app, what, name, obj, options, signature, return_annotation):
+    """The stub's signature for what the compiled module defines (millipede.World.run, ...)."""
+    module = getattr(obj, "__module__", None) or getattr(getattr(obj, "__objclass__", None), "__module__", None)
+    qualname = getattr(obj, "__qualname__", "")
+    if module != "millipede._core" and "pybind11" not in type(obj).__name__ and not qualname.startswith("PyCapsule"):
+        if not (
+            what in ("method", "function", "class")
+            and name.startswith("millipede.")
+            and signature
+            and "object" in signature
+        ):
+            return None
+    if what == "class":  # autodoc formats a class's signature itself, from __init__'s
+        return None
+    key = name.split(".", 1)[1] if name.startswith("millipede.") else name
+    found = _stub_signatures().get(key)
+    if found is None:
+        return None
+    return found
 
 
 def _generate(app) -> None:
@@ -92,4 +146,5 @@ def _docstring(app, what, name, obj, options, lines) -> None:
 def setup(app):
     app.connect("builder-inited", _generate)
     app.connect("autodoc-process-docstring", _docstring)
+    app.connect("autodoc-process-signature", _signature)
     return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
