@@ -32,6 +32,7 @@ extensions = [
 
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
+smartquotes = False  # "--out" in the CLI's and docstrings' text stays two hyphens
 exclude_patterns = [
     "_build",
     "**/GALLERY_HEADER.rst",
