@@ -16,7 +16,8 @@ node 0 is the head.
     (20, 3)
 
 Scenario files (``mp.load_scenario``, ``mp.save_scenario``, :mod:`millipede.spec`),
-recordings (``Recorder.save``, ``mp.Recording.load``, :mod:`millipede.recording`; a file
+rollouts of many worlds with controls or a batched policy (``mp.rollout``,
+:mod:`millipede.rollout`), recordings (``Recorder.save``, ``mp.Recording.load``, :mod:`millipede.recording`; a file
 that cannot be read is a ``mp.FileFormatError``, a ValueError naming the file), figures
 and videos (:mod:`millipede.plots`) and the command line ``millipede run | view | info``.
 """
@@ -54,6 +55,7 @@ from millipede import spec as _spec
 from millipede.recording import Recording, Track, record
 from millipede.spec import ScenarioError, from_spec, load_scenario, save_scenario, to_spec
 from millipede.sweep import sweep
+from millipede.rollout import Trajectory, rollout
 
 
 
@@ -93,10 +95,12 @@ __all__ = [
     "Recording",
     "ScenarioError",
     "Track",
+    "Trajectory",
     "cmake_dir",
     "from_spec",
     "load_scenario",
     "record",
+    "rollout",
     "save_scenario",
     "to_spec",
     "SimulationError",
