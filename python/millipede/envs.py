@@ -11,28 +11,46 @@
 side 2 ``half_size`` [m] with random obstacles and food (scenes.forage, drawn from the
 episode's seed). The agent steers its head; the legs walk by their own rules.
 
-- *Action* (Box [-1, 1]^2, float32): ``action[0]`` x ``max_turn`` (default pi/2) is the
-  head's objective turn [rad, + = left], relative to its heading at the start of the env
-  step: the head turns toward it at turn_speed while its legs swing (MODEL.md 4), and a
-  later action replaces it. ``action[1]`` >= 0 walks forward, < 0 backward (the mirrored
-  gait). There is no speed gear command in the library yet (push and swing speeds are
-  MillipedeParams, fixed per creature): pass ``params=MillipedeParams(push_speed=...,
-  swing_speed=...)`` to choose a gear for the episode. Nor is the brain's mode an action:
-  the brain picks its mode by priority among those that want control, and the library has
-  no command to force one.
-- *Observation* (Box, float64, 14 values, each scaled to about [-1, 1]): 0-1 antenna
-  touch (left, right: 0/1); 2-3 distance along each antenna to its contact / antenna_length;
-  4 food smelled (0/1); 5 bearing of the nearest food smelled / pi (0 if none); 6 its
-  distance / smell_range (1 if none); 7 tanh(smell concentration left - right); 8 what is
-  left of the objective turn / pi; 9 the head's speed along its heading [body lengths/s,
-  clipped to +-5]; 10 the fraction of feet on the ground; 11 walking backward (0/1); 12
-  home's bearing / pi; 13 home's distance [m, clipped to 10] (home: the start, then where
-  it last ate). All from the last control tick (WorldParams.control_period, 20 ms).
-- *Reward*: the amount of food eaten during the step (1 per food source by default).
+- *Action* (Box [-1, 1]^3, float32: ``[turn, forward, gear]``): ``turn`` x ``max_turn`` (default pi/2) is the head's objective turn
+  [rad, + = left], relative to its heading at the start of the env step: the head turns
+  toward it at turn_speed while its legs swing (MODEL.md 4), and a later action replaces
+  it. ``forward`` >= 0 walks forward, < 0 backward (the mirrored gait). ``gear`` sets the
+  legs' nominal duty factor (:meth:`millipede.Millipede.set_gear`) linearly over its range
+  [0.2, 0.85]: duty = 0.525 + 0.325 ``gear`` (-1: 0.2, the fastest gait; 0: 0.525; 1: 0.85,
+  the slowest), from the next physics step on. **Bounds are enforced**: an action outside
+  the box is a ValueError naming the value and its bounds (values within float32 rounding
+  of a bound are taken as the bound); wrap the env in ``gymnasium.wrappers.ClipAction``
+  for a policy that overshoots. The brain's mode is not an action: the agent's mode always
+  holds control (below).
+- *Observation* (``Dict`` of float64 Boxes, named; ``gymnasium.wrappers.FlattenObservation``
+  makes a flat vector of the keys in alphabetical order): ``touch`` (2,) antenna touch (left,
+  right: 0/1); ``touch_distance`` (2,) distance along each antenna to its contact /
+  antenna_length; ``smells_food`` (1,) 0/1; ``food_bearing`` (1,) bearing of the nearest
+  food smelled / pi (0 if none); ``food_distance`` (1,) its distance / smell_range (1 if
+  none); ``smell_difference`` (1,) tanh(smell concentration left - right);
+  ``objective_turn`` (1,) what is left of the objective turn / pi; ``speed`` (1,) the head's
+  speed along its heading [body lengths/s, clipped to +-5]; ``stance`` (1,) the fraction of
+  feet on the ground; ``backward`` (1,) walking backward (0/1); ``gear`` (1,) the duty factor
+  now; ``home_bearing`` (1,) home's bearing / pi; ``home_distance`` (1,) home's distance [m,
+  clipped to 10] (home: the start, then where it last ate). All from the last control tick
+  (WorldParams.control_period, 20 ms).
+- *Reward*: the amount of food eaten during the step (1 per food source by default); with
+  ``shaped=True`` (default False) plus the progress toward the food smelled: Phi(after) -
+  Phi(before), Phi = -(distance to the nearest food smelled) / smell_range, -1 when none is
+  smelled (potential-based shaping: it does not change which policies are optimal). ``info``
+  carries both, ``reward_sparse`` and ``reward_shaping``, whatever ``shaped``.
+- *Info*: the same keys at reset and at every step: ``time`` [s], ``eaten`` (food sources
+  eaten so far), ``mode`` (the brain mode in control), ``seed`` (the field's), ``reward_sparse``,
+  ``reward_shaping`` (0 at reset).
 - *End*: terminated when every food source is eaten; truncated at ``episode_seconds``
-  (default 60) of simulated time. Each env step is ``step_seconds`` (default 0.25 s).
-- *Render*: ``render_mode="rgb_array"``: a top view (numpy raster, ``render_size`` pixels
-  square): obstacles grey, food green, the body brown, the head red.
+  (default 60) of simulated time. Each env step is ``step_seconds`` (default 0.25 s): 240
+  steps with the defaults, the ``max_episode_steps`` the id is registered with (give
+  ``gym.make(..., max_episode_steps=...)`` with other lengths).
+- *Seeding*: ``reset(seed=s)`` seeds the env's ``np_random`` (Gymnasium's rule) and draws the
+  field from ``s``; ``reset()`` draws the next field's seed from ``np_random``, so one seed
+  fixes a whole sequence of episodes.
+- *Render*: ``render_mode="rgb_array"``: a 3D view (:mod:`millipede.render`, ``render_size``
+  pixels square, following the creature), or the old top view with ``render_view="top"``.
 
 How the agent steers: the creature has a brain (so it senses: touch and smell are
 computed at the brain's control ticks) whose top-priority mode is the agent's (a Python
@@ -40,9 +58,10 @@ BrainMode that always wants control and passes the action on); the built-in mode
 steer.
 
 **ForageVector** (``gym.make_vec(..., vectorization_mode="vector_entry_point")`` or
-``ForageVector(num_envs)``): ``num_envs`` Forage worlds stepped together by the C++ batch
-(mp.step_all, ``threads`` worker threads, the GIL released); each world's trajectory is
-bitwise the one its own Forage gives. Auto-reset: "next step" (gymnasium's default): the
+``ForageVector(num_envs)``): ``num_envs`` Forage worlds stepped together on ``threads``
+worker threads by rollout's stepping (:func:`millipede.rollout.step_worlds`: the worlds
+carry the agent's Python mode, so Python threads each call ``World.step``, which releases
+the GIL); each world's trajectory is bitwise the one its own Forage gives. Auto-reset: "next step" (gymnasium's default): the
 step after an episode ends resets that world and returns its first observation.
 """
 
@@ -58,13 +77,38 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 import millipede as mp
 from millipede import scenes
+from millipede.rollout import step_worlds
 from millipede._checks import bool_argument, cut, described, int_argument, is_real, real_argument
 
-__all__ = ["Forage", "ForageVector", "OBSERVATION_SIZE"]
+__all__ = ["Forage", "ForageVector", "OBSERVATION_SIZE", "OBSERVATION_PARTS", "ACTION_LOW", "ACTION_HIGH", "INFO_KEYS",
+           "MAX_EPISODE_STEPS", "GEAR_RANGE", "gear_of", "observation_space"]
 
-OBSERVATION_SIZE = 14
-_LOW = np.array([0, 0, 0, 0, 0, -1, 0, -1, -1, -5, 0, 0, -1, 0], dtype=np.float64)
-_HIGH = np.array([1, 1, 1, 1, 1, 1, 1, 1, 1, 5, 1, 1, 1, 10], dtype=np.float64)
+OBSERVATION_SIZE = 15  # the flattened Dict
+#: The observation's parts: name -> (size, low, high).
+OBSERVATION_PARTS = {
+    "touch": (2, 0.0, 1.0), "touch_distance": (2, 0.0, 1.0), "smells_food": (1, 0.0, 1.0),
+    "food_bearing": (1, -1.0, 1.0), "food_distance": (1, 0.0, 1.0), "smell_difference": (1, -1.0, 1.0),
+    "objective_turn": (1, -1.0, 1.0), "speed": (1, -5.0, 5.0), "stance": (1, 0.0, 1.0),
+    "backward": (1, 0.0, 1.0), "gear": (1, 0.2, 0.85), "home_bearing": (1, -1.0, 1.0),
+    "home_distance": (1, 0.0, 10.0),
+}
+ACTION_LOW = np.array([-1.0, -1.0, -1.0], dtype=np.float32)
+ACTION_HIGH = np.array([1.0, 1.0, 1.0], dtype=np.float32)
+#: The duty factor range action[2] = -1..1 maps onto (Millipede.set_gear's).
+GEAR_RANGE = (0.2, 0.85)
+
+
+def gear_of(action_gear: float) -> float:
+    """The duty factor of an action's gear value in [-1, 1]: 0.525 + 0.325 x."""
+    lo, hi = GEAR_RANGE
+    return min(max(lo + (float(action_gear) + 1.0) * 0.5 * (hi - lo), lo), hi)
+INFO_KEYS = ("time", "eaten", "mode", "seed", "reward_sparse", "reward_shaping")
+
+
+def observation_space() -> spaces.Dict:
+    """The Forage observation space: a Dict of float64 Boxes (OBSERVATION_PARTS)."""
+    return spaces.Dict({k: spaces.Box(lo, hi, shape=(n,), dtype=np.float64)
+                        for k, (n, lo, hi) in OBSERVATION_PARTS.items()})
 
 
 class _Agent(mp.BrainMode):
@@ -86,27 +130,35 @@ class _Agent(mp.BrainMode):
             self.turn = None
 
 
-def _observe(m) -> np.ndarray:
+def _observe(m) -> dict[str, np.ndarray]:
     p, q = m.perception, m.params
     smelled = p.smells_food
     heading = float(m.headings[0])
     v = m.velocities[0]
     along = (v[0] * math.cos(heading) + v[1] * math.sin(heading)) / (q.segments * q.segment_length)
-    obs = np.array([
-        p.touch[0], p.touch[1],
-        p.touch_distance[0] / q.antenna_length, p.touch_distance[1] / q.antenna_length,
-        smelled,
-        p.food_bearing / math.pi if smelled else 0.0,
-        p.food_distance / q.smell_range if smelled else 1.0,
-        math.tanh(p.left_minus_right),
-        p.objective_turn / math.pi,
-        along,
-        float(m.leg_stance.mean()) if m.has_legs else 1.0,
-        m.walking_backward,
-        p.home_bearing / math.pi,
-        p.home_distance,
-    ], dtype=np.float64)
-    return np.clip(obs, _LOW, _HIGH)
+    values = {
+        "touch": (float(p.touch[0]), float(p.touch[1])),
+        "touch_distance": (p.touch_distance[0] / q.antenna_length, p.touch_distance[1] / q.antenna_length),
+        "smells_food": float(smelled),
+        "food_bearing": p.food_bearing / math.pi if smelled else 0.0,
+        "food_distance": p.food_distance / q.smell_range if smelled and q.smell_range > 0 else 1.0,
+        "smell_difference": math.tanh(p.left_minus_right),
+        "objective_turn": p.objective_turn / math.pi,
+        "speed": along,
+        "stance": float(m.leg_stance.mean()) if m.has_legs else 1.0,
+        "backward": float(m.walking_backward),
+        "gear": m.gear,
+        "home_bearing": p.home_bearing / math.pi,
+        "home_distance": p.home_distance,
+    }
+    return {k: np.clip(np.array(values[k], dtype=np.float64).reshape(n), lo, hi)
+            for k, (n, lo, hi) in OBSERVATION_PARTS.items()}
+
+
+def _potential(m) -> float:
+    """The shaping potential: -(distance to the nearest food smelled) / smell_range, -1 if none."""
+    p, r = m.perception, m.params.smell_range
+    return -min(p.food_distance / r, 1.0) if p.smells_food and r > 0 else -1.0
 
 
 def _raster(world, half_size: float, size: int) -> np.ndarray:
@@ -148,29 +200,37 @@ def _raster(world, half_size: float, size: int) -> np.ndarray:
 
 
 def _action(action, name: str) -> np.ndarray:
-    """``action`` as 2 floats clipped to [-1, 1]: a list, tuple or 1-D array of shape (2,)
-    of real numbers (not bool, str or complex), finite; else TypeError or ValueError naming
-    ``name``."""
+    """``action`` as 3 floats (turn, forward, gear) within the action box: a list, tuple or
+    1-D array of shape (3,) of real numbers (not bool, str or complex), finite, each within
+    [ACTION_LOW, ACTION_HIGH] (their float32 values); else TypeError or ValueError naming
+    ``name``, the value and its bounds."""
+    what = "3 real numbers (turn, forward, gear)"
     if isinstance(action, np.ndarray):
         if action.dtype.kind not in "iuf":
-            raise TypeError(f"{name} must be 2 real numbers (turn, forward), got an array of dtype {action.dtype}")
+            raise TypeError(f"{name} must be {what}, got an array of dtype {action.dtype}")
         a = action
     elif isinstance(action, (list, tuple)):
         for i, x in enumerate(action):
             if not is_real(x):
-                raise TypeError(f"{name}[{i}] must be a real number (turn, forward), got {described(x)}")
+                raise TypeError(f"{name}[{i}] must be a real number (turn, forward, gear), got {described(x)}")
         try:
             a = np.asarray(action, dtype=np.float64)
         except OverflowError:
-            raise ValueError(f"{name} must be 2 finite numbers (turn, forward), got {cut(action)}") from None
+            raise ValueError(f"{name} must be 3 finite numbers (turn, forward, gear), got {cut(action)}") from None
     else:
-        raise TypeError(f"{name} must be 2 real numbers (turn, forward) as a list, tuple or array, got {described(action)}")
-    if a.shape != (2,):
-        raise ValueError(f"{name} must have shape (2,) (turn, forward), got shape {a.shape}")
+        raise TypeError(f"{name} must be {what} as a list, tuple or array, got {described(action)}")
+    if a.shape != (3,):
+        raise ValueError(f"{name} must have shape (3,) (turn, forward, gear), got shape {a.shape}")
     a = a.astype(np.float64)
     if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be 2 finite numbers (turn, forward), got {cut(action)}")
-    return np.clip(a, -1.0, 1.0)
+        raise ValueError(f"{name} must be 3 finite numbers (turn, forward, gear), got {cut(action)}")
+    lo, hi = ACTION_LOW.astype(np.float64), ACTION_HIGH.astype(np.float64)
+    for i, part in enumerate(("turn", "forward", "gear")):
+        if not lo[i] <= a[i] <= hi[i]:
+            raise ValueError(f"{name}[{i}] ({part}) must be in [{float(ACTION_LOW[i]):.3g}, "
+                             f"{float(ACTION_HIGH[i]):.3g}] (the action space's bounds; wrap the env in "
+                             f"gymnasium.wrappers.ClipAction to clip), got {a[i]:g}")
+    return a
 
 
 class Forage(gym.Env):
@@ -180,8 +240,11 @@ class Forage(gym.Env):
     (0.5); episode_seconds: simulated time of an episode [s] (60); step_seconds: simulated
     time of one env step [s] (0.25); max_turn: the objective turn of action[0] = 1 [rad]
     (pi/2); params: MillipedeParams (the defaults); dt: the physics step [s] (WorldParams'
-    default); rocks: rock meshes instead of boxes, spheres and cylinders; render_mode: None
-    or "rgb_array"; render_size: pixels of the rendered square (256).
+    default); rocks: rock meshes instead of boxes, spheres and cylinders; shaped: add the
+    progress toward the food smelled to the reward (default False: the sparse reward, food
+    eaten); render_mode: None or "rgb_array"; render_size: pixels of the rendered square
+    (256); render_view: "3d" (default, :mod:`millipede.render`, a camera following the
+    creature) or "top" (the old flat top view of the whole field).
 
     Each argument is checked when the env is made (TypeError or ValueError naming it):
     half_size in (0, 1000] m (>= 0.3 m with obstacles: room beyond the 0.25 m kept free
@@ -194,7 +257,7 @@ class Forage(gym.Env):
     def __init__(self, obstacles: int = 10, food: int = 10, half_size: float = 0.5, episode_seconds: float = 60.0,
                  step_seconds: float = 0.25, max_turn: float = math.pi / 2, params: mp.MillipedeParams | None = None,
                  dt: float | None = None, rocks: bool = False, render_mode: str | None = None,
-                 render_size: int = 256):
+                 render_size: int = 256, shaped: bool = False, render_view: str = "3d"):
         half_size = real_argument(half_size, "Forage.half_size [m]", positive=True, maximum=1000.0)
         episode_seconds = real_argument(episode_seconds, "Forage.episode_seconds [s]", positive=True, maximum=1e6)
         step_seconds = real_argument(step_seconds, "Forage.step_seconds [s]", positive=True)
@@ -216,44 +279,59 @@ class Forage(gym.Env):
             raise ValueError(f"Forage.step_seconds must be >= dt = {physics_dt:g} s (an env step advances time by "
                              f"whole physics steps), got {step_seconds:g}")
         rocks = bool_argument(rocks, "Forage.rocks")
+        shaped = bool_argument(shaped, "Forage.shaped")
         if render_mode is not None and (not isinstance(render_mode, str) or render_mode != "rgb_array"):
             raise ValueError(f"Forage.render_mode must be None or 'rgb_array' (got {cut(render_mode)})")
+        if not isinstance(render_view, str) or render_view not in ("3d", "top"):
+            raise ValueError(f"Forage.render_view must be '3d' or 'top' (got {cut(render_view)})")
         render_size = int_argument(render_size, "Forage.render_size [pixels]", minimum=16, maximum=4096)
         self.obstacles, self.food, self.half_size = obstacles, food, float(half_size)
         self.episode_seconds, self.step_seconds, self.max_turn = float(episode_seconds), float(step_seconds), max_turn
-        self.params, self.dt, self.rocks = params or mp.MillipedeParams(), dt, rocks
-        self.render_mode, self.render_size = render_mode, render_size
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.observation_space = spaces.Box(_LOW, _HIGH, dtype=np.float64)
+        self.params, self.dt, self.rocks, self.shaped = params or mp.MillipedeParams(), dt, rocks, shaped
+        self.render_mode, self.render_size, self.render_view = render_mode, render_size, render_view
+        self.action_space = spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
+        self.observation_space = observation_space()
         self.world: mp.World | None = None
         self._agent: _Agent | None = None
+        self._renderer = None
 
     # the pieces ForageVector shares ------------------------------------------------------
-    def _build(self, seed: int) -> np.ndarray:
+    def _build(self, seed: int) -> dict[str, np.ndarray]:
         self.world = scenes.forage(obstacles=self.obstacles, food=self.food, half_size=self.half_size, seed=seed,
                                    params=self.params, dt=self.dt, rocks=self.rocks)
         self._agent = _Agent()
-        self.world.millipedes[0].add_brain_mode(self._agent)
+        m = self.world.millipedes[0]
+        m.add_brain_mode(self._agent)
         self._eaten = 0
         self._steps = max(1, int(round(self.step_seconds / self.world.params.dt)))
         self._end = int(round(self.episode_seconds / self.world.params.dt))
         self.world.step(1)  # the first control tick: the first perception
-        return _observe(self.world.millipedes[0])
+        self._phi = _potential(m)
+        return _observe(m)
 
     def _act(self, action, name: str = "Forage action") -> None:
         a = _action(action, name)
         self._agent.turn = float(a[0]) * self.max_turn
         self._agent.backward = bool(a[1] < 0.0)
+        self.world.millipedes[0].set_gear(gear_of(a[2]))
+
+    def _info(self, sparse: float, shaping: float) -> dict[str, Any]:
+        w = self.world
+        return {"time": w.time, "eaten": sum(e.kind == "ate" for e in w.events), "mode": w.millipedes[0].brain_mode,
+                "seed": w.params.seed, "reward_sparse": sparse, "reward_shaping": shaping}
 
     def _outcome(self):
         w = self.world
+        m = w.millipedes[0]
         events = w.events
-        reward = float(sum(1.0 for e in events[self._eaten:] if e.kind == "ate"))
+        sparse = float(sum(1.0 for e in events[self._eaten:] if e.kind == "ate"))
         self._eaten = len(events)
+        phi = _potential(m)
+        shaping, self._phi = phi - self._phi, phi
         terminated = len(w.food) == 0
         truncated = not terminated and w.step_count >= self._end
-        info = {"time": w.time, "eaten": sum(e.kind == "ate" for e in events), "mode": w.millipedes[0].brain_mode}
-        return _observe(w.millipedes[0]), reward, terminated, truncated, info
+        reward = sparse + shaping if self.shaped else sparse
+        return _observe(m), reward, terminated, truncated, self._info(sparse, shaping)
 
     def _seed_of(self, seed: int | None) -> int:
         return int(seed) if seed is not None else int(self.np_random.integers(0, 2**31 - 1))
@@ -261,16 +339,18 @@ class Forage(gym.Env):
     # gymnasium ---------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """Starts an episode: a new field drawn from ``seed`` (None: from the env's random
-        stream; else an int in [0, 2^63)). Returns (observation, info)."""
+        stream; else an int in [0, 2^63)). Returns (observation, info); info has the keys of
+        step's (INFO_KEYS)."""
         if seed is not None:
             seed = int_argument(seed, "Forage.reset: seed", minimum=0, maximum=2**63 - 1)
         super().reset(seed=seed)
         obs = self._build(self._seed_of(seed))
-        return obs, {"time": self.world.time, "eaten": 0, "seed": self.world.params.seed}
+        return obs, self._info(0.0, 0.0)
 
     def step(self, action):
-        """Applies ``action`` (2 finite real numbers in [-1, 1]: turn, forward; a list, tuple or
-        1-D array of shape (2,); TypeError or ValueError naming it otherwise) and steps
+        """Applies ``action`` (3 finite real numbers within the action space's bounds [-1, 1]:
+        turn, forward, gear (duty 0.525 + 0.325 gear); a list, tuple or 1-D array of
+        shape (3,); TypeError or ValueError naming it otherwise) and steps
         ``step_seconds``. Returns (observation, reward, terminated, truncated, info)."""
         if self.world is None:
             raise RuntimeError("Forage.step before reset")
@@ -279,18 +359,39 @@ class Forage(gym.Env):
         return self._outcome()
 
     def render(self):
-        if self.render_mode == "rgb_array" and self.world is not None:
+        """The scene now as an (render_size, render_size, 3) uint8 array with
+        render_mode="rgb_array" (render_view: "3d" or "top"), else None."""
+        if self.render_mode != "rgb_array" or self.world is None:
+            return None
+        if self.render_view == "top":
             return _raster(self.world, self.half_size, self.render_size)
-        return None
+        from millipede import render as _render
+
+        if self._renderer is None:
+            self._renderer = _render.Renderer(self.render_size, self.render_size)
+        return self._renderer.render(self.world)
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _stack(obs: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    return {k: np.stack([o[k] for o in obs]) for k in OBSERVATION_PARTS}
 
 
 class ForageVector(VectorEnv):
-    """``num_envs`` Forage worlds stepped together by mp.step_all on ``threads`` C++ threads
-    (None: one per core); keyword arguments are Forage's. Auto-reset "next step"."""
+    """``num_envs`` Forage worlds stepped together on ``threads`` worker threads (None: one
+    per core) by :func:`millipede.rollout.step_worlds`; keyword arguments are Forage's.
+    Auto-reset "next step". Observations are the Dict's parts stacked: (num_envs, size)."""
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 4, threads: int | None = None, render_mode: str | None = None, **kwargs):
+    def __init__(self, num_envs: int = 4, threads: int | None = None, render_mode: str | None = None,
+                 max_episode_steps: int | None = None, **kwargs):
+        # max_episode_steps: what gym.make_vec passes from the registry; the worlds end their
+        # episodes themselves at episode_seconds (240 env steps with the defaults)
         num_envs = int_argument(num_envs, "ForageVector.num_envs", minimum=1, maximum=4096)
         if threads is not None:
             threads = int_argument(threads, "ForageVector.threads", minimum=1, maximum=1024)
@@ -318,18 +419,18 @@ class ForageVector(VectorEnv):
             obs.append(o)
             infos = self._add_info(infos, info, i)
         self._done[:] = False
-        return np.stack(obs), infos
+        return _stack(obs), infos
 
     def step(self, actions):
         if isinstance(actions, (str, bytes, dict)) or actions is None:
-            raise TypeError(f"ForageVector.step: actions must be an array of shape ({self.num_envs}, 2), "
+            raise TypeError(f"ForageVector.step: actions must be an array of shape ({self.num_envs}, 3), "
                             f"got {described(actions)}")
         try:
             shape = np.shape(actions)
         except (ValueError, TypeError):
             shape = None
-        if shape != (self.num_envs, 2):
-            raise ValueError(f"ForageVector.step: actions must have shape ({self.num_envs}, 2) (got {shape})")
+        if shape != (self.num_envs, 3):
+            raise ValueError(f"ForageVector.step: actions must have shape ({self.num_envs}, 3) (got {shape})")
         for i in range(self.num_envs):  # each checked before any world steps
             _action(actions[i], f"ForageVector.step: actions[{i}]")
         running, first = [], {}
@@ -344,22 +445,22 @@ class ForageVector(VectorEnv):
         for i in running:
             env = self.envs[i]
             by_steps.setdefault(min(env._steps, max(env._end - env.world.step_count, 1)), []).append(i)
-        for steps, ids in by_steps.items():  # the worlds share their dt (the same kwargs)
-            mp.step_all([self.envs[i].world for i in ids], steps * self.envs[ids[0]].world.params.dt,
-                        threads=self.threads)
-        obs = np.zeros((self.num_envs, OBSERVATION_SIZE))
+        for steps, ids in by_steps.items():
+            step_worlds([self.envs[i].world for i in ids], steps, threads=self.threads, python_modes=True)
+        obs = []
         rewards = np.zeros(self.num_envs)
         terminated = np.zeros(self.num_envs, dtype=bool)
         truncated = np.zeros(self.num_envs, dtype=bool)
         infos: dict = {}
         for i, env in enumerate(self.envs):
             if i in first:
-                obs[i], info = first[i]
+                o, info = first[i]
             else:
-                obs[i], rewards[i], terminated[i], truncated[i], info = env._outcome()
+                o, rewards[i], terminated[i], truncated[i], info = env._outcome()
+            obs.append(o)
             infos = self._add_info(infos, info, i)
         self._done = terminated | truncated
-        return obs, rewards, terminated, truncated, infos
+        return _stack(obs), rewards, terminated, truncated, infos
 
     def render(self):
         if self.render_mode == "rgb_array":
@@ -368,9 +469,13 @@ class ForageVector(VectorEnv):
 
     def close_extras(self, **kwargs):
         for env in self.envs:
+            env.close()
             env.world = None
 
 
+#: Env steps of an episode with the defaults (episode_seconds / step_seconds = 60 / 0.25).
+MAX_EPISODE_STEPS = 240
+
 if "millipede/Forage-v0" not in gym.registry:
     gym.register("millipede/Forage-v0", entry_point="millipede.envs:Forage",
-                 vector_entry_point="millipede.envs:ForageVector")
+                 vector_entry_point="millipede.envs:ForageVector", max_episode_steps=MAX_EPISODE_STEPS)

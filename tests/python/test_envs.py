@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env  # noqa: E402
 
 
 def test_forage_passes_gymnasiums_env_checker():
-    env = gym.make("millipede/Forage-v0", render_mode="rgb_array")
+    env = gym.make("millipede/Forage-v0", render_mode="rgb_array", render_view="top")
     check_env(env.unwrapped)
     obs, info = env.reset(seed=3)
     assert env.observation_space.contains(obs)
@@ -27,22 +27,23 @@ def test_reset_with_a_seed_gives_the_same_episode():
     a, b = envs.Forage(), envs.Forage()
     oa, _ = a.reset(seed=5)
     ob, _ = b.reset(seed=5)
-    assert np.array_equal(oa, ob)
+    assert all(np.array_equal(oa[k], ob[k]) for k in oa)
     for k in range(20):
-        action = np.array([math.sin(k), 1.0], dtype=np.float32)
-        assert np.array_equal(a.step(action)[0], b.step(action)[0])
+        action = np.array([math.sin(k), 1.0, 0.0], dtype=np.float32)
+        oa2, ob2 = a.step(action)[0], b.step(action)[0]
+        assert all(np.array_equal(oa2[k], ob2[k]) for k in oa2)
     assert a.world.get_state() == b.world.get_state()
     oc, _ = envs.Forage().reset(seed=6)
-    assert not np.array_equal(oa, oc)
+    assert not all(np.array_equal(oa[k], oc[k]) for k in oa)
 
 
 def test_bad_actions_and_settings_are_refused():
     env = envs.Forage()
     env.reset(seed=0)
     with pytest.raises(ValueError, match="action"):
-        env.step(np.array([np.nan, 1.0]))
+        env.step(np.array([np.nan, 1.0, 0.0]))
     with pytest.raises(ValueError, match="action"):
-        env.step(np.array([0.1, 0.2, 0.3]))
+        env.step(np.array([0.1, 0.2, 0.3, 0.4]))
     with pytest.raises(ValueError, match="Forage.step_seconds"):
         envs.Forage(step_seconds=0.0)
     with pytest.raises(ValueError, match="Forage.render_mode"):
@@ -50,9 +51,9 @@ def test_bad_actions_and_settings_are_refused():
 
 
 def toward_smell(obs, rng):
-    """Turn toward the food smelled (its bearing, observation 5), else straight on."""
-    turn = obs[5] * math.pi / (math.pi / 2) if obs[4] > 0 else 0.0
-    return np.array([np.clip(turn, -1.0, 1.0), 1.0], dtype=np.float32)
+    """Turn toward the food smelled (its bearing), else straight on."""
+    turn = obs["food_bearing"][0] * math.pi / (math.pi / 2) if obs["smells_food"][0] > 0 else 0.0
+    return np.array([np.clip(turn, -1.0, 1.0), 1.0, 0.0], dtype=np.float32)
 
 
 def episode(policy, seed):
@@ -88,18 +89,102 @@ def test_the_vector_env_steps_its_worlds_bitwise_as_single_envs():
     singles = [envs.Forage(episode_seconds=2.0, step_seconds=0.5) for _ in range(n)]
     obs, _ = vec.reset(seed=10)
     for i, env in enumerate(singles):
-        assert np.array_equal(obs[i], env.reset(seed=10 + i)[0])
+        o = env.reset(seed=10 + i)[0]
+        assert all(np.array_equal(obs[k][i], o[k]) for k in o)
     rng = np.random.default_rng(0)
     for step in range(4):  # the 4th ends every episode (truncated at 2 s)
-        actions = rng.uniform(-1, 1, (n, 2)).astype(np.float32)
+        actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
         obs, rewards, terminated, truncated, _ = vec.step(actions)
         for i, env in enumerate(singles):
             o, r, te, tr, _ = env.step(actions[i])
-            assert np.array_equal(obs[i], o) and rewards[i] == r and terminated[i] == te and truncated[i] == tr
+            assert all(np.array_equal(obs[k][i], o[k]) for k in o) and rewards[i] == r and terminated[i] == te and truncated[i] == tr
     assert truncated.all()
     assert [e.world.get_state() for e in vec.unwrapped.envs] == [e.world.get_state() for e in singles]
     # next-step auto-reset: the step after the end starts new episodes
-    obs, rewards, terminated, truncated, info = vec.step(np.zeros((n, 2), dtype=np.float32))
+    obs, rewards, terminated, truncated, info = vec.step(np.zeros((n, 3), dtype=np.float32))
     assert not truncated.any() and (rewards == 0).all()
     assert all(e.world.step_count == 1 for e in vec.unwrapped.envs)
     vec.close()
+
+
+# issue 31: the Gymnasium frictions --------------------------------------------------------
+
+
+def test_the_spec_carries_the_envs_own_truncation():
+    env = gym.make("millipede/Forage-v0", obstacles=0, food=1, half_size=100.0)  # food out of reach
+    assert env.spec.max_episode_steps == envs.MAX_EPISODE_STEPS == 240
+    env.reset(seed=0)
+    steps, truncated = 0, False
+    while not truncated:
+        _, _, terminated, truncated, _ = env.step(np.float32([0.0, 1.0, 0.0]))
+        steps += 1
+        assert not terminated
+    assert steps == 240 and env.unwrapped.world.time == pytest.approx(60.0)  # the env's own end, not TimeLimit's
+
+
+def test_the_observation_is_a_dict_of_named_parts():
+    env = envs.Forage()
+    obs, _ = env.reset(seed=1)
+    assert isinstance(env.observation_space, gym.spaces.Dict)
+    assert set(obs) == set(envs.OBSERVATION_PARTS) and {"touch", "food_bearing", "gear", "home_distance"} <= set(obs)
+    assert env.observation_space.contains(obs)
+    assert obs["gear"][0] == pytest.approx(env.world.millipedes[0].gear)
+    flat = gym.wrappers.FlattenObservation(env)
+    assert flat.observation_space.shape == (envs.OBSERVATION_SIZE,)
+
+
+@pytest.mark.parametrize("action, index", [([5.0, 0.0, 0.0], 0), ([0.0, -1.5, 0.0], 1), ([0.0, 1.0, 1.1], 2),
+                                           ([0.0, 1.0, -2.0], 2)])
+def test_actions_outside_the_bounds_are_refused(action, index):
+    env = envs.Forage()
+    env.reset(seed=0)
+    t = env.world.time
+    with pytest.raises(ValueError, match=rf"action\[{index}\].*must be in .*action space's bounds"):
+        env.step(action)
+    assert env.world.time == t  # nothing stepped
+    # the box's own float32 corners are inside
+    env.step(env.action_space.high)
+    env.step(env.action_space.low)
+
+
+def test_the_gear_is_in_the_action():
+    env = envs.Forage()
+    env.reset(seed=0)
+    env.step([0.0, 1.0, -1.0])
+    assert env.world.millipedes[0].gear == pytest.approx(0.2)
+    env.step(np.float32([0.0, 1.0, 1.0]))
+    assert env.world.millipedes[0].gear == pytest.approx(0.85)
+    env.step([0.0, 1.0, 0.0])
+    assert env.world.millipedes[0].gear == pytest.approx(0.525)
+
+
+def test_info_has_the_same_keys_at_reset_and_step():
+    env = envs.Forage()
+    _, info0 = env.reset(seed=0)
+    info1 = env.step([0.0, 1.0, 0.0])[4]
+    assert set(info0) == set(info1) == set(envs.INFO_KEYS)
+
+
+def test_the_shaped_reward_is_the_sparse_one_plus_progress():
+    sparse, shaped = envs.Forage(), envs.Forage(shaped=True)
+    assert sparse.shaped is False  # the default
+    sparse.reset(seed=2)
+    shaped.reset(seed=2)
+    total_shaping = 0.0
+    for k in range(40):
+        a = np.float32([0.3 * math.sin(k / 3), 1.0, 0.0])
+        _, r0, *_, i0 = sparse.step(a)
+        _, r1, *_, i1 = shaped.step(a)
+        assert r0 == i0["reward_sparse"] and r1 == pytest.approx(i1["reward_sparse"] + i1["reward_shaping"])
+        total_shaping += i1["reward_shaping"]
+    assert total_shaping != 0.0  # it smelled food in these 10 s and moved relative to it
+
+
+def test_seeding_follows_gymnasium():
+    a, b = envs.Forage(), envs.Forage()
+    a.reset(seed=7)
+    b.reset(seed=7)
+    # the next unseeded episode comes from the seeded np_random: the same for both
+    _, ia = a.reset()
+    _, ib = b.reset()
+    assert ia["seed"] == ib["seed"] and a.world.get_state() == b.world.get_state()

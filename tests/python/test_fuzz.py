@@ -1309,7 +1309,7 @@ def fuzz_env_and_sweep_arguments(data):
         def valid(env):
             env.reset(seed=0)
             t = env.world.time
-            env.step([0.0, 1.0])
+            env.step([0.0, 1.0, 0.0])
             if not env.world.time > t:
                 raise Invalid("an env step did not advance time")
 
@@ -1318,8 +1318,8 @@ def fuzz_env_and_sweep_arguments(data):
     elif which == "action":
         env = Forage(obstacles=0, food=1)
         env.reset(seed=0)
-        action = data.draw(st.one_of(WEIRD_VALUES, st.lists(WEIRD_VALUES, min_size=2, max_size=2),
-                                     st.sampled_from([np.zeros(2, np.float32), np.zeros((1, 2)), np.array([1, 2j]),
+        action = data.draw(st.one_of(WEIRD_VALUES, st.lists(WEIRD_VALUES, min_size=3, max_size=3),
+                                     st.sampled_from([np.zeros(3, np.float32), np.zeros((1, 3)), np.array([1, 2j, 0]),
                                                       np.array(["1", "2"]), np.array([True, False])])))
         outcome(lambda: env.step(action), f"Forage.step({short(action)})", ["action"])
     else:

@@ -209,12 +209,12 @@ def test_forage_arguments_and_actions_are_checked_naming_them():
     env = Forage(obstacles=2, food=2)
     env.reset(seed=0)
     for action, error in [("ab", TypeError), ([True, 0.0], TypeError), ([1, "0"], TypeError),
-                          (np.array(["1", "2"]), TypeError), (np.zeros((1, 2)), ValueError),
-                          ([0.0], ValueError), ([math.nan, 0.0], ValueError), (None, TypeError),
-                          (np.array([1 + 1j, 0]), TypeError)]:
+                          (np.array(["1", "2"]), TypeError), (np.zeros((1, 3)), ValueError),
+                          ([0.0], ValueError), ([math.nan, 0.0, 0.0], ValueError), (None, TypeError),
+                          (np.array([1 + 1j, 0, 0]), TypeError)]:
         with pytest.raises(error, match="action"):
             env.step(action)
-    assert env.step([0.5, 1.0])[0].shape == (14,)
+    assert env.observation_space.contains(env.step([0.5, 1.0, 0.0])[0])
     with pytest.raises(TypeError, match="seed"):
         env.reset(seed=1.5)
 

@@ -1,0 +1,109 @@
+"""Throughput of mp.rollout and ForageVector on 2 threads against 1, measured in one run.
+
+    .venv/bin/python benchmarks/rollout_throughput.py [--worlds 64] [--seconds 2] [--repeats 3]
+                                                      [--envs 8] [--env-steps 40] [--quick]
+
+1. ``mp.rollout`` of ``--worlds`` forage worlds (scenes.forage) for ``--seconds`` with a
+   batched policy (one Python call per 20 ms control tick for all worlds: turn toward the
+   food smelled, a gear by distance), on 1 thread and on 2; throughput = worlds x simulated
+   seconds per wall second. Goal: 2 threads >= 1.8x 1 thread.
+2. ``ForageVector(--envs)`` (its worlds stepped together, 2 threads) against ``--envs``
+   single ``Forage`` envs stepped in turn, ``--env-steps`` env steps of 0.25 s each with the
+   same actions. Goal: >= 1.6x.
+
+The configurations alternate within each repeat (a load that comes and goes is shared) and
+the best repeat of each counts; the trajectories are checked bitwise equal across thread
+counts. The load average is printed before and after: other processes share the cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+import millipede as mp
+from millipede import envs, scenes
+
+
+def policy(obs):
+    turn = np.where(obs.smells_food, obs.food_bearing, 0.0)
+    gear = np.where(obs.smells_food & (obs.food_distance < 0.1), 0.7, 0.5)
+    return {"turn": turn, "gear": gear}
+
+
+def rollout_once(n, seconds, threads):
+    worlds = [scenes.forage(seed=s) for s in range(n)]
+    t0 = time.perf_counter()
+    r = mp.rollout(worlds, policy=policy, seconds=seconds, threads=threads, every=50)
+    return time.perf_counter() - t0, r
+
+
+def envs_once(n, steps, vector):
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (steps, n, 3)).astype(np.float32)
+    actions[..., 2] = 0.0
+    if vector:
+        vec = envs.ForageVector(n, threads=2)
+        vec.reset(seed=0)
+        t0 = time.perf_counter()
+        for a in actions:
+            vec.step(a)
+        wall = time.perf_counter() - t0
+        states = [e.world.get_state() for e in vec.envs]
+    else:
+        singles = [envs.Forage() for _ in range(n)]
+        for i, e in enumerate(singles):
+            e.reset(seed=i)
+        t0 = time.perf_counter()
+        for a in actions:
+            for i, e in enumerate(singles):
+                e.step(a[i])
+        wall = time.perf_counter() - t0
+        states = [e.world.get_state() for e in singles]
+    return wall, states
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--worlds", type=int, default=64)
+    ap.add_argument("--seconds", type=float, default=2.0)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--envs", type=int, default=8)
+    ap.add_argument("--env-steps", type=int, default=40)
+    ap.add_argument("--quick", action="store_true", help="4 worlds, 0.2 s, 1 repeat, 2 envs x 2 steps")
+    a = ap.parse_args(argv)
+    if a.quick:
+        a.worlds, a.seconds, a.repeats, a.envs, a.env_steps = 4, 0.2, 1, 2, 2
+    print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    best = {1: np.inf, 2: np.inf}
+    ref = None
+    for _ in range(a.repeats):
+        for threads in (1, 2):
+            wall, r = rollout_once(a.worlds, a.seconds, threads)
+            best[threads] = min(best[threads], wall)
+            if ref is None:
+                ref = r
+            elif not (np.array_equal(ref.positions, r.positions) and ref.states == r.states):
+                sys.exit("rollout: the trajectories differ between thread counts")
+    tp = {k: a.worlds * a.seconds / v for k, v in best.items()}
+    print(f"| rollout, {a.worlds} forage worlds, batched policy | 1 thread {tp[1]:.1f} | 2 threads {tp[2]:.1f} "
+          f"world-s/s | ratio {tp[2] / tp[1]:.2f}x (goal >= 1.8x) |")
+    bestv = {False: np.inf, True: np.inf}
+    states = {}
+    for _ in range(a.repeats):
+        for vector in (False, True):
+            wall, states[vector] = envs_once(a.envs, a.env_steps, vector)
+            bestv[vector] = min(bestv[vector], wall)
+    if states[False] != states[True]:
+        sys.exit("ForageVector: its worlds differ from the single envs'")
+    print(f"| ForageVector({a.envs}), {a.env_steps} env steps | {a.envs} single envs in turn {bestv[False]:.3f} s "
+          f"| vector {bestv[True]:.3f} s | ratio {bestv[False] / bestv[True]:.2f}x (goal >= 1.6x) |")
+    print(f"load average after: {os.getloadavg()[0]:.2f}")
+
+
+if __name__ == "__main__":
+    main()
