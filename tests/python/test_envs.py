@@ -188,3 +188,18 @@ def test_seeding_follows_gymnasium():
     _, ia = a.reset()
     _, ib = b.reset()
     assert ia["seed"] == ib["seed"] and a.world.get_state() == b.world.get_state()
+
+
+def test_check_env_passes_with_the_3d_render():
+    pytest.importorskip("vtk")
+    env = gym.make("millipede/Forage-v0", render_mode="rgb_array", render_size=128)
+    check_env(env.unwrapped)
+    env.reset(seed=0)
+    img = env.render()
+    assert img.shape == (128, 128, 3) and img.dtype == np.uint8
+    from millipede import render
+
+    # the creature is drawn (its legs: stance dark blue), seen from close by, not ~2 px wide
+    stance = (np.abs(img.astype(int) - render.COLOURS["stance"]).sum(axis=-1) < 60).sum()
+    assert stance > 40, stance
+    env.close()
