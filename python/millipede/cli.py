@@ -138,11 +138,46 @@ def apply_settings(spec: dict, settings: list[str], source: str | None = None) -
             for i, c in enumerate(creatures):
                 if which is None or i == which:
                     c.setdefault("params", {})[name] = value
+        elif scope in ("", "millipede", "millipedes") and name in PLACEMENT_KEYS:
+            value = _parse_placement(name, text, key)
+            creatures = spec.get("millipedes", [])
+            if which is not None and not 0 <= which < len(creatures):
+                raise UserError(f"--set {key}: the scenario has {len(creatures)} millipede(s)")
+            for i, c in enumerate(creatures):
+                if which is None or i == which:
+                    c[name] = value
         else:
-            close = difflib.get_close_matches(name, list(world_fields) + list(creature_fields), n=3)
+            close = difflib.get_close_matches(name, list(world_fields) + list(creature_fields) + list(PLACEMENT_KEYS),
+                                              n=3)
             hint = f" (did you mean {', '.join(close)}?)" if close else ""
-            raise UserError(f"--set {key}: not a WorldParams or MillipedeParams field{hint}")
+            raise UserError(f"--set {key}: not a WorldParams or MillipedeParams field{hint} nor a placement key "
+                            f"({', '.join(PLACEMENT_KEYS)})")
     return spec
+
+
+#: The keys of a millipede's placement --set takes (brain=false, heading=1.57, position=0.1,0.2).
+PLACEMENT_KEYS = ("brain", "random_legs", "heading", "height", "position")
+
+
+def _parse_placement(name: str, text: str, key: str):
+    if name in ("brain", "random_legs"):
+        return _parse_value(text, True, key)
+    if name == "position":
+        parts = text.split(",")
+        try:
+            xy = [float(v) for v in parts]
+        except ValueError:
+            xy = []
+        if len(xy) != 2 or not all(math.isfinite(v) for v in xy):
+            raise UserError(f"--set {key}={text}: expected two finite numbers x,y [m] (e.g. position=0.1,0.2)")
+        return xy
+    try:
+        v = float(text)
+    except ValueError:
+        raise UserError(f"--set {key}={text}: expected a number") from None
+    if not math.isfinite(v):
+        raise UserError(f"--set {key}={text}: expected a finite number")
+    return v
 
 
 # ---------------------------------------------------------------------------------------
@@ -322,6 +357,22 @@ def _run(args: argparse.Namespace) -> int:
         seconds = float(run_table.get("seconds", 20.0))
     if args.video is not None and "\0" in args.video:
         raise UserError(f"--video {cut(args.video)}: a path without NUL bytes expected")
+    video_target = None
+    if args.video is not None:  # the name, the extension and the renderer before the run
+        from millipede.plots.video import video_path
+
+        if not args.video.strip():
+            raise UserError("--video '': a file name expected (FILE.mp4 or FILE.gif)")
+        try:
+            video_target = video_path(Path(args.video))
+        except ValueError:
+            raise UserError(f"--video {cut(args.video)}: expected a name ending in .mp4 (or .m4v, .mov) or "
+                            f".gif") from None
+        if args.video_view == "3d":
+            try:
+                import vtk  # noqa: F401
+            except ImportError:
+                raise UserError("--video: the 3D view needs VTK (pip install vtk); or use --video-view top") from None
     out = Path(args.out)
     _check_out(out)
     if not args.no_plots or args.video:
@@ -331,7 +382,10 @@ def _run(args: argparse.Namespace) -> int:
             require_matplotlib()
         except ModuleNotFoundError as e:
             raise UserError(f"{e} (or run with --no-plots and without --video)") from None
-    world = specs.from_spec(spec, source=str(path))
+    try:
+        world = specs.from_spec(spec, source=str(path))
+    except specs.ScenarioError as e:
+        raise _blame_settings(e, raw, settings, path) from None
     if not world.millipedes:
         raise UserError(f"SCENARIO {str(path)!r}: no millipedes to run (add a [[millipedes]] table)")
     dt = world.params.dt
@@ -358,11 +412,36 @@ def _run(args: argparse.Namespace) -> int:
         target, how = plots.video_path(video)
         if how == "pillow" and video.suffix.lower() != ".gif":
             print(f"millipede: ffmpeg not found: writing a GIF instead, {target}", file=sys.stderr)
-        written.append(str(plots.write_video(rec, target, title=f"millipede {mp.__version__}: {name}")))
+        if args.video_view == "3d":
+            from millipede import render
+
+            written.append(str(render.write_video(rec, target)))
+        else:
+            written.append(str(plots.write_video(rec, target, title=f"millipede {mp.__version__}: {name}")))
     if not args.quiet:
         print("\n".join(lines))
-    print("wrote " + ", ".join(written))
+        print("wrote " + ", ".join(written))
     return 0
+
+
+def _blame_settings(error, raw: dict, settings: list[str], path) -> Exception:
+    """The error of a world that does not build: if the file alone builds, a --set made it
+    wrong, and the UserError names that --set (the one whose field the error names)."""
+    if not settings:
+        return error
+    try:
+        specs.from_spec(raw, source=str(path))
+    except specs.ScenarioError:
+        return error  # the file itself is wrong
+    except Exception:  # noqa: BLE001 - anything else: the original error stands
+        return error
+    message = str(error)
+    prefix = f"{path}: "
+    if message.startswith(prefix):
+        message = message[len(prefix):]
+    named = [s for s in settings if s.split("=", 1)[0].rpartition(".")[2].strip() in message]
+    culprit = named[-1] if named else " ".join(settings)
+    return UserError(f"--set {culprit}: {message}")
 
 
 # ---------------------------------------------------------------------------------------
@@ -487,12 +566,16 @@ def build_parser() -> argparse.ArgumentParser:
                      help="simulated seconds to run (>= 0; default: the scenario's run.seconds, else 20)")
     run.add_argument("--out", default="results", help="output folder (default: results)")
     run.add_argument("--video", default=None, metavar="FILE",
-                     help="also write a video from above: FILE.mp4 (needs ffmpeg; without it a .gif is "
+                     help="also write a video (see --video-view): FILE.mp4 (needs ffmpeg; without it a .gif is "
                           "written instead) or FILE.gif; a bare file name goes into --out")
+    run.add_argument("--video-view", default="3d", choices=["3d", "top"],
+                     help="the video's view: 3d (default; millipede.render, 640x480 at 30 fps, a camera "
+                          "following the creature; needs VTK) or top (the old matplotlib view from above)")
     run.add_argument("--set", action="append", metavar="NAME=VALUE",
                      help="change a parameter: any WorldParams field (dt=0.001, world.seed=3) or "
                           "MillipedeParams field for every millipede (segments=30) or one "
-                          "(millipede[0].push_speed=1.2); repeatable")
+                          "(millipede[0].push_speed=1.2), or a placement key (brain=false, random_legs=true, "
+                          "heading=1.57, height=0.02, position=0.1,0.2); repeatable")
     run.add_argument("--integrator", default=None, choices=["implicit", "bdf2", "implicit_scalar", "explicit"],
                      help="time integrator (default: the scenario's, else implicit): implicit = backward "
                           "Euler with the full spring Jacobian; bdf2 = second-order BDF with the spring and "
@@ -505,8 +588,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="record every N steps (default: every 10 ms of simulated time)")
     run.add_argument("--no-plots", action="store_true", help="write no figures (no matplotlib needed)")
     run.add_argument("--quiet", action="store_true",
-                     help="no progress bar (otherwise shown once a run takes more than a second), no summary "
-                          "on the terminal")
+                     help="print nothing but errors: no progress bar (otherwise shown once a run takes more "
+                          "than a second), no summary, no list of the files written")
     run.set_defaults(func=_run)
 
     view = sub.add_parser(

@@ -580,10 +580,21 @@ def write_spec(spec: dict, path, check: bool = True) -> Path:
 
 
 def load_scenario(path) -> World:
-    """The world of a scenario file (.toml or .json; see :mod:`millipede.spec`). Errors name
-    the file, the key and what was expected (ScenarioError); FileNotFoundError for a missing
-    file; TypeError or ValueError naming ``path`` for a path that is not one."""
+    """The world of a scenario file (.toml or .json; see :mod:`millipede.spec`) or of a
+    shipped scenario by name (``"forage"``, ``"walk"``, ...: the names ``millipede run``
+    takes, :func:`millipede.cli.shipped_scenarios`). Errors name the file, the key and what
+    was expected (ScenarioError); FileNotFoundError for a missing file (naming the shipped
+    scenarios when ``path`` looks like a name); TypeError or ValueError naming ``path`` for
+    a path that is not one."""
     path = path_argument(path, "load_scenario: path")
+    if not path.suffix and len(path.parts) == 1 and not path.exists():
+        from millipede.cli import shipped_scenarios
+
+        shipped = shipped_scenarios()
+        if str(path) not in shipped:
+            raise FileNotFoundError(f"load_scenario: {str(path)!r} is neither a file nor a shipped scenario "
+                                    f"(shipped: {', '.join(shipped) or 'none'})")
+        path = shipped[str(path)]
     return from_spec(read_spec(path), source=str(path))
 
 

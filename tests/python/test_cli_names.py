@@ -1,0 +1,48 @@
+"""Issue 31's CLI and naming frictions: each test failed before the change."""
+
+from __future__ import annotations
+
+import pytest
+
+import millipede as mp
+from millipede.cli import main
+
+
+def test_quiet_prints_nothing(tmp_path, capsys):
+    assert main(["run", "walk", "--seconds", "0.05", "--out", str(tmp_path), "--no-plots", "--quiet"]) == 0
+    out, err = capsys.readouterr()
+    assert out == "" and err == ""
+
+
+def test_a_bad_video_name_is_refused_before_the_run(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["run", "walk", "--seconds", "0.05", "--out", str(out), "--no-plots", "--video", "x.avi"]) == 2
+    err = capsys.readouterr().err
+    assert "--video 'x.avi'" in err and ".mp4" in err
+    assert not out.exists()  # nothing ran, nothing written
+
+
+def test_a_bad_set_value_names_the_set_not_the_shipped_file(tmp_path, capsys):
+    assert main(["run", "walk", "--seconds", "0.05", "--out", str(tmp_path), "--no-plots", "--quiet",
+                 "--set", "segments=-3"]) == 2
+    err = capsys.readouterr().err
+    assert "--set segments=-3" in err and "walk.toml" not in err and "segments" in err
+
+
+def test_set_takes_placement_keys_and_names_them_when_wrong(tmp_path, capsys):
+    assert main(["run", "forage", "--seconds", "0.05", "--out", str(tmp_path), "--no-plots", "--quiet",
+                 "--set", "brain=false", "--set", "heading=1.0"]) == 0
+    rec = mp.Recording.load(tmp_path / "recording.npz")
+    c = rec.spec["millipedes"][0]
+    assert c["brain"] is False and c["heading"] == 1.0
+    assert main(["run", "walk", "--seconds", "0.05", "--out", str(tmp_path), "--no-plots", "--quiet",
+                 "--set", "bran=yes"]) == 2
+    err = capsys.readouterr().err
+    assert "placement key" in err and "brain" in err
+
+
+def test_load_scenario_takes_the_shipped_names():
+    w = mp.load_scenario("forage")
+    assert len(w.millipedes) == 1 and len(w.obstacles) > 0
+    with pytest.raises(FileNotFoundError, match="shipped: .*forage"):
+        mp.load_scenario("forag")
