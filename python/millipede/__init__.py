@@ -72,6 +72,46 @@ def cmake_dir() -> str:
                                 "with its C++ package (pip install .)")
     return d
 
+def _world_repr(w) -> str:
+    ms = w.millipedes
+    segs = ", ".join(str(m.segments) for m in ms[:4]) + (", ..." if len(ms) > 4 else "")
+    return (f"<millipede.World t={w.time:g} s ({w.step_count} steps of {w.params.dt:g} s), {len(ms)} millipede(s)"
+            f"{f' [{segs} nodes]' if ms else ''}, {len(w.obstacles)} obstacles, {len(w.food)} food, "
+            f"{w.params.integrator}>")
+
+
+def _world_html(w) -> str:
+    import html
+
+    rows = "".join(f"<tr><td>{m.index}</td><td>{m.segments}</td><td>{html.escape(m.brain_mode)}</td>"
+                   f"<td>{m.positions[0, 0]:.3f}, {m.positions[0, 1]:.3f}</td><td>{m.energy().total:.3g}</td></tr>"
+                   for m in w.millipedes[:20])
+    return (f"<b>millipede.World</b>: t = {w.time:g} s, dt = {w.params.dt:g} s, {len(w.obstacles)} obstacles, "
+            f"{len(w.food)} food left<table><tr><th>millipede</th><th>nodes</th><th>brain mode</th>"
+            f"<th>head x, y [m]</th><th>energy [J]</th></tr>{rows}</table>")
+
+
+def _millipede_repr(m) -> str:
+    x, y = m.positions[0, 0], m.positions[0, 1]
+    return (f"<millipede.Millipede {m.index}: {m.segments} nodes, head at ({x:.3f}, {y:.3f}) m, "
+            f"heading {m.headings[0]:.2f} rad, {'brain ' + m.brain_mode if m.has_brain else 'no brain'}, "
+            f"gear {m.gear:.2f}>")
+
+
+def _recorder_repr(r) -> str:
+    t = r.times
+    span = f", t {t[0]:g}..{t[-1]:g} s" if t.size else ""
+    return f"<millipede.Recorder of millipede {r.millipede}: {r.samples} samples x {r.segments} nodes{span}, every {r.every} steps>"
+
+
+World.__repr__ = _world_repr
+World._repr_html_ = _world_html
+Millipede.__repr__ = _millipede_repr
+Recorder.__repr__ = _recorder_repr
+Energy.as_dict = lambda e: {k: getattr(e, k) for k in ("kinetic", "spring", "gravity", "ground", "legs", "total")}
+Energy.as_dict.__doc__ = "The fields as a dict {name: J}: kinetic, spring, gravity, ground, legs, total."
+Energy.__repr__ = lambda e: "<millipede.Energy " + ", ".join(f"{k} {v:.4g}" for k, v in e.as_dict().items()) + " J>"
+
 _pickle.install(_core)
 _spec.install()  # after _pickle: World and Millipede pickle as spec + state
 

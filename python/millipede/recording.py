@@ -48,7 +48,10 @@ _CHANNELS = {
 }
 
 
-@dataclass
+ENERGY_FIELDS = ENERGY_NAMES  # the columns of an energies array [J]: millipede.Energy's fields but total
+
+
+@dataclass(repr=False)
 class Track:
     """One millipede's sampled history. T samples, N sections.
 
@@ -89,6 +92,19 @@ class Track:
         names = np.array(["none", *self.brain_mode_names], dtype=object)
         return names[self.brain_modes + 1]
 
+    @property
+    def energy(self) -> dict[str, np.ndarray]:
+        """The energies by name [J], each (T,): kinetic, spring, gravity, ground, legs (the
+        columns of ``energies``, the fields of :class:`millipede.Energy`) and their total."""
+        d = {k: self.energies[:, i] for i, k in enumerate(ENERGY_FIELDS)}
+        d["total"] = self.energies.sum(axis=1) if self.energies.size else np.zeros(0)
+        return d
+
+    def __repr__(self) -> str:
+        t = self.times
+        span = f", t {t[0]:g}..{t[-1]:g} s" if t.size else ""
+        return f"<Track millipede {self.millipede}: {self.samples} samples x {self.segments} nodes{span}, every {self.every} steps>"
+
     def mode_fractions(self) -> dict[str, float]:
         """Fraction of the samples in each brain mode that occurs (after the first control tick)."""
         modes = self.modes[self.brain_modes >= 0]
@@ -98,7 +114,7 @@ class Track:
         return {str(k): float(c) / modes.size for k, c in zip(names, counts)}
 
 
-@dataclass
+@dataclass(repr=False)
 class Recording:
     """What a run recorded: one :class:`Track` per recorded millipede, the events (dicts with
     time [s], kind, millipede, food, position (x, y) [m]) in the recorded time, the world's
@@ -117,6 +133,118 @@ class Recording:
         if tracks and hasattr(tracks[0], name):
             return getattr(tracks[0], name)
         raise AttributeError(f"Recording has no attribute {name!r}")
+
+    def __repr__(self) -> str:
+        t = self.tracks[0].times if self.tracks else np.zeros(0)
+        span = f", t {t[0]:g}..{t[-1]:g} s" if t.size else ""
+        n = self.tracks[0].segments if self.tracks else 0
+        eaten = len(self.eaten())
+        return (f"<Recording: {len(self.tracks)} millipede(s), {t.size} samples x {n} nodes{span}, "
+                f"{len(self.events)} events ({eaten} ate){', spec' if self.spec else ''}>")
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = "".join(f"<tr><td>{tr.millipede}</td><td>{tr.samples}</td><td>{tr.segments}</td>"
+                       f"<td>{tr.every}</td><td>{html.escape(', '.join(f'{k} {v:.0%}' for k, v in tr.mode_fractions().items()))}</td></tr>"
+                       for tr in self.tracks)
+        return (f"<b>millipede.Recording</b>: {self.duration:g} s, {len(self.events)} events, "
+                f"{len(self.eaten())} eaten<table><tr><th>millipede</th><th>samples</th><th>nodes</th>"
+                f"<th>every [steps]</th><th>brain modes</th></tr>{rows}</table>")
+
+    # -- named data ---------------------------------------------------------------------
+
+    def to_pandas(self) -> dict[str, Any]:
+        """The recording as long (tidy) pandas DataFrames, one row an observation, in a dict:
+
+        - ``"samples"``: time [s], millipede, brain_mode (str), touch_left, touch_right (bool),
+          and the energies [J] kinetic, spring, gravity, ground, legs, total;
+        - ``"nodes"``: time, millipede, node (0 = head), x, y, z [m], vx, vy, vz [m/s],
+          heading [rad];
+        - ``"legs"``: time, millipede, leg (the section, 0 = head's), side ("left"/"right"),
+          angle [rad, + = forward], stance (bool), collisions (cumulative count);
+        - ``"events"``: time, kind, millipede, food, x, y [m] (NaN without a position).
+
+        Units are in ``df.attrs["units"]``."""
+        import pandas as pd
+
+        samples, nodes, legs = [], [], []
+        for tr in self.tracks:
+            T, N = tr.samples, tr.segments
+            e = tr.energy
+            samples.append(pd.DataFrame({
+                "time": tr.times, "millipede": np.full(T, tr.millipede), "brain_mode": tr.modes.astype(str),
+                "touch_left": tr.antenna_touch[:, 0].astype(bool), "touch_right": tr.antenna_touch[:, 1].astype(bool),
+                **{k: e[k] for k in (*ENERGY_FIELDS, "total")}}))
+            nodes.append(pd.DataFrame({
+                "time": np.repeat(tr.times, N), "millipede": np.full(T * N, tr.millipede),
+                "node": np.tile(np.arange(N), T),
+                **{c: tr.positions[:, :, i].reshape(-1) for i, c in enumerate("xyz")},
+                **{f"v{c}": tr.velocities[:, :, i].reshape(-1) for i, c in enumerate("xyz")},
+                "heading": tr.headings.reshape(-1)}))
+            legs.append(pd.DataFrame({
+                "time": np.repeat(tr.times, 2 * N), "millipede": np.full(T * N * 2, tr.millipede),
+                "leg": np.tile(np.repeat(np.arange(N), 2), T), "side": np.tile(["left", "right"], T * N),
+                "angle": tr.leg_angles.reshape(-1), "stance": tr.leg_stance.reshape(-1).astype(bool),
+                "collisions": tr.collisions.reshape(-1)}))
+        ev = pd.DataFrame({
+            "time": [float(e["time"]) for e in self.events], "kind": [e["kind"] for e in self.events],
+            "millipede": [int(e["millipede"]) for e in self.events], "food": [int(e["food"]) for e in self.events],
+            "x": [e["position"][0] if e.get("position") is not None else np.nan for e in self.events],
+            "y": [e["position"][1] if e.get("position") is not None else np.nan for e in self.events]})
+        out = {"samples": pd.concat(samples, ignore_index=True), "nodes": pd.concat(nodes, ignore_index=True),
+               "legs": pd.concat(legs, ignore_index=True), "events": ev}
+        units = {"time": "s", "x": "m", "y": "m", "z": "m", "vx": "m/s", "vy": "m/s", "vz": "m/s", "heading": "rad",
+                 "angle": "rad", **{k: "J" for k in (*ENERGY_FIELDS, "total")}}
+        for df in out.values():
+            df.attrs["units"] = {k: v for k, v in units.items() if k in df.columns}
+        return out
+
+    def to_xarray(self):
+        """The recording as an xarray.Dataset with named dims ``time`` [s], ``millipede``,
+        ``node`` (0 = head), ``leg`` (the section carrying the pair), ``side`` (left,
+        right), ``xyz``: positions [m] and velocities [m/s] (time, millipede, node, xyz),
+        headings [rad] (time, millipede, node), leg_angles [rad], leg_stance, collisions
+        (time, millipede, leg, side), brain_mode (str) and antenna_touch (time, millipede,
+        side), the energies [J] energy_kinetic, ..., energy_legs, energy_total (time,
+        millipede); each variable's ``units`` attribute names its unit. Tracks sampled at
+        other times than the first's are a ValueError; fewer nodes are padded with NaN."""
+        import xarray as xr
+
+        tr0 = self.tracks[0]
+        for tr in self.tracks[1:]:
+            if tr.times.shape != tr0.times.shape or not np.array_equal(tr.times, tr0.times):
+                raise ValueError(f"to_xarray: millipede {tr.millipede} is sampled at other times than millipede "
+                                 f"{tr0.millipede} (every {tr.every} vs {tr0.every} steps): one Dataset needs one time axis")
+        T, M = tr0.samples, len(self.tracks)
+        N = max(tr.segments for tr in self.tracks)
+
+        def stack(name, shape_tail, fill=np.nan, dtype=float):
+            a = np.full((T, M, *shape_tail), fill, dtype=dtype)
+            for j, tr in enumerate(self.tracks):
+                v = getattr(tr, name)
+                a[:, j, : v.shape[1]] = v
+            return a
+
+        dims_n3, dims_l2 = ("time", "millipede", "node", "xyz"), ("time", "millipede", "leg", "side")
+        data = {
+            "positions": (dims_n3, stack("positions", (N, 3)), {"units": "m"}),
+            "velocities": (dims_n3, stack("velocities", (N, 3)), {"units": "m/s"}),
+            "headings": (("time", "millipede", "node"), stack("headings", (N,)), {"units": "rad"}),
+            "leg_angles": (dims_l2, stack("leg_angles", (N, 2)), {"units": "rad", "sign": "+ = forward"}),
+            "leg_stance": (dims_l2, stack("leg_stance", (N, 2), False, bool), {"units": "1 = stance"}),
+            "collisions": (dims_l2, stack("collisions", (N, 2), 0, np.int64), {"units": "count (cumulative)"}),
+            "antenna_touch": (("time", "millipede", "side"),
+                              np.stack([tr.antenna_touch.astype(bool) for tr in self.tracks], axis=1), {"units": "1"}),
+            "brain_mode": (("time", "millipede"), np.stack([tr.modes.astype(str) for tr in self.tracks], axis=1), {}),
+        }
+        for k in (*ENERGY_FIELDS, "total"):
+            data[f"energy_{k}"] = (("time", "millipede"), np.stack([tr.energy[k] for tr in self.tracks], axis=1),
+                                   {"units": "J"})
+        coords = {"time": ("time", tr0.times, {"units": "s"}), "millipede": [tr.millipede for tr in self.tracks],
+                  "node": np.arange(N), "leg": np.arange(N), "side": ["left", "right"], "xyz": ["x", "y", "z"]}
+        return xr.Dataset(data, coords=coords, attrs={"dt": self.meta.get("dt") or np.nan,
+                                                       "version": str(self.meta.get("version", ""))})
 
     @property
     def duration(self) -> float:
