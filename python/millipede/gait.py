@@ -137,10 +137,15 @@ def sweep_run(params: dict, seed: int) -> dict:
     MillipedeParams fields (their defaults otherwise) and optionally ``seconds`` (default
     28), ``dt`` [s] (default WorldParams' dt, recorded every 5 steps; with a dt, every
     10 ms) and ``world``, WorldParams fields for the run (a dict or its JSON text; a dt
-    there counts as ``dt``, which wins over it). Returns the run's figures: coherent, converged_cycles (inf if never), R (the
-    lower side's), lag [cycle/leg, mean of the sides], direct (both sides), lr (median
-    |dphi_LR| [cycle]), duty, freq [Hz], speed_bl_cycle, speed_bl_s, coll_last and
-    coll_all (collisions per leg per cycle over the last 8 cycles, and the whole run)."""
+    there counts as ``dt``, which wins over it). Returns the run's figures under
+    :func:`millipede.analysis.summary`'s names: coherent, converged_cycles (inf if never),
+    R_left, R_right, lag [cycle/leg, mean of the sides], direct (both sides),
+    left_right_median_abs_phase [cycle], duty_factor, frequency_hz,
+    speed_body_lengths_per_cycle, speed_body_lengths_per_s,
+    collisions_per_leg_per_cycle_last and collisions_per_leg_per_cycle (the last 8 cycles,
+    and the whole run); and, deprecated, the old short names with the same values (R = the
+    lower side's R, lr, duty, freq, speed_bl_cycle, speed_bl_s, coll_last, coll_all:
+    :data:`ANALYSIS_NAMES`)."""
     params = dict(params)
     seconds = float(params.pop("seconds", 28.0))
     dt = params.pop("dt", None)
@@ -159,20 +164,33 @@ def sweep_run(params: dict, seed: int) -> dict:
         r = run_gait(p, seed=seed, seconds=seconds, world=WorldParams(dt=dt, **world), every=max(1, round(0.01 / dt)))
     s = r.summary
     sides = [s["lag_left"] or math.nan, s["lag_right"] or math.nan]
-    return {
+    row = {
         "coherent": r.coherent,
         "converged_cycles": r.converged_within,
-        "R": min(s["R_left"] or 0.0, s["R_right"] or 0.0),
+        "R_left": s["R_left"],
+        "R_right": s["R_right"],
         "lag": math.nan if all(math.isnan(x) for x in sides) else float(np.nanmean(sides)),
         "direct": s["direction_left"] == "direct" and s["direction_right"] == "direct",
-        "lr": s["left_right_median_abs_phase"],
-        "duty": s["duty_factor"],
-        "freq": s["frequency_hz"],
-        "speed_bl_cycle": s["speed_body_lengths_per_cycle"],
-        "speed_bl_s": s["speed_body_lengths_per_s"],
-        "coll_last": s["collisions_per_leg_per_cycle_last"],
-        "coll_all": s["collisions_per_leg_per_cycle"],
     }
+    for name in ANALYSIS_NAMES.values():
+        row[name] = s[name]
+    row["R"] = min(s["R_left"] or 0.0, s["R_right"] or 0.0)
+    for old, name in ANALYSIS_NAMES.items():  # the deprecated short names, the same values
+        row[old] = s[name]
+    return row
+
+
+#: sweep_run's old short column names -> analysis.summary's (the ones to use). The short
+#: ones stay in the rows as deprecated aliases (studies and docs/gait.md's tables use them).
+ANALYSIS_NAMES = {
+    "lr": "left_right_median_abs_phase",
+    "duty": "duty_factor",
+    "freq": "frequency_hz",
+    "speed_bl_cycle": "speed_body_lengths_per_cycle",
+    "speed_bl_s": "speed_body_lengths_per_s",
+    "coll_last": "collisions_per_leg_per_cycle_last",
+    "coll_all": "collisions_per_leg_per_cycle",
+}
 
 
 def _slice(h: analysis.GaitHistory, t0: float, t1: float) -> analysis.GaitHistory:

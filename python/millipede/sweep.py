@@ -9,7 +9,8 @@
 dict of lists; the combinations in the grid's order, the last key fastest) and seed. The
 table has one row per run, in that order: the parameters, ``seed``, the run's figures
 (the keys of the dict it returned), ``wall_s`` (the run's wall time [s]) and ``error``
-(None, or "ExceptionType: message" when the run raised: the row is kept, the sweep goes
+(None, or "ExceptionType: message" when the run raised or returned a figure that is not
+a scalar, which is then missing, the row's other figures kept: the row is kept, the sweep goes
 on). It is a pandas DataFrame if pandas is installed, else a list of dicts.
 
 Executors: any ``concurrent.futures.Executor``. None (the default) runs the runs on
@@ -85,19 +86,24 @@ def _call(run: Callable[[dict, int], dict], params: dict, seed: int) -> dict:
             figures, error = {}, f"TypeError: run must return a dict (got {type(figures).__name__})"
         else:
             figures = dict(figures)
+            errors = []
             for name, value in list(figures.items()):
                 if not isinstance(name, str):
-                    error = f"TypeError: figure names must be str (got {name!r})"
+                    errors.append(f"TypeError: figure names must be str (got {name!r})")
+                    del figures[name]
                 elif name in params or name in _RESERVED:
-                    error = f"ValueError: figure {name!r} has the name of a parameter or of a column of the table"
+                    errors.append(f"ValueError: figure {name!r} has the name of a parameter or of a column of "
+                                  f"the table")
+                    del figures[name]
                 else:
                     try:
                         figures[name] = _scalar(value)
                     except TypeError:
-                        error = (f"TypeError: figure {name!r} must be a number, bool, str or None "
-                                 f"(got {type(value).__name__})")
-            if error:
-                figures = {}
+                        # the row stays, with its other figures: this one is missing (None)
+                        figures[name] = None
+                        errors.append(f"TypeError: figure {name!r} must be a number, bool, str or None "
+                                      f"(got {type(value).__name__})")
+            error = "; ".join(errors) or None
     except KeyboardInterrupt:
         raise
     except BaseException as e:  # a failing run is a row, not the end of the sweep (SystemExit too)
@@ -306,7 +312,10 @@ def _table(rows: list[dict], names: list[str]):
         import pandas as pd
     except ImportError:
         return [{c: r.get(c) for c in columns} for r in rows]
-    return pd.DataFrame([{c: r.get(c) for c in columns} for r in rows], columns=columns)
+    frame = pd.DataFrame([{c: r.get(c) for c in columns} for r in rows], columns=columns)
+    # one way for "no error": None (an object column; pandas would make it NaN beside strings)
+    frame["error"] = pd.Series([r.get("error") for r in rows], index=frame.index, dtype=object)
+    return frame
 
 
 def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds, executor: cf.Executor | None = None,
