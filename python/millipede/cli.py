@@ -366,8 +366,8 @@ def _run(args: argparse.Namespace) -> int:
         try:
             video_target = video_path(Path(args.video))
         except ValueError:
-            raise UserError(f"--video {cut(args.video)}: expected a name ending in .mp4 (or .m4v, .mov) or "
-                            f".gif") from None
+            raise UserError(f"--video {cut(args.video)}: a video must end in .mp4 or .gif (or .m4v, "
+                            f".mov)") from None
         if args.video_view == "3d":
             try:
                 import vtk  # noqa: F401
