@@ -1,4 +1,4 @@
-// The legs' arc tangent, sine and cosine (cpp/src/fastmath.hpp) against the C library's.
+// The legs' arc tangent, sine and cosine (cpp/src/util/fastmath.hpp) against the C library's.
 #include <cmath>
 #include <limits>
 #include <random>

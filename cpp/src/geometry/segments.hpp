@@ -1,6 +1,6 @@
 #pragma once
 // The closest points of two segments (Ericson, Real-Time Collision Detection, 5.1.9), in 2D
-// or 3D: one formula for the legs' gaps (legs.cpp) and a segment's distance to a mesh's
+// or 3D: one formula for the legs' gaps (geometry/legs.cpp) and a segment's distance to a mesh's
 // edges (shapes.cpp).
 
 #include <algorithm>

@@ -7,7 +7,7 @@
 
 namespace millipede {
 
-// Stage 1: the obstacles near the body, one broadphase query for its bounding box, grown by
+// Stage near: the obstacles near the body, one broadphase query for its bounding box, grown by
 // the legs' reach and by what a node can travel in a step.
 void find_near(const ObstacleSet& obstacles, double dt, Millipede::Impl& c) {
   c.near_obstacles.clear();

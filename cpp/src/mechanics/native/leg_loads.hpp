@@ -24,7 +24,7 @@ struct LegTerms {
   bool planar = false;          // the hip is off the foot horizontally (H, Kh, Ch defined)
 };
 
-// One foot's return onto the friction cone, as a lane of an interleaved batch (legs.cpp).
+// One foot's return onto the friction cone, as a lane of an interleaved batch (leg_loads.cpp).
 struct ReturnLane {
   Eigen::Vector2d T, e0, e1, F;
   double cap, b0, b1, t0, t1, lo, hi, l, f0, f1, d0, d1;

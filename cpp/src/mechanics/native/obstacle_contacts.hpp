@@ -23,7 +23,7 @@ namespace millipede {
 // the obstacle), or withhold one that the node does not leave (a leg then goes into the
 // obstacle, step after step). Each is kept here with what it adds to the loads, so that
 // after the solve one whose end-of-step force would pull is taken out of the loads, one
-// that ends in contact is put in, and the step solved again (mechanics_native.cpp). Sized
+// that ends in contact is put in, and the step solved again (native.cpp). Sized
 // once (reserve): an entry past the capacity is not kept (its contact stays as the
 // prediction decided).
 struct SpeculativeContact {
