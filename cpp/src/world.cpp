@@ -58,6 +58,58 @@ const Millipede& World::millipede(int index) const {
   return *impl_->creatures[static_cast<std::size_t>(index)];
 }
 
+namespace {
+
+// The largest body the Bullet backend takes: sections [20000: added in ~25 s, a step ~1 s].
+constexpr int kMaxBulletSegments = 20000;
+
+std::string shape_kind(const Shape& s) {
+  if (std::holds_alternative<Box>(s)) return "box";
+  if (std::holds_alternative<Sphere>(s)) return "sphere";
+  if (std::holds_alternative<Cylinder>(s)) return "cylinder";
+  return "mesh";
+}
+
+std::string point(const Eigen::Vector3d& x) {
+  return "(" + check::show(x.x()) + ", " + check::show(x.y()) + ", " + check::show(x.z()) + ")";
+}
+
+// A placement that would put a node's centre inside an obstacle is refused, naming the obstacle: its contact would throw the body out at metres a second (a
+// body placed into a box reached 4.67 m/s in one step). (Legs that start in an obstacle are
+// the rules' to free: a planted leg pushed into one lifts off, MODEL.md 3.)
+void check_clear_of_obstacles(const ObstacleSet& obstacles, const Millipede::Impl& c) {
+  if (obstacles.size() == 0) return;
+  auto refuse = [&](int owner, int k, const Eigen::Vector3d& x) {
+    check::fail("position",
+                "puts the millipede into obstacle " + std::to_string(owner) + " (a " +
+                    shape_kind(obstacles.shape(owner)) + "): node " + std::to_string(k) + " at " + point(x) +
+                    " is inside it; place it clear of it",
+                "(" + check::show(c.placement.x) + ", " + check::show(c.placement.y) + ")");
+  };
+  std::vector<int> near;
+  for (int k = 0; k < c.model.n; ++k) {
+    const Eigen::Vector3d& x = c.state.x[static_cast<std::size_t>(k)];
+    obstacles.query_box(x.array() - c.model.radius, x.array() + c.model.radius, near);
+    for (int id : near) {
+      Eigen::Vector3d n;
+      const int owner = obstacles.owner(id);
+      // (the node's centre inside: a sphere that only overlaps the surface is a contact the
+      // penalty takes, as in any step; closed meshes below)
+      if (obstacles.is_triangle(id) || !(obstacles.distance(id, x, n) < 0.0)) continue;
+      refuse(owner, k, x);
+    }
+    // a closed mesh holds a node deep inside it far from every one of its triangles
+    for (int owner = 0; owner < obstacles.size(); ++owner) {
+      if (!std::holds_alternative<Mesh>(obstacles.shape(owner)) || !obstacles.closed(owner)) continue;
+      Eigen::Vector3d q;
+      if (obstacles.inside_depth(owner, x, q) > 0.0) refuse(owner, k, x);
+    }
+  }
+}
+
+
+}  // namespace
+
 Millipede& World::add_millipede(const MillipedeParams& params, const Placement& placement) {
   UseGuard guard(impl_->user, "World.add_millipede");
   params.validate();
@@ -65,6 +117,13 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   check::in_range("position[1]", placement.y, -kMaxCoordinate, kMaxCoordinate);
   check::in_range("heading", placement.heading, -kMaxCoordinate, kMaxCoordinate);
   if (placement.height) check::in_range("height", *placement.height, -kMaxCoordinate, kMaxCoordinate);
+  if (impl_->params.backend == Backend::bullet && params.segments > kMaxBulletSegments) {
+    check::fail("MillipedeParams.segments",
+                "must be at most " + std::to_string(kMaxBulletSegments) +
+                    " under WorldParams.backend 'bullet' (3 Bullet bodies and 2 hinges a section, in one "
+                    "broadphase whose insertion of a long body grows faster than its length)",
+                std::to_string(params.segments));
+  }
   if (params.foot_slip == FootSlip::coulomb && impl_->params.backend != Backend::native) {
     check::fail("MillipedeParams.foot_slip",
                 "'coulomb' is a law of the native mechanics (under WorldParams.backend 'bullet' the feet are "
@@ -106,6 +165,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
                   "(" + check::show(placement.x) + ", " + check::show(placement.y) + ")");
     }
   }
+  check_clear_of_obstacles(impl_->obstacles, *c);
   init_legs(c->legs, c->state, impl_->ground, placement.random_legs ? &impl_->rng : nullptr, c->leg_state);
   c->brain = BrainModel::from_params(params, placement.brain);
   c->brain_state.home[0] = c->state.x[0].x();  // home: where it was placed

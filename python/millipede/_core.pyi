@@ -442,6 +442,8 @@ class Energy:
     @property
     def total(self) -> float:
         """kinetic + spring + gravity + ground [J]."""
+    def as_dict(self) -> dict[str, float]:
+        """The fields as a dict {name: J}: kinetic, spring, gravity, ground, legs, total."""
 
 class Profile:
     """Where World.step's time went (like Box2D's b2Profile): seconds of the steady clock

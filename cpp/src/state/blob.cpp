@@ -135,9 +135,10 @@ void get_part(BlobReader& r, LegState& l, const std::string& at) {
   }
   expect(at, "objective", std::size_t(-1), l.objective, kFinite, "must be finite");
   expect(at, "backward", std::size_t(-1), l.backward, kBool, "must be 0 or 1");
-  auto speed = [](double v) { return v >= 0.0 && v <= 1000.0; };
-  expect(at, "push_speed", std::size_t(-1), l.push_speed, speed, "must be in [0, 1000] rad/s");
-  expect(at, "swing_speed", std::size_t(-1), l.swing_speed, speed, "must be in [0, 1000] rad/s");
+  // (finite and >= 0 here; read_creatures bounds them by the creature's own gear sum)
+  auto speed = [](double v) { return v >= 0.0 && std::isfinite(v); };
+  expect(at, "push_speed", std::size_t(-1), l.push_speed, speed, "must be finite and >= 0 rad/s");
+  expect(at, "swing_speed", std::size_t(-1), l.swing_speed, speed, "must be finite and >= 0 rad/s");
 }
 void get_part(BlobReader& r, BrainState& b, const std::string& where) {
   BrainState::each(b, [&](auto& v) { v = r.get<std::decay_t<decltype(v)>>(); });
@@ -352,6 +353,14 @@ std::vector<CreatureState> read_creatures(BlobReader& in, World::Impl& w, std::s
     const std::string where = "millipede " + std::to_string(k) + ": ";
     staged.push_back(c.now);
     CreatureState::visit(staged.back(), [&](const char* name, auto& part) { get_part(in, part, where + name); });
+    // the gear: what Millipede::set_gear can make of this creature's push_speed + swing_speed
+    // (each part of their sum; set_gear rounds, so with a relative 1e-12)
+    const double most = c.legs.gear_sum * (1.0 + 1e-12);
+    const LegState& legs = staged.back().legs;
+    expect(where + "legs.", "push_speed", std::size_t(-1), legs.push_speed, [&](double v) { return v <= most; },
+           ("must be at most push_speed + swing_speed = " + check::show(c.legs.gear_sum) + " rad/s").c_str());
+    expect(where + "legs.", "swing_speed", std::size_t(-1), legs.swing_speed, [&](double v) { return v <= most; },
+           ("must be at most push_speed + swing_speed = " + check::show(c.legs.gear_sum) + " rad/s").c_str());
     const std::int32_t mode = staged.back().brain.mode;
     if (mode < -1 || mode >= 3 + static_cast<int>(c.user_modes.size())) {
       throw std::invalid_argument("state: the blob's brain mode " + std::to_string(mode) +

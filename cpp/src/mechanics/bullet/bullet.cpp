@@ -11,8 +11,8 @@ class BulletBackend final : public Mechanics {
  public:
   explicit BulletBackend(const Scene& scene) : bullet_(*scene.params, *scene.ground), dt_(scene.params->dt) {}
   void add_obstacle(const Shape& shape) override { bullet_.add_obstacle(shape); }
-  void add_body(const BodyIn& in, const BodyOut&) override {
-    bullet_.add_body(*in.model, *in.legs);
+  void add_body(const BodyIn& in, const BodyOut& out) override {
+    bullet_.add_body(*in.model, *in.legs, *out.state);
     steps_.emplace_back();
   }
   void step(int first, int count, const BodyIn* in, BodyOut* out) override;

@@ -120,13 +120,21 @@ struct BulletMechanics::Impl {
   int contacts = 0;
 
   ~Impl() {
-    // joints and bodies leave the world before they are destroyed
-    for (auto& c : creatures) {
-      for (auto& h : c->hinges) world->removeConstraint(h.get());
-      for (auto& b : c->leg_bodies) world->removeRigidBody(b.get());
-      for (auto& b : c->nodes) world->removeRigidBody(b.get());
+    // Bullet takes an object out of its broadphase in time proportional to all the
+    // broadphase's pairs (btHashedOverlappingPairCache::removeOverlappingPairsContainingProxy),
+    // and a joint out of the world in time proportional to all its joints: a large world taken
+    // apart object by object is quadratic in its size (a 2000-section body: 3.5 s; 10^4:
+    // minutes). The pairs are removed first, each in constant time, last first (freeing their
+    // algorithms and contact manifolds); the world then destroys the objects' broadphase
+    // proxies with no pair left to look through, and the joints and bodies (which the world
+    // does not own) are destroyed after it.
+    btOverlappingPairCache* cache = broadphase->getOverlappingPairCache();
+    btBroadphasePairArray& pairs = cache->getOverlappingPairArray();
+    while (pairs.size() > 0) {
+      const btBroadphasePair& last = pairs[pairs.size() - 1];
+      cache->removeOverlappingPair(last.m_pProxy0, last.m_pProxy1, dispatcher.get());
     }
-    for (auto& s : statics) world->removeCollisionObject(s.get());
+    world.reset();
   }
 
   void add_static(std::unique_ptr<btCollisionShape> shape, const btTransform& pose, Role role) {
@@ -277,8 +285,17 @@ void BulletMechanics::add_obstacle(const Shape& shape) {
   }
 }
 
-int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
+int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs, const BodyState& state) {
   Impl& m = *impl_;
+  // the broadphase finds the new bodies' pairs at the next step, not as each is added: added
+  // one by one, each would be tested against the tree at once (quadratic in a long body's
+  // size: a 10^4-section body took 12 s to add)
+  struct Deferred {
+    btDbvtBroadphase& b;
+    bool was;
+    ~Deferred() { b.m_deferedcollide = was; }
+  } deferred{*m.broadphase, m.broadphase->m_deferedcollide};
+  m.broadphase->m_deferedcollide = true;
   auto c = std::make_unique<Creature>();
   const int id = static_cast<int>(m.creatures.size());
   c->model = model;
@@ -307,6 +324,10 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
     b->setUserIndex(kNode);
     b->setUserIndex2(id);
     b->setUserIndex3(i);
+    // where the body is, before the broadphase sees it: bodies all added at the origin would
+    // all overlap, N^2 / 2 pairs for the broadphase to make and then drop (quadratic in N)
+    b->setWorldTransform(btTransform(yaw(state.heading[static_cast<std::size_t>(i)]),
+                                     bt(state.x[static_cast<std::size_t>(i)])));
     m.world->addRigidBody(b.get(), kGroupNode, kGroupGround | kGroupObstacle | kGroupNode);
     c->nodes.push_back(std::move(b));
   }
@@ -342,7 +363,7 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
         b->setUserIndex(kLeg);
         b->setUserIndex2(id);
         b->setUserIndex3(2 * i + s);
-        b->setWorldTransform(c->leg_rest[s]);
+        b->setWorldTransform(c->nodes[static_cast<std::size_t>(i)]->getWorldTransform() * c->leg_rest[s]);
         m.world->addRigidBody(b.get(), kGroupLeg, kGroupGround | kGroupObstacle);
         // the hinge: in the node's frame at the hip, its z axis the vertical, its x axis the
         // leg's sideways direction at theta = 0; the same frame in the leg's

@@ -74,8 +74,9 @@ class BulletMechanics {
 
   // Adds a static obstacle (a valid shape).
   void add_obstacle(const Shape& shape);
-  // Adds a millipede's bodies; returns its index (0, 1, ... in order).
-  int add_body(const BodyModel& model, const LegModel& legs);
+  // Adds a millipede's bodies, posed as `state` places them (its nodes; its legs at theta =
+  // 0): returns its index (0, 1, ... in order).
+  int add_body(const BodyModel& model, const LegModel& legs, const BodyState& state);
   // One Bullet step of every millipede added (bodies[i] is millipede i, count all of them).
   void step(double dt, BulletBodyStep* bodies, int count);
   // Contact points in the last step (diagnostics).
