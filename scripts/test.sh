@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test: installs what is needed, builds the C++ library and its Catch2 tests, runs
 # them with ctest, installs the wheel with every extra into a fresh venv and builds
-# examples/cpp against it (scripts/test_pip_install.sh), then runs the Python tests with pytest.
+# examples/cpp against it (scripts/test_pip_install.sh), runs the Python tests with pytest,
+# then builds the documentation site with warnings as errors (scripts/docs.sh).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
 log "building the C++ library, tests, benchmarks and examples (build/cpp)"
@@ -15,3 +16,5 @@ PY="$VENV/bin/python" bash "$ROOT/scripts/test_pip_install.sh"
 log "Python tests (pytest)"
 cd "$ROOT"
 python -m pytest "$@"
+log "documentation site (scripts/docs.sh: Sphinx, the gallery executed, warnings as errors)"
+MILLIPEDE_VENV="$VENV" bash "$ROOT/scripts/docs.sh"
