@@ -234,3 +234,24 @@ def test_a_contact_its_node_does_not_reach_leaves_the_step_as_without_the_obstac
     # a wall the node does reach stops it at its face
     travel, _, x = _head_step(dt, 0.5 * free)
     assert travel < 0.5 * free + 1e-3 and np.abs(x - alone).max() > 0.2 * free
+
+
+@pytest.mark.parametrize("fraction", [0.8, 0.85, 0.9, 0.95])
+def test_an_obstacle_near_the_antennas_tip_is_touched_at_its_distance(fraction):
+    # a sphere on the left antenna's axis whose surface the antenna (a capsule of antenna_radius)
+    # meets at `fraction` of its length: touched, at that distance along it; the right one not
+    p = mp.MillipedeParams()
+    w = mp.World(mp.WorldParams(seed=0))
+    L, r, a = p.antenna_length, p.antenna_radius, p.antenna_angle
+    head_z = p.standing_height
+    rs = 0.004
+    d = fraction * L + r + rs  # the centre's distance from the head, along the axis
+    w.add_obstacle(mp.Sphere(center=(d * np.cos(a), d * np.sin(a), head_z), radius=rs))
+    m = w.add_millipede(p, position=(0.0, 0.0), heading=0.0)
+    assert np.allclose(np.array(m.positions)[0], (0.0, 0.0, head_z))  # the axis through the centre
+    w.step(1)  # (a control tick: perception on the state at the start of the step, as placed)
+    touch, dist = m.perception.touch, m.perception.touch_distance
+    assert touch == (True, False)
+    # (the march along the axis stops within 1e-7 m of the contact)
+    assert dist[0] == pytest.approx(fraction * L, abs=1e-6)
+    assert dist[1] == L
