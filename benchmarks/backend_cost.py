@@ -27,8 +27,27 @@ import millipede as mp
 CONFIGS = [("native implicit", "native", "implicit"), ("native explicit", "native", "explicit")]
 if "bullet" in mp.backends():
     CONFIGS.append(("bullet", "bullet", "implicit"))
-GRID = [2.5e-4, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 4e-3, 5e-3, 6e-3, 8e-3, 1e-2, 1.5e-2, 2e-2, 3e-2, 5e-2,
-        0.1, 0.2, 0.5, 1.0]
+GRID = [
+    2.5e-4,
+    5e-4,
+    1e-3,
+    1.5e-3,
+    2e-3,
+    3e-3,
+    4e-3,
+    5e-3,
+    6e-3,
+    8e-3,
+    1e-2,
+    1.5e-2,
+    2e-2,
+    3e-2,
+    5e-2,
+    0.1,
+    0.2,
+    0.5,
+    1.0,
+]
 
 
 def world(backend, integrator, dt, seed=0):
@@ -95,8 +114,10 @@ def main(argv=None):
     ex = limits.get("native explicit")
     if ex:
         ok = stable("native", "implicit", 100 * ex, walk)
-        print(f"\nnative implicit at 100 x explicit's limit (dt = {100 * ex * 1e3:g} ms): "
-              f"{'stable' if ok else 'NOT stable'}")
+        print(
+            f"\nnative implicit at 100 x explicit's limit (dt = {100 * ex * 1e3:g} ms): "
+            f"{'stable' if ok else 'NOT stable'}"
+        )
 
 
 if __name__ == "__main__":

@@ -75,8 +75,10 @@ def main(argv=None):
     def line(name, f):
         print(f"| {name} | " + " | ".join(f(by[b]) for b in backends) + " |")
 
-    line("success (R >= 0.9, direct, within 20 cycles)",
-         lambda rs: f"{sum(r['coherent'] and r['direct'] and r['converged_cycles'] <= 20 for r in rs)}/{len(rs)}")
+    line(
+        "success (R >= 0.9, direct, within 20 cycles)",
+        lambda rs: f"{sum(r['coherent'] and r['direct'] and r['converged_cycles'] <= 20 for r in rs)}/{len(rs)}",
+    )
     line("median cycles to converge", lambda rs: f"{_median(rs, 'converged_cycles'):.2f}")
     line("median R (worse side, last 8 cycles)", lambda rs: f"{_median(rs, 'R'):.3f}")
     line("median lag (fraction of a cycle)", lambda rs: f"{_median(rs, 'lag'):.3f}")

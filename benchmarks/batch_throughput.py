@@ -48,9 +48,11 @@ def main(argv=None):
         a.worlds, a.seconds, a.repeats = 4, 1.0, 1
     counts = [int(t) for t in a.threads.split(",")]
     load0 = os.getloadavg()
-    print(f"millipede {mp.__version__} batch throughput: {a.worlds} {a.scene} worlds x {a.seconds:g} s, "
-          f"{os.cpu_count()} cores ({platform.processor() or platform.machine()}), load average before "
-          f"{load0[0]:.2f} / {load0[1]:.2f} / {load0[2]:.2f}")
+    print(
+        f"millipede {mp.__version__} batch throughput: {a.worlds} {a.scene} worlds x {a.seconds:g} s, "
+        f"{os.cpu_count()} cores ({platform.processor() or platform.machine()}), load average before "
+        f"{load0[0]:.2f} / {load0[1]:.2f} / {load0[2]:.2f}"
+    )
     best = {t: float("inf") for t in counts}
     cpu = {t: 0.0 for t in counts}
     states = {}
@@ -68,15 +70,21 @@ def main(argv=None):
             print(f"  repeat {r + 1}, {t} thread(s): {wall:.2f} s", flush=True)
     load1 = os.getloadavg()
     print()
-    print("| threads | wall [s] (best of repeats) | worlds x simulated s per wall s | vs 1 thread "
-          "| cores busy (CPU s / wall s) |")
+    print(
+        "| threads | wall [s] (best of repeats) | worlds x simulated s per wall s | vs 1 thread "
+        "| cores busy (CPU s / wall s) |"
+    )
     print("|---|---|---|---|---|")
     base = best[counts[0]]
     for t in counts:
-        print(f"| {t} | {best[t]:.2f} | {a.worlds * a.seconds / best[t]:.1f} | {base / best[t]:.2f}x "
-              f"| {cpu[t] / best[t]:.2f} |")
-    print(f"\nevery world's state bitwise the same on {', '.join(map(str, counts))} thread(s); "
-          f"load average after {load1[0]:.2f} / {load1[1]:.2f} / {load1[2]:.2f}")
+        print(
+            f"| {t} | {best[t]:.2f} | {a.worlds * a.seconds / best[t]:.1f} | {base / best[t]:.2f}x "
+            f"| {cpu[t] / best[t]:.2f} |"
+        )
+    print(
+        f"\nevery world's state bitwise the same on {', '.join(map(str, counts))} thread(s); "
+        f"load average after {load1[0]:.2f} / {load1[1]:.2f} / {load1[2]:.2f}"
+    )
 
 
 if __name__ == "__main__":

@@ -16,19 +16,17 @@
 
 #include <Eigen/Dense>
 
-#include "state/body.hpp"
 #include "mechanics/native/contacts.hpp"
 #include "mechanics/native/integrators.hpp"
 #include "scenes.hpp"
+#include "state/body.hpp"
 
 using namespace millipede;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Time World::step (the real path: loads, integrate, headings, checks) per node-step [ns].
 // bending: the default bending stiffness (else the paper's body, k_b = 0), taken into the
@@ -115,9 +113,8 @@ double dense_inverse_ns(int n, double budget_s, double& max_diff) {
   dense_step(dense);
   max_diff = 0.0;
   for (int i = 0; i < n; ++i) {
-    max_diff = std::max(max_diff, (dense.x[static_cast<std::size_t>(i)] - thomas.x[static_cast<std::size_t>(i)])
-                                      .cwiseAbs()
-                                      .maxCoeff());
+    max_diff = std::max(
+        max_diff, (dense.x[static_cast<std::size_t>(i)] - thomas.x[static_cast<std::size_t>(i)]).cwiseAbs().maxCoeff());
   }
   int steps = 0;
   const auto t0 = Clock::now();
@@ -198,8 +195,9 @@ int main(int argc, char** argv) {
   const int sizes[] = {10, 100, 1000, 10000, 100000};
   std::map<std::pair<int, int>, double> free_ns;
   for (bool on_ground : {false, true}) {
-    std::printf("%s\n", on_ground ? "body resting on the ground (gravity, contacts and friction at every node), dt = 1 ms"
-                                  : "free chain (no gravity, no ground), dt = 1 ms");
+    std::printf("%s\n", on_ground
+                            ? "body resting on the ground (gravity, contacts and friction at every node), dt = 1 ms"
+                            : "free chain (no gravity, no ground), dt = 1 ms");
     std::printf("%8s %14s %16s %12s %16s\n", "N", "implicit", "implicit_scalar", "explicit",
                 on_ground ? "" : "dense inverse");
     std::printf("%8s %14s %16s %12s %16s\n", "", "ns/node-step", "ns/node-step", "ns/node-step",
@@ -209,7 +207,9 @@ int main(int argc, char** argv) {
       for (Integrator integrator : all) {
         const double ns = ns_per_node_step(integrator, n, on_ground, budget);
         if (!on_ground) free_ns[{static_cast<int>(integrator), n}] = ns;
-        std::printf(" %*.1f", integrator == Integrator::implicit_scalar ? 16 : (integrator == Integrator::implicit ? 14 : 12), ns);
+        std::printf(" %*.1f",
+                    integrator == Integrator::implicit_scalar ? 16 : (integrator == Integrator::implicit ? 14 : 12),
+                    ns);
         std::fflush(stdout);
       }
       if (!on_ground && n <= 1000) {
@@ -251,8 +251,8 @@ int main(int argc, char** argv) {
   std::printf("%18s", "c =");
   for (double c : multiples) std::printf(" %7g", c);
   std::printf("\n");
-  for (Integrator integrator : {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar,
-                                 Integrator::explicit_euler}) {
+  for (Integrator integrator :
+       {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar, Integrator::explicit_euler}) {
     std::printf("%18s", to_string(integrator));
     for (double c : multiples) std::printf(" %7s", stability(integrator, c));
     std::printf("\n");

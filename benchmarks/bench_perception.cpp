@@ -152,9 +152,10 @@ int main(int argc, char** argv) {
   const int fields = quick ? 2 : 8;
   const double seconds = quick ? 5.0 : 30.0;
   const Scene scene = default_scene(fields, seconds, false);
-  std::printf("\ndefault scene (50 obstacles, 10 food, control period %g s), %d fields x %g s: %.0fx real time "
-              "(fields %.0fx-%.0fx), %zu food eaten\n",
-              WorldParams{}.control_period, fields, seconds, scene.real_time, scene.slowest, scene.fastest, scene.eaten);
+  std::printf(
+      "\ndefault scene (50 obstacles, 10 food, control period %g s), %d fields x %g s: %.0fx real time "
+      "(fields %.0fx-%.0fx), %zu food eaten\n",
+      WorldParams{}.control_period, fields, seconds, scene.real_time, scene.slowest, scene.fastest, scene.eaten);
   // the accuracy lever (implicit_bending, foot_slip coulomb; docs/gait.md)
   const struct {
     double dt;
@@ -162,10 +163,11 @@ int main(int argc, char** argv) {
   } levers[] = {{8e-3, false}, {10e-3, false}, {12e-3, false}, {12e-3, true}};
   for (const auto& l : levers) {
     const Scene lever = default_scene(fields, seconds, false, l.dt, l.midstep);
-    std::printf("the same scene with the accuracy lever (implicit_bending, foot_slip coulomb%s) at dt %g ms: %.0fx "
-                "real time (fields %.0fx-%.0fx), %zu food eaten; %.2fx the default, this run\n",
-                l.midstep ? ", rule_timing midstep" : "", 1e3 * l.dt, lever.real_time, lever.slowest, lever.fastest,
-                lever.eaten, lever.real_time / scene.real_time);
+    std::printf(
+        "the same scene with the accuracy lever (implicit_bending, foot_slip coulomb%s) at dt %g ms: %.0fx "
+        "real time (fields %.0fx-%.0fx), %zu food eaten; %.2fx the default, this run\n",
+        l.midstep ? ", rule_timing midstep" : "", 1e3 * l.dt, lever.real_time, lever.slowest, lever.fastest,
+        lever.eaten, lever.real_time / scene.real_time);
     std::fflush(stdout);
   }
   // the same millipedes walking in the open, no brain: what the scene costs beyond the walk
@@ -180,15 +182,17 @@ int main(int argc, char** argv) {
     w.add_millipede(MillipedeParams{}, pl);
     open_wall += seconds_of(w, static_cast<std::int64_t>(seconds / wp.dt));
   }
-  std::printf("the same starts walking in the open (no obstacles, no brain): %.0fx real time; the scene costs "
-              "%.2fx the walk\n",
-              fields * seconds / open_wall, fields * seconds / scene.real_time / open_wall);
+  std::printf(
+      "the same starts walking in the open (no obstacles, no brain): %.0fx real time; the scene costs "
+      "%.2fx the walk\n",
+      fields * seconds / open_wall, fields * seconds / scene.real_time / open_wall);
   if (scene_only) return 0;
   // the same fields with every obstacle a triangle mesh of it: the pieces' broadphase
   const Scene meshes = default_scene(fields, seconds, true);
-  std::printf("the same scene, its obstacles as triangle meshes (%d triangles a field): %.0fx real time (fields "
-              "%.0fx-%.0fx), %zu food eaten; %.2fx the cost of the shapes\n",
-              meshes.triangles, meshes.real_time, meshes.slowest, meshes.fastest, meshes.eaten,
-              scene.real_time / meshes.real_time);
+  std::printf(
+      "the same scene, its obstacles as triangle meshes (%d triangles a field): %.0fx real time (fields "
+      "%.0fx-%.0fx), %zu food eaten; %.2fx the cost of the shapes\n",
+      meshes.triangles, meshes.real_time, meshes.slowest, meshes.fastest, meshes.eaten,
+      scene.real_time / meshes.real_time);
   return 0;
 }

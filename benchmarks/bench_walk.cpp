@@ -10,10 +10,10 @@
 //     profiler
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 
 #include <cmath>
 #include <random>
@@ -129,12 +129,18 @@ void print_profile(const Profile& p, const Profile* vs = nullptr, const char* vs
     double s;
   };
   auto rows_of = [](const Profile& q) {
-    return std::vector<Row>{{"0 control", q.control},          {"1 near", q.near},
-                            {"2 legs", q.legs},                {"3 mechanics", q.mechanics},
-                            {"  3a loads", q.loads},           {"  3b solve", q.solve},
-                            {"  3c update", q.update},         {"  (3 between bodies, rest)", q.mechanics - q.loads - q.solve - q.update},
-                            {"4 headings", q.headings},        {"5 check and backups", q.check},
-                            {"6 legless headings", q.legless}, {"eating, recorders", q.other},
+    return std::vector<Row>{{"0 control", q.control},
+                            {"1 near", q.near},
+                            {"2 legs", q.legs},
+                            {"3 mechanics", q.mechanics},
+                            {"  3a loads", q.loads},
+                            {"  3b solve", q.solve},
+                            {"  3c update", q.update},
+                            {"  (3 between bodies, rest)", q.mechanics - q.loads - q.solve - q.update},
+                            {"4 headings", q.headings},
+                            {"5 check and backups", q.check},
+                            {"6 legless headings", q.legless},
+                            {"eating, recorders", q.other},
                             {"(loop, not in a stage)", q.step - q.control - q.near - q.legs - q.mechanics - q.headings -
                                                            q.check - q.legless - q.other},
                             {"step", q.step}};
@@ -151,7 +157,8 @@ void print_profile(const Profile& p, const Profile* vs = nullptr, const char* vs
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const bool last = i + 1 == rows.size();
     if (last && !vs) {
-      std::printf("    %-30s %8.3f us/step (wall, %lld steps)\n", "step", p.step * per, static_cast<long long>(p.steps));
+      std::printf("    %-30s %8.3f us/step (wall, %lld steps)\n", "step", p.step * per,
+                  static_cast<long long>(p.steps));
     } else if (!vs) {
       std::printf("    %-30s %8.3f us/step %6.1f%%\n", rows[i].name, rows[i].s * per, 100.0 * rows[i].s / p.step);
     } else {
@@ -167,9 +174,10 @@ void print_profile(const Profile& p, const Profile* vs = nullptr, const char* vs
 void print_crowd(bool quick) {
   // every count over the same steps of the walk, ~1000 creatures in all (crowd_cost)
   const std::int64_t warm = quick ? 60 : 250, steps = quick ? 30 : 100;
-  std::printf("\nmany creatures in one world (brains on, 0.4 m apart; steps %lld-%lld of the walk, ~1000 "
-              "creatures a count; thread CPU time, best of %d, this run):\n",
-              static_cast<long long>(warm), static_cast<long long>(warm + steps), quick ? 1 : 3);
+  std::printf(
+      "\nmany creatures in one world (brains on, 0.4 m apart; steps %lld-%lld of the walk, ~1000 "
+      "creatures a count; thread CPU time, best of %d, this run):\n",
+      static_cast<long long>(warm), static_cast<long long>(warm + steps), quick ? 1 : 3);
   std::printf("%10s %22s %14s\n", "creatures", "us per creature-step", "vs one alone");
   double one = 0.0;
   const int repeats = quick ? 1 : 3;  // the best of: the same work each time, slowed only by what else runs
@@ -218,16 +226,18 @@ int main(int argc, char** argv) {
       const bool midstep = a + 1 < argc && std::strcmp(argv[a + 1], "midstep") == 0;
       if (midstep) ++a;
       const Result r = run(integrator, dt, quick ? 5.0 : 30.0, true, true, true, Lever{true, true, midstep});
-      std::printf("%s, implicit_bending, foot_slip coulomb%s, dt %g: %.0fx real time (CPU), %.3f us/step, "
-                  "head x %.17g m\n",
-                  to_string(integrator), midstep ? ", rule_timing midstep" : "", dt, r.cpu_real_time_factor,
-                  1e6 / r.cpu_steps_per_s, r.head_x);
+      std::printf(
+          "%s, implicit_bending, foot_slip coulomb%s, dt %g: %.0fx real time (CPU), %.3f us/step, "
+          "head x %.17g m\n",
+          to_string(integrator), midstep ? ", rule_timing midstep" : "", dt, r.cpu_real_time_factor,
+          1e6 / r.cpu_steps_per_s, r.head_x);
       print_profile(r.profile);
       return 0;
     } else {
-      std::fprintf(stderr,
-                   "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT [midstep]] [--crowd] "
-                   "[--crowd-of N [TOTAL]]\n");
+      std::fprintf(
+          stderr,
+          "usage: bench_walk [--quick] [--only INTEGRATOR DT] [--lever-only INTEGRATOR DT [midstep]] [--crowd] "
+          "[--crowd-of N [TOTAL]]\n");
       return 2;
     }
   }
@@ -261,8 +271,9 @@ int main(int argc, char** argv) {
   // solve and the feet's Coulomb slide the walking speed holds within 2% of its dt -> 0 value
   // to dt = 10 ms (50 starts; 12 ms +2.1% in body lengths a cycle). Each row the best of 5
   // runs, thread CPU time, in this run.
-  std::printf("\nthe accuracy lever: implicit_bending and foot_slip \"coulomb\" (speed within 2%% to 10 ms; "
-              "docs/gait.md); best of 5, thread CPU:\n");
+  std::printf(
+      "\nthe accuracy lever: implicit_bending and foot_slip \"coulomb\" (speed within 2%% to 10 ms; "
+      "docs/gait.md); best of 5, thread CPU:\n");
   auto best = [&](Integrator integrator, double dt, Lever lever) {
     Result b{};
     for (int rep = 0; rep < 5; ++rep) {
@@ -320,10 +331,11 @@ int main(int argc, char** argv) {
   const Result on = run(Integrator::implicit, dt, seconds, true, true, true);
   std::printf("\nWorld::profile of the walking run (implicit, dt = %g s):\n", dt);
   print_profile(on.profile);
-  std::printf("  timers off: %.3f us/step (%.0fx real time), on: %.3f us/step (%.0fx), by thread CPU time: "
-              "the timers cost %+.1f%%\n",
-              1e6 / off.cpu_steps_per_s, off.cpu_real_time_factor, 1e6 / on.cpu_steps_per_s, on.cpu_real_time_factor,
-              100.0 * (off.cpu_steps_per_s / on.cpu_steps_per_s - 1.0));
+  std::printf(
+      "  timers off: %.3f us/step (%.0fx real time), on: %.3f us/step (%.0fx), by thread CPU time: "
+      "the timers cost %+.1f%%\n",
+      1e6 / off.cpu_steps_per_s, off.cpu_real_time_factor, 1e6 / on.cpu_steps_per_s, on.cpu_real_time_factor,
+      100.0 * (off.cpu_steps_per_s / on.cpu_steps_per_s - 1.0));
   print_crowd(quick);
   return 0;
 }

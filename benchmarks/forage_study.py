@@ -40,7 +40,6 @@ import numpy as np
 import millipede as mp
 from millipede import meshes, scenes
 
-
 # The paper's obstacle rule alone (MODEL.md 7): turn away from the touching side while an
 # antenna touches; no wall following, no backing up, no stuck detector.
 PAPER_BRAIN = {"follow_walls": False, "back_off_distance": 0.0, "stuck_distance": 0.0}
@@ -55,8 +54,7 @@ def _field(seed, with_food=True, antenna=None, dt=None, brain=None, rocks=False,
     kw = {**(base or {}), **(brain or {})}
     if antenna is not None:
         kw["antenna_length"] = antenna
-    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt, params=mp.MillipedeParams(**kw), rocks=rocks,
-                      world=world)
+    w = scenes.forage(obstacles=30, food=0, seed=seed, dt=dt, params=mp.MillipedeParams(**kw), rocks=rocks, world=world)
     rng = np.random.default_rng(1000 + seed)
     if with_food:
         for _ in range(100):  # food in the open, 0.3-0.45 m away
@@ -134,8 +132,13 @@ def _food_run(params, seed):
         node, leg = max(node, d[0]), max(leg, d[1])
         if w.events:
             break
-    return {"time": w.events[0].time if w.events else None, "node": node, "leg": leg,
-            "hits": m.obstacle_hits, "smelled": smelled}
+    return {
+        "time": w.events[0].time if w.events else None,
+        "node": node,
+        "leg": leg,
+        "hits": m.obstacle_hits,
+        "smelled": smelled,
+    }
 
 
 def _wall_run(params, seed):
@@ -169,8 +172,9 @@ def _body_touches(obstacles, m):
 def _antenna_run(params, seed):
     length, seconds, brain = params["length"], params["seconds"], params["brain"]
     base, world = _base(params)
-    w = _field(seed, with_food=False, antenna=length, brain=PAPER_BRAIN if brain == "paper" else None, base=base,
-               world=world)
+    w = _field(
+        seed, with_food=False, antenna=length, brain=PAPER_BRAIN if brain == "paper" else None, base=base, world=world
+    )
     m = w.millipedes[0]
     obs = _obstacles(w)
     path, last = 0.0, np.array(m.positions[0, :2])
@@ -195,89 +199,145 @@ def _sweep(pool, a, name, run, grid, seeds):
     rows = [{k: None if isinstance(v, float) and math.isnan(v) else v for k, v in r.items()} for r in rows]
     failed = [r for r in rows if r["error"] is not None]
     if failed:
-        raise SystemExit(f"{name}: {len(failed)} runs failed, the first: seed {failed[0]['seed']}: {failed[0]['error']}")
+        raise SystemExit(
+            f"{name}: {len(failed)} runs failed, the first: seed {failed[0]['seed']}: {failed[0]['error']}"
+        )
     return rows
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fields", type=int, default=50)
-    ap.add_argument("--first", type=int, default=0, help="seed of the first field (the fields are first .. first + fields - 1)")
+    ap.add_argument(
+        "--first", type=int, default=0, help="seed of the first field (the fields are first .. first + fields - 1)"
+    )
     ap.add_argument("--seconds", type=float, default=1800.0, help="the stated time to food [s]")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--dt", type=float, default=mp.WorldParams().dt)
     ap.add_argument("--no-antenna", action="store_true", help="skip the antenna-length table")
-    ap.add_argument("--rocks", action="store_true", help="fields of random rock meshes instead of boxes, spheres, cylinders")
+    ap.add_argument(
+        "--rocks", action="store_true", help="fields of random rock meshes instead of boxes, spheres, cylinders"
+    )
     ap.add_argument("--antenna-fields", type=int, default=40, help="fields of the antenna-length table")
-    ap.add_argument("--wall-seeds", type=int, default=0,
-                    help="instead: the wall case (scenes.wall) over this many seeds, at dt 1 and 2 ms")
-    ap.add_argument("--wall-dt", type=float, default=0.0,
-                    help="the wall case at this dt [s] only (antennas 4, 6, 8 cm)")
+    ap.add_argument(
+        "--wall-seeds",
+        type=int,
+        default=0,
+        help="instead: the wall case (scenes.wall) over this many seeds, at dt 1 and 2 ms",
+    )
+    ap.add_argument(
+        "--wall-dt", type=float, default=0.0, help="the wall case at this dt [s] only (antennas 4, 6, 8 cm)"
+    )
     ap.add_argument("--out", default=None, help="stream each table's rows to DIR/<table>.csv (and resume)")
     ap.add_argument("--no-progress", action="store_true")
-    ap.add_argument("--params", default="{}", help="MillipedeParams fields of every run, a JSON object, e.g. "
-                    "'{\"foot_slip\": \"coulomb\"}'")
-    ap.add_argument("--world", default="{}", help="WorldParams fields of every run, a JSON object, e.g. "
-                    "'{\"implicit_bending\": true}' (--dt, and the wall case's dt, win over a dt there)")
+    ap.add_argument(
+        "--params",
+        default="{}",
+        help='MillipedeParams fields of every run, a JSON object, e.g. \'{"foot_slip": "coulomb"}\'',
+    )
+    ap.add_argument(
+        "--world",
+        default="{}",
+        help="WorldParams fields of every run, a JSON object, e.g. "
+        "'{\"implicit_bending\": true}' (--dt, and the wall case's dt, win over a dt there)",
+    )
     a = ap.parse_args(argv)
     mp.MillipedeParams(**json.loads(a.params)), mp.WorldParams(**json.loads(a.world))  # (bad fields: an error now)
-    common = {"params": [json.dumps(json.loads(a.params), sort_keys=True)],
-              "world": [json.dumps(json.loads(a.world), sort_keys=True)]}
-    print(f"millipede {mp.__version__} foraging study"
-          + (f"; every run: MillipedeParams {a.params}" if a.params != "{}" else "")
-          + (f"; WorldParams {a.world}" if a.world != "{}" else ""))
+    common = {
+        "params": [json.dumps(json.loads(a.params), sort_keys=True)],
+        "world": [json.dumps(json.loads(a.world), sort_keys=True)],
+    }
+    print(
+        f"millipede {mp.__version__} foraging study"
+        + (f"; every run: MillipedeParams {a.params}" if a.params != "{}" else "")
+        + (f"; WorldParams {a.world}" if a.world != "{}" else "")
+    )
     if a.wall_seeds:
         with cf.ProcessPoolExecutor(a.jobs) as pool:
             print(f"\n### wall case: 16 cm wall, food 20 cm behind it, {a.wall_seeds} seeds, 120 s\n")
-            print("| dt [ms] | antenna [cm] | eaten | time to food median / max [s] | deepest node sphere [mm] "
-                  "| deepest leg axis [mm] |")
+            print(
+                "| dt [ms] | antenna [cm] | eaten | time to food median / max [s] | deepest node sphere [mm] "
+                "| deepest leg axis [mm] |"
+            )
             print("|---|---|---|---|---|---|")
             cases = [(1e-3, 0.04), (2e-3, 0.04), (1e-3, 0.06), (1e-3, 0.08)]
             if a.wall_dt:
                 cases = [(a.wall_dt, 0.04), (a.wall_dt, 0.06), (a.wall_dt, 0.08)]
             for dt, length in cases:
-                rows = _sweep(pool, a, f"wall-{1000 * dt:g}ms-{100 * length:g}cm", _wall_run,
-                              {"dt": [dt], "length": [length], **common}, list(range(a.wall_seeds)))
+                rows = _sweep(
+                    pool,
+                    a,
+                    f"wall-{1000 * dt:g}ms-{100 * length:g}cm",
+                    _wall_run,
+                    {"dt": [dt], "length": [length], **common},
+                    list(range(a.wall_seeds)),
+                )
                 t = [r["time"] for r in rows if r["time"] is not None]
                 q = f"{np.median(t):.1f} / {max(t):.1f}" if t else "-"
-                print(f"| {1000 * dt:g} | {100 * length:g} | {len(t)}/{len(rows)} | {q} "
-                      f"| {1000 * max(r['node'] for r in rows):.3f} | {1000 * max(r['leg'] for r in rows):.3f} |")
+                print(
+                    f"| {1000 * dt:g} | {100 * length:g} | {len(t)}/{len(rows)} | {q} "
+                    f"| {1000 * max(r['node'] for r in rows):.3f} | {1000 * max(r['leg'] for r in rows):.3f} |"
+                )
         return
     with cf.ProcessPoolExecutor(a.jobs) as pool:
-        rows = _sweep(pool, a, "fields", _food_run,
-                      {"seconds": [a.seconds], "dt": [a.dt], "rocks": [a.rocks], **common},
-                      list(range(a.first, a.first + a.fields)))
+        rows = _sweep(
+            pool,
+            a,
+            "fields",
+            _food_run,
+            {"seconds": [a.seconds], "dt": [a.dt], "rocks": [a.rocks], **common},
+            list(range(a.first, a.first + a.fields)),
+        )
         times = [r["time"] for r in rows if r["time"] is not None]
         smelled = sum(r["smelled"] for r in rows)
         node = max(r["node"] for r in rows)
         leg = max(r["leg"] for r in rows)
         which = f" (seeds {a.first}-{a.first + a.fields - 1})" if a.first else ""
         which += " of rock meshes (80 triangles each)" if a.rocks else ""
-        print(f"\n### {a.fields} random cluttered fields{which}, food in the open 0.3-0.45 m away, {a.seconds:g} s, "
-              f"dt {1000 * a.dt:g} ms\n")
-        print("| food reached | food smelled | reached when smelled | time to food median / p95 / max [s] "
-              "| deepest node sphere into an obstacle (penalty depth) [mm] "
-              "| deepest leg axis into an obstacle [mm] (<= 0: never inside) |")
+        print(
+            f"\n### {a.fields} random cluttered fields{which}, food in the open 0.3-0.45 m away, {a.seconds:g} s, "
+            f"dt {1000 * a.dt:g} ms\n"
+        )
+        print(
+            "| food reached | food smelled | reached when smelled | time to food median / p95 / max [s] "
+            "| deepest node sphere into an obstacle (penalty depth) [mm] "
+            "| deepest leg axis into an obstacle [mm] (<= 0: never inside) |"
+        )
         print("|---|---|---|---|---|---|")
         q = (lambda p: f"{np.percentile(times, p):.1f}") if times else (lambda p: "-")
-        print(f"| {len(times)}/{a.fields} ({100 * len(times) / a.fields:.0f}%) | {smelled}/{a.fields} "
-              f"| {len(times)}/{smelled} | {q(50)} / {q(95)} / {q(100)} | {1000 * node:.3f} | {1000 * leg:.3f} |")
+        print(
+            f"| {len(times)}/{a.fields} ({100 * len(times) / a.fields:.0f}%) | {smelled}/{a.fields} "
+            f"| {len(times)}/{smelled} | {q(50)} / {q(95)} / {q(100)} | {1000 * node:.3f} | {1000 * leg:.3f} |"
+        )
         print("\ntimes to food [s]: " + ", ".join(f"{t:.1f}" for t in sorted(times)))
-        print("not reached (seed: smelled): " + ", ".join(
-            f"{r['seed']}: {'yes' if r['smelled'] else 'no'}" for r in rows if r["time"] is None))
-        print("leg axis inside (seed: depth [mm]): " + ", ".join(
-            f"{r['seed']}: {1000 * r['leg']:.3f}" for r in rows if r["leg"] > 0.0))
+        print(
+            "not reached (seed: smelled): "
+            + ", ".join(f"{r['seed']}: {'yes' if r['smelled'] else 'no'}" for r in rows if r["time"] is None)
+        )
+        print(
+            "leg axis inside (seed: depth [mm]): "
+            + ", ".join(f"{r['seed']}: {1000 * r['leg']:.3f}" for r in rows if r["leg"] > 0.0)
+        )
         if a.no_antenna:
             return
         lengths = [0.01, 0.02, 0.04, 0.08]
-        brains = [("paper", "the paper's rule alone (turn away while touching)"),
-                  ("default", "the default brain (wall following, backing up, stuck detector)")]
-        runs = _sweep(pool, a, "antenna", _antenna_run, {"brain": [b for b, _ in brains], "length": lengths,
-                                                         "seconds": [60.0], **common},
-                      list(range(a.antenna_fields)))
+        brains = [
+            ("paper", "the paper's rule alone (turn away while touching)"),
+            ("default", "the default brain (wall following, backing up, stuck detector)"),
+        ]
+        runs = _sweep(
+            pool,
+            a,
+            "antenna",
+            _antenna_run,
+            {"brain": [b for b, _ in brains], "length": lengths, "seconds": [60.0], **common},
+            list(range(a.antenna_fields)),
+        )
         print(f"\n### antenna length vs obstacle hits, {a.antenna_fields} fields x 60 s each, random walk, no food\n")
-        print("| brain | antenna length [cm] | metres walked | obstacle hits (node or leg) | per metre "
-              "| body bumps (a node's sphere, sampled every 50 ms) | per metre |")
+        print(
+            "| brain | antenna length [cm] | metres walked | obstacle hits (node or leg) | per metre "
+            "| body bumps (a node's sphere, sampled every 50 ms) | per metre |"
+        )
         print("|---|---|---|---|---|---|---|")
         for b, label in brains:
             for L in lengths:
@@ -285,8 +345,10 @@ def main(argv=None):
                 hits = sum(r["hits"] for r in sel)
                 bumps = sum(r["bumps"] for r in sel)
                 metres = sum(r["metres"] for r in sel)
-                print(f"| {label} | {100 * L:g} | {metres:.2f} | {hits} | {hits / metres:.2f} | {bumps} "
-                      f"| {bumps / metres:.2f} |")
+                print(
+                    f"| {label} | {100 * L:g} | {metres:.2f} | {hits} | {hits / metres:.2f} | {bumps} "
+                    f"| {bumps / metres:.2f} |"
+                )
     sys.stdout.flush()
 
 

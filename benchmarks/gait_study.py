@@ -65,8 +65,7 @@ def _gear_change(params, seed):
 # touch, against 17 with the default 30 mm legs), a wider sweep (25 degrees: a longer stride),
 # rule E read from the pair's own gap, and swinging sections that turn only 0.3 of the way
 # from the heading of the section ahead to their front link's (less sway)
-GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55, "leg_swing_limit": math.radians(25),
-             "swing_heading_link": 0.3}
+GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55, "leg_swing_limit": math.radians(25), "swing_heading_link": 0.3}
 # nominal duties whose measured duty is 0.3, 0.4, ..., 0.8 with the gear legs (the legs wait
 # at their rear limits a little, so the measured duty runs 0.03-0.05 above the nominal one)
 GEAR_DUTIES = (0.26, 0.37, 0.47, 0.575, 0.675, 0.77)
@@ -100,8 +99,9 @@ class Study:
         rows = table if isinstance(table, list) else table.to_dict("records")
         failed = [r for r in rows if r["error"] is not None]
         if failed:
-            raise SystemExit(f"{name}: {len(failed)} runs failed, the first: seed {failed[0]['seed']}: "
-                             f"{failed[0]['error']}")
+            raise SystemExit(
+                f"{name}: {len(failed)} runs failed, the first: seed {failed[0]['seed']}: {failed[0]['error']}"
+            )
         return rows
 
     def many(self, name, overrides, starts, seconds, dt=None):
@@ -164,25 +164,37 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=28.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", default="starts,ablation,gears,centipede,gearchange,newablation,turning,timestep")
-    ap.add_argument("--plot", default=None, help="gears: write the lag / legs-per-wave plot here "
-                    "(docs/images/gait_gears.png)")
+    ap.add_argument(
+        "--plot", default=None, help="gears: write the lag / legs-per-wave plot here (docs/images/gait_gears.png)"
+    )
     ap.add_argument("--json", default=None)
     ap.add_argument("--out", default=None, help="stream each table's rows to DIR/<table>.csv (and resume)")
     ap.add_argument("--executor", default=None, help="dask://HOST:PORT: run on that Dask scheduler")
     ap.add_argument("--no-progress", action="store_true")
-    ap.add_argument("--params", default="{}", help="MillipedeParams fields of every run (of the tables of random "
-                    "starts: starts, ablation, gears, centipede, newablation, timestep), a JSON object, e.g. "
-                    "'{\"foot_slip\": \"coulomb\"}'")
-    ap.add_argument("--world", default="{}", help="WorldParams fields of the same runs, a JSON object, e.g. "
-                    "'{\"dt\": 0.008, \"implicit_bending\": true}' (the timestep table sets its own dt)")
+    ap.add_argument(
+        "--params",
+        default="{}",
+        help="MillipedeParams fields of every run (of the tables of random "
+        "starts: starts, ablation, gears, centipede, newablation, timestep), a JSON object, e.g. "
+        '\'{"foot_slip": "coulomb"}\'',
+    )
+    ap.add_argument(
+        "--world",
+        default="{}",
+        help="WorldParams fields of the same runs, a JSON object, e.g. "
+        '\'{"dt": 0.008, "implicit_bending": true}\' (the timestep table sets its own dt)',
+    )
     a = ap.parse_args(argv)
     base, world = json.loads(a.params), json.loads(a.world)
     only = set(a.only.split(","))
     out = {"version": mp.__version__, "machine": platform.processor() or platform.machine(), "seconds": a.seconds}
     t0 = time.perf_counter()
-    print(f"millipede {mp.__version__} gait study: {a.seconds:g} s per run, "
-          f"{a.executor or f'{a.jobs} processes'}"
-          + (f"; every run: MillipedeParams {base}" if base else "") + (f"; WorldParams {world}" if world else ""))
+    print(
+        f"millipede {mp.__version__} gait study: {a.seconds:g} s per run, "
+        f"{a.executor or f'{a.jobs} processes'}"
+        + (f"; every run: MillipedeParams {base}" if base else "")
+        + (f"; WorldParams {world}" if world else "")
+    )
     out.update(params=base, world=world)
     client = None
     if a.executor:
@@ -199,13 +211,34 @@ def main(argv=None):
             out["starts"] = d
             table(
                 f"{a.starts} random starts, default parameters",
-                ["success (R>=0.9 last 8 cycles, within 20 cycles)", "direct", "R p5 / median",
-                 "convergence median / p95 [cycles]", "lag [cycle/leg]", "legs per wave", "|dphi_LR| median",
-                 "duty", "frequency [Hz]", "speed [BL/cycle]", "collisions/leg/cycle (last 8 / all)"],
-                [[f"{d['success_pct']:.1f}%", f"{d['direct_pct']:.1f}%", f"{f(d['R_p5'], 3)} / {f(d['R_median'], 3)}",
-                  f"{f(d['conv_median_cycles'], 1)} / {f(d['conv_p95_cycles'], 1)}", f(d["lag_median"], 3),
-                  f(1 / abs(d["lag_median"]), 1), f(d["lr_median"], 3), f(d["duty_median"]),
-                  f(d["freq_median_hz"]), f(d["speed_bl_cycle"], 3), f"{f(d['coll_last_median'], 3)} / {f(d['coll_all_median'], 3)}"]],
+                [
+                    "success (R>=0.9 last 8 cycles, within 20 cycles)",
+                    "direct",
+                    "R p5 / median",
+                    "convergence median / p95 [cycles]",
+                    "lag [cycle/leg]",
+                    "legs per wave",
+                    "|dphi_LR| median",
+                    "duty",
+                    "frequency [Hz]",
+                    "speed [BL/cycle]",
+                    "collisions/leg/cycle (last 8 / all)",
+                ],
+                [
+                    [
+                        f"{d['success_pct']:.1f}%",
+                        f"{d['direct_pct']:.1f}%",
+                        f"{f(d['R_p5'], 3)} / {f(d['R_median'], 3)}",
+                        f"{f(d['conv_median_cycles'], 1)} / {f(d['conv_p95_cycles'], 1)}",
+                        f(d["lag_median"], 3),
+                        f(1 / abs(d["lag_median"]), 1),
+                        f(d["lr_median"], 3),
+                        f(d["duty_median"]),
+                        f(d["freq_median_hz"]),
+                        f(d["speed_bl_cycle"], 3),
+                        f"{f(d['coll_last_median'], 3)} / {f(d['coll_all_median'], 3)}",
+                    ]
+                ],
             )
         if "ablation" in only:
             variants = [
@@ -221,32 +254,80 @@ def main(argv=None):
             for k, (name, ov) in enumerate(variants):
                 d = describe(study.many(f"ablation-{k}", ov, a.ablation_starts, a.seconds))
                 out["ablation"][name] = d
-                rows.append([name, f"{d['success_pct']:.0f}%", f"{f(d['R_p5'])} / {f(d['R_median'])}",
-                             f"{d['direct_pct']:.0f}%", f(d["lr_median"], 3), f(d["coll_last_median"], 3),
-                             f(d["speed_bl_cycle"], 3)])
-            table(f"ablation, {a.ablation_starts} random starts each",
-                  ["variant", "success", "R p5 / median", "direct", "|dphi_LR|", "collisions/leg/cycle (last 8)",
-                   "speed [BL/cycle]"], rows)
+                rows.append(
+                    [
+                        name,
+                        f"{d['success_pct']:.0f}%",
+                        f"{f(d['R_p5'])} / {f(d['R_median'])}",
+                        f"{d['direct_pct']:.0f}%",
+                        f(d["lr_median"], 3),
+                        f(d["coll_last_median"], 3),
+                        f(d["speed_bl_cycle"], 3),
+                    ]
+                )
+            table(
+                f"ablation, {a.ablation_starts} random starts each",
+                [
+                    "variant",
+                    "success",
+                    "R p5 / median",
+                    "direct",
+                    "|dphi_LR|",
+                    "collisions/leg/cycle (last 8)",
+                    "speed [BL/cycle]",
+                ],
+                rows,
+            )
         if "gears" in only:
             rows, out["gears"] = [], []
-            for legs_name, legs, duties in (("gear legs", GEAR_LEGS, GEAR_DUTIES),
-                                            ("default legs, gear rules", GEAR_RULES, GEAR_RULES_DUTIES),
-                                            ("default legs", {}, (0.3, 0.4, 0.5, 0.6, 0.7, 0.8))):
+            for legs_name, legs, duties in (
+                ("gear legs", GEAR_LEGS, GEAR_DUTIES),
+                ("default legs, gear rules", GEAR_RULES, GEAR_RULES_DUTIES),
+                ("default legs", {}, (0.3, 0.4, 0.5, 0.6, 0.7, 0.8)),
+            ):
                 for duty in duties:
                     tag = {"gear legs": "g", "default legs, gear rules": "r"}.get(legs_name, "d")
-                    d = describe(study.many(f"gears-{tag}-{duty:g}", {**legs, **gear_speeds(duty)},
-                                            a.ablation_starts, a.seconds))
+                    d = describe(
+                        study.many(f"gears-{tag}-{duty:g}", {**legs, **gear_speeds(duty)}, a.ablation_starts, a.seconds)
+                    )
                     d.update(legs=legs_name, duty_set=duty)
                     out["gears"].append(d)
-                    rows.append([legs_name, f(duty), f"{GEAR_SUM * (1 - duty):.2f} / {GEAR_SUM * duty:.2f}",
-                                 f(d["duty_median"]), f"{d['success_pct']:.0f}%", f"{f(d['R_p5'])} / {f(d['R_median'], 3)}",
-                                 f(d["lag_median"], 3), f(1 / abs(d["lag_median"]), 1), f(d["lr_median"], 3),
-                                 f(d["freq_median_hz"]), f(d["speed_bl_cycle"], 3), f(d["speed_bl_s"], 3),
-                                 f(d["coll_last_median"], 3)])
-            table(f"gears (set_gear's mapping), {a.ablation_starts} random starts each",
-                  ["legs", "duty set", "push / swing [rad/s]", "measured duty", "success", "R p5 / median",
-                   "lag [cycle/leg]", "legs per wave", "|dphi_LR|", "frequency [Hz]", "speed [BL/cycle]",
-                   "speed [BL/s]", "collisions/leg/cycle (last 8)"], rows)
+                    rows.append(
+                        [
+                            legs_name,
+                            f(duty),
+                            f"{GEAR_SUM * (1 - duty):.2f} / {GEAR_SUM * duty:.2f}",
+                            f(d["duty_median"]),
+                            f"{d['success_pct']:.0f}%",
+                            f"{f(d['R_p5'])} / {f(d['R_median'], 3)}",
+                            f(d["lag_median"], 3),
+                            f(1 / abs(d["lag_median"]), 1),
+                            f(d["lr_median"], 3),
+                            f(d["freq_median_hz"]),
+                            f(d["speed_bl_cycle"], 3),
+                            f(d["speed_bl_s"], 3),
+                            f(d["coll_last_median"], 3),
+                        ]
+                    )
+            table(
+                f"gears (set_gear's mapping), {a.ablation_starts} random starts each",
+                [
+                    "legs",
+                    "duty set",
+                    "push / swing [rad/s]",
+                    "measured duty",
+                    "success",
+                    "R p5 / median",
+                    "lag [cycle/leg]",
+                    "legs per wave",
+                    "|dphi_LR|",
+                    "frequency [Hz]",
+                    "speed [BL/cycle]",
+                    "speed [BL/s]",
+                    "collisions/leg/cycle (last 8)",
+                ],
+                rows,
+            )
             if a.plot:
                 try:
                     import matplotlib
@@ -255,16 +336,27 @@ def main(argv=None):
                     import matplotlib.pyplot as plt
 
                     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
-                    for legs_name, marker in (("gear legs", "o-"), ("default legs, gear rules", "^-"),
-                                              ("default legs", "s--")):
+                    for legs_name, marker in (
+                        ("gear legs", "o-"),
+                        ("default legs, gear rules", "^-"),
+                        ("default legs", "s--"),
+                    ):
                         g = [d for d in out["gears"] if d["legs"] == legs_name]
                         x = [d["duty_median"] for d in g]
                         ok = [d["success_pct"] >= 95 for d in g]
                         axes[0].plot(x, [d["lag_median"] for d in g], marker, label=legs_name)
                         axes[1].plot(x, [1 / abs(d["lag_median"]) for d in g], marker, label=legs_name)
-                        for ax, y in ((axes[0], [d["lag_median"] for d in g]), (axes[1], [1 / abs(d["lag_median"]) for d in g])):
-                            ax.scatter([xi for xi, o in zip(x, ok) if not o], [yi for yi, o in zip(y, ok) if not o],
-                                       s=90, facecolors="none", edgecolors="r")
+                        for ax, y in (
+                            (axes[0], [d["lag_median"] for d in g]),
+                            (axes[1], [1 / abs(d["lag_median"]) for d in g]),
+                        ):
+                            ax.scatter(
+                                [xi for xi, o in zip(x, ok) if not o],
+                                [yi for yi, o in zip(y, ok) if not o],
+                                s=90,
+                                facecolors="none",
+                                edgecolors="r",
+                            )
                     axes[0].set(xlabel="measured duty factor", ylabel="lag [cycle per leg] (< 0: direct)")
                     axes[1].set(xlabel="measured duty factor", ylabel="legs per wave")
                     axes[0].legend(fontsize=8)
@@ -281,8 +373,10 @@ def main(argv=None):
                 ("centipede: wave=retrograde, pairing=antiphase", {"wave": "retrograde", "pairing": "antiphase"}),
                 ("wave=retrograde only", {"wave": "retrograde"}),
                 ("pairing=antiphase only", {"pairing": "antiphase"}),
-                ("centipede, gear legs, duty 0.5", {"wave": "retrograde", "pairing": "antiphase", **GEAR_LEGS,
-                                                    **gear_speeds(0.5)}),
+                (
+                    "centipede, gear legs, duty 0.5",
+                    {"wave": "retrograde", "pairing": "antiphase", **GEAR_LEGS, **gear_speeds(0.5)},
+                ),
             ]
             rows, out["centipede"] = [], {}
             for k, (name, ov) in enumerate(variants):
@@ -290,84 +384,189 @@ def main(argv=None):
                 d = describe(rs)
                 d["retrograde_pct"] = 100.0 * sum(r["lag"] > 0 for r in rs if r["lag"] == r["lag"]) / len(rs)
                 out["centipede"][name] = d
-                rows.append([name, f"{d['success_pct']:.0f}%", f"{d['direct_pct']:.0f}% / {d['retrograde_pct']:.0f}%",
-                             f"{f(d['R_p5'])} / {f(d['R_median'], 3)}", f(d["lag_median"], 3), f(d["lr_median"], 3),
-                             f(d["duty_median"]), f(d["freq_median_hz"]), f(d["speed_bl_cycle"], 3),
-                             f(d["coll_last_median"], 3)])
-            table(f"centipede, {a.ablation_starts} random starts each",
-                  ["variant", "success", "direct / retrograde", "R p5 / median", "lag [cycle/leg]", "|dphi_LR|",
-                   "duty", "frequency [Hz]", "speed [BL/cycle]", "collisions/leg/cycle (last 8)"], rows)
+                rows.append(
+                    [
+                        name,
+                        f"{d['success_pct']:.0f}%",
+                        f"{d['direct_pct']:.0f}% / {d['retrograde_pct']:.0f}%",
+                        f"{f(d['R_p5'])} / {f(d['R_median'], 3)}",
+                        f(d["lag_median"], 3),
+                        f(d["lr_median"], 3),
+                        f(d["duty_median"]),
+                        f(d["freq_median_hz"]),
+                        f(d["speed_bl_cycle"], 3),
+                        f(d["coll_last_median"], 3),
+                    ]
+                )
+            table(
+                f"centipede, {a.ablation_starts} random starts each",
+                [
+                    "variant",
+                    "success",
+                    "direct / retrograde",
+                    "R p5 / median",
+                    "lag [cycle/leg]",
+                    "|dphi_LR|",
+                    "duty",
+                    "frequency [Hz]",
+                    "speed [BL/cycle]",
+                    "collisions/leg/cycle (last 8)",
+                ],
+                rows,
+            )
         if "gearchange" in only:
-            cases = [("gear legs: 0.77 -> 0.37 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.37, 10.0], [0.77, 10.0]]),
-                     ("gear legs: 0.77 -> 0.26 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.26, 10.0], [0.77, 10.0]]),
-                     ("default legs, gear rules: 0.785 -> 0.38 -> 0.785", GEAR_RULES,
-                      [[0.785, 10.0], [0.38, 10.0], [0.785, 10.0]]),
-                     ("default legs, gear rules: 0.785 -> 0.27 -> 0.785", GEAR_RULES,
-                      [[0.785, 10.0], [0.27, 10.0], [0.785, 10.0]]),
-                     ("default legs: 0.75 -> 0.6 -> 0.75", {}, [[0.75, 10.0], [0.6, 10.0], [0.75, 10.0]])]
+            cases = [
+                ("gear legs: 0.77 -> 0.37 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.37, 10.0], [0.77, 10.0]]),
+                ("gear legs: 0.77 -> 0.26 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.26, 10.0], [0.77, 10.0]]),
+                (
+                    "default legs, gear rules: 0.785 -> 0.38 -> 0.785",
+                    GEAR_RULES,
+                    [[0.785, 10.0], [0.38, 10.0], [0.785, 10.0]],
+                ),
+                (
+                    "default legs, gear rules: 0.785 -> 0.27 -> 0.785",
+                    GEAR_RULES,
+                    [[0.785, 10.0], [0.27, 10.0], [0.785, 10.0]],
+                ),
+                ("default legs: 0.75 -> 0.6 -> 0.75", {}, [[0.75, 10.0], [0.6, 10.0], [0.75, 10.0]]),
+            ]
             rows, out["gearchange"] = [], {}
             starts = min(a.ablation_starts, 20)
             for k, (name, ov, gears) in enumerate(cases):
-                rs = study.sweep(f"gearchange-{k}", _gear_change,
-                                 {"variant": [json.dumps(ov, sort_keys=True)], "gears": [json.dumps(gears)]},
-                                 list(range(starts)))
+                rs = study.sweep(
+                    f"gearchange-{k}",
+                    _gear_change,
+                    {"variant": [json.dumps(ov, sort_keys=True)], "gears": [json.dumps(gears)]},
+                    list(range(starts)),
+                )
                 within = [sum(r[f"recovery_{i}"] <= 3 for r in rs) for i in (0, 1)]
-                d = {"runs": len(rs), "within3": within,
-                     "recovery_p95": [pct([r[f"recovery_{i}"] for r in rs], 95) if all(np.isfinite(r[f"recovery_{i}"]) for r in rs) else math.inf for i in (0, 1)],
-                     "duty": [pct([r[f"duty_{i}"] for r in rs], 50) for i in range(3)],
-                     "R": [pct([r[f"R_{i}"] for r in rs], 50) for i in range(3)],
-                     "speed": [pct([r[f"speed_{i}"] for r in rs], 50) for i in range(3)]}
+                d = {
+                    "runs": len(rs),
+                    "within3": within,
+                    "recovery_p95": [
+                        pct([r[f"recovery_{i}"] for r in rs], 95)
+                        if all(np.isfinite(r[f"recovery_{i}"]) for r in rs)
+                        else math.inf
+                        for i in (0, 1)
+                    ],
+                    "duty": [pct([r[f"duty_{i}"] for r in rs], 50) for i in range(3)],
+                    "R": [pct([r[f"R_{i}"] for r in rs], 50) for i in range(3)],
+                    "speed": [pct([r[f"speed_{i}"] for r in rs], 50) for i in range(3)],
+                }
                 out["gearchange"][name] = d
-                rows.append([name, f"{within[0]}/{len(rs)} ({f(d['recovery_p95'][0], 2)})",
-                             f"{within[1]}/{len(rs)} ({f(d['recovery_p95'][1], 2)})",
-                             " / ".join(f(x) for x in d["duty"]), " / ".join(f(x, 3) for x in d["R"]),
-                             " / ".join(f(x, 3) for x in d["speed"])])
-            table(f"gear change while walking (10 s each gear), {starts} random starts each",
-                  ["gears (nominal duty)", "R >= 0.9 again within 3 cycles: to the fast gear (p95 cycles)",
-                   "back to the push gear (p95 cycles)", "measured duty per stretch",
-                   "R per stretch (2nd half)", "speed per stretch [BL/cycle]"], rows)
+                rows.append(
+                    [
+                        name,
+                        f"{within[0]}/{len(rs)} ({f(d['recovery_p95'][0], 2)})",
+                        f"{within[1]}/{len(rs)} ({f(d['recovery_p95'][1], 2)})",
+                        " / ".join(f(x) for x in d["duty"]),
+                        " / ".join(f(x, 3) for x in d["R"]),
+                        " / ".join(f(x, 3) for x in d["speed"]),
+                    ]
+                )
+            table(
+                f"gear change while walking (10 s each gear), {starts} random starts each",
+                [
+                    "gears (nominal duty)",
+                    "R >= 0.9 again within 3 cycles: to the fast gear (p95 cycles)",
+                    "back to the push gear (p95 cycles)",
+                    "measured duty per stretch",
+                    "R per stretch (2nd half)",
+                    "speed per stretch [BL/cycle]",
+                ],
+                rows,
+            )
         if "newablation" in only:
             fast = gear_speeds(GEAR_DUTIES[0])
             variants = [
-                (f"gear legs, set_gear({GEAR_DUTIES[0]}): all (leg_length 0.02, sense_fraction 0.55, 25 degrees, "
-                 "swing_heading_link 0.3)", {**GEAR_LEGS, **fast}),
-                ("  without the E fraction (sense_fraction 0: fixed 7 mm)", {**GEAR_LEGS, **fast, "sense_fraction": 0.0}),
+                (
+                    f"gear legs, set_gear({GEAR_DUTIES[0]}): all (leg_length 0.02, sense_fraction 0.55, 25 degrees, "
+                    "swing_heading_link 0.3)",
+                    {**GEAR_LEGS, **fast},
+                ),
+                (
+                    "  without the E fraction (sense_fraction 0: fixed 7 mm)",
+                    {**GEAR_LEGS, **fast, "sense_fraction": 0.0},
+                ),
                 ("  without the shorter legs (leg_length 0.03)", {**GEAR_LEGS, **fast, "leg_length": 0.03}),
-                ("  without the heading's damping (swing_heading_link 1: the front link)",
-                 {**GEAR_LEGS, **fast, "swing_heading_link": 1.0}),
+                (
+                    "  without the heading's damping (swing_heading_link 1: the front link)",
+                    {**GEAR_LEGS, **fast, "swing_heading_link": 1.0},
+                ),
                 ("  without the wider sweep (20 degrees)", {**GEAR_LEGS, **fast, "leg_swing_limit": math.radians(20)}),
                 ("  with rule S (swing stall)", {**GEAR_LEGS, **fast, "rule_swing_stall": True}),
                 ("  P window 0.05 (just lifted)", {**GEAR_LEGS, **fast, "pair_window": 0.05}),
-                (f"default legs, gear rules, set_gear({GEAR_RULES_DUTIES[0]}): all (sense_fraction 0.4, "
-                 "swing_heading_link 0.3)", {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0])}),
-                ("  without the E fraction (sense_fraction 0)",
-                 {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0]), "sense_fraction": 0.0}),
-                ("  without the heading's damping (swing_heading_link 1)",
-                 {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0]), "swing_heading_link": 1.0}),
+                (
+                    f"default legs, gear rules, set_gear({GEAR_RULES_DUTIES[0]}): all (sense_fraction 0.4, "
+                    "swing_heading_link 0.3)",
+                    {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0])},
+                ),
+                (
+                    "  without the E fraction (sense_fraction 0)",
+                    {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0]), "sense_fraction": 0.0},
+                ),
+                (
+                    "  without the heading's damping (swing_heading_link 1)",
+                    {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0]), "swing_heading_link": 1.0},
+                ),
                 ("default legs, gear rules, at the default gear (push 1, swing 3)", dict(GEAR_RULES)),
                 ("centipede: all", {"wave": "retrograde", "pairing": "antiphase"}),
-                ("  without E (no early touch-down)", {"wave": "retrograde", "pairing": "antiphase",
-                                                       "rule_early_liftoff": False}),
-                ("  without W (no wait for the leg ahead)", {"wave": "retrograde", "pairing": "antiphase",
-                                                             "rule_wait": False}),
+                (
+                    "  without E (no early touch-down)",
+                    {"wave": "retrograde", "pairing": "antiphase", "rule_early_liftoff": False},
+                ),
+                (
+                    "  without W (no wait for the leg ahead)",
+                    {"wave": "retrograde", "pairing": "antiphase", "rule_wait": False},
+                ),
                 ("  without Y", {"wave": "retrograde", "pairing": "antiphase", "rule_yield": False}),
                 ("  without P (pair gate)", {"wave": "retrograde", "pairing": "antiphase", "rule_pair": False}),
-                ("  without E and W (neither the early touch-down nor the wait)",
-                 {"wave": "retrograde", "pairing": "antiphase", "rule_early_liftoff": False, "rule_wait": False}),
-                ("  without E, W and Y", {"wave": "retrograde", "pairing": "antiphase", "rule_early_liftoff": False,
-                                          "rule_wait": False, "rule_yield": False}),
+                (
+                    "  without E and W (neither the early touch-down nor the wait)",
+                    {"wave": "retrograde", "pairing": "antiphase", "rule_early_liftoff": False, "rule_wait": False},
+                ),
+                (
+                    "  without E, W and Y",
+                    {
+                        "wave": "retrograde",
+                        "pairing": "antiphase",
+                        "rule_early_liftoff": False,
+                        "rule_wait": False,
+                        "rule_yield": False,
+                    },
+                ),
             ]
             rows, out["newablation"] = [], {}
             for k, (name, ov) in enumerate(variants):
                 rs = study.many(f"newablation-{k}", ov, a.ablation_starts, a.seconds)
                 d = describe(rs)
                 out["newablation"][name] = d
-                rows.append([name, f"{d['success_pct']:.0f}%", f"{f(d['R_p5'])} / {f(d['R_median'])}",
-                             f(d["lag_median"], 3), f(d["lr_median"], 3), f(d["duty_median"]),
-                             f(d["coll_last_median"], 3), f(d["speed_bl_cycle"], 3)])
-            table(f"ablation of the new pieces, {a.ablation_starts} random starts each",
-                  ["variant", "success", "R p5 / median", "lag [cycle/leg]", "|dphi_LR|", "duty",
-                   "collisions/leg/cycle (last 8)", "speed [BL/cycle]"], rows)
+                rows.append(
+                    [
+                        name,
+                        f"{d['success_pct']:.0f}%",
+                        f"{f(d['R_p5'])} / {f(d['R_median'])}",
+                        f(d["lag_median"], 3),
+                        f(d["lr_median"], 3),
+                        f(d["duty_median"]),
+                        f(d["coll_last_median"], 3),
+                        f(d["speed_bl_cycle"], 3),
+                    ]
+                )
+            table(
+                f"ablation of the new pieces, {a.ablation_starts} random starts each",
+                [
+                    "variant",
+                    "success",
+                    "R p5 / median",
+                    "lag [cycle/leg]",
+                    "|dphi_LR|",
+                    "duty",
+                    "collisions/leg/cycle (last 8)",
+                    "speed [BL/cycle]",
+                ],
+                rows,
+            )
         if "turning" in only:
             rows, out["turning"] = [], []
             for legs_name, legs in (("default", {}), ("gear legs", GEAR_LEGS), ("gear rules", GEAR_RULES)):
@@ -379,11 +578,28 @@ def main(argv=None):
                     t = {k: v for k, v in t.items() if k not in ("angle", "seed", "wall_s", "error", "legs")}
                     t["legs"] = legs_name
                     out["turning"].append(t)
-                    rows.append([legs_name, str(seed), f(t["turned_deg"], 1), f(t["error_deg"], 2),
-                                 f(t["time_to_within_5deg_s"], 1), f(t["tail_max_lateral_deviation_body_widths"], 2)])
-            table("turning: objective 90 degrees after 5 s of walking, 30 s",
-                  ["legs", "seed", "turned [deg]", "error [deg]", "time to within 5 deg [s]",
-                   "tail's largest deviation from the head's path [body widths]"], rows)
+                    rows.append(
+                        [
+                            legs_name,
+                            str(seed),
+                            f(t["turned_deg"], 1),
+                            f(t["error_deg"], 2),
+                            f(t["time_to_within_5deg_s"], 1),
+                            f(t["tail_max_lateral_deviation_body_widths"], 2),
+                        ]
+                    )
+            table(
+                "turning: objective 90 degrees after 5 s of walking, 30 s",
+                [
+                    "legs",
+                    "seed",
+                    "turned [deg]",
+                    "error [deg]",
+                    "time to within 5 deg [s]",
+                    "tail's largest deviation from the head's path [body widths]",
+                ],
+                rows,
+            )
         if "timestep" in only:
             rows, out["timestep"] = [], []
             reference = None
@@ -392,13 +608,34 @@ def main(argv=None):
                 d.update(dt=dt)
                 out["timestep"].append(d)
                 reference = reference or d["speed_bl_cycle"]
-                rows.append([f"{dt * 1e3:g}", f"{d['success_pct']:.0f}%", f(d["conv_median_cycles"], 2),
-                             f(d["lag_median"], 3), f(d["duty_median"]), f(d["freq_median_hz"]),
-                             f(d["speed_bl_cycle"], 4), f"{100 * (d['speed_bl_cycle'] / reference - 1):+.1f}%",
-                             f(d["coll_last_median"], 3)])
-            table(f"time step, {a.ablation_starts} random starts each (default dt = 2 ms)",
-                  ["dt [ms]", "success", "convergence median [cycles]", "lag [cycle/leg]", "duty", "frequency [Hz]",
-                   "speed [BL/cycle]", "speed vs the smallest dt", "collisions/leg/cycle (last 8)"], rows)
+                rows.append(
+                    [
+                        f"{dt * 1e3:g}",
+                        f"{d['success_pct']:.0f}%",
+                        f(d["conv_median_cycles"], 2),
+                        f(d["lag_median"], 3),
+                        f(d["duty_median"]),
+                        f(d["freq_median_hz"]),
+                        f(d["speed_bl_cycle"], 4),
+                        f"{100 * (d['speed_bl_cycle'] / reference - 1):+.1f}%",
+                        f(d["coll_last_median"], 3),
+                    ]
+                )
+            table(
+                f"time step, {a.ablation_starts} random starts each (default dt = 2 ms)",
+                [
+                    "dt [ms]",
+                    "success",
+                    "convergence median [cycles]",
+                    "lag [cycle/leg]",
+                    "duty",
+                    "frequency [Hz]",
+                    "speed [BL/cycle]",
+                    "speed vs the smallest dt",
+                    "collisions/leg/cycle (last 8)",
+                ],
+                rows,
+            )
     if client is not None:
         client.close()
     out["wall_s"] = time.perf_counter() - t0

@@ -37,7 +37,7 @@ from millipede import analysis, gait
 
 
 def world_params(integrator: str, dt: float, seed: int) -> mp.WorldParams:
-    """"implicit+bending": implicit with WorldParams.implicit_bending."""
+    """ "implicit+bending": implicit with WorldParams.implicit_bending."""
     if integrator == "implicit+bending":
         return mp.WorldParams(seed=seed, integrator="implicit", implicit_bending=True, dt=dt)
     return mp.WorldParams(seed=seed, integrator=integrator, dt=dt)
@@ -86,8 +86,7 @@ def timing_run(integrator: str, dt: float, seconds: float = 10.0, repeats: int =
     best = math.nan
     for _ in range(repeats):
         w = mp.World(world_params(integrator, dt, 0))
-        w.add_millipede(mp.MillipedeParams(foot_slip=FOOT_SLIP, rule_timing=RULE_TIMING), random_legs=True,
-                        brain=False)
+        w.add_millipede(mp.MillipedeParams(foot_slip=FOOT_SLIP, rule_timing=RULE_TIMING), random_legs=True, brain=False)
         steps = int(round(seconds / dt))
         try:
             w.step(max(1, steps // 10))
@@ -110,8 +109,11 @@ def _job(args):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--integrators", default="implicit,implicit+bending,bdf2,implicit_scalar,explicit",
-                    help="comma-separated; implicit+bending: implicit with WorldParams.implicit_bending")
+    ap.add_argument(
+        "--integrators",
+        default="implicit,implicit+bending,bdf2,implicit_scalar,explicit",
+        help="comma-separated; implicit+bending: implicit with WorldParams.implicit_bending",
+    )
     ap.add_argument("--dts", default="0.25,0.5,1,2,3,4,5,6,8", help="time steps [ms]")
     ap.add_argument("--starts", type=int, default=20)
     ap.add_argument("--seconds", type=float, default=28.0)
@@ -119,10 +121,18 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--timing-repeats", type=int, default=3, help="real-time factor: the best of this many runs")
     ap.add_argument("--json", default=None)
-    ap.add_argument("--foot-slip", default="motor", choices=["motor", "coulomb"],
-                    help="MillipedeParams.foot_slip of every run (the reference's too)")
-    ap.add_argument("--rule-timing", default="start", choices=["start", "midstep"],
-                    help="MillipedeParams.rule_timing of every run (the reference's too)")
+    ap.add_argument(
+        "--foot-slip",
+        default="motor",
+        choices=["motor", "coulomb"],
+        help="MillipedeParams.foot_slip of every run (the reference's too)",
+    )
+    ap.add_argument(
+        "--rule-timing",
+        default="start",
+        choices=["start", "midstep"],
+        help="MillipedeParams.rule_timing of every run (the reference's too)",
+    )
     a = ap.parse_args(argv)
     integrators = a.integrators.split(",")
     dts = [float(x) * 1e-3 for x in a.dts.split(",")]
@@ -140,8 +150,9 @@ def main(argv=None):
     t0 = time.time()
     with cf.ProcessPoolExecutor(a.jobs) as ex:
         results = list(ex.map(_job, jobs, chunksize=1))
-    print(f"{len(jobs)} runs in {time.time() - t0:.0f} s wall, {a.jobs} jobs, millipede {mp.__version__}",
-          file=sys.stderr)
+    print(
+        f"{len(jobs)} runs in {time.time() - t0:.0f} s wall, {a.jobs} jobs, millipede {mp.__version__}", file=sys.stderr
+    )
     by = {}
     for j, r in zip(jobs, results):
         by.setdefault((j[0], j[1], j[2]), []).append(r)
@@ -150,10 +161,14 @@ def main(argv=None):
     ref = float(np.median([r["speed_bl_cycle"] for r in ref_rows]))
     ref_s = float(np.median([r["speed_bl_s"] for r in ref_rows]))
     ref_a = float(np.median([r["accel"] for r in ref_rows]))
-    print(f"\n### Speed vs time step, foot_slip={a.foot_slip}, rule_timing={a.rule_timing}, {a.starts} random starts each, {a.seconds:g} s; reference: implicit at "
-          f"dt = {a.reference_dt:g} ms ({ref:.4f} BL/cycle, {ref_s:.4f} BL/s, nodes' median acceleration {ref_a:.2f} m/s^2)\n")
-    print("| integrator | dt [ms] | success | speed [BL/cycle] | error | speed [BL/s] | error | "
-          "node acceleration, median [m/s^2] | real-time factor (CPU) |")
+    print(
+        f"\n### Speed vs time step, foot_slip={a.foot_slip}, rule_timing={a.rule_timing}, {a.starts} random starts each, {a.seconds:g} s; reference: implicit at "
+        f"dt = {a.reference_dt:g} ms ({ref:.4f} BL/cycle, {ref_s:.4f} BL/s, nodes' median acceleration {ref_a:.2f} m/s^2)\n"
+    )
+    print(
+        "| integrator | dt [ms] | success | speed [BL/cycle] | error | speed [BL/s] | error | "
+        "node acceleration, median [m/s^2] | real-time factor (CPU) |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for integ in integrators:
         largest = None
@@ -174,13 +189,28 @@ def main(argv=None):
             e1, e2 = sc / ref - 1.0, ss / ref_s - 1.0
             if abs(e1) <= 0.02 and abs(e2) <= 0.02 and succ == 100.0 and acc <= 2.0 * ref_a:
                 largest = (dt, rtf)
-            out.append({"integrator": integ, "dt": dt, "success_pct": succ, "speed_bl_cycle": sc,
-                        "speed_bl_s": ss, "error_cycle": e1, "error_s": e2, "accel": acc, "rtf": rtf})
-            print(f"| {integ} | {dt * 1e3:g} | {succ:.0f}% | {sc:.4f} | {100 * e1:+.1f}% | {ss:.4f} | "
-                  f"{100 * e2:+.1f}% | {acc:.2f} | {rtf:.0f}x |")
+            out.append(
+                {
+                    "integrator": integ,
+                    "dt": dt,
+                    "success_pct": succ,
+                    "speed_bl_cycle": sc,
+                    "speed_bl_s": ss,
+                    "error_cycle": e1,
+                    "error_s": e2,
+                    "accel": acc,
+                    "rtf": rtf,
+                }
+            )
+            print(
+                f"| {integ} | {dt * 1e3:g} | {succ:.0f}% | {sc:.4f} | {100 * e1:+.1f}% | {ss:.4f} | "
+                f"{100 * e2:+.1f}% | {acc:.2f} | {rtf:.0f}x |"
+            )
         if largest:
-            print(f"| {integ}: largest dt within 2% (both speeds, every start a success, the nodes' "
-                  f"median acceleration within 2x the reference's) | {largest[0] * 1e3:g} | | | | | | | {largest[1]:.0f}x |")
+            print(
+                f"| {integ}: largest dt within 2% (both speeds, every start a success, the nodes' "
+                f"median acceleration within 2x the reference's) | {largest[0] * 1e3:g} | | | | | | | {largest[1]:.0f}x |"
+            )
     if a.json:
         with open(a.json, "w") as f:
             json.dump(out, f, indent=1)

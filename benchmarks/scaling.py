@@ -48,8 +48,13 @@ def one(n: int, warm: int, steps: int, legs: bool) -> dict:
     p = w.profile.as_dict()
     per = 1e9 / (steps * n)
     parts = w.memory.as_dict()
-    return {"n": n, "ns": 1e9 * cpu / (steps * n), "bytes": memory / n,
-            "stages": {k: p[k] * per for k in STAGES}, "parts": {k: parts[k] / n for k in PARTS}}
+    return {
+        "n": n,
+        "ns": 1e9 * cpu / (steps * n),
+        "bytes": memory / n,
+        "stages": {k: p[k] * per for k in STAGES},
+        "parts": {k: parts[k] / n for k in PARTS},
+    }
 
 
 def main(argv=None):
@@ -65,13 +70,19 @@ def main(argv=None):
         return
     rows = []
     for n in a.segments:
-        cmd = [sys.executable, __file__, "--one", str(n), "--warm", str(a.warm), "--steps", str(a.steps)] + (["--no-legs"] if a.no_legs else [])
+        cmd = [sys.executable, __file__, "--one", str(n), "--warm", str(a.warm), "--steps", str(a.steps)] + (
+            ["--no-legs"] if a.no_legs else []
+        )
         rows.append(json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout))
     print(f"one millipede, {'no legs' if a.no_legs else 'legs'}; thread CPU time; profile in ns per segment-step")
-    print(f"{'segments':>9} {'ns/seg-step':>12} {'vs first':>9} {'bytes/seg':>10}  " + " ".join(f"{s:>8}" for s in STAGES))
+    print(
+        f"{'segments':>9} {'ns/seg-step':>12} {'vs first':>9} {'bytes/seg':>10}  " + " ".join(f"{s:>8}" for s in STAGES)
+    )
     for r in rows:
-        print(f"{r['n']:9d} {r['ns']:12.1f} {r['ns'] / rows[0]['ns']:9.2f} {r['bytes']:10.0f}  "
-              + " ".join(f"{r['stages'][s]:8.1f}" for s in STAGES))
+        print(
+            f"{r['n']:9d} {r['ns']:12.1f} {r['ns'] / rows[0]['ns']:9.2f} {r['bytes']:10.0f}  "
+            + " ".join(f"{r['stages'][s]:8.1f}" for s in STAGES)
+        )
     print("World.memory per segment [bytes] (reserved), beside the resident bytes per segment (RSS)")
     print(f"{'segments':>9} {'RSS':>8}  " + " ".join(f"{s:>8}" for s in PARTS))
     for r in rows:

@@ -31,7 +31,6 @@ import numpy as np
 
 import millipede as mp
 
-
 FOOT_SLIP = "motor"
 
 
@@ -80,9 +79,15 @@ def real_time_factor(slip: str, bending: bool, dt: float, seconds: float = 10.0,
 
 
 def timing() -> None:
-    rows = [("motor", False, 0.002), ("motor", True, 0.002), ("motor", True, 0.008),
-            ("coulomb", False, 0.004), ("coulomb", True, 0.004), ("coulomb", True, 0.006),
-            ("coulomb", True, 0.008)]
+    rows = [
+        ("motor", False, 0.002),
+        ("motor", True, 0.002),
+        ("motor", True, 0.008),
+        ("coulomb", False, 0.004),
+        ("coulomb", True, 0.004),
+        ("coulomb", True, 0.006),
+        ("coulomb", True, 0.008),
+    ]
     print(f"\n### Real-time factor, one process, best of 5 x 10 s (millipede {mp.__version__})\n")
     print("| foot_slip | bending in the solve | dt [ms] | real-time factor | vs motor at 2 ms |\n|---|---|---|---|---|")
     base = None
@@ -110,20 +115,31 @@ def main(argv=None):
         return
     dts = [float(x) * 1e-3 for x in a.dts.split(",")]
     p0 = mp.MillipedeParams()
-    walks = [("default rules", {}), ("no coordination", {"leg_coordination": False}),
-             ("foot_friction = 100", {"foot_friction": 100.0})]
-    probes = [("default legs", {}), ("leg_rigidity x 4", {"leg_rigidity": 4 * p0.leg_rigidity}),
-              ("motor_gain x 4", {"motor_gain": 4 * p0.motor_gain}),
-              ("foot_friction = 100", {"foot_friction": 100.0})]
+    walks = [
+        ("default rules", {}),
+        ("no coordination", {"leg_coordination": False}),
+        ("foot_friction = 100", {"foot_friction": 100.0}),
+    ]
+    probes = [
+        ("default legs", {}),
+        ("leg_rigidity x 4", {"leg_rigidity": 4 * p0.leg_rigidity}),
+        ("motor_gain x 4", {"motor_gain": 4 * p0.motor_gain}),
+        ("foot_friction = 100", {"foot_friction": 100.0}),
+    ]
     t0 = time.time()
     with cf.ProcessPoolExecutor(a.jobs) as ex:
-        wres = {(name, dt): list(ex.map(walk, [(dt, s, kw, a.seconds, a.foot_slip) for s in range(a.starts)]))
-                for name, kw in walks for dt in dts}
+        wres = {
+            (name, dt): list(ex.map(walk, [(dt, s, kw, a.seconds, a.foot_slip) for s in range(a.starts)]))
+            for name, kw in walks
+            for dt in dts
+        }
         pres = {(name, dt): ex.submit(planted, (dt, kw, a.foot_slip)).result() for name, kw in probes for dt in dts}
     print(f"millipede {mp.__version__}: {time.time() - t0:.0f} s wall, {a.jobs} jobs", file=sys.stderr)
     head = " | ".join(f"{dt * 1e3:g} ms" for dt in dts)
-    print(f"\n### foot_slip={a.foot_slip}. Walks: {a.starts} random starts, {a.seconds:g} s after 6 s; median speed [mm/s] (error), "
-          "slipping fraction of planted feet\n")
+    print(
+        f"\n### foot_slip={a.foot_slip}. Walks: {a.starts} random starts, {a.seconds:g} s after 6 s; median speed [mm/s] (error), "
+        "slipping fraction of planted feet\n"
+    )
     print(f"| legs | {head} |\n|---|" + "---|" * len(dts))
     for name, _ in walks:
         ref = float(np.median([r[0] for r in wres[(name, dts[0])]]))
@@ -133,13 +149,17 @@ def main(argv=None):
             v = float(np.median([r[0] for r in rs]))
             cells.append(f"{1e3 * v:.2f} ({_err(v, ref)}), {np.mean([r[1] for r in rs]):.2f}")
         print(f"| {name} | " + " | ".join(cells) + " |")
-    print("\n### Mechanics alone: every leg planted at theta = 0, speed over 0.1-0.2 s [mm/s] (error), "
-          "slipping fraction\n")
+    print(
+        "\n### Mechanics alone: every leg planted at theta = 0, speed over 0.1-0.2 s [mm/s] (error), "
+        "slipping fraction\n"
+    )
     print(f"| legs | {head} |\n|---|" + "---|" * len(dts))
     for name, _ in probes:
         ref = pres[(name, dts[0])][0]
-        cells = [f"{1e3 * pres[(name, dt)][0]:.2f} ({_err(pres[(name, dt)][0], ref)}), "
-                 f"{pres[(name, dt)][1]:.2f}" for dt in dts]
+        cells = [
+            f"{1e3 * pres[(name, dt)][0]:.2f} ({_err(pres[(name, dt)][0], ref)}), {pres[(name, dt)][1]:.2f}"
+            for dt in dts
+        ]
         print(f"| {name} | " + " | ".join(cells) + " |")
 
 

@@ -33,7 +33,6 @@ import math
 import os
 import platform
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -64,9 +63,11 @@ def engines():
 
 # --- scenes --------------------------------------------------------------------------------
 
+
 def chain_params(n, stiffness=40.0, damping=0.1):
-    return mp.MillipedeParams(segments=n, legs=False, spring_stiffness=stiffness, spring_damping=damping,
-                              bending_stiffness=0.0)
+    return mp.MillipedeParams(
+        segments=n, legs=False, spring_stiffness=stiffness, spring_damping=damping, bending_stiffness=0.0
+    )
 
 
 def free_chain(backend, integrator, dt, n, stiffness=40.0, damping=0.1, amplitude=0.001, seed=0):
@@ -108,6 +109,7 @@ def timed(w, min_seconds):
 
 # --- 1. cost per node-step ----------------------------------------------------------------
 
+
 def part_cost(quick, budget_s):
     sizes = [10] if quick else [10, 100, 1000, 10_000, 100_000]
     rows = []
@@ -140,18 +142,26 @@ def dense_inverse_rows(quick):
         print(f"  cost  dense inverse: {exe} not built (bash benchmarks/run.sh builds it); skipped")
         return []
     out = exe.parent / "dense.csv"
-    subprocess.run([str(exe), "--dense-csv", str(out)] + (["--quick"] if quick else []), check=True,
-                   stdout=subprocess.DEVNULL)
+    subprocess.run(
+        [str(exe), "--dense-csv", str(out)] + (["--quick"] if quick else []), check=True, stdout=subprocess.DEVNULL
+    )
     rows = []
     with open(out) as f:
         for r in csv.DictReader(f):
-            rows.append(dict(engine="dense inverse (paper)", N=int(r["N"]), ns_per_node_step=float(r["ns_per_node_step"]),
-                             note=""))
+            rows.append(
+                dict(
+                    engine="dense inverse (paper)",
+                    N=int(r["N"]),
+                    ns_per_node_step=float(r["ns_per_node_step"]),
+                    note="",
+                )
+            )
             print(f"  cost  dense inverse    N = {int(r['N']):6d}: {float(r['ns_per_node_step']):9.1f} ns/node-step")
     return rows
 
 
 # --- 2. largest stable dt vs stiffness ----------------------------------------------------
+
 
 def stable(backend, integrator, dt, k, n=20):
     try:
@@ -182,14 +192,17 @@ def part_stability(quick):
                         hi = mid
                 best = lo
             limit = math.sqrt(m / k)
-            rows.append(dict(engine=label, stiffness=k, largest_stable_dt=best, sqrt_m_over_k=limit,
-                             ratio=best / limit))
-            print(f"  stable {label:16s} k = {k:8.0f} N/m: dt <= {best:.3g} s ({best / limit:.3g} sqrt(m/k))",
-                  flush=True)
+            rows.append(
+                dict(engine=label, stiffness=k, largest_stable_dt=best, sqrt_m_over_k=limit, ratio=best / limit)
+            )
+            print(
+                f"  stable {label:16s} k = {k:8.0f} N/m: dt <= {best:.3g} s ({best / limit:.3g} sqrt(m/k))", flush=True
+            )
     return rows
 
 
 # --- 3. accuracy ----------------------------------------------------------------------------
+
 
 def part_accuracy(quick):
     t_end = 0.5
@@ -218,8 +231,11 @@ def part_accuracy(quick):
 def orders(rows):
     out = {}
     for label in sorted({r["engine"] for r in rows}):
-        pts = [(r["dt"], r["error_m"]) for r in rows if r["engine"] == label and r["error_m"] > 0
-               and math.isfinite(r["error_m"])]
+        pts = [
+            (r["dt"], r["error_m"])
+            for r in rows
+            if r["engine"] == label and r["error_m"] > 0 and math.isfinite(r["error_m"])
+        ]
         # the slope over the finest dts (the coarse ones are past the asymptotic range)
         pts = sorted(pts)[:4]
         if len(pts) >= 2:
@@ -228,6 +244,7 @@ def orders(rows):
 
 
 # --- 4. energy drift ---------------------------------------------------------------------------
+
 
 def part_energy(quick):
     steps = 1000 if quick else 100_000
@@ -242,12 +259,15 @@ def part_energy(quick):
         except mp.SimulationError:
             e1 = math.nan
         rows.append(dict(engine=label, dt=dt, steps=steps, initial_J=e0, final_J=e1, relative_change=(e1 - e0) / e0))
-        print(f"  energy {label:16s} dt = {dt:.0e} s, {steps} steps: {e0:.3e} J -> {e1:.3e} J "
-              f"({(e1 - e0) / e0:+.2%})", flush=True)
+        print(
+            f"  energy {label:16s} dt = {dt:.0e} s, {steps} steps: {e0:.3e} J -> {e1:.3e} J ({(e1 - e0) / e0:+.2%})",
+            flush=True,
+        )
     return rows
 
 
 # --- 5. the walking millipede ---------------------------------------------------------------
+
 
 def walk_speed(backend, integrator, dt, seconds, seed=1):
     """Head speed [m/s] over the last 2/3 of a walk from random leg starts, and wall s per
@@ -275,10 +295,14 @@ def part_walk(quick):
             except mp.SimulationError:
                 continue
             ok = abs(v / ref - 1.0) <= 0.05
-            rows.append(dict(engine=label, dt=dt, speed_m_s=v, speed_error=v / ref - 1.0, real_time_factor=rtf,
-                             keeps_gait=ok))
-            print(f"  walk  {label:16s} dt = {dt * 1e3:4.2f} ms: {v * 1e3:6.2f} mm/s ({v / ref - 1.0:+.1%}), "
-                  f"{rtf:7.0f}x real time{'' if ok else '  (gait off by > 5%)'}", flush=True)
+            rows.append(
+                dict(engine=label, dt=dt, speed_m_s=v, speed_error=v / ref - 1.0, real_time_factor=rtf, keeps_gait=ok)
+            )
+            print(
+                f"  walk  {label:16s} dt = {dt * 1e3:4.2f} ms: {v * 1e3:6.2f} mm/s ({v / ref - 1.0:+.1%}), "
+                f"{rtf:7.0f}x real time{'' if ok else '  (gait off by > 5%)'}",
+                flush=True,
+            )
             if ok:
                 best = rows[-1]
         if best:
@@ -287,6 +311,7 @@ def part_walk(quick):
 
 
 # --- 6. MuJoCo ------------------------------------------------------------------------------------
+
 
 def mujoco_or_none():
     try:
@@ -305,12 +330,17 @@ def mujoco_chain_xml(n, k=40.0, kd=0.1, mass=0.002, length=0.01):
         bodies.append(
             f'<body name="n{i}" pos="{-i * length} 0 0"><joint type="slide" axis="1 0 0"/>'
             f'<joint type="slide" axis="0 1 0"/><joint type="slide" axis="0 0 1"/>'
-            f'<site name="s{i}"/><inertial pos="0 0 0" mass="{mass}" diaginertia="1e-9 1e-9 1e-9"/></body>')
+            f'<site name="s{i}"/><inertial pos="0 0 0" mass="{mass}" diaginertia="1e-9 1e-9 1e-9"/></body>'
+        )
     tendons = "".join(
         f'<spatial stiffness="{k}" damping="{kd}" springlength="{length}"><site site="s{i}"/><site site="s{i + 1}"/>'
-        f'</spatial>' for i in range(n - 1))
-    return (f'<mujoco><option timestep="0.001" gravity="0 0 0" integrator="implicitfast"/>'
-            f'<worldbody>{"".join(bodies)}</worldbody><tendon>{tendons}</tendon></mujoco>')
+        f"</spatial>"
+        for i in range(n - 1)
+    )
+    return (
+        f'<mujoco><option timestep="0.001" gravity="0 0 0" integrator="implicitfast"/>'
+        f"<worldbody>{''.join(bodies)}</worldbody><tendon>{tendons}</tendon></mujoco>"
+    )
 
 
 def mujoco_chain_rows(sizes, budget_s):
@@ -341,8 +371,14 @@ def mujoco_chain_rows(sizes, budget_s):
             t0 = time.perf_counter()
             mujoco.mj_step(model, data, nstep=steps)
             took = min(took, time.perf_counter() - t0)
-        rows.append(dict(engine=f"MuJoCo {mujoco.__version__} (implicitfast)", N=n,
-                         ns_per_node_step=took / steps * 1e9 / n, note="3 slide joints a node, spatial tendons"))
+        rows.append(
+            dict(
+                engine=f"MuJoCo {mujoco.__version__} (implicitfast)",
+                N=n,
+                ns_per_node_step=took / steps * 1e9 / n,
+                note="3 slide joints a node, spatial tendons",
+            )
+        )
         print(f"  cost  MuJoCo           N = {n:6d}: {took / steps * 1e9 / n:9.1f} ns/node-step", flush=True)
     return rows
 
@@ -352,24 +388,35 @@ def mujoco_creature_xml(segments=20, length=0.01, leg=0.03, dt=0.002):
     springs, each segment with a left and a right rigid capsule leg on a hinge under a
     position servo, on a ground plane with friction; the creature's geoms touch the plane
     only (the native legs also feel each other: the rules keep them apart)."""
+
     def seg(i):
         inner = seg(i + 1) if i + 1 < segments else ""
-        joints = ("" if i == 0 else
-                  f'<joint type="hinge" axis="0 0 1" stiffness="0.002" damping="1e-4"/>'
-                  f'<joint type="hinge" axis="0 1 0" stiffness="0.002" damping="1e-4"/>')
+        joints = (
+            ""
+            if i == 0
+            else '<joint type="hinge" axis="0 0 1" stiffness="0.002" damping="1e-4"/>'
+            '<joint type="hinge" axis="0 1 0" stiffness="0.002" damping="1e-4"/>'
+        )
         legs = "".join(
             f'<body pos="0 {side * 0.004} 0"><joint name="l{i}_{s}" type="hinge" axis="0 0 1" range="-0.35 0.35"/>'
             f'<geom type="capsule" fromto="0 0 0 0 {side * leg * 0.94} -0.01" size="0.0005" mass="0.0001"/></body>'
-            for s, side in enumerate((1, -1)))
-        return (f'<body name="b{i}" pos="{-length if i else 0} 0 {0 if i else 0.011}">'
-                + ('<freejoint/>' if i == 0 else joints)
-                + f'<geom type="capsule" fromto="0 0 0 {-length} 0 0" size="0.004" mass="0.002"/>{legs}{inner}</body>')
-    actuators = "".join(f'<position joint="l{i}_{s}" kp="0.01" kv="0.0005"/>'
-                        for i in range(segments) for s in range(2))
-    return (f'<mujoco><option timestep="{dt}" integrator="implicitfast"/>'
-            f'<default><geom friction="1 0.005 0.0001" contype="1" conaffinity="0"/></default>'
-            f'<worldbody><geom type="plane" size="5 5 0.1" contype="0" conaffinity="1"/>{seg(0)}</worldbody>'
-            f'<actuator>{actuators}</actuator></mujoco>')
+            for s, side in enumerate((1, -1))
+        )
+        return (
+            f'<body name="b{i}" pos="{-length if i else 0} 0 {0 if i else 0.011}">'
+            + ("<freejoint/>" if i == 0 else joints)
+            + f'<geom type="capsule" fromto="0 0 0 {-length} 0 0" size="0.004" mass="0.002"/>{legs}{inner}</body>'
+        )
+
+    actuators = "".join(
+        f'<position joint="l{i}_{s}" kp="0.01" kv="0.0005"/>' for i in range(segments) for s in range(2)
+    )
+    return (
+        f'<mujoco><option timestep="{dt}" integrator="implicitfast"/>'
+        f'<default><geom friction="1 0.005 0.0001" contype="1" conaffinity="0"/></default>'
+        f'<worldbody><geom type="plane" size="5 5 0.1" contype="0" conaffinity="1"/>{seg(0)}</worldbody>'
+        f"<actuator>{actuators}</actuator></mujoco>"
+    )
 
 
 def part_mujoco_creature(quick):
@@ -394,13 +441,19 @@ def part_mujoco_creature(quick):
     w = mp.World(mp.WorldParams(dt=dt, seed=1))
     w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
     native = timed(w, 0.5 if not quick else 0.05)
-    print(f"  creature MuJoCo {mujoco.__version__}: {mj * 1e6:.1f} us/step; native implicit: {native * 1e6:.2f} "
-          f"us/step ({mj / native:.0f}x) at dt = 2 ms", flush=True)
-    return [dict(engine=f"MuJoCo {mujoco.__version__}", us_per_step=mj * 1e6, dof=model.nv, contacts="plane, pyramidal"),
-            dict(engine="native implicit", us_per_step=native * 1e6, dof=3 * 20, contacts="penalty, Coulomb")]
+    print(
+        f"  creature MuJoCo {mujoco.__version__}: {mj * 1e6:.1f} us/step; native implicit: {native * 1e6:.2f} "
+        f"us/step ({mj / native:.0f}x) at dt = 2 ms",
+        flush=True,
+    )
+    return [
+        dict(engine=f"MuJoCo {mujoco.__version__}", us_per_step=mj * 1e6, dof=model.nv, contacts="plane, pyramidal"),
+        dict(engine="native implicit", us_per_step=native * 1e6, dof=3 * 20, contacts="penalty, Coulomb"),
+    ]
 
 
 # --- output --------------------------------------------------------------------------------------
+
 
 def write_csv(path, rows):
     if not rows:
@@ -424,6 +477,7 @@ def md_table(rows, cols, fmt):
 def plots(out, cost, stab, acc):
     try:
         import matplotlib
+
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
     except ImportError:
@@ -451,12 +505,34 @@ def plots(out, cost, stab, acc):
         ks = sorted({r["stiffness"] for r in stab})
         ax.loglog(ks, [math.sqrt(0.002 / k) for k in ks], "k--", label="sqrt(m/k)")
 
-    loglog("cost.png", cost, "N", "ns_per_node_step", "nodes N", "cost [ns per node-step]",
-           "cost per node-step, free chain, dt = 1 ms")
-    loglog("stability.png", stab, "stiffness", "largest_stable_dt", "link stiffness k [N/m]", "largest stable dt [s]",
-           "stability (searched up to dt = 10 s)", explicit_line)
-    loglog("accuracy.png", acc, "dt", "error_m", "dt [s]", "max node error at t = 0.5 s [m]",
-           "accuracy: a falling, swinging chain")
+    loglog(
+        "cost.png",
+        cost,
+        "N",
+        "ns_per_node_step",
+        "nodes N",
+        "cost [ns per node-step]",
+        "cost per node-step, free chain, dt = 1 ms",
+    )
+    loglog(
+        "stability.png",
+        stab,
+        "stiffness",
+        "largest_stable_dt",
+        "link stiffness k [N/m]",
+        "largest stable dt [s]",
+        "stability (searched up to dt = 10 s)",
+        explicit_line,
+    )
+    loglog(
+        "accuracy.png",
+        acc,
+        "dt",
+        "error_m",
+        "dt [s]",
+        "max node error at t = 0.5 s [m]",
+        "accuracy: a falling, swinging chain",
+    )
 
 
 def main(argv=None):
@@ -468,48 +544,89 @@ def main(argv=None):
     a.out.mkdir(parents=True, exist_ok=True)
     budget = 0.05 if a.quick else 0.4
     t_start = time.perf_counter()
-    print(f"millipede {mp.__version__} benchmark suite; backends: {', '.join(backends())}; "
-          f"{platform.processor() or platform.machine()}, load {os.getloadavg()[0]:.1f}", flush=True)
+    print(
+        f"millipede {mp.__version__} benchmark suite; backends: {', '.join(backends())}; "
+        f"{platform.processor() or platform.machine()}, load {os.getloadavg()[0]:.1f}",
+        flush=True,
+    )
     cost = part_cost(a.quick, budget)
     stab = part_stability(a.quick)
     acc = part_accuracy(a.quick)
     energy = part_energy(a.quick)
     walk = part_walk(a.quick)
     creature = part_mujoco_creature(a.quick)
-    for name, rows in (("cost", cost), ("stability", stab), ("accuracy", acc), ("energy", energy), ("walk", walk),
-                       ("mujoco_creature", creature)):
+    for name, rows in (
+        ("cost", cost),
+        ("stability", stab),
+        ("accuracy", acc),
+        ("energy", energy),
+        ("walk", walk),
+        ("mujoco_creature", creature),
+    ):
         write_csv(a.out / f"{name}.csv", rows)
     plots(a.out, cost, stab, acc)
 
     order = orders(acc)
     by = {(r["engine"], r["N"]): r["ns_per_node_step"] for r in cost}
-    md = [f"Measured by `benchmarks/suite.py{' --quick' if a.quick else ''}` on {time.strftime('%Y-%m-%d')}, "
-          f"one thread, load {os.getloadavg()[0]:.1f} at the end; backends: {', '.join(backends())}.\n"]
+    md = [
+        f"Measured by `benchmarks/suite.py{' --quick' if a.quick else ''}` on {time.strftime('%Y-%m-%d')}, "
+        f"one thread, load {os.getloadavg()[0]:.1f} at the end; backends: {', '.join(backends())}.\n"
+    ]
     sizes = sorted({r["N"] for r in cost})
     labels = list(dict.fromkeys(r["engine"] for r in cost))
     md.append("**1. Cost per node-step [ns], free chain, dt = 1 ms**\n")
-    md.append("| engine | " + " | ".join(f"N = {n}" for n in sizes) + " |\n|---|" + "---|" * len(sizes) + "\n" +
-              "".join(f"| {lab} | " + " | ".join(f"{by[(lab, n)]:.1f}" if (lab, n) in by and
-                                                  math.isfinite(by[(lab, n)]) else "-" for n in sizes) + " |\n"
-                      for lab in labels))
+    md.append(
+        "| engine | "
+        + " | ".join(f"N = {n}" for n in sizes)
+        + " |\n|---|"
+        + "---|" * len(sizes)
+        + "\n"
+        + "".join(
+            f"| {lab} | "
+            + " | ".join(
+                f"{by[(lab, n)]:.1f}" if (lab, n) in by and math.isfinite(by[(lab, n)]) else "-" for n in sizes
+            )
+            + " |\n"
+            for lab in labels
+        )
+    )
     md.append("\n**2. Largest stable dt [s] vs link stiffness** (sqrt(m/k) is the explicit scheme's scale)\n")
-    md.append(md_table(stab, ["engine", "stiffness", "largest_stable_dt", "sqrt_m_over_k", "ratio"],
-                       {"largest_stable_dt": "{:.3g}", "sqrt_m_over_k": "{:.3g}", "ratio": "{:.3g}",
-                        "stiffness": "{:.0f}"}))
-    md.append("\n**3. Accuracy**: the order of convergence fitted on the finest dts: " +
-              ", ".join(f"{k} {v:.2f}" for k, v in order.items()) + "\n")
+    md.append(
+        md_table(
+            stab,
+            ["engine", "stiffness", "largest_stable_dt", "sqrt_m_over_k", "ratio"],
+            {"largest_stable_dt": "{:.3g}", "sqrt_m_over_k": "{:.3g}", "ratio": "{:.3g}", "stiffness": "{:.0f}"},
+        )
+    )
+    md.append(
+        "\n**3. Accuracy**: the order of convergence fitted on the finest dts: "
+        + ", ".join(f"{k} {v:.2f}" for k, v in order.items())
+        + "\n"
+    )
     md.append(md_table(acc, ["engine", "dt", "error_m"], {"dt": "{:.1e}", "error_m": "{:.3e}"}))
     md.append("\n**4. Energy of a free undamped chain**\n")
-    md.append(md_table(energy, ["engine", "dt", "steps", "initial_J", "final_J", "relative_change"],
-                       {"initial_J": "{:.4e}", "final_J": "{:.4e}", "relative_change": "{:+.3%}"}))
+    md.append(
+        md_table(
+            energy,
+            ["engine", "dt", "steps", "initial_J", "final_J", "relative_change"],
+            {"initial_J": "{:.4e}", "final_J": "{:.4e}", "relative_change": "{:+.3%}"},
+        )
+    )
     md.append("\n**5. The default walking millipede** (speed against dt = 0.25 ms of the same engine)\n")
-    md.append(md_table(walk, ["engine", "dt", "speed_m_s", "speed_error", "real_time_factor", "keeps_gait"],
-                       {"dt": "{:.2e}", "speed_m_s": "{:.4f}", "speed_error": "{:+.1%}", "real_time_factor": "{:.0f}"}))
+    md.append(
+        md_table(
+            walk,
+            ["engine", "dt", "speed_m_s", "speed_error", "real_time_factor", "keeps_gait"],
+            {"dt": "{:.2e}", "speed_m_s": "{:.4f}", "speed_error": "{:+.1%}", "real_time_factor": "{:.0f}"},
+        )
+    )
     if creature:
-        md.append("\n**6. MuJoCo, the outside peer** (a 20-segment, 40-leg creature, prescribed leg pattern, "
-                  "dt = 2 ms; what differs: MuJoCo's segments are rigid capsules on two hinges each with "
-                  "servoed legs and a pyramidal friction cone on the plane; the native body is point masses on "
-                  "springs with penalty contacts and planted-foot legs)\n")
+        md.append(
+            "\n**6. MuJoCo, the outside peer** (a 20-segment, 40-leg creature, prescribed leg pattern, "
+            "dt = 2 ms; what differs: MuJoCo's segments are rigid capsules on two hinges each with "
+            "servoed legs and a pyramidal friction cone on the plane; the native body is point masses on "
+            "springs with penalty contacts and planted-foot legs)\n"
+        )
         md.append(md_table(creature, ["engine", "us_per_step", "dof", "contacts"], {"us_per_step": "{:.2f}"}))
     md.append(f"\nThe suite took {time.perf_counter() - t_start:.0f} s.\n")
     text = "\n".join(md)
@@ -518,7 +635,7 @@ def main(argv=None):
     if a.docs:
         doc = a.docs.read_text()
         if BEGIN in doc and END in doc:
-            doc = doc[:doc.index(BEGIN) + len(BEGIN)] + "\n" + text + "\n" + doc[doc.index(END):]
+            doc = doc[: doc.index(BEGIN) + len(BEGIN)] + "\n" + text + "\n" + doc[doc.index(END) :]
         else:
             doc += f"\n## The benchmark suite\n\n{BEGIN}\n{text}\n{END}\n"
         a.docs.write_text(doc)

@@ -7,6 +7,7 @@ includes between the layers of cpp/src (design.md, "Layers").
 prints the N longest functions (lines from the signature's line to the closing brace)
 and the longest files. tests/python/test_code_shape.py holds the limits.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -49,7 +50,7 @@ def _strip(text: str) -> str:
             j = n if j < 0 else j + 2
             out.append(re.sub(r"[^\n]", " ", text[i:j]))
             i = j
-        elif c == 'R' and text.startswith('R"', i):
+        elif c == "R" and text.startswith('R"', i):
             m = re.match(r'R"([^(]*)\(', text[i:])
             if m:
                 end = text.find(")" + m.group(1) + '"', i)
@@ -106,8 +107,11 @@ def functions(path: Path, rel: str) -> list[Function]:
             if not in_function:
                 flat = " ".join(head.split())
                 flat = re.sub(r"^\s*(public|private|protected)\s*:", "", flat).strip()
-                if re.match(r"^(template\s*<.*>\s*)?(%s)\b" % "|".join(_KEYWORDS_NOT_FUNCTIONS), flat) or \
-                        flat.endswith("=") or not flat:
+                if (
+                    re.match(rf"^(template\s*<.*>\s*)?({'|'.join(_KEYWORDS_NOT_FUNCTIONS)})\b", flat)
+                    or flat.endswith("=")
+                    or not flat
+                ):
                     kind = "c"
                 else:
                     m = re.search(r"([~\w:]+(?:operator\s*\S+)?)\s*\(", flat)
@@ -145,8 +149,9 @@ def all_functions(root: Path = ROOT) -> list[Function]:
 
 
 def file_lengths(root: Path = ROOT) -> list[tuple[str, int]]:
-    return sorted(((str(p.relative_to(root)), len(p.read_text().splitlines())) for p in sources(root)),
-                  key=lambda t: -t[1])
+    return sorted(
+        ((str(p.relative_to(root)), len(p.read_text().splitlines())) for p in sources(root)), key=lambda t: -t[1]
+    )
 
 
 def includes(root: Path = ROOT) -> dict[str, list[str]]:

@@ -33,15 +33,17 @@ def split(x, bits):
 def main():
     t = mp.tan(mp.pi / 8)
     atan_a = lambda u: (mp.atan(mp.sqrt(u)) - mp.sqrt(u)) / (u * mp.sqrt(u)) if u > 0 else mp.mpf(-1) / 3
-    a, ea = fit(atan_a, t ** 2, 12)
+    a, ea = fit(atan_a, t**2, 12)
     q = (mp.pi / 4) ** 2
     sin_s = lambda u: (mp.sin(mp.sqrt(u)) - mp.sqrt(u)) / (u * mp.sqrt(u)) if u > 0 else mp.mpf(-1) / 6
     cos_c = lambda u: (mp.cos(mp.sqrt(u)) - 1 + u / 2) / (u * u) if u > 0 else mp.mpf(1) / 24
     s, es = fit(sin_s, q, 7)
     c, ec = fit(cos_c, q, 7)
-    print(f"// atan: largest error {mp.nstr(ea * t ** 3, 3)} on |t| <= tan(pi/8)")
+    print(f"// atan: largest error {mp.nstr(ea * t**3, 3)} on |t| <= tan(pi/8)")
     print(cxx("kAtan", a))
-    print(f"// sin: largest error {mp.nstr(es * (mp.pi / 4) ** 3, 3)}, cos: {mp.nstr(ec * (mp.pi / 4) ** 4, 3)} on |x| <= pi/4")
+    print(
+        f"// sin: largest error {mp.nstr(es * (mp.pi / 4) ** 3, 3)}, cos: {mp.nstr(ec * (mp.pi / 4) ** 4, 3)} on |x| <= pi/4"
+    )
     print(cxx("kSin", s))
     print(cxx("kCos", c))
     h = mp.pi / 2

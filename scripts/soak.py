@@ -53,7 +53,7 @@ def main(argv):
     t0 = time.time()
     samples = []
     diverged = 0
-    for k in range(int(round(args.hours * 6))):
+    for _ in range(int(round(args.hours * 6))):
         try:
             w.step(steps_per_10min)
         except mp.SimulationError:
@@ -62,22 +62,26 @@ def main(argv):
         samples.append(rss_mb())
         print(f"  t = {w.time / 60:6.0f} min  RSS {samples[-1]:7.1f} MB  food left {len(w.food)}", flush=True)
     growth = samples[-1] - samples[min(1, len(samples) - 1)]
-    print(f"soak: {args.hours:g} simulated h in {time.time() - t0:.0f} s; RSS {samples[0]:.1f} -> {samples[-1]:.1f} MB "
-          f"({growth:+.1f} MB after the first 10 min); SimulationErrors {diverged}")
+    print(
+        f"soak: {args.hours:g} simulated h in {time.time() - t0:.0f} s; RSS {samples[0]:.1f} -> {samples[-1]:.1f} MB "
+        f"({growth:+.1f} MB after the first 10 min); SimulationErrors {diverged}"
+    )
     ok &= growth <= 5.0
 
     a, b = world(2), world(2)
     a.step(100), b.step(100)
     before = rss_mb()
     t0 = time.time()
-    for i in range(args.round_trips):
+    for _ in range(args.round_trips):
         a.set_state(a.get_state())
         a.step(1)
         b.step(1)
     same = a.get_state() == b.get_state()
     growth = rss_mb() - before
-    print(f"round trips: {args.round_trips} in {time.time() - t0:.0f} s; RSS {growth:+.1f} MB; "
-          f"trajectory bitwise that of the twin never restored: {same}")
+    print(
+        f"round trips: {args.round_trips} in {time.time() - t0:.0f} s; RSS {growth:+.1f} MB; "
+        f"trajectory bitwise that of the twin never restored: {same}"
+    )
     ok &= same and growth <= 5.0
     return 0 if ok else 1
 

@@ -18,8 +18,22 @@ import millipede as mp  # noqa: F401  (installs the Python-side methods: to_spec
 from millipede import _core
 
 STUB = Path(_core.__file__).with_name("_core.pyi")
-CLASSES = ["World", "Millipede", "Recorder", "Perception", "BrainControl", "Food", "Event", "Energy", "Profile", "Memory",
-           "Box", "Sphere", "Cylinder", "Mesh"]
+CLASSES = [
+    "World",
+    "Millipede",
+    "Recorder",
+    "Perception",
+    "BrainControl",
+    "Food",
+    "Event",
+    "Energy",
+    "Profile",
+    "Memory",
+    "Box",
+    "Sphere",
+    "Cylinder",
+    "Mesh",
+]
 
 
 def runtime_doc(cls, name: str) -> str | None:
@@ -76,10 +90,14 @@ def rewrite(text: str) -> tuple[str, list[str]]:
             first = f.body[0]
             indent = " " * (f.col_offset + 4)
             new = literal(doc, indent)
-            if first.lineno == f.body[0].end_lineno and first.lineno == (f.end_lineno or first.lineno) and \
-                    lines[first.lineno - 1][: first.col_offset].rstrip().endswith(":") and \
-                    isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) and \
-                    first.value.value is Ellipsis:
+            if (
+                first.lineno == f.body[0].end_lineno
+                and first.lineno == (f.end_lineno or first.lineno)
+                and lines[first.lineno - 1][: first.col_offset].rstrip().endswith(":")
+                and isinstance(first, ast.Expr)
+                and isinstance(first.value, ast.Constant)
+                and first.value.value is Ellipsis
+            ):
                 # `def f(...) -> T: ...` -> the docstring on its own line
                 new = "\n" + indent + new
                 line = lines[first.lineno - 1]

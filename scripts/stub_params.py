@@ -19,12 +19,15 @@ def block(cls, doc):
         value = getattr(inst, name)
         typ = TYPES.get(name, type(value).__name__)
         out.append(f"        {name}: {typ} = {value!r},")
-    out += ["    ) -> None: ...",
-            "    def validate(self) -> None: ...",
-            "    def to_dict(self) -> dict[str, Any]: ...",
-            f"    def replace(self, **changes: Any) -> {cls.__name__}: ...",
-            "    @staticmethod",
-            "    def fields() -> list[tuple[str, str]]: ...", ""]
+    out += [
+        "    ) -> None: ...",
+        "    def validate(self) -> None: ...",
+        "    def to_dict(self) -> dict[str, Any]: ...",
+        f"    def replace(self, **changes: Any) -> {cls.__name__}: ...",
+        "    @staticmethod",
+        "    def fields() -> list[tuple[str, str]]: ...",
+        "",
+    ]
     return "\n".join(out)
 
 

@@ -47,8 +47,7 @@ inline std::string describe(py::handle v) {
     } else {
       PyErr_Clear();
     }
-  } catch (const py::error_already_set&) {
-  }
+  } catch (const py::error_already_set&) {}
   return type + " " + text;
 }
 
@@ -127,9 +126,11 @@ T to_integer(py::handle v, const std::string& field) {
   }
   const py::int_ big = py::reinterpret_steal<py::int_>(i);
   const py::int_ lo(std::numeric_limits<T>::min()), hi(std::numeric_limits<T>::max());
-  if (PyObject_RichCompareBool(big.ptr(), lo.ptr(), Py_LT) == 1 || PyObject_RichCompareBool(big.ptr(), hi.ptr(), Py_GT) == 1) {
-    value_error(field, "must be in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
-                           std::to_string(std::numeric_limits<T>::max()) + "]",
+  if (PyObject_RichCompareBool(big.ptr(), lo.ptr(), Py_LT) == 1 ||
+      PyObject_RichCompareBool(big.ptr(), hi.ptr(), Py_GT) == 1) {
+    value_error(field,
+                "must be in [" + std::to_string(std::numeric_limits<T>::min()) + ", " +
+                    std::to_string(std::numeric_limits<T>::max()) + "]",
                 v);
   }
   return big.cast<T>();
@@ -221,7 +222,7 @@ inline std::vector<double> to_reals(py::handle v, const std::string& field, std:
 // A C-contiguous float64 array of real numbers: ints and floats of any width convert;
 // bool, complex, text and object arrays that are not all real numbers are refused.
 inline py::array_t<double, py::array::c_style | py::array::forcecast> to_float_array(py::handle v,
-                                                                                      const std::string& field) {
+                                                                                     const std::string& field) {
   py::module_ np = py::module_::import("numpy");
   py::object a;
   try {

@@ -43,12 +43,12 @@ py::object to_python(const std::exception_ptr& p) {
 
 void expose_batch(py::module_& m) {
   // kept for the process's lifetime, as SimulationError
-  static PyObject* batch_error = PyErr_NewExceptionWithDoc(
-      "millipede._core.BatchError",
-      "Some worlds of a step_all batch failed; every other world ran its time. Attributes: "
-      "errors, a list of (index, exception) in batch order (the exception is what the world "
-      "alone would have raised: SimulationError, ...); __cause__ is the first of them.",
-      PyExc_RuntimeError, nullptr);
+  static PyObject* batch_error =
+      PyErr_NewExceptionWithDoc("millipede._core.BatchError",
+                                "Some worlds of a step_all batch failed; every other world ran its time. Attributes: "
+                                "errors, a list of (index, exception) in batch order (the exception is what the world "
+                                "alone would have raised: SimulationError, ...); __cause__ is the first of them.",
+                                PyExc_RuntimeError, nullptr);
   m.add_object("BatchError", py::handle(batch_error).inc_ref());
 
   m.def(

@@ -47,10 +47,12 @@ class PythonMode : public BrainMode {
     }
     if (!py::hasattr(mode_, "name") || !py::isinstance<py::str>(mode_.attr("name"))) {
       throw py::type_error("add_brain_mode: mode.name must be a str (got " +
-                           (py::hasattr(mode_, "name") ? convert::describe(mode_.attr("name")) : std::string("none")) + ")");
+                           (py::hasattr(mode_, "name") ? convert::describe(mode_.attr("name")) : std::string("none")) +
+                           ")");
     }
     name_ = convert::to_str(mode_.attr("name"), "add_brain_mode: mode.name");
-    if (!py::hasattr(mode_, "priority")) throw py::type_error("add_brain_mode: mode.priority must be an int (got none)");
+    if (!py::hasattr(mode_, "priority"))
+      throw py::type_error("add_brain_mode: mode.priority must be an int (got none)");
     priority_ = convert::to_int(mode_.attr("priority"), "add_brain_mode: mode.priority");
   }
   ~PythonMode() override {
@@ -88,16 +90,20 @@ class PythonMode : public BrainMode {
 std::shared_ptr<BrainMode> python_mode(py::object mode) { return std::make_shared<PythonMode>(std::move(mode)); }
 
 void expose_brain(py::module_& m) {
-  py::class_<Perception>(m, "Perception", "What a millipede sensed at a control tick. Angles rad (+ = left), distances m.")
+  py::class_<Perception>(m, "Perception",
+                         "What a millipede sensed at a control tick. Angles rad (+ = left), distances m.")
       .def_readonly("time", &Perception::time, "Simulated time [s].")
-      .def_property_readonly("touch", [](const Perception& p) { return py::make_tuple(p.touch[0], p.touch[1]); },
-                             "Whether each antenna touches something: (left, right).")
       .def_property_readonly(
-          "touch_distance", [](const Perception& p) { return py::make_tuple(p.touch_distance[0], p.touch_distance[1]); },
+          "touch", [](const Perception& p) { return py::make_tuple(p.touch[0], p.touch[1]); },
+          "Whether each antenna touches something: (left, right).")
+      .def_property_readonly(
+          "touch_distance",
+          [](const Perception& p) { return py::make_tuple(p.touch_distance[0], p.touch_distance[1]); },
           "Distance along each antenna to its first contact [m] (its length if none): (left, right).")
       .def_readonly("smells_food", &Perception::smells_food, "Whether food is within smell_range.")
       .def_readonly("food_distance", &Perception::food_distance, "Distance to the nearest food smelled [m].")
-      .def_readonly("food_bearing", &Perception::food_bearing, "Direction of the nearest food, relative to the heading [rad].")
+      .def_readonly("food_bearing", &Perception::food_bearing,
+                    "Direction of the nearest food, relative to the heading [rad].")
       .def_readonly("left_minus_right", &Perception::left_minus_right,
                     "Smell concentration at the left antenna tip minus the right one.")
       .def_readonly("objective_turn", &Perception::objective_turn, "What is left of the objective turn [rad].")
@@ -106,8 +112,9 @@ void expose_brain(py::module_& m) {
                     "in the ground plane [m]: the path integrator's vector.")
       .def_readonly("home_bearing", &Perception::home_bearing,
                     "Direction of home relative to the head's heading [rad], + = left.")
-      .def_property_readonly("position", [](const Perception& p) { return py::make_tuple(p.position[0], p.position[1]); },
-                             "Where the head is in the ground plane: (x, y) [m].");
+      .def_property_readonly(
+          "position", [](const Perception& p) { return py::make_tuple(p.position[0], p.position[1]); },
+          "Where the head is in the ground plane: (x, y) [m].");
   py::class_<ControlHandle, std::shared_ptr<ControlHandle>>(
       m, "BrainControl",
       "The door through which a brain mode steers, handed to its control(perception, brain); "
@@ -125,15 +132,21 @@ void expose_brain(py::module_& m) {
           "set_backward",
           [](ControlHandle& h, const py::object& backward) {
             h.get().set_backward(convert::to_bool(backward, "BrainControl.set_backward: backward"));
-          }, py::arg("backward"),
-           "Walks backward (True: the legs push forward and swing back, the coordination rules "
-           "mirrored) or forward (False). It stays so until changed.")
+          },
+          py::arg("backward"),
+          "Walks backward (True: the legs push forward and swing back, the coordination rules "
+          "mirrored) or forward (False). It stays so until changed.")
       .def(
           "set_gear",
           [](ControlHandle& h, const py::object& duty) {
             h.get().set_gear(convert::to_double(duty, "BrainControl.set_gear: duty"));
-          }, py::arg("duty"),
-          "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.");
+          },
+          py::arg("duty"),
+          "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to "
+          "duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = "
+          "the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next "
+          "step and stays until changed; the measured duty runs above the nominal one in the faster gears "
+          "(docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.");
 }
 
 }  // namespace millipede::python

@@ -80,15 +80,16 @@ Flags to_flags(py::handle v, const char* field) {
     const py::object ok = ((a.attr("__eq__")(0)).attr("__or__")(a.attr("__eq__")(1))).attr("all")();
     if (!ok.cast<bool>()) convert::value_error(field, "must hold bools (or only the integers 0 and 1)", v);
   } else if (kind != 'b') {
-    convert::type_error(field, "must be an array of bools, not of dtype " + py::str(a.attr("dtype")).cast<std::string>(),
-                        v);
+    convert::type_error(field,
+                        "must be an array of bools, not of dtype " + py::str(a.attr("dtype")).cast<std::string>(), v);
   }
   return Flags::ensure(a.attr("astype")("uint8"));
 }
 
 template <class P>
 const P& instance_of(const py::object& v, const char* field, const char* type) {
-  if (!py::isinstance<P>(v)) throw py::type_error(std::string(field) + " must be a " + type + " (got " + convert::describe(v) + ")");
+  if (!py::isinstance<P>(v))
+    throw py::type_error(std::string(field) + " must be a " + type + " (got " + convert::describe(v) + ")");
   return v.cast<const P&>();
 }
 
@@ -99,8 +100,8 @@ py::tuple legs_of_pose(const py::object& params, const py::object& positions, co
   const Floats x = convert::to_float_array(positions, "positions");
   const Frames f = frames_of(x);
   if (f.n != p.segments) {
-    throw py::value_error("positions must hold params.segments = " + std::to_string(p.segments) +
-                          " nodes (got shape " + shape_text(shape_of(x)) + ")");
+    throw py::value_error("positions must hold params.segments = " + std::to_string(p.segments) + " nodes (got shape " +
+                          shape_text(shape_of(x)) + ")");
   }
   const Floats psi = convert::to_float_array(headings, "headings");
   check_shape(psi, "headings", f, {});

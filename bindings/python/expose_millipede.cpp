@@ -34,7 +34,7 @@ py::array bool_view(const std::uint8_t* data, py::ssize_t rows, py::ssize_t cols
 
 // (N, 3) float array from any array-like, checked for shape.
 py::array_t<double, py::array::c_style | py::array::forcecast> nodes_array(const Millipede& m, const py::object& value,
-                                                                            const char* field) {
+                                                                           const char* field) {
   auto a = convert::to_float_array(value, field);
   if (a.ndim() != 2 || a.shape(0) != m.segments() || a.shape(1) != 3) {
     std::string shape = "(";
@@ -50,8 +50,7 @@ using MillipedeClass = py::class_<Millipede>;
 
 // The body: index, parameters, the nodes' arrays and their setters, pins, energy.
 void millipede_body(MillipedeClass& cls) {
-  cls
-      .def_property_readonly("index", &Millipede::index, "Index in the world's insertion order.")
+  cls.def_property_readonly("index", &Millipede::index, "Index in the world's insertion order.")
       .def_property_readonly("params", &Millipede::params, "The MillipedeParams it was made with (a copy).")
       .def_property_readonly("segments", &Millipede::segments, "Number of sections N.")
       .def_property_readonly(
@@ -95,17 +94,19 @@ void millipede_body(MillipedeClass& cls) {
             b.set_pinned(convert::to_int(node, "node", 0, b.segments() - 1), convert::to_bool(pinned, "pinned"));
           },
           py::arg("node"), py::arg("pinned") = true,
-           "Pins node `node` (0..N-1) where it is (it no longer moves), or frees it with pinned=False.")
+          "Pins node `node` (0..N-1) where it is (it no longer moves), or frees it with pinned=False.")
       .def(
-          "is_pinned", [](const Millipede& b, const py::object& node) { return b.pinned(convert::to_int(node, "node", 0, b.segments() - 1)); },
+          "is_pinned",
+          [](const Millipede& b, const py::object& node) {
+            return b.pinned(convert::to_int(node, "node", 0, b.segments() - 1));
+          },
           py::arg("node"), "Whether node `node` (0..N-1) is pinned.")
       .def("energy", &Millipede::energy, "Mechanical energy now [J], an Energy.");
 }
 
 // The legs: their arrays (views) and their geometry now.
 void millipede_legs(MillipedeClass& cls) {
-  cls
-      .def_property_readonly("has_legs", &Millipede::has_legs, "Whether the sections carry legs.")
+  cls.def_property_readonly("has_legs", &Millipede::has_legs, "Whether the sections carry legs.")
       .def_property_readonly(
           "leg_angles",
           [](const py::object& self) {
@@ -148,8 +149,7 @@ void millipede_legs(MillipedeClass& cls) {
 
 // The brain and its modes, the objective, the gear, the placement.
 void millipede_brain(MillipedeClass& cls) {
-  cls
-      .def_property_readonly("has_brain", &Millipede::has_brain, "Whether it has a brain.")
+  cls.def_property_readonly("has_brain", &Millipede::has_brain, "Whether it has a brain.")
       .def_property_readonly("obstacle_hits", &Millipede::obstacle_hits,
                              "How many times its body (a node or a leg) came into contact with an obstacle.")
       .def_property_readonly("brain_mode", &Millipede::brain_mode,
@@ -166,22 +166,30 @@ void millipede_brain(MillipedeClass& cls) {
           },
           "(2,) bool, [left, right]: whether each antenna touched something at the last control tick; a view.")
       .def(
-          "add_brain_mode",
-          [](Millipede& b, py::object mode) { b.add_brain_mode(python_mode(std::move(mode))); },
+          "add_brain_mode", [](Millipede& b, py::object mode) { b.add_brain_mode(python_mode(std::move(mode))); },
           py::arg("mode"),
           "Adds a user brain mode (a millipede.BrainMode or any object with name, priority, "
           "wants_control(perception) and control(perception, brain)). It competes by priority with "
           "random_walk (0), track_food (10) and avoid_obstacle (20).")
       .def(
-          "set_objective_turn", [](Millipede& b, const py::object& angle) { b.set_objective_turn(convert::to_double(angle, "angle")); },
+          "set_objective_turn",
+          [](Millipede& b, const py::object& angle) { b.set_objective_turn(convert::to_double(angle, "angle")); },
           py::arg("angle"),
-           "Sets the objective turn [rad], + = left, relative to the head's current heading: the head "
-           "turns toward it at turn_speed while its legs swing; the body follows.")
+          "Sets the objective turn [rad], + = left, relative to the head's current heading: the head "
+          "turns toward it at turn_speed while its legs swing; the body follows.")
       .def_property_readonly("objective_turn", &Millipede::objective_turn,
                              "What is left of the objective turn [rad], + = left.")
       .def(
-          "set_gear", [](Millipede& b, const py::object& duty) { b.set_gear(convert::to_double(duty, "Millipede.set_gear: duty")); },
-          py::arg("duty"), "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.")
+          "set_gear",
+          [](Millipede& b, const py::object& duty) {
+            b.set_gear(convert::to_double(duty, "Millipede.set_gear: duty"));
+          },
+          py::arg("duty"),
+          "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to "
+          "duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = "
+          "the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next "
+          "step and stays until changed; the measured duty runs above the nominal one in the faster gears "
+          "(docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.")
       .def_property_readonly("gear", &Millipede::gear,
                              "The nominal duty factor of the current gear: swing / (push + swing) of gear_speeds.")
       .def_property_readonly("gear_speeds", &Millipede::gear_speeds,
@@ -190,9 +198,9 @@ void millipede_brain(MillipedeClass& cls) {
       .def_property(
           "walking_backward", &Millipede::walking_backward,
           [](Millipede& b, const py::object& v) { b.set_walking_backward(convert::to_bool(v, "walking_backward")); },
-                    "Whether it walks backward: every leg pushes forward and swings back, the "
-                    "coordination rules mirrored; the head still steers. Default False (a brain "
-                    "sets it through BrainControl.set_backward).")
+          "Whether it walks backward: every leg pushes forward and swings back, the "
+          "coordination rules mirrored; the head still steers. Default False (a brain "
+          "sets it through BrainControl.set_backward).")
       .def_property_readonly(
           "placement",
           [](const Millipede& b) {
@@ -227,7 +235,8 @@ void expose_millipede(py::module_& m) {
       .def_property_readonly("total", &Energy::total, "kinetic + spring + gravity + ground [J].")
       .def("__repr__", [](const Energy& e) {
         return "Energy(kinetic=" + std::to_string(e.kinetic) + ", spring=" + std::to_string(e.spring) +
-               ", gravity=" + std::to_string(e.gravity) + ", ground=" + std::to_string(e.ground) + ", legs=" + std::to_string(e.legs) + ")";
+               ", gravity=" + std::to_string(e.gravity) + ", ground=" + std::to_string(e.ground) +
+               ", legs=" + std::to_string(e.legs) + ")";
       });
 
   MillipedeClass cls(m, "Millipede",

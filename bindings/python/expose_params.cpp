@@ -65,7 +65,8 @@ template <class P>
 void set_from_kwargs(P& p, const char* struct_name, const py::kwargs& kwargs) {
   for (const auto& item : kwargs) {
     if (!PyUnicode_Check(item.first.ptr())) {
-      throw py::type_error(std::string(struct_name) + " field names must be str (got " + convert::describe(item.first) + ")");
+      throw py::type_error(std::string(struct_name) + " field names must be str (got " + convert::describe(item.first) +
+                           ")");
     }
     const std::string key = convert::to_str(item.first, std::string(struct_name) + " field name");
     bool found = false;
@@ -106,7 +107,8 @@ template <class P>
 void expose_struct(py::module_& m, const char* struct_name, const char* doc) {
   std::ostringstream full_doc;
   full_doc << doc << "\n\nFields (keyword arguments of the constructor):\n";
-  P::fields([&](const char* name, auto, const char* field_doc) { full_doc << "  " << name << ": " << field_doc << "\n"; });
+  P::fields(
+      [&](const char* name, auto, const char* field_doc) { full_doc << "  " << name << ": " << field_doc << "\n"; });
 
   py::class_<P> cls(m, struct_name, full_doc.str().c_str());
   cls.def(py::init([struct_name](const py::args& args, const py::kwargs& kwargs) {

@@ -43,10 +43,11 @@ void expose_profile_timers(py::module_& m) {
                     "Stage legless: the headings of legless bodies, once per step(n) call [s].")
       .def_readonly("step", &Profile::step, "All of World.step (the stages above and the rest) [s].")
       .def_readonly("steps", &Profile::steps, "Steps taken while profiling.")
-      .def_readonly("resolves", &Profile::resolves,
-                    "Mechanics: solves of a body's step repeated while profiling (native backend): a speculative obstacle\n"
-                    "contact that the node did not reach, or whose force would pull, taken out, or one the prediction\n"
-                    "withheld that the node did not leave put in, and the step solved again (MODEL.md 5).")
+      .def_readonly(
+          "resolves", &Profile::resolves,
+          "Mechanics: solves of a body's step repeated while profiling (native backend): a speculative obstacle\n"
+          "contact that the node did not reach, or whose force would pull, taken out, or one the prediction\n"
+          "withheld that the node did not leave put in, and the step solved again (MODEL.md 5).")
       .def(
           "as_dict",
           [](const Profile& p) {
@@ -63,11 +64,10 @@ void expose_profile_timers(py::module_& m) {
         auto f = [](double v) { return std::to_string(v); };
         return "Profile(steps=" + std::to_string(p.steps) + ", resolves=" + std::to_string(p.resolves) +
                ", step=" + f(p.step) + ", checkpoint=" + f(p.checkpoint) + ", index=" + f(p.index) +
-               ", control=" + f(p.control) +
-               ", near=" + f(p.near) + ", legs=" + f(p.legs) + ", mechanics=" + f(p.mechanics) +
-               " (loads=" + f(p.loads) + ", solve=" + f(p.solve) + ", update=" + f(p.update) +
-               "), headings=" + f(p.headings) + ", check=" + f(p.check) + ", legless=" + f(p.legless) +
-               ", other=" + f(p.other) + ")";
+               ", control=" + f(p.control) + ", near=" + f(p.near) + ", legs=" + f(p.legs) +
+               ", mechanics=" + f(p.mechanics) + " (loads=" + f(p.loads) + ", solve=" + f(p.solve) +
+               ", update=" + f(p.update) + "), headings=" + f(p.headings) + ", check=" + f(p.check) +
+               ", legless=" + f(p.legless) + ", other=" + f(p.other) + ")";
       });
 }
 

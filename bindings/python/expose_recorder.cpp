@@ -27,8 +27,11 @@ void expose_recorder(py::module_& m) {
       .def_property_readonly("every", &Recorder::every, "Sampling interval [steps].")
       .def_property_readonly("samples", &Recorder::samples, "Number of samples T.")
       .def_property_readonly(
-          "times", [copy](const Recorder& r) {
-            r.check_idle("Recorder"); return copy(r.times(), {static_cast<py::ssize_t>(r.samples())}); },
+          "times",
+          [copy](const Recorder& r) {
+            r.check_idle("Recorder");
+            return copy(r.times(), {static_cast<py::ssize_t>(r.samples())});
+          },
           "Sample times [s], (T,).")
       .def_property_readonly(
           "positions",
@@ -47,7 +50,9 @@ void expose_recorder(py::module_& m) {
       .def_property_readonly(
           "headings",
           [copy](const Recorder& r) {
-            r.check_idle("Recorder"); return copy(r.headings(), {static_cast<py::ssize_t>(r.samples()), r.segments()}); },
+            r.check_idle("Recorder");
+            return copy(r.headings(), {static_cast<py::ssize_t>(r.samples()), r.segments()});
+          },
           "Section headings [rad], (T, N).")
       .def_property_readonly(
           "leg_angles",
@@ -60,7 +65,8 @@ void expose_recorder(py::module_& m) {
           "leg_stance",
           [copy](const Recorder& r) {
             r.check_idle("Recorder");
-            return copy(r.leg_stance(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2}).attr("astype")("bool");
+            return copy(r.leg_stance(), {static_cast<py::ssize_t>(r.samples()), r.segments(), 2})
+                .attr("astype")("bool");
           },
           "Leg states, (T, N, 2) bool, True = stance.")
       .def_property_readonly(

@@ -152,60 +152,75 @@ std::string str(const Eigen::Vector3d& v) {
 }
 }  // namespace
 
-void expose_shapes(py::module_& m) {
+namespace {
+
+void expose_primitives(py::module_& m) {
   py::class_<Box>(m, "Box", "A box obstacle: centre [m], half extents along its own axes [m], yaw about z [rad].")
-      .def(py::init(&make_box),
-           py::kw_only(), py::arg("center"), py::arg("half_extents"), py::arg("yaw") = 0.0,
+      .def(py::init(&make_box), py::kw_only(), py::arg("center"), py::arg("half_extents"), py::arg("yaw") = 0.0,
            "Raises ValueError naming the field if a half extent is <= 0 or a value is not finite.")
-      .def_property_readonly("center", [](const Box& b) { return b.center; }, "Centre [m], (3,).")
-      .def_property_readonly("half_extents", [](const Box& b) { return b.half_extents; }, "Half extents [m], (3,).")
-      .def_property_readonly("yaw", [](const Box& b) { return b.yaw; }, "Rotation about z [rad].")
+      .def_property_readonly(
+          "center", [](const Box& b) { return b.center; }, "Centre [m], (3,).")
+      .def_property_readonly(
+          "half_extents", [](const Box& b) { return b.half_extents; }, "Half extents [m], (3,).")
+      .def_property_readonly(
+          "yaw", [](const Box& b) { return b.yaw; }, "Rotation about z [rad].")
       .def(py::pickle([](const Box& b) { return py::make_tuple(b.center, b.half_extents, b.yaw); },
                       [](const py::object& state) {
                         const py::tuple t = state_tuple(state, 3, "Box");
                         return make_box(t[0], t[1], t[2]);
                       }))
       .def("__repr__", [](const Box& b) {
-        return "Box(center=" + str(b.center) + ", half_extents=" + str(b.half_extents) + ", yaw=" + std::to_string(b.yaw) + ")";
+        return "Box(center=" + str(b.center) + ", half_extents=" + str(b.half_extents) +
+               ", yaw=" + std::to_string(b.yaw) + ")";
       });
   py::class_<Sphere>(m, "Sphere", "A sphere obstacle: centre [m], radius [m].")
-      .def(py::init(&make_sphere),
-           py::kw_only(), py::arg("center"), py::arg("radius"),
+      .def(py::init(&make_sphere), py::kw_only(), py::arg("center"), py::arg("radius"),
            "Raises ValueError naming the field if the radius is <= 0 or a value is not finite.")
-      .def_property_readonly("center", [](const Sphere& s) { return s.center; }, "Centre [m], (3,).")
-      .def_property_readonly("radius", [](const Sphere& s) { return s.radius; }, "Radius [m].")
+      .def_property_readonly(
+          "center", [](const Sphere& s) { return s.center; }, "Centre [m], (3,).")
+      .def_property_readonly(
+          "radius", [](const Sphere& s) { return s.radius; }, "Radius [m].")
       .def(py::pickle([](const Sphere& s) { return py::make_tuple(s.center, s.radius); },
                       [](const py::object& state) {
                         const py::tuple t = state_tuple(state, 2, "Sphere");
                         return make_sphere(t[0], t[1]);
                       }))
-      .def("__repr__", [](const Sphere& s) { return "Sphere(center=" + str(s.center) + ", radius=" + std::to_string(s.radius) + ")"; });
-  py::class_<Cylinder>(m, "Cylinder", "An upright cylinder obstacle (axis z): centre [m] (half way up), radius [m], height [m].")
-      .def(py::init(&make_cylinder),
-           py::kw_only(), py::arg("center"), py::arg("radius"), py::arg("height"),
+      .def("__repr__", [](const Sphere& s) {
+        return "Sphere(center=" + str(s.center) + ", radius=" + std::to_string(s.radius) + ")";
+      });
+  py::class_<Cylinder>(m, "Cylinder",
+                       "An upright cylinder obstacle (axis z): centre [m] (half way up), radius [m], height [m].")
+      .def(py::init(&make_cylinder), py::kw_only(), py::arg("center"), py::arg("radius"), py::arg("height"),
            "Raises ValueError naming the field if the radius or height is <= 0 or a value is not finite.")
-      .def_property_readonly("center", [](const Cylinder& c) { return c.center; }, "Centre [m], (3,).")
-      .def_property_readonly("radius", [](const Cylinder& c) { return c.radius; }, "Radius [m].")
-      .def_property_readonly("height", [](const Cylinder& c) { return c.height; }, "Height [m].")
+      .def_property_readonly(
+          "center", [](const Cylinder& c) { return c.center; }, "Centre [m], (3,).")
+      .def_property_readonly(
+          "radius", [](const Cylinder& c) { return c.radius; }, "Radius [m].")
+      .def_property_readonly(
+          "height", [](const Cylinder& c) { return c.height; }, "Height [m].")
       .def(py::pickle([](const Cylinder& c) { return py::make_tuple(c.center, c.radius, c.height); },
                       [](const py::object& state) {
                         const py::tuple t = state_tuple(state, 3, "Cylinder");
                         return make_cylinder(t[0], t[1], t[2]);
                       }))
       .def("__repr__", [](const Cylinder& c) {
-        return "Cylinder(center=" + str(c.center) + ", radius=" + std::to_string(c.radius) + ", height=" + std::to_string(c.height) + ")";
+        return "Cylinder(center=" + str(c.center) + ", radius=" + std::to_string(c.radius) +
+               ", height=" + std::to_string(c.height) + ")";
       });
+}
+
+void expose_mesh(py::module_& m) {
   py::class_<Mesh>(m, "Mesh",
                    "A triangle-mesh obstacle: a static surface (a shell, touched from either side; a closed mesh\n"
                    "has no solid inside). vertices [m], (n, 3); triangles, (m, 3) 0-based vertex indices, each of\n"
                    "non-zero area. Each triangle is a broadphase entry of the world: large meshes stay cheap.")
-      .def(py::init(&mesh_from),
-           py::kw_only(), py::arg("vertices"), py::arg("triangles"),
+      .def(py::init(&mesh_from), py::kw_only(), py::arg("vertices"), py::arg("triangles"),
            "Raises ValueError naming the field: a wrong shape, a non-finite vertex, an index outside the\n"
            "vertices, a triangle of zero area, no triangle.")
-      .def_property_readonly("vertices", [](const Mesh& m) { return m.vertices; }, "Vertices [m], (n, 3) (a copy).")
-      .def_property_readonly("triangles", [](const Mesh& m) { return m.triangles; },
-                             "Triangles, (m, 3) vertex indices (a copy).")
+      .def_property_readonly(
+          "vertices", [](const Mesh& m) { return m.vertices; }, "Vertices [m], (n, 3) (a copy).")
+      .def_property_readonly(
+          "triangles", [](const Mesh& m) { return m.triangles; }, "Triangles, (m, 3) vertex indices (a copy).")
       .def(py::pickle([](const Mesh& m) { return py::make_tuple(m.vertices, m.triangles); },
                       [](const py::object& state) {
                         const py::tuple t = state_tuple(state, 2, "Mesh");
@@ -217,11 +232,16 @@ void expose_shapes(py::module_& m) {
       });
   auto shape_of = [](const py::object& shape_object) {
     Shape shape;
-    if (py::isinstance<Box>(shape_object)) shape = shape_object.cast<Box>();
-    else if (py::isinstance<Sphere>(shape_object)) shape = shape_object.cast<Sphere>();
-    else if (py::isinstance<Cylinder>(shape_object)) shape = shape_object.cast<Cylinder>();
-    else if (py::isinstance<Mesh>(shape_object)) shape = shape_object.cast<Mesh>();
-    else throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + describe(shape_object) + ")");
+    if (py::isinstance<Box>(shape_object))
+      shape = shape_object.cast<Box>();
+    else if (py::isinstance<Sphere>(shape_object))
+      shape = shape_object.cast<Sphere>();
+    else if (py::isinstance<Cylinder>(shape_object))
+      shape = shape_object.cast<Cylinder>();
+    else if (py::isinstance<Mesh>(shape_object))
+      shape = shape_object.cast<Mesh>();
+    else
+      throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + describe(shape_object) + ")");
     return shape;
   };
   m.def(
@@ -232,8 +252,7 @@ void expose_shapes(py::module_& m) {
         for (Eigen::Index r = 0; r < p.rows(); ++r)
           for (int c = 0; c < 3; ++c)
             if (!std::isfinite(p(r, c))) {
-              throw py::value_error(at("points", r, c) + " must be finite (got " + describe(py::float_(p(r, c))) +
-                                    ")");
+              throw py::value_error(at("points", r, c) + " must be finite (got " + describe(py::float_(p(r, c))) + ")");
             }
         py::array_t<double> d(p.rows());
         py::array_t<double> normals({static_cast<py::ssize_t>(p.rows()), static_cast<py::ssize_t>(3)});
@@ -257,7 +276,8 @@ void expose_shapes(py::module_& m) {
         const Eigen::Vector3d p = to_vec3(point, "point");
         for (int i = 0; i < 3; ++i) {
           if (!std::isfinite(p[i])) {
-            throw py::value_error("point[" + std::to_string(i) + "] must be finite (got " + describe(py::float_(p[i])) + ")");
+            throw py::value_error("point[" + std::to_string(i) + "] must be finite (got " + describe(py::float_(p[i])) +
+                                  ")");
           }
         }
         Eigen::Vector3d n;
@@ -265,8 +285,16 @@ void expose_shapes(py::module_& m) {
         return py::make_tuple(d, n);
       },
       py::arg("shape"), py::arg("point"),
-      "Signed distance [m] from a point (finite, else ValueError) to the shape's surface (< 0 inside) and the outward unit normal.\n"
+      "Signed distance [m] from a point (finite, else ValueError) to the shape's surface (< 0 inside) and the outward "
+      "unit normal.\n"
       "A Mesh is a surface: its distance is unsigned (>= 0), the normal points from its nearest point to the point.");
+}
+
+}  // namespace
+
+void expose_shapes(py::module_& m) {
+  expose_primitives(m);
+  expose_mesh(m);
 }
 
 }  // namespace millipede::python

@@ -29,8 +29,9 @@ template <class P>
 P params_or_default(const py::object& v, const char* field) {
   if (v.is_none()) return P{};
   if (!py::isinstance<P>(v)) {
-    throw py::type_error(std::string(field) + " must be a " + py::str(py::type::of<P>().attr("__name__")).cast<std::string>() +
-                         " or None (got " + convert::describe(v) + ")");
+    throw py::type_error(std::string(field) + " must be a " +
+                         py::str(py::type::of<P>().attr("__name__")).cast<std::string>() + " or None (got " +
+                         convert::describe(v) + ")");
   }
   return v.cast<P>();
 }
@@ -54,10 +55,9 @@ using WorldClass = py::class_<World>;
 
 // Making a world, adding millipedes, stepping.
 void world_stepping(WorldClass& cls) {
-  cls
-      .def(py::init([](const py::object& params) { return World(params_or_default<WorldParams>(params, "params")); }),
-           py::arg("params") = py::none(),
-           "Makes a world from WorldParams (the defaults if None); ValueError if they are invalid.")
+  cls.def(py::init([](const py::object& params) { return World(params_or_default<WorldParams>(params, "params")); }),
+          py::arg("params") = py::none(),
+          "Makes a world from WorldParams (the defaults if None); ValueError if they are invalid.")
       .def_property_readonly("params", &World::params, "The WorldParams it was made with (a copy).")
       .def(
           "add_millipede",
@@ -110,40 +110,42 @@ void world_stepping(WorldClass& cls) {
           "changing this world, or if called from inside its own step (a brain mode).")
       .def(
           "run",
-          [](World& w, const py::object& seconds) { step_answering_signals(w, w.steps_for(convert::to_double(seconds, "seconds"))); },
+          [](World& w, const py::object& seconds) {
+            step_answering_signals(w, w.steps_for(convert::to_double(seconds, "seconds")));
+          },
           py::arg("seconds"),
           "Advances by `seconds` of simulated time [s] (finite, >= 0): round(seconds / dt) steps,\n"
           "as step() does (GIL released, Ctrl-C answered, SimulationError on divergence).")
-      .def("steps_for", [](const World& w, const py::object& seconds) { return w.steps_for(convert::to_double(seconds, "seconds")); },
-           py::arg("seconds"), "The number of steps run(seconds) takes: round(seconds / dt).")
-      .def_property_readonly("stepping", &World::stepping,
-                             "Whether the world is being stepped now (by any thread).");
+      .def(
+          "steps_for",
+          [](const World& w, const py::object& seconds) { return w.steps_for(convert::to_double(seconds, "seconds")); },
+          py::arg("seconds"), "The number of steps run(seconds) takes: round(seconds / dt).")
+      .def_property_readonly("stepping", &World::stepping, "Whether the world is being stepped now (by any thread).");
 }
 
 // The terrain, food, obstacles and recorders.
 void world_contents(WorldClass& cls) {
-  cls
-      .def(
-          "set_height_field",
-          [](World& w, const py::object& heights, const py::object& spacing, const py::object& origin) {
-            auto a = convert::to_float_array(heights, "height_field.heights");
-            if (a.ndim() != 2) {
-              throw std::invalid_argument("height_field.heights must be a 2-D array (ny, nx) (got " +
-                                          std::to_string(a.ndim()) + " dimensions)");
-            }
-            if (a.shape(0) > 100000 || a.shape(1) > 100000) {
-              throw std::invalid_argument("height_field.heights must have at most 100000 points a side (got (" +
-                                          std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) + "))");
-            }
-            const auto o = convert::to_reals(origin, "height_field.origin", {2}, "(x0, y0) [m]");
-            const double d = convert::to_double(spacing, "height_field.spacing");
-            std::vector<double> h(a.data(), a.data() + a.size());
-            w.set_height_field(h, static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)), d, o[0], o[1]);
-          },
-          py::arg("heights"), py::arg("spacing"), py::arg("origin") = py::make_tuple(0.0, 0.0),
-          "Sets a height-field terrain: heights [m] above ground_height, a 2-D array (ny, nx) with\n"
-          "heights[j, i] at origin + (i, j) * spacing [m]; bilinear in between, flat beyond the edges.\n"
-          "Only before any millipede is added. ValueError naming the field on a bad shape, NaN, ...")
+  cls.def(
+         "set_height_field",
+         [](World& w, const py::object& heights, const py::object& spacing, const py::object& origin) {
+           auto a = convert::to_float_array(heights, "height_field.heights");
+           if (a.ndim() != 2) {
+             throw std::invalid_argument("height_field.heights must be a 2-D array (ny, nx) (got " +
+                                         std::to_string(a.ndim()) + " dimensions)");
+           }
+           if (a.shape(0) > 100000 || a.shape(1) > 100000) {
+             throw std::invalid_argument("height_field.heights must have at most 100000 points a side (got (" +
+                                         std::to_string(a.shape(0)) + ", " + std::to_string(a.shape(1)) + "))");
+           }
+           const auto o = convert::to_reals(origin, "height_field.origin", {2}, "(x0, y0) [m]");
+           const double d = convert::to_double(spacing, "height_field.spacing");
+           std::vector<double> h(a.data(), a.data() + a.size());
+           w.set_height_field(h, static_cast<int>(a.shape(1)), static_cast<int>(a.shape(0)), d, o[0], o[1]);
+         },
+         py::arg("heights"), py::arg("spacing"), py::arg("origin") = py::make_tuple(0.0, 0.0),
+         "Sets a height-field terrain: heights [m] above ground_height, a 2-D array (ny, nx) with\n"
+         "heights[j, i] at origin + (i, j) * spacing [m]; bilinear in between, flat beyond the edges.\n"
+         "Only before any millipede is added. ValueError naming the field on a bad shape, NaN, ...")
       .def(
           "ground_height_at",
           [](const World& w, const py::object& x, const py::object& y) {
@@ -180,11 +182,12 @@ void world_contents(WorldClass& cls) {
                 return w.add_obstacle(shape.cast<Shape>());
               }
             }
-            throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + convert::describe(shape) + ")");
+            throw py::type_error("shape must be a Box, Sphere, Cylinder or Mesh (got " + convert::describe(shape) +
+                                 ")");
           },
           py::arg("shape"),
-           "Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ...). Bodies touch "
-           "it through contact forces.")
+          "Adds a static obstacle (Box, Sphere, Cylinder or Mesh) and returns its id (0, 1, ...). Bodies touch "
+          "it through contact forces.")
       .def_property_readonly(
           "obstacles",
           [](const World& w) {
@@ -225,9 +228,8 @@ void world_contents(WorldClass& cls) {
 
 // Time, profiling, memory and the state blob.
 void world_state(WorldClass& cls) {
-  cls
-      .def_property_readonly("food_added", &World::food_added,
-                             "Every food source ever added, eaten or not (copies), in id order.")
+  cls.def_property_readonly("food_added", &World::food_added,
+                            "Every food source ever added, eaten or not (copies), in id order.")
       .def_property_readonly("time", &World::time, "Simulated time [s] = step_count * dt.")
       .def_property_readonly("step_count", &World::step_count, "Number of steps taken since the world was made.")
       .def_property(
@@ -236,10 +238,9 @@ void world_state(WorldClass& cls) {
           "Whether the per-stage timers of World.profile run (a bool; default False: the clock reads\n"
           "cost ~7% of a step of one 20-segment creature). Turning it on resets the profile; turning\n"
           "it off keeps what it measured.")
-      .def_property_readonly(
-          "profile", &World::profile,
-          "Where the time of the steps went since profiling was turned on or reset: a Profile\n"
-          "(seconds per stage; all zero while profiling is off).")
+      .def_property_readonly("profile", &World::profile,
+                             "Where the time of the steps went since profiling was turned on or reset: a Profile\n"
+                             "(seconds per stage; all zero while profiling is off).")
       .def("reset_profile", &World::reset_profile, "Sets every timer of World.profile back to zero.")
       .def_property_readonly("memory", &World::memory,
                              "The bytes the world's arrays reserve, part by part: a Memory (state, backups, models,\n"
@@ -273,7 +274,8 @@ void world_state(WorldClass& cls) {
 void expose_food(py::module_& m) {
   py::class_<Food>(m, "Food", "A food source: id, position (x, y) [m], amount.")
       .def_readonly("id", &Food::id, "Id given by World.add_food.")
-      .def_property_readonly("position", [](const Food& f) { return py::make_tuple(f.x, f.y); }, "(x, y) [m].")
+      .def_property_readonly(
+          "position", [](const Food& f) { return py::make_tuple(f.x, f.y); }, "(x, y) [m].")
       .def_readonly("amount", &Food::amount, "Amount (> 0).")
       .def("__repr__", [](const Food& f) {
         return "Food(id=" + std::to_string(f.id) + ", position=(" + std::to_string(f.x) + ", " + std::to_string(f.y) +
@@ -285,14 +287,13 @@ void expose_food(py::module_& m) {
       .def_readonly("millipede", &Event::millipede, "Index of the millipede.")
       .def_readonly("food", &Event::food, "Id of the food.")
       .def("__repr__", [](const Event& e) {
-        return "Event(time=" + std::to_string(e.time) + ", kind='" + e.kind + "', millipede=" + std::to_string(e.millipede) +
-               ", food=" + std::to_string(e.food) + ")";
+        return "Event(time=" + std::to_string(e.time) + ", kind='" + e.kind +
+               "', millipede=" + std::to_string(e.millipede) + ", food=" + std::to_string(e.food) + ")";
       });
 }
 
 void expose_world(py::module_& m) {
-  WorldClass cls(m, "World",
-                 "The simulated world: parameters, millipedes, time and the seeded random stream.");
+  WorldClass cls(m, "World", "The simulated world: parameters, millipedes, time and the seeded random stream.");
   world_stepping(cls);
   world_contents(cls);
   world_state(cls);

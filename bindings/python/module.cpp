@@ -31,8 +31,7 @@ PYBIND11_MODULE(_core, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const millipede::SimulationError& e) {
-      py::object err = py::reinterpret_steal<py::object>(
-          PyObject_CallFunction(simulation_error, "s", e.what()));
+      py::object err = py::reinterpret_steal<py::object>(PyObject_CallFunction(simulation_error, "s", e.what()));
       if (!err) return;  // the call set its own error
       err.attr("time") = e.time();
       err.attr("millipede") = e.millipede();
@@ -43,13 +42,15 @@ PYBIND11_MODULE(_core, m) {
     }
   });
 
-  m.def("backends", [] {
-          py::list names;
-          for (const auto& b : millipede::available_backends()) names.append(b);
-          return names;
-        },
-        "Names of the mechanics backends this build has (WorldParams.backend), 'native' first; "
-        "'bullet' only where Bullet was found at build time.");
+  m.def(
+      "backends",
+      [] {
+        py::list names;
+        for (const auto& b : millipede::available_backends()) names.append(b);
+        return names;
+      },
+      "Names of the mechanics backends this build has (WorldParams.backend), 'native' first; "
+      "'bullet' only where Bullet was found at build time.");
   millipede::python::expose_params(m);
   millipede::python::expose_shapes(m);
   millipede::python::expose_brain(m);

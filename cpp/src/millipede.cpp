@@ -38,11 +38,9 @@ const double* Millipede::velocities_data() const { return impl_->state.v.front()
 const double* Millipede::headings_data() const { return impl_->state.heading.data(); }
 
 namespace {
-void copy_nodes(const char* field, int n, const double* xyz, std::size_t count,
-                std::vector<Eigen::Vector3d>& out) {
+void copy_nodes(const char* field, int n, const double* xyz, std::size_t count, std::vector<Eigen::Vector3d>& out) {
   if (count != static_cast<std::size_t>(3 * n)) {
-    check::fail(field, "must have shape (" + std::to_string(n) + ", 3)",
-                std::to_string(count) + " values");
+    check::fail(field, "must have shape (" + std::to_string(n) + ", 3)", std::to_string(count) + " values");
   }
   for (std::size_t k = 0; k < count; ++k) {
     if (!std::isfinite(xyz[k])) {
@@ -93,7 +91,8 @@ Energy Millipede::energy() const {
   e.kinetic = kinetic_energy(c.model, c.state);
   e.spring = spring_energy(c.model, c.state) + bending_energy(c.model, c.state);
   for (int i = 0; i < c.model.n; ++i) {
-    e.gravity += c.model.mass[static_cast<std::size_t>(i)] * c.world->gravity * c.state.x[static_cast<std::size_t>(i)].z();
+    e.gravity +=
+        c.model.mass[static_cast<std::size_t>(i)] * c.world->gravity * c.state.x[static_cast<std::size_t>(i)].z();
   }
   e.ground = ground_energy(*c.ground, c.model, c.state);
   if (c.legs.enabled) {

@@ -63,7 +63,9 @@ const char* to_string(Pairing pairing) { return name_of(kPairings, pairing); }
 const char* to_string(FootSlip slip) { return name_of(kFootSlips, slip); }
 const char* to_string(RuleTiming timing) { return name_of(kRuleTimings, timing); }
 
-Integrator parse_integrator(const std::string& name, const char* field) { return parse_name(kIntegrators, name, field); }
+Integrator parse_integrator(const std::string& name, const char* field) {
+  return parse_name(kIntegrators, name, field);
+}
 Backend parse_backend(const std::string& name, const char* field) { return parse_name(kBackends, name, field); }
 Wave parse_wave(const std::string& name, const char* field) { return parse_name(kWaves, name, field); }
 Pairing parse_pairing(const std::string& name, const char* field) { return parse_name(kPairings, name, field); }

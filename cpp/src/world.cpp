@@ -29,7 +29,6 @@ constexpr double kMaxCoordinate = 1e6;
 // The most memory one recorder may reserve when it is made [bytes] (4 GiB).
 constexpr double kMaxRecorderBytes = 4.0 * 1024 * 1024 * 1024;
 
-
 // ---------------------------------------------------------------------------------------
 // World
 
@@ -107,7 +106,6 @@ void check_clear_of_obstacles(const ObstacleSet& obstacles, const Millipede::Imp
   }
 }
 
-
 }  // namespace
 
 Millipede& World::add_millipede(const MillipedeParams& params, const Placement& placement) {
@@ -160,8 +158,9 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d& x = c->state.x[static_cast<std::size_t>(i)];
     if (!(x.cwiseAbs().maxCoeff() <= kMaxCoordinate)) {
-      check::fail("position", "must put every node within 1e6 m of the origin (node " + std::to_string(i) + " is at " +
-                                  check::show(x.x()) + ", " + check::show(x.y()) + ")",
+      check::fail("position",
+                  "must put every node within 1e6 m of the origin (node " + std::to_string(i) + " is at " +
+                      check::show(x.x()) + ", " + check::show(x.y()) + ")",
                   "(" + check::show(placement.x) + ", " + check::show(placement.y) + ")");
     }
   }
@@ -257,7 +256,8 @@ Memory World::memory() const {
                 held_bytes(CreatureState{}) * 2;
     m.lists += held(c.near_obstacles) + held(c.near_cache) + held(c.antenna_near) + held(c.frames.heading) +
                held(c.frames.cos_sin);
-    m.scratch += held(c.leg_scratch) + held(c.theta_at_t);  // (a backend that steps every body at once: each body's own)
+    m.scratch +=
+        held(c.leg_scratch) + held(c.theta_at_t);  // (a backend that steps every body at once: each body's own)
   }
   if (w.mechanics) {
     m.scratch += w.mechanics->scratch_bytes();
@@ -265,8 +265,8 @@ Memory World::memory() const {
   }
   m.scratch += held(w.leg_scratch);
   m.world = static_cast<std::int64_t>(w.obstacles.bytes()) + w.bodies.bytes() + held(w.food) + held(w.food_added) +
-            held(w.events) + held(w.others) + held(w.neighbours) + held(w.creatures) + held(w.recorders) +
-            held(w.in) + held(w.out);
+            held(w.events) + held(w.others) + held(w.neighbours) + held(w.creatures) + held(w.recorders) + held(w.in) +
+            held(w.out);
   for (const auto& r : w.recorders) {
     m.recorders += held(r->times()) + held(r->positions()) + held(r->velocities()) + held(r->headings()) +
                    held(r->leg_angles()) + held(r->leg_stance()) + held(r->leg_collisions()) + held(r->brain_modes()) +
@@ -278,11 +278,11 @@ Memory World::memory() const {
 double World::time() const { return static_cast<double>(impl_->steps) * impl_->params.dt; }
 std::int64_t World::step_count() const { return impl_->steps; }
 
-
 void World::step(std::int64_t n) { step_until(n, std::function<bool()>{}); }
 
 std::int64_t World::steps_for(double seconds) const {
-  if (!(seconds >= 0.0) || !std::isfinite(seconds)) check::fail("seconds", "must be finite and >= 0", check::show(seconds));
+  if (!(seconds >= 0.0) || !std::isfinite(seconds))
+    check::fail("seconds", "must be finite and >= 0", check::show(seconds));
   const double steps = std::round(seconds / impl_->params.dt);
   if (!(steps <= 0x1.0p62)) {
     check::fail("seconds", "must be at most 2^62 steps of dt = " + check::show(impl_->params.dt) + " s",
@@ -328,8 +328,7 @@ std::int64_t World::step_until(std::int64_t n, const std::function<bool()>& stop
   return done;
 }
 
-void World::set_height_field(const std::vector<double>& heights, int nx, int ny, double spacing, double x0,
-                             double y0) {
+void World::set_height_field(const std::vector<double>& heights, int nx, int ny, double spacing, double x0, double y0) {
   UseGuard guard(impl_->user, "World.set_height_field");
   if (millipede_count() > 0) {
     throw std::invalid_argument("set_height_field: the terrain must be set before any millipede is added");
@@ -340,7 +339,8 @@ void World::set_height_field(const std::vector<double>& heights, int nx, int ny,
   check::in_range("height_field.origin[0]", x0, -kMaxCoordinate, kMaxCoordinate);
   check::in_range("height_field.origin[1]", y0, -kMaxCoordinate, kMaxCoordinate);
   if (heights.size() != static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)) {
-    check::fail("height_field.heights", "must have shape (ny, nx) = (" + std::to_string(ny) + ", " + std::to_string(nx) + ")",
+    check::fail("height_field.heights",
+                "must have shape (ny, nx) = (" + std::to_string(ny) + ", " + std::to_string(nx) + ")",
                 std::to_string(heights.size()) + " values");
   }
   for (std::size_t k = 0; k < heights.size(); ++k) {
@@ -397,7 +397,8 @@ const Shape& World::obstacle(int id) const {
 Recorder& World::add_recorder(int millipede, int every, double seconds) {
   UseGuard guard(impl_->user, "World.add_recorder");
   if (millipede < 0 || millipede >= millipede_count()) {
-    check::fail("millipede", "must be in [0, " + std::to_string(millipede_count() - 1) + "]", std::to_string(millipede));
+    check::fail("millipede", "must be in [0, " + std::to_string(millipede_count() - 1) + "]",
+                std::to_string(millipede));
   }
   check::at_least("every", every, 1);
   check::non_negative("seconds", seconds);
@@ -407,10 +408,11 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
   const double n = this->millipede(millipede).segments();
   const double bytes = samples * (8.0 + 4 + 2 + 5 * 8 + n * (3 * 8 + 3 * 8 + 8 + 2 * 8 + 2 * 1 + 2 * 8));
   if (!(bytes <= kMaxRecorderBytes)) {
-    check::fail("seconds", "needs room for " + check::show(std::ceil(samples)) + " samples, " +
-                               check::show(std::ceil(bytes / 1048576.0)) + " MiB, more than the " +
-                               check::show(kMaxRecorderBytes / 1048576.0) +
-                               " MiB a recorder may reserve: record fewer seconds or sample less often (every)",
+    check::fail("seconds",
+                "needs room for " + check::show(std::ceil(samples)) + " samples, " +
+                    check::show(std::ceil(bytes / 1048576.0)) + " MiB, more than the " +
+                    check::show(kMaxRecorderBytes / 1048576.0) +
+                    " MiB a recorder may reserve: record fewer seconds or sample less often (every)",
                 check::show(seconds));
   }
   const auto reserve = static_cast<std::size_t>(samples);
@@ -419,7 +421,6 @@ Recorder& World::add_recorder(int millipede, int every, double seconds) {
   r->sample(this->millipede(millipede), time());
   return *r;
 }
-
 
 HeightField World::height_field() const {
   const GroundModel& g = impl_->ground;

@@ -11,17 +11,17 @@
 
 #include <Eigen/Core>
 
-#include "state/body.hpp"
 #include "geometry/body_index.hpp"
-#include "rules/brain.hpp"
 #include "geometry/ground.hpp"
-#include "util/in_use.hpp"
+#include "geometry/obstacles.hpp"
+#include "mechanics/mechanics.hpp"
+#include "millipede/world.hpp"
+#include "rules/brain.hpp"
 #include "rules/legs.hpp"
+#include "state/body.hpp"
 #include "state/creature.hpp"
 #include "step/checkpoint.hpp"
-#include "mechanics/mechanics.hpp"
-#include "geometry/obstacles.hpp"
-#include "millipede/world.hpp"
+#include "util/in_use.hpp"
 #include "util/rng.hpp"
 
 namespace millipede {

@@ -12,7 +12,7 @@ int main() {
   millipede::Millipede& body = world.add_millipede(body_only, start);
   world.run(1.5);  // 1.5 simulated seconds
   const millipede::Energy e = body.energy();
-  std::printf("millipede %s: t = %.3f s, head height %.5f m, kinetic energy %.3g J\n", millipede::version,
-              world.time(), body.positions()(0, 2), e.kinetic);
+  std::printf("millipede %s: t = %.3f s, head height %.5f m, kinetic energy %.3g J\n", millipede::version, world.time(),
+              body.positions()(0, 2), e.kinetic);
   return body.positions()(0, 2) > 0.0 ? 0 : 1;
 }

@@ -22,7 +22,7 @@ mp.save_scenario(world, "forage_after.toml")  # the world as it is now (with its
 import matplotlib.pyplot as plt
 
 head = rec.positions[:, 0, :2]  # (samples, nodes, 3): node 0 is the head
-modes = rec.brain_modes        # an index into rec.brain_mode_names per sample
+modes = rec.brain_modes  # an index into rec.brain_mode_names per sample
 fig, ax = plt.subplots(figsize=(6, 5))
 ax.add_patch(plt.Circle((0.08, 0.1), 0.02, color="0.6"))
 ax.plot(0.25, 0.15, "g*", markersize=14, label="food")

@@ -61,9 +61,13 @@ def write(name: str, s: dict, seconds: float, description: str) -> None:
 def main() -> None:
     walk = mp.World(mp.WorldParams(seed=0))
     walk.add_millipede(random_legs=True, brain=False)
-    write("walk", minimal(walk.to_spec()), 20.0,
-          "walk: one millipede from a random leg start, brain off, walking straight on; "
-          "its legs find the metachronal wave on their own")
+    write(
+        "walk",
+        minimal(walk.to_spec()),
+        20.0,
+        "walk: one millipede from a random leg start, brain off, walking straight on; "
+        "its legs find the metachronal wave on their own",
+    )
 
     drop = scenes.drop_on_ground()
     s = minimal(drop.to_spec())
@@ -71,8 +75,12 @@ def main() -> None:
     write("drop", s, 1.5, "drop: the body alone (no legs), released 5 cm up, tail first, bent in an S")
 
     f = minimal(scenes.forage(seed=1).to_spec())  # field 1: five of eight food found in 150 s
-    write("forage", rounded(f), 300.0, "forage: a millipede with a brain among 30 boxes, spheres and "
-          "cylinders in a 1.2 m square, with 8 food sources")
+    write(
+        "forage",
+        rounded(f),
+        300.0,
+        "forage: a millipede with a brain among 30 boxes, spheres and cylinders in a 1.2 m square, with 8 food sources",
+    )
 
     rng = np.random.default_rng(0)
     rocks = mp.World(mp.WorldParams(seed=0))
@@ -83,15 +91,30 @@ def main() -> None:
         if np.hypot(x, y) < 0.25:
             continue
         size = rng.uniform(0.015, 0.04)
-        s["obstacles"].append({"kind": "rock", "center": [round(x, 4), round(y, 4), round(0.3 * size, 4)],
-                               "size": round(1.2 * size, 4), "seed": len(s["obstacles"])})
+        s["obstacles"].append(
+            {
+                "kind": "rock",
+                "center": [round(x, 4), round(y, 4), round(0.3 * size, 4)],
+                "size": round(1.2 * size, 4),
+                "seed": len(s["obstacles"]),
+            }
+        )
     s["food"] = [{"position": [round(v, 4) for v in rng.uniform(-0.6, 0.6, 2)], "amount": 1.0} for _ in range(8)]
     s["millipedes"] = [{"position": [0.0, 0.0], "heading": 0.0, "random_legs": True, "brain": True}]
-    write("rocks", s, 300.0, "rocks: a millipede with a brain among 30 random rock meshes "
-          "(80 triangles each) in a 1.2 m square, with 8 food sources")
+    write(
+        "rocks",
+        s,
+        300.0,
+        "rocks: a millipede with a brain among 30 random rock meshes "
+        "(80 triangles each) in a 1.2 m square, with 8 food sources",
+    )
 
-    write("wall", minimal(scenes.wall(seed=0).to_spec()), 60.0,
-          "wall: a 16 cm wall across the path 9 cm ahead, one food source 20 cm behind it")
+    write(
+        "wall",
+        minimal(scenes.wall(seed=0).to_spec()),
+        60.0,
+        "wall: a 16 cm wall across the path 9 cm ahead, one food source 20 cm behind it",
+    )
 
 
 if __name__ == "__main__":

@@ -22,10 +22,13 @@ that cannot be read is a ``mp.FileFormatError``, a ValueError naming the file), 
 and videos (:mod:`millipede.plots`) and the command line ``millipede run | view | info``.
 """
 
+from millipede import _core, _pickle
+from millipede import spec as _spec
+from millipede._checks import FileFormatError
 from millipede._core import (
     BatchError,
-    BrainControl,
     Box,
+    BrainControl,
     Cylinder,
     Energy,
     Event,
@@ -50,15 +53,11 @@ from millipede._core import (
     signed_distances,
     step_all,
 )
-from millipede import _core, _pickle
-from millipede._checks import FileFormatError
 from millipede.brain import BrainMode
-from millipede import spec as _spec
 from millipede.recording import Recording, Track, record
+from millipede.rollout import Trajectory, rollout
 from millipede.spec import ScenarioError, from_spec, load_scenario, save_scenario, to_spec
 from millipede.sweep import sweep
-from millipede.rollout import Trajectory, rollout
-
 
 
 def cmake_dir() -> str:
@@ -70,34 +69,45 @@ def cmake_dir() -> str:
     here = os.path.dirname(os.path.abspath(__file__))
     d = os.path.join(here, "lib", "cmake", "millipede")
     if not os.path.isfile(os.path.join(d, "millipedeConfig.cmake")):
-        raise FileNotFoundError(f"{d}: no millipedeConfig.cmake; this millipede was not installed from a wheel "
-                                "with its C++ package (pip install .)")
+        raise FileNotFoundError(
+            f"{d}: no millipedeConfig.cmake; this millipede was not installed from a wheel "
+            "with its C++ package (pip install .)"
+        )
     return d
+
 
 def _world_repr(w) -> str:
     ms = w.millipedes
     segs = ", ".join(str(m.segments) for m in ms[:4]) + (", ..." if len(ms) > 4 else "")
-    return (f"<millipede.World t={w.time:g} s ({w.step_count} steps of {w.params.dt:g} s), {len(ms)} millipede(s)"
-            f"{f' [{segs} nodes]' if ms else ''}, {len(w.obstacles)} obstacles, {len(w.food)} food, "
-            f"{w.params.integrator}>")
+    return (
+        f"<millipede.World t={w.time:g} s ({w.step_count} steps of {w.params.dt:g} s), {len(ms)} millipede(s)"
+        f"{f' [{segs} nodes]' if ms else ''}, {len(w.obstacles)} obstacles, {len(w.food)} food, "
+        f"{w.params.integrator}>"
+    )
 
 
 def _world_html(w) -> str:
     import html
 
-    rows = "".join(f"<tr><td>{m.index}</td><td>{m.segments}</td><td>{html.escape(m.brain_mode)}</td>"
-                   f"<td>{m.positions[0, 0]:.3f}, {m.positions[0, 1]:.3f}</td><td>{m.energy().total:.3g}</td></tr>"
-                   for m in w.millipedes[:20])
-    return (f"<b>millipede.World</b>: t = {w.time:g} s, dt = {w.params.dt:g} s, {len(w.obstacles)} obstacles, "
-            f"{len(w.food)} food left<table><tr><th>millipede</th><th>nodes</th><th>brain mode</th>"
-            f"<th>head x, y [m]</th><th>energy [J]</th></tr>{rows}</table>")
+    rows = "".join(
+        f"<tr><td>{m.index}</td><td>{m.segments}</td><td>{html.escape(m.brain_mode)}</td>"
+        f"<td>{m.positions[0, 0]:.3f}, {m.positions[0, 1]:.3f}</td><td>{m.energy().total:.3g}</td></tr>"
+        for m in w.millipedes[:20]
+    )
+    return (
+        f"<b>millipede.World</b>: t = {w.time:g} s, dt = {w.params.dt:g} s, {len(w.obstacles)} obstacles, "
+        f"{len(w.food)} food left<table><tr><th>millipede</th><th>nodes</th><th>brain mode</th>"
+        f"<th>head x, y [m]</th><th>energy [J]</th></tr>{rows}</table>"
+    )
 
 
 def _millipede_repr(m) -> str:
     x, y = m.positions[0, 0], m.positions[0, 1]
-    return (f"<millipede.Millipede {m.index}: {m.segments} nodes, head at ({x:.3f}, {y:.3f}) m, "
-            f"heading {m.headings[0]:.2f} rad, {'brain ' + m.brain_mode if m.has_brain else 'no brain'}, "
-            f"gear {m.gear:.2f}>")
+    return (
+        f"<millipede.Millipede {m.index}: {m.segments} nodes, head at ({x:.3f}, {y:.3f}) m, "
+        f"heading {m.headings[0]:.2f} rad, {'brain ' + m.brain_mode if m.has_brain else 'no brain'}, "
+        f"gear {m.gear:.2f}>"
+    )
 
 
 def _recorder_repr(r) -> str:

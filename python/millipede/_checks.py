@@ -60,7 +60,7 @@ def clip(text: str, n: int = 2 * CUT) -> str:
 
 
 def described(value, n: int = CUT) -> str:
-    """"type value", cut (see :func:`cut`): ``str 'abc'``, ``NoneType None``."""
+    """ "type value", cut (see :func:`cut`): ``str 'abc'``, ``NoneType None``."""
     return f"{type(value).__name__} {cut(value, n)}"
 
 
@@ -72,8 +72,9 @@ def path_argument(value, name: str) -> Path:
     try:
         text = os.fspath(value)
     except Exception as e:  # noqa: BLE001 - a __fspath__ that raises
-        raise TypeError(f"{name} must be a path (str or os.PathLike): its __fspath__ raised "
-                        f"{type(e).__name__}: {cut(str(e))}") from None
+        raise TypeError(
+            f"{name} must be a path (str or os.PathLike): its __fspath__ raised {type(e).__name__}: {cut(str(e))}"
+        ) from None
     if not isinstance(text, str):
         raise TypeError(f"{name} must be a path naming a str (got {described(text)})")
     if not text:
@@ -153,8 +154,9 @@ def is_integer(x) -> bool:
     return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
 
 
-def real_argument(value, name: str, minimum: float | None = None, maximum: float | None = None,
-                  positive: bool = False) -> float:
+def real_argument(
+    value, name: str, minimum: float | None = None, maximum: float | None = None, positive: bool = False
+) -> float:
     """``value`` as a finite float within the bounds, else TypeError (not a real number, or a
     bool) or ValueError naming ``name`` and the expected range."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):

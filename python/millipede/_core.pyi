@@ -1,8 +1,9 @@
 """Type stubs of millipede._core, the compiled core (re-exported by the package)."""
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Literal, Sequence
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -834,9 +835,14 @@ def step_all(worlds: Sequence[World], seconds: float, threads: int | None = None
     KeyboardInterrupt. ValueError if seconds < 0 or not finite, threads < 0, or a world
     appears twice."""
 
-def leg_geometry(params: MillipedeParams, positions: npt.ArrayLike, headings: npt.ArrayLike,
-                 angles: npt.ArrayLike, stance: npt.ArrayLike, world: World | None = None
-                 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+def leg_geometry(
+    params: MillipedeParams,
+    positions: npt.ArrayLike,
+    headings: npt.ArrayLike,
+    angles: npt.ArrayLike,
+    stance: npt.ArrayLike,
+    world: World | None = None,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """The hips and feet of the legs [m] in a pose given by its arrays (a recorded frame), as
     Millipede.leg_geometry() places them, by the library's own leg model.
 
@@ -856,8 +862,7 @@ def leg_geometry(params: MillipedeParams, positions: npt.ArrayLike, headings: np
     rigidity compliance of it. ValueError naming the argument on a bad shape, a mismatched N or
     a NaN; TypeError on a wrong type."""
 
-def headings_from_positions(positions: npt.ArrayLike, previous: npt.ArrayLike | None = None
-                            ) -> npt.NDArray[np.float64]:
+def headings_from_positions(positions: npt.ArrayLike, previous: npt.ArrayLike | None = None) -> npt.NDArray[np.float64]:
     """The section headings [rad] that node positions alone give, as the library turns a legless
     body's sections (and Millipede.set_positions sets them): section k >= 1 along its front link,
     atan2 of x[k-1] - x[k] in the ground plane. (A legged body's sections with a planted foot keep

@@ -16,8 +16,11 @@ import copyreg
 
 
 def _picklable(cls: type) -> bool:
-    return any("__setstate__" in vars(base) and "__getstate__" in vars(base)
-               for base in cls.__mro__ if type(base).__name__ == "pybind11_type")
+    return any(
+        "__setstate__" in vars(base) and "__getstate__" in vars(base)
+        for base in cls.__mro__
+        if type(base).__name__ == "pybind11_type"
+    )
 
 
 def _reduce_ex(self, protocol: int = 2):

@@ -97,8 +97,7 @@ class GaitHistory:
         if np.any(np.diff(times) <= 0):
             i = int(np.flatnonzero(np.diff(times) <= 0)[0])
             raise ValueError(
-                f"times must be strictly increasing (times[{i}] = {times[i]!r}, "
-                f"times[{i + 1}] = {times[i + 1]!r})"
+                f"times must be strictly increasing (times[{i}] = {times[i]!r}, times[{i + 1}] = {times[i + 1]!r})"
             )
         t = times.size
 
@@ -289,9 +288,7 @@ def _wave_stats(z_sum: complex, count: int) -> WaveStats:
     return WaveStats(float(abs(mean)), lag, direction, legs, int(count))
 
 
-def coherence(
-    h: GaitHistory, side: int, t_start: float | None = None, t_end: float | None = None
-) -> WaveStats:
+def coherence(h: GaitHistory, side: int, t_start: float | None = None, t_end: float | None = None) -> WaveStats:
     """Coherence, lag and direction of the metachronal wave on one side.
 
     For each pair of neighbouring legs k (anterior) and k + 1 (posterior), and each
@@ -371,9 +368,7 @@ def _window_grid(h: GaitHistory, window_cycles: float, step_cycles: float) -> tu
     lies inside the history; empty if the period is unknown or the history is shorter
     than one window."""
     if not (window_cycles > 0 and step_cycles > 0):
-        raise ValueError(
-            f"window_cycles and step_cycles must be > 0, got {window_cycles!r}, {step_cycles!r}"
-        )
+        raise ValueError(f"window_cycles and step_cycles must be > 0, got {window_cycles!r}, {step_cycles!r}")
     period = stepping_frequency(h).period
     if not np.isfinite(period):
         return np.empty(0), float("nan")
@@ -497,9 +492,9 @@ def duty_factor(h: GaitHistory) -> DutyFactor:
     """Duty factor of every leg and the mean over legs (see :class:`DutyFactor`)."""
     if h.duration <= 0:
         return DutyFactor(np.full((2, h.sections), np.nan), float("nan"))
-    per_leg = np.array(
-        [[float(np.sum(ends - starts)) for starts, ends in row] for row in stance_intervals(h)]
-    ) / h.duration
+    per_leg = (
+        np.array([[float(np.sum(ends - starts)) for starts, ends in row] for row in stance_intervals(h)]) / h.duration
+    )
     return DutyFactor(per_leg, float(per_leg.mean()))
 
 
@@ -548,9 +543,7 @@ def _collisions_at(h: GaitHistory, t: np.ndarray) -> np.ndarray:
     return total[i]
 
 
-def collisions_per_leg_per_cycle(
-    h: GaitHistory, t_start: float | None = None, t_end: float | None = None
-) -> float:
+def collisions_per_leg_per_cycle(h: GaitHistory, t_start: float | None = None, t_end: float | None = None) -> float:
     """Leg-leg collision events per leg per stepping cycle in ``[t_start, t_end]`` [s]
     (``None`` = start / end of the history; clipped to it).
 

@@ -1,8 +1,8 @@
 """The ``millipede`` command line: run a scenario, view it in a browser, describe the install.
 
-    millipede run [SCENARIO] [--seconds S] [--out DIR] [--video FILE] [--set NAME=VALUE ...]
-    millipede view [SCENARIO] [--port P] [--host H] [--recording FILE]
-    millipede info [SCENARIO]
+millipede run [SCENARIO] [--seconds S] [--out DIR] [--video FILE] [--set NAME=VALUE ...]
+millipede view [SCENARIO] [--port P] [--host H] [--recording FILE]
+millipede info [SCENARIO]
 """
 
 from __future__ import annotations
@@ -68,7 +68,9 @@ def resolve_scenario(name: str) -> Path:
     shipped = shipped_scenarios()
     if name in shipped:
         return shipped[name]
-    raise UserError(f"SCENARIO {name!r}: not a file and not a shipped scenario (shipped: {', '.join(shipped) or 'none'})")
+    raise UserError(
+        f"SCENARIO {name!r}: not a file and not a shipped scenario (shipped: {', '.join(shipped) or 'none'})"
+    )
 
 
 def _parse_value(text: str, default, key: str):
@@ -124,7 +126,7 @@ def apply_settings(spec: dict, settings: list[str], source: str | None = None) -
         which = None
         if scope.startswith("millipede["):
             try:
-                which = int(scope[len("millipede["):].rstrip("]"))
+                which = int(scope[len("millipede[") :].rstrip("]"))
             except ValueError:
                 raise UserError(f"--set {key}: expected millipede[INDEX].NAME") from None
             scope = "millipede"
@@ -147,11 +149,14 @@ def apply_settings(spec: dict, settings: list[str], source: str | None = None) -
                 if which is None or i == which:
                     c[name] = value
         else:
-            close = difflib.get_close_matches(name, list(world_fields) + list(creature_fields) + list(PLACEMENT_KEYS),
-                                              n=3)
+            close = difflib.get_close_matches(
+                name, list(world_fields) + list(creature_fields) + list(PLACEMENT_KEYS), n=3
+            )
             hint = f" (did you mean {', '.join(close)}?)" if close else ""
-            raise UserError(f"--set {key}: not a WorldParams or MillipedeParams field{hint} nor a placement key "
-                            f"({', '.join(PLACEMENT_KEYS)})")
+            raise UserError(
+                f"--set {key}: not a WorldParams or MillipedeParams field{hint} nor a placement key "
+                f"({', '.join(PLACEMENT_KEYS)})"
+            )
     return spec
 
 
@@ -229,8 +234,13 @@ def millipede_summary(rec: mp.Recording, k: int, world: mp.World) -> dict:
     if p.legs:
         if rec.duration > 0:
             h = analysis.GaitHistory.from_recording(t)
-            out.update({f"gait_{k2}" if k2 in ("segments", "duration_s") else k2: v
-                        for k2, v in analysis.summary(h).items() if k2 not in ("segments", "duration_s")})
+            out.update(
+                {
+                    f"gait_{k2}" if k2 in ("segments", "duration_s") else k2: v
+                    for k2, v in analysis.summary(h).items()
+                    if k2 not in ("segments", "duration_s")
+                }
+            )
     else:
         radius = p.body_width / 2
         out["final_head_height_m"] = float(t.positions[-1, 0, 2])
@@ -240,8 +250,9 @@ def millipede_summary(rec: mp.Recording, k: int, world: mp.World) -> dict:
     return out
 
 
-def run_summary(name: str, description: str, rec: mp.Recording, world: mp.World, wall: float,
-                steps: int | None = None) -> dict:
+def run_summary(
+    name: str, description: str, rec: mp.Recording, world: mp.World, wall: float, steps: int | None = None
+) -> dict:
     """The summary of a run: the same keys for every scenario (plus each millipede's own).
     ``simulated_s`` and ``steps`` are the run's (a scenario with a saved state starts at
     ``start_s`` > 0)."""
@@ -310,14 +321,24 @@ def _figures(rec: mp.Recording, world: mp.World, out: Path, name: str, summary: 
         r_text = f"R (left / right) = {_fmt(rl)} / {_fmt(rr)}"
         conv = summary.get("convergence_cycles")
         conv_text = f"converged in {conv:g} cycles" if conv is not None else "not converged"
-        written.append(plots.gait_figure(h, str(out / "gait.png"),
-                                         title=f"{name}: {p.segments} segments; {r_text}, "
-                                               f"{summary.get('direction_left')} wave (left), {conv_text}"))
+        written.append(
+            plots.gait_figure(
+                h,
+                str(out / "gait.png"),
+                title=f"{name}: {p.segments} segments; {r_text}, "
+                f"{summary.get('direction_left')} wave (left), {conv_text}",
+            )
+        )
     if not p.legs:
-        written.append(plots.drop_figure(rec.tracks[0], str(out / "drop.png"),
-                                         title=f"{name}: a {p.segments}-node body on the ground "
-                                               f"({world.params.integrator}, dt = {world.params.dt:g} s)",
-                                         body_width=p.body_width))
+        written.append(
+            plots.drop_figure(
+                rec.tracks[0],
+                str(out / "drop.png"),
+                title=f"{name}: a {p.segments}-node body on the ground "
+                f"({world.params.integrator}, dt = {world.params.dt:g} s)",
+                body_width=p.body_width,
+            )
+        )
     return written
 
 
@@ -357,17 +378,15 @@ def _run(args: argparse.Namespace) -> int:
         seconds = float(run_table.get("seconds", 20.0))
     if args.video is not None and "\0" in args.video:
         raise UserError(f"--video {cut(args.video)}: a path without NUL bytes expected")
-    video_target = None
     if args.video is not None:  # the name, the extension and the renderer before the run
         from millipede.plots.video import video_path
 
         if not args.video.strip():
             raise UserError("--video '': a file name expected (FILE.mp4 or FILE.gif)")
         try:
-            video_target = video_path(Path(args.video))
+            video_path(Path(args.video))  # (refuses a name it cannot write)
         except ValueError:
-            raise UserError(f"--video {cut(args.video)}: a video must end in .mp4 or .gif (or .m4v, "
-                            f".mov)") from None
+            raise UserError(f"--video {cut(args.video)}: a video must end in .mp4 or .gif (or .m4v, .mov)") from None
         if args.video_view == "3d":
             try:
                 import vtk  # noqa: F401
@@ -396,8 +415,9 @@ def _run(args: argparse.Namespace) -> int:
     start, first_step = time.perf_counter(), world.step_count
     rec = mp.record(world, seconds, every=every, progress=progress)
     wall = time.perf_counter() - start
-    summary = run_summary(name, str(run_table.get("description", "")), rec, world, wall,
-                          steps=world.step_count - first_step)
+    summary = run_summary(
+        name, str(run_table.get("description", "")), rec, world, wall, steps=world.step_count - first_step
+    )
     lines = _write_summary(out, summary)
     written = [str(out / "summary.json"), str(out / "summary.txt")]
     written.append(str(rec.save(out / "recording.npz")))
@@ -438,7 +458,7 @@ def _blame_settings(error, raw: dict, settings: list[str], path) -> Exception:
     message = str(error)
     prefix = f"{path}: "
     if message.startswith(prefix):
-        message = message[len(prefix):]
+        message = message[len(prefix) :]
     named = [s for s in settings if s.split("=", 1)[0].rpartition(".")[2].strip() in message]
     culprit = named[-1] if named else " ".join(settings)
     return UserError(f"--set {culprit}: {message}")
@@ -452,8 +472,9 @@ def _view(args: argparse.Namespace) -> int:
     world = None
     if args.scenario is not None or args.recording is None:
         path = resolve_scenario(args.scenario or "walk")
-        world = specs.from_spec(apply_settings(specs.read_spec(path), list(args.set or []), source=str(path)),
-                                source=str(path))
+        world = specs.from_spec(
+            apply_settings(specs.read_spec(path), list(args.set or []), source=str(path)), source=str(path)
+        )
     recording = None
     if args.recording:
         try:
@@ -486,9 +507,16 @@ def _view(args: argparse.Namespace) -> int:
 def _extras() -> dict[str, bool]:
     import importlib.util
 
-    return {name: importlib.util.find_spec(module) is not None
-            for name, module in (("plot (matplotlib)", "matplotlib"), ("viewer (viser)", "viser"),
-                                 ("rl (gymnasium)", "gymnasium"), ("progress (tqdm)", "tqdm"), ("hdf5 (h5py)", "h5py"))}
+    return {
+        name: importlib.util.find_spec(module) is not None
+        for name, module in (
+            ("plot (matplotlib)", "matplotlib"),
+            ("viewer (viser)", "viser"),
+            ("rl (gymnasium)", "gymnasium"),
+            ("progress (tqdm)", "tqdm"),
+            ("hdf5 (h5py)", "h5py"),
+        )
+    }
 
 
 def _info(args: argparse.Namespace) -> int:
@@ -500,7 +528,9 @@ def _info(args: argparse.Namespace) -> int:
         print(f"scenario      {path}")
         if run.get("description"):
             print(f"description   {run['description']}")
-        print(f"seconds       {run.get('seconds', 20.0) if isinstance(run, dict) else 20.0} (default of `millipede run`)")
+        print(
+            f"seconds       {run.get('seconds', 20.0) if isinstance(run, dict) else 20.0} (default of `millipede run`)"
+        )
         wp = world.params
         print(f"world         dt {wp.dt:g} s, {wp.integrator}, {wp.backend}, seed {wp.seed}")
         print(f"terrain       {'height field' if world.height_field is not None else 'flat'}")
@@ -508,9 +538,11 @@ def _info(args: argparse.Namespace) -> int:
         print(f"food          {len(world.food)}")
         for m in world.millipedes:
             pl = m.placement
-            print(f"millipede {m.index}   {m.segments} segments, legs {m.params.legs}, brain {m.has_brain}, "
-                  f"at ({pl['position'][0]:g}, {pl['position'][1]:g}) m heading {pl['heading']:g} rad, "
-                  f"random legs {pl['random_legs']}")
+            print(
+                f"millipede {m.index}   {m.segments} segments, legs {m.params.legs}, brain {m.has_brain}, "
+                f"at ({pl['position'][0]:g}, {pl['position'][1]:g}) m heading {pl['heading']:g} rad, "
+                f"random legs {pl['random_legs']}"
+            )
         return 0
     print(f"millipede     {mp.__version__}")
     print(f"python        {sys.version.split()[0]} ({sys.executable})")
@@ -548,59 +580,108 @@ def _number(text: str) -> float:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
-        prog="millipede", description=DESCRIPTION,
-        epilog="Shipped scenarios: " + ", ".join(shipped_scenarios()) + ". `millipede COMMAND --help` for more.")
+        prog="millipede",
+        description=DESCRIPTION,
+        epilog="Shipped scenarios: " + ", ".join(shipped_scenarios()) + ". `millipede COMMAND --help` for more.",
+    )
     parser.add_argument("--version", action="version", version=f"millipede {mp.__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    scenario_help = ("a scenario: a .toml or .json file, or the name of a shipped one (" +
-                     ", ".join(shipped_scenarios()) + "); default: walk")
+    scenario_help = (
+        "a scenario: a .toml or .json file, or the name of a shipped one ("
+        + ", ".join(shipped_scenarios())
+        + "); default: walk"
+    )
 
     run = sub.add_parser(
-        "run", help="run a scenario; write a summary, the recording, figures and optionally a video",
+        "run",
+        help="run a scenario; write a summary, the recording, figures and optionally a video",
         description="Runs a scenario for some simulated seconds and writes into --out: summary.json and "
-                    "summary.txt (what happened), recording.npz (every millipede's channels and the scenario; "
-                    "millipede.Recording.load reads it), top_view.png, gait.png (legged creatures) or drop.png "
-                    "(legless), and with --video a video from above.")
+        "summary.txt (what happened), recording.npz (every millipede's channels and the scenario; "
+        "millipede.Recording.load reads it), top_view.png, gait.png (legged creatures) or drop.png "
+        "(legless), and with --video a video from above.",
+    )
     run.add_argument("scenario", nargs="?", default="walk", metavar="SCENARIO", help=scenario_help)
-    run.add_argument("--seconds", type=_number, default=None,
-                     help="simulated seconds to run (>= 0; default: the scenario's run.seconds, else 20)")
+    run.add_argument(
+        "--seconds",
+        type=_number,
+        default=None,
+        help="simulated seconds to run (>= 0; default: the scenario's run.seconds, else 20)",
+    )
     run.add_argument("--out", default="results", help="output folder (default: results)")
-    run.add_argument("--video", default=None, metavar="FILE",
-                     help="also write a video (see --video-view): FILE.mp4 (needs ffmpeg; without it a .gif is "
-                          "written instead) or FILE.gif; a bare file name goes into --out")
-    run.add_argument("--video-view", default="3d", choices=["3d", "top"],
-                     help="the video's view: 3d (default; millipede.render, 640x480 at 30 fps, a camera "
-                          "following the creature; needs VTK) or top (the old matplotlib view from above)")
-    run.add_argument("--set", action="append", metavar="NAME=VALUE",
-                     help="change a parameter: any WorldParams field (dt=0.001, world.seed=3) or "
-                          "MillipedeParams field for every millipede (segments=30) or one "
-                          "(millipede[0].push_speed=1.2), or a placement key (brain=false, random_legs=true, "
-                          "heading=1.57, height=0.02, position=0.1,0.2); repeatable")
-    run.add_argument("--integrator", default=None, choices=["implicit", "bdf2", "implicit_scalar", "explicit"],
-                     help="time integrator (default: the scenario's, else implicit): implicit = backward "
-                          "Euler with the full spring Jacobian; bdf2 = second-order BDF with the spring and "
-                          "bending Jacobians; implicit_scalar = the source paper's scheme; "
-                          "explicit = symplectic Euler (needs a small dt)")
+    run.add_argument(
+        "--video",
+        default=None,
+        metavar="FILE",
+        help="also write a video (see --video-view): FILE.mp4 (needs ffmpeg; without it a .gif is "
+        "written instead) or FILE.gif; a bare file name goes into --out",
+    )
+    run.add_argument(
+        "--video-view",
+        default="3d",
+        choices=["3d", "top"],
+        help="the video's view: 3d (default; millipede.render, 640x480 at 30 fps, a camera "
+        "following the creature; needs VTK) or top (the old matplotlib view from above)",
+    )
+    run.add_argument(
+        "--set",
+        action="append",
+        metavar="NAME=VALUE",
+        help="change a parameter: any WorldParams field (dt=0.001, world.seed=3) or "
+        "MillipedeParams field for every millipede (segments=30) or one "
+        "(millipede[0].push_speed=1.2), or a placement key (brain=false, random_legs=true, "
+        "heading=1.57, height=0.02, position=0.1,0.2); repeatable",
+    )
+    run.add_argument(
+        "--integrator",
+        default=None,
+        choices=["implicit", "bdf2", "implicit_scalar", "explicit"],
+        help="time integrator (default: the scenario's, else implicit): implicit = backward "
+        "Euler with the full spring Jacobian; bdf2 = second-order BDF with the spring and "
+        "bending Jacobians; implicit_scalar = the source paper's scheme; "
+        "explicit = symplectic Euler (needs a small dt)",
+    )
     run.add_argument("--dt", type=_number, default=None, help="time step [s] (default: the scenario's, else 2e-3)")
-    run.add_argument("--seed", type=_positive_int, default=None,
-                     help="seed of the world's random stream (default: the scenario's, else 0)")
-    run.add_argument("--every", type=_positive_int, default=None,
-                     help="record every N steps (default: every 10 ms of simulated time)")
+    run.add_argument(
+        "--seed",
+        type=_positive_int,
+        default=None,
+        help="seed of the world's random stream (default: the scenario's, else 0)",
+    )
+    run.add_argument(
+        "--every",
+        type=_positive_int,
+        default=None,
+        help="record every N steps (default: every 10 ms of simulated time)",
+    )
     run.add_argument("--no-plots", action="store_true", help="write no figures (no matplotlib needed)")
-    run.add_argument("--quiet", action="store_true",
-                     help="print nothing but errors: no progress bar (otherwise shown once a run takes more "
-                          "than a second), no summary, no list of the files written")
+    run.add_argument(
+        "--quiet",
+        action="store_true",
+        help="print nothing but errors: no progress bar (otherwise shown once a run takes more "
+        "than a second), no summary, no list of the files written",
+    )
     run.set_defaults(func=_run)
 
     view = sub.add_parser(
-        "view", help="serve a live 3D view of a scenario (or play a recording) in the browser",
+        "view",
+        help="serve a live 3D view of a scenario (or play a recording) in the browser",
         description="Serves a live 3D view of a scenario in the browser (viser; pip install "
-                    "'millipede[viewer]'): body, legs, antennas, obstacles, food and brain mode, with pause, "
-                    "speed and step. With --recording it plays a saved recording instead.")
-    view.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
-                      help=scenario_help.replace("default: walk", "default: walk, or the recording's world"))
-    view.add_argument("--port", type=_positive_int, default=8080,
-                      help="port (default 8080; 0: any free port; a taken port: the next free one)")
+        "'millipede[viewer]'): body, legs, antennas, obstacles, food and brain mode, with pause, "
+        "speed and step. With --recording it plays a saved recording instead.",
+    )
+    view.add_argument(
+        "scenario",
+        nargs="?",
+        default=None,
+        metavar="SCENARIO",
+        help=scenario_help.replace("default: walk", "default: walk, or the recording's world"),
+    )
+    view.add_argument(
+        "--port",
+        type=_positive_int,
+        default=8080,
+        help="port (default 8080; 0: any free port; a taken port: the next free one)",
+    )
     view.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only)")
     view.add_argument("--recording", default=None, metavar="FILE", help="play this recording (.npz or .h5)")
     view.add_argument("--speed", type=_number, default=1.0, help="real-time factor (default 1.0)")
@@ -608,9 +689,12 @@ def build_parser() -> argparse.ArgumentParser:
     view.add_argument("--set", action="append", metavar="NAME=VALUE", help="change a parameter, as for run")
     view.set_defaults(func=_view)
 
-    info = sub.add_parser("info", help="print the version, the build, the installed extras and the shipped scenarios",
-                          description="Without SCENARIO: the version, backends, CMake package, installed extras and "
-                                      "shipped scenarios. With SCENARIO: what it holds.")
+    info = sub.add_parser(
+        "info",
+        help="print the version, the build, the installed extras and the shipped scenarios",
+        description="Without SCENARIO: the version, backends, CMake package, installed extras and "
+        "shipped scenarios. With SCENARIO: what it holds.",
+    )
     info.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO", help="a scenario to describe")
     info.set_defaults(func=_info)
 

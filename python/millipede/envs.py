@@ -77,19 +77,38 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 import millipede as mp
 from millipede import scenes
-from millipede.rollout import step_worlds
 from millipede._checks import bool_argument, cut, described, int_argument, is_real, real_argument
+from millipede.rollout import step_worlds
 
-__all__ = ["Forage", "ForageVector", "OBSERVATION_SIZE", "OBSERVATION_PARTS", "ACTION_LOW", "ACTION_HIGH", "INFO_KEYS",
-           "MAX_EPISODE_STEPS", "GEAR_RANGE", "gear_of", "observation_space"]
+__all__ = [
+    "Forage",
+    "ForageVector",
+    "OBSERVATION_SIZE",
+    "OBSERVATION_PARTS",
+    "ACTION_LOW",
+    "ACTION_HIGH",
+    "INFO_KEYS",
+    "MAX_EPISODE_STEPS",
+    "GEAR_RANGE",
+    "gear_of",
+    "observation_space",
+]
 
 OBSERVATION_SIZE = 15  # the flattened Dict
 #: The observation's parts: name -> (size, low, high).
 OBSERVATION_PARTS = {
-    "touch": (2, 0.0, 1.0), "touch_distance": (2, 0.0, 1.0), "smells_food": (1, 0.0, 1.0),
-    "food_bearing": (1, -1.0, 1.0), "food_distance": (1, 0.0, 1.0), "smell_difference": (1, -1.0, 1.0),
-    "objective_turn": (1, -1.0, 1.0), "speed": (1, -5.0, 5.0), "stance": (1, 0.0, 1.0),
-    "backward": (1, 0.0, 1.0), "gear": (1, 0.2, 0.85), "home_bearing": (1, -1.0, 1.0),
+    "touch": (2, 0.0, 1.0),
+    "touch_distance": (2, 0.0, 1.0),
+    "smells_food": (1, 0.0, 1.0),
+    "food_bearing": (1, -1.0, 1.0),
+    "food_distance": (1, 0.0, 1.0),
+    "smell_difference": (1, -1.0, 1.0),
+    "objective_turn": (1, -1.0, 1.0),
+    "speed": (1, -5.0, 5.0),
+    "stance": (1, 0.0, 1.0),
+    "backward": (1, 0.0, 1.0),
+    "gear": (1, 0.2, 0.85),
+    "home_bearing": (1, -1.0, 1.0),
     "home_distance": (1, 0.0, 10.0),
 }
 ACTION_LOW = np.array([-1.0, -1.0, -1.0], dtype=np.float32)
@@ -102,13 +121,16 @@ def gear_of(action_gear: float) -> float:
     """The duty factor of an action's gear value in [-1, 1]: 0.525 + 0.325 x."""
     lo, hi = GEAR_RANGE
     return min(max(lo + (float(action_gear) + 1.0) * 0.5 * (hi - lo), lo), hi)
+
+
 INFO_KEYS = ("time", "eaten", "mode", "seed", "reward_sparse", "reward_shaping")
 
 
 def observation_space() -> spaces.Dict:
     """The Forage observation space: a Dict of float64 Boxes (OBSERVATION_PARTS)."""
-    return spaces.Dict({k: spaces.Box(lo, hi, shape=(n,), dtype=np.float64)
-                        for k, (n, lo, hi) in OBSERVATION_PARTS.items()})
+    return spaces.Dict(
+        {k: spaces.Box(lo, hi, shape=(n,), dtype=np.float64) for k, (n, lo, hi) in OBSERVATION_PARTS.items()}
+    )
 
 
 class _Agent(mp.BrainMode):
@@ -151,8 +173,10 @@ def _observe(m) -> dict[str, np.ndarray]:
         "home_bearing": p.home_bearing / math.pi,
         "home_distance": p.home_distance,
     }
-    return {k: np.clip(np.array(values[k], dtype=np.float64).reshape(n), lo, hi)
-            for k, (n, lo, hi) in OBSERVATION_PARTS.items()}
+    return {
+        k: np.clip(np.array(values[k], dtype=np.float64).reshape(n), lo, hi)
+        for k, (n, lo, hi) in OBSERVATION_PARTS.items()
+    }
 
 
 def _potential(m) -> float:
@@ -227,9 +251,11 @@ def _action(action, name: str) -> np.ndarray:
     lo, hi = ACTION_LOW.astype(np.float64), ACTION_HIGH.astype(np.float64)
     for i, part in enumerate(("turn", "forward", "gear")):
         if not lo[i] <= a[i] <= hi[i]:
-            raise ValueError(f"{name}[{i}] ({part}) must be in [{float(ACTION_LOW[i]):.3g}, "
-                             f"{float(ACTION_HIGH[i]):.3g}] (the action space's bounds; wrap the env in "
-                             f"gymnasium.wrappers.ClipAction to clip), got {a[i]:g}")
+            raise ValueError(
+                f"{name}[{i}] ({part}) must be in [{float(ACTION_LOW[i]):.3g}, "
+                f"{float(ACTION_HIGH[i]):.3g}] (the action space's bounds; wrap the env in "
+                f"gymnasium.wrappers.ClipAction to clip), got {a[i]:g}"
+            )
     return a
 
 
@@ -254,30 +280,47 @@ class Forage(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
-    def __init__(self, obstacles: int = 10, food: int = 10, half_size: float = 0.5, episode_seconds: float = 60.0,
-                 step_seconds: float = 0.25, max_turn: float = math.pi / 2, params: mp.MillipedeParams | None = None,
-                 dt: float | None = None, rocks: bool = False, render_mode: str | None = None,
-                 render_size: int = 256, shaped: bool = False, render_view: str = "3d"):
+    def __init__(
+        self,
+        obstacles: int = 10,
+        food: int = 10,
+        half_size: float = 0.5,
+        episode_seconds: float = 60.0,
+        step_seconds: float = 0.25,
+        max_turn: float = math.pi / 2,
+        params: mp.MillipedeParams | None = None,
+        dt: float | None = None,
+        rocks: bool = False,
+        render_mode: str | None = None,
+        render_size: int = 256,
+        shaped: bool = False,
+        render_view: str = "3d",
+    ):
         half_size = real_argument(half_size, "Forage.half_size [m]", positive=True, maximum=1000.0)
         episode_seconds = real_argument(episode_seconds, "Forage.episode_seconds [s]", positive=True, maximum=1e6)
         step_seconds = real_argument(step_seconds, "Forage.step_seconds [s]", positive=True)
         if step_seconds > episode_seconds:
-            raise ValueError(f"Forage.step_seconds must be <= episode_seconds = {episode_seconds:g} s, "
-                             f"got {step_seconds:g}")
+            raise ValueError(
+                f"Forage.step_seconds must be <= episode_seconds = {episode_seconds:g} s, got {step_seconds:g}"
+            )
         max_turn = real_argument(max_turn, "Forage.max_turn [rad]", positive=True, maximum=2 * math.pi)
         obstacles = int_argument(obstacles, "Forage.obstacles", minimum=0, maximum=10_000)
         food = int_argument(food, "Forage.food", minimum=0, maximum=10_000)
         if obstacles and half_size < 0.3:
-            raise ValueError(f"Forage.half_size must be >= 0.3 m with obstacles (they are placed beyond 0.25 m "
-                             f"of the start), got {half_size:g}")
+            raise ValueError(
+                f"Forage.half_size must be >= 0.3 m with obstacles (they are placed beyond 0.25 m "
+                f"of the start), got {half_size:g}"
+            )
         if params is not None and not isinstance(params, mp.MillipedeParams):
             raise TypeError(f"Forage.params must be a MillipedeParams or None, got {described(params)}")
         if dt is not None:
             dt = real_argument(dt, "Forage.dt [s]", positive=True)
         physics_dt = dt if dt is not None else mp.WorldParams().dt
         if step_seconds < physics_dt:
-            raise ValueError(f"Forage.step_seconds must be >= dt = {physics_dt:g} s (an env step advances time by "
-                             f"whole physics steps), got {step_seconds:g}")
+            raise ValueError(
+                f"Forage.step_seconds must be >= dt = {physics_dt:g} s (an env step advances time by "
+                f"whole physics steps), got {step_seconds:g}"
+            )
         rocks = bool_argument(rocks, "Forage.rocks")
         shaped = bool_argument(shaped, "Forage.shaped")
         if render_mode is not None and (not isinstance(render_mode, str) or render_mode != "rgb_array"):
@@ -297,8 +340,15 @@ class Forage(gym.Env):
 
     # the pieces ForageVector shares ------------------------------------------------------
     def _build(self, seed: int) -> dict[str, np.ndarray]:
-        self.world = scenes.forage(obstacles=self.obstacles, food=self.food, half_size=self.half_size, seed=seed,
-                                   params=self.params, dt=self.dt, rocks=self.rocks)
+        self.world = scenes.forage(
+            obstacles=self.obstacles,
+            food=self.food,
+            half_size=self.half_size,
+            seed=seed,
+            params=self.params,
+            dt=self.dt,
+            rocks=self.rocks,
+        )
         self._agent = _Agent()
         m = self.world.millipedes[0]
         m.add_brain_mode(self._agent)
@@ -317,14 +367,20 @@ class Forage(gym.Env):
 
     def _info(self, sparse: float, shaping: float) -> dict[str, Any]:
         w = self.world
-        return {"time": w.time, "eaten": sum(e.kind == "ate" for e in w.events), "mode": w.millipedes[0].brain_mode,
-                "seed": w.params.seed, "reward_sparse": sparse, "reward_shaping": shaping}
+        return {
+            "time": w.time,
+            "eaten": sum(e.kind == "ate" for e in w.events),
+            "mode": w.millipedes[0].brain_mode,
+            "seed": w.params.seed,
+            "reward_sparse": sparse,
+            "reward_shaping": shaping,
+        }
 
     def _outcome(self):
         w = self.world
         m = w.millipedes[0]
         events = w.events
-        sparse = float(sum(1.0 for e in events[self._eaten:] if e.kind == "ate"))
+        sparse = float(sum(1.0 for e in events[self._eaten :] if e.kind == "ate"))
         self._eaten = len(events)
         phi = _potential(m)
         shaping, self._phi = phi - self._phi, phi
@@ -388,8 +444,14 @@ class ForageVector(VectorEnv):
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
-    def __init__(self, num_envs: int = 4, threads: int | None = None, render_mode: str | None = None,
-                 max_episode_steps: int | None = None, **kwargs):
+    def __init__(
+        self,
+        num_envs: int = 4,
+        threads: int | None = None,
+        render_mode: str | None = None,
+        max_episode_steps: int | None = None,
+        **kwargs,
+    ):
         # max_episode_steps: what gym.make_vec passes from the registry; the worlds end their
         # episodes themselves at episode_seconds (240 env steps with the defaults)
         num_envs = int_argument(num_envs, "ForageVector.num_envs", minimum=1, maximum=4096)
@@ -423,8 +485,9 @@ class ForageVector(VectorEnv):
 
     def step(self, actions):
         if isinstance(actions, (str, bytes, dict)) or actions is None:
-            raise TypeError(f"ForageVector.step: actions must be an array of shape ({self.num_envs}, 3), "
-                            f"got {described(actions)}")
+            raise TypeError(
+                f"ForageVector.step: actions must be an array of shape ({self.num_envs}, 3), got {described(actions)}"
+            )
         try:
             shape = np.shape(actions)
         except (ValueError, TypeError):
@@ -477,5 +540,9 @@ class ForageVector(VectorEnv):
 MAX_EPISODE_STEPS = 240
 
 if "millipede/Forage-v0" not in gym.registry:
-    gym.register("millipede/Forage-v0", entry_point="millipede.envs:Forage",
-                 vector_entry_point="millipede.envs:ForageVector", max_episode_steps=MAX_EPISODE_STEPS)
+    gym.register(
+        "millipede/Forage-v0",
+        entry_point="millipede.envs:Forage",
+        vector_entry_point="millipede.envs:ForageVector",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )

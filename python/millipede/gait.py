@@ -196,9 +196,14 @@ ANALYSIS_NAMES = {
 def _slice(h: analysis.GaitHistory, t0: float, t1: float) -> analysis.GaitHistory:
     """The part of a history with t0 <= time <= t1."""
     sel = (h.times >= t0) & (h.times <= t1)
-    return analysis.GaitHistory(times=h.times[sel], leg_stance=h.leg_stance[sel], leg_angles=h.leg_angles[sel],
-                                positions=h.positions[sel], collisions=h.collisions[sel],
-                                segment_length=h.segment_length)
+    return analysis.GaitHistory(
+        times=h.times[sel],
+        leg_stance=h.leg_stance[sel],
+        leg_angles=h.leg_angles[sel],
+        positions=h.positions[sel],
+        collisions=h.collisions[sel],
+        segment_length=h.segment_length,
+    )
 
 
 def gear_change_run(
@@ -239,14 +244,16 @@ def gear_change_run(
         period = analysis.stepping_period(part)
         half = _slice(h, 0.5 * (t0 + t1), t1)
         sides = [analysis.coherence(half, s) for s in (0, 1)]
-        stretches.append({
-            "duty_set": gears[i][0],
-            "duty": analysis.duty_factor(part).mean,
-            "R": min(x.R for x in sides),
-            "lag": float(np.mean([x.mean_lag for x in sides])),
-            "speed_bl_cycle": analysis.speed(part).body_lengths_per_cycle,
-            "period_s": period,
-        })
+        stretches.append(
+            {
+                "duty_set": gears[i][0],
+                "duty": analysis.duty_factor(part).mean,
+                "R": min(x.R for x in sides),
+                "lag": float(np.mean([x.mean_lag for x in sides])),
+                "speed_bl_cycle": analysis.speed(part).body_lengths_per_cycle,
+                "period_s": period,
+            }
+        )
         if i == 0:
             continue
         inside = (t >= t0) & (t <= t1 - period)

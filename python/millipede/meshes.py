@@ -8,17 +8,24 @@ vertices, indices in range, no triangle of zero area) or NumPy arrays.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
-from millipede._checks import MAX_TEXT_BYTES, FileFormatError, clip, decode_text, path_argument, read_limited, real_argument
+from millipede._checks import (
+    MAX_TEXT_BYTES,
+    FileFormatError,
+    clip,
+    decode_text,
+    path_argument,
+    read_limited,
+    real_argument,
+)
 from millipede._core import Mesh
 
 __all__ = ["box", "icosphere", "rock", "load_obj", "winding_number", "inside"]
 
-ROCK_SIZE = (1e-4, 100.0)       # [m]: the radius a rock may have
-ROCK_FLATNESS = (1e-3, 10.0)    # its squash in z
+ROCK_SIZE = (1e-4, 100.0)  # [m]: the radius a rock may have
+ROCK_FLATNESS = (1e-3, 10.0)  # its squash in z
 
 
 def box(center, half_extents, yaw: float = 0.0) -> Mesh:
@@ -30,24 +37,67 @@ def box(center, half_extents, yaw: float = 0.0) -> Mesh:
     for k in range(8):
         x, y, z = [(1 if k & bit else -1) * h for bit, h in zip((1, 2, 4), half_extents)]
         v.append((center[0] + c * x - s * y, center[1] + s * x + c * y, center[2] + z))
-    t = [[0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-         [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5]]
+    t = [
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
+    ]
     return Mesh(vertices=np.array(v, dtype=float), triangles=np.array(t))
 
 
 def _icosphere(subdivisions: int):
     """Unit icosphere: vertices (n, 3) on the unit sphere, triangles (m, 3) wound outward."""
     g = (1.0 + math.sqrt(5.0)) / 2.0
-    v = [(-1, g, 0), (1, g, 0), (-1, -g, 0), (1, -g, 0), (0, -1, g), (0, 1, g),
-         (0, -1, -g), (0, 1, -g), (g, 0, -1), (g, 0, 1), (-g, 0, -1), (-g, 0, 1)]
+    v = [
+        (-1, g, 0),
+        (1, g, 0),
+        (-1, -g, 0),
+        (1, -g, 0),
+        (0, -1, g),
+        (0, 1, g),
+        (0, -1, -g),
+        (0, 1, -g),
+        (g, 0, -1),
+        (g, 0, 1),
+        (-g, 0, -1),
+        (-g, 0, 1),
+    ]
     verts = [np.array(p, dtype=float) / np.linalg.norm(p) for p in v]
-    tris = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
-            (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5),
-            (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    tris = [
+        (0, 11, 5),
+        (0, 5, 1),
+        (0, 1, 7),
+        (0, 7, 10),
+        (0, 10, 11),
+        (1, 5, 9),
+        (5, 11, 4),
+        (11, 10, 2),
+        (10, 7, 6),
+        (7, 1, 8),
+        (3, 9, 4),
+        (3, 4, 2),
+        (3, 2, 6),
+        (3, 6, 8),
+        (3, 8, 9),
+        (4, 9, 5),
+        (2, 4, 11),
+        (6, 2, 10),
+        (8, 6, 7),
+        (9, 8, 1),
+    ]
     for _ in range(subdivisions):
         mid = {}
 
-        def middle(i, j):
+        def middle(i, j, mid=mid):
             key = (min(i, j), max(i, j))
             if key not in mid:
                 p = verts[i] + verts[j]
@@ -72,8 +122,9 @@ def icosphere(center, radius: float, subdivisions: int = 2) -> Mesh:
     return Mesh(vertices=np.asarray(center, dtype=float) + radius * v, triangles=t)
 
 
-def rock(center, size: float, rng: np.random.Generator, roughness: float = 0.3, flatness: float = 0.6,
-         subdivisions: int = 1) -> Mesh:
+def rock(
+    center, size: float, rng: np.random.Generator, roughness: float = 0.3, flatness: float = 0.6, subdivisions: int = 1
+) -> Mesh:
     """A random rock: an icosphere of radius ``size`` [m] (80 triangles at the default
     subdivisions = 1) whose vertices are moved in or out by up to ``roughness`` of it, and
     squashed in z by ``flatness``; star-shaped about ``center`` [m], so closed and without
@@ -117,8 +168,9 @@ def load_obj(path, scale: float = 1.0, offset=(0.0, 0.0, 0.0)) -> Mesh:
             except ValueError:
                 v = []
             if len(v) != 3 or not all(math.isfinite(x) for x in v):
-                raise FileFormatError(f"{path}: line {number}: a vertex must have 3 finite numbers, got "
-                                      f"{clip(line, 120)!r}")
+                raise FileFormatError(
+                    f"{path}: line {number}: a vertex must have 3 finite numbers, got {clip(line, 120)!r}"
+                )
             verts.append(v)
         elif parts[0] == "f":
             idx = []
@@ -126,11 +178,14 @@ def load_obj(path, scale: float = 1.0, offset=(0.0, 0.0, 0.0)) -> Mesh:
                 try:
                     i = int(p.split("/")[0])
                 except ValueError:
-                    raise FileFormatError(f"{path}: line {number}: face index {clip(p, 60)!r} is not an integer") from None
+                    raise FileFormatError(
+                        f"{path}: line {number}: face index {clip(p, 60)!r} is not an integer"
+                    ) from None
                 i = i - 1 if i > 0 else len(verts) + i  # 1-based, or negative: from the end
                 if not 0 <= i < len(verts):
-                    raise FileFormatError(f"{path}: line {number}: face index {clip(p, 60)} is not among the "
-                                          f"{len(verts)} vertices so far")
+                    raise FileFormatError(
+                        f"{path}: line {number}: face index {clip(p, 60)} is not among the {len(verts)} vertices so far"
+                    )
                 idx.append(i)
             if len(idx) < 3:
                 raise FileFormatError(f"{path}: line {number}: a face needs at least 3 vertices, got {len(idx)}")
@@ -152,8 +207,12 @@ def winding_number(mesh: Mesh, points) -> np.ndarray:
     a, b, c = (v[None, :, k, :] - p[:, None, :] for k in range(3))
     la, lb, lc = (np.linalg.norm(x, axis=2) for x in (a, b, c))
     det = np.einsum("kmi,kmi->km", a, np.cross(b, c))
-    den = la * lb * lc + np.einsum("kmi,kmi->km", a, b) * lc + np.einsum("kmi,kmi->km", a, c) * lb \
+    den = (
+        la * lb * lc
+        + np.einsum("kmi,kmi->km", a, b) * lc
+        + np.einsum("kmi,kmi->km", a, c) * lb
         + np.einsum("kmi,kmi->km", b, c) * la
+    )
     return np.arctan2(det, den).sum(axis=1) / (2.0 * math.pi)
 
 

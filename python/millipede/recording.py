@@ -28,8 +28,20 @@ from typing import Any
 
 import numpy as np
 
-from millipede._checks import (MAX_DEPTH, MAX_RECORDING_BYTES, MAX_TEXT_BYTES, FileFormatError, clip, cut, described,
-                               int_argument, is_integer, is_real, nesting_depth_over, path_argument)
+from millipede._checks import (
+    MAX_DEPTH,
+    MAX_RECORDING_BYTES,
+    MAX_TEXT_BYTES,
+    FileFormatError,
+    clip,
+    cut,
+    described,
+    int_argument,
+    is_integer,
+    is_real,
+    nesting_depth_over,
+    path_argument,
+)
 
 ENERGY_NAMES = ("kinetic", "spring", "gravity", "ground", "legs")
 
@@ -139,18 +151,24 @@ class Recording:
         span = f", t {t[0]:g}..{t[-1]:g} s" if t.size else ""
         n = self.tracks[0].segments if self.tracks else 0
         eaten = len(self.eaten())
-        return (f"<Recording: {len(self.tracks)} millipede(s), {t.size} samples x {n} nodes{span}, "
-                f"{len(self.events)} events ({eaten} ate){', spec' if self.spec else ''}>")
+        return (
+            f"<Recording: {len(self.tracks)} millipede(s), {t.size} samples x {n} nodes{span}, "
+            f"{len(self.events)} events ({eaten} ate){', spec' if self.spec else ''}>"
+        )
 
     def _repr_html_(self) -> str:
         import html
 
-        rows = "".join(f"<tr><td>{tr.millipede}</td><td>{tr.samples}</td><td>{tr.segments}</td>"
-                       f"<td>{tr.every}</td><td>{html.escape(', '.join(f'{k} {v:.0%}' for k, v in tr.mode_fractions().items()))}</td></tr>"
-                       for tr in self.tracks)
-        return (f"<b>millipede.Recording</b>: {self.duration:g} s, {len(self.events)} events, "
-                f"{len(self.eaten())} eaten<table><tr><th>millipede</th><th>samples</th><th>nodes</th>"
-                f"<th>every [steps]</th><th>brain modes</th></tr>{rows}</table>")
+        rows = "".join(
+            f"<tr><td>{tr.millipede}</td><td>{tr.samples}</td><td>{tr.segments}</td>"
+            f"<td>{tr.every}</td><td>{html.escape(', '.join(f'{k} {v:.0%}' for k, v in tr.mode_fractions().items()))}</td></tr>"
+            for tr in self.tracks
+        )
+        return (
+            f"<b>millipede.Recording</b>: {self.duration:g} s, {len(self.events)} events, "
+            f"{len(self.eaten())} eaten<table><tr><th>millipede</th><th>samples</th><th>nodes</th>"
+            f"<th>every [steps]</th><th>brain modes</th></tr>{rows}</table>"
+        )
 
     # -- named data ---------------------------------------------------------------------
 
@@ -172,30 +190,71 @@ class Recording:
         for tr in self.tracks:
             T, N = tr.samples, tr.segments
             e = tr.energy
-            samples.append(pd.DataFrame({
-                "time": tr.times, "millipede": np.full(T, tr.millipede), "brain_mode": tr.modes.astype(str),
-                "touch_left": tr.antenna_touch[:, 0].astype(bool), "touch_right": tr.antenna_touch[:, 1].astype(bool),
-                **{k: e[k] for k in (*ENERGY_FIELDS, "total")}}))
-            nodes.append(pd.DataFrame({
-                "time": np.repeat(tr.times, N), "millipede": np.full(T * N, tr.millipede),
-                "node": np.tile(np.arange(N), T),
-                **{c: tr.positions[:, :, i].reshape(-1) for i, c in enumerate("xyz")},
-                **{f"v{c}": tr.velocities[:, :, i].reshape(-1) for i, c in enumerate("xyz")},
-                "heading": tr.headings.reshape(-1)}))
-            legs.append(pd.DataFrame({
-                "time": np.repeat(tr.times, 2 * N), "millipede": np.full(T * N * 2, tr.millipede),
-                "leg": np.tile(np.repeat(np.arange(N), 2), T), "side": np.tile(["left", "right"], T * N),
-                "angle": tr.leg_angles.reshape(-1), "stance": tr.leg_stance.reshape(-1).astype(bool),
-                "collisions": tr.collisions.reshape(-1)}))
-        ev = pd.DataFrame({
-            "time": [float(e["time"]) for e in self.events], "kind": [e["kind"] for e in self.events],
-            "millipede": [int(e["millipede"]) for e in self.events], "food": [int(e["food"]) for e in self.events],
-            "x": [e["position"][0] if e.get("position") is not None else np.nan for e in self.events],
-            "y": [e["position"][1] if e.get("position") is not None else np.nan for e in self.events]})
-        out = {"samples": pd.concat(samples, ignore_index=True), "nodes": pd.concat(nodes, ignore_index=True),
-               "legs": pd.concat(legs, ignore_index=True), "events": ev}
-        units = {"time": "s", "x": "m", "y": "m", "z": "m", "vx": "m/s", "vy": "m/s", "vz": "m/s", "heading": "rad",
-                 "angle": "rad", **{k: "J" for k in (*ENERGY_FIELDS, "total")}}
+            samples.append(
+                pd.DataFrame(
+                    {
+                        "time": tr.times,
+                        "millipede": np.full(T, tr.millipede),
+                        "brain_mode": tr.modes.astype(str),
+                        "touch_left": tr.antenna_touch[:, 0].astype(bool),
+                        "touch_right": tr.antenna_touch[:, 1].astype(bool),
+                        **{k: e[k] for k in (*ENERGY_FIELDS, "total")},
+                    }
+                )
+            )
+            nodes.append(
+                pd.DataFrame(
+                    {
+                        "time": np.repeat(tr.times, N),
+                        "millipede": np.full(T * N, tr.millipede),
+                        "node": np.tile(np.arange(N), T),
+                        **{c: tr.positions[:, :, i].reshape(-1) for i, c in enumerate("xyz")},
+                        **{f"v{c}": tr.velocities[:, :, i].reshape(-1) for i, c in enumerate("xyz")},
+                        "heading": tr.headings.reshape(-1),
+                    }
+                )
+            )
+            legs.append(
+                pd.DataFrame(
+                    {
+                        "time": np.repeat(tr.times, 2 * N),
+                        "millipede": np.full(T * N * 2, tr.millipede),
+                        "leg": np.tile(np.repeat(np.arange(N), 2), T),
+                        "side": np.tile(["left", "right"], T * N),
+                        "angle": tr.leg_angles.reshape(-1),
+                        "stance": tr.leg_stance.reshape(-1).astype(bool),
+                        "collisions": tr.collisions.reshape(-1),
+                    }
+                )
+            )
+        ev = pd.DataFrame(
+            {
+                "time": [float(e["time"]) for e in self.events],
+                "kind": [e["kind"] for e in self.events],
+                "millipede": [int(e["millipede"]) for e in self.events],
+                "food": [int(e["food"]) for e in self.events],
+                "x": [e["position"][0] if e.get("position") is not None else np.nan for e in self.events],
+                "y": [e["position"][1] if e.get("position") is not None else np.nan for e in self.events],
+            }
+        )
+        out = {
+            "samples": pd.concat(samples, ignore_index=True),
+            "nodes": pd.concat(nodes, ignore_index=True),
+            "legs": pd.concat(legs, ignore_index=True),
+            "events": ev,
+        }
+        units = {
+            "time": "s",
+            "x": "m",
+            "y": "m",
+            "z": "m",
+            "vx": "m/s",
+            "vy": "m/s",
+            "vz": "m/s",
+            "heading": "rad",
+            "angle": "rad",
+            **{k: "J" for k in (*ENERGY_FIELDS, "total")},
+        }
         for df in out.values():
             df.attrs["units"] = {k: v for k, v in units.items() if k in df.columns}
         return out
@@ -214,8 +273,10 @@ class Recording:
         tr0 = self.tracks[0]
         for tr in self.tracks[1:]:
             if tr.times.shape != tr0.times.shape or not np.array_equal(tr.times, tr0.times):
-                raise ValueError(f"to_xarray: millipede {tr.millipede} is sampled at other times than millipede "
-                                 f"{tr0.millipede} (every {tr.every} vs {tr0.every} steps): one Dataset needs one time axis")
+                raise ValueError(
+                    f"to_xarray: millipede {tr.millipede} is sampled at other times than millipede "
+                    f"{tr0.millipede} (every {tr.every} vs {tr0.every} steps): one Dataset needs one time axis"
+                )
         T, M = tr0.samples, len(self.tracks)
         N = max(tr.segments for tr in self.tracks)
 
@@ -234,17 +295,32 @@ class Recording:
             "leg_angles": (dims_l2, stack("leg_angles", (N, 2)), {"units": "rad", "sign": "+ = forward"}),
             "leg_stance": (dims_l2, stack("leg_stance", (N, 2), False, bool), {"units": "1 = stance"}),
             "collisions": (dims_l2, stack("collisions", (N, 2), 0, np.int64), {"units": "count (cumulative)"}),
-            "antenna_touch": (("time", "millipede", "side"),
-                              np.stack([tr.antenna_touch.astype(bool) for tr in self.tracks], axis=1), {"units": "1"}),
+            "antenna_touch": (
+                ("time", "millipede", "side"),
+                np.stack([tr.antenna_touch.astype(bool) for tr in self.tracks], axis=1),
+                {"units": "1"},
+            ),
             "brain_mode": (("time", "millipede"), np.stack([tr.modes.astype(str) for tr in self.tracks], axis=1), {}),
         }
         for k in (*ENERGY_FIELDS, "total"):
-            data[f"energy_{k}"] = (("time", "millipede"), np.stack([tr.energy[k] for tr in self.tracks], axis=1),
-                                   {"units": "J"})
-        coords = {"time": ("time", tr0.times, {"units": "s"}), "millipede": [tr.millipede for tr in self.tracks],
-                  "node": np.arange(N), "leg": np.arange(N), "side": ["left", "right"], "xyz": ["x", "y", "z"]}
-        return xr.Dataset(data, coords=coords, attrs={"dt": self.meta.get("dt") or np.nan,
-                                                       "version": str(self.meta.get("version", ""))})
+            data[f"energy_{k}"] = (
+                ("time", "millipede"),
+                np.stack([tr.energy[k] for tr in self.tracks], axis=1),
+                {"units": "J"},
+            )
+        coords = {
+            "time": ("time", tr0.times, {"units": "s"}),
+            "millipede": [tr.millipede for tr in self.tracks],
+            "node": np.arange(N),
+            "leg": np.arange(N),
+            "side": ["left", "right"],
+            "xyz": ["x", "y", "z"],
+        }
+        return xr.Dataset(
+            data,
+            coords=coords,
+            attrs={"dt": self.meta.get("dt") or np.nan, "version": str(self.meta.get("version", ""))},
+        )
 
     @property
     def duration(self) -> float:
@@ -278,19 +354,37 @@ class Recording:
         tracks = []
         for r in recorders:
             length = world.millipedes[r.millipede].params.segment_length if world is not None else float("nan")
-            tracks.append(Track(millipede=r.millipede, every=r.every, segment_length=float(length),
-                                brain_mode_names=list(r.brain_mode_names),
-                                **{name: np.asarray(getattr(r, name)) for name in _CHANNELS}))
+            tracks.append(
+                Track(
+                    millipede=r.millipede,
+                    every=r.every,
+                    segment_length=float(length),
+                    brain_mode_names=list(r.brain_mode_names),
+                    **{name: np.asarray(getattr(r, name)) for name in _CHANNELS},
+                )
+            )
         spec = getattr(recorders[0], "spec", None)
         t0 = float(tracks[0].times[0]) if tracks[0].samples else 0.0
         events = []
         if world is not None:
             where = {f.id: [float(v) for v in f.position] for f in world.food_added}
-            events = [{"time": float(e.time), "kind": e.kind, "millipede": int(e.millipede), "food": int(e.food),
-                       "position": where.get(e.food)} for e in world.events if e.time >= t0]
+            events = [
+                {
+                    "time": float(e.time),
+                    "kind": e.kind,
+                    "millipede": int(e.millipede),
+                    "food": int(e.food),
+                    "position": where.get(e.food),
+                }
+                for e in world.events
+                if e.time >= t0
+            ]
             before = sum(1 for e in world.events if e.time < t0 and e.kind == "ate")
-        meta = {"version": mp.__version__, "dt": float(world.params.dt) if world is not None else None,
-                "food_eaten_before": before if world is not None else 0}
+        meta = {
+            "version": mp.__version__,
+            "dt": float(world.params.dt) if world is not None else None,
+            "food_eaten_before": before if world is not None else 0,
+        }
         return cls(tracks, events, spec, meta)
 
     # -- files --------------------------------------------------------------------------
@@ -299,9 +393,20 @@ class Recording:
         """Writes the recording to ``path``: ``.npz`` (numpy), or ``.h5`` / ``.hdf5`` (needs
         h5py). Returns the path."""
         path = Path(path)
-        header = {"format": 1, "tracks": [{"millipede": t.millipede, "every": t.every, "segment_length": t.segment_length,
-                                           "brain_mode_names": list(t.brain_mode_names)} for t in self.tracks],
-                  "events": self.events, "meta": self.meta}
+        header = {
+            "format": 1,
+            "tracks": [
+                {
+                    "millipede": t.millipede,
+                    "every": t.every,
+                    "segment_length": t.segment_length,
+                    "brain_mode_names": list(t.brain_mode_names),
+                }
+                for t in self.tracks
+            ],
+            "events": self.events,
+            "meta": self.meta,
+        }
         arrays = {f"m{k}/{name}": getattr(t, name) for k, t in enumerate(self.tracks) for name in _CHANNELS}
         spec_text = json.dumps(self.spec) if self.spec is not None else ""
         suffix = path.suffix.lower()
@@ -310,7 +415,9 @@ class Recording:
                 try:
                     import h5py
                 except ModuleNotFoundError:
-                    raise ModuleNotFoundError(f"{path}: writing HDF5 needs h5py (pip install h5py), or save to .npz") from None
+                    raise ModuleNotFoundError(
+                        f"{path}: writing HDF5 needs h5py (pip install h5py), or save to .npz"
+                    ) from None
                 with h5py.File(path, "w") as f:
                     f.attrs["header"] = json.dumps(header)
                     f.attrs["spec"] = spec_text
@@ -353,8 +460,9 @@ class Recording:
         except MemoryError:
             raise FileFormatError(f"{path}: too large to read into memory") from None
         except Exception as e:  # noqa: BLE001 - numpy, zipfile, zlib, h5py: one error type, the file named
-            raise FileFormatError(f"{path}: not a readable millipede recording ({type(e).__name__}: "
-                                  f"{clip(str(e))})") from None
+            raise FileFormatError(
+                f"{path}: not a readable millipede recording ({type(e).__name__}: {clip(str(e))})"
+            ) from None
         spec = _check_spec(path, spec_text, tracks)
         return cls(tracks, header["events"], spec, header["meta"])
 
@@ -399,7 +507,9 @@ def _check_header(path, text: str) -> dict:
     for i, t in enumerate(tracks):
         key = f"header.tracks[{i}]"
         if not isinstance(t, dict) or set(t) != _TRACK_KEYS:
-            raise _bad(path, key, f"expected an object with exactly {', '.join(sorted(_TRACK_KEYS))}, got {described(t)}")
+            raise _bad(
+                path, key, f"expected an object with exactly {', '.join(sorted(_TRACK_KEYS))}, got {described(t)}"
+            )
         _int(path, f"{key}.millipede", t["millipede"], 0)
         _int(path, f"{key}.every", t["every"], 1)
         length = t["segment_length"]
@@ -415,7 +525,9 @@ def _check_header(path, text: str) -> dict:
     for i, e in enumerate(events):
         key = f"header.events[{i}]"
         if not isinstance(e, dict) or set(e) != _EVENT_KEYS:
-            raise _bad(path, key, f"expected an object with exactly {', '.join(sorted(_EVENT_KEYS))}, got {described(e)}")
+            raise _bad(
+                path, key, f"expected an object with exactly {', '.join(sorted(_EVENT_KEYS))}, got {described(e)}"
+            )
         _real(path, f"{key}.time", e["time"], 0.0)
         if not isinstance(e["kind"], str) or e["kind"] != "ate":
             raise _bad(path, f"{key}.kind", f"expected 'ate', got {cut(e['kind'])}")
@@ -446,8 +558,11 @@ def _int(path, key: str, value, minimum: int) -> int:
 
 
 def _real(path, key: str, value, minimum: float | None = None) -> float:
-    if not is_real(value) or not math.isfinite(float(value) if abs(value) < 1e308 else math.inf) \
-            or (minimum is not None and value < minimum):
+    if (
+        not is_real(value)
+        or not math.isfinite(float(value) if abs(value) < 1e308 else math.inf)
+        or (minimum is not None and value < minimum)
+    ):
         more = f" >= {minimum:g}" if minimum is not None else ""
         raise _bad(path, key, f"expected a finite number{more}, got {described(value)}")
     return float(value)
@@ -492,8 +607,11 @@ def _read_track(path, f, i: int, t: dict) -> Track:
     modes = arrays["brain_modes"]
     if modes.size and (modes.min() < -1 or modes.max() >= len(t["brain_mode_names"])):
         bad = int(modes[(modes < -1) | (modes >= len(t["brain_mode_names"]))][0])
-        raise _bad(path, f"m{i}/brain_modes", f"expected -1 (none) .. {len(t['brain_mode_names']) - 1} "
-                   f"(an index into brain_mode_names), got {bad}")
+        raise _bad(
+            path,
+            f"m{i}/brain_modes",
+            f"expected -1 (none) .. {len(t['brain_mode_names']) - 1} (an index into brain_mode_names), got {bad}",
+        )
     if arrays["collisions"].size and arrays["collisions"].min() < 0:
         raise _bad(path, f"m{i}/collisions", "expected counts >= 0")
     return Track(**t, **arrays)
@@ -520,11 +638,18 @@ def _check_spec(path, text: str, tracks: list) -> dict | None:
         raise _bad(path, "spec", "its world is too large to build") from None
     for i, t in enumerate(tracks):
         if t.millipede >= len(world.millipedes):
-            raise _bad(path, f"header.tracks[{i}].millipede", f"{t.millipede}: the spec has "
-                       f"{len(world.millipedes)} millipede(s)")
+            raise _bad(
+                path,
+                f"header.tracks[{i}].millipede",
+                f"{t.millipede}: the spec has {len(world.millipedes)} millipede(s)",
+            )
         if t.segments != world.millipedes[t.millipede].segments:
-            raise _bad(path, f"m{i}/positions", f"{t.segments} sections, but millipede {t.millipede} of the "
-                       f"spec has {world.millipedes[t.millipede].segments}")
+            raise _bad(
+                path,
+                f"m{i}/positions",
+                f"{t.segments} sections, but millipede {t.millipede} of the "
+                f"spec has {world.millipedes[t.millipede].segments}",
+            )
     return spec
 
 
@@ -555,8 +680,9 @@ class _NpzReader:
 
         with self._open(key) as fp:
             version = npf.read_magic(fp)
-            shape, fortran, dtype = (npf.read_array_header_1_0(fp) if version == (1, 0)
-                                     else npf.read_array_header_2_0(fp))
+            shape, fortran, dtype = (
+                npf.read_array_header_1_0(fp) if version == (1, 0) else npf.read_array_header_2_0(fp)
+            )
         size = int(np.prod(shape, dtype=object)) * dtype.itemsize
         self.total += size
         if self.total > self.max_bytes:
@@ -649,8 +775,14 @@ def progress_bar(total: float, enabled: bool = True, desc: str = "simulating", u
         try:
             from tqdm.auto import tqdm
 
-            return tqdm(total=total, desc=desc, unit=unit, leave=False, delay=delay,
-                        bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]")
+            return tqdm(
+                total=total,
+                desc=desc,
+                unit=unit,
+                leave=False,
+                delay=delay,
+                bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} s [{elapsed}<{remaining}]",
+            )
         except ModuleNotFoundError:
             pass
     return _NoBar()

@@ -38,9 +38,17 @@ __all__ = ["COLOURS", "Renderer", "write_video"]
 
 #: RGB colours (0-255) of the parts: Okabe-Ito (colour-blind safe) where it matters.
 COLOURS = {
-    "ground": (236, 232, 220), "grid": (205, 200, 188), "obstacle": (140, 140, 140),
-    "body": (230, 159, 0), "head": (213, 94, 0), "stance": (0, 114, 178), "swing": (86, 180, 233),
-    "antenna": (40, 40, 40), "food": (0, 158, 115), "eaten": (90, 90, 90), "background": (250, 250, 250),
+    "ground": (236, 232, 220),
+    "grid": (205, 200, 188),
+    "obstacle": (140, 140, 140),
+    "body": (230, 159, 0),
+    "head": (213, 94, 0),
+    "stance": (0, 114, 178),
+    "swing": (86, 180, 233),
+    "antenna": (40, 40, 40),
+    "food": (0, 158, 115),
+    "eaten": (90, 90, 90),
+    "background": (250, 250, 250),
 }
 
 
@@ -49,8 +57,9 @@ def _vtk():
         import vtk  # noqa: F401
         from vtk.util import numpy_support
     except ImportError as e:  # pragma: no cover - depends on the install
-        raise ModuleNotFoundError("millipede.render needs VTK: pip install vtk (9.x wheels render offscreen "
-                                  "through EGL, no X server needed)") from e
+        raise ModuleNotFoundError(
+            "millipede.render needs VTK: pip install vtk (9.x wheels render offscreen through EGL, no X server needed)"
+        ) from e
     import vtk
 
     return vtk, numpy_support
@@ -122,8 +131,17 @@ class Renderer:
     COLOURS entry; the tests use it). ValueError naming a bad argument; RuntimeError if no
     offscreen OpenGL context can be made."""
 
-    def __init__(self, width: int = 640, height: int = 480, camera: str = "follow", distance: float | None = None,
-                 elevation: float = 50.0, azimuth: float = 90.0, lighting: bool = True, text: bool = True):
+    def __init__(
+        self,
+        width: int = 640,
+        height: int = 480,
+        camera: str = "follow",
+        distance: float | None = None,
+        elevation: float = 50.0,
+        azimuth: float = 90.0,
+        lighting: bool = True,
+        text: bool = True,
+    ):
         self.width = int_argument(width, "Renderer: width [pixels]", minimum=16, maximum=4096)
         self.height = int_argument(height, "Renderer: height [pixels]", minimum=16, maximum=4096)
         if not isinstance(camera, str) or camera not in ("follow", "fixed"):
@@ -150,8 +168,10 @@ class Renderer:
         self._focus: np.ndarray | None = None
         # the dynamic parts: spheres (nodes, heads, food, eaten) and lines (links, legs, antennas)
         self._spheres = {k: self._glyphs(_rgb(k)) for k in ("body", "head", "food", "eaten")}
-        self._lines = {k: self._line_actor(_rgb(k), w) for k, w in
-                       (("body", 5.0), ("stance", 3.0), ("swing", 2.0), ("antenna", 1.5))}
+        self._lines = {
+            k: self._line_actor(_rgb(k), w)
+            for k, w in (("body", 5.0), ("stance", 3.0), ("swing", 2.0), ("antenna", 1.5))
+        }
         self._label = None
         if self.text:
             t = vtk.vtkTextActor()
@@ -374,8 +394,11 @@ class Renderer:
                     a.append(c.hips[sel])
                     b.append(c.feet[sel])
             self._set_lines(part, np.concatenate(a) if a else [], np.concatenate(b) if b else [])
-        self._set_lines("antenna", np.concatenate([np.repeat(c.nodes[:1], 2, 0) for c in creatures]) if creatures
-                        else [], np.concatenate([c.antenna_tips for c in creatures]) if creatures else [])
+        self._set_lines(
+            "antenna",
+            np.concatenate([np.repeat(c.nodes[:1], 2, 0) for c in creatures]) if creatures else [],
+            np.concatenate([c.antenna_tips for c in creatures]) if creatures else [],
+        )
         if self._label is not None:
             self._label.SetInput(label)
         self._place_camera(creatures)
@@ -457,8 +480,16 @@ def _bounds(world, creatures, food, eaten):
     return (float(lo[0]), float(lo[1])), (float(hi[0]), float(hi[1]))
 
 
-def write_video(rec, path, fps: int = 30, width: int = 640, height: int = 480, speed: float = 1.0,
-                camera: str = "follow", millipede: int = 0) -> Path:
+def write_video(
+    rec,
+    path,
+    fps: int = 30,
+    width: int = 640,
+    height: int = 480,
+    speed: float = 1.0,
+    camera: str = "follow",
+    millipede: int = 0,
+) -> Path:
     """Writes a 3D video of the Recording ``rec`` to ``path`` (.mp4 through ffmpeg, piped raw
     frames, H.264; or .gif through Pillow), ``fps`` frames per second (default 30) of
     ``width`` x ``height`` pixels (640 x 480), ``speed`` simulated seconds per video second
@@ -502,9 +533,33 @@ def write_video(rec, path, fps: int = 30, width: int = 640, height: int = 480, s
     frames = [] if how == "pillow" else None
     if how == "ffmpeg":
         ffmpeg = shutil.which("ffmpeg")
-        proc = subprocess.Popen([ffmpeg, "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt", "rgb24",
-                                 "-s", f"{width}x{height}", "-r", str(fps), "-i", "-", "-an", "-c:v", "libx264",
-                                 "-preset", "veryfast", "-pix_fmt", "yuv420p", str(out)], stdin=subprocess.PIPE)
+        proc = subprocess.Popen(
+            [
+                ffmpeg,
+                "-loglevel",
+                "error",
+                "-y",
+                "-f",
+                "rawvideo",
+                "-pix_fmt",
+                "rgb24",
+                "-s",
+                f"{width}x{height}",
+                "-r",
+                str(fps),
+                "-i",
+                "-",
+                "-an",
+                "-c:v",
+                "libx264",
+                "-preset",
+                "veryfast",
+                "-pix_fmt",
+                "yuv420p",
+                str(out),
+            ],
+            stdin=subprocess.PIPE,
+        )
     try:
         for t_f in frame_times:
             creatures = []
@@ -515,7 +570,9 @@ def write_video(rec, path, fps: int = 30, width: int = 640, height: int = 480, s
                 if t is tracks[0]:
                     mode = t.modes[k]
             gone = food_times <= t_f
-            label = f"t = {t_f:.1f} s   {mode}" + (f"   {int(gone.sum())} of {len(food)} food eaten" if len(food) else "")
+            label = f"t = {t_f:.1f} s   {mode}" + (
+                f"   {int(gone.sum())} of {len(food)} food eaten" if len(food) else ""
+            )
             img = r._frame(world, creatures, food[~gone], food[gone], label)
             if proc is not None:
                 proc.stdin.write(img.tobytes())

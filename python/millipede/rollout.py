@@ -52,7 +52,6 @@ of a forage world's step.
 
 from __future__ import annotations
 
-import math
 import os
 import threading
 from concurrent.futures import ThreadPoolExecutor
@@ -128,8 +127,10 @@ def step_worlds(worlds, steps: int, threads: int | None = None, python_modes: bo
         list(_pool(threads).map(run, [range(t, len(worlds), threads) for t in range(threads)]))
     if errors:
         errors.sort(key=lambda e: e[0])
-        err = mp.BatchError(f"{len(errors)} of {len(worlds)} worlds failed: "
-                            + "; ".join(f"world {i}: {type(e).__name__}: {e}" for i, e in errors[:3]))
+        err = mp.BatchError(
+            f"{len(errors)} of {len(worlds)} worlds failed: "
+            + "; ".join(f"world {i}: {type(e).__name__}: {e}" for i, e in errors[:3])
+        )
         err.errors = errors
         raise err from errors[0][1]
 
@@ -144,8 +145,16 @@ class Observation:
     ``food_distance`` [m] (W,), ``left_minus_right`` (W,), ``touch`` (W, 2) bool,
     ``touch_distance`` [m] (W, 2), ``home_bearing`` [rad] (W,), ``home_distance`` [m] (W,)."""
 
-    _PERCEPTION = ("smells_food", "food_bearing", "food_distance", "left_minus_right", "touch", "touch_distance",
-                   "home_bearing", "home_distance")
+    _PERCEPTION = (
+        "smells_food",
+        "food_bearing",
+        "food_distance",
+        "left_minus_right",
+        "touch",
+        "touch_distance",
+        "home_bearing",
+        "home_distance",
+    )
 
     def __init__(self, tick: int, worlds, handles):
         self.tick = tick
@@ -182,11 +191,15 @@ class Observation:
             ps = self._perceptions()
             two = name in ("touch", "touch_distance")
             zero = (0.0, 0.0) if two else 0.0
-            v = np.array([getattr(p, name) if p is not None else zero for p in ps],
-                         dtype=bool if name in ("smells_food", "touch") else np.float64)
+            v = np.array(
+                [getattr(p, name) if p is not None else zero for p in ps],
+                dtype=bool if name in ("smells_food", "touch") else np.float64,
+            )
         else:
-            raise AttributeError(f"Observation has no {name!r}; it has tick, time, position, heading, gear, "
-                                 f"objective_turn, walking_backward, brain_mode, {', '.join(self._PERCEPTION)}")
+            raise AttributeError(
+                f"Observation has no {name!r}; it has tick, time, position, heading, gear, "
+                f"objective_turn, walking_backward, brain_mode, {', '.join(self._PERCEPTION)}"
+            )
         cache[name] = v
         return v
 
@@ -236,21 +249,26 @@ class Trajectory:
 
 def _control_arrays(controls, n: int, ticks: int) -> dict[str, np.ndarray]:
     if not isinstance(controls, dict):
-        raise TypeError(f"rollout: controls must be a dict of arrays (keys {', '.join(CONTROL_KEYS)}), "
-                        f"got {described(controls)}")
+        raise TypeError(
+            f"rollout: controls must be a dict of arrays (keys {', '.join(CONTROL_KEYS)}), got {described(controls)}"
+        )
     out = {}
     for key, value in controls.items():
         if key not in CONTROL_KEYS:
             raise ValueError(f"rollout: controls has an unknown key {key!r} (expected {', '.join(CONTROL_KEYS)})")
         a = np.asarray(value)
         if a.dtype.kind not in ("b" if key == "backward" else "iuf"):
-            raise TypeError(f"rollout: controls[{key!r}] must be an array of "
-                            f"{'bools' if key == 'backward' else 'real numbers'}, got dtype {a.dtype}")
+            raise TypeError(
+                f"rollout: controls[{key!r}] must be an array of "
+                f"{'bools' if key == 'backward' else 'real numbers'}, got dtype {a.dtype}"
+            )
         try:
             a = np.broadcast_to(a, (n, ticks))
         except ValueError:
-            raise ValueError(f"rollout: controls[{key!r}] must have shape (worlds, ticks) = ({n}, {ticks}) "
-                             f"(or broadcast to it), got {a.shape}") from None
+            raise ValueError(
+                f"rollout: controls[{key!r}] must have shape (worlds, ticks) = ({n}, {ticks}) "
+                f"(or broadcast to it), got {a.shape}"
+            ) from None
         out[key] = _checked(key, a, f"controls[{key!r}]")
     return out
 
@@ -266,8 +284,10 @@ def _checked(key: str, a: np.ndarray, name: str, where: str = "") -> np.ndarray:
         bad = ~np.isnan(a) & ((a < lo) | (a > hi))
         if bad.any():
             idx = tuple(int(i) for i in np.argwhere(bad)[0])
-            raise ValueError(f"rollout: {name}[{', '.join(map(str, idx))}] must be a duty in [{lo}, {hi}] (or NaN)"
-                             f"{where}, got {a[idx]:g}")
+            raise ValueError(
+                f"rollout: {name}[{', '.join(map(str, idx))}] must be a duty in [{lo}, {hi}] (or NaN)"
+                f"{where}, got {a[idx]:g}"
+            )
     return a
 
 
@@ -286,9 +306,16 @@ def _apply(handles, values: dict[str, np.ndarray], col) -> None:
             m.walking_backward = bool(back[w, col] if col is not None else back[w])
 
 
-def rollout(worlds, controls: dict[str, Any] | None = None, seconds: float | None = None, steps: int | None = None,
-            every: int | None = None, policy: Callable[[Observation], dict | None] | None = None,
-            threads: int | None = None, millipede: int = 0) -> Trajectory:
+def rollout(
+    worlds,
+    controls: dict[str, Any] | None = None,
+    seconds: float | None = None,
+    steps: int | None = None,
+    every: int | None = None,
+    policy: Callable[[Observation], dict | None] | None = None,
+    threads: int | None = None,
+    millipede: int = 0,
+) -> Trajectory:
     """Steps ``worlds`` (a list of World sharing dt and control_period) for ``seconds`` [s]
     (rounded to whole steps, as World.run) or ``steps`` physics steps (exactly one of the
     two), in control ticks, driven by ``controls`` (a dict of (worlds, ticks) arrays: turn
@@ -311,8 +338,10 @@ def rollout(worlds, controls: dict[str, Any] | None = None, seconds: float | Non
     dt, period = worlds[0].params.dt, worlds[0].params.control_period
     for i, w in enumerate(worlds):
         if w.params.dt != dt or w.params.control_period != period:
-            raise ValueError(f"rollout: every world must share dt and control_period (worlds[0]: {dt:g} s, "
-                             f"{period:g} s; worlds[{i}]: {w.params.dt:g} s, {w.params.control_period:g} s)")
+            raise ValueError(
+                f"rollout: every world must share dt and control_period (worlds[0]: {dt:g} s, "
+                f"{period:g} s; worlds[{i}]: {w.params.dt:g} s, {w.params.control_period:g} s)"
+            )
     millipede = int_argument(millipede, "rollout: millipede", minimum=0)
     handles = []
     for i, w in enumerate(worlds):
@@ -348,11 +377,21 @@ def rollout(worlds, controls: dict[str, Any] | None = None, seconds: float | Non
     segs = np.array([m.segments for m in handles])
     N = int(segs.max())
     out = Trajectory(
-        time=np.zeros((n, samples)), positions=np.full((n, samples, N, 3), np.nan),
-        velocities=np.full((n, samples, N, 3), np.nan), headings=np.full((n, samples, N), np.nan),
-        leg_angles=np.full((n, samples, N, 2), np.nan), leg_stance=np.zeros((n, samples, N, 2), dtype=bool),
-        energies=np.zeros((n, samples, 5)), brain_mode=np.empty((n, samples), dtype=object),
-        gear=np.zeros((n, samples)), controls=applied, states=[], every=every, tick=tick, segments=segs)
+        time=np.zeros((n, samples)),
+        positions=np.full((n, samples, N, 3), np.nan),
+        velocities=np.full((n, samples, N, 3), np.nan),
+        headings=np.full((n, samples, N), np.nan),
+        leg_angles=np.full((n, samples, N, 2), np.nan),
+        leg_stance=np.zeros((n, samples, N, 2), dtype=bool),
+        energies=np.zeros((n, samples, 5)),
+        brain_mode=np.empty((n, samples), dtype=object),
+        gear=np.zeros((n, samples)),
+        controls=applied,
+        states=[],
+        every=every,
+        tick=tick,
+        segments=segs,
+    )
 
     def sample(s):
         for w, (world, m) in enumerate(zip(worlds, handles)):
@@ -385,16 +424,20 @@ def rollout(worlds, controls: dict[str, Any] | None = None, seconds: float | Non
                     values = {}
                     for key, value in got.items():
                         if key not in CONTROL_KEYS:
-                            raise ValueError(f"rollout: policy returned an unknown key {key!r} "
-                                             f"(expected {', '.join(CONTROL_KEYS)})")
+                            raise ValueError(
+                                f"rollout: policy returned an unknown key {key!r} (expected {', '.join(CONTROL_KEYS)})"
+                            )
                         a = np.asarray(value)
                         if a.dtype.kind not in ("b" if key == "backward" else "biuf"):
-                            raise TypeError(f"rollout: policy's {key!r} at tick {t} must be numbers, got dtype {a.dtype}")
+                            raise TypeError(
+                                f"rollout: policy's {key!r} at tick {t} must be numbers, got dtype {a.dtype}"
+                            )
                         try:
                             a = np.broadcast_to(a, (n,))
                         except ValueError:
-                            raise ValueError(f"rollout: policy's {key!r} at tick {t} must have shape ({n},), "
-                                             f"got {a.shape}") from None
+                            raise ValueError(
+                                f"rollout: policy's {key!r} at tick {t} must have shape ({n},), got {a.shape}"
+                            ) from None
                         values[key] = _checked(key, a, f"policy's {key!r}", f" at tick {t}")
                     _apply(handles, values, None)
                     for key, a in values.items():

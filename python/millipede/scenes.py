@@ -42,10 +42,18 @@ def drop_on_ground(
     return world
 
 
-def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int = 0,
-           params: MillipedeParams | None = None, dt: float | None = None, rocks: bool = False,
-           integrator: str | None = None, backend: str | None = None,
-           world: WorldParams | None = None) -> World:
+def forage(
+    obstacles: int = 30,
+    food: int = 8,
+    half_size: float = 0.6,
+    seed: int = 0,
+    params: MillipedeParams | None = None,
+    dt: float | None = None,
+    rocks: bool = False,
+    integrator: str | None = None,
+    backend: str | None = None,
+    world: WorldParams | None = None,
+) -> World:
     """A millipede with a brain, from a random leg start at the origin, in a square field of
     side 2 ``half_size`` [m] with ``obstacles`` random boxes, spheres and cylinders (none
     within 0.25 m of the start) and ``food`` food sources, all drawn from ``seed``; time step
@@ -63,8 +71,10 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
     food = int_argument(food, "forage: food", minimum=0, maximum=10_000)
     half_size = real_argument(half_size, "forage: half_size [m]", positive=True, maximum=1000.0)
     if obstacles and half_size < 0.3:
-        raise ValueError(f"forage: half_size must be >= 0.3 m with obstacles (they are placed beyond 0.25 m of "
-                         f"the start), got {half_size:g}")
+        raise ValueError(
+            f"forage: half_size must be >= 0.3 m with obstacles (they are placed beyond 0.25 m of "
+            f"the start), got {half_size:g}"
+        )
     from millipede._core import Box, Cylinder, Sphere
 
     rng = np.random.default_rng(seed)
@@ -98,8 +108,14 @@ def forage(obstacles: int = 30, food: int = 8, half_size: float = 0.6, seed: int
     return world
 
 
-def crowd(count: int = 16, spacing: float = 0.4, seed: int = 0, brain: bool = True,
-          params: MillipedeParams | None = None, dt: float | None = None) -> World:
+def crowd(
+    count: int = 16,
+    spacing: float = 0.4,
+    seed: int = 0,
+    brain: bool = True,
+    params: MillipedeParams | None = None,
+    dt: float | None = None,
+) -> World:
     """``count`` millipedes in one world, their heads on a square lattice ``spacing`` [m]
     apart (row by row, ceil(sqrt(count)) a row), each heading drawn uniformly from
     ``seed``, from random leg starts, with or without a ``brain``; time step ``dt`` [s]
@@ -114,13 +130,19 @@ def crowd(count: int = 16, spacing: float = 0.4, seed: int = 0, brain: bool = Tr
     side = int(np.ceil(np.sqrt(count)))
     for k in range(count):
         x, y = spacing * (k % side), spacing * (k // side)
-        world.add_millipede(params or MillipedeParams(), position=(x, y), heading=rng.uniform(-np.pi, np.pi),
-                            random_legs=True, brain=brain)
+        world.add_millipede(
+            params or MillipedeParams(),
+            position=(x, y),
+            heading=rng.uniform(-np.pi, np.pi),
+            random_legs=True,
+            brain=brain,
+        )
     return world
 
 
-def wall(seed: int = 0, dt: float | None = None, params: MillipedeParams | None = None,
-         world: WorldParams | None = None) -> World:
+def wall(
+    seed: int = 0, dt: float | None = None, params: MillipedeParams | None = None, world: WorldParams | None = None
+) -> World:
     """A millipede with a brain, from a random leg start at the origin heading +x, a 16 cm
     wall (2 cm thick, 4 cm high) across its path 9 cm ahead, and one food source 20 cm
     behind the wall, at (0.31, 0). Obstacle 0 is the wall. ``dt`` [s] (default: that of

@@ -50,8 +50,20 @@ from typing import Any
 
 import numpy as np
 
-from millipede._checks import (MAX_DEPTH, MAX_TEXT_BYTES, FileFormatError, clip, cut, decode_text,
-                               described, is_integer, is_real, nesting_depth_over, path_argument, read_limited)
+from millipede._checks import (
+    MAX_DEPTH,
+    MAX_TEXT_BYTES,
+    FileFormatError,
+    clip,
+    cut,
+    decode_text,
+    described,
+    is_integer,
+    is_real,
+    nesting_depth_over,
+    path_argument,
+    read_limited,
+)
 from millipede._core import Box, Cylinder, Mesh, MillipedeParams, Sphere, World, WorldParams
 
 FORMAT = 1
@@ -74,16 +86,27 @@ def _floats(a) -> list:
 
 def _shape_spec(shape) -> dict:
     if isinstance(shape, Box):
-        return {"kind": "box", "center": _floats(shape.center), "half_extents": _floats(shape.half_extents),
-                "yaw": float(shape.yaw)}
+        return {
+            "kind": "box",
+            "center": _floats(shape.center),
+            "half_extents": _floats(shape.half_extents),
+            "yaw": float(shape.yaw),
+        }
     if isinstance(shape, Sphere):
         return {"kind": "sphere", "center": _floats(shape.center), "radius": float(shape.radius)}
     if isinstance(shape, Cylinder):
-        return {"kind": "cylinder", "center": _floats(shape.center), "radius": float(shape.radius),
-                "height": float(shape.height)}
+        return {
+            "kind": "cylinder",
+            "center": _floats(shape.center),
+            "radius": float(shape.radius),
+            "height": float(shape.height),
+        }
     if isinstance(shape, Mesh):
-        return {"kind": "mesh", "vertices": _floats(shape.vertices),
-                "triangles": np.asarray(shape.triangles, dtype=np.int64).tolist()}
+        return {
+            "kind": "mesh",
+            "vertices": _floats(shape.vertices),
+            "triangles": np.asarray(shape.triangles, dtype=np.int64).tolist(),
+        }
     raise ValueError(f"obstacle of unknown type {type(shape).__name__}")
 
 
@@ -91,15 +114,20 @@ def _config(world: World) -> dict:
     spec: dict[str, Any] = {"format": FORMAT, "world": world.params.to_dict()}
     hf = world.height_field
     if hf is not None:
-        spec["height_field"] = {"heights": _floats(hf["heights"]), "spacing": float(hf["spacing"]),
-                                "origin": [float(v) for v in hf["origin"]]}
+        spec["height_field"] = {
+            "heights": _floats(hf["heights"]),
+            "spacing": float(hf["spacing"]),
+            "origin": [float(v) for v in hf["origin"]],
+        }
     spec["obstacles"] = [_shape_spec(s) for s in world.obstacles]
     spec["food"] = [{"position": [float(v) for v in f.position], "amount": float(f.amount)} for f in world.food_added]
     creatures = []
     for m in world.millipedes:
         if m.user_mode_count:
-            raise ValueError(f"millipede {m.index} has Python brain modes (add_brain_mode): a spec cannot hold "
-                             "them; save the world without them and add them after loading")
+            raise ValueError(
+                f"millipede {m.index} has Python brain modes (add_brain_mode): a spec cannot hold "
+                "them; save the world without them and add them after loading"
+            )
         pl = m.placement
         c: dict[str, Any] = {"params": m.params.to_dict(), "position": [float(v) for v in pl["position"]]}
         if pl["height"] is not None:
@@ -131,8 +159,13 @@ def to_spec(world: World, state: bool | None = None) -> dict:
         if from_spec(spec).get_state() == now:
             return spec
         if world.step_count == 0:
-            moved = {**spec, "millipedes": [dict(c, positions=_floats(m.positions), velocities=_floats(m.velocities))
-                                            for c, m in zip(spec["millipedes"], world.millipedes)]}
+            moved = {
+                **spec,
+                "millipedes": [
+                    dict(c, positions=_floats(m.positions), velocities=_floats(m.velocities))
+                    for c, m in zip(spec["millipedes"], world.millipedes)
+                ],
+            }
             if from_spec(moved).get_state() == now:
                 return moved
     spec["state"] = base64.b64encode(now).decode("ascii")
@@ -159,15 +192,17 @@ class _Reader:
         for k in value:
             if k not in allowed:
                 name = cut(k, 60) if not isinstance(k, str) or len(k) > 60 else k
-                raise self.fail(f"{key}.{name}" if key else name,
-                                f"unknown key (expected one of: {', '.join(sorted(allowed))})")
+                raise self.fail(
+                    f"{key}.{name}" if key else name, f"unknown key (expected one of: {', '.join(sorted(allowed))})"
+                )
         for k in required:
             if k not in value:
                 raise self.fail(f"{key}.{k}" if key else k, "missing (required)")
         return value
 
-    def number(self, value, key: str, minimum: float | None = None, positive: bool = False,
-               maximum: float | None = None) -> float:
+    def number(
+        self, value, key: str, minimum: float | None = None, positive: bool = False, maximum: float | None = None
+    ) -> float:
         if not is_real(value):
             raise self.fail(key, f"expected a number, got {described(value)}")
         try:
@@ -228,8 +263,10 @@ class _Reader:
                 if width is None:
                     width = len(row)
                 if len(row) != width:
-                    raise self.fail(f"{key}[{i}]", f"expected {width} {what}"
-                                    f"{'' if columns else ' (as in the first row)'}, got {len(row)}")
+                    raise self.fail(
+                        f"{key}[{i}]",
+                        f"expected {width} {what}{'' if columns else ' (as in the first row)'}, got {len(row)}",
+                    )
                 if not set(map(type, row)) <= fast:
                     for j, x in enumerate(row):
                         if not ok(x):
@@ -241,8 +278,12 @@ class _Reader:
             for i, row in enumerate(value):
                 for j, x in enumerate(row):
                     if abs(int(x) if is_integer(x) else 0) >= limit:
-                        raise self.fail(f"{key}[{i}][{j}]", f"expected {one} of at most 64 bits" if integer
-                                        else f"expected a finite number, got {cut(x)}") from None
+                        raise self.fail(
+                            f"{key}[{i}][{j}]",
+                            f"expected {one} of at most 64 bits"
+                            if integer
+                            else f"expected a finite number, got {cut(x)}",
+                        ) from None
             raise self.fail(key, f"expected {what} within range") from None
         if a.ndim != 2 or (columns and a.shape[1] != columns):
             raise self.fail(key, f"expected a list of rows of {columns or 'n'} {what}, got shape {a.shape}")
@@ -308,35 +349,44 @@ KEY_DOCS: dict[str, tuple[str, str, str, str, str]] = {
     "obstacles": ("list of tables", "", "[]", "", "obstacles, each with a kind (the tables below)"),
     "food": ("list of tables", "", "[]", "", "food sources, eaten or not"),
     "millipedes": ("list of tables", "", "[]", "", "the creatures, in order (index 0 first)"),
-    "state": ("str", "", "-", "base64", "World.get_state() of a world that has stepped: the loaded world continues "
-              "bitwise"),
+    "state": (
+        "str",
+        "",
+        "-",
+        "base64",
+        "World.get_state() of a world that has stepped: the loaded world continues bitwise",
+    ),
     "run": ("table", "", "-", "", "how `millipede run` runs the scenario"),
-    "height_field.heights": ("list of rows of numbers", "m", "", "(ny, nx), finite",
-                             "heights[j][i] above ground_height at origin + (i, j) spacing; bilinear between, "
-                             "flat beyond the edges"),
+    "height_field.heights": (
+        "list of rows of numbers",
+        "m",
+        "",
+        "(ny, nx), finite",
+        "heights[j][i] above ground_height at origin + (i, j) spacing; bilinear between, flat beyond the edges",
+    ),
     "height_field.spacing": ("number", "m", "", "> 0", "grid spacing in x and y"),
     "height_field.origin": ("[x, y]", "m", "[0, 0]", "", "position of heights[0][0]"),
-    "box.kind": ("str", "", "", "\"box\"", "a box, yawed about z"),
+    "box.kind": ("str", "", "", '"box"', "a box, yawed about z"),
     "box.center": ("[x, y, z]", "m", "", "", "centre of the box"),
     "box.half_extents": ("[hx, hy, hz]", "m", "", "> 0 each", "half its size along its own axes"),
     "box.yaw": ("number", "rad", "0", "", "rotation about z (+ = counterclockwise)"),
-    "sphere.kind": ("str", "", "", "\"sphere\"", "a sphere"),
+    "sphere.kind": ("str", "", "", '"sphere"', "a sphere"),
     "sphere.center": ("[x, y, z]", "m", "", "", "centre"),
     "sphere.radius": ("number", "m", "", "> 0", "radius"),
-    "cylinder.kind": ("str", "", "", "\"cylinder\"", "an upright cylinder (axis along z)"),
+    "cylinder.kind": ("str", "", "", '"cylinder"', "an upright cylinder (axis along z)"),
     "cylinder.center": ("[x, y, z]", "m", "", "", "centre (half way up)"),
     "cylinder.radius": ("number", "m", "", "> 0", "radius"),
     "cylinder.height": ("number", "m", "", "> 0", "height along z"),
-    "mesh.kind": ("str", "", "", "\"mesh\"", "a closed triangle mesh"),
+    "mesh.kind": ("str", "", "", '"mesh"', "a closed triangle mesh"),
     "mesh.vertices": ("list of [x, y, z]", "m", "", "finite", "vertex positions"),
     "mesh.triangles": ("list of [i, j, k]", "", "", "vertex indices", "triangles, counterclockwise seen from outside"),
-    "rock.kind": ("str", "", "", "\"rock\"", "a random rock mesh (meshes.rock; read only: saved as a mesh)"),
+    "rock.kind": ("str", "", "", '"rock"', "a random rock mesh (meshes.rock; read only: saved as a mesh)"),
     "rock.center": ("[x, y, z]", "m", "", "", "centre"),
     "rock.size": ("number", "m", "", "> 0", "radius of the icosphere it is made from"),
     "rock.seed": ("int", "", "0", ">= 0", "seed of its random shape"),
     "rock.roughness": ("number", "", "0.3", "[0, 1)", "how far vertices move in or out, a fraction of size"),
     "rock.flatness": ("number", "", "0.6", "> 0", "squash in z"),
-    "obj.kind": ("str", "", "", "\"obj\"", "a Wavefront .obj file (meshes.load_obj; read only: saved as a mesh)"),
+    "obj.kind": ("str", "", "", '"obj"', "a Wavefront .obj file (meshes.load_obj; read only: saved as a mesh)"),
     "obj.path": ("str", "", "", "an existing file", "the file, relative to the scenario's folder"),
     "obj.scale": ("number", "", "1", "> 0", "scale applied to its vertices"),
     "obj.offset": ("[x, y, z]", "m", "[0, 0, 0]", "", "added to its vertices after scaling"),
@@ -344,8 +394,13 @@ KEY_DOCS: dict[str, tuple[str, str, str, str, str]] = {
     "food.amount": ("number", "", "1", "> 0", "how much there is to eat"),
     "millipedes.params": ("table", "", "{}", "", "MillipedeParams fields (the table below); the rest are defaults"),
     "millipedes.position": ("[x, y]", "m", "[0, 0]", "", "where its head is placed"),
-    "millipedes.height": ("number", "m", "-", ">= 0", "height of its nodes (default: standing on its legs, or "
-                          "resting on the ground without legs)"),
+    "millipedes.height": (
+        "number",
+        "m",
+        "-",
+        ">= 0",
+        "height of its nodes (default: standing on its legs, or resting on the ground without legs)",
+    ),
     "millipedes.heading": ("number", "rad", "0", "", "direction it faces (0: +x, + = counterclockwise)"),
     "millipedes.random_legs": ("bool", "", "false", "", "draw every leg's angle and state from the world's seed"),
     "millipedes.brain": ("bool", "", "true", "", "whether its brain senses and steers"),
@@ -368,17 +423,26 @@ def _shape(r: _Reader, o, key: str, base: Path | None):
     r.table(o, key, allowed, required)
     try:
         if kind == "box":
-            return Box(center=r.vector(o["center"], f"{key}.center", 3),
-                       half_extents=r.vector(o["half_extents"], f"{key}.half_extents", 3),
-                       yaw=r.number(o.get("yaw", 0.0), f"{key}.yaw"))
+            return Box(
+                center=r.vector(o["center"], f"{key}.center", 3),
+                half_extents=r.vector(o["half_extents"], f"{key}.half_extents", 3),
+                yaw=r.number(o.get("yaw", 0.0), f"{key}.yaw"),
+            )
         if kind == "sphere":
-            return Sphere(center=r.vector(o["center"], f"{key}.center", 3), radius=r.number(o["radius"], f"{key}.radius"))
+            return Sphere(
+                center=r.vector(o["center"], f"{key}.center", 3), radius=r.number(o["radius"], f"{key}.radius")
+            )
         if kind == "cylinder":
-            return Cylinder(center=r.vector(o["center"], f"{key}.center", 3), radius=r.number(o["radius"], f"{key}.radius"),
-                            height=r.number(o["height"], f"{key}.height"))
+            return Cylinder(
+                center=r.vector(o["center"], f"{key}.center", 3),
+                radius=r.number(o["radius"], f"{key}.radius"),
+                height=r.number(o["height"], f"{key}.height"),
+            )
         if kind == "mesh":
-            return Mesh(vertices=r.array(o["vertices"], f"{key}.vertices", 3),
-                        triangles=r.array(o["triangles"], f"{key}.triangles", 3, dtype=np.int64))
+            return Mesh(
+                vertices=r.array(o["vertices"], f"{key}.vertices", 3),
+                triangles=r.array(o["triangles"], f"{key}.triangles", 3, dtype=np.int64),
+            )
         from millipede import meshes
 
         if kind == "rock":
@@ -387,8 +451,9 @@ def _shape(r: _Reader, o, key: str, base: Path | None):
             if "roughness" in o:
                 extra["roughness"] = r.number(o["roughness"], f"{key}.roughness", minimum=0.0, maximum=0.95)
             if "flatness" in o:
-                extra["flatness"] = r.number(o["flatness"], f"{key}.flatness", minimum=meshes.ROCK_FLATNESS[0],
-                                             maximum=meshes.ROCK_FLATNESS[1])
+                extra["flatness"] = r.number(
+                    o["flatness"], f"{key}.flatness", minimum=meshes.ROCK_FLATNESS[0], maximum=meshes.ROCK_FLATNESS[1]
+                )
             size = r.number(o["size"], f"{key}.size", minimum=meshes.ROCK_SIZE[0], maximum=meshes.ROCK_SIZE[1])
             return meshes.rock(r.vector(o["center"], f"{key}.center", 3), size, rng, **extra)
         text = r.string(o["path"], f"{key}.path")
@@ -433,8 +498,11 @@ def from_spec(spec: dict, source: str | None = None) -> World:
         hf = r.table(spec["height_field"], "height_field", *_HEIGHT_FIELD)
         heights = r.array(hf["heights"], "height_field.heights", 0)
         try:
-            world.set_height_field(heights, r.number(hf["spacing"], "height_field.spacing", positive=True),
-                                   r.vector(hf.get("origin", [0.0, 0.0]), "height_field.origin", 2))
+            world.set_height_field(
+                heights,
+                r.number(hf["spacing"], "height_field.spacing", positive=True),
+                r.vector(hf.get("origin", [0.0, 0.0]), "height_field.origin", 2),
+            )
         except (ValueError, TypeError) as e:
             raise r.fail("height_field", clip(str(e))) from None
     obstacles = spec.get("obstacles", [])
@@ -453,8 +521,10 @@ def from_spec(spec: dict, source: str | None = None) -> World:
         key = f"food[{i}]"
         r.table(f, key, *_FOOD)
         try:
-            world.add_food(r.vector(f["position"], f"{key}.position", 2),
-                           r.number(f.get("amount", 1.0), f"{key}.amount", positive=True))
+            world.add_food(
+                r.vector(f["position"], f"{key}.position", 2),
+                r.number(f.get("amount", 1.0), f"{key}.amount", positive=True),
+            )
         except ScenarioError:
             raise
         except (ValueError, TypeError) as e:
@@ -470,9 +540,13 @@ def from_spec(spec: dict, source: str | None = None) -> World:
         if "height" in c:
             position.append(r.number(c["height"], f"{key}.height", minimum=0.0))
         try:
-            m = world.add_millipede(params, position=tuple(position), heading=r.number(c.get("heading", 0.0), f"{key}.heading"),
-                                    random_legs=r.boolean(c.get("random_legs", False), f"{key}.random_legs"),
-                                    brain=r.boolean(c.get("brain", True), f"{key}.brain"))
+            m = world.add_millipede(
+                params,
+                position=tuple(position),
+                heading=r.number(c.get("heading", 0.0), f"{key}.heading"),
+                random_legs=r.boolean(c.get("random_legs", False), f"{key}.random_legs"),
+                brain=r.boolean(c.get("brain", True), f"{key}.brain"),
+            )
             pins = c.get("pinned", [])
             if not isinstance(pins, list):
                 raise r.fail(f"{key}.pinned", f"expected a list of node indices, got {described(pins)}")
@@ -588,8 +662,9 @@ def _parse(text: str, kind: str, path) -> Any:
     try:
         value = json.loads(text) if kind == "json" else _loads_toml(text)
     except RecursionError:
-        raise ScenarioError(f"{path}: nested deeper than Python can parse (a spec is nested at most "
-                            f"{MAX_DEPTH} levels)") from None
+        raise ScenarioError(
+            f"{path}: nested deeper than Python can parse (a spec is nested at most {MAX_DEPTH} levels)"
+        ) from None
     except ValueError as e:  # JSONDecodeError and tomllib.TOMLDecodeError are ValueErrors; so are 5000-digit ints
         raise ScenarioError(f"{path}: not valid {kind.upper()}: {clip(str(e))}") from None
     deep = nesting_depth_over(value, MAX_DEPTH)
@@ -656,8 +731,10 @@ def load_scenario(path) -> World:
 
         shipped = shipped_scenarios()
         if str(path) not in shipped:
-            raise FileNotFoundError(f"load_scenario: {str(path)!r} is neither a file nor a shipped scenario "
-                                    f"(shipped: {', '.join(shipped) or 'none'})")
+            raise FileNotFoundError(
+                f"load_scenario: {str(path)!r} is neither a file nor a shipped scenario "
+                f"(shipped: {', '.join(shipped) or 'none'})"
+            )
         path = shipped[str(path)]
     return from_spec(read_spec(path), source=str(path))
 

@@ -65,10 +65,21 @@ import numbers
 import os
 import sys
 import time
-from typing import Any, Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any, Callable
 
-from millipede._checks import (MAX_DEPTH, MAX_TEXT_BYTES, FileFormatError, clip, cut, decode_text, described,
-                               nesting_depth_over, path_argument, read_limited)
+from millipede._checks import (
+    MAX_DEPTH,
+    MAX_TEXT_BYTES,
+    FileFormatError,
+    clip,
+    cut,
+    decode_text,
+    described,
+    nesting_depth_over,
+    path_argument,
+    read_limited,
+)
 
 __all__ = ["sweep", "load_spec", "add_sweep_command", "main", "MAX_RUNS"]
 
@@ -92,8 +103,9 @@ def _call(run: Callable[[dict, int], dict], params: dict, seed: int) -> dict:
                     errors.append(f"TypeError: figure names must be str (got {name!r})")
                     del figures[name]
                 elif name in params or name in _RESERVED:
-                    errors.append(f"ValueError: figure {name!r} has the name of a parameter or of a column of "
-                                  f"the table")
+                    errors.append(
+                        f"ValueError: figure {name!r} has the name of a parameter or of a column of the table"
+                    )
                     del figures[name]
                 else:
                     try:
@@ -101,8 +113,10 @@ def _call(run: Callable[[dict, int], dict], params: dict, seed: int) -> dict:
                     except TypeError:
                         # the row stays, with its other figures: this one is missing (None)
                         figures[name] = None
-                        errors.append(f"TypeError: figure {name!r} must be a number, bool, str or None "
-                                      f"(got {type(value).__name__})")
+                        errors.append(
+                            f"TypeError: figure {name!r} must be a number, bool, str or None "
+                            f"(got {type(value).__name__})"
+                        )
             error = "; ".join(errors) or None
     except KeyboardInterrupt:
         raise
@@ -160,8 +174,10 @@ class _Journal:
             except (FileFormatError, OSError):
                 raise
             except (csv.Error, ValueError) as e:  # UnicodeDecodeError is a ValueError
-                raise FileFormatError(f"{path}: a damaged results file ({type(e).__name__}: {clip(str(e))}); "
-                                      "move it away to start the sweep again") from None
+                raise FileFormatError(
+                    f"{path}: a damaged results file ({type(e).__name__}: {clip(str(e))}); "
+                    "move it away to start the sweep again"
+                ) from None
 
     def _read(self, path: str, names: list[str]) -> None:
         if not os.path.isfile(path):
@@ -175,8 +191,10 @@ class _Journal:
             self.columns = list(reader.fieldnames or [])
             missing = [c for c in [*names, *_RESERVED] if c not in self.columns]
             if self.columns and missing:
-                raise FileFormatError(f"sweep out={path!r} holds another sweep: it has no column "
-                                      f"{cut(missing[0])} (its columns: {clip(', '.join(self.columns))})")
+                raise FileFormatError(
+                    f"sweep out={path!r} holds another sweep: it has no column "
+                    f"{cut(missing[0])} (its columns: {clip(', '.join(self.columns))})"
+                )
             for row in reader:
                 if None in row or any(v is None for v in row.values()):
                     continue  # a damaged row
@@ -199,8 +217,13 @@ class _Journal:
         if new:
             fixed = [*self.names, "seed"]
             figures = [c for c in self.columns if c not in fixed and c not in ("wall_s", "error")]
-            self.columns = [*fixed, *figures, *[k for k in new if k not in fixed + ["wall_s", "error"]],
-                            "wall_s", "error"]
+            self.columns = [
+                *fixed,
+                *figures,
+                *[k for k in new if k not in fixed + ["wall_s", "error"]],
+                "wall_s",
+                "error",
+            ]
             self.rows.append(text)
             tmp = self.path + ".tmp"
             with open(tmp, "w", newline="") as f:
@@ -243,8 +266,11 @@ class _Progress:
             now = time.perf_counter()
             if now - self.last >= 2.0 or self.count == self.total:
                 self.last = now
-                print(f"{self.label}: {self.count}/{self.total} runs ({self.failed} failed), {now - self.start:.0f} s",
-                      file=sys.stderr, flush=True)
+                print(
+                    f"{self.label}: {self.count}/{self.total} runs ({self.failed} failed), {now - self.start:.0f} s",
+                    file=sys.stderr,
+                    flush=True,
+                )
 
     def close(self) -> None:
         if self.bar is not None:
@@ -283,8 +309,10 @@ def _tasks(grid: Mapping[str, Iterable], seeds) -> tuple[list[str], list[tuple[d
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1 (got {cut(seeds)})")
         if combos * seeds > MAX_RUNS:
-            raise ValueError(f"seeds = {cut(seeds)} with {combos} grid combination(s) makes {cut(combos * seeds)} runs: "
-                             f"more than the {MAX_RUNS} a sweep may have")
+            raise ValueError(
+                f"seeds = {cut(seeds)} with {combos} grid combination(s) makes {cut(combos * seeds)} runs: "
+                f"more than the {MAX_RUNS} a sweep may have"
+            )
         seeds = range(int(seeds))
     elif isinstance(seeds, (str, bytes, Mapping)):
         raise TypeError(f"seeds must be an int n (seeds 0 .. n-1) or a list of ints (got {type(seeds).__name__})")
@@ -297,8 +325,10 @@ def _tasks(grid: Mapping[str, Iterable], seeds) -> tuple[list[str], list[tuple[d
     if len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds must not repeat (got {cut(seeds)})")
     if combos * len(seeds) > MAX_RUNS:
-        raise ValueError(f"the grid's {cut(combos)} combination(s) x {len(seeds)} seed(s) make "
-                         f"{cut(combos * len(seeds))} runs: more than the {MAX_RUNS} a sweep may have")
+        raise ValueError(
+            f"the grid's {cut(combos)} combination(s) x {len(seeds)} seed(s) make "
+            f"{cut(combos * len(seeds))} runs: more than the {MAX_RUNS} a sweep may have"
+        )
     tasks = [(dict(zip(names, combo)), int(s)) for combo in itertools.product(*values) for s in seeds]
     return names, tasks
 
@@ -318,8 +348,14 @@ def _table(rows: list[dict], names: list[str]):
     return frame
 
 
-def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds, executor: cf.Executor | None = None,
-          progress: bool | str = True, out: str | os.PathLike | None = None):
+def sweep(
+    run: Callable[[dict, int], dict],
+    grid: Mapping[str, Iterable],
+    seeds,
+    executor: cf.Executor | None = None,
+    progress: bool | str = True,
+    out: str | os.PathLike | None = None,
+):
     """Runs ``run(params, seed)`` for every combination of ``grid`` (a dict of lists of
     numbers, bools or str) and every seed of ``seeds`` (an int n: 0 .. n-1, or a list of
     ints) on ``executor`` (any concurrent.futures.Executor; None: threads of this process,
@@ -341,7 +377,9 @@ def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds,
     if not callable(run):
         raise TypeError(f"run must be callable (got {type(run).__name__})")
     if executor is not None and not callable(getattr(executor, "submit", None)):
-        raise TypeError(f"executor must be a concurrent.futures.Executor (with submit) or None, got {described(executor)}")
+        raise TypeError(
+            f"executor must be a concurrent.futures.Executor (with submit) or None, got {described(executor)}"
+        )
     if not isinstance(progress, (bool, str)):
         raise TypeError(f"progress must be True, False or a label (str), got {described(progress)}")
     names, tasks = _tasks(grid, seeds)
@@ -412,6 +450,7 @@ def sweep(run: Callable[[dict, int], dict], grid: Mapping[str, Iterable], seeds,
 
 # --- the command line -------------------------------------------------------------------
 
+
 def load_spec(path: str | os.PathLike) -> dict:
     """Reads a sweep SPEC (TOML): ``run = "module:function"``, ``seeds`` (an int n or a
     list of ints) and a ``[grid]`` table of lists. Returns {"run": the function, "run_name",
@@ -445,7 +484,9 @@ def load_spec(path: str | os.PathLike) -> dict:
     except KeyboardInterrupt:
         raise
     except BaseException as e:  # ImportError, AttributeError, and whatever the module raises on import
-        raise FileFormatError(f"{path}: run = {cut(name)} cannot be imported ({type(e).__name__}: {clip(str(e))})") from None
+        raise FileFormatError(
+            f"{path}: run = {cut(name)} cannot be imported ({type(e).__name__}: {clip(str(e))})"
+        ) from None
     if not callable(fn):
         raise FileFormatError(f"{path}: run = {cut(name)} is not a function (a {type(fn).__name__})")
     grid = spec.get("grid", {})
@@ -471,7 +512,7 @@ def _executor(spec: str, jobs: int | None):
         except ImportError:
             raise ValueError("--executor dask://... needs dask.distributed (pip install 'millipede[dask]')") from None
         try:
-            client = Client("tcp://" + spec[len("dask://"):], timeout=10)
+            client = Client("tcp://" + spec[len("dask://") :], timeout=10)
         except (OSError, ValueError, TypeError) as e:
             raise ValueError(f"--executor {cut(spec)}: cannot connect ({type(e).__name__}: {clip(str(e))})") from None
         return client.get_executor(), client
@@ -482,8 +523,15 @@ def _summary(table, names: list[str]) -> str:
     rows = table if isinstance(table, list) else table.to_dict("records")
     figures = []
     for r in rows:
-        figures += [k for k, v in r.items() if k not in figures and k not in names and k not in _RESERVED
-                    and isinstance(v, (int, float)) and not isinstance(v, bool)]
+        figures += [
+            k
+            for k, v in r.items()
+            if k not in figures
+            and k not in names
+            and k not in _RESERVED
+            and isinstance(v, (int, float))
+            and not isinstance(v, bool)
+        ]
     groups: dict[tuple, list[dict]] = {}
     for r in rows:
         groups.setdefault(tuple(r[n] for n in names), []).append(r)
@@ -501,6 +549,7 @@ def _summary(table, names: list[str]) -> str:
 
 def run_sweep_command(args: argparse.Namespace) -> int:
     """``millipede sweep``: runs a SPEC's sweep, streams DIR/results.csv, prints a summary."""
+
     def fail(message: str) -> int:
         print(f"millipede sweep: {clip(message, 600)}", file=sys.stderr)
         return 2
@@ -529,8 +578,9 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         pass
     try:
         with executor:
-            table = sweep(spec["run"], spec["grid"], spec["seeds"], executor=executor,
-                          progress=not args.no_progress, out=out)
+            table = sweep(
+                spec["run"], spec["grid"], spec["seeds"], executor=executor, progress=not args.no_progress, out=out
+            )
     except FileFormatError as e:  # results.csv: it names itself, not the SPEC
         return fail(str(e))
     except OSError as e:
@@ -552,9 +602,12 @@ def run_sweep_command(args: argparse.Namespace) -> int:
 def add_sweep_command(subparsers) -> argparse.ArgumentParser:
     """Adds ``sweep`` to an argparse subparsers object (``millipede sweep``); its handler is
     ``args.func(args)`` -> exit status (0: every run ok, 1: some failed, 2: a bad spec)."""
-    p = subparsers.add_parser("sweep", help="run a sweep SPEC.toml (a run function over a grid and seeds)",
-                              description="Runs run(params, seed) of a SPEC.toml over its grid and seeds; the rows "
-                                          "stream to DIR/results.csv, and a sweep run again resumes.")
+    p = subparsers.add_parser(
+        "sweep",
+        help="run a sweep SPEC.toml (a run function over a grid and seeds)",
+        description="Runs run(params, seed) of a SPEC.toml over its grid and seeds; the rows "
+        "stream to DIR/results.csv, and a sweep run again resumes.",
+    )
     p.add_argument("spec", metavar="SPEC.toml", help="run = 'module:function', seeds = n or [..], [grid] of lists")
     p.add_argument("--executor", default="local", help="local (threads, the default), processes, or dask://HOST:PORT")
     p.add_argument("--jobs", type=int, default=None, help="workers of local or processes, >= 1 (default: one per core)")

@@ -28,8 +28,9 @@ import os
 import sys
 import threading
 import time as _time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -215,8 +216,9 @@ class Playback:
     gives each millipede's parameters and the ground; ``params`` overrides them (one
     MillipedeParams for all, or a list)."""
 
-    def __init__(self, source: Any, world: World | None = None,
-                 params: MillipedeParams | Sequence[MillipedeParams] | None = None) -> None:
+    def __init__(
+        self, source: Any, world: World | None = None, params: MillipedeParams | Sequence[MillipedeParams] | None = None
+    ) -> None:
         if isinstance(source, (str, os.PathLike)):
             source = _load_source(source)
         tracks = None if isinstance(source, (list, tuple)) else _field(source, "tracks")
@@ -255,10 +257,11 @@ class Playback:
             else:
                 tr["params"] = MillipedeParams(segments=tr["positions"].shape[1])
             n = tr["positions"].shape[1]
-            if (tr["params"].legs and tr["leg_angles"] is not None and tr["hips"] is None
-                    and tr["params"].segments != n):
-                raise ValueError(f"params: millipede {i}'s MillipedeParams has segments = {tr['params'].segments}, "
-                                 f"its recording {n} sections (leg_geometry needs them equal)")
+            if tr["params"].legs and tr["leg_angles"] is not None and tr["hips"] is None and tr["params"].segments != n:
+                raise ValueError(
+                    f"params: millipede {i}'s MillipedeParams has segments = {tr['params'].segments}, "
+                    f"its recording {n} sections (leg_geometry needs them equal)"
+                )
 
     def _add_tracks(self, src: Any) -> None:
         pos = _field(src, "positions")
@@ -300,9 +303,19 @@ class Playback:
         index = _field(src, "millipede") if pos.ndim == 3 else None
         index = int(index) if isinstance(index, (int, np.integer)) and not isinstance(index, bool) else None
         for i, p in enumerate(per):
-            self._tracks.append({"millipede": index if pos.ndim == 3 else i, "positions": p, "headings": headings[i], "leg_angles": angles[i],
-                                 "leg_stance": stance[i], "hips": hips[i], "feet": feet[i],
-                                 "antenna_touch": touch[i], "modes": modes[i]})
+            self._tracks.append(
+                {
+                    "millipede": index if pos.ndim == 3 else i,
+                    "positions": p,
+                    "headings": headings[i],
+                    "leg_angles": angles[i],
+                    "leg_stance": stance[i],
+                    "hips": hips[i],
+                    "feet": feet[i],
+                    "antenna_touch": touch[i],
+                    "modes": modes[i],
+                }
+            )
 
     def __len__(self) -> int:
         return len(self.times)
@@ -328,20 +341,29 @@ class Playback:
                 hips, feet = tr["hips"][k], tr["feet"][k]
                 stance = tr["leg_stance"][k] if tr["leg_stance"] is not None else None
             elif tr["leg_angles"] is not None and tr["params"].legs:
-                stance = (tr["leg_stance"][k] if tr["leg_stance"] is not None
-                          else np.ones(tr["leg_angles"][k].shape, dtype=bool))
+                stance = (
+                    tr["leg_stance"][k]
+                    if tr["leg_stance"] is not None
+                    else np.ones(tr["leg_angles"][k].shape, dtype=bool)
+                )
                 hips, feet = leg_geometry(tr["params"], pos, heads, tr["leg_angles"][k], stance, world=self._world)
             else:
                 hips = feet = stance = None
             mode = str(tr["modes"][k]) if tr["modes"] is not None else ""
-            creatures.append(CreatureFrame(
-                positions=pos, hips=hips, feet=feet, stance=stance,
-                antennas=_antennas(pos[0], float(heads[0]), tr["params"]) if mode != "none" else None,
-                touch=(tr["antenna_touch"][k] if tr["antenna_touch"] is not None else np.zeros(2, dtype=bool)),
-                mode=mode,
-            ))
-        return Frame(time=float(self.times[k]), creatures=creatures,
-                     food=food if food is not None else np.zeros((0, 3)))
+            creatures.append(
+                CreatureFrame(
+                    positions=pos,
+                    hips=hips,
+                    feet=feet,
+                    stance=stance,
+                    antennas=_antennas(pos[0], float(heads[0]), tr["params"]) if mode != "none" else None,
+                    touch=(tr["antenna_touch"][k] if tr["antenna_touch"] is not None else np.zeros(2, dtype=bool)),
+                    mode=mode,
+                )
+            )
+        return Frame(
+            time=float(self.times[k]), creatures=creatures, food=food if food is not None else np.zeros((0, 3))
+        )
 
 
 # ---------------------------------------------------------------------------------------
@@ -402,8 +424,9 @@ def default_camera(world: World | None, positions: Sequence[np.ndarray] | None =
     off = -0.3 * fwd + 0.9 * right + np.array([0.0, 0.0, 0.8])
     dist = max(0.15, 1.7 * length)
     c = c + 0.3 * max(length, 0.1) * fwd  # the body a little left of centre: the panel is on the right
-    return Camera(position=c + dist * off / np.linalg.norm(off), look_at=c,
-                  up=np.array([0.0, 0.0, 1.0]), fov=math.radians(50.0))
+    return Camera(
+        position=c + dist * off / np.linalg.norm(off), look_at=c, up=np.array([0.0, 0.0, 1.0]), fov=math.radians(50.0)
+    )
 
 
 # ---------------------------------------------------------------------------------------
@@ -471,8 +494,7 @@ class _Scene:
         # No environment map (its prefiltering tripled the first draw in software WebGL, 25 s
         # against 8 s on a loaded machine); a hemisphere light fills the shaded sides instead.
         scene.configure_environment_map(None)
-        scene.add_light_hemisphere("/light/sky", sky_color=(255, 255, 255), ground_color=(120, 110, 100),
-                                   intensity=2.0)
+        scene.add_light_hemisphere("/light/sky", sky_color=(255, 255, 255), ground_color=(120, 110, 100), intensity=2.0)
         self.params = params
         if world is not None:
             self._add_ground(world, first)
@@ -484,28 +506,47 @@ class _Scene:
             n = len(c.positions)
             colors = np.tile(_linear(BODY_COLOR), (n, 1))
             colors[0] = _linear(HEAD_COLOR)
-            self.nodes.append(scene.add_batched_meshes_simple(
-                f"/millipede{i}/nodes", self._sphere[0], self._sphere[1],
-                batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
-                batched_positions=c.positions.astype(np.float32),
-                batched_scales=np.full(n, 0.5 * p.body_width, dtype=np.float32),
-                batched_colors=colors, lod="off", cast_shadow=False))
-            self.links.append(scene.add_line_segments(
-                f"/millipede{i}/links", self._link_points(c), BODY_COLOR, thickness=0.6 * p.body_width))
+            self.nodes.append(
+                scene.add_batched_meshes_simple(
+                    f"/millipede{i}/nodes",
+                    self._sphere[0],
+                    self._sphere[1],
+                    batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
+                    batched_positions=c.positions.astype(np.float32),
+                    batched_scales=np.full(n, 0.5 * p.body_width, dtype=np.float32),
+                    batched_colors=colors,
+                    lod="off",
+                    cast_shadow=False,
+                )
+            )
+            self.links.append(
+                scene.add_line_segments(
+                    f"/millipede{i}/links", self._link_points(c), BODY_COLOR, thickness=0.6 * p.body_width
+                )
+            )
             if c.hips is not None:
                 pts, cols = self._leg_points(c)
-                self.legs.append(scene.add_line_segments(f"/millipede{i}/legs", pts, cols,
-                                                         thickness=max(4 * p.leg_radius, 0.0012)))
+                self.legs.append(
+                    scene.add_line_segments(f"/millipede{i}/legs", pts, cols, thickness=max(4 * p.leg_radius, 0.0012))
+                )
             else:
                 self.legs.append(None)
             if c.antennas is not None:
-                self.antennas.append(scene.add_line_segments(
-                    f"/millipede{i}/antennas", c.antennas, self._antenna_colors(c),
-                    thickness=max(3 * p.antenna_radius, 0.0008)))
+                self.antennas.append(
+                    scene.add_line_segments(
+                        f"/millipede{i}/antennas",
+                        c.antennas,
+                        self._antenna_colors(c),
+                        thickness=max(3 * p.antenna_radius, 0.0008),
+                    )
+                )
             else:
                 self.antennas.append(None)
-            self.labels.append(scene.add_label(f"/millipede{i}/mode", self._label_text(i, c),
-                                               position=tuple(c.positions[0] + [0, 0, 0.02])))
+            self.labels.append(
+                scene.add_label(
+                    f"/millipede{i}/mode", self._label_text(i, c), position=tuple(c.positions[0] + [0, 0, 0.02])
+                )
+            )
         self.food = None
         self._food_key: bytes | None = None
         self._update_food(first.food, world.params.ground_height if world is not None else 0.0)
@@ -533,32 +574,61 @@ class _Scene:
             idx = np.arange(nx * ny).reshape(ny, nx)
             a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel()
             faces = np.concatenate([np.stack([a, b, d], 1), np.stack([a, d, c], 1)]).astype(np.uint32)
-            scene.add_mesh_simple("/ground/terrain", verts, faces, color=TERRAIN_COLOR, side="double",
-                                  flat_shading=True, cast_shadow=False)
+            scene.add_mesh_simple(
+                "/ground/terrain",
+                verts,
+                faces,
+                color=TERRAIN_COLOR,
+                side="double",
+                flat_shading=True,
+                cast_shadow=False,
+            )
         size = float(max(hi - lo))
         centre = 0.5 * (lo + hi)
         # a plane without end (under the terrain, if any), its grid fading with the distance
-        scene.add_grid("/ground/grid", infinite_grid=True, cell_size=0.01, section_size=0.1,
-                       position=(float(centre[0]), float(centre[1]), float(min(g0, z.min()) - (2e-4 if np.ptp(z) > 1e-9 else 0.0))),
-                       plane_color=GROUND_COLOR, plane_opacity=1.0, fade_distance=max(3.0, 4.0 * size),
-                       shadow_opacity=0.0)
+        scene.add_grid(
+            "/ground/grid",
+            infinite_grid=True,
+            cell_size=0.01,
+            section_size=0.1,
+            position=(
+                float(centre[0]),
+                float(centre[1]),
+                float(min(g0, z.min()) - (2e-4 if np.ptp(z) > 1e-9 else 0.0)),
+            ),
+            plane_color=GROUND_COLOR,
+            plane_opacity=1.0,
+            fade_distance=max(3.0, 4.0 * size),
+            shadow_opacity=0.0,
+        )
 
     def _add_obstacles(self, world: World) -> None:
         scene = self.server.scene
         for k, o in enumerate(world.obstacles):
             name = f"/obstacles/{k}"
             if isinstance(o, Box):
-                scene.add_box(name, color=OBSTACLE_COLOR, dimensions=tuple(2.0 * np.asarray(o.half_extents)),
-                              wxyz=_yaw_wxyz(o.yaw), position=tuple(o.center))
+                scene.add_box(
+                    name,
+                    color=OBSTACLE_COLOR,
+                    dimensions=tuple(2.0 * np.asarray(o.half_extents)),
+                    wxyz=_yaw_wxyz(o.yaw),
+                    position=tuple(o.center),
+                )
             elif isinstance(o, Sphere):
                 scene.add_icosphere(name, radius=o.radius, color=OBSTACLE_COLOR, position=tuple(o.center))
             elif isinstance(o, Cylinder):
-                scene.add_cylinder(name, radius=o.radius, height=o.height, color=OBSTACLE_COLOR,
-                                   position=tuple(o.center))
+                scene.add_cylinder(
+                    name, radius=o.radius, height=o.height, color=OBSTACLE_COLOR, position=tuple(o.center)
+                )
             elif isinstance(o, Mesh):
-                scene.add_mesh_simple(name, np.asarray(o.vertices, dtype=np.float32),
-                                      np.asarray(o.triangles, dtype=np.uint32), color=OBSTACLE_COLOR,
-                                      side="double", flat_shading=True)
+                scene.add_mesh_simple(
+                    name,
+                    np.asarray(o.vertices, dtype=np.float32),
+                    np.asarray(o.triangles, dtype=np.uint32),
+                    color=OBSTACLE_COLOR,
+                    side="double",
+                    flat_shading=True,
+                )
 
     # -- moving parts
     @staticmethod
@@ -577,8 +647,9 @@ class _Scene:
 
     @staticmethod
     def _antenna_colors(c: CreatureFrame) -> np.ndarray:
-        cols = np.where(np.asarray(c.touch, dtype=bool)[:, None], np.array(TOUCH_COLOR),
-                        np.array(ANTENNA_COLOR)).astype(np.uint8)
+        cols = np.where(
+            np.asarray(c.touch, dtype=bool)[:, None], np.array(TOUCH_COLOR), np.array(ANTENNA_COLOR)
+        ).astype(np.uint8)
         return np.repeat(cols[:, None, :], 2, axis=1)
 
     @staticmethod
@@ -597,9 +668,15 @@ class _Scene:
             pts = np.column_stack([food[:, 0], food[:, 1], np.full(len(food), ground + 0.005)]).astype(np.float32)
             n = len(pts)
             self.food = self.server.scene.add_batched_meshes_simple(
-                "/food", self._sphere[0], self._sphere[1], batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
-                batched_positions=pts, batched_scales=np.full(n, 0.005, dtype=np.float32),
-                batched_colors=_linear(FOOD_COLOR), lod="off")
+                "/food",
+                self._sphere[0],
+                self._sphere[1],
+                batched_wxyzs=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
+                batched_positions=pts,
+                batched_scales=np.full(n, 0.005, dtype=np.float32),
+                batched_colors=_linear(FOOD_COLOR),
+                lod="off",
+            )
 
     def draw(self, frame: Frame, ground: float) -> None:
         with self.server.atomic():
@@ -666,8 +743,18 @@ class Viewer:
     """A running viewer (see ``serve``). ``url`` is where a browser finds it; ``stop()``
     ends it. While it runs, step the world only through it (``step``), from one thread."""
 
-    def __init__(self, world: World | None, recording: Any = None, *, port: int = 8080, host: str = "127.0.0.1",
-                 speed: float = 1.0, paused: bool = False, fps: float = 30.0, camera: Camera | None = None) -> None:
+    def __init__(
+        self,
+        world: World | None,
+        recording: Any = None,
+        *,
+        port: int = 8080,
+        host: str = "127.0.0.1",
+        speed: float = 1.0,
+        paused: bool = False,
+        fps: float = 30.0,
+        camera: Camera | None = None,
+    ) -> None:
         if world is not None and not isinstance(world, World):
             raise TypeError(f"world must be a millipede.World, got {type(world).__name__}")
         port = _check_port(port)
@@ -704,8 +791,11 @@ class Viewer:
         if camera is not None and not isinstance(camera, Camera):
             raise TypeError(f"camera must be a millipede.viewer.Camera, got {type(camera).__name__}")
         if camera is None:
-            camera = (default_camera(world) if self.playback is None else
-                      default_camera(world, [c.positions for c in self.playback.frame(0).creatures]))
+            camera = (
+                default_camera(world)
+                if self.playback is None
+                else default_camera(world, [c.positions for c in self.playback.frame(0).creatures])
+            )
         self.camera = camera
         self.server = viser.ViserServer(host=host, port=port, label="millipede", verbose=False)
         try:
@@ -836,8 +926,9 @@ class Viewer:
         self._status = gui.add_markdown(self._status_text(0.0))
         self._pause_button = gui.add_button("Resume" if self._paused else "Pause")
         self._pause_button.on_click(lambda _: self._set_paused(not self._paused))
-        self._speed_slider = gui.add_slider("Speed (x real time)", min=0.1, max=max(10.0, self._speed), step=0.1,
-                                            initial_value=self._speed)
+        self._speed_slider = gui.add_slider(
+            "Speed (x real time)", min=0.1, max=max(10.0, self._speed), step=0.1, initial_value=self._speed
+        )
 
         @self._speed_slider.on_update
         def _(event: Any) -> None:
@@ -845,16 +936,22 @@ class Viewer:
                 self._speed = max(float(self._speed_slider.value), 1e-3)
 
         live = self.playback is None
-        self._step_count = gui.add_number("Steps per click" if live else "Samples per click",
-                                          initial_value=1, min=1, max=100000, step=1)
+        self._step_count = gui.add_number(
+            "Steps per click" if live else "Samples per click", initial_value=1, min=1, max=100000, step=1
+        )
         step_button = gui.add_button("Step")
         step_button.on_click(lambda _: self.step(int(self._step_count.value), wait=False))
         self._follow = gui.add_checkbox("Follow the millipede", initial_value=True)
         if not live:
             t = self.playback.times
             span = float(t[-1] - t[0])
-            self._time_slider = gui.add_slider("Time [s]", min=float(t[0]), max=float(t[0]) + max(span, 1e-6),
-                                               step=max(span / 1000.0, 1e-6), initial_value=float(t[0]))
+            self._time_slider = gui.add_slider(
+                "Time [s]",
+                min=float(t[0]),
+                max=float(t[0]) + max(span, 1e-6),
+                step=max(span / 1000.0, 1e-6),
+                initial_value=float(t[0]),
+            )
 
             @self._time_slider.on_update
             def _(event: Any) -> None:
@@ -903,6 +1000,7 @@ class Viewer:
             events = _field(src, "events") if not isinstance(src, (list, tuple)) else None
         if events is None or isinstance(events, np.ndarray):
             events = self.world.events if self.world is not None else []
+
         def get(e: Any, key: str) -> Any:  # an Event, or a dict of one (a Recording's events)
             return e.get(key) if isinstance(e, dict) else getattr(e, key, None)
 
@@ -948,8 +1046,11 @@ class Viewer:
                 else:
                     changed, budget, step_cost = self._advance_world(wall, requests, budget, step_cost)
                 if changed:
-                    self._draw(self.playback.frame(self._index, self._playback_food(self.playback.times[self._index]))
-                               if self.playback is not None else frame_of_world(self.world))
+                    self._draw(
+                        self.playback.frame(self._index, self._playback_food(self.playback.times[self._index]))
+                        if self.playback is not None
+                        else frame_of_world(self.world)
+                    )
             except Exception as e:  # noqa: BLE001 - shown in the panel; the server keeps serving
                 self._error = f"{type(e).__name__}: {e}"
                 self._set_paused(True)
@@ -971,8 +1072,9 @@ class Viewer:
                 last_status = now
             self._stop.wait(max(0.0, self._frame_period - (_time.perf_counter() - t0)))
 
-    def _advance_world(self, wall: float, requests: list[tuple[int, threading.Event]], budget: float,
-                       step_cost: float) -> tuple[bool, float, float]:
+    def _advance_world(
+        self, wall: float, requests: list[tuple[int, threading.Event]], budget: float, step_cost: float
+    ) -> tuple[bool, float, float]:
         world = self.world
         before = world.step_count
         for n, _ in requests:
@@ -1011,8 +1113,17 @@ class Viewer:
         return self._index != before
 
 
-def serve(world: World | None, port: int = 8080, host: str = "127.0.0.1", recording: Any = None,
-          block: bool = True, speed: float = 1.0, *, paused: bool = False, camera: Camera | None = None) -> Viewer:
+def serve(
+    world: World | None,
+    port: int = 8080,
+    host: str = "127.0.0.1",
+    recording: Any = None,
+    block: bool = True,
+    speed: float = 1.0,
+    *,
+    paused: bool = False,
+    camera: Camera | None = None,
+) -> Viewer:
     """Serves a live 3D view of ``world`` to a web browser (viser: ``pip install
     'millipede[viewer]'``) at http://host:port/ and steps the world in a background thread,
     paced to ``speed`` times real time (a real-time factor > 0; default 1.0).
@@ -1066,14 +1177,18 @@ def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="python -m millipede.viewer",
         description="Serve a live 3D view of a world (or play back a recording) to a web browser. "
-                    "Needs the extra: pip install 'millipede[viewer]'.")
+        "Needs the extra: pip install 'millipede[viewer]'.",
+    )
     p.add_argument("scenario", nargs="?", help="a scenario file (TOML/JSON) to load (needs millipede.load_scenario)")
     p.add_argument("--demo", action="store_true", help="view a small demo world (a millipede, obstacles, food)")
     p.add_argument("--no-millipede", action="store_true", help="with --demo: leave the millipede out")
     p.add_argument("--recording", metavar="PATH", help="play back this recording (.npz) instead of simulating")
     p.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080; 0: any free port)")
-    p.add_argument("--host", default="127.0.0.1",
-                   help="address to serve on (default 127.0.0.1: this machine; 0.0.0.0: the network)")
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to serve on (default 127.0.0.1: this machine; 0.0.0.0: the network)",
+    )
     p.add_argument("--speed", type=float, default=1.0, help="real-time factor to run at (default 1.0)")
     p.add_argument("--paused", action="store_true", help="start with time stopped")
     p.add_argument("--seed", type=int, default=0, help="seed of the demo world (default 0)")
@@ -1100,8 +1215,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     elif args.recording is None:
         p.error("give a scenario, --demo or --recording PATH")
     try:
-        serve(world, port=args.port, host=args.host, recording=args.recording, speed=args.speed,
-              paused=args.paused, block=True)
+        serve(
+            world,
+            port=args.port,
+            host=args.host,
+            recording=args.recording,
+            speed=args.speed,
+            paused=args.paused,
+            block=True,
+        )
     except ImportError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

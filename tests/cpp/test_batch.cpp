@@ -77,7 +77,8 @@ TEST_CASE("a batch on 1 or 2 threads ends bitwise where each world ends alone", 
       std::vector<World*> worlds;
       for (int k = 0; k < n; ++k) owned.push_back(make_world(k)), worlds.push_back(owned.back().get());
       step_all(worlds, seconds, threads);
-      for (int k = 0; k < n; ++k) CHECK(worlds[static_cast<std::size_t>(k)]->get_state() == alone[static_cast<std::size_t>(k)]);
+      for (int k = 0; k < n; ++k)
+        CHECK(worlds[static_cast<std::size_t>(k)]->get_state() == alone[static_cast<std::size_t>(k)]);
       CHECK(alone[0] != alone[1]);
     }
   }
@@ -127,7 +128,8 @@ TEST_CASE("a world another thread is stepping fails in the batch, untouched", "[
 TEST_CASE("a batch refuses bad input before stepping anything", "[batch][validation]") {
   auto a = make_world(0);
   std::vector<World*> twice{a.get(), a.get()};
-  CHECK_THROWS_WITH(step_all(twice, 1.0), Catch::Contains("worlds[1]") && Catch::Contains("the same World as worlds[0]"));
+  CHECK_THROWS_WITH(step_all(twice, 1.0),
+                    Catch::Contains("worlds[1]") && Catch::Contains("the same World as worlds[0]"));
   std::vector<World*> one{a.get()};
   CHECK_THROWS_AS(step_all(one, -1.0), std::invalid_argument);
   CHECK_THROWS_AS(step_all(one, 1.0, -2), std::invalid_argument);

@@ -128,7 +128,8 @@ TEST_CASE("scalar Thomas solve matches a dense solve per coordinate", "[solver]"
       double err = 0.0;
       for (int c = 0; c < 3; ++c)
         for (int i = 0; i < n; ++i)
-          err = std::max(err, std::abs(rhs[static_cast<std::size_t>(i)](c) - reference[static_cast<std::size_t>(c)](i)));
+          err =
+              std::max(err, std::abs(rhs[static_cast<std::size_t>(i)](c) - reference[static_cast<std::size_t>(c)](i)));
       CHECK(err < 1e-10);
     }
   }

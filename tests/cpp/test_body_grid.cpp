@@ -14,7 +14,6 @@
 
 using namespace millipede;
 
-
 TEST_CASE("the bodies' grid proposes exactly the boxes that overlap a query, in order", "[grid]") {
   std::mt19937_64 gen(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0), size(0.0, 0.2);

@@ -135,8 +135,8 @@ TEST_CASE("bullet: a chain's small-oscillation frequencies are the analytic ones
   p.spring_damping = 0.0;
   for (int n : {2, 8}) {
     p.segments = n;
-    const double analytic = 2.0 * std::sqrt(p.spring_stiffness / p.segment_mass) * std::sin(M_PI / (2.0 * n)) /
-                            (2.0 * M_PI);
+    const double analytic =
+        2.0 * std::sqrt(p.spring_stiffness / p.segment_mass) * std::sin(M_PI / (2.0 * n)) / (2.0 * M_PI);
     for (Backend b : {Backend::native, Backend::bullet}) {
       WorldParams wp = scenes::free_space(Integrator::implicit, 2.5e-4);
       wp.backend = b;

@@ -8,7 +8,8 @@ using namespace millipede;
 
 namespace {
 
-const Integrator kAll[] = {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar, Integrator::explicit_euler};
+const Integrator kAll[] = {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar,
+                           Integrator::explicit_euler};
 
 void populate(World& w) {
   // one walking on legs from a random start, one legless body dropped

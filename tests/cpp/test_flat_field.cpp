@@ -66,8 +66,7 @@ TEST_CASE("a flat height field walks a millipede bitwise as the plane does", "[t
   }
 }
 
-TEST_CASE("a flat height field slides a body to rest under friction bitwise as the plane does",
-          "[terrain][ground]") {
+TEST_CASE("a flat height field slides a body to rest under friction bitwise as the plane does", "[terrain][ground]") {
   for (Integrator integ : {Integrator::implicit, Integrator::implicit_scalar, Integrator::explicit_euler}) {
     INFO("integrator " << static_cast<int>(integ));
     WorldParams wp;

@@ -2,13 +2,13 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
+#include "alloc_count.hpp"
 #include "mechanics/native/block_tridiagonal.hpp"
-#include "state/body.hpp"
 #include "mechanics/native/contacts.hpp"
 #include "mechanics/native/integrators.hpp"
-#include "alloc_count.hpp"
 #include "millipede/millipede.hpp"
 #include "scenes.hpp"
+#include "state/body.hpp"
 
 using namespace millipede;
 
@@ -183,10 +183,12 @@ TEST_CASE("bdf2: its first step is backward Euler's, later steps solve its own e
     dvp(i) = x1.v[k][i % 3] - x0.v[k][i % 3];
   }
   Eigen::MatrixXd M = mass.asDiagonal();
-  for (Eigen::Index i = 0; i < n3; ++i) if (mass(i) == 0.0) M(i, i) = 1.0;  // pinned rows: identity
+  for (Eigen::Index i = 0; i < n3; ++i)
+    if (mass(i) == 0.0) M(i, i) = 1.0;  // pinned rows: identity
   const Eigen::MatrixXd K = (A2 - 2.0 * A1 + M) / (2.0 * hh * hh);
   Eigen::VectorXd rhs = r1 - hh * (K * dx) / 3.0 + mass.asDiagonal() * dvp / 3.0;
-  for (Eigen::Index i = 0; i < n3; ++i) if (mass(i) == 0.0) rhs(i) = 0.0;
+  for (Eigen::Index i = 0; i < n3; ++i)
+    if (mass(i) == 0.0) rhs(i) = 0.0;
   const Eigen::VectorXd dv_ref = A1.partialPivLu().solve(rhs);
   REQUIRE(step_bdf2(b.model, b.loads, dt, b.state, h, wb));
   double worst = 0.0, scale = 0.0;

@@ -19,13 +19,13 @@
 #include <Eigen/Dense>
 #include <catch2/catch.hpp>
 
-#include "state/body.hpp"
+#include "geometry/obstacles.hpp"
 #include "mechanics/native/contacts.hpp"
 #include "mechanics/native/integrators.hpp"
 #include "mechanics/native/leg_loads.hpp"
-#include "rules/legs.hpp"
-#include "geometry/obstacles.hpp"
 #include "mechanics/native/obstacle_contacts.hpp"
+#include "rules/legs.hpp"
+#include "state/body.hpp"
 
 using namespace millipede;
 
@@ -191,8 +191,10 @@ Eigen::MatrixXd bending_block(BodyModel model, const BodyState& s, double dt, Bl
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto u = static_cast<std::size_t>(i);
     K.block<3, 3>(3 * i, 3 * i) = sys.diag[u] - model.mass[u] * Eigen::Matrix3d::Identity();
-    if (i + 1 < n) K.block<3, 3>(3 * i, 3 * i + 3) = sys.off[u], K.block<3, 3>(3 * i + 3, 3 * i) = sys.off[u].transpose();
-    if (i + 2 < n) K.block<3, 3>(3 * i, 3 * i + 6) = sys.off2[u], K.block<3, 3>(3 * i + 6, 3 * i) = sys.off2[u].transpose();
+    if (i + 1 < n)
+      K.block<3, 3>(3 * i, 3 * i + 3) = sys.off[u], K.block<3, 3>(3 * i + 3, 3 * i) = sys.off[u].transpose();
+    if (i + 2 < n)
+      K.block<3, 3>(3 * i, 3 * i + 6) = sys.off2[u], K.block<3, 3>(3 * i + 6, 3 * i) = sys.off2[u].transpose();
   }
   return K / (dt * dt);
 }
@@ -271,8 +273,10 @@ TEST_CASE("implicit: the bending blocks are k_b J^T J, the pentadiagonal Gauss-N
   CHECK((f + model.k_b * J.transpose() * bend_residual(s)).cwiseAbs().maxCoeff() < 1e-6 * f.cwiseAbs().maxCoeff());
 }
 
-TEST_CASE("implicit: the bending blocks are the force's exact Jacobian on a straight body, bent they leave out k_b r . d2r/dx2",
-          "[jacobians][integrators][bending]") {
+TEST_CASE(
+    "implicit: the bending blocks are the force's exact Jacobian on a straight body, bent they leave out k_b r . "
+    "d2r/dx2",
+    "[jacobians][integrators][bending]") {
   MillipedeParams p;
   p.segments = 5;
   const BodyModel model = BodyModel::from_params(p);
@@ -295,7 +299,8 @@ TEST_CASE("implicit: the bending blocks are the force's exact Jacobian on a stra
   // bent by 0.05-0.2 rad at each interior node: the omitted term is of order |r| of the block
   for (double amp : {0.5e-3, 2e-3}) {
     BodyState b = s;
-    for (int i = 0; i < 5; ++i) b.x[static_cast<std::size_t>(i)] += amp * Eigen::Vector3d(std::sin(2.1 * i), std::cos(1.7 * i), 0.3 * i);
+    for (int i = 0; i < 5; ++i)
+      b.x[static_cast<std::size_t>(i)] += amp * Eigen::Vector3d(std::sin(2.1 * i), std::cos(1.7 * i), 0.3 * i);
     const Eigen::MatrixXd K = bending_block(model, b, dt, sys), H = bending_hessian_fd(model, b);
     const double r = bend_residual(b).cwiseAbs().maxCoeff();
     INFO("amplitude " << amp << " m, largest |r| component " << r << ", relative difference " << rel_dense(K, H));
@@ -324,8 +329,7 @@ TEST_CASE("implicit: a compressed link's stiffness is clamped to the axial one (
   // the exact Jacobian has k_s (1 - L/l) = -0.25 k_s across the link: indefinite
   BodyModel springs = model;
   springs.k_d = 0.0;
-  const Eigen::Matrix3d K_fd =
-      fd_block([&](const BodyState& st) { return link_forces(springs, st); }, s, 0, 1, false);
+  const Eigen::Matrix3d K_fd = fd_block([&](const BodyState& st) { return link_forces(springs, st); }, s, 0, 1, false);
   const Eigen::Matrix3d across = K_fd - model.k_s * d * d.transpose();
   const double len = (s.x[1] - s.x[0]).norm();
   CHECK(across.trace() == Approx(2 * model.k_s * (1.0 - p.segment_length / len)).epsilon(1e-5));
@@ -393,13 +397,14 @@ TEST_CASE("ground plane: K and C of a resting node are the contact's exact Jacob
     CHECK(l.K[0](2, 2) == g.stiffness);
     // the friction's block is there: mu N / v_slip, capped at m / dt under the explicit step
     const double ct = is_explicit ? node.model.mass[0] / node.dt : 10 * g.damping;
-    if (is_explicit) CHECK(l.C[0](0, 0) == Approx(ct).epsilon(1e-12));
-    else CHECK(l.C[0](0, 0) > ct);
+    if (is_explicit)
+      CHECK(l.C[0](0, 0) == Approx(ct).epsilon(1e-12));
+    else
+      CHECK(l.C[0](0, 0) > ct);
   }
 }
 
-TEST_CASE("ground: friction's damping is exact across the sliding direction, frozen along it",
-          "[jacobians][ground]") {
+TEST_CASE("ground: friction's damping is exact across the sliding direction, frozen along it", "[jacobians][ground]") {
   Node node;
   const GroundModel g = ground_with_friction();
   BodyState s;
@@ -435,7 +440,8 @@ TEST_CASE("height field: K and C on a slope are the contact's exact Jacobians, f
   g.x0 = g.y0 = -0.04;
   g.field.resize(81);
   for (int j = 0; j < 9; ++j)
-    for (int i = 0; i < 9; ++i) g.field[static_cast<std::size_t>(j * 9 + i)] = 0.2 * (g.x0 + 0.01 * i) - 0.1 * (g.y0 + 0.01 * j);
+    for (int i = 0; i < 9; ++i)
+      g.field[static_cast<std::size_t>(j * 9 + i)] = 0.2 * (g.x0 + 0.01 * i) - 0.1 * (g.y0 + 0.01 * j);
   const Eigen::Vector3d n = Eigen::Vector3d(-0.2, 0.1, 1.0).normalized();
   REQUIRE((g.normal_at(0.003, 0.004) - n).norm() < 1e-12);
   BodyState s;
@@ -451,8 +457,10 @@ TEST_CASE("height field: K and C on a slope are the contact's exact Jacobians, f
     // the tangential (friction) block: what the implicit step takes the friction with
     const Loads l = node.loads(s, add);
     const Eigen::Vector3d t = Eigen::Vector3d::UnitY().cross(n).normalized();
-    if (is_explicit) CHECK(t.dot(l.C[0] * t) == Approx(node.model.mass[0] / node.dt).epsilon(1e-9));
-    else CHECK(t.dot(l.C[0] * t) > 10 * g.damping);
+    if (is_explicit)
+      CHECK(t.dot(l.C[0] * t) == Approx(node.model.mass[0] / node.dt).epsilon(1e-9));
+    else
+      CHECK(t.dot(l.C[0] * t) > 10 * g.damping);
   }
 }
 
@@ -486,8 +494,9 @@ TEST_CASE("obstacle face: K and C of a node pressing on a box's side are the con
   }
 }
 
-TEST_CASE("obstacle sphere: K leaves out only the curvature term -(f_n / rho)(I - n n^T), which would make it indefinite",
-          "[jacobians][obstacles]") {
+TEST_CASE(
+    "obstacle sphere: K leaves out only the curvature term -(f_n / rho)(I - n n^T), which would make it indefinite",
+    "[jacobians][obstacles]") {
   Node node;
   const GroundModel g = ground_with_friction();
   ObstacleSet obstacles;
@@ -511,8 +520,7 @@ TEST_CASE("obstacle sphere: K leaves out only the curvature term -(f_n / rho)(I 
     REQUIRE(l.has[0]);
     const Forces f = [&](const BodyState& st) { return node.loads(st, add).f; };
     const Eigen::Matrix3d K_fd = -fd_block(f, s, 0, 0, false), C_fd = -fd_block(f, s, 0, 0, true);
-    const Eigen::Matrix3d curvature =
-        -(g.stiffness * depth / rho) * (Eigen::Matrix3d::Identity() - n * n.transpose());
+    const Eigen::Matrix3d curvature = -(g.stiffness * depth / rho) * (Eigen::Matrix3d::Identity() - n * n.transpose());
     INFO("K\n" << l.K[0] << "\nfinite differences\n" << K_fd);
     CHECK(rel(l.K[0] + curvature, K_fd) < 1e-5);
     CHECK(rel(l.C[0], C_fd) < 1e-5);

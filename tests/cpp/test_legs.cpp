@@ -5,11 +5,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <Eigen/Eigenvalues>
 #include "mechanics/native/leg_loads.hpp"
 #include "rules/legs.hpp"
-#include "util/rng.hpp"
-#include <Eigen/Eigenvalues>
 #include "scenes.hpp"
+#include "util/rng.hpp"
 
 using namespace millipede;
 using Catch::Contains;
@@ -267,10 +267,11 @@ TEST_CASE("friction_return_batch: bit for bit the returns of friction_return", "
         Eigen::Matrix2d M;
         M << normal(), normal(), normal(), normal();
         const int kind = static_cast<int>(rng.uniform(0.0, 4.0));
-        B[q] = kind == 0 ? Eigen::Matrix2d(M * M.transpose())                                // any
+        B[q] = kind == 0   ? Eigen::Matrix2d(M * M.transpose())                                // any
                : kind == 1 ? Eigen::Matrix2d(std::abs(normal()) * Eigen::Matrix2d::Identity())  // isotropic
                : kind == 2 ? Eigen::Matrix2d((Eigen::Matrix2d() << 1.0 + std::abs(normal()), 0.0, 0.0,
-                                              1e-6).finished())                            // a free direction
+                                              1e-6)
+                                                 .finished())                            // a free direction
                            : Eigen::Matrix2d(M * M.transpose() + 1e-3 * Eigen::Matrix2d::Identity());
         T[q] = Eigen::Vector2d(normal(), normal()) * (kind == 3 ? 100.0 : 1.0);
         cap[q] = trial % 17 == 0 ? 0.0 : 0.05 + std::abs(normal());

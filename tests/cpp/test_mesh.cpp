@@ -4,9 +4,9 @@
 #include <cmath>
 #include <random>
 
-#include <catch2/catch.hpp>
 #include <fcl/geometry/shape/capsule.h>
 #include <fcl/narrowphase/collision.h>
+#include <catch2/catch.hpp>
 
 #include "geometry/obstacles.hpp"
 #include "scenes.hpp"
@@ -168,7 +168,8 @@ TEST_CASE("the touch tests of a mesh agree with FCL's mesh-capsule collision", "
     capsule->lz = (b - a).norm();
     fcl::Transform3d pose = fcl::Transform3d::Identity();
     pose.translation() = 0.5 * (a + b);
-    pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized()).toRotationMatrix();
+    pose.linear() =
+        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a).normalized()).toRotationMatrix();
     fcl::CollisionObjectd c(capsule, pose);
     fcl::CollisionRequestd request;
     request.gjk_solver_type = fcl::GST_LIBCCD;

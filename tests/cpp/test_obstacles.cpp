@@ -4,9 +4,9 @@
 
 #include <cstdint>
 
-#include <catch2/catch.hpp>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/distance.h>
+#include <catch2/catch.hpp>
 
 #include "geometry/obstacles.hpp"
 #include "scenes.hpp"
@@ -16,11 +16,11 @@ using Catch::Contains;
 
 TEST_CASE("signed distances of the shapes agree with FCL's distance queries", "[obstacles][mesh]") {
   // a mesh's distance is unsigned, to its nearest triangle; FCL measures it on its BVH model
-  const Shape shapes[] = {Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7},
-                          Sphere{Eigen::Vector3d(-0.02, 0.03, 0.01), 0.04},
-                          Cylinder{Eigen::Vector3d(0.0, 0.0, 0.05), 0.03, 0.1},
-                          scenes::box_mesh(Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7}),
-                          scenes::roof_mesh()};
+  const Shape shapes[] = {
+      Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7},
+      Sphere{Eigen::Vector3d(-0.02, 0.03, 0.01), 0.04}, Cylinder{Eigen::Vector3d(0.0, 0.0, 0.05), 0.03, 0.1},
+      scenes::box_mesh(Box{Eigen::Vector3d(0.1, -0.05, 0.02), Eigen::Vector3d(0.05, 0.02, 0.03), 0.7}),
+      scenes::roof_mesh()};
   std::mt19937_64 gen(3);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
   for (const Shape& shape : shapes) {

@@ -11,7 +11,8 @@ using namespace millipede;
 
 namespace {
 
-const Integrator kAll[] = {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar, Integrator::explicit_euler};
+const Integrator kAll[] = {Integrator::implicit, Integrator::bdf2, Integrator::implicit_scalar,
+                           Integrator::explicit_euler};
 
 double stretch(const Millipede& m) {
   return (m.positions().row(1) - m.positions().row(0)).norm() - m.params().segment_length;

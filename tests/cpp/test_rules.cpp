@@ -8,10 +8,10 @@
 
 #include <catch2/catch.hpp>
 
+#include "geometry/obstacles.hpp"
 #include "mechanics/native/contacts.hpp"
 #include "mechanics/native/leg_loads.hpp"
 #include "rules/legs.hpp"
-#include "geometry/obstacles.hpp"
 
 using namespace millipede;
 
@@ -124,8 +124,8 @@ TEST_CASE("swing: a swinging leg turns forward at swing_speed and touches down a
   Eigen::Vector3d hip, foot;
   leg_segment(r.legs, r.body, r.st, r.ground, 2, kRight, hip, foot);
   CHECK(foot.z() == 0.0);
-  CHECK((foot.head<2>() - (hip.head<2>() + r.legs.reach * Eigen::Vector2d(std::sin(r.legs.theta_max),
-                                                                           -std::cos(r.legs.theta_max))))
+  CHECK((foot.head<2>() -
+         (hip.head<2>() + r.legs.reach * Eigen::Vector2d(std::sin(r.legs.theta_max), -std::cos(r.legs.theta_max))))
             .norm() < 1e-9);
   // walking backward the cycle is mirrored: a swing goes backward, touching down at -theta_max
   Rig b;
@@ -300,8 +300,7 @@ TEST_CASE("rule Y: a move into contact makes the anterior planted leg lift off a
   }
 }
 
-TEST_CASE("rule P, antiphase: a leg at its rear limit waits until its partner is past half its cycle",
-          "[rules]") {
+TEST_CASE("rule P, antiphase: a leg at its rear limit waits until its partner is past half its cycle", "[rules]") {
   // the tail (section 2: no posterior neighbour, so only P holds it) at its rear limit; its
   // partner's progress reaches 1/2 + antiphase_window, at the default gear (swing 1/4 of
   // the cycle), planted at theta_max - 2 theta_max (0.55 - 0.25) / 0.75 = +0.2 theta_max
@@ -498,7 +497,7 @@ TEST_CASE("rule_timing midstep: a planted leg at its front limit does not lift t
       REQUIRE(found);
       r.decide();
       if (midstep) {
-        CHECK(r.planted(1, s));   // the anterior stays planted
+        CHECK(r.planted(1, s));  // the anterior stays planted
         CHECK(!r.planted(2, s));  // the posterior stays up, where it was
         CHECK(r.theta(2, s) == th);
         CHECK(r.st.contact[Rig::j(1, s)] == 0);  // and the pair (1, s)-(2, s) does not touch

@@ -107,8 +107,8 @@ TEST_CASE("bdf2 and implicit with the bending in the solve stay bounded at 100x 
   p.bending_stiffness = MillipedeParams{}.bending_stiffness;
   for (int which = 0; which < 2; ++which) {
     DYNAMIC_SECTION((which == 0 ? "bdf2" : "implicit_bending")) {
-      WorldParams wp = scenes::free_space(which == 0 ? Integrator::bdf2 : Integrator::implicit,
-                                          100.0 * scenes::explicit_limit(p));
+      WorldParams wp =
+          scenes::free_space(which == 0 ? Integrator::bdf2 : Integrator::implicit, 100.0 * scenes::explicit_limit(p));
       wp.implicit_bending = which == 1;
       World w(wp);
       Millipede& body = scenes::perturbed_chain(w, p, 0.003);
@@ -132,7 +132,8 @@ namespace {
 // max_speed).
 double fastest_node(const World& w) {
   double v = 0.0;
-  for (int k = 0; k < w.millipede_count(); ++k) v = std::max(v, w.millipede(k).velocities().rowwise().norm().maxCoeff());
+  for (int k = 0; k < w.millipede_count(); ++k)
+    v = std::max(v, w.millipede(k).velocities().rowwise().norm().maxCoeff());
   return v;
 }
 
@@ -159,8 +160,7 @@ World walkers(double max_speed, bool bending) {
 
 }  // namespace
 
-TEST_CASE("a step failing many steps into one call keeps the state before it, bit for bit",
-          "[stability]") {
+TEST_CASE("a step failing many steps into one call keeps the state before it, bit for bit", "[stability]") {
   // The rollback restores a checkpoint and replays the good steps since (design.md,
   // "Rollback"): a failure far from any checkpoint must leave exactly the state that a world
   // stepped one step a call (a checkpoint every step) had before the same step.

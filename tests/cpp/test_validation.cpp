@@ -1,6 +1,6 @@
 // Bad input raises std::invalid_argument naming the field and the value; never a crash.
-#include <cmath>
 #include <atomic>
+#include <cmath>
 #include <limits>
 #include <thread>
 
@@ -81,8 +81,7 @@ TEST_CASE("wave, pairing, the new rule numbers and the gear are checked", "[vali
   check_bad_millipede([](auto& p) { p.wave = static_cast<Wave>(3); }, "MillipedeParams.wave", "3");
   check_bad_millipede([](auto& p) { p.pairing = static_cast<Pairing>(-1); }, "MillipedeParams.pairing", "-1");
   check_bad_millipede([](auto& p) { p.foot_slip = static_cast<FootSlip>(2); }, "MillipedeParams.foot_slip", "2");
-  check_bad_millipede([](auto& p) { p.rule_timing = static_cast<RuleTiming>(2); }, "MillipedeParams.rule_timing",
-                      "2");
+  check_bad_millipede([](auto& p) { p.rule_timing = static_cast<RuleTiming>(2); }, "MillipedeParams.rule_timing", "2");
   CHECK_THROWS_WITH(parse_rule_timing("mid"), Contains("MillipedeParams.rule_timing") && Contains("'mid'"));
   CHECK(parse_rule_timing("midstep") == RuleTiming::midstep);
   CHECK(std::string(to_string(RuleTiming::start)) == "start");
@@ -181,7 +180,8 @@ TEST_CASE("step_until stops at a step boundary, as step(k) would", "[validation]
   CHECK_THROWS_WITH(a.steps_for(kNaN), Contains("seconds"));
 }
 
-TEST_CASE("a blob with a flipped bit is refused by its checksum, and counts cannot size memory", "[validation][state]") {
+TEST_CASE("a blob with a flipped bit is refused by its checksum, and counts cannot size memory",
+          "[validation][state]") {
   World w;
   w.add_millipede(MillipedeParams{}, Placement{0, 0, {}, 0.0, true, true});
   w.add_food(0.2, 0.1);

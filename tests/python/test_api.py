@@ -154,7 +154,7 @@ def test_a_failure_deep_in_one_call_keeps_the_state_before_it_and_asks_no_mode_t
     every = round(probe.params.control_period / probe.params.dt)
     faller = probe.millipedes[1]
     fastest_walker, falling = 0.0, []
-    for s in range(200):
+    for _ in range(200):
         probe.step()
         fastest_walker = max(fastest_walker, float(np.linalg.norm(walker.velocities, axis=1).max()))
         falling.append(float(np.linalg.norm(faller.velocities, axis=1).max()))
@@ -162,14 +162,17 @@ def test_a_failure_deep_in_one_call_keeps_the_state_before_it_and_asks_no_mode_t
     # the step before a control tick (every - 2 steps replayed from the checkpoint after the
     # last tick) that a replay from the checkpoints taken every 32 steps alone would reach
     # across a control tick (asking the user mode again)
-    target = next(s for s in range(120, 200)
-                  if s % every == every - 1 and any(t % every == 0 for t in range(32 * (s // 32) + 1, s)))
+    target = next(
+        s
+        for s in range(120, 200)
+        if s % every == every - 1 and any(t % every == 0 for t in range(32 * (s // 32) + 1, s))
+    )
     assert falling[target - 1] < falling[target] and falling[target - 1] > 1.2 * fastest_walker
     assert all(falling[s] < falling[target - 1] for s in range(target - 1))  # (still falling)
     threshold = 0.5 * (falling[target - 1] + falling[target])
     one, om, omode = _walker_and_faller(threshold, seed)
     before = None
-    for s in range(target + 1):
+    for _ in range(target + 1):
         before = one.get_state()
         try:
             one.step()

@@ -29,8 +29,13 @@ def sixteen_worlds():
     for seed in range(6):
         worlds.append(scenes.forage(obstacles=12, food=4, seed=seed, rocks=seed % 3 == 2))
     for seed in range(4):
-        w = mp.World(mp.WorldParams(seed=100 + seed, integrator=["implicit", "implicit_scalar", "explicit"][seed % 3],
-                                    dt=1e-3 if seed % 3 == 2 else 2e-3))
+        w = mp.World(
+            mp.WorldParams(
+                seed=100 + seed,
+                integrator=["implicit", "implicit_scalar", "explicit"][seed % 3],
+                dt=1e-3 if seed % 3 == 2 else 2e-3,
+            )
+        )
         w.add_millipede(mp.MillipedeParams(segments=8 + 4 * seed), random_legs=True, brain=False)
         worlds.append(w)
     w = mp.World(mp.WorldParams(seed=7))
@@ -93,8 +98,9 @@ def test_a_world_twice_in_a_batch_is_refused():
     assert w.step_count == 0
 
 
-@pytest.mark.parametrize("seconds, threads, field", [(-1.0, None, "seconds"), (float("nan"), None, "seconds"),
-                                                      (0.1, -1, "threads")])
+@pytest.mark.parametrize(
+    "seconds, threads, field", [(-1.0, None, "seconds"), (float("nan"), None, "seconds"), (0.1, -1, "threads")]
+)
 def test_bad_input_is_refused_naming_the_field(seconds, threads, field):
     w = mp.World()
     with pytest.raises(ValueError, match=f"step_all: {field}"):
@@ -102,12 +108,15 @@ def test_bad_input_is_refused_naming_the_field(seconds, threads, field):
     assert w.step_count == 0
 
 
-@pytest.mark.parametrize("worlds, seconds, threads, match", [
-    ("one", 0.1, None, "step_all: worlds must be a sequence of World"),
-    ([mp.World(), "world"], 0.1, None, r"step_all: worlds\[1\] must be a World \(got str"),
-    ([mp.World()], True, None, "step_all: seconds must be a real number"),
-    ([mp.World()], 0.1, 1.5, "step_all: threads"),
-])
+@pytest.mark.parametrize(
+    "worlds, seconds, threads, match",
+    [
+        ("one", 0.1, None, "step_all: worlds must be a sequence of World"),
+        ([mp.World(), "world"], 0.1, None, r"step_all: worlds\[1\] must be a World \(got str"),
+        ([mp.World()], True, None, "step_all: seconds must be a real number"),
+        ([mp.World()], 0.1, 1.5, "step_all: threads"),
+    ],
+)
 def test_a_wrong_kind_of_argument_is_a_type_error_naming_it(worlds, seconds, threads, match):
     with pytest.raises(TypeError, match=match):
         mp.step_all(worlds, seconds, threads=threads)
@@ -116,7 +125,6 @@ def test_a_wrong_kind_of_argument_is_a_type_error_naming_it(worlds, seconds, thr
 def test_the_batch_holds_its_worlds_while_it_runs():
     """The caller's list may lose its worlds meanwhile (another thread): the batch keeps them."""
     worlds = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(3)]
-    blobs = []
 
     class Drop(mp.BrainMode):
         name, priority = "drop", 30
@@ -153,7 +161,7 @@ def test_a_failing_world_is_reported_and_the_others_run_their_time():
     worlds[3].millipedes[0].add_brain_mode(Raises())
     with pytest.raises(mp.BatchError, match="1 of 5 worlds failed; world 3: ZeroDivisionError") as info:
         mp.step_all(worlds, 1.0, threads=2)
-    (index, error), = info.value.errors
+    ((index, error),) = info.value.errors
     assert index == 3 and isinstance(error, ZeroDivisionError)
     assert info.value.__cause__ is error
     # the others ran their whole second, bitwise as alone; the failed one stopped at its tick
@@ -169,7 +177,7 @@ def test_a_diverging_world_raises_its_simulation_error_inside_the_batch_error():
     bad.add_millipede(mp.MillipedeParams(legs=False), position=(0.0, 0.0, 0.05))
     with pytest.raises(mp.BatchError) as info:
         mp.step_all([good, bad], 2.0)
-    (index, error), = info.value.errors
+    ((index, error),) = info.value.errors
     assert index == 1 and isinstance(error, mp.SimulationError)
     assert error.time == bad.time < 2.0
     assert good.time == pytest.approx(2.0)
@@ -223,7 +231,7 @@ def test_a_world_another_thread_is_stepping_fails_in_the_batch_untouched():
             pass
         with pytest.raises(mp.BatchError, match="world 1: .*another thread") as info:
             mp.step_all([free, busy], 0.5, threads=2)
-        (index, error), = info.value.errors
+        ((index, error),) = info.value.errors
         assert index == 1 and isinstance(error, mp.WorldInUseError)
         # and the other way round: a world the batch is stepping refuses a second stepper
         gate2 = threading.Event()

@@ -13,8 +13,9 @@ import millipede as mp
 def _bent_chain(integrator, dt, implicit_bending=True):
     """A free 12-node chain (no ground, no gravity), bent and moving: bending and springs
     work. Returns the world and the millipede."""
-    w = mp.World(mp.WorldParams(dt=dt, integrator=integrator, implicit_bending=implicit_bending,
-                                gravity=0.0, ground=False))
+    w = mp.World(
+        mp.WorldParams(dt=dt, integrator=integrator, implicit_bending=implicit_bending, gravity=0.0, ground=False)
+    )
     m = w.add_millipede(mp.MillipedeParams(legs=False, segments=12), position=(0.0, 0.0, 1.0))
     i = np.arange(12)
     x = np.array(m.positions)
@@ -95,9 +96,14 @@ def test_a_damaged_bdf2_history_in_a_blob_is_refused_by_name():
     dx = np.array(m.positions) - before  # the history's dx, to rounding
     blob = bytearray(w.get_state())
     # the history in the blob: its flag (1), then dx (12 x 3 doubles)
-    where = [i for i in range(len(blob) - 8 * 36) if blob[i] == 1
-             and np.allclose(np.frombuffer(bytes(blob[i + 1:i + 1 + 8 * 36]), "<f8").reshape(12, 3), dx,
-                             rtol=0, atol=1e-15)]
+    where = [
+        i
+        for i in range(len(blob) - 8 * 36)
+        if blob[i] == 1
+        and np.allclose(
+            np.frombuffer(bytes(blob[i + 1 : i + 1 + 8 * 36]), "<f8").reshape(12, 3), dx, rtol=0, atol=1e-15
+        )
+    ]
     assert len(where) == 1
     blob[where[0]] = 2
     blob[-4:] = struct.pack("<I", _crc32c(bytes(blob[:-4])))

@@ -17,12 +17,18 @@ ROOT = Path(__file__).resolve().parents[2]
 def rows_of(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
+
+
 BUILT = [ROOT / "build" / "cpp" / "benchmarks", ROOT / "build" / "bench" / "benchmarks"]
 
 
 def test_the_suite_runs_quick_and_writes_its_tables(tmp_path):
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "suite.py"), "--quick", "--out", str(tmp_path)],
-                       capture_output=True, text=True, timeout=600)
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "suite.py"), "--quick", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     for name in ("cost", "stability", "accuracy", "energy", "walk"):
         rows = rows_of(tmp_path / f"{name}.csv")
@@ -50,16 +56,31 @@ def test_a_cpp_benchmark_runs_quick(name):
 
 @pytest.mark.parametrize("script", ["backend_study.py", "backend_cost.py"])
 def test_a_backend_benchmark_runs_quick(script):
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / script), "--quick"], capture_output=True, text=True,
-                       timeout=600)
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / script), "--quick"], capture_output=True, text=True, timeout=600
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     assert "| native" in r.stdout or "| | native" in r.stdout
 
 
 def test_the_scaling_benchmark_runs_at_small_sizes():
     # benchmarks/scaling.py, each size in a fresh process: its table, one row a size
-    r = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "scaling.py"), "--segments", "30", "60",
-                        "--warm", "5", "--steps", "5"], capture_output=True, text=True, timeout=600)
+    r = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "benchmarks" / "scaling.py"),
+            "--segments",
+            "30",
+            "60",
+            "--warm",
+            "5",
+            "--steps",
+            "5",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert r.returncode == 0, r.stderr[-3000:]
     lines = r.stdout.splitlines()
     rows = [line.split() for line in lines[2:4]]

@@ -83,8 +83,20 @@ def test_zero_seconds_runs_and_records_one_sample(tmp_path, name):
 
 
 def test_set_changes_any_parameter(tmp_path):
-    run_ok("walk", "--out", str(tmp_path), "--seconds", "0.2", "--set", "segments=12", "--set", "world.gravity=5.0",
-           "--integrator", "implicit_scalar", "--no-plots")
+    run_ok(
+        "walk",
+        "--out",
+        str(tmp_path),
+        "--seconds",
+        "0.2",
+        "--set",
+        "segments=12",
+        "--set",
+        "world.gravity=5.0",
+        "--integrator",
+        "implicit_scalar",
+        "--no-plots",
+    )
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["segments"] == 12 and summary["integrator"] == "implicit_scalar"
     assert mp.Recording.load(tmp_path / "recording.npz").spec["world"]["gravity"] == 5.0

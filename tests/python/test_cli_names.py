@@ -23,20 +23,54 @@ def test_a_bad_video_name_is_refused_before_the_run(tmp_path, capsys):
 
 
 def test_a_bad_set_value_names_the_set_not_the_shipped_file(tmp_path, capsys):
-    assert main(["run", "walk", "--seconds", "0.05", "--out", str(tmp_path), "--no-plots", "--quiet",
-                 "--set", "segments=-3"]) == 2
+    assert (
+        main(
+            [
+                "run",
+                "walk",
+                "--seconds",
+                "0.05",
+                "--out",
+                str(tmp_path),
+                "--no-plots",
+                "--quiet",
+                "--set",
+                "segments=-3",
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert "--set segments=-3" in err and "walk.toml" not in err and "segments" in err
 
 
 def test_set_takes_placement_keys_and_names_them_when_wrong(tmp_path, capsys):
-    assert main(["run", "forage", "--seconds", "0.05", "--out", str(tmp_path), "--no-plots", "--quiet",
-                 "--set", "brain=false", "--set", "heading=1.0"]) == 0
+    assert (
+        main(
+            [
+                "run",
+                "forage",
+                "--seconds",
+                "0.05",
+                "--out",
+                str(tmp_path),
+                "--no-plots",
+                "--quiet",
+                "--set",
+                "brain=false",
+                "--set",
+                "heading=1.0",
+            ]
+        )
+        == 0
+    )
     rec = mp.Recording.load(tmp_path / "recording.npz")
     c = rec.spec["millipedes"][0]
     assert c["brain"] is False and c["heading"] == 1.0
-    assert main(["run", "walk", "--seconds", "0.05", "--out", str(tmp_path), "--no-plots", "--quiet",
-                 "--set", "bran=yes"]) == 2
+    assert (
+        main(["run", "walk", "--seconds", "0.05", "--out", str(tmp_path), "--no-plots", "--quiet", "--set", "bran=yes"])
+        == 2
+    )
     err = capsys.readouterr().err
     assert "placement key" in err and "brain" in err
 

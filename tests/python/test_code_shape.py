@@ -34,8 +34,13 @@ def test_the_layers_exist():
 
 
 def test_no_mechanics_file_includes_the_rules_the_step_or_the_world(includes):
-    bad = [(f, i) for f, lst in includes.items() if f.startswith("mechanics/") for i in lst
-           if i.startswith(("rules/", "step/")) or i == "world_impl.hpp"]
+    bad = [
+        (f, i)
+        for f, lst in includes.items()
+        if f.startswith("mechanics/")
+        for i in lst
+        if i.startswith(("rules/", "step/")) or i == "world_impl.hpp"
+    ]
     assert not bad, bad
 
 
@@ -47,8 +52,13 @@ def test_no_rules_file_includes_the_mechanics(includes):
 def test_the_lower_layers_include_nothing_above_them(includes):
     # util, geometry and state know nothing of the rules, the mechanics, the step or the world
     above = ("rules/", "mechanics/", "step/", "world_impl.hpp")
-    bad = [(f, i) for f, lst in includes.items() if f.startswith(("util/", "geometry/", "state/")) and
-           not f.startswith("state/blob") for i in lst if i.startswith(above)]
+    bad = [
+        (f, i)
+        for f, lst in includes.items()
+        if f.startswith(("util/", "geometry/", "state/")) and not f.startswith("state/blob")
+        for i in lst
+        if i.startswith(above)
+    ]
     assert not bad, bad
 
 
@@ -68,8 +78,11 @@ def test_step_until_is_at_most_about_20_lines(functions):
 
 def test_no_function_in_the_sources_is_over_120_lines(functions):
     # (cpp/include/millipede/params.hpp's `fields` is a table of every parameter, not code)
-    long = [(f.path, f.name, f.lines) for f in functions
-            if f.lines > MAX_FUNCTION and f.path.startswith(("cpp/src", "bindings"))]
+    long = [
+        (f.path, f.name, f.lines)
+        for f in functions
+        if f.lines > MAX_FUNCTION and f.path.startswith(("cpp/src", "bindings"))
+    ]
     assert not long, long
 
 
@@ -82,8 +95,10 @@ def test_the_checker_finds_functions_and_includes(tmp_path):
     # the checker itself: a function of known length, a lambda inside it, a class's inline member
     src = tmp_path / "cpp" / "src" / "mechanics"
     src.mkdir(parents=True)
-    (src / "a.cpp").write_text('#include "rules/x.hpp"\nnamespace m {\nint f(int a) {\n  auto g = [&] { return a; };\n'
-                               '  return g();\n}\nstruct S {\n  int h() const { return 1; }\n};\n}  // namespace m\n')
+    (src / "a.cpp").write_text(
+        '#include "rules/x.hpp"\nnamespace m {\nint f(int a) {\n  auto g = [&] { return a; };\n'
+        "  return g();\n}\nstruct S {\n  int h() const { return 1; }\n};\n}  // namespace m\n"
+    )
     (tmp_path / "cpp" / "src" / "rules").mkdir()
     (tmp_path / "cpp" / "src" / "rules" / "x.hpp").write_text("#pragma once\n")
     fs = {f.name: f.lines for f in code_shape.functions(src / "a.cpp", "a.cpp")}

@@ -18,14 +18,24 @@ TRI = [[0, 1, 2]]
 
 # --- D19: NumPy scalars and other real numbers are numbers -----------------------------
 
+
 @pytest.mark.parametrize("value", [np.int64(10), np.int32(10), np.uint8(10), np.int16(10), 10])
 def test_integer_fields_take_numpy_integers(value):
     p = mp.MillipedeParams(segments=value)
     assert p.segments == 10 and type(p.segments) is int
 
 
-@pytest.mark.parametrize("value", [np.float32(0.002), np.float16(0.002), np.float64(0.002), np.longdouble(0.002),
-                                   fractions.Fraction(1, 500), np.int64(2)])
+@pytest.mark.parametrize(
+    "value",
+    [
+        np.float32(0.002),
+        np.float16(0.002),
+        np.float64(0.002),
+        np.longdouble(0.002),
+        fractions.Fraction(1, 500),
+        np.int64(2),
+    ],
+)
 def test_float_fields_take_numpy_floats_and_real_numbers(value):
     p = mp.MillipedeParams(segment_mass=value)
     assert p.segment_mass == float(value) and type(p.segment_mass) is float
@@ -70,14 +80,22 @@ def test_wrong_kinds_are_refused_naming_the_field_and_the_value(field, value, er
 
 
 def test_world_params_refuse_wrong_kinds_naming_the_field():
-    for field, value in [("integrator", 2), ("integrator", None), ("seed", -1), ("seed", 2**64), ("dt", "1e-3"),
-                         ("ground", 0), ("seed", 1.5)]:
+    for field, value in [
+        ("integrator", 2),
+        ("integrator", None),
+        ("seed", -1),
+        ("seed", 2**64),
+        ("dt", "1e-3"),
+        ("ground", 0),
+        ("seed", 1.5),
+    ]:
         with pytest.raises((TypeError, ValueError)) as e:
             mp.WorldParams(**{field: value})
         assert f"WorldParams.{field}" in str(e.value), (field, value, str(e.value))
 
 
 # --- D17: overflowing ints, text for vectors: errors naming the field, never RuntimeError
+
 
 def test_an_int_beyond_a_float_is_a_value_error_naming_the_field():
     with pytest.raises(ValueError) as e:
@@ -136,6 +154,7 @@ def test_shapes_take_numpy_scalars_and_arrays():
 
 # --- D2 / D19: Mesh arrays of any dtype ------------------------------------------------
 
+
 @pytest.mark.parametrize("dtype", [np.longdouble, np.float16, np.float32, np.int8, np.uint64, object])
 def test_mesh_vertices_of_any_real_dtype_are_converted(dtype):
     m = mp.Mesh(vertices=V3.astype(dtype), triangles=TRI)
@@ -185,8 +204,10 @@ def test_mesh_arrays_that_do_not_convert_are_refused_naming_the_field_and_the_dt
 
 # --- D9: unpickled values are validated ------------------------------------------------
 
-@pytest.mark.parametrize("field, value", [("segments", 1), ("segment_mass", -1.0), ("segment_length", math.nan),
-                                          ("standing_height", 1.0)])
+
+@pytest.mark.parametrize(
+    "field, value", [("segments", 1), ("segment_mass", -1.0), ("segment_length", math.nan), ("standing_height", 1.0)]
+)
 def test_unpickled_params_are_validated(field, value):
     state = mp.MillipedeParams().to_dict()
     state[field] = value
@@ -225,11 +246,17 @@ def test_unpickled_shapes_name_the_field():
 
 # --- pickling at every protocol (protocols 0 and 1 aborted the process) ----------------
 
+
 @pytest.mark.parametrize("protocol", range(pickle.HIGHEST_PROTOCOL + 1))
 def test_every_value_type_pickles_at_every_protocol(protocol):
-    values = [mp.MillipedeParams(segments=7), mp.WorldParams(seed=3), mp.Box(center=(1, 2, 3), half_extents=(1, 1, 1)),
-              mp.Sphere(center=(0, 0, 0), radius=2), mp.Cylinder(center=(0, 0, 0), radius=1, height=2),
-              mp.Mesh(vertices=V3, triangles=TRI)]
+    values = [
+        mp.MillipedeParams(segments=7),
+        mp.WorldParams(seed=3),
+        mp.Box(center=(1, 2, 3), half_extents=(1, 1, 1)),
+        mp.Sphere(center=(0, 0, 0), radius=2),
+        mp.Cylinder(center=(0, 0, 0), radius=1, height=2),
+        mp.Mesh(vertices=V3, triangles=TRI),
+    ]
     for v in values:
         back = pickle.loads(pickle.dumps(v, protocol))
         assert type(back) is type(v) and repr(back) == repr(v)

@@ -83,8 +83,13 @@ def test_turning_toward_smell_eats_more_than_a_random_policy():
 
 def test_the_vector_env_steps_its_worlds_bitwise_as_single_envs():
     n = 4
-    vec = gym.make_vec("millipede/Forage-v0", num_envs=n, vectorization_mode="vector_entry_point",
-                       episode_seconds=2.0, step_seconds=0.5)
+    vec = gym.make_vec(
+        "millipede/Forage-v0",
+        num_envs=n,
+        vectorization_mode="vector_entry_point",
+        episode_seconds=2.0,
+        step_seconds=0.5,
+    )
     assert isinstance(vec.unwrapped, envs.ForageVector)
     singles = [envs.Forage(episode_seconds=2.0, step_seconds=0.5) for _ in range(n)]
     obs, _ = vec.reset(seed=10)
@@ -92,12 +97,17 @@ def test_the_vector_env_steps_its_worlds_bitwise_as_single_envs():
         o = env.reset(seed=10 + i)[0]
         assert all(np.array_equal(obs[k][i], o[k]) for k in o)
     rng = np.random.default_rng(0)
-    for step in range(4):  # the 4th ends every episode (truncated at 2 s)
+    for _ in range(4):  # the 4th ends every episode (truncated at 2 s)
         actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
         obs, rewards, terminated, truncated, _ = vec.step(actions)
         for i, env in enumerate(singles):
             o, r, te, tr, _ = env.step(actions[i])
-            assert all(np.array_equal(obs[k][i], o[k]) for k in o) and rewards[i] == r and terminated[i] == te and truncated[i] == tr
+            assert (
+                all(np.array_equal(obs[k][i], o[k]) for k in o)
+                and rewards[i] == r
+                and terminated[i] == te
+                and truncated[i] == tr
+            )
     assert truncated.all()
     assert [e.world.get_state() for e in vec.unwrapped.envs] == [e.world.get_state() for e in singles]
     # next-step auto-reset: the step after the end starts new episodes
@@ -133,8 +143,9 @@ def test_the_observation_is_a_dict_of_named_parts():
     assert flat.observation_space.shape == (envs.OBSERVATION_SIZE,)
 
 
-@pytest.mark.parametrize("action, index", [([5.0, 0.0, 0.0], 0), ([0.0, -1.5, 0.0], 1), ([0.0, 1.0, 1.1], 2),
-                                           ([0.0, 1.0, -2.0], 2)])
+@pytest.mark.parametrize(
+    "action, index", [([5.0, 0.0, 0.0], 0), ([0.0, -1.5, 0.0], 1), ([0.0, 1.0, 1.1], 2), ([0.0, 1.0, -2.0], 2)]
+)
 def test_actions_outside_the_bounds_are_refused(action, index):
     env = envs.Forage()
     env.reset(seed=0)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import re
-import runpy
 import subprocess
 import sys
 from pathlib import Path
@@ -35,13 +34,28 @@ EXAMPLES = sorted(p.name for p in (ROOT / "examples" / "python").glob("*.py"))
 def test_python_examples_run(tmp_path, name):
     # the same millipede as this process imports (installed, or on PYTHONPATH): the child
     # inherits the environment; the gallery's examples draw figures (headless)
-    if name in ("gears.py", "sweep.py", "walk.py", "centipede.py", "rough_terrain.py", "brain_mode.py",
-                "integrators.py", "bullet_vs_native.py", "forage.py"):
+    if name in (
+        "gears.py",
+        "sweep.py",
+        "walk.py",
+        "centipede.py",
+        "rough_terrain.py",
+        "brain_mode.py",
+        "integrators.py",
+        "bullet_vs_native.py",
+        "forage.py",
+    ):
         pytest.importorskip("matplotlib")
     if name == "sweep.py":
         pytest.importorskip("pandas")
-    out = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / name)], cwd=tmp_path,
-                         capture_output=True, text=True, timeout=600, env={**os.environ, "MPLBACKEND": "Agg"})
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "examples" / "python" / name)],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip()
     if name in ("walk.py", "drop_on_ground.py", "forage.py"):

@@ -7,7 +7,6 @@ import pytest
 import millipede as mp
 from millipede import analysis, gait
 
-
 # its name checked, its default: test_rule_timing.py (the named choices of MillipedeParams)
 
 
@@ -53,6 +52,7 @@ def test_coulomb_feet_slide_only_when_planted_and_runs_are_deterministic():
             assert not np.any(m.leg_slipping & ~m.leg_stance)
             sliding += int(m.leg_slipping.sum())
         return w.get_state(), sliding
+
     (a, slid_a), (b, slid_b) = run(), run()
     assert a == b and slid_a == slid_b and slid_a > 0
 
@@ -61,8 +61,7 @@ def _median_acceleration(dt, seed, warm=4.0, window=1.0):
     """The median over the nodes and the steps of a window of |v(t + dt) - v(t)| / dt [m/s^2],
     walking under the accuracy lever (implicit_bending, coulomb, midstep)."""
     w = mp.World(mp.WorldParams(seed=seed, dt=dt, implicit_bending=True))
-    m = w.add_millipede(mp.MillipedeParams(foot_slip="coulomb", rule_timing="midstep"), random_legs=True,
-                        brain=False)
+    m = w.add_millipede(mp.MillipedeParams(foot_slip="coulomb", rule_timing="midstep"), random_legs=True, brain=False)
     w.run(warm)
     v = [m.velocities.copy()]
     for _ in range(int(round(window / dt))):

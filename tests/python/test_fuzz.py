@@ -63,9 +63,13 @@ EXAMPLES = int(os.environ.get("MILLIPEDE_FUZZ_EXAMPLES", "600" if LONG else "30"
 # CI: the same cases every run (derandomized, no example database); --long: new cases each run,
 # failures kept in .hypothesis/ and replayed first
 DERANDOMIZE = not LONG and not COUNTING
-SETTINGS = settings(max_examples=EXAMPLES, deadline=None, derandomize=DERANDOMIZE,
-                    suppress_health_check=list(HealthCheck),
-                    database=None if DERANDOMIZE or COUNTING else settings.default.database)
+SETTINGS = settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    derandomize=DERANDOMIZE,
+    suppress_health_check=list(HealthCheck),
+    database=None if DERANDOMIZE or COUNTING else settings.default.database,
+)
 
 if (CHILD or COUNTING) and not UNDER_ASAN:
     # an unchecked size is a MemoryError here, not the machine's memory exhausted (D14, D15)
@@ -91,6 +95,7 @@ def crash_prone(reason):
     def mark(f):
         CRASH_PRONE[f.__name__] = reason
         return f
+
     return mark
 
 
@@ -107,7 +112,7 @@ class Invalid(Exception):
 class Tally:
     def __init__(self):
         self.counts = collections.Counter()
-        self.known = collections.defaultdict(list)   # D-number -> examples
+        self.known = collections.defaultdict(list)  # D-number -> examples
         self.target = ""
 
     def reset(self, target):
@@ -137,8 +142,14 @@ def record(category, label, detail=""):
     emit({"case": category, "label": label, "detail": detail[:300]})
     if category in ("accepted", "refused"):
         return category
-    known = next((lab for cat, pattern, lab in KNOWN.get(TALLY.target, [])
-                  if cat == category and re.search(pattern, f"{label} -> {detail}")), None)
+    known = next(
+        (
+            lab
+            for cat, pattern, lab in KNOWN.get(TALLY.target, [])
+            if cat == category and re.search(pattern, f"{label} -> {detail}")
+        ),
+        None,
+    )
     if known:
         TALLY.known[known].append(f"{label}: {detail}")
         return category
@@ -153,6 +164,7 @@ def outcome(call, label, fields, valid=None, simulation_ok=False, misuse_ok=Fals
     misuse_ok: a RuntimeError naming a field is a right refusal too (a call made at the
     wrong time, not a bad value: a BrainControl kept past its control() call)."""
     emit({"begin": label})
+    refusals = (ValueError, TypeError, RuntimeError) if misuse_ok else (ValueError, TypeError)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -161,7 +173,7 @@ def outcome(call, label, fields, valid=None, simulation_ok=False, misuse_ok=Fals
             if simulation_ok:
                 return record("refused", label)
             return record("wrong_error", label, f"SimulationError: {e}")
-        except (ValueError, TypeError) + ((RuntimeError,) if misuse_ok else ()) as e:
+        except refusals as e:
             if isinstance(e, RecursionError):
                 return record("wrong_error", label, f"RecursionError: {str(e)[:200]}")
             msg = str(e)
@@ -219,14 +231,87 @@ def same_number(stored, given):
 # --- values of many kinds --------------------------------------------------------------
 
 NAN, INF = math.nan, math.inf
-SPECIAL_FLOATS = [0.0, -0.0, 1.0, -1.0, 0.5, NAN, -NAN, INF, -INF, 1e308, -1e308, 1.7976931348623157e308, 5e-324,
-                  -5e-324, 2.2250738585072014e-308, 1e-300, 1e300, 1e30, 1e-30, 1e9, 1e-9]
-SPECIAL_INTS = [0, 1, -1, 2, 3, 2**31 - 1, 2**31, -(2**31), -(2**31) - 1, 2**32, 2**53 + 1, 2**63 - 1, 2**63,
-                -(2**63), -(2**63) - 1, 2**64 - 1, 2**64, 10**400, -(10**400)]
-NUMPY_NUMBER_TYPES = [np.bool_, np.int8, np.int16, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64,
-                      np.float16, np.float32, np.float64, np.longdouble, np.complex64, np.complex128, np.clongdouble]
-ARRAY_DTYPES = [np.bool_, np.int8, np.int32, np.int64, np.uint8, np.uint64, np.float16, np.float32, np.float64,
-                np.longdouble, np.complex64, np.complex128, object, "U3", "S3", "datetime64[s]", "timedelta64[s]"]
+SPECIAL_FLOATS = [
+    0.0,
+    -0.0,
+    1.0,
+    -1.0,
+    0.5,
+    NAN,
+    -NAN,
+    INF,
+    -INF,
+    1e308,
+    -1e308,
+    1.7976931348623157e308,
+    5e-324,
+    -5e-324,
+    2.2250738585072014e-308,
+    1e-300,
+    1e300,
+    1e30,
+    1e-30,
+    1e9,
+    1e-9,
+]
+SPECIAL_INTS = [
+    0,
+    1,
+    -1,
+    2,
+    3,
+    2**31 - 1,
+    2**31,
+    -(2**31),
+    -(2**31) - 1,
+    2**32,
+    2**53 + 1,
+    2**63 - 1,
+    2**63,
+    -(2**63),
+    -(2**63) - 1,
+    2**64 - 1,
+    2**64,
+    10**400,
+    -(10**400),
+]
+NUMPY_NUMBER_TYPES = [
+    np.bool_,
+    np.int8,
+    np.int16,
+    np.int32,
+    np.int64,
+    np.uint8,
+    np.uint16,
+    np.uint32,
+    np.uint64,
+    np.float16,
+    np.float32,
+    np.float64,
+    np.longdouble,
+    np.complex64,
+    np.complex128,
+    np.clongdouble,
+]
+ARRAY_DTYPES = [
+    np.bool_,
+    np.int8,
+    np.int32,
+    np.int64,
+    np.uint8,
+    np.uint64,
+    np.float16,
+    np.float32,
+    np.float64,
+    np.longdouble,
+    np.complex64,
+    np.complex128,
+    object,
+    "U3",
+    "S3",
+    "datetime64[s]",
+    "timedelta64[s]",
+]
 
 floats = st.one_of(st.floats(), st.sampled_from(SPECIAL_FLOATS), st.floats(-1e3, 1e3))
 ints = st.one_of(st.integers(-10, 100), st.sampled_from(SPECIAL_INTS), st.integers())
@@ -244,8 +329,18 @@ def to_numpy(args):
 
 numpy_scalars = st.one_of(
     st.tuples(st.sampled_from(NUMPY_NUMBER_TYPES), st.one_of(floats, ints)).map(to_numpy),
-    st.sampled_from([np.str_("1.0"), np.bytes_(b"1"), np.datetime64("2020-01-01"), np.timedelta64(5, "s"),
-                     np.void(b"ab"), np.longdouble("1e4000"), np.longdouble("-1e-4000"), np.float64("nan")]),
+    st.sampled_from(
+        [
+            np.str_("1.0"),
+            np.bytes_(b"1"),
+            np.datetime64("2020-01-01"),
+            np.timedelta64(5, "s"),
+            np.void(b"ab"),
+            np.longdouble("1e4000"),
+            np.longdouble("-1e-4000"),
+            np.float64("nan"),
+        ]
+    ),
 )
 
 
@@ -279,17 +374,46 @@ class IntSub(int):
     pass
 
 
-weird = st.sampled_from([object(), fractions.Fraction(1, 3), decimal.Decimal("1.5"), decimal.Decimal("nan"),
-                         WeirdFloat(), WeirdIndex(), LyingSequence(), FloatSub(0.5), IntSub(3), FloatSub("nan"),
-                         Ellipsis, NotImplemented, int, print, range(3), iter([1.0, 2.0, 3.0]), memoryview(b"abc"),
-                         bytearray(b"abc"), type("X", (), {})()])
-text = st.one_of(st.text(max_size=6), st.sampled_from(["", "nan", "1", "1e3", "implicit", "explicit", "native",
-                                                       "bullet", "abc", "\ud800", "0" * 50]))
+weird = st.sampled_from(
+    [
+        object(),
+        fractions.Fraction(1, 3),
+        decimal.Decimal("1.5"),
+        decimal.Decimal("nan"),
+        WeirdFloat(),
+        WeirdIndex(),
+        LyingSequence(),
+        FloatSub(0.5),
+        IntSub(3),
+        FloatSub("nan"),
+        Ellipsis,
+        NotImplemented,
+        int,
+        print,
+        range(3),
+        iter([1.0, 2.0, 3.0]),
+        memoryview(b"abc"),
+        bytearray(b"abc"),
+        type("X", (), {})(),
+    ]
+)
+text = st.one_of(
+    st.text(max_size=6),
+    st.sampled_from(["", "nan", "1", "1e3", "implicit", "explicit", "native", "bullet", "abc", "\ud800", "0" * 50]),
+)
 
 
 def arrays(shapes=None):
-    shapes = shapes if shapes is not None else st.one_of(st.just(()), st.tuples(st.integers(0, 4)), st.tuples(st.integers(0, 4), st.integers(0, 4)),
-                                 st.tuples(st.integers(0, 2), st.integers(0, 2), st.integers(0, 3)))
+    shapes = (
+        shapes
+        if shapes is not None
+        else st.one_of(
+            st.just(()),
+            st.tuples(st.integers(0, 4)),
+            st.tuples(st.integers(0, 4), st.integers(0, 4)),
+            st.tuples(st.integers(0, 2), st.integers(0, 2), st.integers(0, 3)),
+        )
+    )
     return st.tuples(st.sampled_from(ARRAY_DTYPES), shapes, st.one_of(floats, st.just(1.0))).map(make_array)
 
 
@@ -308,21 +432,32 @@ def make_array(args):
             return np.zeros(shape, dtype=dtype)
 
 
-scalars = st.one_of(floats, ints, numpy_scalars, st.booleans(), st.none(), st.complex_numbers(), text,
-                    st.binary(max_size=4), weird)
-anything = st.recursive(st.one_of(scalars, arrays()),
-                        lambda inner: st.one_of(st.lists(inner, max_size=5), st.tuples(inner, inner, inner),
-                                                st.dictionaries(st.text(max_size=3), inner, max_size=3),
-                                                st.frozensets(st.integers(), max_size=3)),
-                        max_leaves=8)
+scalars = st.one_of(
+    floats, ints, numpy_scalars, st.booleans(), st.none(), st.complex_numbers(), text, st.binary(max_size=4), weird
+)
+anything = st.recursive(
+    st.one_of(scalars, arrays()),
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=5),
+        st.tuples(inner, inner, inner),
+        st.dictionaries(st.text(max_size=3), inner, max_size=3),
+        st.frozensets(st.integers(), max_size=3),
+    ),
+    max_leaves=8,
+)
 
 
 def vec(n, near=0.0, scale=1.0):
     """n real numbers (often plausible), or anything."""
     good = st.lists(st.floats(-scale, scale).map(lambda x: near + x), min_size=n, max_size=n)
-    return st.one_of(good, good.map(tuple), good.map(np.array),
-                     st.lists(st.one_of(floats, numpy_scalars, ints), min_size=n, max_size=n),
-                     st.lists(floats, min_size=0, max_size=n + 2), anything)
+    return st.one_of(
+        good,
+        good.map(tuple),
+        good.map(np.array),
+        st.lists(st.one_of(floats, numpy_scalars, ints), min_size=n, max_size=n),
+        st.lists(floats, min_size=0, max_size=n + 2),
+        anything,
+    )
 
 
 def near(default, kind):
@@ -335,7 +470,8 @@ def near(default, kind):
         base = st.integers(max(-2, default - 25), default + 40)
         return st.one_of(base, base.map(np.int64), base.map(np.int32), base.filter(lambda v: v >= 0).map(np.uint16))
     scaled = st.tuples(st.integers(-3, 3), st.sampled_from([1.0, -1.0, 0.5, 2.0, 0.0])).map(
-        lambda t: default * t[1] * 10.0 ** t[0] if default else t[1] * 10.0 ** t[0])
+        lambda t: default * t[1] * 10.0 ** t[0] if default else t[1] * 10.0 ** t[0]
+    )
     return st.one_of(scaled, scaled.map(np.float32), scaled.map(np.float64), st.sampled_from([0.0, -0.0]))
 
 
@@ -353,8 +489,9 @@ def draw_kwargs(data, defaults, physics=False, max_fields=4):
     kw = {}
     for name in names:
         if physics:
-            kw[name] = data.draw(near(defaults[name], type(defaults[name])) if name != "segments"
-                                 else st.integers(2, 60), label=name)
+            kw[name] = data.draw(
+                near(defaults[name], type(defaults[name])) if name != "segments" else st.integers(2, 60), label=name
+            )
         else:
             kw[name] = data.draw(field_values(defaults[name]), label=name)
     return kw
@@ -383,12 +520,17 @@ def small_world(params=None, **millipede):
 
 # --- parameters --------------------------------------------------------------------------
 
+
 @SETTINGS
 @given(st.data())
 def fuzz_millipede_params(data):
     kw = draw_kwargs(data, MP_DEFAULTS)
-    outcome(lambda: mp.MillipedeParams(**kw), f"MillipedeParams(**{short(kw)})", list(kw),
-            valid=lambda p: stored_as_given(p, kw))
+    outcome(
+        lambda: mp.MillipedeParams(**kw),
+        f"MillipedeParams(**{short(kw)})",
+        list(kw),
+        valid=lambda p: stored_as_given(p, kw),
+    )
 
 
 @SETTINGS
@@ -424,8 +566,12 @@ def fuzz_params_setattr_replace_pickle(data):
     got = outcome(setattr_call, f"{cls.__name__}.{name} = {short(value)}", [name], valid=valid_set)
     if got != "accepted" and got != "invalid" and p != cls():
         record("invalid", f"{cls.__name__}.{name} = {short(value)}", "a refused value changed the field")
-    outcome(lambda: cls().replace(**kw), f"{cls.__name__}.replace(**{short(kw)})", list(kw),
-            valid=lambda q: stored_as_given(q, kw))
+    outcome(
+        lambda: cls().replace(**kw),
+        f"{cls.__name__}.replace(**{short(kw)})",
+        list(kw),
+        valid=lambda q: stored_as_given(q, kw),
+    )
     state = dict(defaults) | kw
     if data.draw(st.booleans()):
         state[data.draw(st.text(max_size=4))] = data.draw(anything)
@@ -435,16 +581,21 @@ def fuzz_params_setattr_replace_pickle(data):
         q.__setstate__(state)
         return q
 
-    outcome(setstate, f"{cls.__name__}.__setstate__({short(kw)})", list(state) + [repr(k) for k in state] + ["__setstate__"],
-            valid=lambda q: stored_as_given(q, kw))
+    outcome(
+        setstate,
+        f"{cls.__name__}.__setstate__({short(kw)})",
+        list(state) + [repr(k) for k in state] + ["__setstate__"],
+        valid=lambda q: stored_as_given(q, kw),
+    )
 
 
 @SETTINGS
 @given(st.data())
 def fuzz_world_params(data):
     kw = draw_kwargs(data, WP_DEFAULTS)
-    outcome(lambda: mp.WorldParams(**kw), f"WorldParams(**{short(kw)})", list(kw),
-            valid=lambda p: stored_as_given(p, kw))
+    outcome(
+        lambda: mp.WorldParams(**kw), f"WorldParams(**{short(kw)})", list(kw), valid=lambda p: stored_as_given(p, kw)
+    )
 
 
 @SETTINGS
@@ -462,14 +613,21 @@ def fuzz_world_params_physics(data):
 
 # --- shapes ------------------------------------------------------------------------------
 
+
 def shape_strategy():
     size = st.one_of(st.floats(0.001, 0.2), floats, numpy_scalars, anything)
     return st.one_of(
-        st.tuples(st.just(mp.Box), st.fixed_dictionaries(
-            {"center": vec(3, 0.1, 0.2), "half_extents": vec(3, 0.03, 0.02)}, optional={"yaw": st.one_of(floats, anything)})),
+        st.tuples(
+            st.just(mp.Box),
+            st.fixed_dictionaries(
+                {"center": vec(3, 0.1, 0.2), "half_extents": vec(3, 0.03, 0.02)},
+                optional={"yaw": st.one_of(floats, anything)},
+            ),
+        ),
         st.tuples(st.just(mp.Sphere), st.fixed_dictionaries({"center": vec(3, 0.1, 0.2), "radius": size})),
-        st.tuples(st.just(mp.Cylinder), st.fixed_dictionaries({"center": vec(3, 0.1, 0.2), "radius": size,
-                                                                "height": size})),
+        st.tuples(
+            st.just(mp.Cylinder), st.fixed_dictionaries({"center": vec(3, 0.1, 0.2), "radius": size, "height": size})
+        ),
     )
 
 
@@ -503,12 +661,15 @@ V3 = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]]
 
 
 def mesh_arrays():
-    good_v = st.sampled_from(ARRAY_DTYPES).map(lambda d: make_array((d, (4, 3), 1.0)) if d != object
-                                                else np.array(V3, dtype=object))
+    good_v = st.sampled_from(ARRAY_DTYPES).map(
+        lambda d: make_array((d, (4, 3), 1.0)) if d is not object else np.array(V3, dtype=object)
+    )
     tri = st.lists(st.lists(st.integers(-1, 4), min_size=3, max_size=3), min_size=0, max_size=3)
     good_t = st.tuples(tri, st.sampled_from(ARRAY_DTYPES)).map(lambda t: safe_astype(t[0], t[1]))
-    return (st.one_of(good_v, st.just(V3), arrays(), anything),
-            st.one_of(good_t, st.just([[0, 1, 2], [0, 1, 3]]), tri, arrays(), anything))
+    return (
+        st.one_of(good_v, st.just(V3), arrays(), anything),
+        st.one_of(good_t, st.just([[0, 1, 2], [0, 1, 3]]), tri, arrays(), anything),
+    )
 
 
 def safe_astype(values, dtype):
@@ -528,8 +689,12 @@ def fuzz_mesh(vertices, triangles):
             raise Invalid(f"bad mesh accepted {m.vertices}, {m.triangles}")
         valid_shape(m)
 
-    outcome(lambda: mp.Mesh(vertices=vertices, triangles=triangles),
-            f"Mesh(vertices={short(vertices)}, triangles={short(triangles)})", ["vertices", "triangles"], valid=valid)
+    outcome(
+        lambda: mp.Mesh(vertices=vertices, triangles=triangles),
+        f"Mesh(vertices={short(vertices)}, triangles={short(triangles)})",
+        ["vertices", "triangles"],
+        valid=valid,
+    )
 
 
 @SETTINGS
@@ -541,11 +706,16 @@ def fuzz_signed_distance(shape, point):
         if math.isnan(d) or np.isnan(n).any() or (not far and not (math.isfinite(d) and np.isfinite(n).all())):
             raise Invalid(f"non-finite distance {d} {n}")
 
-    outcome(lambda: mp.signed_distance(shape, point), f"signed_distance({short(shape)}, {short(point)})",
-            ["shape", "point"], valid=valid)
+    outcome(
+        lambda: mp.signed_distance(shape, point),
+        f"signed_distance({short(shape)}, {short(point)})",
+        ["shape", "point"],
+        valid=valid,
+    )
 
 
 # --- the world ---------------------------------------------------------------------------
+
 
 @SETTINGS
 @given(st.one_of(st.none(), st.just(mp.WorldParams(dt=1e-3)), anything))
@@ -554,9 +724,13 @@ def fuzz_world(params):
 
 
 @SETTINGS
-@given(st.one_of(st.none(), st.just(mp.MillipedeParams(segments=5)), anything), vec(2, 0.0, 1.0) | vec(3, 0.02, 0.01),
-       st.one_of(st.floats(-7, 7), floats, anything), st.one_of(st.booleans(), anything),
-       st.one_of(st.booleans(), anything))
+@given(
+    st.one_of(st.none(), st.just(mp.MillipedeParams(segments=5)), anything),
+    vec(2, 0.0, 1.0) | vec(3, 0.02, 0.01),
+    st.one_of(st.floats(-7, 7), floats, anything),
+    st.one_of(st.booleans(), anything),
+    st.one_of(st.booleans(), anything),
+)
 def fuzz_add_millipede(params, position, heading, random_legs, brain):
     w = mp.World()
 
@@ -567,10 +741,13 @@ def fuzz_add_millipede(params, position, heading, random_legs, brain):
             raise Invalid(f"a bool argument took {short(random_legs)}, {short(brain)}")
         steps_cleanly(w, 3)
 
-    outcome(lambda: w.add_millipede(params, position=position, heading=heading, random_legs=random_legs, brain=brain),
-            f"add_millipede({short(params)}, position={short(position)}, heading={short(heading)}, "
-            f"random_legs={short(random_legs)}, brain={short(brain)})",
-            ["params", "position", "heading", "random_legs", "brain"], valid=valid)
+    outcome(
+        lambda: w.add_millipede(params, position=position, heading=heading, random_legs=random_legs, brain=brain),
+        f"add_millipede({short(params)}, position={short(position)}, heading={short(heading)}, "
+        f"random_legs={short(random_legs)}, brain={short(brain)})",
+        ["params", "position", "heading", "random_legs", "brain"],
+        valid=valid,
+    )
 
 
 @SETTINGS
@@ -584,16 +761,21 @@ def fuzz_add_food(position, amount):
             raise Invalid(f"bad food {f!r}")
         steps_cleanly(w, 3)
 
-    outcome(lambda: w.add_food(position, amount), f"add_food({short(position)}, {short(amount)})",
-            ["position", "amount"], valid=valid)
+    outcome(
+        lambda: w.add_food(position, amount),
+        f"add_food({short(position)}, {short(amount)})",
+        ["position", "amount"],
+        valid=valid,
+    )
 
 
 @SETTINGS
 @given(st.one_of(shape_strategy().map(lambda c: safe_shape(*c)), anything))
 def fuzz_add_obstacle(shape):
     w = small_world()
-    outcome(lambda: w.add_obstacle(shape), f"add_obstacle({short(shape)})", ["shape"],
-            valid=lambda _: steps_cleanly(w, 3))
+    outcome(
+        lambda: w.add_obstacle(shape), f"add_obstacle({short(shape)})", ["shape"], valid=lambda _: steps_cleanly(w, 3)
+    )
 
 
 def safe_shape(cls, kw):
@@ -605,14 +787,23 @@ def safe_shape(cls, kw):
 
 def heights_strategy():
     plausible = st.tuples(st.integers(2, 5), st.integers(2, 5), st.floats(-0.02, 0.02)).map(
-        lambda t: np.full((t[0], t[1]), t[2]) + np.linspace(0, 0.01, t[1]))
-    return st.one_of(plausible, plausible.map(lambda a: a.astype(np.float32)), plausible.map(lambda a: a.tolist()),
-                     arrays(), anything)
+        lambda t: np.full((t[0], t[1]), t[2]) + np.linspace(0, 0.01, t[1])
+    )
+    return st.one_of(
+        plausible,
+        plausible.map(lambda a: a.astype(np.float32)),
+        plausible.map(lambda a: a.tolist()),
+        arrays(),
+        anything,
+    )
 
 
 @SETTINGS
-@given(heights_strategy(), st.one_of(st.floats(0.01, 0.5), floats, numpy_scalars, anything),
-       st.one_of(st.just((0.0, 0.0)), vec(2, 0.0, 1.0)))
+@given(
+    heights_strategy(),
+    st.one_of(st.floats(0.01, 0.5), floats, numpy_scalars, anything),
+    st.one_of(st.just((0.0, 0.0)), vec(2, 0.0, 1.0)),
+)
 def fuzz_height_field(heights, spacing, origin):
     w = mp.World()
 
@@ -624,14 +815,20 @@ def fuzz_height_field(heights, spacing, origin):
         w.add_millipede(mp.MillipedeParams(**SMALL))
         steps_cleanly(w, 3)
 
-    outcome(lambda: w.set_height_field(heights, spacing, origin),
-            f"set_height_field({short(heights)}, {short(spacing)}, {short(origin)})",
-            ["heights", "spacing", "origin", "height_field"], valid=valid)
+    outcome(
+        lambda: w.set_height_field(heights, spacing, origin),
+        f"set_height_field({short(heights)}, {short(spacing)}, {short(origin)})",
+        ["heights", "spacing", "origin", "height_field"],
+        valid=valid,
+    )
 
 
 @SETTINGS
-@given(st.one_of(st.floats(-10, 10), floats, numpy_scalars, anything), st.one_of(st.floats(-10, 10), floats, anything),
-       st.booleans())
+@given(
+    st.one_of(st.floats(-10, 10), floats, numpy_scalars, anything),
+    st.one_of(st.floats(-10, 10), floats, anything),
+    st.booleans(),
+)
 def fuzz_ground_height_at(x, y, terrain):
     """Finite points on a terrain, anything on the plane (non-finite points on a terrain: D1)."""
     w = mp.World()
@@ -644,13 +841,19 @@ def fuzz_ground_height_at(x, y, terrain):
         if not math.isfinite(z):
             raise Invalid(f"ground height {z}")
 
-    outcome(lambda: w.ground_height_at(x, y), f"ground_height_at({short(x)}, {short(y)}), terrain={terrain}",
-            ["x", "y"], valid=valid)
+    outcome(
+        lambda: w.ground_height_at(x, y),
+        f"ground_height_at({short(x)}, {short(y)}), terrain={terrain}",
+        ["x", "y"],
+        valid=valid,
+    )
 
 
 @SETTINGS
-@given(st.one_of(st.sampled_from([NAN, INF, -INF, 1e300, -1e300, 1e19, -1e19]), floats),
-       st.one_of(st.sampled_from([NAN, 0.0, 1e300]), floats))
+@given(
+    st.one_of(st.sampled_from([NAN, INF, -INF, 1e300, -1e300, 1e19, -1e19]), floats),
+    st.one_of(st.sampled_from([NAN, 0.0, 1e300]), floats),
+)
 def fuzz_ground_height_at_terrain_any_point(x, y):
     w = mp.World()
     w.set_height_field(np.zeros((3, 3)), 0.1)
@@ -663,8 +866,11 @@ def fuzz_ground_height_at_terrain_any_point(x, y):
 
 
 @SETTINGS
-@given(st.one_of(st.integers(-2, 2), ints, anything), st.one_of(st.integers(-2, 50), ints, anything),
-       st.one_of(st.floats(-1, 100), st.sampled_from([NAN, INF, -1.0, 0.0]), numpy_scalars, anything))
+@given(
+    st.one_of(st.integers(-2, 2), ints, anything),
+    st.one_of(st.integers(-2, 50), ints, anything),
+    st.one_of(st.floats(-1, 100), st.sampled_from([NAN, INF, -1.0, 0.0]), numpy_scalars, anything),
+)
 def fuzz_add_recorder(millipede, every, seconds):
     w = small_world()
 
@@ -673,9 +879,12 @@ def fuzz_add_recorder(millipede, every, seconds):
         if r.samples < 1 or r.positions.shape != (r.samples, 6, 3) or not np.isfinite(r.positions).all():
             raise Invalid(f"recorder {r.samples} samples, {r.positions.shape}")
 
-    outcome(lambda: w.add_recorder(millipede, every, seconds),
-            f"add_recorder({short(millipede)}, {short(every)}, {short(seconds)})", ["millipede", "every", "seconds"],
-            valid=valid)
+    outcome(
+        lambda: w.add_recorder(millipede, every, seconds),
+        f"add_recorder({short(millipede)}, {short(every)}, {short(seconds)})",
+        ["millipede", "every", "seconds"],
+        valid=valid,
+    )
 
 
 def long_run(n):
@@ -687,8 +896,11 @@ def long_run(n):
 
 
 @SETTINGS
-@given(st.one_of(st.integers(-5, 30), st.integers(-5, 30).map(np.int64), ints, floats, anything).filter(
-    lambda n: not long_run(n)))
+@given(
+    st.one_of(st.integers(-5, 30), st.integers(-5, 30).map(np.int64), ints, floats, anything).filter(
+        lambda n: not long_run(n)
+    )
+)
 def fuzz_step(n):
     w = small_world()
     before = w.step_count
@@ -706,10 +918,18 @@ def fuzz_step(n):
 def fuzz_millipede_methods(data):
     w = small_world()
     m = w.millipedes[0]
-    arr = st.one_of(st.just(np.zeros((6, 3))), arrays(st.just((6, 3))), arrays(), anything,
-                    st.floats(-1, 1).map(lambda x: (m.positions + x).tolist()))
-    which = data.draw(st.sampled_from(["set_positions", "set_velocities", "set_pinned", "is_pinned",
-                                       "set_objective_turn", "walking_backward"]))
+    arr = st.one_of(
+        st.just(np.zeros((6, 3))),
+        arrays(st.just((6, 3))),
+        arrays(),
+        anything,
+        st.floats(-1, 1).map(lambda x: (m.positions + x).tolist()),
+    )
+    which = data.draw(
+        st.sampled_from(
+            ["set_positions", "set_velocities", "set_pinned", "is_pinned", "set_objective_turn", "walking_backward"]
+        )
+    )
     if which in ("set_positions", "set_velocities"):
         value = data.draw(arr, label="array")
 
@@ -720,8 +940,7 @@ def fuzz_millipede_methods(data):
                 raise Invalid(f"{which} stored {got[0]} for {short(value)}")
             steps_cleanly(w, 2)
 
-        outcome(lambda: getattr(m, which)(value), f"{which}({short(value)})",
-                ["positions", "velocities"], valid=valid)
+        outcome(lambda: getattr(m, which)(value), f"{which}({short(value)})", ["positions", "velocities"], valid=valid)
     elif which in ("set_pinned", "is_pinned"):
         node = data.draw(st.one_of(st.integers(-2, 8), ints, anything), label="node")
         pinned = data.draw(st.one_of(st.booleans(), anything), label="pinned")
@@ -752,8 +971,12 @@ def fuzz_millipede_methods(data):
             if not isinstance(value, (bool, np.bool_)):
                 raise Invalid(f"walking_backward took {short(value)}")
 
-        outcome(lambda: setattr(m, "walking_backward", value), f"walking_backward = {short(value)}",
-                ["walking_backward", "backward"], valid=valid)
+        outcome(
+            lambda: setattr(m, "walking_backward", value),
+            f"walking_backward = {short(value)}",
+            ["walking_backward", "backward"],
+            valid=valid,
+        )
     # everything read-only still answers
     m.energy(), m.leg_geometry(), m.perception, m.antenna_touch, m.leg_stance, m.headings, w.food, w.events
     repr(m), repr(w)
@@ -800,30 +1023,50 @@ def fuzz_brain_control(turn, backward):
             raise Invalid(f"brain.set_backward took {short(backward)}")
         steps_cleanly(w, 3)
 
-    outcome(rethrow, f"brain.set_objective_turn({short(turn)}), brain.set_backward({short(backward)})",
-            ["angle", "backward"], valid=valid)
+    outcome(
+        rethrow,
+        f"brain.set_objective_turn({short(turn)}), brain.set_backward({short(backward)})",
+        ["angle", "backward"],
+        valid=valid,
+    )
 
 
 @SETTINGS
-@given(st.fixed_dictionaries({}, optional={"name": st.one_of(text, anything), "priority": st.one_of(ints, anything),
-                                           "wants_control": st.sampled_from([lambda p: True, lambda p: False, 3, None]),
-                                           "control": st.sampled_from([lambda p, b: None, 3, None])}))
+@given(
+    st.fixed_dictionaries(
+        {},
+        optional={
+            "name": st.one_of(text, anything),
+            "priority": st.one_of(ints, anything),
+            "wants_control": st.sampled_from([lambda p: True, lambda p: False, 3, None]),
+            "control": st.sampled_from([lambda p, b: None, 3, None]),
+        },
+    )
+)
 def fuzz_brain_mode_objects(attrs):
     """add_brain_mode takes a mode with name, priority, wants_control and control, and refuses others."""
     w = mp.World()
     m = w.add_millipede(mp.MillipedeParams(**SMALL))
     mode = type("M", (), {k: (staticmethod(v) if callable(v) else v) for k, v in attrs.items()})()
-    complete = (isinstance(attrs.get("name"), str) and type(attrs.get("priority")) is int
-                and abs(attrs.get("priority", 0)) < 2**31
-                and callable(attrs.get("wants_control")) and callable(attrs.get("control")))
+    complete = (
+        isinstance(attrs.get("name"), str)
+        and type(attrs.get("priority")) is int
+        and abs(attrs.get("priority", 0)) < 2**31
+        and callable(attrs.get("wants_control"))
+        and callable(attrs.get("control"))
+    )
 
     def valid(_):
         if not complete:
             raise Invalid(f"add_brain_mode took {short(attrs)}")
         steps_cleanly(w, 25)
 
-    outcome(lambda: m.add_brain_mode(mode), f"add_brain_mode({short(attrs)})",
-            ["mode", "name", "priority", "wants_control", "control"], valid=valid)
+    outcome(
+        lambda: m.add_brain_mode(mode),
+        f"add_brain_mode({short(attrs)})",
+        ["mode", "name", "priority", "wants_control", "control"],
+        valid=valid,
+    )
     if not complete:
         outcome(lambda: w.step(25), f"step() with mode {short(attrs)}", ["mode", "name", "priority", "control"])
 
@@ -846,8 +1089,12 @@ def fuzz_brain_control_kept(turn):
 
     m.add_brain_mode(Keeper())
     w.step(12)
-    outcome(lambda: kept[0].set_objective_turn(turn), "brain used after step()", ["BrainControl", "control()"],
-            misuse_ok=True)
+    outcome(
+        lambda: kept[0].set_objective_turn(turn),
+        "brain used after step()",
+        ["BrainControl", "control()"],
+        misuse_ok=True,
+    )
     outcome(lambda: kept[0].uniform(), "brain.uniform() after step()", ["BrainControl", "control()"], misuse_ok=True)
 
 
@@ -908,15 +1155,18 @@ def fuzz_two_threads_step_one_world(n):
     for t in threads:
         t.join()
     if w.step_count == 2 * n and not errors:
-        record("accepted", "two threads")     # they took turns: fine
-    elif errors and all(isinstance(e, (RuntimeError, ValueError)) and not isinstance(e, mp.SimulationError)
-                        and "thread" in str(e) for e in errors):
+        record("accepted", "two threads")  # they took turns: fine
+    elif errors and all(
+        isinstance(e, (RuntimeError, ValueError)) and not isinstance(e, mp.SimulationError) and "thread" in str(e)
+        for e in errors
+    ):
         record("refused", "two threads")
     else:
         record("invalid", "two threads", f"{w.step_count} steps of {2 * n}, errors {[short(e) for e in errors]}")
 
 
 # --- state blobs -------------------------------------------------------------------------
+
 
 def reference_world(food=True):
     w = mp.World(mp.WorldParams(seed=3))
@@ -943,7 +1193,7 @@ def mutate(data, blob):
         return how, data.draw(st.binary(max_size=400))
     if how == "double":  # a float64 of the blob, at any 8-byte offset, changed to a special value
         i = data.draw(st.integers(0, len(b) - 8))
-        b[i:i + 8] = np.float64(data.draw(st.sampled_from([NAN, INF, -INF, 1e308, -1e308, 5e-324]))).tobytes()
+        b[i : i + 8] = np.float64(data.draw(st.sampled_from([NAN, INF, -INF, 1e308, -1e308, 5e-324]))).tobytes()
         return how, bytes(b)
     if how == "append":
         return how, bytes(b) + data.draw(st.binary(min_size=1, max_size=16))
@@ -991,7 +1241,7 @@ def fuzz_state_blob_nan_on_terrain(node, value):
     target = m.positions[node, 0].tobytes()
     i = bytes(blob).find(target)
     if i >= 0:
-        blob[i:i + 8] = np.float64(value).tobytes()
+        blob[i : i + 8] = np.float64(value).tobytes()
 
     def valid(_):
         steps_cleanly(w, 3)
@@ -1005,13 +1255,16 @@ def fuzz_state_blob_nan_on_terrain(node, value):
 def fuzz_huge_sizes(segments):
     if UNDER_ASAN:
         pytest.skip("without an address-space limit under ASan, an unchecked size exhausts the machine")
-    outcome(lambda: mp.World().add_millipede(mp.MillipedeParams(segments=segments)),
-            f"add_millipede(segments={segments})", ["segments"])
+    outcome(
+        lambda: mp.World().add_millipede(mp.MillipedeParams(segments=segments)),
+        f"add_millipede(segments={segments})",
+        ["segments"],
+    )
     w = reference_world()
     blob = bytearray(w.get_state())
     for i in range(0, len(blob) - 8, 8):  # every 8-byte word set to a huge count, one at a time
         b = bytearray(blob)
-        b[i:i + 8] = (2**40).to_bytes(8, "little")
+        b[i : i + 8] = (2**40).to_bytes(8, "little")
         outcome(lambda b=b: w.set_state(bytes(b)), f"set_state(word {i} = 2**40)", ["state", "blob"])
 
 
@@ -1040,17 +1293,60 @@ def surface_files():
         spec = mp.to_spec(scenes.wall(), state=False)
         spec["run"] = {"seconds": 1.0, "description": "fuzz"}
         spec["height_field"] = {"heights": [[0.0, 0.001], [0.002, 0.0]], "spacing": 0.5, "origin": [-0.5, -0.5]}
-        spec["obstacles"].append({"kind": "mesh", "vertices": [[1, 1, 0], [1.1, 1, 0], [1, 1.1, 0], [1, 1, 0.1]],
-                                  "triangles": [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]})
+        spec["obstacles"].append(
+            {
+                "kind": "mesh",
+                "vertices": [[1, 1, 0], [1.1, 1, 0], [1, 1.1, 0], [1, 1, 0.1]],
+                "triangles": [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]],
+            }
+        )
         _SURFACE.update(dir=d, spec=spec, npz=(d / "r.npz").read_bytes(), h5=(d / "r.h5").read_bytes())
     return _SURFACE
 
 
-WEIRD_VALUES = st.sampled_from([
-    None, True, False, 0, -1, 1, 2, 2**31, 2**63, -(2**63) - 1, 10**400, 0.5, -0.0, 1e308, -1e308, 5e-324,
-    math.nan, math.inf, -math.inf, "", "1", "0.001", "nan", "x" * 300, "\u0000", [], [1], [[1, 2, 3]], [True, 1.0],
-    ["1", "2"], {}, {"a": 1}, [[[[[[[[[[]]]]]]]]]], 1.5, 3, 0.002, 20, "ate", "random_walk",
-])
+WEIRD_VALUES = st.sampled_from(
+    [
+        None,
+        True,
+        False,
+        0,
+        -1,
+        1,
+        2,
+        2**31,
+        2**63,
+        -(2**63) - 1,
+        10**400,
+        0.5,
+        -0.0,
+        1e308,
+        -1e308,
+        5e-324,
+        math.nan,
+        math.inf,
+        -math.inf,
+        "",
+        "1",
+        "0.001",
+        "nan",
+        "x" * 300,
+        "\u0000",
+        [],
+        [1],
+        [[1, 2, 3]],
+        [True, 1.0],
+        ["1", "2"],
+        {},
+        {"a": 1},
+        [[[[[[[[[[]]]]]]]]]],
+        1.5,
+        3,
+        0.002,
+        20,
+        "ate",
+        "random_walk",
+    ]
+)
 
 
 def key_paths(value, prefix=()):
@@ -1110,7 +1406,6 @@ def valid_recording(rec):
 @given(st.data())
 def fuzz_recording_load(data):
     import io
-    import zipfile
 
     f = surface_files()
     d = f["dir"]
@@ -1125,7 +1420,7 @@ def fuzz_recording_load(data):
         elif op == "flip":
             blob[at] ^= 1 << data.draw(st.integers(0, 7))
         else:
-            blob[at:at + 64] = bytes(len(blob[at:at + 64]))
+            blob[at : at + 64] = bytes(len(blob[at : at + 64]))
         target.write_bytes(bytes(blob))
         label = f"{kind} {op} at {at}"
     else:
@@ -1140,8 +1435,23 @@ def fuzz_recording_load(data):
         else:
             name = data.draw(st.sampled_from([k for k in arrays if "/" in k]), label="array")
             a = arrays[name]
-            op = data.draw(st.sampled_from(["float", "bool", "int8", "object-less str", "cut", "extra axis",
-                                            "nan", "huge", "negative", "drop", "empty"]))
+            op = data.draw(
+                st.sampled_from(
+                    [
+                        "float",
+                        "bool",
+                        "int8",
+                        "object-less str",
+                        "cut",
+                        "extra axis",
+                        "nan",
+                        "huge",
+                        "negative",
+                        "drop",
+                        "empty",
+                    ]
+                )
+            )
             if op == "float":
                 a = a.astype(np.float32)
             elif op == "bool":
@@ -1201,9 +1511,21 @@ def fuzz_save_load_round_trip(data):
     w = scenes.wall(seed=data.draw(st.integers(0, 3)))
     w.step(data.draw(st.sampled_from([0, 1, 5])))
     state = data.draw(st.sampled_from([None, True, False, 0, 1, "yes", b"x", np.bool_(True)]), label="state")
-    run = data.draw(st.one_of(st.none(), st.fixed_dictionaries({}, optional={
-        "seconds": WEIRD_VALUES, "description": st.one_of(st.text(max_size=20), WEIRD_VALUES),
-        "name": st.text(max_size=5), "extra": WEIRD_VALUES})), label="run")
+    run = data.draw(
+        st.one_of(
+            st.none(),
+            st.fixed_dictionaries(
+                {},
+                optional={
+                    "seconds": WEIRD_VALUES,
+                    "description": st.one_of(st.text(max_size=20), WEIRD_VALUES),
+                    "name": st.text(max_size=5),
+                    "extra": WEIRD_VALUES,
+                },
+            ),
+        ),
+        label="run",
+    )
     path = f["dir"] / data.draw(st.sampled_from(["rt.toml", "rt.json"]))
     path.unlink(missing_ok=True)
 
@@ -1255,23 +1577,60 @@ def fuzz_cli_bad_args(data):
         (d / "c.npz").write_bytes(bytes(blob[:at]))
         argv, label = ["view", "--recording", str(d / "c.npz"), "--port", "-1"], f"recording cut at {at}"
     elif kind == "argument":
-        flag = data.draw(st.sampled_from(["--seconds", "--dt", "--seed", "--every", "--set", "--integrator", "--out",
-                                          "--video"]))
-        value = data.draw(st.sampled_from(["nan", "-1", "1e400", "abc", "", "0x10", "10" * 300, "a\0b",
-                                           "segments=1e20", "dt=true", "nothing=1", "segments=" + "9" * 5000,
-                                           "millipede[9].segments=3", "x.avi"]))
-        argv, label = ["run", "walk", "--quiet", "--no-plots", "--out", str(d / "o"), "--seconds", "0", flag, value], \
-            f"{flag} {value[:20]!r}"
+        flag = data.draw(
+            st.sampled_from(["--seconds", "--dt", "--seed", "--every", "--set", "--integrator", "--out", "--video"])
+        )
+        value = data.draw(
+            st.sampled_from(
+                [
+                    "nan",
+                    "-1",
+                    "1e400",
+                    "abc",
+                    "",
+                    "0x10",
+                    "10" * 300,
+                    "a\0b",
+                    "segments=1e20",
+                    "dt=true",
+                    "nothing=1",
+                    "segments=" + "9" * 5000,
+                    "millipede[9].segments=3",
+                    "x.avi",
+                ]
+            )
+        )
+        argv, label = (
+            ["run", "walk", "--quiet", "--no-plots", "--out", str(d / "o"), "--seconds", "0", flag, value],
+            f"{flag} {value[:20]!r}",
+        )
     else:
         field = data.draw(st.sampled_from(["seeds", "run", "grid"]))
-        value = data.draw(st.sampled_from(["1e20", "100000000000000000000", "-1", "[1, 1]", "'x'", "true",
-                                           "'nomodule:run'", "'json:nothing'", "'os:sep'", "[[1]]", "{a = [1]}"]))
+        value = data.draw(
+            st.sampled_from(
+                [
+                    "1e20",
+                    "100000000000000000000",
+                    "-1",
+                    "[1, 1]",
+                    "'x'",
+                    "true",
+                    "'nomodule:run'",
+                    "'json:nothing'",
+                    "'os:sep'",
+                    "[[1]]",
+                    "{a = [1]}",
+                ]
+            )
+        )
         base = {"run": "'millipede.scenes:wall'", "seeds": "1", "grid": "{}"}
         base[field] = value
         (d / "sweep.toml").write_text(f"run = {base['run']}\nseeds = {base['seeds']}\ngrid = {base['grid']}\n")
         jobs = data.draw(st.sampled_from(["-1", "0", "x", "1"]))
-        argv, label = ["sweep", str(d / "sweep.toml"), "--out", str(d / "so"), "--no-progress", "--jobs", jobs], \
-            f"sweep {field} = {value} --jobs {jobs}"
+        argv, label = (
+            ["sweep", str(d / "sweep.toml"), "--out", str(d / "so"), "--no-progress", "--jobs", jobs],
+            f"sweep {field} = {value} --jobs {jobs}",
+        )
     out, err = io.StringIO(), io.StringIO()
     emit({"begin": f"cli {label}"})
     here = os.getcwd()
@@ -1302,8 +1661,23 @@ def fuzz_env_and_sweep_arguments(data):
 
     which = data.draw(st.sampled_from(["Forage", "action", "sweep"]))
     if which == "Forage":
-        name = data.draw(st.sampled_from(["obstacles", "food", "half_size", "episode_seconds", "step_seconds",
-                                          "max_turn", "dt", "rocks", "render_size", "params", "render_mode"]))
+        name = data.draw(
+            st.sampled_from(
+                [
+                    "obstacles",
+                    "food",
+                    "half_size",
+                    "episode_seconds",
+                    "step_seconds",
+                    "max_turn",
+                    "dt",
+                    "rocks",
+                    "render_size",
+                    "params",
+                    "render_mode",
+                ]
+            )
+        )
         value = data.draw(WEIRD_VALUES, label="value")
 
         def valid(env):
@@ -1313,19 +1687,41 @@ def fuzz_env_and_sweep_arguments(data):
             if not env.world.time > t:
                 raise Invalid("an env step did not advance time")
 
-        outcome(lambda: Forage(**{"obstacles": 1, "food": 1, name: value}), f"Forage({name}={short(value)})", [name],
-                valid=valid)
+        outcome(
+            lambda: Forage(**{"obstacles": 1, "food": 1, name: value}),
+            f"Forage({name}={short(value)})",
+            [name],
+            valid=valid,
+        )
     elif which == "action":
         env = Forage(obstacles=0, food=1)
         env.reset(seed=0)
-        action = data.draw(st.one_of(WEIRD_VALUES, st.lists(WEIRD_VALUES, min_size=3, max_size=3),
-                                     st.sampled_from([np.zeros(3, np.float32), np.zeros((1, 3)), np.array([1, 2j, 0]),
-                                                      np.array(["1", "2"]), np.array([True, False])])))
+        action = data.draw(
+            st.one_of(
+                WEIRD_VALUES,
+                st.lists(WEIRD_VALUES, min_size=3, max_size=3),
+                st.sampled_from(
+                    [
+                        np.zeros(3, np.float32),
+                        np.zeros((1, 3)),
+                        np.array([1, 2j, 0]),
+                        np.array(["1", "2"]),
+                        np.array([True, False]),
+                    ]
+                ),
+            )
+        )
         outcome(lambda: env.step(action), f"Forage.step({short(action)})", ["action"])
     else:
         name = data.draw(st.sampled_from(["grid", "seeds", "out", "executor", "progress"]))
-        value = data.draw(st.one_of(WEIRD_VALUES, st.sampled_from(["a\0b.csv", "/dev/null/x.csv", 10**20,
-                                                                   {"a": list(range(10**4)), "b": list(range(10**4))}])))
+        value = data.draw(
+            st.one_of(
+                WEIRD_VALUES,
+                st.sampled_from(
+                    ["a\0b.csv", "/dev/null/x.csv", 10**20, {"a": list(range(10**4)), "b": list(range(10**4))}]
+                ),
+            )
+        )
         kw = {"grid": {"a": [1]}, "seeds": 1, "progress": False, name: value}
         outcome(lambda: mp.sweep(lambda p, s: {"y": 1.0}, **kw), f"sweep({name}={short(value)})", [name])
 
@@ -1334,6 +1730,7 @@ PROPERTIES = {name: f for name, f in sorted(globals().items()) if name.startswit
 
 
 # --- pytest: run the properties in child processes --------------------------------------
+
 
 def run_property(name):
     """Runs one property in this process; known failures end as XFAIL naming the D-number."""
@@ -1344,6 +1741,7 @@ def run_property(name):
 
 
 if CHILD:  # collected only in the child processes that the tests below start
+
     @pytest.mark.parametrize("name", sorted(set(PROPERTIES) - set(CRASH_PRONE)))
     def test_property(name):
         run_property(name)
@@ -1355,17 +1753,28 @@ if CHILD:  # collected only in the child processes that the tests below start
 
 def child_env():
     env = dict(os.environ, MILLIPEDE_FUZZ_CHILD="1", MILLIPEDE_FUZZ_LONG="1" if LONG else "0")
-    env["PYTHONPATH"] = os.pathsep.join([str(Path(mp.__file__).parents[1])] +
-                                        [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(Path(mp.__file__).parents[1])] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p]
+    )
     return env
 
 
 def run_child_pytest(selector, timeout):
-    cmd = [sys.executable, "-m", "pytest", f"{HERE}::{selector}", "-q", "-rxXf", "-p", "no:cacheprovider",
-           "--no-header", "-W", "error"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "pytest",
+        f"{HERE}::{selector}",
+        "-q",
+        "-rxXf",
+        "-p",
+        "no:cacheprovider",
+        "--no-header",
+        "-W",
+        "error",
+    ]
     try:
-        r = subprocess.run(cmd, env=child_env(), capture_output=True, text=True, timeout=timeout,
-                           cwd=HERE.parents[2])
+        r = subprocess.run(cmd, env=child_env(), capture_output=True, text=True, timeout=timeout, cwd=HERE.parents[2])
     except subprocess.TimeoutExpired as e:
         pytest.fail(f"fuzz child hung for {timeout} s:\n{(e.stdout or '')[-3000:]}")
     out = r.stdout + r.stderr
@@ -1384,18 +1793,24 @@ def test_the_classifier_fails_each_kind_of_bad_outcome():
     def raise_(e):
         def f():
             raise e
+
         return f
 
     def warn():
-        warnings.warn("lost the imaginary part", RuntimeWarning)
+        warnings.warn("lost the imaginary part", RuntimeWarning, stacklevel=2)
 
     def invalid(_):
         raise Invalid("nan stored")
 
-    for call, valid in [(raise_(TypeError("f(): incompatible function arguments")), None),
-                        (raise_(ValueError("must be > 0 (got -1)")), None),
-                        (raise_(RuntimeError("Unable to cast")), None), (raise_(MemoryError()), None),
-                        (raise_(mp.SimulationError("diverged")), None), (warn, None), (lambda: 1, invalid)]:
+    for call, valid in [
+        (raise_(TypeError("f(): incompatible function arguments")), None),
+        (raise_(ValueError("must be > 0 (got -1)")), None),
+        (raise_(RuntimeError("Unable to cast")), None),
+        (raise_(MemoryError()), None),
+        (raise_(mp.SimulationError("diverged")), None),
+        (warn, None),
+        (lambda: 1, invalid),
+    ]:
         with pytest.raises(AssertionError):
             outcome(call, "case", ["x"], valid=valid)
     assert outcome(raise_(ValueError("P.x must be > 0 (got -1)")), "case", ["x"]) == "refused"
@@ -1413,8 +1828,11 @@ def test_fuzz_properties():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(CRASH_PRONE) or [pytest.param("none", marks=pytest.mark.skip(
-    reason="no property is known to crash the process today"))])
+@pytest.mark.parametrize(
+    "name",
+    sorted(CRASH_PRONE)
+    or [pytest.param("none", marks=pytest.mark.skip(reason="no property is known to crash the process today"))],
+)
 def test_crash_prone(name):
     """Each property that crashed the process, in a child of its own: xfail until fixed."""
     try:
@@ -1424,6 +1842,7 @@ def test_crash_prone(name):
 
 
 # --- the counting harness ---------------------------------------------------------------
+
 
 def child_count(name, examples, seed):
     """In a child: runs property `name` for `examples` cases, one JSON line per case."""
@@ -1476,7 +1895,8 @@ def harness(cases_per_property, properties, hang_seconds=60):
                 n_here += 1
                 if rec["case"] not in ("accepted", "refused"):
                     findings[(name, rec["case"])].append(
-                        " ".join(f"{rec['label'][:200]} -> {rec['detail'][:200]}".split()))
+                        " ".join(f"{rec['label'][:200]} -> {rec['detail'][:200]}".split())
+                    )
             p.wait()
             err = p.stderr.read()
             done += max(n_here, 1)
@@ -1514,8 +1934,10 @@ def harness(cases_per_property, properties, hang_seconds=60):
     print(f"hangs: {totals['hang']}")
     print(f"invalid inputs accepted: {totals['invalid']}")
     print(f"accepted valid: {totals['accepted']}")
-    print(f"refusals: {refusals}; without the field named (or not ValueError/TypeError): {unnamed} "
-          f"({100.0 * unnamed / max(refusals, 1):.2f}%)")
+    print(
+        f"refusals: {refusals}; without the field named (or not ValueError/TypeError): {unnamed} "
+        f"({100.0 * unnamed / max(refusals, 1):.2f}%)"
+    )
     return totals
 
 

@@ -116,8 +116,15 @@ def test_recorder_samples_every_k_steps():
 
 @pytest.mark.parametrize(
     "field, value",
-    [("leg_swing_limit", 0.0), ("leg_swing_limit", math.pi / 2), ("leg_swing_limit", -0.2),
-     ("push_speed", -1.0), ("swing_speed", 0.0), ("leg_length", -0.01), ("standing_height", 0.5)],
+    [
+        ("leg_swing_limit", 0.0),
+        ("leg_swing_limit", math.pi / 2),
+        ("leg_swing_limit", -0.2),
+        ("push_speed", -1.0),
+        ("swing_speed", 0.0),
+        ("leg_length", -0.01),
+        ("standing_height", 0.5),
+    ],
 )
 def test_bad_leg_parameters_raise_value_error(field, value):
     with pytest.raises(ValueError, match=f"MillipedeParams.{field}"):
@@ -151,8 +158,13 @@ def test_sweep_run_takes_world_params_as_a_dict_or_json():
     world = {"dt": 0.004, "implicit_bending": True}
     a = gait.sweep_run({"foot_slip": "coulomb", "seconds": 3.0, "world": world}, 1)
     b = gait.sweep_run({"foot_slip": "coulomb", "seconds": 3.0, "world": json.dumps(world)}, 1)
-    direct = gait.run_gait(mp.MillipedeParams(foot_slip="coulomb"), seed=1, seconds=3.0,
-                           world=mp.WorldParams(dt=0.004, implicit_bending=True), every=round(0.01 / 0.004))
+    direct = gait.run_gait(
+        mp.MillipedeParams(foot_slip="coulomb"),
+        seed=1,
+        seconds=3.0,
+        world=mp.WorldParams(dt=0.004, implicit_bending=True),
+        every=round(0.01 / 0.004),
+    )
     assert a == b
     assert a["speed_bl_s"] == direct.summary["speed_body_lengths_per_s"]
     assert a != gait.sweep_run({"foot_slip": "coulomb", "seconds": 3.0, "dt": 0.004}, 1)  # the bending counted

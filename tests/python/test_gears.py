@@ -116,8 +116,7 @@ def test_a_brain_mode_shifts_gear():
 def test_gear_change_push_fast_push_recovers_within_three_cycles(seed):
     # measured (3 seeds): R never below 0.9 into the fast gear (0 cycles), 1.3-1.5 cycles
     # back to the push gear; measured duty 0.79 -> 0.49 -> 0.79
-    r = gait.gear_change_run(mp.MillipedeParams(**GEAR_LEGS), seed=seed,
-                             gears=((0.75, 8.0), (0.4, 8.0), (0.75, 8.0)))
+    r = gait.gear_change_run(mp.MillipedeParams(**GEAR_LEGS), seed=seed, gears=((0.75, 8.0), (0.4, 8.0), (0.75, 8.0)))
     assert all(c is not None and c <= 3.0 for c in r["recovery_cycles"]), r
     push, fast, back = r["stretches"]
     assert fast["duty"] < push["duty"] - 0.2 and back["duty"] > fast["duty"] + 0.2
@@ -134,8 +133,9 @@ def test_gear_change_with_the_default_legs():
 # --- parameters, state and specs ----------------------------------------------------------
 
 
-@pytest.mark.parametrize("field,value", [("wave", "sideways"), ("wave", "Direct"), ("pairing", "alternate"),
-                                         ("pairing", "")])
+@pytest.mark.parametrize(
+    "field,value", [("wave", "sideways"), ("wave", "Direct"), ("pairing", "alternate"), ("pairing", "")]
+)
 def test_wave_and_pairing_strings_are_checked_naming_field_and_value(field, value):
     with pytest.raises(ValueError, match=rf"MillipedeParams.{field} must be one of .*'{value}'"):
         mp.MillipedeParams(**{field: value})
@@ -151,10 +151,18 @@ def test_wave_and_pairing_must_be_strings(field):
         mp.MillipedeParams(**{field: 1})
 
 
-@pytest.mark.parametrize("field,value", [("sense_fraction", -0.1), ("sense_fraction", 1.0),
-                                         ("pair_window", 0.0), ("pair_window", 1.5),
-                                         ("antiphase_window", 0.0), ("antiphase_window", 0.5),
-                                         ("sense_fraction", math.nan)])
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("sense_fraction", -0.1),
+        ("sense_fraction", 1.0),
+        ("pair_window", 0.0),
+        ("pair_window", 1.5),
+        ("antiphase_window", 0.0),
+        ("antiphase_window", 0.5),
+        ("sense_fraction", math.nan),
+    ],
+)
 def test_new_numbers_are_range_checked(field, value):
     with pytest.raises(ValueError, match=rf"MillipedeParams.{field}"):
         mp.MillipedeParams(**{field: value})
@@ -162,8 +170,14 @@ def test_new_numbers_are_range_checked(field, value):
 
 def test_defaults_and_round_trips_of_the_new_fields():
     p = mp.MillipedeParams()
-    assert (p.wave, p.pairing, p.rule_swing_stall, p.sense_fraction, p.pair_window, p.antiphase_window) == \
-        ("direct", "in_phase", False, 0.0, 0.6, 0.05)
+    assert (p.wave, p.pairing, p.rule_swing_stall, p.sense_fraction, p.pair_window, p.antiphase_window) == (
+        "direct",
+        "in_phase",
+        False,
+        0.0,
+        0.6,
+        0.05,
+    )
     q = mp.MillipedeParams(wave="retrograde", pairing="antiphase", sense_fraction=0.5, rule_swing_stall=True)
     assert mp.MillipedeParams(**q.to_dict()) == q
     import pickle
@@ -217,13 +231,19 @@ def test_bullet_walks_the_centipede_and_a_fast_gear():
     # measured (28 s, seeds 0-1): centipede R 0.994-0.996, retrograde, lag +0.07,
     # |dphi_LR| 0.49; gear legs at nominal duty 0.4 (measured 0.42): R 0.98-0.99, direct
     world = mp.WorldParams(backend="bullet")
-    c = gait.run_gait(mp.MillipedeParams(wave="retrograde", pairing="antiphase"), seed=0, seconds=20.0,
-                      world=world, last_cycles=6).summary
+    c = gait.run_gait(
+        mp.MillipedeParams(wave="retrograde", pairing="antiphase"), seed=0, seconds=20.0, world=world, last_cycles=6
+    ).summary
     assert c["direction_left"] == "retrograde" and c["direction_right"] == "retrograde"
     assert min(c["R_left"], c["R_right"]) >= 0.9
     assert c["left_right_median_abs_phase"] >= 0.4
-    f = gait.run_gait(mp.MillipedeParams(push_speed=2.4, swing_speed=1.6, **GEAR_LEGS), seed=0, seconds=20.0,
-                      world=world, last_cycles=6).summary
+    f = gait.run_gait(
+        mp.MillipedeParams(push_speed=2.4, swing_speed=1.6, **GEAR_LEGS),
+        seed=0,
+        seconds=20.0,
+        world=world,
+        last_cycles=6,
+    ).summary
     assert f["direction_left"] == "direct" and min(f["R_left"], f["R_right"]) >= 0.9
     assert f["duty_factor"] < 0.5
 
@@ -252,6 +272,7 @@ def test_the_fastest_gear_walks_a_quarter_body_length_a_cycle(seed):
     def run(**over):
         p = {**GEAR_LEGS, **over}
         return gait.sweep_run({**p, "push_speed": 4.0 * 0.75, "swing_speed": 4.0 * 0.25, "seconds": 24.0}, seed)
+
     r = run()
     assert r["coherent"] and r["duty"] < 0.32 and r["coll_last"] <= 0.05, r
     assert r["speed_bl_cycle"] >= 0.24, r
@@ -261,11 +282,13 @@ def test_the_fastest_gear_walks_a_quarter_body_length_a_cycle(seed):
 def test_swing_heading_link_is_checked_and_one_is_the_front_link_bitwise():
     with pytest.raises(ValueError, match=r"MillipedeParams.swing_heading_link.*1.5"):
         mp.World().add_millipede(mp.MillipedeParams(swing_heading_link=1.5))
+
     def blob(**over):
         w = mp.World(mp.WorldParams(seed=2))
         w.add_millipede(mp.MillipedeParams(**over), random_legs=True, brain=False)
         w.step(2000)
         return np.array(w.millipedes[0].headings)
+
     assert np.array_equal(blob(), blob(swing_heading_link=1.0))
     assert not np.array_equal(blob(), blob(swing_heading_link=0.3))
 
@@ -280,6 +303,7 @@ def test_the_default_legs_hold_the_fastest_gear_with_the_gear_rules():
     def runs(**over):
         p = {**GEAR_RULES, **over, "push_speed": 4.0 * 0.73, "swing_speed": 4.0 * 0.27, "seconds": 24.0}
         return [gait.sweep_run(p, seed) for seed in range(4)]
+
     good = [r for r in runs() if r["coherent"]]
     assert len(good) >= 3
     assert all(r["duty"] < 0.33 and r["speed_bl_cycle"] >= 0.3 and r["coll_last"] <= 0.05 for r in good), good

@@ -99,8 +99,9 @@ def test_headings_from_positions_are_the_librarys():
     step, and after set_positions, are headings_from_positions' bit for bit (with previous=,
     the head and a vertical link keep theirs; without, they come from behind or in front)."""
     world = mp.World()
-    m = world.add_millipede(mp.MillipedeParams(segments=10, legs=False), position=(0.0, 0.0, 0.02), heading=0.3,
-                            brain=False)
+    m = world.add_millipede(
+        mp.MillipedeParams(segments=10, legs=False), position=(0.0, 0.0, 0.02), heading=0.3, brain=False
+    )
     rec = world.add_recorder(0, every=20)
     world.step(200)
     pos, live = np.array(m.positions), np.array(m.headings)
@@ -156,18 +157,43 @@ def test_bad_input_is_refused_naming_the_argument():
     ok = mp.leg_geometry(p, pos, psi, ang, st)
     assert ok[0].shape == (6, 2, 3) and np.isfinite(ok[1]).all()
     cases = [
-        (ValueError, r"positions must have shape \(N, 3\) or \(T, N, 3\) \[m\] \(got shape \(6, 2\)\)",
-         (p, pos[:, :2], psi, ang, st), {}),
-        (ValueError, r"positions must hold params.segments = 6 nodes \(got shape \(5, 3\)\)",
-         (p, pos[:5], psi[:5], ang[:5], st[:5]), {}),
-        (ValueError, r"headings must have shape \(6,\) to match positions \(6, 3\) \(got shape \(5,\)\)",
-         (p, pos, psi[:5], ang, st), {}),
-        (ValueError, r"angles must have shape \(2, 6, 2\) to match positions \(2, 6, 3\) \(got shape \(6, 2\)\)",
-         (p, np.stack([pos, pos]), np.stack([psi, psi]), ang, np.stack([st, st])), {}),
+        (
+            ValueError,
+            r"positions must have shape \(N, 3\) or \(T, N, 3\) \[m\] \(got shape \(6, 2\)\)",
+            (p, pos[:, :2], psi, ang, st),
+            {},
+        ),
+        (
+            ValueError,
+            r"positions must hold params.segments = 6 nodes \(got shape \(5, 3\)\)",
+            (p, pos[:5], psi[:5], ang[:5], st[:5]),
+            {},
+        ),
+        (
+            ValueError,
+            r"headings must have shape \(6,\) to match positions \(6, 3\) \(got shape \(5,\)\)",
+            (p, pos, psi[:5], ang, st),
+            {},
+        ),
+        (
+            ValueError,
+            r"angles must have shape \(2, 6, 2\) to match positions \(2, 6, 3\) \(got shape \(6, 2\)\)",
+            (p, np.stack([pos, pos]), np.stack([psi, psi]), ang, np.stack([st, st])),
+            {},
+        ),
         (ValueError, r"stance must have shape \(6, 2\)", (p, pos, psi, ang, st[:, :1]), {}),
-        (ValueError, r"headings\[3\] must be finite \(got nan\)", (p, pos, np.where(np.arange(6) == 3, np.nan, psi), ang, st), {}),
-        (ValueError, r"positions\[2, 1\] must be finite \(got inf\)",
-         (p, np.where((np.arange(6) == 2)[:, None] & (np.arange(3) == 1), np.inf, pos), psi, ang, st), {}),
+        (
+            ValueError,
+            r"headings\[3\] must be finite \(got nan\)",
+            (p, pos, np.where(np.arange(6) == 3, np.nan, psi), ang, st),
+            {},
+        ),
+        (
+            ValueError,
+            r"positions\[2, 1\] must be finite \(got inf\)",
+            (p, np.where((np.arange(6) == 2)[:, None] & (np.arange(3) == 1), np.inf, pos), psi, ang, st),
+            {},
+        ),
         (ValueError, r"stance must hold bools \(or only the integers 0 and 1\)", (p, pos, psi, ang, st * 2), {}),
         (TypeError, r"stance must be an array of bools, not of dtype float64", (p, pos, psi, ang, st * 1.0), {}),
         (TypeError, r"angles must be an array of real numbers", (p, pos, psi, ang.astype(bool), st), {}),
@@ -187,7 +213,9 @@ def test_bad_input_is_refused_naming_the_argument():
     with pytest.raises(TypeError, match=r"positions must be an array of real numbers"):
         mp.headings_from_positions("head")
     # an empty batch is fine
-    h, f = mp.leg_geometry(p, np.zeros((0, 6, 3)), np.zeros((0, 6)), np.zeros((0, 6, 2)), np.zeros((0, 6, 2), dtype=bool))
+    h, f = mp.leg_geometry(
+        p, np.zeros((0, 6, 3)), np.zeros((0, 6)), np.zeros((0, 6, 2)), np.zeros((0, 6, 2), dtype=bool)
+    )
     assert h.shape == f.shape == (0, 6, 2, 3)
 
 
@@ -201,9 +229,11 @@ def test_the_stub_documents_them_as_the_module_does():
         doc = inspect.cleandoc(f.__doc__).partition("\n")[2].strip()
         assert ast.get_docstring(node) == doc
         signature = f.__doc__.partition("\n")[0]  # pybind11's: name(arg: type[ = default], ...) -> type
-        inside = signature[len(f.__name__) + 1:signature.rindex(") ->")]
+        inside = signature[len(f.__name__) + 1 : signature.rindex(") ->")]
         runtime = [(a.split(":")[0], a.partition(" = ")[2] or None) for a in inside.split(", ")]
-        defaults = [None] * (len(node.args.args) - len(node.args.defaults)) + [ast.unparse(d) for d in node.args.defaults]
+        defaults = [None] * (len(node.args.args) - len(node.args.defaults)) + [
+            ast.unparse(d) for d in node.args.defaults
+        ]
         assert runtime == [(a.arg, d) for a, d in zip(node.args.args, defaults)]
     assert "leg_geometry" in mp.__all__ and "headings_from_positions" in mp.__all__
 

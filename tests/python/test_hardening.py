@@ -7,8 +7,6 @@ segfault run in a subprocess where that could hide nothing: the subprocess must 
 from __future__ import annotations
 
 import math
-import pickle
-import signal
 import subprocess
 import sys
 import textwrap
@@ -34,6 +32,7 @@ def walker(seed=0, **kw):
 
 
 # --- crashes -------------------------------------------------------------------------
+
 
 def test_d1_nan_on_a_height_field_is_refused_not_a_wild_read():
     r = run_isolated("""
@@ -87,9 +86,15 @@ def test_d4_a_second_thread_stepping_one_world_is_refused_and_the_world_is_whole
     def other():
         while not w.stepping:
             time.sleep(1e-4)
-        for call in (lambda: w.step(1), lambda: w.set_state(w_blob), lambda: w.add_food((0.1, 0.1)),
-                     lambda: m.set_positions(m.positions.copy()), lambda: rec.positions, lambda: w.food,
-                     lambda: w.get_state()):
+        for call in (
+            lambda: w.step(1),
+            lambda: w.set_state(w_blob),
+            lambda: w.add_food((0.1, 0.1)),
+            lambda: m.set_positions(m.positions.copy()),
+            lambda: rec.positions,
+            lambda: w.food,
+            lambda: w.get_state(),
+        ):
             try:
                 call()
             except mp.WorldInUseError as e:
@@ -139,7 +144,7 @@ def test_d5_a_blob_with_a_nan_position_is_refused_naming_it():
     x0 = np.float64(m.positions[0, 0]).tobytes()
     at = bytes(blob).find(x0)
     assert at > 0
-    blob[at:at + 8] = np.float64(np.nan).tobytes()
+    blob[at : at + 8] = np.float64(np.nan).tobytes()
     blob[-4:] = crc32c(bytes(blob[:-4])).to_bytes(4, "little")
     with pytest.raises(ValueError, match=r"millipede 0: positions\[0\] is nan in the blob: must be finite"):
         w.set_state(bytes(blob))
@@ -228,11 +233,21 @@ def test_the_blob_checksum_is_crc32c():
 
 # --- bad data silently accepted --------------------------------------------------------
 
-@pytest.mark.parametrize("field,value", [
-    ("segment_length", 1e308), ("segment_length", 11.0), ("segment_mass", 1e6), ("spring_stiffness", 1e300),
-    ("leg_length", 1e300), ("push_speed", 1e9), ("antenna_length", 1e200), ("smell_range", 1e30),
-    ("segments", 10**6 + 1),
-])
+
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("segment_length", 1e308),
+        ("segment_length", 11.0),
+        ("segment_mass", 1e6),
+        ("spring_stiffness", 1e300),
+        ("leg_length", 1e300),
+        ("push_speed", 1e9),
+        ("antenna_length", 1e200),
+        ("smell_range", 1e30),
+        ("segments", 10**6 + 1),
+    ],
+)
 def test_d7_d15_physical_ranges_have_upper_bounds(field, value):
     with pytest.raises(ValueError, match=rf"MillipedeParams\.{field} must be in"):
         mp.MillipedeParams(**{field: value})
@@ -268,12 +283,15 @@ def test_d8_a_nan_objective_from_a_mode_is_refused_and_rolled_back():
     assert w.get_state() == before
 
 
-@pytest.mark.parametrize("call", [
-    lambda w, m: m.set_positions(m.positions.astype(np.complex128)),
-    lambda w, m: m.set_velocities(np.zeros((m.segments, 3), dtype=np.complex64)),
-    lambda w, m: m.set_positions(np.ones((m.segments, 3), dtype=bool)),
-    lambda w, m: m.set_positions(np.full((m.segments, 3), "1.0")),
-])
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda w, m: m.set_positions(m.positions.astype(np.complex128)),
+        lambda w, m: m.set_velocities(np.zeros((m.segments, 3), dtype=np.complex64)),
+        lambda w, m: m.set_positions(np.ones((m.segments, 3), dtype=bool)),
+        lambda w, m: m.set_positions(np.full((m.segments, 3), "1.0")),
+    ],
+)
 def test_d10_complex_bool_and_text_arrays_are_refused(call):
     w, m = walker()
     before = w.get_state()
@@ -311,14 +329,27 @@ def test_d11_control_period_is_bounded_and_the_brain_ticks_at_it():
     assert ticks == [0.0]  # one tick at t = 0, the next a million seconds on
 
 
-@pytest.mark.parametrize("mode,missing", [
-    (object(), "wants_control"),
-    (type("M", (), {"name": "m", "priority": 1, "wants_control": lambda s, p: True})(), "control"),
-    (type("M", (), {"name": 3, "priority": 1, "wants_control": lambda s, p: True,
-                    "control": lambda s, p, b: None})(), "name"),
-    (type("M", (), {"name": "m", "priority": "high", "wants_control": lambda s, p: True,
-                    "control": lambda s, p, b: None})(), "priority"),
-])
+@pytest.mark.parametrize(
+    "mode,missing",
+    [
+        (object(), "wants_control"),
+        (type("M", (), {"name": "m", "priority": 1, "wants_control": lambda s, p: True})(), "control"),
+        (
+            type(
+                "M", (), {"name": 3, "priority": 1, "wants_control": lambda s, p: True, "control": lambda s, p, b: None}
+            )(),
+            "name",
+        ),
+        (
+            type(
+                "M",
+                (),
+                {"name": "m", "priority": "high", "wants_control": lambda s, p: True, "control": lambda s, p, b: None},
+            )(),
+            "priority",
+        ),
+    ],
+)
 def test_d12_add_brain_mode_checks_the_mode_when_it_is_added(mode, missing):
     w = mp.World()
     m = w.add_millipede(mp.MillipedeParams(segments=4))
@@ -359,6 +390,7 @@ def test_d13_a_failed_step_restores_the_random_stream():
 
 # --- memory and limits -------------------------------------------------------------------
 
+
 def test_d14_a_short_blob_claiming_huge_counts_is_refused_without_sizing_anything():
     r = run_isolated("""
         import resource, millipede as mp
@@ -387,28 +419,32 @@ def test_d16_a_recorder_too_large_to_reserve_names_its_size():
 
 # --- weak errors ---------------------------------------------------------------------------
 
-@pytest.mark.parametrize("call,exc,field", [
-    (lambda w, m: w.add_millipede(position="ab"), TypeError, "position"),
-    (lambda w, m: w.add_millipede(position=(0.0, "a")), TypeError, r"position\[1\]"),
-    (lambda w, m: w.add_millipede(position=(0.0, 10**400)), ValueError, r"position\[1\]"),
-    (lambda w, m: w.add_millipede(heading="north"), TypeError, "heading"),
-    (lambda w, m: w.add_food(position=(1.0,)), ValueError, "position"),
-    (lambda w, m: w.add_food(position=(0.0, 0.0), amount="lots"), TypeError, "amount"),
-    (lambda w, m: w.step(2**63), ValueError, "World.step: n"),
-    (lambda w, m: w.step(-1), ValueError, "World.step: n"),
-    (lambda w, m: w.step(1.5), TypeError, "World.step: n"),
-    (lambda w, m: w.step("10"), TypeError, "World.step: n"),
-    (lambda w, m: w.run(float("nan")), ValueError, "seconds"),
-    (lambda w, m: w.run(-1.0), ValueError, "seconds"),
-    (lambda w, m: m.set_pinned(2**31), ValueError, "node"),
-    (lambda w, m: m.set_pinned(-1), ValueError, "node"),
-    (lambda w, m: m.is_pinned(True), TypeError, "node"),
-    (lambda w, m: m.set_objective_turn(1j), TypeError, "angle"),
-    (lambda w, m: w.set_state("not bytes"), TypeError, "state"),
-    (lambda w, m: w.add_recorder(millipede=2**40), ValueError, "millipede"),
-    (lambda w, m: w.set_height_field([[0.0, 0.0], [0.0]], 0.1), ValueError, "height_field.heights"),
-    (lambda w, m: w.ground_height_at("0", 0.0), TypeError, "x"),
-])
+
+@pytest.mark.parametrize(
+    "call,exc,field",
+    [
+        (lambda w, m: w.add_millipede(position="ab"), TypeError, "position"),
+        (lambda w, m: w.add_millipede(position=(0.0, "a")), TypeError, r"position\[1\]"),
+        (lambda w, m: w.add_millipede(position=(0.0, 10**400)), ValueError, r"position\[1\]"),
+        (lambda w, m: w.add_millipede(heading="north"), TypeError, "heading"),
+        (lambda w, m: w.add_food(position=(1.0,)), ValueError, "position"),
+        (lambda w, m: w.add_food(position=(0.0, 0.0), amount="lots"), TypeError, "amount"),
+        (lambda w, m: w.step(2**63), ValueError, "World.step: n"),
+        (lambda w, m: w.step(-1), ValueError, "World.step: n"),
+        (lambda w, m: w.step(1.5), TypeError, "World.step: n"),
+        (lambda w, m: w.step("10"), TypeError, "World.step: n"),
+        (lambda w, m: w.run(float("nan")), ValueError, "seconds"),
+        (lambda w, m: w.run(-1.0), ValueError, "seconds"),
+        (lambda w, m: m.set_pinned(2**31), ValueError, "node"),
+        (lambda w, m: m.set_pinned(-1), ValueError, "node"),
+        (lambda w, m: m.is_pinned(True), TypeError, "node"),
+        (lambda w, m: m.set_objective_turn(1j), TypeError, "angle"),
+        (lambda w, m: w.set_state("not bytes"), TypeError, "state"),
+        (lambda w, m: w.add_recorder(millipede=2**40), ValueError, "millipede"),
+        (lambda w, m: w.set_height_field([[0.0, 0.0], [0.0]], 0.1), ValueError, "height_field.heights"),
+        (lambda w, m: w.ground_height_at("0", 0.0), TypeError, "x"),
+    ],
+)
 def test_d17_d18_errors_name_the_argument(call, exc, field):
     w, m = walker()
     with pytest.raises(exc, match=field + " .*(must|out of the range)"):
@@ -459,6 +495,7 @@ def test_d20_ctrl_c_stops_a_long_step_at_a_step_boundary():
 
 
 # --- what the fuzzer found after the fixes (N4-N6 of docs/reliability.md) --------------------
+
 
 def test_n4_a_mode_whose_name_is_not_valid_text_is_refused_naming_it():
     class Bad(mp.BrainMode):

@@ -9,7 +9,6 @@ import pytest
 import millipede as mp
 from millipede import meshes
 
-
 TRI = np.array([[0, 1, 2]])
 V3 = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]])
 
@@ -161,8 +160,12 @@ def test_load_obj_reads_polygons_and_names_a_bad_index(tmp_path):
     obj = tmp_path / "cube.obj"
     corners = [(x, y, z) for z in (-1, 1) for y in (-1, 1) for x in (-1, 1)]
     faces = ["1 3 4 2", "5 6 8 7", "1 2 6 5", "3 7 8 4", "1 5 7 3", "2 4 8 6"]  # quads, 1-based
-    obj.write_text("# a cube\n" + "".join(f"v {x} {y} {z}\n" for x, y, z in corners) + "vn 0 0 1\n"
-                   + "".join(f"f {' '.join(i + '/1/1' for i in f.split())}\n" for f in faces))
+    obj.write_text(
+        "# a cube\n"
+        + "".join(f"v {x} {y} {z}\n" for x, y, z in corners)
+        + "vn 0 0 1\n"
+        + "".join(f"f {' '.join(i + '/1/1' for i in f.split())}\n" for f in faces)
+    )
     m = meshes.load_obj(obj, scale=0.02, offset=(0.1, 0.0, 0.02))
     assert m.triangles.shape == (12, 3)
     box = mp.Box(center=(0.1, 0.0, 0.02), half_extents=(0.02, 0.02, 0.02))
@@ -256,10 +259,12 @@ def test_shapes_pickle_for_worker_processes():
     import pickle
 
     rng = np.random.default_rng(9)
-    shapes = [mp.Box(center=(0.1, 0.2, 0.03), half_extents=(0.01, 0.02, 0.03), yaw=0.4),
-              mp.Sphere(center=(0.0, -0.1, 0.01), radius=0.02),
-              mp.Cylinder(center=(0.3, 0.0, 0.02), radius=0.01, height=0.04),
-              meshes.rock((0.2, 0.1, 0.01), 0.03, rng)]
+    shapes = [
+        mp.Box(center=(0.1, 0.2, 0.03), half_extents=(0.01, 0.02, 0.03), yaw=0.4),
+        mp.Sphere(center=(0.0, -0.1, 0.01), radius=0.02),
+        mp.Cylinder(center=(0.3, 0.0, 0.02), radius=0.01, height=0.04),
+        meshes.rock((0.2, 0.1, 0.01), 0.03, rng),
+    ]
     for s in shapes:
         back = pickle.loads(pickle.dumps(s))
         assert type(back) is type(s) and repr(back) == repr(s)

@@ -71,8 +71,7 @@ def test_reprs_are_short(rec):
     w = scenes.forage()
     r = w.add_recorder(0)
     w.run(0.2)
-    for obj in (rec, rec.tracks[0], w, w.millipedes[0], r, w.millipedes[0].energy(),
-                mp.rollout([w], steps=20)):
+    for obj in (rec, rec.tracks[0], w, w.millipedes[0], r, w.millipedes[0].energy(), mp.rollout([w], steps=20)):
         text = repr(obj)
         assert len(text) < 300 and "0x" not in text and "array(" not in text, text
     assert "30 obstacles" in repr(w) and "samples" in repr(r)

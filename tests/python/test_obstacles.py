@@ -34,11 +34,15 @@ def test_signed_distance():
 def test_signed_distances_are_signed_distance_row_by_row():
     rng = np.random.default_rng(5)
     points = rng.uniform(-0.2, 0.2, (400, 3))
-    shapes = [mp.Box(center=(0.0, 0.01, 0.02), half_extents=(0.05, 0.03, 0.02), yaw=0.3),
-              mp.Sphere(center=(0.01, 0.0, 0.0), radius=0.05),
-              mp.Cylinder(center=(0.0, 0.0, 0.02), radius=0.04, height=0.05),
-              mp.Mesh(vertices=[[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]],
-                      triangles=[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])]
+    shapes = [
+        mp.Box(center=(0.0, 0.01, 0.02), half_extents=(0.05, 0.03, 0.02), yaw=0.3),
+        mp.Sphere(center=(0.01, 0.0, 0.0), radius=0.05),
+        mp.Cylinder(center=(0.0, 0.0, 0.02), radius=0.04, height=0.05),
+        mp.Mesh(
+            vertices=[[0, 0, 0], [0.1, 0, 0], [0, 0.1, 0], [0, 0, 0.1]],
+            triangles=[[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
+        ),
+    ]
     for shape in shapes:
         d, n = mp.signed_distances(shape, points)
         assert d.shape == (400,) and n.shape == (400, 3)
@@ -85,7 +89,6 @@ def _round_the_wall(seed, dt):
 
     w = scenes.wall(seed, dt)  # a 16 cm wall across its path, the food 20 cm behind it
     m, wall = w.millipedes[0], w.obstacles[0]
-    radius = m.params.body_width / 2
     s = np.linspace(0.0, 1.0, 9)
     r = dict(touched=False, backed=False, modes=set(), round_it=False, node_worst=np.inf, leg_worst=np.inf)
     for _ in range(1200):
@@ -142,8 +145,9 @@ def test_legs_never_enter_spheres_sunk_in_the_ground_beside_the_path(offset):
         m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
         # (from 6 cm ahead of the head: none overlaps a leg of the random start, which
         # would put that leg inside from the first step and fling the body aside)
-        spheres = [mp.Sphere(center=(x, -(0.031 + footprint - offset), zc), radius=r)
-                   for x in np.arange(0.06, 0.6, 0.06)]
+        spheres = [
+            mp.Sphere(center=(x, -(0.031 + footprint - offset), zc), radius=r) for x in np.arange(0.06, 0.6, 0.06)
+        ]
         for sphere in spheres:
             w.add_obstacle(sphere)
         closest = np.inf
@@ -176,8 +180,11 @@ def _head_step(dt, gap=None, speed=1.0):
     if gap is not None:
         r = m.params.body_width / 2
         centre = x[0] + (r + gap + 0.01) * ahead
-        w.add_obstacle(mp.Box(center=(centre[0], centre[1], 0.05), half_extents=(0.01, 0.1, 0.05),
-                              yaw=math.atan2(ahead[1], ahead[0])))
+        w.add_obstacle(
+            mp.Box(
+                center=(centre[0], centre[1], 0.05), half_extents=(0.01, 0.1, 0.05), yaw=math.atan2(ahead[1], ahead[0])
+            )
+        )
     v = np.zeros_like(x)
     v[0] = speed * ahead
     m.set_velocities(v)

@@ -12,8 +12,10 @@ import millipede as mp
 def test_two_node_spring_frequency(integrator):
     k, m, dt = 40.0, 0.002, 1e-5
     w = mp.World(mp.WorldParams(dt=dt, integrator=integrator, gravity=0.0, ground=False))
-    body = w.add_millipede(mp.MillipedeParams(legs=False, segments=2, segment_mass=m, spring_stiffness=k, spring_damping=0.0),
-                           position=(0, 0, 1))
+    body = w.add_millipede(
+        mp.MillipedeParams(legs=False, segments=2, segment_mass=m, spring_stiffness=k, spring_damping=0.0),
+        position=(0, 0, 1),
+    )
     x = np.array(body.positions)
     x[1, 0] -= 1e-3
     body.set_positions(x)

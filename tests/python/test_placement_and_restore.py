@@ -17,6 +17,7 @@ needs_bullet = pytest.mark.skipif("bullet" not in mp.backends(), reason="this bu
 
 # --- placements ---------------------------------------------------------------------------
 
+
 def test_a_millipede_placed_into_a_box_is_refused_naming_the_box_and_nothing_changes():
     w = mp.World(mp.WorldParams(seed=1))
     w.add_obstacle(mp.Sphere(center=(0.3, 0.3, 0.0), radius=0.01))
@@ -31,10 +32,13 @@ def test_a_millipede_placed_into_a_box_is_refused_naming_the_box_and_nothing_cha
     assert len(w.millipedes) == 1
 
 
-@pytest.mark.parametrize("shape", [
-    mp.Sphere(center=(-0.1, 0.0, 0.0), radius=0.03),
-    mp.Cylinder(center=(-0.1, 0.0, 0.0), radius=0.02, height=0.1),
-])
+@pytest.mark.parametrize(
+    "shape",
+    [
+        mp.Sphere(center=(-0.1, 0.0, 0.0), radius=0.03),
+        mp.Cylinder(center=(-0.1, 0.0, 0.0), radius=0.02, height=0.1),
+    ],
+)
 def test_a_millipede_placed_through_a_sphere_or_cylinder_is_refused(shape):
     w = mp.World(mp.WorldParams())
     w.add_obstacle(shape)
@@ -45,8 +49,22 @@ def test_a_millipede_placed_through_a_sphere_or_cylinder_is_refused(shape):
 def test_a_millipede_placed_inside_a_closed_mesh_is_refused():
     w = mp.World(mp.WorldParams())
     v = np.array([[x, y, z] for x in (-0.2, 0.05) for y in (-0.05, 0.05) for z in (-0.01, 0.05)], dtype=float)
-    f = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-                  [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
+    f = np.array(
+        [
+            [0, 1, 3],
+            [0, 3, 2],
+            [4, 6, 7],
+            [4, 7, 5],
+            [0, 4, 5],
+            [0, 5, 1],
+            [2, 3, 7],
+            [2, 7, 6],
+            [0, 2, 6],
+            [0, 6, 4],
+            [1, 5, 7],
+            [1, 7, 3],
+        ]
+    )
     w.add_obstacle(mp.Mesh(vertices=v, triangles=f))
     with pytest.raises(ValueError, match=r"obstacle 0 \(a mesh\)"):
         w.add_millipede(mp.MillipedeParams(segments=5))
@@ -62,9 +80,11 @@ def test_a_node_that_only_touches_an_obstacle_is_a_contact_not_refused():
 
 
 def test_a_loaded_scenario_with_a_spawn_inside_an_obstacle_is_refused_naming_it():
-    spec = {"world": {"seed": 0},
-            "obstacles": [{"kind": "box", "center": [-0.05, 0.0, 0.01], "half_extents": [0.03, 0.03, 0.03]}],
-            "millipedes": [{"random_legs": True}]}
+    spec = {
+        "world": {"seed": 0},
+        "obstacles": [{"kind": "box", "center": [-0.05, 0.0, 0.01], "half_extents": [0.03, 0.03, 0.03]}],
+        "millipedes": [{"random_legs": True}],
+    }
     with pytest.raises(ValueError, match=r"millipedes\[0\].*obstacle 0 \(a box\)"):
         mp.from_spec(spec)
 
@@ -84,6 +104,7 @@ def test_a_fresh_world_starts_at_rest_energy():
 
 # --- Bullet at size -------------------------------------------------------------------------
 
+
 @needs_bullet
 @pytest.mark.slow
 def test_bullet_steps_a_body_of_ten_thousand_sections():
@@ -101,8 +122,11 @@ def test_bullet_steps_a_body_of_ten_thousand_sections():
 def test_bullet_refuses_a_body_past_its_limit_before_anything_changes():
     w = mp.World(mp.WorldParams(backend="bullet"))
     before = w.get_state()
-    with pytest.raises(ValueError, match=r"MillipedeParams.segments must be at most 20000 under WorldParams.backend "
-                                         r"'bullet'.*\(got 20001\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"MillipedeParams.segments must be at most 20000 under WorldParams.backend "
+        r"'bullet'.*\(got 20001\)",
+    ):
         w.add_millipede(mp.MillipedeParams(segments=20001))
     assert len(w.millipedes) == 0 and w.get_state() == before
     # the native backend takes it
@@ -110,6 +134,7 @@ def test_bullet_refuses_a_body_past_its_limit_before_anything_changes():
 
 
 # --- the blob -------------------------------------------------------------------------------
+
 
 def _crc32c(data: bytes) -> int:
     crc = 0xFFFFFFFF
@@ -132,18 +157,19 @@ def test_a_blob_whose_step_count_would_wrap_is_refused():
     assert blob.count(packed) == 1
     # the step count forged to 2^63 - 1 and the checksum fixed up: the count is refused
     i = blob.index(packed)
-    forged = blob[:i] + struct.pack("<q", 2**63 - 1) + blob[i + 8:-4]
+    forged = blob[:i] + struct.pack("<q", 2**63 - 1) + blob[i + 8 : -4]
     forged += struct.pack("<I", _crc32c(forged))
     with pytest.raises(ValueError, match="step count 9223372036854775807 is negative or too large"):
         w.set_state(forged)
     assert w.step_count == 3
     # 2^62 steps, the most a call can count, is taken
-    ok = blob[:i] + struct.pack("<q", 2**62) + blob[i + 8:-4]
+    ok = blob[:i] + struct.pack("<q", 2**62) + blob[i + 8 : -4]
     w.set_state(ok + struct.pack("<I", _crc32c(ok)))
     assert w.step_count == 2**62
 
 
 # --- what the API accepts stays restorable ---------------------------------------------------
+
 
 def _restores(w):
     blob = w.get_state()
@@ -162,14 +188,17 @@ def test_a_fast_gear_of_fast_legs_restores():
     _restores(w)
 
 
-CALLS = st.lists(st.one_of(
-    st.tuples(st.just("gear"), st.floats(0.2, 0.85)),
-    st.tuples(st.just("turn"), st.floats(-3.0, 3.0)),
-    st.tuples(st.just("backward"), st.booleans()),
-    st.tuples(st.just("step"), st.integers(0, 40)),
-    st.tuples(st.just("food"), st.floats(-0.3, 0.3)),
-    st.tuples(st.just("velocity"), st.floats(-0.05, 0.05)),
-), max_size=8)
+CALLS = st.lists(
+    st.one_of(
+        st.tuples(st.just("gear"), st.floats(0.2, 0.85)),
+        st.tuples(st.just("turn"), st.floats(-3.0, 3.0)),
+        st.tuples(st.just("backward"), st.booleans()),
+        st.tuples(st.just("step"), st.integers(0, 40)),
+        st.tuples(st.just("food"), st.floats(-0.3, 0.3)),
+        st.tuples(st.just("velocity"), st.floats(-0.05, 0.05)),
+    ),
+    max_size=8,
+)
 
 
 @settings(max_examples=25, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
@@ -177,8 +206,9 @@ CALLS = st.lists(st.one_of(
 def test_any_accepted_sequence_of_calls_restores(push, swing, calls, brain):
     w = mp.World(mp.WorldParams(seed=3))
     try:
-        m = w.add_millipede(mp.MillipedeParams(segments=6, push_speed=push, swing_speed=swing), random_legs=True,
-                            brain=brain)
+        m = w.add_millipede(
+            mp.MillipedeParams(segments=6, push_speed=push, swing_speed=swing), random_legs=True, brain=brain
+        )
     except ValueError:
         return
     for name, v in calls:

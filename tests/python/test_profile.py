@@ -78,8 +78,9 @@ def test_profile_counts_the_steps_solved_again_for_speculative_contacts():
     open_field.profiling = True
     open_field.step(500)
     assert open_field.profile.resolves == 0
-    w = scenes.forage(obstacles=16, food=8, half_size=0.3, seed=4, dt=0.012,
-                      world=mp.WorldParams(implicit_bending=True))
+    w = scenes.forage(
+        obstacles=16, food=8, half_size=0.3, seed=4, dt=0.012, world=mp.WorldParams(implicit_bending=True)
+    )
     w.profiling = True
     w.step(1500)
     p = w.profile

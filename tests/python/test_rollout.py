@@ -38,8 +38,11 @@ def test_controls_are_bitwise_those_of_each_world_alone_on_any_thread_count():
     n, total = 6, 305  # not a multiple of the 10-step tick: the last tick is shorter
     ticks = 31
     rng = np.random.default_rng(1)
-    controls = {"turn": rng.uniform(-1, 1, (n, ticks)), "gear": rng.uniform(0.3, 0.8, (n, ticks)),
-                "backward": rng.uniform(0, 1, (n, ticks)) < 0.2}
+    controls = {
+        "turn": rng.uniform(-1, 1, (n, ticks)),
+        "gear": rng.uniform(0.3, 0.8, (n, ticks)),
+        "backward": rng.uniform(0, 1, (n, ticks)) < 0.2,
+    }
     controls["turn"][:, ::3] = np.nan  # NaN: unchanged
     runs = []
     for threads in (1, 2):
@@ -127,18 +130,25 @@ def test_worlds_with_different_segments_are_padded():
     assert np.isnan(r.positions[0, :, 8:]).all() and not np.isnan(r.positions[1]).any()
 
 
-@pytest.mark.parametrize("kwargs, error, match", [
-    (dict(steps=10, seconds=1.0), ValueError, "exactly one of seconds and steps"),
-    (dict(steps=10, every=15), ValueError, "every must be a multiple"),
-    (dict(steps=10, controls={"gear": [[0.9]]}), ValueError, r"controls\['gear'\]\[0, 0\] must be a duty"),
-    (dict(steps=10, controls={"speed": [[1.0]]}), ValueError, "unknown key 'speed'"),
-    (dict(steps=30, controls={"turn": np.zeros((2, 2))}), ValueError, r"shape \(worlds, ticks\) = \(2, 3\)"),
-    (dict(steps=10, policy=lambda o: {"gear": 2.0}), ValueError, r"policy's 'gear'\[0\] must be a duty.* at tick 0"),
-    (dict(steps=10, policy=lambda o: 3), TypeError, "policy must return a dict"),
-    (dict(steps=10, policy=3), TypeError, "policy must be callable"),
-    (dict(steps=10, threads=0), ValueError, "threads"),
-    (dict(steps=-1), ValueError, "steps"),
-])
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        (dict(steps=10, seconds=1.0), ValueError, "exactly one of seconds and steps"),
+        (dict(steps=10, every=15), ValueError, "every must be a multiple"),
+        (dict(steps=10, controls={"gear": [[0.9]]}), ValueError, r"controls\['gear'\]\[0, 0\] must be a duty"),
+        (dict(steps=10, controls={"speed": [[1.0]]}), ValueError, "unknown key 'speed'"),
+        (dict(steps=30, controls={"turn": np.zeros((2, 2))}), ValueError, r"shape \(worlds, ticks\) = \(2, 3\)"),
+        (
+            dict(steps=10, policy=lambda o: {"gear": 2.0}),
+            ValueError,
+            r"policy's 'gear'\[0\] must be a duty.* at tick 0",
+        ),
+        (dict(steps=10, policy=lambda o: 3), TypeError, "policy must return a dict"),
+        (dict(steps=10, policy=3), TypeError, "policy must be callable"),
+        (dict(steps=10, threads=0), ValueError, "threads"),
+        (dict(steps=-1), ValueError, "steps"),
+    ],
+)
 def test_bad_arguments_are_named(kwargs, error, match):
     with pytest.raises(error, match=match):
         mp.rollout(forage_worlds(2), **kwargs)
@@ -159,4 +169,4 @@ def test_bad_worlds_are_named():
 def test_observation_names_its_fields():
     obs = Observation(0, forage_worlds(1), [w.millipedes[0] for w in forage_worlds(1)])
     with pytest.raises(AttributeError, match="food_bearing"):
-        obs.food_angle
+        _ = obs.food_angle

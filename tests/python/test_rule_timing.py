@@ -9,8 +9,9 @@ import millipede as mp
 from millipede import analysis, gait
 
 
-@pytest.mark.parametrize("field, default, other", [("rule_timing", "start", "midstep"),
-                                                   ("foot_slip", "motor", "coulomb")])
+@pytest.mark.parametrize(
+    "field, default, other", [("rule_timing", "start", "midstep"), ("foot_slip", "motor", "coulomb")]
+)
 def test_named_choices_default_and_are_checked_by_name(field, default, other):
     # the law-like options of MillipedeParams taken by name (foot_slip: test_foot_slip.py)
     assert getattr(mp.MillipedeParams(), field) == default

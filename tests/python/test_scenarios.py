@@ -27,8 +27,9 @@ def busy_world() -> mp.World:
     w.add_food((0.2, 0.1), amount=2.0)
     w.add_food((0.05, 0.0))
     w.add_millipede(mp.MillipedeParams(segments=12), position=(0.0, 0.0, 0.02), heading=0.4)
-    m = w.add_millipede(mp.MillipedeParams(segments=8, push_speed=1.2), position=(-0.2, -0.1), random_legs=True,
-                        brain=False)
+    m = w.add_millipede(
+        mp.MillipedeParams(segments=8, push_speed=1.2), position=(-0.2, -0.1), random_legs=True, brain=False
+    )
     m.set_pinned(7)
     return w
 
@@ -111,18 +112,18 @@ def test_python_brain_modes_have_no_spec():
     "text, match",
     [
         ("[world]\ndtt = 0.001\n", r"bad\.toml: world\.dtt: unknown key"),
-        ("[world]\ndt = \"fast\"\n", r"bad\.toml: world\.dt: expected a number, got str 'fast'"),
+        ('[world]\ndt = "fast"\n', r"bad\.toml: world\.dt: expected a number, got str 'fast'"),
         ("[world]\ndt = -0.001\n", r"bad\.toml: world: WorldParams\.dt must be"),
         ("[[millipedes]]\nparams = {segments = 2.5}\n", r"millipedes\[0\]\.params\.segments: expected an integer"),
         ("[[millipedes]]\nheight = -0.01\n", r"millipedes\[0\]\.height: expected a number >= 0"),
         ("[[millipedes]]\nbrain = 1\n", r"millipedes\[0\]\.brain: expected true or false"),
         ("[[food]]\nposition = [0.1]\n", r"food\[0\]\.position: expected a list of 2 numbers"),
         ("[[food]]\nposition = [0.1, 0.0]\namount = -1.0\n", r"food\[0\]\.amount: expected a number > 0"),
-        ("[[obstacles]]\nkind = \"box\"\ncenter = [0, 0, 0]\n", r"obstacles\[0\]\.half_extents: missing"),
-        ("[[obstacles]]\nkind = \"sphere\"\ncenter = [0, 0, 0]\nradius = -1.0\n", r"obstacles\[0\]: .*radius"),
-        ("[[obstacles]]\nkind = \"blob\"\n", r"obstacles\[0\]\.kind: expected one of box"),
-        ("[[obstacles]]\nkind = \"obj\"\npath = \"log.obj\"\n", r"obstacles\[0\]\.path: no such file"),
-        ("colour = \"red\"\n", r"bad\.toml: colour: unknown key"),
+        ('[[obstacles]]\nkind = "box"\ncenter = [0, 0, 0]\n', r"obstacles\[0\]\.half_extents: missing"),
+        ('[[obstacles]]\nkind = "sphere"\ncenter = [0, 0, 0]\nradius = -1.0\n', r"obstacles\[0\]: .*radius"),
+        ('[[obstacles]]\nkind = "blob"\n', r"obstacles\[0\]\.kind: expected one of box"),
+        ('[[obstacles]]\nkind = "obj"\npath = "log.obj"\n', r"obstacles\[0\]\.path: no such file"),
+        ('colour = "red"\n', r"bad\.toml: colour: unknown key"),
         ("[world\ndt = 1\n", r"bad\.toml: not valid TOML"),
         ("[run]\nseconds = -5.0\n", r"run\.seconds: expected a number >= 0"),
     ],
@@ -160,8 +161,18 @@ def test_recording_saves_and_loads_npz_and_h5_with_every_channel(tmp_path):
         path = rec.save(tmp_path / name)
         back = mp.Recording.load(path)
         assert back.spec == rec.spec and back.food_total == 1
-        for channel in ("times", "positions", "velocities", "headings", "leg_angles", "leg_stance", "collisions",
-                        "brain_modes", "antenna_touch", "energies"):
+        for channel in (
+            "times",
+            "positions",
+            "velocities",
+            "headings",
+            "leg_angles",
+            "leg_stance",
+            "collisions",
+            "brain_modes",
+            "antenna_touch",
+            "energies",
+        ):
             assert np.array_equal(getattr(back, channel), getattr(rec, channel)), channel
         assert back.tracks[0].brain_mode_names == rec.brain_mode_names
         assert set(back.tracks[0].modes) <= {"none", "random_walk", "track_food", "avoid_obstacle"}

@@ -47,8 +47,15 @@ def _forage_lever():
     # the forage scene under the accuracy lever at 12 ms: speculative obstacle contacts
     # (predicted from up to dt^2 |f| / m away) dropped after the solve and the step solved
     # again (MODEL.md 5)
-    w = scenes.forage(obstacles=16, food=8, half_size=0.3, seed=4, dt=0.012,
-                      params=mp.MillipedeParams(foot_slip="coulomb"), world=mp.WorldParams(implicit_bending=True))
+    w = scenes.forage(
+        obstacles=16,
+        food=8,
+        half_size=0.3,
+        seed=4,
+        dt=0.012,
+        params=mp.MillipedeParams(foot_slip="coulomb"),
+        world=mp.WorldParams(implicit_bending=True),
+    )
     return w, 20.0
 
 
@@ -87,8 +94,13 @@ def _mixed():
     for k in range(5):
         w.add_obstacle(mp.Box(center=(0.05 * k, 0.03, 0.01), half_extents=(0.01, 0.01, 0.01)))
     for k, n in enumerate([30, 10, 20, 5, 40]):
-        w.add_millipede(mp.MillipedeParams(segments=n, legs=(k != 3)), position=(0.03 * k, 0.02 * (k % 2)),
-                        heading=0.5 * k, random_legs=k != 3, brain=k % 2 == 0)
+        w.add_millipede(
+            mp.MillipedeParams(segments=n, legs=(k != 3)),
+            position=(0.03 * k, 0.02 * (k % 2)),
+            heading=0.5 * k,
+            random_legs=k != 3,
+            brain=k % 2 == 0,
+        )
     return w, 5.0
 
 
@@ -196,7 +208,8 @@ def test_state_hash_pinned(name):
     assert name in PINNED, f"no pinned hash for {name}: regenerate (see the module docstring)"
     assert run(name) == PINNED[name], (
         f"{name}: the state after the fixed run changed. If the change is not meant to change "
-        "numbers, it is a regression; else regenerate PINNED and say so in the commit.")
+        "numbers, it is a regression; else regenerate PINNED and say so in the commit."
+    )
 
 
 if __name__ == "__main__":

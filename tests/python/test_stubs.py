@@ -36,8 +36,23 @@ def test_stub_lists_every_field_with_its_default():
 
 def test_stub_names_every_public_method():
     classes = stub_classes()
-    for cls in (mp.World, mp.Millipede, mp.MillipedeParams, mp.WorldParams, mp.Energy, mp.Profile, mp.Recorder, mp.Box,
-                mp.Sphere, mp.Cylinder, mp.Mesh, mp.Perception, mp.BrainControl, mp.Food, mp.Event):
+    for cls in (
+        mp.World,
+        mp.Millipede,
+        mp.MillipedeParams,
+        mp.WorldParams,
+        mp.Energy,
+        mp.Profile,
+        mp.Recorder,
+        mp.Box,
+        mp.Sphere,
+        mp.Cylinder,
+        mp.Mesh,
+        mp.Perception,
+        mp.BrainControl,
+        mp.Food,
+        mp.Event,
+    ):
         node = classes[cls.__name__]
         in_stub = {n.name for n in node.body if isinstance(n, ast.FunctionDef)}
         in_stub |= {n.target.id for n in node.body if isinstance(n, ast.AnnAssign)}
@@ -69,8 +84,11 @@ def test_world_millipede_recorder_members_have_docstrings_in_the_stub():
                     undocumented.append(n.name)
             elif isinstance(n, ast.AnnAssign):
                 following = body[k + 1] if k + 1 < len(body) else None
-                if not (isinstance(following, ast.Expr) and isinstance(following.value, ast.Constant)
-                        and isinstance(following.value.value, str)):
+                if not (
+                    isinstance(following, ast.Expr)
+                    and isinstance(following.value, ast.Constant)
+                    and isinstance(following.value.value, str)
+                ):
                     undocumented.append(n.target.id)
         assert not undocumented, f"{cls.__name__}: no docstring in the stub for {undocumented}"
 

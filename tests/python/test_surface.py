@@ -40,23 +40,26 @@ def track0(h, **kw):
     return {**h, "tracks": [{**h["tracks"][0], **kw}]}
 
 
-@pytest.mark.parametrize("label, header, arrays, field", [
-    ("no tracks", lambda h: {**h, "tracks": []}, {}, "header.tracks"),
-    ("every a string", lambda h: track0(h, every="10"), {}, "header.tracks[0].every"),
-    ("names not a list", lambda h: track0(h, brain_mode_names="abc"), {}, "brain_mode_names"),
-    ("events not a list", lambda h: {**h, "events": {"a": 1}}, {}, "header.events"),
-    ("format 2", lambda h: {**h, "format": 2}, {}, "header.format"),
-    ("format true", lambda h: {**h, "format": True}, {}, "header.format"),
-    ("unknown key", lambda h: {**h, "extra": 1}, {}, "header.extra"),
-    ("positions short", None, {"m0__positions": lambda a: a[:-1]}, "m0/positions"),
-    ("positions 2-D", None, {"m0__positions": lambda a: a[..., 0]}, "m0/positions"),
-    ("stance as floats", None, {"m0__leg_stance": lambda a: a.astype(float)}, "m0/leg_stance"),
-    ("modes out of range", None, {"m0__brain_modes": lambda a: a + 7}, "m0/brain_modes"),
-    ("a NaN position", None, {"m0__positions": lambda a: a * np.nan}, "m0/positions"),
-    ("times decrease", None, {"m0__times": lambda a: a[::-1].copy()}, "m0/times"),
-    ("a bad spec", None, {"spec": lambda a: np.array('{"world": {"dt": -1}}')}, "spec: world"),
-    ("a deep spec", None, {"spec": lambda a: np.array("[" * 3000 + "]" * 3000)}, "spec"),
-])
+@pytest.mark.parametrize(
+    "label, header, arrays, field",
+    [
+        ("no tracks", lambda h: {**h, "tracks": []}, {}, "header.tracks"),
+        ("every a string", lambda h: track0(h, every="10"), {}, "header.tracks[0].every"),
+        ("names not a list", lambda h: track0(h, brain_mode_names="abc"), {}, "brain_mode_names"),
+        ("events not a list", lambda h: {**h, "events": {"a": 1}}, {}, "header.events"),
+        ("format 2", lambda h: {**h, "format": 2}, {}, "header.format"),
+        ("format true", lambda h: {**h, "format": True}, {}, "header.format"),
+        ("unknown key", lambda h: {**h, "extra": 1}, {}, "header.extra"),
+        ("positions short", None, {"m0__positions": lambda a: a[:-1]}, "m0/positions"),
+        ("positions 2-D", None, {"m0__positions": lambda a: a[..., 0]}, "m0/positions"),
+        ("stance as floats", None, {"m0__leg_stance": lambda a: a.astype(float)}, "m0/leg_stance"),
+        ("modes out of range", None, {"m0__brain_modes": lambda a: a + 7}, "m0/brain_modes"),
+        ("a NaN position", None, {"m0__positions": lambda a: a * np.nan}, "m0/positions"),
+        ("times decrease", None, {"m0__times": lambda a: a[::-1].copy()}, "m0/times"),
+        ("a bad spec", None, {"spec": lambda a: np.array('{"world": {"dt": -1}}')}, "spec: world"),
+        ("a deep spec", None, {"spec": lambda a: np.array("[" * 3000 + "]" * 3000)}, "spec"),
+    ],
+)
 def test_a_malformed_recording_is_refused_naming_the_field(saved, tmp_path, label, header, arrays, field):
     d, _ = saved
     bad = rewrite(d / "r.npz", tmp_path / "bad.npz", header, **arrays)
@@ -92,28 +95,40 @@ def test_recording_path_arguments_are_named(tmp_path):
         mp.Recording.load(tmp_path)
 
 
-@pytest.mark.parametrize("text, key", [
-    ("[world]\ndt = true\n", "world.dt: expected a number, got bool"),
-    ("[world]\ndt = '0.001'\n", "world.dt: expected a number, got str"),
-    ("[height_field]\nheights = [[true, 0.0]]\nspacing = 0.1\n", "height_field.heights[0][0]: expected a number"),
-    ("[height_field]\nheights = [['0', 0.0]]\nspacing = 0.1\n", "height_field.heights[0][0]: expected a number"),
-    ("[[obstacles]]\nkind = 'mesh'\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, true]]\ntriangles = [[0, 1, 2]]\n",
-     "obstacles[0].vertices[2][2]"),
-    ("[[obstacles]]\nkind = 'mesh'\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\ntriangles = [[0, 1, 1.5]]\n",
-     "obstacles[0].triangles[0][2]: expected an integer"),
-    ("[[obstacles]]\nkind = 'mesh'\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\ntriangles = [[0, 1, 2.0]]\n",
-     "obstacles[0].triangles[0][2]: expected an integer"),
-    ("[[millipedes]]\nposition = [0, '1']\n", "millipedes[0].position[1]"),
-    ("[[millipedes]]\npositions = [[0, 0, false]]\n", "millipedes[0].positions[0][2]"),
-    ("[world]\ngravity = 1" + "0" * 400 + "\n", "world.gravity: expected a finite number, got int 1000...000"),
-    ("[[food]]\nposition = [1" + "0" * 400 + ", 0]\n", "food[0].position[0]"),
-    ("[height_field]\nheights = [[1" + "0" * 400 + "]]\nspacing = 0.1\n", "height_field.heights[0][0]"),
-    ("x = " + "[" * 2000 + "]" * 2000 + "\n", "nested deeper"),
-    ("[world]\n" + "a = " + "[" * 40 + "]" * 40 + "\n", "nested deeper than 32"),
-    ("[[obstacles]]\nkind = 'obj'\npath = '/dev/zero'\n", "obstacles[0].path: /dev/zero: not a regular file"),
-    ("[[obstacles]]\nkind = 'rock'\ncenter = [0, 0, 0]\nsize = 1e300\n", "obstacles[0].size: expected a number <= 100"),
-    ("[run]\nseconds = nan\n", "run.seconds: expected a finite number"),
-])
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("[world]\ndt = true\n", "world.dt: expected a number, got bool"),
+        ("[world]\ndt = '0.001'\n", "world.dt: expected a number, got str"),
+        ("[height_field]\nheights = [[true, 0.0]]\nspacing = 0.1\n", "height_field.heights[0][0]: expected a number"),
+        ("[height_field]\nheights = [['0', 0.0]]\nspacing = 0.1\n", "height_field.heights[0][0]: expected a number"),
+        (
+            "[[obstacles]]\nkind = 'mesh'\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, true]]\ntriangles = [[0, 1, 2]]\n",
+            "obstacles[0].vertices[2][2]",
+        ),
+        (
+            "[[obstacles]]\nkind = 'mesh'\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\ntriangles = [[0, 1, 1.5]]\n",
+            "obstacles[0].triangles[0][2]: expected an integer",
+        ),
+        (
+            "[[obstacles]]\nkind = 'mesh'\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\ntriangles = [[0, 1, 2.0]]\n",
+            "obstacles[0].triangles[0][2]: expected an integer",
+        ),
+        ("[[millipedes]]\nposition = [0, '1']\n", "millipedes[0].position[1]"),
+        ("[[millipedes]]\npositions = [[0, 0, false]]\n", "millipedes[0].positions[0][2]"),
+        ("[world]\ngravity = 1" + "0" * 400 + "\n", "world.gravity: expected a finite number, got int 1000...000"),
+        ("[[food]]\nposition = [1" + "0" * 400 + ", 0]\n", "food[0].position[0]"),
+        ("[height_field]\nheights = [[1" + "0" * 400 + "]]\nspacing = 0.1\n", "height_field.heights[0][0]"),
+        ("x = " + "[" * 2000 + "]" * 2000 + "\n", "nested deeper"),
+        ("[world]\n" + "a = " + "[" * 40 + "]" * 40 + "\n", "nested deeper than 32"),
+        ("[[obstacles]]\nkind = 'obj'\npath = '/dev/zero'\n", "obstacles[0].path: /dev/zero: not a regular file"),
+        (
+            "[[obstacles]]\nkind = 'rock'\ncenter = [0, 0, 0]\nsize = 1e300\n",
+            "obstacles[0].size: expected a number <= 100",
+        ),
+        ("[run]\nseconds = nan\n", "run.seconds: expected a finite number"),
+    ],
+)
 def test_scenario_values_of_the_wrong_type_or_size_are_refused_by_key(tmp_path, text, key):
     p = tmp_path / "s.toml"
     p.write_text(text)
@@ -152,8 +167,9 @@ def test_an_obj_too_large_or_not_a_file_is_refused_before_reading(tmp_path, monk
         meshes.load_obj(obj)
 
 
-@pytest.mark.parametrize("run", [{"seconds": math.nan}, {"seconds": -1.0}, {"seconds": "10"}, {"speed": 2.0},
-                                 {"description": 3}])
+@pytest.mark.parametrize(
+    "run", [{"seconds": math.nan}, {"seconds": -1.0}, {"seconds": "10"}, {"speed": 2.0}, {"description": 3}]
+)
 def test_save_scenario_refuses_a_run_table_load_scenario_would_refuse(tmp_path, run):
     w = scenes.wall()
     with pytest.raises(mp.ScenarioError, match="run"):
@@ -173,7 +189,7 @@ def test_save_scenario_refuses_a_state_that_is_not_a_bool_and_what_it_writes_loa
     with pytest.raises(mp.ScenarioError, match="state"):
         mp.spec.write_spec(spec, tmp_path / "s.json")
     assert not (tmp_path / "s.json").exists()
-    mp.save_scenario(w, tmp_path / "s.toml", run={"seconds": 1.5, "description": "a \"quoted\"\nline"})
+    mp.save_scenario(w, tmp_path / "s.toml", run={"seconds": 1.5, "description": 'a "quoted"\nline'})
     again = mp.load_scenario(tmp_path / "s.toml")
     assert again.get_state() == w.get_state()
 
@@ -208,10 +224,17 @@ def test_forage_arguments_and_actions_are_checked_naming_them():
         Forage(params={"segments": 10})
     env = Forage(obstacles=2, food=2)
     env.reset(seed=0)
-    for action, error in [("ab", TypeError), ([True, 0.0], TypeError), ([1, "0"], TypeError),
-                          (np.array(["1", "2"]), TypeError), (np.zeros((1, 3)), ValueError),
-                          ([0.0], ValueError), ([math.nan, 0.0, 0.0], ValueError), (None, TypeError),
-                          (np.array([1 + 1j, 0, 0]), TypeError)]:
+    for action, error in [
+        ("ab", TypeError),
+        ([True, 0.0], TypeError),
+        ([1, "0"], TypeError),
+        (np.array(["1", "2"]), TypeError),
+        (np.zeros((1, 3)), ValueError),
+        ([0.0], ValueError),
+        ([math.nan, 0.0, 0.0], ValueError),
+        (None, TypeError),
+        (np.array([1 + 1j, 0, 0]), TypeError),
+    ]:
         with pytest.raises(error, match="action"):
             env.step(action)
     assert env.observation_space.contains(env.step([0.5, 1.0, 0.0])[0])
@@ -244,6 +267,7 @@ def test_a_run_raising_systemexit_is_a_failed_row():
 
 # --- the CLI: one line, exit status 2, never a traceback ----------------------------------
 
+
 def one_line(capsys, argv, *expected):
     code = main(argv)
     err = capsys.readouterr().err
@@ -269,8 +293,11 @@ def test_the_cli_reports_bad_files_by_file_and_key(tmp_path, capsys, saved):
         err = one_line(capsys, ["run", str(tmp_path / name), "--out", out, "--quiet", "--no-plots"], key)
         assert "--seconds" not in err
     (tmp_path / "world.toml").write_text("world = 3\n[[millipedes]]\n")
-    one_line(capsys, ["run", str(tmp_path / "world.toml"), "--set", "dt=0.001", "--out", out, "--quiet"],
-             "world: expected a table")
+    one_line(
+        capsys,
+        ["run", str(tmp_path / "world.toml"), "--set", "dt=0.001", "--out", out, "--quiet"],
+        "world: expected a table",
+    )
     data = (d / "r.npz").read_bytes()
     (tmp_path / "cut.npz").write_bytes(data[: len(data) // 2])
     one_line(capsys, ["view", "--recording", str(tmp_path / "cut.npz")], "cut.npz")
@@ -296,15 +323,34 @@ def test_the_sweep_command_names_the_argument_or_the_file(tmp_path, capsys, monk
         spec.write_text(text)
         return str(spec)
 
-    one_line(capsys, ["sweep", sweep_spec("run = 'surface_bad:run'\nseeds = 1\n[grid]\nx = [1]\n"), "--out", out,
-                      "--no-progress"], "cannot be imported", "boom at import")
+    one_line(
+        capsys,
+        ["sweep", sweep_spec("run = 'surface_bad:run'\nseeds = 1\n[grid]\nx = [1]\n"), "--out", out, "--no-progress"],
+        "cannot be imported",
+        "boom at import",
+    )
     grid = "\n".join(f"p{i} = [{', '.join(map(str, range(16)))}]" for i in range(10))
-    one_line(capsys, ["sweep", sweep_spec(f"run = 'surface_ok:run'\nseeds = 1\n[grid]\n{grid}\n"), "--out", out,
-                      "--no-progress"], "more than the 10000000")
-    one_line(capsys, ["sweep", sweep_spec("run = 'surface_ok:run'\nseeds = 1e20\n[grid]\nx = [1]\n"), "--out", out,
-                      "--no-progress"], "seeds")
-    one_line(capsys, ["sweep", sweep_spec("run = 'surface_ok:run'\nseeds = 100000000000000000000\n[grid]\nx = [1]\n"),
-                      "--out", out, "--no-progress"], "seeds")
+    one_line(
+        capsys,
+        ["sweep", sweep_spec(f"run = 'surface_ok:run'\nseeds = 1\n[grid]\n{grid}\n"), "--out", out, "--no-progress"],
+        "more than the 10000000",
+    )
+    one_line(
+        capsys,
+        ["sweep", sweep_spec("run = 'surface_ok:run'\nseeds = 1e20\n[grid]\nx = [1]\n"), "--out", out, "--no-progress"],
+        "seeds",
+    )
+    one_line(
+        capsys,
+        [
+            "sweep",
+            sweep_spec("run = 'surface_ok:run'\nseeds = 100000000000000000000\n[grid]\nx = [1]\n"),
+            "--out",
+            out,
+            "--no-progress",
+        ],
+        "seeds",
+    )
     ok = sweep_spec("run = 'surface_ok:run'\nseeds = 1\n[grid]\nx = [1]\n")
     one_line(capsys, ["sweep", ok, "--jobs", "-1", "--out", out, "--no-progress"], "--jobs -1")
     one_line(capsys, ["sweep", ok, "--jobs", "x", "--out", out, "--no-progress"], "--jobs")

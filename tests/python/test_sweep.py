@@ -21,13 +21,16 @@ GRID = {"push_speed": [1.0, 1.5], "swing_speed": [2.5, 3.0, 3.5], "seconds": [2.
 def walk(params, seed):
     """A short walk: the head's displacement and a hash of the final state (the bits)."""
     w = mp.World(mp.WorldParams(seed=seed))
-    m = w.add_millipede(mp.MillipedeParams(segments=10, push_speed=params["push_speed"]), random_legs=True,
-                        brain=False)
+    m = w.add_millipede(mp.MillipedeParams(segments=10, push_speed=params["push_speed"]), random_legs=True, brain=False)
     w.step(round(params["seconds"] / w.params.dt))
     if params.get("fail") and seed == 1:
         raise ArithmeticError(f"seed {seed} fails on purpose")
-    return {"x": float(m.positions[0, 0]), "y": m.positions[0, 1], "state": hashlib.sha1(w.get_state()).hexdigest(),
-            "stance": int(m.leg_stance.sum())}
+    return {
+        "x": float(m.positions[0, 0]),
+        "y": m.positions[0, 1],
+        "state": hashlib.sha1(w.get_state()).hexdigest(),
+        "stance": int(m.leg_stance.sum()),
+    }
 
 
 def figures(table):
@@ -62,8 +65,12 @@ def test_a_sweep_on_a_dask_cluster_gives_the_in_process_table_bit_for_bit(tmp_pa
     local = mp.sweep(gait.sweep_run, GRID, seeds=2, progress=False)
     # loopback only; the scheduler's HTTP server on a free loopback port (dashboard_address=None
     # would still take 8787, which another cluster on the machine may hold)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address="127.0.0.1:0") as cluster, distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1", dashboard_address="127.0.0.1:0"
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         assert len(client.scheduler_info()["workers"]) == 2
         remote = mp.sweep(gait.sweep_run, GRID, seeds=2, executor=client.get_executor(), progress=False)
         # the runs ran in the two worker processes, not here
@@ -72,8 +79,10 @@ def test_a_sweep_on_a_dask_cluster_gives_the_in_process_table_bit_for_bit(tmp_pa
         from millipede.sweep import main
 
         spec = tmp_path / "spec.toml"
-        spec.write_text('run = "millipede.gait:sweep_run"\nseeds = 2\n[grid]\npush_speed = [1.0, 1.5]\n'
-                        'swing_speed = [2.5, 3.0, 3.5]\nseconds = [2.0]\n')
+        spec.write_text(
+            'run = "millipede.gait:sweep_run"\nseeds = 2\n[grid]\npush_speed = [1.0, 1.5]\n'
+            "swing_speed = [2.5, 3.0, 3.5]\nseconds = [2.0]\n"
+        )
         address = cluster.scheduler_address.removeprefix("tcp://")
         assert main([str(spec), "--executor", f"dask://{address}", "--out", str(tmp_path / "o"), "--no-progress"]) == 0
     assert len(pids) == 2
@@ -182,16 +191,19 @@ def test_figures_round_trip_the_file_exactly(tmp_path):
     pd.testing.assert_frame_equal(figures(a), figures(b), check_exact=True)
 
 
-@pytest.mark.parametrize("grid, seeds, error, match", [
-    ({"a": 1}, 1, TypeError, r"grid\['a'\] must be a list"),
-    ({"a": []}, 1, ValueError, r"grid\['a'\] must hold at least one value"),
-    ({"seed": [1]}, 1, ValueError, r"grid\['seed'\]"),
-    ({"a": [[1, 2]]}, 1, TypeError, r"grid\['a'\]\[0\] must be a number"),
-    ({"a": [1]}, 0, ValueError, "seeds must be >= 1"),
-    ({"a": [1]}, [0, 0], ValueError, "seeds must not repeat"),
-    ({"a": [1]}, [0, 1.5], TypeError, r"seeds\[1\] must be an int"),
-    ([1, 2], 1, TypeError, "grid must be a dict"),
-])
+@pytest.mark.parametrize(
+    "grid, seeds, error, match",
+    [
+        ({"a": 1}, 1, TypeError, r"grid\['a'\] must be a list"),
+        ({"a": []}, 1, ValueError, r"grid\['a'\] must hold at least one value"),
+        ({"seed": [1]}, 1, ValueError, r"grid\['seed'\]"),
+        ({"a": [[1, 2]]}, 1, TypeError, r"grid\['a'\]\[0\] must be a number"),
+        ({"a": [1]}, 0, ValueError, "seeds must be >= 1"),
+        ({"a": [1]}, [0, 0], ValueError, "seeds must not repeat"),
+        ({"a": [1]}, [0, 1.5], TypeError, r"seeds\[1\] must be an int"),
+        ([1, 2], 1, TypeError, "grid must be a dict"),
+    ],
+)
 def test_bad_grid_or_seeds_name_the_argument(grid, seeds, error, match):
     with pytest.raises(error, match=match):
         mp.sweep(walk, grid, seeds, progress=False)
@@ -240,11 +252,13 @@ def test_the_sweep_command_names_what_is_wrong_in_a_spec(tmp_path, capsys):
     from millipede.sweep import main
 
     spec = tmp_path / "bad.toml"
-    for text, message in [('run = "millipede.gait"\nseeds = 1\n', "run must be 'module:function'"),
-                          ('run = "millipede.gait:nothing"\nseeds = 1\n', "cannot be imported"),
-                          ('run = "millipede.gait:sweep_run"\n', "seeds is missing"),
-                          ('run = "millipede.gait:sweep_run"\nseeds = 1\nextra = 2\n', "unknown field 'extra'"),
-                          ('run = "millipede.gait:sweep_run"\nseeds = 0\n', "seeds must be >= 1")]:
+    for text, message in [
+        ('run = "millipede.gait"\nseeds = 1\n', "run must be 'module:function'"),
+        ('run = "millipede.gait:nothing"\nseeds = 1\n', "cannot be imported"),
+        ('run = "millipede.gait:sweep_run"\n', "seeds is missing"),
+        ('run = "millipede.gait:sweep_run"\nseeds = 1\nextra = 2\n', "unknown field 'extra'"),
+        ('run = "millipede.gait:sweep_run"\nseeds = 0\n', "seeds must be >= 1"),
+    ]:
         spec.write_text(text)
         assert main([str(spec), "--out", str(tmp_path / "o"), "--no-progress"]) == 2
         assert message in capsys.readouterr().err
@@ -260,8 +274,16 @@ def test_a_sweep_command_stopped_by_ctrl_c_resumes_with_only_what_is_missing(tmp
     spec = tmp_path / "spec.toml"
     spec.write_text(SPEC.replace("seeds = 2", "seeds = 10").replace("seconds = [1.0]", "seconds = [3.0]"))
     out = tmp_path / "out"
-    cmd = [sys.executable, "-c", "import sys; from millipede.sweep import main; sys.exit(main(sys.argv[1:]))",
-           str(spec), "--out", str(out), "--jobs", "1"]
+    cmd = [
+        sys.executable,
+        "-c",
+        "import sys; from millipede.sweep import main; sys.exit(main(sys.argv[1:]))",
+        str(spec),
+        "--out",
+        str(out),
+        "--jobs",
+        "1",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     results = out / "results.csv"
     while proc.poll() is None and (not results.exists() or len(results.read_text().splitlines()) < 4):
@@ -278,8 +300,9 @@ def test_a_sweep_command_stopped_by_ctrl_c_resumes_with_only_what_is_missing(tmp
     assert len(table) == 20 and table["error"].isna().all()
     # the stopped-and-resumed table is the table of a sweep never stopped, bit for bit
     fresh = mp.sweep(gait.sweep_run, {"push_speed": [1.0, 1.5], "seconds": [3.0]}, seeds=10, progress=False)
-    resumed_table = mp.sweep(gait.sweep_run, {"push_speed": [1.0, 1.5], "seconds": [3.0]}, seeds=10,
-                             progress=False, out=results)  # every row read back from the file
+    resumed_table = mp.sweep(
+        gait.sweep_run, {"push_speed": [1.0, 1.5], "seconds": [3.0]}, seeds=10, progress=False, out=results
+    )  # every row read back from the file
     pd.testing.assert_frame_equal(figures(resumed_table), figures(fresh), check_exact=True)
 
 
@@ -287,8 +310,10 @@ def test_without_pandas_the_table_is_a_list_of_dicts_and_without_tqdm_progress_i
     monkeypatch.setitem(sys.modules, "pandas", None)  # import pandas -> ImportError
     monkeypatch.setitem(sys.modules, "tqdm", None)
     rows = mp.sweep(lambda p, s: {"v": s * p["k"]}, {"k": [1, 2]}, seeds=2)
-    assert rows == [{"k": k, "seed": s, "v": s * k, "wall_s": rows[i]["wall_s"], "error": None}
-                    for i, (k, s) in enumerate([(1, 0), (1, 1), (2, 0), (2, 1)])]
+    assert rows == [
+        {"k": k, "seed": s, "v": s * k, "wall_s": rows[i]["wall_s"], "error": None}
+        for i, (k, s) in enumerate([(1, 0), (1, 1), (2, 0), (2, 1)])
+    ]
     err = capsys.readouterr().err
     assert "sweep: 4 runs, 0 done before" in err and "sweep: 4/4 runs (0 failed)" in err
 

@@ -55,10 +55,24 @@ class _Browser:
 
         self.profile = tempfile.mkdtemp(prefix="mp-chromium-")
         self.proc = subprocess.Popen(
-            [exe, "--headless", "--no-sandbox", "--disable-gpu", "--use-gl=swiftshader", "--enable-unsafe-swiftshader",
-             "--remote-debugging-port=0", f"--user-data-dir={self.profile}", f"--window-size={WIDTH},{HEIGHT}",
-             "--no-first-run", "--no-default-browser-check", "--disable-extensions", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            [
+                exe,
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--use-gl=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--remote-debugging-port=0",
+                f"--user-data-dir={self.profile}",
+                f"--window-size={WIDTH},{HEIGHT}",
+                "--no-first-run",
+                "--no-default-browser-check",
+                "--disable-extensions",
+                "about:blank",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         port_file = os.path.join(self.profile, "DevToolsActivePort")
         deadline = time.monotonic() + 30
         while not (os.path.exists(port_file) and _read(port_file).count("\n") >= 1):
@@ -73,8 +87,7 @@ class _Browser:
         self.ws = connect(page["webSocketDebuggerUrl"], max_size=None, open_timeout=10)
         self._id = 0
         self.events: list[dict] = []
-        self.call("Emulation.setDeviceMetricsOverride",
-                  width=WIDTH, height=HEIGHT, deviceScaleFactor=1, mobile=False)
+        self.call("Emulation.setDeviceMetricsOverride", width=WIDTH, height=HEIGHT, deviceScaleFactor=1, mobile=False)
         self.call("Network.enable")
 
     def call(self, method: str, **params):
@@ -155,8 +168,8 @@ def _overlays(h: int, w: int) -> np.ndarray:
     control panel at the top right and the axes at the bottom left."""
     m = np.zeros((h, w), dtype=bool)
     m[:170, :340] = True
-    m[: int(0.92 * h), w - 350:] = True
-    m[h - 80:, :80] = True
+    m[: int(0.92 * h), w - 350 :] = True
+    m[h - 80 :, :80] = True
     return m
 
 
@@ -167,7 +180,7 @@ def _node_hits(img: np.ndarray, px: np.ndarray, r: int = 3) -> np.ndarray:
     hits = []
     for x, y in px:
         xi, yi = int(round(x)), int(round(y))
-        win = mask[max(0, yi - r): yi + r + 1, max(0, xi - r): xi + r + 1]
+        win = mask[max(0, yi - r) : yi + r + 1, max(0, xi - r) : xi + r + 1]
         hits.append(0 <= xi < w and 0 <= yi < h and bool(win.any()))
     return np.array(hits)
 
@@ -202,7 +215,7 @@ def _wait_for(browser: _Browser, ready, timeout: float = 90.0) -> np.ndarray:
 def _ground_drawn(img: np.ndarray) -> bool:
     """The 3D scene has arrived: the ground plane covers the lower half (before, the
     canvas is blank white)."""
-    lower = img[HEIGHT // 2:, : WIDTH - 350].astype(int)
+    lower = img[HEIGHT // 2 :, : WIDTH - 350].astype(int)
     ground = (np.abs(lower - np.array(viewer.GROUND_COLOR)).max(axis=2) < 40) & (lower.min(axis=2) < 245)
     return ground.mean() > 0.3
 
@@ -252,14 +265,23 @@ def _view_command() -> tuple[list[str], object]:
         sock.bind(("127.0.0.1", 0))
         port = str(sock.getsockname()[1])
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    scenarios = sorted(glob.glob(os.path.join(root, "examples", "scenarios", "*.toml")),
-                       key=lambda p: os.path.basename(p) != "walk.toml")  # the walk first
+    scenarios = sorted(
+        glob.glob(os.path.join(root, "examples", "scenarios", "*.toml")),
+        key=lambda p: os.path.basename(p) != "walk.toml",
+    )  # the walk first
     if hasattr(mp, "load_scenario") and scenarios:
-        h = subprocess.run([sys.executable, "-m", "millipede", "view", "--help"], capture_output=True, text=True,
-                           env=_env(), timeout=60)
+        h = subprocess.run(
+            [sys.executable, "-m", "millipede", "view", "--help"],
+            capture_output=True,
+            text=True,
+            env=_env(),
+            timeout=60,
+        )
         if h.returncode == 0 and "--paused" in h.stdout:
-            return ([sys.executable, "-m", "millipede", "view", scenarios[0], "--paused", "--port", port],
-                    lambda: mp.load_scenario(scenarios[0]))
+            return (
+                [sys.executable, "-m", "millipede", "view", scenarios[0], "--paused", "--port", port],
+                lambda: mp.load_scenario(scenarios[0]),
+            )
     return [sys.executable, "-m", "millipede.viewer", "--demo", "--paused", "--port", port], viewer.demo_world
 
 
@@ -273,15 +295,19 @@ def test_millipede_drawn_in_chromium(browser):
         assert url.startswith("http://127.0.0.1:")
         world = build()  # the same world (deterministic), at t = 0 as served paused
         px = viewer.default_camera(world).project(np.asarray(world.millipedes[0].positions), WIDTH, HEIGHT)
-        assert not _overlays(HEIGHT, WIDTH)[px[:, 1].astype(int), px[:, 0].astype(int)].any(), \
+        assert not _overlays(HEIGHT, WIDTH)[px[:, 1].astype(int), px[:, 0].astype(int)].any(), (
             "the camera puts the body under the page's overlays"
+        )
         browser.open(url)
         img = _wait_for(browser, lambda im: _ground_drawn(im) and _node_hits(im, px).mean() >= 0.9)
         path = _save(img, "viewer_millipede.png")
         # offline: the page asks nothing of any server but the viewer (its client is in the wheel)
         host = url.split("//")[1].rstrip("/")
-        foreign = [u for u in browser.requested() if not u.startswith(("data:", "blob:"))
-                   and u.split("//")[1].split("/")[0] != host]
+        foreign = [
+            u
+            for u in browser.requested()
+            if not u.startswith(("data:", "blob:")) and u.split("//")[1].split("/")[0] != host
+        ]
         assert not foreign, f"the page asked other servers for {foreign}"
         assert url in browser.requested(), browser.requested()  # the events were seen
         hits = _node_hits(img, px)
@@ -293,8 +319,9 @@ def test_millipede_drawn_in_chromium(browser):
         hips, feet = world.millipedes[0].leg_geometry()
         f = np.linspace(0.0, 1.0, 6)[:, None, None, None]
         legs = (hips[None] + f * (feet - hips)[None]).reshape(-1, 3)
-        ref = viewer.default_camera(world).project(np.concatenate([np.asarray(world.millipedes[0].positions), legs]),
-                                                   WIDTH, HEIGHT)
+        ref = viewer.default_camera(world).project(
+            np.concatenate([np.asarray(world.millipedes[0].positions), legs]), WIDTH, HEIGHT
+        )
         ys, xs = np.nonzero(mask)
         far = np.hypot(xs[:, None] - ref[None, :, 0], ys[:, None] - ref[None, :, 1]).min(axis=1) > 20
         assert far.mean() < 0.02, f"{far.sum()} creature pixels far from its nodes and legs ({path})"
@@ -425,15 +452,25 @@ def test_playback_of_a_recorder_and_of_an_npz(tmp_path):
 
     path = tmp_path / "rec.npz"
     modes = np.array(["random_walk"] * rec.samples)
-    np.savez(path, times=rec.times, positions=rec.positions, headings=rec.headings,
-             leg_angles=rec.leg_angles, leg_stance=rec.leg_stance, brain_mode=modes)
+    np.savez(
+        path,
+        times=rec.times,
+        positions=rec.positions,
+        headings=rec.headings,
+        leg_angles=rec.leg_angles,
+        leg_stance=rec.leg_stance,
+        brain_mode=modes,
+    )
     pb2 = viewer.Playback(str(path), world=world)
     f = pb2.frame(2)
     assert np.array_equal(f.creatures[0].positions, np.asarray(rec.positions)[2])
     assert f.creatures[0].mode == "random_walk"
-    codes = {"times": rec.times, "positions": rec.positions,
-             "brain_modes": np.array([-1] + [1] * (rec.samples - 1)),
-             "brain_mode_names": np.array(["random_walk", "track_food", "avoid_obstacle"])}
+    codes = {
+        "times": rec.times,
+        "positions": rec.positions,
+        "brain_modes": np.array([-1] + [1] * (rec.samples - 1)),
+        "brain_mode_names": np.array(["random_walk", "track_food", "avoid_obstacle"]),
+    }
     pb3 = viewer.Playback(codes)
     assert [pb3.frame(k).creatures[0].mode for k in (0, 1)] == ["none", "track_food"]
     assert pb3.frame(1).creatures[0].hips is None  # no leg angles recorded: no legs drawn
@@ -511,7 +548,7 @@ def test_several_millipedes_legless_brainless_and_a_height_field():
         v.step(50)
         f = v.frame
         assert [len(c.positions) for c in f.creatures] == [12, 8]
-        for i, c in enumerate(f.creatures):
+        for i, _ in enumerate(f.creatures):
             shown = np.asarray(v._scene.nodes[i].batched_positions)
             assert np.allclose(shown, np.asarray(world.millipedes[i].positions).astype(np.float32))
         assert f.creatures[1].mode == "none" and f.creatures[1].hips is None

@@ -31,9 +31,9 @@ struct Perception {
   double food_bearing = 0.0;         ///< direction of the nearest food relative to the head's heading [rad]
   double left_minus_right = 0.0;     ///< smell concentration at the left antenna tip minus the right [1/m^2 units]
   double objective_turn = 0.0;       ///< what is left of the current objective turn [rad]
-  double home_distance = 0.0;        ///< distance from the head to home (placement, then last meal) in the ground plane [m]
-  double home_bearing = 0.0;         ///< direction of home relative to the head's heading [rad]
-  double position[2] = {0.0, 0.0};   ///< where the head is in the ground plane (x, y) [m]
+  double home_distance = 0.0;  ///< distance from the head to home (placement, then last meal) in the ground plane [m]
+  double home_bearing = 0.0;  ///< direction of home relative to the head's heading [rad]
+  double position[2] = {0.0, 0.0};  ///< where the head is in the ground plane (x, y) [m]
 };
 
 /// The door through which a mode steers.

@@ -38,8 +38,8 @@ class World;
 /// Requires params valid (MillipedeParams::validate) with legs = true, n = params.segments,
 /// frames >= 0, every value finite.
 void leg_geometry(const MillipedeParams& params, int n, const double* positions, const double* headings,
-                  const double* angles, const std::uint8_t* stance, const World* ground, double* hips,
-                  double* feet, int frames = 1);
+                  const double* angles, const std::uint8_t* stance, const World* ground, double* hips, double* feet,
+                  int frames = 1);
 
 /// The section headings [rad] that node positions (n x 3) [m] alone give, written to
 /// headings (n), as the library turns a legless body's sections (and as
@@ -52,7 +52,6 @@ void leg_geometry(const MillipedeParams& params, int n, const double* positions,
 /// lone node, or a body all of whose links are vertical: 0).
 /// frames: that many poses one after the other in each array; default 1.
 /// Requires n >= 1, frames >= 0 and every value finite.
-void headings_from_positions(int n, const double* positions, const double* previous, double* headings,
-                             int frames = 1);
+void headings_from_positions(int n, const double* positions, const double* previous, double* headings, int frames = 1);
 
 }  // namespace millipede

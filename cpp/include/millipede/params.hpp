@@ -15,10 +15,11 @@ namespace millipede {
 
 /// Time integrator of the body (MODEL.md section 2).
 enum class Integrator : std::int32_t {
-  implicit = 0,         ///< linearised backward Euler, full spring Jacobian (and bending's: WorldParams::implicit_bending), O(N) block solve
+  implicit =
+      0,  ///< linearised backward Euler, full spring Jacobian (and bending's: WorldParams::implicit_bending), O(N) block solve
   implicit_scalar = 1,  ///< the paper's scheme (eqs. 8-13): one scalar tridiagonal matrix, O(N) Thomas solve
-  explicit_euler = 2,   ///< the paper's eqs. 6-7 (symplectic Euler); Python name "explicit"
-  bdf2 = 3,             ///< linearised second-order BDF, the same Jacobians and O(N) solve as implicit
+  explicit_euler = 2,  ///< the paper's eqs. 6-7 (symplectic Euler); Python name "explicit"
+  bdf2 = 3,  ///< linearised second-order BDF, the same Jacobians and O(N) solve as implicit
 };
 
 /// Mechanics backend: who simulates the bodies, legs and contacts (MODEL.md 9).
@@ -29,26 +30,26 @@ enum class Backend : std::int32_t {
 
 /// Which way the legs' metachronal wave travels (MillipedeParams::wave, docs/gait.md).
 enum class Wave : std::int32_t {
-  direct = 0,      ///< tail to head (millipedes): the anterior leg of a touching pair yields, the tail paces
+  direct = 0,  ///< tail to head (millipedes): the anterior leg of a touching pair yields, the tail paces
   retrograde = 1,  ///< head to tail (centipedes): the posterior leg yields, the head paces
 };
 
 /// How the two legs of a section step (MillipedeParams::pairing, docs/gait.md).
 enum class Pairing : std::int32_t {
-  in_phase = 0,   ///< together (millipedes)
+  in_phase = 0,  ///< together (millipedes)
   antiphase = 1,  ///< half a cycle apart (centipedes)
 };
 
 /// How a planted foot whose force leaves the friction cone slides (MillipedeParams::foot_slip,
 /// MODEL.md 3).
 enum class FootSlip : std::int32_t {
-  motor = 0,    ///< after the step, to where its leg has turned at push_speed, at reach r0
+  motor = 0,  ///< after the step, to where its leg has turned at push_speed, at reach r0
   coulomb = 1,  ///< its force held on the friction cone, the foot sliding along it as the force balance gives
 };
 
 /// When the coordination rules' events fall in a step (MillipedeParams::rule_timing, MODEL.md 3).
 enum class RuleTiming : std::int32_t {
-  start = 0,    ///< as the state at the start of the step says: an event between two steps waits for the next
+  start = 0,  ///< as the state at the start of the step says: an event between two steps waits for the next
   midstep = 1,  ///< as the state half a step on would say: an event falls at the step nearest to it
 };
 
@@ -93,66 +94,67 @@ inline constexpr int kMaxSegments = 1000000;
 /// Every field's docstring (unit, rule, default) is in fields() below.
 struct MillipedeParams {
   // body (MODEL.md 1)
-  int segments = 20;               ///< sections (mass nodes) N
-  double segment_length = 0.01;    ///< link rest length L [m]
-  double segment_mass = 0.002;     ///< node mass [kg]
+  int segments = 20;  ///< sections (mass nodes) N
+  double segment_length = 0.01;  ///< link rest length L [m]
+  double segment_mass = 0.002;  ///< node mass [kg]
   double spring_stiffness = 40.0;  ///< link stiffness k_s [N/m]
-  double spring_damping = 0.1;     ///< link damping k_d [N s/m]
-  double body_width = 0.008;       ///< body width [m]; nodes touch the ground as spheres of radius width/2
+  double spring_damping = 0.1;  ///< link damping k_d [N s/m]
+  double body_width = 0.008;  ///< body width [m]; nodes touch the ground as spheres of radius width/2
   double bending_stiffness = 2e-3;  ///< stiffness of the body against bending at a node [N m]
   // legs (MODEL.md 3)
-  bool legs = true;                          ///< whether the sections carry legs
-  double leg_length = 0.03;                  ///< rigid leg length [m]
-  double standing_height = 0.01;             ///< node height on planted legs [m]: sets the leg's elevation
+  bool legs = true;  ///< whether the sections carry legs
+  double leg_length = 0.03;  ///< rigid leg length [m]
+  double standing_height = 0.01;  ///< node height on planted legs [m]: sets the leg's elevation
   double leg_swing_limit = 0.3490658503988659;  ///< theta_max [rad] (20 degrees)
-  double push_speed = 1.0;                   ///< stance angular speed, backward [rad/s]
-  double swing_speed = 3.0;                  ///< swing angular speed, forward [rad/s]
-  double swing_lift = 0.004;                 ///< foot lift in swing [m]
-  double leg_radius = 0.0005;                ///< leg capsule radius [m]
-  double foot_stiffness = 20.0;              ///< vertical stiffness of a planted leg [N/m]
-  double foot_damping = 0.3;                 ///< vertical damping of a planted leg [N s/m]
-  double leg_rigidity = 500.0;               ///< stiffness holding a planted hip at its reach [N/m]
-  double leg_rigidity_damping = 0.5;         ///< damping of that hold [N s/m]
-  double foot_friction = 1.0;                ///< Coulomb mu of a planted foot
-  FootSlip foot_slip = FootSlip::motor;      ///< how a slipping foot slides: motor (default) or coulomb
-  double motor_gain = 1.0;                   ///< leg motor velocity gain, at the hip [N s/m]
-  double motor_torque_limit = 1.0e-3;        ///< leg motor torque limit [N m]
+  double push_speed = 1.0;  ///< stance angular speed, backward [rad/s]
+  double swing_speed = 3.0;  ///< swing angular speed, forward [rad/s]
+  double swing_lift = 0.004;  ///< foot lift in swing [m]
+  double leg_radius = 0.0005;  ///< leg capsule radius [m]
+  double foot_stiffness = 20.0;  ///< vertical stiffness of a planted leg [N/m]
+  double foot_damping = 0.3;  ///< vertical damping of a planted leg [N s/m]
+  double leg_rigidity = 500.0;  ///< stiffness holding a planted hip at its reach [N/m]
+  double leg_rigidity_damping = 0.5;  ///< damping of that hold [N s/m]
+  double foot_friction = 1.0;  ///< Coulomb mu of a planted foot
+  FootSlip foot_slip = FootSlip::motor;  ///< how a slipping foot slides: motor (default) or coulomb
+  double motor_gain = 1.0;  ///< leg motor velocity gain, at the hip [N s/m]
+  double motor_torque_limit = 1.0e-3;  ///< leg motor torque limit [N m]
   // coordination (MODEL.md 3, docs/gait.md)
-  bool leg_coordination = true;     ///< master switch of every coordination rule below
-  bool rule_yield = true;           ///< Y: a leg in contact with a neighbour yields
-  bool rule_early_liftoff = true;   ///< E: a stance leg lifts when its posterior neighbour swings close
-  bool rule_wait = true;            ///< W: a stance leg at its rear limit waits for E (the tail does not)
-  bool rule_pair = true;            ///< P: a leg at its rear limit lifts only with its partner
-  bool rule_swing_stall = false;    ///< S: a swinging leg keeps its distance from the swinging leg ahead
-  double sense_margin = 0.006;      ///< S (and the retrograde release) keep this beyond contact [m]
-  double sense_fraction = 0.0;      ///< E fires this far (fraction) from side by side to contact (0: at 2 r + sense_margin)
-  double wait_timeout = 1.0;        ///< longest wait at the rear limit [s]
-  double pair_window = 0.6;         ///< P, in_phase: a swinging partner at most this far through its cycle counts [cycle]
-  double antiphase_window = 0.05;   ///< P, antiphase: the partner at least 1/2 + this through its cycle [cycle]
-  Wave wave = Wave::direct;         ///< direction of the wave: direct (millipede) or retrograde (centipede)
+  bool leg_coordination = true;  ///< master switch of every coordination rule below
+  bool rule_yield = true;  ///< Y: a leg in contact with a neighbour yields
+  bool rule_early_liftoff = true;  ///< E: a stance leg lifts when its posterior neighbour swings close
+  bool rule_wait = true;  ///< W: a stance leg at its rear limit waits for E (the tail does not)
+  bool rule_pair = true;  ///< P: a leg at its rear limit lifts only with its partner
+  bool rule_swing_stall = false;  ///< S: a swinging leg keeps its distance from the swinging leg ahead
+  double sense_margin = 0.006;  ///< S (and the retrograde release) keep this beyond contact [m]
+  double sense_fraction = 0.0;  ///< E fires this far (fraction) from side by side to contact (0: at 2 r + sense_margin)
+  double wait_timeout = 1.0;  ///< longest wait at the rear limit [s]
+  double pair_window = 0.6;  ///< P, in_phase: a swinging partner at most this far through its cycle counts [cycle]
+  double antiphase_window = 0.05;  ///< P, antiphase: the partner at least 1/2 + this through its cycle [cycle]
+  Wave wave = Wave::direct;  ///< direction of the wave: direct (millipede) or retrograde (centipede)
   Pairing pairing = Pairing::in_phase;  ///< the two legs of a section: in_phase (millipede) or antiphase (centipede)
   RuleTiming rule_timing = RuleTiming::start;  ///< when the rules' events fall in a step: start (default) or midstep
   // turning (MODEL.md 4)
-  double turn_speed = 3.0;          ///< the head's turning rate in swing [rad/s]
-  double swing_heading_link = 1.0;  ///< a swinging section's heading: this far from the anterior's heading (0) to its front link's (1)
+  double turn_speed = 3.0;  ///< the head's turning rate in swing [rad/s]
+  double swing_heading_link =
+      1.0;  ///< a swinging section's heading: this far from the anterior's heading (0) to its front link's (1)
   double head_turn_limit = 0.7853981633974483;  ///< the head's largest angle off its neck [rad] (45 degrees)
   // perception and brain (MODEL.md 6-7)
-  double antenna_length = 0.04;           ///< [m]
+  double antenna_length = 0.04;  ///< [m]
   double antenna_angle = 0.5235987755982988;  ///< each antenna's angle off the heading [rad] (30 degrees)
-  double antenna_radius = 0.0003;         ///< [m]
-  double smell_range = 0.3;               ///< [m]
-  double eating_radius = 0.012;           ///< [m]
+  double antenna_radius = 0.0003;  ///< [m]
+  double smell_range = 0.3;  ///< [m]
+  double eating_radius = 0.012;  ///< [m]
   double random_turn_max = 1.0471975511965976;  ///< largest random-walk turn [rad] (60 degrees)
-  double random_turn_interval = 3.0;      ///< mean time between random-walk turns [s]
-  double home_range = 0.5;                ///< the random walk turns home beyond this distance from home [m] (0: never)
+  double random_turn_interval = 3.0;  ///< mean time between random-walk turns [s]
+  double home_range = 0.5;  ///< the random walk turns home beyond this distance from home [m] (0: never)
   double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
-  double avoid_hold = 1.0;                ///< avoiding goes on this long after the last touch [s]
-  bool follow_walls = true;               ///< avoid_obstacle follows the obstacle (false: the paper's turn-away rule alone)
-  double follow_fraction = 0.75;          ///< wall following keeps the wall-side contact this far along the antenna (fraction)
-  double back_off_distance = 0.02;        ///< a contact this near along an antenna makes it back up [m]
-  double back_off_time = 1.5;             ///< backing up goes on this long after such a contact [s]
-  double stuck_time = 5.0;                ///< the brain checks its progress this often [s]
-  double stuck_distance = 0.01;           ///< less progress than this in stuck_time: it backs up [m] (0: never)
+  double avoid_hold = 1.0;  ///< avoiding goes on this long after the last touch [s]
+  bool follow_walls = true;  ///< avoid_obstacle follows the obstacle (false: the paper's turn-away rule alone)
+  double follow_fraction = 0.75;  ///< wall following keeps the wall-side contact this far along the antenna (fraction)
+  double back_off_distance = 0.02;  ///< a contact this near along an antenna makes it back up [m]
+  double back_off_time = 1.5;  ///< backing up goes on this long after such a contact [s]
+  double stuck_time = 5.0;  ///< the brain checks its progress this often [s]
+  double stuck_distance = 0.01;  ///< less progress than this in stuck_time: it backs up [m] (0: never)
 
   /// Throws std::invalid_argument naming the first bad field and its value.
   void validate() const;
@@ -166,7 +168,8 @@ struct MillipedeParams {
       "Rest length L of every link between neighbouring nodes [m], in (0, 10]. Default 0.01.");
     f("segment_mass", &P::segment_mass, "Mass m_i of every node [kg], in (0, 1000]. Default 0.002.");
     f("spring_stiffness", &P::spring_stiffness, "Spring stiffness k_s of every link [N/m], in [0, 1e9]. Default 40.");
-    f("spring_damping", &P::spring_damping, "Damping k_d of every link, along the link [N s/m], in [0, 1e9]. Default 0.1.");
+    f("spring_damping", &P::spring_damping,
+      "Damping k_d of every link, along the link [N s/m], in [0, 1e9]. Default 0.1.");
     f("body_width", &P::body_width,
       "Body width [m], in (0, 10]; each node touches the ground as a sphere of radius body_width/2, and the "
       "hips sit body_width/2 to each side. Default 0.008.");
@@ -199,8 +202,7 @@ struct MillipedeParams {
       "Vertical stiffness of a planted leg, foot contact and leg compliance together [N/m], in (0, 1e9]: a "
       "leg carrying one node's weight m g is compressed by m g / foot_stiffness, and a leg that "
       "touches down under a sagging section pushes it back up. Default 20.");
-    f("foot_damping", &P::foot_damping,
-      "Vertical damping of a planted leg [N s/m], in [0, 1e9]. Default 0.3.");
+    f("foot_damping", &P::foot_damping, "Vertical damping of a planted leg [N s/m], in [0, 1e9]. Default 0.3.");
     f("leg_rigidity", &P::leg_rigidity,
       "Stiffness that holds a planted leg's hip at its horizontal reach from the foot (the rigid "
       "leg, as a stiff penalty) [N/m], in (0, 1e9]. Default 500.");
@@ -421,7 +423,8 @@ struct WorldParams {
     f("ground_friction", &WorldParams::ground_friction,
       "Coulomb friction coefficient mu between nodes and ground, in [0, 100]. Default 0.8.");
     f("friction_slip_speed", &WorldParams::friction_slip_speed,
-      "Slip speed below which Coulomb friction is regularised to viscous [m/s], in (0, 1000]; a force below mu N makes a node creep at v_slip F / (mu N). Default 1e-5.");
+      "Slip speed below which Coulomb friction is regularised to viscous [m/s], in (0, 1000]; a force below mu N makes "
+      "a node creep at v_slip F / (mu N). Default 1e-5.");
     f("max_speed", &WorldParams::max_speed,
       "A node faster than this is taken as a diverging run [m/s], in (0, 1e8]. Default 1000.");
     f("control_period", &WorldParams::control_period,

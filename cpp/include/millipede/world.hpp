@@ -280,16 +280,16 @@ struct Profile {
   double control = 0.0;     ///< perception and the brains, on control ticks [s]
   double near = 0.0;        ///< the obstacles near each body [s]
   double legs = 0.0;        ///< the coordination rules, swing motion, touch-downs and lift-offs [s]
-  double mechanics = 0.0;   ///< the backend's step, whole (loads + solve + update, and the contacts between bodies) [s]
-  double loads = 0.0;       ///< mechanics: loads and their Jacobians (native backend; 0 under Bullet) [s]
-  double solve = 0.0;       ///< mechanics: the integrator (native backend; 0 under Bullet) [s]
-  double update = 0.0;      ///< mechanics: planted legs after the integration (native backend; 0 under Bullet) [s]
-  double headings = 0.0;    ///< headings and obstacle hits [s]
-  double check = 0.0;       ///< the divergence check [s]
-  double other = 0.0;       ///< eating and the recorders [s]
-  double legless = 0.0;     ///< the headings of legless bodies, once per step(n) call [s]
-  double step = 0.0;        ///< all of World::step (the stages above and the rest) [s]
-  std::int64_t steps = 0;   ///< steps taken while profiling
+  double mechanics = 0.0;  ///< the backend's step, whole (loads + solve + update, and the contacts between bodies) [s]
+  double loads = 0.0;  ///< mechanics: loads and their Jacobians (native backend; 0 under Bullet) [s]
+  double solve = 0.0;  ///< mechanics: the integrator (native backend; 0 under Bullet) [s]
+  double update = 0.0;  ///< mechanics: planted legs after the integration (native backend; 0 under Bullet) [s]
+  double headings = 0.0;  ///< headings and obstacle hits [s]
+  double check = 0.0;  ///< the divergence check [s]
+  double other = 0.0;  ///< eating and the recorders [s]
+  double legless = 0.0;  ///< the headings of legless bodies, once per step(n) call [s]
+  double step = 0.0;  ///< all of World::step (the stages above and the rest) [s]
+  std::int64_t steps = 0;  ///< steps taken while profiling
   /// mechanics: solves of a body's step repeated while profiling (native backend): a speculative
   /// obstacle contact that its node did not reach, or whose force would pull, taken out, or
   /// one the prediction withheld that its node did not leave put in (MODEL.md 5)
@@ -297,7 +297,8 @@ struct Profile {
 
   /// The seconds of stage `s`.
   double& operator[](Stage s) {
-    double* const field[] = {&checkpoint, &index, &control, &near, &legs, &mechanics, &headings, &check, &other, &legless};
+    double* const field[] = {&checkpoint, &index,    &control, &near,  &legs,
+                             &mechanics,  &headings, &check,   &other, &legless};
     return *field[static_cast<int>(s)];
   }
 };
@@ -336,9 +337,9 @@ struct Memory {
 /// A height-field terrain as set by World::set_height_field (nx = 0: none).
 struct HeightField {
   std::vector<double> heights;  ///< (ny x nx) row-major [m] above WorldParams::ground_height
-  int nx = 0, ny = 0;           ///< grid points along x and y
-  double spacing = 0.0;         ///< [m]
-  double x0 = 0.0, y0 = 0.0;    ///< the first point [m]
+  int nx = 0, ny = 0;  ///< grid points along x and y
+  double spacing = 0.0;  ///< [m]
+  double x0 = 0.0, y0 = 0.0;  ///< the first point [m]
 };
 
 /// The simulated world: parameters, millipedes, time and the seeded random stream.

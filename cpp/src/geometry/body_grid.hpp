@@ -36,9 +36,7 @@ class BodyGrid {
   void query(const Eigen::Vector3d& qlo, const Eigen::Vector3d& qhi, std::vector<int>& out) const;
   int size() const { return count_; }
   // The bytes its arrays reserve (World::memory).
-  std::size_t bytes() const {
-    return reserved_bytes(entries_) + reserved_bytes(lo_) + reserved_bytes(hi_);
-  }
+  std::size_t bytes() const { return reserved_bytes(entries_) + reserved_bytes(lo_) + reserved_bytes(hi_); }
 
  private:
   struct Entry {

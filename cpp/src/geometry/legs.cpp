@@ -32,8 +32,8 @@ double leg_gap(const Eigen::Vector3d& hip_a, const Eigen::Vector3d& foot_a, cons
   return segment_distance_impl<Eigen::Vector2d>(hip_a.head<2>(), foot_a.head<2>(), hip_b.head<2>(), foot_b.head<2>());
 }
 
-void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, const GroundModel& ground,
-                 int k, int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot) {
+void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, const GroundModel& ground, int k,
+                 int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot) {
   const std::size_t j = leg(k, s);
   hip = hip_of(legs, body, k, s);
   if (state.stance[j]) {

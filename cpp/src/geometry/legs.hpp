@@ -19,8 +19,8 @@ namespace millipede {
 // Hip and foot of leg (k, s) in the current state [m].
 // A swinging foot is held swing_lift above the ground (the lift is the swing's second,
 // kinematic, degree of freedom: under a sagging section the leg lifts higher).
-void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, const GroundModel& ground,
-                 int k, int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot);
+void leg_segment(const LegModel& legs, const BodyState& body, const LegState& state, const GroundModel& ground, int k,
+                 int s, Eigen::Vector3d& hip, Eigen::Vector3d& foot);
 
 // Distance between two legs, hip to foot, as the legs move: in the horizontal plane. A
 // swinging foot is lifted only enough to clear the ground, not to pass over its
@@ -88,8 +88,8 @@ inline void plant(const LegModel& legs, const BodyState& body, const GroundModel
 
 // How deep the capsule (hip-foot, radius r) is in obstacle `id`: r - its axis's smallest
 // signed distance (as the leg's contact force takes it) [m]; <= 0: clear.
-inline double leg_intrusion(const ObstacleSet& obstacles, int id, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
-                     double r) {
+inline double leg_intrusion(const ObstacleSet& obstacles, int id, const Eigen::Vector3d& hip,
+                            const Eigen::Vector3d& foot, double r) {
   Eigen::Vector3d n;
   return r - obstacles.nearest_along(id, hip, foot, n);
 }
@@ -97,7 +97,7 @@ inline double leg_intrusion(const ObstacleSet& obstacles, int id, const Eigen::V
 // How deep the leg (hip-foot) would be in the deepest of the obstacles ids[0..count) [m];
 // 0: clear of them all.
 inline double deepest_intrusion(const ObstacleSet& obstacles, const int* ids, int count, const Eigen::Vector3d& hip,
-                         const Eigen::Vector3d& foot, double r) {
+                                const Eigen::Vector3d& foot, double r) {
   double depth = 0.0;
   for (int c = 0; c < count; ++c) {
     double mid;

@@ -189,7 +189,8 @@ int ObstacleSet::add(const Shape& shape) {
       tri.c = m->vertices.row(m->triangles(t, 2)).transpose();
       tri.n = (tri.b - tri.a).cross(tri.c - tri.a).normalized();
       tri.centroid = (tri.a + tri.b + tri.c) / 3.0;
-      tri.radius = std::max({(tri.a - tri.centroid).norm(), (tri.b - tri.centroid).norm(), (tri.c - tri.centroid).norm()});
+      tri.radius =
+          std::max({(tri.a - tri.centroid).norm(), (tri.b - tri.centroid).norm(), (tri.c - tri.centroid).norm()});
       const Eigen::Vector3d lo = tri.a.cwiseMin(tri.b).cwiseMin(tri.c), hi = tri.a.cwiseMax(tri.b).cwiseMax(tri.c);
       add_piece(triangle_object(lo, hi), 1.0, 0.0, static_cast<int>(triangles_.size()));
       lo_.back() = lo, hi_.back() = hi;  // the triangle's own box, not FCL's padded one
@@ -274,8 +275,8 @@ int ObstacleSet::size() const { return static_cast<int>(impl_->shapes.size()); }
 
 std::size_t ObstacleSet::bytes() const {
   auto b = [](const auto& v) { return reserved_bytes(v); };
-  std::size_t total = b(lo_) + b(hi_) + b(yaw_cos_) + b(yaw_sin_) + b(owner_) + b(triangle_of_) + b(triangles_) +
-                      b(meshes_);
+  std::size_t total =
+      b(lo_) + b(hi_) + b(yaw_cos_) + b(yaw_sin_) + b(owner_) + b(triangle_of_) + b(triangles_) + b(meshes_);
   for (const MeshInfo& m : meshes_) total += b(m.start) + b(m.cells);
   return total;
 }
@@ -317,7 +318,8 @@ bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen:
   impl_->capsule->computeLocalAABB();  // as for the query box
   fcl::Transform3d pose = fcl::Transform3d::Identity();
   pose.translation() = 0.5 * (a + b);
-  if (length > 0.0) pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis / length).toRotationMatrix();
+  if (length > 0.0)
+    pose.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis / length).toRotationMatrix();
   impl_->capsule_object.setTransform(pose);
   impl_->capsule_object.computeAABB();
   fcl::CollisionRequestd request;
@@ -326,7 +328,6 @@ bool ObstacleSet::capsule_touches(int id, const Eigen::Vector3d& a, const Eigen:
   fcl::collide(&impl_->capsule_object, impl_->objects[static_cast<std::size_t>(id)].get(), request, result);
   return result.isCollision();
 }
-
 
 namespace {
 
@@ -361,8 +362,8 @@ double nearest_along_by(Distance&& sd, const Eigen::Vector3d& a, const Eigen::Ve
 }  // namespace
 
 double nearest_along(const Shape& shape, const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Vector3d& normal) {
-  return nearest_along_by([&](const Eigen::Vector3d& p, Eigen::Vector3d& n) { return signed_distance(shape, p, n); },
-                          a, b, normal);
+  return nearest_along_by([&](const Eigen::Vector3d& p, Eigen::Vector3d& n) { return signed_distance(shape, p, n); }, a,
+                          b, normal);
 }
 
 double ObstacleSet::nearest_along(int id, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
@@ -385,6 +386,5 @@ double ObstacleSet::nearest_along(int id, const Eigen::Vector3d& a, const Eigen:
   return nearest_along_by([&](const Eigen::Vector3d& p, Eigen::Vector3d& n) { return distance(id, p, n); }, a, b,
                           normal);
 }
-
 
 }  // namespace millipede

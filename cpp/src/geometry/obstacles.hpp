@@ -24,12 +24,12 @@
 #include <memory>
 #include <vector>
 
-#include <Eigen/Core>
 #include <fcl/narrowphase/collision_object.h>
+#include <Eigen/Core>
 
 #include "geometry/ground.hpp"
-#include "state/body.hpp"
 #include "millipede/shapes.hpp"
+#include "state/body.hpp"
 
 namespace millipede {
 
@@ -49,8 +49,8 @@ double triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, con
 // Exact, in closed form: the ends against the triangle and the segment against its edges
 // (shapes.cpp).
 double segment_triangle_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& ta,
-                                 const Eigen::Vector3d& tb, const Eigen::Vector3d& tc, const Eigen::Vector3d& face_normal,
-                                 Eigen::Vector3d& normal);
+                                 const Eigen::Vector3d& tb, const Eigen::Vector3d& tc,
+                                 const Eigen::Vector3d& face_normal, Eigen::Vector3d& normal);
 
 // A mesh's triangle as a piece: its corners, its unit normal, and a sphere around it (the
 // centroid and the largest distance to a corner), for cheap tests before the exact ones.

@@ -54,19 +54,24 @@ GroundModel ground_of(const World* world) {
 }  // namespace
 
 void leg_geometry(const MillipedeParams& params, int n, const double* positions, const double* headings,
-                  const double* angles, const std::uint8_t* stance, const World* ground, double* hips,
-                  double* feet, int frames) {
+                  const double* angles, const std::uint8_t* stance, const World* ground, double* hips, double* feet,
+                  int frames) {
   params.validate();
   if (!params.legs) {
-    throw std::invalid_argument("leg_geometry: params.legs must be True (a millipede without legs has no leg geometry)");
+    throw std::invalid_argument(
+        "leg_geometry: params.legs must be True (a millipede without legs has no leg geometry)");
   }
   if (n != params.segments) {
     check::fail("leg_geometry: the pose's number of sections N",
                 "must equal params.segments = " + std::to_string(params.segments), std::to_string(n));
   }
   check::at_least("leg_geometry: frames", frames, 0);
-  for (const auto& [field, p] : {std::pair<const char*, const void*>{"positions", positions}, {"headings", headings},
-                                 {"angles", angles}, {"stance", stance}, {"hips", hips}, {"feet", feet}}) {
+  for (const auto& [field, p] : {std::pair<const char*, const void*>{"positions", positions},
+                                 {"headings", headings},
+                                 {"angles", angles},
+                                 {"stance", stance},
+                                 {"hips", hips},
+                                 {"feet", feet}}) {
     check_pointer(field, p);
   }
   check_finite("positions", positions, frames, n, 3);

@@ -4,8 +4,8 @@
 
 #include <Eigen/Geometry>
 
-#include "millipede/shapes.hpp"
 #include "geometry/segments.hpp"
+#include "millipede/shapes.hpp"
 
 namespace millipede {
 
@@ -94,8 +94,8 @@ double closest_of_segments(const Eigen::Vector3d& p1, const Eigen::Vector3d& q1,
 }  // namespace
 
 double segment_triangle_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& ta,
-                                 const Eigen::Vector3d& tb, const Eigen::Vector3d& tc, const Eigen::Vector3d& face_normal,
-                                 Eigen::Vector3d& normal) {
+                                 const Eigen::Vector3d& tb, const Eigen::Vector3d& tc,
+                                 const Eigen::Vector3d& face_normal, Eigen::Vector3d& normal) {
   // the segment through the triangle: distance 0, pushed back toward a's side
   const double da = (a - ta).dot(face_normal), db = (b - ta).dot(face_normal);
   if (da != db && ((da <= 0.0 && db >= 0.0) || (da >= 0.0 && db <= 0.0))) {
@@ -158,7 +158,8 @@ double signed_distance(const Shape& shape, const Eigen::Vector3d& p, Eigen::Vect
   const Eigen::Vector3d radial = rho > 0.0 ? Eigen::Vector3d(r.x() / rho, r.y() / rho, 0.0) : Eigen::Vector3d::UnitX();
   // the 2D box in (radial distance, height)
   Eigen::Vector3d n2;
-  const double d = box_distance(Eigen::Vector3d(rho, r.z(), 0.0), Eigen::Vector3d(cyl.radius, 0.5 * cyl.height, 1e300), n2);
+  const double d =
+      box_distance(Eigen::Vector3d(rho, r.z(), 0.0), Eigen::Vector3d(cyl.radius, 0.5 * cyl.height, 1e300), n2);
   normal = n2.x() * radial + n2.y() * Eigen::Vector3d::UnitZ();
   return d;
 }

@@ -57,7 +57,8 @@ struct BodyIn {
   const LegModel* legs = nullptr;
   const LegScratch* commands = nullptr;         // (the rules' scratch of this body's step)
   const std::vector<int>* near = nullptr;       // the obstacles near the body (rules/near.cpp)
-  const std::vector<double>* theta_at_t = nullptr;  // each leg's angle at t, before the rules moved the swinging ones on
+  const std::vector<double>* theta_at_t =
+      nullptr;  // each leg's angle at t, before the rules moved the swinging ones on
 };
 
 // Where a backend writes one body's step: the state (x, v at t in, at t + dt out; the headings
@@ -84,9 +85,7 @@ class Mechanics {
   virtual bool steps_each_body() const { return false; }
   // What the bodies' steps need of each other at t (native: the contacts between bodies),
   // before any body's rules.
-  virtual void prepare(const BodyIn* in, const BodyOut* out, int count) {
-    (void)in, (void)out, (void)count;
-  }
+  virtual void prepare(const BodyIn* in, const BodyOut* out, int count) { (void)in, (void)out, (void)count; }
   // The step t -> t + dt of bodies first .. first + count - 1 (in[i], out[i] for each).
   virtual void step(int first, int count, const BodyIn* in, BodyOut* out) = 0;
   // The bytes of the backend's own scratch, for World::memory (not Bullet's own objects).

@@ -18,14 +18,13 @@
 
 #include <Eigen/Core>
 
-#include "state/body.hpp"
-#include "state/creature.hpp"
-#include "rules/legs.hpp"
+#include "geometry/obstacles.hpp"
 #include "millipede/brain.hpp"
 #include "millipede/params.hpp"
 #include "millipede/world.hpp"
-#include "geometry/obstacles.hpp"
-#include "util/validate.hpp"
+#include "rules/legs.hpp"
+#include "state/body.hpp"
+#include "state/creature.hpp"
 #include "util/rng.hpp"
 #include "util/validate.hpp"
 
@@ -55,8 +54,8 @@ void antenna_axes(const BrainModel& brain, const BodyState& body, Eigen::Vector3
 // Senses: touch against the obstacles (with `near_scratch` as the broadphase buffer) and
 // the other bodies, and smell of the food.
 Perception sense(const BrainModel& brain, const BodyState& body, double time, const ObstacleSet& obstacles,
-                 std::vector<int>& near_scratch, const BodyView* others, int other_count,
-                 const std::vector<Food>& food, double objective_turn, const double home[2]);
+                 std::vector<int>& near_scratch, const BodyView* others, int other_count, const std::vector<Food>& food,
+                 double objective_turn, const double home[2]);
 
 // The brain's door for its modes: objective turns relative to the heading now, and the
 // world's random stream.

@@ -28,8 +28,7 @@ void control_tick(World::Impl& w) {
     const double remaining = std::remainder(c.leg_state.objective - c.state.heading[0], 2.0 * M_PI);
     c.perception = sense(c.brain, c.state, t, w.obstacles, c.antenna_near, w.others.data(),
                          static_cast<int>(w.others.size()), w.food, remaining, c.brain_state.home);
-    BrainTick control(w.rng, &c.leg_state.objective, &c.leg_state.backward, c.state.heading[0], &c.legs,
-                      &c.leg_state);
+    BrainTick control(w.rng, &c.leg_state.objective, &c.leg_state.backward, c.state.heading[0], &c.legs, &c.leg_state);
     think(c.brain, c.perception, c.brain_state, c.user_modes, control);
   }
 }

@@ -9,7 +9,6 @@
 
 namespace millipede {
 
-
 namespace {
 
 // Section frames and hips of the state at the start of the step, into the scratch.
@@ -120,82 +119,83 @@ struct LegRules {
   }
   bool at_rear(std::size_t j) const { return st.stance[j] && dir * st.theta[j] <= rear; }
   double progress(std::size_t j) const {
-      const double a = dir * st.theta[j];
-    const double t = st.stance[j] ? t_swing + (legs.theta_max - a) / legs.push_speed : (a + legs.theta_max) / legs.swing_speed;
+    const double a = dir * st.theta[j];
+    const double t =
+        st.stance[j] ? t_swing + (legs.theta_max - a) / legs.push_speed : (a + legs.theta_max) / legs.swing_speed;
     return std::clamp(t / cycle, 0.0, 1.0);
   }
-    // rule P: may leg j, at its rear limit, lift off as far as its partner is concerned?
-    // in_phase: the partner is at its rear limit too, or swinging and at most pair_window on
-    // (just lifted; pair_window 0.6 takes any swing of a gear with a duty of 0.4 or more);
-    // antiphase: the partner is more than half a cycle on, by antiphase_window (so that each
-    // leg waits for the other: the cycle stretches a little and the offset settles at one half);
-    // of two antiphase legs both waiting at their rear limits, the one that has waited longer
-    // (the left one if equal) goes
+  // rule P: may leg j, at its rear limit, lift off as far as its partner is concerned?
+  // in_phase: the partner is at its rear limit too, or swinging and at most pair_window on
+  // (just lifted; pair_window 0.6 takes any swing of a gear with a duty of 0.4 or more);
+  // antiphase: the partner is more than half a cycle on, by antiphase_window (so that each
+  // leg waits for the other: the cycle stretches a little and the offset settles at one half);
+  // of two antiphase legs both waiting at their rear limits, the one that has waited longer
+  // (the left one if equal) goes
   bool partner_ready(std::size_t j, std::size_t partner) const {
-      if (!legs.pair) return true;
-      if (!legs.antiphase) return at_rear(partner) || (!st.stance[partner] && progress(partner) <= legs.pair_window);
-      if (at_rear(partner)) return st.wait[j] > st.wait[partner] || (st.wait[j] == st.wait[partner] && j % 2 == 0);
-      return progress(partner) >= 0.5 + legs.antiphase_window;
+    if (!legs.pair) return true;
+    if (!legs.antiphase) return at_rear(partner) || (!st.stance[partner] && progress(partner) <= legs.pair_window);
+    if (at_rear(partner)) return st.wait[j] > st.wait[partner] || (st.wait[j] == st.wait[partner] && j % 2 == 0);
+    return progress(partner) >= 0.5 + legs.antiphase_window;
   }
-    // the gap of the pair of legs (k_swing, s) and (k_other, s) with the first turned on by
-    // half_swing (its foot as lifted as it is)
+  // the gap of the pair of legs (k_swing, s) and (k_other, s) with the first turned on by
+  // half_swing (its foot as lifted as it is)
   double gap_half_on(int k_swing, int k_other, int s) const {
-      const std::size_t m = leg(k_swing, s), o = leg(k_other, s);
-      const double angle = dir * std::min(dir * st.theta[m] + half_swing, legs.theta_max);
-      const Eigen::Vector3d foot = foot_at(legs, sc, k_swing, s, angle, false, st.lift[m], ground);
-      return k_swing < k_other ? leg_gap(sc.hip[m], foot, sc.hip[o], sc.foot[o])
-                               : leg_gap(sc.hip[o], sc.foot[o], sc.hip[m], foot);
+    const std::size_t m = leg(k_swing, s), o = leg(k_other, s);
+    const double angle = dir * std::min(dir * st.theta[m] + half_swing, legs.theta_max);
+    const Eigen::Vector3d foot = foot_at(legs, sc, k_swing, s, angle, false, st.lift[m], ground);
+    return k_swing < k_other ? leg_gap(sc.hip[m], foot, sc.hip[o], sc.foot[o])
+                             : leg_gap(sc.hip[o], sc.foot[o], sc.hip[m], foot);
   }
-    // the swinging leg (k_swing, s) within `distance` of (k_other, s): now or, midstep, half a
-    // step on (looked at only for a pair whose gap its foot can close in half a step: a foot
-    // moves at most reach half_swing then)
+  // the swinging leg (k_swing, s) within `distance` of (k_other, s): now or, midstep, half a
+  // step on (looked at only for a pair whose gap its foot can close in half a step: a foot
+  // moves at most reach half_swing then)
   bool senses(int k_swing, int k_other, int s, double distance) const {
-      const double gap = sc.gap[leg(std::min(k_swing, k_other), s)];
-      if (gap < distance) return true;
-      return legs.midstep && gap < distance + legs.reach * half_swing && gap_half_on(k_swing, k_other, s) < distance;
+    const double gap = sc.gap[leg(std::min(k_swing, k_other), s)];
+    if (gap < distance) return true;
+    return legs.midstep && gap < distance + legs.reach * half_swing && gap_half_on(k_swing, k_other, s) < distance;
   }
-    // midstep: a planted leg within half a step's swing of its front limit (at angle theta)
-    // cannot make way by lifting off: lifted, it would touch down again at once where it is (the
-    // touch-down below), over and over while its neighbour closes in. Rule E leaves it planted,
-    // and rule Y stops the posterior leg that would touch down beside it instead
+  // midstep: a planted leg within half a step's swing of its front limit (at angle theta)
+  // cannot make way by lifting off: lifted, it would touch down again at once where it is (the
+  // touch-down below), over and over while its neighbour closes in. Rule E leaves it planted,
+  // and rule Y stops the posterior leg that would touch down beside it instead
   bool at_front(double theta) const { return legs.midstep && dir * theta >= legs.theta_max - half_swing; }
   bool swung_clear(std::size_t a, std::size_t j) const {
-      return (sc.foot[a] - sc.foot[j]).head<2>().norm() >= (sc.hip[a] - sc.hip[j]).head<2>().norm() + margin;
+    return (sc.foot[a] - sc.foot[j]).head<2>().norm() >= (sc.hip[a] - sc.hip[j]).head<2>().norm() + margin;
   }
-    // the feet after the step, as decided so far (planted feet stay where they are)
+  // the feet after the step, as decided so far (planted feet stay where they are)
   Eigen::Vector3d tentative(int k, int s) const {
-      const std::size_t j = leg(k, s);
-      if (sc.next_stance[j] && st.stance[j]) return st.anchor[j];
-      return foot_at(legs, sc, k, s, sc.next_theta[j], sc.next_stance[j] != 0, sc.next_lift[j], ground);
+    const std::size_t j = leg(k, s);
+    if (sc.next_stance[j] && st.stance[j]) return st.anchor[j];
+    return foot_at(legs, sc, k, s, sc.next_theta[j], sc.next_stance[j] != 0, sc.next_lift[j], ground);
   }
-    // distance of each pair after the step; a pair of two legs that stay planted keeps its gap
+  // distance of each pair after the step; a pair of two legs that stay planted keeps its gap
   void next_gap(int k, int s) {
-      const std::size_t a = leg(k, s), b = leg(k + 1, s);
-      const bool unchanged = st.stance[a] && sc.next_stance[a] && st.stance[b] && sc.next_stance[b];
-      sc.next_gap[a] = unchanged ? sc.gap[a] : leg_gap(sc.hip[a], sc.next_foot[a], sc.hip[b], sc.next_foot[b]);
+    const std::size_t a = leg(k, s), b = leg(k + 1, s);
+    const bool unchanged = st.stance[a] && sc.next_stance[a] && st.stance[b] && sc.next_stance[b];
+    sc.next_gap[a] = unchanged ? sc.gap[a] : leg_gap(sc.hip[a], sc.next_foot[a], sc.hip[b], sc.next_foot[b]);
   }
-    // the gaps of the two pairs leg (k, s) is in, after its decision changed
+  // the gaps of the two pairs leg (k, s) is in, after its decision changed
   void regap(int k, int s) {
-      if (k > 0) next_gap(k - 1, s);
-      if (k + 1 < n) next_gap(k, s);
+    if (k > 0) next_gap(k - 1, s);
+    if (k + 1 < n) next_gap(k, s);
   }
   // whether leg j's capsule, with its next foot, touches the obstacles near its section
   bool blocked(std::size_t j) const {
-      int count = 0;
-      const int* ids = sc.section_near(static_cast<int>(j / 2), count);
-      for (int c = 0; c < count; ++c) {
-        if (obstacles.segment_within(ids[c], sc.hip[j], sc.next_foot[j], legs.radius)) return true;
-      }
-      return false;
+    int count = 0;
+    const int* ids = sc.section_near(static_cast<int>(j / 2), count);
+    for (int c = 0; c < count; ++c) {
+      if (obstacles.segment_within(ids[c], sc.hip[j], sc.next_foot[j], legs.radius)) return true;
+    }
+    return false;
   }
-    // how deep leg j's capsule would be in the section's obstacles with this foot (<= 0: clear)
+  // how deep leg j's capsule would be in the section's obstacles with this foot (<= 0: clear)
   double deepest(std::size_t j, const Eigen::Vector3d& foot) const {
-      int count = 0;
-      const int* ids = sc.section_near(static_cast<int>(j / 2), count);
-      return deepest_intrusion(obstacles, ids, count, sc.hip[j], foot, legs.radius);
+    int count = 0;
+    const int* ids = sc.section_near(static_cast<int>(j / 2), count);
+    return deepest_intrusion(obstacles, ids, count, sc.hip[j], foot, legs.radius);
   }
 
-    // decisions, all from the state at the start of the step (synchronous update)
+  // decisions, all from the state at the start of the step (synchronous update)
   void decide() {
     for (int k = 0; k < n; ++k) {
       for (int s = 0; s < 2; ++s) {
@@ -225,7 +225,8 @@ struct LegRules {
         if (legs.retrograde) {
           // the head's legs pace; a leg at its rear limit waits (W) until the leg ahead swings clear
           if (at_rear(j)) {
-            const bool released = legs.wait && has_anterior ? !st.stance[leg(ant, s)] && swung_clear(leg(ant, s), j) : true;
+            const bool released =
+                legs.wait && has_anterior ? !st.stance[leg(ant, s)] && swung_clear(leg(ant, s), j) : true;
             if ((released && partner_ready(j, partner)) || timed_out) sc.next_stance[j] = 0;
           }
           continue;
@@ -242,7 +243,8 @@ struct LegRules {
           } else if (gap < legs.sense_distance_max + legs.reach * half_swing) {
             const Eigen::Vector3d beside = foot_at(legs, sc, post, s, st.theta[j], false, 1.0, ground);
             const double parallel = leg_gap(sc.hip[j], sc.foot[j], sc.hip[leg(post, s)], beside);
-            early = senses(post, k, s, 2.0 * legs.radius + legs.sense_fraction * std::max(parallel - 2.0 * legs.radius, 0.0));
+            early = senses(post, k, s,
+                           2.0 * legs.radius + legs.sense_fraction * std::max(parallel - 2.0 * legs.radius, 0.0));
           }
         }
         if (at_rear(j)) {
@@ -261,71 +263,71 @@ struct LegRules {
     for (int k = 0; k + 1 < n; ++k)
       for (int s = 0; s < 2; ++s) next_gap(k, s);
   }
-    // rule S: a swinging leg does not close in on the swinging leg ahead of it nearer than the
-    // sense distance: it holds its angle (pairs taken from the front back, so that a stall
-    // passes on to the legs behind in the same step)
+  // rule S: a swinging leg does not close in on the swinging leg ahead of it nearer than the
+  // sense distance: it holds its angle (pairs taken from the front back, so that a stall
+  // passes on to the legs behind in the same step)
   void stall() {
-      for (int i = 0; i + 1 < n; ++i) {
-        const int k = st.backward ? n - 2 - i : i;
-        const int ka = st.backward ? k + 1 : k, kb = st.backward ? k : k + 1;
-        for (int s = 0; s < 2; ++s) {
-          const std::size_t pair = leg(k, s), a = leg(ka, s), b = leg(kb, s);
-          if (sc.next_stance[a] || st.stance[a] || sc.next_stance[b] || st.stance[b]) continue;
-          if (sc.next_theta[b] == st.theta[b]) continue;
-          if (!(sc.next_gap[pair] < legs.sense_distance && sc.next_gap[pair] < sc.gap[pair])) continue;
-          sc.next_theta[b] = st.theta[b];
-          sc.next_foot[b] = tentative(kb, s);
-          regap(kb, s);
-        }
+    for (int i = 0; i + 1 < n; ++i) {
+      const int k = st.backward ? n - 2 - i : i;
+      const int ka = st.backward ? k + 1 : k, kb = st.backward ? k : k + 1;
+      for (int s = 0; s < 2; ++s) {
+        const std::size_t pair = leg(k, s), a = leg(ka, s), b = leg(kb, s);
+        if (sc.next_stance[a] || st.stance[a] || sc.next_stance[b] || st.stance[b]) continue;
+        if (sc.next_theta[b] == st.theta[b]) continue;
+        if (!(sc.next_gap[pair] < legs.sense_distance && sc.next_gap[pair] < sc.gap[pair])) continue;
+        sc.next_theta[b] = st.theta[b];
+        sc.next_foot[b] = tentative(kb, s);
+        regap(kb, s);
       }
+    }
   }
-    // rule Y: no leg moves into its neighbour. Direct: the anterior leg of a pair that would
-    // touch lifts off if planted (its lift clears the way), but for one at its front limit
-    // under midstep (at_front), beside which a posterior leg touching down stays up; else the
-    // posterior one stalls. Retrograde: the posterior leg touches down where it is if swinging;
-    // else the anterior planted one lifts off.
+  // rule Y: no leg moves into its neighbour. Direct: the anterior leg of a pair that would
+  // touch lifts off if planted (its lift clears the way), but for one at its front limit
+  // under midstep (at_front), beside which a posterior leg touching down stays up; else the
+  // posterior one stalls. Retrograde: the posterior leg touches down where it is if swinging;
+  // else the anterior planted one lifts off.
   void yield() {
-      for (int pass = 0; pass < 4; ++pass) {
-        bool changed = false;
-        for (int k = 0; k + 1 < n; ++k) {
-          for (int s = 0; s < 2; ++s) {
-            // a move into contact; or, for a pair that was already in contact after the last
-            // step (a turn of the body can press legs together and hold them so), a move that
-            // presses it deeper: moves that leave such a contact alone or open it are let be,
-            // so that legs pressed together can come apart instead of freezing
-            const std::size_t pair = leg(k, s);
-            if (sc.next_gap[pair] >= 2 * legs.radius) continue;
-            if (st.contact[pair] && sc.next_gap[pair] >= sc.gap[pair]) continue;
-            // anterior and posterior in the direction of walking
-            const int ka = st.backward ? k + 1 : k, kb = st.backward ? k : k + 1;
-            const std::size_t a = leg(ka, s), b = leg(kb, s);
-            if (legs.retrograde && !sc.next_stance[b] && !st.stance[b]) {
-              sc.next_stance[b] = 1;  // the posterior swinging leg yields: touch-down
-              sc.next_theta[b] = st.theta[b];
-              sc.next_foot[b] = tentative(kb, s);
-              regap(kb, s);
-              changed = true;
-            } else if (sc.next_stance[a] && at_front(sc.next_theta[a]) && sc.next_stance[b] && !st.stance[b]) {
-              sc.next_stance[b] = 0;  // midstep: the anterior leg at its front limit stays; the posterior stays up
-              sc.next_theta[b] = st.theta[b];
-              sc.next_foot[b] = tentative(kb, s);
-              regap(kb, s);
-              changed = true;
-            } else if (sc.next_stance[a]) {
-              sc.next_stance[a] = 0;  // the anterior planted leg yields: lift-off
-              sc.next_foot[a] = tentative(ka, s);
-              regap(ka, s);
-              changed = true;
-            } else if (!sc.next_stance[b] && sc.next_theta[b] != st.theta[b]) {
-              sc.next_theta[b] = st.theta[b];  // the posterior swinging leg stalls
-              sc.next_foot[b] = tentative(kb, s);
-              regap(kb, s);
-              changed = true;
-            }
+    for (int pass = 0; pass < 4; ++pass) {
+      bool changed = false;
+      for (int k = 0; k + 1 < n; ++k) {
+        for (int s = 0; s < 2; ++s) {
+          // a move into contact; or, for a pair that was already in contact after the last
+          // step (a turn of the body can press legs together and hold them so), a move that
+          // presses it deeper: moves that leave such a contact alone or open it are let be,
+          // so that legs pressed together can come apart instead of freezing
+          const std::size_t pair = leg(k, s);
+          if (sc.next_gap[pair] >= 2 * legs.radius) continue;
+          if (st.contact[pair] && sc.next_gap[pair] >= sc.gap[pair]) continue;
+          // anterior and posterior in the direction of walking
+          const int ka = st.backward ? k + 1 : k, kb = st.backward ? k : k + 1;
+          const std::size_t a = leg(ka, s), b = leg(kb, s);
+          if (legs.retrograde && !sc.next_stance[b] && !st.stance[b]) {
+            sc.next_stance[b] = 1;  // the posterior swinging leg yields: touch-down
+            sc.next_theta[b] = st.theta[b];
+            sc.next_foot[b] = tentative(kb, s);
+            regap(kb, s);
+            changed = true;
+          } else if (sc.next_stance[a] && at_front(sc.next_theta[a]) && sc.next_stance[b] && !st.stance[b]) {
+            sc.next_stance[b] = 0;  // midstep: the anterior leg at its front limit stays; the posterior stays up
+            sc.next_theta[b] = st.theta[b];
+            sc.next_foot[b] = tentative(kb, s);
+            regap(kb, s);
+            changed = true;
+          } else if (sc.next_stance[a]) {
+            sc.next_stance[a] = 0;  // the anterior planted leg yields: lift-off
+            sc.next_foot[a] = tentative(ka, s);
+            regap(ka, s);
+            changed = true;
+          } else if (!sc.next_stance[b] && sc.next_theta[b] != st.theta[b]) {
+            sc.next_theta[b] = st.theta[b];  // the posterior swinging leg stalls
+            sc.next_foot[b] = tentative(kb, s);
+            regap(kb, s);
+            changed = true;
           }
         }
-        if (!changed) break;
       }
+      if (!changed) break;
+    }
   }
   // obstacles: no leg enters one
   void avoid_obstacles() {
@@ -402,7 +404,7 @@ struct LegRules {
     sc.next_foot[j] = tentative(k, s);
     regap(k, s);
   }
-    // apply
+  // apply
   void apply() {
     for (int k = 0; k < n; ++k) {
       for (int s = 0; s < 2; ++s) {
@@ -423,7 +425,7 @@ struct LegRules {
       }
     }
   }
-    // contact onsets (counted with or without coordination)
+  // contact onsets (counted with or without coordination)
   void count_contacts() {
     for (int k = 0; k + 1 < n; ++k) {
       for (int s = 0; s < 2; ++s) {

@@ -38,7 +38,6 @@ void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& g
   }
 }
 
-
 void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
                    const LegScratch& sc, BodyState& body, const LegState& st) {
   if (!legs.enabled) return;

@@ -32,8 +32,8 @@ void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& g
 // (optional): the body's own FrameCache, read and kept when the scratch's frames are another
 // body's (the same numbers either way).
 void coordinate_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, double dt,
-                     const ObstacleSet& obstacles, const std::vector<int>& near, LegState& state,
-                     LegScratch& scratch, FrameCache* frames = nullptr);
+                     const ObstacleSet& obstacles, const std::vector<int>& near, LegState& state, LegScratch& scratch,
+                     FrameCache* frames = nullptr);
 
 // Stage "headings", after any backend's step (MODEL.md 4): swinging sections follow their
 // front links, the head turns toward its objective.

@@ -63,15 +63,16 @@ void put_obstacles(BlobWriter& w, const ObstacleSet& obstacles) {
   }
 }
 
-
 // A value read from a blob, refused unless it passes `ok` ("state: millipede 0:
 // legs.stance[3] is 2 in the blob: must be 0 or 1").
 template <class T, class Ok>
 void expect(const std::string& where, const char* name, std::size_t i, const T& v, Ok ok, const char* rule) {
   if (ok(v)) return;
   std::string value;
-  if constexpr (std::is_same_v<T, std::uint8_t>) value = std::to_string(static_cast<int>(v));
-  else value = check::show(v);
+  if constexpr (std::is_same_v<T, std::uint8_t>)
+    value = std::to_string(static_cast<int>(v));
+  else
+    value = check::show(v);
   throw std::invalid_argument("state: " + where + name + (i == std::size_t(-1) ? "" : "[" + std::to_string(i) + "]") +
                               " is " + value + " in the blob: " + rule);
 }
@@ -150,8 +151,8 @@ void get_part(BlobReader& r, BrainState& b, const std::string& where) {
   auto sign = [](std::int32_t v) { return v >= -1 && v <= 1; };
   expect(where, "avoiding", std::size_t(-1), b.avoiding, sign, "must be -1, 0 or 1");
   expect(where, "last_side", std::size_t(-1), b.last_side, sign, "must be -1, 0 or 1");
-  expect(where, "backing", std::size_t(-1), b.backing, [](std::int32_t v) { return v == 0 || v == 1; },
-         "must be 0 or 1");
+  expect(
+      where, "backing", std::size_t(-1), b.backing, [](std::int32_t v) { return v == 0 || v == 1; }, "must be 0 or 1");
 }
 void get_part(BlobReader& r, BodyHistory& h, const std::string& where) {
   if (h.dx.empty()) return;
@@ -316,8 +317,9 @@ StagedWorld read_world(BlobReader& in, const World::Impl& w, std::size_t count) 
     last_id = f.id;
     expect("", "food.position", static_cast<std::size_t>(f.id), f.x, kFinite, "must be finite");
     expect("", "food.position", static_cast<std::size_t>(f.id), f.y, kFinite, "must be finite");
-    expect("", "food.amount", static_cast<std::size_t>(f.id), f.amount,
-           [](double v) { return v > 0.0 && std::isfinite(v); }, "must be finite and > 0");
+    expect(
+        "", "food.amount", static_cast<std::size_t>(f.id), f.amount,
+        [](double v) { return v > 0.0 && std::isfinite(v); }, "must be finite and > 0");
   }
   constexpr std::size_t kEventBytes = sizeof(double) + 2 * sizeof(int) + sizeof(std::uint32_t);
   std::vector<Event> events(in.get_count(kEventBytes, "events"));
@@ -328,7 +330,8 @@ StagedWorld read_world(BlobReader& in, const World::Impl& w, std::size_t count) 
     if (size > 64) throw std::invalid_argument("state: blob has a malformed event");
     e.kind.resize(size);
     in.get_bytes(e.kind.data(), size);
-    expect("", "events.time", i, e.time, [](double v) { return v >= 0.0 && std::isfinite(v); }, "must be finite and >= 0");
+    expect(
+        "", "events.time", i, e.time, [](double v) { return v >= 0.0 && std::isfinite(v); }, "must be finite and >= 0");
     if (e.kind != "ate" || e.millipede < 0 || static_cast<std::size_t>(e.millipede) >= count || e.food < 0 ||
         e.food >= next_food_id) {
       throw std::invalid_argument("state: the blob's event " + std::to_string(i) +
@@ -357,10 +360,12 @@ std::vector<CreatureState> read_creatures(BlobReader& in, World::Impl& w, std::s
     // (each part of their sum; set_gear rounds, so with a relative 1e-12)
     const double most = c.legs.gear_sum * (1.0 + 1e-12);
     const LegState& legs = staged.back().legs;
-    expect(where + "legs.", "push_speed", std::size_t(-1), legs.push_speed, [&](double v) { return v <= most; },
-           ("must be at most push_speed + swing_speed = " + check::show(c.legs.gear_sum) + " rad/s").c_str());
-    expect(where + "legs.", "swing_speed", std::size_t(-1), legs.swing_speed, [&](double v) { return v <= most; },
-           ("must be at most push_speed + swing_speed = " + check::show(c.legs.gear_sum) + " rad/s").c_str());
+    expect(
+        where + "legs.", "push_speed", std::size_t(-1), legs.push_speed, [&](double v) { return v <= most; },
+        ("must be at most push_speed + swing_speed = " + check::show(c.legs.gear_sum) + " rad/s").c_str());
+    expect(
+        where + "legs.", "swing_speed", std::size_t(-1), legs.swing_speed, [&](double v) { return v <= most; },
+        ("must be at most push_speed + swing_speed = " + check::show(c.legs.gear_sum) + " rad/s").c_str());
     const std::int32_t mode = staged.back().brain.mode;
     if (mode < -1 || mode >= 3 + static_cast<int>(c.user_modes.size())) {
       throw std::invalid_argument("state: the blob's brain mode " + std::to_string(mode) +

@@ -58,8 +58,7 @@ int Loads::jacobian_count() const {
   return count;
 }
 
-Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int link,
-                           const LinkGeometry& g) {
+Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int link, const LinkGeometry& g) {
   const auto l = static_cast<std::size_t>(link);
   const double stretch = g.length - model.rest_length[l];
   const double rate = g.dir.dot(state.v[l + 1] - state.v[l]);

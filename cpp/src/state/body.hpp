@@ -90,8 +90,7 @@ inline LinkGeometry link_geometry(const Eigen::Vector3d& a, const Eigen::Vector3
 
 // Force of link l on node l (the force on node l + 1 is its negative):
 //   k_s (l - L) d^  +  k_d ((v_{l+1} - v_l) . d^) d^
-Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int link,
-                           const LinkGeometry& g);
+Eigen::Vector3d link_force(const BodyModel& model, const BodyState& state, int link, const LinkGeometry& g);
 
 // Sum of link forces on every node, added to out (N).
 void add_link_forces(const BodyModel& model, const BodyState& state, Eigen::Vector3d* out);

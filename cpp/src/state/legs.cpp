@@ -84,5 +84,4 @@ void FrameCache::resize(int n) {
   cos_sin.assign(static_cast<std::size_t>(n), Eigen::Vector2d(1.0, 0.0));
 }
 
-
 }  // namespace millipede

@@ -92,9 +92,9 @@ struct LegState {
   std::vector<std::uint8_t> slipping;    // planted foot slipping in this step
   std::vector<std::uint8_t> contact;     // leg (k, s) touching leg (k+1, s) now
   std::vector<std::int64_t> collisions;  // cumulative leg-leg contact onsets of each leg
-  std::vector<double> lift;              // a swinging foot's lift, as a fraction of the full lift (1 but under an overhang)
-  double objective = 0.0;                // the head's objective heading [rad]
-  std::uint8_t backward = 0;             // 1 = walking backward (the cycle and the rules mirrored)
+  std::vector<double> lift;  // a swinging foot's lift, as a fraction of the full lift (1 but under an overhang)
+  double objective = 0.0;  // the head's objective heading [rad]
+  std::uint8_t backward = 0;  // 1 = walking backward (the cycle and the rules mirrored)
   double push_speed = 0.0, swing_speed = 0.0;  // the gear now [rad/s] (set_gear; the LegModel follows)
 
   void resize(int n);
@@ -111,7 +111,7 @@ struct LegState {
 // share one LegScratch (the native backend's, stepped one after the other) find their own
 // frames here when the scratch last held another body's, instead of recomputing them.
 struct FrameCache {
-  std::vector<double> heading;           // the heading each section's frame is for (N; NaN: none) [rad]
+  std::vector<double> heading;  // the heading each section's frame is for (N; NaN: none) [rad]
   std::vector<Eigen::Vector2d> cos_sin;  // its cosine and sine (N)
 
   void resize(int n);
@@ -121,15 +121,15 @@ struct FrameCache {
 // Per-step scratch of the legs' rules: the frames, hips and feet they worked from and what
 // they decided (the mechanics read it: mechanics.hpp, BodyIn::commands).
 struct LegScratch {
-  std::vector<Eigen::Vector3d> fwd, lft;   // section frames: forward, left (N)
-  std::vector<double> frame_heading;       // the heading fwd, lft were computed for (N; NaN: none)
+  std::vector<Eigen::Vector3d> fwd, lft;  // section frames: forward, left (N)
+  std::vector<double> frame_heading;  // the heading fwd, lft were computed for (N; NaN: none)
   std::vector<Eigen::Vector3d> hip, foot;  // at the start of the step (N x 2)
   std::vector<Eigen::Vector3d> next_foot;  // after the step's decisions (N x 2)
-  std::vector<double> gap;                 // distance between leg (k,s) and (k+1,s) axes, (N x 2)
-  std::vector<double> next_gap;            // the same after the step's decisions (N x 2)
-  std::vector<std::uint8_t> next_stance;   // (N x 2)
-  std::vector<double> next_theta;          // (N x 2)
-  std::vector<double> next_lift;           // (N x 2)
+  std::vector<double> gap;  // distance between leg (k,s) and (k+1,s) axes, (N x 2)
+  std::vector<double> next_gap;  // the same after the step's decisions (N x 2)
+  std::vector<std::uint8_t> next_stance;  // (N x 2)
+  std::vector<double> next_theta;  // (N x 2)
+  std::vector<double> next_lift;  // (N x 2)
   // Obstacles near each section's legs (a subset of the body's broadphase list `near`), the
   // sections' lists one after the other: section k's ids are near_ids[near_start[k] ..
   // near_start[k + 1]). Sized to what is used: near_ids grows (and never shrinks) to the

@@ -73,7 +73,8 @@ void Stepper::step() {
       after(static_cast<std::size_t>(k));               // lap(Stage::headings), lap(Stage::check)
       // its box at t + dt for the next step's index, while its positions are in the cache (the
       // contacts between bodies, which read the boxes at t, were found in prepare)
-      if (each_body && count > 1) w_.bodies.box(static_cast<std::size_t>(k), w_.body(static_cast<std::size_t>(k)).state.x);
+      if (each_body && count > 1)
+        w_.bodies.box(static_cast<std::size_t>(k), w_.body(static_cast<std::size_t>(k)).state.x);
     }
   }
   boxes_ = each_body && count > 1;

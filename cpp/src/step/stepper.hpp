@@ -3,8 +3,8 @@
 // named function timed into its Stage of World::profile (millipede/world.hpp), over the
 // mechanics seam (mechanics/mechanics.hpp). A Stepper lives for one step(n) call.
 
-#include <cstddef>
 #include <chrono>
+#include <cstddef>
 #include <cstdint>
 
 #include "millipede/world.hpp"

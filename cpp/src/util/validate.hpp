@@ -4,10 +4,10 @@
 
 #include <charconv>
 #include <cmath>
-#include <type_traits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 
 namespace millipede::check {
 

@@ -10,7 +10,6 @@ from typing import Any
 
 import numpy as np
 
-from millipede.plots._mpl import pyplot, save
 from millipede.analysis import (
     SIDES,
     GaitHistory,
@@ -19,9 +18,9 @@ from millipede.analysis import (
     convergence_time,
     stance_intervals,
 )
+from millipede.plots._mpl import pyplot, save
 
 _DPI = 120
-
 
 
 def _sides(side: str) -> tuple[int, ...]:
@@ -117,9 +116,7 @@ def _one_panel(draw: Any, h: GaitHistory, path: str, size: tuple[float, float]) 
     return _save(fig, path)
 
 
-def gait_diagram(
-    h: GaitHistory, path: str, side: str = "both", t_range: tuple[float, float] | None = None
-) -> str:
+def gait_diagram(h: GaitHistory, path: str, side: str = "both", t_range: tuple[float, float] | None = None) -> str:
     """Gait diagram: stance (black) of each leg against time, one row per leg, head at
     the top; a metachronal wave shows as diagonal stripes (rising toward the head over
     time for a direct wave). ``side`` is "left", "right" or "both" (stacked, left on top);

@@ -47,8 +47,9 @@ def _legs(track, params, k: int):
     return hips, feet
 
 
-def write_video(rec, path, fps: int = 15, speed: float | None = None, max_seconds: float = 20.0,
-                dpi: int = 80, title: str = "") -> Path:
+def write_video(
+    rec, path, fps: int = 15, speed: float | None = None, max_seconds: float = 20.0, dpi: int = 80, title: str = ""
+) -> Path:
     """Writes a video of ``rec`` to ``path`` (.mp4 with ffmpeg, otherwise a .gif next to it:
     the returned path says which). ``speed``: simulated seconds per video second (default: 1,
     or faster so that the video lasts at most ``max_seconds``)."""
@@ -97,17 +98,26 @@ def write_video(rec, path, fps: int = 15, speed: float | None = None, max_second
     ax.set_ylabel("y [cm]")
     eaten_at = {tuple(np.round(e["position"], 9)): e["time"] for e in rec.eaten() if e.get("position")}
     food_times = np.array([eaten_at.get(tuple(np.round(f, 9)), math.inf) for f in food])
-    food_dots = ax.scatter(food[:, 0] * CM, food[:, 1] * CM, s=60, color="tab:green", label="food") if len(food) else None
+    food_dots = (
+        ax.scatter(food[:, 0] * CM, food[:, 1] * CM, s=60, color="tab:green", label="food") if len(food) else None
+    )
     artists = []
-    for t in tracks:
-        trail, = ax.plot([], [], color="C3", lw=1, alpha=0.6)
+    for _ in tracks:
+        (trail,) = ax.plot([], [], color="C3", lw=1, alpha=0.6)
         legs = LineCollection([], linewidths=1)
         ax.add_collection(legs)
-        body, = ax.plot([], [], "-", color="saddlebrown", lw=3, solid_capstyle="round")
-        head, = ax.plot([], [], "o", color="k", ms=4)
+        (body,) = ax.plot([], [], "-", color="saddlebrown", lw=3, solid_capstyle="round")
+        (head,) = ax.plot([], [], "o", color="k", ms=4)
         artists.append((trail, legs, body, head))
-    label = ax.text(0.01, 0.99, "", transform=ax.transAxes, va="top", fontsize=10,
-                    bbox=dict(facecolor="white", alpha=0.8, edgecolor="none"))
+    label = ax.text(
+        0.01,
+        0.99,
+        "",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=10,
+        bbox=dict(facecolor="white", alpha=0.8, edgecolor="none"),
+    )
     if title:
         ax.set_title(title, fontsize=10)
 

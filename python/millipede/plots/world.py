@@ -78,12 +78,19 @@ def top_view(rec, path: str, title: str = "", millipede: int = 0) -> str:
             ax.scatter(head[sel, 0], head[sel, 1], s=3, color=mode_colour(mode, k), label=f"head: {mode}")
     else:
         ax.plot(head[:, 0], head[:, 1], color="C3", lw=2, label="head path")
-        ax.plot(track.positions[:, -1, 0] * CM, track.positions[:, -1, 1] * CM, color="C0", lw=1.5, ls="--",
-                label="tail path")
+        ax.plot(
+            track.positions[:, -1, 0] * CM,
+            track.positions[:, -1, 1] * CM,
+            color="C0",
+            lw=1.5,
+            ls="--",
+            label="tail path",
+        )
     touch = track.antenna_touch.any(axis=1)
     if touch.any():
-        ax.scatter(head[touch, 0], head[touch, 1], s=18, facecolors="none", edgecolors="tab:orange",
-                   label="antenna touching")
+        ax.scatter(
+            head[touch, 0], head[touch, 1], s=18, facecolors="none", edgecolors="tab:orange", label="antenna touching"
+        )
     food, eaten = food_positions(rec)
     left = np.array([f for f in food if not any(np.allclose(f, e) for e in eaten)]).reshape(-1, 2)
     if len(left):

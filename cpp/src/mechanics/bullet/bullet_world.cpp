@@ -7,8 +7,8 @@
 #include <variant>
 #include <vector>
 
-#include <btBulletDynamicsCommon.h>
 #include <BulletCollision/CollisionShapes/btHeightfieldTerrainShape.h>
+#include <btBulletDynamicsCommon.h>
 
 namespace millipede {
 
@@ -234,19 +234,18 @@ BulletMechanics::BulletMechanics(const WorldParams& params, const GroundModel& g
   info.m_solverMode = SOLVER_USE_2_FRICTION_DIRECTIONS;  // no warm starting, no random order
   m.world->getDispatchInfo().m_useContinuous = false;
   if (ground.enabled) {
-    m.add_static(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), ground.height),
-                 btTransform::getIdentity(), kGround);
+    m.add_static(std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), ground.height), btTransform::getIdentity(),
+                 kGround);
     if (ground.has_field()) {
       m.field = ground.field;
       const auto [lo, hi] = std::minmax_element(m.field.begin(), m.field.end());
       const double zmin = std::min(*lo, 0.0), zmax = std::max(*hi, 0.0) + 1e-9;
-      auto shape = std::make_unique<btHeightfieldTerrainShape>(ground.nx, ground.ny, m.field.data(), zmin, zmax, 2,
-                                                                false);
+      auto shape =
+          std::make_unique<btHeightfieldTerrainShape>(ground.nx, ground.ny, m.field.data(), zmin, zmax, 2, false);
       shape->setLocalScaling(btVector3(ground.spacing, ground.spacing, 1.0));
       shape->setMargin(0.0);
       const btVector3 centre(ground.x0 + 0.5 * (ground.nx - 1) * ground.spacing,
-                             ground.y0 + 0.5 * (ground.ny - 1) * ground.spacing,
-                             ground.height + 0.5 * (zmin + zmax));
+                             ground.y0 + 0.5 * (ground.ny - 1) * ground.spacing, ground.height + 0.5 * (zmin + zmax));
       m.add_static(std::move(shape), btTransform(btQuaternion::getIdentity(), centre), kGround);
     }
   }
@@ -326,8 +325,8 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs, cons
     b->setUserIndex3(i);
     // where the body is, before the broadphase sees it: bodies all added at the origin would
     // all overlap, N^2 / 2 pairs for the broadphase to make and then drop (quadratic in N)
-    b->setWorldTransform(btTransform(yaw(state.heading[static_cast<std::size_t>(i)]),
-                                     bt(state.x[static_cast<std::size_t>(i)])));
+    b->setWorldTransform(
+        btTransform(yaw(state.heading[static_cast<std::size_t>(i)]), bt(state.x[static_cast<std::size_t>(i)])));
     m.world->addRigidBody(b.get(), kGroupNode, kGroupGround | kGroupObstacle | kGroupNode);
     c->nodes.push_back(std::move(b));
   }
@@ -372,8 +371,8 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs, cons
         const btVector3 y = z.cross(x);
         btTransform frame_a(btMatrix3x3(x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(), y.z(), z.z()), hip);
         btTransform frame_b = c->leg_rest[s].inverse() * frame_a;
-        auto h = std::make_unique<btHingeConstraint>(*c->nodes[static_cast<std::size_t>(i)], *b, frame_a, frame_b,
-                                                     false);
+        auto h =
+            std::make_unique<btHingeConstraint>(*c->nodes[static_cast<std::size_t>(i)], *b, frame_a, frame_b, false);
         // which way the hinge counts: its angle at theta = +0.1
         const btTransform probe = leg_at(*c, s, 0.1);
         const double a = h->getHingeAngle(btTransform::getIdentity(), probe);

@@ -44,12 +44,12 @@
 
 #include <memory>
 
-#include "state/body.hpp"
 #include "mechanics/native/contacts.hpp"
-#include "state/legs.hpp"
 #include "mechanics/native/leg_loads.hpp"
 #include "millipede/params.hpp"
 #include "millipede/shapes.hpp"
+#include "state/body.hpp"
+#include "state/legs.hpp"
 
 namespace millipede {
 

@@ -20,8 +20,8 @@ bool invert3(const Eigen::Matrix3d& a, Eigen::Matrix3d& inv) {
 
 }  // namespace
 
-bool solve_block_tridiagonal(int n, const Eigen::Matrix3d* lower, Eigen::Matrix3d* diag,
-                             const Eigen::Matrix3d* upper, Eigen::Vector3d* rhs) {
+bool solve_block_tridiagonal(int n, const Eigen::Matrix3d* lower, Eigen::Matrix3d* diag, const Eigen::Matrix3d* upper,
+                             Eigen::Vector3d* rhs) {
   if (n <= 0) return true;
   // forward elimination: S_0 = D_0, S_i = D_i - L_{i-1} S_{i-1}^{-1} U_{i-1};
   // diag[i] <- S_i^{-1}, rhs[i] <- y_i = r_i - L_{i-1} S_{i-1}^{-1} y_{i-1}
@@ -43,8 +43,7 @@ bool solve_block_tridiagonal(int n, const Eigen::Matrix3d* lower, Eigen::Matrix3
   return true;
 }
 
-bool solve_tridiagonal3(int n, const double* lower, Eigen::Vector3d* diag, const double* upper,
-                        Eigen::Vector3d* rhs) {
+bool solve_tridiagonal3(int n, const double* lower, Eigen::Vector3d* diag, const double* upper, Eigen::Vector3d* rhs) {
   if (n <= 0) return true;
   // forward sweep: diag[i] <- pivot_i, rhs[i] <- y_i
   for (int c = 0; c < 3; ++c) {

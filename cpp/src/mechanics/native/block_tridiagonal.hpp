@@ -21,14 +21,13 @@ namespace millipede {
 //                                                 the Schur complements)
 //   rhs[i]                                       (overwritten: the solution x)
 // Returns false (leaving the buffers undefined) if a pivot block is singular or not finite.
-bool solve_block_tridiagonal(int n, const Eigen::Matrix3d* lower, Eigen::Matrix3d* diag,
-                             const Eigen::Matrix3d* upper, Eigen::Vector3d* rhs);
+bool solve_block_tridiagonal(int n, const Eigen::Matrix3d* lower, Eigen::Matrix3d* diag, const Eigen::Matrix3d* upper,
+                             Eigen::Vector3d* rhs);
 
 // Solves three scalar tridiagonal systems at once, one per coordinate, in place. The
 // systems share their off-diagonals (lower[i] = A(i+1, i), upper[i] = A(i, i+1)); their
 // diagonals may differ per coordinate: diag[i](c) is A_c(i, i) (overwritten: scratch).
 // rhs[i](c) is overwritten by the solution. Returns false on a zero or non-finite pivot.
-bool solve_tridiagonal3(int n, const double* lower, Eigen::Vector3d* diag, const double* upper,
-                        Eigen::Vector3d* rhs);
+bool solve_tridiagonal3(int n, const double* lower, Eigen::Vector3d* diag, const double* upper, Eigen::Vector3d* rhs);
 
 }  // namespace millipede

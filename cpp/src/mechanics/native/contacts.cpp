@@ -44,8 +44,8 @@ void add_plane_contacts(const GroundModel& ground, const BodyModel& model, const
       const double vn_free = vn + dt * f.z() / model.mass[i];
       if (depth - dt * vn_free <= 0.0) continue;
       const double m = model.mass[i];
-      const double vn_end = (m * vn + dt * (f.z() + ground.stiffness * depth)) /
-                            (m + dt * ground.damping + dt * dt * ground.stiffness);
+      const double vn_end =
+          (m * vn + dt * (f.z() + ground.stiffness * depth)) / (m + dt * ground.damping + dt * dt * ground.stiffness);
       normal = std::max(0.0, ground.stiffness * (depth - dt * vn_end) - ground.damping * vn_end);
     }
     f.z() += fn;
@@ -67,8 +67,8 @@ void add_plane_contacts(const GroundModel& ground, const BodyModel& model, const
 
 }  // namespace
 
-void add_ground_contacts(const GroundModel& ground, const BodyModel& model, const BodyState& state,
-                         double dt, bool is_explicit, Loads& loads) {
+void add_ground_contacts(const GroundModel& ground, const BodyModel& model, const BodyState& state, double dt,
+                         bool is_explicit, Loads& loads) {
   if (!ground.enabled) return;
   if (!ground.has_field()) {
     add_plane_contacts(ground, model, state, dt, is_explicit, loads);

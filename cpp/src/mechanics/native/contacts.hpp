@@ -17,11 +17,10 @@
 #include <vector>
 
 #include "geometry/ground.hpp"
-#include "state/body.hpp"
 #include "millipede/params.hpp"
+#include "state/body.hpp"
 
 namespace millipede {
-
 
 // Adds gravity (-g z^ per unit mass) to loads.f.
 void add_gravity(const BodyModel& model, double gravity, Loads& loads);
@@ -31,8 +30,8 @@ void start_loads(const BodyModel& model, double gravity, Loads& loads);
 // Adds the ground contacts of the nodes (after the other loads: an implicit contact
 // predicts the depth at the end of the step from the loads already in `loads`): normal force, friction, and their Jacobians.
 // is_explicit: cap the friction coefficient at m / dt (for the explicit integrator).
-void add_ground_contacts(const GroundModel& ground, const BodyModel& model, const BodyState& state,
-                         double dt, bool is_explicit, Loads& loads);
+void add_ground_contacts(const GroundModel& ground, const BodyModel& model, const BodyState& state, double dt,
+                         bool is_explicit, Loads& loads);
 
 // Penalty energy sum k_g depth^2 / 2 of the nodes in contact [J].
 double ground_energy(const GroundModel& ground, const BodyModel& model, const BodyState& state);

@@ -44,7 +44,6 @@ std::size_t Workspace::bytes() const {
   return b(force) + b(rhs) + b(winv) + b(upper) + b(ldir) + b(linv) + b(lalpha) + b(lbeta) + b(sdiag) + b(soff);
 }
 
-
 namespace {
 
 // force <- link forces + external forces
@@ -55,8 +54,7 @@ void total_force(const BodyModel& model, const Loads& loads, const BodyState& st
 
 }  // namespace
 
-bool step_explicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
-                   Workspace& ws) {
+bool step_explicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws) {
   total_force(model, loads, state, ws);
   for (int k = 0; k < model.n; ++k) {
     const auto i = static_cast<std::size_t>(k);
@@ -274,74 +272,75 @@ struct BandedStep {
 
   // node i's own block and right-hand side: mass and external loads
   SOLVE_INLINE void add_node(int k, Sym3& d) {
-      const auto i = static_cast<std::size_t>(k);
-      const double m = model.mass[i];
-      Eigen::Vector3d r = h * loads.f[i];
-      if (loads.has[i]) {
-        const Eigen::Matrix3d& K = loads.K[i];
-        const Eigen::Matrix3d& C = loads.C[i];
-        for (int e = 0; e < 6; ++e) d[e] = h * C(kRow[e], kCol[e]) + h2 * K(kRow[e], kCol[e]);
-        d[0] += m, d[3] += m, d[5] += m;
-        r -= h * (K * scheme.q(state, i));
-      } else {
-        d = {m, 0.0, 0.0, m, 0.0, m};
-      }
-      if constexpr (Scheme::has_momentum) r += m * scheme.m(i);
-      ws.rhs[i] = r;
+    const auto i = static_cast<std::size_t>(k);
+    const double m = model.mass[i];
+    Eigen::Vector3d r = h * loads.f[i];
+    if (loads.has[i]) {
+      const Eigen::Matrix3d& K = loads.K[i];
+      const Eigen::Matrix3d& C = loads.C[i];
+      for (int e = 0; e < 6; ++e) d[e] = h * C(kRow[e], kCol[e]) + h2 * K(kRow[e], kCol[e]);
+      d[0] += m, d[3] += m, d[5] += m;
+      r -= h * (K * scheme.q(state, i));
+    } else {
+      d = {m, 0.0, 0.0, m, 0.0, m};
+    }
+    if constexpr (Scheme::has_momentum) r += m * scheme.m(i);
+    ws.rhs[i] = r;
   }
   // link l (integrators.hpp): B = alpha d^d^T + beta I into both diagonal blocks, -B their coupling
   SOLVE_INLINE void add_link(int l, Sym3& dl, Sym3& dl1) {
-      const auto u = static_cast<std::size_t>(l);
-      const LinkGeometry g = link_geometry(state.x[u], state.x[u + 1]);
-      const Eigen::Vector3d dv = state.v[u + 1] - state.v[u];
-      const Eigen::Vector3d dq = scheme.q(state, u + 1) - scheme.q(state, u);
-      const double rest = model.rest_length[u];
-      const double f = model.k_s * (g.length - rest) + model.k_d * g.dir.dot(dv);  // along d^, on node l
-      const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
-      const double alpha = h * model.k_d + h2 * model.k_s * (1.0 - t), beta = h2 * model.k_s * t;
-      const Eigen::Vector3d r = (h * f + h * model.k_s * (1.0 - t) * g.dir.dot(dq)) * g.dir + (h * model.k_s * t) * dq;
-      add_rank_one(dl, g.dir, alpha, beta);
-      add_rank_one(dl1, g.dir, alpha, beta);
-      Eigen::Matrix3d& U = ws.upper[u];
-      U = (-alpha) * (g.dir * g.dir.transpose());
-      U.diagonal().array() -= beta;
-      ws.rhs[u] += r;
-      ws.rhs[u + 1] -= r;
-      ws.ldir[u] = g.dir;
-      ws.linv[u] = g.length > 0.0 ? 1.0 / g.length : 0.0;
+    const auto u = static_cast<std::size_t>(l);
+    const LinkGeometry g = link_geometry(state.x[u], state.x[u + 1]);
+    const Eigen::Vector3d dv = state.v[u + 1] - state.v[u];
+    const Eigen::Vector3d dq = scheme.q(state, u + 1) - scheme.q(state, u);
+    const double rest = model.rest_length[u];
+    const double f = model.k_s * (g.length - rest) + model.k_d * g.dir.dot(dv);  // along d^, on node l
+    const double t = g.length > 0.0 ? std::max(0.0, 1.0 - rest / g.length) : 0.0;  // clamped: SPD
+    const double alpha = h * model.k_d + h2 * model.k_s * (1.0 - t), beta = h2 * model.k_s * t;
+    const Eigen::Vector3d r = (h * f + h * model.k_s * (1.0 - t) * g.dir.dot(dq)) * g.dir + (h * model.k_s * t) * dq;
+    add_rank_one(dl, g.dir, alpha, beta);
+    add_rank_one(dl1, g.dir, alpha, beta);
+    Eigen::Matrix3d& U = ws.upper[u];
+    U = (-alpha) * (g.dir * g.dir.transpose());
+    U.diagonal().array() -= beta;
+    ws.rhs[u] += r;
+    ws.rhs[u + 1] -= r;
+    ws.ldir[u] = g.dir;
+    ws.linv[u] = g.length > 0.0 ? 1.0 / g.length : 0.0;
   }
-    // bending at interior node i (links a = i-1, b = i): with Qa = P_a P_a = (I - a^a^T)/|a|^2,
-    // X = P_a P_b: (i-1,i-1) += c Qa, (i+1,i+1) += c Qb, (i,i) += c (Qa + Qb + X + X^T),
-    // (i-1,i) -= c (Qa + X), (i,i+1) -= c (X + Qb), (i-1,i+1) = c X
+  // bending at interior node i (links a = i-1, b = i): with Qa = P_a P_a = (I - a^a^T)/|a|^2,
+  // X = P_a P_b: (i-1,i-1) += c Qa, (i+1,i+1) += c Qb, (i,i) += c (Qa + Qb + X + X^T),
+  // (i-1,i) -= c (Qa + X), (i,i+1) -= c (X + Qb), (i-1,i+1) = c X
   SOLVE_INLINE void add_bend(int i, Sym3& dprev, Sym3& di, Sym3& dnext) {
-      const auto u = static_cast<std::size_t>(i);
-      const Eigen::Vector3d& da = ws.ldir[u - 1];
-      const Eigen::Vector3d& db = ws.ldir[u];
-      const double ia = ws.linv[u - 1], ib = ws.linv[u];
-      const double caa = cb * ia * ia, cbb = cb * ib * ib, cab = cb * ia * ib;
-      // c X = cab (I - a a^T - b b^T + (a.b) a b^T)
-      Eigen::Matrix3d& X = F[static_cast<std::size_t>((i - 1) & 1)];
-      X = (cab * da.dot(db)) * (da * db.transpose()) - cab * (da * da.transpose() + db * db.transpose());
-      X.diagonal().array() += cab;
-      add_rank_one(dprev, da, -caa, caa);
-      add_rank_one(dnext, db, -cbb, cbb);
-      add_rank_one(di, da, -caa, caa);
-      add_rank_one(di, db, -cbb, cbb);
-      for (int e = 0; e < 6; ++e) di[e] += X(kRow[e], kCol[e]) + X(kCol[e], kRow[e]);
-      Eigen::Matrix3d& U0 = ws.upper[u - 1];
-      Eigen::Matrix3d& U1 = ws.upper[u];
-      U0 -= X;
-      U0 += caa * (da * da.transpose());
-      U0.diagonal().array() -= caa;
-      U1 -= X;
-      U1 += cbb * (db * db.transpose());
-      U1.diagonal().array() -= cbb;
-      const Eigen::Vector3d qi = scheme.q(state, u);
-      const Eigen::Vector3d s = project(da, ia, scheme.q(state, u - 1) - qi) + project(db, ib, scheme.q(state, u + 1) - qi);
-      const Eigen::Vector3d sa = project(da, ia, s), sb = project(db, ib, s);
-      ws.rhs[u - 1] -= hkb * sa;
-      ws.rhs[u] += hkb * (sa + sb);
-      ws.rhs[u + 1] -= hkb * sb;
+    const auto u = static_cast<std::size_t>(i);
+    const Eigen::Vector3d& da = ws.ldir[u - 1];
+    const Eigen::Vector3d& db = ws.ldir[u];
+    const double ia = ws.linv[u - 1], ib = ws.linv[u];
+    const double caa = cb * ia * ia, cbb = cb * ib * ib, cab = cb * ia * ib;
+    // c X = cab (I - a a^T - b b^T + (a.b) a b^T)
+    Eigen::Matrix3d& X = F[static_cast<std::size_t>((i - 1) & 1)];
+    X = (cab * da.dot(db)) * (da * db.transpose()) - cab * (da * da.transpose() + db * db.transpose());
+    X.diagonal().array() += cab;
+    add_rank_one(dprev, da, -caa, caa);
+    add_rank_one(dnext, db, -cbb, cbb);
+    add_rank_one(di, da, -caa, caa);
+    add_rank_one(di, db, -cbb, cbb);
+    for (int e = 0; e < 6; ++e) di[e] += X(kRow[e], kCol[e]) + X(kCol[e], kRow[e]);
+    Eigen::Matrix3d& U0 = ws.upper[u - 1];
+    Eigen::Matrix3d& U1 = ws.upper[u];
+    U0 -= X;
+    U0 += caa * (da * da.transpose());
+    U0.diagonal().array() -= caa;
+    U1 -= X;
+    U1 += cbb * (db * db.transpose());
+    U1.diagonal().array() -= cbb;
+    const Eigen::Vector3d qi = scheme.q(state, u);
+    const Eigen::Vector3d s =
+        project(da, ia, scheme.q(state, u - 1) - qi) + project(db, ib, scheme.q(state, u + 1) - qi);
+    const Eigen::Vector3d sa = project(da, ia, s), sb = project(db, ib, s);
+    ws.rhs[u - 1] -= hkb * sa;
+    ws.rhs[u] += hkb * (sa + sb);
+    ws.rhs[u + 1] -= hkb * sb;
   }
   // assembly and forward elimination; false: a singular pivot
   bool eliminate() {
@@ -465,8 +464,7 @@ MILLIPEDE_ALWAYS_INLINE void add_link_block(Sym3& a, const Eigen::Vector3d& d, d
   a[5] += alpha * d.z() * d.z() + beta;
 }
 
-bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
-                               Workspace& ws) {
+bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws) {
   // The links-only system (bending explicit), solved by symmetric block elimination fused with the
   // assembly, every block symmetric (6 numbers). The off-diagonal blocks are -B_k with
   // B_k = alpha_k P_k + beta_k I, P_k = d_k d_k^T. With W_k = S_k^{-1}:
@@ -551,8 +549,8 @@ bool step_implicit_tridiagonal(const BodyModel& model, const Loads& loads, doubl
 
 }  // namespace
 
-void assemble_implicit(const BodyModel& model, const Loads& loads, double dt, const BodyState& state,
-                       BlockSystem& sys, bool bending_in_solve) {
+void assemble_implicit(const BodyModel& model, const Loads& loads, double dt, const BodyState& state, BlockSystem& sys,
+                       bool bending_in_solve) {
   const int n = model.n;
   const auto un = static_cast<std::size_t>(n);
   sys.diag.assign(un, Eigen::Matrix3d::Zero());
@@ -622,8 +620,8 @@ bool step_bdf2(const BodyModel& model, const Loads& loads, double dt, BodyState&
   return solve_step(model, loads, (2.0 / 3.0) * dt, state, Bdf2Scheme{(2.0 / 3.0) * dt, &history}, ws);
 }
 
-void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double dt,
-                              const BodyState& state, Workspace& ws) {
+void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double dt, const BodyState& state,
+                              Workspace& ws) {
   const int n = model.n;
   const double dt2 = dt * dt;
   for (int k = 0; k < n; ++k) {
@@ -666,8 +664,7 @@ void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double
   }
 }
 
-bool step_implicit_scalar(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
-                          Workspace& ws) {
+bool step_implicit_scalar(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws) {
   assemble_implicit_scalar(model, loads, dt, state, ws);
   if (!solve_tridiagonal3(model.n, ws.soff.data(), ws.sdiag.data(), ws.soff.data(), ws.rhs.data())) {
     return false;

@@ -79,19 +79,16 @@ struct Workspace {
   std::size_t bytes() const;
 };
 
-
 // Each returns false if its linear solve met a singular pivot (the state is then left
 // unchanged); true otherwise. They do not check the result for divergence: World does.
-bool step_explicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
-                   Workspace& ws);
+bool step_explicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws);
 // bending_in_solve: the bending energy's Jacobian in the system (pentadiagonal; ws sized
 // so); false: the bending force in `loads` is taken explicitly (tridiagonal, as implicit_scalar).
-bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
-                   Workspace& ws, bool bending_in_solve = true);
-bool step_bdf2(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
-               BodyHistory& history, Workspace& ws);
-bool step_implicit_scalar(const BodyModel& model, const Loads& loads, double dt, BodyState& state,
-                          Workspace& ws);
+bool step_implicit(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws,
+                   bool bending_in_solve = true);
+bool step_bdf2(const BodyModel& model, const Loads& loads, double dt, BodyState& state, BodyHistory& history,
+               Workspace& ws);
+bool step_implicit_scalar(const BodyModel& model, const Loads& loads, double dt, BodyState& state, Workspace& ws);
 
 // The system of implicit (and of bdf2's backward Euler start) as blocks, for tests and
 // benchmarks that solve exactly the same system by other means: A dv = b with
@@ -103,11 +100,11 @@ struct BlockSystem {
   std::vector<Eigen::Vector3d> rhs;    // (N)
 };
 // Fills `sys` (sized here) with implicit's system, dv = v(t+dt) - v(t).
-void assemble_implicit(const BodyModel& model, const Loads& loads, double dt,
-                       const BodyState& state, BlockSystem& sys, bool bending_in_solve = true);
+void assemble_implicit(const BodyModel& model, const Loads& loads, double dt, const BodyState& state, BlockSystem& sys,
+                       bool bending_in_solve = true);
 // implicit_scalar: fills ws.sdiag, ws.soff, ws.rhs with A_c u_c = b_c for each
 // coordinate c (u = x(t+dt) - x(t)).
-void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double dt,
-                              const BodyState& state, Workspace& ws);
+void assemble_implicit_scalar(const BodyModel& model, const Loads& loads, double dt, const BodyState& state,
+                              Workspace& ws);
 
 }  // namespace millipede

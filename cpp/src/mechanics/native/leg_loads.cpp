@@ -136,8 +136,8 @@ void return_iterate_pair(ReturnLane& a, ReturnLane& b) {
     f0 = select(open, nf0, f0);
     f1 = select(open, nf1, f1);
     const __m128d abs_psi = _mm_andnot_pd(sign, psi);
-    const __m128d done = _mm_or_pd(_mm_cmplt_pd(_mm_mul_pd(abs_psi, cap), tol),
-                                   _mm_cmple_pd(_mm_sub_pd(hi, lo), _mm_mul_pd(rel, hi)));
+    const __m128d done =
+        _mm_or_pd(_mm_cmplt_pd(_mm_mul_pd(abs_psi, cap), tol), _mm_cmple_pd(_mm_sub_pd(hi, lo), _mm_mul_pd(rel, hi)));
     const __m128d num = _mm_add_pd(_mm_mul_pd(_mm_mul_pd(_mm_mul_pd(nf0, nf0), b0), nd0),
                                    _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(nf1, nf1), b1), nd1));
     const __m128d dpsi = _mm_div_pd(num, _mm_mul_pd(f2, fn));
@@ -236,7 +236,6 @@ void friction_return_batch(int count, const Eigen::Vector2d* T, const Eigen::Mat
   }
 }
 
-
 #if defined(__GNUC__)
 #define LEGS_ALWAYS_INLINE __attribute__((always_inline)) inline
 #else
@@ -247,8 +246,8 @@ namespace {
 
 // One planted leg's support, rigidity and motor (add_leg_loads): the loads before friction.
 LEGS_ALWAYS_INLINE void leg_terms(const LegModel& legs, double dt, bool is_explicit, const LegScratch& sc,
-                                     const LegState& st, std::size_t i, std::size_t j, const Eigen::Vector3d& v,
-                                     const Eigen::Vector2d& vh, double vz_free, LegTerms& t) {
+                                  const LegState& st, std::size_t i, std::size_t j, const Eigen::Vector3d& v,
+                                  const Eigen::Vector2d& vh, double vz_free, LegTerms& t) {
   const Eigen::Vector3d& hip = sc.hip[j];
   // support: the rigid leg's foot is `drop` below the hip
   const double depth = st.anchor[j].z() + legs.drop - hip.z();
@@ -398,8 +397,8 @@ void add_leg_loads_coulomb(const LegModel& legs, const BodyModel& model, const B
 
 }  // namespace
 
-void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt,
-                   bool is_explicit, const LegScratch& sc, SlipScratch& sl, LegState& st, Loads& loads) {
+void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt, bool is_explicit,
+                   const LegScratch& sc, SlipScratch& sl, LegState& st, Loads& loads) {
   if (!legs.enabled) return;
   sl.slip_loads = legs.coulomb;
   if (legs.coulomb) {
@@ -523,8 +522,8 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
               return f;
             };
             const double t = furthest_clear(
-                [&](double u) { return deepest_intrusion(obstacles, ids, count, hip, along(u), legs.radius); },
-                allowed, 12);
+                [&](double u) { return deepest_intrusion(obstacles, ids, count, hip, along(u), legs.radius); }, allowed,
+                12);
             st.anchor[j] = along(t);
             st.theta[j] = held_angle(legs, sc.fwd[i], sc.lft[i], s, hip, st.anchor[j]);
             continue;
@@ -538,7 +537,6 @@ void update_planted_legs(const LegModel& legs, double dt, const GroundModel& gro
     }
   }
 }
-
 
 void SlipScratch::resize(int n) {
   const auto m = static_cast<std::size_t>(2 * n);

@@ -78,7 +78,8 @@ void friction_return_batch(int count, const Eigen::Vector2d* T, const Eigen::Mat
 // Stage "loads": the forces of the planted legs on their nodes, with their Jacobians.
 // Uses the frames and hips that coordinate_legs left in `scratch` (same state).
 // The planted foot's height is its anchor's.
-void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt, bool is_explicit, const LegScratch& scratch, SlipScratch& slip, LegState& state, Loads& loads);
+void add_leg_loads(const LegModel& legs, const BodyModel& model, const BodyState& body, double dt, bool is_explicit,
+                   const LegScratch& scratch, SlipScratch& slip, LegState& state, Loads& loads);
 
 // After the integration: planted legs' angles from their anchors, slipping feet slid.
 // Obstacles: those coordinate_legs sorted by section (LegScratch::section_near).

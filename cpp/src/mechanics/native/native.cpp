@@ -205,8 +205,8 @@ bool NativeMechanics::loads(int k, const BodyIn& in, BodyOut& out) {
       for (int side = 0; side < 2; ++side) {
         const auto j = static_cast<std::size_t>(2 * node + side);
         hit = add_leg_obstacle_contact(obstacles, ids, count, ground, model, node, sc.hip[j], sc.next_foot[j],
-                                       legs.radius, state.v[static_cast<std::size_t>(node)], p.dt, is_explicit,
-                                       loads_, speculative, !out.legs->stance[j]) ||
+                                       legs.radius, state.v[static_cast<std::size_t>(node)], p.dt, is_explicit, loads_,
+                                       speculative, !out.legs->stance[j]) ||
               hit;
       }
     }
@@ -234,10 +234,14 @@ bool NativeMechanics::solve(const BodyIn& in, BodyOut& out) {
   if (speculating) copy_body(state, history, presolve_, presolve_history_, n, bdf2);
   auto integrate = [&]() {
     switch (p.integrator) {
-      case Integrator::implicit: return step_implicit(model, loads_, p.dt, state, ws_, p.implicit_bending);
-      case Integrator::implicit_scalar: return step_implicit_scalar(model, loads_, p.dt, state, ws_);
-      case Integrator::explicit_euler: return step_explicit(model, loads_, p.dt, state, ws_);
-      case Integrator::bdf2: return step_bdf2(model, loads_, p.dt, state, history, ws_);
+      case Integrator::implicit:
+        return step_implicit(model, loads_, p.dt, state, ws_, p.implicit_bending);
+      case Integrator::implicit_scalar:
+        return step_implicit_scalar(model, loads_, p.dt, state, ws_);
+      case Integrator::explicit_euler:
+        return step_explicit(model, loads_, p.dt, state, ws_);
+      case Integrator::bdf2:
+        return step_bdf2(model, loads_, p.dt, state, history, ws_);
     }
     return true;
   };
@@ -298,7 +302,9 @@ void NativeMechanics::update(const BodyIn& in, BodyOut& out) {
 
 }  // namespace
 
-std::unique_ptr<Mechanics> make_native_mechanics(const Scene& scene) { return std::make_unique<NativeMechanics>(scene); }
+std::unique_ptr<Mechanics> make_native_mechanics(const Scene& scene) {
+  return std::make_unique<NativeMechanics>(scene);
+}
 
 std::unique_ptr<Mechanics> make_mechanics(const Scene& scene) {
 #ifdef MILLIPEDE_HAS_BULLET

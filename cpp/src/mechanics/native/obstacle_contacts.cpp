@@ -115,10 +115,10 @@ double speculative_depth(const ObstacleSet& obstacles, const SpeculativeContact&
   return s.radius - obstacles.nearest_along(s.obstacle, s.a + dx, s.foot_moves ? Eigen::Vector3d(s.b + dx) : s.b, n);
 }
 
-bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
-                              const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
-                              double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads,
-                              SpeculativeContacts* speculative, bool foot_moves) {
+bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count,
+                              const GroundModel& contact, const BodyModel& model, int node, const Eigen::Vector3d& hip,
+                              const Eigen::Vector3d& foot, double r, const Eigen::Vector3d& v, double dt,
+                              bool is_explicit, Loads& loads, SpeculativeContacts* speculative, bool foot_moves) {
   bool touched = false;
   const auto i = static_cast<std::size_t>(node);
   // what the leg, carried by its node, can travel in the step (implicit: a contact that

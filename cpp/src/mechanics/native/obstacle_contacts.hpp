@@ -56,7 +56,6 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
                            const BodyModel& model, const BodyState& state, double dt, bool is_explicit, Loads& loads,
                            SpeculativeContacts* speculative = nullptr);
 
-
 // Contact of a rigid leg (the segment hip-foot, radius r, carried by node `node`) with the
 // `count` obstacles in `candidates`: at the deepest point of the leg's axis (nearest_along)
 // a penalty force along the obstacle's normal acts on the node (the leg is rigid and
@@ -64,9 +63,10 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
 // acts, as a node's does, in a step at whose end the leg would be in contact (v: the node's
 // velocity). A mesh acts once, at the deepest point over its triangles. Returns whether it
 // touched.
-bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count, const GroundModel& contact,
-                              const BodyModel& model, int node, const Eigen::Vector3d& hip, const Eigen::Vector3d& foot,
-                              double r, const Eigen::Vector3d& v, double dt, bool is_explicit, Loads& loads,
-                              SpeculativeContacts* speculative = nullptr, bool foot_moves = false);
+bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidates, int count,
+                              const GroundModel& contact, const BodyModel& model, int node, const Eigen::Vector3d& hip,
+                              const Eigen::Vector3d& foot, double r, const Eigen::Vector3d& v, double dt,
+                              bool is_explicit, Loads& loads, SpeculativeContacts* speculative = nullptr,
+                              bool foot_moves = false);
 
 }  // namespace millipede
