@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Every test: installs what is needed, builds the C++ library and its Catch2 tests, runs
+# Every test: installs what is needed, checks the formatting and linting (scripts/lint.sh), builds the C++ library and its Catch2 tests, runs
 # them with ctest, installs the wheel with every extra into a fresh venv and builds
 # examples/cpp against it (scripts/test_pip_install.sh), runs the Python tests with pytest,
 # then builds the documentation site with warnings as errors (scripts/docs.sh).
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/setup.sh"
+log "formatting and linting (scripts/lint.sh: ruff, clang-format)"
+bash "$ROOT/scripts/lint.sh"
 log "building the C++ library, tests, benchmarks and examples (build/cpp)"
 cmake -S "$ROOT" -B "$ROOT/build/cpp" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DMILLIPEDE_TESTS=ON -DMILLIPEDE_WARNINGS_AS_ERRORS=ON >/dev/null
