@@ -47,6 +47,10 @@ void expose_profile_timers(py::module_& m) {
                     "Mechanics: solves of a body's step repeated while profiling (native backend): a speculative obstacle\n"
                     "contact that the node did not reach, or whose force would pull, taken out, or one the prediction\n"
                     "withheld that the node did not leave put in, and the step solved again (MODEL.md 5).")
+      .def_readonly("motor_capped", &Profile::motor_capped,
+                    "Mechanics: leg-steps whose motor was at its torque limit while profiling (Bullet backend: the\n"
+                    "hinge motor's impulse at motor_torque_limit dt, off the joint limits; 0 under native), out of\n"
+                    "steps x legs (MODEL.md 9).")
       .def(
           "as_dict",
           [](const Profile& p) {
@@ -55,10 +59,10 @@ void expose_profile_timers(py::module_& m) {
             d["control"] = p.control, d["near"] = p.near, d["legs"] = p.legs, d["mechanics"] = p.mechanics;
             d["loads"] = p.loads, d["solve"] = p.solve, d["update"] = p.update, d["headings"] = p.headings;
             d["check"] = p.check, d["other"] = p.other, d["legless"] = p.legless, d["step"] = p.step;
-            d["steps"] = p.steps, d["resolves"] = p.resolves;
+            d["steps"] = p.steps, d["resolves"] = p.resolves, d["motor_capped"] = p.motor_capped;
             return d;
           },
-          "The timers as a dict {name: seconds} (and the counts 'steps' and 'resolves').")
+          "The timers as a dict {name: seconds} (and the counts 'steps', 'resolves' and 'motor_capped').")
       .def("__repr__", [](const Profile& p) {
         auto f = [](double v) { return std::to_string(v); };
         return "Profile(steps=" + std::to_string(p.steps) + ", resolves=" + std::to_string(p.resolves) +

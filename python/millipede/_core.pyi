@@ -502,8 +502,14 @@ class Profile:
         contact that the node did not reach, or whose force would pull, taken out, or one the prediction
         withheld that the node did not leave put in, and the step solved again (MODEL.md 5).
         """
+    @property
+    def motor_capped(self) -> int:
+        """Mechanics: leg-steps whose motor was at its torque limit while profiling (Bullet backend: the
+        hinge motor's impulse at motor_torque_limit dt, off the joint limits; 0 under native), out of
+        steps x legs (MODEL.md 9).
+        """
     def as_dict(self) -> dict[str, float]:
-        """The timers as a dict {name: seconds} (and the counts 'steps' and 'resolves')."""
+        """The timers as a dict {name: seconds} (and the counts 'steps', 'resolves' and 'motor_capped')."""
 
 class Memory:
     """What a world holds in memory, part by part (World.memory): the bytes of the library's own

@@ -146,8 +146,8 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "bullet_forage": "cc845c2e14662a982514255e",
-    "bullet_walk": "23e083827cfc775c1867848e",
+    "bullet_forage": "721b6d5179a2a6d06962958b",
+    "bullet_walk": "b70194af38228f8b1e306af7",
     "mixed": "d326838cca196eec878e4d57",
     "crowd": "3e854c4501e7273ed6c5af32",
     "forage": "de5b8b05bcd404225784a65e",

@@ -294,6 +294,10 @@ struct Profile {
   /// obstacle contact that its node did not reach, or whose force would pull, taken out, or
   /// one the prediction withheld that its node did not leave put in (MODEL.md 5)
   std::int64_t resolves = 0;
+  /// mechanics: leg-steps whose motor was at its torque limit while profiling (Bullet backend: its
+  /// hinge motor's impulse at motor_torque_limit dt, off the joint limits; 0 under native). Out of
+  /// steps x legs
+  std::int64_t motor_capped = 0;
 
   /// The seconds of stage `s`.
   double& operator[](Stage s) {

@@ -9,7 +9,8 @@ namespace {
 
 class BulletBackend final : public Mechanics {
  public:
-  explicit BulletBackend(const Scene& scene) : bullet_(*scene.params, *scene.ground), dt_(scene.params->dt) {}
+  explicit BulletBackend(const Scene& scene)
+      : bullet_(*scene.params, *scene.ground), dt_(scene.params->dt), scene_(scene) {}
   void add_obstacle(const Shape& shape) override { bullet_.add_obstacle(shape); }
   void add_body(const BodyIn& in, const BodyOut&) override {
     bullet_.add_body(*in.model, *in.legs);
@@ -20,6 +21,7 @@ class BulletBackend final : public Mechanics {
  private:
   BulletMechanics bullet_;
   double dt_;
+  Scene scene_;
   std::vector<BulletBodyStep> steps_;  // (millipedes)
 };
 
@@ -37,6 +39,7 @@ void BulletBackend::step(int first, int count, const BodyIn* in, BodyOut* out) {
     out[k].hit = steps_[static_cast<std::size_t>(k)].hit;
     out[k].solved = true;  // no linear system of ours to fail
   }
+  if (*scene_.profiling) scene_.profile->motor_capped += bullet_.motor_capped();
 }
 
 }  // namespace

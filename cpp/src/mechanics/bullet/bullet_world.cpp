@@ -118,6 +118,7 @@ struct BulletMechanics::Impl {
   std::vector<std::unique_ptr<btCollisionObject>> statics;
   std::vector<std::unique_ptr<Creature>> creatures;
   int contacts = 0;
+  std::int64_t capped = 0;  // leg-steps of the last step whose motor was at its cap
 
   ~Impl() {
     // joints and bodies leave the world before they are destroyed
@@ -357,7 +358,13 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
         const btTransform probe = leg_at(*c, s, 0.1);
         const double a = h->getHingeAngle(btTransform::getIdentity(), probe);
         c->hinge_sign[static_cast<std::size_t>(2 * i + s)] = a >= 0.0 ? 1.0 : -1.0;
-        h->setLimit(-legs.theta_max, legs.theta_max);
+        // the limits exact: the motor's approach to a limit and the stop's correction each
+        // close the whole gap in a step (stop ERP 1, bias 1; Bullet's default ERP 0.2 closed 20%
+        // of it a step, ~36 steps to a touch-down, a delay proportional to dt), and the stop
+        // takes a leg's rate without a bounce (relaxation 0)
+        h->setLimit(-legs.theta_max, legs.theta_max, 0.9, 1.0, 0.0);
+        h->setParam(BT_CONSTRAINT_STOP_ERP, 1.0);
+        h->setParam(BT_CONSTRAINT_STOP_CFM, 0.0);  // the stop rigid
         m.world->addConstraint(h.get(), true);  // a leg does not collide with its node
         c->leg_bodies.push_back(std::move(b));
         c->hinges.push_back(std::move(h));
@@ -370,7 +377,51 @@ int BulletMechanics::add_body(const BodyModel& model, const LegModel& legs) {
 
 int BulletMechanics::contact_count() const { return impl_->contacts; }
 
+std::int64_t BulletMechanics::motor_capped() const { return impl_->capped; }
+
 namespace {
+
+// Leg s of section i at t (its node at `pose`, moving at v): its pose, its hinge rate, and its
+// motor set for the step.
+void put_leg(Creature& c, const BulletBodyStep& in, int i, int s, const btTransform& pose, const btVector3& v,
+             double dt) {
+  const auto j = static_cast<std::size_t>(2 * i + s);
+  btRigidBody& leg = *c.leg_bodies[j];
+  btHingeConstraint& hinge = *c.hinges[j];
+  const double theta = (*in.theta_at_t)[j];
+  const btTransform lp = pose * leg_at(c, s, theta);
+  leg.setWorldTransform(lp);
+  leg.setInterpolationWorldTransform(lp);
+  leg.updateInertiaTensor();
+  leg.clearForces();
+  // the motor's speed: in stance, push (held at the rear limit); in swing, reach the angle the
+  // rules chose
+  const bool planted = in.legs_state->stance[j] != 0;
+  const double dir = in.legs_state->backward ? -1.0 : 1.0;
+  const double target = planted ? dir * std::max(dir * theta - in.legs->push_speed * dt, -c.legs.theta_max)
+                                : in.legs_state->theta[j];
+  const double omega = (target - theta) / dt;
+  hinge.enableAngularMotor(true, c.hinge_sign[j] * omega, in.legs->torque_limit * dt);
+  // the leg's hinge rate at t, from the state (the legs are massless in it): a swinging leg
+  // turns at the rate the rules command, a planted one at the rate that keeps its foot still
+  // over the moving node (turning by theta moves the foot by -sigma z x rho, rho the hip-to-foot
+  // offset), within the limits. Not from rest: the momentum of a leg of kLegMassFraction does
+  // not shrink with dt where the motor's and the friction's impulses do (from rest, 0.25 ms
+  // walked incoherently)
+  const btVector3 hip = pose * btVector3(0.0, kSigma[s] * c.legs.half_width, 0.0);
+  double rate = omega;
+  if (planted) {
+    btVector3 rho = lp * foot_local(c) - hip;
+    rho.setZ(0.0);
+    const btVector3 u = btVector3(0, 0, 1).cross(rho);
+    const double r2 = u.length2();
+    rate = r2 > 0.0 ? kSigma[s] * btVector3(v.x(), v.y(), 0.0).dot(u) / r2 : 0.0;
+    rate = std::clamp(rate, (-c.legs.theta_max - theta) / dt, (c.legs.theta_max - theta) / dt);
+  }
+  const btVector3 spin(0.0, 0.0, -kSigma[s] * rate);
+  leg.setAngularVelocity(spin);
+  leg.setLinearVelocity(v + spin.cross(lp.getOrigin() - hip));
+}
 
 // The state at t of one millipede into its Bullet bodies (poses, velocities, the forces of its
 // links and bending), and its legs' motors set for the step.
@@ -403,29 +454,7 @@ void put_body(BulletMechanics::Impl& m, Creature& c, BulletBodyStep& in, double 
     node.clearForces();
     if (!pinned) node.applyCentralForce(bt(c.force[ui] + c.loads.f[ui]));
     if (!c.legs.enabled) continue;
-    const double dir = in.legs_state->backward ? -1.0 : 1.0;
-    for (int s = 0; s < 2; ++s) {
-      const auto j = static_cast<std::size_t>(2 * i + s);
-      btRigidBody& leg = *c.leg_bodies[j];
-      const double theta = (*in.theta_at_t)[j];
-      const btTransform lp = pose * leg_at(c, s, theta);
-      leg.setWorldTransform(lp);
-      leg.setInterpolationWorldTransform(lp);
-      leg.updateInertiaTensor();
-      leg.setLinearVelocity(node.getLinearVelocity());
-      leg.setAngularVelocity(btVector3(0, 0, 0));
-      leg.clearForces();
-      // the motor's speed: in stance, push (held at the rear limit); in swing, reach the
-      // angle the rules chose
-      double target;
-      if (in.legs_state->stance[j]) {
-        target = dir * std::max(dir * theta - in.legs->push_speed * dt, -c.legs.theta_max);
-      } else {
-        target = in.legs_state->theta[j];
-      }
-      const double omega = (target - theta) / dt;
-      c.hinges[j]->enableAngularMotor(true, c.hinge_sign[j] * omega, in.legs->torque_limit * dt);
-    }
+    for (int s = 0; s < 2; ++s) put_leg(c, in, i, s, pose, node.getLinearVelocity(), dt);
   }
 }
 
@@ -494,6 +523,17 @@ void take_body(Creature& c, BulletBodyStep& out) {
   }
 }
 
+// The legs of one millipede whose motor was at its impulse cap in the step: the hinge's last
+// row (the motor's, or the stop's at a limit, then uncapped) carried the cap.
+int count_capped(const Creature& c, double cap) {
+  int n = 0;
+  for (const auto& h : c.hinges) {
+    const double impulse = std::abs(h->getAppliedImpulse());
+    if (impulse > (1.0 - 1e-9) * cap && impulse < (1.0 + 1e-9) * cap) ++n;
+  }
+  return n;
+}
+
 }  // namespace
 
 void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
@@ -504,7 +544,12 @@ void BulletMechanics::step(double dt, BulletBodyStep* bodies, int count) {
   m.world->stepSimulation(dt, 0, dt);
   // 3. the state at t + dt out of the Bullet bodies
   find_hits(m);
-  for (int b = 0; b < count; ++b) take_body(*m.creatures[static_cast<std::size_t>(b)], bodies[b]);
+  m.capped = 0;
+  for (int b = 0; b < count; ++b) {
+    Creature& c = *m.creatures[static_cast<std::size_t>(b)];
+    take_body(c, bodies[b]);
+    m.capped += count_capped(c, bodies[b].legs->torque_limit * dt);
+  }
 }
 
 }  // namespace millipede

@@ -15,11 +15,12 @@
 //           the default link is 40 N/m (it keeps 40 N/m only for dt < 1.25 ms); forces of our
 //           own keep the stiffness at any dt the explicit step is stable at (omega_max dt < 2)
 //   legs    a rigid capsule (leg_radius, hip to foot) per leg, mass 20% of the section's (kLegMassFraction), on a
-//           btHingeConstraint about the vertical through the hip, limits +-theta_max,
-//           driven by the hinge's velocity motor with an impulse limit motor_torque_limit dt:
-//           in stance at -push_speed (held at the rear limit), in swing toward the angle the
-//           rules chose for this step (the swing's speed, stalls); the push rate and the
-//           torque limit are the body's leg model's at each step (BulletBodyStep::legs), so
+//           btHingeConstraint about the vertical through the hip, limits +-theta_max (exact:
+//           stop ERP 1, bias 1, no bounce), driven by the hinge's velocity motor with an
+//           impulse limit motor_torque_limit dt: in stance at -push_speed (held at the rear
+//           limit), in swing toward the angle the rules chose for this step (the swing's
+//           speed, stalls), rigid up to its cap (the native servo has a gain); the push rate
+//           and the torque limit are the body's leg model's at each step (BulletBodyStep::legs), so
 //           that they follow the gear (Millipede::set_gear, a brain's, a blob's)
 //   feet    the capsule's end on the ground: a soft contact of stiffness foot_stiffness and
 //           damping foot_damping (Bullet's per-contact stiffness and damping, an implicit
@@ -34,14 +35,16 @@
 // One Bullet step per world step (stepSimulation(dt, 0, dt)); sleeping off. Determinism and
 // state. Every step starts from the library's own state: node positions, velocities and
 // headings (BodyState) and leg angles (LegState), written into the Bullet bodies; each
-// leg's hinge rate starts at zero (the legs are light: the motor brings a leg to its speed
-// within the step, as the native legs are massless). Contact manifolds are cleared before
+// leg's hinge rate is derived from them (the native legs are massless: the state has no
+// rate): a swinging leg's the rate the rules command for the step, a planted leg's the
+// rate that keeps its foot still over its moving node. Contact manifolds are cleared before
 // the collision pass (no point persists from one step to the next) and the constraint
 // solver is given every body, contact manifold (sorted by the pair's bodies) and joint in a
 // fixed order, without warm starting: a step is a function of the state the World
 // serialises, so that get_state/set_state restore a Bullet run bitwise and the same seed
 // gives the same run.
 
+#include <cstdint>
 #include <memory>
 
 #include "state/body.hpp"
@@ -80,6 +83,8 @@ class BulletMechanics {
   void step(double dt, BulletBodyStep* bodies, int count);
   // Contact points in the last step (diagnostics).
   int contact_count() const;
+  // Leg-steps in the last step whose motor was at its impulse cap (diagnostics).
+  std::int64_t motor_capped() const;
 
   // Mass of a leg as a fraction of its section's mass (the node has the rest: a section
   // weighs segment_mass). The native legs are massless; Bullet's iterative solver needs
