@@ -19,7 +19,11 @@ replaces the section between the suite's markers in that file with suite.md. Par
 5. the default walking millipede: simulated seconds per wall second for every backend and
    integrator at the largest dt whose speed stays within 5% of its dt -> 0 value;
 6. MuJoCo, when installed (`pip install mujoco`), on an equivalent spring chain and a
-   20-segment, 40-leg creature with a prescribed leg pattern.
+   20-segment, 40-leg creature with a prescribed leg pattern;
+7. convergence in dt of the walking creature (benchmarks/dt_convergence.py): speed, duty,
+   swing time and R (the lower side's) at dt = 0.25, 0.5, 1, 2 ms for every integrator and
+   both backends, the mean of 2 starts, 20 s each (figures after 4 s), one plot
+   (dt_convergence.png).
 
 --quick runs each part once at its smallest size (CI: it shows the suite runs). Nothing
 here passes or fails: the figures are printed, with the ratios of one run.
@@ -286,6 +290,34 @@ def part_walk(quick):
     return rows
 
 
+# --- 7. convergence in dt of the walking creature -------------------------------------------------
+
+def part_dt(quick):
+    import dt_convergence  # benchmarks/, beside this file
+
+    dts = [1e-3, 2e-3] if quick else [2.5e-4, 5e-4, 1e-3, 2e-3]
+    seeds, seconds = (1, 6.0) if quick else (2, 20.0)
+    rows = []
+    for label, backend, integrator in engines():
+        for dt in dts:
+            runs = []
+            for seed in range(seeds):
+                try:
+                    runs.append(dt_convergence.walk_figures(backend, integrator, dt, seed, seconds,
+                                                            settle=min(4.0, seconds / 3)))
+                except mp.SimulationError:
+                    pass
+            if not runs:
+                continue
+            row = dict(engine=label, dt=dt, runs=len(runs),
+                       **{k: dt_convergence.mean(runs, k) for k in ("speed_mm_s", "duty", "swing_s", "cap")},
+                       R_min=min(min(r["R_left"], r["R_right"]) for r in runs))
+            rows.append(row)
+            print(f"  dt    {label:16s} dt = {dt * 1e3:4.2f} ms: {row['speed_mm_s']:6.2f} mm/s, duty "
+                  f"{row['duty']:.3f}, swing {row['swing_s']:.3f} s, R >= {row['R_min']:.3f}", flush=True)
+    return rows
+
+
 # --- 6. MuJoCo ------------------------------------------------------------------------------------
 
 def mujoco_or_none():
@@ -421,7 +453,7 @@ def md_table(rows, cols, fmt):
     return out
 
 
-def plots(out, cost, stab, acc):
+def plots(out, cost, stab, acc, dts=()):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -455,6 +487,20 @@ def plots(out, cost, stab, acc):
            "cost per node-step, free chain, dt = 1 ms")
     loglog("stability.png", stab, "stiffness", "largest_stable_dt", "link stiffness k [N/m]", "largest stable dt [s]",
            "stability (searched up to dt = 10 s)", explicit_line)
+    if dts:
+        fig, axes = plt.subplots(1, 4, figsize=(13, 3.4))
+        for ax, (key, name) in zip(axes, [("speed_mm_s", "speed [mm/s]"), ("duty", "duty factor"),
+                                          ("swing_s", "swing time [s]"), ("R_min", "R (lower side)")]):
+            for label in dict.fromkeys(r["engine"] for r in dts):
+                pts = sorted((r["dt"] * 1e3, r[key]) for r in dts if r["engine"] == label)
+                ax.semilogx(*zip(*pts), "o-", label=label)
+            ax.set_xlabel("dt [ms]")
+            ax.set_title(name, fontsize=9)
+        axes[0].legend(fontsize=7)
+        fig.suptitle("the walking creature against dt (mean of the starts)", fontsize=10)
+        fig.tight_layout()
+        fig.savefig(out / "dt_convergence.png", dpi=120)
+        plt.close(fig)
     loglog("accuracy.png", acc, "dt", "error_m", "dt [s]", "max node error at t = 0.5 s [m]",
            "accuracy: a falling, swinging chain")
 
@@ -476,10 +522,11 @@ def main(argv=None):
     energy = part_energy(a.quick)
     walk = part_walk(a.quick)
     creature = part_mujoco_creature(a.quick)
+    dts = part_dt(a.quick)
     for name, rows in (("cost", cost), ("stability", stab), ("accuracy", acc), ("energy", energy), ("walk", walk),
-                       ("mujoco_creature", creature)):
+                       ("mujoco_creature", creature), ("dt_convergence", dts)):
         write_csv(a.out / f"{name}.csv", rows)
-    plots(a.out, cost, stab, acc)
+    plots(a.out, cost, stab, acc, dts)
 
     order = orders(acc)
     by = {(r["engine"], r["N"]): r["ns_per_node_step"] for r in cost}
@@ -511,6 +558,11 @@ def main(argv=None):
                   "servoed legs and a pyramidal friction cone on the plane; the native body is point masses on "
                   "springs with penalty contacts and planted-foot legs)\n")
         md.append(md_table(creature, ["engine", "us_per_step", "dof", "contacts"], {"us_per_step": "{:.2f}"}))
+    md.append("\n**7. The walking creature against dt** (mean of the starts; R the lower side's, the worst "
+              "start; cap: leg-steps with the motor at its torque limit; plot dt_convergence.png)\n")
+    md.append(md_table(dts, ["engine", "dt", "runs", "speed_mm_s", "duty", "swing_s", "R_min", "cap"],
+                       {"dt": "{:.2e}", "speed_mm_s": "{:.2f}", "duty": "{:.3f}", "swing_s": "{:.3f}",
+                        "R_min": "{:.3f}", "cap": "{:.2%}"}))
     md.append(f"\nThe suite took {time.perf_counter() - t_start:.0f} s.\n")
     text = "\n".join(md)
     (a.out / "suite.md").write_text(text)

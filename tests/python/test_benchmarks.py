@@ -34,7 +34,11 @@ def test_the_suite_runs_quick_and_writes_its_tables(tmp_path):
     stab = {row["engine"]: float(row["ratio"]) for row in rows_of(tmp_path / "stability.csv")}
     assert stab["implicit"] > 100 and stab["explicit"] < 1.0, stab
     assert (tmp_path / "suite.md").read_text().count("|") > 20
-    for png in ("cost.png", "stability.png", "accuracy.png"):
+    # part 7: the walking creature against dt, every engine, with its plot
+    dts = rows_of(tmp_path / "dt_convergence.csv")
+    assert {"implicit", "implicit_scalar", "explicit"} <= {row["engine"] for row in dts}
+    assert all(float(row["speed_mm_s"]) > 0 for row in dts), dts
+    for png in ("cost.png", "stability.png", "accuracy.png", "dt_convergence.png"):
         assert (tmp_path / png).stat().st_size > 5000
 
 
