@@ -143,10 +143,10 @@ def test_a_forager_under_bullet_meets_obstacles_and_keeps_out_of_them():
     assert leg < 0.0
 
 
-def _planted_push_rate(backend, duty=None, seed=5):
+def _planted_push_rate(backend, duty=None, seed=5, dt=0.002):
     """The median rate at which planted legs turn back [rad/s] (legs planted at both ends of a
     step and off their rear limit), over 0.6 s, after set_gear(duty) if given."""
-    w = mp.World(mp.WorldParams(seed=seed, backend=backend, dt=0.002))
+    w = mp.World(mp.WorldParams(seed=seed, backend=backend, dt=dt))
     m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
     w.run(2.0)
     if duty is not None:
@@ -154,7 +154,7 @@ def _planted_push_rate(backend, duty=None, seed=5):
         w.run(1.0)
     limit = m.params.leg_swing_limit
     rates = []
-    for _ in range(300):
+    for _ in range(int(round(0.6 / dt))):
         a0, s0 = np.array(m.leg_angles), np.array(m.leg_stance)
         w.step(1)
         a1, s1 = np.array(m.leg_angles), np.array(m.leg_stance)
@@ -173,3 +173,58 @@ def test_set_gear_changes_the_planted_push_rate_alike_on_both_backends():
         ratios[backend] = _planted_push_rate(backend, 0.8) / _planted_push_rate(backend)
     assert ratios["native"] < 0.9
     assert ratios["bullet"] == pytest.approx(ratios["native"], rel=0.05), ratios
+
+
+@needs_bullet
+@pytest.mark.parametrize("duty", [0.3, 0.8])
+def test_bullet_planted_legs_push_at_the_gear_s_rate(duty):
+    # set_gear(duty): push = (push_speed + swing_speed) (1 - duty); the planted legs of the
+    # walking creature turn back at it, within 5%, at 1 ms (measured: 0.3 ..., 0.8 ...)
+    p = mp.MillipedeParams()
+    commanded = (p.push_speed + p.swing_speed) * (1.0 - duty)
+    rate = _planted_push_rate("bullet", duty, dt=0.001)
+    assert rate == pytest.approx(commanded, rel=0.05), (rate, commanded)
+
+
+def _capped_share(backend, seconds=2.0, **params):
+    """The share of leg-steps whose motor was at its torque limit (Profile.motor_capped) in a
+    walk of the default creature with `params`."""
+    w = mp.World(mp.WorldParams(backend=backend, seed=2, dt=0.001))
+    m = w.add_millipede(mp.MillipedeParams(**params), random_legs=True, brain=False)
+    w.run(1.0)
+    w.profiling = True
+    w.run(seconds)
+    return w.profile.motor_capped / (w.profile.steps * 2 * m.params.segments)
+
+
+@needs_bullet
+def test_bullet_counts_the_legs_whose_motor_is_at_its_cap():
+    # the default motor is rarely at its cap (< 1% of leg-steps, measured ...); one of a tenth
+    # of its torque cannot bring a swing from the planted rate to the swing rate within a step
+    # and is at its cap in many (measured ...); the native backend counts none
+    assert _capped_share("bullet") < 0.01
+    assert _capped_share("bullet", motor_torque_limit=1e-4) > 0.05
+    assert _capped_share("native", motor_torque_limit=1e-4) == 0
+
+
+def _walking_speed(backend, dt, seed, seconds=6.0, settle=2.0):
+    """Forward speed of the body's centre [m/s] of the default creature from 2 s to `seconds`."""
+    w = mp.World(mp.WorldParams(backend=backend, seed=seed, dt=dt))
+    m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+    w.run(settle)
+    x0 = m.positions.mean(axis=0)
+    w.run(seconds - settle)
+    return float(np.linalg.norm((m.positions.mean(axis=0) - x0)[:2])) / (seconds - settle)
+
+
+@needs_bullet
+@pytest.mark.parametrize("seed", [1, 2])
+def test_bullet_walking_speed_converges_in_dt_as_the_native_one(seed):
+    # issue 27: from the same start, Bullet walks within 6% of native at 0.5 ms and at 2 ms
+    # (before: 8.7 against 24.2 mm/s at 0.5 ms), and its speed changes from 2 ms to 0.5 ms as
+    # native's does, within 4% (native's own first-order drift is ~5% over that range)
+    speeds = {(b, dt): _walking_speed(b, dt, seed) for b in ("native", "bullet") for dt in (5e-4, 2e-3)}
+    for dt in (5e-4, 2e-3):
+        assert speeds["bullet", dt] == pytest.approx(speeds["native", dt], rel=0.06), speeds
+    ratio = {b: speeds[b, 5e-4] / speeds[b, 2e-3] for b in ("native", "bullet")}
+    assert ratio["bullet"] == pytest.approx(ratio["native"], rel=0.04), speeds
