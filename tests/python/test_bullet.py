@@ -134,10 +134,10 @@ def test_a_forager_under_bullet_finds_food():
 @needs_bullet
 @pytest.mark.slow
 def test_a_forager_under_bullet_meets_obstacles_and_keeps_out_of_them():
-    """scenes.forage(seed=4) under Bullet, 20 s among the obstacles (41 contact onsets in
-    30 s): no node's sphere deeper in one than 1.5 mm (a soft contact of ground_stiffness),
+    """scenes.forage(seed=7) under Bullet, 20 s among the obstacles (33 contact onsets in
+    20 s; seed 4, which met 13 before issue 27, now walks clear of them to the food): no node's sphere deeper in one than 1.5 mm (a soft contact of ground_stiffness),
     no leg axis inside one."""
-    w, node, leg = _forage_under_bullet(4, 20.0, stop_at_food=False)
+    w, node, leg = _forage_under_bullet(7, 20.0, stop_at_food=False)
     assert w.millipedes[0].obstacle_hits > 5
     assert node < 1.5e-3
     assert leg < 0.0
