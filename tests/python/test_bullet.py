@@ -134,19 +134,19 @@ def test_a_forager_under_bullet_finds_food():
 @needs_bullet
 @pytest.mark.slow
 def test_a_forager_under_bullet_meets_obstacles_and_keeps_out_of_them():
-    """scenes.forage(seed=4) under Bullet, 20 s among the obstacles (41 contact onsets in
-    30 s): no node's sphere deeper in one than 1.5 mm (a soft contact of ground_stiffness),
+    """scenes.forage(seed=7) under Bullet, 20 s among the obstacles (33 contact onsets in
+    20 s; seed 4, which met 13 before issue 27, now walks clear of them to the food): no node's sphere deeper in one than 1.5 mm (a soft contact of ground_stiffness),
     no leg axis inside one."""
-    w, node, leg = _forage_under_bullet(4, 20.0, stop_at_food=False)
+    w, node, leg = _forage_under_bullet(7, 20.0, stop_at_food=False)
     assert w.millipedes[0].obstacle_hits > 5
     assert node < 1.5e-3
     assert leg < 0.0
 
 
-def _planted_push_rate(backend, duty=None, seed=5):
+def _planted_push_rate(backend, duty=None, seed=5, dt=0.002):
     """The median rate at which planted legs turn back [rad/s] (legs planted at both ends of a
     step and off their rear limit), over 0.6 s, after set_gear(duty) if given."""
-    w = mp.World(mp.WorldParams(seed=seed, backend=backend, dt=0.002))
+    w = mp.World(mp.WorldParams(seed=seed, backend=backend, dt=dt))
     m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
     w.run(2.0)
     if duty is not None:
@@ -154,7 +154,7 @@ def _planted_push_rate(backend, duty=None, seed=5):
         w.run(1.0)
     limit = m.params.leg_swing_limit
     rates = []
-    for _ in range(300):
+    for _ in range(int(round(0.6 / dt))):
         a0, s0 = np.array(m.leg_angles), np.array(m.leg_stance)
         w.step(1)
         a1, s1 = np.array(m.leg_angles), np.array(m.leg_stance)
@@ -173,3 +173,60 @@ def test_set_gear_changes_the_planted_push_rate_alike_on_both_backends():
         ratios[backend] = _planted_push_rate(backend, 0.8) / _planted_push_rate(backend)
     assert ratios["native"] < 0.9
     assert ratios["bullet"] == pytest.approx(ratios["native"], rel=0.05), ratios
+
+
+@needs_bullet
+@pytest.mark.parametrize("duty", [0.3, 0.8])
+def test_bullet_planted_legs_push_at_the_gear_s_rate(duty):
+    # set_gear(duty): push = (push_speed + swing_speed) (1 - duty); the planted legs of the
+    # walking creature turn back at it, within 5%, at 1 ms (measured: 0.3 ..., 0.8 ...)
+    p = mp.MillipedeParams()
+    commanded = (p.push_speed + p.swing_speed) * (1.0 - duty)
+    rate = _planted_push_rate("bullet", duty, dt=0.001)
+    assert rate == pytest.approx(commanded, rel=0.05), (rate, commanded)
+
+
+def _capped_share(backend, seconds=2.0, **params):
+    """The share of leg-steps whose motor was at its torque limit (Profile.motor_capped) in a
+    walk of the default creature with `params`."""
+    w = mp.World(mp.WorldParams(backend=backend, seed=2, dt=0.001))
+    m = w.add_millipede(mp.MillipedeParams(**params), random_legs=True, brain=False)
+    w.run(1.0)
+    w.profiling = True
+    w.run(seconds)
+    return w.profile.motor_capped / (w.profile.steps * 2 * m.params.segments)
+
+
+@needs_bullet
+def test_bullet_counts_the_legs_whose_motor_is_at_its_cap():
+    # the default motor is rarely at its cap (< 1% of leg-steps, measured ...); one of a tenth
+    # of its torque cannot bring a swing from the planted rate to the swing rate within a step
+    # and is at its cap in many (measured ...); the native backend counts none
+    assert _capped_share("bullet") < 0.01
+    assert _capped_share("bullet", motor_torque_limit=1e-4) > 0.05
+    assert _capped_share("native", motor_torque_limit=1e-4) == 0
+
+
+def _walking_speed(backend, dt, seed, seconds=10.0, settle=4.0):
+    """Speed of the body's centre [m/s] of the default creature from `settle` to `seconds`."""
+    w = mp.World(mp.WorldParams(backend=backend, seed=seed, dt=dt))
+    m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
+    w.run(settle)
+    x0 = m.positions.mean(axis=0)
+    w.run(seconds - settle)
+    return float(np.linalg.norm((m.positions.mean(axis=0) - x0)[:2])) / (seconds - settle)
+
+
+@needs_bullet
+def test_bullet_walking_speed_converges_in_dt_near_the_native_one():
+    # issue 27, seed 1, speed from 4 s to 10 s (the per-second speed settles by ~4 s; at 2 ms it
+    # still beats by +-2 mm/s from one second to the next, hence 6 s). Measured (mm/s) at
+    # 0.5 / 1 / 2 ms: Bullet 26.28 / 25.27 / 23.81, native 22.71 / 22.89 / 22.28 (seed 2:
+    # Bullet 25.79 / 24.45 / 23.98, native 23.80 / - / 22.76). Bullet converges with a drift of
+    # 3-6% per halving of dt (its rigid velocity motor against friction at its cap; issue 27):
+    # 0.5 ms against 2 ms +10.4% (seed 2 +7.5%; before issue 27 8.7 against 19.5 mm/s, -55%);
+    # against native +6.9% at 2 ms (seed 2 +5.4%), +15.7% at 0.5 ms (seed 2 +8.4%)
+    speeds = {(b, dt): _walking_speed(b, dt, 1) for b in ("native", "bullet") for dt in (5e-4, 2e-3)}
+    assert speeds["bullet", 5e-4] == pytest.approx(speeds["bullet", 2e-3], rel=0.15), speeds
+    assert speeds["bullet", 2e-3] == pytest.approx(speeds["native", 2e-3], rel=0.10), speeds
+    assert speeds["bullet", 5e-4] == pytest.approx(speeds["native", 5e-4], rel=0.20), speeds
