@@ -28,8 +28,13 @@ import numpy as np
 import millipede as mp
 from millipede import analysis, gait
 
-ENGINES = {"implicit": ("native", "implicit"), "implicit_scalar": ("native", "implicit_scalar"),
-           "explicit": ("native", "explicit"), "bdf2": ("native", "bdf2"), "bullet": ("bullet", "implicit")}
+ENGINES = {
+    "implicit": ("native", "implicit"),
+    "implicit_scalar": ("native", "implicit_scalar"),
+    "explicit": ("native", "explicit"),
+    "bdf2": ("native", "bdf2"),
+    "bullet": ("bullet", "implicit"),
+}
 
 
 def walk_figures(backend, integrator, dt, seed, seconds=20.0, settle=4.0, duty=None):
@@ -48,7 +53,10 @@ def walk_figures(backend, integrator, dt, seed, seconds=20.0, settle=4.0, duty=N
     s = analysis.summary(h)
     freq, dfac = s["frequency_hz"] or math.nan, s["duty_factor"] or math.nan
     return {
-        "backend": backend, "integrator": integrator, "dt": dt, "seed": seed,
+        "backend": backend,
+        "integrator": integrator,
+        "dt": dt,
+        "seed": seed,
         "speed_mm_s": 1e3 * analysis.speed(h).m_per_s,
         "duty": dfac,
         "swing_s": (1.0 - dfac) / freq,
@@ -97,9 +105,12 @@ def dt_table(engines, dts, seeds, seconds):
                     continue
                 r["engine"] = label
                 rows.append(r)
-                print(f"  {label:9s} dt {dt * 1e3:5.2f} ms seed {seed}: {r['speed_mm_s']:6.2f} mm/s, duty "
-                      f"{r['duty']:.3f}, swing {r['swing_s']:.3f} s, R {r['R_left']:.3f}/{r['R_right']:.3f}, "
-                      f"cap {r['cap']:.2%}", flush=True)
+                print(
+                    f"  {label:9s} dt {dt * 1e3:5.2f} ms seed {seed}: {r['speed_mm_s']:6.2f} mm/s, duty "
+                    f"{r['duty']:.3f}, swing {r['swing_s']:.3f} s, R {r['R_left']:.3f}/{r['R_right']:.3f}, "
+                    f"cap {r['cap']:.2%}",
+                    flush=True,
+                )
     return rows
 
 
@@ -108,10 +119,15 @@ def summarise(rows):
     out = []
     for key in dict.fromkeys((r["engine"], r["dt"]) for r in rows):
         sel = [r for r in rows if (r["engine"], r["dt"]) == key]
-        out.append({"engine": key[0], "dt": key[1], "runs": len(sel),
-                    **{k: mean(sel, k) for k in ("speed_mm_s", "duty", "swing_s", "stance_s", "cap",
-                                                 "wall_per_sim_s")},
-                    "R_min": min(min(r["R_left"], r["R_right"]) for r in sel)})
+        out.append(
+            {
+                "engine": key[0],
+                "dt": key[1],
+                "runs": len(sel),
+                **{k: mean(sel, k) for k in ("speed_mm_s", "duty", "swing_s", "stance_s", "cap", "wall_per_sim_s")},
+                "R_min": min(min(r["R_left"], r["R_right"]) for r in sel),
+            }
+        )
     return out
 
 
@@ -138,13 +154,17 @@ def main(argv=None):
             n = native.get(r["dt"])
             vs = f"{r['speed_mm_s'] / n['speed_mm_s'] - 1:+.1%}" if n else "-"
             sw = f"{r['swing_s'] / n['swing_s'] - 1:+.1%}" if n else "-"
-            print(f"| {r['engine']} | {r['dt'] * 1e3:g} | {r['speed_mm_s']:.2f} | {vs} | {r['duty']:.3f} | "
-                  f"{r['swing_s']:.3f} | {sw} | {r['R_min']:.3f} | {r['cap']:.2%} |")
+            print(
+                f"| {r['engine']} | {r['dt'] * 1e3:g} | {r['speed_mm_s']:.2f} | {vs} | {r['duty']:.3f} | "
+                f"{r['swing_s']:.3f} | {sw} | {r['R_min']:.3f} | {r['cap']:.2%} |"
+            )
         for e in dict.fromkeys(r["engine"] for r in summary):
             v = [r["speed_mm_s"] for r in summary if r["engine"] == e]
             mu = statistics.fmean(v)
-            print(f"\n{e}: speed over dt {min(v):.2f} .. {max(v):.2f} mm/s, within "
-                  f"{max(abs(x / mu - 1) for x in v):.1%} of its mean {mu:.2f}")
+            print(
+                f"\n{e}: speed over dt {min(v):.2f} .. {max(v):.2f} mm/s, within "
+                f"{max(abs(x / mu - 1) for x in v):.1%} of its mean {mu:.2f}"
+            )
     gear_rows = []
     for duty in [float(x) for x in a.gears.split(",") if x]:
         for backend in [b for b in ("native", "bullet") if b in mp.backends()]:
@@ -156,21 +176,29 @@ def main(argv=None):
                 commanded = (p.push_speed + p.swing_speed) * (1.0 - duty)
                 r.update(gear=duty, push_rate=rate, commanded=commanded)
                 gear_rows.append(r)
-                print(f"  gear {duty} {backend:6s} seed {seed}: push {rate:.3f} rad/s (commanded {commanded:.3f}), "
-                      f"{r['speed_mm_s']:.2f} mm/s, R {r['R_left']:.3f}/{r['R_right']:.3f}, cap {r['cap']:.2%}",
-                      flush=True)
+                print(
+                    f"  gear {duty} {backend:6s} seed {seed}: push {rate:.3f} rad/s (commanded {commanded:.3f}), "
+                    f"{r['speed_mm_s']:.2f} mm/s, R {r['R_left']:.3f}/{r['R_right']:.3f}, cap {r['cap']:.2%}",
+                    flush=True,
+                )
     if gear_rows:
-        print(f"\n| gear (duty) | backend | push rate / commanded | speed (mm/s) | speed / default gear's | "
-              f"R min | coherent | cap |\n|---|---|---|---|---|---|---|---|")
-        base = {b: mean([r for r in rows if r["backend"] == b and abs(r["dt"] - a.gear_dt * 1e-3) < 1e-12],
-                        "speed_mm_s") for b in ("native", "bullet")}
+        print(
+            "\n| gear (duty) | backend | push rate / commanded | speed (mm/s) | speed / default gear's | "
+            "R min | coherent | cap |\n|---|---|---|---|---|---|---|---|"
+        )
+        base = {
+            b: mean([r for r in rows if r["backend"] == b and abs(r["dt"] - a.gear_dt * 1e-3) < 1e-12], "speed_mm_s")
+            for b in ("native", "bullet")
+        }
         for key in dict.fromkeys((r["gear"], r["backend"]) for r in gear_rows):
             sel = [r for r in gear_rows if (r["gear"], r["backend"]) == key]
             rmin = [min(r["R_left"], r["R_right"]) for r in sel]
             v = mean(sel, "speed_mm_s")
-            print(f"| {key[0]} | {key[1]} | {statistics.fmean(r['push_rate'] / r['commanded'] for r in sel):.3f} | "
-                  f"{v:.2f} | {v / base[key[1]] if math.isfinite(base[key[1]]) else math.nan:.3f} | "
-                  f"{min(rmin):.3f} | {sum(x >= 0.9 for x in rmin)}/{len(sel)} | {mean(sel, 'cap'):.2%} |")
+            print(
+                f"| {key[0]} | {key[1]} | {statistics.fmean(r['push_rate'] / r['commanded'] for r in sel):.3f} | "
+                f"{v:.2f} | {v / base[key[1]] if math.isfinite(base[key[1]]) else math.nan:.3f} | "
+                f"{min(rmin):.3f} | {sum(x >= 0.9 for x in rmin)}/{len(sel)} | {mean(sel, 'cap'):.2%} |"
+            )
     if a.json:
         with open(a.json, "w") as f:
             json.dump({"runs": rows, "summary": summary, "gears": gear_rows}, f, indent=1)

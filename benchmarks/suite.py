@@ -316,6 +316,7 @@ def part_walk(quick):
 
 # --- 7. convergence in dt of the walking creature -------------------------------------------------
 
+
 def part_dt(quick):
     import dt_convergence  # benchmarks/, beside this file
 
@@ -327,18 +328,28 @@ def part_dt(quick):
             runs = []
             for seed in range(seeds):
                 try:
-                    runs.append(dt_convergence.walk_figures(backend, integrator, dt, seed, seconds,
-                                                            settle=min(4.0, seconds / 3)))
+                    runs.append(
+                        dt_convergence.walk_figures(
+                            backend, integrator, dt, seed, seconds, settle=min(4.0, seconds / 3)
+                        )
+                    )
                 except mp.SimulationError:
                     pass
             if not runs:
                 continue
-            row = dict(engine=label, dt=dt, runs=len(runs),
-                       **{k: dt_convergence.mean(runs, k) for k in ("speed_mm_s", "duty", "swing_s", "cap")},
-                       R_min=min(min(r["R_left"], r["R_right"]) for r in runs))
+            row = dict(
+                engine=label,
+                dt=dt,
+                runs=len(runs),
+                **{k: dt_convergence.mean(runs, k) for k in ("speed_mm_s", "duty", "swing_s", "cap")},
+                R_min=min(min(r["R_left"], r["R_right"]) for r in runs),
+            )
             rows.append(row)
-            print(f"  dt    {label:16s} dt = {dt * 1e3:4.2f} ms: {row['speed_mm_s']:6.2f} mm/s, duty "
-                  f"{row['duty']:.3f}, swing {row['swing_s']:.3f} s, R >= {row['R_min']:.3f}", flush=True)
+            print(
+                f"  dt    {label:16s} dt = {dt * 1e3:4.2f} ms: {row['speed_mm_s']:6.2f} mm/s, duty "
+                f"{row['duty']:.3f}, swing {row['swing_s']:.3f} s, R >= {row['R_min']:.3f}",
+                flush=True,
+            )
     return rows
 
 
@@ -537,14 +548,36 @@ def plots(out, cost, stab, acc, dts=()):
         ks = sorted({r["stiffness"] for r in stab})
         ax.loglog(ks, [math.sqrt(0.002 / k) for k in ks], "k--", label="sqrt(m/k)")
 
-    loglog("cost.png", cost, "N", "ns_per_node_step", "nodes N", "cost [ns per node-step]",
-           "cost per node-step, free chain, dt = 1 ms")
-    loglog("stability.png", stab, "stiffness", "largest_stable_dt", "link stiffness k [N/m]", "largest stable dt [s]",
-           "stability (searched up to dt = 10 s)", explicit_line)
+    loglog(
+        "cost.png",
+        cost,
+        "N",
+        "ns_per_node_step",
+        "nodes N",
+        "cost [ns per node-step]",
+        "cost per node-step, free chain, dt = 1 ms",
+    )
+    loglog(
+        "stability.png",
+        stab,
+        "stiffness",
+        "largest_stable_dt",
+        "link stiffness k [N/m]",
+        "largest stable dt [s]",
+        "stability (searched up to dt = 10 s)",
+        explicit_line,
+    )
     if dts:
         fig, axes = plt.subplots(1, 4, figsize=(13, 3.4))
-        for ax, (key, name) in zip(axes, [("speed_mm_s", "speed [mm/s]"), ("duty", "duty factor"),
-                                          ("swing_s", "swing time [s]"), ("R_min", "R (lower side)")]):
+        for ax, (key, name) in zip(
+            axes,
+            [
+                ("speed_mm_s", "speed [mm/s]"),
+                ("duty", "duty factor"),
+                ("swing_s", "swing time [s]"),
+                ("R_min", "R (lower side)"),
+            ],
+        ):
             for label in dict.fromkeys(r["engine"] for r in dts):
                 pts = sorted((r["dt"] * 1e3, r[key]) for r in dts if r["engine"] == label)
                 ax.semilogx(*zip(*pts), "o-", label=label)
@@ -555,8 +588,15 @@ def plots(out, cost, stab, acc, dts=()):
         fig.tight_layout()
         fig.savefig(out / "dt_convergence.png", dpi=120)
         plt.close(fig)
-    loglog("accuracy.png", acc, "dt", "error_m", "dt [s]", "max node error at t = 0.5 s [m]",
-           "accuracy: a falling, swinging chain")
+    loglog(
+        "accuracy.png",
+        acc,
+        "dt",
+        "error_m",
+        "dt [s]",
+        "max node error at t = 0.5 s [m]",
+        "accuracy: a falling, swinging chain",
+    )
 
 
 def main(argv=None):
@@ -580,8 +620,15 @@ def main(argv=None):
     walk = part_walk(a.quick)
     creature = part_mujoco_creature(a.quick)
     dts = part_dt(a.quick)
-    for name, rows in (("cost", cost), ("stability", stab), ("accuracy", acc), ("energy", energy), ("walk", walk),
-                       ("mujoco_creature", creature), ("dt_convergence", dts)):
+    for name, rows in (
+        ("cost", cost),
+        ("stability", stab),
+        ("accuracy", acc),
+        ("energy", energy),
+        ("walk", walk),
+        ("mujoco_creature", creature),
+        ("dt_convergence", dts),
+    ):
         write_csv(a.out / f"{name}.csv", rows)
     plots(a.out, cost, stab, acc, dts)
 
@@ -647,11 +694,24 @@ def main(argv=None):
             "springs with penalty contacts and planted-foot legs)\n"
         )
         md.append(md_table(creature, ["engine", "us_per_step", "dof", "contacts"], {"us_per_step": "{:.2f}"}))
-    md.append("\n**7. The walking creature against dt** (mean of the starts; R the lower side's, the worst "
-              "start; cap: leg-steps with the motor at its torque limit; plot dt_convergence.png)\n")
-    md.append(md_table(dts, ["engine", "dt", "runs", "speed_mm_s", "duty", "swing_s", "R_min", "cap"],
-                       {"dt": "{:.2e}", "speed_mm_s": "{:.2f}", "duty": "{:.3f}", "swing_s": "{:.3f}",
-                        "R_min": "{:.3f}", "cap": "{:.2%}"}))
+    md.append(
+        "\n**7. The walking creature against dt** (mean of the starts; R the lower side's, the worst "
+        "start; cap: leg-steps with the motor at its torque limit; plot dt_convergence.png)\n"
+    )
+    md.append(
+        md_table(
+            dts,
+            ["engine", "dt", "runs", "speed_mm_s", "duty", "swing_s", "R_min", "cap"],
+            {
+                "dt": "{:.2e}",
+                "speed_mm_s": "{:.2f}",
+                "duty": "{:.3f}",
+                "swing_s": "{:.3f}",
+                "R_min": "{:.3f}",
+                "cap": "{:.2%}",
+            },
+        )
+    )
     md.append(f"\nThe suite took {time.perf_counter() - t_start:.0f} s.\n")
     text = "\n".join(md)
     (a.out / "suite.md").write_text(text)

@@ -43,10 +43,11 @@ void expose_profile_timers(py::module_& m) {
                     "Stage legless: the headings of legless bodies, once per step(n) call [s].")
       .def_readonly("step", &Profile::step, "All of World.step (the stages above and the rest) [s].")
       .def_readonly("steps", &Profile::steps, "Steps taken while profiling.")
-      .def_readonly("resolves", &Profile::resolves,
-                    "Mechanics: solves of a body's step repeated while profiling (native backend): a speculative obstacle\n"
-                    "contact that the node did not reach, or whose force would pull, taken out, or one the prediction\n"
-                    "withheld that the node did not leave put in, and the step solved again (MODEL.md 5).")
+      .def_readonly(
+          "resolves", &Profile::resolves,
+          "Mechanics: solves of a body's step repeated while profiling (native backend): a speculative obstacle\n"
+          "contact that the node did not reach, or whose force would pull, taken out, or one the prediction\n"
+          "withheld that the node did not leave put in, and the step solved again (MODEL.md 5).")
       .def_readonly("motor_capped", &Profile::motor_capped,
                     "Mechanics: leg-steps whose motor was at its torque limit while profiling (Bullet backend: the\n"
                     "hinge motor's impulse at motor_torque_limit dt, off the joint limits; 0 under native), out of\n"

@@ -418,8 +418,8 @@ void put_leg(Creature& c, const BulletBodyStep& in, int i, int s, const btTransf
   // rules chose
   const bool planted = in.legs_state->stance[j] != 0;
   const double dir = in.legs_state->backward ? -1.0 : 1.0;
-  const double target = planted ? dir * std::max(dir * theta - in.legs->push_speed * dt, -c.legs.theta_max)
-                                : in.legs_state->theta[j];
+  const double target =
+      planted ? dir * std::max(dir * theta - in.legs->push_speed * dt, -c.legs.theta_max) : in.legs_state->theta[j];
   const double omega = (target - theta) / dt;
   hinge.enableAngularMotor(true, c.hinge_sign[j] * omega, in.legs->torque_limit * dt);
   // the leg's hinge rate at t, from the state (the legs are massless in it): a swinging leg
