@@ -734,10 +734,15 @@ class Viewer:
             first = frame_of_world(world)
             params = [m.params for m in world.millipedes]
         self.frame = first
+        self._build_gui()  # before the scene: a browser shows the panel, not viser's settings, sooner
         self._scene = _Scene(self.server, world, first, params)
         self._centroid = self._centroid_of(first)
         self._look_offset = self.camera.look_at - (self._centroid if self._centroid is not None else 0.0)
-        self._build_gui()
+        self._orbit0 = np.asarray(self.camera.position, dtype=float) - np.asarray(self.camera.look_at, dtype=float)
+        self._initial_target = np.asarray(self.camera.look_at, dtype=float).copy()
+        self._initial_sent_at = _time.perf_counter()
+        self._recent_targets: list[tuple[float, np.ndarray]] = []
+        self._client_follow: dict[int, dict[str, Any]] = {}
         self._rtf_window: list[tuple[float, float]] = []
         self._thread = threading.Thread(target=self._run, name="millipede-viewer", daemon=True)
         self._thread.start()
@@ -833,6 +838,9 @@ class Viewer:
     # -- the panel
     def _build_gui(self) -> None:
         gui = self.server.gui
+        self._time_text = gui.add_text("Time [s]", initial_value=self._time_value(), disabled=True)
+        self._mode_text = gui.add_text("Brain mode", initial_value=self._mode_value(), disabled=True,
+                                       hint="the brain mode in control of each millipede (#0, #1, ...)")
         self._status = gui.add_markdown(self._status_text(0.0))
         self._pause_button = gui.add_button("Resume" if self._paused else "Pause")
         self._pause_button.on_click(lambda _: self._set_paused(not self._paused))
@@ -867,6 +875,15 @@ class Viewer:
     def _set_paused(self, paused: bool) -> None:
         self._paused = bool(paused)
         self._pause_button.label = "Resume" if self._paused else "Pause"
+
+    def _time_value(self) -> str:
+        return f"{self.frame.time:.3f}"
+
+    def _mode_value(self) -> str:
+        cs = self.frame.creatures
+        if not cs:
+            return "no millipede"
+        return ", ".join((f"#{i} " if len(cs) > 1 else "") + (c.mode or "not recorded") for i, c in enumerate(cs))
 
     def _status_text(self, rtf: float) -> str:
         f = self.frame
@@ -913,22 +930,60 @@ class Viewer:
     def _draw(self, frame: Frame) -> None:
         self.frame = frame
         self._scene.draw(frame, self._ground)
-        c = self._centroid_of(frame)
-        if self._follow.value and c is not None and self._centroid is not None and np.any(c != self._centroid):
-            # The camera looks at the same point relative to the first millipede as at the
-            # start, from where the browser's orbit puts it (set absolutely: a browser
-            # reports its camera late, so a shift added to what it reported would drift).
-            target = c + self._look_offset
-            for client in self.server.get_clients().values():
-                try:
-                    cam = client.camera
-                    orbit = cam.position - cam.look_at
-                    with client.atomic():
-                        cam.position = target + orbit  # moves look_at by as much
-                        cam.look_at = target
-                except (AssertionError, ValueError):  # no camera reported yet, or a degenerate one
-                    pass
-        self._centroid = c
+        self._centroid = self._centroid_of(frame)
+
+    def follow_target(self) -> np.ndarray | None:
+        """The point [m] a following camera looks at now: the first millipede's centroid plus
+        the offset the initial camera had to it (None without a millipede)."""
+        c = self._centroid
+        return None if c is None else c + self._look_offset
+
+    def _follow_cameras(self) -> None:
+        """Keeps every browser's camera (and the initial one, which new browsers and "Reset
+        View" take) looking at ``follow_target()``, from wherever the browser is orbited to.
+
+        A browser's first camera reports can predate the camera it was sent (it reports its
+        own default one first): its orbit is taken as the user's only once it reported a
+        look-at the viewer sent (``confirmed``); until then it is sent the initial orbit."""
+        target = self.follow_target()
+        if target is None or not self._follow.value:
+            return
+        now = _time.perf_counter()
+        self._recent_targets.append((now, target))
+        while len(self._recent_targets) > 2 and now - self._recent_targets[0][0] > 5.0:
+            self._recent_targets.pop(0)
+        if (np.linalg.norm(target - self._initial_target) > 1e-3 and now - self._initial_sent_at > 0.2) or (
+                np.any(target != self._initial_target) and now - self._initial_sent_at > 1.0):
+            ic = self.server.initial_camera
+            ic.position = tuple(target + self._orbit0)
+            ic.look_at = tuple(target)
+            self._initial_target, self._initial_sent_at = target.copy(), now
+        clients = self.server.get_clients()
+        for cid in [k for k in self._client_follow if k not in clients]:
+            del self._client_follow[cid]
+        for cid, client in clients.items():
+            st = self._client_follow.setdefault(cid, {"confirmed": False, "sent_at": -1e9})
+            try:
+                cam = client.camera
+                look, pos = np.array(cam.look_at), np.array(cam.position)
+                if not st["confirmed"]:
+                    st["confirmed"] = any(np.linalg.norm(look - t) < 1e-4 for _, t in self._recent_targets) and \
+                        np.linalg.norm(pos - look - self._orbit0) < 1e-4
+                if st["confirmed"]:
+                    if np.linalg.norm(look - target) > 1e-5:
+                        # set absolutely: a browser reports its camera late, so a shift added
+                        # to what it reported would drift
+                        with client.atomic():
+                            cam.position = target + (pos - look)  # moves look_at by as much
+                            cam.look_at = target
+                elif now - st["sent_at"] > 0.5 or np.linalg.norm(look - target) > 1e-5:
+                    if now - st["sent_at"] > 0.1:
+                        with client.atomic():
+                            cam.position = target + self._orbit0
+                            cam.look_at = target
+                        st["sent_at"] = now
+            except (AssertionError, ValueError):  # no camera reported yet, or a degenerate one
+                pass
 
     # -- the thread
     def _run(self) -> None:
@@ -956,6 +1011,10 @@ class Viewer:
             finally:
                 for _, done in requests:
                     done.set()
+            try:
+                self._follow_cameras()
+            except Exception:  # noqa: BLE001 - a client going away mid-update; the next frame retries
+                pass
             now = _time.perf_counter()
             self._rtf_window.append((now, self.frame.time))
             while len(self._rtf_window) > 2 and now - self._rtf_window[0][0] > 1.0:
@@ -966,6 +1025,9 @@ class Viewer:
                 text = self._status_text(rtf)
                 if text != self._status.content:
                     self._status.content = text
+                for handle, value in ((self._time_text, self._time_value()), (self._mode_text, self._mode_value())):
+                    if handle.value != value:
+                        handle.value = value
                 if self.playback is not None and self._time_slider.value != self.frame.time:
                     self._time_slider.value = float(self.frame.time)
                 last_status = now

@@ -322,6 +322,98 @@ def test_no_millipede_no_creature_pixels(browser):
         v.stop()
 
 
+_PANEL_JS = """(() => {
+  const shown = el => { const r = el.getBoundingClientRect(); return r.width > 0 && r.height > 0
+    && r.top < innerHeight && r.left < innerWidth && getComputedStyle(el).visibility !== 'hidden'; };
+  const texts = sel => [...document.querySelectorAll(sel)].filter(shown).map(e => e.innerText.trim());
+  return {buttons: texts('button'), labels: texts('label'), text: document.body.innerText};
+})()"""
+
+
+def _panel(browser: _Browser) -> dict:
+    """The buttons and labels shown in the page (laid out, on screen), and its text."""
+    return browser.call("Runtime.evaluate", expression=_PANEL_JS, returnByValue=True)["result"]["value"]
+
+
+def _panel_ready(p: dict) -> bool:
+    return (any(b in ("Pause", "Resume") for b in p["buttons"]) and "Step" in p["buttons"]
+            and any(lab.startswith("Speed") for lab in p["labels"]) and "Brain mode" in p["labels"]
+            and "Time [s]" in p["labels"] and "Follow the millipede" in p["labels"])
+
+
+def test_forage_followed_after_20_s_with_the_panel_shown(browser):
+    """`millipede view forage` (its world, served as the CLI serves it) run 20 simulated
+    seconds before a browser opens it: the browser's camera looks where the viewer follows
+    (the first millipede's centroid plus the initial offset), the creature's pixels are where
+    its nodes project through that camera, and the page shows the library's panel (pause,
+    step, speed, time, brain mode, follow), not viser's settings pane. Then 5 s more with the
+    browser open: still followed."""
+    world = mp.load_scenario("forage")
+    v = viewer.serve(world, port=0, block=False, paused=True)
+    try:
+        steps = int(round(20.0 / world.params.dt))
+        v.step(steps)
+        assert world.time == pytest.approx(20.0)
+        orbit = v.camera.position - v.camera.look_at
+        for extra, name in ((0, "viewer_follow_20s.png"), (int(round(5.0 / world.params.dt)), "viewer_follow_25s.png")):
+            if extra:
+                v.step(extra)
+            else:
+                browser.open(v.url)
+            target = v.follow_target()
+            head = np.asarray(world.millipedes[0].positions)[0]
+            assert np.linalg.norm(target[:2] - head[:2]) < 0.3  # the creature has walked: a moving target
+            cam = viewer.Camera(position=target + orbit, look_at=target, up=v.camera.up, fov=v.camera.fov)
+            px = cam.project(np.asarray(world.millipedes[0].positions), WIDTH, HEIGHT)
+            on_canvas = (px[:, 0] >= 0) & (px[:, 0] < WIDTH) & (px[:, 1] >= 0) & (px[:, 1] < HEIGHT)
+            assert on_canvas.all(), "the followed camera does not frame the body"
+            deadline = time.monotonic() + 90
+            while True:  # the server's state: the browser reported the camera it was sent
+                cams = [c.camera for c in v.server.get_clients().values()]
+                ok = [c for c in cams if np.linalg.norm(np.asarray(c.look_at) - target) < 1e-3]
+                if ok or time.monotonic() > deadline:
+                    break
+                time.sleep(0.2)
+            assert ok, f"no browser looks at the millipede {target}: {[np.asarray(c.look_at) for c in cams]}"
+            img = _wait_for(browser, lambda im, px=px: _ground_drawn(im) and _node_hits(im, px).mean() >= 0.9)
+            path = _save(img, name)
+            hits = _node_hits(img, px)
+            assert hits.mean() >= 0.9, f"creature pixels at {hits.sum()} of {len(hits)} nodes at t = {world.time} s ({path})"
+        deadline = time.monotonic() + 60
+        while not _panel_ready(p := _panel(browser)) and time.monotonic() < deadline:
+            time.sleep(0.5)
+        assert _panel_ready(p), f"the panel's controls are not in the page: {p['buttons']}, {p['labels']}"
+        assert "Dev Settings" not in p["text"], "viser's settings pane is shown instead of the panel"
+        assert "t = 25.000 s" in p["text"], p["text"]
+        mode = world.millipedes[0].brain_mode
+        assert v._mode_text.value == mode and f"millipede 0: {mode}" in p["text"], p["text"]
+    finally:
+        v.stop()
+
+
+def test_initial_camera_follows_for_new_browsers():
+    """Without a browser: the camera a new browser (and "Reset View") takes moves with the
+    millipede, keeping the initial camera's orbit; following off, it stays."""
+    world = mp.load_scenario("forage")
+    v = _serve(world)
+    try:
+        orbit = v.camera.position - v.camera.look_at
+        v.step(2500)
+        target = v.follow_target()
+        assert np.linalg.norm(target - v.camera.look_at) > 0.02  # it walked
+        deadline = time.monotonic() + 30
+        while np.linalg.norm(v.server.initial_camera.look_at - target) > 1e-9 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert np.allclose(v.server.initial_camera.look_at, target, atol=1e-9)
+        assert np.allclose(v.server.initial_camera.position, target + orbit, atol=1e-9)
+        v._follow.value = False
+        v.step(2500)
+        time.sleep(1.5)
+        assert np.allclose(v.server.initial_camera.look_at, target, atol=1e-9)
+    finally:
+        v.stop()
+
+
 # ---------------------------------------------------------------------------------------
 # the viewer without a browser: controls, playback, arguments
 
