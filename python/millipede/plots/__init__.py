@@ -14,10 +14,12 @@ from millipede.plots._mpl import PLOT_EXTRA, require_matplotlib
 from millipede.plots.drop import drop_figure
 from millipede.plots.gait import coherence_plot, collisions_plot, gait_diagram, gait_figure, path_plot
 from millipede.plots.video import has_ffmpeg, video_path, write_video
-from millipede.plots.world import MODE_COLOURS, top_view
+from millipede.plots.world import MODE_COLOURS, OKABE_ITO, PALETTE, top_view
 
 __all__ = [
     "MODE_COLOURS",
+    "OKABE_ITO",
+    "PALETTE",
     "PLOT_EXTRA",
     "coherence_plot",
     "collisions_plot",

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from millipede.plots._mpl import pyplot
-from millipede.plots.world import CM, draw_obstacles, food_positions, mode_colour, world_of
+from millipede.plots.world import CM, PALETTE, draw_obstacles, food_positions, mode_colour, world_of
 
 
 def has_ffmpeg() -> bool:
@@ -54,6 +54,7 @@ def write_video(rec, path, fps: int = 15, speed: float | None = None, max_second
     or faster so that the video lasts at most ``max_seconds``)."""
     from matplotlib import animation
     from matplotlib.collections import LineCollection
+    from matplotlib.colors import to_rgba
 
     out, writer_name = video_path(path)
     plt = pyplot()
@@ -97,10 +98,10 @@ def write_video(rec, path, fps: int = 15, speed: float | None = None, max_second
     ax.set_ylabel("y [cm]")
     eaten_at = {tuple(np.round(e["position"], 9)): e["time"] for e in rec.eaten() if e.get("position")}
     food_times = np.array([eaten_at.get(tuple(np.round(f, 9)), math.inf) for f in food])
-    food_dots = ax.scatter(food[:, 0] * CM, food[:, 1] * CM, s=60, color="tab:green", label="food") if len(food) else None
+    food_dots = ax.scatter(food[:, 0] * CM, food[:, 1] * CM, s=60, color=PALETTE["food"], label="food") if len(food) else None
     artists = []
     for t in tracks:
-        trail, = ax.plot([], [], color="C3", lw=1, alpha=0.6)
+        trail, = ax.plot([], [], color=PALETTE["head_path"], lw=1, alpha=0.6)
         legs = LineCollection([], linewidths=1)
         ax.add_collection(legs)
         body, = ax.plot([], [], "-", color="saddlebrown", lw=3, solid_capstyle="round")
@@ -131,7 +132,7 @@ def write_video(rec, path, fps: int = 15, speed: float | None = None, max_second
                 body.set_color(mode_colour(mode))
         if food_dots is not None:
             food_dots.set_alpha(None)
-            food_dots.set_facecolors(np.where((food_times <= times[k])[:, None], [0, 0, 0, 0], [0.17, 0.63, 0.17, 1.0]))
+            food_dots.set_facecolors(np.where((food_times <= times[k])[:, None], [0, 0, 0, 0], to_rgba(PALETTE["food"])))
         eaten_now = int(np.sum(food_times <= times[k]))
         if len(food):
             lines.append(f"{eaten_now} of {len(food)} food eaten")
