@@ -130,29 +130,42 @@ class _Agent(mp.BrainMode):
             self.turn = None
 
 
+_OBS_SLICES = {}
+_k = 0
+for _name, (_n, _lo, _hi) in OBSERVATION_PARTS.items():
+    _OBS_SLICES[_name] = slice(_k, _k + _n)
+    _k += _n
+_OBS_LOW = np.concatenate([np.full(n, lo) for n, lo, _ in OBSERVATION_PARTS.values()])
+_OBS_HIGH = np.concatenate([np.full(n, hi) for n, _, hi in OBSERVATION_PARTS.values()])
+del _k, _name, _n, _lo, _hi
+
+
 def _observe(m) -> dict[str, np.ndarray]:
+    """The observation of millipede ``m`` (module docstring): one flat array of
+    OBSERVATION_SIZE floats, clipped to the parts' bounds at once, its parts as views."""
     p, q = m.perception, m.params
     smelled = p.smells_food
     heading = float(m.headings[0])
     v = m.velocities[0]
     along = (v[0] * math.cos(heading) + v[1] * math.sin(heading)) / (q.segments * q.segment_length)
-    values = {
-        "touch": (float(p.touch[0]), float(p.touch[1])),
-        "touch_distance": (p.touch_distance[0] / q.antenna_length, p.touch_distance[1] / q.antenna_length),
-        "smells_food": float(smelled),
-        "food_bearing": p.food_bearing / math.pi if smelled else 0.0,
-        "food_distance": p.food_distance / q.smell_range if smelled and q.smell_range > 0 else 1.0,
-        "smell_difference": math.tanh(p.left_minus_right),
-        "objective_turn": p.objective_turn / math.pi,
-        "speed": along,
-        "stance": float(m.leg_stance.mean()) if m.has_legs else 1.0,
-        "backward": float(m.walking_backward),
-        "gear": m.gear,
-        "home_bearing": p.home_bearing / math.pi,
-        "home_distance": p.home_distance,
-    }
-    return {k: np.clip(np.array(values[k], dtype=np.float64).reshape(n), lo, hi)
-            for k, (n, lo, hi) in OBSERVATION_PARTS.items()}
+    touch, touch_distance = p.touch, p.touch_distance
+    flat = np.array([  # in OBSERVATION_PARTS' order
+        float(touch[0]), float(touch[1]),
+        touch_distance[0] / q.antenna_length, touch_distance[1] / q.antenna_length,
+        float(smelled),
+        p.food_bearing / math.pi if smelled else 0.0,
+        p.food_distance / q.smell_range if smelled and q.smell_range > 0 else 1.0,
+        math.tanh(p.left_minus_right),
+        p.objective_turn / math.pi,
+        along,
+        float(m.leg_stance.mean()) if m.has_legs else 1.0,
+        float(m.walking_backward),
+        m.gear,
+        p.home_bearing / math.pi,
+        p.home_distance,
+    ], dtype=np.float64)
+    np.clip(flat, _OBS_LOW, _OBS_HIGH, out=flat)
+    return {k: flat[sl] for k, sl in _OBS_SLICES.items()}
 
 
 def _potential(m) -> float:
@@ -302,30 +315,33 @@ class Forage(gym.Env):
         self._agent = _Agent()
         m = self.world.millipedes[0]
         m.add_brain_mode(self._agent)
-        self._eaten = 0
+        self._eaten = 0  # events read so far
+        self._ate = 0  # food sources eaten so far
         self._steps = max(1, int(round(self.step_seconds / self.world.params.dt)))
         self._end = int(round(self.episode_seconds / self.world.params.dt))
         self.world.step(1)  # the first control tick: the first perception
         self._phi = _potential(m)
         return _observe(m)
 
-    def _act(self, action, name: str = "Forage action") -> None:
-        a = _action(action, name)
+    def _act(self, action, name: str = "Forage action", checked: bool = False) -> None:
+        a = action if checked else _action(action, name)
         self._agent.turn = float(a[0]) * self.max_turn
         self._agent.backward = bool(a[1] < 0.0)
         self.world.millipedes[0].set_gear(gear_of(a[2]))
 
     def _info(self, sparse: float, shaping: float) -> dict[str, Any]:
         w = self.world
-        return {"time": w.time, "eaten": sum(e.kind == "ate" for e in w.events), "mode": w.millipedes[0].brain_mode,
+        return {"time": w.time, "eaten": self._ate, "mode": w.millipedes[0].brain_mode,
                 "seed": w.params.seed, "reward_sparse": sparse, "reward_shaping": shaping}
 
     def _outcome(self):
         w = self.world
         m = w.millipedes[0]
         events = w.events
-        sparse = float(sum(1.0 for e in events[self._eaten:] if e.kind == "ate"))
+        ate = sum(1 for e in events[self._eaten:] if e.kind == "ate")
+        sparse = float(ate)
         self._eaten = len(events)
+        self._ate += ate
         phi = _potential(m)
         shaping, self._phi = phi - self._phi, phi
         terminated = len(w.food) == 0
@@ -378,7 +394,10 @@ class Forage(gym.Env):
 
 
 def _stack(obs: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
-    return {k: np.stack([o[k] for o in obs]) for k in OBSERVATION_PARTS}
+    """The envs' observations as one Dict of (num_envs, size) arrays: one (num_envs,
+    OBSERVATION_SIZE) array, its parts as column slices (one stacking, not one per part)."""
+    flat = np.stack([np.concatenate([o[k] for k in OBSERVATION_PARTS]) for o in obs])
+    return {k: flat[:, sl] for k, sl in _OBS_SLICES.items()}
 
 
 class ForageVector(VectorEnv):
@@ -431,14 +450,14 @@ class ForageVector(VectorEnv):
             shape = None
         if shape != (self.num_envs, 3):
             raise ValueError(f"ForageVector.step: actions must have shape ({self.num_envs}, 3) (got {shape})")
-        for i in range(self.num_envs):  # each checked before any world steps
-            _action(actions[i], f"ForageVector.step: actions[{i}]")
+        checked = [_action(actions[i], f"ForageVector.step: actions[{i}]")  # each before any world steps
+                   for i in range(self.num_envs)]
         running, first = [], {}
         for i, env in enumerate(self.envs):
             if self._done[i]:  # next-step auto-reset
                 first[i] = env.reset(seed=int(self.np_random.integers(0, 2**31 - 1)))
             else:
-                env._act(actions[i], f"ForageVector.step: actions[{i}]")
+                env._act(checked[i], checked=True)
                 running.append(i)
         # the worlds due the same number of steps go together (all but an episode's last step)
         by_steps: dict[int, list[int]] = {}

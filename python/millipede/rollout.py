@@ -16,7 +16,9 @@ WorldParams.dt`` physics steps (10 at the defaults: 20 ms). At the start of each
 tick's controls are applied to the driven millipede (``millipede``, default 0) of every
 world, then every world is stepped one tick on the C++ thread pool (:func:`millipede.step_all`,
 the GIL released). A rollout of ``steps`` physics steps has ``ceil(steps / tick)`` ticks
-(the last one shorter if ``steps`` is not a multiple).
+(the last one shorter if ``steps`` is not a multiple). Ticks at which no control changes
+anything (every given value NaN, no ``backward``) are stepped together with the tick before,
+up to the next sample, in one call of the pool: bitwise the same, fewer calls.
 
 **Controls** (a dict of arrays, each of shape (worlds, ticks), or broadcastable to it):
 
@@ -103,7 +105,7 @@ def step_worlds(worlds, steps: int, threads: int | None = None, python_modes: bo
     there are worlds). Worlds without Python brain modes go to the C++ pool
     (:func:`millipede.step_all`, the GIL released); with ``python_modes`` (None: looked up)
     they are stepped by Python worker threads calling ``World.step`` (see the module
-    docstring). Either way each world is stepped by one thread and ends bitwise where it
+    docstring), each thread taking the next world not yet taken. Either way each world is stepped by one thread and ends bitwise where it
     ends alone; a failure raises :class:`millipede.BatchError` after every world ran."""
     if not worlds or steps == 0:
         return
@@ -114,18 +116,22 @@ def step_worlds(worlds, steps: int, threads: int | None = None, python_modes: bo
         mp.step_all(worlds, steps * worlds[0].params.dt, threads=threads)
         return
     errors: list[tuple[int, BaseException]] = []
+    # each thread takes the next world not yet taken (next() on a shared iterator is atomic
+    # under the GIL): a thread slowed by the machine's load, or a slow world, holds up only
+    # the world it steps, not a fixed share of them
+    queue = iter(range(len(worlds)))
 
-    def run(part):
-        for i in part:
+    def run(_):
+        for i in queue:
             try:
                 worlds[i].step(steps)
             except Exception as e:  # noqa: BLE001 - reported as a batch, as step_all does
                 errors.append((i, e))
 
     if threads == 1:
-        run(range(len(worlds)))
+        run(0)
     else:
-        list(_pool(threads).map(run, [range(t, len(worlds), threads) for t in range(threads)]))
+        list(_pool(threads).map(run, range(threads)))
     if errors:
         errors.sort(key=lambda e: e[0])
         err = mp.BatchError(f"{len(errors)} of {len(worlds)} worlds failed: "
@@ -272,18 +278,28 @@ def _checked(key: str, a: np.ndarray, name: str, where: str = "") -> np.ndarray:
 
 
 def _apply(handles, values: dict[str, np.ndarray], col) -> None:
-    turn, gear, back = values.get("turn"), values.get("gear"), values.get("backward")
-    for w, m in enumerate(handles):
-        if turn is not None:
-            t = turn[w, col] if col is not None else turn[w]
+    """Applies one tick's controls (column ``col`` of (W, ticks) arrays, or (W,) arrays for
+    ``col`` None) to the driven millipedes: NaN turn or gear leaves it as it is. The columns
+    go to Python floats at once (indexing a numpy array element by element cost more than
+    the setters)."""
+    def column(key):
+        a = values.get(key)
+        if a is None:
+            return None
+        return (a[:, col] if col is not None else a).tolist()
+
+    turn, gear, back = column("turn"), column("gear"), column("backward")
+    if turn is not None:
+        for m, t in zip(handles, turn):
             if t == t:
-                m.set_objective_turn(float(t))
-        if gear is not None:
-            g = gear[w, col] if col is not None else gear[w]
+                m.set_objective_turn(t)
+    if gear is not None:
+        for m, g in zip(handles, gear):
             if g == g:
-                m.set_gear(float(g))
-        if back is not None:
-            m.walking_backward = bool(back[w, col] if col is not None else back[w])
+                m.set_gear(g)
+    if back is not None:
+        for m, b in zip(handles, back):
+            m.walking_backward = bool(b)
 
 
 def rollout(worlds, controls: dict[str, Any] | None = None, seconds: float | None = None, steps: int | None = None,
@@ -371,12 +387,26 @@ def rollout(worlds, controls: dict[str, Any] | None = None, seconds: float | Non
 
     python_modes = any(_has_python_modes(w) for w in worlds)
     driven = controls is not None or policy is not None
-    chunk = tick if driven else every
+    # ticks at which a given control changes something (a policy needs every tick); between
+    # them and the samples the worlds go in one call of many ticks
+    if policy is not None or ticks == 0:
+        active = np.ones(ticks, dtype=bool)
+    else:
+        active = np.zeros(ticks, dtype=bool)
+        for key, a in given.items():
+            active |= np.ones(ticks, dtype=bool) if key == "backward" else ~np.isnan(a).all(axis=0)
+    next_active = np.full(ticks + 1, ticks)  # the first active tick at or after each tick
+    for k in range(ticks - 1, -1, -1):
+        next_active[k] = k if active[k] else next_active[k + 1]
     sample(0)
     done, t, s = 0, 0, 1
     while done < total:
-        n_steps = min(chunk, total - done)
-        if driven:
+        if driven and active[t]:
+            n_steps = min(tick, total - done)
+        else:  # up to the next sample or the next tick with a control, whichever is first
+            upto = min(total, (done // every + 1) * every, next_active[t] * tick if driven else total)
+            n_steps = max(min(tick, total - done), upto - done)
+        if driven and active[t]:
             if policy is not None:
                 got = policy(Observation(t, worlds, handles))
                 if got is not None:
@@ -405,7 +435,7 @@ def rollout(worlds, controls: dict[str, Any] | None = None, seconds: float | Non
                     applied[key][:, t] = a[:, t]
         step_worlds(worlds, n_steps, threads=threads, python_modes=python_modes)
         done += n_steps
-        t += 1
+        t = -(-done // tick)
         if done % every == 0 and s < samples:
             sample(s)
             s += 1

@@ -203,3 +203,24 @@ def test_check_env_passes_with_the_3d_render():
     stance = (np.abs(img.astype(int) - render.COLOURS["stance"]).sum(axis=-1) < 60).sum()
     assert stance > 40, stance
     env.close()
+
+
+def test_the_vector_env_checks_each_action_once(monkeypatch):
+    """ForageVector.step checks each env's action once (before, twice: once before any world
+    stepped, again as each env took it)."""
+    import millipede.envs as me
+
+    calls = []
+    real = me._action
+
+    def counting(a, name):
+        calls.append(name)
+        return real(a, name)
+
+    vec = me.ForageVector(4, threads=2)
+    vec.reset(seed=0)
+    monkeypatch.setattr(me, "_action", counting)
+    vec.step(np.zeros((4, 3), dtype=np.float32))
+    assert len(calls) == 4, calls
+    with pytest.raises(ValueError, match=r"actions\[2\]"):
+        vec.step(np.array([[0, 0, 0], [0, 0, 0], [2, 0, 0], [0, 0, 0]], dtype=np.float32))

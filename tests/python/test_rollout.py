@@ -160,3 +160,76 @@ def test_observation_names_its_fields():
     obs = Observation(0, forage_worlds(1), [w.millipedes[0] for w in forage_worlds(1)])
     with pytest.raises(AttributeError, match="food_bearing"):
         obs.food_angle
+
+
+def test_ticks_without_a_control_go_in_one_call_bitwise(monkeypatch):
+    """Controls that change only at ticks 0 and 50 of 100 (NaN elsewhere), sampled every 5
+    ticks: the worlds go to the thread pool once per stretch between a control and a sample
+    (22 calls, not 100 one-tick calls), bitwise the trajectory of each world alone stepped
+    tick by tick."""
+    import sys
+
+    ro = sys.modules["millipede.rollout"]  # (millipede.rollout, the attribute, is the function)
+    calls = []
+    real = ro.step_worlds
+
+    def counting(worlds, steps, **kw):
+        calls.append(steps)
+        return real(worlds, steps, **kw)
+
+    monkeypatch.setattr(ro, "step_worlds", counting)
+    n, ticks = 3, 100
+    gear = np.full((n, ticks), np.nan)
+    gear[:, 0], gear[:, 50] = 0.7, 0.3
+    turn = np.full((n, ticks), np.nan)
+    turn[:, 50] = 0.4
+    r = mp.rollout(forage_worlds(n), controls={"gear": gear, "turn": turn}, steps=1000, every=50, threads=2)
+    assert sum(calls) == 1000 and len(calls) == 22, calls
+    assert calls[:2] == [10, 40]
+    for i, w in enumerate(forage_worlds(n)):
+        pos, state = alone(w, {"gear": gear[i], "turn": turn[i]}, 1000, 10)
+        assert np.array_equal(r.positions[i], pos[::5])
+        assert r.states[i] == state
+    assert np.array_equal(np.isnan(r.controls["gear"]), np.isnan(gear))
+
+
+def test_python_threads_take_the_next_world_not_a_fixed_share():
+    """step_worlds on Python threads: a world that holds its thread up (its mode waits until
+    every other world has been stepped) does not hold up the worlds a fixed share would have
+    given that thread: the other thread steps them all (before, world 2 waited behind world 0
+    on the same thread, and world 0's wait ran out)."""
+    import threading
+
+    from millipede.rollout import step_worlds
+
+    n = 6
+    stepped, everyone_else = [], threading.Event()
+    lock = threading.Lock()
+
+    class Waits(mp.BrainMode):
+        name, priority = "waits", 100
+
+        def __init__(self, k):
+            self.k = k
+
+        def wants_control(self, p):
+            return True
+
+        def control(self, p, brain):
+            if self.k == 0:
+                self.waited = everyone_else.wait(timeout=20.0)
+            else:
+                with lock:
+                    if self.k not in stepped:
+                        stepped.append(self.k)
+                    if len(stepped) == n - 1:
+                        everyone_else.set()
+
+    worlds, modes = [], []
+    for k, w in enumerate(forage_worlds(n)):
+        modes.append(Waits(k))
+        w.millipedes[0].add_brain_mode(modes[-1])
+        worlds.append(w)
+    step_worlds(worlds, 10, threads=2, python_modes=True)
+    assert modes[0].waited, "world 0 waited out its time: the worlds behind it on its thread were not stepped"
+    assert sorted(stepped) == list(range(1, n))
