@@ -14,6 +14,10 @@
 The configurations alternate within each repeat (a load that comes and goes is shared) and
 the best repeat of each counts; the trajectories are checked bitwise equal across thread
 counts. The load average is printed before and after: other processes share the cores.
+Beside each ratio: the cores the run got (its process CPU time / wall time, best repeat).
+With other busy sessions on the machine the kernel's autogroup scheduling gives this
+process a share of the cores whatever its thread count, so a ratio near the cores' ratio
+says the code parallelises and the machine did not give it the second core.
 """
 
 from __future__ import annotations
@@ -37,9 +41,10 @@ def policy(obs):
 
 def rollout_once(n, seconds, threads):
     worlds = [scenes.forage(seed=s) for s in range(n)]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     r = mp.rollout(worlds, policy=policy, seconds=seconds, threads=threads, every=50)
-    return time.perf_counter() - t0, r
+    wall = time.perf_counter() - t0
+    return wall, r, (time.process_time() - c0) / wall
 
 
 def envs_once(n, steps, vector):
@@ -49,22 +54,24 @@ def envs_once(n, steps, vector):
     if vector:
         vec = envs.ForageVector(n, threads=2)
         vec.reset(seed=0)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for a in actions:
             vec.step(a)
         wall = time.perf_counter() - t0
+        cores = (time.process_time() - c0) / wall
         states = [e.world.get_state() for e in vec.envs]
     else:
         singles = [envs.Forage() for _ in range(n)]
         for i, e in enumerate(singles):
             e.reset(seed=i)
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for a in actions:
             for i, e in enumerate(singles):
                 e.step(a[i])
         wall = time.perf_counter() - t0
+        cores = (time.process_time() - c0) / wall
         states = [e.world.get_state() for e in singles]
-    return wall, states
+    return wall, states, cores
 
 
 def main(argv=None):
@@ -80,28 +87,33 @@ def main(argv=None):
         a.worlds, a.seconds, a.repeats, a.envs, a.env_steps = 4, 0.2, 1, 2, 2
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     best = {1: np.inf, 2: np.inf}
+    cores = {1: 0.0, 2: 0.0}
     ref = None
     for _ in range(a.repeats):
         for threads in (1, 2):
-            wall, r = rollout_once(a.worlds, a.seconds, threads)
-            best[threads] = min(best[threads], wall)
+            wall, r, got = rollout_once(a.worlds, a.seconds, threads)
+            if wall < best[threads]:
+                best[threads], cores[threads] = wall, got
             if ref is None:
                 ref = r
             elif not (np.array_equal(ref.positions, r.positions) and ref.states == r.states):
                 sys.exit("rollout: the trajectories differ between thread counts")
     tp = {k: a.worlds * a.seconds / v for k, v in best.items()}
     print(f"| rollout, {a.worlds} forage worlds, batched policy | 1 thread {tp[1]:.1f} | 2 threads {tp[2]:.1f} "
-          f"world-s/s | ratio {tp[2] / tp[1]:.2f}x (goal >= 1.8x) |")
+          f"world-s/s | ratio {tp[2] / tp[1]:.2f}x (goal >= 1.8x) | cores got {cores[1]:.2f} / {cores[2]:.2f} |")
     bestv = {False: np.inf, True: np.inf}
+    coresv = {False: 0.0, True: 0.0}
     states = {}
     for _ in range(a.repeats):
         for vector in (False, True):
-            wall, states[vector] = envs_once(a.envs, a.env_steps, vector)
-            bestv[vector] = min(bestv[vector], wall)
+            wall, states[vector], got = envs_once(a.envs, a.env_steps, vector)
+            if wall < bestv[vector]:
+                bestv[vector], coresv[vector] = wall, got
     if states[False] != states[True]:
         sys.exit("ForageVector: its worlds differ from the single envs'")
     print(f"| ForageVector({a.envs}), {a.env_steps} env steps | {a.envs} single envs in turn {bestv[False]:.3f} s "
-          f"| vector {bestv[True]:.3f} s | ratio {bestv[False] / bestv[True]:.2f}x (goal >= 1.6x) |")
+          f"| vector {bestv[True]:.3f} s | ratio {bestv[False] / bestv[True]:.2f}x (goal >= 1.6x) "
+          f"| cores got {coresv[False]:.2f} / {coresv[True]:.2f} |")
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 
