@@ -838,7 +838,9 @@ class Viewer:
     # -- the panel
     def _build_gui(self) -> None:
         gui = self.server.gui
-        self._time_text = gui.add_text("Time [s]", initial_value=self._time_value(), disabled=True)
+        # the simulated time, read-only (a playback has its Time slider instead)
+        self._time_text = (gui.add_text("Time [s]", initial_value=self._time_value(), disabled=True)
+                           if self.playback is None else None)
         self._mode_text = gui.add_text("Brain mode", initial_value=self._mode_value(), disabled=True,
                                        hint="the brain mode in control of each millipede (#0, #1, ...)")
         self._status = gui.add_markdown(self._status_text(0.0))
@@ -1026,7 +1028,7 @@ class Viewer:
                 if text != self._status.content:
                     self._status.content = text
                 for handle, value in ((self._time_text, self._time_value()), (self._mode_text, self._mode_value())):
-                    if handle.value != value:
+                    if handle is not None and handle.value != value:
                         handle.value = value
                 if self.playback is not None and self._time_slider.value != self.frame.time:
                     self._time_slider.value = float(self.frame.time)
