@@ -99,8 +99,10 @@ def main(argv=None):
             elif not (np.array_equal(ref.positions, r.positions) and ref.states == r.states):
                 sys.exit("rollout: the trajectories differ between thread counts")
     tp = {k: a.worlds * a.seconds / v for k, v in best.items()}
-    print(f"| rollout, {a.worlds} forage worlds, batched policy | 1 thread {tp[1]:.1f} | 2 threads {tp[2]:.1f} "
-          f"world-s/s | ratio {tp[2] / tp[1]:.2f}x (goal >= 1.8x) | cores got {cores[1]:.2f} / {cores[2]:.2f} |")
+    print(
+        f"| rollout, {a.worlds} forage worlds, batched policy | 1 thread {tp[1]:.1f} | 2 threads {tp[2]:.1f} "
+        f"world-s/s | ratio {tp[2] / tp[1]:.2f}x (goal >= 1.8x) | cores got {cores[1]:.2f} / {cores[2]:.2f} |"
+    )
     bestv = {False: np.inf, True: np.inf}
     coresv = {False: 0.0, True: 0.0}
     states = {}
@@ -111,9 +113,11 @@ def main(argv=None):
                 bestv[vector], coresv[vector] = wall, got
     if states[False] != states[True]:
         sys.exit("ForageVector: its worlds differ from the single envs'")
-    print(f"| ForageVector({a.envs}), {a.env_steps} env steps | {a.envs} single envs in turn {bestv[False]:.3f} s "
-          f"| vector {bestv[True]:.3f} s | ratio {bestv[False] / bestv[True]:.2f}x (goal >= 1.6x) "
-          f"| cores got {coresv[False]:.2f} / {coresv[True]:.2f} |")
+    print(
+        f"| ForageVector({a.envs}), {a.env_steps} env steps | {a.envs} single envs in turn {bestv[False]:.3f} s "
+        f"| vector {bestv[True]:.3f} s | ratio {bestv[False] / bestv[True]:.2f}x (goal >= 1.6x) "
+        f"| cores got {coresv[False]:.2f} / {coresv[True]:.2f} |"
+    )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 
 

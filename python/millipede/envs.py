@@ -171,21 +171,26 @@ def _observe(m) -> dict[str, np.ndarray]:
     v = m.velocities[0]
     along = (v[0] * math.cos(heading) + v[1] * math.sin(heading)) / (q.segments * q.segment_length)
     touch, touch_distance = p.touch, p.touch_distance
-    flat = np.array([  # in OBSERVATION_PARTS' order
-        float(touch[0]), float(touch[1]),
-        touch_distance[0] / q.antenna_length, touch_distance[1] / q.antenna_length,
-        float(smelled),
-        p.food_bearing / math.pi if smelled else 0.0,
-        p.food_distance / q.smell_range if smelled and q.smell_range > 0 else 1.0,
-        math.tanh(p.left_minus_right),
-        p.objective_turn / math.pi,
-        along,
-        float(m.leg_stance.mean()) if m.has_legs else 1.0,
-        float(m.walking_backward),
-        m.gear,
-        p.home_bearing / math.pi,
-        p.home_distance,
-    ], dtype=np.float64)
+    flat = np.array(
+        [  # in OBSERVATION_PARTS' order
+            float(touch[0]),
+            float(touch[1]),
+            touch_distance[0] / q.antenna_length,
+            touch_distance[1] / q.antenna_length,
+            float(smelled),
+            p.food_bearing / math.pi if smelled else 0.0,
+            p.food_distance / q.smell_range if smelled and q.smell_range > 0 else 1.0,
+            math.tanh(p.left_minus_right),
+            p.objective_turn / math.pi,
+            along,
+            float(m.leg_stance.mean()) if m.has_legs else 1.0,
+            float(m.walking_backward),
+            m.gear,
+            p.home_bearing / math.pi,
+            p.home_distance,
+        ],
+        dtype=np.float64,
+    )
     np.clip(flat, _OBS_LOW, _OBS_HIGH, out=flat)
     return {k: flat[sl] for k, sl in _OBS_SLICES.items()}
 
@@ -379,14 +384,20 @@ class Forage(gym.Env):
 
     def _info(self, sparse: float, shaping: float) -> dict[str, Any]:
         w = self.world
-        return {"time": w.time, "eaten": self._ate, "mode": w.millipedes[0].brain_mode,
-                "seed": w.params.seed, "reward_sparse": sparse, "reward_shaping": shaping}
+        return {
+            "time": w.time,
+            "eaten": self._ate,
+            "mode": w.millipedes[0].brain_mode,
+            "seed": w.params.seed,
+            "reward_sparse": sparse,
+            "reward_shaping": shaping,
+        }
 
     def _outcome(self):
         w = self.world
         m = w.millipedes[0]
         events = w.events
-        ate = sum(1 for e in events[self._eaten:] if e.kind == "ate")
+        ate = sum(1 for e in events[self._eaten :] if e.kind == "ate")
         sparse = float(ate)
         self._eaten = len(events)
         self._ate += ate
@@ -505,8 +516,10 @@ class ForageVector(VectorEnv):
             shape = None
         if shape != (self.num_envs, 3):
             raise ValueError(f"ForageVector.step: actions must have shape ({self.num_envs}, 3) (got {shape})")
-        checked = [_action(actions[i], f"ForageVector.step: actions[{i}]")  # each before any world steps
-                   for i in range(self.num_envs)]
+        checked = [
+            _action(actions[i], f"ForageVector.step: actions[{i}]")  # each before any world steps
+            for i in range(self.num_envs)
+        ]
         running, first = [], {}
         for i, env in enumerate(self.envs):
             if self._done[i]:  # next-step auto-reset

@@ -302,6 +302,7 @@ def _apply(handles, values: dict[str, np.ndarray], col) -> None:
     ``col`` None) to the driven millipedes: NaN turn or gear leaves it as it is. The columns
     go to Python floats at once (indexing a numpy array element by element cost more than
     the setters)."""
+
     def column(key):
         a = values.get(key)
         if a is None:

@@ -929,10 +929,15 @@ class Viewer:
     def _build_gui(self) -> None:
         gui = self.server.gui
         # the simulated time, read-only (a playback has its Time slider instead)
-        self._time_text = (gui.add_text("Time [s]", initial_value=self._time_value(), disabled=True)
-                           if self.playback is None else None)
-        self._mode_text = gui.add_text("Brain mode", initial_value=self._mode_value(), disabled=True,
-                                       hint="the brain mode in control of each millipede (#0, #1, ...)")
+        self._time_text = (
+            gui.add_text("Time [s]", initial_value=self._time_value(), disabled=True) if self.playback is None else None
+        )
+        self._mode_text = gui.add_text(
+            "Brain mode",
+            initial_value=self._mode_value(),
+            disabled=True,
+            hint="the brain mode in control of each millipede (#0, #1, ...)",
+        )
         self._status = gui.add_markdown(self._status_text(0.0))
         self._pause_button = gui.add_button("Resume" if self._paused else "Pause")
         self._pause_button.on_click(lambda _: self._set_paused(not self._paused))
@@ -1053,7 +1058,8 @@ class Viewer:
         while len(self._recent_targets) > 2 and now - self._recent_targets[0][0] > 5.0:
             self._recent_targets.pop(0)
         if (np.linalg.norm(target - self._initial_target) > 1e-3 and now - self._initial_sent_at > 0.2) or (
-                np.any(target != self._initial_target) and now - self._initial_sent_at > 1.0):
+            np.any(target != self._initial_target) and now - self._initial_sent_at > 1.0
+        ):
             ic = self.server.initial_camera
             ic.position = tuple(target + self._orbit0)
             ic.look_at = tuple(target)
@@ -1067,8 +1073,10 @@ class Viewer:
                 cam = client.camera
                 look, pos = np.array(cam.look_at), np.array(cam.position)
                 if not st["confirmed"]:
-                    st["confirmed"] = any(np.linalg.norm(look - t) < 1e-4 for _, t in self._recent_targets) and \
-                        np.linalg.norm(pos - look - self._orbit0) < 1e-4
+                    st["confirmed"] = (
+                        any(np.linalg.norm(look - t) < 1e-4 for _, t in self._recent_targets)
+                        and np.linalg.norm(pos - look - self._orbit0) < 1e-4
+                    )
                 if st["confirmed"]:
                     if np.linalg.norm(look - target) > 1e-5:
                         # set absolutely: a browser reports its camera late, so a shift added

@@ -110,7 +110,9 @@ def test_walk_top_view_cropped_to_the_walk(walk, monkeypatch, tmp_path):
     assert span[0] <= xs <= 1.25 * span[0] + 4.0, (xs, span)
     assert ys <= 0.4 * xs, (ys, xs)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
-    assert ax.get_xlim()[0] < lo[0] and ax.get_xlim()[1] > hi[0] and ax.get_ylim()[0] < lo[1] and ax.get_ylim()[1] > hi[1]
+    assert (
+        ax.get_xlim()[0] < lo[0] and ax.get_xlim()[1] > hi[0] and ax.get_ylim()[0] < lo[1] and ax.get_ylim()[1] > hi[1]
+    )
 
 
 def test_forage_top_view_cropped_to_path_and_food(forage, monkeypatch, tmp_path):

@@ -169,7 +169,7 @@ def test_bad_worlds_are_named():
 def test_observation_names_its_fields():
     obs = Observation(0, forage_worlds(1), [w.millipedes[0] for w in forage_worlds(1)])
     with pytest.raises(AttributeError, match="food_bearing"):
-        obs.food_angle
+        _ = obs.food_angle
 
 
 def test_ticks_without_a_control_go_in_one_call_bitwise(monkeypatch):

@@ -363,9 +363,14 @@ def _panel(browser: _Browser) -> dict:
 
 
 def _panel_ready(p: dict) -> bool:
-    return (any(b in ("Pause", "Resume") for b in p["buttons"]) and "Step" in p["buttons"]
-            and any(lab.startswith("Speed") for lab in p["labels"]) and "Brain mode" in p["labels"]
-            and "Time [s]" in p["labels"] and "Follow the millipede" in p["labels"])
+    return (
+        any(b in ("Pause", "Resume") for b in p["buttons"])
+        and "Step" in p["buttons"]
+        and any(lab.startswith("Speed") for lab in p["labels"])
+        and "Brain mode" in p["labels"]
+        and "Time [s]" in p["labels"]
+        and "Follow the millipede" in p["labels"]
+    )
 
 
 def test_forage_followed_after_20_s_with_the_panel_shown(browser):
@@ -405,7 +410,9 @@ def test_forage_followed_after_20_s_with_the_panel_shown(browser):
             img = _wait_for(browser, lambda im, px=px: _ground_drawn(im) and _node_hits(im, px).mean() >= 0.9)
             path = _save(img, name)
             hits = _node_hits(img, px)
-            assert hits.mean() >= 0.9, f"creature pixels at {hits.sum()} of {len(hits)} nodes at t = {world.time} s ({path})"
+            assert hits.mean() >= 0.9, (
+                f"creature pixels at {hits.sum()} of {len(hits)} nodes at t = {world.time} s ({path})"
+            )
         deadline = time.monotonic() + 60
         while not _panel_ready(p := _panel(browser)) and time.monotonic() < deadline:
             time.sleep(0.5)

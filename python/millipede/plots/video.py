@@ -99,10 +99,12 @@ def write_video(
     ax.set_ylabel("y [cm]")
     eaten_at = {tuple(np.round(e["position"], 9)): e["time"] for e in rec.eaten() if e.get("position")}
     food_times = np.array([eaten_at.get(tuple(np.round(f, 9)), math.inf) for f in food])
-    food_dots = ax.scatter(food[:, 0] * CM, food[:, 1] * CM, s=60, color=PALETTE["food"], label="food") if len(food) else None
+    food_dots = (
+        ax.scatter(food[:, 0] * CM, food[:, 1] * CM, s=60, color=PALETTE["food"], label="food") if len(food) else None
+    )
     artists = []
-    for t in tracks:
-        trail, = ax.plot([], [], color=PALETTE["head_path"], lw=1, alpha=0.6)
+    for _ in tracks:
+        (trail,) = ax.plot([], [], color=PALETTE["head_path"], lw=1, alpha=0.6)
         legs = LineCollection([], linewidths=1)
         ax.add_collection(legs)
         (body,) = ax.plot([], [], "-", color="saddlebrown", lw=3, solid_capstyle="round")
@@ -140,7 +142,9 @@ def write_video(
                 body.set_color(mode_colour(mode))
         if food_dots is not None:
             food_dots.set_alpha(None)
-            food_dots.set_facecolors(np.where((food_times <= times[k])[:, None], [0, 0, 0, 0], to_rgba(PALETTE["food"])))
+            food_dots.set_facecolors(
+                np.where((food_times <= times[k])[:, None], [0, 0, 0, 0], to_rgba(PALETTE["food"]))
+            )
         eaten_now = int(np.sum(food_times <= times[k]))
         if len(food):
             lines.append(f"{eaten_now} of {len(food)} food eaten")

@@ -13,23 +13,37 @@ from millipede.plots._mpl import pyplot, save
 #: The Okabe-Ito palette (Okabe & Ito 2008), safe for the common colour-vision deficiencies:
 #: name -> hex colour. :data:`PALETTE` and :data:`MODE_COLOURS` draw from it only.
 OKABE_ITO = {
-    "black": "#000000", "orange": "#E69F00", "sky_blue": "#56B4E9", "bluish_green": "#009E73",
-    "yellow": "#F0E442", "blue": "#0072B2", "vermillion": "#D55E00", "reddish_purple": "#CC79A7",
+    "black": "#000000",
+    "orange": "#E69F00",
+    "sky_blue": "#56B4E9",
+    "bluish_green": "#009E73",
+    "yellow": "#F0E442",
+    "blue": "#0072B2",
+    "vermillion": "#D55E00",
+    "reddish_purple": "#CC79A7",
 }
 
 #: The colour of each part of a top view (and of the video from above): food, eaten food,
 #: the body, the paths of head and tail without a brain, antenna touches; all differ from one
 #: another and from :data:`MODE_COLOURS` (food green is no brain mode's colour).
 PALETTE = {
-    "food": OKABE_ITO["bluish_green"], "eaten": OKABE_ITO["reddish_purple"], "body": OKABE_ITO["black"],
-    "head_path": OKABE_ITO["vermillion"], "tail_path": OKABE_ITO["blue"], "touch": OKABE_ITO["black"],
+    "food": OKABE_ITO["bluish_green"],
+    "eaten": OKABE_ITO["reddish_purple"],
+    "body": OKABE_ITO["black"],
+    "head_path": OKABE_ITO["vermillion"],
+    "tail_path": OKABE_ITO["blue"],
+    "touch": OKABE_ITO["black"],
     "obstacle": "#8C8C8C",
 }
 
 #: The colour of the head's path while a brain mode is in control (Okabe-Ito, none of them
 #: the food's, the eaten food's or the body's).
-MODE_COLOURS = {"random_walk": OKABE_ITO["blue"], "track_food": OKABE_ITO["orange"],
-                "avoid_obstacle": OKABE_ITO["vermillion"], "none": "#777777"}
+MODE_COLOURS = {
+    "random_walk": OKABE_ITO["blue"],
+    "track_food": OKABE_ITO["orange"],
+    "avoid_obstacle": OKABE_ITO["vermillion"],
+    "none": "#777777",
+}
 _USER_MODE_COLOURS = (OKABE_ITO["sky_blue"], OKABE_ITO["yellow"], "#9B6A00", "#004C77")
 CM = 100.0
 
@@ -97,8 +111,10 @@ def _mode_runs(times: np.ndarray, modes: np.ndarray) -> list[tuple[str, float, f
     change = np.flatnonzero(modes[1:] != modes[:-1]) + 1
     starts = np.concatenate([[0], change])
     ends = np.concatenate([change, [len(times)]])
-    return [(str(modes[a]), float(times[a]), float(times[b] if b < len(times) else times[-1] + dt))
-            for a, b in zip(starts, ends)]
+    return [
+        (str(modes[a]), float(times[a]), float(times[b] if b < len(times) else times[-1] + dt))
+        for a, b in zip(starts, ends)
+    ]
 
 
 def top_view(rec, path: str, title: str = "", millipede: int = 0) -> str:
@@ -119,8 +135,9 @@ def top_view(rec, path: str, title: str = "", millipede: int = 0) -> str:
     (x0, x1), (y0, y1) = _limits(np.concatenate([p for p in pts if len(p)]))
     aspect = (y1 - y0) / (x1 - x0)
     if has_modes:
-        fig, (ax, bx) = plt.subplots(1, 2, figsize=(15, float(np.clip(9.0 * aspect + 1.4, 4.0, 8.0))),
-                                     gridspec_kw={"width_ratios": [2.2, 1]})
+        fig, (ax, bx) = plt.subplots(
+            1, 2, figsize=(15, float(np.clip(9.0 * aspect + 1.4, 4.0, 8.0))), gridspec_kw={"width_ratios": [2.2, 1]}
+        )
     else:
         fig, ax = plt.subplots(figsize=(10, float(np.clip(9.0 * aspect + 1.6, 3.2, 9.0))))
     world = world_of(rec)
@@ -140,13 +157,29 @@ def top_view(rec, path: str, title: str = "", millipede: int = 0) -> str:
         ax.plot(tail[:, 0], tail[:, 1], color=PALETTE["tail_path"], lw=1.5, ls="--", label="tail path")
     touch = track.antenna_touch.any(axis=1)
     if touch.any():
-        ax.scatter(head[touch, 0], head[touch, 1], s=18, facecolors="none", edgecolors=PALETTE["touch"], lw=0.6,
-                   label="antenna touching")
+        ax.scatter(
+            head[touch, 0],
+            head[touch, 1],
+            s=18,
+            facecolors="none",
+            edgecolors=PALETTE["touch"],
+            lw=0.6,
+            label="antenna touching",
+        )
     if len(left):
         ax.scatter(left[:, 0] * CM, left[:, 1] * CM, s=60, color=PALETTE["food"], marker="o", label="food")
     if len(eaten):
-        ax.scatter(eaten[:, 0] * CM, eaten[:, 1] * CM, s=90, color=PALETTE["eaten"], marker="X", lw=0.5,
-                   edgecolors="k", label="food eaten", zorder=4)
+        ax.scatter(
+            eaten[:, 0] * CM,
+            eaten[:, 1] * CM,
+            s=90,
+            color=PALETTE["eaten"],
+            marker="X",
+            lw=0.5,
+            edgecolors="k",
+            label="food eaten",
+            zorder=4,
+        )
     ax.plot(body[:, 0], body[:, 1], "-", color=PALETTE["body"], lw=3, label="body at the end", zorder=5)
     ax.plot(body[0, 0], body[0, 1], "o", color=PALETTE["body"], ms=5, zorder=5)
     ax.set_xlim(x0, x1)
