@@ -404,7 +404,9 @@ def test_d14_a_short_blob_claiming_huge_counts_is_refused_without_sizing_anythin
                 w.set_state(bytes(b))
             except ValueError:
                 pass
-        print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+        # the peak of this process's own address space (VmHWM; ru_maxrss would carry the
+        # parent's peak across fork and exec: a pytest that rendered with VTK is ~650 MB)
+        print([l.split()[1] for l in open("/proc/self/status") if l.startswith("VmHWM")][0])
     """)
     assert r.returncode == 0, r.stderr
     assert int(r.stdout.split()[-1]) < 400_000  # kB: no giant allocation from a count
