@@ -18,7 +18,9 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import os
 import sys
+import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,6 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if not args.scale > 0:
         ap.error(f"--scale must be > 0 (got {args.scale})")
+    # (the cases name files relative to the working folder: a sweep's `out`, the CLI's --out)
+    os.chdir(tempfile.mkdtemp(prefix="millipede-fuzz-"))
     spec = importlib.util.spec_from_file_location("millipede_test_fuzz", ROOT / "tests" / "python" / "test_fuzz.py")
     fuzz = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(fuzz)
