@@ -14,7 +14,9 @@ VENV="$ROOT/.venv"
 log() { printf '\033[1m[setup]\033[0m %s\n' "$*"; }
 
 # --- Debian packages ---------------------------------------------------------------
-apt_packages="libeigen3-dev libfcl-dev libbullet-dev catch2 pkg-config chromium ffmpeg"
+# (libegl1, libegl-mesa0, libgl1-mesa-dri: the EGL and Mesa software rasteriser that VTK's
+# wheels load at run time for millipede.render's offscreen frames, with no X server or GPU)
+apt_packages="libeigen3-dev libfcl-dev libbullet-dev catch2 pkg-config chromium ffmpeg libegl1 libegl-mesa0 libgl1-mesa-dri"
 if ! "$PYTHON" -c 'import ensurepip, venv' >/dev/null 2>&1; then
   apt_packages="$apt_packages python3-venv"
 fi
