@@ -1,6 +1,6 @@
 """Throughput of mp.rollout and ForageVector on 2 threads against 1, measured in one run.
 
-    .venv/bin/python benchmarks/rollout_throughput.py [--worlds 64] [--seconds 2] [--repeats 3]
+    .venv/bin/python benchmarks/rollout_throughput.py [--worlds 64] [--seconds 2] [--repeats 7]
                                                       [--envs 8] [--env-steps 40] [--quick]
 
 1. ``mp.rollout`` of ``--worlds`` forage worlds (scenes.forage) for ``--seconds`` with a
@@ -10,10 +10,15 @@
 2. ``ForageVector(--envs)`` (its worlds stepped together, 2 threads) against ``--envs``
    single ``Forage`` envs stepped in turn, ``--env-steps`` env steps of 0.25 s each with the
    same actions. Goal: >= 1.6x.
+3. The machine's own 2-thread speed-up, measured beside each rollout pair: the same worlds
+   stepped by one ``step_all`` call without policy or sampling. A virtual machine whose two
+   cores share one physical core (or a host busy elsewhere) gives less than 2x to any
+   code; the rollout's share of it is printed.
 
-The configurations alternate within each repeat (a load that comes and goes is shared) and
-the best repeat of each counts; the trajectories are checked bitwise equal across thread
-counts. The load average is printed before and after: other processes share the cores.
+Each repeat runs both configurations back to back, their order alternating, and a ratio
+is the median over the repeats of the pair's ratio (the machine's speed drifts by tens of
+per cent within minutes; a pair shares it); the throughputs shown are each configuration's
+best. The trajectories are checked bitwise equal across thread counts. The load average is printed before and after: other processes share the cores.
 Beside each ratio: the cores the run got (its process CPU time / wall time, best repeat).
 With other busy sessions on the machine the kernel's autogroup scheduling gives this
 process a share of the cores whatever its thread count, so a ratio near the cores' ratio
@@ -47,6 +52,15 @@ def rollout_once(n, seconds, threads):
     return wall, r, (time.process_time() - c0) / wall
 
 
+def step_all_once(n, seconds, threads):
+    """The machine's own 2-thread speed-up: the same worlds stepped by step_all alone (no
+    policy, no sampling, one call)."""
+    worlds = [scenes.forage(seed=s) for s in range(n)]
+    t0 = time.perf_counter()
+    mp.step_all(worlds, seconds, threads=threads)
+    return time.perf_counter() - t0
+
+
 def envs_once(n, steps, vector):
     rng = np.random.default_rng(0)
     actions = rng.uniform(-1, 1, (steps, n, 3)).astype(np.float32)
@@ -78,7 +92,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--worlds", type=int, default=64)
     ap.add_argument("--seconds", type=float, default=2.0)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--envs", type=int, default=8)
     ap.add_argument("--env-steps", type=int, default=40)
     ap.add_argument("--quick", action="store_true", help="4 worlds, 0.2 s, 1 repeat, 2 envs x 2 steps")
@@ -86,37 +100,57 @@ def main(argv=None):
     if a.quick:
         a.worlds, a.seconds, a.repeats, a.envs, a.env_steps = 4, 0.2, 1, 2, 2
     print(f"load average before: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
+    # each repeat runs both configurations back to back (their order alternating), and the
+    # ratio is the median over repeats of the two runs' ratio: the machine's speed drifts
+    # (the same run was seen at 110 and 187 world-s/s minutes apart), a pair shares it
     best = {1: np.inf, 2: np.inf}
     cores = {1: 0.0, 2: 0.0}
+    pairs, machine = [], []
     ref = None
-    for _ in range(a.repeats):
-        for threads in (1, 2):
+    for rep in range(a.repeats):
+        walls = {}
+        for threads in (1, 2) if rep % 2 == 0 else (2, 1):
             wall, r, got = rollout_once(a.worlds, a.seconds, threads)
+            walls[threads] = wall
             if wall < best[threads]:
                 best[threads], cores[threads] = wall, got
             if ref is None:
                 ref = r
             elif not (np.array_equal(ref.positions, r.positions) and ref.states == r.states):
                 sys.exit("rollout: the trajectories differ between thread counts")
+        pairs.append(walls[1] / walls[2])
+        plain = {th: step_all_once(a.worlds, a.seconds, th) for th in ((1, 2) if rep % 2 else (2, 1))}
+        machine.append(plain[1] / plain[2])
     tp = {k: a.worlds * a.seconds / v for k, v in best.items()}
     print(
         f"| rollout, {a.worlds} forage worlds, batched policy | 1 thread {tp[1]:.1f} | 2 threads {tp[2]:.1f} "
-        f"world-s/s | ratio {tp[2] / tp[1]:.2f}x (goal >= 1.8x) | cores got {cores[1]:.2f} / {cores[2]:.2f} |"
+        f"world-s/s (best) | ratio {np.median(pairs):.2f}x (median of {len(pairs)} pairs, range "
+        f"{min(pairs):.2f}-{max(pairs):.2f}; goal >= 1.8x) | cores got {cores[1]:.2f} / {cores[2]:.2f} |"
+    )
+    kept = np.median(np.array(pairs) / np.array(machine))
+    print(
+        f"| step_all alone, the same worlds, one call (the machine's 2-thread speed-up) | ratio "
+        f"{np.median(machine):.2f}x (median, range {min(machine):.2f}-{max(machine):.2f}) | the rollout "
+        f"keeps {100 * kept:.0f}% of it (median over the pairs) |"
     )
     bestv = {False: np.inf, True: np.inf}
     coresv = {False: 0.0, True: 0.0}
     states = {}
-    for _ in range(a.repeats):
-        for vector in (False, True):
+    pairs = []
+    for rep in range(a.repeats):
+        walls = {}
+        for vector in (False, True) if rep % 2 == 0 else (True, False):
             wall, states[vector], got = envs_once(a.envs, a.env_steps, vector)
+            walls[vector] = wall
             if wall < bestv[vector]:
                 bestv[vector], coresv[vector] = wall, got
-    if states[False] != states[True]:
-        sys.exit("ForageVector: its worlds differ from the single envs'")
+        pairs.append(walls[False] / walls[True])
+        if states[False] != states[True]:
+            sys.exit("ForageVector: its worlds differ from the single envs'")
     print(
         f"| ForageVector({a.envs}), {a.env_steps} env steps | {a.envs} single envs in turn {bestv[False]:.3f} s "
-        f"| vector {bestv[True]:.3f} s | ratio {bestv[False] / bestv[True]:.2f}x (goal >= 1.6x) "
-        f"| cores got {coresv[False]:.2f} / {coresv[True]:.2f} |"
+        f"| vector {bestv[True]:.3f} s (best) | ratio {np.median(pairs):.2f}x (median of {len(pairs)} pairs, "
+        f"range {min(pairs):.2f}-{max(pairs):.2f}; goal >= 1.6x) | cores got {coresv[False]:.2f} / {coresv[True]:.2f} |"
     )
     print(f"load average after: {os.getloadavg()[0]:.2f}")
 

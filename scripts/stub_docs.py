@@ -24,6 +24,7 @@ CLASSES = [
     "Recorder",
     "Perception",
     "BrainControl",
+    "CommandMode",
     "Food",
     "Event",
     "Energy",

@@ -20,6 +20,7 @@ pybind11_add_module(_core MODULE
   expose_world.cpp
   expose_batch.cpp
   expose_geometry.cpp
+  expose_rollout.cpp
 )
 target_link_libraries(_core PRIVATE millipede)
 target_compile_definitions(_core PRIVATE MILLIPEDE_VERSION_INFO="${PROJECT_VERSION}")

@@ -21,9 +21,12 @@ void expose_profile(pybind11::module_& m);    // expose_profile.cpp: Profile, Me
 void expose_world(pybind11::module_& m);      // expose_world.cpp: World
 void expose_batch(pybind11::module_& m);      // expose_batch.cpp: step_all, BatchError
 void expose_geometry(pybind11::module_& m);   // expose_geometry.cpp: leg_geometry, headings_from_positions
+void expose_rollout(pybind11::module_& m);    // expose_rollout.cpp: rollout's per-tick sample, observe, apply
 
 // A brain mode written in Python (any object with name, priority, wants_control(p) and
 // control(p, brain)) as the C++ BrainMode Millipede::add_brain_mode takes; TypeError naming
 // what the object lacks (expose_brain.cpp).
 std::shared_ptr<BrainMode> python_mode(pybind11::object mode);
+// Whether `mode` is a brain mode written in Python (one python_mode made).
+bool is_python_mode(const BrainMode& mode);
 }  // namespace millipede::python

@@ -3,6 +3,7 @@
 // a brain mode written in Python (Millipede.add_brain_mode).
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <memory>
 
 #include <millipede/millipede.hpp>
@@ -87,7 +88,12 @@ class PythonMode : public BrainMode {
   int priority_ = 0;
 };
 
-std::shared_ptr<BrainMode> python_mode(py::object mode) { return std::make_shared<PythonMode>(std::move(mode)); }
+std::shared_ptr<BrainMode> python_mode(py::object mode) {
+  if (py::isinstance<CommandMode>(mode)) return mode.cast<std::shared_ptr<CommandMode>>();
+  return std::make_shared<PythonMode>(std::move(mode));
+}
+
+bool is_python_mode(const BrainMode& mode) { return dynamic_cast<const PythonMode*>(&mode) != nullptr; }
 
 void expose_brain(py::module_& m) {
   py::class_<Perception>(m, "Perception",
@@ -147,6 +153,46 @@ void expose_brain(py::module_& m) {
           "the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next "
           "step and stays until changed; the measured duty runs above the nominal one in the faster gears "
           "(docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.");
+  py::class_<CommandMode, std::shared_ptr<CommandMode>>(
+      m, "CommandMode",
+      "A brain mode that steers by commands handed to it between steps (an agent's actions, a\n"
+      "script), written in C++: a world whose only user modes are CommandModes steps on the C++\n"
+      "thread pool (millipede.step_all, millipede.rollout) without taking the GIL. It wants control\n"
+      "at every control tick (below its priority nothing steers: give it a priority under 20 to let\n"
+      "avoid_obstacle interrupt it) and applies its last command once, at the first control tick\n"
+      "after command(). Add it to one millipede (Millipede.add_brain_mode). Its pending command is\n"
+      "not part of World.get_state. The Forage env's agent is one.")
+      .def(py::init([](const py::object& name, const py::object& priority) {
+             const std::string n = convert::to_str(name, "CommandMode: name");
+             if (n.empty()) throw std::invalid_argument("CommandMode: name must not be empty");
+             return std::make_shared<CommandMode>(n, convert::to_int(priority, "CommandMode: priority"));
+           }),
+           py::arg("name") = "agent", py::arg("priority") = 1000,
+           "name: what Millipede.brain_mode reports while it steers (default 'agent'); priority: an int,\n"
+           "higher wins (default 1000, above every built-in mode).")
+      .def_property_readonly("name", &CommandMode::name, "What Millipede.brain_mode reports while it steers.")
+      .def_property_readonly("priority", &CommandMode::priority, "Its priority (higher wins).")
+      .def_property_readonly("pending", &CommandMode::pending, "Whether a command waits for the next control tick.")
+      .def(
+          "command",
+          [](CommandMode& c, const py::object& turn, const py::object& backward) {
+            const double t = convert::to_double(turn, "CommandMode.command: turn [rad]");
+            if (!std::isfinite(t)) {
+              throw std::invalid_argument("CommandMode.command: turn [rad] must be finite (got " + std::to_string(t) +
+                                          ")");
+            }
+            c.command(t, convert::to_bool(backward, "CommandMode.command: backward"));
+          },
+          py::arg("turn"), py::arg("backward") = false,
+          "Hands it a command, applied at the next control tick: turn, the objective turn [rad, + = left]\n"
+          "relative to the heading then (finite); backward: walk backward (default False).")
+      .def(
+          "wants_control", [](CommandMode& c, const Perception& p) { return c.wants_control(p); },
+          py::arg("perception"), "Always True.")
+      .def("__repr__", [](const CommandMode& c) {
+        return "<millipede.CommandMode name='" + c.name() + "' priority=" + std::to_string(c.priority()) +
+               (c.pending() ? " pending>" : ">");
+      });
 }
 
 }  // namespace millipede::python

@@ -168,7 +168,7 @@ void millipede_brain(MillipedeClass& cls) {
       .def(
           "add_brain_mode", [](Millipede& b, py::object mode) { b.add_brain_mode(python_mode(std::move(mode))); },
           py::arg("mode"),
-          "Adds a user brain mode (a millipede.BrainMode or any object with name, priority, "
+          "Adds a user brain mode (a millipede.CommandMode, a millipede.BrainMode or any object with name, priority, "
           "wants_control(perception) and control(perception, brain)). It competes by priority with "
           "random_walk (0), track_food (10) and avoid_obstacle (20).")
       .def(
@@ -217,6 +217,15 @@ void millipede_brain(MillipedeClass& cls) {
           "on the ground), heading [rad], random_legs, brain.")
       .def_property_readonly("user_mode_count", &Millipede::user_mode_count,
                              "Number of user brain modes added with add_brain_mode.")
+      .def_property_readonly(
+          "python_mode_count",
+          [](const Millipede& b) {
+            int n = 0;
+            for (int i = 0; i < b.user_mode_count(); ++i) n += is_python_mode(b.user_mode(i)) ? 1 : 0;
+            return n;
+          },
+          "Number of its user brain modes written in Python (not CommandModes): a world with one is "
+          "stepped by Python threads in millipede.rollout (the C++ pool's threads would call into Python).")
       .def("__repr__", [](const Millipede& b) {
         return "<millipede.Millipede index=" + std::to_string(b.index()) + " segments=" + std::to_string(b.segments()) +
                ">";

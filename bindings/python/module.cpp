@@ -61,4 +61,5 @@ PYBIND11_MODULE(_core, m) {
   millipede::python::expose_world(m);
   millipede::python::expose_batch(m);
   millipede::python::expose_geometry(m);
+  millipede::python::expose_rollout(m);
 }

@@ -1,13 +1,17 @@
-// step_all / run_batch: a pool of worker threads, each taking the next world by an atomic
-// counter and running it for the whole time (World::step_until, World::run's steps); the
-// calling thread waits (and polls `cancel`).
+// step_all / run_batch: worker threads, each taking the next world by an atomic counter and
+// running it for the whole time (World::step_until, World::run's steps); the calling thread
+// waits (and polls `cancel`). The workers are kept between calls (a process-wide pool that
+// grows to what the calls ask at once): a rollout calls run_batch once per 20 ms control tick,
+// and making two threads each time was ~2% of a 64-world tick.
 #include "millipede/batch.hpp"
 
+#include <unistd.h>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <deque>
 #include <functional>
 #include <mutex>
 #include <thread>
@@ -25,6 +29,65 @@ std::string describe(const std::vector<BatchFailure>& failures, std::size_t worl
   for (const auto& f : failures) s += "; world " + std::to_string(f.index) + ": " + f.message;
   return s;
 }
+
+// Threads kept for run_batch. run(job, k) hands `job` to k workers (making new ones while
+// fewer than k are idle) and returns at once; the job itself reports when it is done. The
+// pool belongs to the process that made it: after a fork (Dask's and multiprocessing's
+// workers) the child's copy has no threads, so a new pool is made and the old one left as
+// it is. Never destroyed (its idle workers block until the process ends).
+class Pool {
+ public:
+  static Pool& get() {
+    static std::mutex made;
+    static Pool* pool = nullptr;
+    std::lock_guard<std::mutex> lock(made);
+    if (!pool || pool->pid_ != ::getpid()) pool = new Pool();  // NOLINT: kept for the process
+    return *pool;
+  }
+
+  // Returns how many workers took it (k, or fewer if no more threads could be made); throws
+  // std::system_error if no thread can be made and none is idle.
+  int run(const std::function<void()>* job, int k) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    while (idle_ < k) {
+      try {
+        std::thread(&Pool::work, this).detach();
+        ++idle_;
+      } catch (...) {
+        if (idle_ == 0) throw;
+        k = idle_;  // as many as there are
+      }
+    }
+    idle_ -= k;
+    jobs_.push_back({job, k});
+    wake_.notify_all();
+    return k;
+  }
+
+ private:
+  Pool() : pid_(::getpid()) {}
+  struct Job {
+    const std::function<void()>* job;
+    int takers;  // workers still to take it
+  };
+  void work() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      wake_.wait(lock, [this] { return !jobs_.empty(); });
+      const std::function<void()>* job = jobs_.front().job;
+      if (--jobs_.front().takers == 0) jobs_.pop_front();
+      lock.unlock();
+      (*job)();
+      lock.lock();
+      ++idle_;
+    }
+  }
+  const pid_t pid_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Job> jobs_;
+  int idle_ = 0;  // workers not promised to a job
+};
 
 }  // namespace
 
@@ -81,18 +144,13 @@ BatchResult run_batch(const std::vector<World*>& worlds, double seconds, const B
     if (--running == 0) finished.notify_all();
   };
 
-  std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(threads));
-  try {
-    for (int t = 0; t < threads; ++t) pool.emplace_back(work);
-  } catch (...) {  // a thread could not be made: stop the others, then report it
-    stop = true;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      running -= threads - static_cast<int>(pool.size());
-    }
-    for (auto& t : pool) t.join();
-    throw;
+  const std::function<void()> job = work;
+  {
+    // the workers count down `running` under `mutex`: set it to the workers the pool gave
+    // (fewer than asked if it could not make them) before any can finish
+    std::lock_guard<std::mutex> lock(mutex);
+    running = Pool::get().run(&job, threads);  // throws (nothing stepped) if it has no thread at all
+    result.threads = running;
   }
   if (options.cancel) {
     const auto interval = std::chrono::duration<double>(options.poll_interval);
@@ -108,7 +166,10 @@ BatchResult run_batch(const std::vector<World*>& worlds, double seconds, const B
       }
     }
   }
-  for (auto& t : pool) t.join();
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    finished.wait(lock, [&] { return running == 0; });
+  }
 
   for (std::size_t i = 0; i < n; ++i) {
     if (!errors[i]) continue;

@@ -176,4 +176,11 @@ std::pair<double, double> Millipede::gear_speeds() const {
 
 const Placement& Millipede::placement() const { return impl_->placement; }
 int Millipede::user_mode_count() const { return static_cast<int>(impl_->user_modes.size()); }
+const BrainMode& Millipede::user_mode(int i) const {
+  if (i < 0 || i >= user_mode_count()) {
+    throw std::out_of_range("Millipede::user_mode: i = " + std::to_string(i) + " but it has " +
+                            std::to_string(user_mode_count()) + " user modes");
+  }
+  return *impl_->user_modes[static_cast<std::size_t>(i)];
+}
 }  // namespace millipede

@@ -393,6 +393,29 @@ class BrainControl:
     def set_gear(self, duty: float) -> None:
         """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
 
+class CommandMode:
+    """A brain mode that steers by commands handed to it between steps."""
+
+    def __init__(self, name: str = "agent", priority: int = 1000) -> None:
+        """name: what Millipede.brain_mode reports while it steers (default 'agent'); priority: an int,
+        higher wins (default 1000, above every built-in mode).
+        """
+    @property
+    def name(self) -> str:
+        """What Millipede.brain_mode reports while it steers."""
+    @property
+    def priority(self) -> int:
+        """Its priority (higher wins)."""
+    @property
+    def pending(self) -> bool:
+        """Whether a command waits for the next control tick."""
+    def command(self, turn: float, backward: bool = False) -> None:
+        """Hands it a command, applied at the next control tick: turn, the objective turn [rad, + = left]
+        relative to the heading then (finite); backward: walk backward (default False).
+        """
+    def wants_control(self, perception: Perception) -> bool:
+        """Always True."""
+
 class Food:
     """A food source: id, position (x, y) [m], amount."""
 
@@ -627,7 +650,7 @@ class Millipede:
     def antenna_touch(self) -> npt.NDArray[np.bool_]:
         """(2,) bool, [left, right]: whether each antenna touched something at the last control tick; a view."""
     def add_brain_mode(self, mode: Any) -> None:
-        """Adds a user brain mode (a millipede.BrainMode or any object with name, priority, wants_control(perception) and control(perception, brain)). It competes by priority with random_walk (0), track_food (10) and avoid_obstacle (20)."""
+        """Adds a user brain mode (a millipede.CommandMode, a millipede.BrainMode or any object with name, priority, wants_control(perception) and control(perception, brain)). It competes by priority with random_walk (0), track_food (10) and avoid_obstacle (20)."""
     @property
     def objective_turn(self) -> float:
         """What is left of the objective turn [rad], + = left."""
@@ -650,6 +673,9 @@ class Millipede:
     @property
     def user_mode_count(self) -> int:
         """Number of user brain modes added with add_brain_mode."""
+    @property
+    def python_mode_count(self) -> int:
+        """Number of its user brain modes written in Python (not CommandModes): a world with one is stepped by Python threads in millipede.rollout (the C++ pool's threads would call into Python)."""
     world: World
     """The World that owns it."""
 

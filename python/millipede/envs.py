@@ -53,16 +53,16 @@ episode's seed). The agent steers its head; the legs walk by their own rules.
   pixels square, following the creature), or the old top view with ``render_view="top"``.
 
 How the agent steers: the creature has a brain (so it senses: touch and smell are
-computed at the brain's control ticks) whose top-priority mode is the agent's (a Python
-BrainMode that always wants control and passes the action on); the built-in modes never
-steer.
+computed at the brain's control ticks) whose top-priority mode is the agent's (a
+:class:`millipede.CommandMode`, written in C++, that always wants control and applies the
+action's turn at the next control tick); the built-in modes never steer.
 
 **ForageVector** (``gym.make_vec(..., vectorization_mode="vector_entry_point")`` or
 ``ForageVector(num_envs)``): ``num_envs`` Forage worlds stepped together on ``threads``
-worker threads by rollout's stepping (:func:`millipede.rollout.step_worlds`: the worlds
-carry the agent's Python mode, so Python threads each call ``World.step``, which releases
-the GIL); each world's trajectory is bitwise the one its own Forage gives. Auto-reset: "next step" (gymnasium's default): the
-step after an episode ends resets that world and returns its first observation.
+C++ worker threads by rollout's stepping (:func:`millipede.rollout.step_worlds`, the GIL
+released: the agent's mode calls no Python); each world's trajectory is bitwise the one its
+own Forage gives. Auto-reset: "next step" (gymnasium's default): the step after an episode
+ends resets that world and returns its first observation.
 """
 
 from __future__ import annotations
@@ -133,25 +133,6 @@ def observation_space() -> spaces.Dict:
     )
 
 
-class _Agent(mp.BrainMode):
-    """The agent's brain mode: always in control; applies the last action once."""
-
-    name, priority = "agent", 1000
-
-    def __init__(self):
-        self.turn: float | None = None
-        self.backward = False
-
-    def wants_control(self, perception) -> bool:
-        return True
-
-    def control(self, perception, brain) -> None:
-        if self.turn is not None:
-            brain.set_objective_turn(self.turn)
-            brain.set_backward(self.backward)
-            self.turn = None
-
-
 _OBS_SLICES = {}
 _k = 0
 for _name, (_n, _lo, _hi) in OBSERVATION_PARTS.items():
@@ -183,7 +164,7 @@ def _observe(m) -> dict[str, np.ndarray]:
             math.tanh(p.left_minus_right),
             p.objective_turn / math.pi,
             along,
-            float(m.leg_stance.mean()) if m.has_legs else 1.0,
+            np.count_nonzero(m.leg_stance) / (2 * q.segments) if m.has_legs else 1.0,
             float(m.walking_backward),
             m.gear,
             p.home_bearing / math.pi,
@@ -351,7 +332,7 @@ class Forage(gym.Env):
         self.action_space = spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
         self.observation_space = observation_space()
         self.world: mp.World | None = None
-        self._agent: _Agent | None = None
+        self._agent: mp.CommandMode | None = None
         self._renderer = None
 
     # the pieces ForageVector shares ------------------------------------------------------
@@ -365,7 +346,7 @@ class Forage(gym.Env):
             dt=self.dt,
             rocks=self.rocks,
         )
-        self._agent = _Agent()
+        self._agent = mp.CommandMode("agent", 1000)  # C++: the worlds step without the GIL
         m = self.world.millipedes[0]
         m.add_brain_mode(self._agent)
         self._eaten = 0  # events read so far
@@ -378,8 +359,7 @@ class Forage(gym.Env):
 
     def _act(self, action, name: str = "Forage action", checked: bool = False) -> None:
         a = action if checked else _action(action, name)
-        self._agent.turn = float(a[0]) * self.max_turn
-        self._agent.backward = bool(a[1] < 0.0)
+        self._agent.command(float(a[0]) * self.max_turn, bool(a[1] < 0.0))
         self.world.millipedes[0].set_gear(gear_of(a[2]))
 
     def _info(self, sparse: float, shaping: float) -> dict[str, Any]:
@@ -459,6 +439,21 @@ def _stack(obs: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     return {k: flat[:, sl] for k, sl in _OBS_SLICES.items()}
 
 
+def _batched(infos: list[dict[str, Any]]) -> dict[str, np.ndarray]:
+    """The envs' infos (each with the keys INFO_KEYS) as gymnasium's vector envs give them:
+    one array per key over the envs (ints, floats and bools as such, others as objects)
+    with its ``_key`` mask (every env has every key); what VectorEnv._add_info builds env
+    by env, at once."""
+    out: dict[str, np.ndarray] = {}
+    n = len(infos)
+    for key, first in infos[0].items():
+        values = [info[key] for info in infos]
+        kind = type(first)
+        out[key] = np.array(values, dtype=kind) if kind in (int, float, bool) else np.array(values, dtype=object)
+        out[f"_{key}"] = np.ones(n, dtype=bool)
+    return out
+
+
 class ForageVector(VectorEnv):
     """``num_envs`` Forage worlds stepped together on ``threads`` worker threads (None: one
     per core) by :func:`millipede.rollout.step_worlds`; keyword arguments are Forage's.
@@ -497,13 +492,13 @@ class ForageVector(VectorEnv):
             seeds = list(seed)
             if len(seeds) != self.num_envs:
                 raise ValueError(f"ForageVector.reset: seed must be an int or {self.num_envs} seeds (got {len(seeds)})")
-        obs, infos = [], {}
-        for i, (env, s) in enumerate(zip(self.envs, seeds)):
+        obs, infos = [], []
+        for env, s in zip(self.envs, seeds):
             o, info = env.reset(seed=s if s is not None else int(self.np_random.integers(0, 2**31 - 1)))
             obs.append(o)
-            infos = self._add_info(infos, info, i)
+            infos.append(info)
         self._done[:] = False
-        return _stack(obs), infos
+        return _stack(obs), _batched(infos)
 
     def step(self, actions):
         if isinstance(actions, (str, bytes, dict)) or actions is None:
@@ -533,21 +528,21 @@ class ForageVector(VectorEnv):
             env = self.envs[i]
             by_steps.setdefault(min(env._steps, max(env._end - env.world.step_count, 1)), []).append(i)
         for steps, ids in by_steps.items():
-            step_worlds([self.envs[i].world for i in ids], steps, threads=self.threads, python_modes=True)
+            step_worlds([self.envs[i].world for i in ids], steps, threads=self.threads)
         obs = []
         rewards = np.zeros(self.num_envs)
         terminated = np.zeros(self.num_envs, dtype=bool)
         truncated = np.zeros(self.num_envs, dtype=bool)
-        infos: dict = {}
+        infos = []
         for i, env in enumerate(self.envs):
             if i in first:
                 o, info = first[i]
             else:
                 o, rewards[i], terminated[i], truncated[i], info = env._outcome()
             obs.append(o)
-            infos = self._add_info(infos, info, i)
+            infos.append(info)
         self._done = terminated | truncated
-        return _stack(obs), rewards, terminated, truncated, infos
+        return _stack(obs), rewards, terminated, truncated, _batched(infos)
 
     def render(self):
         if self.render_mode == "rgb_array":

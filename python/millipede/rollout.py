@@ -63,6 +63,7 @@ from typing import Any, Callable
 import numpy as np
 
 import millipede as mp
+from millipede import _core
 from millipede._checks import described, int_argument, real_argument
 
 __all__ = ["Observation", "Trajectory", "rollout", "step_worlds", "ENERGY_FIELDS", "CONTROL_KEYS"]
@@ -95,7 +96,7 @@ def _threads_argument(threads, n: int, name: str) -> int:
 
 
 def _has_python_modes(world) -> bool:
-    return any(m.user_mode_count for m in world.millipedes)
+    return any(m.python_mode_count for m in world.millipedes)
 
 
 def step_worlds(worlds, steps: int, threads: int | None = None, python_modes: bool | None = None) -> None:
@@ -166,48 +167,23 @@ class Observation:
         self.tick = tick
         self._worlds, self._handles, self._cache = worlds, handles, {}
 
-    def _perceptions(self):
-        p = self._cache.get("_p")
-        if p is None:
-            p = self._cache["_p"] = [m.perception if m.has_brain else None for m in self._handles]
-        return p
-
     def __getattr__(self, name: str):
         if name.startswith("_"):
             raise AttributeError(name)
         cache = self.__dict__["_cache"]
         if name in cache:
             return cache[name]
-        hs = self._handles
-        if name == "time":
-            v = np.array([w.time for w in self._worlds])
-        elif name == "position":
-            v = np.array([m.positions[0] for m in hs])
-        elif name == "heading":
-            v = np.array([m.headings[0] for m in hs])
-        elif name == "gear":
-            v = np.array([m.gear for m in hs])
-        elif name == "objective_turn":
-            v = np.array([m.objective_turn for m in hs])
-        elif name == "walking_backward":
-            v = np.array([m.walking_backward for m in hs], dtype=bool)
-        elif name == "brain_mode":
-            v = np.array([m.brain_mode for m in hs])
-        elif name in self._PERCEPTION:
-            ps = self._perceptions()
-            two = name in ("touch", "touch_distance")
-            zero = (0.0, 0.0) if two else 0.0
-            v = np.array(
-                [getattr(p, name) if p is not None else zero for p in ps],
-                dtype=bool if name in ("smells_food", "touch") else np.float64,
-            )
-        else:
-            raise AttributeError(
-                f"Observation has no {name!r}; it has tick, time, position, heading, gear, "
-                f"objective_turn, walking_backward, brain_mode, {', '.join(self._PERCEPTION)}"
-            )
-        cache[name] = v
-        return v
+        if name == "brain_mode":
+            v = cache[name] = np.array([m.brain_mode for m in self._handles])
+            return v
+        if "time" not in cache:  # every other field at once, in one call over the worlds
+            cache.update(_core._rollout_observe(self._worlds, self._handles))
+            if name in cache:
+                return cache[name]
+        raise AttributeError(
+            f"Observation has no {name!r}; it has tick, time, position, heading, gear, "
+            f"objective_turn, walking_backward, brain_mode, {', '.join(self._PERCEPTION)}"
+        )
 
     def __repr__(self) -> str:
         return f"<Observation tick {self.tick} of {len(self._worlds)} worlds>"
@@ -299,28 +275,16 @@ def _checked(key: str, a: np.ndarray, name: str, where: str = "") -> np.ndarray:
 
 def _apply(handles, values: dict[str, np.ndarray], col) -> None:
     """Applies one tick's controls (column ``col`` of (W, ticks) arrays, or (W,) arrays for
-    ``col`` None) to the driven millipedes: NaN turn or gear leaves it as it is. The columns
-    go to Python floats at once (indexing a numpy array element by element cost more than
-    the setters)."""
+    ``col`` None) to the driven millipedes, in one call over them: NaN turn or gear leaves it
+    as it is."""
 
-    def column(key):
+    def column(key, dtype):
         a = values.get(key)
         if a is None:
             return None
-        return (a[:, col] if col is not None else a).tolist()
+        return np.ascontiguousarray(a[:, col] if col is not None else a, dtype=dtype)
 
-    turn, gear, back = column("turn"), column("gear"), column("backward")
-    if turn is not None:
-        for m, t in zip(handles, turn):
-            if t == t:
-                m.set_objective_turn(t)
-    if gear is not None:
-        for m, g in zip(handles, gear):
-            if g == g:
-                m.set_gear(g)
-    if back is not None:
-        for m, b in zip(handles, back):
-            m.walking_backward = bool(b)
+    _core._rollout_apply(handles, column("turn", np.float64), column("gear", np.float64), column("backward", bool))
 
 
 def rollout(
@@ -410,20 +374,19 @@ def rollout(
         segments=segs,
     )
 
-    def sample(s):
-        for w, (world, m) in enumerate(zip(worlds, handles)):
-            k = segs[w]
-            out.time[w, s] = world.time
-            out.positions[w, s, :k] = m.positions
-            out.velocities[w, s, :k] = m.velocities
-            out.headings[w, s, :k] = m.headings
-            if m.has_legs:
-                out.leg_angles[w, s, :k] = m.leg_angles
-                out.leg_stance[w, s, :k] = m.leg_stance
-            e = m.energy()
-            out.energies[w, s] = (e.kinetic, e.spring, e.gravity, e.ground, e.legs)
-            out.brain_mode[w, s] = m.brain_mode
-            out.gear[w, s] = m.gear
+    slots = {
+        "time": out.time,
+        "positions": out.positions,
+        "velocities": out.velocities,
+        "headings": out.headings,
+        "leg_angles": out.leg_angles,
+        "leg_stance": out.leg_stance,
+        "energies": out.energies,
+        "gear": out.gear,
+    }
+
+    def sample(s):  # one call over the worlds (bindings/python/expose_rollout.cpp)
+        out.brain_mode[:, s] = _core._rollout_sample(worlds, handles, s, slots)
 
     python_modes = any(_has_python_modes(w) for w in worlds)
     driven = controls is not None or policy is not None
@@ -459,6 +422,9 @@ def rollout(
                                 f"rollout: policy returned an unknown key {key!r} (expected {', '.join(CONTROL_KEYS)})"
                             )
                         a = np.asarray(value)
+                        if a.shape == (n,) and a.dtype == (bool if key == "backward" else np.float64):
+                            values[key] = _checked(key, a, f"policy's {key!r}", f" at tick {t}")
+                            continue  # the usual case, without broadcasting
                         if a.dtype.kind not in ("b" if key == "backward" else "biuf"):
                             raise TypeError(
                                 f"rollout: policy's {key!r} at tick {t} must be numbers, got dtype {a.dtype}"

@@ -274,3 +274,48 @@ def test_ctrl_c_stops_the_batch_at_a_step_boundary():
     first = worlds[0].step_count
     assert 0 < first < 150000 and first % 1000 == 0  # stopped at one of its polls
     assert [w.step_count for w in worlds[1:]] == [0, 0, 0]  # never started
+
+
+def test_batches_from_two_threads_at_once_share_the_kept_workers():
+    """The workers are kept between calls and shared: two Python threads each running
+    batches of 2 threads at once, many times, end every world where it ends alone."""
+    alone = []
+    for seed in range(4):
+        w = scenes.forage(obstacles=4, food=2, seed=40 + seed)
+        w.run(0.2)
+        alone.append(w.get_state())
+    got = [None, None]
+
+    def run(k):
+        ws = [scenes.forage(obstacles=4, food=2, seed=40 + 2 * k + i) for i in range(2)]
+        for _ in range(20):
+            mp.step_all(ws, 0.01, threads=2)
+        got[k] = [w.get_state() for w in ws]
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert got[0] + got[1] == alone
+
+
+def test_a_forked_child_makes_its_own_workers():
+    """After a fork (Dask's and multiprocessing's workers) the child has none of the
+    parent's kept threads: its step_all makes its own and ends where the parent's does."""
+    import multiprocessing
+
+    ws = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(3)]
+    mp.step_all(ws, 0.05, threads=2)  # the parent's workers exist now
+    ctx = multiprocessing.get_context("fork")
+    with ctx.Pool(1) as pool:
+        child = pool.apply(_step_in_child, (0.1,))
+    parent = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(3)]
+    mp.step_all(parent, 0.1, threads=2)
+    assert child == [w.get_state() for w in parent]
+
+
+def _step_in_child(seconds):
+    ws = [scenes.forage(obstacles=4, food=2, seed=s) for s in range(3)]
+    mp.step_all(ws, seconds, threads=2)
+    return [w.get_state() for w in ws]

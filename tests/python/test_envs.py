@@ -5,6 +5,8 @@ import math
 import numpy as np
 import pytest
 
+import millipede as mp
+
 gym = pytest.importorskip("gymnasium")
 envs = pytest.importorskip("millipede.envs")
 from gymnasium.utils.env_checker import check_env  # noqa: E402
@@ -99,15 +101,19 @@ def test_the_vector_env_steps_its_worlds_bitwise_as_single_envs():
     rng = np.random.default_rng(0)
     for _ in range(4):  # the 4th ends every episode (truncated at 2 s)
         actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
-        obs, rewards, terminated, truncated, _ = vec.step(actions)
+        obs, rewards, terminated, truncated, infos = vec.step(actions)
+        built: dict = {}  # the infos as gymnasium's own VectorEnv._add_info builds them
         for i, env in enumerate(singles):
-            o, r, te, tr, _ = env.step(actions[i])
+            o, r, te, tr, info = env.step(actions[i])
+            built = vec.unwrapped._add_info(built, info, i)
             assert (
                 all(np.array_equal(obs[k][i], o[k]) for k in o)
                 and rewards[i] == r
                 and terminated[i] == te
                 and truncated[i] == tr
             )
+        assert built.keys() == infos.keys()
+        assert all(built[k].dtype == infos[k].dtype and np.array_equal(built[k], infos[k]) for k in built)
     assert truncated.all()
     assert [e.world.get_state() for e in vec.unwrapped.envs] == [e.world.get_state() for e in singles]
     # next-step auto-reset: the step after the end starts new episodes
@@ -235,3 +241,38 @@ def test_the_vector_env_checks_each_action_once(monkeypatch):
     assert len(calls) == 4, calls
     with pytest.raises(ValueError, match=r"actions\[2\]"):
         vec.step(np.array([[0, 0, 0], [0, 0, 0], [2, 0, 0], [0, 0, 0]], dtype=np.float32))
+
+
+def test_the_agent_is_a_command_mode_so_the_vector_env_steps_without_python():
+    """The agent's mode is C++ (mp.CommandMode): a world holding it has no Python mode, so
+    ForageVector's worlds go to the C++ pool; its command is applied once, at the next
+    control tick, and the mode reports the agent's name while in control."""
+    env = envs.Forage(episode_seconds=2.0)
+    env.reset(seed=3)
+    m = env.world.millipedes[0]
+    assert m.user_mode_count == 1 and m.python_mode_count == 0
+    assert isinstance(env._agent, mp.CommandMode) and m.brain_mode == "agent"
+    env._agent.command(0.7)
+    assert env._agent.pending
+    tick = int(round(env.world.params.control_period / env.world.params.dt))
+    env.world.step(tick)
+    assert not env._agent.pending
+    assert 0.0 < m.objective_turn <= 0.7  # applied, then turning toward it
+    with pytest.raises(ValueError, match="turn"):
+        env._agent.command(float("nan"))
+    with pytest.raises(TypeError, match="backward"):
+        env._agent.command(0.1, "yes")
+
+
+def test_a_python_mode_is_counted_apart_from_command_modes():
+    w = mp.World(mp.WorldParams(seed=1))
+    m = w.add_millipede(brain=True)
+    m.add_brain_mode(mp.CommandMode("script", 5))
+
+    class Mine(mp.BrainMode):
+        name, priority = "mine", 3
+
+    m.add_brain_mode(Mine())
+    assert (m.user_mode_count, m.python_mode_count) == (2, 1)
+    with pytest.raises(ValueError, match="name"):
+        mp.CommandMode("")

@@ -18,6 +18,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace millipede {
 
@@ -68,6 +69,42 @@ class BrainMode {
   virtual bool wants_control(const Perception& p) = 0;
   /// Steers: called when the mode has control at this tick.
   virtual void control(const Perception& p, BrainControl& brain) = 0;
+};
+
+/// A mode that steers by commands handed to it between steps (an agent's actions, a script):
+/// it wants control at every control tick, so below it nothing steers (give it a priority
+/// under avoid_obstacle's 20 to let the built-in modes interrupt it), and applies its last
+/// command once, at the first control tick after command() (the objective turn is relative
+/// to the heading at that tick). C++ through and through: a world with only such modes steps
+/// on any thread without calling out (Python's millipede.CommandMode; the Forage env's agent).
+/// Its pending command is not part of World::get_state.
+class CommandMode : public BrainMode {
+ public:
+  explicit CommandMode(std::string name = "agent", int priority = 1000) : name_(std::move(name)), priority_(priority) {}
+  /// Hands it a command: turn [rad, + = left] (finite) and walk backward or forward.
+  void command(double turn, bool backward) {
+    turn_ = turn;
+    backward_ = backward;
+    pending_ = true;
+  }
+  /// Whether a command waits for the next control tick.
+  bool pending() const { return pending_; }
+  std::string name() const override { return name_; }
+  int priority() const override { return priority_; }
+  bool wants_control(const Perception&) override { return true; }
+  void control(const Perception&, BrainControl& brain) override {
+    if (!pending_) return;
+    brain.set_objective_turn(turn_);
+    brain.set_backward(backward_);
+    pending_ = false;
+  }
+
+ private:
+  std::string name_;
+  int priority_;
+  double turn_ = 0.0;
+  bool backward_ = false;
+  bool pending_ = false;
 };
 
 }  // namespace millipede

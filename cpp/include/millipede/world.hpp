@@ -197,6 +197,9 @@ class Millipede {
   const Placement& placement() const;
   /// Number of user brain modes added (add_brain_mode).
   int user_mode_count() const;
+  /// User brain mode `i` (0 <= i < user_mode_count(), in the order added); throws
+  /// std::out_of_range otherwise.
+  const BrainMode& user_mode(int i) const;
 
   /// Internal: the library's own data of this millipede (opaque outside the library).
   struct Impl;
