@@ -54,7 +54,8 @@ py::list sample(const py::list& world_list, const py::list& handle_list, py::ssi
   const auto worlds = pointers<World>(world_list, "World");
   const auto handles = pointers<Millipede>(handle_list, "Millipede");
   const auto W = static_cast<py::ssize_t>(handles.size());
-  if (static_cast<py::ssize_t>(worlds.size()) != W) throw std::invalid_argument("worlds and millipedes differ in count");
+  if (static_cast<py::ssize_t>(worlds.size()) != W)
+    throw std::invalid_argument("worlds and millipedes differ in count");
   auto time = py::reinterpret_borrow<py::array>(out["time"]);
   if (time.ndim() != 2 || time.shape(0) != W || s < 0 || s >= time.shape(1)) {
     throw std::invalid_argument("sample index out of range");
@@ -101,7 +102,8 @@ py::dict observe(const py::list& world_list, const py::list& handle_list) {
   const auto worlds = pointers<World>(world_list, "World");
   const auto handles = pointers<Millipede>(handle_list, "Millipede");
   const auto W = static_cast<py::ssize_t>(handles.size());
-  if (static_cast<py::ssize_t>(worlds.size()) != W) throw std::invalid_argument("worlds and millipedes differ in count");
+  if (static_cast<py::ssize_t>(worlds.size()) != W)
+    throw std::invalid_argument("worlds and millipedes differ in count");
   py::array_t<double> time(W), heading(W), gear(W), objective(W), food_bearing(W), food_distance(W), lmr(W),
       home_bearing(W), home_distance(W), position({W, py::ssize_t{3}}), touch_distance({W, py::ssize_t{2}});
   py::array_t<bool> backward(W), smells(W), touch({W, py::ssize_t{2}});

@@ -134,6 +134,7 @@ void MillipedeParams::validate() const {
   check::non_negative_at_most("MillipedeParams.random_turn_max", random_turn_max, 3.141592653589793);
   check::positive_at_most("MillipedeParams.random_turn_interval", random_turn_interval, 1e6);
   check::non_negative_at_most("MillipedeParams.home_range", home_range, 1e4);
+  check::non_negative_at_most("MillipedeParams.turn_radius", turn_radius, 100.0);
   check::positive_at_most("MillipedeParams.avoid_turn", avoid_turn, 3.141592653589793);
   check::non_negative_at_most("MillipedeParams.avoid_hold", avoid_hold, 1e6);
   if (!(follow_fraction > 0.0 && follow_fraction <= 1.0)) {

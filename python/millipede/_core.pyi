@@ -131,6 +131,7 @@ class MillipedeParams:
     random_turn_interval: float
     """Mean time between random-walk turns [s], in (0, 1e6] (exponentially distributed). Default 3.0."""
     home_range: float
+    turn_radius: float
     """The random walk's home range [m], in [0, 10000]: at a random-walk turn farther than this from home (where the millipede was placed, then where it last ate; the path integrator's vector, Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, so that a millipede that smells nothing keeps searching around home instead of drifting off. 0: a plain random walk. Default 0.5."""
     avoid_turn: float
     """Objective turn away from the side whose antenna touches [rad], in (0, pi]. Default radians(60)."""
@@ -200,9 +201,10 @@ class MillipedeParams:
         random_turn_max: float = 1.0471975511965976,
         random_turn_interval: float = 3.0,
         home_range: float = 0.5,
+        turn_radius: float = 0.1,
         avoid_turn: float = 1.0471975511965976,
         avoid_hold: float = 1.0,
-        follow_walls: bool = True,
+        follow_walls: bool = False,
         follow_fraction: float = 0.75,
         back_off_distance: float = 0.02,
         back_off_time: float = 1.5,

@@ -199,8 +199,8 @@ def test_a_millipede_that_makes_no_progress_backs_up():
 
 def test_the_papers_rule_turns_away_where_wall_following_turns_toward():
     # one contact near the tip of the left antenna of a body that cannot move (legless): the
-    # paper's rule (follow_walls=False) turns away from it by avoid_turn; wall following
-    # turns toward it, to bring the contact in to follow_fraction of the antenna
+    # paper's rule (the default, follow_walls=False) turns away from it by avoid_turn; wall
+    # following turns toward it, to bring the contact in to follow_fraction of the antenna
     def objective(**params):
         w = mp.World()
         m = w.add_millipede(mp.MillipedeParams(legs=False, stuck_distance=0.0, **params))
@@ -214,7 +214,68 @@ def test_the_papers_rule_turns_away_where_wall_following_turns_toward():
         assert m.perception.touch == (True, False)
         return m.objective_turn, p.avoid_turn
 
-    turn, avoid = objective(follow_walls=False, back_off_distance=0.0)
+    turn, avoid = objective(back_off_distance=0.0)  # the default: the paper's rule
     assert turn == pytest.approx(-avoid, abs=1e-9)  # away: to the right
-    turn, avoid = objective()
+    turn, avoid = objective(follow_walls=True)
     assert 0.0 < turn < 0.5 * avoid  # toward: the contact is beyond follow_fraction
+
+
+# issue 28: the paper's behaviours, on placements drawn from seeds of this file ------------
+
+
+def _study():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "behaviour_study.py"
+    spec = importlib.util.spec_from_file_location("behaviour_study", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.parametrize("seed", [71001, 71002, 71003, 71004])
+def test_avoid_obstacle_is_in_control_whenever_an_antenna_touches(seed):
+    """An obstacle between head and food: at every control tick at which an antenna touches,
+    avoid_obstacle steers, whatever food is smelled (the paper's priority); the food behind
+    it is reached within 180 s. (Before: track_food took over with the food on the free side
+    while the other antenna still touched: 9% of the touching ticks.)"""
+    r = _study().priority_trial(seed, {})
+    assert r["touching"] > 0
+    assert r["avoid"] == r["touching"], r["other"]
+    assert r["ate"] is not None
+
+
+def test_food_in_the_open_off_to_one_side_is_reached():
+    """Food 15-30 cm away at 45-90 degrees off the heading, 10 placements: reached within
+    90 s in at least 9 (the issue's bar, 90%; measured 46 of 48 in behaviour_study.py; before
+    turn_radius, 12 of 16, the rest circled at 2-5 cm)."""
+    study = _study()
+    rows = [study.open_trial(seed, {}) for seed in range(72001, 72011)]
+    assert sum(r["ate"] is not None for r in rows) >= 9, [r for r in rows if r["ate"] is None]
+
+
+def test_food_inside_the_turning_circle_is_approached_wide():
+    """The track_food rule itself: food inside the circle of turn_radius on its side is not
+    turned toward (the objective is straight on); outside it, it is."""
+    w = mp.World(mp.WorldParams(seed=2))
+    w.add_food((0.04, 0.08))  # 8.9 cm at 63 degrees: inside 2 R sin b = 17.8 cm
+    m = w.add_millipede(mp.MillipedeParams(legs=False, stuck_distance=0.0))
+    w.step(1)
+    assert m.brain_mode == "track_food" and m.objective_turn == 0.0
+    w = mp.World(mp.WorldParams(seed=2))
+    w.add_food((0.04, 0.08))
+    m = w.add_millipede(mp.MillipedeParams(legs=False, stuck_distance=0.0, turn_radius=0.0))
+    w.step(1)
+    assert m.objective_turn == pytest.approx(m.perception.food_bearing)
+
+
+def test_the_default_brain_turns_away_from_the_first_touch():
+    """The first single-antenna touch of 10 approaches (a cylinder across one side of the
+    head's path): the objective turns to the other side every time (before, with wall
+    following the default, toward the obstacle: 15 of 15)."""
+    study = _study()
+    rows = [study.touch_trial(seed, {}) for seed in range(73001, 73011)]
+    single = [r for r in rows if r["away"] is not None]
+    assert len(single) >= 7, rows
+    assert all(r["away"] for r in single), single

@@ -158,12 +158,12 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "bullet_forage": "721b6d5179a2a6d06962958b",
+    "bullet_forage": "deb202d9f00d3684cabe12f3",
     "bullet_walk": "b70194af38228f8b1e306af7",
-    "mixed": "d326838cca196eec878e4d57",
-    "crowd": "3e854c4501e7273ed6c5af32",
-    "forage": "de5b8b05bcd404225784a65e",
-    "forage_lever": "615f9b1e030d9056462e962a",
+    "mixed": "814c423cd1dcfa0f3c786ffc",
+    "crowd": "3388d88fc39307be4830461f",
+    "forage": "00d3f051ada0db32d10da7fa",
+    "forage_lever": "1329f640839acb0de2429057",
     "terrain": "3f5c3180eef8ee19fd110d2d",
     "two_millipedes": "6ac224bf8f8e357c3fc44839",
     "walk_bdf2": "8f59c2a7cd269ccbdd9357fc",
@@ -173,7 +173,7 @@ PINNED = {
     "walk_implicit_scalar": "babcca1485171797c7155c11",
     "walk_lever_midstep": "8cfbe428edeaf6dd379fd93b",
     "walk_lever": "0cc46ab044a5ef3380581c9c",
-    "wall": "0fe35401e380be3050b25da3",
+    "wall": "43cd258f4142eda62e68ed01",
 }
 
 

@@ -147,9 +147,10 @@ struct MillipedeParams {
   double random_turn_max = 1.0471975511965976;  ///< largest random-walk turn [rad] (60 degrees)
   double random_turn_interval = 3.0;  ///< mean time between random-walk turns [s]
   double home_range = 0.5;  ///< the random walk turns home beyond this distance from home [m] (0: never)
+  double turn_radius = 0.1;  ///< the tightest circle the body walks [m]: food inside it is approached wide (0: never)
   double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
   double avoid_hold = 1.0;  ///< avoiding goes on this long after the last touch [s]
-  bool follow_walls = true;  ///< avoid_obstacle follows the obstacle (false: the paper's turn-away rule alone)
+  bool follow_walls = false;  ///< avoid_obstacle follows the obstacle (thigmotaxis); false: the paper's turn-away rule
   double follow_fraction = 0.75;  ///< wall following keeps the wall-side contact this far along the antenna (fraction)
   double back_off_distance = 0.02;  ///< a contact this near along an antenna makes it back up [m]
   double back_off_time = 1.5;  ///< backing up goes on this long after such a contact [s]
@@ -318,17 +319,24 @@ struct MillipedeParams {
       "Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, "
       "so that a millipede that smells nothing keeps searching around home instead of drifting "
       "off. 0: a plain random walk. Default 0.5.");
+    f("turn_radius", &P::turn_radius,
+      "The radius of the tightest circle the body walks [m], in [0, 100]: track_food turns toward food "
+      "only when it lies outside the circle of this radius tangent to the heading on the food's side "
+      "(distance >= 2 turn_radius |sin(bearing)|); food inside it, which a turn toward it would only "
+      "circle, it approaches wide: straight on until the food is outside (docs/MODEL.md 7). 0: always "
+      "toward the food. Default 0.1 (measured: docs/MODEL.md 4).");
     f("avoid_turn", &P::avoid_turn,
       "Objective turn away from the side whose antenna touches [rad], in (0, pi]. Default radians(60).");
     f("avoid_hold", &P::avoid_hold,
       "How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas "
-      "last touched [s], in [0, 1e6]; it ends sooner when the food is smelled on the side away from the "
-      "obstacle. Default 1.0.");
+      "last touched [s], in [0, 1e6]; it ends sooner when both antennas are free and the food is smelled "
+      "on the side away from the obstacle, never while an antenna touches. Default 1.0.");
     f("follow_walls", &P::follow_walls,
-      "avoid_obstacle follows the obstacle (thigmotaxis, below) when True; when False it keeps the "
-      "paper's rule alone: while an antenna touches, the objective is avoid_turn away from its side, "
-      "and straight on once both are free (for the antenna-length study, docs/benchmarks.md). "
-      "Default True.");
+      "avoid_obstacle's response: False (default), the paper's rule: while an antenna touches, the "
+      "objective is avoid_turn away from its side (turn to the other side), and straight on once both "
+      "are free; True: it follows the obstacle (thigmotaxis): it keeps the contact of the antenna on "
+      "the obstacle's side at follow_fraction of its length (docs/MODEL.md 7; both measured in "
+      "docs/benchmarks.md). Default False.");
     f("follow_fraction", &P::follow_fraction,
       "Wall following (avoid_obstacle): the millipede steers to keep the contact of the antenna on "
       "the obstacle's side at this fraction of the antenna's length, turning away when it is "

@@ -34,6 +34,7 @@ BrainModel BrainModel::from_params(const MillipedeParams& p, bool enabled) {
   b.random_turn_max = p.random_turn_max;
   b.random_turn_interval = p.random_turn_interval;
   b.home_range = p.home_range;
+  b.turn_radius = p.turn_radius;
   b.stuck_time = p.stuck_time;
   b.stuck_distance = p.stuck_distance;
   b.avoid_turn = p.avoid_turn;
@@ -155,11 +156,11 @@ void think(const BrainModel& brain, const Perception& p, BrainState& st,
     st.check_at[1] = p.position[1];
   }
   const bool backing = p.time < st.back_until;
-  // the encounter ends when the food is smelled on the free side (and that antenna is
-  // free), or when the antennas have been free for avoid_hold; not while backing up
-  if (st.avoiding != 0 && !backing) {
-    const int free_side = st.avoiding > 0 ? 0 : 1;
-    const bool food_free = p.smells_food && st.avoiding * p.food_bearing > 0.0 && !p.touch[free_side];
+  // the encounter ends when both antennas are free and the food is smelled on the free
+  // side, or when they have been free for avoid_hold; never while an antenna touches (the
+  // paper: avoiding "can always interrupt other modes"), nor while backing up
+  if (st.avoiding != 0 && !backing && !touching) {
+    const bool food_free = p.smells_food && st.avoiding * p.food_bearing > 0.0;
     const bool lost = !touching && p.time - st.last_touch >= brain.avoid_hold;
     if (food_free || lost) {
       st.last_side = st.avoiding;
@@ -189,9 +190,13 @@ void think(const BrainModel& brain, const Perception& p, BrainState& st,
         st.next_random = p.time - brain.random_turn_interval * std::log(1.0 - control.uniform());
       }
       break;
-    case 1:  // track food: toward the nearest food smelled
-      control.set_objective_turn(p.food_bearing);
+    case 1: {  // track food: toward the nearest food smelled, unless it lies inside the
+      // tightest circle the body walks, tangent to its heading on the food's side (a turn
+      // toward it would circle it): then straight on, until it is outside (a wider approach)
+      const bool inside = p.food_distance < 2.0 * brain.turn_radius * std::abs(std::sin(p.food_bearing));
+      control.set_objective_turn(inside ? 0.0 : p.food_bearing);
       break;
+    }
     case 2: {  // avoid: back up from a near contact, then follow the obstacle (thigmotaxis)
       const double away = st.avoiding != 0 ? st.avoiding : st.last_side;
       const int wall_side = away > 0 ? 1 : 0;  // the antenna on the obstacle's side

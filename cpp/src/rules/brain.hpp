@@ -35,7 +35,7 @@ struct BrainModel {
   double antenna_length = 0.0, antenna_angle = 0.0, antenna_radius = 0.0;
   double smell_range = 0.0, eating_radius = 0.0;
   double random_turn_max = 0.0, random_turn_interval = 0.0, avoid_turn = 0.0, avoid_hold = 0.0;
-  double home_range = 0.0;
+  double home_range = 0.0, turn_radius = 0.0;
   double stuck_time = 0.0, stuck_distance = 0.0;
   bool follow_walls = true;
   double follow_fraction = 0.0, back_off_distance = 0.0, back_off_time = 0.0;
