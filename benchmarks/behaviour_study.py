@@ -16,12 +16,17 @@ drawn from the trial's seed (``--seed0`` + trial), so other seeds give other lay
 2. ``open`` (16 trials): food in the open 15-30 cm away at 45-90 degrees off the heading
    (either side); reached (an "ate" event) within 90 s. Goal: >= 90%.
 3. ``behind``: the priority layout run to the end: the food behind the obstacle reached
-   within 180 s; obstacle hits (onsets of contact of a node or a leg) counted. Goal:
-   >= 90%, no hit.
+   within 180 s; obstacle hits (onsets of contact of a node or a leg, Millipede.obstacle_hits)
+   and body knocks (onsets of a node's sphere touching the obstacle, every tick) counted.
+   Goal: >= 90%, no knock.
 4. ``touch`` (24 trials): a cylinder (radius 2-5 cm) its front 5-9 cm ahead, its edge 0.5-2.5 cm
    inside the head's path on one side, no food: at the first tick at which exactly one
    antenna touches (after none), whether the objective turns away from it (the paper:
    "then let the motion controller turn to the other side"). Goal: >= 95%.
+
+5. ``circle`` (6 starts, brain off, with ``--only circle``): the tightest circle the body
+   walks, a 90 degree objective renewed every control tick; the radius fitted to the head's
+   path from 12 s to 40 s (what ``turn_radius`` stands for).
 
 Prints markdown tables; nothing here passes or fails.
 """
@@ -75,11 +80,16 @@ def priority_trial(seed: int, params: dict, seconds: float = 180.0) -> dict:
     w.add_food(food)
     m = _add(w, params)
     tick = _ticks(w)
-    touching = in_control = 0
+    touching = in_control = bumps = 0
+    bumping = False
+    shape = w.obstacles[0]
     other: dict[str, int] = {}
     ate = None
     while w.time < seconds - 1e-9:
         w.step(tick)
+        now = bool(np.any(mp.signed_distances(shape, m.positions)[0] < m.params.body_width / 2))
+        bumps += now and not bumping  # onsets of a node's sphere touching the obstacle
+        bumping = now
         p = m.perception
         if p.touch[0] or p.touch[1]:
             touching += 1
@@ -97,6 +107,7 @@ def priority_trial(seed: int, params: dict, seconds: float = 180.0) -> dict:
         "other": other,
         "ate": ate,
         "hits": m.obstacle_hits,
+        "bumps": bumps,
     }
 
 
@@ -147,8 +158,28 @@ def touch_trial(seed: int, params: dict, seconds: float = 20.0) -> dict:
     return {"seed": seed, "side": "none", "turn": 0.0, "away": None}
 
 
+def circle_trial(seed: int, params: dict, seconds: float = 40.0) -> dict:
+    """The tightest circle the body walks: a 90 degree objective renewed every control tick
+    (left on odd seeds), brain off; the radius of the circle fitted (least squares) to the
+    head's path after 12 s."""
+    w = mp.World(mp.WorldParams(seed=seed))
+    m = w.add_millipede(mp.MillipedeParams(**params), random_legs=True, brain=False)
+    side = 1.0 if seed % 2 else -1.0
+    pts = []
+    while w.time < seconds - 1e-9:
+        m.set_objective_turn(side * math.pi / 2)
+        w.step(_ticks(w))
+        if w.time > 12.0:
+            pts.append(m.positions[0, :2].copy())
+    xy = np.array(pts)
+    A = np.c_[2 * xy, np.ones(len(xy))]
+    c = np.linalg.lstsq(A, (xy**2).sum(axis=1), rcond=None)[0]
+    return {"seed": seed, "radius": math.sqrt(c[2] + c[0] ** 2 + c[1] ** 2)}
+
+
 def _run(kind, seed, params):
-    return {"priority": priority_trial, "open": open_trial, "touch": touch_trial}[kind](seed, params)
+    trials = {"priority": priority_trial, "open": open_trial, "touch": touch_trial, "circle": circle_trial}
+    return trials[kind](seed, params)
 
 
 def main(argv=None):
@@ -161,7 +192,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     params = json.loads(a.params)
     parts = a.only.split(",")
-    counts = {"priority": 12, "open": 16, "touch": 24}
+    counts = {"priority": 12, "open": 16, "touch": 24, "circle": 6}
     with ProcessPoolExecutor(a.jobs) as pool:
         for kind in parts:
             if kind == "behind":
@@ -184,14 +215,17 @@ def report(kind, rows):
         ate = [r["ate"] for r in rows if r["ate"] is not None]
         print(f"\n### priority and food behind an obstacle, {len(rows)} trials\n")
         print(
-            "| touching ticks | avoid_obstacle in control | other modes | food reached in 180 s | time median / max [s] | obstacle hits (trials with any) |"
+            "| touching ticks | avoid_obstacle in control | other modes | food reached in 180 s "
+            "| time median / max [s] | obstacle hits, node or leg (trials with any) "
+            "| body knocks, a node's sphere (trials with any) |"
         )
-        print("|---|---|---|---|---|---|")
+        print("|---|---|---|---|---|---|---|")
         med = f"{np.median(ate):.1f} / {max(ate):.1f}" if ate else "-"
         hit = sum(1 for r in rows if r["hits"])
         print(
             f"| {touching} | {avoid} ({100 * avoid / max(touching, 1):.2f}%) | {other or '-'} | {len(ate)}/{len(rows)} "
-            f"| {med} | {sum(r['hits'] for r in rows)} ({hit}) |"
+            f"| {med} | {sum(r['hits'] for r in rows)} ({hit}) | {sum(r['bumps'] for r in rows)} "
+            f"({sum(1 for r in rows if r['bumps'])}) |"
         )
         missed = [r["seed"] for r in rows if r["ate"] is None]
         if missed:
@@ -211,6 +245,10 @@ def report(kind, rows):
         for r in rows:
             if r["ate"] is None:
                 print(f"\nnot reached: seed {r['seed']}, {100 * r['distance']:.1f} cm at {r['bearing']:+.0f} degrees")
+    elif kind == "circle":
+        radii = ", ".join(f"{100 * r['radius']:.1f}" for r in rows)
+        print(f"\n### the tightest circle (90 degree objective every tick), {len(rows)} starts\n")
+        print(f"radius of the head's circle [cm]: {radii}")
     elif kind == "touch":
         single = [r for r in rows if r["away"] is not None]
         away = sum(1 for r in single if r["away"])

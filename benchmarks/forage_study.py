@@ -323,7 +323,12 @@ def main(argv=None):
         lengths = [0.01, 0.02, 0.04, 0.08]
         brains = [
             ("paper", "the paper's rule alone (turn away while touching)"),
-            ("default", "the default brain (wall following, backing up, stuck detector)"),
+            (
+                "default",
+                "the default brain ("
+                + ("wall following" if json.loads(a.params).get("follow_walls") else "turn away")
+                + ", backing up, stuck detector)",
+            ),
         ]
         runs = _sweep(
             pool,

@@ -94,10 +94,11 @@ def test_bullet_divergence_raises_simulation_error_and_keeps_the_state():
     assert e.value.millipede == 0 and np.all(np.isfinite(m.positions))
 
 
-def _forage_under_bullet(seed, seconds, stop_at_food):
-    """Runs scenes.forage(seed) under Bullet; returns the world and the deepest any node's
-    sphere [m] and any leg axis [m] went into an obstacle (sampled every 0.2 s)."""
-    w = scenes.forage(seed=seed, backend="bullet")
+def _forage_under_bullet(seed, seconds, stop_at_food, **params):
+    """Runs scenes.forage(seed) under Bullet (MillipedeParams fields ``params``); returns the
+    world and the deepest any node's sphere [m] and any leg axis [m] went into an obstacle
+    (sampled every 0.2 s)."""
+    w = scenes.forage(seed=seed, backend="bullet", params=mp.MillipedeParams(**params))
     m = w.millipedes[0]
     r = m.params.body_width / 2
     s = np.linspace(0.0, 1.0, 7)
@@ -134,10 +135,24 @@ def test_a_forager_under_bullet_finds_food():
 @needs_bullet
 @pytest.mark.slow
 def test_a_forager_under_bullet_meets_obstacles_and_keeps_out_of_them():
-    """scenes.forage(seed=7) under Bullet, 20 s among the obstacles (33 contact onsets in
-    20 s; seed 4, which met 13 before issue 27, now walks clear of them to the food): no node's sphere deeper in one than 1.5 mm (a soft contact of ground_stiffness),
-    no leg axis inside one."""
-    w, node, leg = _forage_under_bullet(7, 20.0, stop_at_food=False)
+    """scenes.forage(seed=7) under Bullet with wall following (follow_walls=True), 20 s
+    among the obstacles (33 contact onsets in 20 s): no node's sphere deeper in one than 1.5
+    mm (a soft contact of ground_stiffness), no leg axis inside one."""
+    w, node, leg = _forage_under_bullet(7, 20.0, stop_at_food=False, follow_walls=True)
+    assert w.millipedes[0].obstacle_hits > 5
+    assert node < 1.5e-3
+    assert leg < 0.0
+
+
+@needs_bullet
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="known: under Bullet a leg axis goes up to 4-5 mm into an obstacle")
+def test_a_forager_under_bullet_with_the_default_brain_keeps_its_legs_out():
+    """scenes.forage(seed=11) under Bullet with the default brain (turn away): 29 contact
+    onsets in 20 s; its nodes stay out, but a swinging leg held at its rear limit goes 4-5
+    mm into a sphere (seeds 8 and 11; native, the same fields: -0.5 mm, out). A known gap of
+    the Bullet backend (docs/MODEL.md 9): this test says so until it is closed."""
+    w, node, leg = _forage_under_bullet(11, 20.0, stop_at_food=False)
     assert w.millipedes[0].obstacle_hits > 5
     assert node < 1.5e-3
     assert leg < 0.0
