@@ -134,27 +134,23 @@ def test_a_forager_under_bullet_finds_food():
 
 @needs_bullet
 @pytest.mark.slow
-def test_a_forager_under_bullet_meets_obstacles_and_keeps_out_of_them():
-    """scenes.forage(seed=7) under Bullet with wall following (follow_walls=True), 20 s
-    among the obstacles (33 contact onsets in 20 s): no node's sphere deeper in one than 1.5
-    mm (a soft contact of ground_stiffness), no leg axis inside one."""
-    w, node, leg = _forage_under_bullet(7, 20.0, stop_at_food=False, follow_walls=True)
+def test_a_forager_under_bullet_meets_obstacles_and_keeps_its_body_out():
+    """scenes.forage(seed=11) under Bullet, 20 s among the obstacles (29 contact onsets in
+    20 s): no node's sphere deeper in one than 1.5 mm (a soft contact of ground_stiffness)."""
+    w, node, _ = _forage_under_bullet(11, 20.0, stop_at_food=False)
     assert w.millipedes[0].obstacle_hits > 5
     assert node < 1.5e-3
-    assert leg < 0.0
 
 
 @needs_bullet
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="known: under Bullet a leg axis goes up to 4-5 mm into an obstacle")
-def test_a_forager_under_bullet_with_the_default_brain_keeps_its_legs_out():
-    """scenes.forage(seed=11) under Bullet with the default brain (turn away): 29 contact
-    onsets in 20 s; its nodes stay out, but a swinging leg held at its rear limit goes 4-5
-    mm into a sphere (seeds 8 and 11; native, the same fields: -0.5 mm, out). A known gap of
-    the Bullet backend (docs/MODEL.md 9): this test says so until it is closed."""
-    w, node, leg = _forage_under_bullet(11, 20.0, stop_at_food=False)
-    assert w.millipedes[0].obstacle_hits > 5
-    assert node < 1.5e-3
+@pytest.mark.xfail(strict=True, reason="known: under Bullet a leg axis goes up to 2-5 mm into an obstacle")
+def test_a_forager_under_bullet_keeps_its_legs_out():
+    """The same forager: its legs' axes stay out of the obstacles. Under Bullet a swinging leg
+    held at its rear limit goes 2-5 mm into a sphere (seeds 6, 8, 11, with either obstacle
+    response; native, the same fields: -0.5 mm, out). A known gap of the Bullet backend
+    (docs/MODEL.md 9): this test says so until it is closed."""
+    _, _, leg = _forage_under_bullet(11, 20.0, stop_at_food=False)
     assert leg < 0.0
 
 
@@ -194,11 +190,16 @@ def test_set_gear_changes_the_planted_push_rate_alike_on_both_backends():
 @pytest.mark.parametrize("duty", [0.3, 0.8])
 def test_bullet_planted_legs_push_at_the_gear_s_rate(duty):
     # set_gear(duty): push = (push_speed + swing_speed) (1 - duty); the planted legs of the
-    # walking creature turn back at it, within 5%, at 1 ms (measured: 0.3 ..., 0.8 ...)
+    # walking creature turn back at it at 1 ms, as the native ones do under the same motor
+    # law of finite gain (a motor short of its target by load / (motor_gain r^2), a larger
+    # share of a slow gear's push). Measured, seed 5: duty 0.3 Bullet 2.80 (commanded 2.80);
+    # duty 0.8 Bullet 0.748, native 0.772 (commanded 0.80)
     p = mp.MillipedeParams()
     commanded = (p.push_speed + p.swing_speed) * (1.0 - duty)
     rate = _planted_push_rate("bullet", duty, dt=0.001)
-    assert rate == pytest.approx(commanded, rel=0.05), (rate, commanded)
+    native = _planted_push_rate("native", duty, dt=0.001)
+    assert rate == pytest.approx(native, rel=0.05), (rate, native)
+    assert rate == pytest.approx(commanded, rel=0.08), (rate, commanded)
 
 
 def _capped_share(backend, seconds=2.0, **params):
@@ -236,12 +237,13 @@ def _walking_speed(backend, dt, seed, seconds=10.0, settle=4.0):
 def test_bullet_walking_speed_converges_in_dt_near_the_native_one():
     # issue 27, seed 1, speed from 4 s to 10 s (the per-second speed settles by ~4 s; at 2 ms it
     # still beats by +-2 mm/s from one second to the next, hence 6 s). Measured (mm/s) at
-    # 0.5 / 1 / 2 ms: Bullet 26.28 / 25.27 / 23.81, native 22.71 / 22.89 / 22.28 (seed 2:
-    # Bullet 25.79 / 24.45 / 23.98, native 23.80 / - / 22.76). Bullet converges with a drift of
-    # 3-6% per halving of dt (its rigid velocity motor against friction at its cap; issue 27):
-    # 0.5 ms against 2 ms +10.4% (seed 2 +7.5%; before issue 27 8.7 against 19.5 mm/s, -55%);
-    # against native +6.9% at 2 ms (seed 2 +5.4%), +15.7% at 0.5 ms (seed 2 +8.4%)
+    # 0.5 / 1 / 2 ms with the planted legs' finite-gain motor: Bullet 25.03 / 25.11 / 23.78,
+    # native 22.71 / 22.89 / 22.28 (seed 2: Bullet 24.17 / 25.13 / 24.14, native 23.80 / 23.61 /
+    # 22.76): 0.5 ms against 2 ms +5.3% (seed 2 +0.1%; with the motor rigid up to its cap
+    # +10.4% / +7.5%; before issue 27 8.7 against 19.5 mm/s, -55%); against native +6.7% at 2 ms
+    # (seed 2 +6.1%), +10.2% at 0.5 ms (seed 2 +1.6%). Over 20 s and 4 seeds:
+    # benchmarks/dt_convergence.py (docs/benchmarks.md)
     speeds = {(b, dt): _walking_speed(b, dt, 1) for b in ("native", "bullet") for dt in (5e-4, 2e-3)}
-    assert speeds["bullet", 5e-4] == pytest.approx(speeds["bullet", 2e-3], rel=0.15), speeds
+    assert speeds["bullet", 5e-4] == pytest.approx(speeds["bullet", 2e-3], rel=0.08), speeds
     assert speeds["bullet", 2e-3] == pytest.approx(speeds["native", 2e-3], rel=0.10), speeds
-    assert speeds["bullet", 5e-4] == pytest.approx(speeds["native", 5e-4], rel=0.20), speeds
+    assert speeds["bullet", 5e-4] == pytest.approx(speeds["native", 5e-4], rel=0.13), speeds

@@ -158,8 +158,8 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "bullet_forage": "deb202d9f00d3684cabe12f3",
-    "bullet_walk": "b70194af38228f8b1e306af7",
+    "bullet_forage": "a6f4cabe6768d51f1716041e",
+    "bullet_walk": "96a2f395b089be2f028eb936",
     "mixed": "814c423cd1dcfa0f3c786ffc",
     "crowd": "3388d88fc39307be4830461f",
     "forage": "00d3f051ada0db32d10da7fa",

@@ -421,7 +421,6 @@ void put_leg(Creature& c, const BulletBodyStep& in, int i, int s, const btTransf
   const double target =
       planted ? dir * std::max(dir * theta - in.legs->push_speed * dt, -c.legs.theta_max) : in.legs_state->theta[j];
   const double omega = (target - theta) / dt;
-  hinge.enableAngularMotor(true, c.hinge_sign[j] * omega, in.legs->torque_limit * dt);
   // the leg's hinge rate at t, from the state (the legs are massless in it): a swinging leg
   // turns at the rate the rules command, a planted one at the rate that keeps its foot still
   // over the moving node (turning by theta moves the foot by -sigma z x rho, rho the hip-to-foot
@@ -438,6 +437,19 @@ void put_leg(Creature& c, const BulletBodyStep& in, int i, int s, const btTransf
     rate = r2 > 0.0 ? kSigma[s] * btVector3(v.x(), v.y(), 0.0).dot(u) / r2 : 0.0;
     rate = std::clamp(rate, (-c.legs.theta_max - theta) / dt, (c.legs.theta_max - theta) / dt);
   }
+  // the motor: a swinging leg is servoed to the rules' angle (up to the torque limit); a planted
+  // one drives with the native law's finite gain, a torque motor_gain r^2 (omega - rate) at the
+  // hinge (the native hip force motor_gain (push_speed r - v_t) times r), evaluated at t and
+  // capped at the torque limit: the hinge motor reaches omega within the step only if that
+  // torque suffices. (A motor rigid up to the limit held a planted foot at friction's cap
+  // in 52-86% of stance steps, a slip that grew as dt shrank.)
+  double cap = in.legs->torque_limit;
+  if (planted) {
+    btVector3 rho = lp * foot_local(c) - hip;
+    rho.setZ(0.0);
+    cap = std::min(cap, in.legs->motor_gain * rho.length2() * std::abs(omega - rate));
+  }
+  hinge.enableAngularMotor(true, c.hinge_sign[j] * omega, cap * dt);
   const btVector3 spin(0.0, 0.0, -kSigma[s] * rate);
   leg.setAngularVelocity(spin);
   leg.setLinearVelocity(v + spin.cross(lp.getOrigin() - hip));
