@@ -172,3 +172,45 @@ TEST_CASE("a cancelled batch stops the world it runs at a step boundary and star
     CHECK(worlds[k]->step_count() == 0);
   }
 }
+
+TEST_CASE("a CommandMode steers by the command it was handed, once, at the next control tick", "[batch][brain]") {
+  WorldParams wp;
+  wp.seed = 3;
+  World w(wp);
+  Millipede& m = w.add_millipede(MillipedeParams{});
+  auto agent = std::make_shared<CommandMode>("agent", 1000);
+  m.add_brain_mode(agent);
+  const int tick = static_cast<int>(std::lround(wp.control_period / wp.dt));
+  agent->command(0.6, false);
+  CHECK(agent->pending());
+  w.step(tick);
+  CHECK_FALSE(agent->pending());
+  CHECK(m.brain_mode() == "agent");
+  CHECK(m.objective_turn() > 0.0);
+  CHECK(m.objective_turn() <= 0.6);
+  // nothing new: it holds control and leaves the objective to run out; a batch of such
+  // worlds on 2 threads ends where each ends alone
+  const double left = m.objective_turn();
+  w.step(tick);
+  CHECK(m.objective_turn() <= left);
+  std::vector<std::unique_ptr<World>> owned;
+  std::vector<World*> worlds;
+  std::vector<std::string> alone;
+  for (int k = 0; k < 3; ++k) {
+    for (int pass = 0; pass < 2; ++pass) {
+      auto x = make_world(2 * k);
+      auto a = std::make_shared<CommandMode>();
+      x->millipede(0).add_brain_mode(a);
+      a->command(0.3 * (k - 1), k == 2);
+      if (pass == 0) {
+        x->run(0.5);
+        alone.push_back(x->get_state());
+      } else {
+        owned.push_back(std::move(x));
+        worlds.push_back(owned.back().get());
+      }
+    }
+  }
+  step_all(worlds, 0.5, 2);
+  for (std::size_t k = 0; k < worlds.size(); ++k) CHECK(worlds[k]->get_state() == alone[k]);
+}
