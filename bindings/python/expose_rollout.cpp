@@ -115,17 +115,17 @@ py::dict observe(const py::list& world_list, const py::list& handle_list) {
     gear.mutable_at(w) = m.gear();
     objective.mutable_at(w) = m.objective_turn();
     backward.mutable_at(w) = m.walking_backward();
-    const Perception none{};
+    const Perception none{};  // all zero: what a creature without a brain reports
     const Perception& p = m.has_brain() ? m.perception() : none;
-    smells.mutable_at(w) = m.has_brain() && p.smells_food;
-    food_bearing.mutable_at(w) = m.has_brain() ? p.food_bearing : 0.0;
-    food_distance.mutable_at(w) = m.has_brain() ? p.food_distance : 0.0;
-    lmr.mutable_at(w) = m.has_brain() ? p.left_minus_right : 0.0;
-    home_bearing.mutable_at(w) = m.has_brain() ? p.home_bearing : 0.0;
-    home_distance.mutable_at(w) = m.has_brain() ? p.home_distance : 0.0;
+    smells.mutable_at(w) = p.smells_food;
+    food_bearing.mutable_at(w) = p.food_bearing;
+    food_distance.mutable_at(w) = p.food_distance;
+    lmr.mutable_at(w) = p.left_minus_right;
+    home_bearing.mutable_at(w) = p.home_bearing;
+    home_distance.mutable_at(w) = p.home_distance;
     for (int k = 0; k < 2; ++k) {
-      touch.mutable_at(w, k) = m.has_brain() && p.touch[k];
-      touch_distance.mutable_at(w, k) = m.has_brain() ? p.touch_distance[k] : 0.0;
+      touch.mutable_at(w, k) = p.touch[k];
+      touch_distance.mutable_at(w, k) = p.touch_distance[k];
     }
   }
   py::dict d;

@@ -427,27 +427,23 @@ void put_leg(Creature& c, const BulletBodyStep& in, int i, int s, const btTransf
   // offset), within the limits. Not from rest: the momentum of a leg of kLegMassFraction does
   // not shrink with dt where the motor's and the friction's impulses do (from rest, 0.25 ms
   // walked incoherently)
-  const btVector3 hip = pose * btVector3(0.0, kSigma[s] * c.legs.half_width, 0.0);
-  double rate = omega;
-  if (planted) {
-    btVector3 rho = lp * foot_local(c) - hip;
-    rho.setZ(0.0);
-    const btVector3 u = btVector3(0, 0, 1).cross(rho);
-    const double r2 = u.length2();
-    rate = r2 > 0.0 ? kSigma[s] * btVector3(v.x(), v.y(), 0.0).dot(u) / r2 : 0.0;
-    rate = std::clamp(rate, (-c.legs.theta_max - theta) / dt, (c.legs.theta_max - theta) / dt);
-  }
+  //
   // the motor: a swinging leg is servoed to the rules' angle (up to the torque limit); a planted
   // one drives with the native law's finite gain, a torque motor_gain r^2 (omega - rate) at the
   // hinge (the native hip force motor_gain (push_speed r - v_t) times r), evaluated at t and
   // capped at the torque limit: the hinge motor reaches omega within the step only if that
   // torque suffices. (A motor rigid up to the limit held a planted foot at friction's cap
   // in 52-86% of stance steps, a slip that grew as dt shrank.)
-  double cap = in.legs->torque_limit;
+  const btVector3 hip = pose * btVector3(0.0, kSigma[s] * c.legs.half_width, 0.0);
+  double rate = omega, cap = in.legs->torque_limit;
   if (planted) {
     btVector3 rho = lp * foot_local(c) - hip;
     rho.setZ(0.0);
-    cap = std::min(cap, in.legs->motor_gain * rho.length2() * std::abs(omega - rate));
+    const btVector3 u = btVector3(0, 0, 1).cross(rho);
+    const double r2 = u.length2();  // |rho|^2, r^2 of the motor law
+    rate = r2 > 0.0 ? kSigma[s] * btVector3(v.x(), v.y(), 0.0).dot(u) / r2 : 0.0;
+    rate = std::clamp(rate, (-c.legs.theta_max - theta) / dt, (c.legs.theta_max - theta) / dt);
+    cap = std::min(cap, in.legs->motor_gain * r2 * std::abs(omega - rate));
   }
   hinge.enableAngularMotor(true, c.hinge_sign[j] * omega, cap * dt);
   const btVector3 spin(0.0, 0.0, -kSigma[s] * rate);
