@@ -1,12 +1,12 @@
 """The gait under each mechanics backend, from the same random starts (issue 12).
 
     python benchmarks/backend_study.py [--starts 50] [--seconds 28] [--jobs 2]
-                                       [--backends native,bullet] [--json results/backend_study.json]
-                                       [--quick]
+                                       [--backends native,bullet] [--dt 0.002]
+                                       [--json results/backend_study.json] [--quick]
 
 Every run: one millipede (default MillipedeParams), brain off, walking straight on, from a
-random leg start drawn from the world's stream (seed = run number), at the default dt, as in
-gait_study.py. "Success" = R >= 0.9 on both sides over the last 8 cycles, the wave direct,
+random leg start drawn from the world's stream (seed = run number), at the default dt (or
+`--dt`, s), as in gait_study.py. "Success" = R >= 0.9 on both sides over the last 8 cycles, the wave direct,
 and converged within 20 cycles. Prints a markdown table per backend side by side; nothing
 here passes or fails. `--quick` (CI: it keeps running): 2 starts of 6 s, one job.
 """
@@ -27,9 +27,12 @@ from millipede import gait
 
 
 def _one(job):
-    backend, seed, seconds = job
+    backend, seed, seconds, dt = job
     t0 = time.perf_counter()
-    r = gait.run_gait(mp.MillipedeParams(), seed=seed, seconds=seconds, world=mp.WorldParams(backend=backend))
+    world = mp.WorldParams(backend=backend)
+    if dt is not None:
+        world.dt = dt
+    r = gait.run_gait(mp.MillipedeParams(), seed=seed, seconds=seconds, world=world)
     s = r.summary
     return {
         "backend": backend,
@@ -58,16 +61,18 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=28.0)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--backends", default=",".join(mp.backends()))
+    ap.add_argument("--dt", type=float, default=None, help="time step, s (default: WorldParams().dt)")
     ap.add_argument("--json", default=None)
     ap.add_argument("--quick", action="store_true")
     a = ap.parse_args(argv)
     if a.quick:
         a.starts, a.seconds, a.jobs = 2, 6.0, 1
     backends = a.backends.split(",")
-    jobs = [(b, seed, a.seconds) for b in backends for seed in range(a.starts)]
+    jobs = [(b, seed, a.seconds, a.dt) for b in backends for seed in range(a.starts)]
     with Pool(a.jobs) as pool:
         rows = pool.map(_one, jobs, chunksize=1)
-    print(f"{a.starts} random starts, {a.seconds:g} s each, default MillipedeParams and dt\n")
+    dt = a.dt if a.dt is not None else mp.WorldParams().dt
+    print(f"{a.starts} random starts, {a.seconds:g} s each, default MillipedeParams, dt = {dt * 1e3:g} ms\n")
     print("| | " + " | ".join(backends) + " |")
     print("|---|" + "---|" * len(backends))
     by = {b: [r for r in rows if r["backend"] == b] for b in backends}

@@ -163,9 +163,79 @@ void apply(const py::list& handle_list, const py::object& turn_arg, const py::ob
   }
 }
 
+// The Forage env's observation of each world's millipede (millipede/envs.py's module
+// docstring, OBSERVATION_PARTS' order) into out[w, :], clipped to [low, high]; its shaping
+// potential into potential[w]; the count of the world's "ate" events so far into events[w]. One function
+// for Forage (one world) and ForageVector (all at once), so the two give the same bits.
+void forage_observe(const py::list& world_list, const py::list& handle_list, const py::object& low_arg,
+                    const py::object& high_arg, const py::object& out_arg, const py::object& potential_arg,
+                    const py::object& events_arg) {
+  constexpr py::ssize_t kSize = 15;
+  const auto worlds = pointers<World>(world_list, "World");
+  const auto handles = pointers<Millipede>(handle_list, "Millipede");
+  const auto W = static_cast<py::ssize_t>(handles.size());
+  if (static_cast<py::ssize_t>(worlds.size()) != W)
+    throw std::invalid_argument("worlds and millipedes differ in count");
+  const double* low = slots<double>(low_arg, {kSize}, "low");
+  const double* high = slots<double>(high_arg, {kSize}, "high");
+  double* out = slots<double>(out_arg, {W, kSize}, "out");
+  double* potential = slots<double>(potential_arg, {W}, "potential");
+  std::int64_t* events = slots<std::int64_t>(events_arg, {W}, "events");
+  for (py::ssize_t w = 0; w < W; ++w) {
+    const Millipede& m = *handles[w];
+    const MillipedeParams& q = m.params();
+    const Perception none{};
+    const Perception& p = m.has_brain() ? m.perception() : none;
+    const bool smelled = p.smells_food;
+    const double heading = m.headings_data()[0];
+    const double* v = m.velocities_data();
+    const double along =
+        (v[0] * std::cos(heading) + v[1] * std::sin(heading)) / (static_cast<double>(q.segments) * q.segment_length);
+    double stance = 1.0;
+    if (m.has_legs()) {
+      const std::uint8_t* st = m.leg_stance_data();
+      std::int64_t planted = 0;
+      for (int k = 0; k < 2 * m.segments(); ++k) planted += st[k] != 0;
+      stance = static_cast<double>(planted) / static_cast<double>(2 * q.segments);
+    }
+    const double values[kSize] = {
+        p.touch[0] ? 1.0 : 0.0,
+        p.touch[1] ? 1.0 : 0.0,
+        p.touch_distance[0] / q.antenna_length,
+        p.touch_distance[1] / q.antenna_length,
+        smelled ? 1.0 : 0.0,
+        smelled ? p.food_bearing / M_PI : 0.0,
+        smelled && q.smell_range > 0 ? p.food_distance / q.smell_range : 1.0,
+        std::tanh(p.left_minus_right),
+        p.objective_turn / M_PI,
+        along,
+        stance,
+        m.walking_backward() ? 1.0 : 0.0,
+        m.gear(),
+        p.home_bearing / M_PI,
+        p.home_distance,
+    };
+    for (py::ssize_t k = 0; k < kSize; ++k) {
+      // as numpy's clip: NaN stays NaN
+      const double x = values[k];
+      out[w * kSize + k] = std::isnan(x) ? x : std::min(std::max(x, low[k]), high[k]);
+    }
+    const double r = q.smell_range;
+    potential[w] = smelled && r > 0 ? -std::min(p.food_distance / r, 1.0) : -1.0;
+    std::int64_t ate = 0;
+    for (const Event& e : worlds[w]->events()) ate += e.kind == "ate";
+    events[w] = ate;
+  }
+}
+
 }  // namespace
 
 void expose_rollout(py::module_& m) {
+  m.def("_forage_observe", &forage_observe, py::arg("worlds"), py::arg("millipedes"), py::arg("low"),
+        py::arg("high"), py::arg("out"), py::arg("potential"), py::arg("events"),
+        "Internal (millipede.envs): the Forage observation of each world's millipede into out (W, 15)\n"
+        "float64, clipped to low and high (15,); the shaping potential into potential (W,) float64;\n"
+        "the count of each world's \"ate\" events so far into events (W,) int64.");
   m.def("_rollout_sample", &sample, py::arg("worlds"), py::arg("millipedes"), py::arg("sample"), py::arg("out"),
         "Internal (millipede.rollout): writes sample `sample` of each world's millipede into the\n"
         "Trajectory arrays of `out` (a dict: time, positions, velocities, headings, leg_angles,\n"

@@ -60,8 +60,9 @@ action's turn at the next control tick); the built-in modes never steer.
 **ForageVector** (``gym.make_vec(..., vectorization_mode="vector_entry_point")`` or
 ``ForageVector(num_envs)``): ``num_envs`` Forage worlds stepped together on ``threads``
 C++ worker threads by rollout's stepping (:func:`millipede.rollout.step_worlds`, the GIL
-released: the agent's mode calls no Python); each world's trajectory is bitwise the one its
-own Forage gives. Auto-reset: "next step" (gymnasium's default): the step after an episode
+released: the agent's mode calls no Python), their actions checked at once and their
+observations, rewards' parts and food counts read in one C++ call; each world's trajectory
+and observations are bitwise the ones its own Forage gives. Auto-reset: "next step" (gymnasium's default): the step after an episode
 ends resets that world and returns its first observation.
 """
 
@@ -76,7 +77,7 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 
 import millipede as mp
-from millipede import scenes
+from millipede import _core, scenes
 from millipede._checks import bool_argument, cut, described, int_argument, is_real, real_argument
 from millipede.rollout import step_worlds
 
@@ -143,43 +144,23 @@ _OBS_HIGH = np.concatenate([np.full(n, hi) for n, _, hi in OBSERVATION_PARTS.val
 del _k, _name, _n, _lo, _hi
 
 
-def _observe(m) -> dict[str, np.ndarray]:
-    """The observation of millipede ``m`` (module docstring): one flat array of
-    OBSERVATION_SIZE floats, clipped to the parts' bounds at once, its parts as views."""
-    p, q = m.perception, m.params
-    smelled = p.smells_food
-    heading = float(m.headings[0])
-    v = m.velocities[0]
-    along = (v[0] * math.cos(heading) + v[1] * math.sin(heading)) / (q.segments * q.segment_length)
-    touch, touch_distance = p.touch, p.touch_distance
-    flat = np.array(
-        [  # in OBSERVATION_PARTS' order
-            float(touch[0]),
-            float(touch[1]),
-            touch_distance[0] / q.antenna_length,
-            touch_distance[1] / q.antenna_length,
-            float(smelled),
-            p.food_bearing / math.pi if smelled else 0.0,
-            p.food_distance / q.smell_range if smelled and q.smell_range > 0 else 1.0,
-            math.tanh(p.left_minus_right),
-            p.objective_turn / math.pi,
-            along,
-            np.count_nonzero(m.leg_stance) / (2 * q.segments) if m.has_legs else 1.0,
-            float(m.walking_backward),
-            m.gear,
-            p.home_bearing / math.pi,
-            p.home_distance,
-        ],
-        dtype=np.float64,
-    )
-    np.clip(flat, _OBS_LOW, _OBS_HIGH, out=flat)
-    return {k: flat[sl] for k, sl in _OBS_SLICES.items()}
+def _observe_all(worlds, millipedes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The observations of the worlds' millipedes (module docstring) in one C++ call:
+    a (W, OBSERVATION_SIZE) array in OBSERVATION_PARTS' order, clipped to the parts' bounds;
+    their shaping potentials (W,): -(distance to the nearest food smelled) / smell_range, -1
+    if none; and the count of each world's "ate" events so far (W,). Forage (W = 1) and
+    ForageVector read them the same way, so their observations are the same bits."""
+    n = len(worlds)
+    flat = np.empty((n, OBSERVATION_SIZE))
+    potential = np.empty(n)
+    ate = np.empty(n, dtype=np.int64)
+    _core._forage_observe(worlds, millipedes, _OBS_LOW, _OBS_HIGH, flat, potential, ate)
+    return flat, potential, ate
 
 
-def _potential(m) -> float:
-    """The shaping potential: -(distance to the nearest food smelled) / smell_range, -1 if none."""
-    p, r = m.perception, m.params.smell_range
-    return -min(p.food_distance / r, 1.0) if p.smells_food and r > 0 else -1.0
+def _parts(flat: np.ndarray) -> dict[str, np.ndarray]:
+    """The observation's parts as views of its flat array (the last axis)."""
+    return {k: flat[..., sl] for k, sl in _OBS_SLICES.items()}
 
 
 def _raster(world, half_size: float, size: int) -> np.ndarray:
@@ -347,46 +328,48 @@ class Forage(gym.Env):
             rocks=self.rocks,
         )
         self._agent = mp.CommandMode("agent", 1000)  # C++: the worlds step without the GIL
-        m = self.world.millipedes[0]
-        m.add_brain_mode(self._agent)
-        self._eaten = 0  # events read so far
+        self._m = self.world.millipedes[0]
+        self._m.add_brain_mode(self._agent)
         self._ate = 0  # food sources eaten so far
         self._steps = max(1, int(round(self.step_seconds / self.world.params.dt)))
         self._end = int(round(self.episode_seconds / self.world.params.dt))
         self.world.step(1)  # the first control tick: the first perception
-        self._phi = _potential(m)
-        return _observe(m)
+        flat, phi, _ = _observe_all([self.world], [self._m])
+        self._phi = float(phi[0])
+        return _parts(flat[0])
 
     def _act(self, action, name: str = "Forage action", checked: bool = False) -> None:
         a = action if checked else _action(action, name)
         self._agent.command(float(a[0]) * self.max_turn, bool(a[1] < 0.0))
-        self.world.millipedes[0].set_gear(gear_of(a[2]))
+        self._m.set_gear(gear_of(a[2]))
 
     def _info(self, sparse: float, shaping: float) -> dict[str, Any]:
         w = self.world
         return {
             "time": w.time,
             "eaten": self._ate,
-            "mode": w.millipedes[0].brain_mode,
+            "mode": self._m.brain_mode,
             "seed": w.params.seed,
             "reward_sparse": sparse,
             "reward_shaping": shaping,
         }
 
     def _outcome(self):
+        """(observation, reward, terminated, truncated, info) after a step."""
+        rows, phis, ates = _observe_all([self.world], [self._m])
+        return (_parts(rows[0]), *self._result(float(phis[0]), int(ates[0])))
+
+    def _result(self, phi: float, ate_so_far: int):
+        """(reward, terminated, truncated, info) after a step, from this world's shaping
+        potential and count of "ate" events (its row of _observe_all)."""
         w = self.world
-        m = w.millipedes[0]
-        events = w.events
-        ate = sum(1 for e in events[self._eaten :] if e.kind == "ate")
-        sparse = float(ate)
-        self._eaten = len(events)
-        self._ate += ate
-        phi = _potential(m)
+        sparse = float(ate_so_far - self._ate)
+        self._ate = ate_so_far
         shaping, self._phi = phi - self._phi, phi
         terminated = len(w.food) == 0
         truncated = not terminated and w.step_count >= self._end
         reward = sparse + shaping if self.shaped else sparse
-        return _observe(m), reward, terminated, truncated, self._info(sparse, shaping)
+        return reward, terminated, truncated, self._info(sparse, shaping)
 
     def _seed_of(self, seed: int | None) -> int:
         return int(seed) if seed is not None else int(self.np_random.integers(0, 2**31 - 1))
@@ -435,8 +418,7 @@ class Forage(gym.Env):
 def _stack(obs: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     """The envs' observations as one Dict of (num_envs, size) arrays: one (num_envs,
     OBSERVATION_SIZE) array, its parts as column slices (one stacking, not one per part)."""
-    flat = np.stack([np.concatenate([o[k] for k in OBSERVATION_PARTS]) for o in obs])
-    return {k: flat[:, sl] for k, sl in _OBS_SLICES.items()}
+    return _parts(np.stack([np.concatenate([o[k] for k in OBSERVATION_PARTS]) for o in obs]))
 
 
 def _batched(infos: list[dict[str, Any]]) -> dict[str, np.ndarray]:
@@ -511,10 +493,17 @@ class ForageVector(VectorEnv):
             shape = None
         if shape != (self.num_envs, 3):
             raise ValueError(f"ForageVector.step: actions must have shape ({self.num_envs}, 3) (got {shape})")
-        checked = [
-            _action(actions[i], f"ForageVector.step: actions[{i}]")  # each before any world steps
-            for i in range(self.num_envs)
-        ]
+        a = actions if isinstance(actions, np.ndarray) and actions.dtype.kind in "iuf" else None
+        if a is not None:
+            a = a.astype(np.float64)
+        lo, hi = ACTION_LOW.astype(np.float64), ACTION_HIGH.astype(np.float64)
+        if a is not None and np.all(np.isfinite(a)) and np.all((a >= lo) & (a <= hi)):
+            checked = list(a)  # an array within the box: every row is what _action would give
+        else:
+            checked = [
+                _action(actions[i], f"ForageVector.step: actions[{i}]")  # each before any world steps
+                for i in range(self.num_envs)
+            ]
         running, first = [], {}
         for i, env in enumerate(self.envs):
             if self._done[i]:  # next-step auto-reset
@@ -529,20 +518,21 @@ class ForageVector(VectorEnv):
             by_steps.setdefault(min(env._steps, max(env._end - env.world.step_count, 1)), []).append(i)
         for steps, ids in by_steps.items():
             step_worlds([self.envs[i].world for i in ids], steps, threads=self.threads)
-        obs = []
+        flat = np.empty((self.num_envs, OBSERVATION_SIZE))
         rewards = np.zeros(self.num_envs)
         terminated = np.zeros(self.num_envs, dtype=bool)
         truncated = np.zeros(self.num_envs, dtype=bool)
-        infos = []
-        for i, env in enumerate(self.envs):
-            if i in first:
-                o, info = first[i]
-            else:
-                o, rewards[i], terminated[i], truncated[i], info = env._outcome()
-            obs.append(o)
-            infos.append(info)
+        infos: list[dict[str, Any]] = [{}] * self.num_envs
+        # the running worlds' observations in one C++ call (what each env's own _outcome reads)
+        rows, phis, ates = _observe_all([self.envs[i].world for i in running], [self.envs[i]._m for i in running])
+        for r, i in enumerate(running):
+            rewards[i], terminated[i], truncated[i], infos[i] = self.envs[i]._result(float(phis[r]), int(ates[r]))
+            flat[i] = rows[r]
+        for i, (o, info) in first.items():
+            flat[i] = np.concatenate([o[k] for k in OBSERVATION_PARTS])
+            infos[i] = info
         self._done = terminated | truncated
-        return _stack(obs), rewards, terminated, truncated, _batched(infos)
+        return _parts(flat), rewards, terminated, truncated, _batched(infos)
 
     def render(self):
         if self.render_mode == "rgb_array":

@@ -149,6 +149,46 @@ def test_the_observation_is_a_dict_of_named_parts():
     assert flat.observation_space.shape == (envs.OBSERVATION_SIZE,)
 
 
+def test_each_part_of_the_observation_is_what_the_docstring_says():
+    """The observation (read in C++ for Forage and ForageVector alike) against the same
+    figures computed here from the public API, every step of a walk among obstacles and food,
+    to the bit (the C++ reader must not drift from the documented meaning)."""
+    import math
+
+    env = envs.Forage(food=4, obstacles=12, half_size=0.35)
+    obs, _ = env.reset(seed=5)
+    rng = np.random.default_rng(5)
+    seen_smell = False
+    for _ in range(40):
+        m, q = env.world.millipedes[0], env.params
+        p = m.perception
+        smelled = p.smells_food
+        h = float(m.headings[0])
+        v = m.velocities[0]
+        want = {
+            "touch": [float(p.touch[0]), float(p.touch[1])],
+            "touch_distance": [p.touch_distance[0] / q.antenna_length, p.touch_distance[1] / q.antenna_length],
+            "smells_food": [float(smelled)],
+            "food_bearing": [p.food_bearing / math.pi if smelled else 0.0],
+            "food_distance": [p.food_distance / q.smell_range if smelled else 1.0],
+            "smell_difference": [math.tanh(p.left_minus_right)],
+            "objective_turn": [p.objective_turn / math.pi],
+            "speed": [(v[0] * math.cos(h) + v[1] * math.sin(h)) / (q.segments * q.segment_length)],
+            "stance": [np.count_nonzero(m.leg_stance) / (2 * q.segments)],
+            "backward": [float(m.walking_backward)],
+            "gear": [m.gear],
+            "home_bearing": [p.home_bearing / math.pi],
+            "home_distance": [p.home_distance],
+        }
+        for k, (_n, lo, hi) in envs.OBSERVATION_PARTS.items():
+            assert obs[k].tolist() == np.clip(want[k], lo, hi).tolist(), k
+        seen_smell |= bool(obs["smells_food"][0])
+        a = rng.uniform(-1, 1, 3)
+        a[1] = abs(a[1])
+        obs, *_ = env.step(a)
+    assert seen_smell
+
+
 @pytest.mark.parametrize(
     "action, index", [([5.0, 0.0, 0.0], 0), ([0.0, -1.5, 0.0], 1), ([0.0, 1.0, 1.1], 2), ([0.0, 1.0, -2.0], 2)]
 )
@@ -223,8 +263,9 @@ def test_check_env_passes_with_the_3d_render():
 
 
 def test_the_vector_env_checks_each_action_once(monkeypatch):
-    """ForageVector.step checks each env's action once (before, twice: once before any world
-    stepped, again as each env took it)."""
+    """ForageVector.step checks its actions once, before any world steps: a numeric array
+    within the box at once (no per-env call), anything else env by env; a bad one raises
+    naming its row, and then no world has stepped."""
     import millipede.envs as me
 
     calls = []
@@ -238,9 +279,15 @@ def test_the_vector_env_checks_each_action_once(monkeypatch):
     vec.reset(seed=0)
     monkeypatch.setattr(me, "_action", counting)
     vec.step(np.zeros((4, 3), dtype=np.float32))
+    assert calls == []
+    vec.step([[0.0, 0.0, 0.0]] * 4)
     assert len(calls) == 4, calls
+    counts = [e.world.step_count for e in vec.envs]
     with pytest.raises(ValueError, match=r"actions\[2\]"):
         vec.step(np.array([[0, 0, 0], [0, 0, 0], [2, 0, 0], [0, 0, 0]], dtype=np.float32))
+    with pytest.raises(ValueError, match=r"actions\[1\]"):
+        vec.step(np.array([[0, 0, 0], [0, np.nan, 0], [0, 0, 0], [0, 0, 0]]))
+    assert [e.world.step_count for e in vec.envs] == counts
 
 
 def test_the_agent_is_a_command_mode_so_the_vector_env_steps_without_python():
