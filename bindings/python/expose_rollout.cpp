@@ -231,8 +231,8 @@ void forage_observe(const py::list& world_list, const py::list& handle_list, con
 }  // namespace
 
 void expose_rollout(py::module_& m) {
-  m.def("_forage_observe", &forage_observe, py::arg("worlds"), py::arg("millipedes"), py::arg("low"),
-        py::arg("high"), py::arg("out"), py::arg("potential"), py::arg("events"),
+  m.def("_forage_observe", &forage_observe, py::arg("worlds"), py::arg("millipedes"), py::arg("low"), py::arg("high"),
+        py::arg("out"), py::arg("potential"), py::arg("events"),
         "Internal (millipede.envs): the Forage observation of each world's millipede into out (W, 15)\n"
         "float64, clipped to low and high (15,); the shaping potential into potential (W,) float64;\n"
         "the count of each world's \"ate\" events so far into events (W,) int64.");
