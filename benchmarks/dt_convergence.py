@@ -4,7 +4,7 @@ every integrator and both backends; and set_gear on both backends.
 
     python benchmarks/dt_convergence.py [--seeds 4] [--seconds 20] [--dts 0.25,0.5,1,2]
                                         [--engines implicit,bullet] [--gears 0.3,0.5,0.8]
-                                        [--gear-starts 3] [--gear-dt 1] [--json PATH]
+                                        [--gear-starts 3] [--gear-dt 1] [--jobs 1] [--json PATH]
 
 Every run: one default millipede, brain off, random legs drawn from the world's stream
 (seed = start), walked `--seconds`, recorded every 10 ms; the figures are over the run after
@@ -12,7 +12,8 @@ Every run: one default millipede, brain off, random legs drawn from the world's 
 (1 - duty) / frequency; R of each side over the last 8 cycles). "cap" is
 Profile.motor_capped over steps x legs (Bullet; 0 under native). "gears": set_gear(duty) at
 the start, figures after 4 s, the planted push rate (median over planted legs off their rear
-limit, 0.5 s) against the commanded one. Prints markdown; nothing here passes or fails.
+limit, 0.5 s) against the commanded one; "coherent": R >= 0.9 on both sides. `--jobs`: the
+gear runs on that many processes. Prints markdown; nothing here passes or fails.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import multiprocessing
 import statistics
 import time
 
@@ -87,6 +89,17 @@ def push_rate(backend, dt, seed, duty=None, settle=3.0, window=0.5):
     return float(np.median(rates))
 
 
+def gear_run(job):
+    """One set_gear run (duty, backend, seed, dt, seconds): walk_figures with the push rate."""
+    duty, backend, seed, dt, seconds = job
+    r = walk_figures(backend, "implicit", dt, seed, seconds, duty=duty)
+    p = mp.MillipedeParams()
+    r.update(
+        gear=duty, push_rate=push_rate(backend, dt, seed, duty), commanded=(p.push_speed + p.swing_speed) * (1 - duty)
+    )
+    return r
+
+
 def mean(rows, key):
     vals = [r[key] for r in rows if math.isfinite(r[key])]
     return statistics.fmean(vals) if vals else math.nan
@@ -140,6 +153,7 @@ def main(argv=None):
     ap.add_argument("--gears", default="", help="duties for the set_gear part (empty: skipped)")
     ap.add_argument("--gear-starts", type=int, default=3)
     ap.add_argument("--gear-dt", type=float, default=1.0, help="[ms]")
+    ap.add_argument("--jobs", type=int, default=1, help="processes for the gear runs")
     ap.add_argument("--json", default=None)
     a = ap.parse_args(argv)
     engines = [e for e in a.engines.split(",") if e and (ENGINES[e][0] in mp.backends())]
@@ -165,22 +179,24 @@ def main(argv=None):
                 f"\n{e}: speed over dt {min(v):.2f} .. {max(v):.2f} mm/s, within "
                 f"{max(abs(x / mu - 1) for x in v):.1%} of its mean {mu:.2f}"
             )
-    gear_rows = []
-    for duty in [float(x) for x in a.gears.split(",") if x]:
-        for backend in [b for b in ("native", "bullet") if b in mp.backends()]:
-            for seed in range(a.gear_starts):
-                integrator = "implicit"
-                r = walk_figures(backend, integrator, a.gear_dt * 1e-3, seed, a.seconds, duty=duty)
-                rate = push_rate(backend, a.gear_dt * 1e-3, seed, duty)
-                p = mp.MillipedeParams()
-                commanded = (p.push_speed + p.swing_speed) * (1.0 - duty)
-                r.update(gear=duty, push_rate=rate, commanded=commanded)
-                gear_rows.append(r)
-                print(
-                    f"  gear {duty} {backend:6s} seed {seed}: push {rate:.3f} rad/s (commanded {commanded:.3f}), "
-                    f"{r['speed_mm_s']:.2f} mm/s, R {r['R_left']:.3f}/{r['R_right']:.3f}, cap {r['cap']:.2%}",
-                    flush=True,
-                )
+    jobs = [
+        (duty, backend, seed, a.gear_dt * 1e-3, a.seconds)
+        for duty in [float(x) for x in a.gears.split(",") if x]
+        for backend in [b for b in ("native", "bullet") if b in mp.backends()]
+        for seed in range(a.gear_starts)
+    ]
+    if a.jobs > 1 and jobs:
+        with multiprocessing.Pool(a.jobs) as pool:
+            gear_rows = pool.map(gear_run, jobs, chunksize=1)
+    else:
+        gear_rows = [gear_run(j) for j in jobs]
+    for r in gear_rows:
+        print(
+            f"  gear {r['gear']} {r['backend']:6s} seed {r['seed']}: push {r['push_rate']:.3f} rad/s (commanded "
+            f"{r['commanded']:.3f}), {r['speed_mm_s']:.2f} mm/s, R {r['R_left']:.3f}/{r['R_right']:.3f}, "
+            f"cap {r['cap']:.2%}",
+            flush=True,
+        )
     if gear_rows:
         print(
             "\n| gear (duty) | backend | push rate / commanded | speed (mm/s) | speed / default gear's | "

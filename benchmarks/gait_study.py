@@ -64,15 +64,26 @@ def _gear_change(params, seed):
 # the gear legs: shorter legs (r0 = 17.3 mm: neighbours have 29 degrees of room before they
 # touch, against 17 with the default 30 mm legs), a wider sweep (25 degrees: a longer stride),
 # rule E read from the pair's own gap, and swinging sections that turn only 0.3 of the way
-# from the heading of the section ahead to their front link's (less sway)
-GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55, "leg_swing_limit": math.radians(25), "swing_heading_link": 0.3}
+# from the heading of the section ahead to their front link (less sway), in every gear (their
+# fast gears' settings are their own)
+GEAR_LEGS = {
+    "leg_length": 0.02,
+    "sense_fraction": 0.55,
+    "leg_swing_limit": math.radians(25),
+    "swing_heading_link": 0.3,
+    "fast_sense_fraction": 0.55,
+    "fast_heading_link": 0.3,
+}
 # nominal duties whose measured duty is 0.3, 0.4, ..., 0.8 with the gear legs (the legs wait
 # at their rear limits a little, so the measured duty runs 0.03-0.05 above the nominal one)
 GEAR_DUTIES = (0.26, 0.37, 0.47, 0.575, 0.675, 0.77)
-# the default legs with the gear rules: E from the side-by-side gap (0.4) and the damped
-# swinging headings; the nominal duties whose measured duty is 0.3, ..., 0.8 with them
-GEAR_RULES = {"sense_fraction": 0.4, "swing_heading_link": 0.3}
-GEAR_RULES_DUTIES = (0.27, 0.38, 0.48, 0.585, 0.685, 0.785)
+# the default creature: the nominal duties whose measured duty is 0.3, 0.4, ..., 0.8
+DEFAULT_DUTIES = (0.28, 0.38, 0.48, 0.58, 0.68, 0.79)
+# the default legs with their own rules in every gear (the fast gears' rules off)
+OWN_RULES = {"gear_rules_from": 0.2, "gear_rules_full": 0.2}
+# the centipede on the default creature: the nominal duties whose measured duty is 0.4, ..., 0.8
+CENTIPEDE = {"wave": "retrograde", "pairing": "antiphase"}
+CENTIPEDE_DUTIES = (0.275, 0.43, 0.545, 0.65, 0.75)
 GEAR_SUM = 4.0  # push_speed + swing_speed of the default params, which set_gear holds
 
 
@@ -122,9 +133,12 @@ def describe(rows):
     n = len(rows)
     success = [r["coherent"] and r["converged_cycles"] <= 20 for r in rows]
     conv = [r["converged_cycles"] for r in rows if np.isfinite(r["converged_cycles"])]
+    strict = [ok and r["direct"] and r["coll_last"] <= 0.05 for ok, r in zip(success, rows)]
     return {
         "runs": n,
         "success_pct": 100.0 * sum(success) / n,
+        # success, the wave direct, and at most 0.05 contact onsets per leg per cycle in the last 8
+        "strict_pct": 100.0 * sum(strict) / n,
         "coherent_pct": 100.0 * sum(r["coherent"] for r in rows) / n,
         "direct_pct": 100.0 * sum(r["direct"] for r in rows) / n,
         "R_p5": pct([r["R"] for r in rows], 5),
@@ -281,12 +295,12 @@ def main(argv=None):
         if "gears" in only:
             rows, out["gears"] = [], []
             for legs_name, legs, duties in (
+                ("default creature", {}, DEFAULT_DUTIES),
+                ("default legs, own rules in every gear", OWN_RULES, (0.3, 0.4, 0.5, 0.6, 0.7, 0.8)),
                 ("gear legs", GEAR_LEGS, GEAR_DUTIES),
-                ("default legs, gear rules", GEAR_RULES, GEAR_RULES_DUTIES),
-                ("default legs", {}, (0.3, 0.4, 0.5, 0.6, 0.7, 0.8)),
             ):
                 for duty in duties:
-                    tag = {"gear legs": "g", "default legs, gear rules": "r"}.get(legs_name, "d")
+                    tag = {"gear legs": "g", "default legs, own rules in every gear": "o"}.get(legs_name, "d")
                     d = describe(
                         study.many(f"gears-{tag}-{duty:g}", {**legs, **gear_speeds(duty)}, a.ablation_starts, a.seconds)
                     )
@@ -298,7 +312,7 @@ def main(argv=None):
                             f(duty),
                             f"{GEAR_SUM * (1 - duty):.2f} / {GEAR_SUM * duty:.2f}",
                             f(d["duty_median"]),
-                            f"{d['success_pct']:.0f}%",
+                            f"{d['success_pct']:.0f}% / {d['strict_pct']:.0f}%",
                             f"{f(d['R_p5'])} / {f(d['R_median'], 3)}",
                             f(d["lag_median"], 3),
                             f(1 / abs(d["lag_median"]), 1),
@@ -316,7 +330,7 @@ def main(argv=None):
                     "duty set",
                     "push / swing [rad/s]",
                     "measured duty",
-                    "success",
+                    "success / also direct, collisions <= 0.05",
                     "R p5 / median",
                     "lag [cycle/leg]",
                     "legs per wave",
@@ -337,9 +351,9 @@ def main(argv=None):
 
                     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6))
                     for legs_name, marker in (
-                        ("gear legs", "o-"),
-                        ("default legs, gear rules", "^-"),
-                        ("default legs", "s--"),
+                        ("default creature", "o-"),
+                        ("default legs, own rules in every gear", "s--"),
+                        ("gear legs", "^-"),
                     ):
                         g = [d for d in out["gears"] if d["legs"] == legs_name]
                         x = [d["duty_median"] for d in g]
@@ -373,6 +387,7 @@ def main(argv=None):
                 ("centipede: wave=retrograde, pairing=antiphase", {"wave": "retrograde", "pairing": "antiphase"}),
                 ("wave=retrograde only", {"wave": "retrograde"}),
                 ("pairing=antiphase only", {"pairing": "antiphase"}),
+                *((f"centipede, set_gear({duty})", {**CENTIPEDE, **gear_speeds(duty)}) for duty in CENTIPEDE_DUTIES),
                 (
                     "centipede, gear legs, duty 0.5",
                     {"wave": "retrograde", "pairing": "antiphase", **GEAR_LEGS, **gear_speeds(0.5)},
@@ -383,12 +398,19 @@ def main(argv=None):
                 rs = study.many(f"centipede-{k}", ov, a.ablation_starts, a.seconds)
                 d = describe(rs)
                 d["retrograde_pct"] = 100.0 * sum(r["lag"] > 0 for r in rs if r["lag"] == r["lag"]) / len(rs)
+                # the centipede's success: coherent within 20 cycles, retrograde, the sides in antiphase
+                d["centipede_pct"] = (
+                    100.0
+                    * sum(r["coherent"] and r["converged_cycles"] <= 20 and r["lag"] > 0 and r["lr"] >= 0.4 for r in rs)
+                    / len(rs)
+                )
                 out["centipede"][name] = d
                 rows.append(
                     [
                         name,
                         f"{d['success_pct']:.0f}%",
                         f"{d['direct_pct']:.0f}% / {d['retrograde_pct']:.0f}%",
+                        f"{d['centipede_pct']:.0f}%",
                         f"{f(d['R_p5'])} / {f(d['R_median'], 3)}",
                         f(d["lag_median"], 3),
                         f(d["lr_median"], 3),
@@ -404,6 +426,7 @@ def main(argv=None):
                     "variant",
                     "success",
                     "direct / retrograde",
+                    "success, retrograde, |dphi_LR| >= 0.4",
                     "R p5 / median",
                     "lag [cycle/leg]",
                     "|dphi_LR|",
@@ -418,17 +441,9 @@ def main(argv=None):
             cases = [
                 ("gear legs: 0.77 -> 0.37 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.37, 10.0], [0.77, 10.0]]),
                 ("gear legs: 0.77 -> 0.26 -> 0.77", GEAR_LEGS, [[0.77, 10.0], [0.26, 10.0], [0.77, 10.0]]),
-                (
-                    "default legs, gear rules: 0.785 -> 0.38 -> 0.785",
-                    GEAR_RULES,
-                    [[0.785, 10.0], [0.38, 10.0], [0.785, 10.0]],
-                ),
-                (
-                    "default legs, gear rules: 0.785 -> 0.27 -> 0.785",
-                    GEAR_RULES,
-                    [[0.785, 10.0], [0.27, 10.0], [0.785, 10.0]],
-                ),
-                ("default legs: 0.75 -> 0.6 -> 0.75", {}, [[0.75, 10.0], [0.6, 10.0], [0.75, 10.0]]),
+                ("default creature: 0.79 -> 0.28 -> 0.79", {}, [[0.79, 10.0], [0.28, 10.0], [0.79, 10.0]]),
+                ("default creature: 0.79 -> 0.38 -> 0.79", {}, [[0.79, 10.0], [0.38, 10.0], [0.79, 10.0]]),
+                ("default creature: 0.75 -> 0.6 -> 0.75", {}, [[0.75, 10.0], [0.6, 10.0], [0.75, 10.0]]),
             ]
             rows, out["gearchange"] = [], {}
             starts = min(a.ablation_starts, 20)
@@ -486,30 +501,38 @@ def main(argv=None):
                 ),
                 (
                     "  without the E fraction (sense_fraction 0: fixed 7 mm)",
-                    {**GEAR_LEGS, **fast, "sense_fraction": 0.0},
+                    {**GEAR_LEGS, **fast, "sense_fraction": 0.0, "fast_sense_fraction": 0.0},
                 ),
                 ("  without the shorter legs (leg_length 0.03)", {**GEAR_LEGS, **fast, "leg_length": 0.03}),
                 (
                     "  without the heading's damping (swing_heading_link 1: the front link)",
-                    {**GEAR_LEGS, **fast, "swing_heading_link": 1.0},
+                    {**GEAR_LEGS, **fast, "swing_heading_link": 1.0, "fast_heading_link": 1.0},
                 ),
                 ("  without the wider sweep (20 degrees)", {**GEAR_LEGS, **fast, "leg_swing_limit": math.radians(20)}),
                 ("  with rule S (swing stall)", {**GEAR_LEGS, **fast, "rule_swing_stall": True}),
                 ("  P window 0.05 (just lifted)", {**GEAR_LEGS, **fast, "pair_window": 0.05}),
                 (
-                    f"default legs, gear rules, set_gear({GEAR_RULES_DUTIES[0]}): all (sense_fraction 0.4, "
-                    "swing_heading_link 0.3)",
-                    {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0])},
+                    f"default creature, set_gear({DEFAULT_DUTIES[0]}): all (the fast gears' rules: E at "
+                    "fast_sense_fraction 0.45, fast_heading_link 0.05, W's clearance relaxed)",
+                    gear_speeds(DEFAULT_DUTIES[0]),
                 ),
                 (
-                    "  without the E fraction (sense_fraction 0)",
-                    {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0]), "sense_fraction": 0.0},
+                    "  without the E fraction (fast_sense_fraction 0: the fixed 7 mm)",
+                    {**gear_speeds(DEFAULT_DUTIES[0]), "fast_sense_fraction": 0.0},
                 ),
                 (
-                    "  without the heading's damping (swing_heading_link 1)",
-                    {**GEAR_RULES, **gear_speeds(GEAR_RULES_DUTIES[0]), "swing_heading_link": 1.0},
+                    "  without the heading's damping (fast_heading_link 1)",
+                    {**gear_speeds(DEFAULT_DUTIES[0]), "fast_heading_link": 1.0},
                 ),
-                ("default legs, gear rules, at the default gear (push 1, swing 3)", dict(GEAR_RULES)),
+                ("  without any (the own rules in every gear)", {**gear_speeds(DEFAULT_DUTIES[0]), **OWN_RULES}),
+                (
+                    f"centipede, set_gear({CENTIPEDE_DUTIES[0]}): all",
+                    {**CENTIPEDE, **gear_speeds(CENTIPEDE_DUTIES[0])},
+                ),
+                (
+                    "  without the fast gears' rules",
+                    {**CENTIPEDE, **gear_speeds(CENTIPEDE_DUTIES[0]), **OWN_RULES},
+                ),
                 ("centipede: all", {"wave": "retrograde", "pairing": "antiphase"}),
                 (
                     "  without E (no early touch-down)",
@@ -569,12 +592,16 @@ def main(argv=None):
             )
         if "turning" in only:
             rows, out["turning"] = [], []
-            for legs_name, legs in (("default", {}), ("gear legs", GEAR_LEGS), ("gear rules", GEAR_RULES)):
+            for legs_name, legs in (
+                ("default", {}),
+                (f"default, set_gear({DEFAULT_DUTIES[0]})", gear_speeds(DEFAULT_DUTIES[0])),
+                ("gear legs", GEAR_LEGS),
+            ):
                 grid = {"angle": [math.pi / 2]}
                 if legs:
                     grid["legs"] = [json.dumps(legs, sort_keys=True)]
-                tag = {"gear legs": "-g", "gear rules": "-r"}.get(legs_name, "")
-                for seed, t in enumerate(study.sweep(f"turning{tag}", _turn_run, grid, list(range(5)))):
+                tag = {"gear legs": "-g"}.get(legs_name, "" if not legs else "-f")
+                for seed, t in enumerate(study.sweep(f"turning{tag}", _turn_run, grid, list(range(10)))):
                     t = {k: v for k, v in t.items() if k not in ("angle", "seed", "wall_s", "error", "legs")}
                     t["legs"] = legs_name
                     out["turning"].append(t)

@@ -110,6 +110,21 @@ void MillipedeParams::validate() const {
   if (!(sense_fraction >= 0.0 && sense_fraction < 1.0)) {
     check::fail("MillipedeParams.sense_fraction", "must be in [0, 1)", check::show(sense_fraction));
   }
+  if (!(gear_rules_from >= 0.2 && gear_rules_from <= 0.85)) {
+    check::fail("MillipedeParams.gear_rules_from", "must be a duty factor in [0.2, 0.85]",
+                check::show(gear_rules_from));
+  }
+  if (!(gear_rules_full >= 0.2 && gear_rules_full <= gear_rules_from)) {
+    check::fail("MillipedeParams.gear_rules_full",
+                "must be a duty factor in [0.2, gear_rules_from = " + check::show(gear_rules_from) + "]",
+                check::show(gear_rules_full));
+  }
+  if (!(fast_sense_fraction >= 0.0 && fast_sense_fraction < 1.0)) {
+    check::fail("MillipedeParams.fast_sense_fraction", "must be in [0, 1)", check::show(fast_sense_fraction));
+  }
+  if (!(fast_heading_link >= 0.0 && fast_heading_link <= 1.0)) {
+    check::fail("MillipedeParams.fast_heading_link", "must be in [0, 1]", check::show(fast_heading_link));
+  }
   if (!(pair_window > 0.0 && pair_window <= 1.0)) {
     check::fail("MillipedeParams.pair_window", "must be in (0, 1] cycle", check::show(pair_window));
   }

@@ -4,22 +4,22 @@ Gears
 
 ``Millipede.set_gear(duty)`` shifts gear while walking: it sets the legs' nominal duty
 factor (the fraction of a cycle a foot is planted) through the push and swing speeds,
-their sum held. A lower duty is a faster gear. The wave re-forms within a few cycles of
-each change. The fast gears need the gear rules: E firing at a fraction of the gap the
-legs would have side by side (``sense_fraction``), and swinging sections turning only part
-of the way to their front link (``swing_heading_link``); docs/gait.md, "Gears".
+their sum held. A lower duty is a faster gear. The default creature holds its wave in every
+gear: below its own gear (0.75) rule E, rule W and the swinging sections' headings follow the
+duty (MODEL.md 3, "The fast gears' rules"). The wave re-forms within a few cycles of each
+change.
 """
 
 import matplotlib.pyplot as plt
+import numpy as np
 
 import millipede as mp
 from millipede import gait
 
-gears = [(0.75, 10.0), (0.5, 10.0), (0.4, 10.0)]  # (duty, seconds)
-p = mp.MillipedeParams(sense_fraction=0.4, swing_heading_link=0.3)  # the gear rules
+gears = [(0.75, 10.0), (0.5, 10.0), (0.3, 10.0)]  # (duty, seconds)
 
 # the gait study's run: each gear's measured duty, coherence R and speed over its second half
-result = gait.gear_change_run(p, seed=3, gears=gears)
+result = gait.gear_change_run(mp.MillipedeParams(), seed=3, gears=gears)
 for s in result["stretches"]:
     print(
         f"duty set {s['duty_set']:.2f}: measured {s['duty']:.2f}, R {s['R']:.2f}, "
@@ -31,7 +31,7 @@ print("cycles to recover R >= 0.9 after each change:", result["recovery_cycles"]
 # The same walk, recorded, drawn as a gait diagram of the left legs (the dashed lines: the
 # shifts).
 world = mp.World(mp.WorldParams(seed=3))
-m = world.add_millipede(p, random_legs=True, brain=False)
+m = world.add_millipede(random_legs=True, brain=False)
 rec = world.add_recorder(0, every=5, seconds=31.0)
 shifts = []
 for duty, seconds in gears:
@@ -51,5 +51,35 @@ for t in shifts[1:]:
     ax.axvline(t, color="tab:red", linestyle="--")
 ax.set_xlabel("time [s]")
 ax.set_ylabel("left leg (0 = head)")
-ax.set_title("duty 0.75, 0.5, 0.4: stance black")
+ax.set_title("duty 0.75, 0.5, 0.3: stance black")
 fig.tight_layout()
+
+
+# %%
+# A brain mode that shifts gear: while food is smelled it steers toward it (as track_food
+# does) in the fast gear while the food is far, and in the default gear once it is near.
+# ``BrainControl.set_gear`` is the mode's door to the gear; the mode ranks above track_food.
+class Hurry(mp.BrainMode):
+    name, priority = "hurry", 12  # above track_food (10), below avoid_obstacle (20)
+
+    def wants_control(self, p):  # p: a millipede.Perception
+        return p.smells_food
+
+    def control(self, p, brain):  # brain: a millipede.BrainControl
+        brain.set_gear(0.3 if p.food_distance > 0.12 else 0.75)
+        brain.set_objective_turn(p.food_bearing)
+
+
+def time_to_food(hurry: bool) -> float:
+    w = mp.World(mp.WorldParams(seed=5))
+    c = w.add_millipede(random_legs=True)  # brain=True
+    if hurry:
+        c.add_brain_mode(Hurry())
+    w.add_food((0.25, 0.05))
+    while w.food and w.time < 120.0:
+        w.run(0.5)
+    return w.time if not w.food else np.inf
+
+
+plain, fast = time_to_food(False), time_to_food(True)
+print(f"food 25 cm ahead eaten after {plain:.1f} s with the default brain, {fast:.1f} s with Hurry")

@@ -97,7 +97,7 @@ class MillipedeParams:
     sense_margin: float
     """Margin of rule E beyond contact [m], in [0, 10]: it sets the phase lag between neighbours (a wider margin, a shorter lag) and the spacing of neighbouring swinging legs (a narrower one lets them touch); also rule S's distance and, retrograde, how far the leg ahead must have swung clear (its foot sense_margin farther than the hips are apart). Default 0.006."""
     sense_fraction: float
-    """Rule E's trigger, in [0, 1): 0 (default) fires E within the fixed 2 leg_radius + sense_margin; a fraction f > 0 fires it when the swinging posterior neighbour has closed f of the gap the pair would have side by side (the posterior leg at this leg's angle, with the hips where they are now: it follows the body's sag and bending) down to contact. Default 0."""
+    """Rule E's trigger, in [0, 1): 0 (default) fires E within the fixed 2 leg_radius + sense_margin; a fraction f > 0 fires it when the swinging posterior neighbour has closed f of the gap the pair would have side by side (the posterior leg at this leg's angle, with the hips where they are now: it follows the body's sag and bending) down to contact. In a gear faster than gear_rules_from E moves toward fast_sense_fraction with the duty. Default 0."""
     wait_timeout: float
     """Longest wait of rule W [s], in (0, 1e6]. Default 1.0."""
     pair_window: float
@@ -113,9 +113,17 @@ class MillipedeParams:
     turn_speed: float
     """Angular speed at which the head turns toward its objective while its legs swing [rad/s], in [0, 1000]. Default 3.0."""
     swing_heading_link: float
-    """How a section whose two legs both swing turns (MODEL.md 4), in [0, 1]: it takes the heading this fraction of the way from the heading the section ahead has at the start of the stage (0) to the direction of its front link, toward the section ahead (1: aligned with the link). Below 1 a swinging section turns less with the body's lateral sway, which is what holds the fast gears (docs/gait.md, the gear legs: 0.3). Default 1.0."""
+    """How a section whose two legs both swing turns (MODEL.md 4), in [0, 1]: it takes the heading this fraction of the way from the heading the section ahead has at the start of the stage (0) to the direction of its front link, toward the section ahead (1: aligned with the link). Below 1 a swinging section turns less with the body's lateral sway, which is what holds the fast gears; in a gear faster than gear_rules_from the link moves toward fast_heading_link with the duty (MODEL.md 3, the fast gears' rules). Default 1.0."""
     head_turn_limit: float
     """Largest angle between the head's heading and its neck (the link from section 1 to the head) [rad], in [0, pi] (0: no limit): the head does not turn farther off its body. Default radians(45)."""
+    gear_rules_from: float
+    """The nominal duty factor (the current gear: Millipede.set_gear) at and above which rule E, rule W and the swinging sections' headings are the rules as they are, in [0.2, 0.85]; in faster gears (a lower duty) they move linearly with the duty toward the fast gears' rules, reached at gear_rules_full: E's trigger distance is blended between its own and fast_sense_fraction's, the heading link between swing_heading_link and fast_heading_link, and the clearance the retrograde W asks of the leg ahead shrinks to none (MODEL.md 3, Gears). No clock: the duty is the gear's, read at each step. Default 0.75 (the default creature's own gear, so that its default walk is the rules' own)."""
+    gear_rules_full: float
+    """The nominal duty factor at and below which the fast gears' rules hold fully (E at fast_sense_fraction, the headings at fast_heading_link, the retrograde W asking no clearance), in [0.2, gear_rules_from]. Default 0.5."""
+    fast_sense_fraction: float
+    """Rule E's sense_fraction in the fast gears (at and below gear_rules_full), in [0, 1): E fires when the swinging posterior neighbour has closed this fraction of the side-by-side gap (as sense_fraction; 0: within the fixed 2 leg_radius + sense_margin). Set it and fast_heading_link to sense_fraction and swing_heading_link to keep E and the headings the same in every gear. Default 0.45 (docs/gait.md, the gears)."""
+    fast_heading_link: float
+    """swing_heading_link in the fast gears (at and below gear_rules_full), in [0, 1]: a swinging section turns only this far from the heading of the section ahead toward its front link, which keeps the body from swaying when most legs are up. Default 0.05 (docs/gait.md, the gears)."""
     antenna_length: float
     """Length of each antenna, from the head forward-left and forward-right [m], in (0, 10]. Default 0.04."""
     antenna_angle: float
@@ -131,14 +139,15 @@ class MillipedeParams:
     random_turn_interval: float
     """Mean time between random-walk turns [s], in (0, 1e6] (exponentially distributed). Default 3.0."""
     home_range: float
-    turn_radius: float
     """The random walk's home range [m], in [0, 10000]: at a random-walk turn farther than this from home (where the millipede was placed, then where it last ate; the path integrator's vector, Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, so that a millipede that smells nothing keeps searching around home instead of drifting off. 0: a plain random walk. Default 0.5."""
+    turn_radius: float
+    """The radius of the tightest circle the body walks [m], in [0, 100]: track_food turns toward food only when it lies outside the circle of this radius tangent to the heading on the food's side (distance >= 2 turn_radius |sin(bearing)|); food inside it, which a turn toward it would only circle, it approaches wide: straight on until the food is outside (docs/MODEL.md 7). 0: always toward the food. Default 0.1 (measured: docs/MODEL.md 4)."""
     avoid_turn: float
     """Objective turn away from the side whose antenna touches [rad], in (0, pi]. Default radians(60)."""
     avoid_hold: float
-    """How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas last touched [s], in [0, 1e6]; it ends sooner when the food is smelled on the side away from the obstacle. Default 1.0."""
+    """How long an encounter with an obstacle (avoid_obstacle in control) goes on after the antennas last touched [s], in [0, 1e6]; it ends sooner when both antennas are free and the food is smelled on the side away from the obstacle, never while an antenna touches. Default 1.0."""
     follow_walls: bool
-    """avoid_obstacle follows the obstacle (thigmotaxis, below) when True; when False it keeps the paper's rule alone: while an antenna touches, the objective is avoid_turn away from its side, and straight on once both are free (for the antenna-length study, docs/benchmarks.md). Default True."""
+    """avoid_obstacle's response: False (default), the paper's rule: while an antenna touches, the objective is avoid_turn away from its side (turn to the other side), and straight on once both are free; True: it follows the obstacle (thigmotaxis): it keeps the contact of the antenna on the obstacle's side at follow_fraction of its length (docs/MODEL.md 7; both measured in docs/benchmarks.md). Default False."""
     follow_fraction: float
     """Wall following (avoid_obstacle): the millipede steers to keep the contact of the antenna on the obstacle's side at this fraction of the antenna's length, turning away when it is nearer and toward the obstacle when it is farther or lost, in (0, 1]. Default 0.75."""
     back_off_distance: float
@@ -193,6 +202,10 @@ class MillipedeParams:
         turn_speed: float = 3.0,
         swing_heading_link: float = 1.0,
         head_turn_limit: float = 0.7853981633974483,
+        gear_rules_from: float = 0.75,
+        gear_rules_full: float = 0.5,
+        fast_sense_fraction: float = 0.45,
+        fast_heading_link: float = 0.05,
         antenna_length: float = 0.04,
         antenna_angle: float = 0.5235987755982988,
         antenna_radius: float = 0.0003,

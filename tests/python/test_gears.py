@@ -12,9 +12,19 @@ from millipede import gait
 
 needs_bullet = pytest.mark.skipif("bullet" not in mp.backends(), reason="this build has no Bullet")
 
-# the legs of the gears table (docs/gait.md): shorter legs leave neighbours room to swing,
-# and rule E reads the pair's own side-by-side gap
-GEAR_LEGS = {"leg_length": 0.02, "sense_fraction": 0.55, "leg_swing_limit": math.radians(25), "swing_heading_link": 0.3}
+# the gear legs of the gears table (docs/gait.md): shorter legs leave neighbours room to
+# swing, and rule E reads the pair's own side-by-side gap, in every gear (their fast gears'
+# settings are their own)
+GEAR_LEGS = {
+    "leg_length": 0.02,
+    "sense_fraction": 0.55,
+    "leg_swing_limit": math.radians(25),
+    "swing_heading_link": 0.3,
+    "fast_sense_fraction": 0.55,
+    "fast_heading_link": 0.3,
+}
+# the default legs with their own rules in every gear (the fast gears' rules off)
+OWN_RULES = {"gear_rules_from": 0.2, "gear_rules_full": 0.2}
 
 
 # --- the centipede: the same rules with two parameters flipped ------------------------------
@@ -276,7 +286,7 @@ def test_the_fastest_gear_walks_a_quarter_body_length_a_cycle(seed):
     r = run()
     assert r["coherent"] and r["duty"] < 0.32 and r["coll_last"] <= 0.05, r
     assert r["speed_bl_cycle"] >= 0.24, r
-    assert not run(swing_heading_link=1.0)["coherent"]
+    assert not run(swing_heading_link=1.0, fast_heading_link=1.0)["coherent"]
 
 
 def test_swing_heading_link_is_checked_and_one_is_the_front_link_bitwise():
@@ -293,18 +303,85 @@ def test_swing_heading_link_is_checked_and_one_is_the_front_link_bitwise():
     assert not np.array_equal(blob(), blob(swing_heading_link=0.3))
 
 
-GEAR_RULES = {"sense_fraction": 0.4, "swing_heading_link": 0.3}
+# --- the fast gears' rules on the default creature (MODEL.md 3) -------------------------
+
+
+def _gear(duty, seed, seconds=24.0, **over):
+    return gait.sweep_run({**over, "push_speed": 4.0 * (1 - duty), "swing_speed": 4.0 * duty, "seconds": seconds}, seed)
 
 
 @pytest.mark.slow
-def test_the_default_legs_hold_the_fastest_gear_with_the_gear_rules():
-    # measured (12 seeds, 28 s, set_gear(0.27)): 11-12 of 12 coherent, measured duty 0.29-0.31,
-    # 0.33-0.35 BL/cycle; with the front link's heading (swing_heading_link 1) none
-    def runs(**over):
-        p = {**GEAR_RULES, **over, "push_speed": 4.0 * 0.73, "swing_speed": 4.0 * 0.27, "seconds": 24.0}
-        return [gait.sweep_run(p, seed) for seed in range(4)]
+@pytest.mark.parametrize("duty", [0.28, 0.38, 0.48, 0.58, 0.68, 0.79])
+def test_the_default_creature_holds_its_wave_in_every_gear(duty):
+    # measured (benchmarks/gait_study.py --only gears, 50 starts): 96-100% coherent within 20
+    # cycles, direct, at measured duty 0.30-0.80; the fastest 0.33 BL/cycle
+    runs = [_gear(duty, seed) for seed in range(3)]
+    for r in runs:
+        assert r["coherent"] and r["direct"] and r["converged_cycles"] <= 20, r
+        assert abs(r["duty"] - (duty + 0.015)) < 0.03, r
+        assert r["coll_last"] <= 0.1, r
+    if duty < 0.3:
+        assert min(r["speed_bl_cycle"] for r in runs) >= 0.3
 
-    good = [r for r in runs() if r["coherent"]]
-    assert len(good) >= 3
-    assert all(r["duty"] < 0.33 and r["speed_bl_cycle"] >= 0.3 and r["coll_last"] <= 0.05 for r in good), good
-    assert not any(r["coherent"] for r in runs(swing_heading_link=1.0))
+
+@pytest.mark.slow
+def test_without_the_fast_gears_rules_the_fast_gears_break_up():
+    # measured (50 starts at nominal 0.3 with the own rules in every gear): 0% coherent
+    runs = [_gear(0.28, seed, **OWN_RULES) for seed in range(3)]
+    assert not any(r["coherent"] for r in runs), runs
+
+
+def test_the_fast_gears_rules_are_the_own_rules_at_and_above_gear_rules_from():
+    # bitwise: at the default gear, in a slower one and after a shift back to 0.75
+    def run(duty, **over):
+        w = mp.World(mp.WorldParams(seed=8))
+        m = w.add_millipede(mp.MillipedeParams(**over), random_legs=True, brain=False)
+        m.set_gear(duty)
+        w.step(1500)
+        return np.array(m.positions)
+
+    for duty in (0.75, 0.8):
+        assert np.array_equal(run(duty), run(duty, **OWN_RULES))
+    assert not np.array_equal(run(0.6), run(0.6, **OWN_RULES))
+
+
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("gear_rules_from", 0.1),
+        ("gear_rules_from", 0.9),
+        ("gear_rules_full", 0.8),  # above gear_rules_from 0.75
+        ("gear_rules_full", math.nan),
+        ("fast_sense_fraction", 1.0),
+        ("fast_sense_fraction", -0.1),
+        ("fast_heading_link", 1.5),
+    ],
+)
+def test_the_fast_gears_fields_are_range_checked(field, value):
+    with pytest.raises(ValueError, match=rf"MillipedeParams.{field}"):
+        mp.World().add_millipede(mp.MillipedeParams(**{field: value}))
+
+
+@pytest.mark.slow
+def test_the_default_creature_shifts_to_a_fast_gear_and_back():
+    # measured (benchmarks/gait_study.py --only gearchange, 20 starts): 0.79 -> 0.38 -> 0.79
+    # re-forms within 3 cycles in 16/20 and 15/20 starts (0.79 -> 0.28 -> 0.79 in 3/20 and 8/20:
+    # docs/gait.md); seed 3 re-forms both ways
+    r = gait.gear_change_run(seed=3, gears=((0.79, 10.0), (0.38, 10.0), (0.79, 10.0)))
+    assert all(c is not None and c <= 3.0 for c in r["recovery_cycles"]), r
+    push, fast, back = r["stretches"]
+    assert fast["duty"] < 0.5 and push["duty"] > 0.75 and back["duty"] > 0.75
+    assert fast["speed_bl_cycle"] > 1.5 * push["speed_bl_cycle"]
+    assert min(s["R"] for s in r["stretches"]) >= 0.9
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("duty", [0.27, 0.46, 0.75])
+def test_the_centipede_holds_its_wave_in_every_gear(duty):
+    # measured (benchmarks/gait_study.py --only centipede, 50 starts): measured duty 0.40-0.80,
+    # retrograde, the sides in antiphase
+    p = {"wave": "retrograde", "pairing": "antiphase", "push_speed": 4.0 * (1 - duty), "swing_speed": 4.0 * duty}
+    for seed in range(2):
+        s = gait.run_gait(mp.MillipedeParams(**p), seed=seed, seconds=30.0).summary
+        assert s["direction_left"] == "retrograde" and s["direction_right"] == "retrograde", s
+        assert min(s["R_left"], s["R_right"]) >= 0.9 and s["left_right_median_abs_phase"] >= 0.4, s

@@ -138,6 +138,12 @@ struct MillipedeParams {
   double swing_heading_link =
       1.0;  ///< a swinging section's heading: this far from the anterior's heading (0) to its front link's (1)
   double head_turn_limit = 0.7853981633974483;  ///< the head's largest angle off its neck [rad] (45 degrees)
+  // the fast gears' rules (MODEL.md 3, "Gears"): below gear_rules_from the rules' settings move
+  // with the current duty toward these, reached at gear_rules_full
+  double gear_rules_from = 0.75;  ///< nominal duty at and above which E, W and the headings are the rules as they are
+  double gear_rules_full = 0.5;  ///< nominal duty at and below which they use the fast settings fully
+  double fast_sense_fraction = 0.45;  ///< rule E's sense_fraction in the fast gears
+  double fast_heading_link = 0.05;  ///< swing_heading_link in the fast gears
   // perception and brain (MODEL.md 6-7)
   double antenna_length = 0.04;  ///< [m]
   double antenna_angle = 0.5235987755982988;  ///< each antenna's angle off the heading [rad] (30 degrees)
@@ -259,7 +265,8 @@ struct MillipedeParams {
       "Rule E's trigger, in [0, 1): 0 (default) fires E within the fixed 2 leg_radius + sense_margin; "
       "a fraction f > 0 fires it when the swinging posterior neighbour has closed f of the gap the "
       "pair would have side by side (the posterior leg at this leg's angle, with the hips where they "
-      "are now: it follows the body's sag and bending) down to contact. Default 0.");
+      "are now: it follows the body's sag and bending) down to contact. In a gear faster than "
+      "gear_rules_from E moves toward fast_sense_fraction with the duty. Default 0.");
     f("wait_timeout", &P::wait_timeout, "Longest wait of rule W [s], in (0, 1e6]. Default 1.0.");
     f("pair_window", &P::pair_window,
       "Rule P, in_phase, in (0, 1] [cycle]: a leg at its rear limit lifts off only if its partner is "
@@ -296,11 +303,36 @@ struct MillipedeParams {
       "this fraction of the way from the heading the section ahead has at the start of the stage (0) "
       "to the direction of its front link, toward the section ahead (1: aligned with the link). "
       "Below 1 a swinging section turns less with the body's lateral sway, which is what holds the "
-      "fast gears (docs/gait.md, the gear legs: 0.3). Default 1.0.");
+      "fast gears; in a gear faster than gear_rules_from the link moves toward fast_heading_link with "
+      "the duty (MODEL.md 3, the fast gears' rules). Default 1.0.");
     f("head_turn_limit", &P::head_turn_limit,
       "Largest angle between the head's heading and its neck (the link from section 1 to the head) "
       "[rad], in [0, pi] (0: no limit): the head does not turn farther off its body. "
       "Default radians(45).");
+    f("gear_rules_from", &P::gear_rules_from,
+      "The nominal duty factor (the current gear: Millipede.set_gear) at and above which rule E, rule "
+      "W and the swinging sections' headings are the rules as they are, in [0.2, 0.85]; in faster "
+      "gears (a lower duty) they move linearly with the duty toward the fast gears' rules, reached at "
+      "gear_rules_full: E's trigger distance is blended between its own and fast_sense_fraction's, "
+      "the heading link between swing_heading_link and fast_heading_link, and the clearance the "
+      "retrograde W asks of the leg ahead shrinks to none (MODEL.md 3, Gears). No clock: the duty is "
+      "the gear's, read at each step. Default 0.75 (the default creature's own gear, so that its "
+      "default walk is the rules' own).");
+    f("gear_rules_full", &P::gear_rules_full,
+      "The nominal duty factor at and below which the fast gears' rules hold fully (E at "
+      "fast_sense_fraction, the headings at fast_heading_link, the retrograde W asking no clearance), in "
+      "[0.2, gear_rules_from]. Default 0.5.");
+    f("fast_sense_fraction", &P::fast_sense_fraction,
+      "Rule E's sense_fraction in the fast gears (at and below gear_rules_full), in [0, 1): E fires "
+      "when the swinging posterior neighbour has closed this fraction of the side-by-side gap (as "
+      "sense_fraction; 0: within the fixed 2 leg_radius + sense_margin). Set it and fast_heading_link "
+      "to sense_fraction and swing_heading_link to keep E and the headings the same in every gear. "
+      "Default 0.45 (docs/gait.md, the gears).");
+    f("fast_heading_link", &P::fast_heading_link,
+      "swing_heading_link in the fast gears (at and below gear_rules_full), in [0, 1]: a swinging "
+      "section turns only this far from the heading of the section ahead toward its front link, "
+      "which keeps the body from swaying when most legs are up. Default 0.05 (docs/gait.md, the "
+      "gears).");
     f("antenna_length", &P::antenna_length,
       "Length of each antenna, from the head forward-left and forward-right [m], in (0, 10]. Default 0.04.");
     f("antenna_angle", &P::antenna_angle,

@@ -159,8 +159,14 @@ struct LegRules {
   // touch-down below), over and over while its neighbour closes in. Rule E leaves it planted,
   // and rule Y stops the posterior leg that would touch down beside it instead
   bool at_front(double theta) const { return legs.midstep && dir * theta >= legs.theta_max - half_swing; }
+  // In a fast gear (gear_blend b > 0) the clearance asked for shrinks with b, to none at b = 1
+  // (the leg ahead swinging is enough): a slow swing takes long to clear, and a wave whose
+  // legs each wait for that falls behind the head's pace (docs/gait.md, the centipede's gears)
   bool swung_clear(std::size_t a, std::size_t j) const {
-    return (sc.foot[a] - sc.foot[j]).head<2>().norm() >= (sc.hip[a] - sc.hip[j]).head<2>().norm() + margin;
+    const double feet = (sc.foot[a] - sc.foot[j]).head<2>().norm();
+    const double hips = (sc.hip[a] - sc.hip[j]).head<2>().norm();
+    const double b = legs.gear_blend;
+    return b == 0.0 ? feet >= hips + margin : feet >= (1.0 - b) * (hips + margin);
   }
   // the feet after the step, as decided so far (planted feet stay where they are)
   Eigen::Vector3d tentative(int k, int s) const {
@@ -235,16 +241,35 @@ struct LegRules {
         // where the pair would be side by side (the posterior at this leg's angle: the gap the
         // hips' actual spacing and headings leave) to contact
         // (sense_fraction 0: within the fixed sense distance 2 leg_radius + sense_margin)
+        // In a fast gear (gear_blend > 0) the distance is blended between this rule's and the
+        // fast gears' fraction rule (fast_sense_fraction), linearly in gear_blend
         bool early = false;
         if (legs.early && has_posterior && !st.stance[leg(post, s)]) {
           const double gap = sc.gap[leg(std::min(k, post), s)];
-          if (legs.sense_fraction == 0.0) {
-            early = senses(post, k, s, legs.sense_distance);
-          } else if (gap < legs.sense_distance_max + legs.reach * half_swing) {
+          const double blend = legs.gear_blend;
+          // the side-by-side gap, above contact
+          auto room = [&] {
             const Eigen::Vector3d beside = foot_at(legs, sc, post, s, st.theta[j], false, 1.0, ground);
-            const double parallel = leg_gap(sc.hip[j], sc.foot[j], sc.hip[leg(post, s)], beside);
-            early = senses(post, k, s,
-                           2.0 * legs.radius + legs.sense_fraction * std::max(parallel - 2.0 * legs.radius, 0.0));
+            return std::max(leg_gap(sc.hip[j], sc.foot[j], sc.hip[leg(post, s)], beside) - 2.0 * legs.radius, 0.0);
+          };
+          if (blend == 0.0) {
+            if (legs.sense_fraction == 0.0) {
+              early = senses(post, k, s, legs.sense_distance);
+            } else if (gap < legs.sense_distance_max + legs.reach * half_swing) {
+              early = senses(post, k, s, 2.0 * legs.radius + legs.sense_fraction * room());
+            }
+          } else {
+            const double own_max = legs.sense_fraction == 0.0 ? legs.sense_distance : legs.sense_distance_max;
+            const double fast_max =
+                legs.fast_sense_fraction == 0.0 ? legs.sense_distance : legs.fast_sense_distance_max;
+            if (gap < std::max(own_max, fast_max) + legs.reach * half_swing) {
+              const double r = room();
+              const double own =
+                  legs.sense_fraction == 0.0 ? legs.sense_distance : 2.0 * legs.radius + legs.sense_fraction * r;
+              const double fast = legs.fast_sense_fraction == 0.0 ? legs.sense_distance
+                                                                  : 2.0 * legs.radius + legs.fast_sense_fraction * r;
+              early = senses(post, k, s, blend == 1.0 ? fast : (1.0 - blend) * own + blend * fast);
+            }
           }
         }
         if (at_rear(j)) {

@@ -70,9 +70,10 @@ void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, c
     } else {
       const Eigen::Vector3d d = body.x[i - 1] - body.x[i];
       if (d.x() != 0.0 || d.y() != 0.0) heading = fastmath::atan2(d.y(), d.x());
-      if (legs.heading_link < 1.0) {  // part of the way from the anterior's heading to the link's
+      const double link = legs.link();  // the gear's (LegModel::gear_blend)
+      if (link < 1.0) {  // part of the way from the anterior's heading to the link's
         const double ahead = body.heading[i - 1];
-        heading = wrap(ahead + legs.heading_link * wrap(heading - ahead));
+        heading = wrap(ahead + link * wrap(heading - ahead));
       }
     }
     if (heading == body.heading[i]) continue;

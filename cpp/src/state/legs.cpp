@@ -41,6 +41,11 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.sense_fraction = p.sense_fraction;
   m.heading_link = p.swing_heading_link;
   m.sense_distance_max = 2.0 * p.leg_radius + p.sense_fraction * 2.0 * p.leg_length;
+  m.gear_from = p.gear_rules_from;
+  m.gear_full = p.gear_rules_full;
+  m.fast_sense_fraction = p.fast_sense_fraction;
+  m.fast_heading_link = p.fast_heading_link;
+  m.fast_sense_distance_max = 2.0 * p.leg_radius + p.fast_sense_fraction * 2.0 * p.leg_length;
   m.turn_speed = p.turn_speed;
   m.head_limit = p.head_turn_limit;
   m.coulomb = p.foot_slip == FootSlip::coulomb;

@@ -77,6 +77,16 @@ struct LegModel {
   double turn_speed = 0.0;
   double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
   double heading_link = 1.0;  // a swinging section's heading: from the anterior's (0) to its front link's (1)
+  // the fast gears' rules (MillipedeParams::gear_rules_from ...): the settings E and the
+  // headings move toward as the duty falls from gear_from to gear_full, and how far they are
+  // now (follow_gear: 0 = sense_fraction and heading_link as they are, 1 = the fast ones)
+  double gear_from = 0.75, gear_full = 0.5, fast_sense_fraction = 0.45, fast_heading_link = 0.05;
+  double fast_sense_distance_max = 0.0;  // no pair farther apart than this can fire the fast E [m]
+  double gear_blend = 0.0;
+  // the swinging sections' heading link in the current gear
+  double link() const {
+    return gear_blend == 0.0 ? heading_link : (1.0 - gear_blend) * heading_link + gear_blend * fast_heading_link;
+  }
   bool coulomb = false;       // MillipedeParams::foot_slip == coulomb: the return mapping of a slipping foot
   bool midstep = false;       // MillipedeParams::rule_timing == midstep: touch-down and rule E half a step on
 
@@ -159,10 +169,20 @@ inline constexpr double kMinGear = 0.2, kMaxGear = 0.85;
 // error) into the state: swing = S duty, push = S (1 - duty), S = gear_sum.
 void set_gear(const LegModel& legs, double duty, LegState& state, const char* field);
 
-// The LegModel's leg speeds from the state's gear (before each step's rules).
+// The LegModel's leg speeds from the state's gear (before each step's rules), and how far the
+// fast gears' rules apply at its nominal duty (swing / (push + swing)).
 inline void follow_gear(LegModel& legs, const LegState& state) {
   legs.push_speed = state.push_speed;
   legs.swing_speed = state.swing_speed;
+  const double sum = state.push_speed + state.swing_speed;
+  const double duty = sum > 0.0 ? state.swing_speed / sum : 1.0;
+  if (!(duty < legs.gear_from)) {
+    legs.gear_blend = 0.0;
+  } else if (duty <= legs.gear_full) {
+    legs.gear_blend = 1.0;
+  } else {
+    legs.gear_blend = (legs.gear_from - duty) / (legs.gear_from - legs.gear_full);
+  }
 }
 
 }  // namespace millipede
