@@ -66,7 +66,9 @@ def test_the_gait_studys_gear_and_centipede_tables_run(tmp_path):
         "### ablation of the new pieces",
     ):
         assert title in r.stdout
-    assert r.stdout.count("| gear legs |") == 6 and r.stdout.count("| default legs |") == 6
+    assert r.stdout.count("| gear legs |") == 6 and r.stdout.count("| default creature |") == 6
+    assert r.stdout.count("| default legs, own rules in every gear |") == 6
+    assert "| centipede, set_gear(0.275) |" in r.stdout
     assert plot.exists() and plot.stat().st_size > 0
 
 
