@@ -375,6 +375,41 @@ TEST_CASE("rule E with sense_fraction: the fraction of the side-by-side gap, not
   }
 }
 
+TEST_CASE("the fast gears' rules: the blend follows the gear's duty, and E's distance with it", "[rules]") {
+  // follow_gear: b = (0.75 - D) / (0.75 - 0.5) clamped, D = swing / (push + swing)
+  Rig r;
+  const auto blend_at = [&](double duty) {
+    set_gear(r.legs, duty, r.st, "duty");
+    follow_gear(r.legs, r.st);
+    return r.legs.gear_blend;
+  };
+  CHECK(blend_at(0.75) == 0.0);  // the default gear: the rules as they are
+  CHECK(blend_at(0.85) == 0.0);
+  CHECK(blend_at(0.5) == 1.0);
+  CHECK(blend_at(0.3) == 1.0);
+  CHECK(blend_at(0.625) == Approx(0.5));
+  CHECK(r.legs.link() == Approx(0.5 * 1.0 + 0.5 * r.legs.fast_heading_link));
+  blend_at(0.75);
+  CHECK(r.legs.link() == r.legs.heading_link);
+  // E at the fast gear fires at 2 r + fast_sense_fraction (side-by-side gap - 2 r): with the
+  // legs at -theta_max / 2 the side-by-side gap is ~9.9 mm, so 0.45 of it is ~4.7 mm; at the
+  // default gear E fires within the fixed 7 mm. A pair 6 mm apart: E at the default gear only;
+  // 4 mm: at both.
+  for (double gap : {0.006, 0.004}) {
+    for (double duty : {0.75, 0.3}) {
+      INFO("gap " << gap << ", duty " << duty);
+      Rig q;
+      set_gear(q.legs, duty, q.st, "duty");
+      follow_gear(q.legs, q.st);
+      for (int side = 0; side < 2; ++side) q.set(1, side, -0.5 * q.legs.theta_max, true);
+      angle_for_gap(q, 1, 2, kLeft, false, -q.legs.theta_max, q.legs.theta_max, gap);
+      q.decide();
+      const bool fires = duty == 0.75 ? gap < q.legs.sense_distance : gap < 0.0045;
+      CHECK(q.planted(1, kLeft) == !fires);
+    }
+  }
+}
+
 TEST_CASE("rule_timing midstep: the touch-down and rule E judged half a step on", "[rules]") {
   // at dt = 8 ms a swing turns 0.024 rad a step; "start" reads the state at the start of the
   // step, "midstep" the swinging leg half a step on
