@@ -410,6 +410,27 @@ TEST_CASE("the fast gears' rules: the blend follows the gear's duty, and E's dis
   }
 }
 
+TEST_CASE("the fast gears' rules: the retrograde W asks less clearance of the leg ahead", "[rules]") {
+  // section 1's legs at their rear limits, planted; the leg ahead (0, s) just lifted (at its
+  // rear limit, swinging: its foot beside where it was, not yet clear). At the default gear
+  // W holds (1, s); in a fast gear (blend 1) the leg ahead swinging is enough
+  for (double duty : {0.75, 0.3}) {
+    INFO("duty " << duty);
+    Rig r;
+    r.legs.retrograde = true;
+    set_gear(r.legs, duty, r.st, "duty");
+    follow_gear(r.legs, r.st);
+    const double rear = -r.legs.theta_max;
+    for (int side = 0; side < 2; ++side) {
+      r.set(0, side, rear, false);
+      r.set(1, side, rear, true);
+      r.set(2, side, rear, true);
+    }
+    r.decide();
+    CHECK(r.planted(1, kLeft) == (duty == 0.75));
+  }
+}
+
 TEST_CASE("rule_timing midstep: the touch-down and rule E judged half a step on", "[rules]") {
   // at dt = 8 ms a swing turns 0.024 rad a step; "start" reads the state at the start of the
   // step, "midstep" the swinging leg half a step on
