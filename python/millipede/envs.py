@@ -313,6 +313,7 @@ class Forage(gym.Env):
         self.action_space = spaces.Box(ACTION_LOW, ACTION_HIGH, dtype=np.float32)
         self.observation_space = observation_space()
         self.world: mp.World | None = None
+        self._m: mp.Millipede | None = None  # the world's millipede (the agent's body)
         self._agent: mp.CommandMode | None = None
         self._renderer = None
 
@@ -543,6 +544,7 @@ class ForageVector(VectorEnv):
         for env in self.envs:
             env.close()
             env.world = None
+            env._m = None
 
 
 #: Env steps of an episode with the defaults (episode_seconds / step_seconds = 60 / 0.25).
