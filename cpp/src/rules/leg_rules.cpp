@@ -246,30 +246,26 @@ struct LegRules {
         bool early = false;
         if (legs.early && has_posterior && !st.stance[leg(post, s)]) {
           const double gap = sc.gap[leg(std::min(k, post), s)];
-          const double blend = legs.gear_blend;
-          // the side-by-side gap, above contact
-          auto room = [&] {
-            const Eigen::Vector3d beside = foot_at(legs, sc, post, s, st.theta[j], false, 1.0, ground);
-            return std::max(leg_gap(sc.hip[j], sc.foot[j], sc.hip[leg(post, s)], beside) - 2.0 * legs.radius, 0.0);
+          const double blend = legs.gear_blend, own_f = legs.sense_fraction, fast_f = legs.fast_sense_fraction;
+          // E's reach and distance for a fraction f (0: the fixed distance), r the side-by-side
+          // gap above contact
+          auto reach_of = [&](double f, double f_max) { return f == 0.0 ? legs.sense_distance : f_max; };
+          auto distance = [&](double f, double r) {
+            return f == 0.0 ? legs.sense_distance : 2.0 * legs.radius + f * r;
           };
-          if (blend == 0.0) {
-            if (legs.sense_fraction == 0.0) {
-              early = senses(post, k, s, legs.sense_distance);
-            } else if (gap < legs.sense_distance_max + legs.reach * half_swing) {
-              early = senses(post, k, s, 2.0 * legs.radius + legs.sense_fraction * room());
+          double gate = reach_of(own_f, legs.sense_distance_max);
+          if (blend > 0.0) gate = std::max(gate, reach_of(fast_f, legs.fast_sense_distance_max));
+          if (gap < gate + legs.reach * half_swing) {
+            double r = 0.0;
+            if (own_f != 0.0 || (blend > 0.0 && fast_f != 0.0)) {
+              const Eigen::Vector3d beside = foot_at(legs, sc, post, s, st.theta[j], false, 1.0, ground);
+              r = std::max(leg_gap(sc.hip[j], sc.foot[j], sc.hip[leg(post, s)], beside) - 2.0 * legs.radius, 0.0);
             }
-          } else {
-            const double own_max = legs.sense_fraction == 0.0 ? legs.sense_distance : legs.sense_distance_max;
-            const double fast_max =
-                legs.fast_sense_fraction == 0.0 ? legs.sense_distance : legs.fast_sense_distance_max;
-            if (gap < std::max(own_max, fast_max) + legs.reach * half_swing) {
-              const double r = room();
-              const double own =
-                  legs.sense_fraction == 0.0 ? legs.sense_distance : 2.0 * legs.radius + legs.sense_fraction * r;
-              const double fast = legs.fast_sense_fraction == 0.0 ? legs.sense_distance
-                                                                  : 2.0 * legs.radius + legs.fast_sense_fraction * r;
-              early = senses(post, k, s, blend == 1.0 ? fast : (1.0 - blend) * own + blend * fast);
-            }
+            const double own = distance(own_f, r);
+            const double d = blend == 0.0   ? own
+                             : blend == 1.0 ? distance(fast_f, r)
+                                            : (1.0 - blend) * own + blend * distance(fast_f, r);
+            early = senses(post, k, s, d);
           }
         }
         if (at_rear(j)) {
