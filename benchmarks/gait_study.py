@@ -61,19 +61,7 @@ def _gear_change(params, seed):
     return out
 
 
-# the gear legs: shorter legs (r0 = 17.3 mm: neighbours have 29 degrees of room before they
-# touch, against 17 with the default 30 mm legs), a wider sweep (25 degrees: a longer stride),
-# rule E read from the pair's own gap, and swinging sections that turn only 0.3 of the way
-# from the heading of the section ahead to their front link (less sway), in every gear (their
-# fast gears' settings are their own)
-GEAR_LEGS = {
-    "leg_length": 0.02,
-    "sense_fraction": 0.55,
-    "leg_swing_limit": math.radians(25),
-    "swing_heading_link": 0.3,
-    "fast_sense_fraction": 0.55,
-    "fast_heading_link": 0.3,
-}
+GEAR_LEGS = gait.GEAR_LEGS  # the gear legs of docs/gait.md
 # nominal duties whose measured duty is 0.3, 0.4, ..., 0.8 with the gear legs (the legs wait
 # at their rear limits a little, so the measured duty runs 0.03-0.05 above the nominal one)
 GEAR_DUTIES = (0.26, 0.37, 0.47, 0.575, 0.675, 0.77)

@@ -16,6 +16,20 @@ import numpy as np
 from millipede import analysis
 from millipede._core import MillipedeParams, World, WorldParams
 
+#: The "gear legs" of docs/gait.md: another creature that holds every gear, as MillipedeParams
+#: fields: shorter legs (20 mm: neighbours have more room to swing), a wider sweep (25
+#: degrees), rule E read from the pair's side-by-side gap (0.55) and swinging sections that
+#: turn 0.3 of the way to their front link, the same in every gear (their fast gears'
+#: settings are their own). The default creature holds every gear without them.
+GEAR_LEGS = {
+    "leg_length": 0.02,
+    "sense_fraction": 0.55,
+    "leg_swing_limit": math.radians(25),
+    "swing_heading_link": 0.3,
+    "fast_sense_fraction": 0.55,
+    "fast_heading_link": 0.3,
+}
+
 
 @dataclass
 class GaitRun:

@@ -12,17 +12,7 @@ from millipede import gait
 
 needs_bullet = pytest.mark.skipif("bullet" not in mp.backends(), reason="this build has no Bullet")
 
-# the gear legs of the gears table (docs/gait.md): shorter legs leave neighbours room to
-# swing, and rule E reads the pair's own side-by-side gap, in every gear (their fast gears'
-# settings are their own)
-GEAR_LEGS = {
-    "leg_length": 0.02,
-    "sense_fraction": 0.55,
-    "leg_swing_limit": math.radians(25),
-    "swing_heading_link": 0.3,
-    "fast_sense_fraction": 0.55,
-    "fast_heading_link": 0.3,
-}
+GEAR_LEGS = gait.GEAR_LEGS  # the gear legs of docs/gait.md
 # the default legs with their own rules in every gear (the fast gears' rules off)
 OWN_RULES = {"gear_rules_from": 0.2, "gear_rules_full": 0.2}
 
