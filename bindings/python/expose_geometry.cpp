@@ -148,7 +148,8 @@ void expose_geometry(py::module_& m) {
         "overhanging obstacle a live foot may be lifted less). A planted foot stands at its anchor,\n"
         "which the arrays do not hold: it is put where the leg would plant it now (at its reach along\n"
         "its angle, on the ground), on the same ray from the hip as the live anchor, within the leg's\n"
-        "rigidity compliance of it. ValueError naming the argument on a bad shape, a mismatched N or\n"
+        "rigidity compliance of it (a leg held at its joint limit: on the limit's ray, its anchor\n"
+        "off it by as far as the body walked past). ValueError naming the argument on a bad shape, a mismatched N or\n"
         "a NaN; TypeError on a wrong type.");
   m.def("headings_from_positions", &headings_of_pose, py::arg("positions"), py::arg("previous") = py::none(),
         "The section headings [rad] that node positions alone give, as the library turns a legless\n"

@@ -150,6 +150,12 @@ void MillipedeParams::validate() const {
   check::positive_at_most("MillipedeParams.random_turn_interval", random_turn_interval, 1e6);
   check::non_negative_at_most("MillipedeParams.home_range", home_range, 1e4);
   check::non_negative_at_most("MillipedeParams.turn_radius", turn_radius, 100.0);
+  if (!(turn_gear == 0.0 || (turn_gear >= 0.2 && turn_gear <= 0.85))) {
+    check::fail("MillipedeParams.turn_gear", "must be 0 (off) or a duty factor in [0.2, 0.85]", check::show(turn_gear));
+  }
+  if (!(turn_gear_angle >= 0.0 && turn_gear_angle <= 3.141592653589793)) {
+    check::fail("MillipedeParams.turn_gear_angle", "must be in [0, pi] rad", check::show(turn_gear_angle));
+  }
   check::positive_at_most("MillipedeParams.avoid_turn", avoid_turn, 3.141592653589793);
   check::non_negative_at_most("MillipedeParams.avoid_hold", avoid_hold, 1e6);
   if (!(follow_fraction > 0.0 && follow_fraction <= 1.0)) {

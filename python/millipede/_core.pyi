@@ -116,6 +116,8 @@ class MillipedeParams:
     """How a section whose two legs both swing turns (MODEL.md 4), in [0, 1]: it takes the heading this fraction of the way from the heading the section ahead has at the start of the stage (0) to the direction of its front link, toward the section ahead (1: aligned with the link). Below 1 a swinging section turns less with the body's lateral sway, which is what holds the fast gears; in a gear faster than gear_rules_from the link moves toward fast_heading_link with the duty (MODEL.md 3, the fast gears' rules). Default 1.0."""
     head_turn_limit: float
     """Largest angle between the head's heading and its neck (the link from section 1 to the head) [rad], in [0, pi] (0: no limit): the head does not turn farther off its body. Default radians(45)."""
+    turn_clearance: bool
+    """Whether a section whose two legs both swing turns only as far as its legs stay out of contact with the same side's legs of the sections ahead and behind (or no deeper into a contact they are in): its heading turn is cut back (bisection, 8 halvings) to the largest part that keeps them clear, so that neighbouring legs' axes never cross once the wave has formed (MODEL.md 4). A head bent off its body turns only as far as its legs allow, which slows a turn (the brain turns in turn_gear). False: the swinging sections take their headings whatever their legs touch. Default True."""
     gear_rules_from: float
     """The nominal duty factor (the current gear: Millipede.set_gear) at and above which rule E, rule W and the swinging sections' headings are the rules as they are, in [0.2, 0.85]; in faster gears (a lower duty) they move linearly with the duty toward the fast gears' rules, reached at gear_rules_full: E's trigger distance is blended between its own and fast_sense_fraction's, the heading link between swing_heading_link and fast_heading_link, and the clearance the retrograde W asks of the leg ahead shrinks to none (MODEL.md 3, Gears). No clock: the duty is the gear's, read at each step. Default 0.75 (the default creature's own gear, so that its default walk is the rules' own)."""
     gear_rules_full: float
@@ -141,7 +143,11 @@ class MillipedeParams:
     home_range: float
     """The random walk's home range [m], in [0, 10000]: at a random-walk turn farther than this from home (where the millipede was placed, then where it last ate; the path integrator's vector, Perception.home_distance), the turn is toward home plus a random part in +-random_turn_max/2, so that a millipede that smells nothing keeps searching around home instead of drifting off. 0: a plain random walk. Default 0.5."""
     turn_radius: float
-    """The radius of the tightest circle the body walks [m], in [0, 100]: track_food turns toward food only when it lies outside the circle of this radius tangent to the heading on the food's side (distance >= 2 turn_radius |sin(bearing)|); food inside it, which a turn toward it would only circle, it approaches wide: straight on until the food is outside (docs/MODEL.md 7). 0: always toward the food. Default 0.1 (measured: docs/MODEL.md 4)."""
+    """The radius of the tightest circle the body walks [m], in [0, 100]: track_food turns toward food only when it lies outside the circle of this radius tangent to the heading on the food's side (distance >= 2 turn_radius |sin(bearing)|); food inside it, which a turn toward it would only circle, it approaches wide: straight on until the food is outside (docs/MODEL.md 7). 0: always toward the food. Default 0.12 (measured: docs/MODEL.md 4)."""
+    turn_gear: float
+    """The gear a turning head walks in (a nominal duty factor, as Millipede.set_gear takes), 0 (off) or in [0.2, 0.85]: while the head has more than turn_gear_angle left to turn to its objective (the brain's or set_objective_turn's), the legs walk in this gear, or in the creature's own gear if that is faster (a lower duty); then in its own gear again (Millipede.gear, which set_gear sets, is not changed). Read from the state at each step: no clock. A faster gear swings the head's legs more often, and the head turns only while both its legs swing, so it turns sooner (a head bent as far as turn_clearance lets its legs go is the slow part of a turn). 0: every turn in the creature's own gear. Default 0.6 (measured: docs/MODEL.md 4)."""
+    turn_gear_angle: float
+    """How much of the head's turn to its objective must be left for the legs to walk in turn_gear [rad], in [0, pi]. Default 0.2."""
     avoid_turn: float
     """Objective turn away from the side whose antenna touches [rad], in (0, pi]. Default radians(60)."""
     avoid_hold: float
@@ -202,6 +208,7 @@ class MillipedeParams:
         turn_speed: float = 3.0,
         swing_heading_link: float = 1.0,
         head_turn_limit: float = 0.7853981633974483,
+        turn_clearance: bool = True,
         gear_rules_from: float = 0.75,
         gear_rules_full: float = 0.5,
         fast_sense_fraction: float = 0.45,
@@ -214,7 +221,9 @@ class MillipedeParams:
         random_turn_max: float = 1.0471975511965976,
         random_turn_interval: float = 3.0,
         home_range: float = 0.5,
-        turn_radius: float = 0.1,
+        turn_radius: float = 0.12,
+        turn_gear: float = 0.6,
+        turn_gear_angle: float = 0.2,
         avoid_turn: float = 1.0471975511965976,
         avoid_hold: float = 1.0,
         follow_walls: bool = False,
@@ -906,7 +915,8 @@ def leg_geometry(
     overhanging obstacle a live foot may be lifted less). A planted foot stands at its anchor,
     which the arrays do not hold: it is put where the leg would plant it now (at its reach along
     its angle, on the ground), on the same ray from the hip as the live anchor, within the leg's
-    rigidity compliance of it. ValueError naming the argument on a bad shape, a mismatched N or
+    rigidity compliance of it (a leg held at its joint limit: on the limit's ray, its anchor
+    off it by as far as the body walked past). ValueError naming the argument on a bad shape, a mismatched N or
     a NaN; TypeError on a wrong type."""
 
 def headings_from_positions(positions: npt.ArrayLike, previous: npt.ArrayLike | None = None) -> npt.NDArray[np.float64]:

@@ -380,7 +380,7 @@ TEST_CASE("the fast gears' rules: the blend follows the gear's duty, and E's dis
   Rig r;
   const auto blend_at = [&](double duty) {
     set_gear(r.legs, duty, r.st, "duty");
-    follow_gear(r.legs, r.st);
+    follow_gear(r.legs, r.st, r.body);
     return r.legs.gear_blend;
   };
   CHECK(blend_at(0.75) == 0.0);  // the default gear: the rules as they are
@@ -400,7 +400,7 @@ TEST_CASE("the fast gears' rules: the blend follows the gear's duty, and E's dis
       INFO("gap " << gap << ", duty " << duty);
       Rig q;
       set_gear(q.legs, duty, q.st, "duty");
-      follow_gear(q.legs, q.st);
+      follow_gear(q.legs, q.st, q.body);
       for (int side = 0; side < 2; ++side) q.set(1, side, -0.5 * q.legs.theta_max, true);
       angle_for_gap(q, 1, 2, kLeft, false, -q.legs.theta_max, q.legs.theta_max, gap);
       q.decide();
@@ -408,6 +408,37 @@ TEST_CASE("the fast gears' rules: the blend follows the gear's duty, and E's dis
       CHECK(q.planted(1, kLeft) == !fires);
     }
   }
+}
+
+TEST_CASE("the turning gear: a head with more than turn_gear_angle left to turn walks in turn_gear", "[rules]") {
+  Rig r;
+  const double sum = r.legs.gear_sum, h = r.body.heading[0];
+  REQUIRE(r.legs.turn_duty == 0.6);
+  REQUIRE(r.legs.turn_angle == 0.2);
+  const auto duty = [&] { return r.legs.swing_speed / (r.legs.push_speed + r.legs.swing_speed); };
+  r.st.objective = h + 0.3;  // left to turn: 0.3 rad > 0.2
+  follow_gear(r.legs, r.st, r.body);
+  CHECK(r.legs.swing_speed == sum * 0.6);
+  CHECK(r.legs.push_speed == sum * (1.0 - 0.6));
+  CHECK(r.legs.gear_blend == Approx((0.75 - 0.6) / (0.75 - 0.5)));  // the fast gears' rules follow it
+  r.st.objective = h - 0.3;  // either side
+  follow_gear(r.legs, r.st, r.body);
+  CHECK(duty() == Approx(0.6));
+  r.st.objective = h + 0.1;  // nearly there: the creature's own gear
+  follow_gear(r.legs, r.st, r.body);
+  CHECK(r.legs.swing_speed == r.st.swing_speed);
+  CHECK(r.legs.gear_blend == 0.0);
+  r.st.objective = h + 0.3 + 2.0 * M_PI;  // the turn left is wrapped
+  follow_gear(r.legs, r.st, r.body);
+  CHECK(duty() == Approx(0.6));
+  set_gear(r.legs, 0.3, r.st, "duty");  // a faster gear of its own is kept
+  follow_gear(r.legs, r.st, r.body);
+  CHECK(r.legs.swing_speed == r.st.swing_speed);
+  set_gear(r.legs, 0.75, r.st, "duty");
+  r.legs.turn_duty = 0.0;  // off
+  follow_gear(r.legs, r.st, r.body);
+  CHECK(r.legs.swing_speed == r.st.swing_speed);
+  CHECK(r.st.swing_speed == sum * 0.75);  // the state's gear is never changed by it
 }
 
 TEST_CASE("the fast gears' rules: the retrograde W asks less clearance of the leg ahead", "[rules]") {
@@ -419,7 +450,7 @@ TEST_CASE("the fast gears' rules: the retrograde W asks less clearance of the le
     Rig r;
     r.legs.retrograde = true;
     set_gear(r.legs, duty, r.st, "duty");
-    follow_gear(r.legs, r.st);
+    follow_gear(r.legs, r.st, r.body);
     const double rear = -r.legs.theta_max;
     for (int side = 0; side < 2; ++side) {
       r.set(0, side, rear, false);

@@ -248,8 +248,9 @@ def test_avoid_obstacle_is_in_control_whenever_an_antenna_touches(seed):
 
 def test_food_in_the_open_off_to_one_side_is_reached():
     """Food 15-30 cm away at 45-90 degrees off the heading, 10 placements: reached within
-    90 s in at least 9 (the issue's bar, 90%; measured 46 of 48 in behaviour_study.py; before
-    turn_radius, 12 of 16, the rest circled at 2-5 cm)."""
+    90 s in at least 9 (the issue's bar, 90%; measured: 10 of these 10, 31 of seeds
+    72001-72032, 45 of 48 in behaviour_study.py; with turn_radius 0 (plain pursuit) 30 of 32
+    and 41 of 48, the rest circling the food)."""
     study = _study()
     rows = [study.open_trial(seed, {}) for seed in range(72001, 72011)]
     assert sum(r["ate"] is not None for r in rows) >= 9, [r for r in rows if r["ate"] is None]

@@ -144,13 +144,13 @@ def test_a_forager_under_bullet_meets_obstacles_and_keeps_its_body_out():
 
 @needs_bullet
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="known: under Bullet a leg axis goes up to 2-5 mm into an obstacle")
+@pytest.mark.xfail(strict=True, reason="known: under Bullet a leg axis goes up to 4-5 mm into an obstacle")
 def test_a_forager_under_bullet_keeps_its_legs_out():
-    """The same forager: its legs' axes stay out of the obstacles. Under Bullet a swinging leg
-    held at its rear limit goes 2-5 mm into a sphere (seeds 6, 8, 11, with either obstacle
-    response; native, the same fields: -0.5 mm, out). A known gap of the Bullet backend
+    """A forager among obstacles: its legs' axes stay out of them. Under Bullet a swinging leg
+    held at its rear limit goes 4-5 mm into an obstacle (20 s of scenes.forage, seeds 4-15:
+    3.9-4.7 mm in seeds 5, 6, 7, 10 and 13, the rest out). A known gap of the Bullet backend
     (docs/MODEL.md 9): this test says so until it is closed."""
-    _, _, leg = _forage_under_bullet(11, 20.0, stop_at_food=False)
+    _, _, leg = _forage_under_bullet(6, 20.0, stop_at_food=False)
     assert leg < 0.0
 
 

@@ -52,9 +52,16 @@ def test_leg_geometry_of_a_recorded_walk_is_the_live_one():
     assert np.array_equal(hips, live_hips)
     assert np.array_equal(feet[~stance], live_feet[~stance])
 
-    planted = feet[stance]
-    anchor, hip = live_feet[stance], hips[stance]
-    assert np.array_equal(planted[:, 2], anchor[:, 2])
+    # a planted leg's angle is measured to its anchor and clamped to the joint's limits: the
+    # rebuilt foot is on the ray to the live anchor where the angle is inside them (a body
+    # that walked past a planted leg's rear limit, here while it hurried in turn_gear, holds
+    # that leg at the limit, its anchor off the limit's ray)
+    limit = params.leg_swing_limit
+    inside = stance & (np.abs(np.asarray(rec.leg_angles)) < limit)
+    assert inside.sum() > 0.9 * stance.sum()
+    planted = feet[inside]
+    anchor, hip = live_feet[inside], hips[inside]
+    assert np.array_equal(feet[stance][:, 2], live_feet[stance][:, 2])
     rebuilt, held = (planted - hip)[:, :2], (anchor - hip)[:, :2]
     assert np.allclose(np.linalg.norm(rebuilt, axis=1), _reach(params), rtol=0, atol=1e-12)
     cross = rebuilt[:, 0] * held[:, 1] - rebuilt[:, 1] * held[:, 0]

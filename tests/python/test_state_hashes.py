@@ -158,22 +158,22 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "bullet_forage": "a6f4cabe6768d51f1716041e",
-    "bullet_walk": "96a2f395b089be2f028eb936",
-    "mixed": "814c423cd1dcfa0f3c786ffc",
-    "crowd": "3388d88fc39307be4830461f",
-    "forage": "00d3f051ada0db32d10da7fa",
-    "forage_lever": "1329f640839acb0de2429057",
-    "terrain": "3f5c3180eef8ee19fd110d2d",
-    "two_millipedes": "6ac224bf8f8e357c3fc44839",
-    "walk_bdf2": "8f59c2a7cd269ccbdd9357fc",
-    "walk_explicit": "75004dd2a47da2630b1e5a8f",
-    "walk_implicit": "73e9a2434f5bf017b61baaaf",
-    "walk_implicit_bending": "b2c1f5bf369326f1a2fa8c12",
-    "walk_implicit_scalar": "babcca1485171797c7155c11",
-    "walk_lever_midstep": "8cfbe428edeaf6dd379fd93b",
-    "walk_lever": "0cc46ab044a5ef3380581c9c",
-    "wall": "43cd258f4142eda62e68ed01",
+    "bullet_forage": "967dae62dc9a6f8f537860e0",
+    "bullet_walk": "c5182fcd0d8afc6d7c27f918",
+    "mixed": "6f3a546f960f9f36cf272fc9",
+    "crowd": "001b412e9d89f55b186b530a",
+    "forage": "a8d0b0c3f24da82b0f05a89c",
+    "forage_lever": "feff62c3c21f1e3e6f7bcefb",
+    "terrain": "932cc1c1f5928ed93b578eaa",
+    "two_millipedes": "7797167f8891c8253d1bfa6b",
+    "walk_bdf2": "a48bd728b7a5f11fd477966b",
+    "walk_explicit": "1c74b238ca13bc4370b836c7",
+    "walk_implicit": "5ffbc4a7a0a4d7a664ab2028",
+    "walk_implicit_bending": "b039c4fd3163805285df9569",
+    "walk_implicit_scalar": "0cc62f825c797edf29d9180c",
+    "walk_lever_midstep": "3d9c336fc32b33eaeb94adb1",
+    "walk_lever": "f23525672f89ba8fde722e48",
+    "wall": "b18191bcf5680727244ce852",
 }
 
 

@@ -138,6 +138,7 @@ struct MillipedeParams {
   double swing_heading_link =
       1.0;  ///< a swinging section's heading: this far from the anterior's heading (0) to its front link's (1)
   double head_turn_limit = 0.7853981633974483;  ///< the head's largest angle off its neck [rad] (45 degrees)
+  bool turn_clearance = true;  ///< a swinging section turns only as far as its legs keep clear of their neighbours'
   // the fast gears' rules (MODEL.md 3, "Gears"): below gear_rules_from the rules' settings move
   // with the current duty toward these, reached at gear_rules_full
   double gear_rules_from = 0.75;  ///< nominal duty at and above which E, W and the headings are the rules as they are
@@ -153,7 +154,9 @@ struct MillipedeParams {
   double random_turn_max = 1.0471975511965976;  ///< largest random-walk turn [rad] (60 degrees)
   double random_turn_interval = 3.0;  ///< mean time between random-walk turns [s]
   double home_range = 0.5;  ///< the random walk turns home beyond this distance from home [m] (0: never)
-  double turn_radius = 0.1;  ///< the tightest circle the body walks [m]: food inside it is approached wide (0: never)
+  double turn_radius = 0.12;  ///< the tightest circle the body walks [m]: food inside it is approached wide (0: never)
+  double turn_gear = 0.6;  ///< a turning head walks in this gear (nominal duty) or a faster one (0: its own gear)
+  double turn_gear_angle = 0.2;  ///< ... while more than this much of its turn to the objective is left [rad]
   double avoid_turn = 1.0471975511965976;  ///< turn away from a touching antenna [rad] (60 degrees)
   double avoid_hold = 1.0;  ///< avoiding goes on this long after the last touch [s]
   bool follow_walls = false;  ///< avoid_obstacle follows the obstacle (thigmotaxis); false: the paper's turn-away rule
@@ -309,6 +312,14 @@ struct MillipedeParams {
       "Largest angle between the head's heading and its neck (the link from section 1 to the head) "
       "[rad], in [0, pi] (0: no limit): the head does not turn farther off its body. "
       "Default radians(45).");
+    f("turn_clearance", &P::turn_clearance,
+      "Whether a section whose two legs both swing turns only as far as its legs stay out of contact "
+      "with the same side's legs of the sections ahead and behind (or no deeper into a contact they are "
+      "in): its heading turn is cut back (bisection, 8 halvings) to the largest part that keeps them "
+      "clear, so that neighbouring legs' axes never cross once the wave has formed (MODEL.md 4). A "
+      "head bent off its body turns only as far as its legs allow, which slows a turn (the brain "
+      "turns in turn_gear). False: the swinging sections take their headings whatever their legs "
+      "touch. Default True.");
     f("gear_rules_from", &P::gear_rules_from,
       "The nominal duty factor (the current gear: Millipede.set_gear) at and above which rule E, rule "
       "W and the swinging sections' headings are the rules as they are, in [0.2, 0.85]; in faster "
@@ -356,7 +367,20 @@ struct MillipedeParams {
       "only when it lies outside the circle of this radius tangent to the heading on the food's side "
       "(distance >= 2 turn_radius |sin(bearing)|); food inside it, which a turn toward it would only "
       "circle, it approaches wide: straight on until the food is outside (docs/MODEL.md 7). 0: always "
-      "toward the food. Default 0.1 (measured: docs/MODEL.md 4).");
+      "toward the food. Default 0.12 (measured: docs/MODEL.md 4).");
+    f("turn_gear", &P::turn_gear,
+      "The gear a turning head walks in (a nominal duty factor, as Millipede.set_gear takes), 0 (off) "
+      "or in [0.2, 0.85]: while the head has more than turn_gear_angle left to turn to its objective "
+      "(the brain's or set_objective_turn's), the legs walk in this gear, or in the creature's own "
+      "gear if that is faster (a lower duty); then in its own gear again (Millipede.gear, which "
+      "set_gear sets, is not changed). Read from the state at each step: no clock. A faster gear "
+      "swings the head's legs more often, and the head turns only while both its legs swing, so it "
+      "turns sooner (a head bent as far as turn_clearance lets its legs go is the slow part of a "
+      "turn). 0: every turn in the creature's own gear. Default 0.6 (measured: docs/MODEL.md 4).");
+    f("turn_gear_angle", &P::turn_gear_angle,
+      "How much of the head's turn to its objective must be left for the legs to walk in turn_gear "
+      "[rad], "
+      "in [0, pi]. Default 0.2.");
     f("avoid_turn", &P::avoid_turn,
       "Objective turn away from the side whose antenna touches [rad], in (0, pi]. Default radians(60).");
     f("avoid_hold", &P::avoid_hold,

@@ -38,6 +38,55 @@ void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& g
   }
 }
 
+namespace {
+
+// How far section k, its legs both swinging, turns toward `heading` without turning a leg
+// into the same side's leg of section k - 1 or k + 1: a turn that would bring one of its legs
+// into contact with such a neighbour, or deeper into a contact it is in, goes only as far as
+// it can (bisection on the turn, 8 halvings; MillipedeParams::turn_clearance). The heading it
+// may take (the old one: none of the turn).
+double turn_clear_of_legs(const LegModel& legs, const GroundModel& ground, BodyState& body, const LegState& st, int k,
+                          double heading) {
+  const auto i = static_cast<std::size_t>(k);
+  const double old = body.heading[i], turn = wrap(heading - old), contact = 2.0 * legs.radius;
+  Eigen::Vector3d hip_n[2][2], foot_n[2][2];  // the neighbours' legs [side][ahead, behind]
+  const bool has[2] = {k > 0, k + 1 < legs.n};
+  for (int s = 0; s < 2; ++s)
+    for (int d = 0; d < 2; ++d)
+      if (has[d]) leg_segment(legs, body, st, ground, d == 0 ? k - 1 : k + 1, s, hip_n[s][d], foot_n[s][d]);
+  auto gaps = [&](double h, double g[2][2]) {
+    body.heading[i] = h;
+    for (int s = 0; s < 2; ++s) {
+      Eigen::Vector3d hip, foot;
+      leg_segment(legs, body, st, ground, k, s, hip, foot);
+      for (int d = 0; d < 2; ++d) g[s][d] = has[d] ? leg_gap(hip, foot, hip_n[s][d], foot_n[s][d]) : 1e300;
+    }
+    body.heading[i] = old;
+  };
+  double gap0[2][2];
+  gaps(old, gap0);
+  // a leg's axis moves at most (half_width + reach) |turn|: farther from every neighbour than
+  // that and the contact it could make, the whole turn is clear
+  const double moved = (legs.half_width + legs.reach) * std::abs(turn);
+  bool near = false;
+  for (int s = 0; s < 2; ++s)
+    for (int d = 0; d < 2; ++d) near = near || gap0[s][d] - moved < contact;
+  if (!near) return heading;
+  auto fits = [&](double h) {
+    double g[2][2];
+    gaps(h, g);
+    for (int s = 0; s < 2; ++s)
+      for (int d = 0; d < 2; ++d)
+        if (g[s][d] < contact && g[s][d] < gap0[s][d]) return false;  // into a contact, or deeper
+    return true;
+  };
+  if (fits(heading)) return heading;
+  const double t = furthest_clear([&](double f) { return fits(wrap(old + f * turn)) ? 0.0 : 1.0; }, 0.0, 8);
+  return t > 0.0 ? wrap(old + t * turn) : old;
+}
+
+}  // namespace
+
 void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, const ObstacleSet& obstacles,
                    const LegScratch& sc, BodyState& body, const LegState& st) {
   if (!legs.enabled) return;
@@ -76,6 +125,9 @@ void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, c
         heading = wrap(ahead + link * wrap(heading - ahead));
       }
     }
+    if (heading == body.heading[i]) continue;
+    // nor into a neighbour's leg (with rule Y: legs that do not yield may cross anyway)
+    if (legs.turn_clearance && legs.yield) heading = turn_clear_of_legs(legs, ground, body, st, k, heading);
     if (heading == body.heading[i]) continue;
     bool clear = true;
     // no section swings a leg into an obstacle by turning: a turn that would bring a leg

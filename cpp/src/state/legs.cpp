@@ -48,6 +48,9 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.fast_sense_distance_max = 2.0 * p.leg_radius + p.fast_sense_fraction * 2.0 * p.leg_length;
   m.turn_speed = p.turn_speed;
   m.head_limit = p.head_turn_limit;
+  m.turn_clearance = p.turn_clearance;
+  m.turn_duty = p.turn_gear;
+  m.turn_angle = p.turn_gear_angle;
   m.coulomb = p.foot_slip == FootSlip::coulomb;
   m.midstep = p.rule_timing == RuleTiming::midstep;
   return m;

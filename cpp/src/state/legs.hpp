@@ -39,18 +39,14 @@
 // planted foot keeps its heading.
 
 #include <algorithm>
-#include <cstdint>
-#include <vector>
-
-#include <Eigen/Core>
-
-#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "millipede/params.hpp"
+#include "state/body.hpp"
 
 namespace millipede {
 
@@ -76,6 +72,9 @@ struct LegModel {
   double gear_sum = 0.0;  // push_speed + swing_speed of the params: what set_gear holds [rad/s]
   double turn_speed = 0.0;
   double head_limit = 0.0;  // the head's largest angle off its neck [rad] (0: none)
+  bool turn_clearance = false;  // MillipedeParams::turn_clearance: turns keep the legs clear of their neighbours'
+  double turn_duty = 0.0;  // MillipedeParams::turn_gear: the gear of a turning head (0: none)
+  double turn_angle = 0.0;  // MillipedeParams::turn_gear_angle: more turn left than this is turning [rad]
   double heading_link = 1.0;  // a swinging section's heading: from the anterior's (0) to its front link's (1)
   // the fast gears' rules (MillipedeParams::gear_rules_from ...): the settings E and the
   // headings move toward as the duty falls from gear_from to gear_full, and how far they are
@@ -169,13 +168,21 @@ inline constexpr double kMinGear = 0.2, kMaxGear = 0.85;
 // error) into the state: swing = S duty, push = S (1 - duty), S = gear_sum.
 void set_gear(const LegModel& legs, double duty, LegState& state, const char* field);
 
-// The LegModel's leg speeds from the state's gear (before each step's rules), and how far the
-// fast gears' rules apply at its nominal duty (swing / (push + swing)).
-inline void follow_gear(LegModel& legs, const LegState& state) {
+// The LegModel's leg speeds from the state's gear (before each step's rules), or from the
+// turning gear while the head has more than turn_angle left to turn to its objective, if that
+// gear is faster, and how far the fast gears' rules apply at the nominal duty walked
+// (swing / (push + swing)). A function of the state at t: no clock, nothing kept.
+inline void follow_gear(LegModel& legs, const LegState& state, const BodyState& body) {
   legs.push_speed = state.push_speed;
   legs.swing_speed = state.swing_speed;
   const double sum = state.push_speed + state.swing_speed;
-  const double duty = sum > 0.0 ? state.swing_speed / sum : 1.0;
+  double duty = sum > 0.0 ? state.swing_speed / sum : 1.0;
+  if (legs.turn_duty > 0.0 && legs.turn_duty < duty && !body.heading.empty() &&
+      std::abs(std::remainder(state.objective - body.heading[0], 2.0 * M_PI)) > legs.turn_angle) {
+    duty = legs.turn_duty;  // (as set_gear makes it)
+    legs.swing_speed = legs.gear_sum * duty;
+    legs.push_speed = legs.gear_sum * (1.0 - duty);
+  }
   if (!(duty < legs.gear_from)) {
     legs.gear_blend = 0.0;
   } else if (duty <= legs.gear_full) {

@@ -114,7 +114,7 @@ void Stepper::rules(std::size_t k) {
   Millipede::Impl& c = w_.body(k);
   find_near(w_.obstacles, w_.params.dt, c);
   lap(Stage::near);
-  follow_gear(c.legs, c.leg_state);  // the gear now (Millipede::set_gear, a brain's, a blob's)
+  follow_gear(c.legs, c.leg_state, c.state);  // the gear now (set_gear, a brain's, a blob's; a turn's)
   if (!c.theta_at_t.empty()) c.theta_at_t = c.leg_state.theta;  // (Bullet: the angles at t; no allocation)
   coordinate_legs(c.legs, c.state, w_.ground, w_.params.dt, w_.obstacles, c.near_obstacles, c.leg_state,
                   w_.scratch_of(c), c.frames.empty() ? nullptr : &c.frames);
