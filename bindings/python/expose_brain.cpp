@@ -150,9 +150,10 @@ void expose_brain(py::module_& m) {
           py::arg("duty"),
           "Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to "
           "duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = "
-          "the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next "
-          "step and stays until changed; the measured duty runs above the nominal one in the faster gears "
-          "(docs/gait.md). ValueError naming the value outside the range, TypeError if not a number.");
+          "the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. A slower gear acts from "
+          "the next step; a faster one is shifted into at MillipedeParams.gear_shift_rate (Millipede.set_gear). It "
+          "stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). "
+          "ValueError naming the value outside the range, TypeError if not a number.");
   py::class_<CommandMode, std::shared_ptr<CommandMode>>(
       m, "CommandMode",
       "A brain mode that steers by commands handed to it between steps (an agent's actions, a\n"

@@ -168,6 +168,7 @@ double Millipede::gear() const {
   const LegState& l = impl_->leg_state;
   return l.swing_speed / (l.push_speed + l.swing_speed);
 }
+double Millipede::gear_set() const { return impl_->leg_state.gear_set; }
 std::pair<double, double> Millipede::gear_speeds() const {
   return {impl_->leg_state.push_speed, impl_->leg_state.swing_speed};
 }

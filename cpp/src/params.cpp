@@ -122,6 +122,7 @@ void MillipedeParams::validate() const {
   if (!(fast_sense_fraction >= 0.0 && fast_sense_fraction < 1.0)) {
     check::fail("MillipedeParams.fast_sense_fraction", "must be in [0, 1)", check::show(fast_sense_fraction));
   }
+  check::non_negative_at_most("MillipedeParams.gear_shift_rate", gear_shift_rate, 1000.0);
   if (!(fast_heading_link >= 0.0 && fast_heading_link <= 1.0)) {
     check::fail("MillipedeParams.fast_heading_link", "must be in [0, 1]", check::show(fast_heading_link));
   }

@@ -116,6 +116,8 @@ class MillipedeParams:
     """How a section whose two legs both swing turns (MODEL.md 4), in [0, 1]: it takes the heading this fraction of the way from the heading the section ahead has at the start of the stage (0) to the direction of its front link, toward the section ahead (1: aligned with the link). Below 1 a swinging section turns less with the body's lateral sway, which is what holds the fast gears; in a gear faster than gear_rules_from the link moves toward fast_heading_link with the duty (MODEL.md 3, the fast gears' rules). Default 1.0."""
     head_turn_limit: float
     """Largest angle between the head's heading and its neck (the link from section 1 to the head) [rad], in [0, pi] (0: no limit): the head does not turn farther off its body. Default radians(45)."""
+    gear_shift_rate: float
+    """How fast a shift to a faster gear goes [nominal duty per second], in [0, 1000]: after Millipede.set_gear (or BrainControl.set_gear) asks for a lower duty than the one walked, the duty walked falls toward it by at most gear_shift_rate dt a step (the leg speeds follow: Millipede.gear, gear_speeds); a shift to a slower gear is made at once. A wave of many legs reorganises into one of few over the shift instead of breaking (MODEL.md 3, Gears). 0: every shift at once. Default 0.17 (0.79 to 0.28 in 3 s; measured: docs/gait.md)."""
     turn_clearance: bool
     """Whether a section whose two legs both swing turns only as far as its legs stay out of contact with the same side's legs of the sections ahead and behind (or no deeper into a contact they are in): its heading turn is cut back (bisection, 8 halvings) to the largest part that keeps them clear, so that neighbouring legs' axes never cross once the wave has formed (MODEL.md 4). A head bent off its body turns only as far as its legs allow, which slows a turn (the brain turns in turn_gear). False: the swinging sections take their headings whatever their legs touch. Default True."""
     gear_rules_from: float
@@ -208,6 +210,7 @@ class MillipedeParams:
         turn_speed: float = 3.0,
         swing_heading_link: float = 1.0,
         head_turn_limit: float = 0.7853981633974483,
+        gear_shift_rate: float = 0.17,
         turn_clearance: bool = True,
         gear_rules_from: float = 0.75,
         gear_rules_full: float = 0.5,
@@ -415,7 +418,7 @@ class BrainControl:
     def set_backward(self, backward: bool) -> None:
         """Walks backward (True: the legs push forward and swing back, the coordination rules mirrored) or forward (False). It stays so until changed."""
     def set_gear(self, duty: float) -> None:
-        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
+        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. A slower gear acts from the next step; a faster one is shifted into at MillipedeParams.gear_shift_rate (Millipede.set_gear). It stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
 
 class CommandMode:
     """A brain mode that steers by commands handed to it between steps."""
@@ -684,13 +687,16 @@ class Millipede:
     @walking_backward.setter
     def walking_backward(self, backward: bool) -> None: ...
     def set_gear(self, duty: float) -> None:
-        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. It acts from the next step and stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
+        """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. A slower gear acts from the next step; a faster one is shifted into at MillipedeParams.gear_shift_rate (0.17 a second by default: gear falls step by step to it, gear_set is the gear asked for). It stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
     @property
     def gear(self) -> float:
-        """The nominal duty factor of the current gear: swing / (push + swing) of gear_speeds."""
+        """The nominal duty factor walked now: swing / (push + swing) of gear_speeds (during a shift to a faster gear, between the old gear and gear_set)."""
+    @property
+    def gear_set(self) -> float:
+        """The gear set: the nominal duty of the last set_gear (the creature's own until then); gear reaches it at once if it is slower, at gear_shift_rate if faster."""
     @property
     def gear_speeds(self) -> tuple[float, float]:
-        """The leg speeds of the current gear, (push_speed, swing_speed) [rad/s]: the MillipedeParams' until set_gear changes them."""
+        """The leg speeds walked now, (push_speed, swing_speed) [rad/s]: the MillipedeParams' until set_gear changes them."""
     @property
     def placement(self) -> dict[str, Any]:
         """Where and how it was added (a new dict): position (x, y) [m], height [m] or None (resting on the ground), heading [rad], random_legs, brain."""

@@ -31,7 +31,7 @@ episode's seed). The agent steers its head; the legs walk by their own rules.
   ``objective_turn`` (1,) what is left of the objective turn / pi; ``speed`` (1,) the head's
   speed along its heading [body lengths/s, clipped to +-5]; ``stance`` (1,) the fraction of
   feet on the ground; ``backward`` (1,) walking backward (0/1); ``gear`` (1,) the duty factor
-  now; ``home_bearing`` (1,) home's bearing / pi; ``home_distance`` (1,) home's distance [m,
+  walked now (Millipede.gear: a faster gear asked for is shifted into at gear_shift_rate); ``home_bearing`` (1,) home's bearing / pi; ``home_distance`` (1,) home's distance [m,
   clipped to 10] (home: the start, then where it last ate). All from the last control tick
   (WorldParams.control_period, 20 ms).
 - *Reward*: the amount of food eaten during the step (1 per food source by default); with

@@ -29,7 +29,8 @@ up to the next sample, in one call of the pool: bitwise the same, fewer calls.
   added (``World.add_millipede(brain=...)``) and the library has no command to switch it,
   so it is not a control here; steer a brained creature through a :class:`BrainMode` of
   your own, or add it with ``brain=False``.
-- ``"gear"``: the legs' nominal duty factor in [0.2, 0.85] (:meth:`Millipede.set_gear`).
+- ``"gear"``: the legs' nominal duty factor in [0.2, 0.85] (:meth:`Millipede.set_gear`: a
+  faster gear is shifted into at ``gear_shift_rate``).
 - ``"backward"``: bool, walk backward (:attr:`Millipede.walking_backward`).
 
 NaN (or, for ``backward``, a missing key) leaves that value as it is for the tick.
@@ -145,7 +146,7 @@ def step_worlds(worlds, steps: int, threads: int | None = None, python_modes: bo
 class Observation:
     """What a rollout's policy sees at a tick, as arrays over the worlds (each computed when
     first read, from the driven millipede): ``tick`` (int), ``time`` [s] (W,), ``position``
-    head (x, y, z) [m] (W, 3), ``heading`` head heading [rad] (W,), ``gear`` duty (W,),
+    head (x, y, z) [m] (W, 3), ``heading`` head heading [rad] (W,), ``gear`` duty walked (W,),
     ``objective_turn`` what is left of it [rad] (W,), ``walking_backward`` (W,) bool,
     ``brain_mode`` (W,) str; and, from the last control tick's perception (zeros for a
     creature without a brain): ``smells_food`` (W,) bool, ``food_bearing`` [rad] (W,),
@@ -196,7 +197,7 @@ class Trajectory:
     time [s] (W, S); positions [m] (W, S, N, 3); velocities [m/s] (W, S, N, 3); headings
     [rad] (W, S, N); leg_angles [rad] (W, S, N, 2, column 0 = left); leg_stance (W, S, N, 2)
     bool; energies [J] (W, S, 5), columns :data:`ENERGY_FIELDS` (named access:
-    ``energy["kinetic"]``, (W, S)); brain_mode (W, S) str; gear (W, S) duty; controls: the
+    ``energy["kinetic"]``, (W, S)); brain_mode (W, S) str; gear (W, S) duty walked (Millipede.gear); controls: the
     controls applied, each (W, ticks) (NaN: none); states: each world's ``get_state()``
     at the end; every: the sampling interval [steps]; tick: steps per control tick."""
 

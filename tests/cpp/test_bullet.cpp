@@ -236,29 +236,34 @@ TEST_CASE("bullet: a body diverging under it raises and keeps the last finite st
 }
 
 TEST_CASE("bullet: the walking creature's speed converges in dt, near the native one", "[bullet]") {
-  // issue 27, seed 2, speed from 4 s to 10 s (the gait settles by ~4 s; at 2 ms the speed still
-  // beats by +-2 mm/s from one second to the next). Measured (mm/s): Bullet 24.45 at 1 ms, 23.98
-  // at 2 ms (+2.0%; seed 1: 25.27 / 23.81, +6.1%; before issue 27 18.1 / 19.5 at seed 7);
-  // native 22.76 at 2 ms (Bullet +5.4%; seed 1 +6.9%). Bullet drifts 3-6% per halving of dt
+  // issue 27, the mean speed from 4 s to 10 s of seeds 1-3 (the gait settles by ~4 s; at 2 ms
+  // the speed still beats by +-2 mm/s from one second to the next, and one start's speed under
+  // Bullet is 2-10% above native's: seed 2 25.10 against 22.72 mm/s). Measured, seeds 1-3
+  // (mm/s): Bullet 24.85 at 1 ms, 24.61 at 2 ms (+1.0%), native 23.18 at 2 ms (Bullet +6.2%);
+  // the 50-start study (docs/gait.md): Bullet +2.5% at 2 ms. Bullet drifts 3-6% per halving of dt in one start
   // (its rigid velocity motor against friction at its cap), hence the tolerances
   const auto speed = [](Backend b, double dt) {
-    WorldParams wp = world_of(b);
-    wp.dt = dt;
-    wp.seed = 2;
-    World w(wp);
-    Placement at;
-    at.brain = false;
-    at.random_legs = true;
-    Millipede& m = w.add_millipede(MillipedeParams{}, at);
-    w.step(static_cast<int>(std::lround(4.0 / dt)));
-    const Eigen::Vector3d x0 = m.positions().colwise().mean().transpose();
-    w.step(static_cast<int>(std::lround(6.0 / dt)));
-    const Eigen::Vector3d x1 = m.positions().colwise().mean().transpose();
-    return (x1 - x0).head<2>().norm() / 6.0;
+    double sum = 0.0;
+    for (int seed = 1; seed <= 3; ++seed) {
+      WorldParams wp = world_of(b);
+      wp.dt = dt;
+      wp.seed = static_cast<std::uint64_t>(seed);
+      World w(wp);
+      Placement at;
+      at.brain = false;
+      at.random_legs = true;
+      Millipede& m = w.add_millipede(MillipedeParams{}, at);
+      w.step(static_cast<int>(std::lround(4.0 / dt)));
+      const Eigen::Vector3d x0 = m.positions().colwise().mean().transpose();
+      w.step(static_cast<int>(std::lround(6.0 / dt)));
+      const Eigen::Vector3d x1 = m.positions().colwise().mean().transpose();
+      sum += (x1 - x0).head<2>().norm() / 6.0;
+    }
+    return sum / 3.0;
   };
   const double fine = speed(Backend::bullet, 1e-3), coarse = speed(Backend::bullet, 2e-3);
   const double native = speed(Backend::native, 2e-3);
   INFO("Bullet " << fine << " m/s at 1 ms, " << coarse << " at 2 ms; native " << native << " at 2 ms");
   CHECK(std::abs(fine / coarse - 1.0) < 0.08);
-  CHECK(std::abs(coarse / native - 1.0) < 0.10);
+  CHECK(std::abs(coarse / native - 1.0) < 0.08);
 }

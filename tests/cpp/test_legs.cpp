@@ -292,14 +292,17 @@ TEST_CASE("friction_return_batch: bit for bit the returns of friction_return", "
 TEST_CASE("foot_slip coulomb: the pushing stance converges in dt, and its sliding feet are state", "[legs][slip]") {
   // every leg planted from rest, no touch-down or lift-off in the window: the body's speed over
   // 0.1-0.2 s at dt = 4 ms within 1% of dt = 0.5 ms (foot_slip "motor": -4.6% at 4 ms,
-  // docs/benchmarks.md), with most feet sliding
+  // docs/benchmarks.md), with most feet sliding. No brain: a random turn would put the legs in
+  // the turning gear at a control tick, which falls at a different time at each dt
   auto speed = [](double dt, int& sliding) {
     WorldParams wp;
     wp.dt = dt;
     World w(wp);
     MillipedeParams p;
     p.foot_slip = FootSlip::coulomb;
-    Millipede& m = w.add_millipede(p);
+    Placement at;
+    at.brain = false;
+    Millipede& m = w.add_millipede(p, at);
     w.step(static_cast<std::int64_t>(std::llround(0.1 / dt)));
     double x0 = 0.0, x1 = 0.0;
     for (int i = 0; i < m.segments(); ++i) x0 += m.positions_data()[3 * i];

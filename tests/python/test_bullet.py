@@ -162,6 +162,8 @@ def _planted_push_rate(backend, duty=None, seed=5, dt=0.002):
     w.run(2.0)
     if duty is not None:
         m.set_gear(duty)
+        while m.gear > m.gear_set:  # a faster gear is shifted into at gear_shift_rate
+            w.step(10)
         w.run(1.0)
     limit = m.params.leg_swing_limit
     rates = []

@@ -52,14 +52,60 @@ def test_each_flip_alone_gives_its_own_part():
 def test_set_gear_sets_the_speeds_holding_their_sum():
     w = mp.World(mp.WorldParams(seed=0))
     m = w.add_millipede(mp.MillipedeParams(push_speed=1.5, swing_speed=2.5), random_legs=True, brain=False)
-    assert m.gear == pytest.approx(2.5 / 4.0) and m.gear_speeds == (1.5, 2.5)
-    m.set_gear(0.3)
+    assert m.gear == pytest.approx(2.5 / 4.0) and m.gear_speeds == (1.5, 2.5) and m.gear_set == m.gear
+    m.set_gear(0.3)  # faster: shifted into at gear_shift_rate
+    assert m.gear_set == 0.3 and m.gear_speeds == (1.5, 2.5)
+    w.run((2.5 / 4.0 - 0.3) / m.params.gear_shift_rate + 0.01)
     assert m.gear_speeds == pytest.approx((4.0 * 0.7, 4.0 * 0.3))
     assert m.gear == pytest.approx(0.3)
-    m.set_gear(np.float64(0.8))
+    m.set_gear(np.float64(0.8))  # slower: at once
     assert m.gear_speeds == pytest.approx((0.8, 3.2))
     w.step(50)  # walks in the new gear
     assert m.gear == pytest.approx(0.8)
+
+
+def test_a_shift_to_a_faster_gear_goes_at_gear_shift_rate_and_a_slower_one_at_once():
+    w = mp.World(mp.WorldParams(seed=4))
+    m = w.add_millipede(random_legs=True, brain=False)
+    rate, dt, s = m.params.gear_shift_rate, w.params.dt, m.params.push_speed + m.params.swing_speed
+    assert rate == 0.17 and m.gear == m.gear_set == 0.75
+    w.step(100)
+    m.set_gear(0.3)
+    seen = []
+    for _ in range(40):
+        w.step(1)
+        seen.append(m.gear)
+    # the duty walked falls by rate dt a step (the speeds follow, their sum held)
+    expect = 0.75 - rate * dt * np.arange(1, 41)
+    assert np.allclose(seen, expect, rtol=0, atol=1e-12)
+    assert sum(m.gear_speeds) == pytest.approx(s)
+    # the shift is state: a world restored mid-shift walks on as the original, bit for bit
+    state = w.get_state()
+    twin = mp.World(mp.WorldParams(seed=4))
+    tm = twin.add_millipede(random_legs=True, brain=False)
+    twin.set_state(state)
+    assert tm.gear_set == 0.3 and tm.gear == m.gear
+    w.run(3.0)
+    twin.run(3.0)
+    assert m.gear == tm.gear == 0.3 and m.gear_speeds == (s * (1 - 0.3), s * 0.3)
+    np.testing.assert_array_equal(tm.positions, m.positions)
+    m.set_gear(0.8)  # slower: at once
+    assert m.gear == pytest.approx(0.8) and m.gear_set == 0.8
+    m.set_gear(0.5)
+    m.set_gear(0.6)  # a faster gear asked for again before the shift ends: toward the last
+    w.run(2.0)
+    assert m.gear == pytest.approx(0.6)
+    # gear_shift_rate 0: every shift at once, as set_gear was before it
+    qw = mp.World(mp.WorldParams(seed=4))
+    q = qw.add_millipede(mp.MillipedeParams(gear_shift_rate=0.0), brain=False)
+    q.set_gear(0.3)
+    assert q.gear == pytest.approx(0.3) and q.gear_speeds == (s * (1 - 0.3), s * 0.3)
+
+
+@pytest.mark.parametrize("bad", [-0.1, math.nan, math.inf, 1e4])
+def test_gear_shift_rate_is_range_checked(bad):
+    with pytest.raises(ValueError, match="MillipedeParams.gear_shift_rate"):
+        mp.World().add_millipede(mp.MillipedeParams(gear_shift_rate=bad))
 
 
 @pytest.mark.parametrize("bad", [0.19, 0.86, -1.0, math.nan, math.inf])
@@ -107,6 +153,8 @@ def test_a_brain_mode_shifts_gear():
     m.add_brain_mode(mode)
     w.step(20)
     assert m.brain_mode == "sprint"
+    assert m.gear_set == 0.5 and 0.5 < m.gear < 0.75  # shifting into it at gear_shift_rate
+    w.run(2.0)
     assert m.gear == pytest.approx(0.5)
     assert "BrainControl.set_gear: duty" in mode.error and "0.9" in mode.error
 
@@ -196,7 +244,7 @@ def test_spec_and_state_blob_carry_wave_pairing_and_gear():
     assert spec["millipedes"][0]["params"]["pairing"] == "antiphase"
     w2 = mp.World.from_spec(spec)
     assert w2.millipedes[0].params == m.params
-    assert w2.millipedes[0].gear == pytest.approx(0.55)
+    assert w2.millipedes[0].gear_set == 0.55 and w2.millipedes[0].gear == m.gear > 0.55  # mid-shift
     assert w2.get_state() == w.get_state()
     w.step(300)
     w2.step(300)
@@ -259,7 +307,7 @@ def test_scenario_file_carries_wave_pairing_and_gear(tmp_path):
     assert 'wave = "retrograde"' in text and 'pairing = "antiphase"' in text
     back = mp.load_scenario(str(path))
     assert back.millipedes[0].params.wave == "retrograde"
-    assert back.millipedes[0].gear == pytest.approx(0.45)
+    assert back.millipedes[0].gear_set == 0.45 and back.millipedes[0].gear == m.gear  # mid-shift
     assert back.get_state() == w.get_state()
 
 

@@ -145,6 +145,8 @@ struct MillipedeParams {
   double gear_rules_full = 0.5;  ///< nominal duty at and below which they use the fast settings fully
   double fast_sense_fraction = 0.45;  ///< rule E's sense_fraction in the fast gears
   double fast_heading_link = 0.05;  ///< swing_heading_link in the fast gears
+  double gear_shift_rate =
+      0.17;  ///< a shift to a faster gear lowers the duty walked at most this fast [1/s] (0: at once)
   // perception and brain (MODEL.md 6-7)
   double antenna_length = 0.04;  ///< [m]
   double antenna_angle = 0.5235987755982988;  ///< each antenna's angle off the heading [rad] (30 degrees)
@@ -312,6 +314,13 @@ struct MillipedeParams {
       "Largest angle between the head's heading and its neck (the link from section 1 to the head) "
       "[rad], in [0, pi] (0: no limit): the head does not turn farther off its body. "
       "Default radians(45).");
+    f("gear_shift_rate", &P::gear_shift_rate,
+      "How fast a shift to a faster gear goes [nominal duty per second], in [0, 1000]: after "
+      "Millipede.set_gear (or BrainControl.set_gear) asks for a lower duty than the one walked, the "
+      "duty walked falls toward it by at most gear_shift_rate dt a step (the leg speeds follow: "
+      "Millipede.gear, gear_speeds); a shift to a slower gear is made at once. A wave of many legs "
+      "reorganises into one of few over the shift instead of breaking (MODEL.md 3, Gears). 0: every "
+      "shift at once. Default 0.17 (0.79 to 0.28 in 3 s; measured: docs/gait.md).");
     f("turn_clearance", &P::turn_clearance,
       "Whether a section whose two legs both swing turns only as far as its legs stay out of contact "
       "with the same side's legs of the sections ahead and behind (or no deeper into a contact they are "

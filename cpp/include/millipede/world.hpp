@@ -171,14 +171,19 @@ class Millipede {
   /// speeds: swing_speed = S duty, push_speed = S (1 - duty), S = the sum of the
   /// MillipedeParams' push_speed and swing_speed (4 rad/s by default), which it holds
   /// constant (the nominal stepping frequency, within a factor 1.6 over the range, is
-  /// S duty (1 - duty) / (2 leg_swing_limit)). The new speeds act from the next step; the
-  /// measured duty runs above the nominal one in the faster gears (docs/gait.md). A brain sets
-  /// it through BrainControl::set_gear. Throws std::invalid_argument naming the value if
-  /// duty is outside the range or not finite, std::logic_error if the millipede has no legs.
+  /// S duty (1 - duty) / (2 leg_swing_limit)). A slower gear acts from the next step; a
+  /// faster one is shifted into at MillipedeParams::gear_shift_rate (0.17 a second by default:
+  /// gear() falls step by step to it). The measured duty runs above the nominal one in the
+  /// faster gears (docs/gait.md). A brain sets it through BrainControl::set_gear. Throws
+  /// std::invalid_argument naming the value if duty is outside the range or not finite,
+  /// std::logic_error if the millipede has no legs.
   void set_gear(double duty);
-  /// The nominal duty factor now: swing_speed / (push_speed + swing_speed) of the current gear.
+  /// The nominal duty factor walked now: swing_speed / (push_speed + swing_speed) of
+  /// gear_speeds() (during a shift to a faster gear, between the old gear and gear_set()).
   double gear() const;
-  /// The leg speeds of the current gear [rad/s]: (push, swing).
+  /// The gear set: the duty of the last set_gear (the creature's own until then).
+  double gear_set() const;
+  /// The leg speeds walked now [rad/s]: (push, swing).
   std::pair<double, double> gear_speeds() const;
 
   /// Whether it has a brain (Placement::brain).

@@ -12,8 +12,11 @@ void set_gear(const LegModel& legs, double duty, LegState& st, const char* field
   if (!(duty >= kMinGear && duty <= kMaxGear)) {
     check::fail(field, "must be a duty factor in [0.2, 0.85]", check::show(duty));
   }
-  st.swing_speed = legs.gear_sum * duty;
-  st.push_speed = legs.gear_sum * (1.0 - duty);
+  st.gear_set = duty;
+  if (!(legs.shift_rate > 0.0) || !(duty < walked_duty(st))) {
+    st.swing_speed = legs.gear_sum * duty;
+    st.push_speed = legs.gear_sum * (1.0 - duty);
+  }
 }
 
 void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& ground, Rng* rng, LegState& st) {
@@ -21,6 +24,7 @@ void init_legs(const LegModel& legs, const BodyState& body, const GroundModel& g
   st.objective = body.heading.empty() ? 0.0 : body.heading[0];
   st.push_speed = legs.push_speed;
   st.swing_speed = legs.swing_speed;
+  st.gear_set = walked_duty(st);
   if (!legs.enabled) return;
   for (int k = 0; k < legs.n; ++k) {
     for (int s = 0; s < 2; ++s) {

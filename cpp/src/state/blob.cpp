@@ -18,7 +18,7 @@ namespace millipede {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-// 12: MillipedeParams.turn_clearance, turn_gear, turn_gear_angle; 11: MillipedeParams.gear_rules_from, gear_rules_full, fast_sense_fraction, fast_heading_link; 10: MillipedeParams.turn_radius (and follow_walls' default); 9: MillipedeParams.foot_slip and rule_timing; 8: WorldParams.implicit_bending; bdf2's history; the gear,
+// 12: MillipedeParams.turn_clearance, turn_gear, turn_gear_angle, gear_shift_rate; the gear set; 11: MillipedeParams.gear_rules_from, gear_rules_full, fast_sense_fraction, fast_heading_link; 10: MillipedeParams.turn_radius (and follow_walls' default); 9: MillipedeParams.foot_slip and rule_timing; 8: WorldParams.implicit_bending; bdf2's history; the gear,
 // wave, pairing
 constexpr std::uint32_t kFormat = 12;
 constexpr std::uint32_t kByteOrder = 0x01020304;
@@ -92,6 +92,7 @@ void put_part(BlobWriter& w, const LegState& l) {
   w.put(l.backward);
   w.put(l.push_speed);
   w.put(l.swing_speed);
+  w.put(l.gear_set);
 }
 void put_part(BlobWriter& w, const BrainState& b) {
   BrainState::each(b, [&](const auto& v) { w.put(v); });
@@ -124,6 +125,7 @@ void get_part(BlobReader& r, LegState& l, const std::string& at) {
   l.backward = r.get<std::uint8_t>();
   l.push_speed = r.get<double>();
   l.swing_speed = r.get<double>();
+  l.gear_set = r.get<double>();
   for (std::size_t j = 0; j < l.theta.size(); ++j) {
     expect(at, "theta", j, l.theta[j], kFinite, "must be finite");
     expect(at, "stance", j, l.stance[j], kBool, "must be 0 or 1");
@@ -140,6 +142,9 @@ void get_part(BlobReader& r, LegState& l, const std::string& at) {
   auto speed = [](double v) { return v >= 0.0 && std::isfinite(v); };
   expect(at, "push_speed", std::size_t(-1), l.push_speed, speed, "must be finite and >= 0 rad/s");
   expect(at, "swing_speed", std::size_t(-1), l.swing_speed, speed, "must be finite and >= 0 rad/s");
+  expect(
+      at, "gear_set", std::size_t(-1), l.gear_set, [](double v) { return v >= 0.0 && v <= 1.0; },
+      "must be a duty factor in [0, 1]");
 }
 void get_part(BlobReader& r, BrainState& b, const std::string& where) {
   BrainState::each(b, [&](auto& v) { v = r.get<std::decay_t<decltype(v)>>(); });

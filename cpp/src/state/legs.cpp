@@ -51,6 +51,7 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.turn_clearance = p.turn_clearance;
   m.turn_duty = p.turn_gear;
   m.turn_angle = p.turn_gear_angle;
+  m.shift_rate = p.gear_shift_rate;
   m.coulomb = p.foot_slip == FootSlip::coulomb;
   m.midstep = p.rule_timing == RuleTiming::midstep;
   return m;
@@ -68,7 +69,7 @@ void LegState::resize(int n) {
   lift.assign(m, 1.0);
   objective = 0.0;
   backward = 0;
-  push_speed = swing_speed = 0.0;
+  push_speed = swing_speed = gear_set = 0.0;
 }
 void LegScratch::resize(int n) {
   const auto m = static_cast<std::size_t>(2 * n);

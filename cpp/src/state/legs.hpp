@@ -75,6 +75,7 @@ struct LegModel {
   bool turn_clearance = false;  // MillipedeParams::turn_clearance: turns keep the legs clear of their neighbours'
   double turn_duty = 0.0;  // MillipedeParams::turn_gear: the gear of a turning head (0: none)
   double turn_angle = 0.0;  // MillipedeParams::turn_gear_angle: more turn left than this is turning [rad]
+  double shift_rate = 0.0;  // MillipedeParams::gear_shift_rate: how fast the duty walked falls [1/s] (0: at once)
   double heading_link = 1.0;  // a swinging section's heading: from the anterior's (0) to its front link's (1)
   // the fast gears' rules (MillipedeParams::gear_rules_from ...): the settings E and the
   // headings move toward as the duty falls from gear_from to gear_full, and how far they are
@@ -104,7 +105,8 @@ struct LegState {
   std::vector<double> lift;  // a swinging foot's lift, as a fraction of the full lift (1 but under an overhang)
   double objective = 0.0;  // the head's objective heading [rad]
   std::uint8_t backward = 0;  // 1 = walking backward (the cycle and the rules mirrored)
-  double push_speed = 0.0, swing_speed = 0.0;  // the gear now [rad/s] (set_gear; the LegModel follows)
+  double push_speed = 0.0, swing_speed = 0.0;  // the gear walked now [rad/s] (the LegModel follows)
+  double gear_set = 0.0;  // the gear set (set_gear) [nominal duty]: a faster one is shifted into (shift_gear)
 
   void resize(int n);
   // Calls f(vector) for every per-leg array above, in a fixed order (the blob, copies,
@@ -165,8 +167,27 @@ struct LegScratch {
 inline constexpr double kMinGear = 0.2, kMaxGear = 0.85;
 
 // Sets the gear `duty` (checked: in [kMinGear, kMaxGear], finite; `field` names it in the
-// error) into the state: swing = S duty, push = S (1 - duty), S = gear_sum.
+// error) into the state: swing = S duty, push = S (1 - duty), S = gear_sum, at once if it is
+// not faster than the gear walked (or shift_rate is 0), else over the steps to come
+// (shift_gear).
 void set_gear(const LegModel& legs, double duty, LegState& state, const char* field);
+
+// The nominal duty of the gear walked: swing / (push + swing) (1 with no speeds).
+inline double walked_duty(const LegState& state) {
+  const double sum = state.push_speed + state.swing_speed;
+  return sum > 0.0 ? state.swing_speed / sum : 1.0;
+}
+
+// A step of a shift to a faster gear (each step, before the rules): the duty walked falls
+// toward the gear set by at most shift_rate dt, reaching it exactly. No clock: the state's
+// gear walked is what moves.
+inline void shift_gear(const LegModel& legs, double dt, LegState& state) {
+  const double now = walked_duty(state);
+  if (!(state.gear_set < now)) return;
+  const double duty = legs.shift_rate > 0.0 ? std::max(state.gear_set, now - legs.shift_rate * dt) : state.gear_set;
+  state.swing_speed = legs.gear_sum * duty;
+  state.push_speed = legs.gear_sum * (1.0 - duty);
+}
 
 // The LegModel's leg speeds from the state's gear (before each step's rules), or from the
 // turning gear while the head has more than turn_angle left to turn to its objective, if that
@@ -175,8 +196,7 @@ void set_gear(const LegModel& legs, double duty, LegState& state, const char* fi
 inline void follow_gear(LegModel& legs, const LegState& state, const BodyState& body) {
   legs.push_speed = state.push_speed;
   legs.swing_speed = state.swing_speed;
-  const double sum = state.push_speed + state.swing_speed;
-  double duty = sum > 0.0 ? state.swing_speed / sum : 1.0;
+  double duty = walked_duty(state);
   if (legs.turn_duty > 0.0 && legs.turn_duty < duty && !body.heading.empty() &&
       std::abs(std::remainder(state.objective - body.heading[0], 2.0 * M_PI)) > legs.turn_angle) {
     duty = legs.turn_duty;  // (as set_gear makes it)

@@ -114,6 +114,7 @@ void Stepper::rules(std::size_t k) {
   Millipede::Impl& c = w_.body(k);
   find_near(w_.obstacles, w_.params.dt, c);
   lap(Stage::near);
+  if (c.legs.enabled) shift_gear(c.legs, w_.params.dt, c.leg_state);  // a shift to a faster gear
   follow_gear(c.legs, c.leg_state, c.state);  // the gear now (set_gear, a brain's, a blob's; a turn's)
   if (!c.theta_at_t.empty()) c.theta_at_t = c.leg_state.theta;  // (Bullet: the angles at t; no allocation)
   coordinate_legs(c.legs, c.state, w_.ground, w_.params.dt, w_.obstacles, c.near_obstacles, c.leg_state,
