@@ -402,10 +402,11 @@ def test_the_fast_gears_fields_are_range_checked(field, value):
 
 @pytest.mark.slow
 def test_the_default_creature_shifts_to_a_fast_gear_and_back():
-    # measured (benchmarks/gait_study.py --only gearchange, 20 starts): 0.79 -> 0.38 -> 0.79
-    # re-forms within 3 cycles in 15/20 and 17/20 starts (0.79 -> 0.28 -> 0.79 in 5/20 and 14/20:
-    # docs/gait.md); seed 1 re-forms both ways
-    r = gait.gear_change_run(seed=1, gears=((0.79, 10.0), (0.38, 10.0), (0.79, 10.0)))
+    # measured (benchmarks/gait_study.py --only gearchange, 20 starts): 0.79 -> 0.28 -> 0.79
+    # keeps R >= 0.9 into the fast gear in 20/20 (the shift at gear_shift_rate) and re-forms
+    # within 3 cycles back in 19/20; 0.79 -> 0.38 -> 0.79 20/20 both ways (docs/gait.md)
+    r = gait.gear_change_run(seed=1, gears=((0.79, 10.0), (0.28, 10.0), (0.79, 10.0)))
+    assert r["recovery_cycles"][0] == 0.0, r  # R never below 0.9 through the shift
     assert all(c is not None and c <= 3.0 for c in r["recovery_cycles"]), r
     push, fast, back = r["stretches"]
     assert fast["duty"] < 0.5 and push["duty"] > 0.75 and back["duty"] > 0.75
