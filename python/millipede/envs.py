@@ -17,7 +17,8 @@ episode's seed). The agent steers its head; the legs walk by their own rules.
   it. ``forward`` >= 0 walks forward, < 0 backward (the mirrored gait). ``gear`` sets the
   legs' nominal duty factor (:meth:`millipede.Millipede.set_gear`) linearly over its range
   [0.2, 0.85]: duty = 0.525 + 0.325 ``gear`` (-1: 0.2, the fastest gait; 0: 0.525; 1: 0.85,
-  the slowest), from the next physics step on. **Bounds are enforced**: an action outside
+  the slowest), a slower gear from the next physics step on, a faster one shifted into at
+  ``MillipedeParams.gear_shift_rate``. **Bounds are enforced**: an action outside
   the box is a ValueError naming the value and its bounds (values within float32 rounding
   of a bound are taken as the bound); wrap the env in ``gymnasium.wrappers.ClipAction``
   for a policy that overshoots. The brain's mode is not an action: the agent's mode always

@@ -46,7 +46,9 @@ TEST_CASE("planted legs carry the body at its standing height", "[legs]") {
 TEST_CASE("stance legs push the body forward at about push_speed times their reach", "[legs]") {
   World w;
   MillipedeParams p;
-  Millipede& m = w.add_millipede(p);
+  Placement at;
+  at.brain = false;  // (a brain's random turn would put the legs in the turning gear)
+  Millipede& m = w.add_millipede(p, at);
   w.step(steps_of(w, 0.2));
   const double x0 = m.positions()(0, 0);
   w.step(steps_of(w, 0.1));

@@ -35,6 +35,7 @@ struct Rig {
   explicit Rig(int n = 3) {
     p.segments = n;
     legs = LegModel::from_params(p);
+    legs.shift_rate = 0.0;  // set_gear at once: the rules in a gear (the shift: its own test below)
     body.resize(n);
     for (int k = 0; k < n; ++k) body.x[static_cast<std::size_t>(k)] = {-k * p.segment_length, 0.0, p.standing_height};
     sc.resize(n);
@@ -408,6 +409,31 @@ TEST_CASE("the fast gears' rules: the blend follows the gear's duty, and E's dis
       CHECK(q.planted(1, kLeft) == !fires);
     }
   }
+}
+
+TEST_CASE("a shift to a faster gear: the duty walked falls at shift_rate to the gear set", "[rules]") {
+  Rig r;
+  r.legs.shift_rate = 0.17;  // MillipedeParams' default
+  const double sum = r.legs.gear_sum, dt = 2e-3;
+  set_gear(r.legs, 0.3, r.st, "duty");
+  CHECK(r.st.gear_set == 0.3);
+  CHECK(walked_duty(r.st) == 0.75);  // not yet
+  double expect = 0.75;
+  int steps = 0;
+  while (walked_duty(r.st) > 0.3 && steps < 10000) {
+    shift_gear(r.legs, dt, r.st);
+    expect = std::max(0.3, expect - 0.17 * dt);
+    CHECK(walked_duty(r.st) == Approx(expect).margin(1e-12));
+    CHECK(r.st.push_speed + r.st.swing_speed == Approx(sum));
+    ++steps;
+  }
+  CHECK(steps == static_cast<int>(std::ceil((0.75 - 0.3) / (0.17 * dt) - 1e-9)));
+  CHECK(r.st.swing_speed == sum * 0.3);  // exactly the gear set
+  shift_gear(r.legs, dt, r.st);  // nothing left to shift
+  CHECK(r.st.swing_speed == sum * 0.3);
+  set_gear(r.legs, 0.8, r.st, "duty");  // slower: at once
+  CHECK(r.st.swing_speed == sum * 0.8);
+  CHECK(r.st.push_speed == sum * (1.0 - 0.8));
 }
 
 TEST_CASE("the turning gear: a head with more than turn_gear_angle left to turn walks in turn_gear", "[rules]") {

@@ -92,9 +92,15 @@ TEST_CASE("wave, pairing, the new rule numbers and the gear are checked", "[vali
   Millipede& m = w.add_millipede(MillipedeParams{});
   CHECK_THROWS_WITH(m.set_gear(0.9), Contains("set_gear") && Contains("0.9"));
   CHECK_THROWS_WITH(m.set_gear(kNaN), Contains("set_gear") && Contains("nan"));
-  m.set_gear(0.3);
+  m.set_gear(0.3);  // faster: shifted into at gear_shift_rate
+  CHECK(m.gear_set() == 0.3);
+  CHECK(m.gear() == Approx(0.75));
+  w.step(1);
+  CHECK(m.gear() == Approx(0.75 - 0.17 * w.params().dt));
+  w.step(2000);
   CHECK(m.gear() == Approx(0.3));
   CHECK(m.gear_speeds().first == Approx(2.8));
+  check_bad_millipede([](auto& p) { p.gear_shift_rate = -1.0; }, "MillipedeParams.gear_shift_rate", "-1");
 }
 
 TEST_CASE("bad placements, positions and step counts are refused", "[validation]") {

@@ -207,12 +207,16 @@ def test_actions_outside_the_bounds_are_refused(action, index):
 def test_the_gear_is_in_the_action():
     env = envs.Forage()
     env.reset(seed=0)
-    env.step([0.0, 1.0, -1.0])
-    assert env.world.millipedes[0].gear == pytest.approx(0.2)
-    env.step(np.float32([0.0, 1.0, 1.0]))
-    assert env.world.millipedes[0].gear == pytest.approx(0.85)
+    m = env.world.millipedes[0]
+    env.step([0.0, 1.0, -1.0])  # the fastest gear: shifted into at gear_shift_rate
+    assert m.gear_set == pytest.approx(0.2) and 0.2 < m.gear < 0.75
+    env.step(np.float32([0.0, 1.0, 1.0]))  # the slowest: at once
+    assert m.gear_set == pytest.approx(0.85) and m.gear == pytest.approx(0.85)
     env.step([0.0, 1.0, 0.0])
-    assert env.world.millipedes[0].gear == pytest.approx(0.525)
+    assert m.gear_set == pytest.approx(0.525)
+    for _ in range(100):
+        env.step([0.0, 1.0, 0.0])
+    assert m.gear == pytest.approx(0.525)
 
 
 def test_info_has_the_same_keys_at_reset_and_step():

@@ -83,8 +83,10 @@ def test_a_batched_policy_is_called_once_per_tick_and_is_bitwise_each_world_alon
 def test_gear_and_backward_take_effect():
     worlds = forage_worlds(2)
     r = mp.rollout(worlds, controls={"gear": np.array([[0.3], [0.8]])}, steps=20)
-    assert r.gear[:, -1].tolist() == pytest.approx([0.3, 0.8])
-    assert worlds[0].millipedes[0].gear == pytest.approx(0.3)
+    # the slower gear at once, the faster one shifted into at gear_shift_rate (0.17 a second)
+    assert r.gear[1, -1] == pytest.approx(0.8)
+    assert r.gear[0, -1] == pytest.approx(0.75 - 0.17 * 20 * worlds[0].params.dt)
+    assert worlds[0].millipedes[0].gear_set == pytest.approx(0.3)
 
 
 def test_named_energies_and_shapes():
