@@ -11,8 +11,9 @@ Every run: one default millipede, brain off, random legs drawn from the world's 
 4 s (millipede.analysis: speed of the body's centre, duty factor, stepping frequency; swing =
 (1 - duty) / frequency; R of each side over the last 8 cycles). "cap" is
 Profile.motor_capped over steps x legs (Bullet; 0 under native). "gears": set_gear(duty) at
-the start, figures after 4 s, the planted push rate (median over planted legs off their rear
-limit, 0.5 s) against the commanded one; "coherent": R >= 0.9 on both sides. `--jobs`: the
+the start, the run (and its 4 s to settle) counted from the end of the shift into it
+(MillipedeParams.gear_shift_rate), the planted push rate (median over planted legs off their
+rear limit, 0.5 s, 3 s after the shift) against the commanded one; "coherent": R >= 0.9 on both sides. `--jobs`: the
 gear runs on that many processes. Prints markdown; nothing here passes or fails.
 """
 
@@ -45,13 +46,16 @@ def walk_figures(backend, integrator, dt, seed, seconds=20.0, settle=4.0, duty=N
     m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
     if duty is not None:
         m.set_gear(duty)
-    rec = w.add_recorder(0, every=max(1, round(0.01 / dt)), seconds=seconds)
+        while m.gear > m.gear_set:  # a faster gear: the run counts from the end of the shift
+            w.step(1)
+    start = w.time
+    rec = w.add_recorder(0, every=max(1, round(0.01 / dt)), seconds=seconds + 1.0)
     w.profiling = True
     t0 = time.perf_counter()
     w.run(seconds)
     wall = time.perf_counter() - t0
     p = w.profile
-    h = gait._slice(gait.history_of(rec, m.params.segment_length), settle, seconds + 1.0)
+    h = gait._slice(gait.history_of(rec, m.params.segment_length), start + settle, start + seconds + 1.0)
     s = analysis.summary(h)
     freq, dfac = s["frequency_hz"] or math.nan, s["duty_factor"] or math.nan
     return {
@@ -77,6 +81,8 @@ def push_rate(backend, dt, seed, duty=None, settle=3.0, window=0.5):
     m = w.add_millipede(mp.MillipedeParams(), random_legs=True, brain=False)
     if duty is not None:
         m.set_gear(duty)
+        while m.gear > m.gear_set:  # 3 s after the end of the shift
+            w.step(1)
     w.run(settle)
     limit = m.params.leg_swing_limit
     rates = []
