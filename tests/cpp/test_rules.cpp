@@ -88,6 +88,15 @@ double angle_for_gap(Rig& r, int k, int k_moving, int s, bool planted, double lo
   return th;
 }
 
+// Whether rule E lifts leg (1, left), planted with section 1's legs at -theta_max / 2, when
+// its posterior neighbour (2, left), swinging, is `gap` from it.
+bool early_lift_at(Rig& r, double gap) {
+  for (int side = 0; side < 2; ++side) r.set(1, side, -0.5 * r.legs.theta_max, true);
+  angle_for_gap(r, 1, 2, kLeft, false, -r.legs.theta_max, r.legs.theta_max, gap);
+  r.decide();
+  return !r.planted(1, kLeft);
+}
+
 // Sections 1 and 2 with both legs planted at their rear limit (parallel pairs, 9.4 mm
 // apart: out of E's range, and no contact), but leg (2, s) if !posterior_planted.
 void at_rear(Rig& r, int s, bool posterior_planted) {
@@ -367,11 +376,8 @@ TEST_CASE("rule E with sense_fraction: the fraction of the side-by-side gap, not
       Rig r;
       r.legs.sense_fraction = fraction;
       r.legs.sense_distance_max = 2.0 * r.legs.radius + fraction * 2.0 * r.p.leg_length;
-      for (int side = 0; side < 2; ++side) r.set(1, side, -0.5 * r.legs.theta_max, true);
-      angle_for_gap(r, 1, 2, kLeft, false, -r.legs.theta_max, r.legs.theta_max, gap);
-      r.decide();
       const bool fires = fraction == 0.0 ? gap < r.legs.sense_distance : gap < 0.0052;
-      CHECK(r.planted(1, kLeft) == !fires);
+      CHECK(early_lift_at(r, gap) == fires);
     }
   }
 }
@@ -402,11 +408,8 @@ TEST_CASE("the fast gears' rules: the blend follows the gear's duty, and E's dis
       Rig q;
       set_gear(q.legs, duty, q.st, "duty");
       follow_gear(q.legs, q.st, q.body);
-      for (int side = 0; side < 2; ++side) q.set(1, side, -0.5 * q.legs.theta_max, true);
-      angle_for_gap(q, 1, 2, kLeft, false, -q.legs.theta_max, q.legs.theta_max, gap);
-      q.decide();
       const bool fires = duty == 0.75 ? gap < q.legs.sense_distance : gap < 0.0045;
-      CHECK(q.planted(1, kLeft) == !fires);
+      CHECK(early_lift_at(q, gap) == fires);
     }
   }
 }
