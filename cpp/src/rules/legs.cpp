@@ -49,23 +49,46 @@ namespace {
 // into contact with such a neighbour, or deeper into a contact it is in, goes only as far as
 // it can (bisection on the turn, 8 halvings; MillipedeParams::turn_clearance). The heading it
 // may take (the old one: none of the turn).
-double turn_clear_of_legs(const LegModel& legs, const GroundModel& ground, BodyState& body, const LegState& st, int k,
-                          double heading) {
-  const auto i = static_cast<std::size_t>(k);
-  const double old = body.heading[i], turn = wrap(heading - old), contact = 2.0 * legs.radius;
-  Eigen::Vector3d hip_n[2][2], foot_n[2][2];  // the neighbours' legs [side][ahead, behind]
-  const bool has[2] = {k > 0, k + 1 < legs.n};
-  for (int s = 0; s < 2; ++s)
-    for (int d = 0; d < 2; ++d)
-      if (has[d]) leg_segment(legs, body, st, ground, d == 0 ? k - 1 : k + 1, s, hip_n[s][d], foot_n[s][d]);
-  auto gaps = [&](double h, double g[2][2]) {
-    body.heading[i] = h;
-    for (int s = 0; s < 2; ++s) {
-      Eigen::Vector3d hip, foot;
-      leg_segment(legs, body, st, ground, k, s, hip, foot);
-      for (int d = 0; d < 2; ++d) g[s][d] = has[d] ? leg_gap(hip, foot, hip_n[s][d], foot_n[s][d]) : 1e300;
+// The ground-plane segments hip -> foot of section k's two legs with the section at heading
+// psi (what leg_gap reads: the same x and y as leg_segment gives, bit for bit, without the
+// foot's height; the heading's sine and cosine once for both legs).
+void section_legs_xy(const LegModel& legs, const BodyState& body, const LegState& st, int k, double psi,
+                     Eigen::Vector3d hip[2], Eigen::Vector3d foot[2]) {
+  double sp, cp;
+  fastmath::sincos(psi, sp, cp);
+  const Eigen::Vector3d left(-sp, cp, 0.0), fwd(cp, sp, 0.0);
+  for (int s = 0; s < 2; ++s) {
+    const std::size_t j = leg(k, s);
+    hip[s] = body.x[static_cast<std::size_t>(k)] + (kSigma[s] * legs.half_width) * left;
+    if (st.stance[j]) {
+      foot[s] = st.anchor[j];
+    } else {
+      double sin_t, cos_t;
+      fastmath::sincos(st.theta[j], sin_t, cos_t);
+      foot[s] = hip[s] + legs.reach * (cos_t * kSigma[s] * left + sin_t * fwd);
     }
-    body.heading[i] = old;
+  }
+}
+
+// How far section k, its legs both swinging, turns toward `heading` without turning a leg
+// into the same side's leg of section k - 1 or k + 1: a turn that would bring one of its legs
+// into contact with such a neighbour, or deeper into a contact it is in, goes only as far as
+// it can (bisection on the turn, 8 halvings; MillipedeParams::turn_clearance). The heading it
+// may take (the old one: none of the turn).
+double turn_clear_of_legs(const LegModel& legs, const BodyState& body, const LegState& st, int k, double heading) {
+  const double old = body.heading[static_cast<std::size_t>(k)], turn = wrap(heading - old);
+  const double contact = 2.0 * legs.radius;
+  Eigen::Vector3d hip_n[2][2], foot_n[2][2];  // the neighbours' legs [ahead, behind][side]
+  const bool has[2] = {k > 0, k + 1 < legs.n};
+  for (int d = 0; d < 2; ++d) {
+    const int kn = d == 0 ? k - 1 : k + 1;
+    if (has[d]) section_legs_xy(legs, body, st, kn, body.heading[static_cast<std::size_t>(kn)], hip_n[d], foot_n[d]);
+  }
+  auto gaps = [&](double h, double g[2][2]) {
+    Eigen::Vector3d hip[2], foot[2];
+    section_legs_xy(legs, body, st, k, h, hip, foot);
+    for (int s = 0; s < 2; ++s)
+      for (int d = 0; d < 2; ++d) g[s][d] = has[d] ? leg_gap(hip[s], foot[s], hip_n[d][s], foot_n[d][s]) : 1e300;
   };
   double gap0[2][2];
   gaps(old, gap0);
@@ -131,7 +154,7 @@ void turn_sections(const LegModel& legs, double dt, const GroundModel& ground, c
     }
     if (heading == body.heading[i]) continue;
     // nor into a neighbour's leg (with rule Y: legs that do not yield may cross anyway)
-    if (legs.turn_clearance && legs.yield) heading = turn_clear_of_legs(legs, ground, body, st, k, heading);
+    if (legs.turn_clearance && legs.yield) heading = turn_clear_of_legs(legs, body, st, k, heading);
     if (heading == body.heading[i]) continue;
     bool clear = true;
     // no section swings a leg into an obstacle by turning: a turn that would bring a leg
