@@ -194,7 +194,8 @@ void millipede_brain(MillipedeClass& cls) {
           "range, TypeError if not a number.")
       .def_property_readonly("gear", &Millipede::gear,
                              "The nominal duty factor walked now: swing / (push + swing) of gear_speeds (during a "
-                             "shift to a faster gear, between the old gear and gear_set).")
+                             "shift to a faster gear, between the old gear and gear_set). A turning head's legs "
+                             "walk in MillipedeParams.turn_gear instead while it is faster, which this does not show.")
       .def_property_readonly("gear_set", &Millipede::gear_set,
                              "The gear set: the nominal duty of the last set_gear (the creature's own until then); "
                              "gear reaches it at once if it is slower, at gear_shift_rate if faster.")

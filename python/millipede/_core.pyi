@@ -690,7 +690,7 @@ class Millipede:
         """Shifts gear while walking: sets the legs' nominal duty factor (the fraction of a cycle a leg is planted) to duty, in [0.2, 0.85], through the leg speeds: swing_speed = S duty, push_speed = S (1 - duty) [rad/s], S = the MillipedeParams' push_speed + swing_speed (4 rad/s by default), held constant. A slower gear acts from the next step; a faster one is shifted into at MillipedeParams.gear_shift_rate (0.17 a second by default: gear falls step by step to it, gear_set is the gear asked for). It stays until changed; the measured duty runs above the nominal one in the faster gears (docs/gait.md). ValueError naming the value outside the range, TypeError if not a number."""
     @property
     def gear(self) -> float:
-        """The nominal duty factor walked now: swing / (push + swing) of gear_speeds (during a shift to a faster gear, between the old gear and gear_set)."""
+        """The nominal duty factor walked now: swing / (push + swing) of gear_speeds (during a shift to a faster gear, between the old gear and gear_set). A turning head's legs walk in MillipedeParams.turn_gear instead while it is faster, which this does not show."""
     @property
     def gear_set(self) -> float:
         """The gear set: the nominal duty of the last set_gear (the creature's own until then); gear reaches it at once if it is slower, at gear_shift_rate if faster."""

@@ -179,7 +179,9 @@ class Millipede {
   /// std::logic_error if the millipede has no legs.
   void set_gear(double duty);
   /// The nominal duty factor walked now: swing_speed / (push_speed + swing_speed) of
-  /// gear_speeds() (during a shift to a faster gear, between the old gear and gear_set()).
+  /// gear_speeds() (during a shift to a faster gear, between the old gear and gear_set()). A
+  /// turning head's legs walk in MillipedeParams::turn_gear instead while it is faster, which
+  /// this does not show.
   double gear() const;
   /// The gear set: the duty of the last set_gear (the creature's own until then).
   double gear_set() const;
