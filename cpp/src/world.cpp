@@ -1,6 +1,7 @@
 // The public API of a world: World (millipede/world.hpp).
 #include "millipede/world.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -58,6 +59,17 @@ const Millipede& World::millipede(int index) const {
 }
 
 namespace {
+
+// A body's lists of the obstacles near it and near its antennas (their capacity is what a
+// step may fill without allocating): room for as many pieces as the world has, up to 256
+// and 64; a world without obstacles reserves none (each grows as obstacles are added).
+void reserve_near_lists(Millipede::Impl& c, int pieces) {
+  const auto near = static_cast<std::size_t>(std::min(pieces, 256));
+  const auto antenna = static_cast<std::size_t>(std::min(pieces, 64));
+  if (c.near_obstacles.capacity() < near) c.near_obstacles.reserve(near);
+  if (c.near_cache.capacity() < near) c.near_cache.reserve(near);
+  if (c.antenna_near.capacity() < antenna) c.antenna_near.reserve(antenna);
+}
 
 // The largest body the Bullet backend takes: sections [20000: added in ~25 s, a step ~1 s].
 constexpr int kMaxBulletSegments = 20000;
@@ -140,8 +152,7 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   const int n = params.segments;
   c->state.resize(n);
   c->legs = LegModel::from_params(params);
-  c->near_obstacles.reserve(256);
-  c->near_cache.reserve(256);
+  reserve_near_lists(*c, impl_->obstacles.pieces());
   if (impl_->params.backend == Backend::native && impl_->params.integrator == Integrator::bdf2) c->history.resize(n);
   // the head at (x, y), the body trailing straight behind it along the heading; standing
   // on its legs, or lying on the ground without them
@@ -172,7 +183,6 @@ Millipede& World::add_millipede(const MillipedeParams& params, const Placement& 
   c->brain_state.check_time = time();
   c->brain_state.check_at[0] = c->brain_state.home[0];
   c->brain_state.check_at[1] = c->brain_state.home[1];
-  c->antenna_near.reserve(64);
   Impl& w = *impl_;
   const std::size_t bodies = w.creatures.size() + 1;
   w.others.reserve(bodies);
@@ -386,6 +396,7 @@ int World::add_obstacle(const Shape& shape) {
   UseGuard guard(impl_->user, "World.add_obstacle");
   const int id = impl_->obstacles.add(shape);
   if (impl_->mechanics) impl_->mechanics->add_obstacle(impl_->obstacles.shape(id));
+  for (auto& c : impl_->creatures) reserve_near_lists(c->internal(), impl_->obstacles.pieces());
   return id;
 }
 int World::obstacle_count() const { return impl_->obstacles.size(); }

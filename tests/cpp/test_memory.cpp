@@ -53,6 +53,30 @@ TEST_CASE("World::memory: a step changes it not, nor does asking allocate", "[me
   CHECK(after.scratch == again.scratch);
 }
 
+TEST_CASE("World::memory: the lists of near obstacles come with the obstacles", "[memory]") {
+  World w = walkers(20, 2);
+  const Memory open = w.memory();
+  Box box;
+  box.center = Eigen::Vector3d(0.3, 0.2, 0.02);
+  box.half_extents = Eigen::Vector3d(0.025, 0.025, 0.02);
+  w.add_obstacle(box);
+  const Memory one = w.memory();
+  // each body: room for one piece near its legs (two lists of ints) and its antennas
+  CHECK(one.lists - open.lists == 2 * 3 * static_cast<std::int64_t>(sizeof(int)));
+  for (int k = 0; k < 300; ++k) {
+    box.center.x() += 0.01;
+    w.add_obstacle(box);
+  }
+  const Memory many = w.memory();
+  CHECK(many.lists - open.lists == 2 * (256 + 256 + 64) * static_cast<std::int64_t>(sizeof(int)));
+  // a body added later gets the same room; stepping among them allocates nothing
+  w.add_millipede(MillipedeParams{});
+  w.step(5);
+  const std::int64_t allocations = test_alloc::count();
+  w.step(100);
+  CHECK(test_alloc::count() == allocations);
+}
+
 #if defined(MILLIPEDE_HAS_BULLET)
 TEST_CASE("World::memory: under Bullet each body keeps its legs' scratch", "[memory][bullet]") {
   const Memory one = walkers(30, 1, Backend::bullet).memory(), two = walkers(30, 2, Backend::bullet).memory();

@@ -260,8 +260,8 @@ bool NativeMechanics::solve(const BodyIn& in, BodyOut& out) {
     const double sign = on ? 1.0 : -1.0;
     s.active = on;
     loads_.f[i] += sign * s.f;
-    loads_.K[i] += sign * s.K;
-    loads_.C[i] += sign * s.C;
+    loads_.K[i] += sign * s.K();
+    loads_.C[i] += sign * s.C();
     if (on) loads_.has[i] = 1;  // (a withheld contact may be the node's first Jacobian)
   };
   bool unchecked = speculating && solved;

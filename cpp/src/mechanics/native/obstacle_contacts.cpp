@@ -42,9 +42,8 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
         if (depth - dt * vn_free <= 0.0) {
           // withheld on the prediction: kept, to act after all if the node ends in contact
           if (room(speculative) && depth >= model.radius - reach) {
-            const Eigen::Matrix3d P = n * n.transpose();
-            speculative->push_back({k, id, depth, n, fn * n, contact.stiffness * P, contact.damping * P, model.radius,
-                                    x, x, false, false, false});
+            speculative->push_back({n, fn * n, x, x, contact.stiffness, contact.damping, 0.0, model.radius, k, id,
+                                    false, false, false, false});
           }
           return;
         }
@@ -55,9 +54,10 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
       Eigen::Matrix3d C = contact.damping * P;
       loads.f[i] += fn * n;
       Eigen::Vector3d f = fn * n;  // (what it adds, for a speculative contact's record)
+      double ct = 0.0;
       if (contact.friction > 0.0) {
         const Eigen::Vector3d vt = v - vn * n;
-        double ct = contact.friction * normal / std::max(vt.norm(), contact.slip_speed);
+        ct = contact.friction * normal / std::max(vt.norm(), contact.slip_speed);
         if (is_explicit) ct = std::min(ct, model.mass[i] / dt);
         loads.f[i] -= ct * vt;
         f -= ct * vt;
@@ -65,7 +65,8 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
       }
       loads.add_jacobian(k, K, C);
       if (room(speculative) && depth < 0.0)
-        speculative->push_back({k, id, depth, n, f, K, C, model.radius, x, x, false, false, true});
+        speculative->push_back({n, f, x, x, contact.stiffness, contact.damping, ct, model.radius, k, id, false, false,
+                                true, contact.friction > 0.0});
       touched = touched || depth > 0.0;
     };
     for (std::size_t c = 0; c < count;) {
@@ -107,6 +108,21 @@ bool add_obstacle_contacts(const ObstacleSet& obstacles, const std::vector<int>&
     }
   }
   return touched;
+}
+
+// (the expressions of add_obstacle_contacts and add_leg_obstacle_contact, as they are there)
+Eigen::Matrix3d SpeculativeContact::K() const {
+  if (leg) return stiffness * (n * n.transpose());
+  const Eigen::Matrix3d P = n * n.transpose();
+  return stiffness * P;
+}
+
+Eigen::Matrix3d SpeculativeContact::C() const {
+  if (leg) return damping * (n * n.transpose());
+  const Eigen::Matrix3d P = n * n.transpose();
+  Eigen::Matrix3d c = damping * P;
+  if (tangential) c += friction * (Eigen::Matrix3d::Identity() - P);
+  return c;
 }
 
 double speculative_depth(const ObstacleSet& obstacles, const SpeculativeContact& s, const Eigen::Vector3d& dx) {
@@ -170,7 +186,8 @@ bool add_leg_obstacle_contact(const ObstacleSet& obstacles, const int* candidate
     // kept for the check after the solve: one that acts from outside the obstacle, or one
     // within reach that the prediction withholds (the node's free flight taking the leg out)
     if (room(speculative) && (acts ? depth < 0.0 : depth >= r - reach))
-      speculative->push_back({node, piece, depth, n, fn * n, K, C, r, hip, foot, true, foot_moves, acts});
+      speculative->push_back({n, fn * n, hip, foot, contact.stiffness, contact.damping, 0.0, r, node, piece, true,
+                              foot_moves, acts, false});
     if (!acts) continue;
     loads.f[i] += fn * n;
     loads.add_jacobian(node, K, C);

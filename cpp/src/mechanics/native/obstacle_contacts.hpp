@@ -27,19 +27,25 @@ namespace millipede {
 // once (reserve): an entry past the capacity is not kept (its contact stays as the
 // prediction decided).
 struct SpeculativeContact {
-  int node;
-  int obstacle;       // the piece (a mesh: the triangle) it was found with
-  double depth;       // at the start of the step [m] (< 0: outside)
   Eigen::Vector3d n;  // outward normal
   Eigen::Vector3d f;  // what it added to loads.f[node] [N]
-  Eigen::Matrix3d K;  // and to the node's Jacobian blocks
-  Eigen::Matrix3d C;
-  double radius;      // of the node's sphere or the leg's capsule [m]
   Eigen::Vector3d a;  // the node at the start of the step, or the leg's hip [m]
   Eigen::Vector3d b;  // the leg's foot at the end of the step (as the contact saw it) [m]
+  // what it added to the node's Jacobian blocks, as coefficients (K(), C(): the blocks
+  // rebuilt by the very expressions that made them, so bit for bit the same)
+  double stiffness;   // K = stiffness n n^T [N/m]
+  double damping;     // C = damping n n^T ...
+  double friction;    // ... + friction (I - n n^T) if tangential [N s/m]
+  double radius;      // of the node's sphere or the leg's capsule [m]
+  int node;
+  int obstacle;       // the piece (a mesh: the triangle) it was found with
   bool leg;
   bool foot_moves;    // a swinging leg: the foot moves with its node (a planted one stays)
   bool active;        // in the loads (the prediction's choice at first)
+  bool tangential;    // C has the friction term
+
+  Eigen::Matrix3d K() const;
+  Eigen::Matrix3d C() const;
 };
 using SpeculativeContacts = std::vector<SpeculativeContact>;
 
