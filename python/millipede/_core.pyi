@@ -104,6 +104,8 @@ class MillipedeParams:
     """Rule P, in_phase, in (0, 1] [cycle]: a leg at its rear limit lifts off only if its partner is at its rear limit too or swinging and at most pair_window through its cycle (its progress read from its state and angle at the gear's speeds). 0.6 (default) takes any swing of a gear whose duty is 0.4 or more, as the rule always did. Default 0.6."""
     antiphase_window: float
     """Rule P, antiphase, in (0, 0.5) [cycle]: a leg at its rear limit lifts off only if its partner is at least 1/2 + antiphase_window through its cycle (its progress read as for pair_window), so that each leg waits for the other and their offset settles at half a cycle; of two legs both waiting at their rear limits the one that has waited longer goes, the left one if equal. Default 0.05."""
+    pair_lift: bool
+    """Rule P, in_phase with the direct wave, in the slow gears (a nominal duty at or above gear_rules_from): a leg that lifts off while its partner stays planted (mostly early, by rule E: its posterior neighbour closing in) takes the partner with it, unless the partner is at its front limit, so that the pair lifts in the same step. False: each leg lifts on its own side's rules, the partner at its rear limit or on its own E a few steps later; the pairs' lift-offs then settle with one side ~10 ms ahead, and the body walks up to ~1.3 degrees crabwise, 0.4-0.7 body widths off the head's path walking straight (MODEL.md 3). Default True."""
     wave: str
     """Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a touching pair yields by lifting, the tail's legs pace) or 'retrograde' (head to tail, centipedes: the posterior leg yields by touching down, the head's legs pace). Default 'direct'."""
     pairing: str
@@ -204,6 +206,7 @@ class MillipedeParams:
         wait_timeout: float = 1.0,
         pair_window: float = 0.6,
         antiphase_window: float = 0.05,
+        pair_lift: bool = True,
         wave: str = "direct",
         pairing: str = "in_phase",
         rule_timing: str = "start",

@@ -277,6 +277,37 @@ TEST_CASE("rule P: a leg at its rear limit lifts off only when its partner is at
   }
 }
 
+TEST_CASE("rule P, pair_lift: a leg lifting off early takes its planted partner along (slow gears)", "[rules]") {
+  const double target = 0.004;  // within E's sense distance
+  for (int s = 0; s < 2; ++s) {
+    INFO("side " << s);
+    const int other = 1 - s;
+    // leg (1, s) lifts by E (its posterior neighbour swinging 4 mm away); its partner (1,
+    // other) is planted mid-stroke, its own posterior neighbour planted (no E of its own)
+    auto run = [&](auto&& configure, double partner_theta) {
+      Rig r;
+      configure(r);
+      r.set(1, other, partner_theta, true);
+      angle_for_gap(r, 1, 2, s, false, 0.0, r.legs.theta_max, target);
+      r.decide();
+      REQUIRE(!r.planted(1, s));
+      return r.planted(1, other);
+    };
+    CHECK_FALSE(run([](Rig&) {}, 0.0));                                 // the pair lifts together
+    CHECK(run([](Rig& r) { r.legs.pair_lift = false; }, 0.0));         // the partner stays
+    CHECK(run([](Rig& r) { r.legs.pair = false; }, 0.0));              // rule P off
+    CHECK(run([](Rig&) {}, Rig().legs.theta_max));                      // at its front limit: stays
+    CHECK(run(
+        [](Rig& r) {
+          set_gear(r.legs, 0.6, r.st, "gear");
+          follow_gear(r.legs, r.st, r.body);
+          REQUIRE(r.legs.gear_blend > 0.0);
+        },
+        0.0));  // a fast gear: each leg on its own
+    CHECK(run([](Rig& r) { r.legs.antiphase = true; }, 0.0));          // antiphase pairs do not
+  }
+}
+
 TEST_CASE("rule Y: a move into contact makes the anterior planted leg lift off and stalls the swinging one",
           "[rules]") {
   for (int s = 0; s < 2; ++s) {

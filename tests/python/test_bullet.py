@@ -148,9 +148,9 @@ def test_a_forager_under_bullet_meets_obstacles_and_keeps_its_body_out():
 def test_a_forager_under_bullet_keeps_its_legs_out():
     """A forager among obstacles: its legs' axes stay out of them. Under Bullet a swinging leg
     held at its rear limit goes 4-5 mm into an obstacle (20 s of scenes.forage, seeds 4-15:
-    3.9-4.7 mm in seeds 5, 6, 7, 10 and 13, the rest out). A known gap of the Bullet backend
+    4.2 and 4.3 mm in seeds 13 and 11, the rest out). A known gap of the Bullet backend
     (docs/MODEL.md 9): this test says so until it is closed."""
-    _, _, leg = _forage_under_bullet(6, 20.0, stop_at_food=False)
+    _, _, leg = _forage_under_bullet(11, 20.0, stop_at_food=False)
     assert leg < 0.0
 
 

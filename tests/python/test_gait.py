@@ -15,9 +15,10 @@ from millipede import analysis, gait
 @pytest.mark.parametrize("seed", range(16))
 def test_random_starts_converge_to_a_direct_in_phase_wave(seed):
     # measured over seeds 0-23 (20 s each): converged in 1.0-1.5 cycles (the measure's
-    # floor is 1.0, its step 0.25), R >= 0.984 on both sides, lag -0.049 to -0.044
-    # cycle/leg, |dphi_LR| median <= 0.054, speed 0.112-0.118 BL/cycle (docs/gait.md, 200
-    # starts: 1.2 / 1.5 cycles, lag -0.047, |dphi_LR| 0.032, 0.116 BL/cycle)
+    # floor is 1.0, its step 0.25), R >= 0.999 on both sides, lag -0.042 to -0.041
+    # cycle/leg, |dphi_LR| median 0 (the pair lifts together: pair_lift), speed
+    # 0.103-0.109 BL/cycle (docs/gait.md, 200 starts: 1.5 / 1.5 cycles, lag -0.042,
+    # |dphi_LR| 0.000, 0.108 BL/cycle)
     run = gait.run_gait(seed=seed, seconds=20.0)
     s = run.summary
     assert s["coherent"], s
@@ -26,8 +27,8 @@ def test_random_starts_converge_to_a_direct_in_phase_wave(seed):
     assert s["direction_left"] == "direct" and s["direction_right"] == "direct"
     for lag in (s["lag_left"], s["lag_right"]):  # direct: the posterior leg steps first
         assert -0.055 <= lag <= -0.040
-    assert s["left_right_median_abs_phase"] <= 0.07
-    assert 0.105 <= s["speed_body_lengths_per_cycle"] <= 0.125
+    assert s["left_right_median_abs_phase"] <= 0.02
+    assert 0.098 <= s["speed_body_lengths_per_cycle"] <= 0.115
 
 
 def test_without_coordination_no_wave_forms():

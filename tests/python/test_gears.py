@@ -364,8 +364,10 @@ def test_the_default_creature_holds_its_wave_in_every_gear(duty):
 
 @pytest.mark.slow
 def test_without_the_fast_gears_rules_the_fast_gears_break_up():
-    # measured (50 starts at nominal 0.3 with the own rules in every gear): 0% coherent
-    runs = [_gear(0.28, seed, **OWN_RULES) for seed in range(3)]
+    # measured (50 starts at nominal 0.3 with the own rules in every gear, the pair lifting
+    # on its own sides as the rules did before pair_lift): 0% coherent. (With pair_lift, which
+    # the own rules keep in every gear, 44% of 50 at measured duty 0.32: docs/gait.md.)
+    runs = [_gear(0.28, seed, **OWN_RULES, pair_lift=False) for seed in range(3)]
     assert not any(r["coherent"] for r in runs), runs
 
 

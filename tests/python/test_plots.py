@@ -19,9 +19,10 @@ OKABE_ITO = {"#000000", "#e69f00", "#56b4e9", "#009e73", "#f0e442", "#0072b2", "
 
 @pytest.fixture(scope="module")
 def forage():
-    """50 s of the forage scenario: one mode (track_food), one piece of food eaten (at 44.7 s)."""
+    """25 s of the forage scenario: one mode (track_food), one piece of food eaten (at 14.2 s;
+    the second at 26.0 s, when it walks at random)."""
     world = mp.load_scenario("forage")
-    rec = mp.record(world, 50.0, every=10)
+    rec = mp.record(world, 25.0, every=10)
     assert len(rec.eaten()) >= 1 and set(rec.tracks[0].modes[1:]) == {"track_food"}
     return rec
 

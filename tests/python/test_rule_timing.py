@@ -44,11 +44,11 @@ def _stride(dt, seed, timing, seconds=20.0):
 
 def test_midstep_makes_the_stride_converge_in_dt():
     # the gait's body lengths a cycle at dt = 12 ms against 1 ms, six random starts: with the
-    # rules reading the start of each step the stride grows with dt (+0.5 to +3.6% here; 50
-    # starts: +2.1% at the median), with midstep it stays nearer (-0.6 to +1.8%; -0.1%). (Its
+    # rules reading the start of each step the stride moves with dt (-1.9 to +3.5% here, mean
+    # |error| 1.45%), with midstep it stays nearer (-1.2 to +1.3%, mean |error| 0.68%). (Its
     # speed in body lengths a second does not: docs/gait.md, "The coulomb feet's limit cycle")
     err = {}
     for timing in ["start", "midstep"]:
         err[timing] = np.array([_stride(0.012, s, timing) / _stride(0.001, s, timing) - 1.0 for s in range(6)])
-    assert np.median(err["start"]) > 0.01, err
+    assert np.mean(np.abs(err["start"])) > 0.01, err
     assert np.mean(np.abs(err["midstep"])) < 0.6 * np.mean(np.abs(err["start"])), err

@@ -158,22 +158,22 @@ RUNS = {
 # Hashes of the code as of this file's last commit (see the module docstring before
 # changing any).
 PINNED = {
-    "bullet_forage": "967dae62dc9a6f8f537860e0",
-    "bullet_walk": "c5182fcd0d8afc6d7c27f918",
-    "mixed": "6f3a546f960f9f36cf272fc9",
-    "crowd": "001b412e9d89f55b186b530a",
-    "forage": "a8d0b0c3f24da82b0f05a89c",
-    "forage_lever": "feff62c3c21f1e3e6f7bcefb",
-    "terrain": "932cc1c1f5928ed93b578eaa",
-    "two_millipedes": "7797167f8891c8253d1bfa6b",
-    "walk_bdf2": "a48bd728b7a5f11fd477966b",
-    "walk_explicit": "1c74b238ca13bc4370b836c7",
-    "walk_implicit": "5ffbc4a7a0a4d7a664ab2028",
-    "walk_implicit_bending": "b039c4fd3163805285df9569",
-    "walk_implicit_scalar": "0cc62f825c797edf29d9180c",
-    "walk_lever_midstep": "3d9c336fc32b33eaeb94adb1",
-    "walk_lever": "f23525672f89ba8fde722e48",
-    "wall": "b18191bcf5680727244ce852",
+    "bullet_forage": "b2a17814dd10d53edf198aad",
+    "bullet_walk": "22613aeb746fc83f0172c9ab",
+    "crowd": "cfddc5f8d6cda49da03db66f",
+    "forage": "a6529f577902d29a26993296",
+    "forage_lever": "9fa07453d4c8b9ec9346ea65",
+    "mixed": "b58a16a3c2b8f404c38cf606",
+    "terrain": "abd0df30bc7fb31c1dd90104",
+    "two_millipedes": "038ad689ec65c431860e163c",
+    "walk_bdf2": "aa311785cf151bddc056b232",
+    "walk_explicit": "a51d6951bd2d0bfcb5b45bdf",
+    "walk_implicit": "c80f53b6e9abd1329c349895",
+    "walk_implicit_bending": "31f5e5498458ab9cb50e68ea",
+    "walk_implicit_scalar": "6c1e0bfcb33fcc46c8b51b80",
+    "walk_lever": "b91ee4fe9ee6bb92679055a9",
+    "walk_lever_midstep": "44c49cacf5bae9a846b770c8",
+    "wall": "b8cbc55224a59007d00b6e8d",
 }
 
 

@@ -130,6 +130,7 @@ struct MillipedeParams {
   double wait_timeout = 1.0;  ///< longest wait at the rear limit [s]
   double pair_window = 0.6;  ///< P, in_phase: a swinging partner at most this far through its cycle counts [cycle]
   double antiphase_window = 0.05;  ///< P, antiphase: the partner at least 1/2 + this through its cycle [cycle]
+  bool pair_lift = true;  ///< P, in_phase, slow gears: a leg lifting off takes its planted partner along
   Wave wave = Wave::direct;  ///< direction of the wave: direct (millipede) or retrograde (centipede)
   Pairing pairing = Pairing::in_phase;  ///< the two legs of a section: in_phase (millipede) or antiphase (centipede)
   RuleTiming rule_timing = RuleTiming::start;  ///< when the rules' events fall in a step: start (default) or midstep
@@ -283,6 +284,14 @@ struct MillipedeParams {
       "at least 1/2 + antiphase_window through its cycle (its progress read as for pair_window), so that "
       "each leg waits for the other and their offset settles at half a cycle; of two legs both waiting "
       "at their rear limits the one that has waited longer goes, the left one if equal. Default 0.05.");
+    f("pair_lift", &P::pair_lift,
+      "Rule P, in_phase with the direct wave, in the slow gears (a nominal duty at or above "
+      "gear_rules_from): a leg that lifts off while its partner stays planted (mostly early, by rule E: "
+      "its posterior neighbour closing in) takes the partner with it, unless the partner is at its "
+      "front limit, so that the pair lifts in the same step. False: each leg lifts on its own side's "
+      "rules, the partner at its rear limit or on its own E a few steps later; the pairs' lift-offs "
+      "then settle with one side ~10 ms ahead, and the body walks up to ~1.3 degrees crabwise, 0.4-0.7 "
+      "body widths off the head's path walking straight (MODEL.md 3). Default True.");
     f("wave", &P::wave,
       "Direction of the metachronal wave: 'direct' (tail to head, millipedes: the anterior leg of a "
       "touching pair yields by lifting, the tail's legs pace) or 'retrograde' (head to tail, "

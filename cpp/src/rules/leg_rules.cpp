@@ -276,6 +276,20 @@ struct LegRules {
         }
       }
     }
+    // rule P, in_phase with the direct wave, slow gears (MillipedeParams::pair_lift): a leg
+    // that lifts off (mostly early, by rule E) while its partner stays planted takes the
+    // partner along, so that the pair's lift-offs do not drift one side ahead (the body would
+    // walk crabwise); a partner at its front limit stays
+    if (legs.pair && legs.pair_lift && !legs.antiphase && !legs.retrograde && legs.gear_blend == 0.0) {
+      for (int k = 0; k < n; ++k) {
+        const std::size_t l = leg(k, 0), r = leg(k, 1);
+        const bool lifts_l = st.stance[l] && !sc.next_stance[l], lifts_r = st.stance[r] && !sc.next_stance[r];
+        if (lifts_l == lifts_r) continue;
+        const std::size_t b = lifts_l ? r : l;  // the partner of the leg that lifts off
+        if (!st.stance[b]) continue;                                  // b swinging already
+        if (!at_front(st.theta[b]) && dir * st.theta[b] < legs.theta_max - 1e-9) sc.next_stance[b] = 0;
+      }
+    }
   }
   // the feet and gaps after the step, as decided so far
   void tentative_all() {

@@ -18,9 +18,9 @@ namespace millipede {
 
 namespace {
 constexpr char kMagic[4] = {'M', 'L', 'P', 'D'};
-// 12: MillipedeParams.turn_clearance, turn_gear, turn_gear_angle, gear_shift_rate; the gear set; 11: MillipedeParams.gear_rules_from, gear_rules_full, fast_sense_fraction, fast_heading_link; 10: MillipedeParams.turn_radius (and follow_walls' default); 9: MillipedeParams.foot_slip and rule_timing; 8: WorldParams.implicit_bending; bdf2's history; the gear,
+// 13: MillipedeParams.pair_lift; 12: MillipedeParams.turn_clearance, turn_gear, turn_gear_angle, gear_shift_rate; the gear set; 11: MillipedeParams.gear_rules_from, gear_rules_full, fast_sense_fraction, fast_heading_link; 10: MillipedeParams.turn_radius (and follow_walls' default); 9: MillipedeParams.foot_slip and rule_timing; 8: WorldParams.implicit_bending; bdf2's history; the gear,
 // wave, pairing
-constexpr std::uint32_t kFormat = 12;
+constexpr std::uint32_t kFormat = 13;
 constexpr std::uint32_t kByteOrder = 0x01020304;
 
 void put_nodes(BlobWriter& w, const std::vector<Eigen::Vector3d>& v) {

@@ -34,6 +34,7 @@ LegModel LegModel::from_params(const MillipedeParams& p) {
   m.swing_stall = p.leg_coordination && p.rule_swing_stall;
   m.retrograde = p.wave == Wave::retrograde;
   m.antiphase = p.pairing == Pairing::antiphase;
+  m.pair_lift = p.pair_lift;
   m.sense_distance = 2.0 * p.leg_radius + p.sense_margin;
   m.wait_timeout = p.wait_timeout;
   m.pair_window = p.pair_window;

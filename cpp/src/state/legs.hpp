@@ -63,6 +63,7 @@ struct LegModel {
   bool swing_stall = true;      // rule S
   bool retrograde = false;      // MillipedeParams::wave: the posterior leg yields, the head paces
   bool antiphase = false;       // MillipedeParams::pairing: the two legs of a section half a cycle apart
+  bool pair_lift = false;       // MillipedeParams::pair_lift: in_phase, slow gears: an early lift takes the partner
   double sense_distance = 0.0;  // E fires below this distance between leg axes [m]
   double wait_timeout = 0.0;
   double pair_window = 0.0;       // rule P's window, in_phase [cycle]
