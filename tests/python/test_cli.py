@@ -183,7 +183,7 @@ def test_forage_summary_is_the_runs_own_account(tmp_path):
     world.run(60.0)
     assert summary["food_eaten"] == len(world.events)
     assert summary["eaten_at_s"] == pytest.approx([e.time for e in world.events], abs=1e-3)
-    # it forages: measured, field 1 eats its first food at 44.7 s and its second at 55.5 s
+    # it forages: measured, field 1 eats its first food at 14.2 s and its second at 26.0 s
     assert summary["food_eaten"] >= 1 and 0.0 < summary["eaten_at_s"][0] < 50.0
     fractions = summary["time_fraction_per_mode"]
     assert set(fractions) <= {"random_walk", "track_food", "avoid_obstacle"}
