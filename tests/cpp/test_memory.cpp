@@ -53,6 +53,14 @@ TEST_CASE("World::memory: a step changes it not, nor does asking allocate", "[me
   CHECK(after.scratch == again.scratch);
 }
 
+TEST_CASE("World::memory: room for contacts with other bodies comes with the second body", "[memory]") {
+  const Memory one = walkers(20, 1).memory(), two = walkers(20, 2).memory();
+  // one body alone can touch no other: no room; two: 4 contacts a node each (a contact holds
+  // at least the other node's position and velocity, 48 B)
+  CHECK(one.lists < 20 * 48);
+  CHECK(two.lists - 2 * one.lists >= 2 * 4 * 20 * 48);
+}
+
 TEST_CASE("World::memory: the lists of near obstacles come with the obstacles", "[memory]") {
   World w = walkers(20, 2);
   const Memory open = w.memory();

@@ -64,7 +64,7 @@ class NativeMechanics final : public Mechanics {
            held(presolve_.heading) + held(presolve_history_.dx) + held(presolve_history_.dv);
   }
   std::int64_t list_bytes() const override {
-    std::int64_t total = held(touched_) + held(neighbours_) + held(touches_);
+    std::int64_t total = held(touched_) + held(neighbours_) + held(touches_) + held(sections_);
     for (const auto& t : touches_) total += held(t);
     return total;
   }
@@ -87,9 +87,11 @@ class NativeMechanics final : public Mechanics {
   BodyState presolve_;
   BodyHistory presolve_history_;
   int scratch_n_ = 0;  // sections the scratch is sized for
-  // each body's contacts with other bodies at t (capacity reserved: 4 N), the bodies given
+  // each body's contacts with other bodies at t (capacity reserved: 4 N, from the second body
+  // on), the bodies given
   // any in this step (the next clears only theirs), and a query's buffer (capacity: K)
   std::vector<std::vector<Touch>> touches_;
+  std::vector<int> sections_;  // each body's sections (its touches' room: 4 a node)
   std::vector<int> touched_, neighbours_;
 };
 
@@ -97,7 +99,15 @@ void NativeMechanics::add_body(const BodyIn& in, const BodyOut&) {
   const WorldParams& p = *scene_.params;
   const int n = in.model->n;
   touches_.emplace_back();
-  touches_.back().reserve(static_cast<std::size_t>(4 * n));
+  sections_.push_back(n);
+  // room for 4 contacts a node, once there is another body to touch (a world of one body
+  // has none: prepare() finds none)
+  if (touches_.size() >= 2) {
+    for (std::size_t k = 0; k < touches_.size(); ++k) {
+      const auto room = static_cast<std::size_t>(4 * sections_[k]);
+      if (touches_[k].capacity() < room) touches_[k].reserve(room);
+    }
+  }
   touched_.reserve(touches_.size());
   neighbours_.reserve(touches_.size());
   if (n > scratch_n_) {  // the shared scratch grows to the longest body
